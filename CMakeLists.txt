@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.22)
+project(demcal VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(DEMCAL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(DEMCAL_TESTS "Build the tests" ON)
+option(DEMCAL_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unknown-pragmas)
+if(DEMCAL_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-march=native)
+endif()
+# No -ffast-math: results must be reproducible and IEEE-conforming.
+
+find_package(OpenMP REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE DEMCAL_GIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DEMCAL_GIT)
+  set(DEMCAL_GIT "unknown")
+endif()
+
+# The core: std + OpenMP only (no file, image or optimiser headers).
+add_library(demcal_core STATIC
+  src/walls/wall.cpp
+  src/neighbor/neighbor_list.cpp
+  src/sim/simulation.cpp
+  src/sim/insertion.cpp
+  src/contact/registry.cpp
+)
+target_include_directories(demcal_core PUBLIC src)
+target_link_libraries(demcal_core PUBLIC OpenMP::OpenMP_CXX)
+
+# I/O: the only HDF5 and TOML user.
+add_library(demcal_io STATIC
+  src/io/hdf5_file.cpp
+  src/io/checkpoint.cpp
+  src/io/snapshot.cpp
+  src/io/scene_config.cpp
+)
+target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS})
+target_link_libraries(demcal_io PUBLIC demcal_core ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+target_compile_definitions(demcal_io PUBLIC DEMCAL_VERSION="${PROJECT_VERSION}+${DEMCAL_GIT}")
+
+add_executable(demcal
+  src/app/main.cpp
+  src/app/run_command.cpp
+  src/app/bench_command.cpp
+  bench/standard_scene.cpp
+)
+target_include_directories(demcal PRIVATE . src)
+target_link_libraries(demcal PRIVATE demcal_io CLI11::CLI11)
+
+if(DEMCAL_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
+  add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
+  target_include_directories(demcal_tests PRIVATE . src tests)
+  target_link_libraries(demcal_tests PRIVATE demcal_io GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endif()
+
+if(DEMCAL_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(demcal_microbench bench/contact_kernel.bench.cpp)
+  target_include_directories(demcal_microbench PRIVATE src)
+  target_link_libraries(demcal_microbench PRIVATE demcal_core benchmark::benchmark_main)
+endif()

@@ -1,0 +1,606 @@
+#include "sim/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "contact/contact_law.hpp"
+#include "core/error.hpp"
+
+namespace demcal {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+void check_positive(const std::string& what, const std::string& name, double v) {
+  if (!(v > 0.0) || !std::isfinite(v))
+    throw InputError(what + " '" + name + "': value " + fmt(v) + " must be a finite number > 0");
+}
+
+// Permutes one per-slot array: out[i] = in[old_of_new[i]].
+template <class T>
+void permute(std::vector<T>& a, const std::vector<int>& old_of_new) {
+  std::vector<T> out(old_of_new.size());
+  for (std::size_t i = 0; i < old_of_new.size(); ++i) out[i] = a[old_of_new[i]];
+  a.swap(out);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- set-up
+
+void Simulation::set_domain(const Domain& d) {
+  for (int a = 0; a < 3; ++a)
+    if (!(d.hi[a] > d.lo[a]))
+      throw InputError("domain: hi must exceed lo on every axis (axis " + std::to_string(a) + ": lo " +
+                       fmt(d.lo[a]) + ", hi " + fmt(d.hi[a]) + ")");
+  w_.domain = d;
+}
+
+int Simulation::add_material(const Material& m) {
+  check_positive("material", m.name, m.youngs_modulus);
+  if (!(m.poisson_ratio >= 0.0 && m.poisson_ratio <= 0.5))
+    throw InputError("material '" + m.name + "': poisson_ratio " + fmt(m.poisson_ratio) + " must be in [0, 0.5]");
+  check_positive("material", m.name, m.density);
+  for (const auto& o : w_.materials)
+    if (o.name == m.name) throw InputError("material '" + m.name + "' is defined twice");
+  w_.materials.push_back(m);
+  const std::size_t n = w_.materials.size();
+  w_.interactions.resize(n);
+  w_.interaction_given.resize(n);
+  for (auto& row : w_.interactions) row.resize(n);
+  for (auto& row : w_.interaction_given) row.resize(n, false);
+  w_.pair_law.assign(n * n, PairLaw{});
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      if (w_.interaction_given[a][b])
+        w_.pair_law[a * n + b] = make_pair_law(w_.materials[a], w_.materials[b], w_.interactions[a][b]);
+  return static_cast<int>(n - 1);
+}
+
+int Simulation::material_index(const std::string& name) const {
+  std::string known;
+  for (std::size_t k = 0; k < w_.materials.size(); ++k) {
+    if (w_.materials[k].name == name) return static_cast<int>(k);
+    known += (k ? ", " : "") + w_.materials[k].name;
+  }
+  throw InputError("unknown material '" + name + "' (defined: " + (known.empty() ? "none" : known) + ")");
+}
+
+void Simulation::set_interaction(int a, int b, const Interaction& in) {
+  const int n = w_.material_count();
+  if (a < 0 || b < 0 || a >= n || b >= n)
+    throw InputError("interaction refers to material index " + std::to_string(std::max(a, b)) + " but only " +
+                     std::to_string(n) + " materials are defined");
+  const std::string pair = "interaction '" + w_.materials[a].name + "'-'" + w_.materials[b].name + "'";
+  if (!(in.restitution > 0.05 && in.restitution <= 1.0))
+    throw InputError(pair + ": restitution " + fmt(in.restitution) + " must be in (0.05, 1]");
+  if (!(in.friction >= 0.0) || !std::isfinite(in.friction))
+    throw InputError(pair + ": friction " + fmt(in.friction) + " must be >= 0");
+  if (!(in.rolling_friction >= 0.0) || !std::isfinite(in.rolling_friction))
+    throw InputError(pair + ": rolling_friction " + fmt(in.rolling_friction) + " must be >= 0");
+  for (auto [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
+    w_.interactions[p][q] = in;
+    w_.interaction_given[p][q] = true;
+    w_.pair_law[p * n + q] = make_pair_law(w_.materials[p], w_.materials[q], in);
+  }
+}
+
+int Simulation::add_wall(Wall w) {
+  if (w.material < 0 || w.material >= w_.material_count())
+    throw InputError("wall '" + w.name + "': material index " + std::to_string(w.material) + " is not defined");
+  if (w.kind == WallKind::Plate) {
+    check_positive("wall half width of", w.name, w.half_u);
+    check_positive("wall half height of", w.name, w.half_v);
+  }
+  if (w.kind == WallKind::Cylinder) {
+    check_positive("cylinder radius of", w.name, w.radius);
+    check_positive("cylinder length of", w.name, w.length);
+  }
+  w_.walls.push_back(std::move(w));
+  w_.wall_history.emplace_back(w_.particles.size());
+  w_.wall_candidates.emplace_back();
+  w_.wall_offset_ref.push_back(w_.walls.back().motion.displacement(w_.time));
+  w_.forces_valid = false;
+  prepared_ = false;
+  return static_cast<int>(w_.walls.size() - 1);
+}
+
+std::vector<std::int64_t> Simulation::add_particles(const std::vector<ParticleSpec>& specs) {
+  auto& P = w_.particles;
+  const std::size_t n0 = P.size();
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const auto& s = specs[k];
+    const std::string who = "particle " + std::to_string(k) + " of this insertion";
+    if (!(s.radius > 0.0) || !std::isfinite(s.radius))
+      throw InputError(who + ": radius " + fmt(s.radius) + " m must be a finite number > 0");
+    if (s.material < 0 || s.material >= w_.material_count())
+      throw InputError(who + ": material index " + std::to_string(s.material) + " is not defined (" +
+                       std::to_string(w_.material_count()) + " materials)");
+    if (!finite(s.x) || !finite(s.v) || !finite(s.omega)) throw InputError(who + ": non-finite position or velocity");
+    if (!w_.domain.contains(s.x))
+      throw InputError(who + ": position (" + fmt(s.x.x) + ", " + fmt(s.x.y) + ", " + fmt(s.x.z) +
+                       ") m is outside the domain");
+    if (w_.dt > 0.0) {
+      const double tr = rayleigh_time(w_.materials[s.material], s.radius);
+      if (w_.dt > w_.settings.max_rayleigh_fraction * tr)
+        throw InputError(who + ": radius " + fmt(s.radius) + " m has Rayleigh time " + fmt(tr) +
+                         " s, too short for the time step " + fmt(w_.dt) + " s already in use");
+    }
+  }
+  // Refuse overlaps deeper than the guard allows, among the new particles and with the old ones.
+  {
+    std::vector<Vec3> x(P.x);
+    std::vector<double> r(P.radius);
+    for (const auto& s : specs) { x.push_back(s.x); r.push_back(s.radius); }
+    double rmax = 0.0;
+    for (double q : r) rmax = std::max(rmax, q);
+    CellGrid grid;
+    grid.build(x, w_.domain, 2.0 * rmax);
+    PairList probe;
+    build_pair_list(x, r, 0.0, w_.domain, grid, probe);
+    for (int i = 0; i + 1 < static_cast<int>(probe.offset.size()); ++i)
+      for (int k = probe.offset[i]; k < probe.offset[i + 1]; ++k) {
+        const int j = probe.partner[k];
+        if (static_cast<std::size_t>(j) < n0) continue;  // both old: their business
+        Vec3 d = x[i] - x[j];
+        if (!probe.shift.empty()) d += probe.shift[k];
+        const double overlap = r[i] + r[j] - norm(d);
+        const double ratio = overlap / std::min(r[i], r[j]);
+        if (ratio > w_.settings.max_overlap_fraction) {
+          auto name = [&](int q) {
+            return static_cast<std::size_t>(q) < n0 ? "existing particle id " + std::to_string(P.id[q])
+                                                    : "new particle " + std::to_string(q - n0);
+          };
+          throw InputError("overlapping particles: " + name(i) + " and " + name(j) + " overlap by " +
+                           fmt(100.0 * ratio) + " % of the smaller radius (limit " +
+                           fmt(100.0 * w_.settings.max_overlap_fraction) + " %)");
+        }
+      }
+  }
+  std::vector<std::int64_t> ids;
+  P.resize(n0 + specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const auto& s = specs[k];
+    const std::size_t i = n0 + k;
+    const double m = w_.materials[s.material].density * (4.0 / 3.0) * M_PI * s.radius * s.radius * s.radius;
+    P.id[i] = w_.next_id++;
+    P.material[i] = s.material;
+    P.radius[i] = s.radius;
+    P.mass[i] = m;
+    P.inv_mass[i] = 1.0 / m;
+    P.inv_inertia[i] = 1.0 / (0.4 * m * s.radius * s.radius);
+    P.x[i] = s.x;
+    P.v[i] = s.v;
+    P.omega[i] = s.omega;
+    P.force[i] = {};
+    P.torque[i] = {};
+    P.x_origin[i] = s.x;
+    ids.push_back(P.id[i]);
+  }
+  for (auto& h : w_.wall_history) h.resize(P.size());
+  w_.forces_valid = false;
+  w_.x_ref.clear();  // forces a rebuild
+  prepared_ = false;
+  return ids;
+}
+
+void Simulation::add_observer(int every_n_steps, Observer f) {
+  if (every_n_steps <= 0) throw InputError("observer interval must be >= 1 step, got " + std::to_string(every_n_steps));
+  observers_.emplace_back(every_n_steps, std::move(f));
+}
+
+void Simulation::check_interactions() const {
+  std::vector<bool> used(w_.materials.size(), false), wall_used(w_.materials.size(), false);
+  for (int m : w_.particles.material) used[m] = true;
+  for (const auto& w : w_.walls) wall_used[w.material] = true;
+  for (std::size_t a = 0; a < used.size(); ++a) {
+    if (!used[a]) continue;
+    for (std::size_t b = 0; b < used.size(); ++b)
+      if ((used[b] || wall_used[b]) && !w_.interaction_given[a][b])
+        throw InputError("no interaction is defined for materials '" + w_.materials[a].name + "' and '" +
+                         w_.materials[b].name + "': give its restitution, friction and rolling_friction");
+  }
+}
+
+double Simulation::time_step() {
+  if (w_.dt > 0.0) return w_.dt;
+  const auto& P = w_.particles;
+  if (P.size() == 0) throw InputError("cannot choose a time step: there are no particles");
+  double tr_min = INFINITY, r_min = 0.0;
+  int mat_min = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const double tr = rayleigh_time(w_.materials[P.material[i]], P.radius[i]);
+    if (tr < tr_min) { tr_min = tr; r_min = P.radius[i]; mat_min = P.material[i]; }
+  }
+  const Settings& s = w_.settings;
+  if (s.dt > 0.0) {
+    if (s.dt > s.max_rayleigh_fraction * tr_min)
+      throw InputError("time step " + fmt(s.dt) + " s is " + fmt(s.dt / tr_min) +
+                       " of the Rayleigh time " + fmt(tr_min) + " s of the smallest particle (radius " +
+                       fmt(r_min) + " m, material '" + w_.materials[mat_min].name + "'); the limit is " +
+                       fmt(s.max_rayleigh_fraction) + ": lower dt or leave it unset to use " +
+                       fmt(s.rayleigh_fraction) + " of the Rayleigh time");
+    w_.dt = s.dt;
+  } else {
+    if (!(s.rayleigh_fraction > 0.0 && s.rayleigh_fraction <= s.max_rayleigh_fraction))
+      throw InputError("rayleigh_fraction " + fmt(s.rayleigh_fraction) + " must be in (0, " +
+                       fmt(s.max_rayleigh_fraction) + "]");
+    w_.dt = s.rayleigh_fraction * tr_min;
+  }
+  return w_.dt;
+}
+
+void Simulation::prepare() {
+  if (w_.settings.threads > 0) omp_set_num_threads(w_.settings.threads);
+  threads_ = omp_get_max_threads();
+  if (prepared_) return;
+  check_interactions();
+  time_step();
+  if (w_.skin <= 0.0) {
+    double rmax = 0.0;
+    for (double r : w_.particles.radius) rmax = std::max(rmax, r);
+    w_.skin = w_.settings.skin > 0.0 ? w_.settings.skin : 0.5 * rmax;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (w_.domain.periodic[a]) {
+      double rmax = 0.0;
+      for (double r : w_.particles.radius) rmax = std::max(rmax, r);
+      const double need = 2.0 * (2.0 * rmax + w_.skin);
+      if (w_.domain.length(a) <= need)
+        throw InputError("periodic axis " + std::to_string(a) + ": length " + fmt(w_.domain.length(a)) +
+                         " m must exceed 2 (2 R_max + skin) = " + fmt(need) + " m");
+    }
+  queued_.resize(threads_);
+  worst_.resize(threads_);
+  if (w_.x_ref.size() != w_.particles.size()) rebuild();
+  else set_chunks();
+  prepared_ = true;
+}
+
+// ---------------------------------------------------------------- neighbours
+
+void Simulation::set_chunks() {
+  const int n = static_cast<int>(w_.particles.size());
+  chunk_.assign(threads_ + 1, n);
+  chunk_[0] = 0;
+  const auto& off = w_.pairs.offset;
+  const double total = static_cast<double>(off.empty() ? 0 : off.back()) + n;
+  int i = 0;
+  for (int t = 1; t < threads_; ++t) {
+    const double target = total * t / threads_;
+    while (i < n && off[i] + i < target) ++i;
+    chunk_[t] = i;
+  }
+}
+
+void Simulation::rebuild() {
+  auto t0 = Clock::now();
+  auto& P = w_.particles;
+  const int n = static_cast<int>(P.size());
+  double rmax = 0.0;
+  for (double r : P.radius) rmax = std::max(rmax, r);
+  const double cutoff = 2.0 * rmax + w_.skin;
+
+  // 1. Removal (sinks, leaving the domain) and spatial sorting give one permutation.
+  std::vector<char> keep(n, 1);
+  bool any_removed = false;
+  for (int i = 0; i < n; ++i) {
+    int sink = -2;
+    for (std::size_t s = 0; s < w_.sinks.size(); ++s)
+      if (w_.sinks[s].contains(P.x[i])) { sink = static_cast<int>(s); break; }
+    if (sink == -2 && !w_.domain.contains(P.x[i])) sink = -1;
+    if (sink != -2) {
+      keep[i] = 0;
+      any_removed = true;
+      w_.removed.push_back({w_.time, P.id[i], P.mass[i], sink});
+    }
+  }
+  const bool sort_now = w_.settings.sort_every > 0 && w_.rebuilds % w_.settings.sort_every == 0;
+  std::vector<int> old_of_new;
+  CellGrid grid;
+  if (sort_now || any_removed) {
+    old_of_new.reserve(n);
+    for (int i = 0; i < n; ++i)
+      if (keep[i]) old_of_new.push_back(i);
+    if (sort_now) {
+      grid.build(P.x, w_.domain, cutoff);
+      const auto& cell = grid.cell_of();
+      std::stable_sort(old_of_new.begin(), old_of_new.end(), [&](int a, int b) { return cell[a] < cell[b]; });
+    }
+    bool identity = static_cast<int>(old_of_new.size()) == n;
+    for (int i = 0; identity && i < n; ++i) identity = old_of_new[i] == i;
+    if (identity) old_of_new.clear();
+  }
+  if (!old_of_new.empty()) {
+    P.for_each_array([&](auto& a) { permute(a, old_of_new); });
+    for (auto& h : w_.wall_history) permute(h, old_of_new);
+  }
+  // 2. Fresh list from the current positions; history carried over.
+  grid.build(P.x, w_.domain, cutoff);
+  PairList fresh;
+  build_pair_list(P.x, P.radius, w_.skin, w_.domain, grid, fresh);
+  if (old_of_new.empty()) {
+    std::vector<int> id(P.size());
+    std::iota(id.begin(), id.end(), 0);
+    carry_history(w_.pairs, id, fresh);
+  } else {
+    carry_history(w_.pairs, old_of_new, fresh);
+  }
+  w_.pairs = std::move(fresh);
+  w_.x_ref = P.x;
+
+  // 3. Wall candidates: slots whose sphere is within a skin of the wall.
+  for (std::size_t k = 0; k < w_.walls.size(); ++k) {
+    const Wall& wall = w_.walls[k];
+    const Vec3 off = wall.motion.displacement(w_.time);
+    w_.wall_offset_ref[k] = off;
+    auto& cand = w_.wall_candidates[k];
+    cand.clear();
+    if (!wall.active(w_.time)) continue;
+    for (int i = 0; i < static_cast<int>(P.size()); ++i)
+      if (wall_touch(wall, off, false, P.x[i], P.radius[i]).overlap > -w_.skin) cand.push_back(i);
+  }
+  ++w_.rebuilds;
+  set_chunks();
+  times_.neighbour += seconds_since(t0);
+}
+
+// ---------------------------------------------------------------- forces
+
+void Simulation::pair_forces(bool periodic) {
+  auto& P = w_.particles;
+  auto& L = w_.pairs;
+  const double dt = w_.dt;
+  const int nmat = w_.material_count();
+  const bool single_material = nmat == 1;
+  const PairLaw law0 = w_.pair_law[0];
+  std::int64_t contacts = 0;
+#pragma omp parallel num_threads(threads_) reduction(+ : contacts)
+  {
+    const int t = omp_get_thread_num();
+    const int lo = chunk_[t], hi = chunk_[t + 1];
+    auto& queue = queued_[t];
+    queue.clear();
+    Worst worst;
+    const Vec3 g = w_.settings.gravity;
+    for (int i = lo; i < hi; ++i) {
+      P.force[i] = P.mass[i] * g;
+      P.torque[i] = {};
+    }
+    for (int i = lo; i < hi; ++i) {
+      const Vec3 xi = P.x[i], vi = P.v[i], wi = P.omega[i];
+      const double ri = P.radius[i], mi = P.mass[i];
+      const int mati = P.material[i];
+      Vec3 fi{}, ti{};
+      for (int k = L.offset[i]; k < L.offset[i + 1]; ++k) {
+        const int j = L.partner[k];
+        Vec3 d = xi - P.x[j];
+        if (periodic) d += L.shift[k];
+        const double rj = P.radius[j];
+        const double rsum = ri + rj;
+        const double r2 = norm2(d);
+        ContactHistory& h = L.history[k];
+        if (r2 >= rsum * rsum) {
+          h = ContactHistory{};  // separated: the contact's memory ends (see DESIGN note in README)
+          continue;
+        }
+        ++contacts;
+        const double r = std::sqrt(r2);
+        const double overlap = rsum - r;
+        const double ratio = overlap / std::min(ri, rj);
+        if (ratio > worst.ratio) worst = {ratio, i, j, false};
+        const Vec3 n = (1.0 / r) * d;
+        const ContactGeometry geo = pair_geometry(n, overlap, ri, rj, mi, P.mass[j], vi, P.v[j], wi, P.omega[j]);
+        const PairLaw& law = single_material ? law0 : w_.pair_law[mati * nmat + P.material[j]];
+        const ContactResult c = hertz_mindlin_epsd2(geo, law, dt, h);
+        const Vec3 nxft = cross(n, c.tangential);
+        fi += c.force_i;
+        ti -= lever_arm(ri, overlap) * nxft + c.rolling;
+        const Vec3 tj = c.rolling - lever_arm(rj, overlap) * nxft;
+        if (j < hi) {
+          P.force[j] -= c.force_i;
+          P.torque[j] += tj;
+        } else {
+          queue.push_back({j, -c.force_i, tj});
+        }
+      }
+      P.force[i] += fi;
+      P.torque[i] += ti;
+    }
+    worst_[t] = worst;
+  }
+  for (const auto& queue : queued_)
+    for (const auto& q : queue) {
+      P.force[q.j] += q.f;
+      P.torque[q.j] += q.t;
+    }
+  last_contacts_ = contacts;
+}
+
+void Simulation::wall_forces() {
+  auto& P = w_.particles;
+  const double dt = w_.dt;
+  const int nmat = w_.material_count();
+  for (std::size_t k = 0; k < w_.walls.size(); ++k) {
+    const Wall& wall = w_.walls[k];
+    if (!wall.active(w_.time)) continue;
+    const Vec3 off = wall.motion.displacement(w_.time);
+    const Vec3 vw = wall.motion.velocity_at(w_.time);
+    const bool open = wall.hole_open(w_.time);
+    const auto& cand = w_.wall_candidates[k];
+    auto& hist = w_.wall_history[k];
+    const int nc = static_cast<int>(cand.size());
+    std::int64_t contacts = 0;
+    Worst worst;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : contacts)
+    for (int q = 0; q < nc; ++q) {
+      const int i = cand[q];
+      const double ri = P.radius[i];
+      const WallTouch touch = wall_touch(wall, off, open, P.x[i], ri);
+      ContactHistory& h = hist[i];
+      if (touch.overlap <= 0.0) {
+        h = ContactHistory{};  // LIGGGHTS primitive walls also reset at separation
+        continue;
+      }
+      ++contacts;
+      const double ratio = touch.overlap / ri;
+      if (ratio > w_.settings.max_overlap_fraction) {
+#pragma omp critical
+        if (ratio > worst.ratio) worst = {ratio, i, static_cast<int>(k), true};
+      }
+      const ContactGeometry geo = wall_geometry(touch.n, touch.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
+      const ContactResult c = hertz_mindlin_epsd2(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
+      P.force[i] += c.force_i;
+      P.torque[i] -= lever_arm(ri, touch.overlap) * cross(touch.n, c.tangential) + c.rolling;
+    }
+    last_contacts_ += contacts;
+    if (worst.i >= 0) overlap_failure(worst.i, worst.j, true, worst.ratio);
+  }
+}
+
+void Simulation::compute_forces(bool update_history) {
+  auto t0 = Clock::now();
+  // The set-up pass (forces for a state whose forces are unknown) must not advance any history.
+  std::vector<ContactHistory> saved_pairs;
+  std::vector<std::vector<ContactHistory>> saved_walls;
+  if (!update_history) {
+    saved_pairs = w_.pairs.history;
+    saved_walls = w_.wall_history;
+  }
+  pair_forces(w_.domain.any_periodic());
+  for (const auto& wv : worst_)
+    if (wv.ratio > w_.settings.max_overlap_fraction) overlap_failure(wv.i, wv.j, false, wv.ratio);
+  wall_forces();
+  if (!update_history) {
+    w_.pairs.history.swap(saved_pairs);
+    w_.wall_history.swap(saved_walls);
+  }
+  w_.forces_valid = true;
+  times_.force += seconds_since(t0);
+}
+
+void Simulation::overlap_failure(int i, int j, bool wall, double ratio) const {
+  const auto& P = w_.particles;
+  std::ostringstream s;
+  s.precision(4);
+  s << "unstable at step " << w_.step << " (t = " << w_.time << " s): particle id " << P.id[i] << " (radius "
+    << P.radius[i] << " m, speed " << norm(P.v[i]) << " m/s) overlaps ";
+  if (wall) s << "wall '" << w_.walls[j].name << "'";
+  else s << "particle id " << P.id[j] << " (radius " << P.radius[j] << " m, speed " << norm(P.v[j]) << " m/s)";
+  const double tr = rayleigh_time(w_.materials[P.material[i]], P.radius[i]);
+  s << " by " << 100.0 * ratio << " % of the radius (limit " << 100.0 * w_.settings.max_overlap_fraction
+    << " %). Likely cause: the time step " << w_.dt << " s (" << w_.dt / tr
+    << " of this particle's Rayleigh time) is too large for the stiffness (Young's modulus "
+    << w_.materials[P.material[i]].youngs_modulus
+    << " Pa) at this impact speed, or particles were placed overlapping, or a wall moved into them.";
+  throw SimulationError(s.str(), w_.step);
+}
+
+// ---------------------------------------------------------------- time integration
+
+void Simulation::step() {
+  prepare();
+  auto& P = w_.particles;
+  const int n = static_cast<int>(P.size());
+  const double dt = w_.dt, half = 0.5 * dt;
+  if (!w_.forces_valid) compute_forces(false);
+
+  auto t0 = Clock::now();
+  const double limit2 = 0.25 * w_.skin * w_.skin;
+  bool need_rebuild = false, bad = false;
+  int bad_slot = -1;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(|| : need_rebuild, bad)
+  for (int i = 0; i < n; ++i) {
+    Vec3 v = P.v[i] + (half * P.inv_mass[i]) * P.force[i];
+    P.v[i] = v;
+    const Vec3 x = P.x[i] + dt * v;
+    P.x[i] = x;
+    P.omega[i] += (half * P.inv_inertia[i]) * P.torque[i];
+    const double d2 = norm2(x - w_.x_ref[i]);
+    if (d2 > limit2) need_rebuild = true;
+    if (!(d2 < 1e300)) bad = true;  // NaN or inf
+  }
+  w_.time += dt;
+  ++w_.step;
+  times_.integrate += seconds_since(t0);
+  if (bad) {
+    for (int i = 0; i < n; ++i)
+      if (!finite(P.x[i])) { bad_slot = i; break; }
+    std::ostringstream s;
+    s.precision(4);
+    s << "non-finite state at step " << w_.step << " (t = " << w_.time << " s): particle id "
+      << (bad_slot >= 0 ? P.id[bad_slot] : -1)
+      << " has a NaN or infinite position. Likely cause: a time step too large for the contact stiffness ("
+      << "dt = " << dt << " s), or invalid input forces.";
+    throw SimulationError(s.str(), w_.step);
+  }
+  for (std::size_t k = 0; k < w_.walls.size() && !need_rebuild; ++k)
+    if (norm2(w_.walls[k].motion.displacement(w_.time) - w_.wall_offset_ref[k]) > limit2) need_rebuild = true;
+  if (need_rebuild) rebuild();
+
+  compute_forces(true);
+
+  t0 = Clock::now();
+  const int m = static_cast<int>(P.size());
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int i = 0; i < m; ++i) {
+    P.v[i] += (half * P.inv_mass[i]) * P.force[i];
+    P.omega[i] += (half * P.inv_inertia[i]) * P.torque[i];
+  }
+  times_.integrate += seconds_since(t0);
+  for (auto& [every, f] : observers_)
+    if (w_.step % every == 0) f(w_);
+}
+
+void Simulation::run_steps(std::int64_t n) {
+  for (std::int64_t k = 0; k < n; ++k) step();
+}
+
+void Simulation::run_for(double duration) {
+  const double dt = time_step();
+  run_steps(static_cast<std::int64_t>(std::llround(duration / dt)));
+}
+
+bool Simulation::run_until(const std::function<bool(const World&)>& done, double max_duration, int check_every) {
+  const double dt = time_step();
+  const std::int64_t max_steps = static_cast<std::int64_t>(std::llround(max_duration / dt));
+  for (std::int64_t k = 0; k < max_steps; ++k) {
+    step();
+    if ((k + 1) % check_every == 0 && done(w_)) return true;
+  }
+  return done(w_);
+}
+
+// ---------------------------------------------------------------- observables
+
+double Simulation::kinetic_energy() const {
+  const auto& P = w_.particles;
+  double e = 0.0;
+  for (std::size_t i = 0; i < P.size(); ++i)
+    e += 0.5 * P.mass[i] * norm2(P.v[i]) + 0.5 / P.inv_inertia[i] * norm2(P.omega[i]);
+  return e;
+}
+
+double Simulation::max_speed() const {
+  double v2 = 0.0;
+  for (const auto& v : w_.particles.v) v2 = std::max(v2, norm2(v));
+  return std::sqrt(v2);
+}
+
+std::int64_t Simulation::contact_count() const { return last_contacts_; }
+
+}  // namespace demcal

@@ -1,0 +1,104 @@
+// The step loop: velocity Verlet for translation and rotation (LIGGGHTS fix nve/sphere ordering,
+// contact-model.md section 6), gravity, pair and wall contacts, neighbour rebuilds with a skin,
+// spatial sorting, sink removal, stability guards and observer hooks.
+//
+// Threads: forces are computed over contiguous slot ranges, one per thread, balanced by pair count.
+// A thread writes the force of a slot only if it owns that slot; a contribution to a partner owned
+// by a later thread is queued and applied after the parallel loop in a fixed order. The result is
+// race-free and bit-reproducible for a given thread count (not across thread counts: the summation
+// order at range boundaries differs).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sim/world.hpp"
+
+namespace demcal {
+
+struct ParticleSpec {
+  Vec3 x{};
+  double radius = 0.0;
+  int material = 0;
+  Vec3 v{};
+  Vec3 omega{};
+};
+
+// Wall-clock seconds spent in each phase since the simulation was created.
+struct PhaseTimes {
+  double neighbour = 0.0;
+  double force = 0.0;
+  double integrate = 0.0;
+  double other = 0.0;
+};
+
+class Simulation {
+ public:
+  using Observer = std::function<void(const World&)>;
+
+  Simulation() = default;
+  explicit Simulation(World world) : w_(std::move(world)) {}
+
+  // --- scene set-up (validated; errors are InputError naming the offending item) ---
+  void set_domain(const Domain& d);
+  void set_settings(const Settings& s) { w_.settings = s; }
+  int add_material(const Material& m);
+  int material_index(const std::string& name) const;
+  void set_interaction(int a, int b, const Interaction& in);
+  int add_wall(Wall w);
+  void add_sink(const SinkRegion& s) { w_.sinks.push_back(s); }
+  std::vector<std::int64_t> add_particles(const std::vector<ParticleSpec>& specs);
+
+  // --- running ---
+  void step();
+  void run_steps(std::int64_t n);
+  void run_for(double duration);
+  // Runs until done(world) holds (checked every check_every steps) or max_duration has passed.
+  // Returns whether done() was met.
+  bool run_until(const std::function<bool(const World&)>& done, double max_duration, int check_every = 100);
+  void add_observer(int every_n_steps, Observer f);
+  void clear_observers() { observers_.clear(); }
+
+  // --- inspection ---
+  const World& world() const { return w_; }
+  World& mutable_world() { return w_; }  // for checkpoint restore and tests
+  double time_step();                    // fixes dt (and skin) if not done yet
+  double kinetic_energy() const;         // translational + rotational, J
+  double max_speed() const;
+  std::int64_t contact_count() const;    // pair + wall contacts with overlap > 0 at the last force pass
+  const PhaseTimes& phase_times() const { return times_; }
+  int threads() const { return threads_; }
+
+ private:
+  void prepare();
+  void check_interactions() const;
+  void rebuild();
+  void compute_forces(bool update_history);
+  void pair_forces(bool periodic);
+  void wall_forces();
+  [[noreturn]] void overlap_failure(int i, int j_or_wall, bool wall, double ratio) const;
+  void set_chunks();
+
+  struct Queued {
+    int j;
+    Vec3 f, t;
+  };
+  struct Worst {
+    double ratio = 0.0;
+    int i = -1, j = -1;
+    bool wall = false;
+  };
+
+  World w_;
+  std::vector<std::pair<int, Observer>> observers_;
+  std::vector<int> chunk_;  // thread t owns slots [chunk_[t], chunk_[t+1])
+  std::vector<std::vector<Queued>> queued_;
+  std::vector<Worst> worst_;
+  std::int64_t last_contacts_ = 0;
+  int threads_ = 1;
+  bool prepared_ = false;
+  PhaseTimes times_;
+};
+
+}  // namespace demcal

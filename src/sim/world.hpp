@@ -1,0 +1,78 @@
+// The complete, checkpointable state of a DEM run: particles, materials and pair laws, walls and
+// their contact histories, the neighbour list with its contact histories, time, counters and the
+// random generator. Everything a restored run needs to continue bit for bit is in here; the
+// Simulation (simulation.hpp) only adds scratch space and observers.
+#pragma once
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "contact/contact_law.hpp"
+#include "contact/material.hpp"
+#include "core/domain.hpp"
+#include "core/particles.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "walls/wall.hpp"
+
+namespace demcal {
+
+struct Settings {
+  double dt = 0.0;                     // s; 0 = rayleigh_fraction * smallest Rayleigh time
+  double rayleigh_fraction = 0.2;      // used when dt = 0
+  double max_rayleigh_fraction = 0.5;  // larger time steps are refused
+  Vec3 gravity{0.0, 0.0, -9.81};       // m/s^2
+  double skin = 0.0;                   // m; 0 = 0.25 of the largest diameter present at the first step
+  int sort_every = 20;                 // spatial sort every this many neighbour rebuilds (0 = never)
+  double max_overlap_fraction = 0.1;   // stop when an overlap exceeds this fraction of the smaller radius
+  int threads = 0;                     // OpenMP threads (0 = the OpenMP default)
+};
+
+// Particles whose centre enters the box are removed (the gate opening's outflow).
+struct SinkRegion {
+  std::string name;
+  Vec3 lo{}, hi{};
+  bool contains(const Vec3& p) const {
+    return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z;
+  }
+};
+
+struct RemovalRecord {
+  double time;
+  std::int64_t id;
+  double mass;
+  int sink;  // index of the sink region, -1 = left the domain
+};
+
+struct World {
+  Particles particles;
+  std::vector<Material> materials;
+  std::vector<std::vector<Interaction>> interactions;  // as given; [a][b], symmetric
+  std::vector<std::vector<bool>> interaction_given;
+  std::vector<PairLaw> pair_law;                        // [a * materials.size() + b]
+  std::vector<Wall> walls;
+  std::vector<std::vector<ContactHistory>> wall_history;  // [wall][particle slot]
+  std::vector<std::vector<int>> wall_candidates;         // [wall] slots within reach at the last rebuild
+  std::vector<Vec3> wall_offset_ref;                     // wall displacement at the last rebuild
+  std::vector<SinkRegion> sinks;
+  Domain domain;
+  Settings settings;
+
+  double dt = 0.0;
+  double skin = 0.0;
+  double time = 0.0;
+  std::int64_t step = 0;
+  std::int64_t next_id = 0;
+  std::int64_t rebuilds = 0;
+  bool forces_valid = false;  // forces in `particles` belong to the current positions
+
+  PairList pairs;
+  std::vector<Vec3> x_ref;  // positions at the last rebuild
+  std::vector<RemovalRecord> removed;
+  std::mt19937_64 rng{1};
+
+  int material_count() const { return static_cast<int>(materials.size()); }
+  const PairLaw& law(int a, int b) const { return pair_law[a * materials.size() + b]; }
+};
+
+}  // namespace demcal

@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(demcal VERSION 0.1.0 LANGUAGES CXX)
+project(demcal VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,13 +37,21 @@ add_library(demcal_core STATIC
   src/neighbor/neighbor_list.cpp
   src/sim/simulation.cpp
   src/sim/insertion.cpp
+  src/sim/contacts.cpp
   src/contact/registry.cpp
 )
 target_include_directories(demcal_core PUBLIC src)
 target_link_libraries(demcal_core PUBLIC OpenMP::OpenMP_CXX)
 
+# The embedded default job is compiled in from its TOML file.
+set(DEMCAL_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/experiments/default/trapdoor_small.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DEMCAL_DEFAULT_SCENE})
+file(READ ${DEMCAL_DEFAULT_SCENE} DEMCAL_DEFAULT_SCENE_TEXT)
+configure_file(src/io/default_scene.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scene.cpp @ONLY)
+
 # I/O: the only HDF5 and TOML user.
 add_library(demcal_io STATIC
+  ${CMAKE_BINARY_DIR}/generated/default_scene.cpp
   src/io/hdf5_file.cpp
   src/io/checkpoint.cpp
   src/io/snapshot.cpp

@@ -287,7 +287,20 @@ void Simulation::set_chunks() {
   }
 }
 
-void Simulation::rebuild() {
+std::size_t Simulation::remove_particles(const std::function<bool(const World&, int)>& remove) {
+  const int n = static_cast<int>(w_.particles.size());
+  std::vector<char> drop(n, 0);
+  std::size_t count = 0;
+  for (int i = 0; i < n; ++i)
+    if (remove(w_, i)) { drop[i] = 1; ++count; }
+  if (count == 0) return 0;
+  if (!prepared_) prepare();
+  rebuild(&drop);
+  w_.forces_valid = false;  // the remaining particles lost contacts
+  return count;
+}
+
+void Simulation::rebuild(const std::vector<char>* drop) {
   auto t0 = Clock::now();
   auto& P = w_.particles;
   const int n = static_cast<int>(P.size());
@@ -299,11 +312,11 @@ void Simulation::rebuild() {
   std::vector<char> keep(n, 1);
   bool any_removed = false;
   for (int i = 0; i < n; ++i) {
-    int sink = -2;
-    for (std::size_t s = 0; s < w_.sinks.size(); ++s)
-      if (w_.sinks[s].contains(P.x[i])) { sink = static_cast<int>(s); break; }
-    if (sink == -2 && !w_.domain.contains(P.x[i])) sink = -1;
-    if (sink != -2) {
+    int sink = drop && (*drop)[i] ? -2 : -3;  // -3: stays
+    for (std::size_t s = 0; sink == -3 && s < w_.sinks.size(); ++s)
+      if (w_.sinks[s].contains(P.x[i])) sink = static_cast<int>(s);
+    if (sink == -3 && !w_.domain.contains(P.x[i])) sink = -1;
+    if (sink != -3) {
       keep[i] = 0;
       any_removed = true;
       w_.removed.push_back({w_.time, P.id[i], P.mass[i], sink});
@@ -580,7 +593,8 @@ bool Simulation::run_until(const std::function<bool(const World&)>& done, double
   const std::int64_t max_steps = static_cast<std::int64_t>(std::llround(max_duration / dt));
   for (std::int64_t k = 0; k < max_steps; ++k) {
     step();
-    if ((k + 1) % check_every == 0 && done(w_)) return true;
+    // Checked on the global step count, so that a resumed run stops at the same step.
+    if (w_.step % check_every == 0 && done(w_)) return true;
   }
   return done(w_);
 }

@@ -49,6 +49,13 @@ class Simulation {
   int add_wall(Wall w);
   void add_sink(const SinkRegion& s) { w_.sinks.push_back(s); }
   std::vector<std::int64_t> add_particles(const std::vector<ParticleSpec>& specs);
+  // Removes the particles for which remove(world, slot) holds (recorded with sink index -2).
+  // Returns how many were removed.
+  std::size_t remove_particles(const std::function<bool(const World&, int)>& remove);
+
+  // Call after changing walls through mutable_world() (geometry, motion, hole, removal): the next
+  // step rebuilds the neighbour and wall-candidate lists.
+  void walls_changed() { w_.x_ref.clear(); prepared_ = false; }
 
   // --- running ---
   void step();
@@ -73,7 +80,7 @@ class Simulation {
  private:
   void prepare();
   void check_interactions() const;
-  void rebuild();
+  void rebuild(const std::vector<char>* drop = nullptr);
   void compute_forces(bool update_history);
   void pair_forces(bool periodic);
   void wall_forces();

@@ -41,7 +41,7 @@ struct RemovalRecord {
   double time;
   std::int64_t id;
   double mass;
-  int sink;  // index of the sink region, -1 = left the domain
+  int sink;  // index of the sink region, -1 = left the domain, -2 = removed on request
 };
 
 struct World {

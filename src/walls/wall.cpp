@@ -99,13 +99,14 @@ Wall make_cylinder(std::string name, Vec3 base_center, Vec3 axis, double radius,
   return w;
 }
 
-std::vector<Wall> make_box(const std::string& name, Vec3 lo, Vec3 hi, int material, bool open_top) {
+std::vector<Wall> make_box(const std::string& name, Vec3 lo, Vec3 hi, int material, bool open_top,
+                           bool open_bottom) {
   std::vector<Wall> walls;
   walls.push_back(make_plane(name + ".xlo", lo, {1, 0, 0}, material));
   walls.push_back(make_plane(name + ".xhi", hi, {-1, 0, 0}, material));
   walls.push_back(make_plane(name + ".ylo", lo, {0, 1, 0}, material));
   walls.push_back(make_plane(name + ".yhi", hi, {0, -1, 0}, material));
-  walls.push_back(make_plane(name + ".zlo", lo, {0, 0, 1}, material));
+  if (!open_bottom) walls.push_back(make_plane(name + ".zlo", lo, {0, 0, 1}, material));
   if (!open_top) walls.push_back(make_plane(name + ".zhi", hi, {0, 0, -1}, material));
   return walls;
 }

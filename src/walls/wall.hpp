@@ -73,7 +73,9 @@ Wall make_plane(std::string name, Vec3 point, Vec3 normal, int material);
 Wall make_plate(std::string name, Vec3 center, Vec3 normal, Vec3 axis_u, double half_u, double half_v,
                 int material);
 Wall make_cylinder(std::string name, Vec3 base_center, Vec3 axis, double radius, double length, int material);
-// Five or six inward-facing planes of an axis-aligned box; `open_top` leaves out z = hi.
-std::vector<Wall> make_box(const std::string& name, Vec3 lo, Vec3 hi, int material, bool open_top);
+// Up to six inward-facing planes of an axis-aligned box; `open_top` leaves out z = hi and
+// `open_bottom` z = lo (for a floor made of plates, as in the trapdoor box).
+std::vector<Wall> make_box(const std::string& name, Vec3 lo, Vec3 hi, int material, bool open_top,
+                           bool open_bottom = false);
 
 }  // namespace demcal

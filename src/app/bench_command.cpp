@@ -1,0 +1,76 @@
+// `demcal bench`: particle-steps per second on the standard scene (bench/standard_scene.hpp).
+// The settled packing is cached (as a checkpoint) so that repeated runs time the same state.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "app/commands.hpp"
+#include "bench/standard_scene.hpp"
+#include "io/checkpoint.hpp"
+
+namespace demcal::app {
+
+namespace {
+
+long peak_rss_kib() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+}  // namespace
+
+int bench_command(const BenchOptions& o) {
+  namespace fs = std::filesystem;
+  fs::create_directories(o.cache_dir);
+  char name[160];
+  std::snprintf(name, sizeof name, "standard_%s_n%lld_seed%u_settle%g.h5", o.three_d ? "3d" : "slab", o.particles, o.seed,
+                o.settle_time);
+  const std::string cache = (fs::path(o.cache_dir) / name).string();
+  Simulation sim;
+  if (fs::exists(cache)) {
+    sim = Simulation(io::read_checkpoint(cache));
+    std::printf("settled packing: %s (reused)\n", cache.c_str());
+  } else {
+    sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
+    if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
+    std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles, o.settle_time,
+                cache.c_str());
+    std::fflush(stdout);
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.run_for(o.settle_time);
+    std::printf("  settled in %.1f s wall, kinetic energy %.3g J\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), sim.kinetic_energy());
+    io::write_checkpoint(cache, sim.world());
+  }
+  sim.mutable_world().settings.threads = o.threads;
+  sim.step();  // warm up (and sets the thread count)
+  const PhaseTimes before = sim.phase_times();
+  const auto rebuilds0 = sim.world().rebuilds;
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_steps(o.steps);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const PhaseTimes& after = sim.phase_times();
+  const double nb = after.neighbour - before.neighbour, fo = after.force - before.force, in = after.integrate - before.integrate;
+  const double n = static_cast<double>(sim.world().particles.size());
+  const World& w = sim.world();
+  std::printf("scene: %zu spheres 1.8-3.0 mm, %s, E = 3e8 Pa, e = 0.2, mu = 0.4, mu_r = 0.3 (EPSD2), dt = %.4g s (0.2 t_R)\n",
+              w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
+  std::printf("threads: %d, timed steps: %lld, wall %.3f s\n", sim.threads(), o.steps, wall);
+  std::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
+  std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, other %.1f %%\n", 100 * nb / wall,
+              100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
+  std::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
+              static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);
+  std::printf("mean contacts per particle: %.3f (each pair counted for both, walls once)\n",
+              sim.contact_count() > 0 ? (2.0 * sim.contact_count()) / n : 0.0);
+  const long kib = peak_rss_kib();
+  std::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n, kib / 1024.0);
+  return 0;
+}
+
+}  // namespace demcal::app

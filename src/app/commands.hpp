@@ -1,0 +1,27 @@
+// The `demcal` subcommands. Each returns the process exit status.
+#pragma once
+#include <string>
+
+namespace demcal::app {
+
+struct RunOptions {
+  std::string config;      // empty: the embedded default job
+  std::string out_dir;     // empty: [output].directory of the config
+  bool resume = false;
+  int threads = 0;
+  bool quiet = false;
+};
+int run_command(const RunOptions& o);
+
+struct BenchOptions {
+  long long particles = 20000;
+  long long steps = 2000;
+  int threads = 0;
+  bool three_d = false;
+  std::string cache_dir = "out/bench-cache";
+  double settle_time = 0.25;
+  unsigned seed = 7;
+};
+int bench_command(const BenchOptions& o);
+
+}  // namespace demcal::app

@@ -1,0 +1,61 @@
+// demcal: calibration and inverse-parameter optimisation for granular DEM. This file only wires
+// the subcommands; each lives in its own file under src/app.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "app/commands.hpp"
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace demcal;
+  CLI::App app{
+      "demcal " DEMCAL_VERSION " - DEM calibration for granular soils.\n"
+      "Embedded DEM core: Hertz-Mindlin contacts with Coulomb friction and EPSD2 rolling resistance\n"
+      "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
+      "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(DEMCAL_VERSION));
+
+  app::RunOptions ro;
+  auto* run = app.add_subcommand("run", "Run a scene: the stages of a TOML config (or the embedded default job)");
+  run->add_option("config", ro.config, "Scene TOML file (omit for the embedded default job)")->check(CLI::ExistingFile);
+  run->add_option("-o,--out", ro.out_dir, "Output directory (default: [output].directory of the config)");
+  run->add_flag("--resume", ro.resume, "Continue from the checkpoint in the output directory");
+  run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")->check(CLI::NonNegativeNumber);
+  run->add_flag("-q,--quiet", ro.quiet, "Print only the summary");
+
+  app::BenchOptions bo;
+  auto* bench = app.add_subcommand(
+      "bench", "Throughput on the standard scene: spheres of 1.8-3.0 mm settled in a box, then timed steps");
+  bench->add_option("-n,--particles", bo.particles, "Number of spheres")->check(CLI::Range(10LL, 100000000LL));
+  bench->add_option("-s,--steps", bo.steps, "Timed steps")->check(CLI::Range(1LL, 100000000LL));
+  bench->add_option("-t,--threads", bo.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  bench->add_flag("--3d", bo.three_d, "A 3-D box instead of the quasi-2D slab 7.5 mm thick");
+  bench->add_option("--cache", bo.cache_dir, "Where settled packings are kept for reuse");
+  bench->add_option("--settle-time", bo.settle_time, "Simulated settling time before timing, s");
+
+  auto* models = app.add_subcommand("models", "List the contact models a config may name");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*run) return app::run_command(ro);
+    if (*bench) return app::bench_command(bo);
+    if (*models) {
+      for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
+      return 0;
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "demcal: input error: %s\n", e.what());
+    return 2;
+  } catch (const SimulationError& e) {
+    std::fprintf(stderr, "demcal: simulation stopped: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

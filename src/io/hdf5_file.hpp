@@ -1,0 +1,57 @@
+// A thin RAII layer over the HDF5 C API: files, groups, 1-D/2-D datasets of double, int and
+// int64, and scalar/string attributes. Every failure throws InputError naming the file and object.
+#pragma once
+#include <hdf5.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace demcal::io {
+
+class H5File {
+ public:
+  enum class Mode { Create, Read, ReadWrite };
+  H5File(const std::string& path, Mode mode);
+  ~H5File();
+  H5File(const H5File&) = delete;
+  H5File& operator=(const H5File&) = delete;
+
+  const std::string& path() const { return path_; }
+  bool exists(const std::string& name) const;
+  void create_group(const std::string& name);  // intermediate groups included
+
+  void write(const std::string& name, const std::vector<double>& v);
+  void write(const std::string& name, const std::vector<int>& v);
+  void write(const std::string& name, const std::vector<std::int64_t>& v);
+  void write(const std::string& name, const std::vector<Vec3>& v);  // n x 3
+  void write_bytes(const std::string& name, const std::string& bytes);
+
+  std::vector<double> read_doubles(const std::string& name) const;
+  std::vector<int> read_ints(const std::string& name) const;
+  std::vector<std::int64_t> read_int64s(const std::string& name) const;
+  std::vector<Vec3> read_vec3s(const std::string& name) const;
+  std::string read_bytes(const std::string& name) const;
+
+  void set_attr(const std::string& object, const std::string& key, double v);
+  void set_attr(const std::string& object, const std::string& key, std::int64_t v);
+  void set_attr(const std::string& object, const std::string& key, const std::string& v);
+  double attr_double(const std::string& object, const std::string& key) const;
+  std::int64_t attr_int64(const std::string& object, const std::string& key) const;
+  std::string attr_string(const std::string& object, const std::string& key) const;
+
+  void flush();
+
+ private:
+  void write_raw(const std::string& name, hid_t type, const void* data, int rank, const hsize_t* dims);
+  std::vector<hsize_t> dims_of(const std::string& name) const;
+  void read_raw(const std::string& name, hid_t type, void* data) const;
+  [[noreturn]] void fail(const std::string& what) const;
+
+  std::string path_;
+  hid_t file_ = -1;
+};
+
+}  // namespace demcal::io

@@ -1,0 +1,422 @@
+#include "io/scene_config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+
+namespace demcal::io {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Reads one TOML table, remembering which keys were asked for so that any other key is reported.
+class Reader {
+ public:
+  Reader(const toml::table& t, std::string where) : t_(t), where_(std::move(where)) {}
+
+  bool has(const std::string& k) {
+    used_.insert(k);
+    return t_.contains(k);
+  }
+  [[noreturn]] void fail(const std::string& k, const std::string& msg) const {
+    throw InputError(where_ + ", key '" + k + "': " + msg);
+  }
+  double number(const std::string& k, std::optional<double> def = {}, double lo = -INFINITY, double hi = INFINITY) {
+    used_.insert(k);
+    const toml::node* n = t_.get(k);
+    if (!n) {
+      if (!def) fail(k, "missing (expected a number)");
+      return *def;
+    }
+    auto v = n->value<double>();
+    if (!v) fail(k, "expected a number");
+    if (!(*v >= lo && *v <= hi)) fail(k, "value " + num(*v) + " is out of range [" + num(lo) + ", " + num(hi) + "]");
+    return *v;
+  }
+  long long integer(const std::string& k, long long def, long long lo, long long hi) {
+    used_.insert(k);
+    const toml::node* n = t_.get(k);
+    if (!n) return def;
+    auto v = n->value<long long>();
+    if (!v || !n->is_integer()) fail(k, "expected an integer");
+    if (*v < lo || *v > hi) fail(k, "value " + std::to_string(*v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return *v;
+  }
+  bool boolean(const std::string& k, bool def) {
+    used_.insert(k);
+    const toml::node* n = t_.get(k);
+    if (!n) return def;
+    auto v = n->value<bool>();
+    if (!v) fail(k, "expected true or false");
+    return *v;
+  }
+  std::string string(const std::string& k, std::optional<std::string> def = {}) {
+    used_.insert(k);
+    const toml::node* n = t_.get(k);
+    if (!n) {
+      if (!def) fail(k, "missing (expected a string)");
+      return *def;
+    }
+    auto v = n->value<std::string>();
+    if (!v) fail(k, "expected a string");
+    return *v;
+  }
+  std::vector<double> numbers(const std::string& k, std::size_t want = 0) {
+    used_.insert(k);
+    const toml::array* a = t_.get_as<toml::array>(k);
+    if (!a) fail(k, want ? "missing (expected an array of " + std::to_string(want) + " numbers)" : "missing (expected an array of numbers)");
+    std::vector<double> out;
+    for (const auto& e : *a) {
+      auto v = e.value<double>();
+      if (!v) fail(k, "every element must be a number");
+      out.push_back(*v);
+    }
+    if (want && out.size() != want) fail(k, "expected " + std::to_string(want) + " numbers, got " + std::to_string(out.size()));
+    return out;
+  }
+  Vec3 vec3(const std::string& k, std::optional<Vec3> def = {}) {
+    if (!has(k)) {
+      if (!def) fail(k, "missing (expected [x, y, z])");
+      return *def;
+    }
+    auto v = numbers(k, 3);
+    return {v[0], v[1], v[2]};
+  }
+  std::vector<std::string> strings(const std::string& k, std::size_t want) {
+    used_.insert(k);
+    const toml::array* a = t_.get_as<toml::array>(k);
+    if (!a || a->size() != want) fail(k, "expected an array of " + std::to_string(want) + " strings");
+    std::vector<std::string> out;
+    for (const auto& e : *a) {
+      auto v = e.value<std::string>();
+      if (!v) fail(k, "every element must be a string");
+      out.push_back(*v);
+    }
+    return out;
+  }
+  const toml::table* table(const std::string& k) {
+    used_.insert(k);
+    const toml::node* n = t_.get(k);
+    if (n && !n->is_table()) fail(k, "expected a table");
+    return n ? n->as_table() : nullptr;
+  }
+  const std::string& where() const { return where_; }
+  void finish() const {
+    for (const auto& [k, v] : t_) {
+      const std::string key(k.str());
+      if (!used_.count(key)) {
+        std::string allowed;
+        for (const auto& u : used_) allowed += (allowed.empty() ? "" : ", ") + u;
+        throw InputError(where_ + ": unknown key '" + key + "' (allowed here: " + allowed + ")");
+      }
+    }
+  }
+
+ private:
+  const toml::table& t_;
+  std::string where_;
+  std::set<std::string> used_;
+};
+
+std::vector<const toml::table*> array_of_tables(Reader& top, const toml::table& root, const std::string& key) {
+  top.has(key);
+  std::vector<const toml::table*> out;
+  const toml::node* n = root.get(key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) top.fail(key, "expected an array of tables, written [[" + key + "]]");
+  for (const auto& e : *a) {
+    if (!e.is_table()) top.fail(key, "expected an array of tables, written [[" + key + "]]");
+    out.push_back(e.as_table());
+  }
+  return out;
+}
+
+Vec3 unit_or_fail(Reader& r, const std::string& key, Vec3 v) {
+  const double n = norm(v);
+  if (!(n > 0)) r.fail(key, "must be a non-zero vector");
+  return (1.0 / n) * v;
+}
+
+InsertSpec parse_insert(Reader& r, const std::string& src) {
+  InsertSpec s;
+  s.material = r.string("material");
+  s.count = r.integer("count", 0, 0, 100'000'000);
+  s.solid_volume = r.number("solid_volume", 0.0, 0.0);
+  if ((s.count > 0) == (s.solid_volume > 0)) r.fail("count", "give exactly one of count > 0 or solid_volume > 0");
+  s.velocity = r.vec3("velocity", Vec3{});
+  s.attempts = static_cast<int>(r.integer("attempts", 2000, 1, 1'000'000));
+  if (const toml::table* d = r.table("diameter")) {
+    Reader dr(*d, r.where() + ".diameter");
+    s.sizes.d_min = dr.number("min", {}, 1e-9, 10.0);
+    s.sizes.d_max = dr.number("max", {}, 1e-9, 10.0);
+    if (s.sizes.d_max < s.sizes.d_min) dr.fail("max", "must be >= min");
+    dr.finish();
+  } else if (const toml::table* t = r.table("size_table")) {
+    Reader tr(*t, r.where() + ".size_table");
+    s.sizes.table_diameter = tr.numbers("diameter");
+    s.sizes.table_mass_fraction = tr.numbers("mass_fraction");
+    tr.finish();
+  } else {
+    r.fail("diameter", "missing: give diameter = {min, max} (uniform by number) or size_table = {diameter = [...], mass_fraction = [...]}");
+  }
+  s.sizes.validate(r.where());
+  const toml::table* g = r.table("region");
+  if (!g) r.fail("region", "missing: give region = {shape = \"box\", lo, hi} or {shape = \"cylinder\", center, radius, z}");
+  Reader gr(*g, r.where() + ".region");
+  const std::string shape = gr.string("shape", "box");
+  if (shape == "box") {
+    s.region.shape = RegionShape::Box;
+    s.region.lo = gr.vec3("lo");
+    s.region.hi = gr.vec3("hi");
+  } else if (shape == "cylinder") {
+    s.region.shape = RegionShape::Cylinder;
+    s.region.center = gr.vec3("center");
+    s.region.radius = gr.number("radius", {}, 1e-9);
+    auto z = gr.numbers("z", 2);
+    s.region.lo.z = z[0];
+    s.region.hi.z = z[1];
+  } else {
+    gr.fail("shape", "'" + shape + "' is not a region shape (expected box or cylinder)");
+  }
+  if (!(s.region.volume() > 0)) gr.fail("hi", "the region has no volume");
+  gr.finish();
+  (void)src;
+  return s;
+}
+
+}  // namespace
+
+Scene load_scene_text(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: " << e.description();
+    throw InputError(s.str());
+  }
+  Scene scene;
+  scene.source = source;
+  scene.text = text;
+  Reader top(root, source);
+  Simulation& sim = scene.sim;
+
+  // [simulation]
+  Settings st;
+  {
+    const toml::table* t = top.table("simulation");
+    static const toml::table empty;
+    Reader r(t ? *t : empty, source + " [simulation]");
+    scene.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long long>::max()));
+    find_contact_model(r.string("contact_model", "hertz_mindlin_epsd2"));
+    st.dt = r.number("dt", 0.0, 0.0, 1.0);
+    st.rayleigh_fraction = r.number("rayleigh_fraction", 0.2, 1e-6, 0.5);
+    st.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
+    st.skin = r.number("skin", 0.0, 0.0, 1.0);
+    st.threads = static_cast<int>(r.integer("threads", 0, 0, 1024));
+    st.max_overlap_fraction = r.number("max_overlap_fraction", 0.1, 1e-4, 1.0);
+    st.sort_every = static_cast<int>(r.integer("sort_every", 20, 0, 1'000'000));
+    r.finish();
+  }
+  sim.set_settings(st);
+  sim.mutable_world().rng.seed(scene.seed);
+
+  // [domain]
+  {
+    const toml::table* t = top.table("domain");
+    if (!t) top.fail("domain", "missing: give [domain] lo = [x, y, z], hi = [x, y, z]");
+    Reader r(*t, source + " [domain]");
+    Domain d;
+    d.lo = r.vec3("lo");
+    d.hi = r.vec3("hi");
+    if (r.has("periodic")) {
+      const toml::array* a = t->get_as<toml::array>("periodic");
+      if (!a || a->size() != 3) r.fail("periodic", "expected [bool, bool, bool]");
+      for (int k = 0; k < 3; ++k) {
+        auto b = (*a)[k].value<bool>();
+        if (!b) r.fail("periodic", "expected [bool, bool, bool]");
+        d.periodic[k] = *b;
+      }
+    }
+    r.finish();
+    try {
+      sim.set_domain(d);
+    } catch (const InputError& e) {
+      throw InputError(source + " [domain]: " + e.what());
+    }
+  }
+
+  // [[material]]
+  int k = 0;
+  for (const toml::table* t : array_of_tables(top, root, "material")) {
+    Reader r(*t, source + " [[material]] #" + std::to_string(++k));
+    Material m;
+    m.name = r.string("name");
+    m.youngs_modulus = r.number("youngs_modulus", {}, 1e3, 1e13);
+    m.poisson_ratio = r.number("poisson_ratio", {}, 0.0, 0.5);
+    m.density = r.number("density", {}, 1.0, 1e5);
+    r.finish();
+    sim.add_material(m);
+  }
+  if (k == 0) top.fail("material", "missing: give at least one [[material]]");
+
+  // [[interaction]]
+  k = 0;
+  for (const toml::table* t : array_of_tables(top, root, "interaction")) {
+    Reader r(*t, source + " [[interaction]] #" + std::to_string(++k));
+    auto names = r.strings("materials", 2);
+    Interaction in;
+    in.restitution = r.number("restitution", {}, 0.05 + 1e-12, 1.0);
+    in.friction = r.number("friction", {}, 0.0, 100.0);
+    in.rolling_friction = r.number("rolling_friction", 0.0, 0.0, 100.0);
+    in.tangential_damping = r.boolean("tangential_damping", true);
+    r.finish();
+    try {
+      sim.set_interaction(sim.material_index(names[0]), sim.material_index(names[1]), in);
+    } catch (const InputError& e) {
+      throw InputError(r.where() + ": " + e.what());
+    }
+  }
+
+  // [[wall]]
+  k = 0;
+  for (const toml::table* t : array_of_tables(top, root, "wall")) {
+    Reader r(*t, source + " [[wall]] #" + std::to_string(++k));
+    const std::string name = r.string("name");
+    const std::string type = r.string("type");
+    int mat;
+    try {
+      mat = sim.material_index(r.string("material"));
+    } catch (const InputError& e) {
+      r.fail("material", e.what());
+    }
+    std::vector<Wall> made;
+    if (type == "plane") {
+      made.push_back(make_plane(name, r.vec3("point"), unit_or_fail(r, "normal", r.vec3("normal")), mat));
+    } else if (type == "plate") {
+      Wall w = make_plate(name, r.vec3("center"), unit_or_fail(r, "normal", r.vec3("normal")),
+                          unit_or_fail(r, "axis_u", r.vec3("axis_u")), r.number("half_u", {}, 1e-9),
+                          r.number("half_v", {}, 1e-9), mat);
+      if (const toml::table* h = r.table("hole")) {
+        Reader hr(*h, r.where() + ".hole");
+        w.has_hole = true;
+        w.hole_center_u = hr.number("center_u", 0.0);
+        w.hole_center_v = hr.number("center_v", 0.0);
+        w.hole_half_u = hr.number("half_u", {}, 1e-9);
+        w.hole_half_v = hr.number("half_v", {}, 1e-9);
+        w.hole_open_time = hr.number("open_at", kNever, 0.0);
+        hr.finish();
+      }
+      made.push_back(w);
+    } else if (type == "cylinder") {
+      made.push_back(make_cylinder(name, r.vec3("base"), unit_or_fail(r, "axis", r.vec3("axis")),
+                                   r.number("radius", {}, 1e-9), r.number("length", {}, 1e-9), mat));
+    } else if (type == "box") {
+      made = make_box(name, r.vec3("lo"), r.vec3("hi"), mat, r.boolean("open_top", false),
+                      r.boolean("open_bottom", false));
+    } else {
+      r.fail("type", "'" + type + "' is not a wall type (expected plane, plate, cylinder or box)");
+    }
+    const Vec3 vel = r.vec3("velocity", Vec3{});
+    const double start = r.number("move_start", 0.0, 0.0), stop = r.number("move_stop", kNever, 0.0);
+    const double remove = r.number("remove_at", kNever, 0.0);
+    r.finish();
+    for (Wall& w : made) {
+      w.motion = {vel, start, stop};
+      w.remove_time = remove;
+      sim.add_wall(w);
+    }
+  }
+
+  // [[sink]]
+  k = 0;
+  for (const toml::table* t : array_of_tables(top, root, "sink")) {
+    Reader r(*t, source + " [[sink]] #" + std::to_string(++k));
+    sim.add_sink({r.string("name"), r.vec3("lo"), r.vec3("hi")});
+    r.finish();
+  }
+
+  // [[stage]]
+  k = 0;
+  auto wall_exists = [&](Reader& r, const std::string& name) {
+    for (const auto& w : sim.world().walls)
+      if (w.name == name) return;
+    std::string known;
+    for (const auto& w : sim.world().walls) known += (known.empty() ? "" : ", ") + w.name;
+    r.fail("wall", "no wall named '" + name + "' (walls: " + known + ")");
+  };
+  for (const toml::table* t : array_of_tables(top, root, "stage")) {
+    Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
+    Stage s;
+    s.name = r.string("name");
+    const std::string action = r.string("action");
+    if (action == "insert") {
+      s.action = StageAction::Insert;
+      s.insert = parse_insert(r, source);
+      try {
+        sim.material_index(s.insert.material);
+      } catch (const InputError& e) {
+        r.fail("material", e.what());
+      }
+    } else if (action == "settle") {
+      s.action = StageAction::Settle;
+      s.max_time = r.number("max_time", {}, 0.0);
+      s.min_time = r.number("min_time", 0.0, 0.0);
+      s.rest_velocity = r.number("rest_velocity", 2e-4, 0.0);
+    } else if (action == "run") {
+      s.action = StageAction::Run;
+      s.duration = r.number("duration", {}, 0.0);
+    } else if (action == "open_hole" || action == "remove_wall") {
+      s.action = action == "open_hole" ? StageAction::OpenHole : StageAction::RemoveWall;
+      s.wall = r.string("wall");
+      wall_exists(r, s.wall);
+    } else if (action == "move_wall") {
+      s.action = StageAction::MoveWall;
+      s.wall = r.string("wall");
+      wall_exists(r, s.wall);
+      s.velocity = r.vec3("velocity");
+      s.duration = r.number("duration", kNever, 0.0);
+    } else if (action == "delete_above") {
+      s.action = StageAction::DeleteAbove;
+      s.z = r.number("z");
+    } else {
+      r.fail("action", "'" + action + "' is not a stage action (expected insert, settle, run, open_hole, remove_wall, move_wall or delete_above)");
+    }
+    r.finish();
+    scene.stages.push_back(s);
+  }
+  if (scene.stages.empty()) top.fail("stage", "missing: give at least one [[stage]]");
+
+  // [output]
+  if (const toml::table* t = top.table("output")) {
+    Reader r(*t, source + " [output]");
+    scene.output.directory = r.string("directory", "out");
+    scene.output.snapshot_interval = r.number("snapshot_interval", 0.0, 0.0);
+    scene.output.contacts = r.boolean("contacts", false);
+    scene.output.checkpoint_interval = r.number("checkpoint_interval", 300.0, 1.0);
+    r.finish();
+  }
+  top.finish();
+  return scene;
+}
+
+Scene load_scene_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("config file '" + path + "': cannot open it");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_scene_text(ss.str(), path);
+}
+
+}  // namespace demcal::io

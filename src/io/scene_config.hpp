@@ -1,0 +1,63 @@
+// TOML scene files -> a ready Simulation and a list of named stages (the lab protocol). Validated
+// once here: an unknown key, a missing key or an out-of-range value is an InputError naming the
+// file, the table, the key, the value and what was expected. Everything inside is SI.
+//
+// Schema (see experiments/default/trapdoor_small.toml for a complete example):
+//   [simulation] seed, contact_model, dt, rayleigh_fraction, gravity, skin, threads,
+//                max_overlap_fraction, sort_every
+//   [domain]     lo, hi, periodic
+//   [[material]] name, youngs_modulus, poisson_ratio, density
+//   [[interaction]] materials = [a, b], restitution, friction, rolling_friction, tangential_damping
+//   [[wall]]     name, type = plane | plate | cylinder | box, material, geometry keys per type,
+//                velocity, move_start, move_stop, remove_at
+//   [[sink]]     name, lo, hi
+//   [[stage]]    name, action = insert | settle | run | open_hole | remove_wall | move_wall | delete_above
+//   [output]     directory, snapshot_interval, contacts, checkpoint_interval
+#pragma once
+#include <string>
+#include <vector>
+
+#include "sim/insertion.hpp"
+#include "sim/simulation.hpp"
+
+namespace demcal::io {
+
+enum class StageAction { Insert, Settle, Run, OpenHole, RemoveWall, MoveWall, DeleteAbove };
+
+struct Stage {
+  std::string name;
+  StageAction action = StageAction::Run;
+  InsertSpec insert;          // Insert
+  double duration = 0.0;      // Run; MoveWall: how long the motion lasts (inf = until removed)
+  double max_time = 1.0;      // Settle: give up after this much simulated time
+  double rest_velocity = 2e-4;  // Settle: done when the rms particle speed is below this, m/s
+  double min_time = 0.0;      // Settle: run at least this long
+  std::string wall;           // OpenHole, RemoveWall, MoveWall
+  Vec3 velocity{};            // MoveWall
+  double z = 0.0;             // DeleteAbove: particles whose centre is above z are removed
+};
+
+struct OutputSpec {
+  std::string directory = "out";
+  double snapshot_interval = 0.0;   // simulated seconds between snapshots (0: only after each stage)
+  bool contacts = false;            // contact lists in the snapshots
+  double checkpoint_interval = 300; // wall-clock seconds between checkpoints (and after each stage)
+};
+
+struct Scene {
+  std::string source;  // file name, or "<embedded default>"
+  std::string text;    // verbatim TOML
+  std::uint64_t seed = 1;
+  Simulation sim;
+  std::vector<Stage> stages;
+  OutputSpec output;
+};
+
+// Parses and validates; `source` is used in messages. Throws InputError.
+Scene load_scene_text(const std::string& text, const std::string& source);
+Scene load_scene_file(const std::string& path);
+
+// The embedded default job (a small quasi-2D trapdoor: fill, settle, strike off, open gate, drain).
+const std::string& default_scene_text();
+
+}  // namespace demcal::io

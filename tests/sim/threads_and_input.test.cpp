@@ -1,0 +1,184 @@
+// Same physics on 1 and 2 threads; bad input rejected with the stated messages; insertion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "sim/insertion.hpp"
+#include "support/scene.hpp"
+
+using namespace demcal;
+using namespace demcal::testing;
+
+namespace {
+
+// 600 spheres poured into a small box: a dense, many-contact scene.
+Simulation pour(int threads) {
+  Simulation s = make_sim({0.2, 0.4, 0.3}, 0.0, {0, 0, -9.81}, 0.05);
+  auto st = s.world().settings;
+  st.dt = 0.0;
+  st.threads = threads;
+  st.sort_every = 5;
+  s.set_settings(st);
+  for (Wall& w : make_box("box", {-0.02, -0.02, -0.05}, {0.02, 0.02, 0.05}, 0, true)) s.add_wall(w);
+  InsertSpec in;
+  in.material = "sand";
+  in.sizes = {1.8e-3, 3.0e-3, {}, {}};
+  in.region.lo = {-0.02, -0.02, -0.05};
+  in.region.hi = {0.02, 0.02, -0.01};
+  in.count = 600;
+  s.mutable_world().rng.seed(99);
+  insert_particles(s, in);
+  return s;
+}
+
+struct Stats {
+  double mean_z, max_dx;
+  long contacts;
+};
+
+}  // namespace
+
+TEST(Threads, OneAndTwoThreadsGiveTheSamePhysics) {
+  Simulation a = pour(1), b = pour(2);
+  // Short horizon: trajectories agree to round-off amplification only.
+  a.run_steps(2000);
+  b.run_steps(2000);
+  ASSERT_EQ(b.threads(), 2);
+  auto by_id = [](const Simulation& s) {
+    std::vector<Vec3> x(s.world().next_id);
+    for (std::size_t i = 0; i < s.world().particles.size(); ++i) x[s.world().particles.id[i]] = s.world().particles.x[i];
+    return x;
+  };
+  auto xa = by_id(a), xb = by_id(b);
+  double worst = 0;
+  for (std::size_t k = 0; k < xa.size(); ++k) worst = std::max(worst, norm(xa[k] - xb[k]));
+  EXPECT_LT(worst, 1e-9);  // metres, after 2,000 steps of a collapsing pile
+  // Long horizon: chaotic, so compare the statistics of the settled pile.
+  a.run_for(0.15);
+  b.run_for(0.15);
+  auto stats = [](const Simulation& s) {
+    double z = 0;
+    for (const auto& x : s.world().particles.x) z += x.z;
+    return Stats{z / s.world().particles.size(), 0, static_cast<long>(s.contact_count())};
+  };
+  const Stats sa = stats(a), sb = stats(b);
+  EXPECT_NEAR(sa.mean_z, sb.mean_z, 2e-4);  // 0.2 mm on a ~ 5 mm mean height above the floor
+  EXPECT_NEAR(double(sa.contacts) / sb.contacts, 1.0, 0.05);
+}
+
+TEST(Threads, TwoThreadRunsAreBitReproducible) {
+  Simulation a = pour(2), b = pour(2);
+  a.run_steps(3000);
+  b.run_steps(3000);
+  const auto& pa = a.world().particles;
+  const auto& pb = b.world().particles;
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.x[i].x, pb.x[i].x);
+    ASSERT_EQ(pa.omega[i].z, pb.omega[i].z);
+  }
+}
+
+namespace {
+
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(BadInput, NegativeRadius) {
+  Simulation s = make_sim({}, 1e-6);
+  const auto msg = error_of([&] { s.add_particles({{{0, 0, 0}, -1e-3, 0}}); });
+  EXPECT_TRUE(contains(msg, "radius -0.001 m must be a finite number > 0")) << msg;
+}
+
+TEST(BadInput, OverlappingParticles) {
+  Simulation s = make_sim({}, 1e-6);
+  s.add_particles({{{0, 0, 0}, 1e-3, 0}});
+  const auto msg = error_of([&] { s.add_particles({{{0.0005, 0, 0}, 1e-3, 0}}); });
+  EXPECT_TRUE(contains(msg, "overlapping particles: existing particle id 0 and new particle 0 overlap by 150 %")) << msg;
+}
+
+TEST(BadInput, TooLargeATimeStep) {
+  Simulation s = make_sim({}, 1e-4);  // 5 Rayleigh times of a 1.2 mm sphere
+  s.add_particles({{{0, 0, 0}, 1.2e-3, 0}});
+  const auto msg = error_of([&] { s.step(); });
+  EXPECT_TRUE(contains(msg, "time step 0.0001 s is 5.123 of the Rayleigh time 1.952e-05 s")) << msg;
+  EXPECT_TRUE(contains(msg, "the limit is 0.5")) << msg;
+}
+
+TEST(BadInput, UnknownMaterialAndMissingInteraction) {
+  Simulation s = make_sim({}, 1e-6);
+  EXPECT_EQ(error_of([&] { s.material_index("glass"); }), "unknown material 'glass' (defined: sand)");
+  const int steel = s.add_material({"steel", 2e11, 0.3, 7800});
+  s.add_wall(make_plane("floor", {0, 0, -0.01}, {0, 0, 1}, steel));
+  s.add_particles({{{0, 0, 0}, 1e-3, 0}});
+  const auto msg = error_of([&] { s.step(); });
+  EXPECT_TRUE(contains(msg, "no interaction is defined for materials 'sand' and 'steel'")) << msg;
+}
+
+TEST(Stability, ExplosionStopsWithStepParticlesAndCause) {
+  // Two spheres driven into each other at 50 m/s with a soft material and a large step.
+  Simulation s = make_sim({0.9, 0.4, 0.0}, 9e-6);
+  s.add_particles({{{-1.2e-3, 0, 0}, 1.2e-3, 0, {25, 0, 0}}, {{1.25e-3, 0, 0}, 1.2e-3, 0, {-25, 0, 0}}});
+  try {
+    s.run_steps(100);
+    FAIL() << "no error";
+  } catch (const SimulationError& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(contains(m, "unstable at step")) << m;
+    EXPECT_TRUE(contains(m, "particle id 0") || contains(m, "particle id 1")) << m;
+    EXPECT_TRUE(contains(m, "time step")) << m;
+    EXPECT_GT(e.step(), 0);
+  }
+}
+
+TEST(Insertion, PlacesTheRequestedCountWithoutOverlapInsideTheRegion) {
+  Simulation s = make_sim({}, 0.0, {0, 0, 0}, 0.05);
+  InsertSpec in;
+  in.material = "sand";
+  in.sizes = {1.8e-3, 3.0e-3, {}, {}};
+  in.region.lo = {-0.04, -0.004, 0};
+  in.region.hi = {0.04, 0.004, 0.045};
+  in.count = 800;
+  const InsertReport r = insert_particles(s, in);
+  EXPECT_EQ(r.placed, 800);
+  const auto& P = s.world().particles;
+  double mean_d = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    mean_d += 2 * P.radius[i] / P.size();
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(P.x[i][a] - P.radius[i], in.region.lo[a] - 1e-15);
+      EXPECT_LE(P.x[i][a] + P.radius[i], in.region.hi[a] + 1e-15);
+    }
+    for (std::size_t j = i + 1; j < P.size(); ++j) ASSERT_GE(norm(P.x[i] - P.x[j]), P.radius[i] + P.radius[j]);
+  }
+  EXPECT_NEAR(mean_d, 2.4e-3, 0.03e-3);  // uniform in [1.8, 3.0] mm: 3 standard errors
+  // Asking for far more than fits says so.
+  in.count = 100000;
+  const auto msg = error_of([&] { insert_particles(s, in); });
+  EXPECT_TRUE(contains(msg, "placed only")) << msg;
+}
+
+TEST(Insertion, SizeTableByMassFraction) {
+  // Two sizes with equal mass fractions: number ratio (d2/d1)^3 = 8 for d = 1 and 2 mm.
+  SizeDistribution d;
+  d.table_diameter = {1e-3, 2e-3};
+  d.table_mass_fraction = {0.5, 0.5};
+  d.validate("test");
+  std::mt19937_64 rng(1);
+  int small = 0;
+  const int n = 90000;
+  for (int k = 0; k < n; ++k) small += d.sample(rng) < 1.5e-3;
+  EXPECT_NEAR(double(small) / n, 8.0 / 9.0, 0.005);
+}

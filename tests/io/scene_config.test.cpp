@@ -1,0 +1,68 @@
+// Scene files: the embedded default parses and runs; mistakes are reported with file, key, value
+// and what was expected.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "io/scene_config.hpp"
+
+using namespace demcal;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    io::load_scene_text(text, "test.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const char* kMinimal = R"(
+[domain]
+lo = [0, 0, 0]
+hi = [0.1, 0.1, 0.1]
+[[material]]
+name = "sand"
+youngs_modulus = 3e8
+poisson_ratio = 0.3
+density = 2650
+[[interaction]]
+materials = ["sand", "sand"]
+restitution = 0.2
+friction = 0.4
+[[stage]]
+name = "wait"
+action = "run"
+duration = 0.001
+)";
+
+}  // namespace
+
+TEST(SceneConfig, EmbeddedDefaultParses) {
+  io::Scene s = io::load_scene_text(io::default_scene_text(), "default");
+  EXPECT_EQ(s.stages.size(), 6u);
+  EXPECT_EQ(s.stages.front().action, io::StageAction::Insert);
+  EXPECT_EQ(s.sim.world().walls.size(), 5u);  // 4 box planes (open top and bottom) + floor plate
+}
+
+TEST(SceneConfig, MinimalSceneParses) {
+  io::Scene s = io::load_scene_text(kMinimal, "test.toml");
+  EXPECT_EQ(s.sim.world().materials.size(), 1u);
+}
+
+TEST(SceneConfig, ErrorsNameFileKeyValueAndExpectation) {
+  std::string t = kMinimal;
+  EXPECT_EQ(error_of(t + "[output]\ncolour = 1\n"),
+            "test.toml [output]: unknown key 'colour' (allowed here: checkpoint_interval, contacts, directory, snapshot_interval)");
+  std::string bad = t;
+  bad.replace(bad.find("poisson_ratio = 0.3"), 19, "poisson_ratio = 0.7");
+  EXPECT_EQ(error_of(bad), "test.toml [[material]] #1, key 'poisson_ratio': value 0.7 is out of range [0, 0.5]");
+  bad = t;
+  bad.replace(bad.find("[\"sand\", \"sand\"]"), 16, "[\"sand\", \"glass\"]");
+  EXPECT_EQ(error_of(bad), "test.toml [[interaction]] #1: unknown material 'glass' (defined: sand)");
+  bad = t;
+  bad.replace(bad.find("action = \"run\""), 14, "action = \"jump\"");
+  EXPECT_NE(error_of(bad).find("key 'action': 'jump' is not a stage action"), std::string::npos);
+  EXPECT_NE(error_of("[domain\n").find("test.toml:1:"), std::string::npos);
+}

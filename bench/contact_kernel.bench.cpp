@@ -14,7 +14,8 @@ static void BM_HertzMindlinEpsd2(benchmark::State& state) {
   const double r = 1.2e-3, mass = 1.918131e-5;
   double overlap = 1e-5;
   for (auto _ : state) {
-    const ContactGeometry g = pair_geometry({0, 0, 1}, overlap, r, r, mass, mass, {0.01, 0, -0.01}, {0, 0, 0},
+    const PairScales sc = pair_scales(2 * r - overlap, r, r, mass, mass);
+    const ContactGeometry g = pair_geometry({0, 0, 1}, overlap, sc.r_eff, sc.m_eff, r, r, {0.01, 0, -0.01}, {0, 0, 0},
                                             {0, 3, 0}, {0, 0, 1});
     ContactResult c = hertz_mindlin_epsd2(g, law, 3e-6, h);
     benchmark::DoNotOptimize(c);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "sim/insertion.hpp"
+
 namespace demcal::bench {
 
 Simulation make_standard_scene(const StandardScene& s) {
@@ -16,13 +18,9 @@ Simulation make_standard_scene(const StandardScene& s) {
     wx = 0.300;
     wy = 0.0075;
   }
-  // Lattice: spacing a in x and y, staggered layers; height follows from the count.
-  const double a = 1.04 * dmax;
-  const int nx = static_cast<int>(std::floor((wx - dmax) / a)) + 1;
-  const int ny = std::max(1, static_cast<int>(std::floor((wy - dmax) / a)) + 1);
-  const long long per_layer = static_cast<long long>(nx) * ny;
-  const long long layers = (s.particles + per_layer - 1) / per_layer;
-  const double height = (layers + 1) * a;
+  // Random non-overlapping insertion at a solid fraction of 0.3 (as LIGGGHTS insert/pack in the
+  // anchor deck); the spheres then fall and settle. A lattice would stack into columns instead.
+  const double height = s.particles * mean_volume / (0.3 * wx * wy);
 
   Simulation sim;
   Domain d;
@@ -35,23 +33,14 @@ Simulation make_standard_scene(const StandardScene& s) {
   const int sand = sim.add_material({"sand", 3e8, 0.3, 2650.0});
   sim.set_interaction(sand, sand, {0.2, 0.4, 0.3, true});
   for (Wall& w : make_box("box", {-0.5 * wx, 0, 0}, {0.5 * wx, wy, height}, sand, true)) sim.add_wall(w);
-
-  std::mt19937_64 rng(s.seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<ParticleSpec> specs;
-  const double yspan = wy - dmax, y0 = 0.5 * dmax;
-  for (long long k = 0; k < s.particles; ++k) {
-    const long long layer = k / per_layer, in = k % per_layer;
-    const int ix = static_cast<int>(in % nx), iy = static_cast<int>(in / nx);
-    const double r = 0.5 * (dmin + (dmax - dmin) * u(rng));
-    const double jitter = 0.01 * a * (u(rng) - 0.5);
-    double x = -0.5 * wx + 0.5 * dmax + ix * a + (layer % 2 ? 0.25 * a : 0.0) + jitter;
-    x = std::min(x, 0.5 * wx - 0.5 * dmax);
-    const double y = ny == 1 ? 0.5 * wy : y0 + (yspan * iy) / std::max(1, ny - 1);
-    const double z = 0.5 * dmax + 0.001 + layer * a;
-    specs.push_back({{x, y, z}, r, sand, {0, 0, 0}, {}});
-  }
-  sim.add_particles(specs);
+  sim.mutable_world().rng.seed(s.seed);
+  InsertSpec in;
+  in.material = "sand";
+  in.sizes = {dmin, dmax, {}, {}};
+  in.region.lo = {-0.5 * wx, 0, 0};
+  in.region.hi = {0.5 * wx, wy, height};
+  in.count = s.particles;
+  insert_particles(sim, in);
   return sim;
 }
 

@@ -9,6 +9,7 @@
 
 #include "app/commands.hpp"
 #include "bench/standard_scene.hpp"
+#include "core/error.hpp"
 #include "io/checkpoint.hpp"
 
 namespace demcal::app {
@@ -32,10 +33,17 @@ int bench_command(const BenchOptions& o) {
                 o.settle_time);
   const std::string cache = (fs::path(o.cache_dir) / name).string();
   Simulation sim;
+  bool have = false;
   if (fs::exists(cache)) {
-    sim = Simulation(io::read_checkpoint(cache));
-    std::printf("settled packing: %s (reused)\n", cache.c_str());
-  } else {
+    try {
+      sim = Simulation(io::read_checkpoint(cache));
+      have = true;
+      std::printf("settled packing: %s (reused)\n", cache.c_str());
+    } catch (const InputError& e) {
+      std::printf("cached packing not usable (%s); making it again\n", e.what());
+    }
+  }
+  if (!have) {
     sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
     if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
     std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles, o.settle_time,
@@ -66,8 +74,10 @@ int bench_command(const BenchOptions& o) {
               100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
   std::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
               static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);
-  std::printf("mean contacts per particle: %.3f (each pair counted for both, walls once)\n",
-              sim.contact_count() > 0 ? (2.0 * sim.contact_count()) / n : 0.0);
+  const double pair_c = static_cast<double>(sim.pair_contact_count());
+  const double wall_c = static_cast<double>(sim.contact_count()) - pair_c;
+  std::printf("mean contacts per particle: %.3f (coordination: particle-particle %.3f + wall %.3f)\n",
+              (2.0 * pair_c + wall_c) / n, 2.0 * pair_c / n, wall_c / n);
   const long kib = peak_rss_kib();
   std::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n, kib / 1024.0);
   return 0;

@@ -16,14 +16,25 @@ struct ContactGeometry {
   Vec3 omega_rel;       // relative rotation rate used by the rolling law (not yet projected)
 };
 
+// 1/r, R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j) from a single division (the hot
+// loop's most expensive arithmetic); r is the centre distance.
+struct PairScales {
+  double inv_r, r_eff, m_eff;
+};
+inline PairScales pair_scales(double r, double ri, double rj, double mi, double mj) {
+  const double rs = ri + rj, ms = mi + mj;
+  const double inv = 1.0 / (r * rs * ms);
+  return {inv * rs * ms, ri * rj * (r * ms) * inv, mi * mj * (r * rs) * inv};
+}
+
 // Pair of spheres: arms c_i = R_i - delta/2, c_j = R_j - delta/2; omega_rel = w_i - w_j.
-inline ContactGeometry pair_geometry(const Vec3& n, double overlap, double ri, double rj, double mi, double mj,
+inline ContactGeometry pair_geometry(const Vec3& n, double overlap, double r_eff, double m_eff, double ri, double rj,
                                      const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj) {
   ContactGeometry g;
   g.n = n;
   g.overlap = overlap;
-  g.r_eff = ri * rj / (ri + rj);
-  g.m_eff = mi * mj / (mi + mj);
+  g.r_eff = r_eff;
+  g.m_eff = m_eff;
   const Vec3 vr = vi - vj;
   g.v_n = dot(vr, n);
   const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;

@@ -12,7 +12,7 @@ namespace demcal::io {
 namespace {
 
 constexpr const char* kFormat = "demcal-checkpoint";
-constexpr std::int64_t kFormatVersion = 1;
+constexpr std::int64_t kFormatVersion = 2;  // 2: per-pair touching flags
 
 std::vector<Vec3> springs(const std::vector<ContactHistory>& h) {
   std::vector<Vec3> v(h.size());
@@ -129,6 +129,7 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
     f.write("/pairs/spring", springs(w.pairs.history));
     f.write("/pairs/rolling_torque", rolls(w.pairs.history));
     f.write("/pairs/shift", w.pairs.shift);
+    f.write("/pairs/touching", std::vector<int>(w.pairs.touching.begin(), w.pairs.touching.end()));
 
     // Walls.
     std::string wall_names;
@@ -139,6 +140,7 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
       f.write(g + "/spring", springs(w.wall_history[k]));
       f.write(g + "/rolling_torque", rolls(w.wall_history[k]));
       f.write(g + "/candidates", w.wall_candidates[k]);
+      f.write(g + "/touching", std::vector<int>(w.wall_touching[k].begin(), w.wall_touching[k].end()));
       f.write(g + "/offset_ref", std::vector<Vec3>{w.wall_offset_ref[k]});
     }
     f.write_bytes("/walls/names", wall_names);
@@ -241,6 +243,10 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   w.pairs.partner = f.read_ints("/pairs/partner");
   w.pairs.history = join(f.read_vec3s("/pairs/spring"), f.read_vec3s("/pairs/rolling_torque"));
   w.pairs.shift = f.read_vec3s("/pairs/shift");
+  {
+    const auto t = f.read_ints("/pairs/touching");
+    w.pairs.touching.assign(t.begin(), t.end());
+  }
 
   const auto wall_names = lines(f.read_bytes("/walls/names"));
   for (std::size_t k = 0; k < wall_names.size(); ++k) {
@@ -248,6 +254,10 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
     w.walls.push_back(wall_from(f.read_doubles(g + "/definition"), wall_names[k]));
     w.wall_history.push_back(join(f.read_vec3s(g + "/spring"), f.read_vec3s(g + "/rolling_torque")));
     w.wall_candidates.push_back(f.read_ints(g + "/candidates"));
+    {
+      const auto t = f.read_ints(g + "/touching");
+      w.wall_touching.emplace_back(t.begin(), t.end());
+    }
     w.wall_offset_ref.push_back(f.read_vec3s(g + "/offset_ref").at(0));
   }
   const auto sinks = f.read_doubles("/sinks/boxes");

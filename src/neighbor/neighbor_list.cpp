@@ -127,6 +127,7 @@ void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radi
   const std::size_t total = out.offset[np];
   out.partner.resize(total);
   out.history.assign(total, ContactHistory{});
+  out.touching.assign(total, 0);
   out.shift.assign(periodic ? total : 0, Vec3{});
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < np; ++i) {
@@ -156,7 +157,7 @@ void carry_history(const PairList& old, const std::vector<int>& old_of_new, Pair
   auto find = [&](int a, int b) -> const ContactHistory* {
     if (a >= old_rows || b >= old_rows) return nullptr;
     for (int k = old.offset[a]; k < old.offset[a + 1]; ++k)
-      if (old.partner[k] == b) return &old.history[k];
+      if (old.partner[k] == b) return old.touching[k] ? &old.history[k] : nullptr;
     return nullptr;
   };
 #pragma omp parallel for schedule(static)
@@ -165,9 +166,13 @@ void carry_history(const PairList& old, const std::vector<int>& old_of_new, Pair
     for (int k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
       const int oj = old_of_new[fresh.partner[k]];
       if (oi < oj) {
-        if (const ContactHistory* h = find(oi, oj)) fresh.history[k] = *h;
+        if (const ContactHistory* h = find(oi, oj)) {
+          fresh.history[k] = *h;
+          fresh.touching[k] = 1;
+        }
       } else if (const ContactHistory* h = find(oj, oi)) {
         fresh.history[k] = {-h->spring, -h->rolling_torque};
+        fresh.touching[k] = 1;
       }
     }
   }

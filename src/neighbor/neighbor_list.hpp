@@ -4,6 +4,7 @@
 // lives beside the list (one entry per stored pair) and is carried across rebuilds, also across
 // permutations of the particle slots (spatial sorting, removal).
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include "contact/contact_law.hpp"
@@ -15,11 +16,12 @@ namespace demcal {
 struct PairList {
   std::vector<int> offset;                 // size n + 1; pairs of i are [offset[i], offset[i+1])
   std::vector<int> partner;                // j > i
-  std::vector<ContactHistory> history;     // per stored pair
+  std::vector<ContactHistory> history;     // per stored pair; meaningful only where touching = 1
+  std::vector<std::uint8_t> touching;      // 1 if the pair overlapped at the last force pass
   std::vector<Vec3> shift;                 // periodic image shift added to x_i - x_j (empty if no periodic axis)
 
   std::size_t pairs() const { return partner.size(); }
-  void clear() { offset.assign(1, 0); partner.clear(); history.clear(); shift.clear(); }
+  void clear() { offset.assign(1, 0); partner.clear(); history.clear(); touching.clear(); shift.clear(); }
 };
 
 class CellGrid {

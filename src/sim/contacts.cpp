@@ -20,8 +20,9 @@ std::vector<ContactRecord> collect_contacts(const World& w) {
       if (!L.shift.empty()) d += L.shift[k];
       const double r = norm(d), overlap = P.radius[i] + P.radius[j] - r;
       if (overlap <= 0.0) continue;
-      const Vec3 n = (1.0 / r) * d;
-      const ContactGeometry g = pair_geometry(n, overlap, P.radius[i], P.radius[j], P.mass[i], P.mass[j], P.v[i], P.v[j],
+      const PairScales sc = pair_scales(r, P.radius[i], P.radius[j], P.mass[i], P.mass[j]);
+      const Vec3 n = sc.inv_r * d;
+      const ContactGeometry g = pair_geometry(n, overlap, sc.r_eff, sc.m_eff, P.radius[i], P.radius[j], P.v[i], P.v[j],
                                               P.omega[i], P.omega[j]);
       const double fn = hertz_normal(g, w.pair_law[P.material[i] * nm + P.material[j]]).force;
       out.push_back({P.id[i], P.id[j], fn, overlap, P.x[i] - (P.radius[i] - 0.5 * overlap) * n, n});

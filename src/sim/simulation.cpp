@@ -112,6 +112,7 @@ int Simulation::add_wall(Wall w) {
   }
   w_.walls.push_back(std::move(w));
   w_.wall_history.emplace_back(w_.particles.size());
+  w_.wall_touching.emplace_back(w_.particles.size(), 0);
   w_.wall_candidates.emplace_back();
   w_.wall_offset_ref.push_back(w_.walls.back().motion.displacement(w_.time));
   w_.forces_valid = false;
@@ -192,6 +193,7 @@ std::vector<std::int64_t> Simulation::add_particles(const std::vector<ParticleSp
     ids.push_back(P.id[i]);
   }
   for (auto& h : w_.wall_history) h.resize(P.size());
+  for (auto& f : w_.wall_touching) f.resize(P.size(), 0);
   w_.forces_valid = false;
   w_.x_ref.clear();  // forces a rebuild
   prepared_ = false;
@@ -266,6 +268,7 @@ void Simulation::prepare() {
     }
   queued_.resize(threads_);
   worst_.resize(threads_);
+  touch_scratch_.resize(threads_);
   if (w_.x_ref.size() != w_.particles.size()) rebuild();
   else set_chunks();
   prepared_ = true;
@@ -341,6 +344,7 @@ void Simulation::rebuild(const std::vector<char>* drop) {
   if (!old_of_new.empty()) {
     P.for_each_array([&](auto& a) { permute(a, old_of_new); });
     for (auto& h : w_.wall_history) permute(h, old_of_new);
+    for (auto& f : w_.wall_touching) permute(f, old_of_new);
   }
   // 2. Fresh list from the current positions; history carried over.
   grid.build(P.x, w_.domain, cutoff);
@@ -394,30 +398,48 @@ void Simulation::pair_forces(bool periodic) {
       P.force[i] = P.mass[i] * g;
       P.torque[i] = {};
     }
+    const double overlap_limit = w_.settings.max_overlap_fraction;
+    std::int64_t touching = 0;
+    auto& touch_list = touch_scratch_[t];
     for (int i = lo; i < hi; ++i) {
       const Vec3 xi = P.x[i], vi = P.v[i], wi = P.omega[i];
       const double ri = P.radius[i], mi = P.mass[i];
       const int mati = P.material[i];
+      const int row0 = L.offset[i], row1 = L.offset[i + 1];
+      // Pass 1, branch-free: which pairs of this row overlap. The history of a pair is reset when
+      // it starts touching again (the same as resetting it when it separates, as LIGGGHTS does
+      // for walls); the flag records who touched at this pass.
+      if (touch_list.size() < static_cast<std::size_t>(row1 - row0)) touch_list.resize(row1 - row0);
+      int m = 0;
+      for (int k = row0; k < row1; ++k) {
+        Vec3 d = xi - P.x[L.partner[k]];
+        if (periodic) d += L.shift[k];
+        const double rsum = ri + P.radius[L.partner[k]];
+        const bool now = norm2(d) < rsum * rsum;
+        touch_list[m] = 2 * k + L.touching[k];
+        L.touching[k] = now;
+        m += now;
+      }
+      touching += m;
+      // Pass 2: the contact law on the touching pairs only.
       Vec3 fi{}, ti{};
-      for (int k = L.offset[i]; k < L.offset[i + 1]; ++k) {
+      for (int q = 0; q < m; ++q) {
+        const int k = touch_list[q] >> 1;
         const int j = L.partner[k];
+        ContactHistory& h = L.history[k];
+        if (!(touch_list[q] & 1)) h = ContactHistory{};  // a new contact starts with no memory
         Vec3 d = xi - P.x[j];
         if (periodic) d += L.shift[k];
         const double rj = P.radius[j];
-        const double rsum = ri + rj;
-        const double r2 = norm2(d);
-        ContactHistory& h = L.history[k];
-        if (r2 >= rsum * rsum) {
-          h = ContactHistory{};  // separated: the contact's memory ends (see DESIGN note in README)
-          continue;
+        const double r = std::sqrt(norm2(d));
+        const double overlap = ri + rj - r;
+        if (overlap > overlap_limit * std::min(ri, rj)) {  // rare: record the worst for the error
+          const double ratio = overlap / std::min(ri, rj);
+          if (ratio > worst.ratio) worst = {ratio, i, j, false};
         }
-        ++contacts;
-        const double r = std::sqrt(r2);
-        const double overlap = rsum - r;
-        const double ratio = overlap / std::min(ri, rj);
-        if (ratio > worst.ratio) worst = {ratio, i, j, false};
-        const Vec3 n = (1.0 / r) * d;
-        const ContactGeometry geo = pair_geometry(n, overlap, ri, rj, mi, P.mass[j], vi, P.v[j], wi, P.omega[j]);
+        const PairScales sc = pair_scales(r, ri, rj, mi, P.mass[j]);
+        const Vec3 n = sc.inv_r * d;
+        const ContactGeometry geo = pair_geometry(n, overlap, sc.r_eff, sc.m_eff, ri, rj, vi, P.v[j], wi, P.omega[j]);
         const PairLaw& law = single_material ? law0 : w_.pair_law[mati * nmat + P.material[j]];
         const ContactResult c = hertz_mindlin_epsd2(geo, law, dt, h);
         const Vec3 nxft = cross(n, c.tangential);
@@ -435,12 +457,14 @@ void Simulation::pair_forces(bool periodic) {
       P.torque[i] += ti;
     }
     worst_[t] = worst;
+    contacts += touching;
   }
   for (const auto& queue : queued_)
     for (const auto& q : queue) {
       P.force[q.j] += q.f;
       P.torque[q.j] += q.t;
     }
+  last_pair_contacts_ = contacts;
   last_contacts_ = contacts;
 }
 
@@ -448,51 +472,76 @@ void Simulation::wall_forces() {
   auto& P = w_.particles;
   const double dt = w_.dt;
   const int nmat = w_.material_count();
-  for (std::size_t k = 0; k < w_.walls.size(); ++k) {
-    const Wall& wall = w_.walls[k];
-    if (!wall.active(w_.time)) continue;
-    const Vec3 off = wall.motion.displacement(w_.time);
-    const Vec3 vw = wall.motion.velocity_at(w_.time);
-    const bool open = wall.hole_open(w_.time);
-    const auto& cand = w_.wall_candidates[k];
-    auto& hist = w_.wall_history[k];
-    const int nc = static_cast<int>(cand.size());
-    std::int64_t contacts = 0;
-    Worst worst;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : contacts)
-    for (int q = 0; q < nc; ++q) {
-      const int i = cand[q];
-      const double ri = P.radius[i];
-      const WallTouch touch = wall_touch(wall, off, open, P.x[i], ri);
-      ContactHistory& h = hist[i];
-      if (touch.overlap <= 0.0) {
-        h = ContactHistory{};  // LIGGGHTS primitive walls also reset at separation
-        continue;
+  const double limit = w_.settings.max_overlap_fraction;
+  std::int64_t contacts = 0;
+  Worst worst;
+#pragma omp parallel num_threads(threads_) reduction(+ : contacts)
+  {
+    auto& list = touch_scratch_[omp_get_thread_num()];
+    std::vector<WallTouch> touches;
+    for (std::size_t k = 0; k < w_.walls.size(); ++k) {
+      const Wall& wall = w_.walls[k];
+      if (!wall.active(w_.time)) continue;
+      const Vec3 off = wall.motion.displacement(w_.time);
+      const Vec3 vw = wall.motion.velocity_at(w_.time);
+      const bool open = wall.hole_open(w_.time);
+      const auto& cand = w_.wall_candidates[k];
+      auto& hist = w_.wall_history[k];
+      auto& flag = w_.wall_touching[k];
+      const int nc = static_cast<int>(cand.size());
+      // This thread's share of the candidates (distinct particles: no races).
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+      const int q0 = static_cast<int>(static_cast<long long>(nc) * t / nt);
+      const int q1 = static_cast<int>(static_cast<long long>(nc) * (t + 1) / nt);
+      if (list.size() < static_cast<std::size_t>(q1 - q0)) list.resize(q1 - q0);
+      touches.resize(std::max<std::size_t>(touches.size(), q1 - q0));
+      // Pass 1, branch-free: who touches; a contact that starts again starts with no memory
+      // (LIGGGHTS primitive walls reset the history at separation: the same thing).
+      int m = 0;
+      for (int q = q0; q < q1; ++q) {
+        const int i = cand[q];
+        const WallTouch tw = wall_touch(wall, off, open, P.x[i], P.radius[i]);
+        const bool now = tw.overlap > 0.0;
+        list[m] = 2 * i + flag[i];
+        touches[m] = tw;
+        flag[i] = now;
+        m += now;
       }
-      ++contacts;
-      const double ratio = touch.overlap / ri;
-      if (ratio > w_.settings.max_overlap_fraction) {
-#pragma omp critical
-        if (ratio > worst.ratio) worst = {ratio, i, static_cast<int>(k), true};
+      contacts += m;
+      for (int e = 0; e < m; ++e) {
+        const int i = list[e] >> 1;
+        ContactHistory& h = hist[i];
+        if (!(list[e] & 1)) h = ContactHistory{};
+        const WallTouch& tw = touches[e];
+        const double ri = P.radius[i];
+        if (tw.overlap > limit * ri) {
+#pragma omp critical(demcal_wall_worst)
+          if (tw.overlap / ri > worst.ratio) worst = {tw.overlap / ri, i, static_cast<int>(k), true};
+        }
+        const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
+        const ContactResult c = hertz_mindlin_epsd2(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
+        P.force[i] += c.force_i;
+        P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, c.tangential) + c.rolling;
       }
-      const ContactGeometry geo = wall_geometry(touch.n, touch.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
-      const ContactResult c = hertz_mindlin_epsd2(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
-      P.force[i] += c.force_i;
-      P.torque[i] -= lever_arm(ri, touch.overlap) * cross(touch.n, c.tangential) + c.rolling;
+#pragma omp barrier
     }
-    last_contacts_ += contacts;
-    if (worst.i >= 0) overlap_failure(worst.i, worst.j, true, worst.ratio);
   }
+  last_contacts_ += contacts;
+  if (worst.i >= 0) overlap_failure(worst.i, worst.j, true, worst.ratio);
 }
 
 void Simulation::compute_forces(bool update_history) {
   auto t0 = Clock::now();
   // The set-up pass (forces for a state whose forces are unknown) must not advance any history.
   std::vector<ContactHistory> saved_pairs;
+  std::vector<std::uint8_t> saved_touching;
   std::vector<std::vector<ContactHistory>> saved_walls;
+  std::vector<std::vector<std::uint8_t>> saved_wall_touching;
   if (!update_history) {
     saved_pairs = w_.pairs.history;
+    saved_touching = w_.pairs.touching;
     saved_walls = w_.wall_history;
+    saved_wall_touching = w_.wall_touching;
   }
   pair_forces(w_.domain.any_periodic());
   for (const auto& wv : worst_)
@@ -500,7 +549,9 @@ void Simulation::compute_forces(bool update_history) {
   wall_forces();
   if (!update_history) {
     w_.pairs.history.swap(saved_pairs);
+    w_.pairs.touching.swap(saved_touching);
     w_.wall_history.swap(saved_walls);
+    w_.wall_touching.swap(saved_wall_touching);
   }
   w_.forces_valid = true;
   times_.force += seconds_since(t0);

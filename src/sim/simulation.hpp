@@ -74,6 +74,7 @@ class Simulation {
   double kinetic_energy() const;         // translational + rotational, J
   double max_speed() const;
   std::int64_t contact_count() const;    // pair + wall contacts with overlap > 0 at the last force pass
+  std::int64_t pair_contact_count() const { return last_pair_contacts_; }
   const PhaseTimes& phase_times() const { return times_; }
   int threads() const { return threads_; }
 
@@ -102,7 +103,9 @@ class Simulation {
   std::vector<int> chunk_;  // thread t owns slots [chunk_[t], chunk_[t+1])
   std::vector<std::vector<Queued>> queued_;
   std::vector<Worst> worst_;
+  std::vector<std::vector<int>> touch_scratch_;  // per thread: the touching pairs of one row
   std::int64_t last_contacts_ = 0;
+  std::int64_t last_pair_contacts_ = 0;
   int threads_ = 1;
   bool prepared_ = false;
   PhaseTimes times_;

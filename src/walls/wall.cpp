@@ -9,58 +9,7 @@ namespace {
 
 Vec3 unit(Vec3 a) { return (1.0 / norm(a)) * a; }
 
-WallTouch from_closest_point(const Vec3& c, const Vec3& q, double r, const Vec3& fallback_normal) {
-  const Vec3 d = c - q;
-  const double dist = norm(d);
-  if (dist <= 0.0) return {fallback_normal, r};
-  return {(1.0 / dist) * d, r - dist};
-}
-
 }  // namespace
-
-WallTouch wall_touch(const Wall& w, const Vec3& offset, bool hole_open, const Vec3& c, double r) {
-  const Vec3 p = w.point + offset;
-  switch (w.kind) {
-    case WallKind::Plane: {
-      const double d = dot(c - p, w.normal);
-      return {w.normal, r - d};
-    }
-    case WallKind::Plate: {
-      const Vec3 rel = c - p;
-      const Vec3 v_axis = cross(w.normal, w.axis_u);
-      double cu = std::clamp(dot(rel, w.axis_u), -w.half_u, w.half_u);
-      double cv = std::clamp(dot(rel, v_axis), -w.half_v, w.half_v);
-      if (hole_open) {
-        const double lo_u = w.hole_center_u - w.hole_half_u, hi_u = w.hole_center_u + w.hole_half_u;
-        const double lo_v = w.hole_center_v - w.hole_half_v, hi_v = w.hole_center_v + w.hole_half_v;
-        if (cu > lo_u && cu < hi_u && cv > lo_v && cv < hi_v) {
-          // Inside the opening: the nearest solid point lies on the hole's rim.
-          const double to_lo_u = cu - lo_u, to_hi_u = hi_u - cu, to_lo_v = cv - lo_v, to_hi_v = hi_v - cv;
-          const double m = std::min({to_lo_u, to_hi_u, to_lo_v, to_hi_v});
-          if (m == to_lo_u) cu = lo_u;
-          else if (m == to_hi_u) cu = hi_u;
-          else if (m == to_lo_v) cv = lo_v;
-          else cv = hi_v;
-        }
-      }
-      const Vec3 q = p + cu * w.axis_u + cv * v_axis;
-      const Vec3 side = dot(rel, w.normal) >= 0.0 ? w.normal : -w.normal;
-      return from_closest_point(c, q, r, side);
-    }
-    case WallKind::Cylinder: {
-      const Vec3 rel = c - p;
-      const double h = dot(rel, w.normal);
-      const Vec3 radial = rel - h * w.normal;
-      const double rr = norm(radial);
-      if (rr <= 0.0) return {w.normal, -kNever};  // on the axis: far from a shell of radius >= r
-      const Vec3 e = (1.0 / rr) * radial;
-      const double hc = std::clamp(h, 0.0, w.length);
-      const Vec3 q = p + hc * w.normal + w.radius * e;
-      return from_closest_point(c, q, r, rr < w.radius ? -e : e);
-    }
-  }
-  return {w.normal, -kNever};
-}
 
 Wall make_plane(std::string name, Vec3 point, Vec3 normal, int material) {
   Wall w;

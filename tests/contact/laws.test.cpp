@@ -31,7 +31,7 @@ TEST(PairLaw, EffectiveModuliAndDampingFactorMatchTheSpec) {
 TEST(HertzNormal, StiffnessAndDampingAtTenMicrometres) {
   // pp at delta = 1e-5 m: k_n = 1.70241e4 N/m, gamma_n = 0.411963 N s/m.
   const PairLaw p = make_pair_law(sand, sand, {0.2, 0.4, 0.3, true});
-  ContactGeometry g = pair_geometry({0, 0, 1}, 1e-5, R, R, m, m, {}, {}, {}, {});
+  ContactGeometry g = pair_geometry({0, 0, 1}, 1e-5, R / 2, m / 2, R, R, {}, {}, {}, {});
   const NormalForce f0 = hertz_normal(g, p);
   const double k_n = f0.force / 1e-5;
   expect_rel(k_n, 1.70241e4, 1e-5);
@@ -41,7 +41,7 @@ TEST(HertzNormal, StiffnessAndDampingAtTenMicrometres) {
 
 TEST(MindlinTangential, StiffnessDampingAndCoulombTruncation) {
   const PairLaw p = make_pair_law(sand, sand, {0.2, 0.4, 0.3, true});
-  ContactGeometry g = pair_geometry({0, 0, 1}, 1e-5, R, R, m, m, {}, {}, {}, {});
+  ContactGeometry g = pair_geometry({0, 0, 1}, 1e-5, R / 2, m / 2, R, R, {}, {}, {}, {});
   const NormalForce nf = hertz_normal(g, p);
   // A small stored spring along x: elastic F_t = -k_t xi with k_t = 2.10298e4 N/m.
   Vec3 xi{1e-8, 0, 0};

@@ -74,6 +74,7 @@ TEST(NeighbourList, HistoryFollowsPairsThroughAPermutation) {
   ASSERT_EQ(old.pairs(), 2u);  // (0,1) and (1,2)
   old.history[0] = {{1, 2, 3}, {4, 5, 6}};   // pair (0,1)
   old.history[1] = {{7, 8, 9}, {1, 1, 1}};   // pair (1,2)
+  old.touching = {1, 1};
   // New order: old slot 2 first, then 0, then 1. Pair (old 1, old 2) is now (new 2, new 0),
   // stored as (0, 2): orientation flips, so the history is negated.
   const std::vector<int> old_of_new = {2, 0, 1};
@@ -88,5 +89,16 @@ TEST(NeighbourList, HistoryFollowsPairsThroughAPermutation) {
       if (i == 1 && j == 2) EXPECT_EQ(fresh.history[k].spring.x, 1);        // old (0,1), same orientation
       if (i == 0 && j == 2) EXPECT_EQ(fresh.history[k].spring.x, -7);       // old (1,2), flipped
       if (i == 0 && j == 2) EXPECT_EQ(fresh.history[k].rolling_torque.z, -1);
+      EXPECT_EQ(fresh.touching[k], 1);
+    }
+  // History of a pair that was not touching is not carried (it is stale).
+  old.touching = {1, 0};
+  PairList again;
+  build_pair_list(xn, r, 1e-4, d, grid, again);
+  carry_history(old, old_of_new, again);
+  for (int k = again.offset[0]; k < again.offset[1]; ++k)
+    if (again.partner[k] == 2) {
+      EXPECT_EQ(again.touching[k], 0);
+      EXPECT_EQ(again.history[k].spring.x, 0);
     }
 }

@@ -14,6 +14,8 @@ option(DEMCAL_TESTS "Build the tests" ON)
 option(DEMCAL_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unknown-pragmas)
+# sqrt without the errno branch: same results, lets the compiler schedule the square roots freely.
+add_compile_options(-fno-math-errno)
 if(DEMCAL_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-march=native)
 endif()

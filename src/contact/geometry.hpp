@@ -16,15 +16,16 @@ struct ContactGeometry {
   Vec3 omega_rel;       // relative rotation rate used by the rolling law (not yet projected)
 };
 
-// 1/r, R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j) from a single division (the hot
-// loop's most expensive arithmetic); r is the centre distance.
+// 1/r, R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j) with two divisions instead of
+// three. R* and m* do not depend on r, so their division overlaps the square root of r^2 and the
+// Hertz chain (R* delta -> a -> sqrt(a m*)) is not held up by 1/r.
 struct PairScales {
   double inv_r, r_eff, m_eff;
 };
 inline PairScales pair_scales(double r, double ri, double rj, double mi, double mj) {
   const double rs = ri + rj, ms = mi + mj;
-  const double inv = 1.0 / (r * rs * ms);
-  return {inv * rs * ms, ri * rj * (r * ms) * inv, mi * mj * (r * rs) * inv};
+  const double inv = 1.0 / (rs * ms);
+  return {1.0 / r, ri * rj * ms * inv, mi * mj * rs * inv};
 }
 
 // Pair of spheres: arms c_i = R_i - delta/2, c_j = R_j - delta/2; omega_rel = w_i - w_j.

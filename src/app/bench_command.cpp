@@ -70,7 +70,7 @@ int bench_command(const BenchOptions& o) {
               w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
   std::printf("threads: %d, timed steps: %lld, wall %.3f s\n", sim.threads(), o.steps, wall);
   std::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
-  std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, other %.1f %%\n", 100 * nb / wall,
+  std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n", 100 * nb / wall,
               100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
   std::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
               static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);

@@ -217,8 +217,14 @@ int run_command(const RunOptions& o) {
   const PhaseTimes& pt = sim.phase_times();
   std::printf("done: t = %.6g s simulated in %s wall (%d threads), %lld steps of dt = %.4g s\n", w.time,
               seconds_text(total).c_str(), sim.threads(), static_cast<long long>(w.step), w.dt);
-  std::printf("  particles: %zu in the box, %zu removed (%.4g kg)\n", w.particles.size(), w.removed.size(), removed_mass(w));
-  std::printf("  time split: neighbours %.1f s, forces %.1f s, integration %.1f s\n", pt.neighbour, pt.force, pt.integrate);
+  std::size_t sunk = 0, left_domain = 0, deleted = 0;
+  for (const auto& r : w.removed) (r.sink >= 0 ? sunk : r.sink == -1 ? left_domain : deleted)++;
+  std::printf("  particles: %zu in the box; removed %zu through sinks, %zu leaving the domain, %zu deleted by stages (%.4g kg in all)\n",
+              w.particles.size(), sunk, left_domain, deleted, removed_mass(w));
+  std::printf("  time split: neighbours %.1f s, forces %.1f s, integration %.1f s (stepping %.1f s in all)\n", pt.neighbour,
+              pt.force, pt.integrate, pt.stepping);
+  std::printf("  particle_steps: %.6g, particle_steps_per_second: %.4g (stepping time), %.4g (whole run)\n",
+              pt.particle_steps, pt.particle_steps / pt.stepping, pt.particle_steps / total);
   std::printf("  output: %s (%d snapshots; open %s in ParaView), %s, %s, %s\n", snaps.h5_path().c_str(), snaps.count(),
               snaps.xdmf_path().c_str(), (out / "series.csv").c_str(), (out / "stages.csv").c_str(), ckpt.c_str());
   std::ofstream(out / "stages.csv", o.resume ? std::ios::app : std::ios::trunc) << summary.str();

@@ -577,6 +577,7 @@ void Simulation::overlap_failure(int i, int j, bool wall, double ratio) const {
 // ---------------------------------------------------------------- time integration
 
 void Simulation::step() {
+  const auto t_step = Clock::now();
   prepare();
   auto& P = w_.particles;
   const int n = static_cast<int>(P.size());
@@ -626,6 +627,8 @@ void Simulation::step() {
     P.omega[i] += (half * P.inv_inertia[i]) * P.torque[i];
   }
   times_.integrate += seconds_since(t0);
+  times_.particle_steps += static_cast<double>(m);
+  times_.stepping += seconds_since(t_step);
   for (auto& [every, f] : observers_)
     if (w_.step % every == 0) f(w_);
 }

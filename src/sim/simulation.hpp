@@ -30,7 +30,8 @@ struct PhaseTimes {
   double neighbour = 0.0;
   double force = 0.0;
   double integrate = 0.0;
-  double other = 0.0;
+  double stepping = 0.0;            // all of step(), observers excluded
+  double particle_steps = 0.0;      // sum over steps of the particle count
 };
 
 class Simulation {

@@ -5,7 +5,9 @@
 # other on an otherwise idle machine. Writes results/bench/liggghts_side_by_side.md.
 #
 #   bash bench/liggghts_side_by_side.sh            (about 10 minutes on 2 cores)
+#   REUSE=1 bash bench/liggghts_side_by_side.sh    (re-make the report from the logs of the last run)
 #
+# Logs and outputs stay in out/liggghts_side_by_side/ (git-ignored).
 # LIGGGHTS is run, not copied: the deck is read from ../shared at run time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,8 +16,8 @@ deck_dir=${DECK_DIR:-$root/../shared/anchors/liggghts-trapdoor}
 [ -f "$deck_dir/in.trapdoor" ] || { echo "no LIGGGHTS deck at $deck_dir (set DECK_DIR)"; exit 1; }
 command -v liggghts >/dev/null || { echo "installing liggghts"; apt-get install -y -qq --no-install-recommends liggghts openmpi-bin; }
 [ -x build/release/demcal ] || bash scripts/setup
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+work=$root/out/liggghts_side_by_side
+mkdir -p "$work"
 cp "$deck_dir/in.trapdoor" "$work/"
 (cd "$work" &&
  python3 "$deck_dir/make_stl.py" plate floorL.stl -0.1505 -0.025 -0.0005 0.008 0.0 13 1 &&
@@ -30,16 +32,19 @@ liggghts_rate() {
 declare -A L D
 for np in 1 2; do
   echo "LIGGGHTS on $np process(es)..."
-  if [ "$np" = 1 ]; then (cd "$work" && liggghts -in in.trapdoor -log log_np1.lammps > out_np1.txt 2>&1)
+  if [ "${REUSE:-0}" = 1 ] && [ -f "$work/log_np$np.lammps" ]; then :
+  elif [ "$np" = 1 ]; then (cd "$work" && liggghts -in in.trapdoor -log log_np1.lammps > out_np1.txt 2>&1)
   else (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np 2 liggghts -in in.trapdoor -log log_np2.lammps > out_np2.txt 2>&1); fi
   L[$np]=$(liggghts_rate "$work/log_np$np.lammps")
-  L[$np.gate]=$(grep "ANCHOR gate done" "$work/log_np$np.lammps" | head -1)
-  L[$np.atoms]=$(grep "ANCHOR gate open" "$work/log_np$np.lammps" | awk '{for (i = 1; i <= NF; ++i) if ($i == "atoms") print $(i + 1)}')
+  L[$np.gate]=$(grep "^ANCHOR gate done" "$work/log_np$np.lammps" | head -1)
+  L[$np.atoms]=$(grep "^ANCHOR gate open" "$work/log_np$np.lammps" | awk '{for (i = 1; i <= NF; ++i) if ($i == "atoms") print $(i + 1)}')
   echo "  ${L[$np]}"
 done
 for t in 1 2; do
   echo "demcal on $t thread(s)..."
-  ./build/release/demcal run experiments/bench/trapdoor_anchor.toml -o "$work/demcal_t$t" -t "$t" -q > "$work/demcal_t$t.txt"
+  if [ "${REUSE:-0}" != 1 ] || [ ! -f "$work/demcal_t$t.txt" ]; then
+    ./build/release/demcal run experiments/bench/trapdoor_anchor.toml -o "$work/demcal_t$t" -t "$t" -q > "$work/demcal_t$t.txt"
+  fi
   D[$t]=$(sed -nE 's/.*particle_steps: ([0-9.e+]+), particle_steps_per_second: ([0-9.e+]+).*/\2 \1/p' "$work/demcal_t$t.txt")
   D[$t.secs]=$(sed -nE 's/.*\(stepping ([0-9.]+) s in all\).*/\1/p' "$work/demcal_t$t.txt")
   D[$t.line]=$(grep "particles:" "$work/demcal_t$t.txt")

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "support/report.hpp"
 #include "support/scene.hpp"
 
 using namespace demcal;
@@ -54,6 +55,7 @@ TEST(HeadOnCollision, ElasticContactDurationMatchesHertzWithin1Percent) {
   const double expected = hertz_time(0.5 * m, e_star_same(), 0.5 * R, 1.0);
   EXPECT_NEAR(expected, 6.4254e-5, 1e-8);  // the number quoted in contact-model.md
   const Outcome o = head_on_pair(1.0, 1e-7);
+  report("pair head-on e=1, v=1 m/s: Hertz contact duration (s), dt=1e-7", o.duration, expected, 0.01);
   EXPECT_NEAR(o.duration / expected, 1.0, 0.01);
   EXPECT_NEAR(o.restitution, 1.0, 1e-5);
 }
@@ -63,12 +65,15 @@ TEST(HeadOnCollision, RealisedRestitutionMatchesTargetForSeveralE) {
   // first order in dt: at dt = 1e-7 s (0.5 % of the Rayleigh time) the error stays below 0.2 %.
   for (double e : {0.2, 0.5, 0.9}) {
     const Outcome o = head_on_pair(e, 1e-7);
+    report("pair head-on restitution, e=" + std::to_string(e).substr(0, 3) + ", dt=1e-7", o.restitution, e, 2e-3);
     EXPECT_NEAR(o.restitution / e, 1.0, 2e-3) << "e = " << e;
   }
 }
 
 TEST(HeadOnCollision, ReproducesLiggghtsDiscreteRestitutionExactly) {
   // LIGGGHTS 3.8 [run] = reference re-implementation to 12 digits, contact-model.md 8.1.
+  report("pair head-on restitution e=0.2, dt=1e-6, vs LIGGGHTS 3.8", head_on_pair(0.2, 1e-6).restitution, 0.198312878157, 1e-9);
+  report("pair head-on restitution e=0.2, dt=1e-6, vs analytic e (first order in dt; spec: -0.85 %)", head_on_pair(0.2, 1e-6).restitution, 0.2, 0.0085);
   EXPECT_NEAR(head_on_pair(0.2, 1e-6).restitution, 0.198312878157, 1e-10);
   EXPECT_NEAR(head_on_pair(0.2, 2e-6).restitution, 0.194614, 1e-6);
   EXPECT_NEAR(head_on_pair(0.2, 2e-7).restitution, 0.199610, 1e-6);
@@ -77,6 +82,7 @@ TEST(HeadOnCollision, ReproducesLiggghtsDiscreteRestitutionExactly) {
 TEST(HeadOnCollision, ElasticFrictionlessKineticEnergyReturns) {
   // contact-model.md 8.5: |dKE/KE| < 1e-5 at dt <= 1e-6 s (LIGGGHTS 0.99999410 at 1e-6).
   Outcome o = head_on_pair(1.0, 1e-6);
+  report("pair head-on e=1, mu=0: KE after / before, dt=1e-6", o.ke_ratio, 1.0, 1e-5);
   EXPECT_NEAR(o.ke_ratio, 0.99999410, 1e-7);
   EXPECT_LT(std::fabs(o.ke_ratio - 1.0), 1e-5);
 }
@@ -104,11 +110,16 @@ TEST(WallCollision, ElasticContactDurationMatchesHertzWithin1Percent) {
   // Wall of the particle's own type: E* as for a pair, R* = R, m* = m.
   const double expected = hertz_time(sphere_mass(R), e_star_same(), R, 0.5);
   const Outcome o = wall_impact(1.0, 1e-7, 0.5);
+  report("wall impact e=1, v=0.5 m/s: Hertz contact duration (s), dt=1e-7", o.duration, expected, 0.01);
   EXPECT_NEAR(o.duration / expected, 1.0, 0.01);
   EXPECT_NEAR(o.restitution, 1.0, 1e-5);
 }
 
 TEST(WallCollision, RestitutionMatchesTargetAndLiggghts) {
-  for (double e : {0.2, 0.5, 0.9}) EXPECT_NEAR(wall_impact(e, 1e-7, 0.5).restitution / e, 1.0, 2e-3) << e;
+  for (double e : {0.2, 0.5, 0.9}) {
+    const double got = wall_impact(e, 1e-7, 0.5).restitution;
+    report("wall impact restitution, e=" + std::to_string(e).substr(0, 3) + ", dt=1e-7", got, e, 2e-3);
+    EXPECT_NEAR(got / e, 1.0, 2e-3) << e;
+  }
   EXPECT_NEAR(wall_impact(0.2, 1e-6, 0.5).restitution, 0.197971, 1e-6);  // LIGGGHTS [run]
 }

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "sim/contacts.hpp"
+#include "support/report.hpp"
 #include "support/scene.hpp"
 
 using namespace demcal;
@@ -66,7 +67,7 @@ TEST(Conservation, ElasticFrictionlessGasKeepsItsEnergy) {
   }
   EXPECT_GE(collisions, 500);
   EXPECT_LT(worst, 1e-4) << collisions << " collisions";
-  std::printf("energy drift %.3g over %ld collisions\n", worst, collisions);
+  report("e=1, mu=0 gas, " + std::to_string(collisions) + " collisions: max abs(E - E0) / E0", worst, 0.0, 1e-4);
 }
 
 TEST(Conservation, LinearAndAngularMomentumOfAFrictionalCluster) {
@@ -101,6 +102,8 @@ TEST(Conservation, LinearAndAngularMomentumOfAFrictionalCluster) {
   }
   momenta(p1, l1);
   EXPECT_GT(contact_steps, 5000);  // it really collided: ~ 300 collisions of ~40 steps each
+  report("frictional cluster: norm(P - P0) / sum m norm(v)", norm(p1 - p0) / ref_p, 0.0, 1e-12);
+  report("frictional cluster: norm(L - L0) / sum m norm(x cross v)", norm(l1 - l0) / ref_l, 0.0, 1e-12);
   EXPECT_LT(norm(p1 - p0), 1e-12 * ref_p);
   EXPECT_LT(norm(l1 - l0), 1e-12 * ref_l);
 }

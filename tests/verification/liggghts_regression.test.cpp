@@ -3,6 +3,7 @@
 // half-step velocities, spring increment-then-project, Coulomb truncation, lever arms, EPSD2.
 #include <gtest/gtest.h>
 
+#include "support/report.hpp"
 #include "support/scene.hpp"
 
 using namespace demcal;
@@ -36,6 +37,8 @@ TEST(LiggghtsRegression, ObliqueWallImpact) {
     const auto& P = s.world().particles;
     const long end = run_through_contact(s, [&] { return 1.2e-3 - P.x[0].z; });
     EXPECT_EQ(end, 110);
+    report("oblique wall impact mu=" + std::to_string(mu).substr(0, 3) + ": v_x vs LIGGGHTS", P.v[0].x, vx, 1e-9);
+    report("oblique wall impact mu=" + std::to_string(mu).substr(0, 3) + ": omega_y vs LIGGGHTS", P.omega[0].y, wy, 1e-9);
     expect_rel(P.v[0].x, vx);
     expect_rel(P.omega[0].y, wy);
     expect_rel(P.v[0].z, 0.0989852838899);
@@ -54,6 +57,11 @@ TEST(LiggghtsRegression, ObliqueSpinningPairUnequalRadii) {
   const int a = slot(0), b = slot(1);
   const Vec3 v1{-0.271698078434, 0.226333802075, -0.063105111608}, w1{2.15663214039, -16.017461076, -87.7583456021};
   const Vec3 v2{-0.104890583842, -0.0134829066623, -0.0188901828567}, w2{-2.38355882031, -21.8881729743, -72.1762770286};
+  double worst = 0;
+  for (int k = 0; k < 3; ++k)
+    for (auto [got, want] : {std::pair{P.v[a][k], v1[k]}, {P.omega[a][k], w1[k]}, {P.v[b][k], v2[k]}, {P.omega[b][k], w2[k]}})
+      worst = std::max(worst, std::fabs(got - want) / std::fabs(want));
+  report("oblique spinning unequal pair: worst of 12 components vs LIGGGHTS", worst, 0.0, 1e-9);
   for (int k = 0; k < 3; ++k) {
     expect_rel(P.v[a][k], v1[k]);
     expect_rel(P.omega[a][k], w1[k]);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "support/report.hpp"
 #include "support/scene.hpp"
 
 using namespace demcal;
@@ -32,6 +33,7 @@ TEST(SphereOnPlane, StaticOverlapMatchesHertz) {
   const double expected = std::pow(3.0 * sphere_mass(R) * g / (4.0 * e_star * std::sqrt(R)), 2.0 / 3.0);
   EXPECT_NEAR(expected, 8.484873e-8, 1e-13);
   const double overlap = R - s.world().particles.x[0].z;
+  report("sphere resting on a plane: static Hertz overlap (m)", overlap, expected, 5e-3);
   EXPECT_NEAR(overlap / expected, 1.0, 1e-6);  // issue asks 0.5 %; LIGGGHTS agrees to 1e-10
 }
 
@@ -49,7 +51,9 @@ TEST(SphereOnPlane, SlidingSphereStartsRollingAtFiveSeventhsOfV0) {
   const double expected_t = 2 * v0 / (7 * mu * g);
   ASSERT_GT(t_roll, 0);
   EXPECT_NEAR(t_roll / expected_t, 1.0, 0.01);
+  report("sliding sphere, mu_r=0: time to pure rolling 2 v0/(7 mu g) (s)", t_roll, expected_t, 0.01);
   s.run_for(0.02);  // then it rolls without losing speed
+  report("sliding sphere, mu_r=0: rolling speed 5/7 v0 (m/s)", P.v[0].x, 5.0 / 7.0 * v0, 0.01);
   EXPECT_NEAR(P.v[0].x / (5.0 / 7.0 * v0), 1.0, 0.01);
 }
 
@@ -64,6 +68,7 @@ TEST(SphereOnPlane, Epsd2StopsARollingSphereAtTheAnalyticDeceleration) {
   const double v1 = P.v[0].x, t1 = s.world().time;
   s.run_for(0.1);
   const double decel = (v1 - P.v[0].x) / (s.world().time - t1);
+  report("EPSD2 rolling sphere: deceleration 5/7 mu_r g (m/s^2)", decel, 5.0 / 7.0 * mu_r * g, 2e-4);
   EXPECT_NEAR(decel / (5.0 / 7.0 * mu_r * g), 1.0, 2e-4);
   EXPECT_NEAR(decel, 2.1021747, 2e-4);
   double t_stop = -1;
@@ -73,6 +78,8 @@ TEST(SphereOnPlane, Epsd2StopsARollingSphereAtTheAnalyticDeceleration) {
   }
   s.run_for(0.05);  // the elastic rock-back dies out
   EXPECT_NEAR(t_stop / 0.2379, 1.0, 0.01);
+  report("EPSD2 rolling sphere: stopping time (s)", t_stop, 0.2379, 0.01);
+  report("EPSD2 rolling sphere: stopping distance (m), vs LIGGGHTS", P.x[0].x, 0.0594622, 0.005);
   EXPECT_NEAR(P.x[0].x / 0.0594622, 1.0, 0.005);
   EXPECT_LT(std::fabs(P.v[0].x), 1e-4);
 }
@@ -91,6 +98,8 @@ TEST(SphereOnPlane, Epsd2SlidingStartThenRollingToRest) {
   s.run_for(0.05);
   EXPECT_NEAR(t_stop / 0.16989, 1.0, 0.01);
   EXPECT_NEAR(P.x[0].x / 0.035939, 1.0, 0.01);
+  report("EPSD2 sliding start: time to rest (s)", t_stop, 0.16989, 0.01);
+  report("EPSD2 sliding start: distance to rest (m)", P.x[0].x, 0.035939, 0.01);
 }
 
 namespace {
@@ -123,7 +132,9 @@ TEST(SphereOnIncline, HeldBelowAndRollsAboveTheEpsd2Threshold) {
   for (double th : {17.0, 20.0, 25.0, 30.0}) {
     const double t = th * kDeg;
     const double expected = 5.0 / 7.0 * g * (std::sin(t) - 0.3 * std::cos(t));
-    EXPECT_NEAR(incline_acceleration(th) / expected, 1.0, th < 18 ? 0.01 : 1e-3) << th << " deg";
+    const double got = incline_acceleration(th);
+    report("incline " + std::to_string(int(th)) + " deg, EPSD2: rolling acceleration (m/s^2)", got, expected, th < 18 ? 0.01 : 1e-3);
+    EXPECT_NEAR(got / expected, 1.0, th < 18 ? 0.01 : 1e-3) << th << " deg";
   }
   EXPECT_NEAR(incline_acceleration(17.0), 0.03833, 2e-4);
 }
@@ -132,7 +143,9 @@ TEST(SphereOnIncline, SlidesWithSlipAboveTheNoSlipLimit) {
   // tan(theta) > (7 mu - 5 mu_r)/2 = 0.65 (33.02 deg): a = g (sin - mu cos). LIGGGHTS 40 deg: 3.29979.
   for (double th : {33.5, 40.0}) {
     const double t = th * kDeg;
-    EXPECT_NEAR(incline_acceleration(th) / (g * (std::sin(t) - 0.4 * std::cos(t))), 1.0, 1e-4) << th;
+    const double got = incline_acceleration(th), expected = g * (std::sin(t) - 0.4 * std::cos(t));
+    report("incline " + std::to_string(th).substr(0, 4) + " deg: slipping acceleration (m/s^2)", got, expected, 1e-4);
+    EXPECT_NEAR(got / expected, 1.0, 1e-4) << th;
   }
 }
 

@@ -96,8 +96,19 @@ int run_command(const RunOptions& o) {
   }
   if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
 
-  io::SnapshotWriter snaps((out / "snapshots").string(), scene.output.contacts, o.resume);
+  // A resumed run drops what was written after its checkpoint: it is about to produce it again.
+  const double t_resume = sim.world().time;
+  io::SnapshotWriter snaps((out / "snapshots").string(), scene.output.contacts, o.resume, t_resume);
+  if (o.resume && fs::exists(out / "series.csv")) {
+    std::ifstream in(out / "series.csv");
+    std::string kept, line;
+    for (bool header = true; std::getline(in, line); header = false)
+      if (header || std::stod(line.substr(0, line.find(','))) <= t_resume) kept += line + '\n';
+    in.close();
+    std::ofstream(out / "series.csv", std::ios::trunc) << kept;
+  }
   std::ofstream series(out / "series.csv", o.resume ? std::ios::app : std::ios::trunc);
+  series.precision(10);
   if (!o.resume) series << "time_s,stage,particles,removed,removed_mass_kg,kinetic_energy_J,rms_speed_m_s,contacts\n";
 
   std::size_t stage = first_stage;
@@ -149,6 +160,7 @@ int run_command(const RunOptions& o) {
 
   std::ostringstream summary;
   summary << "stage,action,end_time_s,particles,removed,wall_s\n";
+  try {
   for (; stage < scene.stages.size(); ++stage) {
     const io::Stage& s = scene.stages[stage];
     World& w = sim.mutable_world();
@@ -211,6 +223,16 @@ int run_command(const RunOptions& o) {
     series.flush();
     if (sim.world().particles.size() > 0) snaps.write(sim.world());
     checkpoint(stage + 1, sim.world().time);
+  }
+  } catch (const SimulationError& e) {
+    // Keep the state that failed for inspection (ParaView), and say where it is; the last good
+    // checkpoint is untouched, so --resume (after fixing the cause) restarts from it.
+    series.flush();
+    io::SnapshotWriter failed((out / "failed_state").string(), true);
+    failed.write(sim.world());
+    throw SimulationError(std::string(e.what()) + "\n  the failing state is in " + failed.xdmf_path() +
+                              "; the last checkpoint " + ckpt + " is intact",
+                          e.step());
   }
   const World& w = sim.world();
   const double total = std::chrono::duration<double>(Clock::now() - t_wall0).count();

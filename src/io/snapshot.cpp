@@ -10,7 +10,7 @@
 
 namespace demcal::io {
 
-SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append)
+SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append, double keep_until)
     : stem_(std::move(stem)), contacts_(with_contacts) {
   if (append && std::filesystem::exists(h5_path())) {
     H5File f(h5_path(), H5File::Mode::Read);
@@ -19,9 +19,11 @@ SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append
       std::snprintf(name, sizeof name, "/snapshot_%06d", k);
       if (!f.exists(name)) break;
       const std::string g = name;
+      if (f.attr_double(g, "time") > keep_until) break;  // later groups are overwritten as the run goes on
       const std::size_t nc = f.exists(g + "/contacts/normal_force") ? f.read_doubles(g + "/contacts/normal_force").size() : 0;
       entries_.push_back({g, f.attr_double(g, "time"), f.read_doubles(g + "/radius").size(), nc});
     }
+    write_xdmf();
     return;
   }
   H5File f(h5_path(), H5File::Mode::Create);

@@ -4,6 +4,7 @@
 // stops early still opens. Open the .xdmf in ParaView (reader "XDMF Reader"), show as Point
 // Gaussian with the radius array as scale, or apply a Glyph filter (sphere, scale by radius, factor 2).
 #pragma once
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,10 @@ namespace demcal::io {
 class SnapshotWriter {
  public:
   // `stem` without extension: writes stem.h5 and stem.xdmf. With `append`, an existing stem.h5 is
-  // kept and new snapshots follow the ones in it (resumed runs).
-  explicit SnapshotWriter(std::string stem, bool with_contacts = false, bool append = false);
+  // kept and new snapshots follow the ones in it up to time `keep_until` (a resumed run drops the
+  // snapshots written after its checkpoint, which it is about to write again).
+  explicit SnapshotWriter(std::string stem, bool with_contacts = false, bool append = false,
+                          double keep_until = std::numeric_limits<double>::infinity());
   void write(const World& w);
   int count() const { return static_cast<int>(entries_.size()); }
   std::string h5_path() const { return stem_ + ".h5"; }

@@ -116,11 +116,9 @@ int run_command(const RunOptions& o) {
   std::int64_t steps_at_print = sim.world().step;
   double stage_end_estimate = 0.0;  // simulated time the current stage ends at (upper bound)
   auto checkpoint = [&](std::size_t stage_index, double start) {
-    io::CheckpointMeta meta{scene.text, {{"stage", std::to_string(stage_index)}, {"stage_start", std::to_string(start)}}};
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", start);
-    meta.extra["stage_start"] = buf;
-    io::write_checkpoint(ckpt, sim.world(), meta);
+    char exact[64];
+    std::snprintf(exact, sizeof exact, "%.17g", start);  // round-trips the double
+    io::write_checkpoint(ckpt, sim.world(), {scene.text, {{"stage", std::to_string(stage_index)}, {"stage_start", exact}}});
     t_last_ckpt = Clock::now();
   };
   bool observers_set = false;

@@ -102,26 +102,26 @@ void H5File::read_raw(const std::string& name, hid_t type, void* data) const {
     fail("cannot read dataset '" + name + "'");
 }
 
+// A vector sized for a dataset of these dimensions, `per` values to an element.
 template <class T>
-static std::vector<T> read_vector(const H5File& f, const std::vector<hsize_t>& dims, hsize_t per) {
+static std::vector<T> sized_for(const std::vector<hsize_t>& dims, hsize_t per) {
   hsize_t n = 1;
   for (auto d : dims) n *= d;
-  (void)f;
   return std::vector<T>(n / per);
 }
 
 std::vector<double> H5File::read_doubles(const std::string& name) const {
-  auto v = read_vector<double>(*this, dims_of(name), 1);
+  auto v = sized_for<double>(dims_of(name), 1);
   if (!v.empty()) read_raw(name, H5T_NATIVE_DOUBLE, v.data());
   return v;
 }
 std::vector<int> H5File::read_ints(const std::string& name) const {
-  auto v = read_vector<int>(*this, dims_of(name), 1);
+  auto v = sized_for<int>(dims_of(name), 1);
   if (!v.empty()) read_raw(name, H5T_NATIVE_INT, v.data());
   return v;
 }
 std::vector<std::int64_t> H5File::read_int64s(const std::string& name) const {
-  auto v = read_vector<std::int64_t>(*this, dims_of(name), 1);
+  auto v = sized_for<std::int64_t>(dims_of(name), 1);
   if (!v.empty()) read_raw(name, H5T_NATIVE_INT64, v.data());
   return v;
 }
@@ -129,7 +129,7 @@ std::vector<Vec3> H5File::read_vec3s(const std::string& name) const {
   const auto dims = dims_of(name);
   if (!(dims.size() == 2 && dims[1] == 3) && !(dims.size() == 1 && dims[0] == 0))
     fail("dataset '" + name + "' is not an n x 3 array");
-  auto v = read_vector<Vec3>(*this, dims, 3);
+  auto v = sized_for<Vec3>(dims, 3);
   if (!v.empty()) read_raw(name, H5T_NATIVE_DOUBLE, v.data());
   return v;
 }

@@ -33,7 +33,7 @@ Simulation pour(int threads) {
 }
 
 struct Stats {
-  double mean_z, max_dx;
+  double mean_z;
   long contacts;
 };
 
@@ -60,7 +60,7 @@ TEST(Threads, OneAndTwoThreadsGiveTheSamePhysics) {
   auto stats = [](const Simulation& s) {
     double z = 0;
     for (const auto& x : s.world().particles.x) z += x.z;
-    return Stats{z / s.world().particles.size(), 0, static_cast<long>(s.contact_count())};
+    return Stats{z / s.world().particles.size(), static_cast<long>(s.contact_count())};
   };
   const Stats sa = stats(a), sb = stats(b);
   EXPECT_NEAR(sa.mean_z, sb.mean_z, 2e-4);  // 0.2 mm on a ~ 5 mm mean height above the floor

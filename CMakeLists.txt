@@ -26,12 +26,12 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE DEMCAL_GIT
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DEMCAL_GIT)
-  set(DEMCAL_GIT "unknown")
-endif()
+# DEMCAL_VERSION (version + git describe) is regenerated at every build, so outputs name the
+# commit they came from.
+add_custom_target(demcal_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/version.hpp -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.hpp)
 
 # The core: std + OpenMP only (no file, image or optimiser headers).
 add_library(demcal_core STATIC
@@ -59,9 +59,9 @@ add_library(demcal_io STATIC
   src/io/snapshot.cpp
   src/io/scene_config.cpp
 )
-target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS})
+target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
-target_compile_definitions(demcal_io PUBLIC DEMCAL_VERSION="${PROJECT_VERSION}+${DEMCAL_GIT}")
+add_dependencies(demcal_io demcal_version)
 
 add_executable(demcal
   src/app/main.cpp

@@ -1,5 +1,6 @@
 // demcal: calibration and inverse-parameter optimisation for granular DEM. This file only wires
 // the subcommands; each lives in its own file under src/app.
+#include "version.hpp"
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>

@@ -31,11 +31,23 @@ struct Particles {
     torque.resize(n); x_origin.resize(n);
   }
 
-  // Applies f to every per-particle array (used by permutation, compaction and I/O).
+  // Applies f(name, array) to every per-particle array: the one list that permutation, compaction
+  // and checkpoints go through, so a new array cannot be forgotten by any of them.
+  template <class F>
+  void for_each_named(F&& f) { visit(*this, f); }
+  template <class F>
+  void for_each_named(F&& f) const { visit(*this, f); }
   template <class F>
   void for_each_array(F&& f) {
-    f(id); f(material); f(radius); f(mass); f(inv_mass); f(inv_inertia);
-    f(x); f(v); f(omega); f(force); f(torque); f(x_origin);
+    for_each_named([&](const char*, auto& a) { f(a); });
+  }
+
+ private:
+  template <class Self, class F>
+  static void visit(Self& p, F& f) {
+    f("id", p.id); f("material", p.material); f("radius", p.radius); f("mass", p.mass);
+    f("inv_mass", p.inv_mass); f("inv_inertia", p.inv_inertia); f("x", p.x); f("v", p.v);
+    f("omega", p.omega); f("force", p.force); f("torque", p.torque); f("x_origin", p.x_origin);
   }
 };
 

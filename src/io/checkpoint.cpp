@@ -1,3 +1,4 @@
+#include "version.hpp"
 #include "io/checkpoint.hpp"
 
 #include <cstdio>
@@ -108,19 +109,7 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
     f.write("/materials/interactions", inter);
 
     // Particles.
-    const Particles& P = w.particles;
-    f.write("/particles/id", P.id);
-    f.write("/particles/material", P.material);
-    f.write("/particles/radius", P.radius);
-    f.write("/particles/mass", P.mass);
-    f.write("/particles/inv_mass", P.inv_mass);
-    f.write("/particles/inv_inertia", P.inv_inertia);
-    f.write("/particles/x", P.x);
-    f.write("/particles/v", P.v);
-    f.write("/particles/omega", P.omega);
-    f.write("/particles/force", P.force);
-    f.write("/particles/torque", P.torque);
-    f.write("/particles/x_origin", P.x_origin);
+    w.particles.for_each_named([&](const char* name, const auto& a) { f.write(std::string("/particles/") + name, a); });
     f.write("/particles/x_ref", w.x_ref);
 
     // Neighbour list and contact histories.
@@ -224,19 +213,7 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
       if (w.interaction_given[a][b]) w.pair_law[a * nm + b] = make_pair_law(w.materials[a], w.materials[b], w.interactions[a][b]);
     }
 
-  Particles& P = w.particles;
-  P.id = f.read_int64s("/particles/id");
-  P.material = f.read_ints("/particles/material");
-  P.radius = f.read_doubles("/particles/radius");
-  P.mass = f.read_doubles("/particles/mass");
-  P.inv_mass = f.read_doubles("/particles/inv_mass");
-  P.inv_inertia = f.read_doubles("/particles/inv_inertia");
-  P.x = f.read_vec3s("/particles/x");
-  P.v = f.read_vec3s("/particles/v");
-  P.omega = f.read_vec3s("/particles/omega");
-  P.force = f.read_vec3s("/particles/force");
-  P.torque = f.read_vec3s("/particles/torque");
-  P.x_origin = f.read_vec3s("/particles/x_origin");
+  w.particles.for_each_named([&](const char* name, auto& a) { f.read(std::string("/particles/") + name, a); });
   w.x_ref = f.read_vec3s("/particles/x_ref");
 
   w.pairs.offset = f.read_ints("/pairs/offset");

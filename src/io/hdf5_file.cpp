@@ -140,35 +140,26 @@ std::string H5File::read_bytes(const std::string& name) const {
   return s;
 }
 
-void H5File::set_attr(const std::string& object, const std::string& key, double v) {
+void H5File::write_attr(const std::string& object, const std::string& key, hid_t type, const void* data) {
   if (H5Aexists_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT) > 0)
     H5Adelete_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT);
   Handle space{H5Screate(H5S_SCALAR), H5Sclose};
-  Handle a{H5Acreate_by_name(file_, object.c_str(), key.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT,
-                             H5P_DEFAULT, H5P_DEFAULT),
+  Handle a{H5Acreate_by_name(file_, object.c_str(), key.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
            H5Aclose};
-  if (a.id < 0 || H5Awrite(a.id, H5T_NATIVE_DOUBLE, &v) < 0) fail("cannot write attribute '" + key + "' of '" + object + "'");
+  if (a.id < 0 || H5Awrite(a.id, type, data) < 0) fail("cannot write attribute '" + key + "' of '" + object + "'");
+}
+
+void H5File::set_attr(const std::string& object, const std::string& key, double v) {
+  write_attr(object, key, H5T_NATIVE_DOUBLE, &v);
 }
 void H5File::set_attr(const std::string& object, const std::string& key, std::int64_t v) {
-  if (H5Aexists_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT) > 0)
-    H5Adelete_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT);
-  Handle space{H5Screate(H5S_SCALAR), H5Sclose};
-  Handle a{H5Acreate_by_name(file_, object.c_str(), key.c_str(), H5T_NATIVE_INT64, space.id, H5P_DEFAULT,
-                             H5P_DEFAULT, H5P_DEFAULT),
-           H5Aclose};
-  if (a.id < 0 || H5Awrite(a.id, H5T_NATIVE_INT64, &v) < 0) fail("cannot write attribute '" + key + "' of '" + object + "'");
+  write_attr(object, key, H5T_NATIVE_INT64, &v);
 }
 void H5File::set_attr(const std::string& object, const std::string& key, const std::string& v) {
-  if (H5Aexists_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT) > 0)
-    H5Adelete_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT);
   Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
   H5Tset_size(type.id, v.empty() ? 1 : v.size());
-  Handle space{H5Screate(H5S_SCALAR), H5Sclose};
-  Handle a{H5Acreate_by_name(file_, object.c_str(), key.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT,
-                             H5P_DEFAULT),
-           H5Aclose};
   const std::string padded = v.empty() ? std::string(1, '\0') : v;
-  if (a.id < 0 || H5Awrite(a.id, type.id, padded.data()) < 0) fail("cannot write attribute '" + key + "' of '" + object + "'");
+  write_attr(object, key, type.id, padded.data());
 }
 
 double H5File::attr_double(const std::string& object, const std::string& key) const {

@@ -34,6 +34,11 @@ class H5File {
   std::vector<std::int64_t> read_int64s(const std::string& name) const;
   std::vector<Vec3> read_vec3s(const std::string& name) const;
   std::string read_bytes(const std::string& name) const;
+  // Overloads by element type, for generic code (Particles::for_each_named).
+  void read(const std::string& name, std::vector<double>& out) const { out = read_doubles(name); }
+  void read(const std::string& name, std::vector<int>& out) const { out = read_ints(name); }
+  void read(const std::string& name, std::vector<std::int64_t>& out) const { out = read_int64s(name); }
+  void read(const std::string& name, std::vector<Vec3>& out) const { out = read_vec3s(name); }
 
   void set_attr(const std::string& object, const std::string& key, double v);
   void set_attr(const std::string& object, const std::string& key, std::int64_t v);
@@ -46,6 +51,7 @@ class H5File {
 
  private:
   void write_raw(const std::string& name, hid_t type, const void* data, int rank, const hsize_t* dims);
+  void write_attr(const std::string& object, const std::string& key, hid_t type, const void* data);
   std::vector<hsize_t> dims_of(const std::string& name) const;
   void read_raw(const std::string& name, hid_t type, void* data) const;
   [[noreturn]] void fail(const std::string& what) const;

@@ -1,3 +1,4 @@
+#include "version.hpp"
 #include "io/snapshot.hpp"
 
 #include <cstdio>

@@ -86,9 +86,13 @@ TEST(NeighbourList, HistoryFollowsPairsThroughAPermutation) {
   for (int i = 0; i < 3; ++i)
     for (int k = fresh.offset[i]; k < fresh.offset[i + 1]; ++k) {
       const int j = fresh.partner[k];
-      if (i == 1 && j == 2) EXPECT_EQ(fresh.history[k].spring.x, 1);        // old (0,1), same orientation
-      if (i == 0 && j == 2) EXPECT_EQ(fresh.history[k].spring.x, -7);       // old (1,2), flipped
-      if (i == 0 && j == 2) EXPECT_EQ(fresh.history[k].rolling_torque.z, -1);
+      if (i == 1 && j == 2) {
+        EXPECT_EQ(fresh.history[k].spring.x, 1);  // old (0,1), same orientation
+      }
+      if (i == 0 && j == 2) {
+        EXPECT_EQ(fresh.history[k].spring.x, -7);  // old (1,2), flipped
+        EXPECT_EQ(fresh.history[k].rolling_torque.z, -1);
+      }
       EXPECT_EQ(fresh.touching[k], 1);
     }
   // History of a pair that was not touching is not carried (it is stale).

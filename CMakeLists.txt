@@ -25,6 +25,7 @@ find_package(OpenMP REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(GSL REQUIRED)
 
 # DEMCAL_VERSION (version + git describe) is regenerated at every build, so outputs name the
 # commit they came from.
@@ -51,6 +52,13 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DEMCAL_DEFAULT_
 file(READ ${DEMCAL_DEFAULT_SCENE} DEMCAL_DEFAULT_SCENE_TEXT)
 configure_file(src/io/default_scene.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scene.cpp @ONLY)
 
+# Measurements of what the lab measures (GSL for fits).
+add_library(demcal_measure STATIC
+  src/measure/angle_of_repose.cpp
+)
+target_include_directories(demcal_measure PUBLIC src)
+target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
+
 # I/O: the only HDF5 and TOML user.
 add_library(demcal_io STATIC
   ${CMAKE_BINARY_DIR}/generated/default_scene.cpp
@@ -67,10 +75,11 @@ add_executable(demcal
   src/app/main.cpp
   src/app/run_command.cpp
   src/app/bench_command.cpp
+  src/app/aor_command.cpp
   bench/standard_scene.cpp
 )
 target_include_directories(demcal PRIVATE . src)
-target_link_libraries(demcal PRIVATE demcal_io CLI11::CLI11)
+target_link_libraries(demcal PRIVATE demcal_io demcal_measure CLI11::CLI11)
 
 if(DEMCAL_TESTS)
   enable_testing()
@@ -78,7 +87,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_io GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_measure GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

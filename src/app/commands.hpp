@@ -1,6 +1,7 @@
 // The `demcal` subcommands. Each returns the process exit status.
 #pragma once
 #include <string>
+#include <vector>
 
 namespace demcal::app {
 
@@ -23,5 +24,13 @@ struct BenchOptions {
   unsigned seed = 7;
 };
 int bench_command(const BenchOptions& o);
+
+struct AorOptions {
+  std::string checkpoint;
+  std::vector<double> axis = {0.0, 0.0, 0.0};  // a point on the pile axis; z = floor height
+  int sectors = 8;
+  double band_lo = 0.2, band_hi = 0.8;
+};
+int aor_command(const AorOptions& o);
 
 }  // namespace demcal::app

@@ -37,6 +37,14 @@ int main(int argc, char** argv) {
   bench->add_option("--cache", bo.cache_dir, "Where settled packings are kept for reuse");
   bench->add_option("--settle-time", bo.settle_time, "Simulated settling time before timing, s");
 
+  app::AorOptions ao;
+  auto* aor = app.add_subcommand("aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");
+  aor->add_option("checkpoint", ao.checkpoint, "A run's checkpoint.h5")->required()->check(CLI::ExistingFile);
+  aor->add_option("--axis", ao.axis, "A point on the pile axis, x y z (z = floor height), m")->expected(3);
+  aor->add_option("--sectors", ao.sectors, "Azimuthal sectors of the profile estimator")->check(CLI::Range(1, 360));
+  aor->add_option("--band", ao.band_lo, "Lower edge of the flank band, fraction of the pile height")->check(CLI::Range(0.0, 1.0));
+  aor->add_option("--band-hi", ao.band_hi, "Upper edge of the flank band, fraction of the pile height")->check(CLI::Range(0.0, 1.0));
+
   auto* models = app.add_subcommand("models", "List the contact models a config may name");
 
   try {
@@ -47,6 +55,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return app::run_command(ro);
     if (*bench) return app::bench_command(bo);
+    if (*aor) return app::aor_command(ao);
     if (*models) {
       for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
       return 0;

@@ -14,9 +14,12 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-// Least-squares slope of y on x (GSL); false when there are fewer than 3 points.
-bool fit_slope(const std::vector<double>& x, const std::vector<double>& y, double& slope) {
+// Least-squares slope of y on x (GSL); false when there are fewer than 3 points or they span less
+// than `min_span` in x (the rounded end of a single sphere is not a flank).
+bool fit_slope(const std::vector<double>& x, const std::vector<double>& y, double& slope, double min_span = 0.0) {
   if (x.size() < 3) return false;
+  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+  if (*hi - *lo < min_span) return false;
   double c0, c1, cov00, cov01, cov11, sumsq;
   gsl_fit_linear(x.data(), 1, y.data(), 1, x.size(), &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
   slope = c1;
@@ -101,7 +104,7 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
         }
       }
       double slope;
-      if (fit_slope(xs, ys, slope)) deg.push_back(std::atan(-slope) * kDeg);
+      if (fit_slope(xs, ys, slope, 2 * bw)) deg.push_back(std::atan(-slope) * kDeg);
     }
     out.profile = summarise(deg);
   }
@@ -135,8 +138,8 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
         (u < 0 ? yl : yr).push_back(top[k]);
       }
       double slope;
-      if (fit_slope(xl, yl, slope)) deg.push_back(std::atan(slope) * kDeg);
-      if (fit_slope(xr, yr, slope)) deg.push_back(std::atan(-slope) * kDeg);
+      if (fit_slope(xl, yl, slope, 3 * mean_d)) deg.push_back(std::atan(slope) * kDeg);
+      if (fit_slope(xr, yr, slope, 3 * mean_d)) deg.push_back(std::atan(-slope) * kDeg);
     }
     out.silhouette = summarise(deg);
   }

@@ -16,6 +16,7 @@
 //    image the top edge of the silhouette is traced column by column and a line is fitted to the
 //    left and the right flank over the same height band. Reported: mean and standard deviation
 //    over the 2 x views flanks, as an experimenter measuring a photograph would get.
+// A flank must span at least three bins (profile) or three mean diameters (silhouette) across.
 #pragma once
 #include <vector>
 

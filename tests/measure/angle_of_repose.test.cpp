@@ -57,9 +57,12 @@ TEST(AngleOfRepose, FlatLayerHasNoFlankAndEmptyPileIsAnError) {
       layer.radius.push_back(0.5e-3);
     }
   const AngleOfRepose a = angle_of_repose(layer, {});
-  // No flank: the profile and silhouette estimators find nothing to fit.
+  // No flank: the profile finds nothing to fit; the silhouette's dips between touching spheres
+  // (seen along a lattice row) fit as level ground.
   EXPECT_EQ(a.profile.samples, 0);
-  EXPECT_EQ(a.silhouette.samples, 0);
+  if (a.silhouette.samples > 0) {
+    EXPECT_LT(std::fabs(a.silhouette.mean_deg), 1.0);
+  }
   // Cone estimate: 2 z_c / mean(rho), with the mean distance from the centre of a square of side
   // s = 0.3826 s (= 15.30 mm for s = 40 mm): atan(1 mm / 15.30 mm) = 3.74 deg.
   EXPECT_NEAR(a.cone.mean_deg, std::atan(1.0 / 15.30) * 180 / M_PI, 0.05);

@@ -26,6 +26,10 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GSL REQUIRED)
+# Debian's libnlopt-cxx-dev: the C++ build of NLopt (nlopt.hpp); its CMake config shares the C
+# library's package name, so the library is looked up directly.
+find_library(NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
+find_path(NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
 
 # DEMCAL_VERSION (version + git describe) is regenerated at every build, so outputs name the
 # commit they came from.
@@ -59,6 +63,13 @@ add_library(demcal_measure STATIC
 target_include_directories(demcal_measure PUBLIC src)
 target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 
+# Calibration: the only NLopt user.
+add_library(demcal_calib STATIC
+  src/calib/optimiser.cpp
+)
+target_include_directories(demcal_calib PUBLIC src PRIVATE ${NLOPT_INCLUDE_DIR})
+target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY})
+
 # I/O: the only HDF5 and TOML user.
 add_library(demcal_io STATIC
   ${CMAKE_BINARY_DIR}/generated/default_scene.cpp
@@ -66,6 +77,7 @@ add_library(demcal_io STATIC
   src/io/checkpoint.cpp
   src/io/snapshot.cpp
   src/io/scene_config.cpp
+  src/io/evaluation_log.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
@@ -87,7 +99,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_measure GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_measure demcal_calib GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

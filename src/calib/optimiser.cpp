@@ -1,0 +1,200 @@
+#include "calib/optimiser.hpp"
+
+#include <nlopt.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace demcal::calib {
+
+namespace {
+
+const std::map<std::string, nlopt::algorithm>& algorithms() {
+  static const std::map<std::string, nlopt::algorithm> m = {
+      {"bobyqa", nlopt::LN_BOBYQA}, {"neldermead", nlopt::LN_NELDERMEAD}, {"sbplx", nlopt::LN_SBPLX},
+      {"cobyla", nlopt::LN_COBYLA}, {"directl", nlopt::GN_DIRECT_L},
+  };
+  return m;
+}
+
+nlopt::algorithm find_algorithm(const std::string& name) {
+  auto it = algorithms().find(name);
+  if (it == algorithms().end())
+    throw InputError("unknown optimisation algorithm '" + name + "' (known: " + algorithm_names() + ")");
+  return it->second;
+}
+
+std::string reason_text(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "objective reached the stop value";
+    case nlopt::FTOL_REACHED: return "objective tolerance reached";
+    case nlopt::XTOL_REACHED: return "parameter tolerance reached";
+    case nlopt::MAXEVAL_REACHED: return "evaluation budget used up";
+    case nlopt::MAXTIME_REACHED: return "time budget used up";
+    case nlopt::ROUNDOFF_LIMITED: return "round-off limited (the objective's noise stops further progress)";
+    case nlopt::FORCED_STOP: return "stopped";
+    default: return "NLopt error " + std::to_string(static_cast<int>(r));
+  }
+}
+
+bool same_point(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (std::fabs(a[k] - b[k]) > 1e-12 * std::max(1.0, std::fabs(a[k]))) return false;
+  return true;
+}
+
+struct Run {
+  const Objective* objective;
+  EvaluationStore* store;
+  const OptimiserSettings* settings;
+  const std::function<void(const Progress&)>* progress;
+  std::size_t calls = 0;
+  CalibrationResult result;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  std::string stop_message;
+};
+
+double evaluate(const std::vector<double>& x, std::vector<double>&, void* data) {
+  Run& run = *static_cast<Run*>(data);
+  const auto& stored = run.store->evaluations();
+  Evaluation e;
+  bool replayed = false;
+  if (run.calls < stored.size()) {
+    if (!same_point(stored[run.calls].x, x)) {
+      std::ostringstream s;
+      s << "the evaluation log does not match this calibration at evaluation " << run.calls + 1
+        << " (different parameters were proposed): resume with the same config, or start a new log";
+      run.stop_message = s.str();
+      throw nlopt::forced_stop();
+    }
+    e = stored[run.calls];
+    replayed = true;
+  } else {
+    const auto t = std::chrono::steady_clock::now();
+    try {
+      e = (*run.objective)(x);
+    } catch (const SimulationError& err) {
+      e = Evaluation{};
+      e.failed = true;
+      e.message = err.what();
+    }
+    e.x = x;
+    e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    if (e.failed) e.objective = run.settings->failure_penalty;
+    run.store->append(e);
+  }
+  ++run.calls;
+  ++run.result.evaluations;
+  if (replayed) ++run.result.replayed;
+  if (e.failed) ++run.result.failed;
+  if (!e.failed && (run.result.best_x.empty() || e.objective < run.result.best_objective)) {
+    run.result.best_objective = e.objective;
+    run.result.best_x = x;
+  }
+  if (*run.progress) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count();
+    (*run.progress)({static_cast<int>(run.calls), run.settings->max_evaluations, replayed, &e,
+                     run.result.best_objective, &run.result.best_x, elapsed});
+  }
+  if (e.failed && run.settings->stop_on_failure) {
+    run.stop_message = "evaluation " + std::to_string(run.calls) + " failed and stop_on_failure is set: " + e.message;
+    throw nlopt::forced_stop();
+  }
+  return e.objective;
+}
+
+}  // namespace
+
+std::string algorithm_names() {
+  std::string s;
+  for (const auto& [k, v] : algorithms()) s += (s.empty() ? "" : ", ") + k;
+  return s + ", directl+<local>";
+}
+
+CalibrationResult calibrate(const std::vector<Parameter>& params, const OptimiserSettings& st,
+                            const Objective& objective, EvaluationStore& store,
+                            const std::function<void(const Progress&)>& progress) {
+  if (params.empty()) throw InputError("calibration: no parameters to fit");
+  std::set<std::string> names;
+  for (const auto& p : params) {
+    if (!names.insert(p.name).second) throw InputError("calibration: parameter '" + p.name + "' is given twice");
+    if (!(p.lo < p.hi)) throw InputError("calibration: parameter '" + p.name + "' needs lo < hi");
+    if (!(p.initial >= p.lo && p.initial <= p.hi))
+      throw InputError("calibration: parameter '" + p.name + "': initial value is outside [lo, hi]");
+  }
+  if (st.max_evaluations < 1) throw InputError("calibration: max_evaluations must be >= 1");
+  for (const auto& e : store.evaluations())
+    if (e.x.size() != params.size())
+      throw InputError("calibration: the evaluation log holds points with " + std::to_string(e.x.size()) +
+                       " parameters, this calibration has " + std::to_string(params.size()));
+
+  const std::size_t n = params.size();
+  std::vector<double> lo(n), hi(n), x(n), step(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    lo[k] = params[k].lo;
+    hi[k] = params[k].hi;
+    x[k] = params[k].initial;
+    step[k] = st.initial_step > 0 ? st.initial_step : 0.1 * (hi[k] - lo[k]);
+  }
+  Run run{&objective, &store, &st, &progress, 0, {}, std::chrono::steady_clock::now(), {}};
+  std::string global = st.algorithm, local;
+  if (auto plus = st.algorithm.find('+'); plus != std::string::npos) {
+    global = st.algorithm.substr(0, plus);
+    local = st.algorithm.substr(plus + 1);
+    find_algorithm(local);
+  }
+  auto stage = [&](nlopt::algorithm a, int budget) {
+    nlopt::opt opt(a, static_cast<unsigned>(n));
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
+    opt.set_min_objective(evaluate, &run);
+    opt.set_xtol_abs(std::vector<double>(n, st.xtol_abs));
+    if (st.ftol_abs > 0) opt.set_ftol_abs(st.ftol_abs);
+    opt.set_maxeval(budget);
+    if (a != nlopt::GN_DIRECT_L) opt.set_initial_step(step);
+    double f = 0;
+    nlopt::result r;
+    try {
+      r = opt.optimize(x, f);
+    } catch (const nlopt::forced_stop&) {
+      r = nlopt::FORCED_STOP;
+    } catch (const nlopt::roundoff_limited&) {
+      r = nlopt::ROUNDOFF_LIMITED;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("calibration: NLopt refused the settings: ") + e.what());
+    }
+    return r;
+  };
+  nlopt::result r;
+  if (local.empty()) {
+    r = stage(find_algorithm(global), st.max_evaluations);
+  } else {
+    const int first = st.max_evaluations / 2;
+    r = stage(find_algorithm(global), first);
+    if (r != nlopt::FORCED_STOP && !run.result.best_x.empty()) {
+      x = run.result.best_x;
+      r = stage(find_algorithm(local), st.max_evaluations - run.result.evaluations);
+    }
+  }
+  if (!run.stop_message.empty() && r == nlopt::FORCED_STOP) {
+    if (run.stop_message.rfind("the evaluation log", 0) == 0) throw InputError("calibration: " + run.stop_message);
+    run.result.stop_reason = run.stop_message;
+  } else {
+    run.result.stop_reason = reason_text(r);
+  }
+  if (run.result.best_x.empty())
+    throw SimulationError("calibration: every evaluation failed; the last: " +
+                              (store.evaluations().empty() ? std::string("none") : store.evaluations().back().message),
+                          0);
+  return run.result;
+}
+
+}  // namespace demcal::calib

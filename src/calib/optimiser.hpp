@@ -1,0 +1,91 @@
+// Derivative-free calibration over named, bounded parameters with NLopt (the only NLopt user).
+//
+// The objective is a callable that owns its data (DESIGN example 7): it evaluates a candidate and
+// returns an Evaluation (objective value, per-seed values); a failing simulation throws
+// SimulationError, which is caught here, logged with the parameters and either penalised or turned
+// into a clear stop, never a bare "nlopt failure".
+//
+// Every evaluation goes to an EvaluationStore the moment it finishes. Resuming replays the stored
+// evaluations: NLopt is deterministic, so the same config proposes the same candidates, and each
+// one found in the store (same parameters) is answered from it without simulating; the first new
+// candidate continues the search. A store that does not match (other parameters) is refused.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace demcal::calib {
+
+struct Parameter {
+  std::string name;
+  double lo = 0.0, hi = 1.0, initial = 0.5;
+};
+
+struct OptimiserSettings {
+  std::string algorithm = "bobyqa";  // bobyqa, neldermead, sbplx, cobyla, directl, directl+<local>
+  double xtol_abs = 1e-3;            // in parameter units
+  double ftol_abs = 0.0;             // in objective units (0 = off)
+  int max_evaluations = 30;
+  double initial_step = 0.0;         // 0 = 10 % of each range
+  bool stop_on_failure = false;      // otherwise a failed candidate scores failure_penalty
+  double failure_penalty = 1e6;
+};
+
+struct Evaluation {
+  std::vector<double> x;
+  std::vector<std::uint64_t> seeds;
+  std::vector<double> values;   // the measured response per seed (e.g. AoR in degrees)
+  double objective = 0.0;
+  bool failed = false;
+  std::string message;          // why it failed
+  double wall_seconds = 0.0;
+};
+
+// Where evaluations are kept (an HDF5 file in io/evaluation_log; in memory in tests).
+class EvaluationStore {
+ public:
+  virtual ~EvaluationStore() = default;
+  virtual const std::vector<Evaluation>& evaluations() const = 0;
+  virtual void append(const Evaluation& e) = 0;  // durable when it returns
+};
+
+class MemoryStore : public EvaluationStore {
+ public:
+  const std::vector<Evaluation>& evaluations() const override { return e_; }
+  void append(const Evaluation& e) override { e_.push_back(e); }
+
+ private:
+  std::vector<Evaluation> e_;
+};
+
+struct Progress {
+  int index;           // 1-based evaluation number
+  int max_evaluations;
+  bool replayed;       // answered from the store
+  const Evaluation* evaluation;
+  double best_objective;
+  const std::vector<double>* best_x;
+  double elapsed_seconds;
+};
+
+struct CalibrationResult {
+  std::vector<double> best_x;
+  double best_objective = 0.0;
+  int evaluations = 0;   // in all, replayed included
+  int replayed = 0;
+  int failed = 0;
+  std::string stop_reason;
+};
+
+using Objective = std::function<Evaluation(const std::vector<double>& x)>;
+
+// Throws InputError for bad parameters or settings (naming them), or a store that does not match.
+CalibrationResult calibrate(const std::vector<Parameter>& params, const OptimiserSettings& settings,
+                            const Objective& objective, EvaluationStore& store,
+                            const std::function<void(const Progress&)>& progress = {});
+
+// The known algorithm names, for error messages and --help.
+std::string algorithm_names();
+
+}  // namespace demcal::calib

@@ -1,0 +1,120 @@
+// The calibration loop on cheap analytic stand-in objectives: recovers a known minimum, resumes
+// after an interruption without repeating evaluations, handles failing evaluations, and refuses
+// bad settings and mismatched logs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "calib/optimiser.hpp"
+#include "core/error.hpp"
+#include "io/evaluation_log.hpp"
+
+using namespace demcal;
+using namespace demcal::calib;
+
+namespace {
+
+// A smooth bowl with its minimum at (0.3, 0.55): a stand-in for (AoR - target)^2.
+Evaluation bowl(const std::vector<double>& x) {
+  Evaluation e;
+  const double v = 10 * (x[0] - 0.3) * (x[0] - 0.3) + 4 * (x[1] - 0.55) * (x[1] - 0.55);
+  e.values = {v};
+  e.seeds = {1};
+  e.objective = v;
+  return e;
+}
+
+const std::vector<Parameter> kParams = {{"mu_s", 0.1, 0.9, 0.5}, {"mu_r", 0.0, 1.0, 0.2}};
+
+}  // namespace
+
+TEST(Calibrate, RecoversTheMinimumOfAnAnalyticObjective) {
+  for (const char* algorithm : {"bobyqa", "neldermead", "sbplx", "cobyla", "directl+bobyqa"}) {
+    MemoryStore store;
+    OptimiserSettings st;
+    st.algorithm = algorithm;
+    st.xtol_abs = 1e-5;
+    st.max_evaluations = 400;
+    const CalibrationResult r = calibrate(kParams, st, bowl, store);
+    EXPECT_NEAR(r.best_x[0], 0.3, 2e-3) << algorithm;
+    EXPECT_NEAR(r.best_x[1], 0.55, 2e-3) << algorithm;
+    EXPECT_EQ(static_cast<std::size_t>(r.evaluations), store.evaluations().size());
+  }
+}
+
+TEST(Calibrate, ResumesAfterAnInterruptionWithoutRepeatingEvaluations) {
+  const auto path = (std::filesystem::temp_directory_path() / "demcal_calib_resume.h5").string();
+  std::filesystem::remove(path);
+  OptimiserSettings st;
+  st.xtol_abs = 1e-6;
+  st.max_evaluations = 60;
+  // Uninterrupted reference.
+  MemoryStore ref_store;
+  const CalibrationResult ref = calibrate(kParams, st, bowl, ref_store);
+  // Interrupted after 12 evaluations (the 13th call "crashes" the process: stop_on_failure).
+  int calls = 0;
+  auto crashing = [&](const std::vector<double>& x) {
+    if (++calls > 12) throw std::runtime_error("killed");
+    return bowl(x);
+  };
+  {
+    io::Hdf5EvaluationLog log(path, {"mu_s", "mu_r"}, "config", false);
+    EXPECT_THROW(calibrate(kParams, st, crashing, log), std::runtime_error);
+  }
+  int fresh = 0;
+  auto counting = [&](const std::vector<double>& x) {
+    ++fresh;
+    return bowl(x);
+  };
+  io::Hdf5EvaluationLog log(path, {"mu_s", "mu_r"}, "config", true);
+  EXPECT_EQ(log.evaluations().size(), 12u);
+  const CalibrationResult r = calibrate(kParams, st, counting, log);
+  EXPECT_EQ(r.replayed, 12);
+  EXPECT_EQ(fresh, ref.evaluations - 12);
+  EXPECT_EQ(r.best_x, ref.best_x);  // the same search, bit for bit
+  // A log made for other parameters or another config is refused.
+  EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_s"}, "config", true), InputError);
+  EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_s", "mu_r"}, "other", true), InputError);
+  EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_s", "mu_r"}, "config", false), InputError);
+  std::filesystem::remove(path);
+}
+
+TEST(Calibrate, FailingEvaluationsArePenalisedAndLoggedOrStopClearly) {
+  // Simulations "explode" for mu_s > 0.7: penalised, logged with the message, search still converges.
+  auto fragile = [](const std::vector<double>& x) {
+    if (x[0] > 0.7) throw SimulationError("unstable at step 12: overlap too large", 12);
+    return bowl(x);
+  };
+  MemoryStore store;
+  OptimiserSettings st;
+  st.algorithm = "directl+bobyqa";
+  st.max_evaluations = 300;
+  st.xtol_abs = 1e-5;
+  const CalibrationResult r = calibrate(kParams, st, fragile, store);
+  EXPECT_GT(r.failed, 0);
+  EXPECT_NEAR(r.best_x[0], 0.3, 5e-3);
+  bool logged = false;
+  for (const auto& e : store.evaluations())
+    if (e.failed) logged = logged || (e.message.find("unstable at step 12") != std::string::npos && e.x[0] > 0.7);
+  EXPECT_TRUE(logged);
+  // stop_on_failure: stops at the first failure with the message.
+  MemoryStore store2;
+  st.stop_on_failure = true;
+  const CalibrationResult r2 = calibrate(kParams, st, fragile, store2);
+  EXPECT_NE(r2.stop_reason.find("failed and stop_on_failure is set: unstable at step 12"), std::string::npos) << r2.stop_reason;
+}
+
+TEST(Calibrate, BadSettingsAreNamed) {
+  MemoryStore store;
+  OptimiserSettings st;
+  st.algorithm = "genetic";
+  try {
+    calibrate(kParams, st, bowl, store);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown optimisation algorithm 'genetic' (known: bobyqa"), std::string::npos);
+  }
+  EXPECT_THROW(calibrate({{"mu_s", 0.5, 0.2, 0.3}}, {}, bowl, store), InputError);
+  EXPECT_THROW(calibrate({{"mu_s", 0.1, 0.9, 0.5}, {"mu_s", 0.1, 0.9, 0.5}}, {}, bowl, store), InputError);
+}

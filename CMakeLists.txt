@@ -63,6 +63,13 @@ add_library(demcal_measure STATIC
 target_include_directories(demcal_measure PUBLIC src)
 target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 
+# The virtual lab tests (experiments/<test>/).
+add_library(demcal_experiments STATIC
+  experiments/lifting_cylinder/lifting_cylinder.cpp
+)
+target_include_directories(demcal_experiments PUBLIC . src)
+target_link_libraries(demcal_experiments PUBLIC demcal_measure)
+
 # Calibration: the only NLopt user.
 add_library(demcal_calib STATIC
   src/calib/optimiser.cpp
@@ -99,7 +106,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_measure demcal_calib GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_calib GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

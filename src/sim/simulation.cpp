@@ -247,8 +247,10 @@ double Simulation::time_step() {
 }
 
 void Simulation::prepare() {
-  if (w_.settings.threads > 0) omp_set_num_threads(w_.settings.threads);
-  threads_ = omp_get_max_threads();
+  // threads = 0 means all cores; set explicitly every time, so that one Simulation's choice never
+  // leaks into another's through OpenMP's global default (the neighbour build uses it).
+  threads_ = w_.settings.threads > 0 ? w_.settings.threads : omp_get_num_procs();
+  omp_set_num_threads(threads_);
   if (prepared_) return;
   check_interactions();
   time_step();

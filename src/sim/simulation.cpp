@@ -249,8 +249,15 @@ double Simulation::time_step() {
 void Simulation::prepare() {
   // threads = 0 means all cores; set explicitly every time, so that one Simulation's choice never
   // leaks into another's through OpenMP's global default (the neighbour build uses it).
-  threads_ = w_.settings.threads > 0 ? w_.settings.threads : omp_get_num_procs();
-  omp_set_num_threads(threads_);
+  const int want = w_.settings.threads > 0 ? w_.settings.threads : omp_get_num_procs();
+  omp_set_num_threads(want);
+  if (want != threads_ || static_cast<int>(queued_.size()) != want) {  // per-thread scratch follows the count
+    threads_ = want;
+    queued_.resize(threads_);
+    worst_.resize(threads_);
+    touch_scratch_.resize(threads_);
+    if (prepared_) set_chunks();
+  }
   if (prepared_) return;
   check_interactions();
   time_step();
@@ -268,9 +275,6 @@ void Simulation::prepare() {
         throw InputError("periodic axis " + std::to_string(a) + ": length " + fmt(w_.domain.length(a)) +
                          " m must exceed 2 (2 R_max + skin) = " + fmt(need) + " m");
     }
-  queued_.resize(threads_);
-  worst_.resize(threads_);
-  touch_scratch_.resize(threads_);
   if (w_.x_ref.size() != w_.particles.size()) rebuild();
   else set_chunks();
   prepared_ = true;

@@ -80,6 +80,21 @@ TEST(Threads, TwoThreadRunsAreBitReproducible) {
   }
 }
 
+TEST(Threads, ThreadCountCanChangeBetweenSteps) {
+  Simulation a = pour(1);
+  a.run_steps(500);
+  auto st = a.world().settings;
+  st.threads = 2;
+  a.set_settings(st);
+  a.run_steps(500);
+  EXPECT_EQ(a.threads(), 2);
+  st.threads = 1;
+  a.set_settings(st);
+  a.run_steps(500);
+  EXPECT_EQ(a.threads(), 1);
+  EXPECT_EQ(a.world().step, 1500);
+}
+
 namespace {
 
 template <class F>

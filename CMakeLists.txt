@@ -70,6 +70,14 @@ add_library(demcal_experiments STATIC
 target_include_directories(demcal_experiments PUBLIC . src)
 target_link_libraries(demcal_experiments PUBLIC demcal_measure)
 
+# Objectives: one file per misfit, and their registry.
+add_library(demcal_objectives STATIC
+  objectives/angle_of_repose.cpp
+  objectives/registry.cpp
+)
+target_include_directories(demcal_objectives PUBLIC . src)
+target_link_libraries(demcal_objectives PUBLIC demcal_core)
+
 # Calibration: the only NLopt user.
 add_library(demcal_calib STATIC
   src/calib/optimiser.cpp
@@ -106,7 +114,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_calib GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

@@ -10,15 +10,6 @@ namespace demcal::experiments {
 
 namespace {
 
-double rms_speed(const World& w) {
-  double m = 0, e = 0;
-  for (std::size_t i = 0; i < w.particles.size(); ++i) {
-    m += w.particles.mass[i];
-    e += w.particles.mass[i] * norm2(w.particles.v[i]);
-  }
-  return m > 0 ? std::sqrt(e / m) : 0.0;
-}
-
 double top_of(const World& w) {
   double z = 0;
   for (std::size_t i = 0; i < w.particles.size(); ++i) z = std::max(z, w.particles.x[i].z + w.particles.radius[i]);

@@ -20,15 +20,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double rms_speed(const World& w) {
-  double m = 0.0, e = 0.0;
-  for (std::size_t i = 0; i < w.particles.size(); ++i) {
-    m += w.particles.mass[i];
-    e += w.particles.mass[i] * norm2(w.particles.v[i]);
-  }
-  return m > 0 ? std::sqrt(e / m) : 0.0;
-}
-
 double removed_mass(const World& w) {
   double m = 0.0;
   for (const auto& r : w.removed) m += r.mass;

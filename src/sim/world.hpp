@@ -3,6 +3,7 @@
 // random generator. Everything a restored run needs to continue bit for bit is in here; the
 // Simulation (simulation.hpp) only adds scratch space and observers.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -75,5 +76,16 @@ struct World {
   int material_count() const { return static_cast<int>(materials.size()); }
   const PairLaw& law(int a, int b) const { return pair_law[a * materials.size() + b]; }
 };
+
+// Mass-weighted rms translational speed, sqrt(2 KE / M) (the settling criterion of the LIGGGHTS
+// anchor decks); 0 without particles.
+inline double rms_speed(const World& w) {
+  double m = 0.0, e = 0.0;
+  for (std::size_t i = 0; i < w.particles.size(); ++i) {
+    m += w.particles.mass[i];
+    e += w.particles.mass[i] * norm2(w.particles.v[i]);
+  }
+  return m > 0 ? std::sqrt(e / m) : 0.0;
+}
 
 }  // namespace demcal

@@ -24,6 +24,11 @@ struct Particles {
   std::vector<Vec3> x_origin;       // reference position for displacement output
 
   std::size_t size() const { return id.size(); }
+  double max_radius() const {
+    double r = 0.0;
+    for (double q : radius) r = q > r ? q : r;
+    return r;
+  }
 
   void resize(std::size_t n) {
     id.resize(n); material.resize(n); radius.resize(n); mass.resize(n); inv_mass.resize(n);

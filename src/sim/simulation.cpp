@@ -262,15 +262,11 @@ void Simulation::prepare() {
   check_interactions();
   time_step();
   if (w_.skin <= 0.0) {
-    double rmax = 0.0;
-    for (double r : w_.particles.radius) rmax = std::max(rmax, r);
-    w_.skin = w_.settings.skin > 0.0 ? w_.settings.skin : 0.5 * rmax;
+    w_.skin = w_.settings.skin > 0.0 ? w_.settings.skin : 0.5 * w_.particles.max_radius();
   }
   for (int a = 0; a < 3; ++a)
     if (w_.domain.periodic[a]) {
-      double rmax = 0.0;
-      for (double r : w_.particles.radius) rmax = std::max(rmax, r);
-      const double need = 2.0 * (2.0 * rmax + w_.skin);
+      const double need = 2.0 * (2.0 * w_.particles.max_radius() + w_.skin);
       if (w_.domain.length(a) <= need)
         throw InputError("periodic axis " + std::to_string(a) + ": length " + fmt(w_.domain.length(a)) +
                          " m must exceed 2 (2 R_max + skin) = " + fmt(need) + " m");
@@ -313,9 +309,7 @@ void Simulation::rebuild(const std::vector<char>* drop) {
   auto t0 = Clock::now();
   auto& P = w_.particles;
   const int n = static_cast<int>(P.size());
-  double rmax = 0.0;
-  for (double r : P.radius) rmax = std::max(rmax, r);
-  const double cutoff = 2.0 * rmax + w_.skin;
+  const double cutoff = 2.0 * P.max_radius() + w_.skin;
 
   // 1. Removal (sinks, leaving the domain) and spatial sorting give one permutation.
   std::vector<char> keep(n, 1);

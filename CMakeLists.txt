@@ -116,8 +116,12 @@ if(DEMCAL_TESTS)
   target_include_directories(demcal_tests PRIVATE . src tests)
   target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib GTest::gtest_main)
   include(GoogleTest)
+  # ctest runs one test per core (-j nproc). The test presets (CMakePresets.json) give each test one
+  # OpenMP thread by default (OMP_NUM_THREADS=1) and passive waiting, so that a test that asks for two
+  # threads never spins against another test process.
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+                       PROPERTIES ENVIRONMENT
+                       "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endif()
 
 if(DEMCAL_BENCH)

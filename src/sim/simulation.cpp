@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -246,10 +247,20 @@ double Simulation::time_step() {
   return w_.dt;
 }
 
+int default_thread_count() {
+  if (const char* env = std::getenv("OMP_NUM_THREADS")) {
+    char* end = nullptr;
+    const long n = std::strtol(env, &end, 10);
+    if (end != env && n > 0) return static_cast<int>(n);
+  }
+  return omp_get_num_procs();
+}
+
 void Simulation::prepare() {
-  // threads = 0 means all cores; set explicitly every time, so that one Simulation's choice never
-  // leaks into another's through OpenMP's global default (the neighbour build uses it).
-  const int want = w_.settings.threads > 0 ? w_.settings.threads : omp_get_num_procs();
+  // threads = 0 means OMP_NUM_THREADS where that is set, else all cores; set explicitly every time,
+  // so that one Simulation's choice never leaks into another's through OpenMP's global default
+  // (the neighbour build uses it).
+  const int want = w_.settings.threads > 0 ? w_.settings.threads : default_thread_count();
   omp_set_num_threads(want);
   if (want != threads_ || static_cast<int>(queued_.size()) != want) {  // per-thread scratch follows the count
     threads_ = want;

@@ -34,6 +34,10 @@ struct PhaseTimes {
   double particle_steps = 0.0;      // sum over steps of the particle count
 };
 
+// Threads used when settings.threads is 0: OMP_NUM_THREADS where it is set to a positive number
+// (so that a batch job or the test runner can share the cores), else every core of the machine.
+int default_thread_count();
+
 class Simulation {
  public:
   using Observer = std::function<void(const World&)>;

@@ -26,7 +26,7 @@ struct Settings {
   double skin = 0.0;                   // m; 0 = 0.25 of the largest diameter present at the first step
   int sort_every = 20;                 // spatial sort every this many neighbour rebuilds (0 = never)
   double max_overlap_fraction = 0.1;   // stop when an overlap exceeds this fraction of the smaller radius
-  int threads = 0;                     // OpenMP threads (0 = the OpenMP default)
+  int threads = 0;                     // OpenMP threads (0 = default_thread_count())
 };
 
 // Particles whose centre enters the box are removed (the gate opening's outflow).

@@ -2,6 +2,8 @@
 // physical range, and the trend with friction (the paper's Fig. 4: more friction, steeper pile).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "core/error.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
@@ -15,7 +17,6 @@ LiftingCylinderSpec tiny() {
   s.diameter = 0.020;
   s.fill_height = 0.015;
   s.lift_speed = 0.05;  // faster than the lab's 8 mm/s to keep the test short
-  s.threads = 2;
   return s;
 }
 
@@ -23,6 +24,8 @@ LiftingCylinderSpec tiny() {
 
 TEST(LiftingCylinderExperiment, TinyTestEndToEndGivesAPhysicalAngle) {
   const LiftingCylinderResult r = run_lifting_cylinder(tiny());
+  std::printf("tiny lifting cylinder: %zu spheres, %.3f s simulated, %.3g particle-steps in %.1f s\n", r.particles,
+              r.simulated_time, r.particle_steps, r.stepping_seconds);
   EXPECT_GT(r.particles, 200u);
   EXPECT_TRUE(r.came_to_rest);
   // Struck off at 15 mm (centres above removed): the top lies within a largest radius of it.

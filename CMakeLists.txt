@@ -26,6 +26,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Debian's libnlopt-cxx-dev: the C++ build of NLopt (nlopt.hpp); its CMake config shares the C
 # library's package name, so the library is looked up directly.
 find_library(NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
@@ -66,9 +68,11 @@ target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 # The virtual lab tests (experiments/<test>/).
 add_library(demcal_experiments STATIC
   experiments/lifting_cylinder/lifting_cylinder.cpp
+  experiments/lifting_cylinder/aor_evaluator.cpp
 )
-target_include_directories(demcal_experiments PUBLIC . src)
-target_link_libraries(demcal_experiments PUBLIC demcal_measure)
+target_include_directories(demcal_experiments PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(demcal_experiments PUBLIC demcal_measure demcal_io)
+add_dependencies(demcal_experiments demcal_version)
 
 # Objectives: one file per misfit, and their registry.
 add_library(demcal_objectives STATIC
@@ -93,9 +97,12 @@ add_library(demcal_io STATIC
   src/io/snapshot.cpp
   src/io/scene_config.cpp
   src/io/evaluation_log.cpp
+  src/io/plot.cpp
+  src/io/study_config.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(demcal_io PUBLIC demcal_core ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus
+                      PkgConfig::CAIRO)
 add_dependencies(demcal_io demcal_version)
 
 add_executable(demcal
@@ -103,10 +110,15 @@ add_executable(demcal
   src/app/run_command.cpp
   src/app/bench_command.cpp
   src/app/aor_command.cpp
+  src/app/study_command.cpp
   bench/standard_scene.cpp
 )
 target_include_directories(demcal PRIVATE . src)
-target_link_libraries(demcal PRIVATE demcal_io demcal_measure CLI11::CLI11)
+find_package(Eigen3 REQUIRED NO_MODULE)
+target_link_libraries(demcal PRIVATE Eigen3::Eigen)
+# Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
+set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+target_link_libraries(demcal PRIVATE demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
 
 if(DEMCAL_TESTS)
   enable_testing()

@@ -1,10 +1,12 @@
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "sim/insertion.hpp"
 #include "sim/simulation.hpp"
+#include "version.hpp"
 
 namespace demcal::experiments {
 
@@ -16,14 +18,52 @@ double top_of(const World& w) {
   return z;
 }
 
-}  // namespace
-
-LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& s, const StageProgress& progress) {
+void validate(const LiftingCylinderSpec& s) {
   if (!(s.diameter > 0 && s.fill_height > 0 && s.scale > 0 && s.d_min > 0 && s.d_max >= s.d_min && s.lift_speed > 0))
     throw InputError("lifting cylinder: diameter, fill_height, scale, d_min <= d_max and lift_speed must be > 0");
+  if (s.diameter < 4 * s.d_max * s.scale)
+    throw InputError("lifting cylinder: diameter " + std::to_string(s.diameter) +
+                     " m is less than 4 of the largest scaled particles (" + std::to_string(s.d_max * s.scale) + " m)");
+  for (double mu : {s.prep_friction, s.prep_rolling_friction})
+    if (!std::isnan(mu) && !(mu >= 0))
+      throw InputError("lifting cylinder: prep_friction and prep_rolling_friction must be >= 0 (or unset)");
+}
+
+double prep_mu(const LiftingCylinderSpec& s) { return std::isnan(s.prep_friction) ? s.friction : s.prep_friction; }
+double prep_mu_r(const LiftingCylinderSpec& s) {
+  return std::isnan(s.prep_rolling_friction) ? s.rolling_friction : s.prep_rolling_friction;
+}
+
+constexpr int kSand = 0, kWall = 1, kCylinder = 1;  // material and wall indices of the scene
+
+void report_every(Simulation& sim, const StageProgress& progress, const std::string& stage) {
+  sim.clear_observers();
+  if (progress) {
+    const int every = std::max(1, static_cast<int>(std::lround(0.05 / sim.time_step())));
+    sim.add_observer(every, [&progress, stage](const World& w) { progress(stage, w); });
+  }
+}
+
+}  // namespace
+
+std::string packing_key(const LiftingCylinderSpec& s) {
+  std::ostringstream k;
+  k.precision(17);
+  k << "test = lifting_cylinder\ncode_version = " << DEMCAL_VERSION << "\ndiameter = " << s.diameter
+    << "\nfill_height = " << s.fill_height << "\nscale = " << s.scale << "\nd_min = " << s.d_min
+    << "\nd_max = " << s.d_max << "\nfill_solid_fraction = " << s.fill_solid_fraction
+    << "\nsettle_rest_speed = " << s.settle_rest_speed << "\nmax_settle_time = " << s.max_settle_time
+    << "\nyoungs_modulus = " << s.youngs_modulus << "\npoisson_ratio = " << s.poisson_ratio
+    << "\ndensity = " << s.density << "\nrestitution = " << s.restitution << "\nsettle_friction = " << prep_mu(s)
+    << "\nsettle_rolling_friction = " << prep_mu_r(s) << "\nwall_friction = " << s.wall_friction
+    << "\nwall_rolling_friction = " << s.wall_rolling_friction << "\nseed = " << s.seed
+    << "\nthreads = " << s.threads << "\n";
+  return k.str();
+}
+
+World prepare_packing(const LiftingCylinderSpec& s, const StageProgress& progress) {
+  validate(s);
   const double R = 0.5 * s.diameter, dmax = s.d_max * s.scale, dmin = s.d_min * s.scale;
-  if (s.diameter < 4 * dmax)
-    throw InputError("lifting cylinder: diameter " + std::to_string(s.diameter) + " m is less than 4 of the largest scaled particles");
   const double wall_length = 2.5 * s.fill_height + 2 * dmax;  // the loose fill before settling is taller
 
   Simulation sim;
@@ -38,20 +78,12 @@ LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& s, const S
   sim.mutable_world().rng.seed(s.seed);
   const int sand = sim.add_material({"sand", s.youngs_modulus, s.poisson_ratio, s.density});
   const int wall = sim.add_material({"wall", s.youngs_modulus, s.poisson_ratio, s.density});
-  sim.set_interaction(sand, sand, {s.restitution, s.friction, s.rolling_friction, true});
+  sim.set_interaction(sand, sand, {s.restitution, prep_mu(s), prep_mu_r(s), true});
   sim.set_interaction(sand, wall, {s.restitution, s.wall_friction, s.wall_rolling_friction, true});
   sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, wall));
-  const int cyl = sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall));
+  sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall));
 
-  auto report_every = [&](const std::string& stage) {
-    sim.clear_observers();
-    if (progress) {
-      const int every = std::max(1, static_cast<int>(std::lround(0.05 / sim.time_step())));
-      sim.add_observer(every, [&progress, stage](const World& w) { progress(stage, w); });
-    }
-  };
-
-  // fill: random insertion into the cylinder, sized to give the fill height when settled.
+  // fill: random insertion into the cylinder, more than the fill height holds when settled.
   InsertSpec in;
   in.material = "sand";
   in.sizes = {dmin, dmax, {}, {}};
@@ -64,30 +96,63 @@ LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& s, const S
   insert_particles(sim, in);
 
   // settle, strike off at the fill height (the lab fills to a depth), settle again
-  report_every("settle");
+  report_every(sim, progress, "settle");
   auto settled = [&](const World& w) { return rms_speed(w) < s.settle_rest_speed; };
   sim.run_for(0.05);
   sim.run_until(settled, s.max_settle_time);
   const double H = s.fill_height;
   sim.remove_particles([H](const World& ww, int i) { return ww.particles.x[i].z > H; });
   sim.run_until(settled, s.max_settle_time);
+  const double top = top_of(sim.world());
+  if (top < 0.9 * H)
+    throw InputError("lifting cylinder: the settled fill reaches only " + std::to_string(top) + " m of the asked " +
+                     std::to_string(H) + " m; raise fill_solid_fraction");
+  sim.clear_observers();
+  return sim.world();
+}
+
+LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packing, const StageProgress& progress) {
+  validate(s);
+  const double R = 0.5 * s.diameter, dmax = s.d_max * s.scale;
+  Simulation sim(std::move(packing));
+  Settings st = sim.world().settings;
+  st.threads = s.threads;
+  sim.set_settings(st);
   LiftingCylinderResult out;
   out.settled_fill_height = top_of(sim.world());
-  if (out.settled_fill_height < 0.9 * H)
-    throw InputError("lifting cylinder: the settled fill reaches only " + std::to_string(out.settled_fill_height) +
-                     " m of the asked " + std::to_string(H) + " m; raise fill_solid_fraction");
 
-  // lift: until the rim is one largest diameter above the fill top, then the cylinder is removed.
-  report_every("lift");
+  // the test's friction; a packing settled with other friction re-equilibrates in the cylinder first
+  sim.set_interaction(kSand, kSand, {s.restitution, s.friction, s.rolling_friction, true});
+  sim.set_interaction(kSand, kWall, {s.restitution, s.wall_friction, s.wall_rolling_friction, true});
+  if (prep_mu(s) != s.friction || prep_mu_r(s) != s.rolling_friction) {
+    report_every(sim, progress, "settle");
+    sim.run_until([&](const World& w) { return rms_speed(w) < s.settle_rest_speed; }, s.max_settle_time);
+  }
+
+  // lift: until the rim is half a largest diameter above the highest grain inside the cylinder's
+  // radius, or above the settled fill; then the cylinder is removed.
+  report_every(sim, progress, "lift");
   World& w = sim.mutable_world();
-  w.walls[cyl].motion = {{0, 0, s.lift_speed}, w.time, kNever};
+  const double rim0 = w.walls[kCylinder].point.z, t_lift = w.time;
+  w.walls[kCylinder].motion = {{0, 0, s.lift_speed}, t_lift, kNever};
   sim.walls_changed();
-  sim.run_for((out.settled_fill_height + dmax) / s.lift_speed);
-  sim.mutable_world().walls[cyl].remove_time = sim.world().time;
+  auto rim_clear = [&](const World& ww) {
+    const double rim = rim0 + s.lift_speed * (ww.time - t_lift);
+    if (rim > out.settled_fill_height + 0.5 * dmax) return true;
+    double top = 0;
+    for (std::size_t i = 0; i < ww.particles.size(); ++i) {
+      const Vec3& x = ww.particles.x[i];
+      if (x.x * x.x + x.y * x.y < R * R) top = std::max(top, x.z + ww.particles.radius[i]);
+    }
+    return rim > top + 0.5 * dmax;
+  };
+  sim.run_until(rim_clear, (out.settled_fill_height + dmax) / s.lift_speed);
+  out.lift_end_time = sim.world().time;
+  sim.mutable_world().walls[kCylinder].remove_time = sim.world().time;
   sim.walls_changed();
 
   // rest
-  report_every("rest");
+  report_every(sim, progress, "rest");
   out.came_to_rest = sim.run_until([&](const World& ww) { return rms_speed(ww) < s.rest_speed; }, s.max_rest_time);
   sim.clear_observers();
 
@@ -98,7 +163,12 @@ LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& s, const S
   out.simulated_time = sim.world().time;
   out.particle_steps = sim.phase_times().particle_steps;
   out.stepping_seconds = sim.phase_times().stepping;
+  out.final_state = sim.world();
   return out;
+}
+
+LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& s, const StageProgress& progress) {
+  return run_from_packing(s, prepare_packing(s, progress), progress);
 }
 
 }  // namespace demcal::experiments

@@ -5,12 +5,28 @@
 // threshold, a kinetic-energy criterion) and its angle of repose is measured by the three
 // estimators of src/measure/angle_of_repose.hpp.
 //
-// Stages: fill -> settle (struck off at the fill height, settled again) -> lift -> rest. The cylinder and floor are of the grains' elastic
-// constants (as in the LIGGGHTS anchor deck) with their own friction and rolling friction.
+// Stages: fill -> settle (struck off at the fill height, settled again) -> lift -> rest. The cylinder
+// and floor are of the grains' elastic constants (as in the LIGGGHTS anchor deck) with their own
+// friction and rolling friction.
+//
+// Packing re-use. fill + settle is split off (prepare_packing) from lift + rest (run_from_packing).
+// The packing depends only on the inputs that packing_key() lists: geometry, size distribution and
+// scale, elastic constants, restitution, the preparation friction, the settling criteria, the seed,
+// the thread count and the code version. With prep_friction / prep_rolling_friction set, the fill is
+// settled with those fixed values and the test's own friction is assigned before the lift (then the
+// column re-equilibrates inside the cylinder), so one packing per seed serves every candidate of a
+// friction calibration: valid because the candidate's friction is not an input of the packing, and
+// the protocol states that the fill was prepared with the preparation friction. Without them
+// (NaN, the default) the packing is settled with the test's friction and so is specific to it.
+// The lift ends when the rim is clear of the pile: half a largest diameter above the highest grain
+// within the cylinder's radius (or above the settled fill, whichever comes first).
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "measure/angle_of_repose.hpp"
 #include "sim/world.hpp"
@@ -33,9 +49,28 @@ struct LiftingCylinderSpec {
   double youngs_modulus = 3e8, poisson_ratio = 0.3, density = 2650, restitution = 0.2;
   double friction = 0.4, rolling_friction = 0.3;            // particle-particle
   double wall_friction = 0.4, wall_rolling_friction = 0.3;  // particle-cylinder and particle-floor
+  // Friction while the fill settles (particle-particle); NaN = the test's own (see above).
+  double prep_friction = std::numeric_limits<double>::quiet_NaN();
+  double prep_rolling_friction = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t seed = 1;
   int threads = 0;
 };
+
+// The spec's numeric inputs by name: the keys of a study config's [test] table and the names a
+// calibration or sweep may vary (seed and threads excepted: they come from [evaluation]).
+inline const std::vector<std::pair<const char*, double LiftingCylinderSpec::*>>& spec_fields() {
+  using S = LiftingCylinderSpec;
+  static const std::vector<std::pair<const char*, double S::*>> f = {
+      {"diameter", &S::diameter}, {"fill_height", &S::fill_height}, {"scale", &S::scale}, {"d_min", &S::d_min},
+      {"d_max", &S::d_max}, {"lift_speed", &S::lift_speed}, {"fill_solid_fraction", &S::fill_solid_fraction},
+      {"settle_rest_speed", &S::settle_rest_speed}, {"rest_speed", &S::rest_speed},
+      {"max_settle_time", &S::max_settle_time}, {"max_rest_time", &S::max_rest_time},
+      {"youngs_modulus", &S::youngs_modulus}, {"poisson_ratio", &S::poisson_ratio}, {"density", &S::density},
+      {"restitution", &S::restitution}, {"friction", &S::friction}, {"rolling_friction", &S::rolling_friction},
+      {"wall_friction", &S::wall_friction}, {"wall_rolling_friction", &S::wall_rolling_friction},
+      {"prep_friction", &S::prep_friction}, {"prep_rolling_friction", &S::prep_rolling_friction}};
+  return f;
+}
 
 struct LiftingCylinderResult {
   measure::AngleOfRepose aor;
@@ -45,10 +80,24 @@ struct LiftingCylinderResult {
   double particle_steps = 0.0;
   double stepping_seconds = 0.0;
   bool came_to_rest = false;
+  double lift_end_time = 0.0;        // s, when the rim cleared the pile and the cylinder was removed
+  World final_state;                 // the pile at rest (for snapshots and pictures)
 };
 
 // Progress: called with the stage name and the world about once per simulated 0.05 s.
 using StageProgress = std::function<void(const std::string& stage, const World&)>;
+
+// Every input the packing depends on, one "key = value" per line (stored with a saved packing and
+// compared on re-use: a packing made with other inputs is never re-used).
+std::string packing_key(const LiftingCylinderSpec& spec);
+
+// fill + settle: the filled, struck-off, settled cylinder (not yet lifted).
+World prepare_packing(const LiftingCylinderSpec& spec, const StageProgress& progress = {});
+
+// lift + rest from a packing made by prepare_packing with the same packing_key; assigns the spec's
+// friction first. The whole test = run_from_packing(spec, prepare_packing(spec)).
+LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& spec, World packing,
+                                       const StageProgress& progress = {});
 
 // Throws InputError for a bad spec, SimulationError if the run fails.
 LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& spec, const StageProgress& progress = {});

@@ -33,4 +33,13 @@ struct AorOptions {
 };
 int aor_command(const AorOptions& o);
 
+struct StudyOptions {
+  std::string config;
+  std::string out_dir;     // empty: [output].directory of the config
+  bool resume = false;
+  bool quiet = false;
+};
+int calibrate_command(const StudyOptions& o);
+int sweep_command(const StudyOptions& o);
+
 }  // namespace demcal::app

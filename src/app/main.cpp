@@ -45,6 +45,20 @@ int main(int argc, char** argv) {
   aor->add_option("--band", ao.band_lo, "Lower edge of the flank band, fraction of the pile height")->check(CLI::Range(0.0, 1.0));
   aor->add_option("--band-hi", ao.band_hi, "Upper edge of the flank band, fraction of the pile height")->check(CLI::Range(0.0, 1.0));
 
+  app::StudyOptions co, so;
+  auto* cal = app.add_subcommand(
+      "calibrate", "Fit friction parameters to a measured angle of repose (NLopt over lifting-cylinder tests)");
+  cal->add_option("config", co.config, "Study TOML file (see experiments/lifting_cylinder/*.toml)")
+      ->required()->check(CLI::ExistingFile);
+  cal->add_option("-o,--out", co.out_dir, "Output directory (default: [output].directory of the config)");
+  cal->add_flag("--resume", co.resume, "Continue from the evaluation logs in the output directory");
+  cal->add_flag("-q,--quiet", co.quiet, "No progress lines within an evaluation");
+  auto* sweep = app.add_subcommand("sweep", "Angle of repose over a list or grid of parameter values (CSV + PNG)");
+  sweep->add_option("config", so.config, "Study TOML file with a [sweep] table")->required()->check(CLI::ExistingFile);
+  sweep->add_option("-o,--out", so.out_dir, "Output directory (default: [output].directory of the config)");
+  sweep->add_flag("--resume", so.resume, "Continue from sweep.log.h5 in the output directory");
+  sweep->add_flag("-q,--quiet", so.quiet, "No progress lines within an evaluation");
+
   auto* models = app.add_subcommand("models", "List the contact models a config may name");
 
   try {
@@ -56,6 +70,8 @@ int main(int argc, char** argv) {
     if (*run) return app::run_command(ro);
     if (*bench) return app::bench_command(bo);
     if (*aor) return app::aor_command(ao);
+    if (*cal) return app::calibrate_command(co);
+    if (*sweep) return app::sweep_command(so);
     if (*models) {
       for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
       return 0;

@@ -104,6 +104,13 @@ double evaluate(const std::vector<double>& x, std::vector<double>&, void* data) 
     (*run.progress)({static_cast<int>(run.calls), run.settings->max_evaluations, replayed, &e,
                      run.result.best_objective, &run.result.best_x, elapsed});
   }
+  if (!e.failed && run.settings->stop_when) {
+    const std::string why = run.settings->stop_when(e);
+    if (!why.empty()) {
+      run.stop_message = why;
+      throw nlopt::forced_stop();
+    }
+  }
   if (e.failed && run.settings->stop_on_failure) {
     run.stop_message = "evaluation " + std::to_string(run.calls) + " failed and stop_on_failure is set: " + e.message;
     throw nlopt::forced_stop();

@@ -30,6 +30,9 @@ struct OptimiserSettings {
   double initial_step = 0.0;         // 0 = 10 % of each range
   bool stop_on_failure = false;      // otherwise a failed candidate scores failure_penalty
   double failure_penalty = 1e6;
+  // Optional: a non-empty reason returned after an evaluation (replayed ones included) ends the
+  // search there (e.g. "the AoR is within tolerance of the target"); it becomes the stop_reason.
+  std::function<std::string(const struct Evaluation&)> stop_when;
 };
 
 struct Evaluation {

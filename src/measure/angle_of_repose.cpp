@@ -16,13 +16,15 @@ constexpr double kDeg = 180.0 / M_PI;
 
 // Least-squares slope of y on x (GSL); false when there are fewer than 3 points or they span less
 // than `min_span` in x (the rounded end of a single sphere is not a flank).
-bool fit_slope(const std::vector<double>& x, const std::vector<double>& y, double& slope, double min_span = 0.0) {
+bool fit_slope(const std::vector<double>& x, const std::vector<double>& y, double& slope, double min_span = 0.0,
+               double* intercept = nullptr) {
   if (x.size() < 3) return false;
   const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
   if (*hi - *lo < min_span) return false;
   double c0, c1, cov00, cov01, cov11, sumsq;
   gsl_fit_linear(x.data(), 1, y.data(), 1, x.size(), &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
   slope = c1;
+  if (intercept) *intercept = c0;
   return std::isfinite(c1);
 }
 
@@ -137,9 +139,17 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
         (u < 0 ? xl : xr).push_back(u);
         (u < 0 ? yl : yr).push_back(top[k]);
       }
-      double slope;
-      if (fit_slope(xl, yl, slope, 3 * mean_d)) deg.push_back(std::atan(slope) * kDeg);
-      if (fit_slope(xr, yr, slope, 3 * mean_d)) deg.push_back(std::atan(-slope) * kDeg);
+      double slope, a;
+      if (fit_slope(xl, yl, slope, 3 * mean_d, &a)) {
+        deg.push_back(std::atan(slope) * kDeg);
+        out.silhouette_flanks.push_back({angle, *std::min_element(xl.begin(), xl.end()),
+                                         *std::max_element(xl.begin(), xl.end()), a, slope});
+      }
+      if (fit_slope(xr, yr, slope, 3 * mean_d, &a)) {
+        deg.push_back(std::atan(-slope) * kDeg);
+        out.silhouette_flanks.push_back({angle, *std::min_element(xr.begin(), xr.end()),
+                                         *std::max_element(xr.begin(), xr.end()), a, slope});
+      }
     }
     out.silhouette = summarise(deg);
   }

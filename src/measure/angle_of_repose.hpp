@@ -45,8 +45,15 @@ struct AngleEstimate {
   int samples = 0;            // sectors or flanks that gave a fit
 };
 
+// One fitted silhouette flank: z = intercept + slope u over [u_lo, u_hi] (m, u across the image,
+// z above the floor) in the view at `view_angle` (radians about the axis).
+struct FlankLine {
+  double view_angle, u_lo, u_hi, intercept, slope;
+};
+
 struct AngleOfRepose {
   AngleEstimate profile, cone, silhouette;
+  std::vector<FlankLine> silhouette_flanks;
   double pile_height = 0.0;   // m above the floor (highest particle top)
   double pile_radius = 0.0;   // m, farthest particle edge from the axis
 };

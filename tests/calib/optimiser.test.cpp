@@ -118,3 +118,25 @@ TEST(Calibrate, BadSettingsAreNamed) {
   EXPECT_THROW(calibrate({{"mu_s", 0.5, 0.2, 0.3}}, {}, bowl, store), InputError);
   EXPECT_THROW(calibrate({{"mu_s", 0.1, 0.9, 0.5}, {"mu_s", 0.1, 0.9, 0.5}}, {}, bowl, store), InputError);
 }
+
+TEST(Calibrate, StopWhenEndsTheSearchWithItsReason) {
+  // A 1-D stand-in for "AoR within tolerance of the target": stop once |x - 0.3| < 0.05.
+  MemoryStore store;
+  OptimiserSettings st;
+  st.algorithm = "cobyla";
+  st.max_evaluations = 100;
+  st.xtol_abs = 1e-9;
+  st.stop_when = [](const Evaluation& e) { return std::fabs(e.x[0] - 0.3) < 0.05 ? std::string("close enough") : ""; };
+  const std::vector<Parameter> one = {{"mu_r", 0.0, 1.0, 0.9}};
+  auto f = [](const std::vector<double>& x) {
+    Evaluation e;
+    e.objective = (x[0] - 0.3) * (x[0] - 0.3);
+    e.values = {e.objective};
+    return e;
+  };
+  const CalibrationResult r = calibrate(one, st, f, store);
+  EXPECT_EQ(r.stop_reason, "close enough");
+  EXPECT_LT(std::fabs(store.evaluations().back().x[0] - 0.3), 0.05);
+  for (std::size_t k = 0; k + 1 < store.evaluations().size(); ++k)  // it stopped at the first such point
+    EXPECT_GE(std::fabs(store.evaluations()[k].x[0] - 0.3), 0.05);
+}

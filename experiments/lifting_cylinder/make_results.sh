@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Produces results/lifting_cylinder/: the two sweeps of Fig. 4, the default calibration and the
+# size-convergence table. About 1 hour on 2 cores. Each step is resumable: re-run the script after a
+# kill and finished evaluations are read back from the logs in out/.
+#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate size)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+demcal=./build/release/demcal
+res=results/lifting_cylinder
+mkdir -p "$res"
+steps=("$@")
+[ ${#steps[@]} -gt 0 ] || steps=(sweep_mu_r calibrate sweep_mu_s size)
+
+resume_flag() { [ -e "$1" ] && echo --resume || true; }
+
+keep() {  # copies the small outputs of a run into results/ with the command that made them
+  local from=$1 to=$2 cmd=$3
+  mkdir -p "$to"
+  find "$from" -maxdepth 1 -type f \( -name '*.csv' -o -name '*.png' -o -name '*.toml' -o -name '*.log.h5' -o -name '*.txt' \) \
+    -exec cp {} "$to"/ \;
+  echo "$cmd" > "$to/COMMAND"
+}
+
+for step in "${steps[@]}"; do
+  case $step in
+    sweep_mu_r|sweep_mu_s)
+      out=out/$step
+      $demcal sweep experiments/lifting_cylinder/$step.toml -o $out $(resume_flag $out/sweep.log.h5) | tee $out.txt
+      cp $out.txt $out/terminal.txt
+      keep $out $res/$step "demcal sweep experiments/lifting_cylinder/$step.toml -o $out" ;;
+    calibrate)
+      out=out/calibrate_mu_r
+      /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/calibrate_mu_r.toml -o $out \
+        $(resume_flag $out/fit.log.h5) 2>&1 | tee $out.txt
+      cp $out.txt $out/terminal.txt
+      keep $out $res/calibrate_mu_r "demcal calibrate experiments/lifting_cylinder/calibrate_mu_r.toml -o $out" ;;
+    size)
+      for d in 20 45; do
+        out=out/size_d$d
+        $demcal sweep experiments/lifting_cylinder/size_d$d.toml -o $out $(resume_flag $out/sweep.log.h5) | tee $out.txt
+        cp $out.txt $out/terminal.txt
+        keep $out $res/size_d$d "demcal sweep experiments/lifting_cylinder/size_d$d.toml -o $out"
+      done ;;
+    *) echo "unknown step $step" >&2; exit 2 ;;
+  esac
+done

@@ -1,0 +1,472 @@
+// `demcal calibrate` and `demcal sweep`: angle-of-repose studies on the lifting-cylinder test
+// (config schema in io/study_config.hpp).
+//
+// calibrate: the stages in order; each fits its parameters with NLopt to its target AoR, every
+// candidate evaluated with K packings (mean of the chosen estimator). Outputs in the directory:
+//   <stage>.log.h5          every evaluation the moment it finishes (resumable: --resume)
+//   <stage>_objective.png   misfit per evaluation and best so far
+//   <stage>_aor.png         AoR (mean +- standard error) per evaluation, with the target band
+//   <stage>_pile_side.png   side view of the best candidate's pile with its fitted flank lines
+//   <stage>_final_pile.h5/.xdmf  that pile for ParaView
+//   result.toml             fitted values with uncertainty, per stage
+//   evaluations.csv         all evaluations, one row per seed
+// sweep: every point of the grid, the same evaluation; sweep.log.h5, sweep.csv, sweep.png.
+#include <Eigen/Dense>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "calib/optimiser.hpp"
+#include "core/error.hpp"
+#include "experiments/lifting_cylinder/aor_evaluator.hpp"
+#include "io/checkpoint.hpp"
+#include "io/evaluation_log.hpp"
+#include "io/plot.hpp"
+#include "io/snapshot.hpp"
+#include "io/study_config.hpp"
+#include "objectives/angle_of_repose.hpp"
+#include "version.hpp"
+
+namespace demcal::app {
+
+namespace fs = std::filesystem;
+using experiments::LiftingCylinderSpec;
+
+namespace {
+
+std::string hms(double s) {
+  char b[32];
+  if (s < 0 || !std::isfinite(s)) return "?";
+  const int t = static_cast<int>(std::lround(s));
+  if (t >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", t / 3600, (t / 60) % 60);
+  else std::snprintf(b, sizeof b, "%dm%02ds", t / 60, t % 60);
+  return b;
+}
+
+struct MeanSe {
+  double mean = NAN, se = 0.0, sd = 0.0;
+};
+MeanSe mean_se(const std::vector<double>& v) {
+  MeanSe m;
+  if (v.empty()) return m;
+  double s = 0;
+  for (double x : v) s += x;
+  m.mean = s / v.size();
+  if (v.size() > 1) {
+    double q = 0;
+    for (double x : v) q += (x - m.mean) * (x - m.mean);
+    m.sd = std::sqrt(q / (v.size() - 1));
+    m.se = m.sd / std::sqrt(static_cast<double>(v.size()));
+  }
+  return m;
+}
+
+std::string values_text(const std::vector<std::string>& names, const std::vector<double>& x) {
+  std::ostringstream s;
+  for (std::size_t k = 0; k < names.size(); ++k) s << (k ? " " : "") << names[k] << "=" << x[k];
+  return s.str();
+}
+
+// Shared by calibrate and sweep: the evaluator, the pile store and the heartbeat lines.
+class Study {
+ public:
+  Study(const io::StudyConfig& c, const std::string& out, bool quiet) : c_(c), out_(out), quiet_(quiet) {
+    experiments::AorEvaluatorSettings es;
+    es.seeds = c.seeds;
+    es.estimator = experiments::parse_estimator(c.estimator);
+    es.threads_per_run = c.threads_per_run;
+    es.parallel_runs = c.parallel_runs;
+    if (c.reuse_packings) es.packing_dir = out + "/packings";
+    eval_ = std::make_unique<experiments::AorEvaluator>(es);
+    fs::create_directories(out + "/piles");
+  }
+
+  const experiments::AorEvaluator& evaluator() const { return *eval_; }
+
+  // One candidate: K seeds. Throws SimulationError (caught by the optimiser) if a seed failed.
+  calib::Evaluation evaluate(const LiftingCylinderSpec& spec, const std::string& pile_stem, double target,
+                             bool have_target) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last = t0;
+    auto outcomes = eval_->evaluate(spec, [&](const experiments::RunStatus& st) {
+      if (quiet_) return;
+      status_[st.seed] = st.stage + " t=" + fmt2(st.time) + " s";
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last).count() < 20) return;
+      last = now;
+      std::string line = "    ...";
+      for (const auto& [seed, s] : status_) line += " seed " + std::to_string(seed) + ": " + s + ";";
+      std::printf("%s %s elapsed\n", line.c_str(), hms(std::chrono::duration<double>(now - t0).count()).c_str());
+      std::fflush(stdout);
+    });
+    status_.clear();
+    calib::Evaluation e;
+    std::string failures;
+    for (const auto& o : outcomes) {
+      e.seeds.push_back(o.seed);
+      e.values.push_back(o.failed ? NAN : o.aor_deg);
+      if (o.failed) failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(o.seed) + ": " + o.message);
+      reused_ += o.packing_reused;
+    }
+    if (!failures.empty()) throw SimulationError(failures, 0);
+    // keep the first seed's pile (for the pictures of the best candidate)
+    io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);
+    last_particles_ = outcomes.front().result.particles;
+    last_sim_time_ = outcomes.front().result.simulated_time;
+    const MeanSe m = mean_se(e.values);
+    e.objective = have_target ? (m.mean - target) * (m.mean - target) : m.mean;
+    return e;
+  }
+
+  int packings_reused() const { return reused_; }
+  std::size_t last_particles() const { return last_particles_; }
+  double last_sim_time() const { return last_sim_time_; }
+
+ private:
+  static std::string fmt2(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f", v);
+    return b;
+  }
+  const io::StudyConfig& c_;
+  std::string out_;
+  bool quiet_;
+  std::unique_ptr<experiments::AorEvaluator> eval_;
+  std::map<std::uint64_t, std::string> status_;
+  int reused_ = 0;
+  std::size_t last_particles_ = 0;
+  double last_sim_time_ = 0.0;
+};
+
+// Side view + ParaView file of a saved pile.
+void pile_outputs(const std::string& pile_checkpoint, const std::string& stem, const std::string& what) {
+  const World w = io::read_checkpoint(pile_checkpoint);
+  measure::AngleOfReposeOptions o;
+  const measure::PileParticles pile{w.particles.x, w.particles.radius};
+  const measure::AngleOfRepose a = measure::angle_of_repose(pile, o);
+  double mean_d = 0;
+  for (double r : w.particles.radius) mean_d += 2 * r;
+  mean_d /= std::max<std::size_t>(1, w.particles.size());
+  const measure::Silhouette s = measure::render_silhouette(pile, o.axis_point, 0.0, mean_d / 5);
+  std::vector<measure::FlankLine> flanks;
+  for (const auto& f : a.silhouette_flanks)
+    if (f.view_angle == 0.0) flanks.push_back(f);
+  char cap[256];
+  std::snprintf(cap, sizeof cap, "%s: silhouette %.1f +- %.1f deg, profile %.1f +- %.1f deg, cone %.1f deg",
+                what.c_str(), a.silhouette.mean_deg, a.silhouette.spread_deg, a.profile.mean_deg,
+                a.profile.spread_deg, a.cone.mean_deg);
+  io::write_pile_side_png(stem + "_pile_side.png", s, flanks, cap);
+  io::SnapshotWriter snap(stem + "_final_pile");
+  snap.write(w);
+}
+
+void append_csv(const std::string& path, const std::vector<std::string>& names, const std::string& stage,
+                int index, const calib::Evaluation& e) {
+  const bool fresh = !fs::exists(path);
+  std::ofstream f(path, std::ios::app);
+  if (fresh) {
+    f << "stage,evaluation";
+    for (const auto& n : names) f << "," << n;
+    f << ",seed,aor_deg,objective,failed,wall_seconds\n";
+  }
+  for (std::size_t k = 0; k < std::max<std::size_t>(1, e.seeds.size()); ++k) {
+    f << stage << "," << index;
+    for (double x : e.x) f << "," << x;
+    f << "," << (k < e.seeds.size() ? std::to_string(e.seeds[k]) : "") << ","
+      << (k < e.values.size() ? e.values[k] : NAN) << "," << e.objective << "," << e.failed << ","
+      << e.wall_seconds << "\n";
+  }
+}
+
+}  // namespace
+
+int calibrate_command(const StudyOptions& opt) {
+  const io::StudyConfig c = io::load_study_file(opt.config);
+  if (c.stages.empty()) throw InputError(opt.config + ": no [[parameter]] to calibrate (and no [[stage]])");
+  const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
+  fs::create_directories(out);
+  if (!opt.resume && fs::exists(out + "/evaluations.csv"))
+    throw InputError("output directory '" + out + "' holds a calibration already: continue it with --resume, or remove it");
+  if (opt.resume) fs::remove(out + "/evaluations.csv");  // rewritten from the logs below
+  Study study(c, out, opt.quiet);
+  const auto t_start = std::chrono::steady_clock::now();
+  std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str());
+  std::printf("  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
+              "%d at a time x %d thread(s)\n",
+              c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3,
+              c.estimator.c_str(), c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
+
+  LiftingCylinderSpec spec = c.test;
+  std::ostringstream result;
+  result << "# demcal " << DEMCAL_VERSION << " calibrate " << opt.config << "\n";
+  for (const auto& stage : c.stages) {
+    for (const auto& [k, v] : stage.set) io::set_test_field(spec, k, v);
+    std::vector<calib::Parameter> params;
+    for (const auto& f : stage.fit)
+      for (const auto& p : c.parameters)
+        if (p.name == f) params.push_back(p);
+    std::vector<std::string> names;
+    for (const auto& p : params) names.push_back(p.name);
+    std::printf("\nstage '%s': fit %s to AoR %.2f deg", stage.name.c_str(), values_text(names, {}).c_str(),
+                stage.target_aor);
+    for (const auto& n : names) std::printf(" %s", n.c_str());
+    std::printf(" (%s, at most %d evaluations)\n", c.optimiser.algorithm.c_str(), c.optimiser.max_evaluations);
+    for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
+    if (params.size() > 1)
+      std::printf("  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
+                  "  valley of equally good pairs; the valley is reported at the end of the stage.\n",
+                  params.size());
+
+    io::Hdf5EvaluationLog log(out + "/" + stage.name + ".log.h5", names, c.text, opt.resume);
+    double tol = c.tolerance_deg;
+    bool tol_noted = false;
+    calib::OptimiserSettings os = c.optimiser;
+    os.stop_when = [&](const calib::Evaluation& e) -> std::string {
+      const MeanSe m = mean_se(e.values);
+      if (m.se > tol) {
+        if (!tol_noted)
+          std::printf("  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
+                      "seeds); using %.2f deg\n", tol, m.se, e.values.size(), m.se);
+        tol_noted = true;
+        tol = m.se;
+      }
+      if (std::fabs(m.mean - stage.target_aor) <= tol) {
+        char b[160];
+        std::snprintf(b, sizeof b, "AoR %.2f deg is within %.2f deg of the target", m.mean, tol);
+        return b;
+      }
+      return "";
+    };
+    int index = 0;
+    const auto objective = [&](const std::vector<double>& x) {
+      LiftingCylinderSpec s = spec;
+      for (std::size_t k = 0; k < x.size(); ++k) io::set_test_field(s, names[k], x[k]);
+      return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(index + 1),
+                            stage.target_aor, true);
+    };
+    const auto t_stage = std::chrono::steady_clock::now();
+    double new_seconds = 0;
+    int new_count = 0;
+    const auto progress = [&](const calib::Progress& p) {
+      index = p.index;
+      append_csv(out + "/evaluations.csv", names, stage.name, p.index, *p.evaluation);
+      if (!p.replayed) new_seconds += p.evaluation->wall_seconds, ++new_count;
+      const MeanSe m = mean_se(p.evaluation->values);
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_stage).count();
+      const double eta = new_count ? (p.max_evaluations - p.index) * new_seconds / new_count : NAN;
+      std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
+                  values_text(names, p.evaluation->x).c_str());
+      if (p.evaluation->failed) std::printf("FAILED: %s", p.evaluation->message.c_str());
+      else std::printf("AoR %.2f +- %.2f deg", m.mean, m.se);
+      std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
+                  p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective,
+                  hms(elapsed).c_str(), hms(eta).c_str());
+      std::fflush(stdout);
+    };
+    const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, progress);
+
+    // the best evaluation, and the uncertainty of a single fitted parameter from the noise and slope
+    const auto& evs = log.evaluations();
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < evs.size(); ++k)
+      if (!evs[k].failed && evs[k].x == r.best_x) best = k;
+    const MeanSe bm = mean_se(evs[best].values);
+    for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(spec, names[k], r.best_x[k]);
+    std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
+                values_text(names, r.best_x).c_str(), bm.mean, bm.se, stage.target_aor);
+    result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
+           << "\naor_standard_error = " << bm.se << "\nevaluations = " << r.evaluations << "\nstop = \""
+           << r.stop_reason << "\"\n";
+    // least squares AoR = a + b . x over the successful evaluations
+    std::vector<const calib::Evaluation*> ok;
+    for (const auto& e : evs)
+      if (!e.failed) ok.push_back(&e);
+    Eigen::VectorXd coef;
+    if (ok.size() >= names.size() + 1) {
+      Eigen::MatrixXd A(ok.size(), names.size() + 1);
+      Eigen::VectorXd y(ok.size());
+      for (std::size_t i = 0; i < ok.size(); ++i) {
+        A(i, 0) = 1;
+        for (std::size_t k = 0; k < names.size(); ++k) A(i, k + 1) = ok[i]->x[k];
+        y(i) = mean_se(ok[i]->values).mean;
+      }
+      coef = A.colPivHouseholderQr().solve(y);
+    }
+    for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
+    if (names.size() == 1 && coef.size() == 2 && std::fabs(coef(1)) > 1e-9) {
+      const double slope = coef(1), sx = bm.se / std::fabs(slope), tx = tol / std::fabs(slope);
+      std::printf("  %s = %.4f +- %.4f (AoR noise %.2f deg / slope %.1f deg per unit); within the %.2f deg "
+                  "tolerance: +- %.4f\n", names[0].c_str(), r.best_x[0], sx, bm.se, slope, tol, tx);
+      result << names[0] << "_uncertainty = " << sx << "\n" << names[0] << "_tolerance_interval = " << tx
+             << "\nslope_deg_per_unit = " << slope << "\n";
+    } else if (names.size() > 1 && coef.size() == static_cast<long>(names.size() + 1)) {
+      std::printf("  valley (local linear fit AoR = %.2f", coef(0));
+      for (std::size_t k = 0; k < names.size(); ++k) std::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
+      std::printf("): every point on AoR = %.2f fits equally well.\n  evaluated points within %.2f deg:\n",
+                  stage.target_aor, tol);
+      result << "valley_fit = [" << coef(0);
+      for (std::size_t k = 0; k < names.size(); ++k) result << ", " << coef(k + 1);
+      result << "]  # AoR = c0 + c1 x1 + ... ; the valley is c0 + c . x = target_aor\nvalley_points = [";
+      bool first = true;
+      for (const auto* e : ok) {
+        const MeanSe m = mean_se(e->values);
+        if (std::fabs(m.mean - stage.target_aor) > tol) continue;
+        std::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.se);
+        result << (first ? "" : ", ") << "[";
+        for (std::size_t k = 0; k < e->x.size(); ++k) result << (k ? ", " : "") << e->x[k];
+        result << "]";
+        first = false;
+      }
+      result << "]\n";
+      if (names.size() == 2 && std::fabs(coef(2)) > 1e-9) {
+        std::printf("  along the valley, %s = (%.2f - %.2f - %.2f %s) / %.2f\n", names[1].c_str(), stage.target_aor,
+                    coef(0), coef(1), names[0].c_str(), coef(2));
+      }
+    }
+
+    // pictures
+    io::LinePlot aor_plot, obj_plot;
+    aor_plot.title = "stage " + stage.name + ": angle of repose per evaluation";
+    aor_plot.xlabel = "evaluation";
+    aor_plot.ylabel = "AoR (deg, mean +- s.e. over seeds)";
+    io::PlotSeries sa{"simulated", {}, {}, {}, true, true};
+    obj_plot.title = "stage " + stage.name + ": objective (mean AoR - target)^2";
+    obj_plot.xlabel = "evaluation";
+    obj_plot.ylabel = "misfit (deg^2)";
+    io::PlotSeries so{"evaluation", {}, {}, {}, false, true}, sb{"best so far", {}, {}, {}, true, false};
+    double running = INFINITY;
+    for (std::size_t k = 0; k < evs.size(); ++k) {
+      if (evs[k].failed) continue;
+      const MeanSe m = mean_se(evs[k].values);
+      sa.x.push_back(k + 1), sa.y.push_back(m.mean), sa.yerr.push_back(m.se);
+      so.x.push_back(k + 1), so.y.push_back(evs[k].objective);
+      running = std::min(running, evs[k].objective);
+      sb.x.push_back(k + 1), sb.y.push_back(running);
+    }
+    aor_plot.series = {sa};
+    aor_plot.hlines = {{stage.target_aor, "target +- tolerance", tol}};
+    obj_plot.series = {so, sb};
+    io::write_png(out + "/" + stage.name + "_aor.png", aor_plot);
+    io::write_png(out + "/" + stage.name + "_objective.png", obj_plot);
+    const std::string pile = out + "/piles/" + stage.name + "_eval" + std::to_string(best + 1) + ".h5";
+    if (fs::exists(pile))
+      pile_outputs(pile, out + "/" + stage.name, "best of stage " + stage.name + " (" + values_text(names, r.best_x) + ")");
+  }
+  {
+    std::ofstream f(out + "/result.toml");
+    f << result.str();
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  std::printf("\nresult: %s/result.toml (pictures and logs beside it); packings re-used %d times; wall time %s\n",
+              out.c_str(), study.packings_reused(), hms(total).c_str());
+  return 0;
+}
+
+int sweep_command(const StudyOptions& opt) {
+  const io::StudyConfig c = io::load_study_file(opt.config);
+  if (c.sweep_axes.empty()) throw InputError(opt.config + ": no [sweep] with [[sweep.axis]] tables");
+  const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
+  fs::create_directories(out);
+  Study study(c, out, opt.quiet);
+  LiftingCylinderSpec base = c.test;
+  for (const auto& [k, v] : c.sweep_set) io::set_test_field(base, k, v);
+  std::vector<std::string> names;
+  std::size_t n = 1;
+  for (const auto& a : c.sweep_axes) names.push_back(a.parameter), n *= a.values.size();
+  std::vector<std::vector<double>> points;
+  for (std::size_t i = 0; i < n; ++i) {  // the last axis varies fastest
+    std::vector<double> x(names.size());
+    std::size_t r = i;
+    for (std::size_t k = names.size(); k-- > 0;) {
+      x[k] = c.sweep_axes[k].values[r % c.sweep_axes[k].values.size()];
+      r /= c.sweep_axes[k].values.size();
+    }
+    points.push_back(x);
+  }
+  std::printf("demcal %s sweep %s -> %s: %zu points x %zu seeds (%d at a time x %d thread(s)), estimator %s\n",
+              DEMCAL_VERSION, opt.config.c_str(), out.c_str(), n, c.seeds.size(), study.evaluator().concurrent_runs(),
+              c.threads_per_run, c.estimator.c_str());
+  io::Hdf5EvaluationLog log(out + "/sweep.log.h5", names, c.text, opt.resume);
+  std::vector<calib::Evaluation> done(log.evaluations().begin(), log.evaluations().end());
+  const auto t0 = std::chrono::steady_clock::now();
+  double new_seconds = 0;
+  int new_count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const calib::Evaluation* have = nullptr;
+    for (const auto& e : done)
+      if (e.x == points[i]) have = &e;
+    calib::Evaluation e;
+    if (have) {
+      e = *have;
+    } else {
+      LiftingCylinderSpec s = base;
+      for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(s, names[k], points[i][k]);
+      const auto t = std::chrono::steady_clock::now();
+      try {
+        e = study.evaluate(s, out + "/piles/point" + std::to_string(i + 1), 0.0, false);
+      } catch (const SimulationError& err) {
+        e = calib::Evaluation{};
+        e.failed = true;
+        e.message = err.what();
+      }
+      e.x = points[i];
+      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+      log.append(e);
+      done.push_back(e);
+      new_seconds += e.wall_seconds, ++new_count;
+    }
+    const MeanSe m = mean_se(e.values);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("  [%zu/%zu]%s %s  ", i + 1, n, have ? " (from log)" : "", values_text(names, points[i]).c_str());
+    if (e.failed) std::printf("FAILED: %s", e.message.c_str());
+    else std::printf("AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.se, m.sd);
+    std::printf("  elapsed %s  ETA %s\n", hms(elapsed).c_str(),
+                hms(new_count ? (n - i - 1) * new_seconds / new_count : NAN).c_str());
+    std::fflush(stdout);
+  }
+  // CSV (one row per point) and the plot: AoR against the first axis, one series per value of the others
+  std::ofstream csv(out + "/sweep.csv");
+  for (const auto& nm : names) csv << nm << ",";
+  csv << "aor_mean_deg,aor_standard_error_deg,aor_sd_deg,seeds";
+  for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << ",aor_seed" << c.seeds[k];
+  csv << ",failed,wall_seconds\n";
+  std::map<std::vector<double>, io::PlotSeries> series;
+  for (std::size_t i = 0; i < n; ++i) {
+    const calib::Evaluation* e = nullptr;
+    for (const auto& d : done)
+      if (d.x == points[i]) e = &d;
+    const MeanSe m = mean_se(e->values);
+    for (double x : points[i]) csv << x << ",";
+    csv << m.mean << "," << m.se << "," << m.sd << "," << e->values.size();
+    for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << "," << (k < e->values.size() ? e->values[k] : NAN);
+    csv << "," << e->failed << "," << e->wall_seconds << "\n";
+    std::vector<double> rest(points[i].begin() + 1, points[i].end());
+    io::PlotSeries& s = series[rest];
+    if (s.label.empty() && !rest.empty()) {
+      std::vector<std::string> rn(names.begin() + 1, names.end());
+      s.label = values_text(rn, rest);
+    }
+    s.x.push_back(points[i][0]);
+    s.y.push_back(e->failed ? NAN : m.mean);
+    s.yerr.push_back(m.se);
+  }
+  io::LinePlot p;
+  p.title = "angle of repose (" + c.estimator + "), lifting cylinder D = " +
+            std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";
+  p.xlabel = names[0];
+  p.ylabel = "AoR (deg, mean +- s.e. over " + std::to_string(c.seeds.size()) + " seeds)";
+  for (auto& [k, s] : series) p.series.push_back(s);
+  io::write_png(out + "/sweep.png", p);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("wrote %s/sweep.csv and sweep.png; %d new evaluations in %s (packings re-used %d times)\n", out.c_str(),
+              new_count, hms(total).c_str(), study.packings_reused());
+  return 0;
+}
+
+}  // namespace demcal::app

@@ -1,0 +1,234 @@
+#include "io/plot.hpp"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "core/error.hpp"
+
+namespace demcal::io {
+
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+const Rgb kPalette[] = {{0.12, 0.47, 0.71}, {0.85, 0.37, 0.01}, {0.17, 0.63, 0.17},
+                        {0.84, 0.15, 0.16}, {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29}};
+
+double nice_step(double span, int target) {
+  const double raw = span / std::max(1, target);
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+std::string tick_label(double v, double step) {
+  char buf[32];
+  const int digits = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  std::snprintf(buf, sizeof buf, "%.*f", digits, std::fabs(v) < 1e-12 * step ? 0.0 : v);
+  return buf;
+}
+
+void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align_x = 0.0,
+          double align_y = 0.0, bool vertical = false) {
+  cairo_set_font_size(cr, size);
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  cairo_save(cr);
+  cairo_translate(cr, x, y);
+  if (vertical) cairo_rotate(cr, -M_PI / 2);
+  cairo_move_to(cr, -align_x * e.width - e.x_bearing, -align_y * e.height - e.y_bearing);
+  cairo_show_text(cr, s.c_str());
+  cairo_restore(cr);
+}
+
+void save(cairo_surface_t* surf, const std::string& path) {
+  const cairo_status_t st = cairo_surface_write_to_png(surf, path.c_str());
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw InputError("cannot write the picture " + path + ": " + cairo_status_to_string(st));
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const LinePlot& p) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& s : p.series)
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      const double e = i < s.yerr.size() ? s.yerr[i] : 0.0;
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i] - e);
+      y1 = std::max(y1, s.y[i] + e);
+    }
+  for (const auto& h : p.hlines) {
+    y0 = std::min(y0, h.y - h.half_band);
+    y1 = std::max(y1, h.y + h.half_band);
+  }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1;
+  if (!std::isfinite(y0)) y0 = 0, y1 = 1;
+  if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
+  if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+  const double xs = nice_step(x1 - x0, 6), ys = nice_step(y1 - y0, 6);
+  const double xpad = 0.04 * (x1 - x0);  // markers at the ends stay inside the frame
+  x0 -= xpad, x1 += xpad;
+  y0 = std::floor(y0 / ys - 0.25) * ys, y1 = std::ceil(y1 / ys + 0.25) * ys;
+
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, p.width, p.height);
+  cairo_t* cr = cairo_create(surf);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double L = 90, R = p.width - 30, T = 50, B = p.height - 70;
+  auto X = [&](double v) { return L + (v - x0) / (x1 - x0) * (R - L); };
+  auto Y = [&](double v) { return B - (v - y0) / (y1 - y0) * (B - T); };
+
+  // grid, ticks and labels
+  cairo_set_line_width(cr, 1);
+  for (double v = std::ceil(x0 / xs - 1e-9) * xs; v <= x1 + 1e-9 * xs; v += xs) {
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_move_to(cr, X(v), T), cairo_line_to(cr, X(v), B), cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, X(v), B + 8, tick_label(v, xs), 14, 0.5, 0.0);
+  }
+  for (double v = y0; v <= y1 + 1e-9 * ys; v += ys) {
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_move_to(cr, L, Y(v)), cairo_line_to(cr, R, Y(v)), cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, L - 8, Y(v), tick_label(v, ys), 14, 1.0, 0.5);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_rectangle(cr, L, T, R - L, B - T);
+  cairo_stroke(cr);
+  text(cr, 0.5 * (L + R), 15, p.title, 18, 0.5, 0.0);
+  text(cr, 0.5 * (L + R), p.height - 30, p.xlabel, 16, 0.5, 0.0);
+  text(cr, 22, 0.5 * (T + B), p.ylabel, 16, 0.5, 0.0, true);
+
+  cairo_save(cr);
+  cairo_rectangle(cr, L, T, R - L, B - T);
+  cairo_clip(cr);
+  for (const auto& h : p.hlines) {
+    if (h.half_band > 0) {
+      cairo_set_source_rgba(cr, 0.2, 0.6, 0.2, 0.15);
+      cairo_rectangle(cr, L, Y(h.y + h.half_band), R - L, Y(h.y - h.half_band) - Y(h.y + h.half_band));
+      cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
+    const double dash[] = {8, 5};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_line_width(cr, 1.5);
+    cairo_move_to(cr, L, Y(h.y)), cairo_line_to(cr, R, Y(h.y)), cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
+  for (std::size_t k = 0; k < p.series.size(); ++k) {
+    const auto& s = p.series[k];
+    const Rgb c = kPalette[k % 6];
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_set_line_width(cr, 2);
+    if (s.line) {
+      bool started = false;
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        if (!std::isfinite(s.y[i])) { started = false; continue; }
+        if (started) cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
+        else cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
+        started = true;
+      }
+      cairo_stroke(cr);
+    }
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.y[i])) continue;
+      if (i < s.yerr.size() && s.yerr[i] > 0) {
+        const double a = Y(s.y[i] - s.yerr[i]), b = Y(s.y[i] + s.yerr[i]);
+        cairo_set_line_width(cr, 1.5);
+        cairo_move_to(cr, X(s.x[i]), a), cairo_line_to(cr, X(s.x[i]), b);
+        cairo_move_to(cr, X(s.x[i]) - 5, a), cairo_line_to(cr, X(s.x[i]) + 5, a);
+        cairo_move_to(cr, X(s.x[i]) - 5, b), cairo_line_to(cr, X(s.x[i]) + 5, b);
+        cairo_stroke(cr);
+      }
+      if (s.markers) {
+        cairo_arc(cr, X(s.x[i]), Y(s.y[i]), 4.5, 0, 2 * M_PI);
+        cairo_fill(cr);
+      }
+    }
+  }
+  cairo_restore(cr);
+
+  // legend
+  double ly = T + 12;
+  for (std::size_t k = 0; k < p.series.size(); ++k) {
+    if (p.series[k].label.empty()) continue;
+    const Rgb c = kPalette[k % 6];
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_rectangle(cr, L + 12, ly - 5, 18, 10);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, L + 36, ly, p.series[k].label, 14, 0.0, 0.5);
+    ly += 20;
+  }
+  for (const auto& h : p.hlines) {
+    if (h.label.empty()) continue;
+    cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
+    cairo_move_to(cr, L + 12, ly), cairo_line_to(cr, L + 30, ly), cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, L + 36, ly, h.label, 14, 0.0, 0.5);
+    ly += 20;
+  }
+  cairo_destroy(cr);
+  save(surf, path);
+}
+
+void write_pile_side_png(const std::string& path, const measure::Silhouette& s,
+                         const std::vector<measure::FlankLine>& flanks, const std::string& caption) {
+  if (s.width <= 0 || s.height <= 0) throw InputError("pile picture " + path + ": empty silhouette");
+  const int margin = 60, caption_h = 40;
+  const double scale = std::max(1.0, std::min(1400.0 / s.width, 700.0 / s.height));
+  const int W = static_cast<int>(s.width * scale) + 2 * margin;
+  const int H = static_cast<int>(s.height * scale) + 2 * margin + caption_h;
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+  cairo_t* cr = cairo_create(surf);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double ox = margin, oy = margin + caption_h;
+  // silhouette, row 0 at the top (z = height * pixel)
+  cairo_set_source_rgb(cr, 0.55, 0.50, 0.42);
+  for (int r = 0; r < s.height; ++r)
+    for (int c = 0; c < s.width; ++c)
+      if (s.covered[static_cast<std::size_t>(r) * s.width + c]) {
+        cairo_rectangle(cr, ox + c * scale, oy + r * scale, scale + 0.5, scale + 0.5);
+      }
+  cairo_fill(cr);
+  auto PX = [&](double u) { return ox + (u - s.u0) / s.pixel * scale; };
+  auto PY = [&](double z) { return oy + (s.height - (z - s.z0) / s.pixel) * scale; };
+  // floor
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 2);
+  cairo_move_to(cr, ox - 20, PY(0)), cairo_line_to(cr, ox + s.width * scale + 20, PY(0)), cairo_stroke(cr);
+  // flanks, extended by a third of their length each way
+  cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
+  cairo_set_line_width(cr, 3);
+  for (const auto& f : flanks) {
+    const double ext = (f.u_hi - f.u_lo) / 3;
+    const double a = f.u_lo - ext, b = f.u_hi + ext;
+    cairo_move_to(cr, PX(a), PY(f.intercept + f.slope * a));
+    cairo_line_to(cr, PX(b), PY(f.intercept + f.slope * b));
+    cairo_stroke(cr);
+  }
+  // scale bar: 10 mm
+  const double bar = 0.010 / s.pixel * scale;
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_move_to(cr, ox, H - 20), cairo_line_to(cr, ox + bar, H - 20), cairo_stroke(cr);
+  text(cr, ox + bar + 8, H - 20, "10 mm", 14, 0.0, 0.5);
+  text(cr, W / 2.0, 15, caption, 16, 0.5, 0.0);
+  cairo_destroy(cr);
+  save(surf, path);
+}
+
+}  // namespace demcal::io

@@ -1,0 +1,207 @@
+#include "io/study_config.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/toml_reader.hpp"
+#include "objectives/registry.hpp"
+
+namespace demcal::io {
+
+namespace {
+
+std::string field_names() {
+  std::string s;
+  for (const auto& [n, m] : experiments::spec_fields()) s += (s.empty() ? "" : ", ") + std::string(n);
+  return s;
+}
+
+double experiments::LiftingCylinderSpec::*find_field(const std::string& name) {
+  for (const auto& [n, m] : experiments::spec_fields())
+    if (name == n) return m;
+  throw InputError("'" + name + "' is not a lifting-cylinder input (known: " + field_names() + ")");
+}
+
+std::map<std::string, double> read_set(Reader& r, const std::string& key) {
+  std::map<std::string, double> out;
+  const toml::table* t = r.table(key);
+  if (!t) return out;
+  Reader s(*t, r.where() + "." + key);
+  for (const auto& [k, v] : *t) {
+    const std::string name(k.str());
+    try {
+      find_field(name);
+    } catch (const InputError& e) {
+      s.fail(name, e.what());
+    }
+    out[name] = s.number(name);
+  }
+  s.finish();
+  return out;
+}
+
+}  // namespace
+
+void set_test_field(experiments::LiftingCylinderSpec& spec, const std::string& name, double value) {
+  spec.*find_field(name) = value;
+}
+
+double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::string& name) {
+  return spec.*find_field(name);
+}
+
+StudyConfig load_study_text(const std::string& text, const std::string& source) {
+  toml::table root = parse_toml(text, source);
+  StudyConfig c;
+  c.source = source;
+  c.text = text;
+  Reader top(root, source);
+
+  if (const toml::table* t = top.table("test")) {
+    Reader r(*t, source + " [test]");
+    for (const auto& [k, v] : *t) {
+      const std::string name(k.str());
+      try {
+        find_field(name);
+      } catch (const InputError& e) {
+        r.fail(name, e.what());
+      }
+      set_test_field(c.test, name, r.number(name));
+    }
+    r.finish();
+  }
+
+  if (const toml::table* t = top.table("evaluation")) {
+    Reader r(*t, source + " [evaluation]");
+    if (r.has("seeds")) {
+      c.seeds.clear();
+      for (double s : r.numbers("seeds")) {
+        if (!(s >= 0 && s == std::floor(s))) r.fail("seeds", "every seed must be a non-negative integer");
+        c.seeds.push_back(static_cast<std::uint64_t>(s));
+      }
+      if (c.seeds.empty()) r.fail("seeds", "list at least one seed");
+      if (std::set<std::uint64_t>(c.seeds.begin(), c.seeds.end()).size() != c.seeds.size())
+        r.fail("seeds", "seeds must differ (each is one random packing)");
+    }
+    c.estimator = r.string("estimator", c.estimator);
+    if (c.estimator != "silhouette" && c.estimator != "profile" && c.estimator != "cone")
+      r.fail("estimator", "'" + c.estimator + "' is not an estimator (expected silhouette, profile or cone)");
+    c.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
+    c.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
+    c.reuse_packings = r.boolean("reuse_packings", true);
+    r.finish();
+  }
+
+  double single_target = 29.0;
+  bool has_single_target = false;
+  if (const toml::table* t = top.table("calibration")) {
+    Reader r(*t, source + " [calibration]");
+    c.objective = r.string("objective", c.objective);
+    try {
+      objectives::find_objective(c.objective);
+    } catch (const InputError& e) {
+      r.fail("objective", e.what());
+    }
+    c.optimiser.algorithm = r.string("algorithm", "cobyla");
+    c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
+    c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
+    c.optimiser.xtol_abs = r.number("xtol", 0.01, 0.0);
+    c.optimiser.initial_step = r.number("initial_step", 0.0, 0.0);
+    c.optimiser.stop_on_failure = r.boolean("stop_on_failure", false);
+    c.optimiser.failure_penalty = r.number("failure_penalty", 1e4, 0.0);
+    has_single_target = r.has("target_aor");
+    single_target = r.number("target_aor", 29.0, 0.0, 90.0);
+    r.finish();
+  }
+
+  int k = 0;
+  for (const toml::table* t : array_of_tables(top, root, "parameter")) {
+    Reader r(*t, source + " [[parameter]] #" + std::to_string(++k));
+    calib::Parameter p;
+    p.name = r.string("name");
+    try {
+      find_field(p.name);
+    } catch (const InputError& e) {
+      r.fail("name", e.what());
+    }
+    for (const auto& q : c.parameters)
+      if (q.name == p.name) r.fail("name", "parameter '" + p.name + "' is given twice");
+    p.lo = r.number("lo");
+    p.hi = r.number("hi");
+    if (!(p.lo < p.hi)) r.fail("hi", "must be greater than lo (" + std::to_string(p.lo) + ")");
+    p.initial = r.number("initial", 0.5 * (p.lo + p.hi), p.lo, p.hi);
+    r.finish();
+    c.parameters.push_back(p);
+  }
+
+  k = 0;
+  for (const toml::table* t : array_of_tables(top, root, "stage")) {
+    Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
+    StudyStage s;
+    s.name = r.string("name", "stage" + std::to_string(k));
+    s.target_aor = r.number("target_aor", {}, 0.0, 90.0);
+    s.fit = r.strings("fit", 0);
+    if (s.fit.empty()) r.fail("fit", "name at least one [[parameter]] to fit");
+    for (const auto& f : s.fit) {
+      bool known = false;
+      for (const auto& p : c.parameters) known |= p.name == f;
+      if (!known) r.fail("fit", "'" + f + "' is not one of the [[parameter]] tables");
+    }
+    s.set = read_set(r, "set");
+    for (const auto& f : s.fit)
+      if (s.set.count(f)) r.fail("set", "'" + f + "' is both fitted and set by this stage");
+    r.finish();
+    c.stages.push_back(s);
+  }
+  if (c.stages.empty() && !c.parameters.empty()) {
+    StudyStage s;
+    s.name = "fit";
+    s.target_aor = single_target;
+    for (const auto& p : c.parameters) s.fit.push_back(p.name);
+    c.stages.push_back(s);
+  } else if (!c.stages.empty() && has_single_target) {
+    top.fail("calibration", "target_aor is given both in [calibration] and in [[stage]]; keep one");
+  }
+
+  if (const toml::table* t = top.table("sweep")) {
+    Reader r(*t, source + " [sweep]");
+    c.sweep_set = read_set(r, "set");
+    k = 0;
+    for (const toml::table* a : array_of_tables(r, *t, "axis")) {
+      Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
+      SweepAxis ax;
+      ax.parameter = ar.string("parameter");
+      try {
+        find_field(ax.parameter);
+      } catch (const InputError& e) {
+        ar.fail("parameter", e.what());
+      }
+      ax.values = ar.numbers("values");
+      if (ax.values.empty()) ar.fail("values", "list at least one value");
+      ar.finish();
+      c.sweep_axes.push_back(ax);
+    }
+    if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]]");
+    r.finish();
+  }
+
+  if (const toml::table* t = top.table("output")) {
+    Reader r(*t, source + " [output]");
+    c.output_dir = r.string("directory", c.output_dir);
+    r.finish();
+  }
+  top.finish();
+  return c;
+}
+
+StudyConfig load_study_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("config file '" + path + "': cannot open it");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_study_text(ss.str(), path);
+}
+
+}  // namespace demcal::io

@@ -1,0 +1,70 @@
+// The config of an angle-of-repose study: `demcal calibrate` and `demcal sweep` read the same file.
+//
+//   [test]          lifting-cylinder inputs by name (experiments/lifting_cylinder spec_fields():
+//                   diameter, fill_height, scale, lift_speed, friction, rolling_friction, ...; SI
+//                   units); unset keys keep the defaults of lifting_cylinder.hpp
+//   [evaluation]    seeds = [1, 2] (K packings per candidate), estimator = "silhouette" | "profile"
+//                   | "cone", threads_per_run = 1, parallel_runs = 0 (0 = cores / threads),
+//                   reuse_packings = true
+//   [calibration]   objective = "angle_of_repose", algorithm (calib::algorithm_names()),
+//                   max_evaluations, tolerance_deg (stop when |mean AoR - target| <= it; raised to
+//                   the measured standard error if set below it), xtol (parameter units),
+//                   initial_step, stop_on_failure, failure_penalty, target_aor (deg, for a single stage)
+//   [[parameter]]   name (a [test] key), lo, hi, initial: the bounded parameters a stage may fit
+//   [[stage]]       name, target_aor, fit = ["friction", ...], set = { rolling_friction = 0.0 }:
+//                   stages run in order; the values fitted by a stage are kept by the later ones.
+//                   Without [[stage]], one stage fits every [[parameter]] to [calibration].target_aor.
+//   [sweep]         set = { ... }; [[sweep.axis]] parameter, values = [...]: the grid of all
+//                   combinations of the axes' values
+//   [output]        directory
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "calib/optimiser.hpp"
+#include "experiments/lifting_cylinder/lifting_cylinder.hpp"
+
+namespace demcal::io {
+
+struct StudyStage {
+  std::string name;
+  double target_aor = 29.0;
+  std::vector<std::string> fit;
+  std::map<std::string, double> set;
+};
+
+struct SweepAxis {
+  std::string parameter;
+  std::vector<double> values;
+};
+
+struct StudyConfig {
+  std::string source, text;
+  experiments::LiftingCylinderSpec test;
+  // evaluation
+  std::vector<std::uint64_t> seeds = {1, 2};
+  std::string estimator = "silhouette";
+  int threads_per_run = 1, parallel_runs = 0;
+  bool reuse_packings = true;
+  // calibration
+  std::string objective = "angle_of_repose";
+  calib::OptimiserSettings optimiser;
+  double tolerance_deg = 0.5;
+  std::vector<calib::Parameter> parameters;
+  std::vector<StudyStage> stages;
+  // sweep
+  std::vector<SweepAxis> sweep_axes;
+  std::map<std::string, double> sweep_set;
+  std::string output_dir = "out/study";
+};
+
+// Sets the [test] field `name` of spec; InputError naming the known fields otherwise.
+void set_test_field(experiments::LiftingCylinderSpec& spec, const std::string& name, double value);
+double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::string& name);
+
+StudyConfig load_study_text(const std::string& text, const std::string& source);
+StudyConfig load_study_file(const std::string& path);
+
+}  // namespace demcal::io

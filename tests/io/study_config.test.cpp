@@ -1,0 +1,120 @@
+// Study configs (demcal calibrate / sweep): defaults, stages, sweeps, and precise errors for an
+// unknown key, an out-of-range value, a bad name and a missing file.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "io/study_config.hpp"
+
+using namespace demcal;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    io::load_study_text(text, "study.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const char* kStaged = R"(
+[test]
+diameter = 0.03
+fill_height = 0.03
+[evaluation]
+seeds = [1, 2, 3]
+estimator = "cone"
+[calibration]
+algorithm = "bobyqa"
+tolerance_deg = 0.3
+max_evaluations = 9
+[[parameter]]
+name = "friction"
+lo = 0.1
+hi = 0.9
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 1.0
+initial = 0.2
+[[stage]]
+name = "glass_beads"
+target_aor = 23.5
+fit = ["friction"]
+set = { rolling_friction = 0.0 }
+[[stage]]
+name = "sand"
+target_aor = 29.0
+fit = ["rolling_friction"]
+)";
+
+}  // namespace
+
+TEST(StudyConfig, StagedCalibrationParses) {
+  const io::StudyConfig c = io::load_study_text(kStaged, "study.toml");
+  EXPECT_DOUBLE_EQ(c.test.diameter, 0.03);
+  EXPECT_EQ(c.seeds, (std::vector<std::uint64_t>{1, 2, 3}));
+  EXPECT_EQ(c.estimator, "cone");
+  EXPECT_EQ(c.optimiser.algorithm, "bobyqa");
+  EXPECT_EQ(c.optimiser.max_evaluations, 9);
+  ASSERT_EQ(c.parameters.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.parameters[0].initial, 0.5);  // the middle of the range by default
+  ASSERT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.stages[0].fit, std::vector<std::string>{"friction"});
+  EXPECT_DOUBLE_EQ(c.stages[0].set.at("rolling_friction"), 0.0);
+  EXPECT_DOUBLE_EQ(c.stages[1].target_aor, 29.0);
+}
+
+TEST(StudyConfig, OneStageFromParametersAndASweepGrid) {
+  const io::StudyConfig c = io::load_study_text(R"(
+[calibration]
+target_aor = 31
+[[parameter]]
+name = "rolling_friction"
+lo = 0
+hi = 1
+[sweep]
+set = { friction = 0.4 }
+[[sweep.axis]]
+parameter = "rolling_friction"
+values = [0, 0.5, 1]
+)", "study.toml");
+  ASSERT_EQ(c.stages.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 31.0);
+  ASSERT_EQ(c.sweep_axes.size(), 1u);
+  EXPECT_EQ(c.sweep_axes[0].values.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.sweep_set.at("friction"), 0.4);
+}
+
+TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
+  EXPECT_NE(error_of("[test]\ndiamter = 0.03\n").find("study.toml [test], key 'diamter': 'diamter' is not a "
+                                                     "lifting-cylinder input (known: diameter"),
+            std::string::npos)
+      << error_of("[test]\ndiamter = 0.03\n");
+  EXPECT_NE(error_of("[evaluation]\nestimator = \"photo\"\n").find("'photo' is not an estimator"), std::string::npos);
+  EXPECT_NE(error_of("[evaluation]\nseeds = [1, 1]\n").find("seeds must differ"), std::string::npos);
+  EXPECT_NE(error_of("[evaluation]\nthreads_per_run = 0\n").find("value 0 is out of range [1, 1024]"),
+            std::string::npos);
+  EXPECT_NE(error_of("[calibration]\ntolerance_deg = -1\n").find("key 'tolerance_deg': value -1 is out of range"),
+            std::string::npos);
+  EXPECT_NE(error_of("[calibration]\nspeed = 3\n").find("unknown key 'speed' (allowed here:"), std::string::npos);
+  EXPECT_NE(error_of("[[parameter]]\nname = \"mu\"\nlo = 0\nhi = 1\n").find("'mu' is not a lifting-cylinder input"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[parameter]]\nname = \"friction\"\nlo = 1\nhi = 0\n").find("must be greater than lo"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[parameter]]\nname = \"friction\"\nlo = 0\nhi = 1\n[[stage]]\ntarget_aor = 29\nfit = "
+                     "[\"rolling_friction\"]\n")
+                .find("'rolling_friction' is not one of the [[parameter]] tables"),
+            std::string::npos);
+  EXPECT_NE(error_of("[sweep]\nset = { friction = 0.4 }\n").find("a sweep needs at least one [[sweep.axis]]"),
+            std::string::npos);
+  EXPECT_NE(error_of("[test]\ndiameter = \"big\"\n").find("key 'diameter': expected a number"), std::string::npos);
+  EXPECT_NE(error_of("[test\n").find("study.toml:1:"), std::string::npos);
+  try {
+    io::load_study_file("/nonexistent/study.toml");
+    FAIL() << "no error for a missing file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("config file '/nonexistent/study.toml': cannot open it"), std::string::npos);
+  }
+}

@@ -5,7 +5,7 @@
 #   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate size)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-demcal=./build/release/demcal
+demcal=${DEMCAL:-./build/release/demcal}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
 res=results/lifting_cylinder
 mkdir -p "$res"
 steps=("$@")

@@ -57,6 +57,11 @@ set(DEMCAL_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/experiments/default/trapdoor_small.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DEMCAL_DEFAULT_SCENE})
 file(READ ${DEMCAL_DEFAULT_SCENE} DEMCAL_DEFAULT_SCENE_TEXT)
 configure_file(src/io/default_scene.cpp.in ${CMAKE_BINARY_DIR}/generated/default_scene.cpp @ONLY)
+# ... and the default calibration (`demcal calibrate` without a config, README command 1).
+set(DEMCAL_DEFAULT_STUDY ${CMAKE_SOURCE_DIR}/experiments/lifting_cylinder/calibrate_mu_r.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DEMCAL_DEFAULT_STUDY})
+file(READ ${DEMCAL_DEFAULT_STUDY} DEMCAL_DEFAULT_STUDY_TEXT)
+configure_file(src/io/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default_study.cpp @ONLY)
 
 # Measurements of what the lab measures (GSL for fits).
 add_library(demcal_measure STATIC
@@ -92,6 +97,7 @@ target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY})
 # I/O: the only HDF5 and TOML user.
 add_library(demcal_io STATIC
   ${CMAKE_BINARY_DIR}/generated/default_scene.cpp
+  ${CMAKE_BINARY_DIR}/generated/default_study.cpp
   src/io/hdf5_file.cpp
   src/io/checkpoint.cpp
   src/io/snapshot.cpp
@@ -127,6 +133,8 @@ if(DEMCAL_TESTS)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
   target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib GTest::gtest_main)
+  target_compile_definitions(demcal_tests PRIVATE DEMCAL_EXE="$<TARGET_FILE:demcal>")
+  add_dependencies(demcal_tests demcal)
   include(GoogleTest)
   # ctest runs one test per core (-j nproc). The test presets (CMakePresets.json) give each test one
   # OpenMP thread by default (OMP_NUM_THREADS=1) and passive waiting, so that a test that asks for two

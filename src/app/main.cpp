@@ -48,8 +48,10 @@ int main(int argc, char** argv) {
   app::StudyOptions co, so;
   auto* cal = app.add_subcommand(
       "calibrate", "Fit friction parameters to a measured angle of repose (NLopt over lifting-cylinder tests)");
-  cal->add_option("config", co.config, "Study TOML file (see experiments/lifting_cylinder/*.toml)")
-      ->required()->check(CLI::ExistingFile);
+  cal->add_option("config", co.config,
+                  "Study TOML file (see experiments/lifting_cylinder/*.toml); omit for the embedded default: fit "
+                  "mu_r to 29 deg at mu_s = 0.4 on the reduced 30 mm test")
+      ->check(CLI::ExistingFile);
   cal->add_option("-o,--out", co.out_dir, "Output directory (default: [output].directory of the config)");
   cal->add_flag("--resume", co.resume, "Continue from the evaluation logs in the output directory");
   cal->add_flag("-q,--quiet", co.quiet, "No progress lines within an evaluation");

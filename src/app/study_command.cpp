@@ -150,10 +150,6 @@ void pile_outputs(const std::string& pile_checkpoint, const std::string& stem, c
   measure::AngleOfReposeOptions o;
   const measure::PileParticles pile{w.particles.x, w.particles.radius};
   const measure::AngleOfRepose a = measure::angle_of_repose(pile, o);
-  double mean_d = 0;
-  for (double r : w.particles.radius) mean_d += 2 * r;
-  mean_d /= std::max<std::size_t>(1, w.particles.size());
-  const measure::Silhouette s = measure::render_silhouette(pile, o.axis_point, 0.0, mean_d / 5);
   std::vector<measure::FlankLine> flanks;
   for (const auto& f : a.silhouette_flanks)
     if (f.view_angle == 0.0) flanks.push_back(f);
@@ -161,7 +157,7 @@ void pile_outputs(const std::string& pile_checkpoint, const std::string& stem, c
   std::snprintf(cap, sizeof cap, "%s: silhouette %.1f +- %.1f deg, profile %.1f +- %.1f deg, cone %.1f deg",
                 what.c_str(), a.silhouette.mean_deg, a.silhouette.spread_deg, a.profile.mean_deg,
                 a.profile.spread_deg, a.cone.mean_deg);
-  io::write_pile_side_png(stem + "_pile_side.png", s, flanks, cap);
+  io::write_pile_side_png(stem + "_pile_side.png", pile, o.axis_point, 0.0, flanks, cap);
   io::SnapshotWriter snap(stem + "_final_pile");
   snap.write(w);
 }
@@ -187,8 +183,9 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
 }  // namespace
 
 int calibrate_command(const StudyOptions& opt) {
-  const io::StudyConfig c = io::load_study_file(opt.config);
-  if (c.stages.empty()) throw InputError(opt.config + ": no [[parameter]] to calibrate (and no [[stage]])");
+  const io::StudyConfig c = opt.config.empty() ? io::load_study_text(io::default_study_text(), io::kDefaultStudySource)
+                                               : io::load_study_file(opt.config);
+  if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   fs::create_directories(out);
   if (!opt.resume && fs::exists(out + "/evaluations.csv"))
@@ -196,7 +193,7 @@ int calibrate_command(const StudyOptions& opt) {
   if (opt.resume) fs::remove(out + "/evaluations.csv");  // rewritten from the logs below
   Study study(c, out, opt.quiet);
   const auto t_start = std::chrono::steady_clock::now();
-  std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str());
+  std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
   std::printf("  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
               "%d at a time x %d thread(s)\n",
               c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3,
@@ -204,7 +201,7 @@ int calibrate_command(const StudyOptions& opt) {
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;
-  result << "# demcal " << DEMCAL_VERSION << " calibrate " << opt.config << "\n";
+  result << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\n";
   for (const auto& stage : c.stages) {
     for (const auto& [k, v] : stage.set) io::set_test_field(spec, k, v);
     std::vector<calib::Parameter> params;
@@ -213,10 +210,10 @@ int calibrate_command(const StudyOptions& opt) {
         if (p.name == f) params.push_back(p);
     std::vector<std::string> names;
     for (const auto& p : params) names.push_back(p.name);
-    std::printf("\nstage '%s': fit %s to AoR %.2f deg", stage.name.c_str(), values_text(names, {}).c_str(),
-                stage.target_aor);
+    std::printf("\nstage '%s': fit", stage.name.c_str());
     for (const auto& n : names) std::printf(" %s", n.c_str());
-    std::printf(" (%s, at most %d evaluations)\n", c.optimiser.algorithm.c_str(), c.optimiser.max_evaluations);
+    std::printf(" to AoR %.2f deg (%s, at most %d evaluations)\n", stage.target_aor, c.optimiser.algorithm.c_str(),
+                c.optimiser.max_evaluations);
     for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
     if (params.size() > 1)
       std::printf("  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"

@@ -184,49 +184,62 @@ void write_png(const std::string& path, const LinePlot& p) {
   save(surf, path);
 }
 
-void write_pile_side_png(const std::string& path, const measure::Silhouette& s,
-                         const std::vector<measure::FlankLine>& flanks, const std::string& caption) {
-  if (s.width <= 0 || s.height <= 0) throw InputError("pile picture " + path + ": empty silhouette");
-  const int margin = 60, caption_h = 40;
-  const double scale = std::max(1.0, std::min(1400.0 / s.width, 700.0 / s.height));
-  const int W = static_cast<int>(s.width * scale) + 2 * margin;
-  const int H = static_cast<int>(s.height * scale) + 2 * margin + caption_h;
+void write_pile_side_png(const std::string& path, const measure::PileParticles& pile, const Vec3& c,
+                         double view_angle, const std::vector<measure::FlankLine>& flanks, const std::string& caption) {
+  if (pile.x.empty()) throw InputError("pile picture " + path + ": no particles");
+  const double cu = std::cos(view_angle), su = std::sin(view_angle);
+  struct Disc {
+    double u, z, r, depth;
+  };
+  std::vector<Disc> d;
+  double umax = 0, zmax = 0, dmin = INFINITY, dmax = -INFINITY;
+  for (std::size_t i = 0; i < pile.x.size(); ++i) {
+    const double dx = pile.x[i].x - c.x, dy = pile.x[i].y - c.y;
+    Disc q{dx * cu + dy * su, pile.x[i].z - c.z, pile.radius[i], -dx * su + dy * cu};
+    umax = std::max(umax, std::fabs(q.u) + q.r);
+    zmax = std::max(zmax, q.z + q.r);
+    dmin = std::min(dmin, q.depth), dmax = std::max(dmax, q.depth);
+    d.push_back(q);
+  }
+  std::sort(d.begin(), d.end(), [](const Disc& a, const Disc& b) { return a.depth > b.depth; });  // far first
+  const int margin = 40, caption_h = 40;
+  const double scale = 1400.0 / (2 * umax);  // px per metre
+  const int W = static_cast<int>(2 * umax * scale) + 2 * margin;
+  const int H = static_cast<int>(zmax * scale) + 2 * margin + caption_h;
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
   cairo_t* cr = cairo_create(surf);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
-  const double ox = margin, oy = margin + caption_h;
-  // silhouette, row 0 at the top (z = height * pixel)
-  cairo_set_source_rgb(cr, 0.55, 0.50, 0.42);
-  for (int r = 0; r < s.height; ++r)
-    for (int c = 0; c < s.width; ++c)
-      if (s.covered[static_cast<std::size_t>(r) * s.width + c]) {
-        cairo_rectangle(cr, ox + c * scale, oy + r * scale, scale + 0.5, scale + 0.5);
-      }
-  cairo_fill(cr);
-  auto PX = [&](double u) { return ox + (u - s.u0) / s.pixel * scale; };
-  auto PY = [&](double z) { return oy + (s.height - (z - s.z0) / s.pixel) * scale; };
-  // floor
+  auto PX = [&](double u) { return margin + (u + umax) * scale; };
+  auto PY = [&](double z) { return H - margin - z * scale; };
+  for (const auto& q : d) {
+    const double t = dmax > dmin ? (q.depth - dmin) / (dmax - dmin) : 0.5;  // 1 = farthest
+    const double k = 0.85 - 0.35 * t;
+    cairo_set_source_rgb(cr, k * 0.93, k * 0.80, k * 0.58);
+    cairo_arc(cr, PX(q.u), PY(q.z), q.r * scale, 0, 2 * M_PI);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.35 * k, 0.3 * k, 0.2 * k);
+    cairo_set_line_width(cr, 0.6);
+    cairo_stroke(cr);
+  }
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 2);
-  cairo_move_to(cr, ox - 20, PY(0)), cairo_line_to(cr, ox + s.width * scale + 20, PY(0)), cairo_stroke(cr);
-  // flanks, extended by a third of their length each way
+  cairo_move_to(cr, 10, PY(0)), cairo_line_to(cr, W - 10, PY(0)), cairo_stroke(cr);
   cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
   cairo_set_line_width(cr, 3);
-  for (const auto& f : flanks) {
-    const double ext = (f.u_hi - f.u_lo) / 3;
-    const double a = f.u_lo - ext, b = f.u_hi + ext;
+  for (const auto& f : flanks) {  // extended by a third of their length each way
+    const double ext = (f.u_hi - f.u_lo) / 3, a = f.u_lo - ext, b = f.u_hi + ext;
     cairo_move_to(cr, PX(a), PY(f.intercept + f.slope * a));
     cairo_line_to(cr, PX(b), PY(f.intercept + f.slope * b));
     cairo_stroke(cr);
   }
-  // scale bar: 10 mm
-  const double bar = 0.010 / s.pixel * scale;
   cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_move_to(cr, ox, H - 20), cairo_line_to(cr, ox + bar, H - 20), cairo_stroke(cr);
-  text(cr, ox + bar + 8, H - 20, "10 mm", 14, 0.0, 0.5);
-  text(cr, W / 2.0, 15, caption, 16, 0.5, 0.0);
+  cairo_set_line_width(cr, 2);
+  const double bar = 0.010 * scale;
+  cairo_move_to(cr, margin, H - 15), cairo_line_to(cr, margin + bar, H - 15), cairo_stroke(cr);
+  text(cr, margin + bar + 8, H - 15, "10 mm", 14, 0.0, 0.5);
+  text(cr, W / 2.0, 12, caption, 16, 0.5, 0.0);
   cairo_destroy(cr);
   save(surf, path);
 }

@@ -30,9 +30,10 @@ struct LinePlot {
 // Throws IoError (naming the path) if the PNG cannot be written.
 void write_png(const std::string& path, const LinePlot& plot);
 
-// The silhouette (grey) of the view at `view_angle`, the flank lines fitted in that view (red),
-// and a caption (the measured angles), in millimetres.
-void write_pile_side_png(const std::string& path, const measure::Silhouette& s,
-                         const std::vector<measure::FlankLine>& flanks, const std::string& caption);
+// Side view of a pile: every particle drawn as a disc (orthographic, viewed along the horizontal
+// direction at `view_angle` + 90 degrees, farther grains darker), the flank lines fitted in that
+// view (red), a 10 mm scale bar and a caption (the measured angles).
+void write_pile_side_png(const std::string& path, const measure::PileParticles& pile, const Vec3& axis_point,
+                         double view_angle, const std::vector<measure::FlankLine>& flanks, const std::string& caption);
 
 }  // namespace demcal::io

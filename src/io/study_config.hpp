@@ -67,4 +67,8 @@ double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::s
 StudyConfig load_study_text(const std::string& text, const std::string& source);
 StudyConfig load_study_file(const std::string& path);
 
+// The default calibration compiled into the binary: experiments/lifting_cylinder/calibrate_mu_r.toml.
+const std::string& default_study_text();
+inline const char* kDefaultStudySource = "<embedded default: experiments/lifting_cylinder/calibrate_mu_r.toml>";
+
 }  // namespace demcal::io

@@ -1,0 +1,101 @@
+// `demcal calibrate` and `demcal sweep` end to end on the tiny cylinder (20 mm, ~300 spheres):
+// outputs written, a second start refused without --resume, a resumed run answered from the log,
+// and a bad config reported with exit status 2.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/study_config.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Ran {
+  int status;
+  std::string output;
+};
+
+Ran run_demcal(const std::string& args) {
+  const std::string log = (fs::temp_directory_path() / "demcal_cli_test.txt").string();
+  const int rc = std::system((std::string(DEMCAL_EXE) + " " + args + " > " + log + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, s.str()};
+}
+
+const char* kTiny = R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+friction = 0.4
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1, 2]
+[calibration]
+algorithm = "cobyla"
+max_evaluations = 3
+tolerance_deg = 0.1
+target_aor = 26.0
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 1.0
+initial = 0.2
+[sweep]
+[[sweep.axis]]
+parameter = "rolling_friction"
+values = [0.2]
+)";
+
+}  // namespace
+
+TEST(StudyConfig, EmbeddedDefaultIsTheMuRCalibration) {
+  const auto c = demcal::io::load_study_text(demcal::io::default_study_text(), demcal::io::kDefaultStudySource);
+  ASSERT_EQ(c.stages.size(), 1u);
+  EXPECT_EQ(c.stages[0].fit, std::vector<std::string>{"rolling_friction"});
+  EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 29.0);
+  EXPECT_DOUBLE_EQ(c.test.friction, 0.4);
+}
+
+TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
+  const fs::path dir = fs::temp_directory_path() / "demcal_cli_calibrate";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "tiny.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << kTiny;
+
+  const Ran first = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  ASSERT_EQ(first.status, 0) << first.output;
+  EXPECT_NE(first.output.find("[1/3]"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("best: rolling_friction="), std::string::npos);
+  for (const char* f : {"fit.log.h5", "fit_aor.png", "fit_objective.png", "fit_pile_side.png", "fit_final_pile.h5",
+                        "fit_final_pile.xdmf", "result.toml", "evaluations.csv"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  std::ifstream result(fs::path(out) / "result.toml");
+  std::stringstream rs;
+  rs << result.rdbuf();
+  EXPECT_NE(rs.str().find("rolling_friction = "), std::string::npos) << rs.str();
+  EXPECT_NE(rs.str().find("aor_standard_error = "), std::string::npos);
+
+  const Ran again = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.output.find("--resume"), std::string::npos) << again.output;
+
+  const Ran resumed = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("[1/3] (from log)"), std::string::npos) << resumed.output;
+
+  std::ofstream(cfg) << "[test]\nfriction = -1\n[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n";
+  const Ran bad = run_demcal("sweep " + cfg + " -o " + out + "_bad");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("no [sweep]"), std::string::npos) << bad.output;
+  fs::remove_all(dir);
+}

@@ -27,6 +27,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GSL REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Debian's libnlopt-cxx-dev: the C++ build of NLopt (nlopt.hpp); its CMake config shares the C
 # library's package name, so the library is looked up directly.
@@ -87,6 +88,17 @@ add_library(demcal_objectives STATIC
 target_include_directories(demcal_objectives PUBLIC . src)
 target_link_libraries(demcal_objectives PUBLIC demcal_core)
 
+# Image correlation (GeoPIV-RG style): the only OpenCV user.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(demcal_piv STATIC
+  src/piv/image.cpp
+  src/piv/bspline.cpp
+  src/piv/correlate.cpp
+)
+target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(demcal_piv PUBLIC demcal_core PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)
+set_source_files_properties(src/piv/correlate.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+
 # Calibration: the only NLopt user.
 add_library(demcal_calib STATIC
   src/calib/optimiser.cpp
@@ -120,8 +132,7 @@ add_executable(demcal
   bench/standard_scene.cpp
 )
 target_include_directories(demcal PRIVATE . src)
-find_package(Eigen3 REQUIRED NO_MODULE)
-target_link_libraries(demcal PRIVATE Eigen3::Eigen)
+target_link_libraries(demcal PRIVATE Eigen3::Eigen demcal_piv)
 # Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
 set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 target_link_libraries(demcal PRIVATE demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
@@ -132,7 +143,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
   target_compile_definitions(demcal_tests PRIVATE DEMCAL_EXE="$<TARGET_FILE:demcal>")
   add_dependencies(demcal_tests demcal)
   include(GoogleTest)

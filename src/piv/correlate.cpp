@@ -1,0 +1,326 @@
+#include "piv/correlate.hpp"
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <queue>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace demcal::piv {
+
+const char* flag_name(Flag f) {
+  switch (f) {
+    case Flag::Valid: return "valid";
+    case Flag::LowCorrelation: return "low correlation";
+    case Flag::NotConverged: return "not converged";
+    case Flag::OutsideImage: return "outside the image";
+    default: return "unreached";
+  }
+}
+
+int PivField::valid_count() const {
+  int n = 0;
+  for (const auto& s : subsets) n += s.valid();
+  return n;
+}
+
+namespace {
+
+bool inside_polygon(const std::vector<Point2>& p, double x, double y) {
+  bool in = false;
+  for (std::size_t i = 0, j = p.size() - 1; i < p.size(); j = i++)
+    if (((p[i].y > y) != (p[j].y > y)) && (x < (p[j].x - p[i].x) * (y - p[i].y) / (p[j].y - p[i].y) + p[i].x)) in = !in;
+  return in;
+}
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// The reference subset: centred grey levels, steepest-descent images and the inverse Hessian.
+struct RefSubset {
+  std::vector<double> off_x, off_y, f;  // offsets from the centre; f - mean
+  std::vector<Vec6> J;
+  double df = 0;                        // sqrt(sum (f - mean)^2)
+  Mat6 Hinv;
+  Eigen::Matrix2d H0inv;                // translation only (shape_order 0)
+  bool ok = false;
+};
+
+RefSubset reference_subset(const BSplineImage& F, double x, double y, int S) {
+  RefSubset r;
+  const double h = 0.5 * (S - 1);
+  const std::size_t n = static_cast<std::size_t>(S) * S;
+  r.off_x.reserve(n), r.off_y.reserve(n), r.f.reserve(n), r.J.reserve(n);
+  double mean = 0;
+  std::vector<double> gx(n), gy(n);
+  for (int j = 0; j < S; ++j)
+    for (int i = 0; i < S; ++i) {
+      const double dx = i - h, dy = j - h;
+      const std::size_t k = r.f.size();
+      r.f.push_back(F.value(x + dx, y + dy, gx[k], gy[k]));
+      r.off_x.push_back(dx), r.off_y.push_back(dy);
+      mean += r.f.back();
+    }
+  mean /= n;
+  double ss = 0;
+  for (double& v : r.f) v -= mean, ss += v * v;
+  r.df = std::sqrt(ss);
+  Mat6 H = Mat6::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec6 j;
+    j << gx[k], gx[k] * r.off_x[k], gx[k] * r.off_y[k], gy[k], gy[k] * r.off_x[k], gy[k] * r.off_y[k];
+    r.J.push_back(j);
+    H.noalias() += j * j.transpose();
+  }
+  Eigen::FullPivLU<Mat6> lu(H);
+  r.ok = r.df > 1e-9 && lu.isInvertible();
+  if (r.ok) r.Hinv = lu.inverse();
+  Eigen::Matrix2d h0;
+  h0 << H(0, 0), H(0, 3), H(3, 0), H(3, 3);
+  if (r.ok) r.H0inv = h0.inverse();
+  return r;
+}
+
+Eigen::Matrix3d warp_matrix(const Vec6& p) {
+  Eigen::Matrix3d m;
+  m << 1 + p(1), p(2), p(0), p(4), 1 + p(5), p(3), 0, 0, 1;
+  return m;
+}
+
+// IC-GN from the shape parameters in s (u, ux, uy, v, vx, vy); writes them back with ZNCC and flag.
+void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st) {
+  if (!r.ok) {
+    s.flag = Flag::LowCorrelation;  // a featureless subset: no contrast to correlate
+    s.zncc = 0;
+    return;
+  }
+  Vec6 p;
+  p << s.u, s.ux, s.uy, s.v, s.vx, s.vy;
+  const std::size_t n = r.f.size();
+  std::vector<double> g(n);
+  const double half = 0.5 * (st.subset - 1);
+  const double xmax = G.width() - 0.5, ymax = G.height() - 0.5;  // within the pixels' area
+  s.flag = Flag::NotConverged;
+  for (int it = 1; it <= st.max_iterations; ++it) {
+    s.iterations = it;
+    double gm = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double dx = r.off_x[k], dy = r.off_y[k];
+      const double xw = s.x + dx + p(0) + p(1) * dx + p(2) * dy;
+      const double yw = s.y + dy + p(3) + p(4) * dx + p(5) * dy;
+      if (!(xw >= -0.5 && yw >= -0.5 && xw <= xmax && yw <= ymax)) {
+        s.flag = Flag::OutsideImage;
+        return;
+      }
+      g[k] = G.value(xw, yw);
+      gm += g[k];
+    }
+    gm /= n;
+    double ss = 0;
+    for (std::size_t k = 0; k < n; ++k) g[k] -= gm, ss += g[k] * g[k];
+    const double dg = std::sqrt(ss);
+    if (!(dg > 1e-9)) {
+      s.flag = Flag::LowCorrelation;
+      return;
+    }
+    Vec6 b = Vec6::Zero();
+    double C = 0;
+    const double ratio = r.df / dg;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double e = ratio * g[k] - r.f[k];
+      b.noalias() += r.J[k] * e;
+      const double d = r.f[k] / r.df - g[k] / dg;
+      C += d * d;
+    }
+    s.zncc = 1 - 0.5 * C;
+    Vec6 dp = Vec6::Zero();
+    if (st.shape_order == 0) {
+      const Eigen::Vector2d d = r.H0inv * Eigen::Vector2d(b(0), b(3));
+      dp(0) = d(0), dp(3) = d(1);
+    } else {
+      dp = r.Hinv * b;
+    }
+    const Eigen::Matrix3d m = warp_matrix(p) * warp_matrix(dp).inverse();
+    p << m(0, 2), m(0, 0) - 1, m(0, 1), m(1, 2), m(1, 0), m(1, 1) - 1;
+    const double norm = std::sqrt(dp(0) * dp(0) + dp(3) * dp(3) +
+                                  half * half * (dp(1) * dp(1) + dp(2) * dp(2) + dp(4) * dp(4) + dp(5) * dp(5)));
+    if (!std::isfinite(norm)) break;
+    if (norm < st.convergence) {
+      s.flag = Flag::Valid;
+      break;
+    }
+  }
+  s.u = p(0), s.ux = p(1), s.uy = p(2), s.v = p(3), s.vx = p(4), s.vy = p(5);
+  if (s.flag == Flag::Valid && s.zncc < st.cc_valid) s.flag = Flag::LowCorrelation;
+}
+
+// Integer displacement at a subset by ZNCC over +- radius px around the guess.
+bool integer_search(const RefSubset& r, const Image& def, const Subset& s, int S, int radius, int& du, int& dv) {
+  cv::Mat tpl(S, S, CV_32F);
+  for (int j = 0; j < S; ++j)
+    for (int i = 0; i < S; ++i) tpl.at<float>(j, i) = static_cast<float>(r.f[static_cast<std::size_t>(j) * S + i]);
+  const double h = 0.5 * (S - 1);
+  const int cx = static_cast<int>(std::lround(s.x + s.u - h)), cy = static_cast<int>(std::lround(s.y + s.v - h));
+  const int x0 = std::max(0, cx - radius), y0 = std::max(0, cy - radius);
+  const int x1 = std::min(def.width - S, cx + radius), y1 = std::min(def.height - S, cy + radius);
+  if (x1 < x0 || y1 < y0) return false;
+  cv::Mat win(y1 - y0 + S, x1 - x0 + S, CV_32F);
+  for (int j = 0; j < win.rows; ++j)
+    for (int i = 0; i < win.cols; ++i) win.at<float>(j, i) = def.at(x0 + i, y0 + j);
+  cv::Mat res;
+  cv::matchTemplate(win, tpl, res, cv::TM_CCOEFF_NORMED);
+  double best;
+  cv::Point loc;
+  cv::minMaxLoc(res, nullptr, &best, nullptr, &loc);
+  // template top-left at (x0 + loc.x, y0 + loc.y): the subset centre moved there + h
+  du = static_cast<int>(std::lround(x0 + loc.x + h - s.x));
+  dv = static_cast<int>(std::lround(y0 + loc.y + h - s.y));
+  return std::isfinite(best);
+}
+
+}  // namespace
+
+PivField make_grid(int width, int height, const PivSettings& s) {
+  if (s.subset < 5) throw InputError("PIV: subset size " + std::to_string(s.subset) + " px is below 5");
+  if (s.step < 1) throw InputError("PIV: step must be >= 1 px");
+  const double h = 0.5 * (s.subset - 1);  // the whole subset inside the image
+  double x0 = s.roi.x0, y0 = s.roi.y0, x1 = s.roi.x1, y1 = s.roi.y1;
+  if (!s.roi.polygon.empty()) {
+    x0 = x1 = s.roi.polygon[0].x, y0 = y1 = s.roi.polygon[0].y;
+    for (const auto& q : s.roi.polygon) x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+  } else if (x0 == 0 && x1 == 0 && y0 == 0 && y1 == 0) {
+    x1 = width - 1, y1 = height - 1;
+  }
+  x0 = std::max(x0, h), y0 = std::max(y0, h), x1 = std::min(x1, width - 1 - h), y1 = std::min(y1, height - 1 - h);
+  PivField f;
+  if (x1 < x0 || y1 < y0) throw InputError("PIV: the region of interest holds no whole subset");
+  const double sx = std::ceil(x0), sy = std::ceil(y0);
+  f.nx = static_cast<int>(std::floor((x1 - sx) / s.step)) + 1;
+  f.ny = static_cast<int>(std::floor((y1 - sy) / s.step)) + 1;
+  f.node.assign(static_cast<std::size_t>(f.nx) * f.ny, -1);
+  for (int j = 0; j < f.ny; ++j)
+    for (int i = 0; i < f.nx; ++i) {
+      const double x = sx + i * s.step, y = sy + j * s.step;
+      if (!s.roi.polygon.empty() && !inside_polygon(s.roi.polygon, x, y)) continue;
+      bool masked = false;
+      for (const auto& m : s.roi.masks) masked |= inside_polygon(m, x, y);
+      if (masked) continue;
+      f.node[static_cast<std::size_t>(j) * f.nx + i] = static_cast<int>(f.subsets.size());
+      Subset sub;
+      sub.x = x, sub.y = y;
+      f.subsets.push_back(sub);
+    }
+  if (f.subsets.empty()) throw InputError("PIV: every subset of the region of interest is masked");
+  return f;
+}
+
+PivField correlate(const Image& ref, const Image& def, PivField grid, const PivSettings& s, bool use_guess) {
+  if (s.gauss_sigma > 0) {
+    const Image a = gaussian_blur(ref, s.gauss_sigma), b = gaussian_blur(def, s.gauss_sigma);
+    return correlate(a, BSplineImage(a, s.interpolation), b, BSplineImage(b, s.interpolation), std::move(grid), s,
+                     use_guess);
+  }
+  return correlate(ref, BSplineImage(ref, s.interpolation), def, BSplineImage(def, s.interpolation), std::move(grid), s,
+                   use_guess);
+}
+
+PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, const BSplineImage& G, PivField f,
+                   const PivSettings& s, bool use_guess) {
+  (void)ref;
+  if (def.width != G.width() || def.height != G.height()) throw InputError("PIV: image and interpolant differ in size");
+  if (!(s.cc_seed > -1 && s.cc_seed <= 1 && s.cc_valid > -1 && s.cc_valid <= 1))
+    throw InputError("PIV: cc_seed and cc_valid must be in (-1, 1]");
+  if (s.search_radius < 0) throw InputError("PIV: search_radius must be >= 0");
+  if (s.shape_order != 0 && s.shape_order != 1) throw InputError("PIV: shape_order must be 0 or 1");
+  const std::vector<Subset> guess = f.subsets;
+  for (auto& sub : f.subsets) {
+    const double x = sub.x, y = sub.y;
+    sub = Subset{};
+    sub.x = x, sub.y = y;
+  }
+  // seed candidates: the given position, or the nodes nearest the centre of the grid
+  std::vector<int> order(f.subsets.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  Point2 c{0, 0};
+  if (s.seed) {
+    c = *s.seed;
+  } else {
+    for (const auto& sub : f.subsets) c.x += sub.x, c.y += sub.y;
+    c.x /= f.subsets.size(), c.y /= f.subsets.size();
+  }
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const auto d = [&](int k) { return std::hypot(f.subsets[k].x - c.x, f.subsets[k].y - c.y); };
+    return d(a) < d(b);
+  });
+  const int tries = s.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
+  int seed = -1;
+  double best_seed_cc = -2;
+  for (int t = 0; t < tries && seed < 0; ++t) {
+    const int k = order[t];
+    Subset& sub = f.subsets[k];
+    if (use_guess) sub.u = guess[k].u, sub.v = guess[k].v, sub.ux = guess[k].ux, sub.uy = guess[k].uy,
+                   sub.vx = guess[k].vx, sub.vy = guess[k].vy;
+    const RefSubset r = reference_subset(F, sub.x, sub.y, s.subset);
+    if (!r.ok) continue;
+    int du = 0, dv = 0;
+    if (s.search_radius > 0 && integer_search(r, def, sub, s.subset, s.search_radius, du, dv)) {
+      sub.u = std::round(sub.u) + du, sub.v = std::round(sub.v) + dv;
+      sub.ux = sub.uy = sub.vx = sub.vy = 0;
+    }
+    icgn(r, G, sub, s);
+    best_seed_cc = std::max(best_seed_cc, sub.zncc);
+    if (sub.valid() && sub.zncc >= s.cc_seed) seed = k;
+    else sub = Subset{sub.x, sub.y};
+  }
+  if (seed < 0) {
+    std::ostringstream m;
+    m << "PIV: the seed subset does not correlate (best ZNCC " << best_seed_cc << " < cc_seed " << s.cc_seed << " at ";
+    if (s.seed) m << "(" << s.seed->x << ", " << s.seed->y << ")";
+    else m << "the " << tries << " nodes nearest the centre";
+    m << "); give another seed, a larger search_radius or an initial guess";
+    throw InputError(m.str());
+  }
+  // reliability-guided propagation
+  struct Item {
+    double cc;
+    int node, parent;
+    bool operator<(const Item& o) const { return cc < o.cc; }
+  };
+  std::vector<char> done(f.subsets.size(), 0);
+  std::vector<int> node_of(f.subsets.size());
+  for (std::size_t n = 0; n < f.node.size(); ++n)
+    if (f.node[n] >= 0) node_of[f.node[n]] = static_cast<int>(n);
+  std::priority_queue<Item> q;
+  auto push_neighbours = [&](int k) {
+    const int n = node_of[k], i = n % f.nx, j = n / f.nx;
+    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
+    for (int d = 0; d < 4; ++d) {
+      const int ii = i + di[d], jj = j + dj[d];
+      if (ii < 0 || jj < 0 || ii >= f.nx || jj >= f.ny) continue;
+      const int m = f.node[static_cast<std::size_t>(jj) * f.nx + ii];
+      if (m >= 0 && !done[m]) q.push({f.subsets[k].zncc, m, k});
+    }
+  };
+  done[seed] = 1;
+  push_neighbours(seed);
+  while (!q.empty()) {
+    const Item it = q.top();
+    q.pop();
+    if (done[it.node]) continue;
+    done[it.node] = 1;
+    Subset& sub = f.subsets[it.node];
+    const Subset& p = f.subsets[it.parent];
+    const double dx = sub.x - p.x, dy = sub.y - p.y;
+    sub.u = p.u + p.ux * dx + p.uy * dy;
+    sub.v = p.v + p.vx * dx + p.vy * dy;
+    sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
+    icgn(reference_subset(F, sub.x, sub.y, s.subset), G, sub, s);
+    if (sub.valid()) push_neighbours(it.node);
+  }
+  return f;
+}
+
+}  // namespace demcal::piv

@@ -1,0 +1,56 @@
+#include "piv/image.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace demcal::piv {
+
+Image load_image(const std::string& path) {
+  cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (m.empty()) throw InputError("image '" + path + "': cannot read it (expected PNG, TIFF, JPEG or BMP)");
+  if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+  else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
+  if (m.channels() != 1) throw InputError("image '" + path + "': " + std::to_string(m.channels()) + " channels");
+  cv::Mat f;
+  m.convertTo(f, CV_32F);
+  Image im;
+  im.width = f.cols;
+  im.height = f.rows;
+  im.pixels.resize(static_cast<std::size_t>(f.cols) * f.rows);
+  for (int y = 0; y < f.rows; ++y)
+    for (int x = 0; x < f.cols; ++x) im.pixels[static_cast<std::size_t>(y) * f.cols + x] = f.at<float>(y, x);
+  return im;
+}
+
+Image image_from_bytes(int width, int height, const unsigned char* grey) {
+  if (width <= 0 || height <= 0) throw InputError("image from memory: width and height must be > 0");
+  Image im;
+  im.width = width;
+  im.height = height;
+  im.pixels.assign(grey, grey + static_cast<std::size_t>(width) * height);
+  return im;
+}
+
+Image gaussian_blur(const Image& im, double sigma) {
+  if (!(sigma > 0)) return im;
+  cv::Mat src(im.height, im.width, CV_32F, const_cast<float*>(im.pixels.data())), dst;
+  const int k = 2 * static_cast<int>(std::ceil(3 * sigma)) + 1;
+  cv::GaussianBlur(src, dst, cv::Size(k, k), sigma, sigma, cv::BORDER_REFLECT_101);
+  Image out = im;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) out.pixels[static_cast<std::size_t>(y) * im.width + x] = dst.at<float>(y, x);
+  return out;
+}
+
+void save_image_png(const std::string& path, const Image& im) {
+  cv::Mat m(im.height, im.width, CV_8U);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) m.at<unsigned char>(y, x) = cv::saturate_cast<unsigned char>(im.at(x, y));
+  if (!cv::imwrite(path, m)) throw InputError("cannot write the image " + path);
+}
+
+}  // namespace demcal::piv

@@ -94,6 +94,7 @@ add_library(demcal_piv STATIC
   src/piv/image.cpp
   src/piv/bspline.cpp
   src/piv/correlate.cpp
+  src/piv/sequence.cpp
 )
 target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(demcal_piv PUBLIC demcal_core PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)

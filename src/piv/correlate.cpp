@@ -304,21 +304,33 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
       if (m >= 0 && !done[m]) q.push({f.subsets[k].zncc, m, k});
     }
   };
+  // Batches of up to kBatch subsets, the best of the queue, are solved in parallel (OpenMP), then
+  // their neighbours are queued in batch order: the result does not depend on the thread count.
+  constexpr int kBatch = 64;
   done[seed] = 1;
   push_neighbours(seed);
+  std::vector<Item> batch;
   while (!q.empty()) {
-    const Item it = q.top();
-    q.pop();
-    if (done[it.node]) continue;
-    done[it.node] = 1;
-    Subset& sub = f.subsets[it.node];
-    const Subset& p = f.subsets[it.parent];
-    const double dx = sub.x - p.x, dy = sub.y - p.y;
-    sub.u = p.u + p.ux * dx + p.uy * dy;
-    sub.v = p.v + p.vx * dx + p.vy * dy;
-    sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
-    icgn(reference_subset(F, sub.x, sub.y, s.subset), G, sub, s);
-    if (sub.valid()) push_neighbours(it.node);
+    batch.clear();
+    while (!q.empty() && static_cast<int>(batch.size()) < kBatch) {
+      const Item it = q.top();
+      q.pop();
+      if (done[it.node]) continue;
+      done[it.node] = 1;
+      batch.push_back(it);
+    }
+#pragma omp parallel for schedule(dynamic, 4)
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      Subset& sub = f.subsets[batch[b].node];
+      const Subset& p = f.subsets[batch[b].parent];
+      const double dx = sub.x - p.x, dy = sub.y - p.y;
+      sub.u = p.u + p.ux * dx + p.uy * dy;
+      sub.v = p.v + p.vx * dx + p.vy * dy;
+      sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
+      icgn(reference_subset(F, sub.x, sub.y, s.subset), G, sub, s);
+    }
+    for (const Item& it : batch)
+      if (f.subsets[it.node].valid()) push_neighbours(it.node);
   }
   return f;
 }

@@ -29,6 +29,7 @@ find_package(GSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # Debian's libnlopt-cxx-dev: the C++ build of NLopt (nlopt.hpp); its CMake config shares the C
 # library's package name, so the library is looked up directly.
 find_library(NLOPT_CXX_LIBRARY nlopt_cxx REQUIRED)
@@ -67,6 +68,7 @@ configure_file(src/io/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default
 # Measurements of what the lab measures (GSL for fits).
 add_library(demcal_measure STATIC
   src/measure/angle_of_repose.cpp
+  src/measure/displacement_grid.cpp
 )
 target_include_directories(demcal_measure PUBLIC src)
 target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
@@ -95,9 +97,10 @@ add_library(demcal_piv STATIC
   src/piv/bspline.cpp
   src/piv/correlate.cpp
   src/piv/sequence.cpp
+  src/piv/scale.cpp
 )
 target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(demcal_piv PUBLIC demcal_core PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(demcal_piv PUBLIC demcal_core demcal_measure PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)
 set_source_files_properties(src/piv/correlate.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # Calibration: the only NLopt user.
@@ -118,10 +121,11 @@ add_library(demcal_io STATIC
   src/io/evaluation_log.cpp
   src/io/plot.cpp
   src/io/study_config.cpp
+  src/io/piv_import.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus
-                      PkgConfig::CAIRO)
+                      PkgConfig::CAIRO PkgConfig::MATIO)
 add_dependencies(demcal_io demcal_version)
 
 add_executable(demcal

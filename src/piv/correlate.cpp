@@ -198,6 +198,7 @@ PivField make_grid(int width, int height, const PivSettings& s) {
   PivField f;
   if (x1 < x0 || y1 < y0) throw InputError("PIV: the region of interest holds no whole subset");
   const double sx = std::ceil(x0), sy = std::ceil(y0);
+  f.x_first = sx, f.y_first = sy, f.step = s.step;
   f.nx = static_cast<int>(std::floor((x1 - sx) / s.step)) + 1;
   f.ny = static_cast<int>(std::floor((y1 - sy) / s.step)) + 1;
   f.node.assign(static_cast<std::size_t>(f.nx) * f.ny, -1);

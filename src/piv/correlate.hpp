@@ -73,6 +73,7 @@ struct Subset {
 
 struct PivField {
   int nx = 0, ny = 0;             // grid of nodes (row-major; nodes outside the ROI are absent)
+  double x_first = 0, y_first = 0, step = 1;  // node (i, j) is at (x_first + i step, y_first + j step)
   std::vector<Subset> subsets;    // one per node inside the ROI
   std::vector<int> node;          // nx * ny: index into subsets or -1
   int valid_count() const;

@@ -69,6 +69,7 @@ configure_file(src/io/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default
 add_library(demcal_measure STATIC
   src/measure/angle_of_repose.cpp
   src/measure/displacement_grid.cpp
+  src/measure/strain.cpp
 )
 target_include_directories(demcal_measure PUBLIC src)
 target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
@@ -122,6 +123,7 @@ add_library(demcal_io STATIC
   src/io/plot.cpp
   src/io/study_config.cpp
   src/io/piv_import.cpp
+  src/io/piv_config.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus
@@ -134,6 +136,7 @@ add_executable(demcal
   src/app/bench_command.cpp
   src/app/aor_command.cpp
   src/app/study_command.cpp
+  src/app/piv_command.cpp
   bench/standard_scene.cpp
 )
 target_include_directories(demcal PRIVATE . src)

@@ -42,4 +42,10 @@ struct StudyOptions {
 int calibrate_command(const StudyOptions& o);
 int sweep_command(const StudyOptions& o);
 
+struct PivOptions {
+  std::string config;
+  std::string out_dir;
+};
+int piv_command(const PivOptions& o);
+
 }  // namespace demcal::app

@@ -61,6 +61,12 @@ int main(int argc, char** argv) {
   sweep->add_flag("--resume", so.resume, "Continue from sweep.log.h5 in the output directory");
   sweep->add_flag("-q,--quiet", so.quiet, "No progress lines within an evaluation");
 
+  app::PivOptions po;
+  auto* pivc = app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
+  pivc->add_option("config", po.config, "PIV TOML file (see src/io/piv_config.hpp, experiments/piv/)")
+      ->required()->check(CLI::ExistingFile);
+  pivc->add_option("-o,--out", po.out_dir, "Output directory (default: [output].directory of the config)");
+
   auto* models = app.add_subcommand("models", "List the contact models a config may name");
 
   try {
@@ -74,6 +80,7 @@ int main(int argc, char** argv) {
     if (*aor) return app::aor_command(ao);
     if (*cal) return app::calibrate_command(co);
     if (*sweep) return app::sweep_command(so);
+    if (*pivc) return app::piv_command(po);
     if (*models) {
       for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
       return 0;

@@ -13,6 +13,7 @@
 // sweep: every point of the grid, the same evaluation; sweep.log.h5, sweep.csv, sweep.png.
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -280,26 +281,35 @@ int calibrate_command(const StudyOptions& opt) {
     result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
            << "\naor_standard_error = " << bm.se << "\nevaluations = " << r.evaluations << "\nstop = \""
            << r.stop_reason << "\"\n";
-    // least squares AoR = a + b . x over the successful evaluations
+    // least squares AoR = a + b . x: for one parameter over the 3 evaluations nearest the best (the
+    // local slope), for several over all successful evaluations (the valley's plane)
     std::vector<const calib::Evaluation*> ok;
     for (const auto& e : evs)
       if (!e.failed) ok.push_back(&e);
+    std::vector<const calib::Evaluation*> fit_points = ok;
+    if (names.size() == 1) {
+      std::sort(fit_points.begin(), fit_points.end(), [&](const calib::Evaluation* a, const calib::Evaluation* b) {
+        return std::fabs(a->x[0] - r.best_x[0]) < std::fabs(b->x[0] - r.best_x[0]);
+      });
+      if (fit_points.size() > 3) fit_points.resize(3);
+    }
     Eigen::VectorXd coef;
-    if (ok.size() >= names.size() + 1) {
-      Eigen::MatrixXd A(ok.size(), names.size() + 1);
-      Eigen::VectorXd y(ok.size());
-      for (std::size_t i = 0; i < ok.size(); ++i) {
+    if (fit_points.size() >= names.size() + 1) {
+      Eigen::MatrixXd A(fit_points.size(), names.size() + 1);
+      Eigen::VectorXd y(fit_points.size());
+      for (std::size_t i = 0; i < fit_points.size(); ++i) {
         A(i, 0) = 1;
-        for (std::size_t k = 0; k < names.size(); ++k) A(i, k + 1) = ok[i]->x[k];
-        y(i) = mean_se(ok[i]->values).mean;
+        for (std::size_t k = 0; k < names.size(); ++k) A(i, k + 1) = fit_points[i]->x[k];
+        y(i) = mean_se(fit_points[i]->values).mean;
       }
       coef = A.colPivHouseholderQr().solve(y);
     }
     for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
     if (names.size() == 1 && coef.size() == 2 && std::fabs(coef(1)) > 1e-9) {
       const double slope = coef(1), sx = bm.se / std::fabs(slope), tx = tol / std::fabs(slope);
-      std::printf("  %s = %.4f +- %.4f (AoR noise %.2f deg / slope %.1f deg per unit); within the %.2f deg "
-                  "tolerance: +- %.4f\n", names[0].c_str(), r.best_x[0], sx, bm.se, slope, tol, tx);
+      std::printf("  %s = %.4f +- %.4f (AoR noise %.2f deg / local slope %.1f deg per unit, from the %zu evaluations "
+                  "nearest the best); within the %.2f deg tolerance: +- %.4f\n", names[0].c_str(), r.best_x[0], sx, bm.se,
+                  slope, fit_points.size(), tol, tx);
       result << names[0] << "_uncertainty = " << sx << "\n" << names[0] << "_tolerance_interval = " << tx
              << "\nslope_deg_per_unit = " << slope << "\n";
     } else if (names.size() > 1 && coef.size() == static_cast<long>(names.size() + 1)) {

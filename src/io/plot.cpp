@@ -244,4 +244,103 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
   save(surf, path);
 }
 
+namespace {
+
+Rgb colour(double t, bool diverging) {
+  t = std::clamp(t, 0.0, 1.0);
+  // anchors: viridis-like for sequential, blue-white-red for diverging
+  static const Rgb seq[] = {{0.267, 0.005, 0.329}, {0.231, 0.322, 0.545}, {0.128, 0.567, 0.551},
+                            {0.369, 0.789, 0.383}, {0.993, 0.906, 0.144}};
+  static const Rgb div[] = {{0.019, 0.188, 0.380}, {0.400, 0.655, 0.812}, {0.97, 0.97, 0.97},
+                            {0.957, 0.647, 0.510}, {0.404, 0.0, 0.051}};
+  const Rgb* a = diverging ? div : seq;
+  const double x = t * 4;
+  const int k = std::min(3, static_cast<int>(x));
+  const double f = x - k;
+  return {a[k].r + f * (a[k + 1].r - a[k].r), a[k].g + f * (a[k + 1].g - a[k].g), a[k].b + f * (a[k + 1].b - a[k].b)};
+}
+
+}  // namespace
+
+void write_field_png(const std::string& path, const FieldMap& m) {
+  const std::size_t n = static_cast<std::size_t>(m.nx) * m.nz;
+  if (m.nx < 1 || m.nz < 1 || m.values.size() != n || (!m.valid.empty() && m.valid.size() != n))
+    throw InputError("field picture " + path + ": values do not match the grid");
+  double lo = m.lo, hi = m.hi;
+  if (std::isnan(lo) || std::isnan(hi)) {
+    double a = INFINITY, b = -INFINITY;
+    for (std::size_t k = 0; k < n; ++k)
+      if ((m.valid.empty() || m.valid[k]) && std::isfinite(m.values[k])) a = std::min(a, m.values[k]), b = std::max(b, m.values[k]);
+    if (!std::isfinite(a)) a = 0, b = 1;
+    if (m.diverging) b = std::max(std::fabs(a), std::fabs(b)), a = -b;
+    if (b - a < 1e-300) b = a + 1;
+    if (std::isnan(lo)) lo = a;
+    if (std::isnan(hi)) hi = b;
+  }
+  const double wx = m.nx * m.dx, wz = m.nz * m.dz;
+  const double scale = std::min(1100.0 / wx, 700.0 / wz);
+  const int L = 80, T = 50, R = 150, B = 60;
+  const int W = static_cast<int>(wx * scale) + L + R, H = static_cast<int>(wz * scale) + T + B;
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+  cairo_t* cr = cairo_create(surf);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  // cells centred on the nodes
+  const double left = m.x0 - 0.5 * m.dx, bottom = m.z0 - 0.5 * m.dz;
+  auto X = [&](double x) { return L + (x - left) * scale; };
+  auto Z = [&](double z) { return T + wz * scale - (z - bottom) * scale; };
+  for (int j = 0; j < m.nz; ++j)
+    for (int i = 0; i < m.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * m.nx + i;
+      if ((!m.valid.empty() && !m.valid[k]) || !std::isfinite(m.values[k])) cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
+      else {
+        const Rgb c = colour((m.values[k] - lo) / (hi - lo), m.diverging);
+        cairo_set_source_rgb(cr, c.r, c.g, c.b);
+      }
+      const double x = m.x0 + i * m.dx - 0.5 * m.dx, z = m.z0 + j * m.dz + 0.5 * m.dz;
+      cairo_rectangle(cr, X(x), Z(z), m.dx * scale + 0.6, m.dz * scale + 0.6);
+      cairo_fill(cr);
+    }
+  // frame and axis ticks (in axis units)
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, L, T, wx * scale, wz * scale);
+  cairo_stroke(cr);
+  const double xs = nice_step(wx * m.length_scale, 8), zs = nice_step(wz * m.length_scale, 6);
+  for (double v = std::ceil(left * m.length_scale / xs) * xs; v <= (left + wx) * m.length_scale + 1e-9; v += xs) {
+    const double px = X(v / m.length_scale);
+    cairo_move_to(cr, px, T + wz * scale), cairo_line_to(cr, px, T + wz * scale + 5), cairo_stroke(cr);
+    text(cr, px, T + wz * scale + 8, tick_label(v, xs), 13, 0.5, 0.0);
+  }
+  for (double v = std::ceil(bottom * m.length_scale / zs) * zs; v <= (bottom + wz) * m.length_scale + 1e-9; v += zs) {
+    const double pz = Z(v / m.length_scale);
+    cairo_move_to(cr, L - 5, pz), cairo_line_to(cr, L, pz), cairo_stroke(cr);
+    text(cr, L - 8, pz, tick_label(v, zs), 13, 1.0, 0.5);
+  }
+  text(cr, L + 0.5 * wx * scale, H - 25, "x (" + m.axis_unit + ")", 14, 0.5, 0.0);
+  text(cr, 18, T + 0.5 * wz * scale, "z (" + m.axis_unit + ")", 14, 0.5, 0.0, true);
+  text(cr, W / 2.0, 15, m.title, 16, 0.5, 0.0);
+  // colour bar
+  const double bx = L + wx * scale + 30, bh = wz * scale;
+  for (int p = 0; p < static_cast<int>(bh); ++p) {
+    const Rgb c = colour(1.0 - p / bh, m.diverging);
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_rectangle(cr, bx, T + p, 20, 1.5);
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_rectangle(cr, bx, T, 20, bh);
+  cairo_stroke(cr);
+  const double cs = nice_step(hi - lo, 6);
+  for (double v = std::ceil(lo / cs) * cs; v <= hi + 1e-9 * cs; v += cs) {
+    const double py = T + (hi - v) / (hi - lo) * bh;
+    cairo_move_to(cr, bx + 20, py), cairo_line_to(cr, bx + 25, py), cairo_stroke(cr);
+    text(cr, bx + 28, py, tick_label(v, cs), 12, 0.0, 0.5);
+  }
+  text(cr, bx + 10, T - 18, m.unit, 13, 0.5, 0.0);
+  cairo_destroy(cr);
+  save(surf, path);
+}
+
 }  // namespace demcal::io

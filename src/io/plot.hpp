@@ -1,6 +1,7 @@
 // PNG pictures (Cairo): line/marker plots with error bars for sweeps and objective traces, and a
 // side view of a pile with its fitted flank lines. Axes get "nice" ticks (1, 2, 5 x 10^k).
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,21 @@ struct LinePlot {
 
 // Throws IoError (naming the path) if the PNG cannot be written.
 void write_png(const std::string& path, const LinePlot& plot);
+
+// A scalar field on a regular x-z grid as a colour map with a colour bar (Fig. 6 / 8 of the
+// paper): sequential colours, or a diverging blue-white-red map centred on zero for signed fields.
+struct FieldMap {
+  int nx = 0, nz = 0;
+  double x0 = 0, z0 = 0, dx = 1, dz = 1;   // node (i, j) at (x0 + i dx, z0 + j dz); j = 0 the lowest row
+  std::vector<double> values;              // row-major, j slow
+  std::vector<unsigned char> valid;        // empty = all valid; invalid nodes are left grey
+  std::string title, unit;                 // the colour bar's label
+  double length_scale = 1e3;               // axis labels in mm for metre coordinates
+  std::string axis_unit = "mm";
+  bool diverging = false;
+  double lo = NAN, hi = NAN;               // colour range; NaN = from the data
+};
+void write_field_png(const std::string& path, const FieldMap& map);
 
 // Side view of a pile: every particle drawn as a disc (orthographic, viewed along the horizontal
 // direction at `view_angle` + 90 degrees, farther grains darker), the flank lines fitted in that

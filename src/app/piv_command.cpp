@@ -1,0 +1,140 @@
+// `demcal piv <config>`: an image sequence through the PIV (src/piv), with progress per frame,
+// and per frame: CSV (image and physical coordinates, total and incremental displacement, ZNCC,
+// validity, strains), a group in piv.h5 written the moment the frame is done, and PNG maps of the
+// vertical displacement and the maximum shear strain (like Fig. 6 of the paper).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/piv_config.hpp"
+#include "io/plot.hpp"
+#include "measure/strain.hpp"
+#include "piv/scale.hpp"
+#include "version.hpp"
+
+namespace demcal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void field_png(const std::string& path, const measure::DisplacementGrid& g, const std::vector<double>& values,
+               const std::vector<unsigned char>& valid, const std::string& title, const std::string& unit,
+               bool diverging) {
+  io::FieldMap m;
+  m.nx = g.nx, m.nz = g.nz, m.x0 = g.x0, m.z0 = g.z0, m.dx = g.dx, m.dz = g.dz;
+  m.values = values, m.valid = valid, m.title = title, m.unit = unit, m.diverging = diverging;
+  io::write_field_png(path, m);
+}
+
+}  // namespace
+
+int piv_command(const PivOptions& opt) {
+  const io::PivConfig c = io::load_piv_config(opt.config);
+  const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
+  fs::create_directories(out);
+  const piv::Image first = piv::load_image(c.files[0]);
+  piv::ImageScale scale;
+  if (c.m_per_px > 0) scale.m_per_px = c.m_per_px;
+  else scale = piv::scale_from_points(c.scale_points[0], c.scale_points[1], c.scale_distance);
+  scale.origin_x = c.has_origin ? c.origin.x : 0.0;
+  scale.origin_y = c.has_origin ? c.origin.y : first.height - 1.0;
+  std::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %.4g mm/px, subset %d px, step %d px\n", DEMCAL_VERSION,
+              opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height, scale.m_per_px * 1e3,
+              c.sequence.piv.subset, c.sequence.piv.step);
+  {
+    std::ofstream(out + "/config.toml") << c.text;
+  }
+  const std::string h5 = out + "/piv.h5";
+  {
+    io::H5File f(h5, io::H5File::Mode::Create);
+    f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
+    f.set_attr("/", "config", c.text);
+    f.set_attr("/", "m_per_px", scale.m_per_px);
+    f.set_attr("/", "axes", std::string("image x right, y down (px); physical x right, z up (m); u_m = u_px m_per_px, "
+                                        "w_m = -v_px m_per_px"));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int frames = static_cast<int>(c.files.size());
+  // each frame is written the moment it is done (HDF5 group, CSV, pictures)
+  const piv::PivField grid = piv::make_grid(first.width, first.height, c.sequence.piv);
+  io::H5File f(h5, io::H5File::Mode::ReadWrite);
+  auto write_frame = [&](const piv::FrameResult& fr) {
+    const measure::DisplacementGrid g = piv::to_displacement_grid(grid, fr, scale);
+    const measure::StrainField e = measure::strain_field(g);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d", fr.frame);
+    const std::string stem = out + "/" + name;
+    // strains at the subsets (through the grid node of each)
+    std::vector<double> exx(fr.points.size(), NAN), ezz = exx, exz = exx, ev = exx, gm = exx;
+    for (std::size_t n = 0; n < grid.node.size(); ++n) {
+      if (grid.node[n] < 0) continue;
+      const int i = static_cast<int>(n % grid.nx), j = grid.ny - 1 - static_cast<int>(n / grid.nx);
+      const std::size_t k = g.index(i, j);
+      if (!e.valid[k]) continue;
+      const int s = grid.node[n];
+      exx[s] = e.exx[k], ezz[s] = e.ezz[k], exz[s] = e.exz[k], ev[s] = e.volumetric[k], gm[s] = e.max_shear[k];
+    }
+    std::ofstream csv(stem + ".csv");
+    csv << "# demcal " << DEMCAL_VERSION << " PIV, frame " << fr.frame << " (time " << fr.frame / c.frame_rate
+        << " s), reference image " << fr.reference << "; image x right, y down; physical x right, z up\n";
+    csv << "x_px,y_px,x_m,z_m,u_px,v_px,du_px,dv_px,u_m,w_m,zncc,valid,flag,exx,ezz,exz,volumetric,max_shear\n";
+    std::vector<double> xs, ys, us, vs, dus, dvs, cc, valid;
+    for (std::size_t s = 0; s < fr.points.size(); ++s) {
+      const auto& p = fr.points[s];
+      csv << p.x0 << "," << p.y0 << "," << (p.x0 - scale.origin_x) * scale.m_per_px << ","
+          << (scale.origin_y - p.y0) * scale.m_per_px << "," << p.u << "," << p.v << "," << p.du << "," << p.dv << ","
+          << p.u * scale.m_per_px << "," << -p.v * scale.m_per_px << "," << p.zncc << "," << p.valid() << ","
+          << (p.lost ? "lost" : piv::flag_name(p.flag)) << "," << exx[s] << "," << ezz[s] << "," << exz[s] << ","
+          << ev[s] << "," << gm[s] << "\n";
+      xs.push_back(p.x0), ys.push_back(p.y0), us.push_back(p.u), vs.push_back(p.v), dus.push_back(p.du);
+      dvs.push_back(p.dv), cc.push_back(p.zncc), valid.push_back(p.valid());
+    }
+    const std::string grp = std::string("/") + name;
+    f.create_group(grp);
+    f.set_attr(grp, "reference_frame", static_cast<std::int64_t>(fr.reference));
+    f.set_attr(grp, "time_s", fr.frame / c.frame_rate);
+    for (auto [k, v] : {std::pair{"x_px", &xs}, {"y_px", &ys}, {"u_px", &us}, {"v_px", &vs}, {"du_px", &dus},
+                        {"dv_px", &dvs}, {"zncc", &cc}, {"valid", &valid}, {"exx", &exx}, {"ezz", &ezz},
+                        {"exz", &exz}, {"volumetric", &ev}, {"max_shear", &gm}})
+      f.write(grp + "/" + k, *v);
+    f.flush();
+    const bool last = fr.frame == frames - 1;
+    if (fr.frame > 0 && (last || (c.png_every > 0 && fr.frame % c.png_every == 0))) {
+      std::vector<double> wmm(g.w.size());
+      for (std::size_t k = 0; k < g.w.size(); ++k) wmm[k] = g.w[k] * 1e3;
+      field_png(stem + "_vertical.png", g, wmm, g.valid, std::string("vertical displacement, frame ") + std::to_string(fr.frame),
+                "w (mm)", true);
+      std::vector<double> gp(e.max_shear.size());
+      for (std::size_t k = 0; k < gp.size(); ++k) gp[k] = e.max_shear[k] * 100;
+      field_png(stem + "_shear.png", g, gp, e.valid, std::string("maximum shear strain, frame ") + std::to_string(fr.frame),
+                "gamma (%)", false);
+    }
+  };
+  const piv::SequenceResult res = piv::track_sequence(
+      frames, [&](int k) { return k == 0 ? first : piv::load_image(c.files[k]); }, c.sequence,
+      [&](const piv::FrameResult& fr) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        double min_cc = 1;
+        for (const auto& p : fr.points)
+          if (p.valid()) min_cc = std::min(min_cc, p.zncc);
+        char eta[32] = "-";
+        if (fr.frame > 0) std::snprintf(eta, sizeof eta, "%.1f s", el / fr.frame * (frames - 1 - fr.frame));
+        std::printf("  frame %d/%d: reference %d%s, %d of %zu subsets valid, min ZNCC %.4f, elapsed %.1f s, ETA %s\n",
+                    fr.frame + 1, frames, fr.reference, fr.reference_updated ? " (updated)" : "", fr.valid_count(),
+                    fr.points.size(), min_cc, el, eta);
+        std::fflush(stdout);
+        write_frame(fr);
+      });
+  (void)res;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("wrote %s (frames), frame_NNNN.csv and PNG maps in %s; %.1f s\n", h5.c_str(), out.c_str(), el);
+  return 0;
+}
+
+}  // namespace demcal::app

@@ -1,0 +1,154 @@
+#include "io/piv_config.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/toml_reader.hpp"
+
+namespace demcal::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<piv::Point2> points(Reader& r, const toml::table& t, const std::string& key) {
+  std::vector<piv::Point2> out;
+  r.has(key);
+  const toml::array* a = t.get_as<toml::array>(key);
+  if (!a) r.fail(key, "expected an array of [x, y] pairs");
+  for (const auto& e : *a) {
+    const toml::array* p = e.as_array();
+    if (!p || p->size() != 2 || !(*p)[0].value<double>() || !(*p)[1].value<double>())
+      r.fail(key, "every element must be an [x, y] pair of numbers");
+    out.push_back({*(*p)[0].value<double>(), *(*p)[1].value<double>()});
+  }
+  return out;
+}
+
+std::string resolve(const std::string& base, const std::string& p) {
+  return fs::path(p).is_absolute() ? p : (fs::path(base) / p).lexically_normal().string();
+}
+
+}  // namespace
+
+PivConfig load_piv_text(const std::string& text, const std::string& source, const std::string& base) {
+  toml::table root = parse_toml(text, source);
+  PivConfig c;
+  c.source = source, c.text = text;
+  Reader top(root, source);
+
+  const toml::table* im = top.table("images");
+  if (!im) top.fail("images", "missing (expected an [images] table with files or directory)");
+  {
+    Reader r(*im, source + " [images]");
+    if (r.has("files")) {
+      for (const auto& f : r.strings("files", 0)) c.files.push_back(resolve(base, f));
+    } else if (r.has("directory")) {
+      const std::string dir = resolve(base, r.string("directory"));
+      const std::string ext = r.string("extension", ".png");
+      if (!fs::is_directory(dir)) r.fail("directory", "'" + dir + "' is not a directory");
+      for (const auto& e : fs::directory_iterator(dir))
+        if (e.is_regular_file() && e.path().extension() == ext) c.files.push_back(e.path().string());
+      std::sort(c.files.begin(), c.files.end());
+    } else {
+      r.fail("files", "missing (give files = [...] or directory = \"...\")");
+    }
+    if (c.files.size() < 2) r.fail("files", "a sequence needs at least 2 images, found " + std::to_string(c.files.size()));
+    for (const auto& f : c.files)
+      if (!fs::exists(f)) r.fail("files", "image '" + f + "' does not exist");
+    c.frame_rate = r.number("frame_rate", 1.0, 1e-9);
+    r.finish();
+  }
+  if (const toml::table* t = top.table("scale")) {
+    Reader r(*t, source + " [scale]");
+    if (r.has("m_per_px")) {
+      c.m_per_px = r.number("m_per_px", {}, 1e-12);
+    } else if (r.has("points")) {
+      c.scale_points = points(r, *t, "points");
+      if (c.scale_points.size() != 2) r.fail("points", "give exactly two points");
+      c.scale_distance = r.number("distance", {}, 1e-12);
+    } else {
+      r.fail("m_per_px", "missing (give m_per_px, or points + distance)");
+    }
+    if (r.has("origin")) {
+      const auto o = r.numbers("origin", 2);
+      c.has_origin = true;
+      c.origin = {o[0], o[1]};
+    }
+    r.finish();
+  } else {
+    top.fail("scale", "missing (the pixel size: m_per_px, or two points a known distance apart)");
+  }
+  piv::PivSettings& p = c.sequence.piv;
+  if (const toml::table* t = top.table("roi")) {
+    Reader r(*t, source + " [roi]");
+    if (r.has("rect")) {
+      const auto v = r.numbers("rect", 4);
+      if (!(v[2] > v[0] && v[3] > v[1])) r.fail("rect", "expected [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
+      p.roi.x0 = v[0], p.roi.y0 = v[1], p.roi.x1 = v[2], p.roi.y1 = v[3];
+    }
+    if (r.has("polygon")) {
+      p.roi.polygon = points(r, *t, "polygon");
+      if (p.roi.polygon.size() < 3) r.fail("polygon", "needs at least 3 corners");
+    }
+    if (r.has("masks")) {
+      const toml::array* a = t->get_as<toml::array>("masks");
+      if (!a) r.fail("masks", "expected an array of polygons");
+      for (const auto& e : *a) {
+        const toml::array* poly = e.as_array();
+        if (!poly) r.fail("masks", "every mask must be a polygon [[x, y], ...]");
+        std::vector<piv::Point2> q;
+        for (const auto& pt : *poly) {
+          const toml::array* xy = pt.as_array();
+          if (!xy || xy->size() != 2 || !(*xy)[0].value<double>() || !(*xy)[1].value<double>())
+            r.fail("masks", "every corner must be an [x, y] pair of numbers");
+          q.push_back({*(*xy)[0].value<double>(), *(*xy)[1].value<double>()});
+        }
+        if (q.size() < 3) r.fail("masks", "a mask polygon needs at least 3 corners");
+        p.roi.masks.push_back(q);
+      }
+    }
+    r.finish();
+  }
+  if (const toml::table* t = top.table("piv")) {
+    Reader r(*t, source + " [piv]");
+    p.subset = static_cast<int>(r.integer("subset", 31, 5, 1001));
+    p.step = static_cast<int>(r.integer("step", 16, 1, 1000));
+    if (r.has("seed")) {
+      const auto s = r.numbers("seed", 2);
+      p.seed = piv::Point2{s[0], s[1]};
+    }
+    p.search_radius = static_cast<int>(r.integer("search_radius", 16, 0, 2000));
+    p.cc_seed = r.number("cc_seed", 0.9, -1.0, 1.0);
+    c.sequence.cc_min = r.number("cc_min", 0.75, -1.0, 1.0);
+    p.cc_valid = r.number("cc_valid", 0.6, -1.0, 1.0);
+    p.shape_order = static_cast<int>(r.integer("shape_order", 1, 0, 1));
+    p.interpolation = static_cast<int>(r.integer("interpolation", 5, 3, 5));
+    if (p.interpolation == 4) r.fail("interpolation", "expected 3 (cubic) or 5 (quintic B-spline)");
+    p.gauss_sigma = r.number("gauss_sigma", 0.0, 0.0, 20.0);
+    p.max_iterations = static_cast<int>(r.integer("max_iterations", 40, 1, 10000));
+    p.convergence = r.number("convergence", 1e-4, 1e-12, 1.0);
+    r.finish();
+  }
+  if (const toml::table* t = top.table("output")) {
+    Reader r(*t, source + " [output]");
+    c.output_dir = resolve(fs::current_path().string(), r.string("directory", c.output_dir));
+    c.png_every = static_cast<int>(r.integer("png_every", 0, 0, 1000000));
+    r.finish();
+  }
+  top.finish();
+  return c;
+}
+
+PivConfig load_piv_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("config file '" + path + "': cannot open it");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_piv_text(ss.str(), path, fs::path(path).parent_path().string());
+}
+
+}  // namespace demcal::io

@@ -154,6 +154,8 @@ if(DEMCAL_TESTS)
   target_include_directories(demcal_tests PRIVATE . src tests)
   target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
   target_compile_definitions(demcal_tests PRIVATE DEMCAL_EXE="$<TARGET_FILE:demcal>")
+  target_include_directories(demcal_tests PRIVATE ${OpenCV_INCLUDE_DIRS})  # tests write images in other formats
+  target_link_libraries(demcal_tests PRIVATE ${OpenCV_LIBS})
   add_dependencies(demcal_tests demcal)
   include(GoogleTest)
   # ctest runs one test per core (-j nproc). The test presets (CMakePresets.json) give each test one
@@ -166,7 +168,7 @@ endif()
 
 if(DEMCAL_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(demcal_microbench bench/contact_kernel.bench.cpp)
+  add_executable(demcal_microbench bench/contact_kernel.bench.cpp bench/piv.bench.cpp)
   target_include_directories(demcal_microbench PRIVATE src)
-  target_link_libraries(demcal_microbench PRIVATE demcal_core benchmark::benchmark_main)
+  target_link_libraries(demcal_microbench PRIVATE demcal_core demcal_piv benchmark::benchmark_main)
 endif()

@@ -218,7 +218,8 @@ int calibrate_command(const StudyOptions& opt) {
     for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
     if (params.size() > 1)
       std::printf("  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
-                  "  valley of equally good pairs; the valley is reported at the end of the stage.\n",
+                  "  valley of equally good pairs; the whole evaluation budget is spent mapping it (no stop at the\n"
+                  "  first point within tolerance), and the valley is reported at the end of the stage.\n",
                   params.size());
 
     io::Hdf5EvaluationLog log(out + "/" + stage.name + ".log.h5", names, c.text, opt.resume);
@@ -234,7 +235,7 @@ int calibrate_command(const StudyOptions& opt) {
         tol_noted = true;
         tol = m.se;
       }
-      if (std::fabs(m.mean - stage.target_aor) <= tol) {
+      if (names.size() == 1 && std::fabs(m.mean - stage.target_aor) <= tol) {
         char b[160];
         std::snprintf(b, sizeof b, "AoR %.2f deg is within %.2f deg of the target", m.mean, tol);
         return b;

@@ -1,5 +1,6 @@
 #include "io/evaluation_log.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -79,6 +80,14 @@ void Hdf5EvaluationLog::save() const {
       f.set_attr(g, "failed", static_cast<std::int64_t>(e.failed));
       f.set_attr(g, "message", e.message);
       f.set_attr(g, "wall_seconds", e.wall_seconds);
+      // the mean over the seeds and its standard error s / sqrt(K) (0 for one seed), for readers
+      double m = 0, q = 0;
+      for (double v : e.values) m += v;
+      if (!e.values.empty()) m /= e.values.size();
+      for (double v : e.values) q += (v - m) * (v - m);
+      const double nk = static_cast<double>(e.values.size());
+      f.set_attr(g, "values_mean", e.values.empty() ? NAN : m);
+      f.set_attr(g, "values_standard_error", nk > 1 ? std::sqrt(q / (nk - 1) / nk) : 0.0);
     }
     f.flush();
   }

@@ -1,6 +1,6 @@
 // The calibration's evaluation log as an HDF5 file: one group per evaluation (parameters, seeds,
-// per-seed values, objective, failure and its message, wall time) plus the parameter names, the
-// config and the code version. Rewritten to `path.tmp` and renamed at every append, so a kill at
+// per-seed values with their mean and standard error, objective, failure and its message, wall
+// time) plus the parameter names, the config and the code version. Rewritten to `path.tmp` and renamed at every append, so a kill at
 // any moment leaves the last complete log; `demcal calibrate --resume` reads it back.
 #pragma once
 #include <string>

@@ -99,3 +99,43 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
   EXPECT_NE(bad.output.find("no [sweep]"), std::string::npos) << bad.output;
   fs::remove_all(dir);
 }
+
+TEST(CalibrateCli, TwoParametersAgainstOneAngleReportTheValley) {
+  const fs::path dir = fs::temp_directory_path() / "demcal_cli_valley";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "both.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1]
+[calibration]
+algorithm = "directl"
+max_evaluations = 4
+tolerance_deg = 2.0
+target_aor = 22.0
+[[parameter]]
+name = "friction"
+lo = 0.2
+hi = 0.8
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 0.6
+)";
+  const Ran r = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("one angle of repose cannot fix 2 parameters"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("valley (local linear fit AoR ="), std::string::npos) << r.output;
+  std::ifstream result(fs::path(out) / "result.toml");
+  std::stringstream rs;
+  rs << result.rdbuf();
+  EXPECT_NE(rs.str().find("valley_fit = ["), std::string::npos) << rs.str();
+  EXPECT_NE(rs.str().find("valley_points = ["), std::string::npos);
+  fs::remove_all(dir);
+}

@@ -144,11 +144,7 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
 }
 
 PivConfig load_piv_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("config file '" + path + "': cannot open it");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_piv_text(ss.str(), path, fs::path(path).parent_path().string());
+  return load_piv_text(read_config_file(path), path, fs::path(path).parent_path().string());
 }
 
 }  // namespace demcal::io

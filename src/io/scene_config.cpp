@@ -277,11 +277,7 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
 }
 
 Scene load_scene_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("config file '" + path + "': cannot open it");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_scene_text(ss.str(), path);
+  return load_scene_text(read_config_file(path), path);
 }
 
 }  // namespace demcal::io

@@ -24,6 +24,15 @@ double experiments::LiftingCylinderSpec::*find_field(const std::string& name) {
   throw InputError("'" + name + "' is not a lifting-cylinder input (known: " + field_names() + ")");
 }
 
+// A [test] field name given under `key` of r's table: reported there if it is not one.
+void require_field(Reader& r, const std::string& key, const std::string& name) {
+  try {
+    find_field(name);
+  } catch (const InputError& e) {
+    r.fail(key, e.what());
+  }
+}
+
 std::map<std::string, double> read_set(Reader& r, const std::string& key) {
   std::map<std::string, double> out;
   const toml::table* t = r.table(key);
@@ -31,11 +40,7 @@ std::map<std::string, double> read_set(Reader& r, const std::string& key) {
   Reader s(*t, r.where() + "." + key);
   for (const auto& [k, v] : *t) {
     const std::string name(k.str());
-    try {
-      find_field(name);
-    } catch (const InputError& e) {
-      s.fail(name, e.what());
-    }
+    require_field(s, name, name);
     out[name] = s.number(name);
   }
   s.finish();
@@ -63,11 +68,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     Reader r(*t, source + " [test]");
     for (const auto& [k, v] : *t) {
       const std::string name(k.str());
-      try {
-        find_field(name);
-      } catch (const InputError& e) {
-        r.fail(name, e.what());
-      }
+      require_field(r, name, name);
       set_test_field(c.test, name, r.number(name));
     }
     r.finish();
@@ -121,11 +122,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     Reader r(*t, source + " [[parameter]] #" + std::to_string(++k));
     calib::Parameter p;
     p.name = r.string("name");
-    try {
-      find_field(p.name);
-    } catch (const InputError& e) {
-      r.fail("name", e.what());
-    }
+    require_field(r, "name", p.name);
     for (const auto& q : c.parameters)
       if (q.name == p.name) r.fail("name", "parameter '" + p.name + "' is given twice");
     p.lo = r.number("lo");
@@ -173,11 +170,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
       Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
       SweepAxis ax;
       ax.parameter = ar.string("parameter");
-      try {
-        find_field(ax.parameter);
-      } catch (const InputError& e) {
-        ar.fail("parameter", e.what());
-      }
+      require_field(ar, "parameter", ax.parameter);
       ax.values = ar.numbers("values");
       if (ax.values.empty()) ar.fail("values", "list at least one value");
       ar.finish();
@@ -197,11 +190,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
 }
 
 StudyConfig load_study_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("config file '" + path + "': cannot open it");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_study_text(ss.str(), path);
+  return load_study_text(read_config_file(path), path);
 }
 
 }  // namespace demcal::io

@@ -145,6 +145,15 @@ inline std::vector<const toml::table*> array_of_tables(Reader& top, const toml::
   return out;
 }
 
+// The text of a config file; InputError naming it if it cannot be read.
+inline std::string read_config_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("config file '" + path + "': cannot open it");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 inline toml::table parse_toml(const std::string& text, const std::string& source) {
   try {
     return toml::parse(text, source);

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "experiments/lifting_cylinder/aor_evaluator.hpp"
+#include "support/tiny_cylinder.hpp"
 
 using namespace demcal;
 using namespace demcal::experiments;
@@ -14,10 +15,7 @@ using namespace demcal::experiments;
 namespace {
 
 LiftingCylinderSpec tiny() {
-  LiftingCylinderSpec s;
-  s.diameter = 0.020;
-  s.fill_height = 0.015;
-  s.lift_speed = 0.05;
+  LiftingCylinderSpec s = demcal::testing::tiny_cylinder();
   s.prep_friction = 0.4;
   s.prep_rolling_friction = 0.3;
   return s;

@@ -6,19 +6,14 @@
 
 #include "core/error.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
+#include "support/tiny_cylinder.hpp"
 
 using namespace demcal;
 using namespace demcal::experiments;
 
 namespace {
 
-LiftingCylinderSpec tiny() {
-  LiftingCylinderSpec s;
-  s.diameter = 0.020;
-  s.fill_height = 0.015;
-  s.lift_speed = 0.05;  // faster than the lab's 8 mm/s to keep the test short
-  return s;
-}
+LiftingCylinderSpec tiny() { return demcal::testing::tiny_cylinder(); }
 
 }  // namespace
 

@@ -1,0 +1,16 @@
+// The tiny lifting-cylinder test used by the CI tests: D = 20 mm, fill 15 mm (about 300 spheres),
+// lifted at 50 mm/s instead of the lab's 8 mm/s to keep it short.
+#pragma once
+#include "experiments/lifting_cylinder/lifting_cylinder.hpp"
+
+namespace demcal::testing {
+
+inline experiments::LiftingCylinderSpec tiny_cylinder() {
+  experiments::LiftingCylinderSpec s;
+  s.diameter = 0.020;
+  s.fill_height = 0.015;
+  s.lift_speed = 0.05;
+  return s;
+}
+
+}  // namespace demcal::testing

@@ -46,24 +46,26 @@ inline void weights3(double t, double* w, double* dw) {
   dw[3] = t2 / 2;
 }
 
-// Quintic B-spline beta5(x) and its derivative, |x| < 3.
-inline double b5(double x) {
-  x = std::fabs(x);
-  auto p5 = [](double a) { return a > 0 ? a * a * a * a * a : 0.0; };
-  return (p5(3 - x) - 6 * p5(2 - x) + 15 * p5(1 - x)) / 120;
-}
-inline double db5(double x) {
-  const double sg = x < 0 ? -1 : 1;
-  x = std::fabs(x);
-  auto p4 = [](double a) { return a > 0 ? a * a * a * a : 0.0; };
-  return -sg * (5 * p4(3 - x) - 30 * p4(2 - x) + 75 * p4(1 - x)) / 120;
-}
+// Quintic weights by segment (w_i = beta5(t - (i - 2)), the polynomial piece each tap falls in).
 inline void weights5(double t, double* w, double* dw) {
-  for (int i = 0; i < 6; ++i) {
-    const double x = t - (i - 2);  // distance from sample floor + i - 2
-    w[i] = b5(x);
-    dw[i] = db5(x);
-  }
+  const double u = 1 - t, v = 2 - t, s1 = 1 + t, s2 = 2 + t;
+  const double u2 = u * u, v2 = v * v, t2 = t * t, a2 = s1 * s1, b2 = s2 * s2;
+  const double u4 = u2 * u2, v4 = v2 * v2, t4 = t2 * t2, a4 = a2 * a2, b4 = b2 * b2, w3 = 3 - t, w32 = w3 * w3;
+  const double w34 = w32 * w32;
+  constexpr double k = 1.0 / 120;
+  w[0] = k * u4 * u;
+  w[1] = k * (v4 * v - 6 * u4 * u);
+  w[2] = k * (w34 * w3 - 6 * v4 * v + 15 * u4 * u);
+  w[3] = k * (b4 * s2 - 6 * a4 * s1 + 15 * t4 * t);
+  w[4] = k * (a4 * s1 - 6 * t4 * t);
+  w[5] = k * t4 * t;
+  if (!dw) return;
+  dw[0] = -5 * k * u4;
+  dw[1] = k * (-5 * v4 + 30 * u4);
+  dw[2] = k * (-5 * w34 + 30 * v4 - 75 * u4);
+  dw[3] = k * (5 * b4 - 30 * a4 + 75 * t4);
+  dw[4] = k * (5 * a4 - 30 * t4);
+  dw[5] = 5 * k * t4;
 }
 
 inline int mirror(int i, int n) {
@@ -83,8 +85,30 @@ BSplineImage::BSplineImage(const Image& im, int degree)
 }
 
 double BSplineImage::value(double x, double y) const {
-  double gx, gy;
-  return value(x, y, gx, gy);
+  const double fx = std::floor(x), fy = std::floor(y);
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  double wx[6], wy[6], dummy[6];
+  const int taps = degree_ == 3 ? 4 : 6, back = degree_ == 3 ? 1 : 2;
+  if (degree_ == 3) weights3(x - fx, wx, dummy), weights3(y - fy, wy, dummy);
+  else weights5(x - fx, wx, nullptr), weights5(y - fy, wy, nullptr);
+  const bool inside = ix >= back && iy >= back && ix + taps - back < w_ && iy + taps - back < h_;
+  double v = 0;
+  if (inside) {
+    const double* c = &c_[static_cast<std::size_t>(iy - back) * w_ + (ix - back)];
+    for (int j = 0; j < taps; ++j, c += w_) {
+      double r = 0;
+      for (int i = 0; i < taps; ++i) r += wx[i] * c[i];
+      v += wy[j] * r;
+    }
+    return v;
+  }
+  for (int j = 0; j < taps; ++j) {
+    const double* c = &c_[static_cast<std::size_t>(mirror(iy - back + j, h_)) * w_];
+    double r = 0;
+    for (int i = 0; i < taps; ++i) r += wx[i] * c[mirror(ix - back + i, w_)];
+    v += wy[j] * r;
+  }
+  return v;
 }
 
 double BSplineImage::value(double x, double y, double& gx, double& gy) const {

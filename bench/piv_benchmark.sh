@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# PIV speed on the paper's camera size (2688 x 1520 px, subset 32 px, step 16 px; quintic and
+# cubic B-spline), on 1 and 2 threads, into results/piv/benchmark.md.
+#   bash bench/piv_benchmark.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+[ -x build/release/demcal_microbench ] || bash scripts/setup
+out=results/piv/benchmark.md
+mkdir -p results/piv
+{
+  echo "# PIV benchmark"
+  echo
+  echo "Made by \`bash bench/piv_benchmark.sh\` (Google Benchmark \`BM_PivCameraFrame\` in bench/piv.bench.cpp) on"
+  echo "$(date -u +%Y-%m-%d), demcal $(./build/release/demcal --version), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs))."
+  echo "A 2688 x 1520 px synthetic speckle pair shifted by (2.3, -1.7) px; subset 32 px, step 16 px; one seed"
+  echo "with integer search, reliability-guided IC-GN (first-order shape) over every subset. Arg = B-spline degree."
+  echo
+  for t in 1 2; do
+    echo "## OMP_NUM_THREADS=$t"
+    echo
+    echo '```'
+    OMP_NUM_THREADS=$t ./build/release/demcal_microbench --benchmark_filter=PivCameraFrame 2>/dev/null | grep -E 'BM_|Benchmark|---'
+    echo '```'
+    echo
+  done
+} > "$out"
+echo "wrote $out"

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Writes results/lifting_cylinder/README.md: the tables of the two sweeps (Fig. 4 of the paper),
+# the default calibration's result and the size table, from what make_results.sh and
+# size_table.sh left in results/lifting_cylinder/.
+#   bash experiments/lifting_cylinder/summary.sh
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+res=results/lifting_cylinder
+table() {  # csv parameter-name
+  echo "| $2 | AoR mean (deg) | standard error (deg) | seed 1 (deg) | seed 2 (deg) | wall time (s) |"
+  echo "|---|---|---|---|---|---|"
+  awk -F, 'NR > 1 { printf "| %s | %.2f | %.2f | %.2f | %.2f | %.0f |\n", $1, $2, $3, $6, $7, $9 }' "$1"
+}
+{
+  echo "# Lifting-cylinder angle of repose: sweeps, the default calibration, size convergence"
+  echo
+  echo "Made by \`bash experiments/lifting_cylinder/make_results.sh\` (the runs), \`size_table.sh\` and"
+  echo "\`summary.sh\` (this page) on this 2-core machine; each folder's COMMAND file holds the command that"
+  echo "made it, terminal.txt what it printed. Reduced test: D = H = 30 mm, sand 0.6-1.0 mm x 3, walls"
+  echo "mu = 0.4 and mu_r = 0.3, lift 8 mm/s, silhouette estimator (side view), seeds 1 and 2, the fill settled"
+  echo "with mu = 0.4, mu_r = 0.3 and the packing re-used for every point (lifting_cylinder.hpp says why)."
+  echo
+  echo "## AoR against mu_s, mu_r = 0 between grains (Fig. 4a): sweep_mu_s/sweep.png"
+  echo
+  table $res/sweep_mu_s/sweep.csv mu_s
+  echo
+  echo "## AoR against mu_r, mu_s = 0.4 (Fig. 4b): sweep_mu_r/sweep.png"
+  echo
+  table $res/sweep_mu_r/sweep.csv mu_r
+  echo
+  echo "## The default calibration (README command 1): calibrate_mu_r/"
+  echo
+  echo '```'
+  grep -v '^    \.\.\.' $res/calibrate_mu_r/terminal.txt
+  echo '```'
+  echo
+  echo "## AoR against the size of the test (size_convergence.md)"
+  sed -n '2,$p' $res/size_convergence.md
+} > $res/README.md
+echo "wrote $res/README.md"

@@ -86,10 +86,11 @@ add_dependencies(demcal_experiments demcal_version)
 # Objectives: one file per misfit, and their registry.
 add_library(demcal_objectives STATIC
   objectives/angle_of_repose.cpp
+  objectives/piv_field.cpp
   objectives/registry.cpp
 )
 target_include_directories(demcal_objectives PUBLIC . src)
-target_link_libraries(demcal_objectives PUBLIC demcal_core)
+target_link_libraries(demcal_objectives PUBLIC demcal_core demcal_measure)
 
 # Image correlation (GeoPIV-RG style): the only OpenCV user.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -105,6 +105,10 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     } catch (const InputError& e) {
       r.fail("objective", e.what());
     }
+    if (c.objective != "angle_of_repose")
+      r.fail("objective", "'" + c.objective + "' is not measured by the lifting-cylinder test; a lifting-cylinder "
+                          "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
+                          "not run yet)");
     c.optimiser.algorithm = r.string("algorithm", "cobyla");
     c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
     c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);

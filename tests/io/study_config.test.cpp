@@ -98,6 +98,9 @@ TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
             std::string::npos);
   EXPECT_NE(error_of("[calibration]\ntolerance_deg = -1\n").find("key 'tolerance_deg': value -1 is out of range"),
             std::string::npos);
+  EXPECT_NE(error_of("[calibration]\nobjective = \"piv_field\"\n").find("not measured by the lifting-cylinder test"),
+            std::string::npos);
+  EXPECT_NE(error_of("[calibration]\nobjective = \"volume\"\n").find("unknown objective 'volume'"), std::string::npos);
   EXPECT_NE(error_of("[calibration]\nspeed = 3\n").find("unknown key 'speed' (allowed here:"), std::string::npos);
   EXPECT_NE(error_of("[[parameter]]\nname = \"mu\"\nlo = 0\nhi = 1\n").find("'mu' is not a lifting-cylinder input"),
             std::string::npos);

@@ -1,0 +1,42 @@
+// Objective: misfit between a measured displacement field (demcal's PIV of lab images, or an
+// imported GeoPIV-RG field) and the DEM field gathered on the same subset centres, at matched
+// stages (e.g. the critical stage T_c, or a list of normalised times), over the nodes valid in
+// both fields only:
+//   per stage s:  e_s = sqrt( mean_n (w_dem - w_meas)^2 ) / max_n |w_meas|        (vertical only, default)
+//             or  e_s = sqrt( mean_n |d_dem - d_meas|^2 ) / max_n |d_meas|         (both components)
+//   misfit = mean_s e_s  +  tc_weight * ( (T_c,dem - T_c,meas) / T_c,meas )^2     (T_c term optional)
+// Dimensionless. A stage with no node valid in both is an error (the fields do not overlap), so
+// that a calibration never scores a candidate on an empty comparison.
+#pragma once
+#include <vector>
+
+#include "measure/displacement_grid.hpp"
+
+namespace demcal::objectives {
+
+struct PivFieldSettings {
+  bool both_components = false;
+  double tc_weight = 0.0;  // 0: no T_c term
+};
+
+struct PivFieldMisfit {
+  double misfit = 0.0;
+  std::vector<double> stage_errors;  // e_s
+  std::vector<int> stage_nodes;      // nodes compared per stage
+  double tc_term = 0.0;
+};
+
+class PivFieldObjective {
+ public:
+  PivFieldObjective(std::vector<measure::DisplacementGrid> measured, PivFieldSettings s = {}, double tc_measured = 0.0);
+  // `simulated[s]` on the same grid as measured[s]; tc_simulated used when tc_weight > 0.
+  // InputError for mismatched grids, a stage without common valid nodes or a bad T_c.
+  PivFieldMisfit operator()(const std::vector<measure::DisplacementGrid>& simulated, double tc_simulated = 0.0) const;
+
+ private:
+  std::vector<measure::DisplacementGrid> measured_;
+  PivFieldSettings s_;
+  double tc_measured_;
+};
+
+}  // namespace demcal::objectives

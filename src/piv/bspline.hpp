@@ -6,6 +6,8 @@
 // sum. Quintic has far smaller interpolation bias in sub-pixel correlation than cubic, which is
 // far smaller than that of bilinear or Keys' bicubic convolution.
 #pragma once
+#include <cmath>
+#include <mutex>
 #include <vector>
 
 #include "piv/image.hpp"
@@ -18,12 +20,79 @@ class BSplineImage {
   int width() const { return w_; }
   int height() const { return h_; }
   int degree() const { return degree_; }
-  double value(double x, double y) const;
+  // Value only (the IC-GN inner loop): inline, fully unrolled for the degree.
+  double value(double x, double y) const {
+    return degree_ == 5 ? value_taps<6>(x, y) : value_taps<4>(x, y);
+  }
   double value(double x, double y, double& gx, double& gy) const;
+  // Value and exact gradient at pixel centre (i, j) (precomputed once: the reference subsets)
+  // (computed on the first call: only reference images need them).
+  double at_pixel(int i, int j, double& gx, double& gy) const {
+    std::call_once(pixels_once_, [this] { compute_pixels(); });
+    const std::size_t k = static_cast<std::size_t>(j) * w_ + i;
+    gx = gx_[k], gy = gy_[k];
+    return v_[k];
+  }
+
+  // Weights of the taps floor(t) - back ... for t in [0, 1) (public for the unit test).
+  static void weights(int degree, double t, double* w, double* dw);
 
  private:
+  template <int Taps>
+  double value_taps(double x, double y) const {
+    constexpr int back = Taps == 6 ? 2 : 1;
+    const double fx = std::floor(x), fy = std::floor(y);
+    const int ix = static_cast<int>(fx) - back, iy = static_cast<int>(fy) - back;
+    if (ix < 0 || iy < 0 || ix + Taps > w_ || iy + Taps > h_) return value_border(x, y);
+    double wx[Taps], wy[Taps];
+    weights(Taps == 6 ? 5 : 3, x - fx, wx, nullptr);
+    weights(Taps == 6 ? 5 : 3, y - fy, wy, nullptr);
+    const double* c = &c_[static_cast<std::size_t>(iy) * w_ + ix];
+    double v = 0;
+    for (int j = 0; j < Taps; ++j, c += w_) {
+      double r = 0;
+      for (int i = 0; i < Taps; ++i) r += wx[i] * c[i];
+      v += wy[j] * r;
+    }
+    return v;
+  }
+  double value_border(double x, double y) const;  // mirror boundaries
+  void compute_pixels() const;
+
   int w_, h_, degree_;
-  std::vector<double> c_;  // coefficients, row-major
+  std::vector<double> c_;       // coefficients, row-major
+  mutable std::vector<double> v_, gx_, gy_;  // the spline's value and gradient at every pixel centre
+  mutable std::once_flag pixels_once_;
 };
+
+inline void BSplineImage::weights(int degree, double t, double* w, double* dw) {
+  if (degree == 3) {
+    const double t2 = t * t, t3 = t2 * t, u = 1 - t;
+    w[0] = u * u * u / 6;
+    w[1] = (3 * t3 - 6 * t2 + 4) / 6;
+    w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6;
+    w[3] = t3 / 6;
+    if (dw) dw[0] = -u * u / 2, dw[1] = (3 * t2 - 4 * t) / 2, dw[2] = (-3 * t2 + 2 * t + 1) / 2, dw[3] = t2 / 2;
+    return;
+  }
+  // quintic, by segment: w_i = beta5(t - (i - 2)), the polynomial piece each tap falls in
+  const double u = 1 - t, v = 2 - t, s1 = 1 + t, s2 = 2 + t, w3 = 3 - t;
+  const double u2 = u * u, v2 = v * v, t2 = t * t, a2 = s1 * s1, b2 = s2 * s2, w32 = w3 * w3;
+  const double u4 = u2 * u2, v4 = v2 * v2, t4 = t2 * t2, a4 = a2 * a2, b4 = b2 * b2, w34 = w32 * w32;
+  constexpr double k = 1.0 / 120;
+  w[0] = k * u4 * u;
+  w[1] = k * (v4 * v - 6 * u4 * u);
+  w[2] = k * (w34 * w3 - 6 * v4 * v + 15 * u4 * u);
+  w[3] = k * (b4 * s2 - 6 * a4 * s1 + 15 * t4 * t);
+  w[4] = k * (a4 * s1 - 6 * t4 * t);
+  w[5] = k * t4 * t;
+  if (!dw) return;
+  dw[0] = -5 * k * u4;
+  dw[1] = k * (-5 * v4 + 30 * u4);
+  dw[2] = k * (-5 * w34 + 30 * v4 - 75 * u4);
+  dw[3] = k * (5 * b4 - 30 * a4 + 75 * t4);
+  dw[4] = k * (5 * a4 - 30 * t4);
+  dw[5] = 5 * k * t4;
+}
 
 }  // namespace demcal::piv

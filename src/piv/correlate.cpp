@@ -56,11 +56,16 @@ RefSubset reference_subset(const BSplineImage& F, double x, double y, int S) {
   r.off_x.reserve(n), r.off_y.reserve(n), r.f.reserve(n), r.J.reserve(n);
   double mean = 0;
   std::vector<double> gx(n), gy(n);
+  // pixel-centred subsets (every first-frame subset) read the precomputed pixel values and gradients
+  const double x0 = x - h, y0 = y - h;
+  const bool on_pixels = x0 == std::floor(x0) && y0 == std::floor(y0) && x0 >= 0 && y0 >= 0 &&
+                         x0 + S <= F.width() && y0 + S <= F.height();
   for (int j = 0; j < S; ++j)
     for (int i = 0; i < S; ++i) {
       const double dx = i - h, dy = j - h;
       const std::size_t k = r.f.size();
-      r.f.push_back(F.value(x + dx, y + dy, gx[k], gy[k]));
+      r.f.push_back(on_pixels ? F.at_pixel(static_cast<int>(x0) + i, static_cast<int>(y0) + j, gx[k], gy[k])
+                              : F.value(x + dx, y + dy, gx[k], gy[k]));
       r.off_x.push_back(dx), r.off_y.push_back(dy);
       mean += r.f.back();
     }
@@ -308,6 +313,10 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   // Batches of up to kBatch subsets, the best of the queue, are solved in parallel (OpenMP), then
   // their neighbours are queued in batch order: the result does not depend on the thread count.
   constexpr int kBatch = 64;
+  {
+    double gx, gy;
+    F.at_pixel(0, 0, gx, gy);  // the reference's pixel gradients, computed here with all threads
+  }
   done[seed] = 1;
   push_neighbours(seed);
   std::vector<Item> batch;

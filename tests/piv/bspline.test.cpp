@@ -37,6 +37,14 @@ TEST(BSpline, InterpolatesPixelsGradientIsTheDerivativeAndPolynomialsAreExact) {
       }
     for (double y = 20.2; y < 40; y += 1.37)
       for (double x = 20.3; x < 60; x += 1.71) worst_poly = std::max(worst_poly, std::fabs(sq.value(x, y) - q(x, y)));
+    for (int y = 0; y < im.height; ++y)  // the precomputed pixel values and gradients are the spline's
+      for (int x = 0; x < im.width; ++x) {
+        double gx, gy, hx, hy;
+        const double v = s.at_pixel(x, y, gx, gy), w = s.value(x, y, hx, hy);
+        EXPECT_NEAR(v, w, 1e-9);
+        EXPECT_NEAR(gx, hx, 1e-9);
+        EXPECT_NEAR(gy, hy, 1e-9);
+      }
     EXPECT_LT(worst_pixel, 1e-8) << degree;
     EXPECT_LT(worst_grad, 1e-5) << degree;
     EXPECT_LT(worst_poly, 1e-4) << degree;  // float pixels: the ramp itself is rounded to ~1e-6 relative

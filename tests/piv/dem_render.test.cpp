@@ -122,13 +122,15 @@ TEST(PivOnDem, RenderedTrapdoorMatchesTheFrontLayerDisplacements) {
         if (surface || corner) inner.valid[inner.index(i, j)] = 0;
       }
     const double inner_nrmse = measure::normalised_rms_difference(inner, dem, &inner_nodes);
-    std::printf("   inner %d nodes, normalised RMS difference %.3f\n", inner_nodes, inner_nrmse);
+
     double max_w = 0;
     for (std::size_t n = 0; n < dem.w.size(); ++n)
       if (dem.valid[n]) max_w = std::max(max_w, std::fabs(dem.w[n]));
     std::printf("t = %.0f ms: PIV valid %d of %zu subsets, %d nodes compared, max settlement %.2f mm, "
                 "normalised RMS difference %.3f\n",
                 10.0 * k, r.frames[k].valid_count(), r.frames[k].points.size(), nodes, max_w * 1e3, nrmse);
+    std::printf("   away from the free surface and the opening's corners: %d nodes, normalised RMS difference %.3f\n",
+                inner_nodes, inner_nrmse);
     valid_nodes = nodes;
     EXPECT_GT(nodes, 150) << k;
     // PIV sees the texture of the grains inside a subset (weighted by its contrast), the gathering

@@ -4,12 +4,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.hpp"
 
 namespace demcal::piv {
 
 Image load_image(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError("image '" + path + "': no such file");
   cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (m.empty()) throw InputError("image '" + path + "': cannot read it (expected PNG, TIFF, JPEG or BMP)");
   if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);

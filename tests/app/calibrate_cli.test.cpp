@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "io/study_config.hpp"
 
 namespace fs = std::filesystem;
@@ -21,11 +23,17 @@ struct Ran {
 };
 
 Ran run_demcal(const std::string& args) {
-  const std::string log = (fs::temp_directory_path() / "demcal_cli_test.txt").string();
+  static int calls = 0;  // one log per call and process: ctest runs these tests side by side
+  const std::string log =
+      (fs::temp_directory_path() / ("demcal_cli_" + std::to_string(getpid()) + "_" + std::to_string(++calls) + ".txt"))
+          .string();
   const int rc = std::system((std::string(DEMCAL_EXE) + " " + args + " > " + log + " 2>&1").c_str());
-  std::ifstream in(log);
   std::stringstream s;
-  s << in.rdbuf();
+  {
+    std::ifstream in(log);
+    s << in.rdbuf();
+  }
+  fs::remove(log);
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, s.str()};
 }
 

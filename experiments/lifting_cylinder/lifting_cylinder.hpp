@@ -77,7 +77,7 @@ struct LiftingCylinderResult {
   std::size_t particles = 0;
   double settled_fill_height = 0.0;  // m, highest particle top after settling
   double simulated_time = 0.0;       // s
-  double particle_steps = 0.0;
+  double particle_steps = 0.0;      // of lift + rest (run_from_packing); the packing's cost is not in these
   double stepping_seconds = 0.0;
   bool came_to_rest = false;
   double lift_end_time = 0.0;        // s, when the rim cleared the pile and the cylinder was removed

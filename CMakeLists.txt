@@ -70,6 +70,7 @@ add_library(demcal_measure STATIC
   src/measure/angle_of_repose.cpp
   src/measure/displacement_grid.cpp
   src/measure/strain.cpp
+  src/measure/void_ratio.cpp
 )
 target_include_directories(demcal_measure PUBLIC src)
 target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)

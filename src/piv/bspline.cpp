@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 
@@ -42,21 +43,76 @@ inline int mirror(int i, int n) {
 }  // namespace
 
 BSplineImage::BSplineImage(const Image& im, int degree)
-    : w_(im.width), h_(im.height), degree_(degree), c_(im.pixels.begin(), im.pixels.end()) {
+    : w_(im.width), h_(im.height), degree_(degree), c_(im.pixels.begin(), im.pixels.end()), v_(im.pixels) {
   if (degree != 3 && degree != 5) throw InputError("B-spline interpolation: degree must be 3 or 5");
+#pragma omp parallel for schedule(static)
   for (int y = 0; y < h_; ++y) prefilter(&c_[static_cast<std::size_t>(y) * w_], w_, 1, degree_);
-  for (int x = 0; x < w_; ++x) prefilter(&c_[x], h_, w_, degree_);
+  // columns in blocks of 64: the same recursion, but each step of it runs along a row segment
+  // (contiguous memory) instead of down a column (one cache line per pixel)
+  constexpr int kBlock = 64;
+  const int blocks = (w_ + kBlock - 1) / kBlock;
+#pragma omp parallel
+  {
+    std::vector<double> col(static_cast<std::size_t>(h_) * kBlock);
+#pragma omp for schedule(static)
+    for (int b = 0; b < blocks; ++b) {
+      const int x0 = b * kBlock, nb = std::min(kBlock, w_ - x0);
+      for (int y = 0; y < h_; ++y)
+        for (int i = 0; i < nb; ++i) col[static_cast<std::size_t>(i) * h_ + y] = c_[static_cast<std::size_t>(y) * w_ + x0 + i];
+      for (int i = 0; i < nb; ++i) prefilter(&col[static_cast<std::size_t>(i) * h_], h_, 1, degree_);
+      for (int y = 0; y < h_; ++y)
+        for (int i = 0; i < nb; ++i) c_[static_cast<std::size_t>(y) * w_ + x0 + i] = col[static_cast<std::size_t>(i) * h_ + y];
+    }
+  }
 }
 
 void BSplineImage::compute_pixels() const {
+  // At pixel centres (t = 0) the weights are constants, so the gradient is a separable filter of
+  // the coefficients: gx = Wy (Dx c), gy = Dy (Wx c). Each thread filters its band of rows along x
+  // into a ring of `taps` rows (Wx c and Dx c), then combines them down y. The value there is the
+  // pixel itself (the spline interpolates), kept from the image.
+  double w[6], dw[6];
+  weights(degree_, 0.0, w, dw);
+  const int taps = degree_ == 3 ? 4 : 6, back = degree_ == 3 ? 1 : 2;
   const std::size_t n = static_cast<std::size_t>(w_) * h_;
-  v_.resize(n), gx_.resize(n), gy_.resize(n);
-#pragma omp parallel for schedule(static)
-  for (int y = 0; y < h_; ++y)
-    for (int x = 0; x < w_; ++x) {
-      const std::size_t k = static_cast<std::size_t>(y) * w_ + x;
-      v_[k] = value(x, y, gx_[k], gy_[k]);
+  gx_.resize(n), gy_.resize(n);
+#pragma omp parallel
+  {
+    std::vector<double> ring_a(static_cast<std::size_t>(taps) * w_), ring_d(ring_a.size());
+    std::vector<int> held(taps, std::numeric_limits<int>::min());  // the row each ring slot holds (rows may be < 0)
+    auto filtered = [&](int row, const double*& ra, const double*& rd) {
+      const int slot = ((row % taps) + taps) % taps;
+      double* a = &ring_a[static_cast<std::size_t>(slot) * w_];
+      double* d = &ring_d[static_cast<std::size_t>(slot) * w_];
+      if (held[slot] != row) {
+        const double* c = &c_[static_cast<std::size_t>(mirror(row, h_)) * w_];
+        for (int x = 0; x < w_; ++x) {
+          double sa = 0, sd = 0;
+          const bool inside = x - back >= 0 && x - back + taps <= w_;
+          for (int i = 0; i < taps; ++i) {
+            const double ci = c[inside ? x - back + i : mirror(x - back + i, w_)];
+            sa += w[i] * ci, sd += dw[i] * ci;
+          }
+          a[x] = sa, d[x] = sd;
+        }
+        held[slot] = row;
+      }
+      ra = a, rd = d;
+    };
+#pragma omp for schedule(static)
+    for (int y = 0; y < h_; ++y) {
+      const double* ra[6];
+      const double* rd[6];
+      for (int j = 0; j < taps; ++j) filtered(y - back + j, ra[j], rd[j]);
+      double* vx = &gx_[static_cast<std::size_t>(y) * w_];
+      double* vy = &gy_[static_cast<std::size_t>(y) * w_];
+      for (int x = 0; x < w_; ++x) {
+        double sx = 0, sy = 0;
+        for (int j = 0; j < taps; ++j) sx += w[j] * rd[j][x], sy += dw[j] * ra[j][x];
+        vx[x] = sx, vy[x] = sy;
+      }
     }
+  }
 }
 
 double BSplineImage::value_border(double x, double y) const {

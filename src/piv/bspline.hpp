@@ -31,7 +31,7 @@ class BSplineImage {
     std::call_once(pixels_once_, [this] { compute_pixels(); });
     const std::size_t k = static_cast<std::size_t>(j) * w_ + i;
     gx = gx_[k], gy = gy_[k];
-    return v_[k];
+    return v_[k];  // the spline passes through the pixels
   }
 
   // Weights of the taps floor(t) - back ... for t in [0, 1) (public for the unit test).
@@ -61,7 +61,8 @@ class BSplineImage {
 
   int w_, h_, degree_;
   std::vector<double> c_;       // coefficients, row-major
-  mutable std::vector<double> v_, gx_, gy_;  // the spline's value and gradient at every pixel centre
+  std::vector<float> v_;                  // the pixels (the spline's values at the pixel centres)
+  mutable std::vector<double> gx_, gy_;   // the spline's gradient at every pixel centre
   mutable std::once_flag pixels_once_;
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/stats.hpp"
 
 namespace demcal::objectives {
 
@@ -13,16 +14,12 @@ AngleOfReposeObjective::AngleOfReposeObjective(double target_deg) : target_(targ
 
 AngleOfReposeMisfit AngleOfReposeObjective::operator()(const std::vector<double>& a) const {
   if (a.empty()) throw InputError("angle_of_repose objective: no angle was measured");
-  AngleOfReposeMisfit m;
-  for (double v : a) {
+  for (double v : a)
     if (!std::isfinite(v)) throw InputError("angle_of_repose objective: a measured angle is not finite");
-    m.mean_deg += v / a.size();
-  }
-  if (a.size() > 1) {
-    double s2 = 0;
-    for (double v : a) s2 += (v - m.mean_deg) * (v - m.mean_deg);
-    m.standard_error = std::sqrt(s2 / (a.size() - 1) / a.size());
-  }
+  const SampleStats st = sample_stats(a);
+  AngleOfReposeMisfit m;
+  m.mean_deg = st.mean;
+  m.standard_error = st.standard_error;
   m.misfit = (m.mean_deg - target_) * (m.mean_deg - target_);
   return m;
 }

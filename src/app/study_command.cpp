@@ -25,6 +25,7 @@
 #include "app/commands.hpp"
 #include "calib/optimiser.hpp"
 #include "core/error.hpp"
+#include "core/stats.hpp"
 #include "experiments/lifting_cylinder/aor_evaluator.hpp"
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
@@ -50,24 +51,6 @@ std::string hms(double s) {
   return b;
 }
 
-struct MeanSe {
-  double mean = NAN, se = 0.0, sd = 0.0;
-};
-MeanSe mean_se(const std::vector<double>& v) {
-  MeanSe m;
-  if (v.empty()) return m;
-  double s = 0;
-  for (double x : v) s += x;
-  m.mean = s / v.size();
-  if (v.size() > 1) {
-    double q = 0;
-    for (double x : v) q += (x - m.mean) * (x - m.mean);
-    m.sd = std::sqrt(q / (v.size() - 1));
-    m.se = m.sd / std::sqrt(static_cast<double>(v.size()));
-  }
-  return m;
-}
-
 std::string values_text(const std::vector<std::string>& names, const std::vector<double>& x) {
   std::ostringstream s;
   for (std::size_t k = 0; k < names.size(); ++k) s << (k ? " " : "") << names[k] << "=" << x[k];
@@ -77,7 +60,7 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
 // Shared by calibrate and sweep: the evaluator, the pile store and the heartbeat lines.
 class Study {
  public:
-  Study(const io::StudyConfig& c, const std::string& out, bool quiet) : c_(c), out_(out), quiet_(quiet) {
+  Study(const io::StudyConfig& c, const std::string& out, bool quiet) : quiet_(quiet) {
     experiments::AorEvaluatorSettings es;
     es.seeds = c.seeds;
     es.estimator = experiments::parse_estimator(c.estimator);
@@ -118,16 +101,11 @@ class Study {
     if (!failures.empty()) throw SimulationError(failures, 0);
     // keep the first seed's pile (for the pictures of the best candidate)
     io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);
-    last_particles_ = outcomes.front().result.particles;
-    last_sim_time_ = outcomes.front().result.simulated_time;
-    const MeanSe m = mean_se(e.values);
-    e.objective = have_target ? (m.mean - target) * (m.mean - target) : m.mean;
+    e.objective = have_target ? objectives::AngleOfReposeObjective(target)(e.values).misfit : sample_stats(e.values).mean;
     return e;
   }
 
   int packings_reused() const { return reused_; }
-  std::size_t last_particles() const { return last_particles_; }
-  double last_sim_time() const { return last_sim_time_; }
 
  private:
   static std::string fmt2(double v) {
@@ -135,14 +113,10 @@ class Study {
     std::snprintf(b, sizeof b, "%.2f", v);
     return b;
   }
-  const io::StudyConfig& c_;
-  std::string out_;
   bool quiet_;
   std::unique_ptr<experiments::AorEvaluator> eval_;
   std::map<std::uint64_t, std::string> status_;
   int reused_ = 0;
-  std::size_t last_particles_ = 0;
-  double last_sim_time_ = 0.0;
 };
 
 // Side view + ParaView file of a saved pile.
@@ -227,13 +201,13 @@ int calibrate_command(const StudyOptions& opt) {
     bool tol_noted = false;
     calib::OptimiserSettings os = c.optimiser;
     os.stop_when = [&](const calib::Evaluation& e) -> std::string {
-      const MeanSe m = mean_se(e.values);
-      if (m.se > tol) {
+      const SampleStats m = sample_stats(e.values);
+      if (m.standard_error > tol) {
         if (!tol_noted)
           std::printf("  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
-                      "seeds); using %.2f deg\n", tol, m.se, e.values.size(), m.se);
+                      "seeds); using %.2f deg\n", tol, m.standard_error, e.values.size(), m.standard_error);
         tol_noted = true;
-        tol = m.se;
+        tol = m.standard_error;
       }
       if (names.size() == 1 && std::fabs(m.mean - stage.target_aor) <= tol) {
         char b[160];
@@ -256,13 +230,13 @@ int calibrate_command(const StudyOptions& opt) {
       index = p.index;
       append_csv(out + "/evaluations.csv", names, stage.name, p.index, *p.evaluation);
       if (!p.replayed) new_seconds += p.evaluation->wall_seconds, ++new_count;
-      const MeanSe m = mean_se(p.evaluation->values);
+      const SampleStats m = sample_stats(p.evaluation->values);
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_stage).count();
       const double eta = new_count ? (p.max_evaluations - p.index) * new_seconds / new_count : NAN;
       std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
                   values_text(names, p.evaluation->x).c_str());
       if (p.evaluation->failed) std::printf("FAILED: %s", p.evaluation->message.c_str());
-      else std::printf("AoR %.2f +- %.2f deg", m.mean, m.se);
+      else std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
       std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
                   p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective,
                   hms(elapsed).c_str(), hms(eta).c_str());
@@ -275,12 +249,12 @@ int calibrate_command(const StudyOptions& opt) {
     std::size_t best = 0;
     for (std::size_t k = 0; k < evs.size(); ++k)
       if (!evs[k].failed && evs[k].x == r.best_x) best = k;
-    const MeanSe bm = mean_se(evs[best].values);
+    const SampleStats bm = sample_stats(evs[best].values);
     for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(spec, names[k], r.best_x[k]);
     std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
-                values_text(names, r.best_x).c_str(), bm.mean, bm.se, stage.target_aor);
+                values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
     result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
-           << "\naor_standard_error = " << bm.se << "\nevaluations = " << r.evaluations << "\nstop = \""
+           << "\naor_standard_error = " << bm.standard_error << "\nevaluations = " << r.evaluations << "\nstop = \""
            << r.stop_reason << "\"\n";
     // least squares AoR = a + b . x: for one parameter over the 3 evaluations nearest the best (the
     // local slope), for several over all successful evaluations (the valley's plane)
@@ -301,15 +275,15 @@ int calibrate_command(const StudyOptions& opt) {
       for (std::size_t i = 0; i < fit_points.size(); ++i) {
         A(i, 0) = 1;
         for (std::size_t k = 0; k < names.size(); ++k) A(i, k + 1) = fit_points[i]->x[k];
-        y(i) = mean_se(fit_points[i]->values).mean;
+        y(i) = sample_stats(fit_points[i]->values).mean;
       }
       coef = A.colPivHouseholderQr().solve(y);
     }
     for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
     if (names.size() == 1 && coef.size() == 2 && std::fabs(coef(1)) > 1e-9) {
-      const double slope = coef(1), sx = bm.se / std::fabs(slope), tx = tol / std::fabs(slope);
+      const double slope = coef(1), sx = bm.standard_error / std::fabs(slope), tx = tol / std::fabs(slope);
       std::printf("  %s = %.4f +- %.4f (AoR noise %.2f deg / local slope %.1f deg per unit, from the %zu evaluations "
-                  "nearest the best); within the %.2f deg tolerance: +- %.4f\n", names[0].c_str(), r.best_x[0], sx, bm.se,
+                  "nearest the best); within the %.2f deg tolerance: +- %.4f\n", names[0].c_str(), r.best_x[0], sx, bm.standard_error,
                   slope, fit_points.size(), tol, tx);
       result << names[0] << "_uncertainty = " << sx << "\n" << names[0] << "_tolerance_interval = " << tx
              << "\nslope_deg_per_unit = " << slope << "\n";
@@ -323,9 +297,9 @@ int calibrate_command(const StudyOptions& opt) {
       result << "]  # AoR = c0 + c1 x1 + ... ; the valley is c0 + c . x = target_aor\nvalley_points = [";
       bool first = true;
       for (const auto* e : ok) {
-        const MeanSe m = mean_se(e->values);
+        const SampleStats m = sample_stats(e->values);
         if (std::fabs(m.mean - stage.target_aor) > tol) continue;
-        std::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.se);
+        std::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.standard_error);
         result << (first ? "" : ", ") << "[";
         for (std::size_t k = 0; k < e->x.size(); ++k) result << (k ? ", " : "") << e->x[k];
         result << "]";
@@ -351,8 +325,8 @@ int calibrate_command(const StudyOptions& opt) {
     double running = INFINITY;
     for (std::size_t k = 0; k < evs.size(); ++k) {
       if (evs[k].failed) continue;
-      const MeanSe m = mean_se(evs[k].values);
-      sa.x.push_back(k + 1), sa.y.push_back(m.mean), sa.yerr.push_back(m.se);
+      const SampleStats m = sample_stats(evs[k].values);
+      sa.x.push_back(k + 1), sa.y.push_back(m.mean), sa.yerr.push_back(m.standard_error);
       so.x.push_back(k + 1), so.y.push_back(evs[k].objective);
       running = std::min(running, evs[k].objective);
       sb.x.push_back(k + 1), sb.y.push_back(running);
@@ -429,11 +403,11 @@ int sweep_command(const StudyOptions& opt) {
       done.push_back(e);
       new_seconds += e.wall_seconds, ++new_count;
     }
-    const MeanSe m = mean_se(e.values);
+    const SampleStats m = sample_stats(e.values);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("  [%zu/%zu]%s %s  ", i + 1, n, have ? " (from log)" : "", values_text(names, points[i]).c_str());
     if (e.failed) std::printf("FAILED: %s", e.message.c_str());
-    else std::printf("AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.se, m.sd);
+    else std::printf("AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.standard_error, m.sd);
     std::printf("  elapsed %s  ETA %s\n", hms(elapsed).c_str(),
                 hms(new_count ? (n - i - 1) * new_seconds / new_count : NAN).c_str());
     std::fflush(stdout);
@@ -449,9 +423,9 @@ int sweep_command(const StudyOptions& opt) {
     const calib::Evaluation* e = nullptr;
     for (const auto& d : done)
       if (d.x == points[i]) e = &d;
-    const MeanSe m = mean_se(e->values);
+    const SampleStats m = sample_stats(e->values);
     for (double x : points[i]) csv << x << ",";
-    csv << m.mean << "," << m.se << "," << m.sd << "," << e->values.size();
+    csv << m.mean << "," << m.standard_error << "," << m.sd << "," << e->values.size();
     for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << "," << (k < e->values.size() ? e->values[k] : NAN);
     csv << "," << e->failed << "," << e->wall_seconds << "\n";
     std::vector<double> rest(points[i].begin() + 1, points[i].end());
@@ -462,7 +436,7 @@ int sweep_command(const StudyOptions& opt) {
     }
     s.x.push_back(points[i][0]);
     s.y.push_back(e->failed ? NAN : m.mean);
-    s.yerr.push_back(m.se);
+    s.yerr.push_back(m.standard_error);
   }
   io::LinePlot p;
   p.title = "angle of repose (" + c.estimator + "), lifting cylinder D = " +

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/stats.hpp"
 #include "io/hdf5_file.hpp"
 #include "version.hpp"
 
@@ -81,13 +82,9 @@ void Hdf5EvaluationLog::save() const {
       f.set_attr(g, "message", e.message);
       f.set_attr(g, "wall_seconds", e.wall_seconds);
       // the mean over the seeds and its standard error s / sqrt(K) (0 for one seed), for readers
-      double m = 0, q = 0;
-      for (double v : e.values) m += v;
-      if (!e.values.empty()) m /= e.values.size();
-      for (double v : e.values) q += (v - m) * (v - m);
-      const double nk = static_cast<double>(e.values.size());
-      f.set_attr(g, "values_mean", e.values.empty() ? NAN : m);
-      f.set_attr(g, "values_standard_error", nk > 1 ? std::sqrt(q / (nk - 1) / nk) : 0.0);
+      const SampleStats st = sample_stats(e.values);
+      f.set_attr(g, "values_mean", st.mean);
+      f.set_attr(g, "values_standard_error", st.standard_error);
     }
     f.flush();
   }

@@ -118,6 +118,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     c.optimiser.failure_penalty = r.number("failure_penalty", 1e4, 0.0);
     has_single_target = r.has("target_aor");
     single_target = r.number("target_aor", 29.0, 0.0, 90.0);
+    if (!(single_target > 0 && single_target < 90)) r.fail("target_aor", "must be strictly between 0 and 90 deg");
     r.finish();
   }
 
@@ -143,6 +144,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     StudyStage s;
     s.name = r.string("name", "stage" + std::to_string(k));
     s.target_aor = r.number("target_aor", {}, 0.0, 90.0);
+    if (!(s.target_aor > 0 && s.target_aor < 90)) r.fail("target_aor", "must be strictly between 0 and 90 deg");
     s.fit = r.strings("fit", 0);
     if (s.fit.empty()) r.fail("fit", "name at least one [[parameter]] to fit");
     for (const auto& f : s.fit) {

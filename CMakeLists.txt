@@ -68,6 +68,7 @@ configure_file(src/io/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default
 # Measurements of what the lab measures (GSL for fits).
 add_library(demcal_measure STATIC
   src/measure/angle_of_repose.cpp
+  src/measure/contact_stats.cpp
   src/measure/displacement_grid.cpp
   src/measure/strain.cpp
   src/measure/void_ratio.cpp
@@ -79,6 +80,8 @@ target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 add_library(demcal_experiments STATIC
   experiments/lifting_cylinder/lifting_cylinder.cpp
   experiments/lifting_cylinder/aor_evaluator.cpp
+  experiments/sinkhole_trapdoor/sinkhole.cpp
+  experiments/sinkhole_trapdoor/sinkhole_case.cpp
 )
 target_include_directories(demcal_experiments PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_experiments PUBLIC demcal_measure demcal_io)

@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(DEMCAL_VERSION));
 
   app::RunOptions ro;
-  auto* run = app.add_subcommand("run", "Run a scene: the stages of a TOML config (or the embedded default job)");
-  run->add_option("config", ro.config, "Scene TOML file (omit for the embedded default job)")->check(CLI::ExistingFile);
+  auto* run = app.add_subcommand("run", "Run a scene (the stages of a TOML config), a sinkhole case (a config with [sinkhole]), or the embedded default job");
+  run->add_option("config", ro.config, "Scene or sinkhole-case TOML file (omit for the embedded default job)")->check(CLI::ExistingFile);
   run->add_option("-o,--out", ro.out_dir, "Output directory (default: [output].directory of the config)");
   run->add_flag("--resume", ro.resume, "Continue from the checkpoint in the output directory");
   run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")->check(CLI::NonNegativeNumber);

@@ -12,6 +12,8 @@
 #include "io/checkpoint.hpp"
 #include "io/scene_config.hpp"
 #include "io/snapshot.hpp"
+#include "io/toml_reader.hpp"
+#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
 
 namespace demcal::app {
 
@@ -55,6 +57,12 @@ const char* action_name(io::StageAction a) {
 }  // namespace
 
 int run_command(const RunOptions& o) {
+  if (!o.config.empty()) {
+    const std::string text = io::read_config_file(o.config);
+    if (experiments::is_sinkhole_case(text))
+      return experiments::run_sinkhole_case(experiments::load_sinkhole_case(text, o.config),
+                                            {o.out_dir, o.resume, o.quiet, o.threads});
+  }
   io::Scene scene = o.config.empty()
                         ? io::load_scene_text(io::default_scene_text(), "<embedded default job: experiments/default/trapdoor_small.toml>")
                         : io::load_scene_file(o.config);

@@ -343,4 +343,58 @@ void write_field_png(const std::string& path, const FieldMap& m) {
   save(surf, path);
 }
 
+void write_network_png(const std::string& path, const NetworkPicture& p) {
+  const std::size_t n = p.force.size();
+  if (p.x1.size() != n || p.z1.size() != n || p.x2.size() != n || p.z2.size() != n)
+    throw InputError("network picture " + path + ": the contact arrays differ in length");
+  if (!(p.x_hi > p.x_lo && p.z_hi > p.z_lo)) throw InputError("network picture " + path + ": empty frame");
+  const double wx = p.x_hi - p.x_lo, wz = p.z_hi - p.z_lo;
+  const double scale = std::min(1400.0 / wx, 800.0 / wz);
+  const int L = 70, T = 45, R = 30, B = 55;
+  const int W = static_cast<int>(wx * scale) + L + R, H = static_cast<int>(wz * scale) + T + B;
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+  cairo_t* cr = cairo_create(surf);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  auto X = [&](double x) { return L + (x - p.x_lo) * scale; };
+  auto Z = [&](double z) { return T + (p.z_hi - z) * scale; };
+  double mean = 0;
+  for (double f : p.force) mean += f;
+  mean = n ? mean / n : 1.0;
+  if (!(mean > 0)) mean = 1.0;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (int pass = 0; pass < 2; ++pass)  // weak first, strong on top
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool strong = p.force[k] > p.strong_factor * mean;
+      if (strong != (pass == 1)) continue;
+      if (strong) cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
+      else cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
+      cairo_set_line_width(cr, std::clamp(1.2 * p.force[k] / mean, 0.3, 6.0));
+      cairo_move_to(cr, X(p.x1[k]), Z(p.z1[k]));
+      cairo_line_to(cr, X(p.x2[k]), Z(p.z2[k]));
+      cairo_stroke(cr);
+    }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, L, T, wx * scale, wz * scale);
+  cairo_stroke(cr);
+  const double xs = nice_step(wx * 1e3, 8), zs = nice_step(wz * 1e3, 5);
+  for (double v = std::ceil(p.x_lo * 1e3 / xs) * xs; v <= p.x_hi * 1e3 + 1e-9; v += xs) {
+    cairo_move_to(cr, X(v / 1e3), T + wz * scale), cairo_line_to(cr, X(v / 1e3), T + wz * scale + 5), cairo_stroke(cr);
+    text(cr, X(v / 1e3), T + wz * scale + 8, tick_label(v, xs), 13, 0.5, 0.0);
+  }
+  for (double v = std::ceil(p.z_lo * 1e3 / zs) * zs; v <= p.z_hi * 1e3 + 1e-9; v += zs) {
+    cairo_move_to(cr, L - 5, Z(v / 1e3)), cairo_line_to(cr, L, Z(v / 1e3)), cairo_stroke(cr);
+    text(cr, L - 8, Z(v / 1e3), tick_label(v, zs), 13, 1.0, 0.5);
+  }
+  text(cr, L + 0.5 * wx * scale, H - 25, "x (mm)", 14, 0.5, 0.0);
+  text(cr, 18, T + 0.5 * wz * scale, "z (mm)", 14, 0.5, 0.0, true);
+  char cap[160];
+  std::snprintf(cap, sizeof cap, "  (%zu contacts; red: F > %.0f x mean = %.3g N)", n, p.strong_factor, p.strong_factor * mean);
+  text(cr, W / 2.0, 14, p.title + cap, 15, 0.5, 0.0);
+  cairo_destroy(cr);
+  save(surf, path);
+}
+
 }  // namespace demcal::io

@@ -52,4 +52,15 @@ void write_field_png(const std::string& path, const FieldMap& map);
 void write_pile_side_png(const std::string& path, const measure::PileParticles& pile, const Vec3& axis_point,
                          double view_angle, const std::vector<measure::FlankLine>& flanks, const std::string& caption);
 
+// Contact-force network in the x-z plane (Fig. 15 of the paper): each particle-particle contact a
+// segment between the two centres, its width proportional to the normal force over the mean (at
+// most 6 px); strong contacts (force above `strong_factor` x the mean) red, the others grey.
+struct NetworkPicture {
+  std::vector<double> x1, z1, x2, z2, force;  // m, N
+  double x_lo = 0, x_hi = 1, z_lo = 0, z_hi = 1;  // the frame (m)
+  std::string title;
+  double strong_factor = 2.0;
+};
+void write_network_png(const std::string& path, const NetworkPicture& p);
+
 }  // namespace demcal::io

@@ -1,0 +1,437 @@
+#include "experiments/sinkhole_trapdoor/sinkhole.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "measure/contact_stats.hpp"
+#include "sim/contacts.hpp"
+#include "sim/insertion.hpp"
+#include "sim/simulation.hpp"
+#include "version.hpp"
+
+namespace demcal::experiments {
+
+namespace {
+
+constexpr int kSand = 0, kFace = 1, kBox = 2;  // material indices of the scene
+
+void validate(const SinkholeSpec& s) {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw InputError("sinkhole: " + what);
+  };
+  need(s.width > 0 && s.soil_height > 0 && s.gate_width > 0, "width, soil_height and gate_width must be > 0");
+  need(s.gate_width < s.width, "gate_width must be less than the box width");
+  need(s.scale > 0 && s.d_min > 0 && s.d_max >= s.d_min, "need scale > 0 and 0 < d_min <= d_max");
+  need(s.thickness_factor >= 1.0, "thickness_factor must be >= 1 (the slab must hold the largest grain)");
+  need(s.soil_height >= 4 * s.dmax(), "soil_height must be at least 4 of the largest scaled grains");
+  need(s.layer_height > 0, "layer_height must be > 0");
+  need(s.fill_solid_fraction > 0 && s.fill_solid_fraction < 0.75, "fill_solid_fraction must lie in (0, 0.75)");
+  need(s.insert_solid_fraction > 0 && s.insert_solid_fraction <= 0.35, "insert_solid_fraction must lie in (0, 0.35]");
+  need(s.compaction == "none" || s.compaction == "plate", "compaction must be \"none\" or \"plate\" (got \"" + s.compaction + "\")");
+  need(s.compaction_pressure > 0 && s.compaction_speed > 0, "compaction_pressure and compaction_speed must be > 0");
+  for (double mu : {s.friction, s.rolling_friction, s.prep_friction, s.prep_rolling_friction, s.face_friction,
+                    s.face_rolling_friction, s.box_friction, s.box_rolling_friction})
+    need(mu >= 0, "friction coefficients must be >= 0");
+  need(s.threshold > 0 && s.observe_interval > 0 && s.subset > 0 && s.spacing > 0,
+       "threshold, observe_interval, subset and spacing must be > 0");
+  need(s.max_drain_time > 0 && s.after_open >= 0, "max_drain_time must be > 0 and after_open >= 0");
+  need(s.void_clearance >= 0, "void_clearance must be >= 0");
+}
+
+double top_of(const World& w) {
+  double z = 0;
+  for (std::size_t i = 0; i < w.particles.size(); ++i) z = std::max(z, w.particles.x[i].z + w.particles.radius[i]);
+  return z;
+}
+
+void report_every(Simulation& sim, const StageProgress& progress, const std::string& stage) {
+  sim.clear_observers();
+  if (progress) {
+    const int every = std::max(1, static_cast<int>(std::lround(0.02 / sim.time_step())));
+    sim.add_observer(every, [&progress, stage](const World& w) { progress(stage, w); });
+  }
+}
+
+void set_friction(Simulation& sim, const SinkholeSpec& s, double mu, double mu_r) {
+  sim.set_interaction(kSand, kSand, {s.restitution, mu, mu_r, true});
+  sim.set_interaction(kSand, kFace, {s.restitution, s.face_friction, s.face_rolling_friction, true});
+  sim.set_interaction(kSand, kBox, {s.restitution, s.box_friction, s.box_rolling_friction, true});
+}
+
+bool settle(Simulation& sim, const SinkholeSpec& s, double min_time = 0.02) {
+  const double t0 = sim.world().time;
+  return sim.run_until(
+      [&](const World& w) { return w.time - t0 >= min_time && rms_speed(w) < s.settle_rest_speed; }, s.max_settle_time);
+}
+
+// Total normal force the particles exert on wall k (N).
+double wall_load(const World& w, int k) {
+  double f = 0;
+  for (const ContactRecord& c : collect_contacts(w))
+    if (c.id_j == -1 - k) f += c.normal_force;
+  return f;
+}
+
+// Presses a plate down onto the current top until it carries p x (plan area), holds it briefly,
+// then takes it away and lets the layer settle.
+void compact_with_plate(Simulation& sim, const SinkholeSpec& s, double plan_area, double x_half, double t) {
+  World& w = sim.mutable_world();
+  const double top = top_of(w);
+  Wall plate = make_plane("compaction plate", {0, 0.5 * t, top + 0.25 * s.dmax()}, {0, 0, -1}, kBox);
+  plate.motion = {{0, 0, -s.compaction_speed}, w.time, kNever};
+  (void)x_half;
+  const int k = sim.add_wall(plate);
+  sim.walls_changed();
+  const double target = s.compaction_pressure * plan_area;
+  const double max_travel = 0.25 * s.layer_height + s.dmax();
+  sim.run_until([&](const World& ww) { return wall_load(ww, k) >= target; }, max_travel / s.compaction_speed, 20);
+  World& w2 = sim.mutable_world();
+  w2.walls[k].motion.stop = w2.time;  // hold
+  sim.walls_changed();
+  sim.run_for(0.02);
+  sim.mutable_world().walls[k].remove_time = sim.world().time;
+  sim.walls_changed();
+  settle(sim, s);
+}
+
+// Positions wrapped into the domain along periodic axes, with an image copy for a sphere that
+// crosses a periodic boundary (so a box spanning the period counts it whole).
+void wrapped_spheres(const World& w, std::vector<Vec3>& x, std::vector<double>& r) {
+  x.clear(), r.clear();
+  const Domain& d = w.domain;
+  for (std::size_t i = 0; i < w.particles.size(); ++i) {
+    Vec3 p = w.particles.x[i];
+    const double ri = w.particles.radius[i];
+    for (int a = 0; a < 3; ++a)
+      if (d.periodic[a]) {
+        const double L = d.length(a);
+        p[a] = d.lo[a] + std::fmod(std::fmod(p[a] - d.lo[a], L) + L, L);
+      }
+    x.push_back(p), r.push_back(ri);
+    for (int a = 0; a < 3; ++a)
+      if (d.periodic[a]) {
+        const double L = d.length(a);
+        if (p[a] - ri < d.lo[a]) { Vec3 q = p; q[a] += L; x.push_back(q), r.push_back(ri); }
+        if (p[a] + ri > d.hi[a]) { Vec3 q = p; q[a] -= L; x.push_back(q), r.push_back(ri); }
+      }
+  }
+}
+
+}  // namespace
+
+const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fields() {
+  using S = SinkholeSpec;
+  static const std::vector<std::pair<const char*, double S::*>> f = {
+      {"width", &S::width}, {"soil_height", &S::soil_height}, {"gate_width", &S::gate_width},
+      {"thickness_factor", &S::thickness_factor}, {"scale", &S::scale}, {"d_min", &S::d_min}, {"d_max", &S::d_max},
+      {"youngs_modulus", &S::youngs_modulus}, {"poisson_ratio", &S::poisson_ratio}, {"density", &S::density},
+      {"restitution", &S::restitution}, {"friction", &S::friction}, {"rolling_friction", &S::rolling_friction},
+      {"face_friction", &S::face_friction}, {"face_rolling_friction", &S::face_rolling_friction},
+      {"box_friction", &S::box_friction}, {"box_rolling_friction", &S::box_rolling_friction},
+      {"prep_friction", &S::prep_friction}, {"prep_rolling_friction", &S::prep_rolling_friction},
+      {"layer_height", &S::layer_height}, {"fill_solid_fraction", &S::fill_solid_fraction},
+      {"insert_solid_fraction", &S::insert_solid_fraction}, {"compaction_pressure", &S::compaction_pressure},
+      {"compaction_speed", &S::compaction_speed}, {"settle_rest_speed", &S::settle_rest_speed},
+      {"max_settle_time", &S::max_settle_time}, {"void_clearance", &S::void_clearance},
+      {"void_clearance_y", &S::void_clearance_y},
+      {"max_drain_time", &S::max_drain_time}, {"after_open", &S::after_open}, {"threshold", &S::threshold},
+      {"observe_interval", &S::observe_interval}, {"subset", &S::subset}, {"spacing", &S::spacing},
+      {"network_interval", &S::network_interval}, {"front_gap", &S::front_gap}};
+  return f;
+}
+
+std::string packing_key(const SinkholeSpec& s, double column_width) {
+  std::ostringstream k;
+  k.precision(17);
+  k << "test = sinkhole_trapdoor\ncode_version = " << DEMCAL_VERSION << "\ncolumn_width = " << column_width
+    << "\nperiodic_y = " << s.periodic_y << "\ncompaction = " << s.compaction << "\n";
+  // everything but the drainage and measurement inputs
+  for (const auto& [name, field] : sinkhole_fields()) {
+    const std::string n = name;
+    if (n == "max_drain_time" || n == "after_open" || n == "threshold" || n == "observe_interval" || n == "subset" ||
+        n == "spacing" || n == "front_gap" || n == "void_clearance" || n == "void_clearance_y" || n == "network_interval")
+      continue;
+    k << n << " = " << s.*field << "\n";
+  }
+  k << "seed = " << s.seed << "\nthreads = " << s.threads << "\n";
+  return k.str();
+}
+
+World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width, const StageProgress& progress) {
+  validate(s);
+  const bool column = column_width > 0;
+  if (column && column_width < 6 * s.dmax()) throw InputError("sinkhole: a fit column must be at least 6 largest grains wide");
+  const double W = column ? column_width : s.width, t = s.thickness(), H = s.soil_height, dmax = s.dmax();
+  const double box_top = H + 2.5 * s.layer_height / s.insert_solid_fraction * s.fill_solid_fraction + 4 * dmax;
+
+  Simulation sim;
+  Domain d;
+  d.lo = {-0.5 * W - (column ? 0.0 : 0.001), s.periodic_y ? 0.0 : -0.001, -0.03};
+  d.hi = {0.5 * W + (column ? 0.0 : 0.001), s.periodic_y ? t : t + 0.001, box_top};
+  d.periodic = {column, s.periodic_y, false};
+  sim.set_domain(d);
+  Settings st;
+  st.threads = s.threads;
+  sim.set_settings(st);
+  sim.mutable_world().rng.seed(s.seed);
+  sim.add_material({"sand", s.youngs_modulus, s.poisson_ratio, s.density});
+  sim.add_material({"acrylic", s.youngs_modulus, s.poisson_ratio, s.density});
+  sim.add_material({"box", s.youngs_modulus, s.poisson_ratio, s.density});
+  set_friction(sim, s, s.prep_friction, s.prep_rolling_friction);
+  if (!s.periodic_y) {
+    sim.add_wall(make_plane("front", {0, 0, 0}, {0, 1, 0}, kFace));
+    sim.add_wall(make_plane("back", {0, t, 0}, {0, -1, 0}, kFace));
+  }
+  if (column) {
+    sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, kBox));
+  } else {
+    sim.add_wall(make_plane("left", {-0.5 * W, 0, 0}, {1, 0, 0}, kBox));
+    sim.add_wall(make_plane("right", {0.5 * W, 0, 0}, {-1, 0, 0}, kBox));
+    Wall floor = make_plate("floor", {0, 0.5 * t, 0}, {0, 0, 1}, {1, 0, 0}, 0.5 * W, 0.5 * t + 0.001, kBox);
+    floor.has_hole = true;
+    floor.hole_center_u = 0, floor.hole_center_v = 0;
+    floor.hole_half_u = 0.5 * s.gate_width, floor.hole_half_v = 0.5 * t + 0.001;
+    sim.add_wall(floor);
+    sim.add_sink({"below the gate", {d.lo.x, d.lo.y, d.lo.z}, {d.hi.x, d.hi.y, -2 * dmax}});
+  }
+
+  // generate: layer by layer, each settled (and compacted) before the next is placed
+  const int layers = std::max(1, static_cast<int>(std::ceil(H / s.layer_height - 1e-9)));
+  double placed_to = 0.0;
+  for (int k = 1; k <= layers; ++k) {
+    const double z_target = std::min(H, k * s.layer_height);
+    const double solid = s.fill_solid_fraction * W * t * (z_target - placed_to);
+    const double base = k == 1 ? 0.0 : top_of(sim.world());
+    InsertSpec in;
+    in.material = "sand";
+    in.sizes = {s.dmin(), s.dmax(), {}, {}};
+    in.region.shape = RegionShape::Box;
+    in.region.lo = {-0.5 * W, 0.0, base};
+    in.region.hi = {0.5 * W, t, base + solid / (s.insert_solid_fraction * W * t) + dmax};
+    in.solid_volume = solid;
+    in.velocity = {0, 0, -0.1};
+    insert_particles(sim, in);
+    placed_to = z_target;
+    const std::string name = "layer " + std::to_string(k) + "/" + std::to_string(layers);
+    report_every(sim, progress, "settle " + name);
+    sim.run_for(0.05);
+    settle(sim, s);
+    if (s.compaction == "plate") {
+      report_every(sim, progress, "compact " + name);
+      compact_with_plate(sim, s, W * t, 0.5 * W, t);
+    }
+  }
+  // strike off at the soil height, settle
+  const double top = top_of(sim.world());
+  if (top < H)
+    throw InputError("sinkhole: the settled layers reach only " + std::to_string(top * 1e3) + " mm of the asked " +
+                     std::to_string(H * 1e3) + " mm; raise fill_solid_fraction");
+  sim.remove_particles([H](const World& ww, int i) { return ww.particles.x[i].z > H; });
+  report_every(sim, progress, "settle after strike-off");
+  settle(sim, s);
+  // restore the calibrated friction and re-equilibrate
+  set_friction(sim, s, s.friction, s.rolling_friction);
+  report_every(sim, progress, "re-equilibrate");
+  settle(sim, s);
+  sim.clear_observers();
+  if (report) {
+    *report = measure_packing(s, sim.world(), column);
+    report->simulated_time = sim.world().time;
+    report->particle_steps = sim.phase_times().particle_steps;
+    report->stepping_seconds = sim.phase_times().stepping;
+  }
+  return sim.world();
+}
+
+PackingReport measure_packing(const SinkholeSpec& s, const World& w, bool column) {
+  PackingReport rep;
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  wrapped_spheres(w, x, r);
+  const Domain& d = w.domain;
+  const double dmax = s.dmax(), t = s.thickness();
+  const double x_lo = column ? d.lo.x : -0.5 * s.width, x_hi = column ? d.hi.x : 0.5 * s.width;
+  // mean surface height over columns one d_max wide
+  const int nc = std::max(1, static_cast<int>((x_hi - x_lo) / dmax));
+  std::vector<double> top(nc, 0.0);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const int c = std::clamp(static_cast<int>((x[i].x - x_lo) / (x_hi - x_lo) * nc), 0, nc - 1);
+    top[c] = std::max(top[c], x[i].z + r[i]);
+  }
+  double sum = 0;
+  for (double z : top) sum += z;
+  rep.surface_height = sum / nc;
+  const double c = s.void_clearance * dmax;
+  const double cx = column ? dmax : c;  // a periodic column has no side walls
+  const double cy = s.periodic_y ? 0.0 : s.void_clearance_y * dmax;
+  measure::Box3 core{{x_lo + cx, cy, c}, {x_hi - cx, t - cy, rep.surface_height - c}};
+  measure::Box3 whole{{x_lo, 0.0, 0.0}, {x_hi, t, rep.surface_height}};
+  if (!(core.hi.z > core.lo.z + dmax) || !(core.hi.x > core.lo.x + dmax))
+    throw InputError("sinkhole: the void-ratio core region is empty; lower void_clearance");
+  rep.core = measure::void_ratio(x, r, core);
+  rep.whole = measure::void_ratio(x, r, whole);
+  rep.particles = w.particles.size();
+  return rep;
+}
+
+// --- drainage ---------------------------------------------------------------------------------
+
+double displaced_height(const measure::DisplacementGrid& g, double half_width, double threshold) {
+  double z = 0.0;
+  for (int j = 0; j < g.nz; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = g.index(i, j);
+      if (g.valid[k] && std::fabs(g.x(i)) <= half_width + 1e-12 && g.w[k] <= -threshold) z = std::max(z, g.z(j));
+    }
+  return z;
+}
+
+StageTimes detect_stages(const std::vector<SinkholeSample>& samples, const SinkholeSpec& s) {
+  StageTimes st;
+  for (const SinkholeSample& p : samples) {
+    if (std::isnan(st.stage2) && p.z_displaced > 0.5 * s.gate_width) st.stage2 = p.t;
+    if (std::isnan(st.stage3) && p.surface_settlement >= s.threshold) st.stage3 = p.t;
+    if (std::isnan(st.stage4) && p.surface_centre < 2 * s.dmax()) st.stage4 = p.t;
+  }
+  return st;
+}
+
+SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOptions& opt) {
+  validate(s);
+  Simulation sim(std::move(packing));
+  Settings st = sim.world().settings;
+  st.threads = s.threads;
+  sim.set_settings(st);
+  set_friction(sim, s, s.friction, s.rolling_friction);
+  World& w = sim.mutable_world();
+  int floor = -1;
+  for (std::size_t k = 0; k < w.walls.size(); ++k)
+    if (w.walls[k].name == "floor" && w.walls[k].has_hole) floor = static_cast<int>(k);
+  if (floor < 0) throw InputError("sinkhole: the packing has no gated floor (a fit column cannot be drained)");
+
+  SinkholeResult out;
+  out.initial_particles = w.particles.size();
+  const double t0 = w.time, dmax = s.dmax(), half_gate = 0.5 * s.gate_width;
+  const Particles& P = w.particles;
+  // reference state: positions at the gate opening; the front layer and the surface grains above
+  // the gate, by id
+  for (std::size_t i = 0; i < P.size(); ++i) sim.mutable_world().particles.x_origin[i] = P.x[i];
+  std::vector<char> front_by_id(w.next_id, 0), surface_by_id(w.next_id, 0);
+  const PackingReport pack = measure_packing(s, w);
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const Vec3& x = P.x[i];
+    if (!s.periodic_y && x.y - P.radius[i] < s.front_gap * s.dmin()) front_by_id[P.id[i]] = 1;
+    if (std::fabs(x.x) <= half_gate && x.z + P.radius[i] > pack.surface_height - dmax) surface_by_id[P.id[i]] = 1;
+  }
+  if (s.periodic_y) front_by_id.assign(front_by_id.size(), 1);  // no face: the whole thickness is seen
+  const double W = s.width;
+  const int nx = static_cast<int>(std::floor(W / s.spacing + 1e-9)) - 1;
+  const int nz = static_cast<int>(std::floor(s.soil_height / s.spacing + 1e-9));
+  const double x0 = -0.5 * (nx - 1) * s.spacing, z0 = 0.5 * s.spacing;
+
+  w.walls[floor].hole_open_time = w.time;
+  sim.walls_changed();
+
+  const double lost0_mass = [&] {
+    double m = 0;
+    for (const auto& r : w.removed) m += r.mass;
+    return m;
+  }();
+  const std::size_t lost0 = w.removed.size();
+  std::vector<char> inc_front, inc_all;
+  auto observe = [&](const World& ww) {
+    SinkholeSample p;
+    p.t = ww.time - t0;
+    p.particles = ww.particles.size();
+    p.lost = ww.removed.size() - lost0;
+    for (std::size_t k = lost0; k < ww.removed.size(); ++k) p.lost_mass += ww.removed[k].mass;
+    (void)lost0_mass;
+    const Particles& Q = ww.particles;
+    inc_front.assign(Q.size(), 0), inc_all.assign(Q.size(), 1);
+    double sw = 0;
+    int ns = 0;
+    double centre_top = 0;
+    for (std::size_t i = 0; i < Q.size(); ++i) {
+      inc_front[i] = front_by_id[Q.id[i]];
+      if (surface_by_id[Q.id[i]]) sw += Q.x[i].z - Q.x_origin[i].z, ++ns;
+      if (std::fabs(Q.x[i].x) < 0.5 * half_gate && Q.x[i].z > -Q.radius[i])
+        centre_top = std::max(centre_top, Q.x[i].z + Q.radius[i]);
+    }
+    p.surface_settlement = ns > 0 ? -sw / ns : (out.samples.empty() ? 0.0 : out.samples.back().surface_settlement);
+    p.surface_centre = centre_top;
+    GridFrame f;
+    f.t = p.t;
+    f.front = measure::make_displacement_grid(x0, z0, s.spacing, s.spacing, nx, nz);
+    f.whole = f.front;
+    f.front.source = "DEM front layer (gap to the front face < " + std::to_string(s.front_gap) + " d_min)";
+    f.whole.source = "DEM whole thickness";
+    measure::gather_particle_displacements(f.front, Q.x_origin, Q.x, inc_front, s.subset);
+    measure::gather_particle_displacements(f.whole, Q.x_origin, Q.x, inc_all, s.subset);
+    p.z_displaced = displaced_height(f.whole, half_gate, s.threshold);
+    p.z_front = displaced_height(f.front, half_gate, s.threshold);
+    std::vector<double> forces;
+    for (const ContactRecord& c : collect_contacts(ww))
+      if (c.id_j >= 0) forces.push_back(c.normal_force);
+    const measure::ContactStats cs = measure::contact_stats(forces, Q.size());
+    p.strong_fraction = cs.strong_fraction, p.coordination = cs.coordination, p.mean_force = cs.mean_force;
+    p.contacts = cs.contacts;
+    p.kinetic_energy = sim.kinetic_energy();
+    out.samples.push_back(p);
+    out.frames.push_back(std::move(f));
+    if (opt.on_sample) opt.on_sample(p);
+  };
+
+  double next_network = 0.0;
+  auto keep_network = [&](const World& ww) {
+    const double tt = ww.time - t0;
+    if (tt < next_network - 1e-12) return;
+    next_network += s.network_interval;
+    NetworkFrame nf;
+    nf.t = tt;
+    std::vector<int> slot(ww.next_id, -1);
+    for (std::size_t i = 0; i < ww.particles.size(); ++i) slot[ww.particles.id[i]] = static_cast<int>(i);
+    for (const ContactRecord& c : collect_contacts(ww)) {
+      if (c.id_j < 0) continue;
+      const Vec3& a = ww.particles.x[slot[c.id_i]];
+      const Vec3& b = ww.particles.x[slot[c.id_j]];
+      nf.x1.push_back(static_cast<float>(a.x)), nf.z1.push_back(static_cast<float>(a.z));
+      nf.x2.push_back(static_cast<float>(b.x)), nf.z2.push_back(static_cast<float>(b.z));
+      nf.force.push_back(static_cast<float>(c.normal_force));
+    }
+    out.networks.push_back(std::move(nf));
+  };
+  sim.clear_observers();
+  const int every = std::max(1, static_cast<int>(std::lround(s.observe_interval / sim.time_step())));
+  observe(sim.world());
+  keep_network(sim.world());
+  sim.add_observer(every, [&](const World& ww) {
+    observe(ww);
+    keep_network(ww);
+  });
+  if (opt.on_snapshot && opt.snapshot_interval > 0)
+    sim.add_observer(std::max(1, static_cast<int>(std::lround(opt.snapshot_interval / sim.time_step()))),
+                     [&](const World& ww) { opt.on_snapshot(ww); });
+  if (opt.progress) {
+    const int pe = std::max(1, static_cast<int>(std::lround(0.01 / sim.time_step())));
+    sim.add_observer(pe, [&](const World& ww) { opt.progress("drain", ww); });
+  }
+  double open_at = NAN;
+  sim.run_until(
+      [&](const World& ww) {
+        if (out.samples.empty()) return false;
+        if (std::isnan(open_at) && out.samples.back().surface_centre < 2 * dmax) open_at = ww.time - t0;
+        return !std::isnan(open_at) && ww.time - t0 >= open_at + s.after_open;
+      },
+      s.max_drain_time, every);
+  sim.clear_observers();
+  out.stages = detect_stages(out.samples, s);
+  out.critical_time = out.stages.stage3;
+  out.particle_steps = sim.phase_times().particle_steps;
+  out.stepping_seconds = sim.phase_times().stepping;
+  out.final_state = sim.world();
+  return out;
+}
+
+}  // namespace demcal::experiments

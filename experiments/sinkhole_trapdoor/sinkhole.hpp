@@ -1,0 +1,167 @@
+// The virtual quasi-2D sinkhole (trapdoor) test of the paper (sections 3.2 and 4.1), read like the
+// lab protocol:
+//
+//   generate  -> spheres of the sand's size distribution (0.6-1.0 mm scaled by S) are inserted at
+//                random in layers of `layer_height` (the lab placed the sand layer by layer) and
+//                each layer settles under gravity with the *preparation* friction;
+//   compact   -> optional: a rigid top plate is pressed down until it carries `compaction_pressure`
+//                (a static surcharge, as tamping does), then lifted off (compaction = "plate");
+//   strike off-> grains whose centre lies above the soil height D_t are removed; settle again;
+//   restore   -> the calibrated friction (Table 2) is assigned and the layer re-equilibrates;
+//   open gate -> the gate (width B, centred in the floor) opens at t0; grains that fall through it
+//                are removed and counted (lost mass);
+//   drain     -> run until the sinkhole is open (the surface above the gate reaches the floor) plus
+//                `after_open`, or `max_drain_time`.
+//
+// Box: width W (300 mm), soil height D_t, slab thickness `thickness_factor` x the largest scaled
+// diameter, front (y = 0, the camera side) and back (y = t) walls of their own material and friction
+// (the acrylic faces) or periodic along y (`periodic_y`), side walls and floor of the box material.
+//
+// The preparation friction is the knob that sets the void ratio (fit_packing, section 4.1: "by
+// varying friction coefficients during particle settling combined with compaction").
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "measure/displacement_grid.hpp"
+#include "measure/void_ratio.hpp"
+#include "sim/world.hpp"
+
+namespace demcal::experiments {
+
+struct SinkholeSpec {
+  // Geometry (m).
+  double width = 0.300;             // W
+  double soil_height = 0.050;       // D_t (triggering depth = soil height above the gate)
+  double gate_width = 0.050;        // B
+  double thickness_factor = 2.5;    // slab thickness / largest scaled diameter
+  bool periodic_y = false;          // periodic across the thickness instead of front/back walls
+  double scale = 3.0;               // particle scaling factor S
+  double d_min = 0.6e-3, d_max = 1.0e-3;  // the sand before scaling, uniform by number
+  // Grains (Table 2) and the calibrated friction of the test.
+  double youngs_modulus = 3e8, poisson_ratio = 0.3, density = 2650, restitution = 0.2;
+  double friction = 0.4, rolling_friction = 0.3;
+  double face_friction = 0.4, face_rolling_friction = 0.3;  // grain-acrylic (front and back faces)
+  double box_friction = 0.4, box_rolling_friction = 0.3;    // grain-side walls and floor
+  // Preparation.
+  double prep_friction = 0.4;           // grain-grain sliding friction while settling
+  double prep_rolling_friction = 0.3;   // grain-grain rolling friction while settling
+  double layer_height = 0.050;          // m, thickness of each placed layer
+  double fill_solid_fraction = 0.64;    // solid inserted per layer / layer volume (> what settles)
+  double insert_solid_fraction = 0.28;  // solid fraction of the random insertion region
+  std::string compaction = "none";      // "none" or "plate"
+  double compaction_pressure = 5e3;     // Pa on the top plate ("plate")
+  double compaction_speed = 0.05;       // m/s, plate approach speed
+  double settle_rest_speed = 2e-3;      // m/s rms: a layer has settled
+  double max_settle_time = 0.4;         // s per settling stage
+  // Void-ratio measurement: the core region is clear of the side walls, the floor and the free
+  // surface by `void_clearance` x the largest scaled diameter and spans the slab's thickness.
+  double void_clearance = 2.0;
+  double void_clearance_y = 0.0;  // the same from the front and back faces (0: the whole thickness)
+  // Drainage and measurements.
+  double max_drain_time = 1.5;      // s after the gate opened
+  double after_open = 0.05;         // s run on after the channel opened
+  double threshold = 1.2e-3;        // m, settlement that marks the critical stage and z
+  double observe_interval = 1e-3;   // s between observations (grids, contacts, time series)
+  double subset = 0.010;            // m, PIV subset (gathering window) size
+  double spacing = 0.005;           // m, grid spacing
+  double network_interval = 0.01;  // s between kept contact networks
+  double front_gap = 0.25;          // front layer: gap to the front face below this x d_min (scaled)
+  std::vector<double> strain_times{0.5, 1.0};  // T = t / T_c at which strain fields are written
+  std::uint64_t seed = 1;
+  int threads = 0;
+
+  double thickness() const { return thickness_factor * d_max * scale; }
+  double dmax() const { return d_max * scale; }
+  double dmin() const { return d_min * scale; }
+};
+
+// The numeric inputs by name (the keys of a case's [sinkhole] table and the names a packing fit
+// may vary).
+const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fields();
+
+// Every input the packing depends on, one "key = value" per line (stored with a saved packing;
+// a packing made with other inputs is never re-used).
+std::string packing_key(const SinkholeSpec& spec, double column_width = 0.0);
+
+struct PackingReport {
+  measure::VoidRatio core;        // the core region (see void_clearance)
+  measure::VoidRatio whole;       // the whole layer up to its mean surface height
+  double surface_height = 0.0;    // m, mean of the highest grain tops in columns of one d_max
+  std::size_t particles = 0;
+  double simulated_time = 0.0, particle_steps = 0.0, stepping_seconds = 0.0;
+};
+
+using StageProgress = std::function<void(const std::string& stage, const World&)>;
+
+// generate + compact + strike off + restore. column_width > 0 makes a narrow column of that width,
+// periodic along x, without side walls or gate (a cheap stand-in for the packing fit: the void
+// ratio of the box's core does not depend on its width). The report is of the final state.
+World prepare_packing(const SinkholeSpec& spec, PackingReport* report = nullptr, double column_width = 0.0,
+                      const StageProgress& progress = {});
+
+PackingReport measure_packing(const SinkholeSpec& spec, const World& w, bool column = false);
+
+// --- drainage ---------------------------------------------------------------------------------
+
+struct SinkholeSample {  // one observation
+  double t = 0.0;                // s since the gate opened
+  std::size_t particles = 0, lost = 0;
+  double lost_mass = 0.0;        // kg
+  double surface_settlement = 0; // m, mean settlement of the surface grains above the gate
+  double z_displaced = 0;        // m, highest grid node above the gate settled by >= threshold
+  double z_front = 0;            // m, the same on the front-layer grid
+  double surface_centre = 0;     // m, height of the highest grain top above the gate centre
+  double strong_fraction = 0;    // of particle-particle contacts with F_n > 2 mean
+  double coordination = 0;       // 2 pair contacts / particles
+  double mean_force = 0;         // N, of particle-particle contacts
+  std::size_t contacts = 0;      // particle-particle contacts
+  double kinetic_energy = 0;     // J
+};
+
+struct GridFrame {
+  double t = 0.0;
+  measure::DisplacementGrid front, whole;
+};
+
+struct NetworkFrame {  // particle-particle contacts projected on the x-z plane
+  double t = 0.0;
+  std::vector<float> x1, z1, x2, z2, force;  // centres of the two grains (m) and normal force (N)
+};
+
+struct StageTimes {  // s since the gate opened; NaN when not reached
+  double stage2 = NAN, stage3 = NAN, stage4 = NAN;
+};
+
+struct SinkholeResult {
+  std::vector<SinkholeSample> samples;
+  std::vector<GridFrame> frames;       // one per observation
+  double critical_time = NAN;          // T_c, s after the gate opened (NaN: not reached)
+  StageTimes stages;
+  std::size_t initial_particles = 0;
+  double particle_steps = 0.0, stepping_seconds = 0.0;  // of the drainage
+  World final_state;
+  std::vector<NetworkFrame> networks;  // every network_interval
+};
+
+struct DrainOptions {
+  StageProgress progress;
+  std::function<void(const SinkholeSample&)> on_sample;  // after each observation
+  double snapshot_interval = 0.0;                        // s; > 0 calls on_snapshot that often
+  std::function<void(const World&)> on_snapshot;
+};
+
+// Opens the gate of a prepared box (not a column) and drains it with the observers.
+SinkholeResult run_drainage(const SinkholeSpec& spec, World packing, const DrainOptions& options = {});
+
+// Settlement and stage rules (pure functions of the data; tested on their own).
+// The highest node (z of the node, m above the floor) with |x| <= half_width whose vertical
+// displacement is <= -threshold, or 0 when none.
+double displaced_height(const measure::DisplacementGrid& g, double half_width, double threshold);
+StageTimes detect_stages(const std::vector<SinkholeSample>& s, const SinkholeSpec& spec);
+
+}  // namespace demcal::experiments

@@ -1,0 +1,505 @@
+#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/evaluation_log.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/plot.hpp"
+#include "io/snapshot.hpp"
+#include "io/toml_reader.hpp"
+#include "measure/strain.hpp"
+#include "version.hpp"
+
+namespace demcal::experiments {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+void set_spec_field(SinkholeSpec& s, const std::string& name, double value) {
+  for (const auto& [n, f] : sinkhole_fields())
+    if (name == n) {
+      s.*f = value;
+      return;
+    }
+  std::string known;
+  for (const auto& [n, f] : sinkhole_fields()) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw InputError("unknown sinkhole parameter '" + name + "' (known: " + known + ")");
+}
+
+bool is_sinkhole_case(const std::string& text) {
+  try {
+    return toml::parse(text).contains("sinkhole");
+  } catch (const toml::parse_error&) {
+    return false;  // the scene loader reports the syntax error
+  }
+}
+
+SinkholeCase load_sinkhole_case(const std::string& text, const std::string& source) {
+  SinkholeCase c;
+  c.source = source, c.text = text;
+  c.name = fs::path(source).stem().string();
+  const toml::table root = io::parse_toml(text, source);
+  io::Reader top(root, source);
+  const toml::table* st = top.table("sinkhole");
+  if (!st) top.fail("sinkhole", "missing [sinkhole] table");
+  {
+    io::Reader r(*st, source + ", [sinkhole]");
+    for (const auto& [name, field] : sinkhole_fields())
+      if (r.has(name)) c.spec.*field = r.number(name);
+    c.spec.periodic_y = r.boolean("periodic_y", c.spec.periodic_y);
+    c.spec.compaction = r.string("compaction", c.spec.compaction);
+    c.spec.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, (1LL << 62)));
+    c.spec.threads = static_cast<int>(r.integer("threads", 0, 0, 1024));
+    if (r.has("strain_times")) c.spec.strain_times = r.numbers("strain_times");
+    for (double T : c.spec.strain_times)
+      if (!(T > 0)) r.fail("strain_times", "normalised times T = t / T_c must be > 0");
+    r.finish();
+  }
+  if (const toml::table* pt = top.table("packing")) {
+    io::Reader r(*pt, source + ", [packing]");
+    c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
+    c.tolerance = r.number("tolerance", 0.01, 1e-4, 0.5);
+    c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
+    c.algorithm = r.string("algorithm", c.algorithm);
+    c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
+    c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
+    int k = 0;
+    for (const toml::table* p : io::array_of_tables(r, *pt, "parameter")) {
+      io::Reader q(*p, source + ", [[packing.parameter]] " + std::to_string(++k));
+      PackingFitParameter fp;
+      fp.range.name = q.string("name");
+      SinkholeSpec probe;
+      set_spec_field(probe, fp.range.name, 0.0);  // names a field?
+      fp.range.lo = q.number("lo");
+      fp.range.hi = q.number("hi");
+      fp.range.initial = q.number("initial", 0.5 * (fp.range.lo + fp.range.hi));
+      if (!(fp.range.lo < fp.range.hi) || fp.range.initial < fp.range.lo || fp.range.initial > fp.range.hi)
+        q.fail("initial", "need lo < hi and lo <= initial <= hi");
+      if (q.has("also")) {
+        const toml::array* a = p->get_as<toml::array>("also");
+        if (!a) q.fail("also", "expected an array of parameter names");
+        for (const auto& e : *a) {
+          if (!e.is_string()) q.fail("also", "expected an array of parameter names");
+          fp.also.push_back(*e.value<std::string>());
+          set_spec_field(probe, fp.also.back(), 0.0);
+        }
+      }
+      q.finish();
+      c.fit.push_back(fp);
+    }
+    r.finish();
+    if (!std::isnan(c.target_void_ratio) && c.fit.empty())
+      throw InputError(source + ", [packing]: a target_void_ratio needs at least one [[packing.parameter]] to vary");
+  }
+  if (const toml::table* ot = top.table("output")) {
+    io::Reader r(*ot, source + ", [output]");
+    c.directory = r.string("directory", c.directory);
+    r.finish();
+  }
+  top.finish();
+  // validate the spec once now rather than after the first packing
+  SinkholeSpec s = c.spec;
+  for (const auto& p : c.fit) set_spec_field(s, p.range.name, p.range.initial);
+  (void)packing_key(s);
+  return c;
+}
+
+namespace {
+
+std::string duration_text(double s) {
+  char b[64];
+  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 7200) std::snprintf(b, sizeof b, "%.1f min", s / 60);
+  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  return b;
+}
+
+void apply(SinkholeSpec& s, const std::vector<PackingFitParameter>& fit, const std::vector<double>& x) {
+  for (std::size_t k = 0; k < fit.size(); ++k) {
+    set_spec_field(s, fit[k].range.name, x[k]);
+    for (const auto& a : fit[k].also) set_spec_field(s, a, x[k]);
+  }
+}
+
+// Progress of the long stages: one line every 2 s of wall time at most.
+struct Ticker {
+  bool quiet;
+  Clock::time_point last = Clock::now(), start = Clock::now();
+  std::int64_t last_step = 0;
+  template <class F>
+  void maybe(const World& w, F&& line) {
+    if (quiet) return;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last).count();
+    if (since < 2.0) return;
+    const double rate = (w.step - last_step) * static_cast<double>(w.particles.size()) / since;
+    line(rate);
+    std::fflush(stdout);
+    last = now, last_step = w.step;
+  }
+};
+
+void write_flat(io::H5File& f, const std::string& name, const std::vector<GridFrame>& frames, bool front, bool vertical) {
+  std::vector<double> v;
+  for (const GridFrame& g : frames) {
+    const auto& grid = front ? g.front : g.whole;
+    const auto& a = vertical ? grid.w : grid.u;
+    v.insert(v.end(), a.begin(), a.end());
+  }
+  f.write(name, v);
+}
+
+io::FieldMap field_map(const measure::DisplacementGrid& g, const std::vector<double>& values,
+                       const std::vector<unsigned char>& valid, const std::string& title, const std::string& unit,
+                       double scale_values, bool diverging) {
+  io::FieldMap m;
+  m.nx = g.nx, m.nz = g.nz, m.x0 = g.x0, m.z0 = g.z0, m.dx = g.dx, m.dz = g.dz;
+  m.values.resize(values.size());
+  for (std::size_t k = 0; k < values.size(); ++k) m.values[k] = values[k] * scale_values;
+  m.valid = valid, m.title = title, m.unit = unit, m.diverging = diverging;
+  return m;
+}
+
+std::size_t nearest_frame(const std::vector<GridFrame>& frames, double t) {
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < frames.size(); ++k)
+    if (std::fabs(frames[k].t - t) < std::fabs(frames[best].t - t)) best = k;
+  return best;
+}
+
+}  // namespace
+
+int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
+  const fs::path out = o.out_dir.empty() ? fs::path(c.directory) : fs::path(o.out_dir);
+  fs::create_directories(out);
+  auto say = [&](const char* fmt, auto... args) {
+    if (!o.quiet) {
+      std::printf(fmt, args...);
+      std::fflush(stdout);
+    }
+  };
+  const auto t_start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
+  SinkholeSpec spec = c.spec;
+  if (o.threads > 0) spec.threads = o.threads;
+  std::ofstream(out / "config.toml") << c.text;
+  say("demcal run: sinkhole case '%s' (%s)\n  box %.0f x %.1f mm, D_t = %.0f mm, B = %.0f mm, S = %g (grains %.2f-%.2f mm), %s\n",
+      c.name.c_str(), c.source.c_str(), spec.width * 1e3, spec.thickness() * 1e3, spec.soil_height * 1e3,
+      spec.gate_width * 1e3, spec.scale, spec.dmin() * 1e3, spec.dmax() * 1e3,
+      spec.periodic_y ? "periodic across the thickness" : "front and back faces");
+
+  // --- packing fit ---
+  std::ostringstream fit_summary;
+  double fit_seconds = 0.0;
+  int fit_evaluations = 0;
+  if (!std::isnan(c.target_void_ratio)) {
+    const auto t_fit = Clock::now();
+    std::vector<calib::Parameter> params;
+    std::vector<std::string> names;
+    for (const auto& p : c.fit) params.push_back(p.range), names.push_back(p.range.name);
+    io::Hdf5EvaluationLog log((out / "packing_fit.log.h5").string(), names, c.text, o.resume);
+    say("packing fit: target void ratio %.3f +- %.3f by %s over", c.target_void_ratio, c.tolerance, c.algorithm.c_str());
+    for (const auto& p : c.fit) say(" %s in [%g, %g]", p.range.name.c_str(), p.range.lo, p.range.hi);
+    say(", on %s (log %s)\n", c.column_width > 0 ? ("a periodic column " + std::to_string(c.column_width * 1e3).substr(0, 5) + " mm wide").c_str() : "the full box",
+        log.path().c_str());
+    calib::OptimiserSettings os;
+    os.algorithm = c.algorithm;
+    os.max_evaluations = c.max_evaluations;
+    os.xtol_abs = c.xtol;
+    os.stop_when = [&](const calib::Evaluation& e) -> std::string {
+      if (!e.failed && !e.values.empty() && std::fabs(e.values[0] - c.target_void_ratio) <= c.tolerance)
+        return "the void ratio is within tolerance of the target";
+      return "";
+    };
+    auto objective = [&](const std::vector<double>& x) {
+      SinkholeSpec s = spec;
+      apply(s, c.fit, x);
+      PackingReport rep;
+      Ticker tick{o.quiet};
+      const auto t0 = Clock::now();
+      prepare_packing(s, &rep, c.column_width, [&](const std::string& stage, const World& w) {
+        tick.maybe(w, [&](double rate) {
+          std::printf("    [fit packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s\n",
+                      stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6);
+        });
+      });
+      calib::Evaluation e;
+      e.x = x;
+      e.seeds = {s.seed};
+      e.values = {rep.core.void_ratio};
+      e.objective = (rep.core.void_ratio - c.target_void_ratio) * (rep.core.void_ratio - c.target_void_ratio);
+      e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      return e;
+    };
+    const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) {
+      std::string xs;
+      for (std::size_t k = 0; k < names.size(); ++k) xs += names[k] + " = " + std::to_string(p.evaluation->x[k]).substr(0, 6) + " ";
+      say("  fit %d/%d %s-> e = %.4f (target %.3f)%s, %s elapsed\n", p.index, p.max_evaluations, xs.c_str(),
+          p.evaluation->values.empty() ? NAN : p.evaluation->values[0], c.target_void_ratio,
+          p.replayed ? " (from log)" : "", duration_text(p.elapsed_seconds).c_str());
+    });
+    apply(spec, c.fit, r.best_x);
+    fit_evaluations = r.evaluations;
+    fit_seconds = std::chrono::duration<double>(Clock::now() - t_fit).count();
+    const double best_e = c.target_void_ratio + std::copysign(std::sqrt(r.best_objective), 1.0);
+    (void)best_e;
+    double e_best = NAN;
+    for (const auto& ev : log.evaluations())
+      if (ev.x == r.best_x && !ev.values.empty()) e_best = ev.values[0];
+    const bool reached = std::fabs(e_best - c.target_void_ratio) <= c.tolerance;
+    say("packing fit: %s after %d evaluations (%s): ", reached ? "reached" : "NOT reached", r.evaluations,
+        r.stop_reason.c_str());
+    for (std::size_t k = 0; k < names.size(); ++k) say("%s = %.4f ", names[k].c_str(), r.best_x[k]);
+    say("-> column e = %.4f\n", e_best);
+    if (!reached)
+      say("  note: the closest void ratio found, %.4f, misses the target %.3f by more than %.3f; the box is prepared with the closest parameters\n",
+          e_best, c.target_void_ratio, c.tolerance);
+    fit_summary << "fit_reached = " << (reached ? "true" : "false") << "\nfit_evaluations = " << r.evaluations
+                << "\nfit_stop_reason = \"" << r.stop_reason << "\"\nfit_column_void_ratio = " << e_best
+                << "\nfit_wall_s = " << fit_seconds << "\n";
+    for (std::size_t k = 0; k < names.size(); ++k) fit_summary << "fitted_" << names[k] << " = " << r.best_x[k] << "\n";
+  }
+
+  // --- the full box ---
+  const std::string key = packing_key(spec);
+  const fs::path packing_path = out / "packing.h5";
+  World packing;
+  double packing_seconds = 0.0;
+  bool reused = false;
+  if (fs::exists(packing_path)) {
+    io::CheckpointMeta meta;
+    meta.extra = {{"packing_key", ""}, {"packing_wall_s", ""}};
+    World w = io::read_checkpoint(packing_path.string(), &meta);
+    if (meta.extra["packing_key"] == key) {
+      packing = std::move(w);
+      reused = true;
+      packing_seconds = std::stod(meta.extra["packing_wall_s"]);
+      say("packing: re-used %s (same preparation inputs; made in %s)\n", packing_path.string().c_str(),
+          duration_text(packing_seconds).c_str());
+    } else {
+      say("packing: %s was made with other inputs; preparing a new one\n", packing_path.string().c_str());
+    }
+  }
+  if (!reused) {
+    const auto t0 = Clock::now();
+    Ticker tick{o.quiet};
+    say("packing: generating the box in layers of %.0f mm (prep friction %.3f, rolling %.3f, compaction %s)\n",
+        spec.layer_height * 1e3, spec.prep_friction, spec.prep_rolling_friction, spec.compaction.c_str());
+    packing = prepare_packing(spec, nullptr, 0.0, [&](const std::string& stage, const World& w) {
+      tick.maybe(w, [&](double rate) {
+        std::printf("  [packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s, %s elapsed\n",
+                    stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6, duration_text(elapsed()).c_str());
+      });
+    });
+    packing_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    char ws[32];
+    std::snprintf(ws, sizeof ws, "%.3f", packing_seconds);
+    io::write_checkpoint(packing_path.string(), packing, {c.text, {{"packing_key", key}, {"packing_wall_s", ws}}});
+  }
+  const PackingReport pr = measure_packing(spec, packing);
+  say("packing: %zu grains, surface at %.1f mm, void ratio %.4f in the core (%.4f over the whole layer)%s, %s\n",
+      pr.particles, pr.surface_height * 1e3, pr.core.void_ratio, pr.whole.void_ratio,
+      std::isnan(c.target_void_ratio) ? "" : (", target " + std::to_string(c.target_void_ratio).substr(0, 5)).c_str(),
+      duration_text(packing_seconds).c_str());
+
+  // --- drainage ---
+  io::SnapshotWriter snaps((out / "snapshots").string(), true);
+  snaps.write(packing);
+  std::ofstream series(out / "series.csv");
+  series.precision(8);
+  series << "t_s,particles,lost,lost_mass_kg,surface_settlement_mm,z_whole_over_Dt,z_front_over_Dt,surface_centre_mm,"
+            "strong_percent,coordination,mean_force_N,contacts,kinetic_energy_J\n";
+  Ticker tick{o.quiet};
+  double tc_seen = NAN;
+  std::size_t lost_now = 0;
+  DrainOptions dopt;
+  dopt.on_sample = [&](const SinkholeSample& p) {
+    series << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3 << ','
+           << p.z_displaced / spec.soil_height << ',' << p.z_front / spec.soil_height << ',' << p.surface_centre * 1e3 << ','
+           << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force << ',' << p.contacts << ','
+           << p.kinetic_energy << '\n';
+    lost_now = p.lost;
+    if (std::isnan(tc_seen) && p.surface_settlement >= spec.threshold) {
+      tc_seen = p.t;
+      say("  critical stage: the surface above the gate has settled %.2f mm at t = %.4f s after the gate opened\n",
+          spec.threshold * 1e3, p.t);
+    }
+  };
+  const double t_open = packing.time;
+  dopt.progress = [&](const std::string&, const World& w) {
+    tick.maybe(w, [&](double rate) {
+      const double t = w.time - t_open;
+      const double sim_rate = rate / std::max<std::size_t>(1, w.particles.size()) * w.dt;
+      char T[64] = "";
+      if (!std::isnan(tc_seen)) std::snprintf(T, sizeof T, " (T = t/T_c = %.2f)", t / tc_seen);
+      std::printf("  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n", t,
+                  T, w.particles.size(), lost_now, rate / 1e6,
+                  duration_text((spec.max_drain_time - t) / std::max(sim_rate, 1e-12)).c_str(),
+                  duration_text(elapsed()).c_str());
+    });
+  };
+  dopt.snapshot_interval = 0.02;
+  dopt.on_snapshot = [&](const World& w) { snaps.write(w); };
+  say("drain: gate of %.0f mm open at t = 0; observing every %.1f ms (grid %g mm subsets every %g mm), until the channel is open + %.0f ms or %.2f s\n",
+      spec.gate_width * 1e3, spec.observe_interval * 1e3, spec.subset * 1e3, spec.spacing * 1e3, spec.after_open * 1e3,
+      spec.max_drain_time);
+  const auto t_drain = Clock::now();
+  SinkholeResult res = run_drainage(spec, packing, dopt);
+  const double drain_seconds = std::chrono::duration<double>(Clock::now() - t_drain).count();
+  snaps.write(res.final_state);
+  series.close();
+  const double Tc = res.critical_time;
+  const double rate = res.particle_steps / std::max(res.stepping_seconds, 1e-9);
+  say("drain: %.4f s simulated in %s, %.2f M particle-steps/s; %zu grains lost of %zu\n", res.samples.back().t,
+      duration_text(drain_seconds).c_str(), rate / 1e6, res.samples.back().lost, res.initial_particles);
+  say("stages (s after the gate opened): 2 (zone above B/2) %.4f | 3 (surface settles = T_c) %.4f | 4 (open channel) %.4f\n",
+      res.stages.stage2, res.stages.stage3, res.stages.stage4);
+
+  // --- fields ---
+  {
+    io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Create);
+    const auto& g0 = res.frames.front().whole;
+    f.create_group("grid");
+    f.set_attr("grid", "nx", static_cast<std::int64_t>(g0.nx));
+    f.set_attr("grid", "nz", static_cast<std::int64_t>(g0.nz));
+    f.set_attr("grid", "x0_m", g0.x0), f.set_attr("grid", "z0_m", g0.z0);
+    f.set_attr("grid", "dx_m", g0.dx), f.set_attr("grid", "dz_m", g0.dz);
+    f.set_attr("grid", "subset_m", spec.subset);
+    f.set_attr("grid", "layout", std::string("frames x nz x nx, row-major, j = 0 the lowest row; u horizontal, w vertical (m), "
+                                             "displacement since the gate opened, mean over grains whose reference centre lies in the subset"));
+    std::vector<double> t;
+    std::vector<int> vf, vw;
+    for (const auto& fr : res.frames) {
+      t.push_back(fr.t);
+      vf.insert(vf.end(), fr.front.valid.begin(), fr.front.valid.end());
+      vw.insert(vw.end(), fr.whole.valid.begin(), fr.whole.valid.end());
+    }
+    f.write("frames/t_s", t);
+    write_flat(f, "frames/front_u", res.frames, true, false);
+    write_flat(f, "frames/front_w", res.frames, true, true);
+    f.write("frames/front_valid", vf);
+    write_flat(f, "frames/whole_u", res.frames, false, false);
+    write_flat(f, "frames/whole_w", res.frames, false, true);
+    f.write("frames/whole_valid", vw);
+    f.set_attr("frames", "critical_time_s", Tc);
+    if (!std::isnan(Tc))
+      for (double T : spec.strain_times) {
+        const auto& fr = res.frames[nearest_frame(res.frames, T * Tc)];
+        char grp[64];
+        std::snprintf(grp, sizeof grp, "strain/T_%.2f", T);
+        for (int front = 0; front < 2; ++front) {
+          const measure::StrainField sf = measure::strain_field(front ? fr.front : fr.whole);
+          const std::string g = std::string(grp) + (front ? "/front" : "/whole");
+          f.write(g + "/volumetric", sf.volumetric);
+          f.write(g + "/max_shear", sf.max_shear);
+          f.write(g + "/exx", sf.exx), f.write(g + "/ezz", sf.ezz), f.write(g + "/exz", sf.exz);
+          f.write(g + "/valid", std::vector<int>(sf.valid.begin(), sf.valid.end()));
+          f.set_attr(g, "t_s", fr.t);
+        }
+      }
+  }
+
+  // --- pictures ---
+  const std::string tag = c.name;
+  auto png = [&](const std::string& name) { return (out / name).string(); };
+  if (!std::isnan(Tc)) {
+    const auto& fr = res.frames[nearest_frame(res.frames, Tc)];
+    char title[200];
+    for (int front = 0; front < 2; ++front) {
+      const auto& g = front ? fr.front : fr.whole;
+      std::snprintf(title, sizeof title, "%s: vertical displacement at T_c = %.1f ms (%s)", tag.c_str(), fr.t * 1e3,
+                    front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it") : "whole thickness");
+      io::write_field_png(png(front ? "w_front_Tc.png" : "w_whole_Tc.png"),
+                          field_map(g, g.w, g.valid, title, "w (mm)", 1e3, false));
+    }
+    for (double T : spec.strain_times) {
+      const auto& fs_ = res.frames[nearest_frame(res.frames, T * Tc)];
+      const measure::StrainField sf = measure::strain_field(fs_.front);
+      char name[64];
+      std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T, fs_.t * 1e3);
+      std::snprintf(name, sizeof name, "strain_volumetric_T%.2f.png", T);
+      io::write_field_png(png(name), field_map(fs_.front, sf.volumetric, sf.valid, title, "e_v (%)", 100, true));
+      std::snprintf(title, sizeof title, "%s: max shear strain at T = %.2f (t = %.1f ms)", tag.c_str(), T, fs_.t * 1e3);
+      std::snprintf(name, sizeof name, "strain_shear_T%.2f.png", T);
+      io::write_field_png(png(name), field_map(fs_.front, sf.max_shear, sf.valid, title, "gamma (%)", 100, false));
+    }
+  }
+  {
+    io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate", std::isnan(Tc) ? "t (s)" : "T = t / T_c", "z / D_t", {}, {}};
+    io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
+    io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
+    io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
+    io::LinePlot lm{tag + ": mass lost through the gate", "t (s)", "lost mass (g)", {}, {}};
+    io::PlotSeries ls{"lost mass", {}, {}, {}, true, false};
+    for (const auto& p : res.samples) {
+      const double x = std::isnan(Tc) ? p.t : p.t / Tc;
+      zw.x.push_back(x), zw.y.push_back(p.z_displaced / spec.soil_height);
+      zf.x.push_back(x), zf.y.push_back(p.z_front / spec.soil_height);
+      ss.x.push_back(x), ss.y.push_back(100 * p.strong_fraction);
+      ls.x.push_back(p.t), ls.y.push_back(p.lost_mass * 1e3);
+    }
+    z.series = {zw};
+    if (!spec.periodic_y) z.series.push_back(zf);
+    sc.series = {ss}, lm.series = {ls};
+    io::write_png(png("z_over_Dt.png"), z);
+    io::write_png(png("strong_contacts.png"), sc);
+    io::write_png(png("lost_mass.png"), lm);
+  }
+  const double phase_t[3] = {res.stages.stage2, res.stages.stage3, res.stages.stage4};
+  {
+    io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Create);
+    for (int ph = 0; ph < 3; ++ph) {
+      if (std::isnan(phase_t[ph]) || res.networks.empty()) continue;
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < res.networks.size(); ++k)
+        if (std::fabs(res.networks[k].t - phase_t[ph]) < std::fabs(res.networks[best].t - phase_t[ph])) best = k;
+      const NetworkFrame& nf = res.networks[best];
+      io::NetworkPicture np;
+      auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
+      np.x1 = d(nf.x1), np.z1 = d(nf.z1), np.x2 = d(nf.x2), np.z2 = d(nf.z2), np.force = d(nf.force);
+      np.x_lo = -0.5 * spec.width, np.x_hi = 0.5 * spec.width, np.z_lo = 0, np.z_hi = spec.soil_height + spec.dmax();
+      char title[160];
+      std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1, ph + 2, nf.t * 1e3);
+      np.title = title;
+      char name[64];
+      std::snprintf(name, sizeof name, "network_stage%d-%d.png", ph + 1, ph + 2);
+      io::write_network_png(png(name), np);
+      const std::string g = "transition_" + std::to_string(ph + 1) + "-" + std::to_string(ph + 2);
+      f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2), f.write(g + "/z2_m", np.z2);
+      f.write(g + "/normal_force_N", np.force);
+      f.set_attr(g, "t_s", nf.t);
+    }
+  }
+
+  // --- summary ---
+  const auto& last = res.samples.back();
+  std::ofstream sm(out / "summary.toml");
+  sm.precision(6);
+  sm << "# demcal " << DEMCAL_VERSION << ": sinkhole case " << c.name << " (" << c.source << ")\n"
+     << "soil_height_m = " << spec.soil_height << "\ngate_width_m = " << spec.gate_width << "\nscale = " << spec.scale
+     << "\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\nthickness_m = " << spec.thickness()
+     << "\nparticles = " << pr.particles << "\nvoid_ratio_core = " << pr.core.void_ratio
+     << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio << "\nsurface_height_m = " << pr.surface_height;
+  if (!std::isnan(c.target_void_ratio)) sm << "\ntarget_void_ratio = " << c.target_void_ratio;
+  sm << "\nprep_friction = " << spec.prep_friction << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\n"
+     << fit_summary.str() << "critical_time_s = " << Tc << "\nstage2_s = " << res.stages.stage2
+     << "\nstage3_s = " << res.stages.stage3 << "\nstage4_s = " << res.stages.stage4
+     << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost << "\nlost_mass_kg = " << last.lost_mass
+     << "\npacking_wall_s = " << packing_seconds << "\npacking_reused = " << (reused ? "true" : "false")
+     << "\ndrain_wall_s = " << drain_seconds << "\ndrain_particle_steps_per_s = " << rate
+     << "\ntotal_wall_s = " << elapsed() << "\nthreads = " << spec.threads << "\n";
+  sm.close();
+  say("wrote %s: series.csv, fields.h5, networks.h5, snapshots.h5/.xdmf, summary.toml and PNGs; %s in all\n",
+      out.string().c_str(), duration_text(elapsed()).c_str());
+  (void)fit_evaluations;
+  return 0;
+}
+
+}  // namespace demcal::experiments

@@ -1,0 +1,60 @@
+// A sinkhole case file (experiments/sinkhole_trapdoor/*.toml) and `demcal run <case>`:
+//
+//   [sinkhole]   any SinkholeSpec field by name (SI units), plus periodic_y, compaction, seed,
+//                threads, strain_times = [T, ...]
+//   [packing]    target_void_ratio, tolerance (0.01), column_width (m; 0 = fit on the full box),
+//                algorithm ("cobyla"), max_evaluations, xtol
+//   [[packing.parameter]] name (a SinkholeSpec field), lo, hi, initial, also = [field, ...]
+//                (fields set to the same value, e.g. the rolling with the sliding friction)
+//   [output]     directory
+//
+// The run: fit the preparation parameters to the target void ratio (every evaluation in
+// packing_fit.log.h5, replayed by --resume) -> prepare the full box with the fitted values (saved as
+// packing.h5 with its packing_key and re-used when the key matches) -> open the gate and drain ->
+// write series.csv, fields.h5, snapshots.h5/.xdmf, the PNG pictures and summary.toml.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "calib/optimiser.hpp"
+#include "experiments/sinkhole_trapdoor/sinkhole.hpp"
+
+namespace demcal::experiments {
+
+struct PackingFitParameter {
+  calib::Parameter range;
+  std::vector<std::string> also;
+};
+
+struct SinkholeCase {
+  std::string source, text, name;
+  SinkholeSpec spec;
+  double target_void_ratio = NAN;  // NaN: no fit, the spec's preparation values as given
+  double tolerance = 0.01;
+  double column_width = 0.06;
+  std::string algorithm = "cobyla";
+  int max_evaluations = 12;
+  double xtol = 1e-3;
+  std::vector<PackingFitParameter> fit;
+  std::string directory = "out/sinkhole";
+};
+
+// True when the TOML text has a [sinkhole] table (how `demcal run` tells a case from a scene).
+bool is_sinkhole_case(const std::string& text);
+// Parses and validates; InputError naming the file, table, key and value.
+SinkholeCase load_sinkhole_case(const std::string& text, const std::string& source);
+
+struct CaseRunOptions {
+  std::string out_dir;  // overrides [output] directory
+  bool resume = false;
+  bool quiet = false;
+  int threads = 0;      // > 0 overrides [sinkhole] threads
+};
+
+// Runs the case and writes its outputs; returns the process exit status.
+int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
+
+// Sets the named spec field (InputError for an unknown name).
+void set_spec_field(SinkholeSpec& s, const std::string& name, double value);
+
+}  // namespace demcal::experiments

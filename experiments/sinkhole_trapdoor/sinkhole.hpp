@@ -51,7 +51,7 @@ struct SinkholeSpec {
   double prep_friction = 0.4;           // grain-grain sliding friction while settling
   double prep_rolling_friction = 0.3;   // grain-grain rolling friction while settling
   double layer_height = 0.050;          // m, thickness of each placed layer
-  double fill_solid_fraction = 0.64;    // solid inserted per layer / layer volume (> what settles)
+  double fill_solid_fraction = 0.70;    // solid inserted per layer / layer volume (> what settles)
   double insert_solid_fraction = 0.28;  // solid fraction of the random insertion region
   std::string compaction = "none";      // "none" or "plate"
   double compaction_pressure = 5e3;     // Pa on the top plate ("plate")

@@ -204,7 +204,9 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     std::vector<calib::Parameter> params;
     std::vector<std::string> names;
     for (const auto& p : c.fit) params.push_back(p.range), names.push_back(p.range.name);
-    io::Hdf5EvaluationLog log((out / "packing_fit.log.h5").string(), names, c.text, o.resume);
+    const fs::path log_path = out / "packing_fit.log.h5";
+    if (o.resume && !fs::exists(log_path)) say("--resume: no packing-fit log in %s yet; starting the fit\n", out.string().c_str());
+    io::Hdf5EvaluationLog log(log_path.string(), names, c.text, o.resume && fs::exists(log_path));
     say("packing fit: target void ratio %.3f +- %.3f by %s over", c.target_void_ratio, c.tolerance, c.algorithm.c_str());
     for (const auto& p : c.fit) say(" %s in [%g, %g]", p.range.name.c_str(), p.range.lo, p.range.hi);
     say(", on %s (log %s)\n", c.column_width > 0 ? ("a periodic column " + std::to_string(c.column_width * 1e3).substr(0, 5) + " mm wide").c_str() : "the full box",

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Runs the six sinkhole cases one after another (2 cores) and copies what is committed (pictures,
+# tables, terminal output) into results/sinkhole_trapdoor/<case>/. Usage, from the repository root:
+#   bash experiments/sinkhole_trapdoor/make_results.sh [case ...]     (default: all six)
+# The binary is $DEMCAL (default ./build/release/demcal). Outputs in out/sinkhole/<case>/.
+set -euo pipefail
+DEMCAL=${DEMCAL:-./build/release/demcal}
+cases=("$@")
+[ ${#cases[@]} -gt 0 ] || cases=(loose_dt1 dense_dt1 loose_dt2 dense_dt2 loose_dt3 dense_dt3)
+for c in "${cases[@]}"; do
+  cfg=experiments/sinkhole_trapdoor/$c.toml
+  out=out/sinkhole/$c
+  res=results/sinkhole_trapdoor/$c
+  mkdir -p "$out" "$res"
+  echo "== $c: $DEMCAL run $cfg --resume  ($(date -u +%FT%TZ))"
+  # --resume: a fit log or packing left by an interrupted run is replayed / re-used
+  "$DEMCAL" run "$cfg" --resume 2>&1 | tee "$out/terminal.txt"
+  cp "$out"/*.png "$out/summary.toml" "$out/series.csv" "$out/terminal.txt" "$res/"
+  echo "$DEMCAL run $cfg --resume   # via bash experiments/sinkhole_trapdoor/make_results.sh $c, $(date -u +%F), $(nproc) cores" > "$res/COMMAND"
+done

@@ -17,7 +17,9 @@ namespace {
 
 constexpr int kSand = 0, kFace = 1, kBox = 2;  // material indices of the scene
 
-void validate(const SinkholeSpec& s) {
+}  // namespace
+
+void validate_spec(const SinkholeSpec& s) {
   auto need = [](bool ok, const std::string& what) {
     if (!ok) throw InputError("sinkhole: " + what);
   };
@@ -36,9 +38,12 @@ void validate(const SinkholeSpec& s) {
     need(mu >= 0, "friction coefficients must be >= 0");
   need(s.threshold > 0 && s.observe_interval > 0 && s.subset > 0 && s.spacing > 0,
        "threshold, observe_interval, subset and spacing must be > 0");
-  need(s.max_drain_time > 0 && s.after_open >= 0, "max_drain_time must be > 0 and after_open >= 0");
+  need(s.max_drain_time > 0 && s.after_open >= 0 && s.stop_after_tc >= 0,
+       "max_drain_time must be > 0, after_open and stop_after_tc >= 0");
   need(s.void_clearance >= 0, "void_clearance must be >= 0");
 }
+
+namespace {
 
 double top_of(const World& w) {
   double z = 0;
@@ -136,7 +141,8 @@ const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fiel
       {"compaction_speed", &S::compaction_speed}, {"settle_rest_speed", &S::settle_rest_speed},
       {"max_settle_time", &S::max_settle_time}, {"void_clearance", &S::void_clearance},
       {"void_clearance_y", &S::void_clearance_y},
-      {"max_drain_time", &S::max_drain_time}, {"after_open", &S::after_open}, {"threshold", &S::threshold},
+      {"max_drain_time", &S::max_drain_time}, {"after_open", &S::after_open},
+      {"stop_after_tc", &S::stop_after_tc}, {"threshold", &S::threshold},
       {"observe_interval", &S::observe_interval}, {"subset", &S::subset}, {"spacing", &S::spacing},
       {"network_interval", &S::network_interval}, {"front_gap", &S::front_gap}};
   return f;
@@ -150,7 +156,7 @@ std::string packing_key(const SinkholeSpec& s, double column_width) {
   // everything but the drainage and measurement inputs
   for (const auto& [name, field] : sinkhole_fields()) {
     const std::string n = name;
-    if (n == "max_drain_time" || n == "after_open" || n == "threshold" || n == "observe_interval" || n == "subset" ||
+    if (n == "max_drain_time" || n == "after_open" || n == "stop_after_tc" || n == "threshold" || n == "observe_interval" || n == "subset" ||
         n == "spacing" || n == "front_gap" || n == "void_clearance" || n == "void_clearance_y" || n == "network_interval")
       continue;
     k << n << " = " << s.*field << "\n";
@@ -160,7 +166,7 @@ std::string packing_key(const SinkholeSpec& s, double column_width) {
 }
 
 World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width, const StageProgress& progress) {
-  validate(s);
+  validate_spec(s);
   const bool column = column_width > 0;
   if (column && column_width < 6 * s.dmax()) throw InputError("sinkhole: a fit column must be at least 6 largest grains wide");
   const double W = column ? column_width : s.width, t = s.thickness(), H = s.soil_height, dmax = s.dmax();
@@ -299,7 +305,7 @@ StageTimes detect_stages(const std::vector<SinkholeSample>& samples, const Sinkh
 }
 
 SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOptions& opt) {
-  validate(s);
+  validate_spec(s);
   Simulation sim(std::move(packing));
   Settings st = sim.world().settings;
   st.threads = s.threads;
@@ -417,12 +423,15 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     const int pe = std::max(1, static_cast<int>(std::lround(0.01 / sim.time_step())));
     sim.add_observer(pe, [&](const World& ww) { opt.progress("drain", ww); });
   }
-  double open_at = NAN;
+  double open_at = NAN, tc = NAN;
   sim.run_until(
       [&](const World& ww) {
         if (out.samples.empty()) return false;
-        if (std::isnan(open_at) && out.samples.back().surface_centre < 2 * dmax) open_at = ww.time - t0;
-        return !std::isnan(open_at) && ww.time - t0 >= open_at + s.after_open;
+        const double t = ww.time - t0;
+        if (std::isnan(open_at) && out.samples.back().surface_centre < 2 * dmax) open_at = t;
+        if (std::isnan(tc) && out.samples.back().surface_settlement >= s.threshold) tc = out.samples.back().t;
+        if (s.stop_after_tc > 0 && !std::isnan(tc) && t >= s.stop_after_tc * tc) return true;
+        return !std::isnan(open_at) && t >= open_at + s.after_open;
       },
       s.max_drain_time, every);
   sim.clear_observers();

@@ -11,7 +11,7 @@
 //   open gate -> the gate (width B, centred in the floor) opens at t0; grains that fall through it
 //                are removed and counted (lost mass);
 //   drain     -> run until the sinkhole is open (the surface above the gate reaches the floor) plus
-//                `after_open`, or `max_drain_time`.
+//                `after_open`, or T = t / T_c reaches `stop_after_tc`, or `max_drain_time`.
 //
 // Box: width W (300 mm), soil height D_t, slab thickness `thickness_factor` x the largest scaled
 // diameter, front (y = 0, the camera side) and back (y = t) walls of their own material and friction
@@ -65,6 +65,7 @@ struct SinkholeSpec {
   // Drainage and measurements.
   double max_drain_time = 1.5;      // s after the gate opened
   double after_open = 0.05;         // s run on after the channel opened
+  double stop_after_tc = 0.0;       // > 0: also stop at T = t / T_c = this (deep boxes drain for seconds)
   double threshold = 1.2e-3;        // m, settlement that marks the critical stage and z
   double observe_interval = 1e-3;   // s between observations (grids, contacts, time series)
   double subset = 0.010;            // m, PIV subset (gathering window) size
@@ -79,6 +80,9 @@ struct SinkholeSpec {
   double dmax() const { return d_max * scale; }
   double dmin() const { return d_min * scale; }
 };
+
+// Throws InputError naming the first bad value.
+void validate_spec(const SinkholeSpec& spec);
 
 // The numeric inputs by name (the keys of a case's [sinkhole] table and the names a packing fit
 // may vary).

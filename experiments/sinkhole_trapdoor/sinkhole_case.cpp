@@ -70,6 +70,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     c.algorithm = r.string("algorithm", c.algorithm);
     c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
     c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
+    c.initial_step = r.number("initial_step", c.initial_step, 0.0, 10.0);
     int k = 0;
     for (const toml::table* p : io::array_of_tables(r, *pt, "parameter")) {
       io::Reader q(*p, source + ", [[packing.parameter]] " + std::to_string(++k));
@@ -107,7 +108,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
   // validate the spec once now rather than after the first packing
   SinkholeSpec s = c.spec;
   for (const auto& p : c.fit) set_spec_field(s, p.range.name, p.range.initial);
-  (void)packing_key(s);
+  validate_spec(s);
   return c;
 }
 
@@ -211,10 +212,23 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     for (const auto& p : c.fit) say(" %s in [%g, %g]", p.range.name.c_str(), p.range.lo, p.range.hi);
     say(", on %s (log %s)\n", c.column_width > 0 ? ("a periodic column " + std::to_string(c.column_width * 1e3).substr(0, 5) + " mm wide").c_str() : "the full box",
         log.path().c_str());
+    // the packing kept by an earlier (interrupted) fit counts as the best so far
+    double best_fit_objective = INFINITY;
+    if (c.column_width == 0.0 && fs::exists(out / "packing.h5") && !log.evaluations().empty()) {
+      io::CheckpointMeta meta;
+      meta.extra = {{"packing_key", ""}};
+      io::read_checkpoint((out / "packing.h5").string(), &meta);
+      for (const auto& ev : log.evaluations()) {
+        SinkholeSpec s = spec;
+        apply(s, c.fit, ev.x);
+        if (packing_key(s) == meta.extra["packing_key"]) best_fit_objective = std::min(best_fit_objective, ev.objective);
+      }
+    }
     calib::OptimiserSettings os;
     os.algorithm = c.algorithm;
     os.max_evaluations = c.max_evaluations;
     os.xtol_abs = c.xtol;
+    os.initial_step = c.initial_step;
     os.stop_when = [&](const calib::Evaluation& e) -> std::string {
       if (!e.failed && !e.values.empty() && std::fabs(e.values[0] - c.target_void_ratio) <= c.tolerance)
         return "the void ratio is within tolerance of the target";
@@ -226,7 +240,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       PackingReport rep;
       Ticker tick{o.quiet};
       const auto t0 = Clock::now();
-      prepare_packing(s, &rep, c.column_width, [&](const std::string& stage, const World& w) {
+      World w_fit = prepare_packing(s, &rep, c.column_width, [&](const std::string& stage, const World& w) {
         tick.maybe(w, [&](double rate) {
           std::printf("    [fit packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s\n",
                       stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6);
@@ -238,6 +252,13 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       e.values = {rep.core.void_ratio};
       e.objective = (rep.core.void_ratio - c.target_void_ratio) * (rep.core.void_ratio - c.target_void_ratio);
       e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      if (c.column_width == 0.0 && !(e.objective >= best_fit_objective)) {  // keep the best box
+        best_fit_objective = e.objective;
+        char ws[32];
+        std::snprintf(ws, sizeof ws, "%.3f", e.wall_seconds);
+        io::write_checkpoint((out / "packing.h5").string(), w_fit,
+                             {c.text, {{"packing_key", packing_key(s)}, {"packing_wall_s", ws}}});
+      }
       return e;
     };
     const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) {
@@ -259,12 +280,12 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     say("packing fit: %s after %d evaluations (%s): ", reached ? "reached" : "NOT reached", r.evaluations,
         r.stop_reason.c_str());
     for (std::size_t k = 0; k < names.size(); ++k) say("%s = %.4f ", names[k].c_str(), r.best_x[k]);
-    say("-> column e = %.4f\n", e_best);
+    say("-> e = %.4f%s\n", e_best, c.column_width > 0 ? " on the column" : " on the box");
     if (!reached)
       say("  note: the closest void ratio found, %.4f, misses the target %.3f by more than %.3f; the box is prepared with the closest parameters\n",
           e_best, c.target_void_ratio, c.tolerance);
     fit_summary << "fit_reached = " << (reached ? "true" : "false") << "\nfit_evaluations = " << r.evaluations
-                << "\nfit_stop_reason = \"" << r.stop_reason << "\"\nfit_column_void_ratio = " << e_best
+                << "\nfit_stop_reason = \"" << r.stop_reason << "\"\nfit_void_ratio = " << e_best << "\nfit_on = \"" << (c.column_width > 0 ? "column" : "box") << "\""
                 << "\nfit_wall_s = " << fit_seconds << "\n";
     for (std::size_t k = 0; k < names.size(); ++k) fit_summary << "fitted_" << names[k] << " = " << r.best_x[k] << "\n";
   }

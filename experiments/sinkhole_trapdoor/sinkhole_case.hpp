@@ -3,14 +3,18 @@
 //   [sinkhole]   any SinkholeSpec field by name (SI units), plus periodic_y, compaction, seed,
 //                threads, strain_times = [T, ...]
 //   [packing]    target_void_ratio, tolerance (0.01), column_width (m; 0 = fit on the full box),
-//                algorithm ("cobyla"), max_evaluations, xtol
+//                algorithm ("bobyqa"), max_evaluations, xtol, initial_step
 //   [[packing.parameter]] name (a SinkholeSpec field), lo, hi, initial, also = [field, ...]
 //                (fields set to the same value, e.g. the rolling with the sliding friction)
 //   [output]     directory
 //
 // The run: fit the preparation parameters to the target void ratio (every evaluation in
-// packing_fit.log.h5, replayed by --resume) -> prepare the full box with the fitted values (saved as
-// packing.h5 with its packing_key and re-used when the key matches) -> open the gate and drain ->
+// packing_fit.log.h5, replayed by --resume). On the full box (column_width = 0, the default) each
+// evaluation prepares the box itself and the best one so far is kept as packing.h5 with its
+// packing_key: the box that is drained is the one whose void ratio was measured. On a column, the
+// box is prepared afterwards with the fitted values (another realisation) and its void ratio is
+// reported beside the column's. packing.h5 is re-used whenever its key matches -> open the gate
+// and drain ->
 // write series.csv, fields.h5, snapshots.h5/.xdmf, the PNG pictures and summary.toml.
 #pragma once
 #include <string>
@@ -31,10 +35,11 @@ struct SinkholeCase {
   SinkholeSpec spec;
   double target_void_ratio = NAN;  // NaN: no fit, the spec's preparation values as given
   double tolerance = 0.01;
-  double column_width = 0.06;
-  std::string algorithm = "cobyla";
-  int max_evaluations = 12;
+  double column_width = 0.0;
+  std::string algorithm = "bobyqa";
+  int max_evaluations = 8;
   double xtol = 1e-3;
+  double initial_step = 0.0;  // 0: 10 % of each range
   std::vector<PackingFitParameter> fit;
   std::string directory = "out/sinkhole";
 };

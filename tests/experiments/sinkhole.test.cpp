@@ -1,0 +1,149 @@
+// The sinkhole (trapdoor) test on a small box end to end (CI size: 80 mm wide, 30 mm soil, gate
+// 25 mm, about 1,300 grains): the packing fit hits its target void ratio, the gate opens, grains
+// drain and are counted, T_c is found, the stages come in order and the outputs are written. Also
+// the stage rules on hand-made data and the case-file errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+#include "experiments/sinkhole_trapdoor/sinkhole.hpp"
+#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+
+using namespace demcal;
+using namespace demcal::experiments;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kSmallCase = R"(
+[sinkhole]
+width = 0.080
+soil_height = 0.030
+gate_width = 0.025
+periodic_y = true
+layer_height = 0.030
+max_drain_time = 0.25
+after_open = 0.02
+threads = 1
+seed = 5
+
+[packing]
+target_void_ratio = 0.80
+tolerance = 0.01
+initial_step = 0.1
+max_evaluations = 8
+
+[[packing.parameter]]
+name = "prep_friction"
+lo = 0.0
+hi = 0.8
+initial = 0.1
+also = ["prep_rolling_friction"]
+)";
+
+std::vector<std::vector<double>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) r.push_back(std::stod(cell));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
+  const fs::path out = fs::temp_directory_path() / ("demcal_sinkhole_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const SinkholeCase c = load_sinkhole_case(kSmallCase, "small.toml");
+  ASSERT_EQ(run_sinkhole_case(c, {out.string(), false, true, 0}), 0);
+  const toml::table s = toml::parse_file((out / "summary.toml").string());
+  // the fit (on the box itself) reached the target, and the drained box is the one it measured
+  EXPECT_TRUE(s["fit_reached"].value_or(false));
+  EXPECT_NEAR(s["fit_void_ratio"].value_or(0.0), 0.80, 0.01);
+  EXPECT_DOUBLE_EQ(s["void_ratio_core"].value_or(0.0), s["fit_void_ratio"].value_or(1.0));
+  EXPECT_TRUE(s["packing_reused"].value_or(false));
+  const long long n = s["particles"].value_or(0LL);
+  EXPECT_GT(n, 800);
+  // drained and counted; T_c found; stages in order
+  const long long lost = s["lost_particles"].value_or(0LL);
+  EXPECT_GT(lost, 50);
+  const double tc = s["critical_time_s"].value_or(NAN);
+  EXPECT_GT(tc, 0.0);
+  EXPECT_LT(tc, 0.25);
+  EXPECT_LE(s["stage2_s"].value_or(NAN), tc);
+  // the series: grains in the box + grains lost = the packing's count at every observation; the
+  // lost count never decreases; the surface settles by the threshold at T_c
+  const auto rows = read_csv(out / "series.csv");
+  ASSERT_GT(rows.size(), 20u);
+  double prev_lost = 0;
+  for (const auto& r : rows) {
+    EXPECT_EQ(static_cast<long long>(r[1] + r[2]), n);
+    EXPECT_GE(r[2], prev_lost);
+    prev_lost = r[2];
+  }
+  EXPECT_EQ(static_cast<long long>(rows.back()[2]), lost);
+  for (const auto& r : rows) {  // settlement (mm) below the threshold before T_c
+    if (r[0] < tc - 1e-9) {
+      EXPECT_LT(r[4], 1.2);
+    }
+  }
+  for (const char* f : {"w_front_Tc.png", "strain_volumetric_T1.00.png", "z_over_Dt.png", "strong_contacts.png",
+                        "network_stage1-2.png", "fields.h5", "networks.h5", "snapshots.xdmf", "packing.h5"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  // a second start refuses to overwrite the fit log; --resume replays it and re-uses the packing
+  EXPECT_THROW(run_sinkhole_case(c, {out.string(), false, true, 0}), InputError);
+  fs::remove_all(out);
+}
+
+TEST(SinkholeTrapdoor, DisplacedHeightAndStageRules) {
+  measure::DisplacementGrid g = measure::make_displacement_grid(-0.02, 0.005, 0.01, 0.01, 5, 4);
+  for (auto& v : g.valid) v = 1;
+  g.w[g.index(2, 0)] = -5e-3;   // x = 0, z = 5 mm
+  g.w[g.index(2, 2)] = -1.3e-3; // x = 0, z = 25 mm
+  g.w[g.index(4, 3)] = -9e-3;   // x = 20 mm: outside the gate's half width 10 mm
+  EXPECT_DOUBLE_EQ(displaced_height(g, 0.010, 1.2e-3), 0.025);
+  g.valid[g.index(2, 2)] = 0;
+  EXPECT_DOUBLE_EQ(displaced_height(g, 0.010, 1.2e-3), 0.005);
+  EXPECT_DOUBLE_EQ(displaced_height(g, 0.010, 6e-3), 0.0);
+
+  SinkholeSpec s;  // B = 50 mm, threshold 1.2 mm, d_max 3 mm
+  std::vector<SinkholeSample> v(5);
+  for (int k = 0; k < 5; ++k) v[k].t = 0.01 * k, v[k].surface_centre = 0.05;
+  v[2].z_displaced = 0.030;          // above B/2 = 25 mm: stage 2 from t = 0.02
+  v[3].surface_settlement = 1.2e-3;  // stage 3 (T_c) at 0.03
+  v[4].surface_centre = 0.004;       // below 2 d_max: open channel at 0.04
+  const StageTimes st = detect_stages(v, s);
+  EXPECT_DOUBLE_EQ(st.stage2, 0.02);
+  EXPECT_DOUBLE_EQ(st.stage3, 0.03);
+  EXPECT_DOUBLE_EQ(st.stage4, 0.04);
+}
+
+TEST(SinkholeTrapdoor, CaseFileErrorsNameTheKey) {
+  auto msg = [](const std::string& text) {
+    try {
+      load_sinkhole_case(text, "bad.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(msg("[sinkhole]\nsoil_hieght = 0.05\n").find("unknown key 'soil_hieght'"), std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\ncompaction = \"tamping\"\n").find("compaction must be"), std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n").find("needs at least one"), std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n[[packing.parameter]]\nname = \"mu\"\nlo = 0\nhi = 1\n")
+                .find("unknown sinkhole parameter 'mu'"),
+            std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\ngate_width = 0.4\n").find("gate_width must be less"), std::string::npos);
+  EXPECT_TRUE(is_sinkhole_case("[sinkhole]\n"));
+  EXPECT_FALSE(is_sinkhole_case("[simulation]\nseed = 1\n"));
+}

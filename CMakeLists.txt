@@ -82,9 +82,10 @@ add_library(demcal_experiments STATIC
   experiments/lifting_cylinder/aor_evaluator.cpp
   experiments/sinkhole_trapdoor/sinkhole.cpp
   experiments/sinkhole_trapdoor/sinkhole_case.cpp
+  experiments/sinkhole_trapdoor/sinkhole_calibrate.cpp
 )
 target_include_directories(demcal_experiments PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(demcal_experiments PUBLIC demcal_measure demcal_io)
+target_link_libraries(demcal_experiments PUBLIC demcal_measure demcal_io demcal_piv)
 add_dependencies(demcal_experiments demcal_version)
 
 # Objectives: one file per misfit, and their registry.
@@ -143,6 +144,7 @@ add_executable(demcal
   src/app/aor_command.cpp
   src/app/study_command.cpp
   src/app/piv_command.cpp
+  src/app/sinkhole_report_command.cpp
   bench/standard_scene.cpp
 )
 target_include_directories(demcal PRIVATE . src)

@@ -387,6 +387,7 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     out.samples.push_back(p);
     out.frames.push_back(std::move(f));
     if (opt.on_sample) opt.on_sample(p);
+    if (opt.on_observe) opt.on_observe(ww, out.samples.back());
   };
 
   double next_network = 0.0;

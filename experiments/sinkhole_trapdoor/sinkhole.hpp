@@ -155,6 +155,7 @@ struct SinkholeResult {
 struct DrainOptions {
   StageProgress progress;
   std::function<void(const SinkholeSample&)> on_sample;  // after each observation
+  std::function<void(const World&, const SinkholeSample&)> on_observe;  // the state at each observation
   double snapshot_interval = 0.0;                        // s; > 0 calls on_snapshot that often
   std::function<void(const World&)> on_snapshot;
 };

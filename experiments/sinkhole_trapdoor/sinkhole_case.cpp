@@ -15,6 +15,8 @@
 #include "io/snapshot.hpp"
 #include "io/toml_reader.hpp"
 #include "measure/strain.hpp"
+#include "piv/image.hpp"
+#include "piv/render.hpp"
 #include "version.hpp"
 
 namespace demcal::experiments {
@@ -98,6 +100,61 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     r.finish();
     if (!std::isnan(c.target_void_ratio) && c.fit.empty())
       throw InputError(source + ", [packing]: a target_void_ratio needs at least one [[packing.parameter]] to vary");
+  }
+  if (const toml::table* rt = top.table("render")) {
+    io::Reader r(*rt, source + ", [render]");
+    c.render.times = r.numbers("times");
+    for (double t : c.render.times)
+      if (!(t >= 0)) r.fail("times", "times after the gate opened must be >= 0");
+    c.render.px_per_m = r.number("px_per_m", c.render.px_per_m, 100, 1e6);
+    if (r.has("window")) {
+      const auto w = r.numbers("window", 4);
+      c.render.x0 = w[0], c.render.x1 = w[1], c.render.z0 = w[2], c.render.z1 = w[3];
+      if (!(w[1] > w[0] && w[3] > w[2])) r.fail("window", "expected [x0, x1, z0, z1] with x1 > x0 and z1 > z0 (m)");
+    }
+    r.finish();
+  }
+  if (const toml::table* ct = top.table("calibrate")) {
+    io::Reader r(*ct, source + ", [calibrate]");
+    CalibrateSpec& k = c.calibrate;
+    k.present = true;
+    const std::string objective = r.string("objective", "piv_field");
+    if (objective != "piv_field") r.fail("objective", "the sinkhole test calibrates to \"piv_field\" only (got \"" + objective + "\")");
+    const fs::path base = fs::path(source).parent_path();
+    auto rel = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
+    if (!r.has("measured")) r.fail("measured", "missing: the measured field files, one per time");
+    for (const auto& e : *ct->get_as<toml::array>("measured")) {
+      if (!e.is_string()) r.fail("measured", "expected an array of file names");
+      k.measured.push_back(rel(*e.value<std::string>()));
+    }
+    k.times = r.numbers("times");
+    if (k.times.size() != k.measured.size())
+      r.fail("times", std::to_string(k.times.size()) + " times for " + std::to_string(k.measured.size()) + " measured fields");
+    k.x = r.string("x", k.x), k.y = r.string("y", k.y), k.u = r.string("u", k.u), k.v = r.string("v", k.v);
+    k.valid = r.string("valid", k.valid), k.units = r.string("units", k.units);
+    k.y_down = r.boolean("y_down", k.y_down);
+    k.both_components = r.boolean("both_components", k.both_components);
+    k.window = r.number("window", 0.0, 0.0, 1.0);
+    k.packing = rel(r.string("packing"));
+    k.algorithm = r.string("algorithm", k.algorithm);
+    k.max_evaluations = static_cast<int>(r.integer("max_evaluations", k.max_evaluations, 1, 1000));
+    k.xtol = r.number("xtol", k.xtol, 0.0, 1.0);
+    k.initial_step = r.number("initial_step", 0.0, 0.0, 10.0);
+    int n = 0;
+    for (const toml::table* p : io::array_of_tables(r, *ct, "parameter")) {
+      io::Reader q(*p, source + ", [[calibrate.parameter]] " + std::to_string(++n));
+      calib::Parameter cp;
+      cp.name = q.string("name");
+      SinkholeSpec probe;
+      set_spec_field(probe, cp.name, 0.0);
+      cp.lo = q.number("lo"), cp.hi = q.number("hi");
+      cp.initial = q.number("initial", 0.5 * (cp.lo + cp.hi));
+      if (!(cp.lo < cp.hi) || cp.initial < cp.lo || cp.initial > cp.hi) q.fail("initial", "need lo < hi and lo <= initial <= hi");
+      q.finish();
+      k.parameters.push_back(cp);
+    }
+    if (k.parameters.empty()) r.fail("parameter", "no [[calibrate.parameter]] to fit");
+    r.finish();
   }
   if (const toml::table* ot = top.table("output")) {
     io::Reader r(*ot, source + ", [output]");
@@ -332,6 +389,20 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       std::isnan(c.target_void_ratio) ? "" : (", target " + std::to_string(c.target_void_ratio).substr(0, 5)).c_str(),
       duration_text(packing_seconds).c_str());
 
+  if (o.packing_only) {
+    std::ofstream ps(out / "packing_summary.toml");
+    ps.precision(6);
+    ps << "# demcal " << DEMCAL_VERSION << ": packing of sinkhole case " << c.name << " (" << c.source << ")\n"
+       << "case = \"" << c.name << "\"\nperiodic_y = " << (spec.periodic_y ? "true" : "false")
+       << "\ncompaction = \"" << spec.compaction << "\"\nprep_friction = " << spec.prep_friction
+       << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\nparticles = " << pr.particles
+       << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
+       << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
+       << fit_summary.str() << "packing_wall_s = " << packing_seconds << "\n";
+    say("wrote %s (--packing-only: no drainage)\n", (out / "packing_summary.toml").string().c_str());
+    return 0;
+  }
+
   // --- drainage ---
   io::SnapshotWriter snaps((out / "snapshots").string(), true);
   snaps.write(packing);
@@ -368,6 +439,28 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
                   duration_text(elapsed()).c_str());
     });
   };
+  std::size_t next_frame = 0;
+  if (!c.render.times.empty()) {
+    fs::create_directories(out / "frames");
+    dopt.on_observe = [&](const World& w, const SinkholeSample& p) {
+      while (next_frame < c.render.times.size() && p.t >= c.render.times[next_frame] - 0.5 * spec.observe_interval) {
+        piv::RenderView view;
+        view.x0 = std::isnan(c.render.x0) ? -0.5 * spec.width : c.render.x0;
+        view.x1 = std::isnan(c.render.x1) ? 0.5 * spec.width : c.render.x1;
+        view.z0 = std::isnan(c.render.z0) ? 0.0 : c.render.z0;
+        view.z1 = std::isnan(c.render.z1) ? spec.soil_height + spec.dmax() : c.render.z1;
+        view.px_per_m = c.render.px_per_m;
+        char name[64];
+        std::snprintf(name, sizeof name, "frame_%03zu.png", next_frame);
+        piv::save_image_png((out / "frames" / name).string(),
+                            piv::render_front_view(w.particles.x, w.particles.radius, w.particles.id, view));
+        std::ofstream(out / "frames" / "times.csv", next_frame == 0 ? std::ios::trunc : std::ios::app)
+            << (next_frame == 0 ? "frame,t_after_gate_s,x0_m,x1_m,z0_m,z1_m,px_per_m\n" : "") << name << ',' << p.t << ','
+            << view.x0 << ',' << view.x1 << ',' << view.z0 << ',' << view.z1 << ',' << view.px_per_m << '\n';
+        ++next_frame;
+      }
+    };
+  }
   dopt.snapshot_interval = 0.02;
   dopt.on_snapshot = [&](const World& w) { snaps.write(w); };
   say("drain: gate of %.0f mm open at t = 0; observing every %.1f ms (grid %g mm subsets every %g mm), until the channel is open + %.0f ms or %.2f s\n",
@@ -506,6 +599,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   std::ofstream sm(out / "summary.toml");
   sm.precision(6);
   sm << "# demcal " << DEMCAL_VERSION << ": sinkhole case " << c.name << " (" << c.source << ")\n"
+     << "case = \"" << c.name << "\"\ncode_version = \"" << DEMCAL_VERSION << "\"\n"
      << "soil_height_m = " << spec.soil_height << "\ngate_width_m = " << spec.gate_width << "\nscale = " << spec.scale
      << "\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\nthickness_m = " << spec.thickness()
      << "\nparticles = " << pr.particles << "\nvoid_ratio_core = " << pr.core.void_ratio

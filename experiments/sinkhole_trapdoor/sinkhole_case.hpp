@@ -30,6 +30,33 @@ struct PackingFitParameter {
   std::vector<std::string> also;
 };
 
+// [render]: camera frames of the front view (piv/render) at given times after the gate opened, as
+// frames/frame_NNN.png, for demcal's PIV (the twin experiment of the PIV issue).
+struct RenderSpec {
+  std::vector<double> times;   // s after the gate opened (empty: no frames)
+  double px_per_m = 5000;      // 0.2 mm per pixel
+  double x0 = NAN, x1 = NAN, z0 = NAN, z1 = NAN;  // window (m); NaN: the box width, floor to D_t + d_max
+};
+
+// [calibrate]: `demcal calibrate <case>` fits named parameters of the drainage (e.g. the rolling
+// friction) to measured displacement fields (objectives/piv_field) at given times after the gate
+// opened. The packing is read from `packing` (a packing.h5 of `demcal run`), made once with the
+// case's own friction; a candidate's friction acts from the gate opening.
+struct CalibrateSpec {
+  bool present = false;
+  std::vector<std::string> measured;  // one field file per time (CSV / HDF5 / .mat, io/piv_import)
+  std::vector<double> times;          // s after the gate opened
+  std::string x = "x_m", y = "z_m", u = "u_m", v = "w_m", valid = "valid", units = "m";
+  bool y_down = false;
+  bool both_components = false;
+  double window = 0.0;                // m, DEM gathering window (0: the case's subset)
+  std::string packing;                // path of the packing to drain
+  std::string algorithm = "bobyqa";
+  int max_evaluations = 15;
+  double xtol = 1e-3, initial_step = 0.0;
+  std::vector<calib::Parameter> parameters;
+};
+
 struct SinkholeCase {
   std::string source, text, name;
   SinkholeSpec spec;
@@ -42,6 +69,8 @@ struct SinkholeCase {
   double initial_step = 0.0;  // 0: 10 % of each range
   std::vector<PackingFitParameter> fit;
   std::string directory = "out/sinkhole";
+  RenderSpec render;
+  CalibrateSpec calibrate;
 };
 
 // True when the TOML text has a [sinkhole] table (how `demcal run` tells a case from a scene).
@@ -54,10 +83,15 @@ struct CaseRunOptions {
   bool resume = false;
   bool quiet = false;
   int threads = 0;      // > 0 overrides [sinkhole] threads
+  bool packing_only = false;  // stop after the packing (fit and box), with packing_summary.toml
 };
 
 // Runs the case and writes its outputs; returns the process exit status.
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
+
+// `demcal calibrate <case>`: the [calibrate] fit; writes calibrate.log.h5, evaluations.csv,
+// result.toml and misfit.png in the output directory. Returns the exit status.
+int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
 
 // Sets the named spec field (InputError for an unknown name).
 void set_spec_field(SinkholeSpec& s, const std::string& name, double value);

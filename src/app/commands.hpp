@@ -11,6 +11,7 @@ struct RunOptions {
   bool resume = false;
   int threads = 0;
   bool quiet = false;
+  bool packing_only = false;  // sinkhole cases: stop after the packing
 };
 int run_command(const RunOptions& o);
 
@@ -47,5 +48,11 @@ struct PivOptions {
   std::string out_dir;
 };
 int piv_command(const PivOptions& o);
+
+struct SinkholeReportOptions {
+  std::vector<std::string> dirs;  // output directories of `demcal run <case>`
+  std::string out_dir = "out/sinkhole/report";
+};
+int sinkhole_report_command(const SinkholeReportOptions& o);
 
 }  // namespace demcal::app

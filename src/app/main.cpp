@@ -26,6 +26,13 @@ int main(int argc, char** argv) {
   run->add_flag("--resume", ro.resume, "Continue from the checkpoint in the output directory");
   run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("-q,--quiet", ro.quiet, "Print only the summary");
+  run->add_flag("--packing-only", ro.packing_only, "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
+
+  app::SinkholeReportOptions sro;
+  auto* srep = app.add_subcommand("sinkhole-report",
+                                  "Compare sinkhole cases: z/D_t and strong contacts against T, and a table (from `demcal run <case>` outputs)");
+  srep->add_option("dirs", sro.dirs, "Output directories of the cases")->required()->check(CLI::ExistingDirectory);
+  srep->add_option("-o,--out", sro.out_dir, "Where the pictures and cases.md go");
 
   app::BenchOptions bo;
   auto* bench = app.add_subcommand(
@@ -76,6 +83,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return app::run_command(ro);
+    if (*srep) return app::sinkhole_report_command(sro);
     if (*bench) return app::bench_command(bo);
     if (*aor) return app::aor_command(ao);
     if (*cal) return app::calibrate_command(co);

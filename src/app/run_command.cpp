@@ -61,8 +61,9 @@ int run_command(const RunOptions& o) {
     const std::string text = io::read_config_file(o.config);
     if (experiments::is_sinkhole_case(text))
       return experiments::run_sinkhole_case(experiments::load_sinkhole_case(text, o.config),
-                                            {o.out_dir, o.resume, o.quiet, o.threads});
+                                            {o.out_dir, o.resume, o.quiet, o.threads, o.packing_only});
   }
+  if (o.packing_only) throw InputError("--packing-only applies to sinkhole cases (a config with [sinkhole]) only");
   io::Scene scene = o.config.empty()
                         ? io::load_scene_text(io::default_scene_text(), "<embedded default job: experiments/default/trapdoor_small.toml>")
                         : io::load_scene_file(o.config);

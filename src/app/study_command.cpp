@@ -11,6 +11,8 @@
 //   result.toml             fitted values with uncertainty, per stage
 //   evaluations.csv         all evaluations, one row per seed
 // sweep: every point of the grid, the same evaluation; sweep.log.h5, sweep.csv, sweep.png.
+#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "io/toml_reader.hpp"
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -158,6 +160,14 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
 }  // namespace
 
 int calibrate_command(const StudyOptions& opt) {
+  if (!opt.config.empty()) {
+    const std::string text = io::read_config_file(opt.config);
+    if (experiments::is_sinkhole_case(text)) {
+      experiments::CaseRunOptions ro;
+      ro.out_dir = opt.out_dir, ro.resume = opt.resume, ro.quiet = opt.quiet;
+      return experiments::calibrate_sinkhole_case(experiments::load_sinkhole_case(text, opt.config), ro);
+    }
+  }
   const io::StudyConfig c = opt.config.empty() ? io::load_study_text(io::default_study_text(), io::kDefaultStudySource)
                                                : io::load_study_file(opt.config);
   if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");

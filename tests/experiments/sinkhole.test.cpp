@@ -4,6 +4,7 @@
 // the stage rules on hand-made data and the case-file errors.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -100,8 +101,19 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
   for (const char* f : {"w_front_Tc.png", "strain_volumetric_T1.00.png", "z_over_Dt.png", "strong_contacts.png",
                         "network_stage1-2.png", "fields.h5", "networks.h5", "snapshots.xdmf", "packing.h5"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
-  // a second start refuses to overwrite the fit log; --resume replays it and re-uses the packing
+  // the comparison report reads the outputs back
+  const std::string cmd = std::string(DEMCAL_EXE) + " sinkhole-report " + out.string() + " -o " + (out / "report").string() + " > /dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::exists(out / "report" / "cases.md"));
+  EXPECT_TRUE(fs::exists(out / "report" / "z_over_Dt_small.png"));
+  // a second start refuses to overwrite the fit log; --resume replays the fit from its log, re-uses
+  // the packing and drains it again to the same T_c (same binary, same threads: bit for bit)
   EXPECT_THROW(run_sinkhole_case(c, {out.string(), false, true, 0}), InputError);
+  ASSERT_EQ(run_sinkhole_case(c, {out.string(), true, true, 0}), 0);
+  const toml::table s2 = toml::parse_file((out / "summary.toml").string());
+  EXPECT_TRUE(s2["packing_reused"].value_or(false));
+  EXPECT_EQ(s2["critical_time_s"].value_or(0.0), tc);
+  EXPECT_EQ(s2["lost_particles"].value_or(0LL), lost);
   fs::remove_all(out);
 }
 

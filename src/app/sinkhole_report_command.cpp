@@ -1,0 +1,130 @@
+// `demcal sinkhole-report DIR... -o OUT`: the six-case comparison of the sinkhole study from the
+// outputs of `demcal run <case>` (summary.toml + series.csv of each): z/D_t against T = t/T_c per
+// density (the paper's Figs. 10 and 11), the strong-contact percentage against T for all cases
+// (Fig. 16a), lost mass against time, and a Markdown table of void ratios, particle counts, T_c,
+// stage times, wall times and drainage speed.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "io/plot.hpp"
+
+namespace demcal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CaseData {
+  std::string name, dir;
+  toml::table summary;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  double col(std::size_t r, const std::string& c) const {
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k] == c) return rows[r][k];
+    throw InputError(dir + "/series.csv: no column '" + c + "'");
+  }
+  double num(const std::string& k) const {
+    const auto v = summary[k].value<double>();
+    if (!v) throw InputError(dir + "/summary.toml: no number '" + k + "'");
+    return *v;
+  }
+};
+
+CaseData load(const std::string& dir) {
+  CaseData c;
+  c.dir = dir;
+  const fs::path s = fs::path(dir) / "summary.toml", csv = fs::path(dir) / "series.csv";
+  if (!fs::exists(s) || !fs::exists(csv))
+    throw InputError(dir + ": expected summary.toml and series.csv written by `demcal run <case>`");
+  try {
+    c.summary = toml::parse_file(s.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(s.string() + ": " + std::string(e.description()));
+  }
+  c.name = c.summary["case"].value_or(fs::path(dir).filename().string());
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) c.columns.push_back(h);
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) r.push_back(std::stod(cell));
+    if (r.size() == c.columns.size()) c.rows.push_back(std::move(r));
+  }
+  if (c.rows.empty()) throw InputError(csv.string() + ": no rows");
+  return c;
+}
+
+std::string fmt(double v, const char* f) {
+  if (std::isnan(v)) return "not reached";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+}  // namespace
+
+int sinkhole_report_command(const SinkholeReportOptions& o) {
+  std::vector<CaseData> cases;
+  for (const auto& d : o.dirs) cases.push_back(load(d));
+  fs::create_directories(o.out_dir);
+  std::map<std::string, io::LinePlot> zplots;
+  io::LinePlot strong{"Strong contacts (F_n > 2 x mean) against normalised time", "T = t / T_c", "strong contacts (%)", {}, {}};
+  io::LinePlot lost{"Mass lost through the gate", "t (ms)", "lost mass (g)", {}, {}};
+  std::ostringstream md;
+  md << "| case | D_t/B | target e | e core | e whole layer | fit | particles | T_c (ms) | stage 2 (ms) | stage 4 (ms) | "
+        "lost grains | packing+fit wall | drain wall | drain particle-steps/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const CaseData& c : cases) {
+    const double Dt = c.num("soil_height_m"), B = c.num("gate_width_m"), Tc = c.num("critical_time_s");
+    const std::string density = c.name.substr(0, c.name.find('_'));
+    char label[64];
+    std::snprintf(label, sizeof label, "D_t/B = %.0f", Dt / B);
+    auto& zp = zplots[density];
+    zp.title = density + ": height z of the 1.2 mm settlement zone above the gate";
+    zp.xlabel = "T = t / T_c", zp.ylabel = "z / D_t";
+    io::PlotSeries z{label, {}, {}, {}, true, false}, st{c.name, {}, {}, {}, true, false}, lm{c.name, {}, {}, {}, true, false};
+    for (std::size_t r = 0; r < c.rows.size(); ++r) {
+      const double t = c.col(r, "t_s");
+      if (!std::isnan(Tc)) {
+        z.x.push_back(t / Tc), z.y.push_back(c.col(r, "z_whole_over_Dt"));
+        st.x.push_back(t / Tc), st.y.push_back(c.col(r, "strong_percent"));
+      }
+      lm.x.push_back(1e3 * t), lm.y.push_back(1e3 * c.col(r, "lost_mass_kg"));
+    }
+    zp.series.push_back(z), strong.series.push_back(st), lost.series.push_back(lm);
+    const bool fitted = c.summary["fit_reached"].is_boolean();
+    md << "| " << c.name << " | " << fmt(Dt / B, "%.0f") << " | "
+       << (c.summary["target_void_ratio"] ? fmt(c.num("target_void_ratio"), "%.3f") : "-") << " | "
+       << fmt(c.num("void_ratio_core"), "%.3f") << " | " << fmt(c.num("void_ratio_whole_layer"), "%.3f") << " | "
+       << (fitted ? (c.summary["fit_reached"].value_or(false) ? "reached" : "**not reached**") + std::string(", ") +
+                        fmt(c.summary["fit_evaluations"].value_or(0.0), "%.0f") + " evaluations, prep mu = " +
+                        fmt(c.num("prep_friction"), "%.3f")
+                  : "-")
+       << " | " << fmt(c.num("particles"), "%.0f") << " | " << fmt(1e3 * Tc, "%.1f") << " | "
+       << fmt(1e3 * c.num("stage2_s"), "%.1f") << " | " << fmt(1e3 * c.num("stage4_s"), "%.0f") << " | "
+       << fmt(c.num("lost_particles"), "%.0f") << " | "
+       << fmt(((c.summary["fit_wall_s"] ? c.num("fit_wall_s") : 0.0) +
+               (c.summary["packing_reused"].value_or(false) ? 0.0 : c.num("packing_wall_s"))) / 60, "%.1f min") << " | "
+       << fmt(c.num("drain_wall_s") / 60, "%.1f min") << " | " << fmt(c.num("drain_particle_steps_per_s") / 1e6, "%.1f M")
+       << " |\n";
+  }
+  for (auto& [density, p] : zplots) io::write_png((fs::path(o.out_dir) / ("z_over_Dt_" + density + ".png")).string(), p);
+  io::write_png((fs::path(o.out_dir) / "strong_contacts.png").string(), strong);
+  io::write_png((fs::path(o.out_dir) / "lost_mass.png").string(), lost);
+  std::ofstream(fs::path(o.out_dir) / "cases.md") << md.str();
+  std::printf("%s", md.str().c_str());
+  std::printf("wrote %s: cases.md, z_over_Dt_<density>.png, strong_contacts.png, lost_mass.png\n", o.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace demcal::app

@@ -1,0 +1,99 @@
+// The PIV twin experiment at CI size, through the command line: a small sinkhole box with a known
+// rolling friction (0.3) is drained and its front view rendered (demcal run with [render]); demcal
+// piv measures the displacement fields on the frames; demcal calibrate fits mu_r to them from
+// mu_r = 0.05 and must recover the known value. Full-size version: experiments/piv_twin/.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <toml++/toml.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kBox = R"(
+[sinkhole]
+width = 0.060
+soil_height = 0.030
+gate_width = 0.020
+periodic_y = true
+layer_height = 0.030
+friction = 0.4
+rolling_friction = 0.3
+prep_friction = 0.3
+prep_rolling_friction = 0.3
+max_drain_time = 0.031
+threads = 1
+seed = 77
+)";
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+}  // namespace
+
+TEST(PivTwin, CalibrationRecoversTheRollingFrictionOfRenderedImages) {
+  const fs::path d = fs::temp_directory_path() / ("demcal_twin_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string D = d.string();
+  // 1. truth with frames every 10 ms (0.2 mm per pixel: 300 x 165 px)
+  write(d / "truth.toml", std::string(kBox) + R"(
+[render]
+times = [0.0, 0.01, 0.02, 0.03]
+px_per_m = 5000.0
+window = [-0.030, 0.030, 0.0, 0.033]
+[output]
+directory = ")" + D + R"(/truth"
+)");
+  // 2. PIV: origin (x = 0, z = 0) at pixel (150, 165)
+  write(d / "piv.toml", R"(
+[images]
+files = ["truth/frames/frame_000.png", "truth/frames/frame_001.png", "truth/frames/frame_002.png", "truth/frames/frame_003.png"]
+frame_rate = 100.0
+[scale]
+m_per_px = 2e-4
+origin = [150.0, 165.0]
+[roi]
+rect = [22, 30, 278, 144]
+[piv]
+subset = 41
+step = 10
+seed = [40.0, 90.0]
+cc_valid = 0.8
+cc_min = 0.9
+[output]
+directory = ")" + D + R"(/piv"
+)");
+  // 3. calibrate mu_r from 0.05
+  write(d / "calibrate.toml", std::string(kBox) + R"(
+[calibrate]
+measured = ["piv/frame_0001.csv", "piv/frame_0002.csv", "piv/frame_0003.csv"]
+times = [0.01, 0.02, 0.03]
+window = 0.0082
+packing = "truth/packing.h5"
+initial_step = 0.1
+max_evaluations = 10
+xtol = 0.005
+[[calibrate.parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 0.8
+initial = 0.05
+[output]
+directory = ")" + D + R"(/calibrate"
+)");
+  const std::string exe = DEMCAL_EXE;
+  ASSERT_EQ(std::system((exe + " run " + D + "/truth.toml -q > " + D + "/truth.log 2>&1").c_str()), 0);
+  ASSERT_EQ(std::system((exe + " piv " + D + "/piv.toml > " + D + "/piv.log 2>&1").c_str()), 0);
+  ASSERT_EQ(std::system((exe + " calibrate " + D + "/calibrate.toml > " + D + "/calibrate.log 2>&1").c_str()), 0);
+  const toml::table r = toml::parse_file(D + "/calibrate/result.toml");
+  const double mu_r = r["rolling_friction"].value_or(-1.0);
+  std::printf("twin: recovered mu_r = %.4f (truth 0.3) in %lld evaluations, misfit %.4f\n", mu_r,
+              r["evaluations"].value_or(0LL), r["best_misfit"].value_or(NAN));
+  EXPECT_NEAR(mu_r, 0.3, 0.05);
+  EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
+  fs::remove_all(d);
+}

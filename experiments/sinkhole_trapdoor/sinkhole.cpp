@@ -81,12 +81,11 @@ double wall_load(const World& w, int k) {
 
 // Presses a plate down onto the current top until it carries p x (plan area), holds it briefly,
 // then takes it away and lets the layer settle.
-void compact_with_plate(Simulation& sim, const SinkholeSpec& s, double plan_area, double x_half, double t) {
+void compact_with_plate(Simulation& sim, const SinkholeSpec& s, double plan_area, double t) {
   World& w = sim.mutable_world();
   const double top = top_of(w);
   Wall plate = make_plane("compaction plate", {0, 0.5 * t, top + 0.25 * s.dmax()}, {0, 0, -1}, kBox);
   plate.motion = {{0, 0, -s.compaction_speed}, w.time, kNever};
-  (void)x_half;
   const int k = sim.add_wall(plate);
   sim.walls_changed();
   const double target = s.compaction_pressure * plan_area;
@@ -226,7 +225,7 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
     settle(sim, s);
     if (s.compaction == "plate") {
       report_every(sim, progress, "compact " + name);
-      compact_with_plate(sim, s, W * t, 0.5 * W, t);
+      compact_with_plate(sim, s, W * t, t);
     }
   }
   // strike off at the soil height, settle
@@ -340,20 +339,34 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
   w.walls[floor].hole_open_time = w.time;
   sim.walls_changed();
 
-  const double lost0_mass = [&] {
-    double m = 0;
-    for (const auto& r : w.removed) m += r.mass;
-    return m;
-  }();
   const std::size_t lost0 = w.removed.size();
   std::vector<char> inc_front, inc_all;
+  double next_network = 0.0;
+  std::vector<int> slot;
+  auto keep_network = [&](const World& ww, const std::vector<ContactRecord>& contacts) {
+    const double tt = ww.time - t0;
+    if (tt < next_network - 1e-12) return;
+    next_network += s.network_interval;
+    NetworkFrame nf;
+    nf.t = tt;
+    slot.assign(ww.next_id, -1);
+    for (std::size_t i = 0; i < ww.particles.size(); ++i) slot[ww.particles.id[i]] = static_cast<int>(i);
+    for (const ContactRecord& c : contacts) {
+      if (c.id_j < 0) continue;
+      const Vec3& a = ww.particles.x[slot[c.id_i]];
+      const Vec3& b = ww.particles.x[slot[c.id_j]];
+      nf.x1.push_back(static_cast<float>(a.x)), nf.z1.push_back(static_cast<float>(a.z));
+      nf.x2.push_back(static_cast<float>(b.x)), nf.z2.push_back(static_cast<float>(b.z));
+      nf.force.push_back(static_cast<float>(c.normal_force));
+    }
+    out.networks.push_back(std::move(nf));
+  };
   auto observe = [&](const World& ww) {
     SinkholeSample p;
     p.t = ww.time - t0;
     p.particles = ww.particles.size();
     p.lost = ww.removed.size() - lost0;
     for (std::size_t k = lost0; k < ww.removed.size(); ++k) p.lost_mass += ww.removed[k].mass;
-    (void)lost0_mass;
     const Particles& Q = ww.particles;
     inc_front.assign(Q.size(), 0), inc_all.assign(Q.size(), 1);
     double sw = 0;
@@ -377,8 +390,10 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     measure::gather_particle_displacements(f.whole, Q.x_origin, Q.x, inc_all, s.subset);
     p.z_displaced = displaced_height(f.whole, half_gate, s.threshold);
     p.z_front = displaced_height(f.front, half_gate, s.threshold);
+    const std::vector<ContactRecord> contacts = collect_contacts(ww);
+    keep_network(ww, contacts);
     std::vector<double> forces;
-    for (const ContactRecord& c : collect_contacts(ww))
+    for (const ContactRecord& c : contacts)
       if (c.id_j >= 0) forces.push_back(c.normal_force);
     const measure::ContactStats cs = measure::contact_stats(forces, Q.size());
     p.strong_fraction = cs.strong_fraction, p.coordination = cs.coordination, p.mean_force = cs.mean_force;
@@ -390,33 +405,10 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     if (opt.on_observe) opt.on_observe(ww, out.samples.back());
   };
 
-  double next_network = 0.0;
-  auto keep_network = [&](const World& ww) {
-    const double tt = ww.time - t0;
-    if (tt < next_network - 1e-12) return;
-    next_network += s.network_interval;
-    NetworkFrame nf;
-    nf.t = tt;
-    std::vector<int> slot(ww.next_id, -1);
-    for (std::size_t i = 0; i < ww.particles.size(); ++i) slot[ww.particles.id[i]] = static_cast<int>(i);
-    for (const ContactRecord& c : collect_contacts(ww)) {
-      if (c.id_j < 0) continue;
-      const Vec3& a = ww.particles.x[slot[c.id_i]];
-      const Vec3& b = ww.particles.x[slot[c.id_j]];
-      nf.x1.push_back(static_cast<float>(a.x)), nf.z1.push_back(static_cast<float>(a.z));
-      nf.x2.push_back(static_cast<float>(b.x)), nf.z2.push_back(static_cast<float>(b.z));
-      nf.force.push_back(static_cast<float>(c.normal_force));
-    }
-    out.networks.push_back(std::move(nf));
-  };
   sim.clear_observers();
   const int every = std::max(1, static_cast<int>(std::lround(s.observe_interval / sim.time_step())));
   observe(sim.world());
-  keep_network(sim.world());
-  sim.add_observer(every, [&](const World& ww) {
-    observe(ww);
-    keep_network(ww);
-  });
+  sim.add_observer(every, [&](const World& ww) { observe(ww); });
   if (opt.on_snapshot && opt.snapshot_interval > 0)
     sim.add_observer(std::max(1, static_cast<int>(std::lround(opt.snapshot_interval / sim.time_step()))),
                      [&](const World& ww) { opt.on_snapshot(ww); });

@@ -256,7 +256,6 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   // --- packing fit ---
   std::ostringstream fit_summary;
   double fit_seconds = 0.0;
-  int fit_evaluations = 0;
   if (!std::isnan(c.target_void_ratio)) {
     const auto t_fit = Clock::now();
     std::vector<calib::Parameter> params;
@@ -326,10 +325,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
           p.replayed ? " (from log)" : "", duration_text(p.elapsed_seconds).c_str());
     });
     apply(spec, c.fit, r.best_x);
-    fit_evaluations = r.evaluations;
     fit_seconds = std::chrono::duration<double>(Clock::now() - t_fit).count();
-    const double best_e = c.target_void_ratio + std::copysign(std::sqrt(r.best_objective), 1.0);
-    (void)best_e;
     double e_best = NAN;
     for (const auto& ev : log.evaluations())
       if (ev.x == r.best_x && !ev.values.empty()) e_best = ev.values[0];
@@ -615,7 +611,6 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   sm.close();
   say("wrote %s: series.csv, fields.h5, networks.h5, snapshots.h5/.xdmf, summary.toml and PNGs; %s in all\n",
       out.string().c_str(), duration_text(elapsed()).c_str());
-  (void)fit_evaluations;
   return 0;
 }
 

@@ -92,7 +92,7 @@ directory = ")" + D + R"(/calibrate"
   const toml::table r = toml::parse_file(D + "/calibrate/result.toml");
   const double mu_r = r["rolling_friction"].value_or(-1.0);
   std::printf("twin: recovered mu_r = %.4f (truth 0.3) in %lld evaluations, misfit %.4f\n", mu_r,
-              r["evaluations"].value_or(0LL), r["best_misfit"].value_or(NAN));
+              r["evaluations"].value_or(0LL), r["best_misfit"].value_or(-1.0));
   EXPECT_NEAR(mu_r, 0.3, 0.05);
   EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
   fs::remove_all(d);

@@ -78,10 +78,11 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
   // drained and counted; T_c found; stages in order
   const long long lost = s["lost_particles"].value_or(0LL);
   EXPECT_GT(lost, 50);
-  const double tc = s["critical_time_s"].value_or(NAN);
+  const double tc = s["critical_time_s"].value_or(-1.0);
   EXPECT_GT(tc, 0.0);
   EXPECT_LT(tc, 0.25);
-  EXPECT_LE(s["stage2_s"].value_or(NAN), tc);
+  EXPECT_GT(s["stage2_s"].value_or(-1.0), 0.0);
+  EXPECT_LE(s["stage2_s"].value_or(-1.0), tc);
   // the series: grains in the box + grains lost = the packing's count at every observation; the
   // lost count never decreases; the surface settles by the threshold at T_c
   const auto rows = read_csv(out / "series.csv");

@@ -303,9 +303,9 @@ StageTimes detect_stages(const std::vector<SinkholeSample>& samples, const Sinkh
   return st;
 }
 
-SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOptions& opt) {
+SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOptions& opt, const DrainResume* resume) {
   validate_spec(s);
-  Simulation sim(std::move(packing));
+  Simulation sim(resume ? resume->world : std::move(packing));
   Settings st = sim.world().settings;
   st.threads = s.threads;
   sim.set_settings(st);
@@ -317,18 +317,26 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
   if (floor < 0) throw InputError("sinkhole: the packing has no gated floor (a fit column cannot be drained)");
 
   SinkholeResult out;
-  out.initial_particles = w.particles.size();
-  const double t0 = w.time, dmax = s.dmax(), half_gate = 0.5 * s.gate_width;
+  DrainState ds;
+  if (resume) {
+    out = resume->partial;
+    ds = resume->state;
+  } else {
+    out.initial_particles = w.particles.size();
+    ds.t0 = w.time;
+    ds.lost0 = w.removed.size();
+    ds.surface_height = measure_packing(s, w).surface_height;
+    for (std::size_t i = 0; i < w.particles.size(); ++i) w.particles.x_origin[i] = w.particles.x[i];
+  }
+  const double t0 = ds.t0, dmax = s.dmax(), half_gate = 0.5 * s.gate_width;
   const Particles& P = w.particles;
-  // reference state: positions at the gate opening; the front layer and the surface grains above
-  // the gate, by id
-  for (std::size_t i = 0; i < P.size(); ++i) sim.mutable_world().particles.x_origin[i] = P.x[i];
+  // the front layer and the surface grains above the gate, by id, from the positions at the gate
+  // opening (x_origin)
   std::vector<char> front_by_id(w.next_id, 0), surface_by_id(w.next_id, 0);
-  const PackingReport pack = measure_packing(s, w);
   for (std::size_t i = 0; i < P.size(); ++i) {
-    const Vec3& x = P.x[i];
+    const Vec3& x = P.x_origin[i];
     if (!s.periodic_y && x.y - P.radius[i] < s.front_gap * s.dmin()) front_by_id[P.id[i]] = 1;
-    if (std::fabs(x.x) <= half_gate && x.z + P.radius[i] > pack.surface_height - dmax) surface_by_id[P.id[i]] = 1;
+    if (std::fabs(x.x) <= half_gate && x.z + P.radius[i] > ds.surface_height - dmax) surface_by_id[P.id[i]] = 1;
   }
   if (s.periodic_y) front_by_id.assign(front_by_id.size(), 1);  // no face: the whole thickness is seen
   const double W = s.width;
@@ -336,12 +344,13 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
   const int nz = static_cast<int>(std::floor(s.soil_height / s.spacing + 1e-9));
   const double x0 = -0.5 * (nx - 1) * s.spacing, z0 = 0.5 * s.spacing;
 
-  w.walls[floor].hole_open_time = w.time;
-  sim.walls_changed();
-
-  const std::size_t lost0 = w.removed.size();
+  if (!resume) {
+    w.walls[floor].hole_open_time = w.time;
+    sim.walls_changed();
+  }
+  const std::size_t lost0 = ds.lost0;
   std::vector<char> inc_front, inc_all;
-  double next_network = 0.0;
+  double& next_network = ds.next_network;
   std::vector<int> slot;
   auto keep_network = [&](const World& ww, const std::vector<ContactRecord>& contacts) {
     const double tt = ww.time - t0;
@@ -403,11 +412,12 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     out.frames.push_back(std::move(f));
     if (opt.on_sample) opt.on_sample(p);
     if (opt.on_observe) opt.on_observe(ww, out.samples.back());
+    if (opt.on_checkpoint && opt.checkpoint_due && opt.checkpoint_due()) opt.on_checkpoint(ww, out, ds);
   };
 
   sim.clear_observers();
   const int every = std::max(1, static_cast<int>(std::lround(s.observe_interval / sim.time_step())));
-  observe(sim.world());
+  if (!resume) observe(sim.world());
   sim.add_observer(every, [&](const World& ww) { observe(ww); });
   if (opt.on_snapshot && opt.snapshot_interval > 0)
     sim.add_observer(std::max(1, static_cast<int>(std::lround(opt.snapshot_interval / sim.time_step()))),
@@ -417,6 +427,10 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     sim.add_observer(pe, [&](const World& ww) { opt.progress("drain", ww); });
   }
   double open_at = NAN, tc = NAN;
+  for (const SinkholeSample& p : out.samples) {  // a resumed run knows these already
+    if (std::isnan(open_at) && p.surface_centre < 2 * dmax) open_at = p.t;
+    if (std::isnan(tc) && p.surface_settlement >= s.threshold) tc = p.t;
+  }
   sim.run_until(
       [&](const World& ww) {
         if (out.samples.empty()) return false;
@@ -426,7 +440,7 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
         if (s.stop_after_tc > 0 && !std::isnan(tc) && t >= s.stop_after_tc * tc) return true;
         return !std::isnan(open_at) && t >= open_at + s.after_open;
       },
-      s.max_drain_time, every);
+      s.max_drain_time - (sim.world().time - t0), every);
   sim.clear_observers();
   out.stages = detect_stages(out.samples, s);
   out.critical_time = out.stages.stage3;

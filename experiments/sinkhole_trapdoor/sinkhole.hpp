@@ -152,16 +152,35 @@ struct SinkholeResult {
   std::vector<NetworkFrame> networks;  // every network_interval
 };
 
+// What a resumed drainage needs besides the World and the results so far.
+struct DrainState {
+  double t0 = 0.0;              // simulated time the gate opened
+  std::size_t lost0 = 0;        // removal records before the gate opened
+  double surface_height = 0.0;  // m, mean surface at the gate opening (for the surface grains)
+  double next_network = 0.0;    // s after the gate opened: when the next network is kept
+};
+
+struct DrainResume {
+  World world;              // mid-drainage state (x_origin = positions at the gate opening)
+  SinkholeResult partial;   // samples, frames and networks up to the checkpoint
+  DrainState state;
+};
+
 struct DrainOptions {
   StageProgress progress;
   std::function<void(const SinkholeSample&)> on_sample;  // after each observation
   std::function<void(const World&, const SinkholeSample&)> on_observe;  // the state at each observation
+  // After each observation, when checkpoint_due() says so: save the state (see DrainResume).
+  std::function<bool()> checkpoint_due;
+  std::function<void(const World&, const SinkholeResult&, const DrainState&)> on_checkpoint;
   double snapshot_interval = 0.0;                        // s; > 0 calls on_snapshot that often
   std::function<void(const World&)> on_snapshot;
 };
 
-// Opens the gate of a prepared box (not a column) and drains it with the observers.
-SinkholeResult run_drainage(const SinkholeSpec& spec, World packing, const DrainOptions& options = {});
+// Opens the gate of a prepared box (not a column) and drains it with the observers; with `resume`,
+// continues a drainage from its checkpoint instead (bit for bit: same binary and thread count).
+SinkholeResult run_drainage(const SinkholeSpec& spec, World packing, const DrainOptions& options = {},
+                            const DrainResume* resume = nullptr);
 
 // Settlement and stage rules (pure functions of the data; tested on their own).
 // The highest node (z of the node, m above the floor) with |x| <= half_width whose vertical

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -159,6 +161,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
   if (const toml::table* ot = top.table("output")) {
     io::Reader r(*ot, source + ", [output]");
     c.directory = r.string("directory", c.directory);
+    c.checkpoint_interval = r.number("checkpoint_interval", c.checkpoint_interval, 0.0, 1e9);
     r.finish();
   }
   top.finish();
@@ -230,6 +233,116 @@ std::size_t nearest_frame(const std::vector<GridFrame>& frames, double t) {
   for (std::size_t k = 1; k < frames.size(); ++k)
     if (std::fabs(frames[k].t - t) < std::fabs(frames[best].t - t)) best = k;
   return best;
+}
+
+
+// --- drainage checkpoints: the World (io/checkpoint) + the results so far (drain_partial.h5) ---
+
+std::string exact(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+void save_partial(const std::string& path, const SinkholeResult& r) {
+  const std::string tmp = path + ".tmp";
+  {
+    io::H5File f(tmp, io::H5File::Mode::Create);
+    const std::size_t n = r.samples.size();
+    std::vector<double> v(n);
+    auto put = [&](const char* name, auto get) {
+      for (std::size_t k = 0; k < n; ++k) v[k] = get(r.samples[k]);
+      f.write(std::string("samples/") + name, v);
+    };
+    put("t", [](const SinkholeSample& p) { return p.t; });
+    put("particles", [](const SinkholeSample& p) { return double(p.particles); });
+    put("lost", [](const SinkholeSample& p) { return double(p.lost); });
+    put("lost_mass", [](const SinkholeSample& p) { return p.lost_mass; });
+    put("surface_settlement", [](const SinkholeSample& p) { return p.surface_settlement; });
+    put("z_displaced", [](const SinkholeSample& p) { return p.z_displaced; });
+    put("z_front", [](const SinkholeSample& p) { return p.z_front; });
+    put("surface_centre", [](const SinkholeSample& p) { return p.surface_centre; });
+    put("strong_fraction", [](const SinkholeSample& p) { return p.strong_fraction; });
+    put("coordination", [](const SinkholeSample& p) { return p.coordination; });
+    put("mean_force", [](const SinkholeSample& p) { return p.mean_force; });
+    put("contacts", [](const SinkholeSample& p) { return double(p.contacts); });
+    put("kinetic_energy", [](const SinkholeSample& p) { return p.kinetic_energy; });
+    const auto& g = r.frames.front().whole;
+    f.write("frames/geometry", std::vector<double>{double(g.nx), double(g.nz), g.x0, g.z0, g.dx, g.dz});
+    std::vector<double> t, fu, fw, wu, ww;
+    std::vector<int> fv, wv;
+    for (const GridFrame& fr : r.frames) {
+      t.push_back(fr.t);
+      fu.insert(fu.end(), fr.front.u.begin(), fr.front.u.end()), fw.insert(fw.end(), fr.front.w.begin(), fr.front.w.end());
+      wu.insert(wu.end(), fr.whole.u.begin(), fr.whole.u.end()), ww.insert(ww.end(), fr.whole.w.begin(), fr.whole.w.end());
+      fv.insert(fv.end(), fr.front.valid.begin(), fr.front.valid.end());
+      wv.insert(wv.end(), fr.whole.valid.begin(), fr.whole.valid.end());
+    }
+    f.write("frames/t", t), f.write("frames/front_u", fu), f.write("frames/front_w", fw), f.write("frames/front_valid", fv);
+    f.write("frames/whole_u", wu), f.write("frames/whole_w", ww), f.write("frames/whole_valid", wv);
+    std::vector<double> nt, x1, z1, x2, z2, fo;
+    std::vector<std::int64_t> count;
+    for (const NetworkFrame& nf : r.networks) {
+      nt.push_back(nf.t), count.push_back(static_cast<std::int64_t>(nf.force.size()));
+      x1.insert(x1.end(), nf.x1.begin(), nf.x1.end()), z1.insert(z1.end(), nf.z1.begin(), nf.z1.end());
+      x2.insert(x2.end(), nf.x2.begin(), nf.x2.end()), z2.insert(z2.end(), nf.z2.begin(), nf.z2.end());
+      fo.insert(fo.end(), nf.force.begin(), nf.force.end());
+    }
+    f.write("networks/t", nt), f.write("networks/count", count), f.write("networks/x1", x1), f.write("networks/z1", z1);
+    f.write("networks/x2", x2), f.write("networks/z2", z2), f.write("networks/force", fo);
+  }
+  fs::rename(tmp, path);
+}
+
+SinkholeResult load_partial(const std::string& path, std::size_t samples, std::size_t networks, const std::string& front_src,
+                            const std::string& whole_src) {
+  io::H5File f(path, io::H5File::Mode::Read);
+  SinkholeResult r;
+  auto get = [&](const char* name) { return f.read_doubles(std::string("samples/") + name); };
+  const auto t = get("t"), np = get("particles"), lost = get("lost"), lm = get("lost_mass"), ss = get("surface_settlement"),
+             zd = get("z_displaced"), zf = get("z_front"), sc = get("surface_centre"), sf = get("strong_fraction"),
+             co = get("coordination"), mf = get("mean_force"), ct = get("contacts"), ke = get("kinetic_energy");
+  if (t.size() < samples) throw InputError(path + ": holds " + std::to_string(t.size()) + " samples, the checkpoint needs " + std::to_string(samples));
+  for (std::size_t k = 0; k < samples; ++k) {
+    SinkholeSample p;
+    p.t = t[k], p.particles = std::size_t(np[k]), p.lost = std::size_t(lost[k]), p.lost_mass = lm[k];
+    p.surface_settlement = ss[k], p.z_displaced = zd[k], p.z_front = zf[k], p.surface_centre = sc[k];
+    p.strong_fraction = sf[k], p.coordination = co[k], p.mean_force = mf[k], p.contacts = std::size_t(ct[k]);
+    p.kinetic_energy = ke[k];
+    r.samples.push_back(p);
+  }
+  const auto geo = f.read_doubles("frames/geometry");
+  const auto ft = f.read_doubles("frames/t"), fu = f.read_doubles("frames/front_u"), fw = f.read_doubles("frames/front_w");
+  const auto wu = f.read_doubles("frames/whole_u"), ww = f.read_doubles("frames/whole_w");
+  const auto fv = f.read_ints("frames/front_valid"), wv = f.read_ints("frames/whole_valid");
+  const std::size_t nodes = static_cast<std::size_t>(geo[0] * geo[1]);
+  for (std::size_t k = 0; k < samples; ++k) {
+    GridFrame fr;
+    fr.t = ft[k];
+    fr.front = measure::make_displacement_grid(geo[2], geo[3], geo[4], geo[5], int(geo[0]), int(geo[1]));
+    fr.whole = fr.front;
+    fr.front.source = front_src, fr.whole.source = whole_src;
+    for (std::size_t n = 0; n < nodes; ++n) {
+      fr.front.u[n] = fu[k * nodes + n], fr.front.w[n] = fw[k * nodes + n], fr.front.valid[n] = fv[k * nodes + n];
+      fr.whole.u[n] = wu[k * nodes + n], fr.whole.w[n] = ww[k * nodes + n], fr.whole.valid[n] = wv[k * nodes + n];
+    }
+    r.frames.push_back(std::move(fr));
+  }
+  const auto nt = f.read_doubles("networks/t");
+  const auto count = f.read_int64s("networks/count");
+  const auto x1 = f.read_doubles("networks/x1"), z1 = f.read_doubles("networks/z1"), x2 = f.read_doubles("networks/x2"),
+             z2 = f.read_doubles("networks/z2"), fo = f.read_doubles("networks/force");
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < networks && k < nt.size(); ++k) {
+    NetworkFrame nf;
+    nf.t = nt[k];
+    for (std::int64_t m = 0; m < count[k]; ++m, ++at) {
+      nf.x1.push_back(float(x1[at])), nf.z1.push_back(float(z1[at])), nf.x2.push_back(float(x2[at]));
+      nf.z2.push_back(float(z2[at])), nf.force.push_back(float(fo[at]));
+    }
+    r.networks.push_back(std::move(nf));
+  }
+  return r;
 }
 
 }  // namespace
@@ -399,9 +512,32 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     return 0;
   }
 
-  // --- drainage ---
-  io::SnapshotWriter snaps((out / "snapshots").string(), true);
-  snaps.write(packing);
+  // --- drainage (checkpointed; --resume continues a drainage that was interrupted) ---
+  const fs::path dck = out / "drain_checkpoint.h5", dpart = out / "drain_partial.h5";
+  const std::string front_src = "DEM front layer (gap to the front face < " + std::to_string(spec.front_gap) + " d_min)";
+  std::unique_ptr<DrainResume> resume;
+  if (o.resume && fs::exists(dck) && fs::exists(dpart)) {
+    io::CheckpointMeta meta;
+    for (const char* k : {"packing_key", "t0", "lost0", "surface_height", "next_network", "samples", "networks", "initial_particles"})
+      meta.extra[k] = "";
+    World w = io::read_checkpoint(dck.string(), &meta);
+    if (meta.extra["packing_key"] == key) {
+      resume = std::make_unique<DrainResume>();
+      resume->world = std::move(w);
+      resume->state = {std::stod(meta.extra["t0"]), std::stoul(meta.extra["lost0"]), std::stod(meta.extra["surface_height"]),
+                       std::stod(meta.extra["next_network"])};
+      resume->partial = load_partial(dpart.string(), std::stoul(meta.extra["samples"]), std::stoul(meta.extra["networks"]),
+                                     front_src, "DEM whole thickness");
+      resume->partial.initial_particles = std::stoul(meta.extra["initial_particles"]);
+      say("drain: resuming from %s at t = %.4f s after the gate opened (%zu observations kept)\n", dck.string().c_str(),
+          resume->world.time - resume->state.t0, resume->partial.samples.size());
+    } else {
+      say("drain: %s belongs to another packing; draining afresh\n", dck.string().c_str());
+    }
+  }
+  io::SnapshotWriter snaps((out / "snapshots").string(), true, resume != nullptr,
+                           resume ? resume->world.time : std::numeric_limits<double>::infinity());
+  if (!resume) snaps.write(packing);
   std::ofstream series(out / "series.csv");
   series.precision(8);
   series << "t_s,particles,lost,lost_mass_kg,surface_settlement_mm,z_whole_over_Dt,z_front_over_Dt,surface_centre_mm,"
@@ -409,12 +545,39 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   Ticker tick{o.quiet};
   double tc_seen = NAN;
   std::size_t lost_now = 0;
-  DrainOptions dopt;
-  dopt.on_sample = [&](const SinkholeSample& p) {
+  auto write_row = [&](const SinkholeSample& p) {
     series << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3 << ','
            << p.z_displaced / spec.soil_height << ',' << p.z_front / spec.soil_height << ',' << p.surface_centre * 1e3 << ','
            << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force << ',' << p.contacts << ','
            << p.kinetic_energy << '\n';
+  };
+  if (resume)
+    for (const SinkholeSample& p : resume->partial.samples) {
+      write_row(p);
+      if (std::isnan(tc_seen) && p.surface_settlement >= spec.threshold) tc_seen = p.t;
+    }
+  DrainOptions dopt;
+  auto last_ckpt = Clock::now();
+  int checkpoints = 0;
+  dopt.checkpoint_due = [&] {
+    return std::chrono::duration<double>(Clock::now() - last_ckpt).count() >= c.checkpoint_interval;
+  };
+  dopt.on_checkpoint = [&](const World& w, const SinkholeResult& partial, const DrainState& ds) {
+    save_partial(dpart.string(), partial);
+    io::write_checkpoint(dck.string(), w,
+                         {c.text,
+                          {{"packing_key", key}, {"t0", exact(ds.t0)}, {"lost0", std::to_string(ds.lost0)},
+                           {"surface_height", exact(ds.surface_height)}, {"next_network", exact(ds.next_network)},
+                           {"samples", std::to_string(partial.samples.size())},
+                           {"networks", std::to_string(partial.networks.size())},
+                           {"initial_particles", std::to_string(partial.initial_particles)}}});
+    series.flush();
+    last_ckpt = Clock::now();
+    if (o.interrupt_after_checkpoints > 0 && ++checkpoints >= o.interrupt_after_checkpoints)
+      throw SimulationError("interrupted after " + std::to_string(checkpoints) + " drainage checkpoints (as asked)", w.step);
+  };
+  dopt.on_sample = [&](const SinkholeSample& p) {
+    write_row(p);
     lost_now = p.lost;
     if (std::isnan(tc_seen) && p.surface_settlement >= spec.threshold) {
       tc_seen = p.t;
@@ -436,6 +599,10 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     });
   };
   std::size_t next_frame = 0;
+  if (resume)
+    while (next_frame < c.render.times.size() &&
+           resume->partial.samples.back().t >= c.render.times[next_frame] - 0.5 * spec.observe_interval)
+      ++next_frame;
   if (!c.render.times.empty()) {
     fs::create_directories(out / "frames");
     dopt.on_observe = [&](const World& w, const SinkholeSample& p) {
@@ -463,7 +630,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       spec.gate_width * 1e3, spec.observe_interval * 1e3, spec.subset * 1e3, spec.spacing * 1e3, spec.after_open * 1e3,
       spec.max_drain_time);
   const auto t_drain = Clock::now();
-  SinkholeResult res = run_drainage(spec, packing, dopt);
+  SinkholeResult res = run_drainage(spec, packing, dopt, resume.get());
+  fs::remove(dck), fs::remove(dpart);  // done: a later --resume starts from the packing
   const double drain_seconds = std::chrono::duration<double>(Clock::now() - t_drain).count();
   snaps.write(res.final_state);
   series.close();

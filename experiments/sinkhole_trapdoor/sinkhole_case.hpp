@@ -6,7 +6,7 @@
 //                algorithm ("bobyqa"), max_evaluations, xtol, initial_step
 //   [[packing.parameter]] name (a SinkholeSpec field), lo, hi, initial, also = [field, ...]
 //                (fields set to the same value, e.g. the rolling with the sliding friction)
-//   [output]     directory
+//   [output]     directory, checkpoint_interval (wall s between drainage checkpoints, 120)
 //
 // The run: fit the preparation parameters to the target void ratio (every evaluation in
 // packing_fit.log.h5, replayed by --resume). On the full box (column_width = 0, the default) each
@@ -69,6 +69,7 @@ struct SinkholeCase {
   double initial_step = 0.0;  // 0: 10 % of each range
   std::vector<PackingFitParameter> fit;
   std::string directory = "out/sinkhole";
+  double checkpoint_interval = 120.0;  // wall seconds between drainage checkpoints (0: every observation)
   RenderSpec render;
   CalibrateSpec calibrate;
 };
@@ -84,6 +85,7 @@ struct CaseRunOptions {
   bool quiet = false;
   int threads = 0;      // > 0 overrides [sinkhole] threads
   bool packing_only = false;  // stop after the packing (fit and box), with packing_summary.toml
+  int interrupt_after_checkpoints = 0;  // tests: > 0 throws after that many drainage checkpoints
 };
 
 // Runs the case and writes its outputs; returns the process exit status.

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -44,6 +45,9 @@ lo = 0.0
 hi = 0.8
 initial = 0.1
 also = ["prep_rolling_friction"]
+
+[output]
+checkpoint_interval = 0.0   # a drainage checkpoint at every observation (for the interruption below)
 )";
 
 std::vector<std::vector<double>> read_csv(const fs::path& p) {
@@ -115,6 +119,23 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
   EXPECT_TRUE(s2["packing_reused"].value_or(false));
   EXPECT_EQ(s2["critical_time_s"].value_or(0.0), tc);
   EXPECT_EQ(s2["lost_particles"].value_or(0LL), lost);
+  // a drainage interrupted after 40 checkpoints (40 ms) and resumed writes the same series, bit for bit
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string series_whole = text(out / "series.csv");
+  CaseRunOptions interrupted{out.string(), true, true, 0};
+  interrupted.interrupt_after_checkpoints = 40;
+  EXPECT_THROW(run_sinkhole_case(c, interrupted), SimulationError);
+  EXPECT_TRUE(fs::exists(out / "drain_checkpoint.h5"));
+  EXPECT_LT(read_csv(out / "series.csv").size(), rows.size());
+  ASSERT_EQ(run_sinkhole_case(c, {out.string(), true, true, 0}), 0);
+  EXPECT_EQ(text(out / "series.csv"), series_whole);
+  const toml::table s3 = toml::parse_file((out / "summary.toml").string());
+  EXPECT_EQ(s3["critical_time_s"].value_or(0.0), tc);
+  EXPECT_EQ(s3["lost_particles"].value_or(0LL), lost);
+  EXPECT_FALSE(fs::exists(out / "drain_checkpoint.h5"));  // removed once the drainage is complete
   fs::remove_all(out);
 }
 

@@ -630,7 +630,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       spec.gate_width * 1e3, spec.observe_interval * 1e3, spec.subset * 1e3, spec.spacing * 1e3, spec.after_open * 1e3,
       spec.max_drain_time);
   const auto t_drain = Clock::now();
-  SinkholeResult res = run_drainage(spec, packing, dopt, resume.get());
+  SinkholeResult res = run_drainage(spec, resume ? World{} : packing, dopt, resume.get());  // no copy when resuming
   fs::remove(dck), fs::remove(dpart);  // done: a later --resume starts from the packing
   const double drain_seconds = std::chrono::duration<double>(Clock::now() - t_drain).count();
   snaps.write(res.final_state);

@@ -262,6 +262,42 @@ Rgb colour(double t, bool diverging) {
 
 }  // namespace
 
+namespace {
+
+// The frame of an x-z picture: its border, ticks on the bottom and left edges in axis units (the
+// coordinate in m x length_scale) and the axis labels. Shared by the field map and the network.
+struct XzFrame {
+  double L, T, wx, wz, scale;  // frame origin (px), extent (m), px per m
+  double x_lo, z_lo;           // coordinates at the frame's left and bottom edges (m)
+  double length_scale;         // axis units per m
+  std::string unit;
+  int z_ticks;                 // about this many ticks along z
+};
+
+void xz_frame(cairo_t* cr, const XzFrame& f, int H) {
+  auto X = [&](double x) { return f.L + (x - f.x_lo) * f.scale; };
+  auto Z = [&](double z) { return f.T + f.wz * f.scale - (z - f.z_lo) * f.scale; };
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, f.L, f.T, f.wx * f.scale, f.wz * f.scale);
+  cairo_stroke(cr);
+  const double k = f.length_scale, xs = nice_step(f.wx * k, 8), zs = nice_step(f.wz * k, f.z_ticks);
+  for (double v = std::ceil(f.x_lo * k / xs) * xs; v <= (f.x_lo + f.wx) * k + 1e-9; v += xs) {
+    const double px = X(v / k);
+    cairo_move_to(cr, px, f.T + f.wz * f.scale), cairo_line_to(cr, px, f.T + f.wz * f.scale + 5), cairo_stroke(cr);
+    text(cr, px, f.T + f.wz * f.scale + 8, tick_label(v, xs), 13, 0.5, 0.0);
+  }
+  for (double v = std::ceil(f.z_lo * k / zs) * zs; v <= (f.z_lo + f.wz) * k + 1e-9; v += zs) {
+    const double pz = Z(v / k);
+    cairo_move_to(cr, f.L - 5, pz), cairo_line_to(cr, f.L, pz), cairo_stroke(cr);
+    text(cr, f.L - 8, pz, tick_label(v, zs), 13, 1.0, 0.5);
+  }
+  text(cr, f.L + 0.5 * f.wx * f.scale, H - 25, "x (" + f.unit + ")", 14, 0.5, 0.0);
+  text(cr, 18, f.T + 0.5 * f.wz * f.scale, "z (" + f.unit + ")", 14, 0.5, 0.0, true);
+}
+
+}  // namespace
+
 void write_field_png(const std::string& path, const FieldMap& m) {
   const std::size_t n = static_cast<std::size_t>(m.nx) * m.nz;
   if (m.nx < 1 || m.nz < 1 || m.values.size() != n || (!m.valid.empty() && m.valid.size() != n))
@@ -302,24 +338,7 @@ void write_field_png(const std::string& path, const FieldMap& m) {
       cairo_rectangle(cr, X(x), Z(z), m.dx * scale + 0.6, m.dz * scale + 0.6);
       cairo_fill(cr);
     }
-  // frame and axis ticks (in axis units)
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, L, T, wx * scale, wz * scale);
-  cairo_stroke(cr);
-  const double xs = nice_step(wx * m.length_scale, 8), zs = nice_step(wz * m.length_scale, 6);
-  for (double v = std::ceil(left * m.length_scale / xs) * xs; v <= (left + wx) * m.length_scale + 1e-9; v += xs) {
-    const double px = X(v / m.length_scale);
-    cairo_move_to(cr, px, T + wz * scale), cairo_line_to(cr, px, T + wz * scale + 5), cairo_stroke(cr);
-    text(cr, px, T + wz * scale + 8, tick_label(v, xs), 13, 0.5, 0.0);
-  }
-  for (double v = std::ceil(bottom * m.length_scale / zs) * zs; v <= (bottom + wz) * m.length_scale + 1e-9; v += zs) {
-    const double pz = Z(v / m.length_scale);
-    cairo_move_to(cr, L - 5, pz), cairo_line_to(cr, L, pz), cairo_stroke(cr);
-    text(cr, L - 8, pz, tick_label(v, zs), 13, 1.0, 0.5);
-  }
-  text(cr, L + 0.5 * wx * scale, H - 25, "x (" + m.axis_unit + ")", 14, 0.5, 0.0);
-  text(cr, 18, T + 0.5 * wz * scale, "z (" + m.axis_unit + ")", 14, 0.5, 0.0, true);
+  xz_frame(cr, {L, T, wx, wz, scale, left, bottom, m.length_scale, m.axis_unit, 6}, H);
   text(cr, W / 2.0, 15, m.title, 16, 0.5, 0.0);
   // colour bar
   const double bx = L + wx * scale + 30, bh = wz * scale;
@@ -375,21 +394,7 @@ void write_network_png(const std::string& path, const NetworkPicture& p) {
       cairo_line_to(cr, X(p.x2[k]), Z(p.z2[k]));
       cairo_stroke(cr);
     }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, L, T, wx * scale, wz * scale);
-  cairo_stroke(cr);
-  const double xs = nice_step(wx * 1e3, 8), zs = nice_step(wz * 1e3, 5);
-  for (double v = std::ceil(p.x_lo * 1e3 / xs) * xs; v <= p.x_hi * 1e3 + 1e-9; v += xs) {
-    cairo_move_to(cr, X(v / 1e3), T + wz * scale), cairo_line_to(cr, X(v / 1e3), T + wz * scale + 5), cairo_stroke(cr);
-    text(cr, X(v / 1e3), T + wz * scale + 8, tick_label(v, xs), 13, 0.5, 0.0);
-  }
-  for (double v = std::ceil(p.z_lo * 1e3 / zs) * zs; v <= p.z_hi * 1e3 + 1e-9; v += zs) {
-    cairo_move_to(cr, L - 5, Z(v / 1e3)), cairo_line_to(cr, L, Z(v / 1e3)), cairo_stroke(cr);
-    text(cr, L - 8, Z(v / 1e3), tick_label(v, zs), 13, 1.0, 0.5);
-  }
-  text(cr, L + 0.5 * wx * scale, H - 25, "x (mm)", 14, 0.5, 0.0);
-  text(cr, 18, T + 0.5 * wz * scale, "z (mm)", 14, 0.5, 0.0, true);
+  xz_frame(cr, {L, T, wx, wz, scale, p.x_lo, p.z_lo, 1e3, "mm", 5}, H);
   char cap[160];
   std::snprintf(cap, sizeof cap, "  (%zu contacts; red: F > %.0f x mean = %.3g N)", n, p.strong_factor, p.strong_factor * mean);
   text(cr, W / 2.0, 14, p.title + cap, 15, 0.5, 0.0);

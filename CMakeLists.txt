@@ -12,6 +12,7 @@ endif()
 option(DEMCAL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 option(DEMCAL_TESTS "Build the tests" ON)
 option(DEMCAL_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(DEMCAL_MPI "Distribute batches of evaluations (sweep, sensitivity) over MPI ranks, if OpenMPI is found" ON)
 
 add_compile_options(-Wall -Wextra -Wno-unknown-pragmas)
 # sqrt without the errno branch: same results, lets the compiler schedule the square roots freely.
@@ -109,14 +110,30 @@ add_library(demcal_piv STATIC
 )
 target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(demcal_piv PUBLIC demcal_core demcal_measure PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)
-set_source_files_properties(src/piv/correlate.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(src/piv/correlate.cpp src/calib/sensitivity.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
-# Calibration: the only NLopt user.
+# Calibration (the only NLopt user), sensitivity designs (GSL's Sobol sequence) and batches of
+# evaluations (threads, and MPI ranks where OpenMPI is found: the only MPI user).
 add_library(demcal_calib STATIC
   src/calib/optimiser.cpp
+  src/calib/sensitivity.cpp
+  src/calib/batch.cpp
 )
 target_include_directories(demcal_calib PUBLIC src PRIVATE ${NLOPT_INCLUDE_DIR})
-target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY})
+target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY} GSL::gsl PRIVATE Eigen3::Eigen)
+if(DEMCAL_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+if(MPI_C_FOUND)
+  target_link_libraries(demcal_calib PUBLIC MPI::MPI_C)
+  # the C API only (OpenMPI and MPICH otherwise pull in their deprecated C++ bindings)
+  target_compile_definitions(demcal_calib PRIVATE DEMCAL_HAVE_MPI OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  message(STATUS "demcal: MPI batches enabled (${MPI_C_LIBRARY_VERSION_STRING})")
+  set(DEMCAL_HAVE_MPI ON)
+else()
+  message(STATUS "demcal: built without MPI (batches run on the threads of one process)")
+  set(DEMCAL_HAVE_MPI OFF)
+endif()
 
 # I/O: the only HDF5 and TOML user.
 add_library(demcal_io STATIC

@@ -43,6 +43,7 @@ struct Evaluation {
   bool failed = false;
   std::string message;          // why it failed
   double wall_seconds = 0.0;
+  std::int64_t index = -1;        // position in a batch's point list (calib/batch); -1 outside a batch
 };
 
 // Where evaluations are kept (an HDF5 file in io/evaluation_log; in memory in tests).

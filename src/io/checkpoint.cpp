@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <thread>
+
+#include <unistd.h>
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
@@ -62,7 +65,11 @@ Wall wall_from(const std::vector<double>& r, const std::string& name) {
 }  // namespace
 
 void write_checkpoint(const std::string& path, const World& w, const CheckpointMeta& meta) {
-  const std::string tmp = path + ".tmp";
+  // A temporary name of this process and thread: evaluations running side by side (threads or MPI
+  // ranks) may write the same packing at once; each renames its complete file into place.
+  std::ostringstream tmp_name;
+  tmp_name << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
+  const std::string tmp = tmp_name.str();
   {
     H5File f(tmp, H5File::Mode::Create);
     f.set_attr("/", "format", std::string(kFormat));

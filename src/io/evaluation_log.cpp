@@ -53,6 +53,7 @@ Hdf5EvaluationLog::Hdf5EvaluationLog(std::string path, std::vector<std::string> 
     e.failed = f.attr_int64(g, "failed") != 0;
     e.message = f.attr_string(g, "message");
     e.wall_seconds = f.attr_double(g, "wall_seconds");
+    if (f.exists(g + "/index")) e.index = f.read_int64s(g + "/index").at(0);
     records_.push_back(e);
   }
 }
@@ -81,6 +82,7 @@ void Hdf5EvaluationLog::save() const {
       f.set_attr(g, "failed", static_cast<std::int64_t>(e.failed));
       f.set_attr(g, "message", e.message);
       f.set_attr(g, "wall_seconds", e.wall_seconds);
+      if (e.index >= 0) f.write(g + "/index", std::vector<std::int64_t>{e.index});
       // the mean over the seeds and its standard error s / sqrt(K) (0 for one seed), for readers
       const SampleStats st = sample_stats(e.values);
       f.set_attr(g, "values_mean", st.mean);

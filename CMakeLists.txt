@@ -160,6 +160,8 @@ add_executable(demcal
   src/app/bench_command.cpp
   src/app/aor_command.cpp
   src/app/study_command.cpp
+  src/app/batch_study.cpp
+  src/app/sensitivity_command.cpp
   src/app/piv_command.cpp
   src/app/sinkhole_report_command.cpp
   bench/standard_scene.cpp
@@ -181,6 +183,9 @@ if(DEMCAL_TESTS)
   target_include_directories(demcal_tests PRIVATE ${OpenCV_INCLUDE_DIRS})  # tests write images in other formats
   target_link_libraries(demcal_tests PRIVATE ${OpenCV_LIBS})
   add_dependencies(demcal_tests demcal)
+  if(DEMCAL_HAVE_MPI)
+    target_compile_definitions(demcal_tests PRIVATE DEMCAL_TESTS_HAVE_MPI=1 DEMCAL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   include(GoogleTest)
   # ctest runs one test per core (-j nproc). The test presets (CMakePresets.json) give each test one
   # OpenMP thread by default (OMP_NUM_THREADS=1) and passive waiting, so that a test that asks for two

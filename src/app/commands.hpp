@@ -42,6 +42,7 @@ struct StudyOptions {
 };
 int calibrate_command(const StudyOptions& o);
 int sweep_command(const StudyOptions& o);
+int sensitivity_command(const StudyOptions& o);
 
 struct PivOptions {
   std::string config;

@@ -6,10 +6,13 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "calib/batch.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_main(int argc, char** argv) {
   using namespace demcal;
   CLI::App app{
       "demcal " DEMCAL_VERSION " - DEM calibration for granular soils.\n"
@@ -67,6 +70,13 @@ int main(int argc, char** argv) {
   sweep->add_option("-o,--out", so.out_dir, "Output directory (default: [output].directory of the config)");
   sweep->add_flag("--resume", so.resume, "Continue from sweep.log.h5 in the output directory");
   sweep->add_flag("-q,--quiet", so.quiet, "No progress lines within an evaluation");
+  app::StudyOptions seo;
+  auto* sens = app.add_subcommand(
+      "sensitivity", "Which parameters matter: Morris elementary effects and Sobol indices of the angle of repose");
+  sens->add_option("config", seo.config, "Study TOML file with a [sensitivity] table (experiments/sensitivity/)")
+      ->required()->check(CLI::ExistingFile);
+  sens->add_option("-o,--out", seo.out_dir, "Output directory (default: [output].directory of the config)");
+  sens->add_flag("--resume", seo.resume, "Continue from sensitivity.log.h5 in the output directory");
 
   app::PivOptions po;
   auto* pivc = app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
@@ -82,12 +92,17 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
+    const auto& group = calib::process_group();
+    if (group.size > 1 && !*sweep && !*sens)
+      throw InputError("under mpirun only `demcal sweep` and `demcal sensitivity` distribute their evaluations over "
+                       "ranks; run this command as one process");
     if (*run) return app::run_command(ro);
     if (*srep) return app::sinkhole_report_command(sro);
     if (*bench) return app::bench_command(bo);
     if (*aor) return app::aor_command(ao);
     if (*cal) return app::calibrate_command(co);
     if (*sweep) return app::sweep_command(so);
+    if (*sens) return app::sensitivity_command(seo);
     if (*pivc) return app::piv_command(po);
     if (*models) {
       for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
@@ -95,10 +110,24 @@ int main(int argc, char** argv) {
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "demcal: input error: %s\n", e.what());
+    calib::ProcessGroupScope::abort(2);  // the other ranks would wait for this one
     return 2;
   } catch (const SimulationError& e) {
     std::fprintf(stderr, "demcal: simulation stopped: %s\n", e.what());
+    calib::ProcessGroupScope::abort(3);
     return 3;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    demcal::calib::ProcessGroupScope mpi(argc, argv);
+    return run_main(argc, argv);
+  } catch (const demcal::InputError& e) {
+    std::fprintf(stderr, "demcal: input error: %s\n", e.what());
+    return 2;
+  }
 }

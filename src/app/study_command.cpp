@@ -24,6 +24,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "app/batch_study.hpp"
 #include "app/commands.hpp"
 #include "calib/optimiser.hpp"
 #include "core/error.hpp"
@@ -44,22 +45,8 @@ using experiments::LiftingCylinderSpec;
 
 namespace {
 
-std::string hms(double s) {
-  char b[32];
-  if (s < 0 || !std::isfinite(s)) return "?";
-  const int t = static_cast<int>(std::lround(s));
-  if (t >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", t / 3600, (t / 60) % 60);
-  else std::snprintf(b, sizeof b, "%dm%02ds", t / 60, t % 60);
-  return b;
-}
-
-std::string values_text(const std::vector<std::string>& names, const std::vector<double>& x) {
-  std::ostringstream s;
-  for (std::size_t k = 0; k < names.size(); ++k) s << (k ? " " : "") << names[k] << "=" << x[k];
-  return s.str();
-}
-
-// Shared by calibrate and sweep: the evaluator, the pile store and the heartbeat lines.
+// The evaluator of a sequential calibration (a candidate's seeds side by side), the pile store and
+// the heartbeat lines.
 class Study {
  public:
   Study(const io::StudyConfig& c, const std::string& out, bool quiet) : quiet_(quiet) {
@@ -364,14 +351,14 @@ int sweep_command(const StudyOptions& opt) {
   const io::StudyConfig c = io::load_study_file(opt.config);
   if (c.sweep_axes.empty()) throw InputError(opt.config + ": no [sweep] with [[sweep.axis]] tables");
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
+  const bool root = calib::process_group().is_root();
   fs::create_directories(out);
-  Study study(c, out, opt.quiet);
   LiftingCylinderSpec base = c.test;
   for (const auto& [k, v] : c.sweep_set) io::set_test_field(base, k, v);
   std::vector<std::string> names;
   std::size_t n = 1;
   for (const auto& a : c.sweep_axes) names.push_back(a.parameter), n *= a.values.size();
-  std::vector<std::vector<double>> points;
+  std::vector<calib::BatchPoint> points;
   for (std::size_t i = 0; i < n; ++i) {  // the last axis varies fastest
     std::vector<double> x(names.size());
     std::size_t r = i;
@@ -379,49 +366,21 @@ int sweep_command(const StudyOptions& opt) {
       x[k] = c.sweep_axes[k].values[r % c.sweep_axes[k].values.size()];
       r /= c.sweep_axes[k].values.size();
     }
-    points.push_back(x);
+    points.push_back({i, x});
   }
-  std::printf("demcal %s sweep %s -> %s: %zu points x %zu seeds (%d at a time x %d thread(s)), estimator %s\n",
-              DEMCAL_VERSION, opt.config.c_str(), out.c_str(), n, c.seeds.size(), study.evaluator().concurrent_runs(),
-              c.threads_per_run, c.estimator.c_str());
-  io::Hdf5EvaluationLog log(out + "/sweep.log.h5", names, c.text, opt.resume);
-  std::vector<calib::Evaluation> done(log.evaluations().begin(), log.evaluations().end());
-  const auto t0 = std::chrono::steady_clock::now();
-  double new_seconds = 0;
-  int new_count = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const calib::Evaluation* have = nullptr;
-    for (const auto& e : done)
-      if (e.x == points[i]) have = &e;
-    calib::Evaluation e;
-    if (have) {
-      e = *have;
-    } else {
-      LiftingCylinderSpec s = base;
-      for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(s, names[k], points[i][k]);
-      const auto t = std::chrono::steady_clock::now();
-      try {
-        e = study.evaluate(s, out + "/piles/point" + std::to_string(i + 1), 0.0, false);
-      } catch (const SimulationError& err) {
-        e = calib::Evaluation{};
-        e.failed = true;
-        e.message = err.what();
-      }
-      e.x = points[i];
-      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-      log.append(e);
-      done.push_back(e);
-      new_seconds += e.wall_seconds, ++new_count;
-    }
-    const SampleStats m = sample_stats(e.values);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  [%zu/%zu]%s %s  ", i + 1, n, have ? " (from log)" : "", values_text(names, points[i]).c_str());
-    if (e.failed) std::printf("FAILED: %s", e.message.c_str());
-    else std::printf("AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.standard_error, m.sd);
-    std::printf("  elapsed %s  ETA %s\n", hms(elapsed).c_str(),
-                hms(new_count ? (n - i - 1) * new_seconds / new_count : NAN).c_str());
-    std::fflush(stdout);
-  }
+  if (root)
+    std::printf("demcal %s sweep %s -> %s: %zu points x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
+                opt.config.c_str(), out.c_str(), n, c.seeds.size(), batch_layout(c).c_str(), c.estimator.c_str());
+  const LoggedBatch run = run_logged_batch(
+      points, names, c, out + "/sweep.log.h5", opt.resume, aor_point_evaluator(c, base, names, out, true),
+      [](const calib::Evaluation& e) {
+        const SampleStats m = sample_stats(e.values);
+        char b[96];
+        std::snprintf(b, sizeof b, "AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.standard_error, m.sd);
+        return std::string(b);
+      });
+  if (!root) return 0;
+  const std::vector<calib::Evaluation>& done = run.by_index;
   // CSV (one row per point) and the plot: AoR against the first axis, one series per value of the others
   std::ofstream csv(out + "/sweep.csv");
   for (const auto& nm : names) csv << nm << ",";
@@ -430,21 +389,19 @@ int sweep_command(const StudyOptions& opt) {
   csv << ",failed,wall_seconds\n";
   std::map<std::vector<double>, io::PlotSeries> series;
   for (std::size_t i = 0; i < n; ++i) {
-    const calib::Evaluation* e = nullptr;
-    for (const auto& d : done)
-      if (d.x == points[i]) e = &d;
+    const calib::Evaluation* e = &done[i];
     const SampleStats m = sample_stats(e->values);
-    for (double x : points[i]) csv << x << ",";
+    for (double x : points[i].x) csv << x << ",";
     csv << m.mean << "," << m.standard_error << "," << m.sd << "," << e->values.size();
     for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << "," << (k < e->values.size() ? e->values[k] : NAN);
     csv << "," << e->failed << "," << e->wall_seconds << "\n";
-    std::vector<double> rest(points[i].begin() + 1, points[i].end());
+    std::vector<double> rest(points[i].x.begin() + 1, points[i].x.end());
     io::PlotSeries& s = series[rest];
     if (s.label.empty() && !rest.empty()) {
       std::vector<std::string> rn(names.begin() + 1, names.end());
       s.label = values_text(rn, rest);
     }
-    s.x.push_back(points[i][0]);
+    s.x.push_back(points[i].x[0]);
     s.y.push_back(e->failed ? NAN : m.mean);
     s.yerr.push_back(m.standard_error);
   }
@@ -455,9 +412,8 @@ int sweep_command(const StudyOptions& opt) {
   p.ylabel = "AoR (deg, mean +- s.e. over " + std::to_string(c.seeds.size()) + " seeds)";
   for (auto& [k, s] : series) p.series.push_back(s);
   io::write_png(out + "/sweep.png", p);
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("wrote %s/sweep.csv and sweep.png; %d new evaluations in %s (packings re-used %d times)\n", out.c_str(),
-              new_count, hms(total).c_str(), study.packings_reused());
+  std::printf("wrote %s/sweep.csv and sweep.png; %d new evaluations in %s\n", out.c_str(), run.new_count,
+              hms(run.seconds).c_str());
   return 0;
 }
 

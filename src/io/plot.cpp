@@ -184,6 +184,78 @@ void write_png(const std::string& path, const LinePlot& p) {
   save(surf, path);
 }
 
+void write_bar_png(const std::string& path, const BarChart& p) {
+  if (p.categories.empty()) throw InputError("bar chart " + path + ": no categories");
+  double y0 = 0, y1 = 0;
+  for (const auto& s : p.series)
+    for (std::size_t i = 0; i < s.value.size(); ++i) {
+      for (double v : {s.value[i], i < s.lo.size() ? s.lo[i] : NAN, i < s.hi.size() ? s.hi[i] : NAN})
+        if (std::isfinite(v)) y0 = std::min(y0, v), y1 = std::max(y1, v);
+    }
+  if (y1 - y0 < 1e-12) y1 = y0 + 1;
+  const double ys = nice_step(y1 - y0, 6);
+  y0 = std::floor(y0 / ys - 1e-9) * ys, y1 = std::ceil(y1 / ys + 0.15) * ys;
+
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, p.width, p.height);
+  cairo_t* cr = cairo_create(surf);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  const double L = 90, R = p.width - 30, T = 50, B = p.height - 70;
+  auto Y = [&](double v) { return B - (v - y0) / (y1 - y0) * (B - T); };
+  cairo_set_line_width(cr, 1);
+  for (double v = y0; v <= y1 + 1e-9 * ys; v += ys) {
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_move_to(cr, L, Y(v)), cairo_line_to(cr, R, Y(v)), cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, L - 8, Y(v), tick_label(v, ys), 14, 1.0, 0.5);
+  }
+  const double gw = (R - L) / static_cast<double>(p.categories.size());
+  const double bw = 0.8 * gw / static_cast<double>(std::max<std::size_t>(1, p.series.size()));
+  for (std::size_t c = 0; c < p.categories.size(); ++c) {
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, L + (c + 0.5) * gw, B + 8, p.categories[c], 15, 0.5, 0.0);
+    for (std::size_t k = 0; k < p.series.size(); ++k) {
+      const auto& s = p.series[k];
+      if (c >= s.value.size() || !std::isfinite(s.value[c])) continue;
+      const Rgb col = kPalette[k % 6];
+      const double x = L + c * gw + 0.1 * gw + k * bw;
+      cairo_set_source_rgb(cr, col.r, col.g, col.b);
+      const double a = Y(std::max(0.0, s.value[c])), b = Y(std::min(0.0, s.value[c]));
+      cairo_rectangle(cr, x + 0.08 * bw, a, 0.84 * bw, std::max(1.0, b - a));
+      cairo_fill(cr);
+      if (c < s.lo.size() && c < s.hi.size() && std::isfinite(s.lo[c]) && std::isfinite(s.hi[c])) {
+        const double xm = x + 0.5 * bw;
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_line_width(cr, 1.5);
+        cairo_move_to(cr, xm, Y(s.lo[c])), cairo_line_to(cr, xm, Y(s.hi[c]));
+        cairo_move_to(cr, xm - 5, Y(s.lo[c])), cairo_line_to(cr, xm + 5, Y(s.lo[c]));
+        cairo_move_to(cr, xm - 5, Y(s.hi[c])), cairo_line_to(cr, xm + 5, Y(s.hi[c]));
+        cairo_stroke(cr);
+      }
+    }
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_move_to(cr, L, Y(0)), cairo_line_to(cr, R, Y(0)), cairo_stroke(cr);
+  cairo_rectangle(cr, L, T, R - L, B - T);
+  cairo_stroke(cr);
+  text(cr, 0.5 * (L + R), 15, p.title, 18, 0.5, 0.0);
+  text(cr, 22, 0.5 * (T + B), p.ylabel, 16, 0.5, 0.0, true);
+  double ly = T + 12;
+  for (std::size_t k = 0; k < p.series.size(); ++k) {
+    const Rgb col = kPalette[k % 6];
+    cairo_set_source_rgb(cr, col.r, col.g, col.b);
+    cairo_rectangle(cr, R - 260, ly - 5, 18, 10);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, R - 236, ly, p.series[k].label, 14, 0.0, 0.5);
+    ly += 20;
+  }
+  cairo_destroy(cr);
+  save(surf, path);
+}
+
 void write_pile_side_png(const std::string& path, const measure::PileParticles& pile, const Vec3& c,
                          double view_angle, const std::vector<measure::FlankLine>& flanks, const std::string& caption) {
   if (pile.x.empty()) throw InputError("pile picture " + path + ": no particles");

@@ -31,6 +31,21 @@ struct LinePlot {
 // Throws IoError (naming the path) if the PNG cannot be written.
 void write_png(const std::string& path, const LinePlot& plot);
 
+// Grouped bars (sensitivity indices): one group per category (a parameter), one bar per series in
+// each group, with an optional interval per bar (drawn as a whisker from lo to hi).
+struct BarSeries {
+  std::string label;
+  std::vector<double> value;       // one per category (NaN: no bar)
+  std::vector<double> lo, hi;      // empty or one per category
+};
+struct BarChart {
+  std::string title, ylabel;
+  std::vector<std::string> categories;
+  std::vector<BarSeries> series;
+  int width = 900, height = 560;
+};
+void write_bar_png(const std::string& path, const BarChart& chart);
+
 // A scalar field on a regular x-z grid as a colour map with a colour bar (Fig. 6 / 8 of the
 // paper): sequential colours, or a diverging blue-white-red map centred on zero for signed fields.
 struct FieldMap {

@@ -16,6 +16,12 @@
 //                   Without [[stage]], one stage fits every [[parameter]] to [calibration].target_aor.
 //   [sweep]         set = { ... }; [[sweep.axis]] parameter, values = [...]: the grid of all
 //                   combinations of the axes' values
+//   [sensitivity]   methods = ["morris", "sobol"] (either or both), response = "aor" (the
+//                   [evaluation] estimator's angle, mean over the seeds), trajectories = 6 and
+//                   levels = 4 (Morris: r (k + 1) runs), samples = 0 (Sobol N: N (k + 2) runs;
+//                   required with "sobol"), design_seed = 1, bootstrap = 1000, confidence = 0.95,
+//                   surrogate = true (quadratic response surface over all points), set = { ... };
+//                   [[sensitivity.parameter]] name (a [test] key), lo, hi, log = false
 //   [output]        directory
 #pragma once
 #include <cstdint>
@@ -24,6 +30,7 @@
 #include <vector>
 
 #include "calib/optimiser.hpp"
+#include "calib/sensitivity.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
 namespace demcal::io {
@@ -38,6 +45,20 @@ struct StudyStage {
 struct SweepAxis {
   std::string parameter;
   std::vector<double> values;
+};
+
+struct SensitivitySettings {
+  bool present = false;
+  bool morris = false, sobol = false;
+  std::string response = "aor";
+  int trajectories = 6, levels = 4;
+  std::size_t samples = 0;
+  std::uint64_t design_seed = 1;
+  int bootstrap = 1000;
+  double confidence = 0.95;
+  bool surrogate = true;
+  std::vector<calib::SensitivityParameter> parameters;
+  std::map<std::string, double> set;
 };
 
 struct StudyConfig {
@@ -57,6 +78,7 @@ struct StudyConfig {
   // sweep
   std::vector<SweepAxis> sweep_axes;
   std::map<std::string, double> sweep_set;
+  SensitivitySettings sensitivity;
   std::string output_dir = "out/study";
 };
 

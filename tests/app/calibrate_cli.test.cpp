@@ -9,33 +9,16 @@
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
 
 #include "io/study_config.hpp"
+#include "support/run_demcal.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Ran {
-  int status;
-  std::string output;
-};
-
-Ran run_demcal(const std::string& args) {
-  static int calls = 0;  // one log per call and process: ctest runs these tests side by side
-  const std::string log =
-      (fs::temp_directory_path() / ("demcal_cli_" + std::to_string(getpid()) + "_" + std::to_string(++calls) + ".txt"))
-          .string();
-  const int rc = std::system((std::string(DEMCAL_EXE) + " " + args + " > " + log + " 2>&1").c_str());
-  std::stringstream s;
-  {
-    std::ifstream in(log);
-    s << in.rdbuf();
-  }
-  fs::remove(log);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, s.str()};
-}
+using demcal::testing::Ran;
+using demcal::testing::run_demcal;
 
 const char* kTiny = R"(
 [test]

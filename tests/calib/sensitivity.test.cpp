@@ -37,7 +37,7 @@ struct IshigamiTruth {
 
 }  // namespace
 
-TEST(Sobol, IshigamiIndicesWithinTwoHundredthsAtN8192) {
+TEST(Sobol, IshigamiIndicesWithinHalfAHundredthAtN8192) {
   const IshigamiTruth t;
   EXPECT_NEAR(t.S[0], 0.3139, 1e-4);  // the published values
   EXPECT_NEAR(t.ST[2], 0.2437, 1e-4);
@@ -50,8 +50,8 @@ TEST(Sobol, IshigamiIndicesWithinTwoHundredthsAtN8192) {
     std::printf("  Ishigami x%d: S %.4f (analytic %.4f, 95%% CI %.4f..%.4f)  ST %.4f (analytic %.4f)\n", i + 1,
                 r.indices[i].first, t.S[i], r.indices[i].first_ci.lo, r.indices[i].first_ci.hi, r.indices[i].total,
                 t.ST[i]);
-    EXPECT_NEAR(r.indices[i].first, t.S[i], 0.02) << "S" << i + 1;
-    EXPECT_NEAR(r.indices[i].total, t.ST[i], 0.02) << "ST" << i + 1;
+    EXPECT_NEAR(r.indices[i].first, t.S[i], 0.005) << "S" << i + 1;
+    EXPECT_NEAR(r.indices[i].total, t.ST[i], 0.005) << "ST" << i + 1;
     EXPECT_LE(r.indices[i].first_ci.lo, r.indices[i].first);
     EXPECT_GE(r.indices[i].first_ci.hi, r.indices[i].first);
     EXPECT_LT(r.indices[i].total_ci.hi - r.indices[i].total_ci.lo, 0.1);

@@ -1,0 +1,124 @@
+#include "app/batch_study.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "experiments/lifting_cylinder/aor_evaluator.hpp"
+#include "io/checkpoint.hpp"
+#include "io/evaluation_log.hpp"
+
+namespace demcal::app {
+
+namespace fs = std::filesystem;
+
+std::string hms(double s) {
+  char b[32];
+  if (s < 0 || !std::isfinite(s)) return "?";
+  const int t = static_cast<int>(std::lround(s));
+  if (t >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", t / 3600, (t / 60) % 60);
+  else std::snprintf(b, sizeof b, "%dm%02ds", t / 60, t % 60);
+  return b;
+}
+
+std::string values_text(const std::vector<std::string>& names, const std::vector<double>& x) {
+  std::ostringstream s;
+  for (std::size_t k = 0; k < names.size(); ++k) s << (k ? " " : "") << names[k] << "=" << x[k];
+  return s.str();
+}
+
+calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
+                                          const std::vector<std::string>& names, const std::string& out_dir,
+                                          bool keep_piles) {
+  experiments::AorEvaluatorSettings es;
+  es.seeds = c.seeds;
+  es.estimator = experiments::parse_estimator(c.estimator);
+  es.threads_per_run = c.threads_per_run;
+  es.parallel_runs = 1;  // the seeds of a point in turn: the points fill the cores
+  if (c.reuse_packings) es.packing_dir = out_dir + "/packings";
+  auto eval = std::make_shared<experiments::AorEvaluator>(es);
+  if (keep_piles) fs::create_directories(out_dir + "/piles");
+  return [eval, base, names, out_dir, keep_piles](const calib::BatchPoint& p) {
+    experiments::LiftingCylinderSpec s = base;
+    for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(s, names[k], p.x[k]);
+    const auto outcomes = eval->evaluate(s);
+    calib::Evaluation e;
+    std::string failures;
+    for (const auto& o : outcomes) {
+      e.seeds.push_back(o.seed);
+      e.values.push_back(o.failed ? NAN : o.aor_deg);
+      if (o.failed) failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(o.seed) + ": " + o.message);
+    }
+    if (!failures.empty()) e.failed = true, e.message = failures;
+    double sum = 0;
+    for (double v : e.values) sum += v;
+    e.objective = sum / static_cast<double>(e.values.size());
+    if (keep_piles && !outcomes.front().failed)
+      io::write_checkpoint(out_dir + "/piles/point" + std::to_string(p.index + 1) + ".h5", outcomes.front().result.final_state);
+    return e;
+  };
+}
+
+std::string batch_layout(const io::StudyConfig& c) {
+  calib::BatchSettings bs;
+  bs.slots = c.parallel_runs;
+  bs.threads_per_evaluation = c.threads_per_run;
+  const auto& g = calib::process_group();
+  char b[160];
+  std::snprintf(b, sizeof b, "%d process%s x %d evaluation%s at a time x %d thread%s", g.size, g.size > 1 ? "es" : "",
+                calib::batch_slots(bs), calib::batch_slots(bs) > 1 ? "s" : "", c.threads_per_run,
+                c.threads_per_run > 1 ? "s" : "");
+  return b;
+}
+
+LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
+                             const io::StudyConfig& c, const std::string& log_path, bool resume,
+                             const calib::PointEvaluator& evaluate,
+                             const std::function<std::string(const calib::Evaluation&)>& describe) {
+  const auto& g = calib::process_group();
+  calib::BatchSettings bs;
+  bs.slots = c.parallel_runs;
+  bs.threads_per_evaluation = c.threads_per_run;
+  LoggedBatch out;
+  if (!g.is_root()) {
+    calib::run_batch(points, {}, evaluate, bs, [](const calib::BatchResult&) {});
+    return out;
+  }
+  io::Hdf5EvaluationLog log(log_path, names, c.text, resume);
+  out.by_index.resize(points.size());
+  std::vector<bool> have(points.size(), false);
+  for (const auto& e : log.evaluations()) {  // copies: the log's vector grows below
+    const std::size_t i = e.index >= 0 ? static_cast<std::size_t>(e.index) : points.size();
+    if (i < points.size() && points[i].x == e.x) have[i] = true, out.by_index[i] = e;
+  }
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!have[i]) todo.push_back(i);
+  if (todo.size() < points.size())
+    std::printf("  %zu of %zu points from the log %s\n", points.size() - todo.size(), points.size(), log_path.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t done = points.size() - todo.size();
+  std::vector<calib::Evaluation> fresh;
+  fresh.reserve(todo.size());
+  calib::run_batch(points, todo, evaluate, bs, [&](const calib::BatchResult& r) {
+    log.append(r.evaluation);
+    fresh.push_back(r.evaluation);
+    ++done, ++out.new_count;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = elapsed / out.new_count * static_cast<double>(points.size() - done);
+    std::printf("  [%zu/%zu] point %zu%s  %s  %s  elapsed %s  ETA %s\n", done, points.size(), r.index + 1,
+                g.size > 1 ? (" (rank " + std::to_string(r.rank) + ")").c_str() : "",
+                values_text(names, r.evaluation.x).c_str(),
+                r.evaluation.failed ? ("FAILED: " + r.evaluation.message).c_str() : describe(r.evaluation).c_str(),
+                hms(elapsed).c_str(), hms(eta).c_str());
+    std::fflush(stdout);
+  });
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& e : fresh) out.by_index[static_cast<std::size_t>(e.index)] = e;
+  return out;
+}
+
+}  // namespace demcal::app

@@ -1,0 +1,42 @@
+// What `demcal sweep` and `demcal sensitivity` share: lifting-cylinder points evaluated in a batch
+// (calib/batch: threads, and MPI ranks under mpirun) through one resumable HDF5 log on rank 0.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "calib/batch.hpp"
+#include "io/study_config.hpp"
+
+namespace demcal::app {
+
+std::string hms(double seconds);
+std::string values_text(const std::vector<std::string>& names, const std::vector<double>& x);
+
+// Evaluates one point: the [test] spec `base` with names[k] = x[k], each seed of [evaluation] in
+// turn (the seeds of a point run one after another in its slot; the points run side by side).
+// values = the estimator's angle per seed; a failed seed fails the point with its message. With
+// piles_dir set, the first seed's pile is kept there as point<index+1>.h5.
+calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
+                                          const std::vector<std::string>& names, const std::string& out_dir,
+                                          bool keep_piles);
+
+struct LoggedBatch {
+  std::vector<calib::Evaluation> by_index;  // rank 0: one per point (in point order); others: empty
+  int new_count = 0;                        // evaluated in this run (not from the log)
+  double seconds = 0.0;
+};
+
+// Rank 0 opens the log (InputError if one exists without resume; a resumed log must match the
+// config), runs every point the log lacks on all ranks and slots, appends each result the moment
+// it arrives and prints a line per result (describe(e) says what was measured). Other ranks only
+// evaluate. Batch settings: [evaluation] parallel_runs (slots per process, 0 = auto) and
+// threads_per_run.
+LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
+                             const io::StudyConfig& c, const std::string& log_path, bool resume,
+                             const calib::PointEvaluator& evaluate,
+                             const std::function<std::string(const calib::Evaluation&)>& describe);
+
+// "N processes x S slots x T threads" for the banner.
+std::string batch_layout(const io::StudyConfig& c);
+
+}  // namespace demcal::app

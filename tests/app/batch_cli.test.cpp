@@ -1,0 +1,176 @@
+// Batches end to end on the tiny cylinder (20 mm, ~300 spheres):
+//  - `mpirun -np 2 demcal sweep` gives the same evaluation log as the serial run (point by point:
+//    parameters, seeds and angles bit for bit), both ranks evaluate, and a point that fails is
+//    logged as failed while the others complete (skipped where demcal was built without MPI or
+//    mpirun is missing);
+//  - `demcal sensitivity` (Morris + quadratic surface) writes its tables and pictures, the AoR rises
+//    with the rolling friction (mu > 0), and --resume answers every point from the log.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "io/evaluation_log.hpp"
+#include "io/study_config.hpp"
+#include "support/run_demcal.hpp"
+
+namespace fs = std::filesystem;
+using demcal::testing::run_demcal;
+
+namespace {
+
+const char* kSweep = R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1]
+[sweep]
+set = { rolling_friction = 0.3 }
+[[sweep.axis]]
+parameter = "friction"
+values = [0.3, -0.2, 0.5]
+)";
+
+std::map<std::int64_t, demcal::calib::Evaluation> by_index(const std::string& log, const std::string& config) {
+  demcal::io::Hdf5EvaluationLog l(log, {"friction"}, config, true);
+  std::map<std::int64_t, demcal::calib::Evaluation> m;
+  for (const auto& e : l.evaluations()) m[e.index] = e;
+  return m;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
+#if !defined(DEMCAL_TESTS_HAVE_MPI)
+  GTEST_SKIP() << "demcal was built without MPI (OpenMPI not found at configure time)";
+#else
+  if (std::system("command -v " DEMCAL_MPIEXEC " > /dev/null 2>&1") != 0) GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
+  const fs::path dir = fs::temp_directory_path() / ("demcal_mpi_sweep_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "sweep.toml").string();
+  std::ofstream(cfg) << kSweep;
+  const auto serial = run_demcal("sweep " + cfg + " -o " + (dir / "serial").string());
+  ASSERT_EQ(serial.status, 0) << serial.output;
+  // root in a container: OpenMPI asks for these; --oversubscribe: ctest runs other tests beside it
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const auto mpi = run_demcal("sweep " + cfg + " -o " + (dir / "mpi").string(), DEMCAL_MPIEXEC " -np 2 --oversubscribe");
+  ASSERT_EQ(mpi.status, 0) << mpi.output;
+  EXPECT_NE(mpi.output.find("2 processes"), std::string::npos) << mpi.output;
+  EXPECT_NE(mpi.output.find("(rank 1)"), std::string::npos) << mpi.output;
+  EXPECT_NE(mpi.output.find("(rank 0)"), std::string::npos) << mpi.output;
+  EXPECT_NE(mpi.output.find("FAILED"), std::string::npos) << mpi.output;
+
+  const std::string text = slurp(cfg);
+  const auto a = by_index((dir / "serial" / "sweep.log.h5").string(), text);
+  const auto b = by_index((dir / "mpi" / "sweep.log.h5").string(), text);
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  for (const auto& [i, e] : a) {
+    const auto& f = b.at(i);
+    EXPECT_EQ(e.x, f.x) << "point " << i;
+    EXPECT_EQ(e.seeds, f.seeds) << "point " << i;
+    EXPECT_EQ(e.failed, f.failed) << "point " << i;
+    ASSERT_EQ(e.values.size(), f.values.size());
+    for (std::size_t k = 0; k < e.values.size(); ++k)
+      if (!e.failed) {
+        EXPECT_EQ(e.values[k], f.values[k]) << "point " << i;  // bit for bit
+      }
+  }
+  EXPECT_TRUE(a.at(1).failed);  // friction = -0.2
+  EXPECT_NE(a.at(1).message.find("friction"), std::string::npos) << a.at(1).message;
+  EXPECT_FALSE(a.at(0).failed);
+  EXPECT_FALSE(a.at(2).failed);
+  EXPECT_GT(a.at(0).values[0], 5.0);
+  // the sweep.csv rows agree too, apart from the wall times (last column)
+  const auto strip = [](const std::string& csv) {
+    std::stringstream in(csv), out;
+    for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+    return out.str();
+  };
+  EXPECT_EQ(strip(slurp(dir / "serial" / "sweep.csv")), strip(slurp(dir / "mpi" / "sweep.csv")));
+  fs::remove_all(dir);
+#endif
+}
+
+TEST(SensitivityCli, MorrisOnTheTinyCylinderWritesItsTablesAndResumes) {
+  const fs::path dir = fs::temp_directory_path() / ("demcal_sensitivity_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "s.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1]
+[sensitivity]
+methods = ["morris"]
+trajectories = 3
+levels = 4
+bootstrap = 200
+[[sensitivity.parameter]]
+name = "rolling_friction"
+lo = 0.05
+hi = 0.5
+[[sensitivity.parameter]]
+name = "friction"
+lo = 0.3
+hi = 0.6
+)";
+  const auto r = run_demcal("sensitivity " + cfg + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Morris: 3 trajectories x (2 + 1) = 9 runs"), std::string::npos) << r.output;
+  for (const char* f : {"sensitivity.log.h5", "points.csv", "morris.csv", "morris.png", "sensitivity.md"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  // 3 trajectories on 4 levels may not determine a quadratic: then the surface is reported as not
+  // fitted (its maths is tested in tests/calib/sensitivity), and its files are not written
+  const std::string md = slurp(fs::path(out) / "sensitivity.md");
+  EXPECT_NE(md.find("## Quadratic response surface"), std::string::npos) << md;
+  EXPECT_EQ(fs::exists(fs::path(out) / "surrogate.csv"), md.find("Not fitted") == std::string::npos);
+  // morris.csv: parameter,mu,mu*,ci lo,ci hi,sigma,effects
+  std::stringstream m(slurp(fs::path(out) / "morris.csv"));
+  std::string line;
+  std::getline(m, line);
+  std::getline(m, line);
+  ASSERT_EQ(line.rfind("rolling_friction,", 0), 0u) << line;
+  std::stringstream row(line.substr(line.find(',') + 1));
+  double mu = NAN, mu_star = NAN;
+  char comma;
+  row >> mu >> comma >> mu_star;
+  EXPECT_GT(mu, 0.0) << line;  // a higher rolling friction, a steeper pile
+  EXPECT_GE(mu_star, std::fabs(mu) - 1e-12);
+  EXPECT_NE(md.find("| rolling_friction |"), std::string::npos);
+
+  const auto again = run_demcal("sensitivity " + cfg + " -o " + out);
+  EXPECT_EQ(again.status, 2) << again.output;
+  const auto resumed = run_demcal("sensitivity " + cfg + " -o " + out + " --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("9 of 9 points from the log"), std::string::npos) << resumed.output;
+  EXPECT_NE(resumed.output.find("0 new evaluations"), std::string::npos) << resumed.output;
+
+  std::ofstream(cfg) << "[sensitivity]\nmethods = [\"sobol\"]\n[[sensitivity.parameter]]\nname = \"friction\"\nlo = 0.3\nhi = 0.6\n";
+  const auto bad = run_demcal("sensitivity " + cfg + " -o " + out + "_bad");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("samples"), std::string::npos) << bad.output;
+  fs::remove_all(dir);
+}

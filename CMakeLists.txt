@@ -162,6 +162,8 @@ add_executable(demcal
   src/app/study_command.cpp
   src/app/batch_study.cpp
   src/app/sensitivity_command.cpp
+  src/app/scaling_command.cpp
+  src/app/sinkhole_outputs.cpp
   src/app/piv_command.cpp
   src/app/sinkhole_report_command.cpp
   bench/standard_scene.cpp

@@ -44,6 +44,14 @@ int calibrate_command(const StudyOptions& o);
 int sweep_command(const StudyOptions& o);
 int sensitivity_command(const StudyOptions& o);
 
+struct ScalingOptions {
+  std::string config;
+  std::string out_dir;  // empty: [output].directory of the config
+  bool quiet = false;
+  int threads = 0;      // > 0 overrides the case's threads
+};
+int scaling_command(const ScalingOptions& o);
+
 struct PivOptions {
   std::string config;
   std::string out_dir;

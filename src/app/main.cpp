@@ -78,6 +78,16 @@ int run_main(int argc, char** argv) {
   sens->add_option("-o,--out", seo.out_dir, "Output directory (default: [output].directory of the config)");
   sens->add_flag("--resume", seo.resume, "Continue from sensitivity.log.h5 in the output directory");
 
+  app::ScalingOptions sco;
+  auto* scal = app.add_subcommand(
+      "scaling", "Particle scaling: one sinkhole case at several scaling factors S, fields at T_c compared (section 5.3)");
+  scal->add_option("config", sco.config, "Scaling TOML file with a [scaling] table (experiments/scaling/)")
+      ->required()->check(CLI::ExistingFile);
+  scal->add_option("-o,--out", sco.out_dir, "Output directory (default: [output].directory of the config)");
+  scal->add_option("-t,--threads", sco.threads, "OpenMP threads per run (default: the case's, else all cores)")
+      ->check(CLI::NonNegativeNumber);
+  scal->add_flag("-q,--quiet", sco.quiet, "Only the summary of each run");
+
   app::PivOptions po;
   auto* pivc = app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
   pivc->add_option("config", po.config, "PIV TOML file (see src/io/piv_config.hpp, experiments/piv/)")
@@ -103,6 +113,7 @@ int run_main(int argc, char** argv) {
     if (*cal) return app::calibrate_command(co);
     if (*sweep) return app::sweep_command(so);
     if (*sens) return app::sensitivity_command(seo);
+    if (*scal) return app::scaling_command(sco);
     if (*pivc) return app::piv_command(po);
     if (*models) {
       for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "app/commands.hpp"
+#include "app/sinkhole_outputs.hpp"
 #include "core/error.hpp"
 #include "io/plot.hpp"
 
@@ -20,50 +21,6 @@ namespace demcal::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct CaseData {
-  std::string name, dir;
-  toml::table summary;
-  std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;
-  double col(std::size_t r, const std::string& c) const {
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      if (columns[k] == c) return rows[r][k];
-    throw InputError(dir + "/series.csv: no column '" + c + "'");
-  }
-  double num(const std::string& k) const {
-    const auto v = summary[k].value<double>();
-    if (!v) throw InputError(dir + "/summary.toml: no number '" + k + "'");
-    return *v;
-  }
-};
-
-CaseData load(const std::string& dir) {
-  CaseData c;
-  c.dir = dir;
-  const fs::path s = fs::path(dir) / "summary.toml", csv = fs::path(dir) / "series.csv";
-  if (!fs::exists(s) || !fs::exists(csv))
-    throw InputError(dir + ": expected summary.toml and series.csv written by `demcal run <case>`");
-  try {
-    c.summary = toml::parse_file(s.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(s.string() + ": " + std::string(e.description()));
-  }
-  c.name = c.summary["case"].value_or(fs::path(dir).filename().string());
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) c.columns.push_back(h);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) r.push_back(std::stod(cell));
-    if (r.size() == c.columns.size()) c.rows.push_back(std::move(r));
-  }
-  if (c.rows.empty()) throw InputError(csv.string() + ": no rows");
-  return c;
-}
 
 std::string fmt(double v, const char* f) {
   if (std::isnan(v)) return "not reached";
@@ -75,8 +32,8 @@ std::string fmt(double v, const char* f) {
 }  // namespace
 
 int sinkhole_report_command(const SinkholeReportOptions& o) {
-  std::vector<CaseData> cases;
-  for (const auto& d : o.dirs) cases.push_back(load(d));
+  std::vector<SinkholeOutputs> cases;
+  for (const auto& d : o.dirs) cases.push_back(load_sinkhole_outputs(d));
   fs::create_directories(o.out_dir);
   std::map<std::string, io::LinePlot> zplots;
   io::LinePlot strong{"Strong contacts (F_n > 2 x mean) against normalised time", "T = t / T_c", "strong contacts (%)", {}, {}};
@@ -84,7 +41,7 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
   std::ostringstream md;
   md << "| case | D_t/B | target e | e core | e whole layer | fit | particles | T_c (ms) | stage 2 (ms) | stage 4 (ms) | "
         "lost grains | packing+fit wall | drain wall | drain particle-steps/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const CaseData& c : cases) {
+  for (const SinkholeOutputs& c : cases) {
     const double Dt = c.num("soil_height_m"), B = c.num("gate_width_m"), Tc = c.num("critical_time_s");
     const std::string density = c.name.substr(0, c.name.find('_'));
     char label[64];

@@ -158,6 +158,25 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     if (k.parameters.empty()) r.fail("parameter", "no [[calibrate.parameter]] to fit");
     r.finish();
   }
+  if (const toml::table* zt = top.table("sensitivity")) {
+    c.sensitivity = io::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio"},
+                                          [](io::Reader& r, const std::string& key, const std::string& name) {
+                                            SinkholeSpec probe;
+                                            try {
+                                              set_spec_field(probe, name, 0.0);
+                                            } catch (const InputError& e) {
+                                              r.fail(key, e.what());
+                                            }
+                                          });
+    for (const auto& p : c.sensitivity.parameters)
+      for (const auto& f : c.fit) {
+        bool fitted = f.range.name == p.name;
+        for (const auto& a : f.also) fitted |= a == p.name;
+        if (fitted && !std::isnan(c.target_void_ratio))
+          top.fail("sensitivity", "'" + p.name + "' is fitted by [packing] to the target void ratio; remove the target "
+                                  "(or the [[packing.parameter]]) to vary it");
+      }
+  }
   if (const toml::table* ot = top.table("output")) {
     io::Reader r(*ot, source + ", [output]");
     c.directory = r.string("directory", c.directory);

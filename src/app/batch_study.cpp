@@ -62,32 +62,33 @@ calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experi
   };
 }
 
-std::string batch_layout(const io::StudyConfig& c) {
+calib::BatchSettings batch_settings(const io::StudyConfig& c) {
   calib::BatchSettings bs;
   bs.slots = c.parallel_runs;
   bs.threads_per_evaluation = c.threads_per_run;
+  return bs;
+}
+
+std::string batch_layout(const calib::BatchSettings& bs) {
   const auto& g = calib::process_group();
+  const int t = bs.threads_per_evaluation;
   char b[160];
   std::snprintf(b, sizeof b, "%d process%s x %d evaluation%s at a time x %d thread%s", g.size, g.size > 1 ? "es" : "",
-                calib::batch_slots(bs), calib::batch_slots(bs) > 1 ? "s" : "", c.threads_per_run,
-                c.threads_per_run > 1 ? "s" : "");
+                calib::batch_slots(bs), calib::batch_slots(bs) > 1 ? "s" : "", t, t > 1 ? "s" : "");
   return b;
 }
 
 LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
-                             const io::StudyConfig& c, const std::string& log_path, bool resume,
-                             const calib::PointEvaluator& evaluate,
+                             const std::string& config_text, const calib::BatchSettings& bs,
+                             const std::string& log_path, bool resume, const calib::PointEvaluator& evaluate,
                              const std::function<std::string(const calib::Evaluation&)>& describe) {
   const auto& g = calib::process_group();
-  calib::BatchSettings bs;
-  bs.slots = c.parallel_runs;
-  bs.threads_per_evaluation = c.threads_per_run;
   LoggedBatch out;
   if (!g.is_root()) {
     calib::run_batch(points, {}, evaluate, bs, [](const calib::BatchResult&) {});
     return out;
   }
-  io::Hdf5EvaluationLog log(log_path, names, c.text, resume);
+  io::Hdf5EvaluationLog log(log_path, names, config_text, resume);
   out.by_index.resize(points.size());
   std::vector<bool> have(points.size(), false);
   for (const auto& e : log.evaluations()) {  // copies: the log's vector grows below

@@ -29,14 +29,15 @@ struct LoggedBatch {
 // Rank 0 opens the log (InputError if one exists without resume; a resumed log must match the
 // config), runs every point the log lacks on all ranks and slots, appends each result the moment
 // it arrives and prints a line per result (describe(e) says what was measured). Other ranks only
-// evaluate. Batch settings: [evaluation] parallel_runs (slots per process, 0 = auto) and
-// threads_per_run.
+// evaluate.
 LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
-                             const io::StudyConfig& c, const std::string& log_path, bool resume,
-                             const calib::PointEvaluator& evaluate,
+                             const std::string& config_text, const calib::BatchSettings& batch,
+                             const std::string& log_path, bool resume, const calib::PointEvaluator& evaluate,
                              const std::function<std::string(const calib::Evaluation&)>& describe);
 
-// "N processes x S slots x T threads" for the banner.
-std::string batch_layout(const io::StudyConfig& c);
+// A study's batch settings ([evaluation] parallel_runs and threads_per_run).
+calib::BatchSettings batch_settings(const io::StudyConfig& c);
+// "N processes x S evaluations at a time x T threads" for the banner.
+std::string batch_layout(const calib::BatchSettings& b);
 
 }  // namespace demcal::app

@@ -1,6 +1,7 @@
-// `demcal sensitivity <study.toml>`: global sensitivity of the angle of repose to the parameters of
-// [[sensitivity.parameter]] on the lifting-cylinder test (designs and estimators in
-// calib/sensitivity.hpp). Every design point is one evaluation of a batch (calib/batch: the points
+// `demcal sensitivity <config>`: global sensitivity of a measured response to the parameters of
+// [[sensitivity.parameter]] (designs and estimators in calib/sensitivity.hpp). The config is
+// either a lifting-cylinder study (response: the angle of repose) or a sinkhole case (responses:
+// T_c, or the void ratio of the packing; each point a full case run in points/point<N>/). Every design point is one evaluation of a batch (calib/batch: the points
 // side by side on the cores, and across MPI ranks under mpirun), logged the moment it finishes in
 // sensitivity.log.h5 (--resume runs only the missing points).
 //
@@ -13,12 +14,15 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <toml++/toml.h>
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
 #include "calib/sensitivity.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
+#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "io/toml_reader.hpp"
 #include "io/plot.hpp"
 #include "version.hpp"
 
@@ -30,26 +34,31 @@ namespace {
 
 std::string f3(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.3f", v);
+  std::snprintf(b, sizeof b, "%.4g", v);
   return b;
 }
 
 std::string interval(const calib::Interval& i) { return std::isfinite(i.lo) ? f3(i.lo) + " .. " + f3(i.hi) : "-"; }
 
-}  // namespace
+// What a test contributes to a sensitivity study; the rest is the same for every test.
+struct SensitivityJob {
+  const io::SensitivitySettings* z = nullptr;
+  std::string config_text;
+  calib::BatchSettings batch;
+  calib::PointEvaluator evaluate;
+  std::string response = "AoR", unit = "deg";  // short name and unit of the response
+  std::string description;                     // Markdown: what the response is, on what test
+  std::vector<std::uint64_t> seeds;
+};
 
-int sensitivity_command(const StudyOptions& opt) {
-  const io::StudyConfig c = io::load_study_file(opt.config);
-  const io::SensitivitySettings& z = c.sensitivity;
-  if (!z.present) throw InputError(opt.config + ": no [sensitivity] table (see src/io/study_config.hpp)");
-  const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
+int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const std::string& out) {
+  const io::SensitivitySettings& z = *job.z;
   const bool root = calib::process_group().is_root();
   fs::create_directories(out);
   const std::size_t k = z.parameters.size();
   std::vector<std::string> names;
   for (const auto& p : z.parameters) names.push_back(p.name);
-  experiments::LiftingCylinderSpec base = c.test;
-  for (const auto& [key, v] : z.set) io::set_test_field(base, key, v);
+  const std::string R = job.response, U = job.unit;
 
   // the designs: Morris points first, then Saltelli's A, B, AB_i
   calib::MorrisDesign morris;
@@ -71,9 +80,8 @@ int sensitivity_command(const StudyOptions& opt) {
     points.push_back({i, x});
   }
   if (root) {
-    std::printf("demcal %s sensitivity %s -> %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str());
-    std::printf("  response: AoR (%s estimator, mean over %zu seed%s) of the lifting cylinder D = %.0f mm\n",
-                c.estimator.c_str(), c.seeds.size(), c.seeds.size() > 1 ? "s" : "", c.test.diameter * 1e3);
+    std::printf("demcal %s sensitivity %s -> %s\n  response: %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
+                job.description.c_str());
     for (const auto& p : z.parameters)
       std::printf("  %s in [%g, %g]%s\n", p.name.c_str(), p.lo, p.hi, p.log ? " (log scale)" : "");
     if (z.morris)
@@ -81,15 +89,15 @@ int sensitivity_command(const StudyOptions& opt) {
                   z.trajectories, k, morris.unit.size(), z.levels, morris.delta);
     if (z.sobol)
       std::printf("  Sobol (Saltelli): N = %zu x (%zu + 2) = %zu runs\n", z.samples, k, saltelli.unit.size());
-    std::printf("  %zu points x %zu seed%s (%s)\n", points.size(), c.seeds.size(), c.seeds.size() > 1 ? "s" : "",
-                batch_layout(c).c_str());
+    std::printf("  %zu points x %zu seed%s (%s)\n", points.size(), job.seeds.size(), job.seeds.size() > 1 ? "s" : "",
+                batch_layout(job.batch).c_str());
+    std::fflush(stdout);
   }
-  const LoggedBatch run = run_logged_batch(points, names, c, out + "/sensitivity.log.h5", opt.resume,
-                                           aor_point_evaluator(c, base, names, out, false),
-                                           [](const calib::Evaluation& e) {
-                                             const SampleStats m = sample_stats(e.values);
+  const LoggedBatch run = run_logged_batch(points, names, job.config_text, job.batch, out + "/sensitivity.log.h5",
+                                           opt.resume, job.evaluate, [&](const calib::Evaluation& e) {
                                              char b[64];
-                                             std::snprintf(b, sizeof b, "AoR %.2f deg", m.mean);
+                                             std::snprintf(b, sizeof b, "%s %.4g %s", R.c_str(),
+                                                           sample_stats(e.values).mean, U.c_str());
                                              return std::string(b);
                                            });
   if (!root) return 0;
@@ -108,32 +116,27 @@ int sensitivity_command(const StudyOptions& opt) {
     f << "point,design";
     for (const auto& n : names) f << ",u_" << n;
     for (const auto& n : names) f << "," << n;
-    for (auto s : c.seeds) f << ",aor_seed" << s;
-    f << ",aor_mean_deg,failed,wall_seconds\n";
+    for (auto s : job.seeds) f << ",value_seed" << s;
+    f << ",response,failed,wall_seconds\n";
     for (std::size_t i = 0; i < points.size(); ++i) {
       const auto& e = run.by_index[i];
       f << i + 1 << "," << design_of[i];
       for (double u : unit[i]) f << "," << u;
       for (double x : points[i].x) f << "," << x;
-      for (std::size_t s = 0; s < c.seeds.size(); ++s) f << "," << (s < e.values.size() ? e.values[s] : NAN);
+      for (std::size_t s = 0; s < job.seeds.size(); ++s) f << "," << (s < e.values.size() ? e.values[s] : NAN);
       f << "," << y[i] << "," << e.failed << "," << e.wall_seconds << "\n";
     }
   }
 
   std::ostringstream md;
-  md << "# AoR sensitivity: " << opt.config << "\n\n"
+  md << "# " << R << " sensitivity: " << opt.config << "\n\n"
      << "Made by `demcal sensitivity " << opt.config << " -o " << out << "` (demcal " << DEMCAL_VERSION << ").\n\n"
-     << "Response: angle of repose (" << c.estimator << " estimator), mean over seeds";
-  for (auto s : c.seeds) md << " " << s;
-  md << ", lifting cylinder D = " << c.test.diameter * 1e3 << " mm, fill " << c.test.fill_height * 1e3
-     << " mm, S = " << c.test.scale << ". Every point uses the same packing seeds (common random numbers), so a "
-     << "difference between two points is the parameters' effect plus the part of the seed noise that does not cancel.\n\n"
+     << "Response: " << job.description << ".\n\n"
      << "| parameter | lo | hi | scale |\n|---|---|---|---|\n";
   for (const auto& p : z.parameters) md << "| " << p.name << " | " << p.lo << " | " << p.hi << " | " << (p.log ? "log" : "linear") << " |\n";
   md << "\n" << points.size() << " simulations (" << failed << " failed), " << run.new_count << " run now; "
-     << "sum of evaluation wall times " << hms(wall) << ", elapsed " << hms(run.seconds) << " (" << batch_layout(c)
+     << "sum of evaluation wall times " << hms(wall) << ", elapsed " << hms(run.seconds) << " (" << batch_layout(job.batch)
      << ").\n";
-
   const int B = z.bootstrap;
   const double conf = z.confidence;
   const std::string ci = std::to_string(static_cast<int>(std::lround(conf * 100))) + " %";
@@ -141,17 +144,17 @@ int sensitivity_command(const StudyOptions& opt) {
     const std::vector<double> ym(y.begin(), y.begin() + static_cast<long>(morris.unit.size()));
     const auto m = calib::morris_indices(morris, k, ym, B, conf, z.design_seed + 1);
     std::ofstream f(out + "/morris.csv");
-    f << "parameter,mu_deg,mu_star_deg,mu_star_ci_lo,mu_star_ci_hi,sigma_deg,effects\n";
+    f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects\n";
     md << "\n## Morris elementary effects\n\n" << z.trajectories << " trajectories x (" << k << " + 1) = "
        << morris.unit.size() << " runs, " << z.levels << " levels, step " << f3(morris.delta)
-       << " of each range. EE = change of the AoR over the full range of the parameter (deg). " << ci
+       << " of each range. EE = change of the " << R << " over the full range of the parameter (" << U << "). " << ci
        << " interval of mu* by bootstrap over the trajectories (" << B << " resamples).\n\n"
-       << "| parameter | mu (deg) | mu* (deg) | mu* " << ci << " interval | sigma (deg) | effects |\n|---|---|---|---|---|---|\n";
-    std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (deg over the full range)\n",
-                morris.unit.size(), ci.c_str());
+       << "| parameter | mu (" << U << ") | mu* (" << U << ") | mu* " << ci << " interval | sigma (" << U << ") | effects |\n|---|---|---|---|---|---|\n";
+    std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
+                morris.unit.size(), ci.c_str(), U.c_str());
     io::BarChart bc;
-    bc.title = "Morris elementary effects of the AoR (" + std::to_string(morris.unit.size()) + " runs)";
-    bc.ylabel = "deg over the parameter's range";
+    bc.title = "Morris elementary effects of the " + R + " (" + std::to_string(morris.unit.size()) + " runs)";
+    bc.ylabel = U + " over the parameter's range";
     bc.categories = names;
     io::BarSeries ms{"mu* (" + ci + " bootstrap)", {}, {}, {}}, ss{"sigma", {}, {}, {}};
     for (std::size_t j = 0; j < k; ++j) {
@@ -169,8 +172,8 @@ int sensitivity_command(const StudyOptions& opt) {
   }
 
   io::BarChart sc;
-  sc.title = "Sobol indices of the AoR";
-  sc.ylabel = "share of the AoR variance";
+  sc.title = "Sobol indices of the " + R;
+  sc.ylabel = "share of the " + R + " variance";
   sc.categories = names;
   if (z.sobol) {
     const std::vector<double> ys(y.begin() + static_cast<long>(z.morris ? morris.unit.size() : 0), y.end());
@@ -178,8 +181,8 @@ int sensitivity_command(const StudyOptions& opt) {
     std::ofstream f(out + "/sobol.csv");
     f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi\n";
     md << "\n## Sobol indices (Saltelli sampling)\n\nN = " << z.samples << ", " << saltelli.unit.size() << " runs; "
-       << s.rows_used << " of " << z.samples << " rows complete. Mean AoR " << f3(s.mean) << " deg, variance "
-       << f3(s.variance) << " deg^2. First order: Saltelli (2010); total: Jansen (1999); " << ci
+       << s.rows_used << " of " << z.samples << " rows complete. Mean " << R << " " << f3(s.mean) << " " << U << ", variance "
+       << f3(s.variance) << " " << U << "^2. First order: Saltelli (2010); total: Jansen (1999); " << ci
        << " percentile bootstrap over the rows (" << B << " resamples).\n\n"
        << "| parameter | S1 | S1 " << ci << " | ST | ST " << ci << " |\n|---|---|---|---|---|\n";
     std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n", saltelli.unit.size(),
@@ -213,11 +216,11 @@ int sensitivity_command(const StudyOptions& opt) {
       md << "\n## Quadratic response surface\n\nFitted to all " << q.points << " successful points on the unit cube (u = 0 at lo, 1 at hi"
          << (std::any_of(z.parameters.begin(), z.parameters.end(), [](const auto& p) { return p.log; }) ? "; log-scaled parameters geometrically" : "")
          << "): " << terms.size() << " coefficients (surrogate.csv). Fit RMSE " << f3(q.fit_rmse)
-         << " deg; leave-one-out RMSE " << f3(q.loo_rmse) << " deg; Q^2 = " << f3(q.q2)
+         << " " << U << "; leave-one-out RMSE " << f3(q.loo_rmse) << " " << U << "; Q^2 = " << f3(q.q2)
          << ". Sobol indices of the surface (Saltelli, N = 16384 on the surface, no simulations):\n\n"
          << "| parameter | S1 (surface) | ST (surface) |\n|---|---|---|\n";
-      std::printf("\nquadratic surface over %zu points: fit RMSE %.3f deg, leave-one-out RMSE %.3f deg, Q^2 %.3f\n",
-                  q.points, q.fit_rmse, q.loo_rmse, q.q2);
+      std::printf("\nquadratic surface over %zu points: fit RMSE %.4g %s, leave-one-out RMSE %.4g %s, Q^2 %.3f\n",
+                  q.points, q.fit_rmse, U.c_str(), q.loo_rmse, U.c_str(), q.q2);
       io::BarSeries a{"S1 (quadratic surface)", {}, {}, {}}, b{"ST (quadratic surface)", {}, {}, {}};
       for (std::size_t j = 0; j < k; ++j) {
         md << "| " << names[j] << " | " << f3(qs.indices[j].first) << " | " << f3(qs.indices[j].total) << " |\n";
@@ -225,7 +228,7 @@ int sensitivity_command(const StudyOptions& opt) {
         a.value.push_back(qs.indices[j].first), b.value.push_back(qs.indices[j].total);
       }
       sc.series.push_back(a), sc.series.push_back(b);
-      f << "loo_rmse_deg," << q.loo_rmse << "\nq2," << q.q2 << "\nfit_rmse_deg," << q.fit_rmse << "\n";
+      f << "loo_rmse," << q.loo_rmse << "\nq2," << q.q2 << "\nfit_rmse," << q.fit_rmse << "\n";
     } catch (const InputError& e) {
       md << "\n## Quadratic response surface\n\nNot fitted: " << e.what() << "\n";
       std::printf("\nquadratic surface not fitted: %s\n", e.what());
@@ -240,6 +243,91 @@ int sensitivity_command(const StudyOptions& opt) {
               z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "",
               sc.series.empty() ? "" : ", sobol.png", run.new_count, hms(run.seconds).c_str());
   return 0;
+}
+
+// The lifting-cylinder front end: a study file with [sensitivity]; response the angle of repose.
+int aor_sensitivity(const StudyOptions& opt) {
+  const io::StudyConfig c = io::load_study_file(opt.config);
+  if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see src/io/study_config.hpp)");
+  experiments::LiftingCylinderSpec base = c.test;
+  for (const auto& [key, v] : c.sensitivity.set) io::set_test_field(base, key, v);
+  std::vector<std::string> names;
+  for (const auto& p : c.sensitivity.parameters) names.push_back(p.name);
+  const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
+  SensitivityJob job;
+  job.z = &c.sensitivity;
+  job.config_text = c.text;
+  job.batch = batch_settings(c);
+  job.evaluate = aor_point_evaluator(c, base, names, out, false);
+  job.seeds = c.seeds;
+  std::ostringstream d;
+  d << "angle of repose (" << c.estimator << " estimator), mean over seeds";
+  for (auto s : c.seeds) d << " " << s;
+  d << ", lifting cylinder D = " << c.test.diameter * 1e3 << " mm, fill " << c.test.fill_height * 1e3
+    << " mm, S = " << c.test.scale << ". Every point uses the same packing seeds (common random numbers), so a "
+    << "difference between two points is the parameters' effect plus the part of the seed noise that does not cancel";
+  job.description = d.str();
+  return run_sensitivity(opt, job, out);
+}
+
+// The sinkhole front end: a case file with [sensitivity]; each point runs the case (packing only
+// for the void ratio) in points/point<N>/ and reads its summary.
+int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
+  const experiments::SinkholeCase c = experiments::load_sinkhole_case(text, opt.config);
+  if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see src/io/study_config.hpp)");
+  const io::SensitivitySettings& z = c.sensitivity;
+  const std::string out = opt.out_dir.empty() ? c.directory + "_sensitivity" : opt.out_dir;
+  const bool void_ratio = z.response == "void_ratio";
+  std::vector<std::string> names;
+  for (const auto& p : z.parameters) names.push_back(p.name);
+  SensitivityJob job;
+  job.z = &z;
+  job.config_text = text;
+  job.batch.slots = z.parallel_runs;
+  job.batch.threads_per_evaluation = z.threads_per_run;
+  job.seeds = {c.spec.seed};
+  job.response = void_ratio ? "void ratio" : "T_c";
+  job.unit = void_ratio ? "-" : "s";
+  job.description = void_ratio
+                        ? "void ratio of the core region of the prepared packing (sinkhole case " + c.name + ", seed " +
+                              std::to_string(c.spec.seed) + " at every point)"
+                        : "critical time T_c after the gate opened (sinkhole case " + c.name + ", seed " +
+                              std::to_string(c.spec.seed) + " at every point)";
+  const int threads = z.threads_per_run;
+  job.evaluate = [c, names, out, void_ratio, threads](const calib::BatchPoint& p) {
+    experiments::SinkholeCase pc = c;
+    for (const auto& [key, v] : c.sensitivity.set) experiments::set_spec_field(pc.spec, key, v);
+    for (std::size_t k = 0; k < names.size(); ++k) experiments::set_spec_field(pc.spec, names[k], p.x[k]);
+    pc.render = {};
+    pc.calibrate = {};
+    const fs::path dir = fs::path(out) / "points" / ("point" + std::to_string(p.index + 1));
+    experiments::CaseRunOptions ro;
+    ro.out_dir = dir.string();
+    ro.quiet = true;
+    ro.threads = threads;
+    ro.packing_only = void_ratio;
+    ro.resume = fs::exists(dir / "packing.h5") || fs::exists(dir / "packing_fit.log.h5");
+    fs::remove(dir / "summary.toml");
+    if (experiments::run_sinkhole_case(pc, ro) != 0) throw SimulationError("the case run failed", 0);
+    const fs::path sum = dir / (void_ratio ? "packing_summary.toml" : "summary.toml");
+    const toml::table t = toml::parse_file(sum.string());
+    const double v = t[void_ratio ? "void_ratio_core" : "critical_time_s"].value_or(NAN);
+    calib::Evaluation e;
+    e.seeds = {c.spec.seed};
+    e.values = {v};
+    if (std::isnan(v)) e.failed = true, e.message = void_ratio ? "no void ratio" : "T_c not reached before the drainage stopped";
+    e.objective = v;
+    return e;
+  };
+  return run_sensitivity(opt, job, out);
+}
+
+}  // namespace
+
+int sensitivity_command(const StudyOptions& opt) {
+  const std::string text = io::read_config_file(opt.config);
+  if (experiments::is_sinkhole_case(text)) return sinkhole_sensitivity(opt, text);
+  return aor_sensitivity(opt);
 }
 
 }  // namespace demcal::app

@@ -370,9 +370,9 @@ int sweep_command(const StudyOptions& opt) {
   }
   if (root)
     std::printf("demcal %s sweep %s -> %s: %zu points x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
-                opt.config.c_str(), out.c_str(), n, c.seeds.size(), batch_layout(c).c_str(), c.estimator.c_str());
+                opt.config.c_str(), out.c_str(), n, c.seeds.size(), batch_layout(batch_settings(c)).c_str(), c.estimator.c_str());
   const LoggedBatch run = run_logged_batch(
-      points, names, c, out + "/sweep.log.h5", opt.resume, aor_point_evaluator(c, base, names, out, true),
+      points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume, aor_point_evaluator(c, base, names, out, true),
       [](const calib::Evaluation& e) {
         const SampleStats m = sample_stats(e.values);
         char b[96];

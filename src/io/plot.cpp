@@ -194,7 +194,7 @@ void write_bar_png(const std::string& path, const BarChart& p) {
     }
   if (y1 - y0 < 1e-12) y1 = y0 + 1;
   const double ys = nice_step(y1 - y0, 6);
-  y0 = std::floor(y0 / ys - 1e-9) * ys, y1 = std::ceil(y1 / ys + 0.15) * ys;
+  y0 = y0 < 0 ? std::floor(y0 / ys - 0.15) * ys : 0.0, y1 = y1 > 0 ? std::ceil(y1 / ys + 0.15) * ys : 0.0;
 
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, p.width, p.height);
   cairo_t* cr = cairo_create(surf);

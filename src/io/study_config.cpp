@@ -1,5 +1,6 @@
 #include "io/study_config.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -55,6 +56,66 @@ void set_test_field(experiments::LiftingCylinderSpec& spec, const std::string& n
 
 double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::string& name) {
   return spec.*find_field(name);
+}
+
+SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
+                                      const std::vector<std::string>& responses, const FieldCheck& check_name) {
+  Reader r(t, where);
+  SensitivitySettings z;
+  z.present = true;
+  const std::vector<std::string> methods = r.has("methods") ? r.strings("methods", 0) : std::vector<std::string>{"morris"};
+  if (methods.empty()) r.fail("methods", "name at least one method (\"morris\", \"sobol\")");
+  for (const auto& m : methods) {
+    if (m == "morris") z.morris = true;
+    else if (m == "sobol") z.sobol = true;
+    else r.fail("methods", "'" + m + "' is not a method (expected \"morris\" and/or \"sobol\")");
+  }
+  std::string known;
+  for (const auto& x : responses) known += (known.empty() ? "\"" : ", \"") + x + "\"";
+  z.response = r.string("response", responses.front());
+  if (std::find(responses.begin(), responses.end(), z.response) == responses.end())
+    r.fail("response", "'" + z.response + "' is not measured by this test (expected " + known + ")");
+  z.trajectories = static_cast<int>(r.integer("trajectories", 6, 2, 100000));
+  z.levels = static_cast<int>(r.integer("levels", 4, 2, 1000));
+  if (z.levels % 2) r.fail("levels", "must be even (the Morris step is levels / (2 (levels - 1)) of the range)");
+  z.samples = static_cast<std::size_t>(r.integer("samples", 0, 0, 10000000));
+  if (z.sobol && z.samples < 2) r.fail("samples", "\"sobol\" needs samples = N >= 2 (it costs N (k + 2) runs)");
+  z.design_seed = static_cast<std::uint64_t>(r.integer("design_seed", 1, 0, 4294967295LL));
+  z.bootstrap = static_cast<int>(r.integer("bootstrap", 1000, 0, 1000000));
+  z.confidence = r.number("confidence", 0.95, 0.5, 0.999);
+  z.surrogate = r.boolean("surrogate", true);
+  z.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
+  z.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
+  if (const toml::table* st = r.table("set")) {
+    Reader sr(*st, where + ".set");
+    for (const auto& [k, v] : *st) {
+      const std::string name(k.str());
+      check_name(sr, name, name);
+      z.set[name] = sr.number(name);
+    }
+    sr.finish();
+  }
+  int k = 0;
+  for (const toml::table* a : array_of_tables(r, t, "parameter")) {
+    Reader pr(*a, where + " [[parameter]] #" + std::to_string(++k));
+    calib::SensitivityParameter p;
+    p.name = pr.string("name");
+    check_name(pr, "name", p.name);
+    for (const auto& q : z.parameters)
+      if (q.name == p.name) pr.fail("name", "parameter '" + p.name + "' is given twice");
+    if (z.set.count(p.name)) pr.fail("name", "'" + p.name + "' is also in set");
+    p.lo = pr.number("lo");
+    p.hi = pr.number("hi");
+    if (!(p.lo < p.hi)) pr.fail("hi", "must be greater than lo (" + std::to_string(p.lo) + ")");
+    p.log = pr.boolean("log", false);
+    if (p.log && !(p.lo > 0)) pr.fail("log", "a log-scaled parameter needs lo > 0");
+    pr.finish();
+    z.parameters.push_back(p);
+  }
+  if (z.parameters.empty()) r.fail("parameter", "name at least one [[sensitivity.parameter]]");
+  if (z.sobol && 2 * z.parameters.size() > 40) r.fail("parameter", "Sobol indices take at most 20 parameters");
+  r.finish();
+  return z;
 }
 
 StudyConfig load_study_text(const std::string& text, const std::string& source) {
@@ -186,51 +247,9 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     r.finish();
   }
 
-  if (const toml::table* t = top.table("sensitivity")) {
-    Reader r(*t, source + " [sensitivity]");
-    SensitivitySettings& z = c.sensitivity;
-    z.present = true;
-    const std::vector<std::string> methods = r.has("methods") ? r.strings("methods", 0) : std::vector<std::string>{"morris"};
-    if (methods.empty()) r.fail("methods", "name at least one method (\"morris\", \"sobol\")");
-    for (const auto& m : methods) {
-      if (m == "morris") z.morris = true;
-      else if (m == "sobol") z.sobol = true;
-      else r.fail("methods", "'" + m + "' is not a method (expected \"morris\" and/or \"sobol\")");
-    }
-    z.response = r.string("response", "aor");
-    if (z.response != "aor")
-      r.fail("response", "'" + z.response + "' is not measured by the lifting-cylinder test (expected \"aor\")");
-    z.trajectories = static_cast<int>(r.integer("trajectories", 6, 2, 100000));
-    z.levels = static_cast<int>(r.integer("levels", 4, 2, 1000));
-    if (z.levels % 2) r.fail("levels", "must be even (the Morris step is levels / (2 (levels - 1)) of the range)");
-    z.samples = static_cast<std::size_t>(r.integer("samples", 0, 0, 10000000));
-    if (z.sobol && z.samples < 2) r.fail("samples", "\"sobol\" needs samples = N >= 2 (it costs N (k + 2) runs)");
-    z.design_seed = static_cast<std::uint64_t>(r.integer("design_seed", 1, 0, 4294967295LL));
-    z.bootstrap = static_cast<int>(r.integer("bootstrap", 1000, 0, 1000000));
-    z.confidence = r.number("confidence", 0.95, 0.5, 0.999);
-    z.surrogate = r.boolean("surrogate", true);
-    z.set = read_set(r, "set");
-    k = 0;
-    for (const toml::table* a : array_of_tables(r, *t, "parameter")) {
-      Reader pr(*a, source + " [[sensitivity.parameter]] #" + std::to_string(++k));
-      calib::SensitivityParameter p;
-      p.name = pr.string("name");
-      require_field(pr, "name", p.name);
-      for (const auto& q : z.parameters)
-        if (q.name == p.name) pr.fail("name", "parameter '" + p.name + "' is given twice");
-      if (z.set.count(p.name)) pr.fail("name", "'" + p.name + "' is also in [sensitivity] set");
-      p.lo = pr.number("lo");
-      p.hi = pr.number("hi");
-      if (!(p.lo < p.hi)) pr.fail("hi", "must be greater than lo (" + std::to_string(p.lo) + ")");
-      p.log = pr.boolean("log", false);
-      if (p.log && !(p.lo > 0)) pr.fail("log", "a log-scaled parameter needs lo > 0");
-      pr.finish();
-      z.parameters.push_back(p);
-    }
-    if (z.parameters.empty()) r.fail("parameter", "name at least one [[sensitivity.parameter]]");
-    if (z.sobol && 2 * z.parameters.size() > 40) r.fail("parameter", "Sobol indices take at most 20 parameters");
-    r.finish();
-  }
+  if (const toml::table* t = top.table("sensitivity"))
+    c.sensitivity = parse_sensitivity(*t, source + " [sensitivity]", {"aor"},
+                                      [](Reader& r, const std::string& key, const std::string& name) { require_field(r, key, name); });
 
   if (const toml::table* t = top.table("output")) {
     Reader r(*t, source + " [output]");

@@ -21,10 +21,16 @@
 //                   levels = 4 (Morris: r (k + 1) runs), samples = 0 (Sobol N: N (k + 2) runs;
 //                   required with "sobol"), design_seed = 1, bootstrap = 1000, confidence = 0.95,
 //                   surrogate = true (quadratic response surface over all points), set = { ... };
-//                   [[sensitivity.parameter]] name (a [test] key), lo, hi, log = false
+//                   [[sensitivity.parameter]] name (a [test] key), lo, hi, log = false.
+//                   The same table in a sinkhole case file (experiments/sinkhole_trapdoor) varies
+//                   [sinkhole] fields; its responses are "critical_time" (T_c, s) and
+//                   "void_ratio" (of the core region; packing only), and it takes parallel_runs
+//                   and threads_per_run itself
 //   [output]        directory
 #pragma once
 #include <cstdint>
+#include <functional>
+#include <toml++/toml.h>
 #include <map>
 #include <string>
 #include <vector>
@@ -57,6 +63,7 @@ struct SensitivitySettings {
   int bootstrap = 1000;
   double confidence = 0.95;
   bool surrogate = true;
+  int parallel_runs = 0, threads_per_run = 1;  // sinkhole cases (a study file takes these from [evaluation])
   std::vector<calib::SensitivityParameter> parameters;
   std::map<std::string, double> set;
 };
@@ -87,6 +94,14 @@ void set_test_field(experiments::LiftingCylinderSpec& spec, const std::string& n
 double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::string& name);
 
 StudyConfig load_study_text(const std::string& text, const std::string& source);
+
+// A [sensitivity] table (the keys above) of any test: `responses` are the names the test measures
+// (the first is the default), check_name(reader, key, name) rejects a parameter name the test does
+// not know.
+class Reader;
+using FieldCheck = std::function<void(Reader&, const std::string& key, const std::string& name)>;
+SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
+                                      const std::vector<std::string>& responses, const FieldCheck& check_name);
 StudyConfig load_study_file(const std::string& path);
 
 // The default calibration compiled into the binary: experiments/lifting_cylinder/calibrate_mu_r.toml.

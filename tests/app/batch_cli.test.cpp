@@ -174,3 +174,52 @@ hi = 0.6
   EXPECT_NE(bad.output.find("samples"), std::string::npos) << bad.output;
   fs::remove_all(dir);
 }
+
+TEST(SensitivityCli, SinkholeVoidRatioAgainstThePreparationFriction) {
+  // a small sinkhole box (80 x 30 mm, S = 4, a few hundred grains), packing only: the void ratio
+  // of the prepared box against the preparation friction; more friction, a looser packing (mu > 0)
+  const fs::path dir = fs::temp_directory_path() / ("demcal_sens_sinkhole_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "case.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << R"(
+[sinkhole]
+width = 0.080
+soil_height = 0.030
+gate_width = 0.025
+scale = 4.0
+periodic_y = true
+layer_height = 0.030
+threads = 1
+seed = 5
+[sensitivity]
+response = "void_ratio"
+methods = ["morris"]
+trajectories = 2
+levels = 2
+bootstrap = 0
+surrogate = false
+set = { prep_rolling_friction = 0.3 }
+[[sensitivity.parameter]]
+name = "prep_friction"
+lo = 0.0
+hi = 0.6
+)";
+  const auto r = run_demcal("sensitivity " + cfg + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("void ratio of the core region"), std::string::npos) << r.output;
+  std::stringstream m(slurp(fs::path(out) / "morris.csv"));
+  std::string line;
+  std::getline(m, line);
+  std::getline(m, line);
+  ASSERT_EQ(line.rfind("prep_friction,", 0), 0u) << line;
+  const double mu = std::stod(line.substr(line.find(',') + 1));
+  EXPECT_GT(mu, 0.05) << line;  // frictionless settling packs much denser than mu = 0.6
+  EXPECT_TRUE(fs::exists(fs::path(out) / "points" / "point1" / "packing_summary.toml"));
+  // a varied parameter that [packing] fits is refused
+  std::ofstream(cfg, std::ios::app) << "[packing]\ntarget_void_ratio = 0.8\n[[packing.parameter]]\nname = \"prep_friction\"\nlo = 0\nhi = 0.8\n";
+  const auto bad = run_demcal("sensitivity " + cfg + " -o " + out + "_bad");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("fitted by [packing]"), std::string::npos) << bad.output;
+  fs::remove_all(dir);
+}

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Produces results/scaling/<case>/: the particle-scaling study (S = 4, 3, 2) of the sinkhole cases
-# named (default: loose_dt1 dense_dt1 loose_dt2). Each factor's run is resumable and a finished one
+# named (default: loose_dt1 dense_dt1 loose_dt2 dense_dt2). Each factor's run is resumable and a finished one
 # is re-used: re-run after a kill.
 #   bash experiments/scaling/make_results.sh [case ...]
 #   DEMCAL=path  runs another build (e.g. a copy, while rebuilding)
@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 demcal=${DEMCAL:-./build/release/demcal}
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=(loose_dt1 dense_dt1 loose_dt2)
+[ ${#cases[@]} -gt 0 ] || cases=(loose_dt1 dense_dt1 loose_dt2 dense_dt2)
 for c in "${cases[@]}"; do
   out=out/scaling/$c
   res=results/scaling/$c

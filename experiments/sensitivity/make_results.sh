@@ -12,7 +12,7 @@ res=results/sensitivity/aor_morris
 resume=""
 [ -e $out/sensitivity.log.h5 ] && resume=--resume
 mkdir -p $out $res
-${MPIRUN:-} $demcal sensitivity experiments/sensitivity/aor_morris.toml -o $out $resume | tee $out/terminal.txt
+${MPIRUN:-} $demcal sensitivity experiments/sensitivity/aor_morris.toml -o $out $resume | tee -a $out/terminal.txt
 for f in sensitivity.md points.csv morris.csv morris.png sobol.png surrogate.csv sensitivity.log.h5 terminal.txt; do
   [ -e $out/$f ] && cp $out/$f $res/
 done

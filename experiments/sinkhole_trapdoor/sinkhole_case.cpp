@@ -212,11 +212,15 @@ void apply(SinkholeSpec& s, const std::vector<PackingFitParameter>& fit, const s
 struct Ticker {
   bool quiet;
   Clock::time_point last = Clock::now(), start = Clock::now();
-  std::int64_t last_step = 0;
+  std::int64_t last_step = -1;  // the first call only starts the count (the World's step counter carries the earlier stages)
   template <class F>
   void maybe(const World& w, F&& line) {
     if (quiet) return;
     const auto now = Clock::now();
+    if (last_step < 0) {
+      last = now, last_step = w.step;
+      return;
+    }
     const double since = std::chrono::duration<double>(now - last).count();
     if (since < 2.0) return;
     const double rate = (w.step - last_step) * static_cast<double>(w.particles.size()) / since;

@@ -8,7 +8,8 @@
 //   [scaling]  case = "path/to/case.toml" (relative to this file), factors = [4, 3, 2] (run in
 //              this order), reference = 3, grid = "whole" | "front", set = { stop_after_tc = 2.0 }
 //              (SinkholeSpec fields for every factor), packing_initial = x (optional: the start of
-//              the first [[packing.parameter]], e.g. the value the reference fitted)
+//              the first [[packing.parameter]], e.g. the value the reference fitted), packing_step
+//              (the fit's initial step; BOBYQA starts at least one step inside the bounds)
 //   [output]   directory
 // Each factor runs in <directory>/S<S>/ (resumed if interrupted, skipped if finished). Outputs:
 // scaling.md (table), scaling.csv, z_over_Dt.png (all factors), w_Tc_S<S>.png and
@@ -41,7 +42,7 @@ struct ScalingConfig {
   double reference = 3.0;
   std::string grid = "whole";
   std::map<std::string, double> set;
-  double packing_initial = NAN;
+  double packing_initial = NAN, packing_step = NAN;
   std::string directory = "out/scaling";
 };
 
@@ -83,6 +84,7 @@ ScalingConfig load_scaling(const std::string& path) {
     sr.finish();
   }
   c.packing_initial = r.number("packing_initial", NAN);
+  c.packing_step = r.number("packing_step", NAN, 0.0);
   r.finish();
   if (const toml::table* o = top.table("output")) {
     io::Reader orr(*o, path + " [output]");
@@ -119,6 +121,7 @@ int scaling_command(const ScalingOptions& opt) {
     c.spec.scale = s;
     if (!std::isnan(sc.packing_initial) && !c.fit.empty())
       c.fit.front().range.initial = std::clamp(sc.packing_initial, c.fit.front().range.lo, c.fit.front().range.hi);
+    if (!std::isnan(sc.packing_step)) c.initial_step = sc.packing_step;
     c.name += "_" + factor_tag(s);
     const fs::path dir = fs::path(out) / factor_tag(s);
     if (fs::exists(dir / "summary.toml")) {

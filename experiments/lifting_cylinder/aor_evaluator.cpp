@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -49,6 +50,17 @@ std::string short_hash(const std::string& text) {
 }
 
 }  // namespace
+
+std::string gather_outcomes(const std::vector<SeedOutcome>& outcomes, std::vector<std::uint64_t>& seeds,
+                            std::vector<double>& values) {
+  std::string failures;
+  for (const auto& o : outcomes) {
+    seeds.push_back(o.seed);
+    values.push_back(o.failed ? std::numeric_limits<double>::quiet_NaN() : o.aor_deg);
+    if (o.failed) failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(o.seed) + ": " + o.message);
+  }
+  return failures;
+}
 
 AorEvaluator::AorEvaluator(AorEvaluatorSettings s) : s_(std::move(s)) {
   if (s_.seeds.empty()) throw InputError("evaluation: seeds must list at least one seed");

@@ -49,6 +49,11 @@ struct RunStatus {
   double time;
 };
 
+// The seeds and per-seed angles of an evaluation's outcomes (NaN where a seed failed); returns the
+// failures as "seed S: why; ..." ("" when none failed).
+std::string gather_outcomes(const std::vector<SeedOutcome>& outcomes, std::vector<std::uint64_t>& seeds,
+                            std::vector<double>& values);
+
 class AorEvaluator {
  public:
   explicit AorEvaluator(AorEvaluatorSettings s);

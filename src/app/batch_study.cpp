@@ -46,12 +46,7 @@ calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experi
     for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(s, names[k], p.x[k]);
     const auto outcomes = eval->evaluate(s);
     calib::Evaluation e;
-    std::string failures;
-    for (const auto& o : outcomes) {
-      e.seeds.push_back(o.seed);
-      e.values.push_back(o.failed ? NAN : o.aor_deg);
-      if (o.failed) failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(o.seed) + ": " + o.message);
-    }
+    const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
     if (!failures.empty()) e.failed = true, e.message = failures;
     double sum = 0;
     for (double v : e.values) sum += v;

@@ -80,13 +80,8 @@ class Study {
     });
     status_.clear();
     calib::Evaluation e;
-    std::string failures;
-    for (const auto& o : outcomes) {
-      e.seeds.push_back(o.seed);
-      e.values.push_back(o.failed ? NAN : o.aor_deg);
-      if (o.failed) failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(o.seed) + ": " + o.message);
-      reused_ += o.packing_reused;
-    }
+    const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
+    for (const auto& o : outcomes) reused_ += o.packing_reused;
     if (!failures.empty()) throw SimulationError(failures, 0);
     // keep the first seed's pile (for the pictures of the best candidate)
     io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);

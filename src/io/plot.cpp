@@ -48,6 +48,28 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size, do
   cairo_restore(cr);
 }
 
+// A white RGB picture with the text font chosen.
+cairo_t* white_canvas(int width, int height, cairo_surface_t*& surf) {
+  surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(surf);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  return cr;
+}
+
+// Horizontal grid lines with their tick labels left of the frame, from y0 to y1 every ys.
+template <class F>
+void y_grid(cairo_t* cr, double y0, double y1, double ys, double L, double R, F&& Y) {
+  cairo_set_line_width(cr, 1);
+  for (double v = y0; v <= y1 + 1e-9 * ys; v += ys) {
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    cairo_move_to(cr, L, Y(v)), cairo_line_to(cr, R, Y(v)), cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, L - 8, Y(v), tick_label(v, ys), 14, 1.0, 0.5);
+  }
+}
+
 void save(cairo_surface_t* surf, const std::string& path) {
   const cairo_status_t st = cairo_surface_write_to_png(surf, path.c_str());
   cairo_surface_destroy(surf);
@@ -81,11 +103,8 @@ void write_png(const std::string& path, const LinePlot& p) {
   x0 -= xpad, x1 += xpad;
   y0 = std::floor(y0 / ys - 0.25) * ys, y1 = std::ceil(y1 / ys + 0.25) * ys;
 
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, p.width, p.height);
-  cairo_t* cr = cairo_create(surf);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(p.width, p.height, surf);
   const double L = 90, R = p.width - 30, T = 50, B = p.height - 70;
   auto X = [&](double v) { return L + (v - x0) / (x1 - x0) * (R - L); };
   auto Y = [&](double v) { return B - (v - y0) / (y1 - y0) * (B - T); };
@@ -98,12 +117,7 @@ void write_png(const std::string& path, const LinePlot& p) {
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, X(v), B + 8, tick_label(v, xs), 14, 0.5, 0.0);
   }
-  for (double v = y0; v <= y1 + 1e-9 * ys; v += ys) {
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-    cairo_move_to(cr, L, Y(v)), cairo_line_to(cr, R, Y(v)), cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, L - 8, Y(v), tick_label(v, ys), 14, 1.0, 0.5);
-  }
+  y_grid(cr, y0, y1, ys, L, R, Y);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_rectangle(cr, L, T, R - L, B - T);
   cairo_stroke(cr);
@@ -196,20 +210,12 @@ void write_bar_png(const std::string& path, const BarChart& p) {
   const double ys = nice_step(y1 - y0, 6);
   y0 = y0 < 0 ? std::floor(y0 / ys - 0.15) * ys : 0.0, y1 = y1 > 0 ? std::ceil(y1 / ys + 0.15) * ys : 0.0;
 
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, p.width, p.height);
-  cairo_t* cr = cairo_create(surf);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(p.width, p.height, surf);
   const double L = 90, R = p.width - 30, T = 50, B = p.height - 70;
   auto Y = [&](double v) { return B - (v - y0) / (y1 - y0) * (B - T); };
   cairo_set_line_width(cr, 1);
-  for (double v = y0; v <= y1 + 1e-9 * ys; v += ys) {
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-    cairo_move_to(cr, L, Y(v)), cairo_line_to(cr, R, Y(v)), cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, L - 8, Y(v), tick_label(v, ys), 14, 1.0, 0.5);
-  }
+  y_grid(cr, y0, y1, ys, L, R, Y);
   const double gw = (R - L) / static_cast<double>(p.categories.size());
   const double bw = 0.8 * gw / static_cast<double>(std::max<std::size_t>(1, p.series.size()));
   for (std::size_t c = 0; c < p.categories.size(); ++c) {
@@ -278,11 +284,8 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
   const double scale = 1400.0 / (2 * umax);  // px per metre
   const int W = static_cast<int>(2 * umax * scale) + 2 * margin;
   const int H = static_cast<int>(zmax * scale) + 2 * margin + caption_h;
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-  cairo_t* cr = cairo_create(surf);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(W, H, surf);
   auto PX = [&](double u) { return margin + (u + umax) * scale; };
   auto PY = [&](double z) { return H - margin - z * scale; };
   for (const auto& q : d) {
@@ -389,11 +392,8 @@ void write_field_png(const std::string& path, const FieldMap& m) {
   const double scale = std::min(1100.0 / wx, 700.0 / wz);
   const int L = 80, T = 50, R = 150, B = 60;
   const int W = static_cast<int>(wx * scale) + L + R, H = static_cast<int>(wz * scale) + T + B;
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-  cairo_t* cr = cairo_create(surf);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(W, H, surf);
   // cells centred on the nodes
   const double left = m.x0 - 0.5 * m.dx, bottom = m.z0 - 0.5 * m.dz;
   auto X = [&](double x) { return L + (x - left) * scale; };
@@ -443,11 +443,8 @@ void write_network_png(const std::string& path, const NetworkPicture& p) {
   const double scale = std::min(1400.0 / wx, 800.0 / wz);
   const int L = 70, T = 45, R = 30, B = 55;
   const int W = static_cast<int>(wx * scale) + L + R, H = static_cast<int>(wz * scale) + T + B;
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
-  cairo_t* cr = cairo_create(surf);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(W, H, surf);
   auto X = [&](double x) { return L + (x - p.x_lo) * scale; };
   auto Z = [&](double z) { return T + (p.z_hi - z) * scale; };
   double mean = 0;

@@ -17,22 +17,14 @@
 #include "io/evaluation_log.hpp"
 #include "io/study_config.hpp"
 #include "support/run_demcal.hpp"
+#include "support/tiny_cylinder.hpp"
 
 namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
 
 namespace {
 
-const char* kSweep = R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
-seeds = [1]
-[sweep]
+const std::string kSweep = std::string(demcal::testing::kTinyStudyOneSeed) + R"([sweep]
 set = { rolling_friction = 0.3 }
 [[sweep.axis]]
 parameter = "friction"
@@ -60,9 +52,7 @@ TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
   GTEST_SKIP() << "demcal was built without MPI (OpenMPI not found at configure time)";
 #else
   if (std::system("command -v " DEMCAL_MPIEXEC " > /dev/null 2>&1") != 0) GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
-  const fs::path dir = fs::temp_directory_path() / ("demcal_mpi_sweep_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = demcal::testing::fresh_dir("demcal_mpi_sweep");
   const std::string cfg = (dir / "sweep.toml").string();
   std::ofstream(cfg) << kSweep;
   const auto serial = run_demcal("sweep " + cfg + " -o " + (dir / "serial").string());
@@ -110,20 +100,9 @@ TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
 }
 
 TEST(SensitivityCli, MorrisOnTheTinyCylinderWritesItsTablesAndResumes) {
-  const fs::path dir = fs::temp_directory_path() / ("demcal_sensitivity_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sensitivity");
   const std::string cfg = (dir / "s.toml").string(), out = (dir / "out").string();
-  std::ofstream(cfg) << R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
-seeds = [1]
-[sensitivity]
+  std::ofstream(cfg) << demcal::testing::kTinyStudyOneSeed << R"([sensitivity]
 methods = ["morris"]
 trajectories = 3
 levels = 4
@@ -178,9 +157,7 @@ hi = 0.6
 TEST(SensitivityCli, SinkholeVoidRatioAgainstThePreparationFriction) {
   // a small sinkhole box (80 x 30 mm, S = 4, a few hundred grains), packing only: the void ratio
   // of the prepared box against the preparation friction; more friction, a looser packing (mu > 0)
-  const fs::path dir = fs::temp_directory_path() / ("demcal_sens_sinkhole_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sens_sinkhole");
   const std::string cfg = (dir / "case.toml").string(), out = (dir / "out").string();
   std::ofstream(cfg) << R"(
 [sinkhole]

@@ -12,6 +12,7 @@
 
 #include "io/study_config.hpp"
 #include "support/run_demcal.hpp"
+#include "support/tiny_cylinder.hpp"
 
 namespace fs = std::filesystem;
 
@@ -92,20 +93,9 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
 }
 
 TEST(CalibrateCli, TwoParametersAgainstOneAngleReportTheValley) {
-  const fs::path dir = fs::temp_directory_path() / "demcal_cli_valley";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = demcal::testing::fresh_dir("demcal_cli_valley");
   const std::string cfg = (dir / "both.toml").string(), out = (dir / "out").string();
-  std::ofstream(cfg) << R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
-seeds = [1]
-[calibration]
+  std::ofstream(cfg) << demcal::testing::kTinyStudyOneSeed << R"([calibration]
 algorithm = "directl"
 max_evaluations = 4
 tolerance_deg = 2.0

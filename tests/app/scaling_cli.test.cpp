@@ -15,9 +15,7 @@ namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
 
 TEST(ScalingCli, SmallBoxAtTwoFactors) {
-  const fs::path dir = fs::temp_directory_path() / ("demcal_scaling_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = demcal::testing::fresh_dir("demcal_scaling");
   std::ofstream(dir / "case.toml") << R"(
 [sinkhole]
 width = 0.080

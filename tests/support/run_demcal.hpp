@@ -33,4 +33,12 @@ inline Ran run_demcal(const std::string& args, const std::string& prefix = "") {
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, s.str()};
 }
 
+// An empty directory under the system's temporary directory, unique to this process.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
 }  // namespace demcal::testing

@@ -13,4 +13,17 @@ inline experiments::LiftingCylinderSpec tiny_cylinder() {
   return s;
 }
 
+// The same test as the [test] table of a study file (with a fixed preparation friction, so that
+// one packing per seed serves every candidate), followed by [evaluation] with one seed.
+inline constexpr const char* kTinyStudyOneSeed = R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1]
+)";
+
 }  // namespace demcal::testing

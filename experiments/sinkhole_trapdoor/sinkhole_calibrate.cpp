@@ -20,6 +20,54 @@ namespace demcal::experiments {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+PivMisfitModel::PivMisfitModel(const SinkholeCase& c, int threads) : k_(c.calibrate), base_(c.spec) {
+  if (!k_.present) throw InputError(c.source + ": no [calibrate] table (the measured fields and the packing to drain)");
+  if (threads > 0) base_.threads = threads;
+  for (const std::string& path : k_.measured) {
+    io::PivImportSpec is;
+    is.path = path, is.x = k_.x, is.y = k_.y, is.u = k_.u, is.v = k_.v, is.valid = k_.valid, is.units = k_.units;
+    is.y_down = k_.y_down;
+    measured_.push_back(io::import_piv_field(is));
+  }
+  objectives::PivFieldSettings ps;
+  ps.both_components = k_.both_components;
+  objective_ = std::make_shared<objectives::PivFieldObjective>(measured_, ps);
+  for (double t : k_.times) t_max_ = std::max(t_max_, t);
+  if (!fs::exists(k_.packing)) throw InputError(c.source + ", [calibrate] packing: no file '" + k_.packing + "' (make it with `demcal run`)");
+  packing_ = std::make_shared<const World>(io::read_checkpoint(k_.packing));
+  window_ = k_.window > 0 ? k_.window : base_.subset;
+}
+
+calib::Evaluation PivMisfitModel::operator()(const std::vector<std::string>& names, const std::vector<double>& x) const {
+  SinkholeSpec s = base_;
+  for (std::size_t i = 0; i < x.size(); ++i) set_spec_field(s, names[i], x[i]);
+  s.max_drain_time = t_max_ + 1.5 * s.observe_interval;
+  s.stop_after_tc = 0.0;
+  std::vector<measure::DisplacementGrid> sim(measured_.size());
+  std::vector<char> done(measured_.size(), 0);
+  DrainOptions d;
+  d.on_observe = [&](const World& w, const SinkholeSample& p) {
+    for (std::size_t m = 0; m < k_.times.size(); ++m) {
+      if (done[m] || p.t < k_.times[m] - 0.5 * s.observe_interval) continue;
+      sim[m] = measured_[m];
+      measure::gather_particle_displacements(sim[m], w.particles.x_origin, w.particles.x, {}, window_);
+      done[m] = 1;
+    }
+  };
+  const auto t0 = Clock::now();
+  run_drainage(s, *packing_, d);
+  for (std::size_t m = 0; m < done.size(); ++m)
+    if (!done[m]) throw SimulationError("the drainage ended before t = " + std::to_string(k_.times[m]) + " s", 0);
+  const objectives::PivFieldMisfit mf = (*objective_)(sim);
+  calib::Evaluation e;
+  e.x = x;
+  e.seeds = {s.seed};
+  e.values = mf.stage_errors;
+  e.objective = mf.misfit;
+  e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return e;
+}
+
 int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const CalibrateSpec& k = c.calibrate;
   if (!k.present) throw InputError(c.source + ": no [calibrate] table: nothing to calibrate (use `demcal run` to run the case)");
@@ -27,31 +75,13 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   fs::create_directories(out);
   const auto t_start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
-  SinkholeSpec base = c.spec;
-  if (o.threads > 0) base.threads = o.threads;
-
-  // the measured fields, one per time
-  std::vector<measure::DisplacementGrid> measured;
-  for (const std::string& path : k.measured) {
-    io::PivImportSpec is;
-    is.path = path, is.x = k.x, is.y = k.y, is.u = k.u, is.v = k.v, is.valid = k.valid, is.units = k.units;
-    is.y_down = k.y_down;
-    measured.push_back(io::import_piv_field(is));
-  }
-  objectives::PivFieldSettings ps;
-  ps.both_components = k.both_components;
-  const objectives::PivFieldObjective objective(measured, ps);
-  double t_max = 0;
-  for (double t : k.times) t_max = std::max(t_max, t);
-  if (!fs::exists(k.packing)) throw InputError(c.source + ", [calibrate] packing: no file '" + k.packing + "' (make it with `demcal run`)");
-  const World packing = io::read_checkpoint(k.packing);
-  const double window = k.window > 0 ? k.window : base.subset;
+  const PivMisfitModel model(c, o.threads);
   std::printf("demcal %s calibrate %s -> %s\n  objective piv_field (%s) against %zu measured fields at t =", DEMCAL_VERSION,
               c.source.c_str(), out.string().c_str(), k.both_components ? "both components" : "vertical component",
-              measured.size());
+              model.fields());
   for (double t : k.times) std::printf(" %.4g", t);
   std::printf(" s after the gate opened; packing %s (%zu grains); DEM gathered in %.1f mm windows\n", k.packing.c_str(),
-              packing.particles.size(), window * 1e3);
+              model.packing_particles(), model.window() * 1e3);
 
   std::vector<std::string> names;
   for (const auto& p : k.parameters) names.push_back(p.name);
@@ -59,35 +89,7 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   io::Hdf5EvaluationLog log(log_path.string(), names, c.text, o.resume && fs::exists(log_path));
   calib::OptimiserSettings os;
   os.algorithm = k.algorithm, os.max_evaluations = k.max_evaluations, os.xtol_abs = k.xtol, os.initial_step = k.initial_step;
-  auto evaluate = [&](const std::vector<double>& x) {
-    SinkholeSpec s = base;
-    for (std::size_t i = 0; i < x.size(); ++i) set_spec_field(s, names[i], x[i]);
-    s.max_drain_time = t_max + 1.5 * s.observe_interval;
-    s.stop_after_tc = 0.0;
-    std::vector<measure::DisplacementGrid> sim(measured.size());
-    std::vector<char> done(measured.size(), 0);
-    DrainOptions d;
-    d.on_observe = [&](const World& w, const SinkholeSample& p) {
-      for (std::size_t m = 0; m < k.times.size(); ++m) {
-        if (done[m] || p.t < k.times[m] - 0.5 * s.observe_interval) continue;
-        sim[m] = measured[m];
-        measure::gather_particle_displacements(sim[m], w.particles.x_origin, w.particles.x, {}, window);
-        done[m] = 1;
-      }
-    };
-    const auto t0 = Clock::now();
-    run_drainage(s, packing, d);
-    for (std::size_t m = 0; m < done.size(); ++m)
-      if (!done[m]) throw SimulationError("the drainage ended before t = " + std::to_string(k.times[m]) + " s", 0);
-    const objectives::PivFieldMisfit mf = objective(sim);
-    calib::Evaluation e;
-    e.x = x;
-    e.seeds = {s.seed};
-    e.values = mf.stage_errors;
-    e.objective = mf.misfit;
-    e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    return e;
-  };
+  auto evaluate = [&](const std::vector<double>& x) { return model(names, x); };
   const calib::CalibrationResult r = calib::calibrate(k.parameters, os, evaluate, log, [&](const calib::Progress& p) {
     std::printf("  %d/%d", p.index, p.max_evaluations);
     for (std::size_t i = 0; i < names.size(); ++i) std::printf(" %s = %.4f", names[i].c_str(), p.evaluation->x[i]);

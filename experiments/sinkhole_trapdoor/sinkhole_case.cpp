@@ -159,7 +159,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     r.finish();
   }
   if (const toml::table* zt = top.table("sensitivity")) {
-    c.sensitivity = io::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio"},
+    c.sensitivity = io::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
                                           [](io::Reader& r, const std::string& key, const std::string& name) {
                                             SinkholeSpec probe;
                                             try {

@@ -24,6 +24,9 @@
 
 #include "calib/optimiser.hpp"
 #include "io/study_config.hpp"
+#include "measure/displacement_grid.hpp"
+#include "objectives/piv_field.hpp"
+#include <memory>
 #include "experiments/sinkhole_trapdoor/sinkhole.hpp"
 
 namespace demcal::experiments {
@@ -94,6 +97,27 @@ struct CaseRunOptions {
 
 // Runs the case and writes its outputs; returns the process exit status.
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
+
+// The [calibrate] misfit of one candidate: drains the [calibrate] packing with the named [sinkhole]
+// fields set to x, gathers the DEM field at the measured times and compares it with the measured
+// fields (objectives/piv_field). Evaluation: objective = the misfit, values = the error per time.
+// Const and thread-safe: candidates may be evaluated side by side.
+class PivMisfitModel {
+ public:
+  PivMisfitModel(const SinkholeCase& c, int threads);  // InputError for a missing file or table
+  calib::Evaluation operator()(const std::vector<std::string>& names, const std::vector<double>& x) const;
+  std::size_t fields() const { return measured_.size(); }
+  std::size_t packing_particles() const { return packing_->particles.size(); }
+  double window() const { return window_; }
+
+ private:
+  CalibrateSpec k_;
+  SinkholeSpec base_;
+  std::vector<measure::DisplacementGrid> measured_;
+  std::shared_ptr<const objectives::PivFieldObjective> objective_;
+  std::shared_ptr<const World> packing_;
+  double t_max_ = 0, window_ = 0;
+};
 
 // `demcal calibrate <case>`: the [calibrate] fit; writes calibrate.log.h5, evaluations.csv,
 // result.toml and misfit.png in the output directory. Returns the exit status.

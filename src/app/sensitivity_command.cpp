@@ -1,7 +1,8 @@
 // `demcal sensitivity <config>`: global sensitivity of a measured response to the parameters of
 // [[sensitivity.parameter]] (designs and estimators in calib/sensitivity.hpp). The config is
 // either a lifting-cylinder study (response: the angle of repose) or a sinkhole case (responses:
-// T_c, or the void ratio of the packing; each point a full case run in points/point<N>/). Every design point is one evaluation of a batch (calib/batch: the points
+// T_c, or the void ratio of the packing, each point a full case run in points/point<N>/; or the
+// PIV-field misfit of [calibrate], each point a drainage of its packing). Every design point is one evaluation of a batch (calib/batch: the points
 // side by side on the cores, and across MPI ranks under mpirun), logged the moment it finishes in
 // sensitivity.log.h5 (--resume runs only the missing points).
 //
@@ -277,7 +278,7 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
   if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see src/io/study_config.hpp)");
   const io::SensitivitySettings& z = c.sensitivity;
   const std::string out = opt.out_dir.empty() ? c.directory + "_sensitivity" : opt.out_dir;
-  const bool void_ratio = z.response == "void_ratio";
+  const bool void_ratio = z.response == "void_ratio", misfit = z.response == "piv_misfit";
   std::vector<std::string> names;
   for (const auto& p : z.parameters) names.push_back(p.name);
   SensitivityJob job;
@@ -294,6 +295,24 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
                         : "critical time T_c after the gate opened (sinkhole case " + c.name + ", seed " +
                               std::to_string(c.spec.seed) + " at every point)";
   const int threads = z.threads_per_run;
+  if (misfit) {
+    if (!c.calibrate.present)
+      throw InputError(opt.config + ": response \"piv_misfit\" needs a [calibrate] table (the measured fields and the packing)");
+    auto model = std::make_shared<const experiments::PivMisfitModel>(c, threads);
+    job.response = "PIV misfit";
+    job.unit = "-";
+    job.description = "misfit (normalised RMSE, objectives/piv_field) between the measured fields of [calibrate] and the DEM "
+                      "fields of a drainage of " + c.calibrate.packing + " (sinkhole case " + c.name + ")";
+    job.evaluate = [model, names, set = z.set](const calib::BatchPoint& p) {
+      std::vector<std::string> n = names;
+      std::vector<double> x = p.x;
+      for (const auto& [key, v] : set) n.push_back(key), x.push_back(v);
+      calib::Evaluation e = (*model)(n, x);
+      e.values = {e.objective};
+      return e;
+    };
+    return run_sensitivity(opt, job, out);
+  }
   job.evaluate = [c, names, out, void_ratio, threads](const calib::BatchPoint& p) {
     experiments::SinkholeCase pc = c;
     for (const auto& [key, v] : c.sensitivity.set) experiments::set_spec_field(pc.spec, key, v);

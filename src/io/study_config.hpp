@@ -23,8 +23,9 @@
 //                   surrogate = true (quadratic response surface over all points), set = { ... };
 //                   [[sensitivity.parameter]] name (a [test] key), lo, hi, log = false.
 //                   The same table in a sinkhole case file (experiments/sinkhole_trapdoor) varies
-//                   [sinkhole] fields; its responses are "critical_time" (T_c, s) and
-//                   "void_ratio" (of the core region; packing only), and it takes parallel_runs
+//                   [sinkhole] fields; its responses are "critical_time" (T_c, s),
+//                   "void_ratio" (of the core region; packing only) and "piv_misfit" (the
+//                   [calibrate] objective: a drainage of its packing), and it takes parallel_runs
 //                   and threads_per_run itself
 //   [output]        directory
 #pragma once

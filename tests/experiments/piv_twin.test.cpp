@@ -4,6 +4,12 @@
 // mu_r = 0.05 and must recover the known value. Full-size version: experiments/piv_twin/.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include <sstream>
+
+#include <map>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,5 +101,35 @@ directory = ")" + D + R"(/calibrate"
               r["evaluations"].value_or(0LL), r["best_misfit"].value_or(-1.0));
   EXPECT_NEAR(mu_r, 0.3, 0.05);
   EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
+
+  // the same misfit as a sensitivity response: Morris over mu_r on a 4-level grid (0, 0.2, 0.4,
+  // 0.6); the level nearest the truth (0.3) has the smallest misfit among those evaluated
+  std::ofstream(D + "/calibrate.toml", std::ios::app)
+      << "[sensitivity]\nresponse = \"piv_misfit\"\ntrajectories = 2\nlevels = 4\nbootstrap = 0\nsurrogate = false\n"
+         "[[sensitivity.parameter]]\nname = \"rolling_friction\"\nlo = 0.0\nhi = 0.6\n";
+  ASSERT_EQ(std::system((exe + " sensitivity " + D + "/calibrate.toml -o " + D + "/sens > " + D + "/sens.log 2>&1").c_str()), 0)
+      << D + "/sens.log";
+  std::ifstream pts(D + "/sens/points.csv");
+  std::string line;
+  std::getline(pts, line);  // point,design,u_rolling_friction,rolling_friction,value_seed...,response,failed,wall
+  double best_x = NAN, best = INFINITY;
+  std::map<double, double> misfit_at;
+  while (std::getline(pts, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    ASSERT_GE(c.size(), 7u) << line;
+    const double x = std::stod(c[3]), m = std::stod(c[5]);
+    misfit_at[x] = m;
+    if (m < best) best = m, best_x = x;
+  }
+  ASSERT_GE(misfit_at.size(), 2u);
+  double nearest = NAN;
+  for (const auto& [x, m] : misfit_at)
+    if (std::isnan(nearest) || std::fabs(x - 0.3) < std::fabs(nearest - 0.3)) nearest = x;
+  std::printf("twin sensitivity: misfit by mu_r:");
+  for (const auto& [x, m] : misfit_at) std::printf(" %.2f -> %.4f;", x, m);
+  std::printf("\n");
+  EXPECT_EQ(best_x, nearest);
   fs::remove_all(d);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "core/error.hpp"
 
@@ -43,10 +44,22 @@ inline int mirror(int i, int n) {
 }  // namespace
 
 BSplineImage::BSplineImage(const Image& im, int degree)
-    : w_(im.width), h_(im.height), degree_(degree), c_(im.pixels.begin(), im.pixels.end()), v_(im.pixels) {
+    : w_(im.width), h_(im.height), degree_(degree) {
   if (degree != 3 && degree != 5) throw InputError("B-spline interpolation: degree must be 3 or 5");
+  const std::size_t n = static_cast<std::size_t>(w_) * h_;
+  if (im.pixels.size() != n)
+    throw InputError("B-spline interpolation: the image holds " + std::to_string(im.pixels.size()) + " pixels, not " +
+                     std::to_string(w_) + " x " + std::to_string(h_));
+  c_ = BigBuffer<double>(n + kPad);
+  v_ = BigBuffer<float>(n);
+  for (int k = 0; k < kPad; ++k) c_[n + k] = 0.0;
+  // the rows are copied (the first touch of both buffers, spread over the threads) and prefiltered
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < h_; ++y) prefilter(&c_[static_cast<std::size_t>(y) * w_], w_, 1, degree_);
+  for (int y = 0; y < h_; ++y) {
+    const std::size_t r = static_cast<std::size_t>(y) * w_;
+    for (int x = 0; x < w_; ++x) v_[r + x] = im.pixels[r + x], c_[r + x] = im.pixels[r + x];
+    prefilter(&c_[r], w_, 1, degree_);
+  }
   // columns in blocks of 64: the same recursion, but each step of it runs along a row segment
   // (contiguous memory) instead of down a column (one cache line per pixel)
   constexpr int kBlock = 64;
@@ -75,7 +88,7 @@ void BSplineImage::compute_pixels() const {
   weights(degree_, 0.0, w, dw);
   const int taps = degree_ == 3 ? 4 : 6, back = degree_ == 3 ? 1 : 2;
   const std::size_t n = static_cast<std::size_t>(w_) * h_;
-  gx_.resize(n), gy_.resize(n);
+  gx_ = BigBuffer<double>(n), gy_ = BigBuffer<double>(n);  // every element written below
 #pragma omp parallel
   {
     std::vector<double> ring_a(static_cast<std::size_t>(taps) * w_), ring_d(ring_a.size());
@@ -115,24 +128,7 @@ void BSplineImage::compute_pixels() const {
   }
 }
 
-double BSplineImage::value_border(double x, double y) const {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
-  double wx[6], wy[6];
-  const int taps = degree_ == 3 ? 4 : 6, back = degree_ == 3 ? 1 : 2;
-  weights(degree_, x - fx, wx, nullptr);
-  weights(degree_, y - fy, wy, nullptr);
-  double v = 0;
-  for (int j = 0; j < taps; ++j) {
-    const double* c = &c_[static_cast<std::size_t>(mirror(iy - back + j, h_)) * w_];
-    double r = 0;
-    for (int i = 0; i < taps; ++i) r += wx[i] * c[mirror(ix - back + i, w_)];
-    v += wy[j] * r;
-  }
-  return v;
-}
-
-double BSplineImage::value(double x, double y, double& gx, double& gy) const {
+double BSplineImage::value_border(double x, double y, double* gx, double* gy) const {
   const double fx = std::floor(x), fy = std::floor(y);
   const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
   double wx[6], dwx[6], wy[6], dwy[6];
@@ -140,13 +136,11 @@ double BSplineImage::value(double x, double y, double& gx, double& gy) const {
   weights(degree_, x - fx, wx, dwx);
   weights(degree_, y - fy, wy, dwy);
   double v = 0, vx = 0, vy = 0;
-  const bool inside = ix >= back && iy >= back && ix + taps - back < w_ && iy + taps - back < h_;
   for (int j = 0; j < taps; ++j) {
-    const int row = inside ? iy - back + j : mirror(iy - back + j, h_);
-    const double* c = &c_[static_cast<std::size_t>(row) * w_];
+    const double* c = &c_[static_cast<std::size_t>(mirror(iy - back + j, h_)) * w_];
     double r = 0, rx = 0;
     for (int i = 0; i < taps; ++i) {
-      const double ci = c[inside ? ix - back + i : mirror(ix - back + i, w_)];
+      const double ci = c[mirror(ix - back + i, w_)];
       r += wx[i] * ci;
       rx += dwx[i] * ci;
     }
@@ -154,8 +148,7 @@ double BSplineImage::value(double x, double y, double& gx, double& gy) const {
     vx += wy[j] * rx;
     vy += dwy[j] * r;
   }
-  gx = vx;
-  gy = vy;
+  if (gx) *gx = vx, *gy = vy;
   return v;
 }
 

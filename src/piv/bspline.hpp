@@ -7,12 +7,51 @@
 // far smaller than that of bilinear or Keys' bicubic convolution.
 #pragma once
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <vector>
 
+#include "core/big_buffer.hpp"
 #include "piv/image.hpp"
 
 namespace demcal::piv {
+
+namespace detail {
+template <int Taps>
+struct SplineLanes;
+// Lanes of the vectorised interpolation: the weight of tap i at fractional part t is the
+// polynomial sum_m A_m[i] t^m (the B-spline's pieces, expanded); lanes past the taps are zero.
+template <>
+struct SplineLanes<6> {
+  using V = double __attribute__((vector_size(64)));
+  static constexpr double k = 1.0 / 120;
+  static V weights(double t) {
+    constexpr V a0 = {k, 26 * k, 66 * k, 26 * k, k, 0, 0, 0}, a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0},
+                a2 = {10 * k, 20 * k, -60 * k, 20 * k, 10 * k, 0, 0, 0}, a3 = {-10 * k, 20 * k, 0, -20 * k, 10 * k, 0, 0, 0},
+                a4 = {5 * k, -20 * k, 30 * k, -20 * k, 5 * k, 0, 0, 0}, a5 = {-k, 5 * k, -10 * k, 10 * k, -5 * k, k, 0, 0};
+    return ((((a5 * t + a4) * t + a3) * t + a2) * t + a1) * t + a0;
+  }
+  static V derivative(double t) {
+    constexpr V a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0}, a2 = {20 * k, 40 * k, -120 * k, 40 * k, 20 * k, 0, 0, 0},
+                a3 = {-30 * k, 60 * k, 0, -60 * k, 30 * k, 0, 0, 0}, a4 = {20 * k, -80 * k, 120 * k, -80 * k, 20 * k, 0, 0, 0},
+                a5 = {-5 * k, 25 * k, -50 * k, 50 * k, -25 * k, 5 * k, 0, 0};
+    return (((a5 * t + a4) * t + a3) * t + a2) * t + a1;
+  }
+};
+template <>
+struct SplineLanes<4> {
+  using V = double __attribute__((vector_size(32)));
+  static constexpr double k = 1.0 / 6;
+  static V weights(double t) {
+    constexpr V a0 = {k, 4 * k, k, 0}, a1 = {-3 * k, 0, 3 * k, 0}, a2 = {3 * k, -6 * k, 3 * k, 0}, a3 = {-k, 3 * k, -3 * k, k};
+    return ((a3 * t + a2) * t + a1) * t + a0;
+  }
+  static V derivative(double t) {
+    constexpr V a1 = {-3 * k, 0, 3 * k, 0}, a2 = {6 * k, -12 * k, 6 * k, 0}, a3 = {-3 * k, 9 * k, -9 * k, 3 * k};
+    return (a3 * t + a2) * t + a1;
+  }
+};
+}  // namespace detail
 
 class BSplineImage {
  public:
@@ -22,9 +61,11 @@ class BSplineImage {
   int degree() const { return degree_; }
   // Value only (the IC-GN inner loop): inline, fully unrolled for the degree.
   double value(double x, double y) const {
-    return degree_ == 5 ? value_taps<6>(x, y) : value_taps<4>(x, y);
+    return degree_ == 5 ? value_taps<6, false>(x, y, nullptr, nullptr) : value_taps<4, false>(x, y, nullptr, nullptr);
   }
-  double value(double x, double y, double& gx, double& gy) const;
+  double value(double x, double y, double& gx, double& gy) const {
+    return degree_ == 5 ? value_taps<6, true>(x, y, &gx, &gy) : value_taps<4, true>(x, y, &gx, &gy);
+  }
   // Value and exact gradient at pixel centre (i, j) (precomputed once: the reference subsets)
   // (computed on the first call: only reference images need them).
   double at_pixel(int i, int j, double& gx, double& gy) const {
@@ -34,37 +75,69 @@ class BSplineImage {
     return v_[k];  // the spline passes through the pixels
   }
 
+  // The pixels and the spline's gradient at every pixel centre, row-major (computed on the first call).
+  void pixel_arrays(const float*& v, const double*& gx, const double*& gy) const {
+    std::call_once(pixels_once_, [this] { compute_pixels(); });
+    v = v_.data(), gx = gx_.data(), gy = gy_.data();
+  }
+
   // Weights of the taps floor(t) - back ... for t in [0, 1) (public for the unit test).
   static void weights(int degree, double t, double* w, double* dw);
 
  private:
-  template <int Taps>
-  double value_taps(double x, double y) const {
+  // One interpolation: the taps' weights of x and y as vectors (lanes = taps; Horner in the
+  // fractional part with the per-tap polynomial coefficients), then Taps row loads of Lanes
+  // coefficients weighted by wy and summed, dotted with wx. GCC/Clang vector extensions: AVX-512,
+  // AVX2 or SSE, whatever the target has. `Grad` also gives the exact gradient.
+  template <int Taps, bool Grad>
+  double value_taps(double x, double y, double* gx, double* gy) const {
+    using V = typename Lanes<Taps>::V;
     constexpr int back = Taps == 6 ? 2 : 1;
     const double fx = std::floor(x), fy = std::floor(y);
     const int ix = static_cast<int>(fx) - back, iy = static_cast<int>(fy) - back;
-    if (ix < 0 || iy < 0 || ix + Taps > w_ || iy + Taps > h_) return value_border(x, y);
-    double wx[Taps], wy[Taps];
-    weights(Taps == 6 ? 5 : 3, x - fx, wx, nullptr);
-    weights(Taps == 6 ? 5 : 3, y - fy, wy, nullptr);
+    if (ix < 0 || iy < 0 || ix + Taps > w_ || iy + Taps > h_) return value_border(x, y, gx, gy);
+    const double tx = x - fx, ty = y - fy;
+    const V wx = Lanes<Taps>::weights(tx), wy = Lanes<Taps>::weights(ty);
     const double* c = &c_[static_cast<std::size_t>(iy) * w_ + ix];
-    double v = 0;
-    for (int j = 0; j < Taps; ++j, c += w_) {
-      double r = 0;
-      for (int i = 0; i < Taps; ++i) r += wx[i] * c[i];
-      v += wy[j] * r;
+    V row = load<V>(c), acc = wy[0] * row, accd{};
+    if constexpr (Grad) accd = Lanes<Taps>::derivative(ty)[0] * row;
+    [[maybe_unused]] const V dwy = Grad ? Lanes<Taps>::derivative(ty) : V{};
+    for (int j = 1; j < Taps; ++j) {
+      row = load<V>(c + static_cast<std::size_t>(j) * w_);
+      acc += wy[j] * row;
+      if constexpr (Grad) accd += dwy[j] * row;
     }
+    if constexpr (Grad) {
+      *gx = lane_sum<Taps>(acc * Lanes<Taps>::derivative(tx));
+      *gy = lane_sum<Taps>(accd * wx);
+    }
+    return lane_sum<Taps>(acc * wx);
+  }
+  template <class V>
+  static V load(const double* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
     return v;
   }
-  double value_border(double x, double y) const;  // mirror boundaries
+  template <int Taps, class V>
+  static double lane_sum(V v) {
+    double s = v[0];
+    for (int i = 1; i < Taps; ++i) s += v[i];
+    return s;
+  }
+  template <int Taps>
+  using Lanes = detail::SplineLanes<Taps>;
+  double value_border(double x, double y, double* gx, double* gy) const;  // mirror boundaries
   void compute_pixels() const;
 
   int w_, h_, degree_;
-  std::vector<double> c_;       // coefficients, row-major
-  std::vector<float> v_;                  // the pixels (the spline's values at the pixel centres)
-  mutable std::vector<double> gx_, gy_;   // the spline's gradient at every pixel centre
+  static constexpr int kPad = 8;  // zeros after the coefficients: a row load may read 2 past the last
+  BigBuffer<double> c_;                 // coefficients, row-major, then kPad zeros
+  BigBuffer<float> v_;                  // the pixels (the spline's values at the pixel centres)
+  mutable BigBuffer<double> gx_, gy_;   // the spline's gradient at every pixel centre
   mutable std::once_flag pixels_once_;
 };
+
 
 inline void BSplineImage::weights(int degree, double t, double* w, double* dw) {
   if (degree == 3) {

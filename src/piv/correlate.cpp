@@ -39,54 +39,85 @@ bool inside_polygon(const std::vector<Point2>& p, double x, double y) {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-// The reference subset: centred grey levels, steepest-descent images and the inverse Hessian.
+// The reference subset: centred grey levels, steepest-descent images (structure of arrays, so
+// that the sums over the subset vectorise) and the inverse Hessian. One per thread, re-used.
 struct RefSubset {
   std::vector<double> off_x, off_y, f;  // offsets from the centre; f - mean
-  std::vector<Vec6> J;
+  std::vector<double> J[6];             // dC/dp per pixel: gx, gx dx, gx dy, gy, gy dx, gy dy
   double df = 0;                        // sqrt(sum (f - mean)^2)
   Mat6 Hinv;
   Eigen::Matrix2d H0inv;                // translation only (shape_order 0)
   bool ok = false;
 };
 
-RefSubset reference_subset(const BSplineImage& F, double x, double y, int S) {
-  RefSubset r;
+// The sums over a subset are `omp simd` reductions: vectorised, in an order fixed by the build
+// (not by the thread count), so results stay reproducible.
+
+// Per-thread scratch of the IC-GN: the deformed subset's grey levels.
+struct Scratch {
+  RefSubset ref;
+  std::vector<double> g;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+void reference_subset(const BSplineImage& F, double x, double y, int S, RefSubset& r) {
   const double h = 0.5 * (S - 1);
   const std::size_t n = static_cast<std::size_t>(S) * S;
-  r.off_x.reserve(n), r.off_y.reserve(n), r.f.reserve(n), r.J.reserve(n);
-  double mean = 0;
-  std::vector<double> gx(n), gy(n);
-  // pixel-centred subsets (every first-frame subset) read the precomputed pixel values and gradients
+  r.off_x.resize(n), r.off_y.resize(n), r.f.resize(n);
+  for (auto& j : r.J) j.resize(n);
+  double* gx = r.J[0].data();
+  double* gy = r.J[3].data();
+  // pixel-centred subsets (every first-frame subset: make_grid puts them there) read the
+  // precomputed pixel values and gradients
   const double x0 = x - h, y0 = y - h;
   const bool on_pixels = x0 == std::floor(x0) && y0 == std::floor(y0) && x0 >= 0 && y0 >= 0 &&
                          x0 + S <= F.width() && y0 + S <= F.height();
-  for (int j = 0; j < S; ++j)
-    for (int i = 0; i < S; ++i) {
+  const float* pv = nullptr;
+  const double *pgx = nullptr, *pgy = nullptr;
+  if (on_pixels) F.pixel_arrays(pv, pgx, pgy);
+  for (int j = 0, k = 0; j < S; ++j)
+    for (int i = 0; i < S; ++i, ++k) {
       const double dx = i - h, dy = j - h;
-      const std::size_t k = r.f.size();
-      r.f.push_back(on_pixels ? F.at_pixel(static_cast<int>(x0) + i, static_cast<int>(y0) + j, gx[k], gy[k])
-                              : F.value(x + dx, y + dy, gx[k], gy[k]));
-      r.off_x.push_back(dx), r.off_y.push_back(dy);
-      mean += r.f.back();
+      if (on_pixels) {
+        const std::size_t q = static_cast<std::size_t>(y0 + j) * F.width() + static_cast<std::size_t>(x0 + i);
+        r.f[k] = pv[q], gx[k] = pgx[q], gy[k] = pgy[q];
+      } else {
+        r.f[k] = F.value(x + dx, y + dy, gx[k], gy[k]);
+      }
+      r.off_x[k] = dx, r.off_y[k] = dy;
     }
+  double mean = 0;
+#pragma omp simd reduction(+ : mean)
+  for (std::size_t k = 0; k < n; ++k) mean += r.f[k];
   mean /= n;
   double ss = 0;
-  for (double& v : r.f) v -= mean, ss += v * v;
+#pragma omp simd reduction(+ : ss)
+  for (std::size_t k = 0; k < n; ++k) r.f[k] -= mean, ss += r.f[k] * r.f[k];
   r.df = std::sqrt(ss);
-  Mat6 H = Mat6::Zero();
   for (std::size_t k = 0; k < n; ++k) {
-    Vec6 j;
-    j << gx[k], gx[k] * r.off_x[k], gx[k] * r.off_y[k], gy[k], gy[k] * r.off_x[k], gy[k] * r.off_y[k];
-    r.J.push_back(j);
-    H.noalias() += j * j.transpose();
+    r.J[1][k] = gx[k] * r.off_x[k], r.J[2][k] = gx[k] * r.off_y[k];
+    r.J[4][k] = gy[k] * r.off_x[k], r.J[5][k] = gy[k] * r.off_y[k];
   }
+  Mat6 H;
+  for (int a = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b) {
+      const double* ja = r.J[a].data();
+      const double* jb = r.J[b].data();
+      double sum = 0;
+#pragma omp simd reduction(+ : sum)
+      for (std::size_t k = 0; k < n; ++k) sum += ja[k] * jb[k];
+      H(a, b) = H(b, a) = sum;
+    }
   Eigen::FullPivLU<Mat6> lu(H);
   r.ok = r.df > 1e-9 && lu.isInvertible();
   if (r.ok) r.Hinv = lu.inverse();
   Eigen::Matrix2d h0;
   h0 << H(0, 0), H(0, 3), H(3, 0), H(3, 3);
   if (r.ok) r.H0inv = h0.inverse();
-  return r;
 }
 
 Eigen::Matrix3d warp_matrix(const Vec6& p) {
@@ -96,7 +127,7 @@ Eigen::Matrix3d warp_matrix(const Vec6& p) {
 }
 
 // IC-GN from the shape parameters in s (u, ux, uy, v, vx, vy); writes them back with ZNCC and flag.
-void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st) {
+void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st, std::vector<double>& g) {
   if (!r.ok) {
     s.flag = Flag::LowCorrelation;  // a featureless subset: no contrast to correlate
     s.zncc = 0;
@@ -105,48 +136,59 @@ void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSetting
   Vec6 p;
   p << s.u, s.ux, s.uy, s.v, s.vx, s.vy;
   const std::size_t n = r.f.size();
-  std::vector<double> g(n);
+  g.resize(n);
   const double half = 0.5 * (st.subset - 1);
   const double xmax = G.width() - 0.5, ymax = G.height() - 0.5;  // within the pixels' area
+  const double* ox = r.off_x.data();
+  const double* oy = r.off_y.data();
+  const double* f = r.f.data();
   s.flag = Flag::NotConverged;
   for (int it = 1; it <= st.max_iterations; ++it) {
     s.iterations = it;
+    // the warp is affine: the subset stays inside the image when its four corners do
+    const double cx = s.x + p(0), cy = s.y + p(3), ax = 1 + p(1), bx = p(2), ay = p(4), by = 1 + p(5);
+    for (const double dx : {-half, half})
+      for (const double dy : {-half, half}) {
+        const double xw = cx + ax * dx + bx * dy, yw = cy + ay * dx + by * dy;
+        if (!(xw >= -0.5 && yw >= -0.5 && xw <= xmax && yw <= ymax)) {
+          s.flag = Flag::OutsideImage;
+          return;
+        }
+      }
     double gm = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const double dx = r.off_x[k], dy = r.off_y[k];
-      const double xw = s.x + dx + p(0) + p(1) * dx + p(2) * dy;
-      const double yw = s.y + dy + p(3) + p(4) * dx + p(5) * dy;
-      if (!(xw >= -0.5 && yw >= -0.5 && xw <= xmax && yw <= ymax)) {
-        s.flag = Flag::OutsideImage;
-        return;
-      }
-      g[k] = G.value(xw, yw);
+      g[k] = G.value(cx + ax * ox[k] + bx * oy[k], cy + ay * ox[k] + by * oy[k]);
       gm += g[k];
     }
     gm /= n;
     double ss = 0;
+#pragma omp simd reduction(+ : ss)
     for (std::size_t k = 0; k < n; ++k) g[k] -= gm, ss += g[k] * g[k];
     const double dg = std::sqrt(ss);
     if (!(dg > 1e-9)) {
       s.flag = Flag::LowCorrelation;
       return;
     }
-    Vec6 b = Vec6::Zero();
-    double C = 0;
+    // e = (df / dg) g - f: b = J^T e; ZNSSD C = sum (f / df - g / dg)^2 = 2 - 2 (f . g) / (df dg)
     const double ratio = r.df / dg;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double e = ratio * g[k] - r.f[k];
-      b.noalias() += r.J[k] * e;
-      const double d = r.f[k] / r.df - g[k] / dg;
-      C += d * d;
+    double b[6];
+    for (int m = 0; m < 6; ++m) {
+      const double* jm = r.J[m].data();
+      double sum = 0;
+#pragma omp simd reduction(+ : sum)
+      for (std::size_t k = 0; k < n; ++k) sum += jm[k] * (ratio * g[k] - f[k]);
+      b[m] = sum;
     }
-    s.zncc = 1 - 0.5 * C;
+    double fg = 0;
+#pragma omp simd reduction(+ : fg)
+    for (std::size_t k = 0; k < n; ++k) fg += f[k] * g[k];
+    s.zncc = fg / (r.df * dg);
     Vec6 dp = Vec6::Zero();
     if (st.shape_order == 0) {
-      const Eigen::Vector2d d = r.H0inv * Eigen::Vector2d(b(0), b(3));
+      const Eigen::Vector2d d = r.H0inv * Eigen::Vector2d(b[0], b[3]);
       dp(0) = d(0), dp(3) = d(1);
     } else {
-      dp = r.Hinv * b;
+      dp = r.Hinv * Eigen::Map<const Vec6>(b);
     }
     const Eigen::Matrix3d m = warp_matrix(p) * warp_matrix(dp).inverse();
     p << m(0, 2), m(0, 0) - 1, m(0, 1), m(1, 2), m(1, 0), m(1, 1) - 1;
@@ -160,6 +202,13 @@ void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSetting
   }
   s.u = p(0), s.ux = p(1), s.uy = p(2), s.v = p(3), s.vx = p(4), s.vy = p(5);
   if (s.flag == Flag::Valid && s.zncc < st.cc_valid) s.flag = Flag::LowCorrelation;
+}
+
+// The reference subset at (x, y) and IC-GN from s, in this thread's scratch.
+void solve_subset(const BSplineImage& F, const BSplineImage& G, Subset& s, const PivSettings& st) {
+  Scratch& w = scratch();
+  reference_subset(F, s.x, s.y, st.subset, w.ref);
+  icgn(w.ref, G, s, st, w.g);
 }
 
 // Integer displacement at a subset by ZNCC over +- radius px around the guess.
@@ -202,7 +251,9 @@ PivField make_grid(int width, int height, const PivSettings& s) {
   x0 = std::max(x0, h), y0 = std::max(y0, h), x1 = std::min(x1, width - 1 - h), y1 = std::min(y1, height - 1 - h);
   PivField f;
   if (x1 < x0 || y1 < y0) throw InputError("PIV: the region of interest holds no whole subset");
-  const double sx = std::ceil(x0), sy = std::ceil(y0);
+  // the first node is where a subset covers whole pixels: an integer for odd sizes, a half pixel
+  // for even ones (x - h integer); the reference subsets then read the precomputed pixels
+  const double sx = h + std::ceil(x0 - h), sy = h + std::ceil(y0 - h);
   f.x_first = sx, f.y_first = sy, f.step = s.step;
   f.nx = static_cast<int>(std::floor((x1 - sx) / s.step)) + 1;
   f.ny = static_cast<int>(std::floor((y1 - sy) / s.step)) + 1;
@@ -269,14 +320,16 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     Subset& sub = f.subsets[k];
     if (use_guess) sub.u = guess[k].u, sub.v = guess[k].v, sub.ux = guess[k].ux, sub.uy = guess[k].uy,
                    sub.vx = guess[k].vx, sub.vy = guess[k].vy;
-    const RefSubset r = reference_subset(F, sub.x, sub.y, s.subset);
+    Scratch& w = scratch();
+    reference_subset(F, sub.x, sub.y, s.subset, w.ref);
+    const RefSubset& r = w.ref;
     if (!r.ok) continue;
     int du = 0, dv = 0;
     if (s.search_radius > 0 && integer_search(r, def, sub, s.subset, s.search_radius, du, dv)) {
       sub.u = std::round(sub.u) + du, sub.v = std::round(sub.v) + dv;
       sub.ux = sub.uy = sub.vx = sub.vy = 0;
     }
-    icgn(r, G, sub, s);
+    icgn(r, G, sub, s, w.g);
     best_seed_cc = std::max(best_seed_cc, sub.zncc);
     if (sub.valid() && sub.zncc >= s.cc_seed) seed = k;
     else sub = Subset{sub.x, sub.y};
@@ -314,8 +367,9 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   // their neighbours are queued in batch order: the result does not depend on the thread count.
   constexpr int kBatch = 64;
   {
-    double gx, gy;
-    F.at_pixel(0, 0, gx, gy);  // the reference's pixel gradients, computed here with all threads
+    const float* v;
+    const double *gx, *gy;
+    F.pixel_arrays(v, gx, gy);  // the reference's pixel gradients, computed here with all threads
   }
   done[seed] = 1;
   push_neighbours(seed);
@@ -337,7 +391,7 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
       sub.u = p.u + p.ux * dx + p.uy * dy;
       sub.v = p.v + p.vx * dx + p.vy * dy;
       sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
-      icgn(reference_subset(F, sub.x, sub.y, s.subset), G, sub, s);
+      solve_subset(F, G, sub, s);
     }
     for (const Item& it : batch)
       if (f.subsets[it.node].valid()) push_neighbours(it.node);

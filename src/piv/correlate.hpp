@@ -20,7 +20,9 @@
 // - Validity: a subset is valid when IC-GN converged, ZNCC >= `cc_valid` and it stayed inside the
 //   image; others are flagged (valid = false, with the reason), never filled in.
 // Subset centres are the grid nodes x0 + i step, y0 + j step inside the region of interest
-// (rectangle or polygon, minus mask polygons) with the whole subset inside the image; a subset
+// (rectangle or polygon, minus mask polygons) with the whole subset inside the image, the first
+// node placed so that subsets cover whole pixels (centres at integers for odd subset sizes, at
+// half pixels for even ones); a subset
 // may be centred at a non-integer position (after a reference update, see sequence.hpp).
 #pragma once
 #include <optional>

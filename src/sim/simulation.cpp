@@ -9,6 +9,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "contact/contact_batch.hpp"
 #include "contact/contact_law.hpp"
 #include "core/error.hpp"
 
@@ -266,7 +267,13 @@ void Simulation::prepare() {
     threads_ = want;
     queued_.resize(threads_);
     worst_.resize(threads_);
+    wall_worst_.resize(threads_);
+    wall_touch_scratch_.resize(threads_);
     touch_scratch_.resize(threads_);
+    row_scratch_.resize(threads_);
+    batch_scratch_.resize(threads_);
+    for (auto& b : batch_scratch_)
+      if (!b) b = std::make_unique<ContactBatch>();
     if (prepared_) set_chunks();
   }
   if (prepared_) return;
@@ -290,15 +297,39 @@ void Simulation::prepare() {
 // ---------------------------------------------------------------- neighbours
 
 void Simulation::set_chunks() {
-  const int n = static_cast<int>(w_.particles.size());
+  // Contiguous slot ranges of about equal cost: a row costs 1 (the slot), + 1 per listed pair
+  // (the overlap test) + kContactCost per pair that touched at the last rebuild's positions
+  // (gather, law, scatter: about 6 overlap tests, measured on a drainage). The cost is taken from
+  // x_ref, which is part of the World, so a restored run splits the slots exactly as the
+  // uninterrupted one did (the split fixes the summation order).
+  constexpr double kContactCost = 6.0;
+  const auto& P = w_.particles;
+  const auto& L = w_.pairs;
+  const int n = static_cast<int>(P.size());
   chunk_.assign(threads_ + 1, n);
   chunk_[0] = 0;
-  const auto& off = w_.pairs.offset;
-  const double total = static_cast<double>(off.empty() ? 0 : off.back()) + n;
+  if (threads_ == 1 || n == 0) return;
+  const bool have_ref = w_.x_ref.size() == P.size() && L.offset.size() == P.size() + 1;
+  std::vector<double> cost(n + 1, 0.0);  // prefix sums
+  for (int i = 0; i < n; ++i) {
+    double c = 1.0;
+    if (have_ref) {
+      const int r0 = L.offset[i], r1 = L.offset[i + 1];
+      c += r1 - r0;
+      for (int k = r0; k < r1; ++k) {
+        const int j = L.partner[k];
+        Vec3 d = w_.x_ref[i] - w_.x_ref[j];
+        if (!L.shift.empty()) d += L.shift[k];
+        const double rs = P.radius[i] + P.radius[j];
+        if (norm2(d) < rs * rs) c += kContactCost;
+      }
+    }
+    cost[i + 1] = cost[i] + c;
+  }
   int i = 0;
   for (int t = 1; t < threads_; ++t) {
-    const double target = total * t / threads_;
-    while (i < n && off[i] + i < target) ++i;
+    const double target = cost[n] * t / threads_;
+    while (i < n && cost[i] < target) ++i;
     chunk_[t] = i;
   }
 }
@@ -389,15 +420,15 @@ void Simulation::rebuild(const std::vector<char>* drop) {
 
 // ---------------------------------------------------------------- forces
 
-void Simulation::pair_forces(bool periodic) {
+void Simulation::contact_forces(bool periodic, double half_kick) {
   auto& P = w_.particles;
   auto& L = w_.pairs;
   const double dt = w_.dt;
   const int nmat = w_.material_count();
   const bool single_material = nmat == 1;
   const PairLaw law0 = w_.pair_law[0];
-  std::int64_t contacts = 0;
-#pragma omp parallel num_threads(threads_) reduction(+ : contacts)
+  std::int64_t contacts = 0, wall_contacts_sum = 0;
+#pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts_sum)
   {
     const int t = omp_get_thread_num();
     const int lo = chunk_[t], hi = chunk_[t + 1];
@@ -410,138 +441,150 @@ void Simulation::pair_forces(bool periodic) {
       P.torque[i] = {};
     }
     const double overlap_limit = w_.settings.max_overlap_fraction;
-    std::int64_t touching = 0;
+    // Pass 1, branch-free: which pairs overlap; their pair index (times 2, plus 1 if the pair
+    // touched at the last pass) goes to this thread's list. The history of a pair is reset when
+    // it starts touching again (the same as resetting it when it separates, as LIGGGHTS does for
+    // walls); the flag records who touched at this pass.
     auto& touch_list = touch_scratch_[t];
+    auto& row_of = row_scratch_[t];
+    const int pairs_here = L.offset[hi] - L.offset[lo];
+    if (touch_list.size() < static_cast<std::size_t>(pairs_here)) touch_list.resize(pairs_here);
+    if (row_of.size() < static_cast<std::size_t>(pairs_here)) row_of.resize(pairs_here);
+    int m = 0;
     for (int i = lo; i < hi; ++i) {
-      const Vec3 xi = P.x[i], vi = P.v[i], wi = P.omega[i];
-      const double ri = P.radius[i], mi = P.mass[i];
-      const int mati = P.material[i];
-      const int row0 = L.offset[i], row1 = L.offset[i + 1];
-      // Pass 1, branch-free: which pairs of this row overlap. The history of a pair is reset when
-      // it starts touching again (the same as resetting it when it separates, as LIGGGHTS does
-      // for walls); the flag records who touched at this pass.
-      if (touch_list.size() < static_cast<std::size_t>(row1 - row0)) touch_list.resize(row1 - row0);
-      int m = 0;
-      for (int k = row0; k < row1; ++k) {
+      const Vec3 xi = P.x[i];
+      const double ri = P.radius[i];
+      for (int k = L.offset[i]; k < L.offset[i + 1]; ++k) {
         Vec3 d = xi - P.x[L.partner[k]];
         if (periodic) d += L.shift[k];
         const double rsum = ri + P.radius[L.partner[k]];
         const bool now = norm2(d) < rsum * rsum;
         touch_list[m] = 2 * k + L.touching[k];
+        row_of[m] = i;
         L.touching[k] = now;
         m += now;
       }
-      touching += m;
-      // Pass 2: the contact law on the touching pairs only.
-      Vec3 fi{}, ti{};
-      for (int q = 0; q < m; ++q) {
-        const int k = touch_list[q] >> 1;
-        const int j = L.partner[k];
-        ContactHistory& h = L.history[k];
-        if (!(touch_list[q] & 1)) h = ContactHistory{};  // a new contact starts with no memory
-        Vec3 d = xi - P.x[j];
+    }
+    const std::int64_t touching = m;
+    // Pass 2, in blocks: gather the pairs' state into the batch, evaluate the law in SIMD lanes
+    // (contact/contact_batch.hpp), scatter histories, forces and torques back in list order.
+    ContactBatch& B = *batch_scratch_[t];
+    if (single_material)
+      for (int c = 0; c < ContactBatch::kSize; ++c) B.set_law(c, law0);  // every lane, once
+    for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
+      const int nb = std::min(ContactBatch::kSize, m - b0);
+      for (int c = 0; c < nb; ++c) {
+        const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
+        Vec3 d = P.x[i] - P.x[j];
         if (periodic) d += L.shift[k];
-        const double rj = P.radius[j];
-        const double r = std::sqrt(norm2(d));
-        const double overlap = ri + rj - r;
-        if (overlap > overlap_limit * std::min(ri, rj)) {  // rare: record the worst for the error
-          const double ratio = overlap / std::min(ri, rj);
-          if (ratio > worst.ratio) worst = {ratio, i, j, false};
-        }
-        const PairScales sc = pair_scales(r, ri, rj, mi, P.mass[j]);
-        const Vec3 n = sc.inv_r * d;
-        const ContactGeometry geo = pair_geometry(n, overlap, sc.r_eff, sc.m_eff, ri, rj, vi, P.v[j], wi, P.omega[j]);
-        const PairLaw& law = single_material ? law0 : w_.pair_law[mati * nmat + P.material[j]];
-        const ContactResult c = hertz_mindlin_epsd2(geo, law, dt, h);
-        const Vec3 nxft = cross(n, c.tangential);
-        fi += c.force_i;
-        ti -= lever_arm(ri, overlap) * nxft + c.rolling;
-        const Vec3 tj = c.rolling - lever_arm(rj, overlap) * nxft;
+        const Vec3 vr = P.v[i] - P.v[j];
+        B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z;
+        B.ri[c] = P.radius[i], B.rj[c] = P.radius[j], B.mi[c] = P.mass[i], B.mj[c] = P.mass[j];
+        B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
+        B.wix[c] = P.omega[i].x, B.wiy[c] = P.omega[i].y, B.wiz[c] = P.omega[i].z;
+        B.wjx[c] = P.omega[j].x, B.wjy[c] = P.omega[j].y, B.wjz[c] = P.omega[j].z;
+        if (!single_material) B.set_law(c, w_.pair_law[P.material[i] * nmat + P.material[j]]);
+        // a new contact starts with no memory
+        const ContactHistory h = (touch_list[b0 + c] & 1) ? L.history[k] : ContactHistory{};
+        B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
+        B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
+      }
+      hertz_mindlin_epsd2_batch(B, nb, dt);
+      for (int c = 0; c < nb; ++c) {
+        const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
+        L.history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
+        if (B.overlap_ratio[c] > overlap_limit && B.overlap_ratio[c] > worst.ratio)  // rare: kept for the error
+          worst = {B.overlap_ratio[c], i, j, false};
+        const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
+        const Vec3 tj{B.tjx[c], B.tjy[c], B.tjz[c]};
+        P.force[i] += f;
+        P.torque[i] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
         if (j < hi) {
-          P.force[j] -= c.force_i;
+          P.force[j] -= f;
           P.torque[j] += tj;
         } else {
-          queue.push_back({j, -c.force_i, tj});
+          queue.push_back({j, -1.0 * f, tj});
         }
       }
-      P.force[i] += fi;
-      P.torque[i] += ti;
     }
     worst_[t] = worst;
+    Worst wall_worst;
+    const std::int64_t wall_contacts = wall_forces(t, lo, hi, wall_worst);
+    wall_worst_[t] = wall_worst;
     contacts += touching;
+    wall_contacts_sum += wall_contacts;
+    // The contributions queued for this thread's slots by earlier threads, in thread and queue
+    // order (the order a serial pass over the queues would apply them), then the closing half
+    // kick of the step, while this thread's forces are still in its cache.
+#pragma omp barrier
+    for (int u = 0; u < t; ++u)
+      for (const Queued& q : queued_[u])
+        if (q.j >= lo && q.j < hi) {
+          P.force[q.j] += q.f;
+          P.torque[q.j] += q.t;
+        }
+    if (half_kick > 0.0)
+      for (int i = lo; i < hi; ++i) {
+        P.v[i] += (half_kick * P.inv_mass[i]) * P.force[i];
+        P.omega[i] += (half_kick * P.inv_inertia[i]) * P.torque[i];
+      }
   }
-  for (const auto& queue : queued_)
-    for (const auto& q : queue) {
-      P.force[q.j] += q.f;
-      P.torque[q.j] += q.t;
-    }
   last_pair_contacts_ = contacts;
-  last_contacts_ = contacts;
+  last_contacts_ = contacts + wall_contacts_sum;
 }
 
-void Simulation::wall_forces() {
+std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
+  // The wall contacts of the slots [lo, hi), which thread t owns: no other thread writes them here.
   auto& P = w_.particles;
   const double dt = w_.dt;
   const int nmat = w_.material_count();
   const double limit = w_.settings.max_overlap_fraction;
   std::int64_t contacts = 0;
-  Worst worst;
-#pragma omp parallel num_threads(threads_) reduction(+ : contacts)
-  {
-    auto& list = touch_scratch_[omp_get_thread_num()];
-    std::vector<WallTouch> touches;
-    for (std::size_t k = 0; k < w_.walls.size(); ++k) {
-      const Wall& wall = w_.walls[k];
-      if (!wall.active(w_.time)) continue;
-      const Vec3 off = wall.motion.displacement(w_.time);
-      const Vec3 vw = wall.motion.velocity_at(w_.time);
-      const bool open = wall.hole_open(w_.time);
-      const auto& cand = w_.wall_candidates[k];
-      auto& hist = w_.wall_history[k];
-      auto& flag = w_.wall_touching[k];
-      const int nc = static_cast<int>(cand.size());
-      // This thread's share of the candidates (distinct particles: no races).
-      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      const int q0 = static_cast<int>(static_cast<long long>(nc) * t / nt);
-      const int q1 = static_cast<int>(static_cast<long long>(nc) * (t + 1) / nt);
-      if (list.size() < static_cast<std::size_t>(q1 - q0)) list.resize(q1 - q0);
-      touches.resize(std::max<std::size_t>(touches.size(), q1 - q0));
-      // Pass 1, branch-free: who touches; a contact that starts again starts with no memory
-      // (LIGGGHTS primitive walls reset the history at separation: the same thing).
-      int m = 0;
-      for (int q = q0; q < q1; ++q) {
-        const int i = cand[q];
-        const WallTouch tw = wall_touch(wall, off, open, P.x[i], P.radius[i]);
-        const bool now = tw.overlap > 0.0;
-        list[m] = 2 * i + flag[i];
-        touches[m] = tw;
-        flag[i] = now;
-        m += now;
-      }
-      contacts += m;
-      for (int e = 0; e < m; ++e) {
-        const int i = list[e] >> 1;
-        ContactHistory& h = hist[i];
-        if (!(list[e] & 1)) h = ContactHistory{};
-        const WallTouch& tw = touches[e];
-        const double ri = P.radius[i];
-        if (tw.overlap > limit * ri) {
-#pragma omp critical(demcal_wall_worst)
-          if (tw.overlap / ri > worst.ratio) worst = {tw.overlap / ri, i, static_cast<int>(k), true};
-        }
-        const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
-        const ContactResult c = hertz_mindlin_epsd2(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
-        P.force[i] += c.force_i;
-        P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, c.tangential) + c.rolling;
-      }
-#pragma omp barrier
+  auto& list = touch_scratch_[t];
+  auto& touches = wall_touch_scratch_[t];
+  for (std::size_t k = 0; k < w_.walls.size(); ++k) {
+    const Wall& wall = w_.walls[k];
+    if (!wall.active(w_.time)) continue;
+    const Vec3 off = wall.motion.displacement(w_.time);
+    const Vec3 vw = wall.motion.velocity_at(w_.time);
+    const bool open = wall.hole_open(w_.time);
+    const auto& cand = w_.wall_candidates[k];  // ascending slots
+    auto& hist = w_.wall_history[k];
+    auto& flag = w_.wall_touching[k];
+    const int q0 = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), lo) - cand.begin());
+    const int q1 = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), hi) - cand.begin());
+    if (list.size() < static_cast<std::size_t>(q1 - q0)) list.resize(q1 - q0);
+    if (touches.size() < static_cast<std::size_t>(q1 - q0)) touches.resize(q1 - q0);
+    // Pass 1, branch-free: who touches; a contact that starts again starts with no memory
+    // (LIGGGHTS primitive walls reset the history at separation: the same thing).
+    int m = 0;
+    for (int q = q0; q < q1; ++q) {
+      const int i = cand[q];
+      const WallTouch tw = wall_touch(wall, off, open, P.x[i], P.radius[i]);
+      const bool now = tw.overlap > 0.0;
+      list[m] = 2 * i + flag[i];
+      touches[m] = tw;
+      flag[i] = now;
+      m += now;
+    }
+    contacts += m;
+    for (int e = 0; e < m; ++e) {
+      const int i = list[e] >> 1;
+      ContactHistory& h = hist[i];
+      if (!(list[e] & 1)) h = ContactHistory{};
+      const WallTouch& tw = touches[e];
+      const double ri = P.radius[i];
+      if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio) worst = {tw.overlap / ri, i, static_cast<int>(k), true};
+      const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
+      const ContactResult c = hertz_mindlin_epsd2(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
+      P.force[i] += c.force_i;
+      P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, c.tangential) + c.rolling;
     }
   }
-  last_contacts_ += contacts;
-  if (worst.i >= 0) overlap_failure(worst.i, worst.j, true, worst.ratio);
+  return contacts;
 }
 
-void Simulation::compute_forces(bool update_history) {
+void Simulation::compute_forces(bool update_history, double half_kick) {
   auto t0 = Clock::now();
   // The set-up pass (forces for a state whose forces are unknown) must not advance any history.
   std::vector<ContactHistory> saved_pairs;
@@ -554,10 +597,13 @@ void Simulation::compute_forces(bool update_history) {
     saved_walls = w_.wall_history;
     saved_wall_touching = w_.wall_touching;
   }
-  pair_forces(w_.domain.any_periodic());
+  contact_forces(w_.domain.any_periodic(), half_kick);
   for (const auto& wv : worst_)
     if (wv.ratio > w_.settings.max_overlap_fraction) overlap_failure(wv.i, wv.j, false, wv.ratio);
-  wall_forces();
+  Worst wall_worst;  // the worst over the threads; the lowest thread on a tie
+  for (const auto& wv : wall_worst_)
+    if (wv.ratio > wall_worst.ratio) wall_worst = wv;
+  if (wall_worst.i >= 0) overlap_failure(wall_worst.i, wall_worst.j, true, wall_worst.ratio);
   if (!update_history) {
     w_.pairs.history.swap(saved_pairs);
     w_.pairs.touching.swap(saved_touching);
@@ -593,7 +639,7 @@ void Simulation::step() {
   auto& P = w_.particles;
   const int n = static_cast<int>(P.size());
   const double dt = w_.dt, half = 0.5 * dt;
-  if (!w_.forces_valid) compute_forces(false);
+  if (!w_.forces_valid) compute_forces(false, 0.0);
 
   auto t0 = Clock::now();
   const double limit2 = 0.25 * w_.skin * w_.skin;
@@ -628,16 +674,9 @@ void Simulation::step() {
     if (norm2(w_.walls[k].motion.displacement(w_.time) - w_.wall_offset_ref[k]) > limit2) need_rebuild = true;
   if (need_rebuild) rebuild();
 
-  compute_forces(true);
+  compute_forces(true, half);  // with the closing half kick
 
-  t0 = Clock::now();
   const int m = static_cast<int>(P.size());
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int i = 0; i < m; ++i) {
-    P.v[i] += (half * P.inv_mass[i]) * P.force[i];
-    P.omega[i] += (half * P.inv_inertia[i]) * P.torque[i];
-  }
-  times_.integrate += seconds_since(t0);
   times_.particle_steps += static_cast<double>(m);
   times_.stepping += seconds_since(t_step);
   for (auto& [every, f] : observers_)

@@ -2,17 +2,22 @@
 // contact-model.md section 6), gravity, pair and wall contacts, neighbour rebuilds with a skin,
 // spatial sorting, sink removal, stability guards and observer hooks.
 //
-// Threads: forces are computed over contiguous slot ranges, one per thread, balanced by pair count.
-// A thread writes the force of a slot only if it owns that slot; a contribution to a partner owned
-// by a later thread is queued and applied after the parallel loop in a fixed order. The result is
+// Threads: forces are computed over contiguous slot ranges, one per thread, balanced by estimated
+// cost (listed pairs and the pairs touching at the last rebuild). Pair contacts are evaluated in
+// SIMD blocks (contact/contact_batch.hpp); a slot's wall contacts by the thread that owns it, in
+// the same parallel region. A thread writes the force of a slot only if it owns that slot; a
+// contribution to a partner owned by a later thread is queued and applied after the parallel
+// loop in a fixed order. The result is
 // race-free and bit-reproducible for a given thread count (not across thread counts: the summation
 // order at range boundaries differs).
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "contact/contact_batch.hpp"
 #include "sim/world.hpp"
 
 namespace demcal {
@@ -28,8 +33,8 @@ struct ParticleSpec {
 // Wall-clock seconds spent in each phase since the simulation was created.
 struct PhaseTimes {
   double neighbour = 0.0;
-  double force = 0.0;
-  double integrate = 0.0;
+  double force = 0.0;               // contacts and gravity, with the closing half kick of each step
+  double integrate = 0.0;           // the opening half kick and drift
   double stepping = 0.0;            // all of step(), observers excluded
   double particle_steps = 0.0;      // sum over steps of the particle count
 };
@@ -87,9 +92,11 @@ class Simulation {
   void prepare();
   void check_interactions() const;
   void rebuild(const std::vector<char>* drop = nullptr);
-  void compute_forces(bool update_history);
-  void pair_forces(bool periodic);
-  void wall_forces();
+  // Forces for the current positions; half_kick > 0 also applies the step's closing half kick
+  // (v += half_kick F / m, omega likewise) in the same parallel region.
+  void compute_forces(bool update_history, double half_kick);
+  // Pair and wall contacts in one parallel region: each thread its slot range (set_chunks).
+  void contact_forces(bool periodic, double half_kick);
   [[noreturn]] void overlap_failure(int i, int j_or_wall, bool wall, double ratio) const;
   void set_chunks();
 
@@ -102,13 +109,17 @@ class Simulation {
     int i = -1, j = -1;
     bool wall = false;
   };
+  std::int64_t wall_forces(int thread, int lo, int hi, Worst& worst);  // returns the contacts
 
   World w_;
   std::vector<std::pair<int, Observer>> observers_;
   std::vector<int> chunk_;  // thread t owns slots [chunk_[t], chunk_[t+1])
   std::vector<std::vector<Queued>> queued_;
-  std::vector<Worst> worst_;
-  std::vector<std::vector<int>> touch_scratch_;  // per thread: the touching pairs of one row
+  std::vector<Worst> worst_, wall_worst_;
+  std::vector<std::vector<WallTouch>> wall_touch_scratch_;
+  std::vector<std::vector<int>> touch_scratch_;  // per thread: the touching pairs of its slots
+  std::vector<std::vector<int>> row_scratch_;    // per thread: the row (slot i) of each of them
+  std::vector<std::unique_ptr<ContactBatch>> batch_scratch_;  // per thread: the SIMD block
   std::int64_t last_contacts_ = 0;
   std::int64_t last_pair_contacts_ = 0;
   int threads_ = 1;

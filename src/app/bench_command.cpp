@@ -34,7 +34,12 @@ int bench_command(const BenchOptions& o) {
   const std::string cache = (fs::path(o.cache_dir) / name).string();
   Simulation sim;
   bool have = false;
-  if (fs::exists(cache)) {
+  if (!o.from.empty()) {
+    sim = Simulation(io::read_checkpoint(o.from));
+    have = true;
+    std::printf("state: %s (%zu particles at t = %.4g s)\n", o.from.c_str(), sim.world().particles.size(),
+                sim.world().time);
+  } else if (fs::exists(cache)) {
     try {
       sim = Simulation(io::read_checkpoint(cache));
       have = true;
@@ -56,6 +61,14 @@ int bench_command(const BenchOptions& o) {
     io::write_checkpoint(cache, sim.world());
   }
   sim.mutable_world().settings.threads = o.threads;
+  if (o.open_holes) {
+    int opened = 0;
+    for (auto& w : sim.mutable_world().walls)
+      if (w.has_hole) w.hole_open_time = sim.world().time, ++opened;
+    if (opened == 0) throw InputError("bench --open-holes: no wall of " + (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
+    sim.walls_changed();
+    std::printf("opened the holes of %d wall(s) at t = %.4g s\n", opened, sim.world().time);
+  }
   sim.step();  // warm up (and sets the thread count)
   const PhaseTimes before = sim.phase_times();
   const auto rebuilds0 = sim.world().rebuilds;
@@ -64,10 +77,16 @@ int bench_command(const BenchOptions& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const PhaseTimes& after = sim.phase_times();
   const double nb = after.neighbour - before.neighbour, fo = after.force - before.force, in = after.integrate - before.integrate;
-  const double n = static_cast<double>(sim.world().particles.size());
+  const double n = after.particle_steps - before.particle_steps > 0
+                       ? (after.particle_steps - before.particle_steps) / o.steps  // mean count (sinks remove some)
+                       : static_cast<double>(sim.world().particles.size());
   const World& w = sim.world();
-  std::printf("scene: %zu spheres 1.8-3.0 mm, %s, E = 3e8 Pa, e = 0.2, mu = 0.4, mu_r = 0.3 (EPSD2), dt = %.4g s (0.2 t_R)\n",
-              w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
+  if (o.from.empty())
+    std::printf("scene: %zu spheres 1.8-3.0 mm, %s, E = 3e8 Pa, e = 0.2, mu = 0.4, mu_r = 0.3 (EPSD2), dt = %.4g s (0.2 t_R)\n",
+                w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
+  else
+    std::printf("scene: %s, %zu spheres after the timed steps, %zu walls, dt = %.4g s, periodic axes %d%d%d\n", o.from.c_str(),
+                w.particles.size(), w.walls.size(), w.dt, w.domain.periodic[0], w.domain.periodic[1], w.domain.periodic[2]);
   std::printf("threads: %d, timed steps: %lld, wall %.3f s\n", sim.threads(), o.steps, wall);
   std::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
   std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n", 100 * nb / wall,

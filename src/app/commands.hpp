@@ -23,6 +23,8 @@ struct BenchOptions {
   std::string cache_dir = "out/bench-cache";
   double settle_time = 0.25;
   unsigned seed = 7;
+  std::string from;         // time the steps of this checkpoint (a World, e.g. a sinkhole packing.h5)
+  bool open_holes = false;  // open every wall's hole first (the trapdoor's gate: time its drainage)
 };
 int bench_command(const BenchOptions& o);
 

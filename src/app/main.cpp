@@ -46,6 +46,10 @@ int run_main(int argc, char** argv) {
   bench->add_flag("--3d", bo.three_d, "A 3-D box instead of the quasi-2D slab 7.5 mm thick");
   bench->add_option("--cache", bo.cache_dir, "Where settled packings are kept for reuse");
   bench->add_option("--settle-time", bo.settle_time, "Simulated settling time before timing, s");
+  bench->add_option("--from", bo.from,
+                    "Time the steps of this checkpoint instead (any World file, e.g. a sinkhole case's packing.h5)")
+      ->check(CLI::ExistingFile);
+  bench->add_flag("--open-holes", bo.open_holes, "Open every wall's hole first (with --from: time a trapdoor's drainage)");
 
   app::AorOptions ao;
   auto* aor = app.add_subcommand("aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");

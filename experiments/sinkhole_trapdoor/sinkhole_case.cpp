@@ -71,7 +71,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
     c.tolerance = r.number("tolerance", 0.01, 1e-4, 0.5);
     c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
-    c.algorithm = r.string("algorithm", c.algorithm);
+    c.algorithm = r.string("algorithm", "");
     c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
     c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
     c.initial_step = r.number("initial_step", c.initial_step, 0.0, 10.0);
@@ -102,6 +102,10 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     r.finish();
     if (!std::isnan(c.target_void_ratio) && c.fit.empty())
       throw InputError(source + ", [packing]: a target_void_ratio needs at least one [[packing.parameter]] to vary");
+    if (c.algorithm.empty()) c.algorithm = c.fit.size() == 1 ? "secant" : "bobyqa";
+    if (c.algorithm == "secant" && c.fit.size() != 1)
+      throw InputError(source + ", [packing]: key 'algorithm': value \"secant\" fits one [[packing.parameter]], " +
+                       std::to_string(c.fit.size()) + " are given (use bobyqa, cobyla, ...)");
   }
   if (const toml::table* rt = top.table("render")) {
     io::Reader r(*rt, source + ", [render]");
@@ -425,6 +429,9 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       if (!e.failed && !e.values.empty() && std::fabs(e.values[0] - c.target_void_ratio) <= c.tolerance)
         return "the void ratio is within tolerance of the target";
       return "";
+    };
+    os.residual = [&](const calib::Evaluation& e) {
+      return e.values.empty() ? NAN : e.values[0] - c.target_void_ratio;
     };
     auto objective = [&](const std::vector<double>& x) {
       SinkholeSpec s = spec;

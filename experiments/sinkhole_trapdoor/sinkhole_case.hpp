@@ -3,7 +3,8 @@
 //   [sinkhole]   any SinkholeSpec field by name (SI units), plus periodic_y, compaction, seed,
 //                threads, strain_times = [T, ...]
 //   [packing]    target_void_ratio, tolerance (0.01), column_width (m; 0 = fit on the full box),
-//                algorithm ("bobyqa"), max_evaluations, xtol, initial_step
+//                algorithm ("secant" for one parameter, else "bobyqa"; any calib algorithm),
+//                max_evaluations, xtol, initial_step
 //   [[packing.parameter]] name (a SinkholeSpec field), lo, hi, initial, also = [field, ...]
 //                (fields set to the same value, e.g. the rolling with the sliding friction)
 //   [output]     directory, checkpoint_interval (wall s between drainage checkpoints, 120)
@@ -69,7 +70,7 @@ struct SinkholeCase {
   double target_void_ratio = NAN;  // NaN: no fit, the spec's preparation values as given
   double tolerance = 0.01;
   double column_width = 0.0;
-  std::string algorithm = "bobyqa";
+  std::string algorithm = "secant";  // [packing] default: secant for one parameter, else bobyqa
   int max_evaluations = 8;
   double xtol = 1e-3;
   double initial_step = 0.0;  // 0: 10 % of each range

@@ -1,5 +1,6 @@
 #include "calib/optimiser.hpp"
 
+#include <algorithm>
 #include <nlopt.hpp>
 
 #include <chrono>
@@ -118,12 +119,75 @@ double evaluate(const std::vector<double>& x, std::vector<double>&, void* data) 
   return e.objective;
 }
 
+// The root of st.residual over one parameter (see OptimiserSettings::residual). Returns
+// MAXEVAL_REACHED, XTOL_REACHED or FAILURE (with run.stop_message); a stop_when reason arrives
+// as nlopt::forced_stop from evaluate(), for the caller to catch.
+nlopt::result secant_search(Run& run, double x0, double lo, double hi, double step) {
+  const OptimiserSettings& st = *run.settings;
+  auto residual_at = [&](double x, double& r) {
+    std::vector<double> xv{x}, grad;
+    evaluate(xv, grad, &run);
+    const Evaluation& e = run.store->evaluations()[run.calls - 1];
+    r = e.failed ? NAN : st.residual(e);
+    if (!std::isfinite(r)) {
+      run.stop_message = "the secant search needs a finite residual, and evaluation " + std::to_string(run.calls) +
+                         " gave none" + (e.failed ? " (it failed: " + e.message + ")" : "");
+      return false;
+    }
+    return true;
+  };
+  auto budget_left = [&] { return static_cast<int>(run.calls) < st.max_evaluations; };
+  double a = x0, ra = 0;
+  if (!residual_at(a, ra)) return nlopt::FAILURE;
+  if (!budget_left()) return nlopt::MAXEVAL_REACHED;
+  double b = a + step <= hi ? a + step : a - step;
+  b = std::clamp(b, lo, hi);
+  double rb = 0;
+  if (!residual_at(b, rb)) return nlopt::FAILURE;
+  bool bracketed = (ra < 0) != (rb < 0);
+  while (budget_left()) {
+    double c;
+    if (rb == ra) {  // flat: step on, away from a
+      c = b + (b - a);
+    } else {
+      c = b - rb * (b - a) / (rb - ra);
+    }
+    if (!bracketed) {  // extrapolation: at most four times the last step, inside the range
+      const double reach = 4 * std::fabs(b - a);
+      c = std::clamp(c, b - reach, b + reach);
+      c = std::clamp(c, lo, hi);
+      if (std::fabs(c - b) < 1e-15 * std::max(1.0, std::fabs(b)) && (c == lo || c == hi)) {
+        run.stop_message = "the residual keeps its sign up to the bound " + std::to_string(c) +
+                           ": the target lies outside the range";
+        return nlopt::FAILURE;
+      }
+    }
+    if (std::fabs(c - b) < st.xtol_abs) return nlopt::XTOL_REACHED;
+    double rc = 0;
+    if (!residual_at(c, rc)) return nlopt::FAILURE;
+    if (bracketed) {  // Illinois: keep the bracket [a, b] around the root
+      if ((rc < 0) != (rb < 0)) a = b, ra = rb;
+      else ra *= 0.5;
+    } else if ((rc < 0) != (rb < 0)) {
+      bracketed = true, a = b, ra = rb;
+    } else if (std::fabs(rc) > std::fabs(rb) && std::fabs(rb) < std::fabs(ra)) {
+      // moved the wrong way (noise): extrapolate from the better two
+      a = c, ra = rc;
+      continue;
+    } else {
+      a = b, ra = rb;
+    }
+    b = c, rb = rc;
+  }
+  return nlopt::MAXEVAL_REACHED;
+}
+
 }  // namespace
 
 std::string algorithm_names() {
   std::string s;
   for (const auto& [k, v] : algorithms()) s += (s.empty() ? "" : ", ") + k;
-  return s + ", directl+<local>";
+  return s + ", directl+<local>, secant";
 }
 
 CalibrationResult calibrate(const std::vector<Parameter>& params, const OptimiserSettings& st,
@@ -151,6 +215,13 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     x[k] = params[k].initial;
     step[k] = st.initial_step > 0 ? st.initial_step : 0.1 * (hi[k] - lo[k]);
   }
+  // BOBYQA (Powell 2009) shifts an x_k within its initial radius of a bound to bound + radius;
+  // a start 0.03 above a bound with a step of 0.05 would first be evaluated at 0.05.
+  if (st.algorithm == "bobyqa")
+    for (std::size_t k = 0; k < n; ++k) {
+      const double room = std::min(x[k] - lo[k], hi[k] - x[k]);
+      if (room > 0 && room < step[k]) step[k] = std::max(room, 0.1 * step[k]);
+    }
   Run run{&objective, &store, &st, &progress, 0, {}, std::chrono::steady_clock::now(), {}};
   std::string global = st.algorithm, local;
   if (auto plus = st.algorithm.find('+'); plus != std::string::npos) {
@@ -181,7 +252,19 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     return r;
   };
   nlopt::result r;
-  if (local.empty()) {
+  std::string secant_reason;
+  if (global == "secant") {
+    if (n != 1)
+      throw InputError("calibration: algorithm 'secant' fits one parameter; this calibration has " + std::to_string(n));
+    if (!st.residual) throw InputError("calibration: algorithm 'secant' needs a target to reach (a signed residual)");
+    if (!local.empty()) throw InputError("calibration: algorithm 'secant' takes no local stage");
+    try {
+      r = secant_search(run, x[0], lo[0], hi[0], step[0]);
+    } catch (const nlopt::forced_stop&) {
+      r = nlopt::FORCED_STOP;
+    }
+    if (r == nlopt::FAILURE) secant_reason = run.stop_message;
+  } else if (local.empty()) {
     r = stage(find_algorithm(global), st.max_evaluations);
   } else {
     const int first = st.max_evaluations / 2;
@@ -194,6 +277,8 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
   if (!run.stop_message.empty() && r == nlopt::FORCED_STOP) {
     if (run.stop_message.rfind("the evaluation log", 0) == 0) throw InputError("calibration: " + run.stop_message);
     run.result.stop_reason = run.stop_message;
+  } else if (!secant_reason.empty()) {
+    run.result.stop_reason = secant_reason;
   } else {
     run.result.stop_reason = reason_text(r);
   }

@@ -23,16 +23,26 @@ struct Parameter {
 };
 
 struct OptimiserSettings {
-  std::string algorithm = "bobyqa";  // bobyqa, neldermead, sbplx, cobyla, directl, directl+<local>
+  std::string algorithm = "bobyqa";  // bobyqa, neldermead, sbplx, cobyla, directl, directl+<local>,
+                                     // secant (one parameter; needs `residual`)
   double xtol_abs = 1e-3;            // in parameter units
   double ftol_abs = 0.0;             // in objective units (0 = off)
   int max_evaluations = 30;
-  double initial_step = 0.0;         // 0 = 10 % of each range
+  double initial_step = 0.0;         // 0 = 10 % of each range. BOBYQA moves a start that lies
+                                     // closer to a bound than its step to bound + step, so there
+                                     // the step is cut to that distance (not below 10 % of itself):
+                                     // the first evaluation is the given start.
   bool stop_on_failure = false;      // otherwise a failed candidate scores failure_penalty
   double failure_penalty = 1e6;
   // Optional: a non-empty reason returned after an evaluation (replayed ones included) ends the
   // search there (e.g. "the AoR is within tolerance of the target"); it becomes the stop_reason.
   std::function<std::string(const struct Evaluation&)> stop_when;
+  // For "secant": the signed residual of an evaluation (e.g. void ratio - target), whose root is
+  // sought. The search starts at the initial value and initial value + step (- step where that
+  // leaves the range), extrapolates by secants while the residual keeps its sign and, once the
+  // root is bracketed, narrows the bracket by the Illinois variant of regula falsi (never
+  // leaving it), so a noisy monotone response is searched safely in a few evaluations.
+  std::function<double(const struct Evaluation&)> residual;
 };
 
 struct Evaluation {

@@ -140,3 +140,76 @@ TEST(Calibrate, StopWhenEndsTheSearchWithItsReason) {
   for (std::size_t k = 0; k + 1 < store.evaluations().size(); ++k)  // it stopped at the first such point
     EXPECT_GE(std::fabs(store.evaluations()[k].x[0] - 0.3), 0.05);
 }
+
+TEST(Calibrate, BobyqaEvaluatesAStartNearABoundWhereItIsGiven) {
+  // Without the cut step BOBYQA would first evaluate mu_r at 0.05 (bound + step), not at 0.03.
+  const std::vector<Parameter> params = {{"mu_r", 0.0, 0.8, 0.03}};
+  OptimiserSettings st;
+  st.initial_step = 0.05;
+  st.max_evaluations = 5;
+  MemoryStore store;
+  std::vector<double> tried;
+  calibrate(params, st, [&](const std::vector<double>& x) {
+    tried.push_back(x[0]);
+    Evaluation e;
+    e.values = {(x[0] - 0.2) * (x[0] - 0.2)};
+    e.seeds = {1};
+    e.objective = e.values[0];
+    return e;
+  }, store);
+  ASSERT_FALSE(tried.empty());
+  EXPECT_DOUBLE_EQ(tried.front(), 0.03);
+  for (double x : tried) EXPECT_GE(x, 0.0);
+}
+
+namespace {
+
+// e(x) = 0.56 + 0.7 x - 0.4 x^2 plus a fixed "realisation noise" of +-0.004: a stand-in for the
+// void ratio against the preparation friction (monotone on [0, 0.8], noisy).
+Evaluation void_ratio_like(const std::vector<double>& x) {
+  Evaluation e;
+  const double noise = 0.004 * std::sin(1e3 * x[0]);
+  e.values = {0.56 + 0.7 * x[0] - 0.4 * x[0] * x[0] + noise};
+  e.seeds = {1};
+  e.objective = 0;
+  return e;
+}
+
+}  // namespace
+
+TEST(Calibrate, SecantFindsTheRootOfANoisyMonotoneResponseInFewEvaluations) {
+  for (double target : {0.60, 0.70, 0.80, 0.85}) {
+    OptimiserSettings st;
+    st.algorithm = "secant";
+    st.initial_step = 0.1;
+    st.max_evaluations = 8;
+    st.residual = [&](const Evaluation& e) { return e.values[0] - target; };
+    st.stop_when = [&](const Evaluation& e) {
+      return std::fabs(e.values[0] - target) <= 0.005 ? std::string("within tolerance") : std::string();
+    };
+    MemoryStore store;
+    const CalibrationResult r = calibrate({{"prep_friction", 0.0, 0.8, 0.45}}, st, void_ratio_like, store);
+    EXPECT_EQ(r.stop_reason, "within tolerance") << target;
+    EXPECT_LE(r.evaluations, 5) << target;
+    for (const auto& e : store.evaluations()) EXPECT_TRUE(e.x[0] >= 0.0 && e.x[0] <= 0.8);
+    std::printf("secant: target %.2f reached in %d evaluations\n", target, r.evaluations);
+  }
+}
+
+TEST(Calibrate, SecantSaysWhenTheTargetLiesOutsideTheRangeAndRefusesSeveralParameters) {
+  OptimiserSettings st;
+  st.algorithm = "secant";
+  st.initial_step = 0.1;
+  st.max_evaluations = 20;
+  st.residual = [](const Evaluation& e) { return e.values[0] - 2.0; };  // e(x) < 1 everywhere
+  MemoryStore store;
+  const CalibrationResult r = calibrate({{"prep_friction", 0.0, 0.8, 0.45}}, st, void_ratio_like, store);
+  EXPECT_NE(r.stop_reason.find("the target lies outside the range"), std::string::npos) << r.stop_reason;
+  EXPECT_LT(r.evaluations, 20);
+  EXPECT_NEAR(store.evaluations().back().x[0], 0.8, 1e-12);  // it went up to the bound nearest the target
+  MemoryStore s2;
+  EXPECT_THROW(calibrate(kParams, st, bowl, s2), InputError);
+  OptimiserSettings no_residual;
+  no_residual.algorithm = "secant";
+  EXPECT_THROW(calibrate({{"x", 0.0, 1.0, 0.5}}, no_residual, bowl, s2), InputError);
+}

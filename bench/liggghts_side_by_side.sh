@@ -6,6 +6,8 @@
 #
 #   bash bench/liggghts_side_by_side.sh            (about 10 minutes on 2 cores)
 #   REUSE=1 bash bench/liggghts_side_by_side.sh    (re-make the report from the logs of the last run)
+#   REUSE=liggghts bash bench/liggghts_side_by_side.sh  (re-run demcal only; LIGGGHTS from its last logs,
+#                                                       whose date the report gives)
 #
 # Logs and outputs stay in out/liggghts_side_by_side/ (git-ignored).
 # LIGGGHTS is run, not copied: the deck is read from ../shared at run time.
@@ -32,10 +34,11 @@ liggghts_rate() {
 declare -A L D
 for np in 1 2; do
   echo "LIGGGHTS on $np process(es)..."
-  if [ "${REUSE:-0}" = 1 ] && [ -f "$work/log_np$np.lammps" ]; then :
+  if [ "${REUSE:-0}" != 0 ] && [ -f "$work/log_np$np.lammps" ]; then :
   elif [ "$np" = 1 ]; then (cd "$work" && liggghts -in in.trapdoor -log log_np1.lammps > out_np1.txt 2>&1)
   else (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np 2 liggghts -in in.trapdoor -log log_np2.lammps > out_np2.txt 2>&1); fi
   L[$np]=$(liggghts_rate "$work/log_np$np.lammps")
+  L[$np.date]=$(date -u -r "$work/log_np$np.lammps" "+%Y-%m-%d %H:%M UTC")
   L[$np.gate]=$(grep "^ANCHOR gate done" "$work/log_np$np.lammps" | head -1)
   L[$np.atoms]=$(grep "^ANCHOR gate open" "$work/log_np$np.lammps" | awk '{for (i = 1; i <= NF; ++i) if ($i == "atoms") print $(i + 1)}')
   echo "  ${L[$np]}"
@@ -65,7 +68,7 @@ mkdir -p results/bench
   echo
   echo "| code | cores | particle-steps/s | particle-steps | stepping s | particles in the layer |"
   echo "|---|---|---|---|---|---|"
-  for np in 1 2; do set -- ${L[$np]}; echo "| LIGGGHTS 3.8 | $np | $(printf %.3g "$1") | $2 | $3 | ${L[$np.atoms]} |"; done
+  for np in 1 2; do set -- ${L[$np]}; echo "| LIGGGHTS 3.8 (run ${L[$np.date]}) | $np | $(printf %.3g "$1") | $2 | $3 | ${L[$np.atoms]} |"; done
   for t in 1 2; do set -- ${D[$t]}; echo "| demcal | $t | $(printf %.3g "$1") | $2 | ${D[$t.secs]} | ${D[$t.atoms]} |"; done
   echo
   echo "Ratio demcal / LIGGGHTS: 1 core $(awk -v a="${D[1]%% *}" -v b="${L[1]%% *}" 'BEGIN {printf "%.2f", a / b}'),"\

@@ -102,11 +102,13 @@ directory = ")" + D + R"(/calibrate"
   EXPECT_NEAR(mu_r, 0.3, 0.05);
   EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
 
-  // the same misfit as a sensitivity response: Morris over mu_r on a 4-level grid (0, 0.2, 0.4,
-  // 0.6); the level nearest the truth (0.3) has the smallest misfit among those evaluated
+  // the same misfit as a sensitivity response: Morris over mu_r on a 2-level grid (0 and the
+  // truth 0.3, every trajectory steps between them); the truth has the smaller misfit. (A 4-level
+  // grid on [0, 0.6] sampled only 0.2 and 0.6 here, 0.1 and 0.3 from the truth, whose misfits
+  // differ by less than the realisation noise: the misfit is flat above the truth.)
   std::ofstream(D + "/calibrate.toml", std::ios::app)
-      << "[sensitivity]\nresponse = \"piv_misfit\"\ntrajectories = 2\nlevels = 4\nbootstrap = 0\nsurrogate = false\n"
-         "[[sensitivity.parameter]]\nname = \"rolling_friction\"\nlo = 0.0\nhi = 0.6\n";
+      << "[sensitivity]\nresponse = \"piv_misfit\"\ntrajectories = 2\nlevels = 2\nbootstrap = 0\nsurrogate = false\n"
+         "[[sensitivity.parameter]]\nname = \"rolling_friction\"\nlo = 0.0\nhi = 0.3\n";
   ASSERT_EQ(std::system((exe + " sensitivity " + D + "/calibrate.toml -o " + D + "/sens > " + D + "/sens.log 2>&1").c_str()), 0)
       << D + "/sens.log";
   std::ifstream pts(D + "/sens/points.csv");

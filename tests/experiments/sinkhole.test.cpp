@@ -98,8 +98,9 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
     prev_lost = r[2];
   }
   EXPECT_EQ(static_cast<long long>(rows.back()[2]), lost);
-  for (const auto& r : rows) {  // settlement (mm) below the threshold before T_c
-    if (r[0] < tc - 1e-9) {
+  for (const auto& r : rows) {  // settlement (mm) below the threshold before T_c (summary.toml holds
+                                // 6 digits, series.csv 8; observations are 1 ms apart)
+    if (r[0] < tc - 1e-6) {
       EXPECT_LT(r[4], 1.2);
     }
   }

@@ -99,9 +99,10 @@ class BSplineImage {
     const double tx = x - fx, ty = y - fy;
     const V wx = Lanes<Taps>::weights(tx), wy = Lanes<Taps>::weights(ty);
     const double* c = &c_[static_cast<std::size_t>(iy) * w_ + ix];
+    [[maybe_unused]] V dwy{};
+    if constexpr (Grad) dwy = Lanes<Taps>::derivative(ty);
     V row = load<V>(c), acc = wy[0] * row, accd{};
-    if constexpr (Grad) accd = Lanes<Taps>::derivative(ty)[0] * row;
-    [[maybe_unused]] const V dwy = Grad ? Lanes<Taps>::derivative(ty) : V{};
+    if constexpr (Grad) accd = dwy[0] * row;
     for (int j = 1; j < Taps; ++j) {
       row = load<V>(c + static_cast<std::size_t>(j) * w_);
       acc += wy[j] * row;

@@ -252,7 +252,6 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     return r;
   };
   nlopt::result r;
-  std::string secant_reason;
   if (global == "secant") {
     if (n != 1)
       throw InputError("calibration: algorithm 'secant' fits one parameter; this calibration has " + std::to_string(n));
@@ -263,7 +262,6 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     } catch (const nlopt::forced_stop&) {
       r = nlopt::FORCED_STOP;
     }
-    if (r == nlopt::FAILURE) secant_reason = run.stop_message;
   } else if (local.empty()) {
     r = stage(find_algorithm(global), st.max_evaluations);
   } else {
@@ -274,11 +272,9 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
       r = stage(find_algorithm(local), st.max_evaluations - run.result.evaluations);
     }
   }
-  if (!run.stop_message.empty() && r == nlopt::FORCED_STOP) {
+  if (!run.stop_message.empty() && (r == nlopt::FORCED_STOP || r == nlopt::FAILURE)) {  // FAILURE: the secant's reason
     if (run.stop_message.rfind("the evaluation log", 0) == 0) throw InputError("calibration: " + run.stop_message);
     run.result.stop_reason = run.stop_message;
-  } else if (!secant_reason.empty()) {
-    run.result.stop_reason = secant_reason;
   } else {
     run.result.stop_reason = reason_text(r);
   }

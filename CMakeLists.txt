@@ -148,6 +148,7 @@ add_library(demcal_io STATIC
   src/io/study_config.cpp
   src/io/piv_import.cpp
   src/io/piv_config.cpp
+  src/io/liggghts_export.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus
@@ -158,6 +159,7 @@ add_executable(demcal
   src/app/main.cpp
   src/app/run_command.cpp
   src/app/bench_command.cpp
+  src/app/export_command.cpp
   src/app/aor_command.cpp
   src/app/study_command.cpp
   src/app/batch_study.cpp

@@ -28,6 +28,17 @@ struct BenchOptions {
 };
 int bench_command(const BenchOptions& o);
 
+struct ExportOptions {
+  std::string state;         // a World file (checkpoint or packing.h5)
+  std::string liggghts_dir;  // write a LIGGGHTS deck, data file and STLs here
+  bool open_holes = false;
+  double skin = 0.0;         // 0: the state's own neighbour skin
+  long long steps = 20000;
+  long long chunk = 1000;
+  int replicate = 1;
+};
+int export_command(const ExportOptions& o);
+
 struct AorOptions {
   std::string checkpoint;
   std::vector<double> axis = {0.0, 0.0, 0.0};  // a point on the pile axis; z = floor height

@@ -51,6 +51,18 @@ int run_main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   bench->add_flag("--open-holes", bo.open_holes, "Open every wall's hole first (with --from: time a trapdoor's drainage)");
 
+  app::ExportOptions eo;
+  auto* exp = app.add_subcommand("export", "Write a saved state as a LIGGGHTS 3.8 run (deck, data file, STL walls) to time or compare it there");
+  exp->add_option("state", eo.state, "A World file: a checkpoint.h5 or a sinkhole case's packing.h5")->required()->check(CLI::ExistingFile);
+  exp->add_option("--liggghts", eo.liggghts_dir, "Directory for in.demcal, data.demcal and wall_*.stl")->required();
+  exp->add_flag("--open-holes", eo.open_holes, "Leave every wall's hole open (a trapdoor with its gate removed)");
+  exp->add_option("--skin", eo.skin, "Neighbour skin for LIGGGHTS, m (default: the state's own)")->check(CLI::NonNegativeNumber);
+  exp->add_option("--steps", eo.steps, "Steps the deck runs")->check(CLI::Range(1LL, 1000000000LL));
+  exp->add_option("--chunk", eo.chunk, "The deck runs in chunks of this many steps (one Loop time line each)")->check(CLI::Range(1LL, 1000000000LL));
+  exp->add_option("--replicate", eo.replicate,
+                  "Copies of the particles along every periodic axis, the period as many times longer (LIGGGHTS 3.8's mesh "
+                  "walls abort in a periodic slab as thin as the sinkhole's; 2 copies run)")->check(CLI::Range(1, 64));
+
   app::AorOptions ao;
   auto* aor = app.add_subcommand("aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");
   aor->add_option("checkpoint", ao.checkpoint, "A run's checkpoint.h5")->required()->check(CLI::ExistingFile);
@@ -113,6 +125,7 @@ int run_main(int argc, char** argv) {
     if (*run) return app::run_command(ro);
     if (*srep) return app::sinkhole_report_command(sro);
     if (*bench) return app::bench_command(bo);
+    if (*exp) return app::export_command(eo);
     if (*aor) return app::aor_command(ao);
     if (*cal) return app::calibrate_command(co);
     if (*sweep) return app::sweep_command(so);

@@ -1,0 +1,29 @@
+// `demcal export`: write a saved World (checkpoint or packing) in another code's format. For now
+// LIGGGHTS 3.8 (io/liggghts_export.hpp), so that it can be run side by side on the same state.
+#include <cstdio>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/liggghts_export.hpp"
+
+namespace demcal::app {
+
+int export_command(const ExportOptions& o) {
+  const World w = io::read_checkpoint(o.state);
+  io::LiggghtsExportOptions lo;
+  lo.directory = o.liggghts_dir;
+  lo.open_holes = o.open_holes;
+  lo.skin = o.skin;
+  lo.steps = o.steps;
+  lo.chunk = o.chunk;
+  lo.replicate = o.replicate;
+  lo.source = o.state;
+  const io::LiggghtsExportSummary s = io::export_liggghts(w, lo);
+  std::printf("wrote %s/in.demcal and data.demcal: %zu atoms of %d types, %d primitive wall(s), %d mesh(es) of %d triangles; "
+              "%lld steps of %.4g s\n",
+              o.liggghts_dir.c_str(), s.atoms, s.atom_types, s.primitive_walls, s.meshes, s.triangles, o.steps, w.dt);
+  return 0;
+}
+
+}  // namespace demcal::app

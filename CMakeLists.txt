@@ -50,6 +50,7 @@ add_library(demcal_core STATIC
   src/sim/simulation.cpp
   src/sim/insertion.cpp
   src/sim/contacts.cpp
+  src/sim/replicate.cpp
   src/contact/registry.cpp
 )
 target_include_directories(demcal_core PUBLIC src)

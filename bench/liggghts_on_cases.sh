@@ -29,9 +29,9 @@ liggghts_rate() {
   awk '/^Loop time of/ {if (seen) {t += $4; ps += $9 * ($12 + prev) / 2} prev = $12; seen = 1}
        END {printf "%.4g %.1f %d\n", ps / t, t, prev}' "$1"
 }
-# demcal: "rate grains-left" from its bench lines
+# demcal: "grains-left rate" from its bench lines; $4 = extra options (the 2-copy scene)
 demcal_rate() {
-  "$DEMCAL" bench --from "$1" --open-holes --steps "${3:-$STEPS}" -t "$2" |
+  "$DEMCAL" bench --from "$1" --open-holes --steps "${3:-$STEPS}" -t "$2" ${4:-} |
     sed -nE 's/^particle_steps_per_second: (.*)/\1/p; s/^scene: .*, ([0-9]+) spheres after the timed steps.*/\1/p' | paste -sd' '
 }
 m() { awk -v r="$1" 'BEGIN {printf "%.2f", r / 1e6}'; }
@@ -45,16 +45,22 @@ for c in $CASES; do
   exp=$("$DEMCAL" export "$p" --liggghts "$d" --open-holes --replicate 2 --skin "$SKIN" --steps "$STEPS")
   echo "$c: $exp"
   n=$("$DEMCAL" bench --from "$p" --steps 1 -t 1 | sed -nE 's/^state: .* \(([0-9]+) particles.*/\1/p')
-  declare -A L=() D=()
+  declare -A L=() D=() R=()
   for np in 1 2; do
     if [ "$np" = 1 ]; then (cd "$d" && liggghts -in in.demcal -log log_np1.lammps > out_np1.txt 2>&1)
     else (cd "$d" && mpirun --allow-run-as-root --oversubscribe -np 2 liggghts -in in.demcal -log log_np2.lammps > out_np2.txt 2>&1); fi
     grep -q "DEMCAL_EXPORT done" "$d/log_np$np.lammps" || { echo "LIGGGHTS failed on $c ($np procs): see $d/out_np$np.txt"; exit 1; }
     set -- $(liggghts_rate "$d/log_np$np.lammps"); L[$np]=$1; L[$np.left]=$3
-    set -- $(demcal_rate "$p" "$np"); D[$np]=$2; D[$np.left]=$1
-    echo "  $np core(s): LIGGGHTS $(m "${L[$np]}") M, demcal $(m "${D[$np]}") M particle-steps/s"
+    set -- $(demcal_rate "$p" "$np"); D[$np]=$2
+    set -- $(demcal_rate "$p" "$np" "$STEPS" "--replicate 2 --fresh-contacts"); R[$np]=$2
+    echo "  $np core(s): LIGGGHTS $(m "${L[$np]}") M, demcal $(m "${D[$np]}") M (2 copies: $(m "${R[$np]}") M) particle-steps/s"
   done
-  rows+=("| $c | $n | $(m "${L[1]}") M | $(m "${D[1]}") M | **$(awk -v a="${D[1]}" -v b="${L[1]}" 'BEGIN {printf "%.2f", a / b}')x** | $(m "${L[2]}") M | $(m "${D[2]}") M | **$(awk -v a="${D[2]}" -v b="${L[2]}" 'BEGIN {printf "%.2f", a / b}')x** |")
+  ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
+  cells="| $c | $n"
+  for np in 1 2; do
+    cells="$cells | $(m "${L[$np]}") M | $(m "${D[$np]}") M / $(m "${R[$np]}") M | **$(ratio "${D[$np]}" "${L[$np]}")x** / $(ratio "${R[$np]}" "${L[$np]}")x"
+  done
+  rows+=("$cells |")
 done
 
 # The same scene? Grains reach the sink only after about 35 ms, so a longer window on one case
@@ -74,8 +80,10 @@ if [ -f "$p" ] && [ "$CHECK_STEPS" -gt 0 ]; then
   atoms=$(sed -nE 's/^([0-9]+) atoms$/\1/p' "$d/data.demcal")
   n=$("$DEMCAL" bench --from "$p" --steps 1 -t 1 | sed -nE 's/^state: .* \(([0-9]+) particles.*/\1/p')
   set -- $(demcal_rate "$p" 2 "$CHECK_STEPS"); dr=$2; dleft=$1
-  check="Same scene? $CHECK_CASE over $CHECK_STEPS steps ($(awk -v s="$CHECK_STEPS" 'BEGIN {printf "%.1f", s * 2.928e-3}') ms) on 2 cores: demcal drained $((n - dleft)) of its $n grains through the gate"
-  check="$check, LIGGGHTS $(((atoms - lleft) / 2)) per copy (of $((atoms / 2))); rates $(m "$dr") M and $(m "$lr") M particle-steps/s."
+  set -- $(demcal_rate "$p" 2 "$CHECK_STEPS" "--replicate 2 --fresh-contacts"); rr=$2; rleft=$1
+  check="Same scene? $CHECK_CASE over $CHECK_STEPS steps ($(awk -v s="$CHECK_STEPS" 'BEGIN {printf "%.1f", s * 2.928e-3}') ms) on 2 cores, grains drained through the gate:"
+  check="$check demcal $((n - dleft)) of its $n (the case), demcal $(((atoms - rleft) / 2)) per copy on the 2-copy scene,"
+  check="$check LIGGGHTS $(((atoms - lleft) / 2)) per copy (of $((atoms / 2))); rates $(m "$dr") M, $(m "$rr") M and $(m "$lr") M particle-steps/s."
   echo "  $check"
 fi
 
@@ -91,9 +99,11 @@ cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
   echo "over the stepping time. demcal: \`demcal bench --from out/sinkhole/<case>/packing.h5 --open-holes --steps $STEPS -t N\`."
   echo "LIGGGHTS: the deck, data file and STL floor written by \`demcal export <packing> --liggghts <dir> --open-holes --replicate 2 --skin $SKIN\`"
   echo "(same contact model, materials, pair parameters, time step, gravity, side walls, floor with the gate open),"
-  echo "run with \`liggghts -in in.demcal\` and \`mpirun -np 2 liggghts -in in.demcal\`."
+  echo "run with \`liggghts -in in.demcal\` and \`mpirun -np 2 liggghts -in in.demcal\`. demcal is timed on the case itself and on"
+  echo "the scene LIGGGHTS runs (\`--replicate 2 --fresh-contacts\`: the same two copies, every contact starting afresh);"
+  echo "the ratios are demcal / LIGGGHTS for each."
   echo
-  echo "| case | grains | LIGGGHTS 1 core | demcal 1 core | ratio | LIGGGHTS 2 cores | demcal 2 cores | ratio |"
+  echo "| case | grains | LIGGGHTS 1 core | demcal 1 core: case / 2 copies | ratio | LIGGGHTS 2 cores | demcal 2 cores: case / 2 copies | ratio |"
   echo "|---|---|---|---|---|---|---|---|"
   printf '%s\n' "${rows[@]}"
   echo

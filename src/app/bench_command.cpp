@@ -11,6 +11,7 @@
 #include "bench/standard_scene.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
+#include "sim/replicate.hpp"
 
 namespace demcal::app {
 
@@ -68,6 +69,17 @@ int bench_command(const BenchOptions& o) {
     if (opened == 0) throw InputError("bench --open-holes: no wall of " + (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
     sim.walls_changed();
     std::printf("opened the holes of %d wall(s) at t = %.4g s\n", opened, sim.world().time);
+  }
+  if (o.replicate > 1) {
+    sim = replicate_periodic(sim, o.replicate);  // sim/replicate.hpp
+    std::printf("replicated %d times along the periodic axis: %zu particles\n", o.replicate, sim.world().particles.size());
+  }
+  if (o.fresh_contacts) {  // as a LIGGGHTS run of an exported state starts (io/liggghts_export.hpp)
+    World& w = sim.mutable_world();
+    for (auto& h : w.pairs.history) h = ContactHistory{};
+    for (auto& wh : w.wall_history)
+      for (auto& h : wh) h = ContactHistory{};
+    std::printf("contact histories cleared (tangential springs and rolling torques start at zero)\n");
   }
   sim.step();  // warm up (and sets the thread count)
   const PhaseTimes before = sim.phase_times();

@@ -25,6 +25,8 @@ struct BenchOptions {
   unsigned seed = 7;
   std::string from;         // time the steps of this checkpoint (a World, e.g. a sinkhole packing.h5)
   bool open_holes = false;  // open every wall's hole first (the trapdoor's gate: time its drainage)
+  bool fresh_contacts = false;  // zero every contact history first (as a LIGGGHTS run of an export starts)
+  int replicate = 1;            // copies along the periodic axis (the scene of `export --replicate N`)
 };
 int bench_command(const BenchOptions& o);
 

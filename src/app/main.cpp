@@ -50,6 +50,11 @@ int run_main(int argc, char** argv) {
                     "Time the steps of this checkpoint instead (any World file, e.g. a sinkhole case's packing.h5)")
       ->check(CLI::ExistingFile);
   bench->add_flag("--open-holes", bo.open_holes, "Open every wall's hole first (with --from: time a trapdoor's drainage)");
+  bench->add_flag("--fresh-contacts", bo.fresh_contacts,
+                  "Zero every contact's tangential spring and rolling torque first (as LIGGGHTS starts an exported state)");
+  bench->add_option("--replicate", bo.replicate,
+                    "Copy the state N times along its periodic axis first (the scene `demcal export --replicate N` gives "
+                    "LIGGGHTS); contacts start afresh")->check(CLI::Range(1, 64));
 
   app::ExportOptions eo;
   auto* exp = app.add_subcommand("export", "Write a saved state as a LIGGGHTS 3.8 run (deck, data file, STL walls) to time or compare it there");

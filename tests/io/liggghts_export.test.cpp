@@ -104,6 +104,18 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// Exports the open trapdoor into a fresh temporary directory `name`; returns that directory.
+fs::path export_open_trapdoor(const Simulation& s, const std::string& name, long long steps, long long chunk, int replicate) {
+  const fs::path dir = fresh_dir(name);
+  io::LiggghtsExportOptions o;
+  o.directory = dir.string();
+  o.steps = steps;
+  o.chunk = chunk;
+  o.replicate = replicate;
+  io::export_liggghts(s.world(), o);
+  return dir;
+}
+
 }  // namespace
 
 TEST(LiggghtsExport, DataFileHoldsEveryParticleWrappedAndCopied) {
@@ -179,12 +191,7 @@ TEST(LiggghtsExport, FloorMeshIsThePlateLessItsOpenHole) {
 
 TEST(LiggghtsExport, DeckCarriesTheModelExactly) {
   const Simulation s = trapdoor(0.0);
-  const fs::path dir = fresh_dir("demcal_lx_deck");
-  io::LiggghtsExportOptions o;
-  o.directory = dir.string();
-  o.steps = 250;
-  o.chunk = 100;
-  io::export_liggghts(s.world(), o);
+  const fs::path dir = export_open_trapdoor(s, "demcal_lx_deck", 250, 100, 1);
   const std::string deck = slurp(dir / "in.demcal");
   auto has = [&](const std::string& line) { EXPECT_NE(deck.find(line + "\n"), std::string::npos) << line; };
   has("boundary        f p f");
@@ -256,13 +263,7 @@ TEST(LiggghtsExport, RefusesWhatLiggghtsCouldNotRunTheSameWay) {
 TEST(LiggghtsExport, LiggghtsRunsTheDeck) {
   if (std::system("command -v liggghts > /dev/null 2>&1") != 0) GTEST_SKIP() << "liggghts is not installed";
   const Simulation s = trapdoor(0.0);
-  const fs::path dir = fresh_dir("demcal_lx_run");
-  io::LiggghtsExportOptions o;
-  o.directory = dir.string();
-  o.replicate = 2;
-  o.steps = 200;
-  o.chunk = 100;
-  io::export_liggghts(s.world(), o);
+  const fs::path dir = export_open_trapdoor(s, "demcal_lx_run", 200, 100, 2);
   const std::string cmd = "cd '" + dir.string() + "' && liggghts -in in.demcal -log log.lammps > out.txt 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "out.txt");
   const std::string log = slurp(dir / "log.lammps");

@@ -72,8 +72,7 @@ TEST(Replicate, CopiesStayOnePeriodApartAsTheGateOpens) {
   EXPECT_EQ(b.removed.size(), 2 * a.removed.size());
   const auto pa = positions(a), pb = positions(b);
   EXPECT_EQ(pb.size(), 2 * pa.size());
-  // Copy ids follow the originals in slot order at replication; slot order = id order here
-  // (insertion order, and replicate_periodic does not sort).
+  // Copy ids follow the originals' slot order at the replication (later sorts move slots, not ids).
   std::vector<std::int64_t> original_ids;
   for (std::size_t i = 0; i < n; ++i) original_ids.push_back(s.world().particles.id[i]);
   double worst = 0.0;

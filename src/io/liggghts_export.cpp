@@ -184,7 +184,6 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
   // past a sink face is left out.
   const Particles& P = w.particles;
   std::ostringstream atoms, vels;
-  std::size_t skipped = 0;
   std::array<int, 3> reps{1, 1, 1};
   for (int a = 0; a < 3; ++a)
     if (w.domain.periodic[a]) reps[a] = o.replicate;
@@ -205,7 +204,7 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
         inside = false;
       }
     }
-    if (!inside) { ++skipped; continue; }
+    if (!inside) { ++sum.left_out; continue; }
     const int m = P.material[i];
     ++sum.atoms;
     atoms << sum.atoms << " " << m + 1 << " " << fmt(2.0 * P.radius[i]) << " " << fmt(w.materials[m].density) << " "
@@ -292,7 +291,6 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
   if (!f) throw InputError(what + ": cannot write " + path);
   f << deck.str();
   if (!f) throw InputError(what + ": writing " + path + " failed");
-  if (skipped > 0) std::fprintf(stderr, "%s: %zu particle(s) already past a sink face left out\n", what.c_str(), skipped);
   return sum;
 }
 

@@ -37,6 +37,7 @@ struct LiggghtsExportSummary {
   int primitive_walls = 0;
   int meshes = 0;
   int triangles = 0;
+  std::size_t left_out = 0;  // particles already past a sink face (demcal removes them at the next step)
 };
 
 LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOptions& o);

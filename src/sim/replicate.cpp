@@ -57,14 +57,12 @@ Simulation replicate_periodic(const Simulation& sim, int n) {
   for (auto& t : w.wall_touching) t.assign(P.size(), 0);
   w.x_ref.clear();
   w.forces_valid = false;
-  // The copies sit after the originals in slot order, so each force chunk would reach across the
-  // whole array; the first rebuild sorts the slots spatially (it sorts when the count of rebuilds
-  // is a multiple of sort_every).
-  if (w.settings.sort_every > 0) w.rebuilds += (w.settings.sort_every - w.rebuilds % w.settings.sort_every) % w.settings.sort_every;
   Simulation out(std::move(w));
   out.add_particles(copies);
+  // The copies sit after the originals in slot order, so each force chunk would reach across the
+  // whole array: the first rebuild sorts the slots spatially.
+  out.sort_at_next_rebuild();
   return out;
 }
-
 
 }  // namespace demcal

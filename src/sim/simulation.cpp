@@ -367,7 +367,8 @@ void Simulation::rebuild(const std::vector<char>* drop) {
       w_.removed.push_back({w_.time, P.id[i], P.mass[i], sink});
     }
   }
-  const bool sort_now = w_.settings.sort_every > 0 && w_.rebuilds % w_.settings.sort_every == 0;
+  const bool sort_now = sort_requested_ || (w_.settings.sort_every > 0 && w_.rebuilds % w_.settings.sort_every == 0);
+  sort_requested_ = false;
   std::vector<int> old_of_new;
   CellGrid grid;
   if (sort_now || any_removed) {

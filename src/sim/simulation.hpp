@@ -66,6 +66,8 @@ class Simulation {
   // Call after changing walls through mutable_world() (geometry, motion, hole, removal): the next
   // step rebuilds the neighbour and wall-candidate lists.
   void walls_changed() { w_.x_ref.clear(); prepared_ = false; }
+  // The next neighbour rebuild also sorts the slots spatially (after many particles were appended).
+  void sort_at_next_rebuild() { sort_requested_ = true; }
 
   // --- running ---
   void step();
@@ -124,6 +126,7 @@ class Simulation {
   std::int64_t last_pair_contacts_ = 0;
   int threads_ = 1;
   bool prepared_ = false;
+  bool sort_requested_ = false;
   PhaseTimes times_;
 };
 

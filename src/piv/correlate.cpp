@@ -235,6 +235,48 @@ bool integer_search(const RefSubset& r, const Image& def, const Subset& s, int S
   return std::isfinite(best);
 }
 
+// Why the seed candidates were rejected, for a message that says what really happened: a
+// candidate whose IC-GN did not converge is reported as such with its iteration count, whatever
+// its ZNCC; only a converged one below cc_seed is a low correlation.
+struct SeedRejections {
+  int not_converged = 0, low = 0, other = 0, most_iterations = 0;
+  double best_low_cc = -2, best_unconverged_cc = -2;
+  std::string other_flag;
+  void add(const Subset& sub, double cc_seed) {
+    if (sub.flag == Flag::NotConverged) {
+      ++not_converged;
+      most_iterations = std::max(most_iterations, sub.iterations);
+      best_unconverged_cc = std::max(best_unconverged_cc, sub.zncc);
+    } else if (sub.valid() && sub.zncc < cc_seed) {
+      ++low;
+      best_low_cc = std::max(best_low_cc, sub.zncc);
+    } else {
+      ++other;
+      other_flag = flag_name(sub.flag);
+    }
+    cc_seed_ = cc_seed;
+  }
+  std::string text(int max_iterations) const {
+    std::ostringstream m;
+    const char* sep = "";
+    if (not_converged > 0) {
+      m << not_converged << " candidate(s) did not converge within " << std::max(most_iterations, max_iterations)
+        << " IC-GN iterations (ZNCC at the last iterate " << best_unconverged_cc << ")";
+      sep = "; ";
+    }
+    if (low > 0) {
+      m << sep << low << " converged below cc_seed " << cc_seed_ << " (best ZNCC " << best_low_cc << ")";
+      sep = "; ";
+    }
+    if (other > 0) m << sep << other << " rejected as '" << other_flag << "'";
+    if (not_converged + low + other == 0) m << "no candidate had a usable reference subset (too little texture)";
+    return m.str();
+  }
+
+ private:
+  double cc_seed_ = 0;
+};
+
 }  // namespace
 
 PivField make_grid(int width, int height, const PivSettings& s) {
@@ -314,7 +356,7 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   });
   const int tries = s.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
   int seed = -1;
-  double best_seed_cc = -2;
+  SeedRejections reasons;
   for (int t = 0; t < tries && seed < 0; ++t) {
     const int k = order[t];
     Subset& sub = f.subsets[k];
@@ -326,20 +368,25 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     if (!r.ok) continue;
     int du = 0, dv = 0;
     if (s.search_radius > 0 && integer_search(r, def, sub, s.subset, s.search_radius, du, dv)) {
-      sub.u = std::round(sub.u) + du, sub.v = std::round(sub.v) + dv;
+      // the search gives the whole displacement from the reference position (the guess only
+      // centred its window), so it replaces the guess rather than adding to it
+      sub.u = du, sub.v = dv;
       sub.ux = sub.uy = sub.vx = sub.vy = 0;
     }
     icgn(r, G, sub, s, w.g);
-    best_seed_cc = std::max(best_seed_cc, sub.zncc);
-    if (sub.valid() && sub.zncc >= s.cc_seed) seed = k;
-    else sub = Subset{sub.x, sub.y};
+    if (sub.valid() && sub.zncc >= s.cc_seed) {
+      seed = k;
+    } else {
+      reasons.add(sub, s.cc_seed);
+      sub = Subset{sub.x, sub.y};
+    }
   }
   if (seed < 0) {
     std::ostringstream m;
-    m << "PIV: the seed subset does not correlate (best ZNCC " << best_seed_cc << " < cc_seed " << s.cc_seed << " at ";
+    m << "PIV: the seed subset does not correlate at ";
     if (s.seed) m << "(" << s.seed->x << ", " << s.seed->y << ")";
-    else m << "the " << tries << " nodes nearest the centre";
-    m << "); give another seed, a larger search_radius or an initial guess";
+    else m << "any of the " << tries << " nodes nearest the centre";
+    m << ": " << reasons.text(s.max_iterations) << "; give another seed, a larger search_radius or an initial guess";
     throw InputError(m.str());
   }
   // reliability-guided propagation

@@ -370,6 +370,7 @@ void Simulation::rebuild(const std::vector<char>* drop) {
   const bool sort_now = sort_requested_ || (w_.settings.sort_every > 0 && w_.rebuilds % w_.settings.sort_every == 0);
   sort_requested_ = false;
   std::vector<int> old_of_new;
+  bool permuted = false;
   CellGrid grid;
   if (sort_now || any_removed) {
     old_of_new.reserve(n);
@@ -382,9 +383,9 @@ void Simulation::rebuild(const std::vector<char>* drop) {
     }
     bool identity = static_cast<int>(old_of_new.size()) == n;
     for (int i = 0; identity && i < n; ++i) identity = old_of_new[i] == i;
-    if (identity) old_of_new.clear();
+    permuted = !identity;  // an empty permutation is a real one: every particle left
   }
-  if (!old_of_new.empty()) {
+  if (permuted) {
     P.for_each_array([&](auto& a) { permute(a, old_of_new); });
     for (auto& h : w_.wall_history) permute(h, old_of_new);
     for (auto& f : w_.wall_touching) permute(f, old_of_new);
@@ -393,7 +394,7 @@ void Simulation::rebuild(const std::vector<char>* drop) {
   grid.build(P.x, w_.domain, cutoff);
   PairList fresh;
   build_pair_list(P.x, P.radius, w_.skin, w_.domain, grid, fresh);
-  if (old_of_new.empty()) {
+  if (!permuted) {
     std::vector<int> id(P.size());
     std::iota(id.begin(), id.end(), 0);
     carry_history(w_.pairs, id, fresh);

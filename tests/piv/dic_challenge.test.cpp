@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "piv/correlate.hpp"
+#include "piv/sequence.hpp"
+#include "core/error.hpp"
 #include "support/report.hpp"
 
 using namespace demcal;
@@ -139,6 +141,68 @@ TEST(DicChallenge, IntegerShiftsFromOneSeedAndChainedIncrements) {
   EXPECT_NEAR(chained_u, 15.0, 0.02);
   EXPECT_NEAR(chained_v, 15.0, 0.02);
   demcal::testing::report("PIV chained increments 1-2-5-10-15 px: sum u", chained_u, 15.0, 0.02 / 15);
+}
+
+// Issue 13, item 12: a sequence from one seed carried the seed's guess twice (the integer search
+// gives the whole displacement and the guess was added to it), so each frame after the first
+// started the seed off by the previous frame's displacement. Tracked from one seed with the
+// integer search: ref, 1, 2, 5, 10, 15 px and ref, 10, 10 px (a repeated frame) as the issue
+// reported them, and ref, 15, 15 px: on these images IC-GN happens to recover from the 10 px
+// error of the first two, but not from the 15 px of the third (best ZNCC 0.49 before the fix).
+// Each frame must give the exact shift.
+TEST(DicChallenge, IntegerShiftSequencesFromOneSeedTrackEveryFrame) {
+  REQUIRE_DATA("dice_integer_shift");
+  SequenceSettings s;
+  s.piv.subset = 31;
+  s.piv.step = 16;
+  s.piv.search_radius = 16;
+  s.piv.seed = Point2{256, 256};
+  s.piv.roi = {15, 15, 511.0 - 15 - 15, 511.0 - 15 - 15, {}, {}};  // subsets inside every frame's overlap
+  for (const std::vector<int>& shifts : {std::vector<int>{0, 1, 2, 5, 10, 15}, std::vector<int>{0, 10, 10},
+                                       std::vector<int>{0, 15, 15}}) {
+    auto image = [&](int k) {
+      return load_image(dir + (shifts[k] == 0 ? std::string("/ref.tif") : "/def_" + std::to_string(shifts[k]) + ".tif"));
+    };
+    SequenceResult r;
+    ASSERT_NO_THROW(r = track_sequence(static_cast<int>(shifts.size()), image, s)) << "sequence ending " << shifts.back();
+    ASSERT_EQ(r.frames.size(), shifts.size());
+    for (std::size_t k = 1; k < shifts.size(); ++k) {
+      double worst = 0;
+      int invalid = 0;
+      for (const auto& p : r.frames[k].points) {
+        if (!p.valid()) {
+          ++invalid;
+          continue;
+        }
+        worst = std::max({worst, std::fabs(p.u - shifts[k]), std::fabs(p.v - shifts[k])});
+      }
+      EXPECT_EQ(invalid, 0) << "frame " << k << " (" << shifts[k] << " px)";
+      EXPECT_LE(worst, 0.01) << "frame " << k << " (" << shifts[k] << " px)";
+    }
+  }
+}
+
+// Issue 13, item 13: a seed rejected because IC-GN did not converge is reported as such (with the
+// iteration count), not as "best ZNCC 0.999 < cc_seed 0.9".
+TEST(DicChallenge, SeedRejectionSaysItDidNotConverge) {
+  REQUIRE_DATA("dice_integer_shift");
+  const Image ref = load_image(dir + "/ref.tif");
+  const Image def = load_image(dir + "/def_1.tif");
+  PivSettings s;
+  s.subset = 31;
+  s.step = 16;
+  s.seed = Point2{256, 256};
+  s.search_radius = 0;       // no integer search: the guess stays 1 px off
+  s.max_iterations = 1;      // and one iteration cannot converge from there
+  s.convergence = 1e-12;
+  try {
+    correlate(ref, def, make_grid(ref.width, ref.height, s), s);
+    FAIL() << "the seed was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("did not converge within 1 IC-GN iteration"), std::string::npos) << m;
+    EXPECT_EQ(m.find("< cc_seed"), std::string::npos) << m;
+  }
 }
 
 TEST(DicChallenge, Sample14SinusoidColumnMeans) {

@@ -78,6 +78,24 @@ TEST(TrapdoorGate, SphereRestsOnClosedGateFallsWhenItOpensAndIsCounted) {
   EXPECT_NEAR(s.world().removed[0].mass, sphere_mass(R), 1e-15);
 }
 
+TEST(Sink, RemovesEveryParticleWhenAllLeaveAtTheSameRebuildAndRecordsEachOnce) {
+  // Five spheres falling side by side into one sink reach it at the same neighbour rebuild; the
+  // box then holds none, and the removal record holds each of them once (issue 13, item 6: an
+  // empty permutation was read as "no change" and the record grew at every later rebuild).
+  const double R = 1.2e-3, g = 9.81;
+  Simulation s = make_sim({0.2, 0.4, 0.3}, 2e-6, {0, 0, -g});
+  s.add_sink({"below", {-0.05, -0.05, -0.05}, {0.05, 0.05, -0.01}});
+  std::vector<ParticleSpec> five;
+  for (int k = 0; k < 5; ++k) five.push_back({{-0.02 + 0.01 * k, 0, 0}, R, 0});
+  s.add_particles(five);
+  s.run_for(0.1);  // 49 mm of free fall: all in the sink by 45 ms, then 55 ms of empty box
+  EXPECT_EQ(s.world().particles.size(), 0u);
+  ASSERT_EQ(s.world().removed.size(), 5u);
+  double mass = 0;
+  for (const auto& r : s.world().removed) mass += r.mass;
+  EXPECT_NEAR(mass, 5 * sphere_mass(R), 1e-15);
+}
+
 TEST(LiftingCylinder, MovesAtItsVelocityGripsASphereAndReleasesItAtTheRim) {
   // Gravity pushes the sphere radially against the inner wall (g along +x), no floor.
   const double R = 1.2e-3, Rc = 0.02, v_lift = 0.008;

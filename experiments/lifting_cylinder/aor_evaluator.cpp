@@ -62,6 +62,13 @@ std::string gather_outcomes(const std::vector<SeedOutcome>& outcomes, std::vecto
   return failures;
 }
 
+std::string gather_notes(const std::vector<SeedOutcome>& outcomes) {
+  std::string notes;
+  for (const auto& o : outcomes)
+    if (!o.notes.empty()) notes += (notes.empty() ? "" : "; ") + ("seed " + std::to_string(o.seed) + ": " + o.notes);
+  return notes;
+}
+
 AorEvaluator::AorEvaluator(AorEvaluatorSettings s) : s_(std::move(s)) {
   if (s_.seeds.empty()) throw InputError("evaluation: seeds must list at least one seed");
   if (s_.threads_per_run < 1) throw InputError("evaluation: threads_per_run must be >= 1");
@@ -74,27 +81,35 @@ int AorEvaluator::concurrent_runs() const {
   return std::min<int>(p, static_cast<int>(s_.seeds.size()));
 }
 
-World AorEvaluator::packing_for(const LiftingCylinderSpec& spec, bool& reused, const StageProgress& progress) const {
+World AorEvaluator::packing_for(const LiftingCylinderSpec& spec, bool& reused, std::string& notes,
+                                const StageProgress& progress) const {
   reused = false;
   if (s_.packing_dir.empty()) return prepare_packing(spec, progress);
   const std::string key = packing_key(spec);
   const std::string path =
       s_.packing_dir + "/packing_seed" + std::to_string(spec.seed) + "_" + short_hash(key) + ".h5";
   if (std::filesystem::exists(path)) {
-    io::CheckpointMeta meta;
-    meta.extra["packing_key"] = "";  // read_checkpoint fills the markers asked for
-    World w = io::read_checkpoint(path, &meta);
-    if (meta.extra["packing_key"] == key) {
-      reused = true;
-      return w;
+    try {
+      io::CheckpointMeta meta;
+      meta.extra["packing_key"] = "";  // read_checkpoint fills the markers asked for
+      World w = io::read_checkpoint(path, &meta);
+      if (meta.extra["packing_key"] == key) {
+        reused = true;
+        return w;
+      }
+      std::fprintf(stderr, "note: %s was made with other inputs; making the packing again\n", path.c_str());
+    } catch (const InputError& e) {  // damaged or cut short: made again (and rewritten) below
+      notes += std::string(notes.empty() ? "" : "; ") + "packing unreadable, made again: " + e.what();
     }
-    std::fprintf(stderr, "note: %s was made with other inputs; making the packing again\n", path.c_str());
   }
   World w = prepare_packing(spec, progress);
-  std::filesystem::create_directories(s_.packing_dir);
-  io::CheckpointMeta meta;
-  meta.extra["packing_key"] = key;
-  io::write_checkpoint(path, w, meta);
+  const std::string note = side_file("packing " + path, [&] {
+    std::filesystem::create_directories(s_.packing_dir);
+    io::CheckpointMeta meta;
+    meta.extra["packing_key"] = key;
+    io::write_checkpoint(path, w, meta);
+  });
+  if (!note.empty()) notes += (notes.empty() ? "" : "; ") + note;
   return w;
 }
 
@@ -118,7 +133,7 @@ std::vector<SeedOutcome> AorEvaluator::evaluate(const LiftingCylinderSpec& spec,
         };
       const auto t0 = std::chrono::steady_clock::now();
       try {
-        World packing = packing_for(sp, o.packing_reused, progress);
+        World packing = packing_for(sp, o.packing_reused, o.notes, progress);
         o.result = run_from_packing(sp, std::move(packing), progress);
         o.aor_deg = pick(o.result.aor, s_.estimator);
         if (!o.result.came_to_rest) {

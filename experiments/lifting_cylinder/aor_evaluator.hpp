@@ -36,6 +36,7 @@ struct SeedOutcome {
   std::uint64_t seed = 0;
   bool failed = false;
   std::string message;         // why it failed
+  std::string notes;           // a packing that could not be read (made again) or saved; the result stands
   bool packing_reused = false;
   double aor_deg = 0.0;        // the chosen estimator
   LiftingCylinderResult result;
@@ -49,6 +50,8 @@ struct RunStatus {
   double time;
 };
 
+// The seeds' notes (packings not read or not saved), "" when there are none.
+std::string gather_notes(const std::vector<SeedOutcome>& outcomes);
 // The seeds and per-seed angles of an evaluation's outcomes (NaN where a seed failed); returns the
 // failures as "seed S: why; ..." ("" when none failed).
 std::string gather_outcomes(const std::vector<SeedOutcome>& outcomes, std::vector<std::uint64_t>& seeds,
@@ -65,7 +68,7 @@ class AorEvaluator {
   int concurrent_runs() const;
 
  private:
-  World packing_for(const LiftingCylinderSpec& spec, bool& reused, const StageProgress& progress) const;
+  World packing_for(const LiftingCylinderSpec& spec, bool& reused, std::string& notes, const StageProgress& progress) const;
   AorEvaluatorSettings s_;
 };
 

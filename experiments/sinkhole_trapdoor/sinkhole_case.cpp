@@ -129,10 +129,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     const fs::path base = fs::path(source).parent_path();
     auto rel = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
     if (!r.has("measured")) r.fail("measured", "missing: the measured field files, one per time");
-    for (const auto& e : *ct->get_as<toml::array>("measured")) {
-      if (!e.is_string()) r.fail("measured", "expected an array of file names");
-      k.measured.push_back(rel(*e.value<std::string>()));
-    }
+    for (const std::string& m : r.strings("measured", 0)) k.measured.push_back(rel(m));
     k.times = r.numbers("times");
     if (k.times.size() != k.measured.size())
       r.fail("times", std::to_string(k.times.size()) + " times for " + std::to_string(k.measured.size()) + " measured fields");
@@ -272,9 +269,8 @@ std::string exact(double v) {
 }
 
 void save_partial(const std::string& path, const SinkholeResult& r) {
-  const std::string tmp = path + ".tmp";
   {
-    io::H5File f(tmp, io::H5File::Mode::Create);
+    io::H5File f(path, io::H5File::Mode::Replace);
     const std::size_t n = r.samples.size();
     std::vector<double> v(n);
     auto put = [&](const char* name, auto get) {
@@ -317,8 +313,8 @@ void save_partial(const std::string& path, const SinkholeResult& r) {
     }
     f.write("networks/t", nt), f.write("networks/count", count), f.write("networks/x1", x1), f.write("networks/z1", z1);
     f.write("networks/x2", x2), f.write("networks/z2", z2), f.write("networks/force", fo);
+    f.commit();
   }
-  fs::rename(tmp, path);
 }
 
 SinkholeResult load_partial(const std::string& path, std::size_t samples, std::size_t networks, const std::string& front_src,
@@ -674,7 +670,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
 
   // --- fields ---
   {
-    io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Create);
+    io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Replace);
     const auto& g0 = res.frames.front().whole;
     f.create_group("grid");
     f.set_attr("grid", "nx", static_cast<std::int64_t>(g0.nx));
@@ -714,6 +710,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
           f.set_attr(g, "t_s", fr.t);
         }
       }
+    f.commit();
   }
 
   // --- pictures ---
@@ -764,7 +761,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   }
   const double phase_t[3] = {res.stages.stage2, res.stages.stage3, res.stages.stage4};
   {
-    io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Create);
+    io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Replace);
     for (int ph = 0; ph < 3; ++ph) {
       if (std::isnan(phase_t[ph]) || res.networks.empty()) continue;
       std::size_t best = 0;
@@ -786,6 +783,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       f.write(g + "/normal_force_N", np.force);
       f.set_attr(g, "t_s", nf.t);
     }
+    f.commit();
   }
 
   // --- summary ---

@@ -48,11 +48,15 @@ calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experi
     calib::Evaluation e;
     const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
     if (!failures.empty()) e.failed = true, e.message = failures;
+    e.notes = experiments::gather_notes(outcomes);
     double sum = 0;
     for (double v : e.values) sum += v;
     e.objective = sum / static_cast<double>(e.values.size());
-    if (keep_piles && !outcomes.front().failed)
-      io::write_checkpoint(out_dir + "/piles/point" + std::to_string(p.index + 1) + ".h5", outcomes.front().result.final_state);
+    if (keep_piles && !outcomes.front().failed) {
+      const std::string pile = out_dir + "/piles/point" + std::to_string(p.index + 1) + ".h5";
+      const std::string note = side_file("pile " + pile, [&] { io::write_checkpoint(pile, outcomes.front().result.final_state); });
+      if (!note.empty()) e.notes += (e.notes.empty() ? "" : "; ") + note;
+    }
     return e;
   };
 }
@@ -71,6 +75,15 @@ std::string batch_layout(const calib::BatchSettings& bs) {
   std::snprintf(b, sizeof b, "%d process%s x %d evaluation%s at a time x %d thread%s", g.size, g.size > 1 ? "es" : "",
                 calib::batch_slots(bs), calib::batch_slots(bs) > 1 ? "s" : "", t, t > 1 ? "s" : "");
   return b;
+}
+
+int LoggedBatch::exit_status() const {
+  std::size_t failed = 0;
+  for (const auto& e : by_index) failed += e.failed;
+  if (by_index.empty() || failed < by_index.size()) return 0;
+  std::fprintf(stderr, "demcal: every one of the %zu evaluations failed (the first: %s)\n", by_index.size(),
+               by_index.front().message.c_str());
+  return 3;
 }
 
 LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
@@ -110,6 +123,7 @@ LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const
                 values_text(names, r.evaluation.x).c_str(),
                 r.evaluation.failed ? ("FAILED: " + r.evaluation.message).c_str() : describe(r.evaluation).c_str(),
                 hms(elapsed).c_str(), hms(eta).c_str());
+    if (!r.evaluation.notes.empty()) std::printf("    note: %s\n", r.evaluation.notes.c_str());
     std::fflush(stdout);
   });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -24,6 +24,9 @@ struct LoggedBatch {
   std::vector<calib::Evaluation> by_index;  // rank 0: one per point (in point order); others: empty
   int new_count = 0;                        // evaluated in this run (not from the log)
   double seconds = 0.0;
+  // The command's exit status: 0, or 3 (with a line saying so) when every point failed: the
+  // outputs are then written but hold no result.
+  int exit_status() const;
 };
 
 // Rank 0 opens the log (InputError if one exists without resume; a resumed log must match the

@@ -58,6 +58,7 @@ int piv_command(const PivOptions& opt) {
     f.set_attr("/", "m_per_px", scale.m_per_px);
     f.set_attr("/", "axes", std::string("image x right, y down (px); physical x right, z up (m); u_m = u_px m_per_px, "
                                         "w_m = -v_px m_per_px"));
+    f.close();
   }
   const auto t0 = std::chrono::steady_clock::now();
   const int frames = static_cast<int>(c.files.size());

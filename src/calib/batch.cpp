@@ -49,7 +49,9 @@ void put_vec(std::string& s, const std::vector<T>& v) {
 }
 template <class T>
 std::vector<T> get_vec(const std::string& s, std::size_t& at) {
-  std::vector<T> v(get<std::uint64_t>(s, at));
+  const auto n = get<std::uint64_t>(s, at);
+  if (n > (s.size() - at) / sizeof(T)) throw std::runtime_error("truncated evaluation message");
+  std::vector<T> v(n);
   for (T& x : v) x = get<T>(s, at);
   return v;
 }
@@ -282,8 +284,10 @@ std::string pack_evaluation(const Evaluation& e) {
   put_vec(s, e.values);
   put(s, e.objective);
   put<std::uint8_t>(s, e.failed);
-  put<std::uint64_t>(s, e.message.size());
-  s += e.message;
+  for (const std::string* t : {&e.message, &e.notes}) {
+    put<std::uint64_t>(s, t->size());
+    s += *t;
+  }
   put(s, e.wall_seconds);
   return s;
 }
@@ -297,10 +301,12 @@ Evaluation unpack_evaluation(const std::string& s) {
   e.values = get_vec<double>(s, at);
   e.objective = get<double>(s, at);
   e.failed = get<std::uint8_t>(s, at) != 0;
-  const auto n = get<std::uint64_t>(s, at);
-  if (at + n > s.size()) throw std::runtime_error("truncated evaluation message");
-  e.message = s.substr(at, n);
-  at += n;
+  for (std::string* t : {&e.message, &e.notes}) {
+    const auto n = get<std::uint64_t>(s, at);
+    if (n > s.size() - at) throw std::runtime_error("truncated evaluation message");
+    *t = s.substr(at, n);
+    at += n;
+  }
   e.wall_seconds = get<double>(s, at);
   return e;
 }

@@ -52,6 +52,7 @@ struct Evaluation {
   double objective = 0.0;
   bool failed = false;
   std::string message;          // why it failed
+  std::string notes;            // what went wrong beside a result that stands (a side file not written)
   double wall_seconds = 0.0;
   std::int64_t index = -1;        // position in a batch's point list (calib/batch); -1 outside a batch
 };

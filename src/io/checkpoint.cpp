@@ -1,7 +1,9 @@
 #include "version.hpp"
 #include "io/checkpoint.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <type_traits>
 #include <filesystem>
 #include <sstream>
 #include <thread>
@@ -65,13 +67,11 @@ Wall wall_from(const std::vector<double>& r, const std::string& name) {
 }  // namespace
 
 void write_checkpoint(const std::string& path, const World& w, const CheckpointMeta& meta) {
-  // A temporary name of this process and thread: evaluations running side by side (threads or MPI
-  // ranks) may write the same packing at once; each renames its complete file into place.
-  std::ostringstream tmp_name;
-  tmp_name << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
-  const std::string tmp = tmp_name.str();
+  // Mode::Replace writes under a temporary name of this process and thread: evaluations running
+  // side by side (threads or MPI ranks) may write the same packing at once; each renames its
+  // complete file into place, and a failed write leaves the last good file.
   {
-    H5File f(tmp, H5File::Mode::Create);
+    H5File f(path, H5File::Mode::Replace);
     f.set_attr("/", "format", std::string(kFormat));
     f.set_attr("/", "format_version", kFormatVersion);
     f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
@@ -158,11 +158,8 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
     f.write("/removed/mass", rm);
     f.write("/removed/id", rid);
     f.write("/removed/sink", rs);
-    f.flush();
+    f.commit();
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError("checkpoint '" + path + "': cannot move the finished file into place: " + ec.message());
 }
 
 namespace {
@@ -172,6 +169,86 @@ std::vector<std::string> lines(const std::string& s) {
   std::istringstream in(s);
   for (std::string l; std::getline(in, l);) out.push_back(l);
   return out;
+}
+
+// Every length, index and value a later step relies on, checked before anything is built from
+// them: a damaged or hand-made file is refused by name, never a crash or a silent wrong state.
+struct Checker {
+  const std::string& path;
+  [[noreturn]] void bad(const std::string& what) const {
+    throw InputError("checkpoint '" + path + "' is damaged or not demcal's: " + what);
+  }
+  void length(const std::string& name, std::size_t got, std::size_t want) const {
+    if (got != want) bad(name + " holds " + std::to_string(got) + " values, expected " + std::to_string(want));
+  }
+  void finite(const std::string& name, double v) const {
+    if (!std::isfinite(v)) bad(name + " is not finite");
+  }
+  void finite(const std::string& name, const std::vector<Vec3>& v) const {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i].x) || !std::isfinite(v[i].y) || !std::isfinite(v[i].z))
+        bad(name + "[" + std::to_string(i) + "] is not finite");
+  }
+  template <class T>
+  void indices(const std::string& name, const std::vector<T>& v, long long lo, long long hi) const {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (v[i] < lo || v[i] >= hi)
+        bad(name + "[" + std::to_string(i) + "] = " + std::to_string(v[i]) + " outside [" + std::to_string(lo) + ", " +
+            std::to_string(hi) + ")");
+  }
+};
+
+void check_particles_and_pairs(const World& w, const Checker& c) {
+  const auto& P = w.particles;
+  const std::size_t n = P.id.size();
+  P.for_each_named([&](const char* name, const auto& a) { c.length(std::string("/particles/") + name, a.size(), n); });
+  c.length("/particles/x_ref", w.x_ref.size(), n);
+  c.indices("/particles/material", P.material, 0, w.material_count());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(P.radius[i] > 0) || !std::isfinite(P.radius[i])) c.bad("/particles/radius[" + std::to_string(i) + "] is not > 0");
+    if (!(P.mass[i] > 0) || !std::isfinite(P.mass[i])) c.bad("/particles/mass[" + std::to_string(i) + "] is not > 0");
+    if (P.id[i] < 0 || P.id[i] >= w.next_id) c.bad("/particles/id[" + std::to_string(i) + "] is not below next_id");
+  }
+  for (const char* name : {"x", "v", "omega", "force", "torque", "x_origin"}) {
+    const std::vector<Vec3>* a = nullptr;
+    P.for_each_named([&](const char* nm, const auto& arr) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(arr)>, std::vector<Vec3>>)
+        if (std::string(nm) == name) a = &arr;
+    });
+    if (a) c.finite(std::string("/particles/") + name, *a);
+  }
+  c.finite("/particles/x_ref", w.x_ref);
+  const auto& L = w.pairs;
+  c.length("/pairs/offset", L.offset.size(), n + 1);
+  if (L.offset.front() != 0) c.bad("/pairs/offset does not start at 0");
+  for (std::size_t i = 0; i < n; ++i)
+    if (L.offset[i + 1] < L.offset[i]) c.bad("/pairs/offset decreases at " + std::to_string(i));
+  c.length("/pairs/partner", L.partner.size(), static_cast<std::size_t>(L.offset.back()));
+  c.indices("/pairs/partner", L.partner, 0, static_cast<long long>(n));
+  c.length("/pairs/spring", L.history.size(), L.partner.size());
+  c.length("/pairs/touching", L.touching.size(), L.partner.size());
+  if (!L.shift.empty()) c.length("/pairs/shift", L.shift.size(), L.partner.size());
+}
+
+void check_world(const World& w, const std::string& path) {
+  const Checker c{path};
+  for (auto [name, v] : {std::pair{"time", w.time}, {"dt", w.dt}, {"skin", w.skin}}) c.finite(std::string("/") + name, v);
+  if (w.dt < 0 || w.skin < 0 || w.next_id < 0 || w.step < 0) c.bad("a negative time step, skin, step or next_id");
+  for (int a = 0; a < 3; ++a)
+    if (!(w.domain.hi[a] > w.domain.lo[a]) || !std::isfinite(w.domain.hi[a] - w.domain.lo[a])) c.bad("/domain is empty or not finite");
+  c.finite("/settings gravity", norm2(w.settings.gravity));
+  check_particles_and_pairs(w, c);
+  const std::size_t n = w.particles.size();
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const std::string g = "/walls/" + std::to_string(k);
+    const Wall& wall = w.walls[k];
+    if (wall.material < 0 || wall.material >= w.material_count()) c.bad(g + " names material " + std::to_string(wall.material));
+    c.finite(g + "/definition", {wall.point, wall.normal, wall.axis_u, wall.motion.velocity});
+    c.length(g + "/spring", w.wall_history[k].size(), n);
+    c.length(g + "/touching", w.wall_touching[k].size(), n);
+    c.indices(g + "/candidates", w.wall_candidates[k], 0, static_cast<long long>(n));
+    c.finite(g + "/offset_ref", std::vector<Vec3>{w.wall_offset_ref[k]});
+  }
 }
 
 }  // namespace
@@ -197,18 +274,23 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   }
   if (meta) meta->config_text = f.read_bytes("/config");
 
+  const Checker c{path};
   const auto s = f.read_doubles("/settings");
+  c.length("/settings", s.size(), 10);
   w.settings = {s[0], s[1], s[2], {s[3], s[4], s[5]}, s[6], int(s[7]), s[8], int(s[9])};
   const auto d = f.read_doubles("/domain");
+  c.length("/domain", d.size(), 9);
   w.domain.lo = {d[0], d[1], d[2]};
   w.domain.hi = {d[3], d[4], d[5]};
   w.domain.periodic = {d[6] != 0, d[7] != 0, d[8] != 0};
 
   const auto mats = f.read_doubles("/materials/properties");
   const auto names = lines(f.read_bytes("/materials/names"));
+  c.length("/materials/properties", mats.size(), 3 * names.size());
   for (std::size_t k = 0; k < names.size(); ++k) w.materials.push_back({names[k], mats[3 * k], mats[3 * k + 1], mats[3 * k + 2]});
   const int nm = w.material_count();
   const auto inter = f.read_doubles("/materials/interactions");
+  c.length("/materials/interactions", inter.size(), 5 * static_cast<std::size_t>(nm) * nm);
   w.interactions.assign(nm, std::vector<Interaction>(nm));
   w.interaction_given.assign(nm, std::vector<bool>(nm, false));
   w.pair_law.assign(nm * nm, PairLaw{});
@@ -225,7 +307,11 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
 
   w.pairs.offset = f.read_ints("/pairs/offset");
   w.pairs.partner = f.read_ints("/pairs/partner");
-  w.pairs.history = join(f.read_vec3s("/pairs/spring"), f.read_vec3s("/pairs/rolling_torque"));
+  {
+    const auto spring = f.read_vec3s("/pairs/spring"), roll = f.read_vec3s("/pairs/rolling_torque");
+    c.length("/pairs/rolling_torque", roll.size(), spring.size());
+    w.pairs.history = join(spring, roll);
+  }
   w.pairs.shift = f.read_vec3s("/pairs/shift");
   {
     const auto t = f.read_ints("/pairs/touching");
@@ -235,17 +321,25 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   const auto wall_names = lines(f.read_bytes("/walls/names"));
   for (std::size_t k = 0; k < wall_names.size(); ++k) {
     const std::string g = "/walls/" + std::to_string(k);
-    w.walls.push_back(wall_from(f.read_doubles(g + "/definition"), wall_names[k]));
-    w.wall_history.push_back(join(f.read_vec3s(g + "/spring"), f.read_vec3s(g + "/rolling_torque")));
+    const auto def = f.read_doubles(g + "/definition");
+    c.length(g + "/definition", def.size(), wall_record(Wall{}).size());
+    if (def[0] != 0 && def[0] != 1 && def[0] != 2) c.bad(g + "/definition has no known wall kind");
+    w.walls.push_back(wall_from(def, wall_names[k]));
+    const auto spring = f.read_vec3s(g + "/spring"), roll = f.read_vec3s(g + "/rolling_torque");
+    c.length(g + "/rolling_torque", roll.size(), spring.size());
+    w.wall_history.push_back(join(spring, roll));
     w.wall_candidates.push_back(f.read_ints(g + "/candidates"));
     {
       const auto t = f.read_ints(g + "/touching");
       w.wall_touching.emplace_back(t.begin(), t.end());
     }
-    w.wall_offset_ref.push_back(f.read_vec3s(g + "/offset_ref").at(0));
+    const auto off = f.read_vec3s(g + "/offset_ref");
+    c.length(g + "/offset_ref", off.size(), 1);
+    w.wall_offset_ref.push_back(off[0]);
   }
   const auto sinks = f.read_doubles("/sinks/boxes");
   const auto sink_names = lines(f.read_bytes("/sinks/names"));
+  c.length("/sinks/boxes", sinks.size(), 6 * sink_names.size());
   for (std::size_t k = 0; k < sink_names.size(); ++k)
     w.sinks.push_back({sink_names[k], {sinks[6 * k], sinks[6 * k + 1], sinks[6 * k + 2]},
                        {sinks[6 * k + 3], sinks[6 * k + 4], sinks[6 * k + 5]}});
@@ -253,11 +347,15 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   const auto rm = f.read_doubles("/removed/mass");
   const auto rid = f.read_int64s("/removed/id");
   const auto rs = f.read_ints("/removed/sink");
+  c.length("/removed/mass", rm.size(), rt.size());
+  c.length("/removed/id", rid.size(), rt.size());
+  c.length("/removed/sink", rs.size(), rt.size());
   for (std::size_t k = 0; k < rt.size(); ++k) w.removed.push_back({rt[k], rid[k], rm[k], rs[k]});
   if (meta) {
     // Attributes of /extra are the caller's markers; read the ones it asks for via extra keys.
     for (auto& [k, v] : meta->extra) v = f.attr_string("/extra", k);
   }
+  check_world(w, path);
   return w;
 }
 

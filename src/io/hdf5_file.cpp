@@ -1,10 +1,47 @@
 #include "io/hdf5_file.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <thread>
+
 #include "core/error.hpp"
 
 namespace demcal::io {
 
 namespace {
+
+// The system's reason for HDF5's last failure: its file driver records the errno text in the
+// innermost entry of the error stack ("... errno = 28, error message = 'No space left on
+// device'"); otherwise the innermost description.
+herr_t collect_entry(unsigned, const H5E_error2_t* e, void* out) {
+  auto& v = *static_cast<std::vector<std::string>*>(out);
+  if (e && e->desc) v.emplace_back(e->desc);
+  return 0;
+}
+
+std::string hdf5_reason() {
+  std::vector<std::string> entries;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_entry, &entries);
+  H5Eclear2(H5E_DEFAULT);
+  for (const auto& d : entries) {
+    const auto at = d.find("error message = '");
+    if (at != std::string::npos) {
+      const std::string m = d.substr(at + 17);
+      return m.substr(0, m.find('\''));
+    }
+  }
+  return entries.empty() ? std::string("HDF5 gave no reason") : entries.front();
+}
 
 struct Handle {
   hid_t id;
@@ -16,20 +53,176 @@ struct Handle {
 
 }  // namespace
 
-H5File::H5File(const std::string& path, Mode mode) : path_(path) {
+H5File::H5File(const std::string& path, Mode mode) : path_(path), written_(path), in_memory_(mode == Mode::Replace) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions, not stderr
-  if (mode == Mode::Create) file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  else file_ = H5Fopen(path.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR, H5P_DEFAULT);
-  if (file_ < 0)
-    throw InputError("HDF5 file '" + path + "': cannot " + (mode == Mode::Create ? "create" : "open") +
-                     " it (missing, not HDF5, or no permission)");
+  if (mode == Mode::Replace) {
+    remove_stale_temporaries(path);
+    std::ostringstream tmp;
+    tmp << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
+    written_ = tmp.str();
+  }
+  const bool create = mode == Mode::Create || mode == Mode::Replace;
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  // Mode::Replace builds the file in memory (HDF5's core driver, no backing store) and commit()
+  // writes its image with checked system calls: a full disk is then an error demcal reports,
+  // never a failure inside HDF5's own clean-up (which crashed at exit, HDF5 1.10).
+  if (mode == Mode::Replace) H5Pset_fapl_core(fapl, 1 << 20, 0);
+  if (!create) verify_trailer(path, mode == Mode::ReadWrite);
+  if (create) file_ = H5Fcreate(written_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  else file_ = H5Fopen(path.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR, fapl);
+  H5Pclose(fapl);
+  if (file_ >= 0) return;
+  const std::string reason = hdf5_reason();
+  if (create || mode == Mode::ReadWrite)
+    throw OutputError("HDF5 file '" + written_ + "': cannot " + (create ? "create" : "open for writing") + " it: " + reason);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw InputError("HDF5 file '" + path + "': it does not exist");
+  throw InputError("HDF5 file '" + path + "': cannot open it (not an HDF5 file, damaged, or no permission: " + reason + ")");
 }
 
 H5File::~H5File() {
-  if (file_ >= 0) H5Fclose(file_);
+  if (file_ >= 0) {
+    H5Fclose(file_);
+    H5Eclear2(H5E_DEFAULT);
+  }
+  if (written_ != path_) {  // an uncommitted replacement: the last good file stays
+    std::error_code ec;
+    std::filesystem::remove(written_, ec);
+  }
 }
 
-void H5File::fail(const std::string& what) const { throw InputError("HDF5 file '" + path_ + "': " + what); }
+namespace {
+
+// A file written by Mode::Replace ends with a trailer after the HDF5 image (HDF5 ignores bytes past
+// its end of allocation): 8 bytes "DMCHASH1" and the FNV-1a-64 hash of the image, so that any
+// damaged byte (data, metadata or free space) is found when the file is opened. Files without the
+// trailer (earlier demcal, or written in place) are read unchecked.
+constexpr char kTrailerMagic[8] = {'D', 'M', 'C', 'H', 'A', 'S', 'H', '1'};
+constexpr std::size_t kTrailer = 16;
+
+std::uint64_t image_hash(const char* p, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(p[k])) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+void H5File::verify_trailer(const std::string& path, bool strip) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return;  // the open below reports it
+  std::vector<char> bytes;
+  char buf[1 << 16];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.insert(bytes.end(), buf, buf + n);
+  std::fclose(f);
+  if (bytes.size() < kTrailer || std::memcmp(bytes.data() + bytes.size() - kTrailer, kTrailerMagic, 8) != 0) return;
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (stored != image_hash(bytes.data(), bytes.size() - kTrailer))
+    throw InputError("HDF5 file '" + path + "': damaged (its checksum does not match its contents)");
+  // In-place writes would leave the checksum stale: the file is then an ordinary HDF5 file.
+  if (strip) std::filesystem::resize_file(path, bytes.size() - kTrailer);
+}
+
+namespace {
+
+// Writes `n` bytes to a new file at `path`, every call checked; the system's reason on failure.
+void write_image(const std::string& path, const char* data, std::size_t n) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw OutputError("HDF5 file '" + path + "': cannot create it: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t w = ::write(fd, data + done, n - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const std::string reason = w < 0 ? std::strerror(errno) : "the disk took no more bytes";
+      ::close(fd);
+      ::unlink(path.c_str());
+      throw OutputError("HDF5 file '" + path + "': cannot write it (" + std::to_string(done) + " of " +
+                        std::to_string(n) + " bytes written): " + reason);
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  if (::close(fd) != 0) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(path.c_str());
+    throw OutputError("HDF5 file '" + path + "': cannot write it: " + reason);
+  }
+}
+
+}  // namespace
+
+void H5File::flush() {
+  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) {
+    const std::string reason = hdf5_reason();
+    throw OutputError("HDF5 file '" + written_ + "': cannot write it: " + reason);
+  }
+}
+
+void H5File::close() {
+  if (file_ < 0) return;
+  if (in_memory_) {
+    // flushed first: without it the image lacks the metadata still in HDF5's cache
+    const bool flushed = H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0;
+    const ssize_t n = flushed ? H5Fget_file_image(file_, nullptr, 0) : -1;
+    std::vector<char> image(n > 0 ? static_cast<std::size_t>(n) + kTrailer : 0);
+    const bool got = n > 0 && H5Fget_file_image(file_, image.data(), static_cast<std::size_t>(n)) == n;
+    if (got) {
+      const std::uint64_t h = image_hash(image.data(), static_cast<std::size_t>(n));
+      std::memcpy(image.data() + n, kTrailerMagic, 8);
+      std::memcpy(image.data() + n + 8, &h, 8);
+    }
+    const std::string reason = got ? "" : hdf5_reason();
+    H5Fclose(file_);
+    file_ = -1;
+    if (!got) throw OutputError("HDF5 file '" + written_ + "': cannot assemble it in memory: " + reason);
+    write_image(written_, image.data(), image.size());
+    return;
+  }
+  const herr_t flushed = H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  std::string reason = flushed < 0 ? hdf5_reason() : "";
+  const herr_t closed = H5Fclose(file_);
+  if (closed < 0 && reason.empty()) reason = hdf5_reason();
+  file_ = -1;
+  if (flushed < 0 || closed < 0) throw OutputError("HDF5 file '" + written_ + "': cannot write it: " + reason);
+}
+
+void H5File::remove_stale_temporaries(const std::string& path) {
+  // `path.tmp.<pid>.<thread>` of a process that no longer runs (killed while writing): removed.
+  const std::filesystem::path p(path);
+  const std::string prefix = p.filename().string() + ".tmp.";
+  std::error_code ec;
+  const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) std::filesystem::remove(e.path(), ec);
+  }
+}
+
+void H5File::commit() {
+  close();
+  if (written_ == path_) return;
+  // Fault injection for the crash tests: DEMCAL_FAULT_KILL_AT_COMMIT=N kills this process (SIGKILL,
+  // as a power cut or kill -9 would) between writing its N-th replacement file and renaming it.
+  static std::atomic<long> commits{0};
+  if (const char* at = std::getenv("DEMCAL_FAULT_KILL_AT_COMMIT"))
+    if (++commits == std::strtol(at, nullptr, 10)) ::kill(::getpid(), SIGKILL);
+  std::error_code ec;
+  std::filesystem::rename(written_, path_, ec);
+  if (ec) throw OutputError("HDF5 file '" + path_ + "': cannot move the finished file '" + written_ + "' into place: " + ec.message());
+  written_ = path_;
+}
+
+void H5File::fail_write(const std::string& what) const {
+  const std::string reason = hdf5_reason();
+  throw OutputError("HDF5 file '" + written_ + "': " + what + ": " + reason);
+}
+
+void H5File::fail(const std::string& what) const { throw InputError("HDF5 file '" + written_ + "': " + what); }
 
 bool H5File::exists(const std::string& name) const {
   // Check each path component, as H5Lexists requires.
@@ -47,7 +240,7 @@ void H5File::create_group(const std::string& name) {
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.id, 1);
   Handle g{H5Gcreate2(file_, name.c_str(), lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
-  if (g.id < 0) fail("cannot create group '" + name + "'");
+  if (g.id < 0) fail_write("cannot create group '" + name + "'");
 }
 
 void H5File::write_raw(const std::string& name, hid_t type, const void* data, int rank, const hsize_t* dims) {
@@ -55,12 +248,12 @@ void H5File::write_raw(const std::string& name, hid_t type, const void* data, in
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.id, 1);
   Handle space{H5Screate_simple(rank, dims, nullptr), H5Sclose};
-  Handle ds{H5Dcreate2(file_, name.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
-  if (ds.id < 0) fail("cannot create dataset '" + name + "'");
   hsize_t total = 1;
   for (int k = 0; k < rank; ++k) total *= dims[k];
+  Handle ds{H5Dcreate2(file_, name.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
+  if (ds.id < 0) fail_write("cannot create dataset '" + name + "'");
   if (total > 0 && H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    fail("cannot write dataset '" + name + "'");
+    fail_write("cannot write dataset '" + name + "'");
 }
 
 void H5File::write(const std::string& name, const std::vector<double>& v) {
@@ -99,7 +292,7 @@ std::vector<hsize_t> H5File::dims_of(const std::string& name) const {
 void H5File::read_raw(const std::string& name, hid_t type, void* data) const {
   Handle ds{H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose};
   if (ds.id < 0 || H5Dread(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    fail("cannot read dataset '" + name + "'");
+    fail("cannot read dataset '" + name + "' (damaged: " + hdf5_reason() + ")");
 }
 
 // A vector sized for a dataset of these dimensions, `per` values to an element.
@@ -146,7 +339,7 @@ void H5File::write_attr(const std::string& object, const std::string& key, hid_t
   Handle space{H5Screate(H5S_SCALAR), H5Sclose};
   Handle a{H5Acreate_by_name(file_, object.c_str(), key.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
            H5Aclose};
-  if (a.id < 0 || H5Awrite(a.id, type, data) < 0) fail("cannot write attribute '" + key + "' of '" + object + "'");
+  if (a.id < 0 || H5Awrite(a.id, type, data) < 0) fail_write("cannot write attribute '" + key + "' of '" + object + "'");
 }
 
 void H5File::set_attr(const std::string& object, const std::string& key, double v) {
@@ -184,6 +377,5 @@ std::string H5File::attr_string(const std::string& object, const std::string& ke
   return s;
 }
 
-void H5File::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 
 }  // namespace demcal::io

@@ -13,9 +13,12 @@ namespace demcal::io {
 
 class H5File {
  public:
-  enum class Mode { Create, Read, ReadWrite };
+  // Replace: the file is written under a temporary name beside `path` (unique to this process and
+  // thread); commit() closes it, every write checked, and renames it over `path`. Without a commit
+  // (an exception on the way) the temporary file is removed and `path` keeps its last good version.
+  enum class Mode { Create, Read, ReadWrite, Replace };
   H5File(const std::string& path, Mode mode);
-  ~H5File();
+  ~H5File();  // closes quietly; call close() or commit() to learn whether the data reached the disk
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;
 
@@ -47,16 +50,24 @@ class H5File {
   std::int64_t attr_int64(const std::string& object, const std::string& key) const;
   std::string attr_string(const std::string& object, const std::string& key) const;
 
+  // Each throws OutputError naming the file and the system's reason when HDF5 cannot write.
   void flush();
+  void close();
+  void commit();  // Mode::Replace: close, then move the finished file into place
 
  private:
   void write_raw(const std::string& name, hid_t type, const void* data, int rank, const hsize_t* dims);
   void write_attr(const std::string& object, const std::string& key, hid_t type, const void* data);
   std::vector<hsize_t> dims_of(const std::string& name) const;
   void read_raw(const std::string& name, hid_t type, void* data) const;
-  [[noreturn]] void fail(const std::string& what) const;
+  static void verify_trailer(const std::string& path, bool strip);  // Mode::Replace's checksum
+  static void remove_stale_temporaries(const std::string& path);
+  [[noreturn]] void fail(const std::string& what) const;        // a read: InputError
+  [[noreturn]] void fail_write(const std::string& what) const;  // a write: OutputError with the reason
 
   std::string path_;
+  std::string written_;  // the file HDF5 writes: path_, or the temporary one of Mode::Replace
+  bool in_memory_ = false;  // Mode::Replace: HDF5's core driver, the image written by close()
   hid_t file_ = -1;
 };
 

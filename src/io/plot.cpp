@@ -74,7 +74,7 @@ void save(cairo_surface_t* surf, const std::string& path) {
   const cairo_status_t st = cairo_surface_write_to_png(surf, path.c_str());
   cairo_surface_destroy(surf);
   if (st != CAIRO_STATUS_SUCCESS)
-    throw InputError("cannot write the picture " + path + ": " + cairo_status_to_string(st));
+    throw OutputError("cannot write the picture " + path + ": " + cairo_status_to_string(st));
 }
 
 }  // namespace

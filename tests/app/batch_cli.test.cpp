@@ -200,3 +200,53 @@ hi = 0.6
   EXPECT_NE(bad.output.find("fitted by [packing]"), std::string::npos) << bad.output;
   fs::remove_all(dir);
 }
+
+// Issue 13, items 1 and 3: under a file-size limit (a full disk) the sweep stops with the file
+// named and a non-zero status, no crash; every finished point keeps its angle (a packing or pile
+// that could not be written is a note, not a failed point) and --resume finds them all. A packing
+// that cannot be read is made again instead of failing every later point.
+TEST(SweepCli, AFullDiskKeepsEveryFinishedPointAndADamagedPackingIsMadeAgain) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_full");
+  const std::string cfg = (dir / "sweep.toml").string();
+  std::ofstream(cfg) << demcal::testing::kTinyStudyOneSeed << R"([sweep]
+set = { rolling_friction = 0.3 }
+[[sweep.axis]]
+parameter = "friction"
+values = [0.3, 0.5]
+)";
+  const std::string out = (dir / "out").string();
+  const auto full = run_demcal("sweep " + cfg + " -o " + out + " -q", "trap '' XFSZ; ulimit -f 12;");
+  EXPECT_NE(full.status, 0) << full.output;
+  EXPECT_GE(full.status, 2) << full.output;  // a message and 2 or 3, not a signal (-1)
+  EXPECT_LE(full.status, 3) << full.output;
+  EXPECT_NE(full.output.find("File too large"), std::string::npos) << full.output;
+  EXPECT_EQ(full.output.find("FAILED"), std::string::npos) << full.output;
+  const auto resumed = run_demcal("sweep " + cfg + " -o " + out + " -q --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("2 of 2 points from the log"), std::string::npos) << resumed.output;
+
+  // A packing cut short: the next sweep (its own output, the packings copied) makes it again.
+  const std::string out2 = (dir / "out2").string();
+  const auto made = run_demcal("sweep " + cfg + " -o " + (dir / "made").string() + " -q");
+  ASSERT_EQ(made.status, 0) << made.output;
+  fs::create_directories(out2 + "/packings");
+  int damaged = 0;
+  for (const auto& p : fs::directory_iterator(dir / "made" / "packings")) {
+    const auto bytes = fs::file_size(p.path());
+    fs::copy_file(p.path(), out2 + "/packings/" + p.path().filename().string());
+    fs::resize_file(out2 + "/packings/" + p.path().filename().string(), bytes / 2);
+    ++damaged;
+  }
+  ASSERT_EQ(damaged, 1);
+  const auto again = run_demcal("sweep " + cfg + " -o " + out2 + " -q");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(again.output.find("FAILED"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("packing unreadable, made again"), std::string::npos) << again.output;
+  auto angles = [](const std::string& csv) {  // every column but the wall time (the last)
+    std::string kept;
+    std::istringstream in(csv);
+    for (std::string line; std::getline(in, line);) kept += line.substr(0, line.rfind(',')) + "\n";
+    return kept;
+  };
+  EXPECT_EQ(angles(slurp(fs::path(out2) / "sweep.csv")), angles(slurp(dir / "made" / "sweep.csv")));
+}

@@ -4,10 +4,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <unistd.h>
 
 #include "core/error.hpp"
 
 #include "io/checkpoint.hpp"
+#include "io/hdf5_file.hpp"
 #include "sim/insertion.hpp"
 #include "support/scene.hpp"
 
@@ -93,5 +96,113 @@ TEST(Checkpoint, RejectsFilesThatAreNotCheckpoints) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
+  std::filesystem::remove(path);
+}
+
+namespace {
+
+// A digest of everything a restored run uses: particle arrays, pair lists and histories, walls,
+// sinks, removals, time and settings.
+std::uint64_t digest(const World& w) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<const unsigned char*>(p)[k]) * 1099511628211ull;
+  };
+  auto vec = [&](const auto& v) { mix(v.data(), v.size() * sizeof(v[0])); };
+  w.particles.for_each_named([&](const char*, const auto& a) { vec(a); });
+  vec(w.x_ref), vec(w.pairs.offset), vec(w.pairs.partner), vec(w.pairs.history), vec(w.pairs.touching), vec(w.pairs.shift);
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& x = w.walls[k];
+    for (double v : {x.point.x, x.point.y, x.point.z, x.normal.x, x.normal.y, x.normal.z, x.half_u, x.half_v,
+                     x.hole_half_u, x.hole_open_time, x.motion.velocity.x, x.motion.start, x.motion.stop, x.remove_time})
+      mix(&v, sizeof v);
+    mix(&x.material, sizeof x.material);
+    vec(w.wall_history[k]), vec(w.wall_touching[k]), vec(w.wall_candidates[k]);
+  }
+  for (const auto& r : w.removed) mix(&r, sizeof r);
+  for (double v : {w.time, w.dt, w.skin, w.settings.gravity.z, w.domain.lo.x, w.domain.hi.z}) mix(&v, sizeof v);
+  mix(&w.step, sizeof w.step), mix(&w.next_id, sizeof w.next_id);
+  for (const auto& row : w.interactions)
+    for (const auto& i : row) mix(&i, sizeof i);
+  return h;
+}
+
+}  // namespace
+
+// Issue 13, item 8: 37 of 40 random single-bit flips of a checkpoint were accepted without
+// notice. Now every flip is either refused by name (the checksum the writer appends to the file,
+// then the length and index checks) or lands where it changes nothing the run uses.
+TEST(Checkpoint, DamagedFilesAreRefusedByNameOrChangeNothing) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("demcal_ckpt_flip_" + std::to_string(::getpid()) + ".h5")).string();
+  Simulation a = scene();
+  a.run_steps(3000);
+  io::write_checkpoint(path, a.world());
+  const std::uint64_t good = digest(io::read_checkpoint(path));
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::mt19937_64 rng(13);
+  int refused = 0, harmless = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::string b = bytes;
+    const std::size_t bit = rng() % (8 * b.size());
+    b[bit / 8] = static_cast<char>(b[bit / 8] ^ (1 << (bit % 8)));
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << b;
+    try {
+      const World w = io::read_checkpoint(path);
+      EXPECT_EQ(digest(w), good) << "bit " << bit << " of " << 8 * b.size() << " was accepted and changed the state";
+      ++harmless;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      ++refused;
+    }
+  }
+  std::printf("40 single-bit flips: %d refused by name, %d in bytes the state does not use\n", refused, harmless);
+  EXPECT_GT(refused, 20);
+  std::filesystem::remove(path);
+}
+
+TEST(Checkpoint, OutOfRangeIndicesAndNonFiniteValuesAreRefused) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("demcal_ckpt_bad_" + std::to_string(::getpid()) + ".h5")).string();
+  Simulation a = scene();
+  a.run_steps(500);
+  const std::size_t n = a.world().particles.size();
+  auto refused_with = [&](const std::string& what, auto&& damage) {
+    io::write_checkpoint(path, a.world());
+    {
+      io::H5File f(path, io::H5File::Mode::ReadWrite);
+      damage(f);
+      f.close();
+    }
+    try {
+      io::read_checkpoint(path);
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  refused_with("/pairs/partner", [&](io::H5File& f) {
+    auto p = f.read_ints("/pairs/partner");
+    ASSERT_FALSE(p.empty());
+    p[p.size() / 2] = static_cast<int>(n + 5);
+    f.write("/pairs/partner", p);
+  });
+  refused_with("/walls/0/candidates", [&](io::H5File& f) {
+    auto c = f.read_ints("/walls/0/candidates");
+    c.push_back(-3);
+    f.write("/walls/0/candidates", c);
+  });
+  refused_with("/particles/x[7] is not finite", [&](io::H5File& f) {
+    auto x = f.read_vec3s("/particles/x");
+    x[7].y = std::nan("");
+    f.write("/particles/x", x);
+  });
+  refused_with("/particles/radius holds", [&](io::H5File& f) {
+    auto r = f.read_doubles("/particles/radius");
+    r.pop_back();
+    f.write("/particles/radius", r);
+  });
   std::filesystem::remove(path);
 }

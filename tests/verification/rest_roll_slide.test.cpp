@@ -16,8 +16,10 @@ namespace {
 constexpr double R = 1.2e-3, g = 9.81;
 constexpr double kDeg = M_PI / 180.0;
 
+// The domain reaches 0.2 m each way: a rolling sphere stops 0.059 m from its start, beyond the
+// default 0.05 m (it stayed only because a lone particle leaving the domain was never removed).
 Simulation sphere_on_floor(Pair p, double dt, Vec3 gravity, Vec3 v0 = {}, Vec3 w0 = {}, double z0 = R) {
-  Simulation s = make_sim(p, dt, gravity);
+  Simulation s = make_sim(p, dt, gravity, 0.2);
   s.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, 0));
   s.add_particles({{{0, 0, z0}, R, 0, v0, w0}});
   return s;

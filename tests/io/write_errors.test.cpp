@@ -1,0 +1,148 @@
+// Issue 13, items 1-2: a write the disk refuses is an error that names the file and the system's
+// reason, the last good file stays as it was, and the evaluation log appends in place (a journal)
+// and survives a record cut short. The "full disk" is a file-size limit (RLIMIT_FSIZE, with
+// SIGXFSZ ignored so that write(2) fails with EFBIG), set only around the writes under test; ctest
+// runs each test in its own process.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "io/evaluation_log.hpp"
+#include "io/hdf5_file.hpp"
+
+using namespace demcal;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A file-size limit of `bytes` while it lives.
+struct FileSizeLimit {
+  rlimit old{};
+  explicit FileSizeLimit(rlim_t bytes) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    getrlimit(RLIMIT_FSIZE, &old);
+    rlimit r = old;
+    r.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &r);
+  }
+  ~FileSizeLimit() { setrlimit(RLIMIT_FSIZE, &old); }
+};
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+calib::Evaluation evaluation(int k) {
+  calib::Evaluation e;
+  e.x = {0.1 * k};
+  e.seeds = {1, 2};
+  e.values = {20.0 + k, 21.0 + k};
+  e.objective = k;
+  e.index = k;
+  e.message = k % 3 == 0 ? "seed 2: a message\nwith a new line" : "";
+  e.notes = k % 4 == 0 ? "pile not written" : "";
+  return e;
+}
+
+}  // namespace
+
+TEST(WriteErrors, ReplacedFileThatTheDiskRefusesIsAnErrorAndTheGoodFileStays) {
+  const fs::path d = fresh("demcal_write_errors");
+  const std::string path = (d / "state.h5").string();
+  {
+    io::H5File f(path, io::H5File::Mode::Replace);
+    f.write("/x", std::vector<double>{1, 2, 3});
+    f.commit();
+  }
+  try {
+    FileSizeLimit limit(4096);
+    io::H5File f(path, io::H5File::Mode::Replace);
+    f.write("/x", std::vector<double>(100000, 7.0));  // 800 kB: over the limit
+    f.commit();
+    FAIL() << "the write was accepted";
+  } catch (const OutputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("state.h5"), std::string::npos) << m;
+    EXPECT_NE(m.find("File too large"), std::string::npos) << m;  // the system's reason (EFBIG)
+  }
+  io::H5File f(path, io::H5File::Mode::Read);
+  EXPECT_EQ(f.read_doubles("/x"), (std::vector<double>{1, 2, 3}));
+  for (const auto& p : fs::directory_iterator(d)) EXPECT_EQ(p.path().filename(), "state.h5") << "left behind";
+}
+
+TEST(WriteErrors, EvaluationLogKeepsEveryAppendBeforeTheDiskFilled) {
+  const fs::path d = fresh("demcal_log_full");
+  const std::string path = (d / "fit.log.h5").string();
+  int appended = 0;
+  try {
+    io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", false);
+    FileSizeLimit limit(3000);  // the journal's first records fit, then the disk is "full"
+    for (int k = 0; k < 100; ++k) {
+      log.append(evaluation(k));
+      ++appended;
+    }
+    FAIL() << "100 appends fitted in 3000 bytes";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fit.log.h5.journal"), std::string::npos) << e.what();
+  }
+  ASSERT_GT(appended, 3);
+  io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", true);  // merges the journal
+  ASSERT_EQ(static_cast<int>(log.evaluations().size()), appended);
+  for (int k = 0; k < appended; ++k) {
+    const auto& e = log.evaluations()[k];
+    EXPECT_EQ(e.x, evaluation(k).x);
+    EXPECT_EQ(e.values, evaluation(k).values);
+    EXPECT_EQ(e.message, evaluation(k).message);
+    EXPECT_EQ(e.notes, evaluation(k).notes);
+  }
+}
+
+TEST(EvaluationLog, TornLastRecordIsDroppedAndMergedRecordsAreNotRepeated) {
+  const fs::path d = fresh("demcal_log_torn");
+  const std::string path = (d / "fit.log.h5").string();
+  std::string journal;
+  {
+    io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", false);
+    for (int k = 0; k < 5; ++k) log.append(evaluation(k));
+    std::ifstream in(log.journal_path(), std::ios::binary);
+    journal.assign(std::istreambuf_iterator<char>(in), {});
+    // as if killed now: the destructor merges, so keep a copy of the journal to replay below
+  }
+  ASSERT_FALSE(fs::exists(path + ".journal"));  // merged on close
+  {
+    io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", true);
+    EXPECT_EQ(log.evaluations().size(), 5u);
+  }
+  // A kill between the merge's rename and the journal's removal leaves records the HDF5 file
+  // holds already, then one more whole record, then a record cut short.
+  io::Hdf5EvaluationLog other((d / "other.h5").string(), {"mu_r"}, "config", false);
+  for (int k = 0; k < 7; ++k) other.append(evaluation(k));
+  std::ifstream in(other.journal_path(), std::ios::binary);
+  std::string seven((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t one = seven.size() - journal.size();  // bytes of records 5 and 6
+  std::ofstream(path + ".journal", std::ios::binary) << seven.substr(0, seven.size() - one / 2 - 3);
+  io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", true);
+  ASSERT_EQ(log.evaluations().size(), 6u);  // 0-4 from the file, 5 from the journal, 6 torn
+  EXPECT_EQ(log.evaluations()[5].values, evaluation(5).values);
+}
+
+TEST(EvaluationLog, AnEmptyLogDoesNotBlockAFreshStart) {
+  // Issue 13, item 11: a config error found after the log was created left an empty log that
+  // refused the corrected run.
+  const fs::path d = fresh("demcal_log_empty");
+  const std::string path = (d / "fit.log.h5").string();
+  { io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", false); }
+  EXPECT_NO_THROW(io::Hdf5EvaluationLog(path, {"mu_r"}, "another config", false));
+  {
+    io::Hdf5EvaluationLog log(path, {"mu_r"}, "another config", true);  // the corrected run's log
+    log.append(evaluation(1));
+  }
+  EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_r"}, "another config", false), InputError);  // one to lose
+}

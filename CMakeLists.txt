@@ -159,6 +159,7 @@ add_dependencies(demcal_io demcal_version)
 add_executable(demcal
   src/app/main.cpp
   src/app/run_command.cpp
+  src/app/output_dir.cpp
   src/app/bench_command.cpp
   src/app/export_command.cpp
   src/app/aor_command.cpp
@@ -202,7 +203,7 @@ endif()
 
 if(DEMCAL_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(demcal_microbench bench/contact_kernel.bench.cpp bench/piv.bench.cpp)
+  add_executable(demcal_microbench bench/contact_kernel.bench.cpp bench/piv.bench.cpp bench/evaluation_log.bench.cpp)
   target_include_directories(demcal_microbench PRIVATE src)
-  target_link_libraries(demcal_microbench PRIVATE demcal_core demcal_piv benchmark::benchmark_main)
+  target_link_libraries(demcal_microbench PRIVATE demcal_core demcal_piv demcal_io demcal_calib benchmark::benchmark_main)
 endif()

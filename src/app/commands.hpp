@@ -9,6 +9,7 @@ struct RunOptions {
   std::string config;      // empty: the embedded default job
   std::string out_dir;     // empty: [output].directory of the config
   bool resume = false;
+  bool force = false;         // replace an earlier run in the output directory
   int threads = 0;
   bool quiet = false;
   bool packing_only = false;  // sinkhole cases: stop after the packing

@@ -2,7 +2,14 @@
 // the subcommands; each lives in its own file under src/app.
 #include "version.hpp"
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <new>
 #include <iostream>
 
 #include "app/commands.hpp"
@@ -11,6 +18,37 @@
 #include "core/error.hpp"
 
 namespace {
+
+// SIGINT / SIGTERM: say where things stand and how to go on, then end as the signal would. Every
+// output that --resume needs is already on disk at any instant (checkpoints and packings are
+// renamed into place whole; the evaluation log's journal is appended record by record), so the
+// handler only writes a message prepared in advance (write(2) is async-signal-safe).
+char g_stop_message[2048];
+std::size_t g_stop_length = 0;
+
+void on_stop_signal(int sig) {
+  const char* name = sig == SIGINT ? "demcal: interrupted (SIGINT)" : "demcal: stopped (SIGTERM)";
+  if (::write(STDERR_FILENO, "\n", 1) < 0 || ::write(STDERR_FILENO, name, std::strlen(name)) < 0 ||
+      ::write(STDERR_FILENO, g_stop_message, g_stop_length) < 0) {
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void install_stop_handlers(int argc, char** argv) {
+  std::string cmd;
+  bool resume = false;
+  for (int k = 0; k < argc; ++k) {
+    cmd += (k ? " " : "") + std::string(argv[k]);
+    resume = resume || std::string(argv[k]) == "--resume";
+  }
+  const std::string m = "; what had finished is on disk (the checkpoint, or every evaluation in the log).\n"
+                        "  continue with: " + cmd + (resume ? "" : " --resume") + "\n";
+  g_stop_length = std::min(m.size(), sizeof g_stop_message);
+  std::memcpy(g_stop_message, m.data(), g_stop_length);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
 
 int run_main(int argc, char** argv) {
   using namespace demcal;
@@ -27,6 +65,7 @@ int run_main(int argc, char** argv) {
   run->add_option("config", ro.config, "Scene or sinkhole-case TOML file (omit for the embedded default job)")->check(CLI::ExistingFile);
   run->add_option("-o,--out", ro.out_dir, "Output directory (default: [output].directory of the config)");
   run->add_flag("--resume", ro.resume, "Continue from the checkpoint in the output directory");
+  run->add_flag("--force", ro.force, "Replace an earlier run in the output directory (without it, one is refused)");
   run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("-q,--quiet", ro.quiet, "Print only the summary");
   run->add_flag("--packing-only", ro.packing_only, "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
@@ -122,6 +161,7 @@ int run_main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (*run || *cal || *sweep || *sens || *scal) install_stop_handlers(argc, argv);
   try {
     const auto& group = calib::process_group();
     if (group.size > 1 && !*sweep && !*sens)
@@ -147,6 +187,23 @@ int run_main(int argc, char** argv) {
     return 2;
   } catch (const SimulationError& e) {
     std::fprintf(stderr, "demcal: simulation stopped: %s\n", e.what());
+    calib::ProcessGroupScope::abort(3);
+    return 3;
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "demcal: output error: %s\n", e.what());
+    calib::ProcessGroupScope::abort(3);
+    return 3;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // an output path that is a file, unwritable, too long, or a loop of links: the user's to fix
+    std::fprintf(stderr, "demcal: input error: %s\n", e.what());
+    calib::ProcessGroupScope::abort(2);
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "demcal: stopped: out of memory (a scene, sweep or image too large for this machine?)\n");
+    calib::ProcessGroupScope::abort(3);
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "demcal: stopped: %s\n", e.what());
     calib::ProcessGroupScope::abort(3);
     return 3;
   }

@@ -1,13 +1,17 @@
 // `demcal run`: executes the stages of a scene with progress on the terminal, snapshots (HDF5 +
 // XDMF), a time series (CSV), periodic checkpoints and `--resume`.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/output_dir.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/scene_config.hpp"
@@ -54,6 +58,33 @@ const char* action_name(io::StageAction a) {
   return "?";
 }
 
+// The lines of a CSV file this run wrote before it was stopped that a resumed run keeps: the
+// header, then the rows whose `keep` says so, dropping a torn last row (cut by the kill: it has
+// fewer fields than the header, or no line end).
+void keep_rows(const fs::path& file, const std::function<bool(const std::string& row, std::size_t index)>& keep) {
+  if (!fs::exists(file)) return;
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  std::string kept;
+  std::size_t fields = 0, index = 0;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = text.find('\n', at);
+    if (end == std::string::npos) break;  // no line end: torn
+    const std::string line = text.substr(at, end - at);
+    at = end + 1;
+    const std::size_t n = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (fields == 0) {
+      fields = n;
+      kept += line + '\n';
+      continue;
+    }
+    if (n != fields) break;
+    if (keep(line, index++)) kept += line + '\n';
+  }
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << kept;
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -68,7 +99,7 @@ int run_command(const RunOptions& o) {
                         ? io::load_scene_text(io::default_scene_text(), "<embedded default job: experiments/default/trapdoor_small.toml>")
                         : io::load_scene_file(o.config);
   const fs::path out = o.out_dir.empty() ? fs::path(scene.output.directory) : fs::path(o.out_dir);
-  fs::create_directories(out);
+  const OutputDirectory claim(out, "checkpoint.h5", o.resume, o.force);
   const std::string ckpt = (out / "checkpoint.h5").string();
   auto say = [&](const char* fmt, auto... args) {
     if (!o.quiet) { std::printf(fmt, args...); std::fflush(stdout); }
@@ -78,7 +109,6 @@ int run_command(const RunOptions& o) {
   std::size_t first_stage = 0;
   double stage_start = 0.0;
   if (o.resume) {
-    if (!fs::exists(ckpt)) throw InputError("--resume: there is no checkpoint at '" + ckpt + "' to continue from");
     io::CheckpointMeta meta;
     meta.extra = {{"stage", ""}, {"stage_start", ""}};
     World w = io::read_checkpoint(ckpt, &meta);
@@ -99,23 +129,31 @@ int run_command(const RunOptions& o) {
   // A resumed run drops what was written after its checkpoint: it is about to produce it again.
   const double t_resume = sim.world().time;
   io::SnapshotWriter snaps((out / "snapshots").string(), scene.output.contacts, o.resume, t_resume);
-  if (o.resume && fs::exists(out / "series.csv")) {
-    std::ifstream in(out / "series.csv");
-    std::string kept, line;
-    for (bool header = true; std::getline(in, line); header = false)
-      if (header || std::stod(line.substr(0, line.find(','))) <= t_resume) kept += line + '\n';
-    in.close();
-    std::ofstream(out / "series.csv", std::ios::trunc) << kept;
+  // Every row up to the checkpoint is on disk (the series is flushed before each checkpoint).
+  if (o.resume) {
+    keep_rows(out / "series.csv",
+              [&](const std::string& row, std::size_t) {  // half a step: the printed time is rounded
+                return std::stod(row.substr(0, row.find(','))) <= t_resume + 0.5 * sim.world().dt;
+              });
+    keep_rows(out / "stages.csv", [&](const std::string&, std::size_t k) { return k < first_stage; });
   }
   std::ofstream series(out / "series.csv", o.resume ? std::ios::app : std::ios::trunc);
   series.precision(10);
   if (!o.resume) series << "time_s,stage,particles,removed,removed_mass_kg,kinetic_energy_J,rms_speed_m_s,contacts\n";
+  // stages.csv gets each stage's row the moment it ends (before the checkpoint that passes it)
+  std::ofstream stages(out / "stages.csv", o.resume ? std::ios::app : std::ios::trunc);
+  if (!o.resume) stages << "stage,action,end_time_s,particles,removed,wall_s\n" << std::flush;
+  auto check_written = [&](std::ofstream& f, const char* name) {
+    if (!f) throw OutputError("cannot write '" + (out / name).string() + "' (disk full or a file-size limit?)");
+  };
 
   std::size_t stage = first_stage;
   auto t_wall0 = Clock::now(), t_last_print = Clock::now(), t_last_ckpt = Clock::now();
   std::int64_t steps_at_print = sim.world().step;
   double stage_end_estimate = 0.0;  // simulated time the current stage ends at (upper bound)
   auto checkpoint = [&](std::size_t stage_index, double start) {
+    series.flush();  // the rows up to this state are on disk before the state that resumes after them
+    check_written(series, "series.csv");
     char exact[64];
     std::snprintf(exact, sizeof exact, "%.17g", start);  // round-trips the double
     io::write_checkpoint(ckpt, sim.world(), {scene.text, {{"stage", std::to_string(stage_index)}, {"stage_start", exact}}});
@@ -156,8 +194,6 @@ int run_command(const RunOptions& o) {
     });
   };
 
-  std::ostringstream summary;
-  summary << "stage,action,end_time_s,particles,removed,wall_s\n";
   try {
   for (; stage < scene.stages.size(); ++stage) {
     const io::Stage& s = scene.stages[stage];
@@ -216,10 +252,10 @@ int run_command(const RunOptions& o) {
       }
     }
     const double wall_s = std::chrono::duration<double>(Clock::now() - t_stage).count();
-    summary << '"' << s.name << "\"," << action_name(s.action) << ',' << sim.world().time << ',' << sim.world().particles.size()
-            << ',' << sim.world().removed.size() << ',' << wall_s << '\n';
-    series.flush();
-    if (sim.world().particles.size() > 0) snaps.write(sim.world());
+    stages << '"' << s.name << "\"," << action_name(s.action) << ',' << sim.world().time << ',' << sim.world().particles.size()
+           << ',' << sim.world().removed.size() << ',' << wall_s << '\n' << std::flush;
+    check_written(stages, "stages.csv");
+    if (sim.world().particles.size() > 0) snaps.write(sim.world());  // replaces one at the same time
     checkpoint(stage + 1, sim.world().time);
   }
   } catch (const SimulationError& e) {
@@ -247,7 +283,6 @@ int run_command(const RunOptions& o) {
               pt.particle_steps, pt.particle_steps / pt.stepping, pt.particle_steps / total);
   std::printf("  output: %s (%d snapshots; open %s in ParaView), %s, %s, %s\n", snaps.h5_path().c_str(), snaps.count(),
               snaps.xdmf_path().c_str(), (out / "series.csv").c_str(), (out / "stages.csv").c_str(), ckpt.c_str());
-  std::ofstream(out / "stages.csv", o.resume ? std::ios::app : std::ios::trunc) << summary.str();
   return 0;
 }
 

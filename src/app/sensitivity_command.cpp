@@ -243,7 +243,7 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   std::printf("\nwrote %s/sensitivity.md, points.csv%s%s%s; %d new evaluations in %s\n", out.c_str(),
               z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "",
               sc.series.empty() ? "" : ", sobol.png", run.new_count, hms(run.seconds).c_str());
-  return 0;
+  return run.exit_status();
 }
 
 // The lifting-cylinder front end: a study file with [sensitivity]; response the angle of repose.

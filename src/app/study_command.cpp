@@ -235,6 +235,11 @@ int calibrate_command(const StudyOptions& opt) {
       std::fflush(stdout);
     };
     const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, progress);
+    if (r.evaluations > 0 && r.failed == r.evaluations) {
+      std::fprintf(stderr, "demcal: stage '%s': every one of the %d evaluations failed (the first: %s)\n",
+                   stage.name.c_str(), r.evaluations, log.evaluations().front().message.c_str());
+      return 3;
+    }
 
     // the best evaluation, and the uncertainty of a single fitted parameter from the noise and slope
     const auto& evs = log.evaluations();
@@ -409,7 +414,7 @@ int sweep_command(const StudyOptions& opt) {
   io::write_png(out + "/sweep.png", p);
   std::printf("wrote %s/sweep.csv and sweep.png; %d new evaluations in %s\n", out.c_str(), run.new_count,
               hms(run.seconds).c_str());
-  return 0;
+  return run.exit_status();
 }
 
 }  // namespace demcal::app

@@ -153,6 +153,12 @@ measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
     throw InputError("PIV import '" + s.path + "': x, y, u, v (and valid) must have the same, non-zero size");
   const std::vector<double> xs = axis(c.x, s.x, s.path), ys = axis(c.y, s.y, s.path);
   if (xs.size() < 1 || ys.size() < 1) throw InputError("PIV import '" + s.path + "': no finite coordinates");
+  // A PIV field fills most of its grid (masks leave holes); points that fill under 1/16 of the
+  // grid their coordinates span (e.g. on a diagonal: n points, an n x n grid) are not a field.
+  if (static_cast<double>(xs.size()) * static_cast<double>(ys.size()) > 16.0 * static_cast<double>(n))
+    throw InputError("PIV import '" + s.path + "': the " + std::to_string(n) + " points do not lie on a regular grid (" +
+                     std::to_string(xs.size()) + " distinct " + s.x + " values x " + std::to_string(ys.size()) +
+                     " distinct " + s.y + " values)");
   const double dx = xs.size() > 1 ? xs[1] - xs[0] : 1.0, dy = ys.size() > 1 ? ys[1] - ys[0] : 1.0;
   const double sy = s.y_down ? -1.0 : 1.0;  // physical z = sy * (y - origin_y)
   // z grows with j: for y down, the lowest row is the largest y

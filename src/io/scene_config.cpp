@@ -106,13 +106,8 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     d.lo = r.vec3("lo");
     d.hi = r.vec3("hi");
     if (r.has("periodic")) {
-      const toml::array* a = t->get_as<toml::array>("periodic");
-      if (!a || a->size() != 3) r.fail("periodic", "expected [bool, bool, bool]");
-      for (int k = 0; k < 3; ++k) {
-        auto b = (*a)[k].value<bool>();
-        if (!b) r.fail("periodic", "expected [bool, bool, bool]");
-        d.periodic[k] = *b;
-      }
+      const std::vector<bool> p = r.booleans("periodic", 3);
+      for (int k = 0; k < 3; ++k) d.periodic[k] = p[k];
     }
     r.finish();
     try {
@@ -269,7 +264,8 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     scene.output.directory = r.string("directory", "out");
     scene.output.snapshot_interval = r.number("snapshot_interval", 0.0, 0.0);
     scene.output.contacts = r.boolean("contacts", false);
-    scene.output.checkpoint_interval = r.number("checkpoint_interval", 300.0, 1.0);
+    // 0: at every progress check (200 steps): for tests of kill and resume
+    scene.output.checkpoint_interval = r.number("checkpoint_interval", 300.0, 0.0);
     r.finish();
   }
   top.finish();

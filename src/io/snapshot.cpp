@@ -29,9 +29,14 @@ SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append
   }
   H5File f(h5_path(), H5File::Mode::Create);
   f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
+  f.close();
 }
 
 void SnapshotWriter::write(const World& w) {
+  // A state at the time of the last snapshot (a stage of no duration: a gate opened, grains struck
+  // off) replaces it, so that every snapshot has its own time value (ParaView's time steps).
+  const bool replace = !entries_.empty() && entries_.back().time == w.time;
+  if (replace) entries_.pop_back();
   char name[64];
   std::snprintf(name, sizeof name, "/snapshot_%06d", count());
   const std::string g = name;
@@ -67,7 +72,7 @@ void SnapshotWriter::write(const World& w) {
   }
   f.set_attr(g, "time", w.time);
   f.set_attr(g, "step", static_cast<std::int64_t>(w.step));
-  f.flush();
+  f.close();  // checked: a snapshot the disk did not take stops the run with the file's name
   entries_.push_back({g, w.time, P.size(), nc});
   write_xdmf();
 }
@@ -77,7 +82,7 @@ void SnapshotWriter::write_xdmf() const {
   const std::string tmp = xdmf_path() + ".tmp";
   {
     std::ofstream o(tmp);
-    if (!o) throw InputError("cannot write '" + tmp + "'");
+    if (!o) throw OutputError("cannot create '" + tmp + "'");
     o.precision(17);
     o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
       << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
@@ -105,6 +110,11 @@ void SnapshotWriter::write_xdmf() const {
       o << "   </Grid>\n";
     }
     o << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    o.close();
+    if (!o) {
+      std::filesystem::remove(tmp);
+      throw OutputError("cannot write '" + tmp + "' (disk full or a file-size limit?); '" + xdmf_path() + "' is kept");
+    }
   }
   std::filesystem::rename(tmp, xdmf_path());
 }

@@ -19,7 +19,7 @@ class SnapshotWriter {
   // snapshots written after its checkpoint, which it is about to write again).
   explicit SnapshotWriter(std::string stem, bool with_contacts = false, bool append = false,
                           double keep_until = std::numeric_limits<double>::infinity());
-  void write(const World& w);
+  void write(const World& w);  // a state at the last snapshot's time replaces that snapshot
   int count() const { return static_cast<int>(entries_.size()); }
   std::string h5_path() const { return stem_ + ".h5"; }
   std::string xdmf_path() const { return stem_ + ".xdmf"; }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -139,8 +140,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     Reader r(*t, source + " [evaluation]");
     if (r.has("seeds")) {
       c.seeds.clear();
-      for (double s : r.numbers("seeds")) {
-        if (!(s >= 0 && s == std::floor(s))) r.fail("seeds", "every seed must be a non-negative integer");
+      for (long long s : r.integers("seeds", 0, std::numeric_limits<long long>::max())) {
         c.seeds.push_back(static_cast<std::uint64_t>(s));
       }
       if (c.seeds.empty()) r.fail("seeds", "list at least one seed");
@@ -244,6 +244,11 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
       c.sweep_axes.push_back(ax);
     }
     if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]]");
+    double points = 1;
+    for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
+    if (points > 1e6)
+      r.fail("axis", "the grid has " + num(points) + " points (the product of the axes' lengths), more than the "
+                     "1,000,000 a sweep may hold; sweep fewer values, or split it");
     r.finish();
   }
 

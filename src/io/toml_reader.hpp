@@ -2,6 +2,7 @@
 // the scene and the study configs. Every key read is remembered, so that finish() reports any other.
 #pragma once
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -41,7 +42,10 @@ class Reader {
       return *def;
     }
     auto v = n->value<double>();
-    if (!v) fail(k, "expected a number");
+    if (!v || !(n->is_floating_point() || n->is_integer())) fail(k, "expected a number");
+    // inf and nan are never physical inputs (a stage of infinite duration ran 0 s; a NaN wall
+    // point removed the floor): refused here, once, for every number of every table
+    if (!std::isfinite(*v)) fail(k, "value " + num(*v) + " is not a finite number");
     if (!(*v >= lo && *v <= hi)) fail(k, "value " + num(*v) + " is out of range [" + num(lo) + ", " + num(hi) + "]");
     return *v;
   }
@@ -59,7 +63,7 @@ class Reader {
     const toml::node* n = t_.get(k);
     if (!n) return def;
     auto v = n->value<bool>();
-    if (!v) fail(k, "expected true or false");
+    if (!v || !n->is_boolean()) fail(k, "expected true or false");
     return *v;
   }
   std::string string(const std::string& k, std::optional<std::string> def = {}) {
@@ -70,17 +74,19 @@ class Reader {
       return *def;
     }
     auto v = n->value<std::string>();
-    if (!v) fail(k, "expected a string");
+    if (!v || !n->is_string()) fail(k, "expected a string");
     return *v;
   }
   std::vector<double> numbers(const std::string& k, std::size_t want = 0) {
     used_.insert(k);
     const toml::array* a = t_.get_as<toml::array>(k);
-    if (!a) fail(k, want ? "missing (expected an array of " + std::to_string(want) + " numbers)" : "missing (expected an array of numbers)");
+    const std::string expected = want ? "an array of " + std::to_string(want) + " numbers" : "an array of numbers";
+    if (!a) fail(k, t_.contains(k) ? "expected " + expected : "missing (expected " + expected + ")");
     std::vector<double> out;
     for (const auto& e : *a) {
       auto v = e.value<double>();
-      if (!v) fail(k, "every element must be a number");
+      if (!v || !(e.is_floating_point() || e.is_integer())) fail(k, "every element must be a number");
+      if (!std::isfinite(*v)) fail(k, "element " + std::to_string(out.size() + 1) + " (" + num(*v) + ") is not a finite number");
       out.push_back(*v);
     }
     if (want && out.size() != want) fail(k, "expected " + std::to_string(want) + " numbers, got " + std::to_string(out.size()));
@@ -94,15 +100,45 @@ class Reader {
     auto v = numbers(k, 3);
     return {v[0], v[1], v[2]};
   }
+  // Integers in [lo, hi] (not floats that happen to be whole: 1e30 is not a seed).
+  std::vector<long long> integers(const std::string& k, long long lo, long long hi) {
+    used_.insert(k);
+    const toml::array* a = t_.get_as<toml::array>(k);
+    if (!a) fail(k, t_.contains(k) ? "expected an array of integers" : "missing (expected an array of integers)");
+    std::vector<long long> out;
+    for (const auto& e : *a) {
+      if (!e.is_integer()) fail(k, "every element must be an integer");
+      const long long v = *e.value<long long>();
+      if (v < lo || v > hi)
+        fail(k, "element " + std::to_string(out.size() + 1) + " (" + std::to_string(v) + ") is out of range [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      out.push_back(v);
+    }
+    return out;
+  }
+  // true / false only (toml++ would read 1 and 0 as booleans).
+  std::vector<bool> booleans(const std::string& k, std::size_t want) {
+    used_.insert(k);
+    const toml::array* a = t_.get_as<toml::array>(k);
+    const std::string expected = "expected an array of " + std::to_string(want) + " booleans (true / false)";
+    if (!a || a->size() != want) fail(k, expected);
+    std::vector<bool> out;
+    for (const auto& e : *a) {
+      if (!e.is_boolean()) fail(k, expected);
+      out.push_back(*e.value<bool>());
+    }
+    return out;
+  }
   std::vector<std::string> strings(const std::string& k, std::size_t want) {
     used_.insert(k);
     const toml::array* a = t_.get_as<toml::array>(k);
     if (!a || (want && a->size() != want))
-      fail(k, want ? "expected an array of " + std::to_string(want) + " strings" : "expected an array of strings");
+      fail(k, std::string(t_.contains(k) ? "" : "missing: ") +
+                  (want ? "expected an array of " + std::to_string(want) + " strings" : "expected an array of strings"));
     std::vector<std::string> out;
     for (const auto& e : *a) {
       auto v = e.value<std::string>();
-      if (!v) fail(k, "every element must be a string");
+      if (!v || !e.is_string()) fail(k, "every element must be a string");
       out.push_back(*v);
     }
     return out;
@@ -147,8 +183,16 @@ inline std::vector<const toml::table*> array_of_tables(Reader& top, const toml::
 
 // The text of a config file; InputError naming it if it cannot be read.
 inline std::string read_config_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw InputError("config file '" + path + "': cannot open it (it does not exist)");
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError("config file '" + path + "': not a regular file (a directory, device or pipe)");
+  constexpr std::uintmax_t kMax = 16u << 20;
+  if (std::filesystem::file_size(path, ec) > kMax)
+    throw InputError("config file '" + path + "': larger than 16 MiB, not a config");
   std::ifstream in(path);
-  if (!in) throw InputError("config file '" + path + "': cannot open it");
+  if (!in) throw InputError("config file '" + path + "': cannot open it (no permission?)");
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();

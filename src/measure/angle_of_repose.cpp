@@ -70,6 +70,11 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
   if (!(o.band_lo >= 0 && o.band_lo < o.band_hi && o.band_hi <= 1))
     throw InputError("angle of repose: need 0 <= band_lo < band_hi <= 1");
   const Vec3 c = o.axis_point;
+  if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
+    throw InputError("angle of repose: the axis point must be finite (got " + std::to_string(c.x) + ", " +
+                     std::to_string(c.y) + ", " + std::to_string(c.z) + ")");
+  if (!(o.bin_width >= 0) || !(o.pixel >= 0) || !std::isfinite(o.bin_width) || !std::isfinite(o.pixel))
+    throw InputError("angle of repose: bin_width and pixel must be finite and >= 0 (0 = from the grain size)");
   double mean_d = 0;
   for (double r : pile.radius) mean_d += 2 * r / n;
   const double bw = o.bin_width > 0 ? o.bin_width : mean_d;

@@ -346,6 +346,9 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   Point2 c{0, 0};
   if (s.seed) {
     c = *s.seed;
+    if (!(c.x >= 0 && c.y >= 0 && c.x <= def.width - 1 && c.y <= def.height - 1))
+      throw InputError("PIV: the seed (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ") px lies outside the " +
+                       std::to_string(def.width) + " x " + std::to_string(def.height) + " px image");
   } else {
     for (const auto& sub : f.subsets) c.x += sub.x, c.y += sub.y;
     c.x /= f.subsets.size(), c.y /= f.subsets.size();

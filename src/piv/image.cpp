@@ -5,13 +5,32 @@
 
 #include <cmath>
 #include <filesystem>
+#include <new>
 
 #include "core/error.hpp"
 
 namespace demcal::piv {
 
+namespace {
+Image load_image_unchecked(const std::string& path);
+}
+
 Image load_image(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError("image '" + path + "': no such file");
+  // OpenCV refuses images above its pixel limit by throwing, and a huge image may not fit in
+  // memory: both are this file's problem, said with its name.
+  try {
+    return load_image_unchecked(path);
+  } catch (const cv::Exception& e) {
+    throw InputError("image '" + path + "': OpenCV cannot read it (" + e.err + ")");
+  } catch (const std::bad_alloc&) {
+    throw InputError("image '" + path + "': too large for this machine's memory");
+  }
+}
+
+namespace {
+
+Image load_image_unchecked(const std::string& path) {
   cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (m.empty()) throw InputError("image '" + path + "': cannot read it (expected PNG, TIFF, JPEG or BMP)");
   if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
@@ -27,6 +46,8 @@ Image load_image(const std::string& path) {
     for (int x = 0; x < f.cols; ++x) im.pixels[static_cast<std::size_t>(y) * f.cols + x] = f.at<float>(y, x);
   return im;
 }
+
+}  // namespace
 
 Image image_from_bytes(int width, int height, const unsigned char* grey) {
   if (width <= 0 || height <= 0) throw InputError("image from memory: width and height must be > 0");

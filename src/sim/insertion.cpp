@@ -80,6 +80,15 @@ InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
   const auto& reg = spec.region;
   if (!(reg.volume() > 0.0)) throw InputError("insert '" + spec.material + "': the region has no volume");
 
+  // A solid volume that cannot fit is refused before anything is drawn (a huge one drew sizes
+  // until memory ran out): no packing of spheres exceeds 0.74 of the region (a count is bounded by
+  // the config reader, and one that does not fit is reported after placing what fits).
+  if (spec.count <= 0 && spec.solid_volume > 0.74 * reg.volume()) {
+    std::ostringstream m;
+    m << "insert '" << spec.material << "': solid_volume " << spec.solid_volume << " m^3 is more than the region of "
+      << reg.volume() << " m^3 can hold (0.74 of it, the densest packing of spheres)";
+    throw InputError(m.str());
+  }
   // Draw the sizes.
   std::vector<double> diam;
   double solid = 0.0;

@@ -1,0 +1,103 @@
+// Issue 13, items 7-11: bad inputs that crashed (uncaught exceptions, segfaults, bad_alloc) or
+// were silently accepted now end with a message naming what was wrong and exit status 2. Each case
+// is a config or command line; the table says the status and a part of the message expected.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "support/run_demcal.hpp"
+#include "support/tiny_cylinder.hpp"
+
+namespace fs = std::filesystem;
+using demcal::testing::run_demcal;
+
+namespace {
+
+std::string source_dir() {
+  const char* s = std::getenv("DEMCAL_SOURCE_DIR");
+  return s ? s : ".";
+}
+
+std::string read(const std::string& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+struct Case {
+  std::string name, command, message;
+  int status = 2;
+};
+
+}  // namespace
+
+TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_bad_input");
+  const std::string scene = read(source_dir() + "/tests/fixtures/tiny_trapdoor.toml");
+  const std::string study = std::string(demcal::testing::kTinyStudyOneSeed) +
+                            "[sweep]\nset = { rolling_friction = 0.3 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n";
+  const std::string twin = read(source_dir() + "/experiments/piv_twin/calibrate.toml");
+  auto file = [&](const std::string& name, const std::string& text) {
+    const std::string p = (dir / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  std::string big_axes = "[sweep]\n";
+  for (const char* p : {"friction", "rolling_friction", "restitution"}) {
+    big_axes += std::string("[[sweep.axis]]\nparameter = \"") + p + "\"\nvalues = [";
+    for (int k = 0; k < 2000; ++k) big_axes += (k ? ", " : "") + std::to_string(0.1 + 1e-4 * k);
+    big_axes += "]\n";
+  }
+  fs::create_symlink("/dev/zero", dir / "zero.toml");
+  file("a_file", "not a directory");
+  const std::vector<Case> cases = {
+      {"output path is a file", "run " + file("s1.toml", scene) + " -o " + (dir / "a_file").string(), "output directory"},
+      {"stage duration inf", "run " + file("s2.toml", replaced(scene, "duration = 0.05", "duration = inf")),
+       "is not a finite number"},
+      {"snapshot_interval inf", "run " + file("s3.toml", replaced(scene, "snapshot_interval = 0.01", "snapshot_interval = inf")),
+       "is not a finite number"},
+      {"gravity nan", "run " + file("s4.toml", replaced(scene, "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]")),
+       "is not a finite number"},
+      {"periodic as numbers", "run " + file("s5.toml", replaced(scene, "hi = [0.051, 0.0085, 0.100]\n",
+                                                                 "hi = [0.051, 0.0085, 0.100]\nperiodic = [1, 0, 0]\n")),
+       "booleans"},
+      {"huge solid_volume", "run " + file("s6.toml", replaced(scene, "solid_volume = 2.0e-6", "solid_volume = 1e6")),
+       "is more than the region"},
+      {"config is /dev/zero", "run " + (dir / "zero.toml").string(), "not a regular file"},
+      {"lift_speed inf", "sweep " + file("t1.toml", replaced(study, "lift_speed = 0.05", "lift_speed = inf")),
+       "is not a finite number"},
+      {"seeds as a string", "sweep " + file("t2.toml", replaced(study, "seeds = [1]", "seeds = \"1\"")),
+       "expected an array of integers"},
+      {"seed 1e30", "sweep " + file("t3.toml", replaced(study, "seeds = [1]", "seeds = [1e30]")), "must be an integer"},
+      {"sweep of 8e9 points", "sweep " + file("t4.toml", std::string(demcal::testing::kTinyStudyOneSeed) + big_axes),
+       "more than the 1,000,000"},
+      {"measured as a number", "calibrate " + file("c1.toml", replaced(twin, twin.substr(twin.find("measured = ["), twin.find("]\ntimes") + 1 - twin.find("measured = [")), "measured = 5")),
+       "expected an array of strings"},
+      {"measured as a string", "calibrate " + file("c2.toml", replaced(twin, twin.substr(twin.find("measured = ["), twin.find("]\ntimes") + 1 - twin.find("measured = [")), "measured = \"a.csv\"")),
+       "expected an array of strings"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_demcal(c.command);
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
+    const auto at = r.output.rfind("demcal:");
+    std::printf("%-24s exit %d: %s", c.name.c_str(), r.status, r.output.substr(at == std::string::npos ? 0 : at).c_str());
+  }
+  // `demcal aor` on a real checkpoint with a NaN axis point (it segfaulted)
+  const std::string run_dir = (dir / "run").string();
+  ASSERT_EQ(run_demcal("run " + file("s0.toml", scene) + " -o " + run_dir + " -t 1 -q").status, 0);
+  const auto aor = run_demcal("aor " + run_dir + "/checkpoint.h5 --axis nan nan nan");
+  EXPECT_EQ(aor.status, 2) << aor.output;
+  EXPECT_NE(aor.output.find("axis point must be finite"), std::string::npos) << aor.output;
+}

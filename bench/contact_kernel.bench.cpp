@@ -9,7 +9,7 @@ using namespace demcal;
 
 static void BM_HertzMindlinEpsd2(benchmark::State& state) {
   const Material m{"sand", 3e8, 0.3, 2650};
-  const PairLaw law = make_pair_law(m, m, {0.2, 0.4, 0.3, true});
+  const PairLaw law = make_pair_law(m, m, {.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3});
   ContactHistory h{};
   const double r = 1.2e-3, mass = 1.918131e-5;
   double overlap = 1e-5;
@@ -24,3 +24,48 @@ static void BM_HertzMindlinEpsd2(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_HertzMindlinEpsd2);
+
+// The SIMD block kernel on 64 random contacts (a mix of sticking and sliding, rolling torque free
+// and capped, as in tests/contact/batch.test.cpp); items = contacts. The inputs are restored from a
+// copy before each evaluation so every iteration does the same work.
+#include <random>
+
+#include "contact/contact_batch.hpp"
+
+template <class B = ContactBatch>
+static B& random_batch() {
+  static B b{};
+  const Material sand{"sand", 3e8, 0.3, 2650};
+  const PairLaw law = make_pair_law(sand, sand, {.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1), radius(0.9e-3, 1.5e-3), frac(0.0, 0.02);
+  for (int c = 0; c < ContactBatch::kSize; ++c) {
+    const double ri = radius(rng), rj = radius(rng);
+    double dx = u(rng), dy = u(rng), dz = u(rng);
+    const double s = (ri + rj) * (1 - frac(rng)) / std::sqrt(dx * dx + dy * dy + dz * dz);
+    b.dx[c] = s * dx, b.dy[c] = s * dy, b.dz[c] = s * dz;
+    b.ri[c] = ri, b.rj[c] = rj, b.mi[c] = 2650 * 4.18879 * ri * ri * ri, b.mj[c] = 2650 * 4.18879 * rj * rj * rj;
+    b.vx[c] = 0.3 * u(rng), b.vy[c] = 0.3 * u(rng), b.vz[c] = 0.3 * u(rng);
+    b.wix[c] = 200 * u(rng), b.wiy[c] = 200 * u(rng), b.wiz[c] = 200 * u(rng);
+    b.wjx[c] = 200 * u(rng), b.wjy[c] = 200 * u(rng), b.wjz[c] = 200 * u(rng);
+    b.set_law(c, law);
+    const double sh = c % 2 ? 1e-5 : 1e-7;
+    b.sx[c] = sh * u(rng), b.sy[c] = sh * u(rng), b.sz[c] = sh * u(rng);
+    b.mx[c] = sh * u(rng), b.my[c] = sh * u(rng), b.mz[c] = sh * u(rng);
+  }
+  return b;
+}
+
+static void BM_HertzMindlinEpsd2Batch64(benchmark::State& state) {
+  static const ContactBatch start = random_batch();
+  static ContactBatch b;
+  b = start;
+  for (auto _ : state) {
+    std::copy(start.sx, start.sx + ContactBatch::kSize, b.sx);  // the same springs each time
+    hertz_mindlin_epsd2_batch(b, ContactBatch::kSize, 3e-6);
+    benchmark::DoNotOptimize(b.fx[0]);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * ContactBatch::kSize);
+}
+BENCHMARK(BM_HertzMindlinEpsd2Batch64);

@@ -31,7 +31,7 @@ Simulation make_standard_scene(const StandardScene& s) {
   st.rayleigh_fraction = 0.2;
   sim.set_settings(st);
   const int sand = sim.add_material({"sand", 3e8, 0.3, 2650.0});
-  sim.set_interaction(sand, sand, {0.2, 0.4, 0.3, true});
+  sim.set_interaction(sand, sand, {.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3});
   for (Wall& w : make_box("box", {-0.5 * wx, 0, 0}, {0.5 * wx, wy, height}, sand, true)) sim.add_wall(w);
   sim.mutable_world().rng.seed(s.seed);
   InsertSpec in;

@@ -57,7 +57,7 @@ std::string packing_key(const LiftingCylinderSpec& s) {
     << "\ndensity = " << s.density << "\nrestitution = " << s.restitution << "\nsettle_friction = " << prep_mu(s)
     << "\nsettle_rolling_friction = " << prep_mu_r(s) << "\nwall_friction = " << s.wall_friction
     << "\nwall_rolling_friction = " << s.wall_rolling_friction << "\nseed = " << s.seed
-    << "\nthreads = " << s.threads << "\n";
+    << "\nthreads = " << s.threads << "\ncontact_model = " << s.contact_model << "\n";
   return k.str();
 }
 
@@ -76,10 +76,11 @@ World prepare_packing(const LiftingCylinderSpec& s, const StageProgress& progres
   st.threads = s.threads;
   sim.set_settings(st);
   sim.mutable_world().rng.seed(s.seed);
+  sim.set_contact_model(s.contact_model);
   const int sand = sim.add_material({"sand", s.youngs_modulus, s.poisson_ratio, s.density});
   const int wall = sim.add_material({"wall", s.youngs_modulus, s.poisson_ratio, s.density});
-  sim.set_interaction(sand, sand, {s.restitution, prep_mu(s), prep_mu_r(s), true});
-  sim.set_interaction(sand, wall, {s.restitution, s.wall_friction, s.wall_rolling_friction, true});
+  sim.set_interaction(sand, sand, {.restitution = s.restitution, .friction = prep_mu(s), .rolling_friction = prep_mu_r(s)});
+  sim.set_interaction(sand, wall, {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
   sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, wall));
   sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall));
 
@@ -122,8 +123,9 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   out.settled_fill_height = top_of(sim.world());
 
   // the test's friction; a packing settled with other friction re-equilibrates in the cylinder first
-  sim.set_interaction(kSand, kSand, {s.restitution, s.friction, s.rolling_friction, true});
-  sim.set_interaction(kSand, kWall, {s.restitution, s.wall_friction, s.wall_rolling_friction, true});
+  sim.set_contact_model(s.contact_model);
+  sim.set_interaction(kSand, kSand, {.restitution = s.restitution, .friction = s.friction, .rolling_friction = s.rolling_friction});
+  sim.set_interaction(kSand, kWall, {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
   if (prep_mu(s) != s.friction || prep_mu_r(s) != s.rolling_friction) {
     report_every(sim, progress, "settle");
     sim.run_until([&](const World& w) { return rms_speed(w) < s.settle_rest_speed; }, s.max_settle_time);
@@ -132,10 +134,8 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   // lift: until the rim is half a largest diameter above the highest grain inside the cylinder's
   // radius, or above the settled fill; then the cylinder is removed.
   report_every(sim, progress, "lift");
-  World& w = sim.mutable_world();
-  const double rim0 = w.walls[kCylinder].point.z, t_lift = w.time;
-  w.walls[kCylinder].motion = {{0, 0, s.lift_speed}, t_lift, kNever};
-  sim.walls_changed();
+  const double rim0 = sim.world().walls[kCylinder].point.z, t_lift = sim.world().time;
+  sim.move_wall(kCylinder, {0, 0, s.lift_speed}, t_lift, kNever);
   auto rim_clear = [&](const World& ww) {
     const double rim = rim0 + s.lift_speed * (ww.time - t_lift);
     if (rim > out.settled_fill_height + 0.5 * dmax) return true;
@@ -148,8 +148,7 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   };
   sim.run_until(rim_clear, (out.settled_fill_height + dmax) / s.lift_speed);
   out.lift_end_time = sim.world().time;
-  sim.mutable_world().walls[kCylinder].remove_time = sim.world().time;
-  sim.walls_changed();
+  sim.remove_wall_at(kCylinder, sim.world().time);
 
   // rest
   report_every(sim, progress, "rest");

@@ -54,6 +54,9 @@ struct LiftingCylinderSpec {
   double prep_rolling_friction = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t seed = 1;
   int threads = 0;
+  // The contact law (a name of contact/registry.cpp), for a user who calibrates the parameter the
+  // law of their own code uses (e.g. hertz_mindlin_cdt for EDEM's type A rolling friction).
+  std::string contact_model = "hertz_mindlin_epsd2";
 };
 
 // The spec's numeric inputs by name: the keys of a study config's [test] table and the names a

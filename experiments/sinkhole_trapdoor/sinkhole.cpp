@@ -60,9 +60,9 @@ void report_every(Simulation& sim, const StageProgress& progress, const std::str
 }
 
 void set_friction(Simulation& sim, const SinkholeSpec& s, double mu, double mu_r) {
-  sim.set_interaction(kSand, kSand, {s.restitution, mu, mu_r, true});
-  sim.set_interaction(kSand, kFace, {s.restitution, s.face_friction, s.face_rolling_friction, true});
-  sim.set_interaction(kSand, kBox, {s.restitution, s.box_friction, s.box_rolling_friction, true});
+  sim.set_interaction(kSand, kSand, {.restitution = s.restitution, .friction = mu, .rolling_friction = mu_r});
+  sim.set_interaction(kSand, kFace, {.restitution = s.restitution, .friction = s.face_friction, .rolling_friction = s.face_rolling_friction});
+  sim.set_interaction(kSand, kBox, {.restitution = s.restitution, .friction = s.box_friction, .rolling_friction = s.box_rolling_friction});
 }
 
 bool settle(Simulation& sim, const SinkholeSpec& s, double min_time = 0.02) {
@@ -87,16 +87,12 @@ void compact_with_plate(Simulation& sim, const SinkholeSpec& s, double plan_area
   Wall plate = make_plane("compaction plate", {0, 0.5 * t, top + 0.25 * s.dmax()}, {0, 0, -1}, kBox);
   plate.motion = {{0, 0, -s.compaction_speed}, w.time, kNever};
   const int k = sim.add_wall(plate);
-  sim.walls_changed();
   const double target = s.compaction_pressure * plan_area;
   const double max_travel = 0.25 * s.layer_height + s.dmax();
   sim.run_until([&](const World& ww) { return wall_load(ww, k) >= target; }, max_travel / s.compaction_speed, 20);
-  World& w2 = sim.mutable_world();
-  w2.walls[k].motion.stop = w2.time;  // hold
-  sim.walls_changed();
+  sim.stop_wall_at(k, sim.world().time);  // hold
   sim.run_for(0.02);
-  sim.mutable_world().walls[k].remove_time = sim.world().time;
-  sim.walls_changed();
+  sim.remove_wall_at(k, sim.world().time);
   settle(sim, s);
 }
 
@@ -344,10 +340,7 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
   const int nz = static_cast<int>(std::floor(s.soil_height / s.spacing + 1e-9));
   const double x0 = -0.5 * (nx - 1) * s.spacing, z0 = 0.5 * s.spacing;
 
-  if (!resume) {
-    w.walls[floor].hole_open_time = w.time;
-    sim.walls_changed();
-  }
+  if (!resume) sim.open_hole_at(floor, w.time);
   const std::size_t lost0 = ds.lost0;
   std::vector<char> inc_front, inc_all;
   double& next_network = ds.next_network;

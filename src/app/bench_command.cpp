@@ -64,10 +64,9 @@ int bench_command(const BenchOptions& o) {
   sim.mutable_world().settings.threads = o.threads;
   if (o.open_holes) {
     int opened = 0;
-    for (auto& w : sim.mutable_world().walls)
-      if (w.has_hole) w.hole_open_time = sim.world().time, ++opened;
+    for (std::size_t k = 0; k < sim.world().walls.size(); ++k)
+      if (sim.world().walls[k].has_hole) sim.open_hole_at(static_cast<int>(k), sim.world().time), ++opened;
     if (opened == 0) throw InputError("bench --open-holes: no wall of " + (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
-    sim.walls_changed();
     std::printf("opened the holes of %d wall(s) at t = %.4g s\n", opened, sim.world().time);
   }
   if (o.replicate > 1) {

@@ -32,12 +32,6 @@ double removed_mass(const World& w) {
   return m;
 }
 
-int wall_index(const World& w, const std::string& name) {
-  for (std::size_t k = 0; k < w.walls.size(); ++k)
-    if (w.walls[k].name == name) return static_cast<int>(k);
-  throw InputError("no wall named '" + name + "'");
-}
-
 std::string seconds_text(double s) {
   char b[64];
   if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
@@ -225,23 +219,20 @@ int run_command(const RunOptions& o) {
         break;
       }
       case io::StageAction::OpenHole: {
-        Wall& wall = w.walls[wall_index(w, s.wall)];
-        if (!wall.has_hole) throw InputError("stage '" + s.name + "': wall '" + s.wall + "' has no hole to open");
-        wall.hole_open_time = w.time;
-        sim.walls_changed();
+        try {
+          sim.open_hole_at(sim.wall_index(s.wall), w.time);
+        } catch (const InputError& e) {
+          throw InputError("stage '" + s.name + "': " + e.what());
+        }
         say("  hole of '%s' open from t = %.6g s\n", s.wall.c_str(), w.time);
         break;
       }
       case io::StageAction::RemoveWall: {
-        w.walls[wall_index(w, s.wall)].remove_time = w.time;
-        sim.walls_changed();
+        sim.remove_wall_at(sim.wall_index(s.wall), w.time);
         break;
       }
       case io::StageAction::MoveWall: {
-        Wall& wall = w.walls[wall_index(w, s.wall)];
-        wall.point += wall.motion.displacement(w.time);  // keep where earlier motion took it
-        wall.motion = {s.velocity, w.time, w.time + s.duration};
-        sim.walls_changed();
+        sim.move_wall(sim.wall_index(s.wall), s.velocity, w.time, w.time + s.duration);
         break;
       }
       case io::StageAction::DeleteAbove: {

@@ -1,13 +1,17 @@
-// The particle-particle contact law of contact_law.hpp (Hertz normal -> Mindlin tangential ->
-// EPSD2 rolling) evaluated for a block of contacts at once, in structure-of-arrays form, so that
-// the compiler runs it in SIMD lanes (`omp simd`; AVX-512, AVX2 or SSE, whatever the target has).
-// The branches of the laws (sliding or sticking, rolling torque capped or not) become per-lane
-// selects. The arithmetic is the same as pair_scales -> pair_geometry -> hertz_mindlin_epsd2, step
-// for step; tests/contact/batch.test.cpp checks every output against them on random contacts.
-// Inputs are the raw pair state; the kernel forms n, the overlap, R*, m* and the kinematics itself.
+// A contact law of contact_law.hpp evaluated for a block of particle-particle contacts at once, in
+// structure-of-arrays form, so that the compiler runs it in SIMD lanes (AVX-512, AVX2 or SSE,
+// whatever the target has). The loop is marked `GCC ivdep` (the lanes are independent) and left to
+// GCC's auto-vectoriser, which runs after inlining; `omp simd` would not do: GCC turns the law's
+// by-reference locals into per-lane arrays before inlining and then vectorises nothing (measured:
+// 13x slower). Each lane forms its contact's geometry (n, the overlap, R*,
+// m*, the kinematics: pair_scales -> pair_geometry, step for step) and calls the same law the
+// per-contact path calls; the laws are branch-free, so their branches (sliding or sticking, a
+// rolling torque capped or not) become per-lane selects. tests/contact/batch.test.cpp checks every
+// output of every registered law against the per-contact path on random contacts.
 #pragma once
 #include <cmath>
 
+#include "contact/contact_law.hpp"
 #include "contact/material.hpp"
 
 namespace demcal {
@@ -20,6 +24,7 @@ struct alignas(64) ContactBatch {
   double vx[kSize], vy[kSize], vz[kSize];
   double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
   double e_star[kSize], g_star[kSize], mu[kSize], mu_r[kSize], damp_n[kSize], damp_t[kSize];
+  double k_n[kSize], k_t[kSize], damp_hooke[kSize];
   // in and out: the history (tangential spring, EPSD2 torque), zero for a contact that is new
   double sx[kSize], sy[kSize], sz[kSize], mx[kSize], my[kSize], mz[kSize];
   // out: force on i (minus on j), torques on i and on j, normal force, overlap / min(R_i, R_j)
@@ -30,12 +35,14 @@ struct alignas(64) ContactBatch {
   void set_law(int c, const PairLaw& p) {
     e_star[c] = p.e_star, g_star[c] = p.g_star, mu[c] = p.friction, mu_r[c] = p.rolling_friction;
     damp_n[c] = p.damping_n, damp_t[c] = p.damping_t;
+    k_n[c] = p.k_n, k_t[c] = p.k_t, damp_hooke[c] = p.damping_hooke;
   }
 };
 
-// Evaluates contacts [0, n) of the block (n <= kSize); dt is the time step.
-inline void hertz_mindlin_epsd2_batch(ContactBatch& b, int n, double dt) {
-#pragma omp simd
+// Evaluates contacts [0, n) of the block (n <= kSize) through law `Law`; dt is the time step.
+template <class Law>
+void evaluate_batch(ContactBatch& b, int n, double dt) {
+#pragma GCC ivdep
   for (int c = 0; c < n; ++c) {
     // pair_scales, pair_geometry
     const double dx = b.dx[c], dy = b.dy[c], dz = b.dz[c];
@@ -43,56 +50,38 @@ inline void hertz_mindlin_epsd2_batch(ContactBatch& b, int n, double dt) {
     const double ri = b.ri[c], rj = b.rj[c], mi = b.mi[c], mj = b.mj[c];
     const double rs = ri + rj, ms = mi + mj;
     const double inv = 1.0 / (rs * ms), inv_r = 1.0 / r;
-    const double r_eff = ri * rj * ms * inv, m_eff = mi * mj * rs * inv;
-    const double nx = inv_r * dx, ny = inv_r * dy, nz = inv_r * dz;
-    const double overlap = rs - r;
+    LaneGeometry g;
+    g.r_eff = ri * rj * ms * inv, g.m_eff = mi * mj * rs * inv;
+    g.nx = inv_r * dx, g.ny = inv_r * dy, g.nz = inv_r * dz;
+    g.overlap = rs - r;
     const double vx = b.vx[c], vy = b.vy[c], vz = b.vz[c];
-    const double v_n = vx * nx + vy * ny + vz * nz;
-    const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;  // lever arms
+    g.v_n = vx * g.nx + vy * g.ny + vz * g.nz;
+    const double ci = ri - 0.5 * g.overlap, cj = rj - 0.5 * g.overlap;  // lever arms
     const double Wx = ci * b.wix[c] + cj * b.wjx[c], Wy = ci * b.wiy[c] + cj * b.wjy[c],
                  Wz = ci * b.wiz[c] + cj * b.wjz[c];
-    const double tx = vx - v_n * nx + (ny * Wz - nz * Wy), ty = vy - v_n * ny + (nz * Wx - nx * Wz),
-                 tz = vz - v_n * nz + (nx * Wy - ny * Wx);
-    // hertz_normal
-    const double a = std::sqrt(r_eff * overlap);
-    const double sqrt_am = std::sqrt(a * m_eff);
-    const double k_n = (4.0 / 3.0) * b.e_star[c] * a;
-    const double f_n = k_n * overlap - (b.damp_n[c] * sqrt_am) * v_n;
-    // mindlin_tangential
-    const double k_t = 8.0 * b.g_star[c] * a;
-    double xx = b.sx[c] + dt * tx, xy = b.sy[c] + dt * ty, xz = b.sz[c] + dt * tz;
-    const double xn = xx * nx + xy * ny + xz * nz;
-    xx -= xn * nx, xy -= xn * ny, xz -= xn * nz;
-    const double limit = b.mu[c] * std::fabs(f_n);
-    const double fe2 = k_t * k_t * (xx * xx + xy * xy + xz * xz);
-    const bool sliding = fe2 > limit * limit;
-    const double scale = limit / std::sqrt(fe2);  // used only where sliding
-    const double ks = -k_t * scale, gt = b.damp_t[c] * sqrt_am;
-    const double ftx = sliding ? ks * xx : -k_t * xx - gt * tx;
-    const double fty = sliding ? ks * xy : -k_t * xy - gt * ty;
-    const double ftz = sliding ? ks * xz : -k_t * xz - gt * tz;
-    const double keep = sliding ? scale : 1.0;
-    b.sx[c] = sliding ? xx * keep : xx, b.sy[c] = sliding ? xy * keep : xy, b.sz[c] = sliding ? xz * keep : xz;
-    // epsd2_rolling
-    double ox = b.wix[c] - b.wjx[c], oy = b.wiy[c] - b.wjy[c], oz = b.wiz[c] - b.wjz[c];
-    const double on = ox * nx + oy * ny + oz * nz;
-    ox -= on * nx, oy -= on * ny, oz -= on * nz;
-    const double krdt = k_t * r_eff * r_eff * dt;
-    double Mx = b.mx[c] + krdt * ox, My = b.my[c] + krdt * oy, Mz = b.mz[c] + krdt * oz;
-    const double cap = b.mu_r[c] * r_eff * std::fabs(f_n);
-    const double m2 = Mx * Mx + My * My + Mz * Mz;
-    const bool capped = m2 > cap * cap;
-    const double cut = cap / std::sqrt(m2);  // used only where capped
-    Mx = capped ? Mx * cut : Mx, My = capped ? My * cut : My, Mz = capped ? Mz * cut : Mz;
-    b.mx[c] = Mx, b.my[c] = My, b.mz[c] = Mz;
+    g.tx = vx - g.v_n * g.nx + (g.ny * Wz - g.nz * Wy);
+    g.ty = vy - g.v_n * g.ny + (g.nz * Wx - g.nx * Wz);
+    g.tz = vz - g.v_n * g.nz + (g.nx * Wy - g.ny * Wx);
+    g.wx = b.wix[c] - b.wjx[c], g.wy = b.wiy[c] - b.wjy[c], g.wz = b.wiz[c] - b.wjz[c];
+    LaneParams p;
+    p.e_star = b.e_star[c], p.g_star = b.g_star[c], p.friction = b.mu[c], p.rolling_friction = b.mu_r[c];
+    p.damping_n = b.damp_n[c], p.damping_t = b.damp_t[c];
+    p.k_n = b.k_n[c], p.k_t = b.k_t[c], p.damping_hooke = b.damp_hooke[c];
+    LaneHistory h;  // filled member by member: no aggregate copy in the simd loop (GCC would not vectorise it)
+    h.sx = b.sx[c], h.sy = b.sy[c], h.sz = b.sz[c], h.mx = b.mx[c], h.my = b.my[c], h.mz = b.mz[c];
+    LaneForces f;
+    Law::evaluate(g, p, dt, h, f);
+    b.sx[c] = h.sx, b.sy[c] = h.sy, b.sz[c] = h.sz, b.mx[c] = h.mx, b.my[c] = h.my, b.mz[c] = h.mz;
     // the forces and torques (n x F_t with lever arms; -M on i, +M on j)
-    const double qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
-    b.fx[c] = f_n * nx + ftx, b.fy[c] = f_n * ny + fty, b.fz[c] = f_n * nz + ftz;
-    b.tix[c] = -(ci * qx + Mx), b.tiy[c] = -(ci * qy + My), b.tiz[c] = -(ci * qz + Mz);
-    b.tjx[c] = Mx - cj * qx, b.tjy[c] = My - cj * qy, b.tjz[c] = Mz - cj * qz;
-    b.fn[c] = f_n;
-    b.overlap_ratio[c] = overlap / (ri < rj ? ri : rj);
+    const double qx = g.ny * f.ftz - g.nz * f.fty, qy = g.nz * f.ftx - g.nx * f.ftz, qz = g.nx * f.fty - g.ny * f.ftx;
+    b.fx[c] = f.f_n * g.nx + f.ftx, b.fy[c] = f.f_n * g.ny + f.fty, b.fz[c] = f.f_n * g.nz + f.ftz;
+    b.tix[c] = -(ci * qx + f.mx), b.tiy[c] = -(ci * qy + f.my), b.tiz[c] = -(ci * qz + f.mz);
+    b.tjx[c] = f.mx - cj * qx, b.tjy[c] = f.my - cj * qy, b.tjz[c] = f.mz - cj * qz;
+    b.fn[c] = f.f_n;
+    b.overlap_ratio[c] = g.overlap / (ri < rj ? ri : rj);
   }
 }
+
+inline void hertz_mindlin_epsd2_batch(ContactBatch& b, int n, double dt) { evaluate_batch<HertzMindlinEpsd2>(b, n, dt); }
 
 }  // namespace demcal

@@ -8,22 +8,28 @@
 #include <cmath>
 
 #include "contact/geometry.hpp"
+#include "contact/lane.hpp"
 #include "contact/material.hpp"
 
 namespace demcal {
 
 struct NormalForce {
   double force;           // F_n, positive = repulsive, includes damping
+  double elastic;         // k_n delta, the elastic part (the CDT rolling torque scales with it)
   double contact_radius;  // a = sqrt(R* delta)
   double sqrt_am;         // sqrt(a m*), shared with the tangential damping
 };
 
-inline NormalForce hertz_normal(const ContactGeometry& g, const PairLaw& p) {
-  const double a = std::sqrt(g.r_eff * g.overlap);
-  const double sqrt_am = std::sqrt(a * g.m_eff);
+inline NormalForce hertz_normal_lane(double overlap, double r_eff, double m_eff, double v_n, const LaneParams& p) {
+  const double a = std::sqrt(r_eff * overlap);
+  const double sqrt_am = std::sqrt(a * m_eff);
   const double k_n = (4.0 / 3.0) * p.e_star * a;
-  const double gamma_n = p.damping_n * sqrt_am;
-  return {k_n * g.overlap - gamma_n * g.v_n, a, sqrt_am};
+  const double elastic = k_n * overlap;
+  return {elastic - (p.damping_n * sqrt_am) * v_n, elastic, a, sqrt_am};
+}
+
+inline NormalForce hertz_normal(const ContactGeometry& g, const PairLaw& p) {
+  return hertz_normal_lane(g.overlap, g.r_eff, g.m_eff, g.v_n, lane_params(p));
 }
 
 }  // namespace demcal

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "contact/lane.hpp"
+
 namespace demcal {
 
 struct Material {
@@ -20,8 +22,11 @@ struct Material {
 struct Interaction {
   double restitution = 0.5;        // e in (0, 1]
   double friction = 0.5;           // mu (Coulomb, sliding)
-  double rolling_friction = 0.0;   // mu_r (EPSD2 torque cap mu_r R* |F_n|)
+  double rolling_friction = 0.0;   // mu_r (EPSD2 torque cap mu_r R* |F_n|; CDT torque mu_r R* F_n,el)
   bool tangential_damping = true;  // LIGGGHTS default
+  // hooke_history only: the linear springs, N/m (tangential 0 = 2/7 of the normal, LAMMPS's default)
+  double normal_stiffness = 0.0;
+  double tangential_stiffness = 0.0;
 };
 
 // Everything the hot loop needs for one pair, precomputed once.
@@ -32,6 +37,8 @@ struct PairLaw {
   double rolling_friction = 0.0; // mu_r
   double damping_n = 0.0;        // gamma_n = damping_n * sqrt(a m*)
   double damping_t = 0.0;        // gamma_t = damping_t * sqrt(a m*)
+  double k_n = 0.0, k_t = 0.0;   // hooke_history: the linear springs, N/m
+  double damping_hooke = 0.0;    // hooke_history: c_n = damping_hooke * sqrt(k_n m*) = -2 beta sqrt(k_n m*)
   bool defined = false;
 };
 
@@ -63,8 +70,16 @@ inline PairLaw make_pair_law(const Material& a, const Material& b, const Interac
   p.damping_n = -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(2.0 * p.e_star);
   // gamma_t = -2 sqrt(5/6) beta sqrt(k_t m*), k_t = 8 G* a.
   p.damping_t = in.tangential_damping ? -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(8.0 * p.g_star) : 0.0;
+  p.k_n = in.normal_stiffness;
+  p.k_t = in.tangential_stiffness > 0.0 ? in.tangential_stiffness : 2.0 / 7.0 * in.normal_stiffness;
+  p.damping_hooke = -2.0 * beta;
   p.defined = true;
   return p;
+}
+
+// PairLaw's numbers in the form the laws read (contact/lane.hpp).
+inline LaneParams lane_params(const PairLaw& p) {
+  return {p.e_star, p.g_star, p.friction, p.rolling_friction, p.damping_n, p.damping_t, p.k_n, p.k_t, p.damping_hooke};
 }
 
 // Rayleigh time of a sphere of radius r (contact-model.md section 7).

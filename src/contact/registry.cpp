@@ -1,19 +1,53 @@
 #include "contact/registry.hpp"
 
+#include <cmath>
+
 #include "core/error.hpp"
 
 namespace demcal {
 
-const std::vector<ContactModelInfo>& contact_models() {
-  static const std::vector<ContactModelInfo> table = {
+namespace {
+
+void needs_no_springs(const Interaction& in, const std::string& where) {
+  if (in.normal_stiffness != 0.0 || in.tangential_stiffness != 0.0)
+    throw InputError(where + ": normal_stiffness / tangential_stiffness belong to hooke_history; this law takes its "
+                             "stiffness from the materials' Young's moduli");
+}
+
+void needs_springs(const Interaction& in, const std::string& where) {
+  if (!(in.normal_stiffness > 0.0) || !std::isfinite(in.normal_stiffness))
+    throw InputError(where + ": hooke_history needs normal_stiffness > 0 (N/m)");
+  if (!(in.tangential_stiffness >= 0.0) || !std::isfinite(in.tangential_stiffness))
+    throw InputError(where + ": tangential_stiffness must be >= 0 (N/m; 0 = 2/7 of normal_stiffness)");
+  if (in.rolling_friction != 0.0)
+    throw InputError(where + ": hooke_history has no rolling resistance (LAMMPS gran/hooke/history): set "
+                             "rolling_friction = 0, or choose hertz_mindlin_epsd2 / hertz_mindlin_cdt");
+}
+
+}  // namespace
+
+const std::vector<ContactModel>& contact_models() {
+  static const std::vector<ContactModel> table = {
       {"hertz_mindlin_epsd2",
        "Hertz normal + restitution damping, Mindlin history spring with Coulomb limit, EPSD2 rolling "
-       "(LIGGGHTS: model hertz tangential history rolling_friction epsd2)"},
+       "(LIGGGHTS: model hertz tangential history rolling_friction epsd2)",
+       evaluate_batch<HertzMindlinEpsd2>, evaluate_contact<HertzMindlinEpsd2>, contact_normal_force<HertzMindlinEpsd2>,
+       needs_no_springs},
+      {"hertz_mindlin_cdt",
+       "Hertz normal + restitution damping, Mindlin history spring with Coulomb limit, constant directional "
+       "torque rolling (LIGGGHTS: rolling_friction cdt; EDEM rolling friction type A)",
+       evaluate_batch<HertzMindlinCdt>, evaluate_contact<HertzMindlinCdt>, contact_normal_force<HertzMindlinCdt>,
+       needs_no_springs},
+      {"hooke_history",
+       "linear spring-dashpot normal (damping from the restitution), linear tangential spring with history and "
+       "Coulomb limit, no rolling resistance (LAMMPS: pair_style gran/hooke/history)",
+       evaluate_batch<HookeHistory>, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>,
+       needs_springs},
   };
   return table;
 }
 
-const ContactModelInfo& find_contact_model(const std::string& name) {
+const ContactModel& find_contact_model(const std::string& name) {
   std::string known;
   for (const auto& m : contact_models()) {
     if (m.name == name) return m;
@@ -21,5 +55,7 @@ const ContactModelInfo& find_contact_model(const std::string& name) {
   }
   throw InputError("unknown contact model '" + name + "' (known: " + known + ")");
 }
+
+const ContactModel& default_contact_model() { return contact_models().front(); }
 
 }  // namespace demcal

@@ -10,6 +10,7 @@
 
 #include <unistd.h>
 
+#include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
 
@@ -18,7 +19,28 @@ namespace demcal::io {
 namespace {
 
 constexpr const char* kFormat = "demcal-checkpoint";
-constexpr std::int64_t kFormatVersion = 2;  // 2: per-pair touching flags
+constexpr std::int64_t kFormatVersion = 3;  // 2: per-pair touching flags; 3: the contact model, and
+                                            // the interactions as named nm x nm datasets
+
+// The fields of an Interaction, each stored as its own dataset /materials/interactions/<name>
+// (nm x nm, row a, column b), so that a reader (or h5dump) sees which number is which.
+struct InteractionField {
+  const char* name;
+  double (*get)(const Interaction&);
+  void (*set)(Interaction&, double);
+};
+const InteractionField kInteractionFields[] = {
+    {"restitution", [](const Interaction& i) { return i.restitution; }, [](Interaction& i, double v) { i.restitution = v; }},
+    {"friction", [](const Interaction& i) { return i.friction; }, [](Interaction& i, double v) { i.friction = v; }},
+    {"rolling_friction", [](const Interaction& i) { return i.rolling_friction; },
+     [](Interaction& i, double v) { i.rolling_friction = v; }},
+    {"tangential_damping", [](const Interaction& i) { return i.tangential_damping ? 1.0 : 0.0; },
+     [](Interaction& i, double v) { i.tangential_damping = v != 0.0; }},
+    {"normal_stiffness", [](const Interaction& i) { return i.normal_stiffness; },
+     [](Interaction& i, double v) { i.normal_stiffness = v; }},
+    {"tangential_stiffness", [](const Interaction& i) { return i.tangential_stiffness; },
+     [](Interaction& i, double v) { i.tangential_stiffness = v; }},
+};
 
 std::vector<Vec3> springs(const std::vector<ContactHistory>& h) {
   std::vector<Vec3> v(h.size());
@@ -99,21 +121,25 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
                                            double(w.domain.periodic[2])});
     // Materials and interactions.
     const int nm = w.material_count();
-    std::vector<double> mats, inter;
+    std::vector<double> mats;
     std::string names;
     for (const auto& m : w.materials) {
       mats.insert(mats.end(), {m.youngs_modulus, m.poisson_ratio, m.density});
       names += m.name + '\n';
     }
-    for (int a = 0; a < nm; ++a)
-      for (int b = 0; b < nm; ++b) {
-        const Interaction& in = w.interactions[a][b];
-        inter.insert(inter.end(), {w.interaction_given[a][b] ? 1.0 : 0.0, in.restitution, in.friction,
-                                   in.rolling_friction, in.tangential_damping ? 1.0 : 0.0});
-      }
     f.write("/materials/properties", mats);
     f.write_bytes("/materials/names", names);
-    f.write("/materials/interactions", inter);
+    f.set_attr("/", "contact_model", w.contact_model);
+    std::vector<int> given;
+    for (int a = 0; a < nm; ++a)
+      for (int b = 0; b < nm; ++b) given.push_back(w.interaction_given[a][b]);
+    f.write("/materials/interactions/given", given);
+    for (const auto& field : kInteractionFields) {
+      std::vector<double> v;
+      for (int a = 0; a < nm; ++a)
+        for (int b = 0; b < nm; ++b) v.push_back(field.get(w.interactions[a][b]));
+      f.write(std::string("/materials/interactions/") + field.name, v);
+    }
 
     // Particles.
     w.particles.for_each_named([&](const char* name, const auto& a) { f.write(std::string("/particles/") + name, a); });
@@ -289,16 +315,27 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   c.length("/materials/properties", mats.size(), 3 * names.size());
   for (std::size_t k = 0; k < names.size(); ++k) w.materials.push_back({names[k], mats[3 * k], mats[3 * k + 1], mats[3 * k + 2]});
   const int nm = w.material_count();
-  const auto inter = f.read_doubles("/materials/interactions");
-  c.length("/materials/interactions", inter.size(), 5 * static_cast<std::size_t>(nm) * nm);
+  w.contact_model = f.attr_string("/", "contact_model");
+  try {
+    find_contact_model(w.contact_model);
+  } catch (const InputError& e) {
+    c.bad(e.what());
+  }
+  const std::size_t pairs = static_cast<std::size_t>(nm) * nm;
+  const auto given = f.read_ints("/materials/interactions/given");
+  c.length("/materials/interactions/given", given.size(), pairs);
   w.interactions.assign(nm, std::vector<Interaction>(nm));
   w.interaction_given.assign(nm, std::vector<bool>(nm, false));
   w.pair_law.assign(nm * nm, PairLaw{});
+  for (const auto& field : kInteractionFields) {
+    const std::string name = std::string("/materials/interactions/") + field.name;
+    const auto v = f.read_doubles(name);
+    c.length(name, v.size(), pairs);
+    for (std::size_t k = 0; k < pairs; ++k) c.finite(name, v[k]), field.set(w.interactions[k / nm][k % nm], v[k]);
+  }
   for (int a = 0; a < nm; ++a)
     for (int b = 0; b < nm; ++b) {
-      const double* r = &inter[5 * (a * nm + b)];
-      w.interaction_given[a][b] = r[0] != 0;
-      w.interactions[a][b] = {r[1], r[2], r[3], r[4] != 0};
+      w.interaction_given[a][b] = given[static_cast<std::size_t>(a) * nm + b] != 0;
       if (w.interaction_given[a][b]) w.pair_law[a * nm + b] = make_pair_law(w.materials[a], w.materials[b], w.interactions[a][b]);
     }
 

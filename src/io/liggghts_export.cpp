@@ -17,7 +17,13 @@ namespace demcal::io {
 
 namespace {
 
-constexpr const char* kModel = "model hertz tangential history rolling_friction epsd2";
+// The LIGGGHTS 3.8 model line of demcal's contact model (hooke_history has no LIGGGHTS twin: its
+// `model hooke` takes the stiffness from E* and a characteristic velocity, not a given spring).
+std::string liggghts_model(const std::string& contact_model, const std::string& what) {
+  if (contact_model == "hertz_mindlin_epsd2") return "model hertz tangential history rolling_friction epsd2";
+  if (contact_model == "hertz_mindlin_cdt") return "model hertz tangential history rolling_friction cdt";
+  throw InputError(what + ": contact model " + contact_model + " has no LIGGGHTS 3.8 equivalent to export");
+}
 
 // Index of the coordinate axis `v` lies along (+-1 within 1e-12), or -1.
 int axis_of(const Vec3& v) {
@@ -74,6 +80,7 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
   if (o.steps < 1 || o.chunk < 1) throw InputError(what + ": steps and chunk must be positive");
   const int nm = w.material_count();
   if (nm < 1) throw InputError(what + ": the state has no materials");
+  const std::string kModel = liggghts_model(w.contact_model, what);
   for (int a = 0; a < nm; ++a)
     for (int b = 0; b < nm; ++b)
       if (w.interaction_given[a][b] && !w.interactions[a][b].tangential_damping)

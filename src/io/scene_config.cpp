@@ -84,7 +84,11 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     static const toml::table empty;
     Reader r(t ? *t : empty, source + " [simulation]");
     scene.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long long>::max()));
-    find_contact_model(r.string("contact_model", "hertz_mindlin_epsd2"));
+    try {
+      sim.set_contact_model(r.string("contact_model", default_contact_model().name));
+    } catch (const InputError& e) {
+      r.fail("contact_model", e.what());
+    }
     st.dt = r.number("dt", 0.0, 0.0, 1.0);
     st.rayleigh_fraction = r.number("rayleigh_fraction", 0.2, 1e-6, 0.5);
     st.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
@@ -141,6 +145,8 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     in.friction = r.number("friction", {}, 0.0, 100.0);
     in.rolling_friction = r.number("rolling_friction", 0.0, 0.0, 100.0);
     in.tangential_damping = r.boolean("tangential_damping", true);
+    in.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0);        // hooke_history, N/m
+    in.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0);  // hooke_history, N/m
     r.finish();
     try {
       sim.set_interaction(sim.material_index(names[0]), sim.material_index(names[1]), in);

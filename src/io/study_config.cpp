@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
@@ -130,8 +131,26 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     Reader r(*t, source + " [test]");
     for (const auto& [k, v] : *t) {
       const std::string name(k.str());
+      if (name == "contact_model") {  // the law, by name (the one input that is not a number)
+        c.test.contact_model = r.string(name);
+        try {
+          find_contact_model(c.test.contact_model);
+        } catch (const InputError& e) {
+          r.fail(name, e.what());
+        }
+        continue;
+      }
       require_field(r, name, name);
       set_test_field(c.test, name, r.number(name));
+    }
+    // the law must run with what the test gives (e.g. hooke_history needs springs it has not)
+    try {
+      find_contact_model(c.test.contact_model)
+          .check({.restitution = c.test.restitution, .friction = c.test.friction,
+                  .rolling_friction = c.test.rolling_friction},
+                 "contact model " + c.test.contact_model);
+    } catch (const InputError& e) {
+      r.fail("contact_model", std::string(e.what()) + " (the lifting-cylinder test gives no spring stiffness)");
     }
     r.finish();
   }

@@ -4,6 +4,7 @@
 
 #include "contact/geometry.hpp"
 #include "contact/hertz_normal.hpp"
+#include "contact/registry.hpp"
 
 namespace demcal {
 
@@ -13,6 +14,7 @@ std::vector<ContactRecord> collect_contacts(const World& w) {
   const auto& L = w.pairs;
   const int nm = w.material_count();
   if (L.offset.size() != P.size() + 1) return out;  // no neighbour list yet
+  const ContactModel& model = find_contact_model(w.contact_model);
   for (std::size_t i = 0; i < P.size(); ++i)
     for (int k = L.offset[i]; k < L.offset[i + 1]; ++k) {
       const int j = L.partner[k];
@@ -24,7 +26,7 @@ std::vector<ContactRecord> collect_contacts(const World& w) {
       const Vec3 n = sc.inv_r * d;
       const ContactGeometry g = pair_geometry(n, overlap, sc.r_eff, sc.m_eff, P.radius[i], P.radius[j], P.v[i], P.v[j],
                                               P.omega[i], P.omega[j]);
-      const double fn = hertz_normal(g, w.pair_law[P.material[i] * nm + P.material[j]]).force;
+      const double fn = model.normal_force(g, w.pair_law[P.material[i] * nm + P.material[j]]);
       out.push_back({P.id[i], P.id[j], fn, overlap, P.x[i] - (P.radius[i] - 0.5 * overlap) * n, n});
     }
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
@@ -37,7 +39,7 @@ std::vector<ContactRecord> collect_contacts(const World& w) {
       const WallTouch t = wall_touch(wall, off, wall.hole_open(w.time), P.x[i], P.radius[i]);
       if (t.overlap <= 0.0) continue;
       const ContactGeometry g = wall_geometry(t.n, t.overlap, P.radius[i], P.mass[i], P.v[i], P.omega[i], vw);
-      const double fn = hertz_normal(g, w.pair_law[P.material[i] * nm + wall.material]).force;
+      const double fn = model.normal_force(g, w.pair_law[P.material[i] * nm + wall.material]);
       out.push_back({P.id[i], -1 - static_cast<std::int64_t>(k), fn, t.overlap,
                      P.x[i] - (P.radius[i] - 0.5 * t.overlap) * t.n, t.n});
     }

@@ -94,11 +94,62 @@ void Simulation::set_interaction(int a, int b, const Interaction& in) {
     throw InputError(pair + ": friction " + fmt(in.friction) + " must be >= 0");
   if (!(in.rolling_friction >= 0.0) || !std::isfinite(in.rolling_friction))
     throw InputError(pair + ": rolling_friction " + fmt(in.rolling_friction) + " must be >= 0");
+  contact_model().check(in, pair + " (contact model " + w_.contact_model + ")");
   for (auto [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
     w_.interactions[p][q] = in;
     w_.interaction_given[p][q] = true;
     w_.pair_law[p * n + q] = make_pair_law(w_.materials[p], w_.materials[q], in);
   }
+}
+
+int Simulation::wall_index(const std::string& name) const {
+  std::string known;
+  for (std::size_t k = 0; k < w_.walls.size(); ++k) {
+    if (w_.walls[k].name == name) return static_cast<int>(k);
+    known += (known.empty() ? "" : ", ") + w_.walls[k].name;
+  }
+  throw InputError("no wall named '" + name + "' (walls: " + (known.empty() ? "none" : known) + ")");
+}
+
+Wall& Simulation::wall_at(int wall, const char* command) {
+  if (wall < 0 || wall >= static_cast<int>(w_.walls.size()))
+    throw InputError(std::string(command) + ": no wall with index " + std::to_string(wall));
+  return w_.walls[wall];
+}
+
+void Simulation::open_hole_at(int wall, double t) {
+  Wall& w = wall_at(wall, "open_hole");
+  if (!w.has_hole) throw InputError("open_hole: wall '" + w.name + "' has no hole to open");
+  w.hole_open_time = t;
+  walls_changed();
+}
+
+void Simulation::remove_wall_at(int wall, double t) {
+  wall_at(wall, "remove_wall").remove_time = t;
+  walls_changed();
+}
+
+void Simulation::move_wall(int wall, const Vec3& velocity, double t, double stop) {
+  Wall& w = wall_at(wall, "move_wall");
+  w.point += w.motion.displacement(t);  // keep where earlier motion took it
+  w.motion = {velocity, t, stop};
+  walls_changed();
+}
+
+void Simulation::stop_wall_at(int wall, double t) {
+  wall_at(wall, "stop_wall").motion.stop = t;
+  walls_changed();
+}
+
+void Simulation::set_contact_model(const std::string& name) {
+  const ContactModel& m = find_contact_model(name);
+  const int n = w_.material_count();
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b)
+      if (w_.interaction_given[a][b])
+        m.check(w_.interactions[a][b], "interaction '" + w_.materials[a].name + "'-'" + w_.materials[b].name +
+                                           "' (contact model " + name + ")");
+  w_.contact_model = name;
 }
 
 int Simulation::add_wall(Wall w) {
@@ -429,6 +480,7 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
   const int nmat = w_.material_count();
   const bool single_material = nmat == 1;
   const PairLaw law0 = w_.pair_law[0];
+  const ContactModel& model = contact_model();
   std::int64_t contacts = 0, wall_contacts_sum = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts_sum)
   {
@@ -491,7 +543,7 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
         B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
         B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
       }
-      hertz_mindlin_epsd2_batch(B, nb, dt);
+      model.batch(B, nb, dt);
       for (int c = 0; c < nb; ++c) {
         const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
         L.history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
@@ -542,6 +594,7 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
   const int nmat = w_.material_count();
   const double limit = w_.settings.max_overlap_fraction;
   std::int64_t contacts = 0;
+  const ContactModel& model = contact_model();
   auto& list = touch_scratch_[t];
   auto& touches = wall_touch_scratch_[t];
   for (std::size_t k = 0; k < w_.walls.size(); ++k) {
@@ -578,7 +631,7 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
       const double ri = P.radius[i];
       if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio) worst = {tw.overlap / ri, i, static_cast<int>(k), true};
       const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
-      const ContactResult c = hertz_mindlin_epsd2(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
+      const ContactResult c = model.contact(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
       P.force[i] += c.force_i;
       P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, c.tangential) + c.rolling;
     }

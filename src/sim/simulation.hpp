@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "contact/contact_batch.hpp"
+#include "contact/registry.hpp"
 #include "sim/world.hpp"
 
 namespace demcal {
@@ -56,6 +57,10 @@ class Simulation {
   int add_material(const Material& m);
   int material_index(const std::string& name) const;
   void set_interaction(int a, int b, const Interaction& in);
+  // The contact law (a name of contact/registry.cpp); every interaction given so far and later is
+  // checked against what the law needs. InputError for an unknown name or a missing parameter.
+  void set_contact_model(const std::string& name);
+  const ContactModel& contact_model() const { return find_contact_model(w_.contact_model); }
   int add_wall(Wall w);
   void add_sink(const SinkRegion& s) { w_.sinks.push_back(s); }
   std::vector<std::int64_t> add_particles(const std::vector<ParticleSpec>& specs);
@@ -63,9 +68,15 @@ class Simulation {
   // Returns how many were removed.
   std::size_t remove_particles(const std::function<bool(const World&, int)>& remove);
 
-  // Call after changing walls through mutable_world() (geometry, motion, hole, removal): the next
-  // step rebuilds the neighbour and wall-candidate lists.
-  void walls_changed() { w_.x_ref.clear(); prepared_ = false; }
+  // --- wall commands: each keeps the neighbour and wall-candidate lists consistent itself (the
+  // next step rebuilds them), so no caller has to remember to. `wall` is an index from add_wall or
+  // wall_index; InputError names a wall that does not exist or cannot do what is asked.
+  int wall_index(const std::string& name) const;
+  void open_hole_at(int wall, double t);  // the wall's hole (its trapdoor gate) is open from t on
+  void remove_wall_at(int wall, double t);
+  // From t, the wall moves at `velocity` until `stop`, starting from where earlier motion took it.
+  void move_wall(int wall, const Vec3& velocity, double t, double stop);
+  void stop_wall_at(int wall, double t);  // holds it where it is at t
   // The next neighbour rebuild also sorts the slots spatially (after many particles were appended).
   void sort_at_next_rebuild() { sort_requested_ = true; }
 
@@ -91,6 +102,9 @@ class Simulation {
   int threads() const { return threads_; }
 
  private:
+  // After a wall command: the next step rebuilds the neighbour and wall-candidate lists.
+  void walls_changed() { w_.x_ref.clear(); prepared_ = false; }
+  Wall& wall_at(int wall, const char* command);
   void prepare();
   void check_interactions() const;
   void rebuild(const std::vector<char>* drop = nullptr);

@@ -46,6 +46,7 @@ struct RemovalRecord {
 };
 
 struct World {
+  std::string contact_model = "hertz_mindlin_epsd2";  // a row of contact/registry.cpp
   Particles particles;
   std::vector<Material> materials;
   std::vector<std::vector<Interaction>> interactions;  // as given; [a][b], symmetric

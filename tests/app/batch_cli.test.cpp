@@ -250,3 +250,22 @@ values = [0.3, 0.5]
   };
   EXPECT_EQ(angles(slurp(fs::path(out2) / "sweep.csv")), angles(slurp(dir / "made" / "sweep.csv")));
 }
+
+// Issue 14, item 6: a study names the contact law of its test; the lifting cylinder runs with
+// hertz_mindlin_cdt, and a law it cannot feed (hooke_history: no springs) is refused on reading.
+TEST(SweepCli, TheTestNamesItsContactModel) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_model");
+  const std::string sweep = "[sweep]\nset = { rolling_friction = 0.3 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.4]\n";
+  std::string cdt = std::string(demcal::testing::kTinyStudyOneSeed) + sweep;
+  cdt.replace(cdt.find("[test]\n"), 7, "[test]\ncontact_model = \"hertz_mindlin_cdt\"\n");
+  std::ofstream(dir / "cdt.toml") << cdt;
+  const auto r = run_demcal("sweep " + (dir / "cdt.toml").string() + " -o " + (dir / "cdt").string() + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("FAILED"), std::string::npos) << r.output;
+  std::string hooke = cdt;
+  hooke.replace(hooke.find("hertz_mindlin_cdt"), 17, "hooke_history");
+  std::ofstream(dir / "hooke.toml") << hooke;
+  const auto h = run_demcal("sweep " + (dir / "hooke.toml").string() + " -o " + (dir / "hooke").string() + " -q");
+  EXPECT_EQ(h.status, 2) << h.output;
+  EXPECT_NE(h.output.find("key 'contact_model'"), std::string::npos) << h.output;
+}

@@ -104,3 +104,24 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
   EXPECT_NE(slurp(dir / "second.txt").find("being written by another demcal process"), std::string::npos)
       << slurp(dir / "second.txt");
 }
+
+// Issue 14, item 6: a scene names its law with contact_model; each registered law runs the scene.
+TEST(RunCli, ASceneRunsWithEveryRegisteredContactModel) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_run_models");
+  std::string base = slurp(scene());
+  const auto models = run_demcal("models");
+  ASSERT_EQ(models.status, 0);
+  for (const char* name : {"hertz_mindlin_epsd2", "hertz_mindlin_cdt", "hooke_history"}) {
+    EXPECT_NE(models.output.find(name), std::string::npos) << models.output;
+    std::string text = base;
+    text.replace(text.find("contact_model = \"hertz_mindlin_epsd2\""), 37, std::string("contact_model = \"") + name + "\"");
+    if (std::string(name) == "hooke_history")  // its springs, and no rolling resistance
+      for (std::size_t at; (at = text.find("rolling_friction = 0.3")) != std::string::npos;)
+        text.replace(at, 22, "rolling_friction = 0.0\nnormal_stiffness = 2e4");
+    const std::string cfg = (dir / (std::string(name) + ".toml")).string();
+    std::ofstream(cfg) << text;
+    const auto r = run_demcal("run " + cfg + " -o " + (dir / name).string() + " -t 1 -q");
+    EXPECT_EQ(r.status, 0) << name << ": " << r.output;
+    EXPECT_NE(r.output.find("removed"), std::string::npos) << name << ": " << r.output;
+  }
+}

@@ -1,7 +1,8 @@
-// The SIMD block kernel (contact/contact_batch.hpp) against the per-contact law it restates
-// (pair_scales -> pair_geometry -> hertz_mindlin_epsd2): random contacts of two materials, new
-// and old, sticking and sliding, rolling torque free and capped; every output agrees to 1e-12 of
-// its scale (only the order of rounding may differ).
+// The SIMD block kernel (contact/contact_batch.hpp) against the per-contact path of the same law
+// (pair_scales -> pair_geometry -> evaluate_contact): random contacts of two materials, new and
+// old, sticking and sliding, rolling torque free and capped; every output agrees to 1e-12 of its
+// scale (only the order of rounding may differ). First for the paper's law, then for every row of
+// the contact registry: the law is written once, and this guards that both paths run it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,14 +11,20 @@
 
 #include "contact/contact_batch.hpp"
 #include "contact/contact_law.hpp"
+#include "contact/registry.hpp"
 
 using namespace demcal;
 
-TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
-  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
-  const PairLaw laws[] = {make_pair_law(sand, sand, {0.2, 0.4, 0.3, true}),
-                          make_pair_law(sand, glass, {0.5, 0.25, 0.1, true}),
-                          make_pair_law(glass, glass, {0.9, 0.0, 0.0, true})};
+namespace {
+
+struct Counts {
+  int sliding = 0, capped = 0, checked = 0;
+};
+
+using PerContact = ContactResult (*)(const ContactGeometry&, const PairLaw&, double, ContactHistory&);
+using Block = void (*)(ContactBatch&, int, double);
+
+Counts compare_paths(const PairLaw (&laws)[3], PerContact per_contact, Block block) {
   const double dt = 2.9e-6;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1), radius(0.9e-3, 1.5e-3), frac(0.0, 0.05);
@@ -61,7 +68,7 @@ TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
       Want& w = want[c];
       w.h = h;
       const Vec3 spring_in = h.spring;
-      w.c = hertz_mindlin_epsd2(g, law, dt, w.h);
+      w.c = per_contact(g, law, dt, w.h);
       w.ratio = ov / std::min(ri, rj);
       w.scale_f = std::fabs(w.c.normal_force) + norm(w.c.tangential);
       w.scale_t = std::max(ri, rj) * w.scale_f + norm(w.c.rolling);
@@ -73,7 +80,7 @@ TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
                 std::fabs(norm(w.c.rolling) - law.rolling_friction * g.r_eff * std::fabs(w.c.normal_force)) <
                     1e-9 * norm(w.c.rolling);
     }
-    hertz_mindlin_epsd2_batch(b, n, dt);
+    block(b, n, dt);
     for (int c = 0; c < n; ++c) {
       const Want& w = want[c];
       const double tol = 1e-12;
@@ -85,9 +92,10 @@ TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
       EXPECT_NEAR(b.sx[c], w.h.spring.x, tol * w.scale_s);
       EXPECT_NEAR(b.sy[c], w.h.spring.y, tol * w.scale_s);
       EXPECT_NEAR(b.sz[c], w.h.spring.z, tol * w.scale_s);
-      EXPECT_NEAR(b.mx[c], r.x, tol * w.scale_m);
-      EXPECT_NEAR(b.my[c], r.y, tol * w.scale_m);
-      EXPECT_NEAR(b.mz[c], r.z, tol * w.scale_m);
+      // the stored rolling torque (for EPSD2 the torque applied, r; CDT stores none)
+      EXPECT_NEAR(b.mx[c], w.h.rolling_torque.x, tol * w.scale_m);
+      EXPECT_NEAR(b.my[c], w.h.rolling_torque.y, tol * w.scale_m);
+      EXPECT_NEAR(b.mz[c], w.h.rolling_torque.z, tol * w.scale_m);
       EXPECT_NEAR(b.overlap_ratio[c], w.ratio, 1e-14);
       // torques: -(c_i n x F_t + M) on i, M - c_j n x F_t on j
       const double r_ = std::sqrt(b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c] + b.dz[c] * b.dz[c]);
@@ -104,8 +112,39 @@ TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
       ++checked;
     }
   }
+  return {sliding, capped, checked};
+}
+
+}  // namespace
+
+TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
+  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
+  const PairLaw laws[] = {make_pair_law(sand, sand, {0.2, 0.4, 0.3, true}),
+                          make_pair_law(sand, glass, {0.5, 0.25, 0.1, true}),
+                          make_pair_law(glass, glass, {0.9, 0.0, 0.0, true})};
+  const Counts k = compare_paths(laws, hertz_mindlin_epsd2, hertz_mindlin_epsd2_batch);
+  const int sliding = k.sliding, capped = k.capped, checked = k.checked;
   std::printf("checked %d contacts: %d sliding, %d with the rolling torque capped\n", checked, sliding, capped);
   EXPECT_GT(sliding, 50);  // both branches of both laws were exercised
   EXPECT_GT(capped, 50);
   EXPECT_GT(checked - sliding, 50);
+}
+
+TEST(ContactBatch, EveryRegisteredLawRunsTheSameArithmeticInBothPaths) {
+  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
+  for (const ContactModel& m : contact_models()) {
+    const bool springs = m.name == "hooke_history";
+    auto in = [&](double e, double mu, double mu_r, double kn) {
+      Interaction i{e, mu, springs ? 0.0 : mu_r, true};
+      if (springs) i.normal_stiffness = kn;
+      return i;
+    };
+    const PairLaw laws[] = {make_pair_law(sand, sand, in(0.2, 0.4, 0.3, 2e4)),
+                            make_pair_law(sand, glass, in(0.5, 0.25, 0.1, 5e4)),
+                            make_pair_law(glass, glass, in(0.9, 0.0, 0.0, 1e5))};
+    const Counts k = compare_paths(laws, m.contact, m.batch);
+    std::printf("%s: checked %d contacts, %d sliding\n", m.name.c_str(), k.checked, k.sliding);
+    EXPECT_GT(k.sliding, 50) << m.name;
+    EXPECT_GT(k.checked - k.sliding, 50) << m.name;
+  }
 }

@@ -70,8 +70,7 @@ TEST(PivOnDem, RenderedTrapdoorMatchesTheFrontLayerDisplacements) {
   sim.run_for(0.05);
   sim.run_until([](const World& w) { return rms_speed(w) < 5e-3; }, 0.4);
 
-  sim.mutable_world().walls[gate].hole_open_time = sim.world().time;  // open the gate
-  sim.walls_changed();
+  sim.open_hole_at(gate, sim.world().time);  // open the gate
   std::vector<Snapshot> snaps{take(sim.world())};
   for (int k = 0; k < 4; ++k) {
     sim.run_for(0.01);

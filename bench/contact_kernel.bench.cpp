@@ -15,8 +15,8 @@ static void BM_HertzMindlinEpsd2(benchmark::State& state) {
   double overlap = 1e-5;
   for (auto _ : state) {
     const PairScales sc = pair_scales(2 * r - overlap, r, r, mass, mass);
-    const ContactGeometry g = pair_geometry({0, 0, 1}, overlap, sc.r_eff, sc.m_eff, r, r, {0.01, 0, -0.01}, {0, 0, 0},
-                                            {0, 3, 0}, {0, 0, 1});
+    const ContactGeometry g =
+        pair_geometry({0, 0, 1}, overlap, sc.r_eff, sc.m_eff, r, r, {0.01, 0, -0.01}, {0, 0, 0}, {0, 3, 0}, {0, 0, 1});
     ContactResult c = hertz_mindlin_epsd2(g, law, 3e-6, h);
     benchmark::DoNotOptimize(c);
     overlap += 1e-12;

@@ -32,12 +32,14 @@ Image speckle(int w, int h, double du, double dv, bool wavy = false) {
     bx += du, by += dv;
     for (int y = std::max(0, int(by - 4 * r)); y <= std::min(h - 1, int(by + 4 * r)); ++y)
       for (int x = std::max(0, int(bx - 4 * r)); x <= std::min(w - 1, int(bx + 4 * r)); ++x)
-        acc[static_cast<std::size_t>(y) * w + x] += a * std::exp(-((x - bx) * (x - bx) + (y - by) * (y - by)) / (r * r));
+        acc[static_cast<std::size_t>(y) * w + x] +=
+            a * std::exp(-((x - bx) * (x - bx) + (y - by) * (y - by)) / (r * r));
   }
   Image im;
   im.width = w, im.height = h;
   im.pixels.resize(acc.size());
-  for (std::size_t i = 0; i < acc.size(); ++i) im.pixels[i] = static_cast<float>(std::round(40 + 180 * std::min(1.0, acc[i])));
+  for (std::size_t i = 0; i < acc.size(); ++i)
+    im.pixels[i] = static_cast<float>(std::round(40 + 180 * std::min(1.0, acc[i])));
   return im;
 }
 
@@ -60,7 +62,7 @@ void run_frame(benchmark::State& state, const Image& ref, const Image& def) {
   }
   state.counters["subsets"] = static_cast<double>(grid.subsets.size());
   state.counters["valid"] = valid;
-  state.counters["outside"] = outside;  // flagged: the warped subset leaves the image
+  state.counters["outside"] = outside;        // flagged: the warped subset leaves the image
   state.counters["iterations"] = iterations;  // IC-GN iterations per subset, mean
   state.counters["subsets_per_second"] = benchmark::Counter(static_cast<double>(subsets), benchmark::Counter::kIsRate);
 }

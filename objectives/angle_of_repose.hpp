@@ -10,7 +10,7 @@
 namespace demcal::objectives {
 
 struct AngleOfReposeMisfit {
-  double misfit = 0.0;          // deg^2
+  double misfit = 0.0;  // deg^2
   double mean_deg = 0.0;
   double standard_error = 0.0;  // deg; 0 for a single seed
 };

@@ -26,7 +26,8 @@ PivFieldMisfit PivFieldObjective::operator()(const std::vector<measure::Displace
     const auto& b = measured_[k];
     if (a.nx != b.nx || a.nz != b.nz || std::fabs(a.x0 - b.x0) > 1e-9 || std::fabs(a.z0 - b.z0) > 1e-9 ||
         std::fabs(a.dx - b.dx) > 1e-12 || std::fabs(a.dz - b.dz) > 1e-12)
-      throw InputError("piv_field objective, stage " + std::to_string(k) + ": the simulated grid differs from the measured");
+      throw InputError("piv_field objective, stage " + std::to_string(k) +
+                       ": the simulated grid differs from the measured");
     double se = 0, mx = 0;
     int n = 0;
     for (std::size_t i = 0; i < a.u.size(); ++i) {
@@ -36,7 +37,8 @@ PivFieldMisfit PivFieldObjective::operator()(const std::vector<measure::Displace
       mx = std::max(mx, s_.both_components ? std::hypot(b.u[i], b.w[i]) : std::fabs(b.w[i]));
       ++n;
     }
-    if (n == 0) throw InputError("piv_field objective, stage " + std::to_string(k) + ": no node is valid in both fields");
+    if (n == 0)
+      throw InputError("piv_field objective, stage " + std::to_string(k) + ": no node is valid in both fields");
     if (!(mx > 0)) throw InputError("piv_field objective, stage " + std::to_string(k) + ": the measured field is zero");
     const double e = std::sqrt(se / n) / mx;
     out.stage_errors.push_back(e);

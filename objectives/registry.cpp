@@ -7,8 +7,9 @@ namespace demcal::objectives {
 const std::vector<ObjectiveInfo>& objectives() {
   static const std::vector<ObjectiveInfo> table = {
       {"angle_of_repose", "(mean over seeds of the simulated AoR - the measured AoR)^2, deg^2"},
-      {"piv_field", "mean over stages of RMS(w_dem - w_piv) / max|w_piv| over common valid subsets "
-                    "(+ tc_weight ((T_c,dem - T_c,piv) / T_c,piv)^2)"},
+      {"piv_field",
+       "mean over stages of RMS(w_dem - w_piv) / max|w_piv| over common valid subsets "
+       "(+ tc_weight ((T_c,dem - T_c,piv) / T_c,piv)^2)"},
   };
   return table;
 }

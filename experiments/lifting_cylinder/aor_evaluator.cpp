@@ -24,17 +24,23 @@ AorEstimator parse_estimator(const std::string& n) {
 
 const char* estimator_name(AorEstimator e) {
   switch (e) {
-    case AorEstimator::Profile: return "profile";
-    case AorEstimator::Cone: return "cone";
-    default: return "silhouette";
+    case AorEstimator::Profile:
+      return "profile";
+    case AorEstimator::Cone:
+      return "cone";
+    default:
+      return "silhouette";
   }
 }
 
 double pick(const measure::AngleOfRepose& a, AorEstimator e) {
   switch (e) {
-    case AorEstimator::Profile: return a.profile.mean_deg;
-    case AorEstimator::Cone: return a.cone.mean_deg;
-    default: return a.silhouette.mean_deg;
+    case AorEstimator::Profile:
+      return a.profile.mean_deg;
+    case AorEstimator::Cone:
+      return a.cone.mean_deg;
+    default:
+      return a.silhouette.mean_deg;
   }
 }
 
@@ -86,8 +92,7 @@ World AorEvaluator::packing_for(const LiftingCylinderSpec& spec, bool& reused, s
   reused = false;
   if (s_.packing_dir.empty()) return prepare_packing(spec, progress);
   const std::string key = packing_key(spec);
-  const std::string path =
-      s_.packing_dir + "/packing_seed" + std::to_string(spec.seed) + "_" + short_hash(key) + ".h5";
+  const std::string path = s_.packing_dir + "/packing_seed" + std::to_string(spec.seed) + "_" + short_hash(key) + ".h5";
   if (std::filesystem::exists(path)) {
     try {
       io::CheckpointMeta meta;

@@ -28,17 +28,17 @@ struct AorEvaluatorSettings {
   std::vector<std::uint64_t> seeds = {1, 2};
   AorEstimator estimator = AorEstimator::Silhouette;
   int threads_per_run = 1;
-  int parallel_runs = 0;       // 0 = cores / threads_per_run (at least 1)
-  std::string packing_dir;     // empty: no packing re-use
+  int parallel_runs = 0;    // 0 = cores / threads_per_run (at least 1)
+  std::string packing_dir;  // empty: no packing re-use
 };
 
 struct SeedOutcome {
   std::uint64_t seed = 0;
   bool failed = false;
-  std::string message;         // why it failed
-  std::string notes;           // a packing that could not be read (made again) or saved; the result stands
+  std::string message;  // why it failed
+  std::string notes;    // a packing that could not be read (made again) or saved; the result stands
   bool packing_reused = false;
-  double aor_deg = 0.0;        // the chosen estimator
+  double aor_deg = 0.0;  // the chosen estimator
   LiftingCylinderResult result;
   double wall_seconds = 0.0;
 };
@@ -68,7 +68,8 @@ class AorEvaluator {
   int concurrent_runs() const;
 
  private:
-  World packing_for(const LiftingCylinderSpec& spec, bool& reused, std::string& notes, const StageProgress& progress) const;
+  World packing_for(const LiftingCylinderSpec& spec, bool& reused, std::string& notes,
+                    const StageProgress& progress) const;
   AorEvaluatorSettings s_;
 };
 

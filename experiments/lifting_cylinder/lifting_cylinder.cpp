@@ -56,8 +56,8 @@ std::string packing_key(const LiftingCylinderSpec& s) {
     << "\nyoungs_modulus = " << s.youngs_modulus << "\npoisson_ratio = " << s.poisson_ratio
     << "\ndensity = " << s.density << "\nrestitution = " << s.restitution << "\nsettle_friction = " << prep_mu(s)
     << "\nsettle_rolling_friction = " << prep_mu_r(s) << "\nwall_friction = " << s.wall_friction
-    << "\nwall_rolling_friction = " << s.wall_rolling_friction << "\nseed = " << s.seed
-    << "\nthreads = " << s.threads << "\ncontact_model = " << s.contact_model << "\n";
+    << "\nwall_rolling_friction = " << s.wall_rolling_friction << "\nseed = " << s.seed << "\nthreads = " << s.threads
+    << "\ncontact_model = " << s.contact_model << "\n";
   return k.str();
 }
 
@@ -79,8 +79,11 @@ World prepare_packing(const LiftingCylinderSpec& s, const StageProgress& progres
   sim.set_contact_model(s.contact_model);
   const int sand = sim.add_material({"sand", s.youngs_modulus, s.poisson_ratio, s.density});
   const int wall = sim.add_material({"wall", s.youngs_modulus, s.poisson_ratio, s.density});
-  sim.set_interaction(sand, sand, {.restitution = s.restitution, .friction = prep_mu(s), .rolling_friction = prep_mu_r(s)});
-  sim.set_interaction(sand, wall, {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
+  sim.set_interaction(sand, sand,
+                      {.restitution = s.restitution, .friction = prep_mu(s), .rolling_friction = prep_mu_r(s)});
+  sim.set_interaction(
+      sand, wall,
+      {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
   sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, wall));
   sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall));
 
@@ -124,8 +127,11 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
 
   // the test's friction; a packing settled with other friction re-equilibrates in the cylinder first
   sim.set_contact_model(s.contact_model);
-  sim.set_interaction(kSand, kSand, {.restitution = s.restitution, .friction = s.friction, .rolling_friction = s.rolling_friction});
-  sim.set_interaction(kSand, kWall, {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
+  sim.set_interaction(kSand, kSand,
+                      {.restitution = s.restitution, .friction = s.friction, .rolling_friction = s.rolling_friction});
+  sim.set_interaction(
+      kSand, kWall,
+      {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
   if (prep_mu(s) != s.friction || prep_mu_r(s) != s.rolling_friction) {
     report_every(sim, progress, "settle");
     sim.run_until([&](const World& w) { return rms_speed(w) < s.settle_rest_speed; }, s.max_settle_time);

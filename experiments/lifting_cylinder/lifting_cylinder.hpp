@@ -35,15 +35,15 @@ namespace demcal::experiments {
 
 struct LiftingCylinderSpec {
   // Geometry and protocol.
-  double diameter = 0.030;          // m, inner diameter D (paper: 0.100)
-  double fill_height = 0.030;       // m, height of the settled fill (paper: 0.100)
-  double scale = 3.0;               // particle scaling factor S
-  double d_min = 0.6e-3, d_max = 1.0e-3;  // m, the sand before scaling
-  double lift_speed = 0.008;        // m/s
-  double fill_solid_fraction = 0.75; // inserted solid = this x pi R^2 H, more than a settled fill
-                                     // holds; what settles above H is struck off
-  double settle_rest_speed = 1e-3;  // m/s rms: end of settling
-  double rest_speed = 1e-3;         // m/s rms: the pile is at rest
+  double diameter = 0.030;                            // m, inner diameter D (paper: 0.100)
+  double fill_height = 0.030;                         // m, height of the settled fill (paper: 0.100)
+  double scale = 3.0;                                 // particle scaling factor S
+  double d_min = 0.6e-3, d_max = 1.0e-3;              // m, the sand before scaling
+  double lift_speed = 0.008;                          // m/s
+  double fill_solid_fraction = 0.75;                  // inserted solid = this x pi R^2 H, more than a settled fill
+                                                      // holds; what settles above H is struck off
+  double settle_rest_speed = 1e-3;                    // m/s rms: end of settling
+  double rest_speed = 1e-3;                           // m/s rms: the pile is at rest
   double max_settle_time = 0.5, max_rest_time = 1.5;  // s
   // Material (Table 2) and the parameters a calibration varies.
   double youngs_modulus = 3e8, poisson_ratio = 0.3, density = 2650, restitution = 0.2;
@@ -64,14 +64,27 @@ struct LiftingCylinderSpec {
 inline const std::vector<std::pair<const char*, double LiftingCylinderSpec::*>>& spec_fields() {
   using S = LiftingCylinderSpec;
   static const std::vector<std::pair<const char*, double S::*>> f = {
-      {"diameter", &S::diameter}, {"fill_height", &S::fill_height}, {"scale", &S::scale}, {"d_min", &S::d_min},
-      {"d_max", &S::d_max}, {"lift_speed", &S::lift_speed}, {"fill_solid_fraction", &S::fill_solid_fraction},
-      {"settle_rest_speed", &S::settle_rest_speed}, {"rest_speed", &S::rest_speed},
-      {"max_settle_time", &S::max_settle_time}, {"max_rest_time", &S::max_rest_time},
-      {"youngs_modulus", &S::youngs_modulus}, {"poisson_ratio", &S::poisson_ratio}, {"density", &S::density},
-      {"restitution", &S::restitution}, {"friction", &S::friction}, {"rolling_friction", &S::rolling_friction},
-      {"wall_friction", &S::wall_friction}, {"wall_rolling_friction", &S::wall_rolling_friction},
-      {"prep_friction", &S::prep_friction}, {"prep_rolling_friction", &S::prep_rolling_friction}};
+      {"diameter", &S::diameter},
+      {"fill_height", &S::fill_height},
+      {"scale", &S::scale},
+      {"d_min", &S::d_min},
+      {"d_max", &S::d_max},
+      {"lift_speed", &S::lift_speed},
+      {"fill_solid_fraction", &S::fill_solid_fraction},
+      {"settle_rest_speed", &S::settle_rest_speed},
+      {"rest_speed", &S::rest_speed},
+      {"max_settle_time", &S::max_settle_time},
+      {"max_rest_time", &S::max_rest_time},
+      {"youngs_modulus", &S::youngs_modulus},
+      {"poisson_ratio", &S::poisson_ratio},
+      {"density", &S::density},
+      {"restitution", &S::restitution},
+      {"friction", &S::friction},
+      {"rolling_friction", &S::rolling_friction},
+      {"wall_friction", &S::wall_friction},
+      {"wall_rolling_friction", &S::wall_rolling_friction},
+      {"prep_friction", &S::prep_friction},
+      {"prep_rolling_friction", &S::prep_rolling_friction}};
   return f;
 }
 
@@ -80,11 +93,11 @@ struct LiftingCylinderResult {
   std::size_t particles = 0;
   double settled_fill_height = 0.0;  // m, highest particle top after settling
   double simulated_time = 0.0;       // s
-  double particle_steps = 0.0;      // of lift + rest (run_from_packing); the packing's cost is not in these
+  double particle_steps = 0.0;       // of lift + rest (run_from_packing); the packing's cost is not in these
   double stepping_seconds = 0.0;
   bool came_to_rest = false;
-  double lift_end_time = 0.0;        // s, when the rim cleared the pile and the cylinder was removed
-  World final_state;                 // the pile at rest (for snapshots and pictures)
+  double lift_end_time = 0.0;  // s, when the rim cleared the pile and the cylinder was removed
+  World final_state;           // the pile at rest (for snapshots and pictures)
 };
 
 // Progress: called with the stage name and the world about once per simulated 0.05 s.

@@ -31,7 +31,8 @@ void validate_spec(const SinkholeSpec& s) {
   need(s.layer_height > 0, "layer_height must be > 0");
   need(s.fill_solid_fraction > 0 && s.fill_solid_fraction < 0.75, "fill_solid_fraction must lie in (0, 0.75)");
   need(s.insert_solid_fraction > 0 && s.insert_solid_fraction <= 0.35, "insert_solid_fraction must lie in (0, 0.35]");
-  need(s.compaction == "none" || s.compaction == "plate", "compaction must be \"none\" or \"plate\" (got \"" + s.compaction + "\")");
+  need(s.compaction == "none" || s.compaction == "plate",
+       "compaction must be \"none\" or \"plate\" (got \"" + s.compaction + "\")");
   need(s.compaction_pressure > 0 && s.compaction_speed > 0, "compaction_pressure and compaction_speed must be > 0");
   for (double mu : {s.friction, s.rolling_friction, s.prep_friction, s.prep_rolling_friction, s.face_friction,
                     s.face_rolling_friction, s.box_friction, s.box_rolling_friction})
@@ -61,14 +62,18 @@ void report_every(Simulation& sim, const StageProgress& progress, const std::str
 
 void set_friction(Simulation& sim, const SinkholeSpec& s, double mu, double mu_r) {
   sim.set_interaction(kSand, kSand, {.restitution = s.restitution, .friction = mu, .rolling_friction = mu_r});
-  sim.set_interaction(kSand, kFace, {.restitution = s.restitution, .friction = s.face_friction, .rolling_friction = s.face_rolling_friction});
-  sim.set_interaction(kSand, kBox, {.restitution = s.restitution, .friction = s.box_friction, .rolling_friction = s.box_rolling_friction});
+  sim.set_interaction(
+      kSand, kFace,
+      {.restitution = s.restitution, .friction = s.face_friction, .rolling_friction = s.face_rolling_friction});
+  sim.set_interaction(
+      kSand, kBox,
+      {.restitution = s.restitution, .friction = s.box_friction, .rolling_friction = s.box_rolling_friction});
 }
 
 bool settle(Simulation& sim, const SinkholeSpec& s, double min_time = 0.02) {
   const double t0 = sim.world().time;
-  return sim.run_until(
-      [&](const World& w) { return w.time - t0 >= min_time && rms_speed(w) < s.settle_rest_speed; }, s.max_settle_time);
+  return sim.run_until([&](const World& w) { return w.time - t0 >= min_time && rms_speed(w) < s.settle_rest_speed; },
+                       s.max_settle_time);
 }
 
 // Total normal force the particles exert on wall k (N).
@@ -113,8 +118,16 @@ void wrapped_spheres(const World& w, std::vector<Vec3>& x, std::vector<double>& 
     for (int a = 0; a < 3; ++a)
       if (d.periodic[a]) {
         const double L = d.length(a);
-        if (p[a] - ri < d.lo[a]) { Vec3 q = p; q[a] += L; x.push_back(q), r.push_back(ri); }
-        if (p[a] + ri > d.hi[a]) { Vec3 q = p; q[a] -= L; x.push_back(q), r.push_back(ri); }
+        if (p[a] - ri < d.lo[a]) {
+          Vec3 q = p;
+          q[a] += L;
+          x.push_back(q), r.push_back(ri);
+        }
+        if (p[a] + ri > d.hi[a]) {
+          Vec3 q = p;
+          q[a] -= L;
+          x.push_back(q), r.push_back(ri);
+        }
       }
   }
 }
@@ -124,22 +137,43 @@ void wrapped_spheres(const World& w, std::vector<Vec3>& x, std::vector<double>& 
 const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fields() {
   using S = SinkholeSpec;
   static const std::vector<std::pair<const char*, double S::*>> f = {
-      {"width", &S::width}, {"soil_height", &S::soil_height}, {"gate_width", &S::gate_width},
-      {"thickness_factor", &S::thickness_factor}, {"scale", &S::scale}, {"d_min", &S::d_min}, {"d_max", &S::d_max},
-      {"youngs_modulus", &S::youngs_modulus}, {"poisson_ratio", &S::poisson_ratio}, {"density", &S::density},
-      {"restitution", &S::restitution}, {"friction", &S::friction}, {"rolling_friction", &S::rolling_friction},
-      {"face_friction", &S::face_friction}, {"face_rolling_friction", &S::face_rolling_friction},
-      {"box_friction", &S::box_friction}, {"box_rolling_friction", &S::box_rolling_friction},
-      {"prep_friction", &S::prep_friction}, {"prep_rolling_friction", &S::prep_rolling_friction},
-      {"layer_height", &S::layer_height}, {"fill_solid_fraction", &S::fill_solid_fraction},
-      {"insert_solid_fraction", &S::insert_solid_fraction}, {"compaction_pressure", &S::compaction_pressure},
-      {"compaction_speed", &S::compaction_speed}, {"settle_rest_speed", &S::settle_rest_speed},
-      {"max_settle_time", &S::max_settle_time}, {"void_clearance", &S::void_clearance},
+      {"width", &S::width},
+      {"soil_height", &S::soil_height},
+      {"gate_width", &S::gate_width},
+      {"thickness_factor", &S::thickness_factor},
+      {"scale", &S::scale},
+      {"d_min", &S::d_min},
+      {"d_max", &S::d_max},
+      {"youngs_modulus", &S::youngs_modulus},
+      {"poisson_ratio", &S::poisson_ratio},
+      {"density", &S::density},
+      {"restitution", &S::restitution},
+      {"friction", &S::friction},
+      {"rolling_friction", &S::rolling_friction},
+      {"face_friction", &S::face_friction},
+      {"face_rolling_friction", &S::face_rolling_friction},
+      {"box_friction", &S::box_friction},
+      {"box_rolling_friction", &S::box_rolling_friction},
+      {"prep_friction", &S::prep_friction},
+      {"prep_rolling_friction", &S::prep_rolling_friction},
+      {"layer_height", &S::layer_height},
+      {"fill_solid_fraction", &S::fill_solid_fraction},
+      {"insert_solid_fraction", &S::insert_solid_fraction},
+      {"compaction_pressure", &S::compaction_pressure},
+      {"compaction_speed", &S::compaction_speed},
+      {"settle_rest_speed", &S::settle_rest_speed},
+      {"max_settle_time", &S::max_settle_time},
+      {"void_clearance", &S::void_clearance},
       {"void_clearance_y", &S::void_clearance_y},
-      {"max_drain_time", &S::max_drain_time}, {"after_open", &S::after_open},
-      {"stop_after_tc", &S::stop_after_tc}, {"threshold", &S::threshold},
-      {"observe_interval", &S::observe_interval}, {"subset", &S::subset}, {"spacing", &S::spacing},
-      {"network_interval", &S::network_interval}, {"front_gap", &S::front_gap}};
+      {"max_drain_time", &S::max_drain_time},
+      {"after_open", &S::after_open},
+      {"stop_after_tc", &S::stop_after_tc},
+      {"threshold", &S::threshold},
+      {"observe_interval", &S::observe_interval},
+      {"subset", &S::subset},
+      {"spacing", &S::spacing},
+      {"network_interval", &S::network_interval},
+      {"front_gap", &S::front_gap}};
   return f;
 }
 
@@ -151,8 +185,9 @@ std::string packing_key(const SinkholeSpec& s, double column_width) {
   // everything but the drainage and measurement inputs
   for (const auto& [name, field] : sinkhole_fields()) {
     const std::string n = name;
-    if (n == "max_drain_time" || n == "after_open" || n == "stop_after_tc" || n == "threshold" || n == "observe_interval" || n == "subset" ||
-        n == "spacing" || n == "front_gap" || n == "void_clearance" || n == "void_clearance_y" || n == "network_interval")
+    if (n == "max_drain_time" || n == "after_open" || n == "stop_after_tc" || n == "threshold" ||
+        n == "observe_interval" || n == "subset" || n == "spacing" || n == "front_gap" || n == "void_clearance" ||
+        n == "void_clearance_y" || n == "network_interval")
       continue;
     k << n << " = " << s.*field << "\n";
   }
@@ -160,10 +195,12 @@ std::string packing_key(const SinkholeSpec& s, double column_width) {
   return k.str();
 }
 
-World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width, const StageProgress& progress) {
+World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width,
+                      const StageProgress& progress) {
   validate_spec(s);
   const bool column = column_width > 0;
-  if (column && column_width < 6 * s.dmax()) throw InputError("sinkhole: a fit column must be at least 6 largest grains wide");
+  if (column && column_width < 6 * s.dmax())
+    throw InputError("sinkhole: a fit column must be at least 6 largest grains wide");
   const double W = column ? column_width : s.width, t = s.thickness(), H = s.soil_height, dmax = s.dmax();
   const double box_top = H + 2.5 * s.layer_height / s.insert_solid_fraction * s.fill_solid_fraction + 4 * dmax;
 

@@ -35,12 +35,12 @@ namespace demcal::experiments {
 
 struct SinkholeSpec {
   // Geometry (m).
-  double width = 0.300;             // W
-  double soil_height = 0.050;       // D_t (triggering depth = soil height above the gate)
-  double gate_width = 0.050;        // B
-  double thickness_factor = 2.5;    // slab thickness / largest scaled diameter
-  bool periodic_y = false;          // periodic across the thickness instead of front/back walls
-  double scale = 3.0;               // particle scaling factor S
+  double width = 0.300;                   // W
+  double soil_height = 0.050;             // D_t (triggering depth = soil height above the gate)
+  double gate_width = 0.050;              // B
+  double thickness_factor = 2.5;          // slab thickness / largest scaled diameter
+  bool periodic_y = false;                // periodic across the thickness instead of front/back walls
+  double scale = 3.0;                     // particle scaling factor S
   double d_min = 0.6e-3, d_max = 1.0e-3;  // the sand before scaling, uniform by number
   // Grains (Table 2) and the calibrated friction of the test.
   double youngs_modulus = 3e8, poisson_ratio = 0.3, density = 2650, restitution = 0.2;
@@ -63,15 +63,15 @@ struct SinkholeSpec {
   double void_clearance = 2.0;
   double void_clearance_y = 0.0;  // the same from the front and back faces (0: the whole thickness)
   // Drainage and measurements.
-  double max_drain_time = 1.5;      // s after the gate opened
-  double after_open = 0.05;         // s run on after the channel opened
-  double stop_after_tc = 0.0;       // > 0: also stop at T = t / T_c = this (deep boxes drain for seconds)
-  double threshold = 1.2e-3;        // m, settlement that marks the critical stage and z
-  double observe_interval = 1e-3;   // s between observations (grids, contacts, time series)
-  double subset = 0.010;            // m, PIV subset (gathering window) size
-  double spacing = 0.005;           // m, grid spacing
-  double network_interval = 0.01;  // s between kept contact networks
-  double front_gap = 0.25;          // front layer: gap to the front face below this x d_min (scaled)
+  double max_drain_time = 1.5;                 // s after the gate opened
+  double after_open = 0.05;                    // s run on after the channel opened
+  double stop_after_tc = 0.0;                  // > 0: also stop at T = t / T_c = this (deep boxes drain for seconds)
+  double threshold = 1.2e-3;                   // m, settlement that marks the critical stage and z
+  double observe_interval = 1e-3;              // s between observations (grids, contacts, time series)
+  double subset = 0.010;                       // m, PIV subset (gathering window) size
+  double spacing = 0.005;                      // m, grid spacing
+  double network_interval = 0.01;              // s between kept contact networks
+  double front_gap = 0.25;                     // front layer: gap to the front face below this x d_min (scaled)
   std::vector<double> strain_times{0.5, 1.0};  // T = t / T_c at which strain fields are written
   std::uint64_t seed = 1;
   int threads = 0;
@@ -93,9 +93,9 @@ const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fiel
 std::string packing_key(const SinkholeSpec& spec, double column_width = 0.0);
 
 struct PackingReport {
-  measure::VoidRatio core;        // the core region (see void_clearance)
-  measure::VoidRatio whole;       // the whole layer up to its mean surface height
-  double surface_height = 0.0;    // m, mean of the highest grain tops in columns of one d_max
+  measure::VoidRatio core;      // the core region (see void_clearance)
+  measure::VoidRatio whole;     // the whole layer up to its mean surface height
+  double surface_height = 0.0;  // m, mean of the highest grain tops in columns of one d_max
   std::size_t particles = 0;
   double simulated_time = 0.0, particle_steps = 0.0, stepping_seconds = 0.0;
 };
@@ -113,18 +113,18 @@ PackingReport measure_packing(const SinkholeSpec& spec, const World& w, bool col
 // --- drainage ---------------------------------------------------------------------------------
 
 struct SinkholeSample {  // one observation
-  double t = 0.0;                // s since the gate opened
+  double t = 0.0;        // s since the gate opened
   std::size_t particles = 0, lost = 0;
-  double lost_mass = 0.0;        // kg
-  double surface_settlement = 0; // m, mean settlement of the surface grains above the gate
-  double z_displaced = 0;        // m, highest grid node above the gate settled by >= threshold
-  double z_front = 0;            // m, the same on the front-layer grid
-  double surface_centre = 0;     // m, height of the highest grain top above the gate centre
-  double strong_fraction = 0;    // of particle-particle contacts with F_n > 2 mean
-  double coordination = 0;       // 2 pair contacts / particles
-  double mean_force = 0;         // N, of particle-particle contacts
-  std::size_t contacts = 0;      // particle-particle contacts
-  double kinetic_energy = 0;     // J
+  double lost_mass = 0.0;         // kg
+  double surface_settlement = 0;  // m, mean settlement of the surface grains above the gate
+  double z_displaced = 0;         // m, highest grid node above the gate settled by >= threshold
+  double z_front = 0;             // m, the same on the front-layer grid
+  double surface_centre = 0;      // m, height of the highest grain top above the gate centre
+  double strong_fraction = 0;     // of particle-particle contacts with F_n > 2 mean
+  double coordination = 0;        // 2 pair contacts / particles
+  double mean_force = 0;          // N, of particle-particle contacts
+  std::size_t contacts = 0;       // particle-particle contacts
+  double kinetic_energy = 0;      // J
 };
 
 struct GridFrame {
@@ -143,8 +143,8 @@ struct StageTimes {  // s since the gate opened; NaN when not reached
 
 struct SinkholeResult {
   std::vector<SinkholeSample> samples;
-  std::vector<GridFrame> frames;       // one per observation
-  double critical_time = NAN;          // T_c, s after the gate opened (NaN: not reached)
+  std::vector<GridFrame> frames;  // one per observation
+  double critical_time = NAN;     // T_c, s after the gate opened (NaN: not reached)
   StageTimes stages;
   std::size_t initial_particles = 0;
   double particle_steps = 0.0, stepping_seconds = 0.0;  // of the drainage
@@ -161,19 +161,19 @@ struct DrainState {
 };
 
 struct DrainResume {
-  World world;              // mid-drainage state (x_origin = positions at the gate opening)
-  SinkholeResult partial;   // samples, frames and networks up to the checkpoint
+  World world;             // mid-drainage state (x_origin = positions at the gate opening)
+  SinkholeResult partial;  // samples, frames and networks up to the checkpoint
   DrainState state;
 };
 
 struct DrainOptions {
   StageProgress progress;
-  std::function<void(const SinkholeSample&)> on_sample;  // after each observation
+  std::function<void(const SinkholeSample&)> on_sample;                 // after each observation
   std::function<void(const World&, const SinkholeSample&)> on_observe;  // the state at each observation
   // After each observation, when checkpoint_due() says so: save the state (see DrainResume).
   std::function<bool()> checkpoint_due;
   std::function<void(const World&, const SinkholeResult&, const DrainState&)> on_checkpoint;
-  double snapshot_interval = 0.0;                        // s; > 0 calls on_snapshot that often
+  double snapshot_interval = 0.0;  // s; > 0 calls on_snapshot that often
   std::function<void(const World&)> on_snapshot;
 };
 

@@ -33,12 +33,14 @@ PivMisfitModel::PivMisfitModel(const SinkholeCase& c, int threads) : k_(c.calibr
   ps.both_components = k_.both_components;
   objective_ = std::make_shared<objectives::PivFieldObjective>(measured_, ps);
   for (double t : k_.times) t_max_ = std::max(t_max_, t);
-  if (!fs::exists(k_.packing)) throw InputError(c.source + ", [calibrate] packing: no file '" + k_.packing + "' (make it with `demcal run`)");
+  if (!fs::exists(k_.packing))
+    throw InputError(c.source + ", [calibrate] packing: no file '" + k_.packing + "' (make it with `demcal run`)");
   packing_ = std::make_shared<const World>(io::read_checkpoint(k_.packing));
   window_ = k_.window > 0 ? k_.window : base_.subset;
 }
 
-calib::Evaluation PivMisfitModel::operator()(const std::vector<std::string>& names, const std::vector<double>& x) const {
+calib::Evaluation PivMisfitModel::operator()(const std::vector<std::string>& names,
+                                             const std::vector<double>& x) const {
   SinkholeSpec s = base_;
   for (std::size_t i = 0; i < x.size(); ++i) set_spec_field(s, names[i], x[i]);
   s.max_drain_time = t_max_ + 1.5 * s.observe_interval;
@@ -70,15 +72,16 @@ calib::Evaluation PivMisfitModel::operator()(const std::vector<std::string>& nam
 
 int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const CalibrateSpec& k = c.calibrate;
-  if (!k.present) throw InputError(c.source + ": no [calibrate] table: nothing to calibrate (use `demcal run` to run the case)");
+  if (!k.present)
+    throw InputError(c.source + ": no [calibrate] table: nothing to calibrate (use `demcal run` to run the case)");
   const fs::path out = o.out_dir.empty() ? fs::path(c.directory) : fs::path(o.out_dir);
   fs::create_directories(out);
   const auto t_start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
   const PivMisfitModel model(c, o.threads);
-  std::printf("demcal %s calibrate %s -> %s\n  objective piv_field (%s) against %zu measured fields at t =", DEMCAL_VERSION,
-              c.source.c_str(), out.string().c_str(), k.both_components ? "both components" : "vertical component",
-              model.fields());
+  std::printf("demcal %s calibrate %s -> %s\n  objective piv_field (%s) against %zu measured fields at t =",
+              DEMCAL_VERSION, c.source.c_str(), out.string().c_str(),
+              k.both_components ? "both components" : "vertical component", model.fields());
   for (double t : k.times) std::printf(" %.4g", t);
   std::printf(" s after the gate opened; packing %s (%zu grains); DEM gathered in %.1f mm windows\n", k.packing.c_str(),
               model.packing_particles(), model.window() * 1e3);
@@ -88,7 +91,8 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const fs::path log_path = out / "calibrate.log.h5";
   io::Hdf5EvaluationLog log(log_path.string(), names, c.text, o.resume && fs::exists(log_path));
   calib::OptimiserSettings os;
-  os.algorithm = k.algorithm, os.max_evaluations = k.max_evaluations, os.xtol_abs = k.xtol, os.initial_step = k.initial_step;
+  os.algorithm = k.algorithm, os.max_evaluations = k.max_evaluations, os.xtol_abs = k.xtol,
+  os.initial_step = k.initial_step;
   auto evaluate = [&](const std::vector<double>& x) { return model(names, x); };
   const calib::CalibrationResult r = calib::calibrate(k.parameters, os, evaluate, log, [&](const calib::Progress& p) {
     std::printf("  %d/%d", p.index, p.max_evaluations);
@@ -124,8 +128,8 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   std::ofstream res(out / "result.toml");
   res.precision(8);
   res << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\nevaluations = " << r.evaluations
-      << "\nreplayed = " << r.replayed << "\nstop_reason = \"" << r.stop_reason << "\"\nbest_misfit = " << r.best_objective
-      << "\nwall_s = " << elapsed() << "\n";
+      << "\nreplayed = " << r.replayed << "\nstop_reason = \"" << r.stop_reason
+      << "\"\nbest_misfit = " << r.best_objective << "\nwall_s = " << elapsed() << "\n";
   for (std::size_t i = 0; i < names.size(); ++i) res << names[i] << " = " << r.best_x[i] << "\n";
   std::printf("calibrate: %d evaluations (%s), best", r.evaluations, r.stop_reason.c_str());
   for (std::size_t i = 0; i < names.size(); ++i) std::printf(" %s = %.4f", names[i].c_str(), r.best_x[i]);

@@ -125,14 +125,18 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     CalibrateSpec& k = c.calibrate;
     k.present = true;
     const std::string objective = r.string("objective", "piv_field");
-    if (objective != "piv_field") r.fail("objective", "the sinkhole test calibrates to \"piv_field\" only (got \"" + objective + "\")");
+    if (objective != "piv_field")
+      r.fail("objective", "the sinkhole test calibrates to \"piv_field\" only (got \"" + objective + "\")");
     const fs::path base = fs::path(source).parent_path();
-    auto rel = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
+    auto rel = [&](const std::string& p) {
+      return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+    };
     if (!r.has("measured")) r.fail("measured", "missing: the measured field files, one per time");
     for (const std::string& m : r.strings("measured", 0)) k.measured.push_back(rel(m));
     k.times = r.numbers("times");
     if (k.times.size() != k.measured.size())
-      r.fail("times", std::to_string(k.times.size()) + " times for " + std::to_string(k.measured.size()) + " measured fields");
+      r.fail("times",
+             std::to_string(k.times.size()) + " times for " + std::to_string(k.measured.size()) + " measured fields");
     k.x = r.string("x", k.x), k.y = r.string("y", k.y), k.u = r.string("u", k.u), k.v = r.string("v", k.v);
     k.valid = r.string("valid", k.valid), k.units = r.string("units", k.units);
     k.y_down = r.boolean("y_down", k.y_down);
@@ -152,7 +156,8 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
       set_spec_field(probe, cp.name, 0.0);
       cp.lo = q.number("lo"), cp.hi = q.number("hi");
       cp.initial = q.number("initial", 0.5 * (cp.lo + cp.hi));
-      if (!(cp.lo < cp.hi) || cp.initial < cp.lo || cp.initial > cp.hi) q.fail("initial", "need lo < hi and lo <= initial <= hi");
+      if (!(cp.lo < cp.hi) || cp.initial < cp.lo || cp.initial > cp.hi)
+        q.fail("initial", "need lo < hi and lo <= initial <= hi");
       q.finish();
       k.parameters.push_back(cp);
     }
@@ -160,22 +165,24 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     r.finish();
   }
   if (const toml::table* zt = top.table("sensitivity")) {
-    c.sensitivity = io::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
-                                          [](io::Reader& r, const std::string& key, const std::string& name) {
-                                            SinkholeSpec probe;
-                                            try {
-                                              set_spec_field(probe, name, 0.0);
-                                            } catch (const InputError& e) {
-                                              r.fail(key, e.what());
-                                            }
-                                          });
+    c.sensitivity =
+        io::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
+                              [](io::Reader& r, const std::string& key, const std::string& name) {
+                                SinkholeSpec probe;
+                                try {
+                                  set_spec_field(probe, name, 0.0);
+                                } catch (const InputError& e) {
+                                  r.fail(key, e.what());
+                                }
+                              });
     for (const auto& p : c.sensitivity.parameters)
       for (const auto& f : c.fit) {
         bool fitted = f.range.name == p.name;
         for (const auto& a : f.also) fitted |= a == p.name;
         if (fitted && !std::isnan(c.target_void_ratio))
-          top.fail("sensitivity", "'" + p.name + "' is fitted by [packing] to the target void ratio; remove the target "
-                                  "(or the [[packing.parameter]]) to vary it");
+          top.fail("sensitivity", "'" + p.name +
+                                      "' is fitted by [packing] to the target void ratio; remove the target "
+                                      "(or the [[packing.parameter]]) to vary it");
       }
   }
   if (const toml::table* ot = top.table("output")) {
@@ -196,9 +203,12 @@ namespace {
 
 std::string duration_text(double s) {
   char b[64];
-  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
-  else if (s < 7200) std::snprintf(b, sizeof b, "%.1f min", s / 60);
-  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  if (s < 120)
+    std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 7200)
+    std::snprintf(b, sizeof b, "%.1f min", s / 60);
+  else
+    std::snprintf(b, sizeof b, "%.1f h", s / 3600);
   return b;
 }
 
@@ -213,7 +223,8 @@ void apply(SinkholeSpec& s, const std::vector<PackingFitParameter>& fit, const s
 struct Ticker {
   bool quiet;
   Clock::time_point last = Clock::now(), start = Clock::now();
-  std::int64_t last_step = -1;  // the first call only starts the count (the World's step counter carries the earlier stages)
+  std::int64_t last_step =
+      -1;  // the first call only starts the count (the World's step counter carries the earlier stages)
   template <class F>
   void maybe(const World& w, F&& line) {
     if (quiet) return;
@@ -231,7 +242,8 @@ struct Ticker {
   }
 };
 
-void write_flat(io::H5File& f, const std::string& name, const std::vector<GridFrame>& frames, bool front, bool vertical) {
+void write_flat(io::H5File& f, const std::string& name, const std::vector<GridFrame>& frames, bool front,
+                bool vertical) {
   std::vector<double> v;
   for (const GridFrame& g : frames) {
     const auto& grid = front ? g.front : g.whole;
@@ -258,7 +270,6 @@ std::size_t nearest_frame(const std::vector<GridFrame>& frames, double t) {
     if (std::fabs(frames[k].t - t) < std::fabs(frames[best].t - t)) best = k;
   return best;
 }
-
 
 // --- drainage checkpoints: the World (io/checkpoint) + the results so far (drain_partial.h5) ---
 
@@ -296,12 +307,15 @@ void save_partial(const std::string& path, const SinkholeResult& r) {
     std::vector<int> fv, wv;
     for (const GridFrame& fr : r.frames) {
       t.push_back(fr.t);
-      fu.insert(fu.end(), fr.front.u.begin(), fr.front.u.end()), fw.insert(fw.end(), fr.front.w.begin(), fr.front.w.end());
-      wu.insert(wu.end(), fr.whole.u.begin(), fr.whole.u.end()), ww.insert(ww.end(), fr.whole.w.begin(), fr.whole.w.end());
+      fu.insert(fu.end(), fr.front.u.begin(), fr.front.u.end()),
+          fw.insert(fw.end(), fr.front.w.begin(), fr.front.w.end());
+      wu.insert(wu.end(), fr.whole.u.begin(), fr.whole.u.end()),
+          ww.insert(ww.end(), fr.whole.w.begin(), fr.whole.w.end());
       fv.insert(fv.end(), fr.front.valid.begin(), fr.front.valid.end());
       wv.insert(wv.end(), fr.whole.valid.begin(), fr.whole.valid.end());
     }
-    f.write("frames/t", t), f.write("frames/front_u", fu), f.write("frames/front_w", fw), f.write("frames/front_valid", fv);
+    f.write("frames/t", t), f.write("frames/front_u", fu), f.write("frames/front_w", fw),
+        f.write("frames/front_valid", fv);
     f.write("frames/whole_u", wu), f.write("frames/whole_w", ww), f.write("frames/whole_valid", wv);
     std::vector<double> nt, x1, z1, x2, z2, fo;
     std::vector<std::int64_t> count;
@@ -317,15 +331,18 @@ void save_partial(const std::string& path, const SinkholeResult& r) {
   }
 }
 
-SinkholeResult load_partial(const std::string& path, std::size_t samples, std::size_t networks, const std::string& front_src,
-                            const std::string& whole_src) {
+SinkholeResult load_partial(const std::string& path, std::size_t samples, std::size_t networks,
+                            const std::string& front_src, const std::string& whole_src) {
   io::H5File f(path, io::H5File::Mode::Read);
   SinkholeResult r;
   auto get = [&](const char* name) { return f.read_doubles(std::string("samples/") + name); };
-  const auto t = get("t"), np = get("particles"), lost = get("lost"), lm = get("lost_mass"), ss = get("surface_settlement"),
-             zd = get("z_displaced"), zf = get("z_front"), sc = get("surface_centre"), sf = get("strong_fraction"),
-             co = get("coordination"), mf = get("mean_force"), ct = get("contacts"), ke = get("kinetic_energy");
-  if (t.size() < samples) throw InputError(path + ": holds " + std::to_string(t.size()) + " samples, the checkpoint needs " + std::to_string(samples));
+  const auto t = get("t"), np = get("particles"), lost = get("lost"), lm = get("lost_mass"),
+             ss = get("surface_settlement"), zd = get("z_displaced"), zf = get("z_front"), sc = get("surface_centre"),
+             sf = get("strong_fraction"), co = get("coordination"), mf = get("mean_force"), ct = get("contacts"),
+             ke = get("kinetic_energy");
+  if (t.size() < samples)
+    throw InputError(path + ": holds " + std::to_string(t.size()) + " samples, the checkpoint needs " +
+                     std::to_string(samples));
   for (std::size_t k = 0; k < samples; ++k) {
     SinkholeSample p;
     p.t = t[k], p.particles = std::size_t(np[k]), p.lost = std::size_t(lost[k]), p.lost_mass = lm[k];
@@ -335,7 +352,8 @@ SinkholeResult load_partial(const std::string& path, std::size_t samples, std::s
     r.samples.push_back(p);
   }
   const auto geo = f.read_doubles("frames/geometry");
-  const auto ft = f.read_doubles("frames/t"), fu = f.read_doubles("frames/front_u"), fw = f.read_doubles("frames/front_w");
+  const auto ft = f.read_doubles("frames/t"), fu = f.read_doubles("frames/front_u"),
+             fw = f.read_doubles("frames/front_w");
   const auto wu = f.read_doubles("frames/whole_u"), ww = f.read_doubles("frames/whole_w");
   const auto fv = f.read_ints("frames/front_valid"), wv = f.read_ints("frames/whole_valid");
   const std::size_t nodes = static_cast<std::size_t>(geo[0] * geo[1]);
@@ -384,7 +402,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   SinkholeSpec spec = c.spec;
   if (o.threads > 0) spec.threads = o.threads;
   std::ofstream(out / "config.toml") << c.text;
-  say("demcal run: sinkhole case '%s' (%s)\n  box %.0f x %.1f mm, D_t = %.0f mm, B = %.0f mm, S = %g (grains %.2f-%.2f mm), %s\n",
+  say("demcal run: sinkhole case '%s' (%s)\n  box %.0f x %.1f mm, D_t = %.0f mm, B = %.0f mm, S = %g (grains %.2f-%.2f "
+      "mm), %s\n",
       c.name.c_str(), c.source.c_str(), spec.width * 1e3, spec.thickness() * 1e3, spec.soil_height * 1e3,
       spec.gate_width * 1e3, spec.scale, spec.dmin() * 1e3, spec.dmax() * 1e3,
       spec.periodic_y ? "periodic across the thickness" : "front and back faces");
@@ -398,11 +417,16 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     std::vector<std::string> names;
     for (const auto& p : c.fit) params.push_back(p.range), names.push_back(p.range.name);
     const fs::path log_path = out / "packing_fit.log.h5";
-    if (o.resume && !fs::exists(log_path)) say("--resume: no packing-fit log in %s yet; starting the fit\n", out.string().c_str());
+    if (o.resume && !fs::exists(log_path))
+      say("--resume: no packing-fit log in %s yet; starting the fit\n", out.string().c_str());
     io::Hdf5EvaluationLog log(log_path.string(), names, c.text, o.resume && fs::exists(log_path));
-    say("packing fit: target void ratio %.3f +- %.3f by %s over", c.target_void_ratio, c.tolerance, c.algorithm.c_str());
+    say("packing fit: target void ratio %.3f +- %.3f by %s over", c.target_void_ratio, c.tolerance,
+        c.algorithm.c_str());
     for (const auto& p : c.fit) say(" %s in [%g, %g]", p.range.name.c_str(), p.range.lo, p.range.hi);
-    say(", on %s (log %s)\n", c.column_width > 0 ? ("a periodic column " + std::to_string(c.column_width * 1e3).substr(0, 5) + " mm wide").c_str() : "the full box",
+    say(", on %s (log %s)\n",
+        c.column_width > 0
+            ? ("a periodic column " + std::to_string(c.column_width * 1e3).substr(0, 5) + " mm wide").c_str()
+            : "the full box",
         log.path().c_str());
     // the packing kept by an earlier (interrupted) fit counts as the best so far
     double best_fit_objective = INFINITY;
@@ -413,7 +437,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       for (const auto& ev : log.evaluations()) {
         SinkholeSpec s = spec;
         apply(s, c.fit, ev.x);
-        if (packing_key(s) == meta.extra["packing_key"]) best_fit_objective = std::min(best_fit_objective, ev.objective);
+        if (packing_key(s) == meta.extra["packing_key"])
+          best_fit_objective = std::min(best_fit_objective, ev.objective);
       }
     }
     calib::OptimiserSettings os;
@@ -458,7 +483,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     };
     const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) {
       std::string xs;
-      for (std::size_t k = 0; k < names.size(); ++k) xs += names[k] + " = " + std::to_string(p.evaluation->x[k]).substr(0, 6) + " ";
+      for (std::size_t k = 0; k < names.size(); ++k)
+        xs += names[k] + " = " + std::to_string(p.evaluation->x[k]).substr(0, 6) + " ";
       say("  fit %d/%d %s-> e = %.4f (target %.3f)%s, %s elapsed\n", p.index, p.max_evaluations, xs.c_str(),
           p.evaluation->values.empty() ? NAN : p.evaluation->values[0], c.target_void_ratio,
           p.replayed ? " (from log)" : "", duration_text(p.elapsed_seconds).c_str());
@@ -474,10 +500,12 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     for (std::size_t k = 0; k < names.size(); ++k) say("%s = %.4f ", names[k].c_str(), r.best_x[k]);
     say("-> e = %.4f%s\n", e_best, c.column_width > 0 ? " on the column" : " on the box");
     if (!reached)
-      say("  note: the closest void ratio found, %.4f, misses the target %.3f by more than %.3f; the box is prepared with the closest parameters\n",
+      say("  note: the closest void ratio found, %.4f, misses the target %.3f by more than %.3f; the box is prepared "
+          "with the closest parameters\n",
           e_best, c.target_void_ratio, c.tolerance);
     fit_summary << "fit_reached = " << (reached ? "true" : "false") << "\nfit_evaluations = " << r.evaluations
-                << "\nfit_stop_reason = \"" << r.stop_reason << "\"\nfit_void_ratio = " << e_best << "\nfit_on = \"" << (c.column_width > 0 ? "column" : "box") << "\""
+                << "\nfit_stop_reason = \"" << r.stop_reason << "\"\nfit_void_ratio = " << e_best << "\nfit_on = \""
+                << (c.column_width > 0 ? "column" : "box") << "\""
                 << "\nfit_wall_s = " << fit_seconds << "\n";
     for (std::size_t k = 0; k < names.size(); ++k) fit_summary << "fitted_" << names[k] << " = " << r.best_x[k] << "\n";
   }
@@ -510,7 +538,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     packing = prepare_packing(spec, nullptr, 0.0, [&](const std::string& stage, const World& w) {
       tick.maybe(w, [&](double rate) {
         std::printf("  [packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s, %s elapsed\n",
-                    stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6, duration_text(elapsed()).c_str());
+                    stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6,
+                    duration_text(elapsed()).c_str());
       });
     });
     packing_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -528,8 +557,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     std::ofstream ps(out / "packing_summary.toml");
     ps.precision(6);
     ps << "# demcal " << DEMCAL_VERSION << ": packing of sinkhole case " << c.name << " (" << c.source << ")\n"
-       << "case = \"" << c.name << "\"\nperiodic_y = " << (spec.periodic_y ? "true" : "false")
-       << "\ncompaction = \"" << spec.compaction << "\"\nprep_friction = " << spec.prep_friction
+       << "case = \"" << c.name << "\"\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\ncompaction = \""
+       << spec.compaction << "\"\nprep_friction = " << spec.prep_friction
        << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\nparticles = " << pr.particles
        << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
        << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
@@ -540,20 +569,22 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
 
   // --- drainage (checkpointed; --resume continues a drainage that was interrupted) ---
   const fs::path dck = out / "drain_checkpoint.h5", dpart = out / "drain_partial.h5";
-  const std::string front_src = "DEM front layer (gap to the front face < " + std::to_string(spec.front_gap) + " d_min)";
+  const std::string front_src =
+      "DEM front layer (gap to the front face < " + std::to_string(spec.front_gap) + " d_min)";
   std::unique_ptr<DrainResume> resume;
   if (o.resume && fs::exists(dck) && fs::exists(dpart)) {
     io::CheckpointMeta meta;
-    for (const char* k : {"packing_key", "t0", "lost0", "surface_height", "next_network", "samples", "networks", "initial_particles"})
+    for (const char* k :
+         {"packing_key", "t0", "lost0", "surface_height", "next_network", "samples", "networks", "initial_particles"})
       meta.extra[k] = "";
     World w = io::read_checkpoint(dck.string(), &meta);
     if (meta.extra["packing_key"] == key) {
       resume = std::make_unique<DrainResume>();
       resume->world = std::move(w);
-      resume->state = {std::stod(meta.extra["t0"]), std::stoul(meta.extra["lost0"]), std::stod(meta.extra["surface_height"]),
-                       std::stod(meta.extra["next_network"])};
-      resume->partial = load_partial(dpart.string(), std::stoul(meta.extra["samples"]), std::stoul(meta.extra["networks"]),
-                                     front_src, "DEM whole thickness");
+      resume->state = {std::stod(meta.extra["t0"]), std::stoul(meta.extra["lost0"]),
+                       std::stod(meta.extra["surface_height"]), std::stod(meta.extra["next_network"])};
+      resume->partial = load_partial(dpart.string(), std::stoul(meta.extra["samples"]),
+                                     std::stoul(meta.extra["networks"]), front_src, "DEM whole thickness");
       resume->partial.initial_particles = std::stoul(meta.extra["initial_particles"]);
       say("drain: resuming from %s at t = %.4f s after the gate opened (%zu observations kept)\n", dck.string().c_str(),
           resume->world.time - resume->state.t0, resume->partial.samples.size());
@@ -572,10 +603,10 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   double tc_seen = NAN;
   std::size_t lost_now = 0;
   auto write_row = [&](const SinkholeSample& p) {
-    series << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3 << ','
-           << p.z_displaced / spec.soil_height << ',' << p.z_front / spec.soil_height << ',' << p.surface_centre * 1e3 << ','
-           << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force << ',' << p.contacts << ','
-           << p.kinetic_energy << '\n';
+    series << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3
+           << ',' << p.z_displaced / spec.soil_height << ',' << p.z_front / spec.soil_height << ','
+           << p.surface_centre * 1e3 << ',' << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force
+           << ',' << p.contacts << ',' << p.kinetic_energy << '\n';
   };
   if (resume)
     for (const SinkholeSample& p : resume->partial.samples) {
@@ -592,15 +623,19 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     save_partial(dpart.string(), partial);
     io::write_checkpoint(dck.string(), w,
                          {c.text,
-                          {{"packing_key", key}, {"t0", exact(ds.t0)}, {"lost0", std::to_string(ds.lost0)},
-                           {"surface_height", exact(ds.surface_height)}, {"next_network", exact(ds.next_network)},
+                          {{"packing_key", key},
+                           {"t0", exact(ds.t0)},
+                           {"lost0", std::to_string(ds.lost0)},
+                           {"surface_height", exact(ds.surface_height)},
+                           {"next_network", exact(ds.next_network)},
                            {"samples", std::to_string(partial.samples.size())},
                            {"networks", std::to_string(partial.networks.size())},
                            {"initial_particles", std::to_string(partial.initial_particles)}}});
     series.flush();
     last_ckpt = Clock::now();
     if (o.interrupt_after_checkpoints > 0 && ++checkpoints >= o.interrupt_after_checkpoints)
-      throw SimulationError("interrupted after " + std::to_string(checkpoints) + " drainage checkpoints (as asked)", w.step);
+      throw SimulationError("interrupted after " + std::to_string(checkpoints) + " drainage checkpoints (as asked)",
+                            w.step);
   };
   dopt.on_sample = [&](const SinkholeSample& p) {
     write_row(p);
@@ -618,8 +653,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       const double sim_rate = rate / std::max<std::size_t>(1, w.particles.size()) * w.dt;
       char T[64] = "";
       if (!std::isnan(tc_seen)) std::snprintf(T, sizeof T, " (T = t/T_c = %.2f)", t / tc_seen);
-      std::printf("  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n", t,
-                  T, w.particles.size(), lost_now, rate / 1e6,
+      std::printf("  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n",
+                  t, T, w.particles.size(), lost_now, rate / 1e6,
                   duration_text((spec.max_drain_time - t) / std::max(sim_rate, 1e-12)).c_str(),
                   duration_text(elapsed()).c_str());
     });
@@ -644,15 +679,16 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
         piv::save_image_png((out / "frames" / name).string(),
                             piv::render_front_view(w.particles.x, w.particles.radius, w.particles.id, view));
         std::ofstream(out / "frames" / "times.csv", next_frame == 0 ? std::ios::trunc : std::ios::app)
-            << (next_frame == 0 ? "frame,t_after_gate_s,x0_m,x1_m,z0_m,z1_m,px_per_m\n" : "") << name << ',' << p.t << ','
-            << view.x0 << ',' << view.x1 << ',' << view.z0 << ',' << view.z1 << ',' << view.px_per_m << '\n';
+            << (next_frame == 0 ? "frame,t_after_gate_s,x0_m,x1_m,z0_m,z1_m,px_per_m\n" : "") << name << ',' << p.t
+            << ',' << view.x0 << ',' << view.x1 << ',' << view.z0 << ',' << view.z1 << ',' << view.px_per_m << '\n';
         ++next_frame;
       }
     };
   }
   dopt.snapshot_interval = 0.02;
   dopt.on_snapshot = [&](const World& w) { snaps.write(w); };
-  say("drain: gate of %.0f mm open at t = 0; observing every %.1f ms (grid %g mm subsets every %g mm), until the channel is open + %.0f ms or %.2f s\n",
+  say("drain: gate of %.0f mm open at t = 0; observing every %.1f ms (grid %g mm subsets every %g mm), until the "
+      "channel is open + %.0f ms or %.2f s\n",
       spec.gate_width * 1e3, spec.observe_interval * 1e3, spec.subset * 1e3, spec.spacing * 1e3, spec.after_open * 1e3,
       spec.max_drain_time);
   const auto t_drain = Clock::now();
@@ -665,7 +701,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const double rate = res.particle_steps / std::max(res.stepping_seconds, 1e-9);
   say("drain: %.4f s simulated in %s, %.2f M particle-steps/s; %zu grains lost of %zu\n", res.samples.back().t,
       duration_text(drain_seconds).c_str(), rate / 1e6, res.samples.back().lost, res.initial_particles);
-  say("stages (s after the gate opened): 2 (zone above B/2) %.4f | 3 (surface settles = T_c) %.4f | 4 (open channel) %.4f\n",
+  say("stages (s after the gate opened): 2 (zone above B/2) %.4f | 3 (surface settles = T_c) %.4f | 4 (open channel) "
+      "%.4f\n",
       res.stages.stage2, res.stages.stage3, res.stages.stage4);
 
   // --- fields ---
@@ -678,8 +715,10 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     f.set_attr("grid", "x0_m", g0.x0), f.set_attr("grid", "z0_m", g0.z0);
     f.set_attr("grid", "dx_m", g0.dx), f.set_attr("grid", "dz_m", g0.dz);
     f.set_attr("grid", "subset_m", spec.subset);
-    f.set_attr("grid", "layout", std::string("frames x nz x nx, row-major, j = 0 the lowest row; u horizontal, w vertical (m), "
-                                             "displacement since the gate opened, mean over grains whose reference centre lies in the subset"));
+    f.set_attr(
+        "grid", "layout",
+        std::string("frames x nz x nx, row-major, j = 0 the lowest row; u horizontal, w vertical (m), "
+                    "displacement since the gate opened, mean over grains whose reference centre lies in the subset"));
     std::vector<double> t;
     std::vector<int> vf, vw;
     for (const auto& fr : res.frames) {
@@ -722,7 +761,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     for (int front = 0; front < 2; ++front) {
       const auto& g = front ? fr.front : fr.whole;
       std::snprintf(title, sizeof title, "%s: vertical displacement at T_c = %.1f ms (%s)", tag.c_str(), fr.t * 1e3,
-                    front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it") : "whole thickness");
+                    front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it")
+                          : "whole thickness");
       io::write_field_png(png(front ? "w_front_Tc.png" : "w_whole_Tc.png"),
                           field_map(g, g.w, g.valid, title, "w (mm)", 1e3, false));
     }
@@ -730,7 +770,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       const auto& fs_ = res.frames[nearest_frame(res.frames, T * Tc)];
       const measure::StrainField sf = measure::strain_field(fs_.front);
       char name[64];
-      std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T, fs_.t * 1e3);
+      std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T,
+                    fs_.t * 1e3);
       std::snprintf(name, sizeof name, "strain_volumetric_T%.2f.png", T);
       io::write_field_png(png(name), field_map(fs_.front, sf.volumetric, sf.valid, title, "e_v (%)", 100, true));
       std::snprintf(title, sizeof title, "%s: max shear strain at T = %.2f (t = %.1f ms)", tag.c_str(), T, fs_.t * 1e3);
@@ -739,7 +780,11 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     }
   }
   {
-    io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate", std::isnan(Tc) ? "t (s)" : "T = t / T_c", "z / D_t", {}, {}};
+    io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate",
+                   std::isnan(Tc) ? "t (s)" : "T = t / T_c",
+                   "z / D_t",
+                   {},
+                   {}};
     io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
     io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
     io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
@@ -773,13 +818,15 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       np.x1 = d(nf.x1), np.z1 = d(nf.z1), np.x2 = d(nf.x2), np.z2 = d(nf.z2), np.force = d(nf.force);
       np.x_lo = -0.5 * spec.width, np.x_hi = 0.5 * spec.width, np.z_lo = 0, np.z_hi = spec.soil_height + spec.dmax();
       char title[160];
-      std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1, ph + 2, nf.t * 1e3);
+      std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1,
+                    ph + 2, nf.t * 1e3);
       np.title = title;
       char name[64];
       std::snprintf(name, sizeof name, "network_stage%d-%d.png", ph + 1, ph + 2);
       io::write_network_png(png(name), np);
       const std::string g = "transition_" + std::to_string(ph + 1) + "-" + std::to_string(ph + 2);
-      f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2), f.write(g + "/z2_m", np.z2);
+      f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2),
+          f.write(g + "/z2_m", np.z2);
       f.write(g + "/normal_force_N", np.force);
       f.set_attr(g, "t_s", nf.t);
     }
@@ -800,10 +847,11 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   sm << "\nprep_friction = " << spec.prep_friction << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\n"
      << fit_summary.str() << "critical_time_s = " << Tc << "\nstage2_s = " << res.stages.stage2
      << "\nstage3_s = " << res.stages.stage3 << "\nstage4_s = " << res.stages.stage4
-     << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost << "\nlost_mass_kg = " << last.lost_mass
-     << "\npacking_wall_s = " << packing_seconds << "\npacking_reused = " << (reused ? "true" : "false")
-     << "\ndrain_wall_s = " << drain_seconds << "\ndrain_particle_steps_per_s = " << rate
-     << "\ntotal_wall_s = " << elapsed() << "\nthreads = " << spec.threads << "\n";
+     << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost
+     << "\nlost_mass_kg = " << last.lost_mass << "\npacking_wall_s = " << packing_seconds
+     << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
+     << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << elapsed() << "\nthreads = " << spec.threads
+     << "\n";
   sm.close();
   say("wrote %s: series.csv, fields.h5, networks.h5, snapshots.h5/.xdmf, summary.toml and PNGs; %s in all\n",
       out.string().c_str(), duration_text(elapsed()).c_str());

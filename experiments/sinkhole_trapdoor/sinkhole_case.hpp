@@ -40,8 +40,8 @@ struct PackingFitParameter {
 // [render]: camera frames of the front view (piv/render) at given times after the gate opened, as
 // frames/frame_NNN.png, for demcal's PIV (the twin experiment of the PIV issue).
 struct RenderSpec {
-  std::vector<double> times;   // s after the gate opened (empty: no frames)
-  double px_per_m = 5000;      // 0.2 mm per pixel
+  std::vector<double> times;                      // s after the gate opened (empty: no frames)
+  double px_per_m = 5000;                         // 0.2 mm per pixel
   double x0 = NAN, x1 = NAN, z0 = NAN, z1 = NAN;  // window (m); NaN: the box width, floor to D_t + d_max
 };
 
@@ -56,8 +56,8 @@ struct CalibrateSpec {
   std::string x = "x_m", y = "z_m", u = "u_m", v = "w_m", valid = "valid", units = "m";
   bool y_down = false;
   bool both_components = false;
-  double window = 0.0;                // m, DEM gathering window (0: the case's subset)
-  std::string packing;                // path of the packing to drain
+  double window = 0.0;  // m, DEM gathering window (0: the case's subset)
+  std::string packing;  // path of the packing to drain
   std::string algorithm = "bobyqa";
   int max_evaluations = 15;
   double xtol = 1e-3, initial_step = 0.0;
@@ -91,8 +91,8 @@ struct CaseRunOptions {
   std::string out_dir;  // overrides [output] directory
   bool resume = false;
   bool quiet = false;
-  int threads = 0;      // > 0 overrides [sinkhole] threads
-  bool packing_only = false;  // stop after the packing (fit and box), with packing_summary.toml
+  int threads = 0;                      // > 0 overrides [sinkhole] threads
+  bool packing_only = false;            // stop after the packing (fit and box), with packing_summary.toml
   int interrupt_after_checkpoints = 0;  // tests: > 0 throws after that many drainage checkpoints
 };
 

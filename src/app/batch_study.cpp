@@ -19,8 +19,10 @@ std::string hms(double s) {
   char b[32];
   if (s < 0 || !std::isfinite(s)) return "?";
   const int t = static_cast<int>(std::lround(s));
-  if (t >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", t / 3600, (t / 60) % 60);
-  else std::snprintf(b, sizeof b, "%dm%02ds", t / 60, t % 60);
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%dh%02dm", t / 3600, (t / 60) % 60);
+  else
+    std::snprintf(b, sizeof b, "%dm%02ds", t / 60, t % 60);
   return b;
 }
 
@@ -54,7 +56,8 @@ calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experi
     e.objective = sum / static_cast<double>(e.values.size());
     if (keep_piles && !outcomes.front().failed) {
       const std::string pile = out_dir + "/piles/point" + std::to_string(p.index + 1) + ".h5";
-      const std::string note = side_file("pile " + pile, [&] { io::write_checkpoint(pile, outcomes.front().result.final_state); });
+      const std::string note =
+          side_file("pile " + pile, [&] { io::write_checkpoint(pile, outcomes.front().result.final_state); });
       if (!note.empty()) e.notes += (e.notes.empty() ? "" : "; ") + note;
     }
     return e;

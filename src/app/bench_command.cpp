@@ -30,8 +30,8 @@ int bench_command(const BenchOptions& o) {
   namespace fs = std::filesystem;
   fs::create_directories(o.cache_dir);
   char name[160];
-  std::snprintf(name, sizeof name, "standard_%s_n%lld_seed%u_settle%g.h5", o.three_d ? "3d" : "slab", o.particles, o.seed,
-                o.settle_time);
+  std::snprintf(name, sizeof name, "standard_%s_n%lld_seed%u_settle%g.h5", o.three_d ? "3d" : "slab", o.particles,
+                o.seed, o.settle_time);
   const std::string cache = (fs::path(o.cache_dir) / name).string();
   Simulation sim;
   bool have = false;
@@ -52,8 +52,8 @@ int bench_command(const BenchOptions& o) {
   if (!have) {
     sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
     if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
-    std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles, o.settle_time,
-                cache.c_str());
+    std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles,
+                o.settle_time, cache.c_str());
     std::fflush(stdout);
     const auto t0 = std::chrono::steady_clock::now();
     sim.run_for(o.settle_time);
@@ -66,12 +66,15 @@ int bench_command(const BenchOptions& o) {
     int opened = 0;
     for (std::size_t k = 0; k < sim.world().walls.size(); ++k)
       if (sim.world().walls[k].has_hole) sim.open_hole_at(static_cast<int>(k), sim.world().time), ++opened;
-    if (opened == 0) throw InputError("bench --open-holes: no wall of " + (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
+    if (opened == 0)
+      throw InputError("bench --open-holes: no wall of " +
+                       (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
     std::printf("opened the holes of %d wall(s) at t = %.4g s\n", opened, sim.world().time);
   }
   if (o.replicate > 1) {
     sim = replicate_periodic(sim, o.replicate);  // sim/replicate.hpp
-    std::printf("replicated %d times along the periodic axis: %zu particles\n", o.replicate, sim.world().particles.size());
+    std::printf("replicated %d times along the periodic axis: %zu particles\n", o.replicate,
+                sim.world().particles.size());
   }
   if (o.fresh_contacts) {  // as a LIGGGHTS run of an exported state starts (io/liggghts_export.hpp)
     World& w = sim.mutable_world();
@@ -87,21 +90,24 @@ int bench_command(const BenchOptions& o) {
   sim.run_steps(o.steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const PhaseTimes& after = sim.phase_times();
-  const double nb = after.neighbour - before.neighbour, fo = after.force - before.force, in = after.integrate - before.integrate;
+  const double nb = after.neighbour - before.neighbour, fo = after.force - before.force,
+               in = after.integrate - before.integrate;
   const double n = after.particle_steps - before.particle_steps > 0
                        ? (after.particle_steps - before.particle_steps) / o.steps  // mean count (sinks remove some)
                        : static_cast<double>(sim.world().particles.size());
   const World& w = sim.world();
   if (o.from.empty())
-    std::printf("scene: %zu spheres 1.8-3.0 mm, %s, E = 3e8 Pa, e = 0.2, mu = 0.4, mu_r = 0.3 (EPSD2), dt = %.4g s (0.2 t_R)\n",
-                w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
+    std::printf(
+        "scene: %zu spheres 1.8-3.0 mm, %s, E = 3e8 Pa, e = 0.2, mu = 0.4, mu_r = 0.3 (EPSD2), dt = %.4g s (0.2 t_R)\n",
+        w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
   else
-    std::printf("scene: %s, %zu spheres after the timed steps, %zu walls, dt = %.4g s, periodic axes %d%d%d\n", o.from.c_str(),
-                w.particles.size(), w.walls.size(), w.dt, w.domain.periodic[0], w.domain.periodic[1], w.domain.periodic[2]);
+    std::printf("scene: %s, %zu spheres after the timed steps, %zu walls, dt = %.4g s, periodic axes %d%d%d\n",
+                o.from.c_str(), w.particles.size(), w.walls.size(), w.dt, w.domain.periodic[0], w.domain.periodic[1],
+                w.domain.periodic[2]);
   std::printf("threads: %d, timed steps: %lld, wall %.3f s\n", sim.threads(), o.steps, wall);
   std::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
-  std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n", 100 * nb / wall,
-              100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
+  std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n",
+              100 * nb / wall, 100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
   std::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
               static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);
   const double pair_c = static_cast<double>(sim.pair_contact_count());
@@ -109,7 +115,8 @@ int bench_command(const BenchOptions& o) {
   std::printf("mean contacts per particle: %.3f (coordination: particle-particle %.3f + wall %.3f)\n",
               (2.0 * pair_c + wall_c) / n, 2.0 * pair_c / n, wall_c / n);
   const long kib = peak_rss_kib();
-  std::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n, kib / 1024.0);
+  std::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n,
+              kib / 1024.0);
   return 0;
 }
 

@@ -6,10 +6,10 @@
 namespace demcal::app {
 
 struct RunOptions {
-  std::string config;      // empty: the embedded default job
-  std::string out_dir;     // empty: [output].directory of the config
+  std::string config;   // empty: the embedded default job
+  std::string out_dir;  // empty: [output].directory of the config
   bool resume = false;
-  bool force = false;         // replace an earlier run in the output directory
+  bool force = false;  // replace an earlier run in the output directory
   int threads = 0;
   bool quiet = false;
   bool packing_only = false;  // sinkhole cases: stop after the packing
@@ -24,8 +24,8 @@ struct BenchOptions {
   std::string cache_dir = "out/bench-cache";
   double settle_time = 0.25;
   unsigned seed = 7;
-  std::string from;         // time the steps of this checkpoint (a World, e.g. a sinkhole packing.h5)
-  bool open_holes = false;  // open every wall's hole first (the trapdoor's gate: time its drainage)
+  std::string from;             // time the steps of this checkpoint (a World, e.g. a sinkhole packing.h5)
+  bool open_holes = false;      // open every wall's hole first (the trapdoor's gate: time its drainage)
   bool fresh_contacts = false;  // zero every contact history first (as a LIGGGHTS run of an export starts)
   int replicate = 1;            // copies along the periodic axis (the scene of `export --replicate N`)
 };
@@ -35,7 +35,7 @@ struct ExportOptions {
   std::string state;         // a World file (checkpoint or packing.h5)
   std::string liggghts_dir;  // write a LIGGGHTS deck, data file and STLs here
   bool open_holes = false;
-  double skin = 0.0;         // 0: the state's own neighbour skin
+  double skin = 0.0;  // 0: the state's own neighbour skin
   long long steps = 20000;
   long long chunk = 1000;
   int replicate = 1;
@@ -52,7 +52,7 @@ int aor_command(const AorOptions& o);
 
 struct StudyOptions {
   std::string config;
-  std::string out_dir;     // empty: [output].directory of the config
+  std::string out_dir;  // empty: [output].directory of the config
   bool resume = false;
   bool quiet = false;
 };
@@ -64,7 +64,7 @@ struct ScalingOptions {
   std::string config;
   std::string out_dir;  // empty: [output].directory of the config
   bool quiet = false;
-  int threads = 0;      // > 0 overrides the case's threads
+  int threads = 0;  // > 0 overrides the case's threads
 };
 int scaling_command(const ScalingOptions& o);
 

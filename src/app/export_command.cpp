@@ -20,9 +20,10 @@ int export_command(const ExportOptions& o) {
   lo.replicate = o.replicate;
   lo.source = o.state;
   const io::LiggghtsExportSummary s = io::export_liggghts(w, lo);
-  std::printf("wrote %s/in.demcal and data.demcal: %zu atoms of %d types, %d primitive wall(s), %d mesh(es) of %d triangles; "
-              "%lld steps of %.4g s\n",
-              o.liggghts_dir.c_str(), s.atoms, s.atom_types, s.primitive_walls, s.meshes, s.triangles, o.steps, w.dt);
+  std::printf(
+      "wrote %s/in.demcal and data.demcal: %zu atoms of %d types, %d primitive wall(s), %d mesh(es) of %d triangles; "
+      "%lld steps of %.4g s\n",
+      o.liggghts_dir.c_str(), s.atoms, s.atom_types, s.primitive_walls, s.meshes, s.triangles, o.steps, w.dt);
   if (s.left_out > 0) std::printf("left out %zu particle(s) already past a sink face\n", s.left_out);
   return 0;
 }

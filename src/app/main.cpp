@@ -29,8 +29,7 @@ std::size_t g_stop_length = 0;
 void on_stop_signal(int sig) {
   const char* name = sig == SIGINT ? "demcal: interrupted (SIGINT)" : "demcal: stopped (SIGTERM)";
   if (::write(STDERR_FILENO, "\n", 1) < 0 || ::write(STDERR_FILENO, name, std::strlen(name)) < 0 ||
-      ::write(STDERR_FILENO, g_stop_message, g_stop_length) < 0) {
-  }
+      ::write(STDERR_FILENO, g_stop_message, g_stop_length) < 0) {}
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -42,8 +41,10 @@ void install_stop_handlers(int argc, char** argv) {
     cmd += (k ? " " : "") + std::string(argv[k]);
     resume = resume || std::string(argv[k]) == "--resume";
   }
-  const std::string m = "; what had finished is on disk (the checkpoint, or every evaluation in the log).\n"
-                        "  continue with: " + cmd + (resume ? "" : " --resume") + "\n";
+  const std::string m =
+      "; what had finished is on disk (the checkpoint, or every evaluation in the log).\n"
+      "  continue with: " +
+      cmd + (resume ? "" : " --resume") + "\n";
   g_stop_length = std::min(m.size(), sizeof g_stop_message);
   std::memcpy(g_stop_message, m.data(), g_stop_length);
   std::signal(SIGINT, on_stop_signal);
@@ -52,27 +53,33 @@ void install_stop_handlers(int argc, char** argv) {
 
 int run_main(int argc, char** argv) {
   using namespace demcal;
-  CLI::App app{
-      "demcal " DEMCAL_VERSION " - DEM calibration for granular soils.\n"
-      "Embedded DEM core: Hertz-Mindlin contacts with Coulomb friction and EPSD2 rolling resistance\n"
-      "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
-      "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
+  CLI::App app{"demcal " DEMCAL_VERSION
+               " - DEM calibration for granular soils.\n"
+               "Embedded DEM core: Hertz-Mindlin contacts with Coulomb friction and EPSD2 rolling resistance\n"
+               "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
+               "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(DEMCAL_VERSION));
 
   app::RunOptions ro;
-  auto* run = app.add_subcommand("run", "Run a scene (the stages of a TOML config), a sinkhole case (a config with [sinkhole]), or the embedded default job");
-  run->add_option("config", ro.config, "Scene or sinkhole-case TOML file (omit for the embedded default job)")->check(CLI::ExistingFile);
+  auto* run = app.add_subcommand("run",
+                                 "Run a scene (the stages of a TOML config), a sinkhole case (a config with "
+                                 "[sinkhole]), or the embedded default job");
+  run->add_option("config", ro.config, "Scene or sinkhole-case TOML file (omit for the embedded default job)")
+      ->check(CLI::ExistingFile);
   run->add_option("-o,--out", ro.out_dir, "Output directory (default: [output].directory of the config)");
   run->add_flag("--resume", ro.resume, "Continue from the checkpoint in the output directory");
   run->add_flag("--force", ro.force, "Replace an earlier run in the output directory (without it, one is refused)");
-  run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")
+      ->check(CLI::NonNegativeNumber);
   run->add_flag("-q,--quiet", ro.quiet, "Print only the summary");
-  run->add_flag("--packing-only", ro.packing_only, "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
+  run->add_flag("--packing-only", ro.packing_only,
+                "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
 
   app::SinkholeReportOptions sro;
-  auto* srep = app.add_subcommand("sinkhole-report",
-                                  "Compare sinkhole cases: z/D_t and strong contacts against T, and a table (from `demcal run <case>` outputs)");
+  auto* srep = app.add_subcommand(
+      "sinkhole-report",
+      "Compare sinkhole cases: z/D_t and strong contacts against T, and a table (from `demcal run <case>` outputs)");
   srep->add_option("dirs", sro.dirs, "Output directories of the cases")->required()->check(CLI::ExistingDirectory);
   srep->add_option("-o,--out", sro.out_dir, "Where the pictures and cases.md go");
 
@@ -85,35 +92,51 @@ int run_main(int argc, char** argv) {
   bench->add_flag("--3d", bo.three_d, "A 3-D box instead of the quasi-2D slab 7.5 mm thick");
   bench->add_option("--cache", bo.cache_dir, "Where settled packings are kept for reuse");
   bench->add_option("--settle-time", bo.settle_time, "Simulated settling time before timing, s");
-  bench->add_option("--from", bo.from,
-                    "Time the steps of this checkpoint instead (any World file, e.g. a sinkhole case's packing.h5)")
+  bench
+      ->add_option("--from", bo.from,
+                   "Time the steps of this checkpoint instead (any World file, e.g. a sinkhole case's packing.h5)")
       ->check(CLI::ExistingFile);
-  bench->add_flag("--open-holes", bo.open_holes, "Open every wall's hole first (with --from: time a trapdoor's drainage)");
-  bench->add_flag("--fresh-contacts", bo.fresh_contacts,
-                  "Zero every contact's tangential spring and rolling torque first (as LIGGGHTS starts an exported state)");
-  bench->add_option("--replicate", bo.replicate,
-                    "Copy the state N times along its periodic axis first (the scene `demcal export --replicate N` gives "
-                    "LIGGGHTS); contacts start afresh")->check(CLI::Range(1, 64));
+  bench->add_flag("--open-holes", bo.open_holes,
+                  "Open every wall's hole first (with --from: time a trapdoor's drainage)");
+  bench->add_flag(
+      "--fresh-contacts", bo.fresh_contacts,
+      "Zero every contact's tangential spring and rolling torque first (as LIGGGHTS starts an exported state)");
+  bench
+      ->add_option(
+          "--replicate", bo.replicate,
+          "Copy the state N times along its periodic axis first (the scene `demcal export --replicate N` gives "
+          "LIGGGHTS); contacts start afresh")
+      ->check(CLI::Range(1, 64));
 
   app::ExportOptions eo;
-  auto* exp = app.add_subcommand("export", "Write a saved state as a LIGGGHTS 3.8 run (deck, data file, STL walls) to time or compare it there");
-  exp->add_option("state", eo.state, "A World file: a checkpoint.h5 or a sinkhole case's packing.h5")->required()->check(CLI::ExistingFile);
+  auto* exp = app.add_subcommand(
+      "export", "Write a saved state as a LIGGGHTS 3.8 run (deck, data file, STL walls) to time or compare it there");
+  exp->add_option("state", eo.state, "A World file: a checkpoint.h5 or a sinkhole case's packing.h5")
+      ->required()
+      ->check(CLI::ExistingFile);
   exp->add_option("--liggghts", eo.liggghts_dir, "Directory for in.demcal, data.demcal and wall_*.stl")->required();
   exp->add_flag("--open-holes", eo.open_holes, "Leave every wall's hole open (a trapdoor with its gate removed)");
-  exp->add_option("--skin", eo.skin, "Neighbour skin for LIGGGHTS, m (default: the state's own)")->check(CLI::NonNegativeNumber);
+  exp->add_option("--skin", eo.skin, "Neighbour skin for LIGGGHTS, m (default: the state's own)")
+      ->check(CLI::NonNegativeNumber);
   exp->add_option("--steps", eo.steps, "Steps the deck runs")->check(CLI::Range(1LL, 1000000000LL));
-  exp->add_option("--chunk", eo.chunk, "The deck runs in chunks of this many steps (one Loop time line each)")->check(CLI::Range(1LL, 1000000000LL));
-  exp->add_option("--replicate", eo.replicate,
-                  "Copies of the particles along every periodic axis, the period as many times longer (LIGGGHTS 3.8's mesh "
-                  "walls abort in a periodic slab as thin as the sinkhole's; 2 copies run)")->check(CLI::Range(1, 64));
+  exp->add_option("--chunk", eo.chunk, "The deck runs in chunks of this many steps (one Loop time line each)")
+      ->check(CLI::Range(1LL, 1000000000LL));
+  exp->add_option(
+         "--replicate", eo.replicate,
+         "Copies of the particles along every periodic axis, the period as many times longer (LIGGGHTS 3.8's mesh "
+         "walls abort in a periodic slab as thin as the sinkhole's; 2 copies run)")
+      ->check(CLI::Range(1, 64));
 
   app::AorOptions ao;
-  auto* aor = app.add_subcommand("aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");
+  auto* aor = app.add_subcommand(
+      "aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");
   aor->add_option("checkpoint", ao.checkpoint, "A run's checkpoint.h5")->required()->check(CLI::ExistingFile);
   aor->add_option("--axis", ao.axis, "A point on the pile axis, x y z (z = floor height), m")->expected(3);
   aor->add_option("--sectors", ao.sectors, "Azimuthal sectors of the profile estimator")->check(CLI::Range(1, 360));
-  aor->add_option("--band", ao.band_lo, "Lower edge of the flank band, fraction of the pile height")->check(CLI::Range(0.0, 1.0));
-  aor->add_option("--band-hi", ao.band_hi, "Upper edge of the flank band, fraction of the pile height")->check(CLI::Range(0.0, 1.0));
+  aor->add_option("--band", ao.band_lo, "Lower edge of the flank band, fraction of the pile height")
+      ->check(CLI::Range(0.0, 1.0));
+  aor->add_option("--band-hi", ao.band_hi, "Upper edge of the flank band, fraction of the pile height")
+      ->check(CLI::Range(0.0, 1.0));
 
   app::StudyOptions co, so;
   auto* cal = app.add_subcommand(
@@ -134,24 +157,29 @@ int run_main(int argc, char** argv) {
   auto* sens = app.add_subcommand(
       "sensitivity", "Which parameters matter: Morris elementary effects and Sobol indices of the angle of repose");
   sens->add_option("config", seo.config, "Study TOML file with a [sensitivity] table (experiments/sensitivity/)")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   sens->add_option("-o,--out", seo.out_dir, "Output directory (default: [output].directory of the config)");
   sens->add_flag("--resume", seo.resume, "Continue from sensitivity.log.h5 in the output directory");
 
   app::ScalingOptions sco;
   auto* scal = app.add_subcommand(
-      "scaling", "Particle scaling: one sinkhole case at several scaling factors S, fields at T_c compared (section 5.3)");
+      "scaling",
+      "Particle scaling: one sinkhole case at several scaling factors S, fields at T_c compared (section 5.3)");
   scal->add_option("config", sco.config, "Scaling TOML file with a [scaling] table (experiments/scaling/)")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   scal->add_option("-o,--out", sco.out_dir, "Output directory (default: [output].directory of the config)");
   scal->add_option("-t,--threads", sco.threads, "OpenMP threads per run (default: the case's, else all cores)")
       ->check(CLI::NonNegativeNumber);
   scal->add_flag("-q,--quiet", sco.quiet, "Only the summary of each run");
 
   app::PivOptions po;
-  auto* pivc = app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
+  auto* pivc =
+      app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
   pivc->add_option("config", po.config, "PIV TOML file (see src/io/piv_config.hpp, experiments/piv/)")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   pivc->add_option("-o,--out", po.out_dir, "Output directory (default: [output].directory of the config)");
 
   auto* models = app.add_subcommand("models", "List the contact models a config may name");
@@ -165,8 +193,9 @@ int run_main(int argc, char** argv) {
   try {
     const auto& group = calib::process_group();
     if (group.size > 1 && !*sweep && !*sens)
-      throw InputError("under mpirun only `demcal sweep` and `demcal sensitivity` distribute their evaluations over "
-                       "ranks; run this command as one process");
+      throw InputError(
+          "under mpirun only `demcal sweep` and `demcal sensitivity` distribute their evaluations over "
+          "ranks; run this command as one process");
     if (*run) return app::run_command(ro);
     if (*srep) return app::sinkhole_report_command(sro);
     if (*bench) return app::bench_command(bo);

@@ -40,24 +40,25 @@ int piv_command(const PivOptions& opt) {
   fs::create_directories(out);
   const piv::Image first = piv::load_image(c.files[0]);
   piv::ImageScale scale;
-  if (c.m_per_px > 0) scale.m_per_px = c.m_per_px;
-  else scale = piv::scale_from_points(c.scale_points[0], c.scale_points[1], c.scale_distance);
+  if (c.m_per_px > 0)
+    scale.m_per_px = c.m_per_px;
+  else
+    scale = piv::scale_from_points(c.scale_points[0], c.scale_points[1], c.scale_distance);
   scale.origin_x = c.has_origin ? c.origin.x : 0.0;
   scale.origin_y = c.has_origin ? c.origin.y : first.height - 1.0;
   std::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %.4g mm/px, subset %d px, step %d px\n", DEMCAL_VERSION,
               opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height, scale.m_per_px * 1e3,
               c.sequence.piv.subset, c.sequence.piv.step);
-  {
-    std::ofstream(out + "/config.toml") << c.text;
-  }
+  { std::ofstream(out + "/config.toml") << c.text; }
   const std::string h5 = out + "/piv.h5";
   {
     io::H5File f(h5, io::H5File::Mode::Create);
     f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
     f.set_attr("/", "config", c.text);
     f.set_attr("/", "m_per_px", scale.m_per_px);
-    f.set_attr("/", "axes", std::string("image x right, y down (px); physical x right, z up (m); u_m = u_px m_per_px, "
-                                        "w_m = -v_px m_per_px"));
+    f.set_attr("/", "axes",
+               std::string("image x right, y down (px); physical x right, z up (m); u_m = u_px m_per_px, "
+                           "w_m = -v_px m_per_px"));
     f.close();
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -100,21 +101,31 @@ int piv_command(const PivOptions& opt) {
     f.create_group(grp);
     f.set_attr(grp, "reference_frame", static_cast<std::int64_t>(fr.reference));
     f.set_attr(grp, "time_s", fr.frame / c.frame_rate);
-    for (auto [k, v] : {std::pair{"x_px", &xs}, {"y_px", &ys}, {"u_px", &us}, {"v_px", &vs}, {"du_px", &dus},
-                        {"dv_px", &dvs}, {"zncc", &cc}, {"valid", &valid}, {"exx", &exx}, {"ezz", &ezz},
-                        {"exz", &exz}, {"volumetric", &ev}, {"max_shear", &gm}})
+    for (auto [k, v] : {std::pair{"x_px", &xs},
+                        {"y_px", &ys},
+                        {"u_px", &us},
+                        {"v_px", &vs},
+                        {"du_px", &dus},
+                        {"dv_px", &dvs},
+                        {"zncc", &cc},
+                        {"valid", &valid},
+                        {"exx", &exx},
+                        {"ezz", &ezz},
+                        {"exz", &exz},
+                        {"volumetric", &ev},
+                        {"max_shear", &gm}})
       f.write(grp + "/" + k, *v);
     f.flush();
     const bool last = fr.frame == frames - 1;
     if (fr.frame > 0 && (last || (c.png_every > 0 && fr.frame % c.png_every == 0))) {
       std::vector<double> wmm(g.w.size());
       for (std::size_t k = 0; k < g.w.size(); ++k) wmm[k] = g.w[k] * 1e3;
-      field_png(stem + "_vertical.png", g, wmm, g.valid, std::string("vertical displacement, frame ") + std::to_string(fr.frame),
-                "w (mm)", true);
+      field_png(stem + "_vertical.png", g, wmm, g.valid,
+                std::string("vertical displacement, frame ") + std::to_string(fr.frame), "w (mm)", true);
       std::vector<double> gp(e.max_shear.size());
       for (std::size_t k = 0; k < gp.size(); ++k) gp[k] = e.max_shear[k] * 100;
-      field_png(stem + "_shear.png", g, gp, e.valid, std::string("maximum shear strain, frame ") + std::to_string(fr.frame),
-                "gamma (%)", false);
+      field_png(stem + "_shear.png", g, gp, e.valid,
+                std::string("maximum shear strain, frame ") + std::to_string(fr.frame), "gamma (%)", false);
     }
   };
   const piv::SequenceResult res = piv::track_sequence(

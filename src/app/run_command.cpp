@@ -34,20 +34,29 @@ double removed_mass(const World& w) {
 
 std::string seconds_text(double s) {
   char b[64];
-  if (s < 120) std::snprintf(b, sizeof b, "%.0f s", s);
-  else std::snprintf(b, sizeof b, "%.1f min", s / 60);
+  if (s < 120)
+    std::snprintf(b, sizeof b, "%.0f s", s);
+  else
+    std::snprintf(b, sizeof b, "%.1f min", s / 60);
   return b;
 }
 
 const char* action_name(io::StageAction a) {
   switch (a) {
-    case io::StageAction::Insert: return "insert";
-    case io::StageAction::Settle: return "settle";
-    case io::StageAction::Run: return "run";
-    case io::StageAction::OpenHole: return "open_hole";
-    case io::StageAction::RemoveWall: return "remove_wall";
-    case io::StageAction::MoveWall: return "move_wall";
-    case io::StageAction::DeleteAbove: return "delete_above";
+    case io::StageAction::Insert:
+      return "insert";
+    case io::StageAction::Settle:
+      return "settle";
+    case io::StageAction::Run:
+      return "run";
+    case io::StageAction::OpenHole:
+      return "open_hole";
+    case io::StageAction::RemoveWall:
+      return "remove_wall";
+    case io::StageAction::MoveWall:
+      return "move_wall";
+    case io::StageAction::DeleteAbove:
+      return "delete_above";
   }
   return "?";
 }
@@ -90,13 +99,17 @@ int run_command(const RunOptions& o) {
   }
   if (o.packing_only) throw InputError("--packing-only applies to sinkhole cases (a config with [sinkhole]) only");
   io::Scene scene = o.config.empty()
-                        ? io::load_scene_text(io::default_scene_text(), "<embedded default job: experiments/default/trapdoor_small.toml>")
+                        ? io::load_scene_text(io::default_scene_text(),
+                                              "<embedded default job: experiments/default/trapdoor_small.toml>")
                         : io::load_scene_file(o.config);
   const fs::path out = o.out_dir.empty() ? fs::path(scene.output.directory) : fs::path(o.out_dir);
   const OutputDirectory claim(out, "checkpoint.h5", o.resume, o.force);
   const std::string ckpt = (out / "checkpoint.h5").string();
   auto say = [&](const char* fmt, auto... args) {
-    if (!o.quiet) { std::printf(fmt, args...); std::fflush(stdout); }
+    if (!o.quiet) {
+      std::printf(fmt, args...);
+      std::fflush(stdout);
+    }
   };
 
   Simulation sim = std::move(scene.sim);
@@ -150,7 +163,8 @@ int run_command(const RunOptions& o) {
     check_written(series, "series.csv");
     char exact[64];
     std::snprintf(exact, sizeof exact, "%.17g", start);  // round-trips the double
-    io::write_checkpoint(ckpt, sim.world(), {scene.text, {{"stage", std::to_string(stage_index)}, {"stage_start", exact}}});
+    io::write_checkpoint(ckpt, sim.world(),
+                         {scene.text, {{"stage", std::to_string(stage_index)}, {"stage_start", exact}}});
     t_last_ckpt = Clock::now();
   };
   bool observers_set = false;
@@ -174,11 +188,13 @@ int run_command(const RunOptions& o) {
         const double rate = (w.step - steps_at_print) * static_cast<double>(w.particles.size()) / since;
         const double sim_rate = (w.step - steps_at_print) * w.dt / since;
         const double left = stage_end_estimate - w.time;
-        std::printf("  [%zu/%zu %s] t = %.4f s | %zu particles, %zu removed | rms speed %.2e m/s | %.2f M particle-steps/s | stage ETA %s%s\n",
-                    stage + 1, scene.stages.size(), scene.stages[stage].name.c_str(), w.time, w.particles.size(),
-                    w.removed.size(), rms_speed(w), rate / 1e6,
-                    scene.stages[stage].action == io::StageAction::Settle ? "<= " : "",
-                    seconds_text(left > 0 ? left / sim_rate : 0).c_str());
+        std::printf(
+            "  [%zu/%zu %s] t = %.4f s | %zu particles, %zu removed | rms speed %.2e m/s | %.2f M particle-steps/s | "
+            "stage ETA %s%s\n",
+            stage + 1, scene.stages.size(), scene.stages[stage].name.c_str(), w.time, w.particles.size(),
+            w.removed.size(), rms_speed(w), rate / 1e6,
+            scene.stages[stage].action == io::StageAction::Settle ? "<= " : "",
+            seconds_text(left > 0 ? left / sim_rate : 0).c_str());
         std::fflush(stdout);
         t_last_print = now;
         steps_at_print = w.step;
@@ -189,66 +205,73 @@ int run_command(const RunOptions& o) {
   };
 
   try {
-  for (; stage < scene.stages.size(); ++stage) {
-    const io::Stage& s = scene.stages[stage];
-    World& w = sim.mutable_world();
-    if (stage != first_stage || !o.resume) stage_start = w.time;
-    const auto t_stage = Clock::now();
-    say("stage %zu/%zu '%s' (%s) at t = %.6g s\n", stage + 1, scene.stages.size(), s.name.c_str(), action_name(s.action), w.time);
-    switch (s.action) {
-      case io::StageAction::Insert: {
-        const InsertReport r = insert_particles(sim, s.insert);
-        say("  inserted %lld spheres (%.3g m^3 of solid), %zu in total\n", r.placed, r.solid_volume, sim.world().particles.size());
-        break;
-      }
-      case io::StageAction::Settle: {
-        set_observers();
-        stage_end_estimate = stage_start + s.max_time;
-        const double left = stage_start + s.max_time - w.time;
-        const bool rest = sim.run_until(
-            [&](const World& ww) { return ww.time - stage_start >= s.min_time && rms_speed(ww) < s.rest_velocity; }, left,
-            100);
-        if (rest) say("  at rest after %.4g s (rms speed %.3g m/s < %.3g)\n", sim.world().time - stage_start, rms_speed(sim.world()), s.rest_velocity);
-        else say("  note: not at rest after max_time = %.4g s (rms speed %.3g m/s, asked < %.3g); continuing\n", s.max_time, rms_speed(sim.world()), s.rest_velocity);
-        break;
-      }
-      case io::StageAction::Run: {
-        set_observers();
-        stage_end_estimate = stage_start + s.duration;
-        sim.run_for(stage_start + s.duration - w.time);
-        break;
-      }
-      case io::StageAction::OpenHole: {
-        try {
-          sim.open_hole_at(sim.wall_index(s.wall), w.time);
-        } catch (const InputError& e) {
-          throw InputError("stage '" + s.name + "': " + e.what());
+    for (; stage < scene.stages.size(); ++stage) {
+      const io::Stage& s = scene.stages[stage];
+      World& w = sim.mutable_world();
+      if (stage != first_stage || !o.resume) stage_start = w.time;
+      const auto t_stage = Clock::now();
+      say("stage %zu/%zu '%s' (%s) at t = %.6g s\n", stage + 1, scene.stages.size(), s.name.c_str(),
+          action_name(s.action), w.time);
+      switch (s.action) {
+        case io::StageAction::Insert: {
+          const InsertReport r = insert_particles(sim, s.insert);
+          say("  inserted %lld spheres (%.3g m^3 of solid), %zu in total\n", r.placed, r.solid_volume,
+              sim.world().particles.size());
+          break;
         }
-        say("  hole of '%s' open from t = %.6g s\n", s.wall.c_str(), w.time);
-        break;
+        case io::StageAction::Settle: {
+          set_observers();
+          stage_end_estimate = stage_start + s.max_time;
+          const double left = stage_start + s.max_time - w.time;
+          const bool rest = sim.run_until(
+              [&](const World& ww) { return ww.time - stage_start >= s.min_time && rms_speed(ww) < s.rest_velocity; },
+              left, 100);
+          if (rest)
+            say("  at rest after %.4g s (rms speed %.3g m/s < %.3g)\n", sim.world().time - stage_start,
+                rms_speed(sim.world()), s.rest_velocity);
+          else
+            say("  note: not at rest after max_time = %.4g s (rms speed %.3g m/s, asked < %.3g); continuing\n",
+                s.max_time, rms_speed(sim.world()), s.rest_velocity);
+          break;
+        }
+        case io::StageAction::Run: {
+          set_observers();
+          stage_end_estimate = stage_start + s.duration;
+          sim.run_for(stage_start + s.duration - w.time);
+          break;
+        }
+        case io::StageAction::OpenHole: {
+          try {
+            sim.open_hole_at(sim.wall_index(s.wall), w.time);
+          } catch (const InputError& e) {
+            throw InputError("stage '" + s.name + "': " + e.what());
+          }
+          say("  hole of '%s' open from t = %.6g s\n", s.wall.c_str(), w.time);
+          break;
+        }
+        case io::StageAction::RemoveWall: {
+          sim.remove_wall_at(sim.wall_index(s.wall), w.time);
+          break;
+        }
+        case io::StageAction::MoveWall: {
+          sim.move_wall(sim.wall_index(s.wall), s.velocity, w.time, w.time + s.duration);
+          break;
+        }
+        case io::StageAction::DeleteAbove: {
+          const double z = s.z;
+          const std::size_t n = sim.remove_particles([z](const World& ww, int i) { return ww.particles.x[i].z > z; });
+          say("  removed %zu particles above z = %.4g m, %zu left\n", n, z, sim.world().particles.size());
+          break;
+        }
       }
-      case io::StageAction::RemoveWall: {
-        sim.remove_wall_at(sim.wall_index(s.wall), w.time);
-        break;
-      }
-      case io::StageAction::MoveWall: {
-        sim.move_wall(sim.wall_index(s.wall), s.velocity, w.time, w.time + s.duration);
-        break;
-      }
-      case io::StageAction::DeleteAbove: {
-        const double z = s.z;
-        const std::size_t n = sim.remove_particles([z](const World& ww, int i) { return ww.particles.x[i].z > z; });
-        say("  removed %zu particles above z = %.4g m, %zu left\n", n, z, sim.world().particles.size());
-        break;
-      }
+      const double wall_s = std::chrono::duration<double>(Clock::now() - t_stage).count();
+      stages << '"' << s.name << "\"," << action_name(s.action) << ',' << sim.world().time << ','
+             << sim.world().particles.size() << ',' << sim.world().removed.size() << ',' << wall_s << '\n'
+             << std::flush;
+      check_written(stages, "stages.csv");
+      if (sim.world().particles.size() > 0) snaps.write(sim.world());  // replaces one at the same time
+      checkpoint(stage + 1, sim.world().time);
     }
-    const double wall_s = std::chrono::duration<double>(Clock::now() - t_stage).count();
-    stages << '"' << s.name << "\"," << action_name(s.action) << ',' << sim.world().time << ',' << sim.world().particles.size()
-           << ',' << sim.world().removed.size() << ',' << wall_s << '\n' << std::flush;
-    check_written(stages, "stages.csv");
-    if (sim.world().particles.size() > 0) snaps.write(sim.world());  // replaces one at the same time
-    checkpoint(stage + 1, sim.world().time);
-  }
   } catch (const SimulationError& e) {
     // Keep the state that failed for inspection (ParaView), and say where it is; the last good
     // checkpoint is untouched, so --resume (after fixing the cause) restarts from it.
@@ -266,10 +289,12 @@ int run_command(const RunOptions& o) {
               seconds_text(total).c_str(), sim.threads(), static_cast<long long>(w.step), w.dt);
   std::size_t sunk = 0, left_domain = 0, deleted = 0;
   for (const auto& r : w.removed) (r.sink >= 0 ? sunk : r.sink == -1 ? left_domain : deleted)++;
-  std::printf("  particles: %zu in the box; removed %zu through sinks, %zu leaving the domain, %zu deleted by stages (%.4g kg in all)\n",
-              w.particles.size(), sunk, left_domain, deleted, removed_mass(w));
-  std::printf("  time split: neighbours %.1f s, forces %.1f s, integration %.1f s (stepping %.1f s in all)\n", pt.neighbour,
-              pt.force, pt.integrate, pt.stepping);
+  std::printf(
+      "  particles: %zu in the box; removed %zu through sinks, %zu leaving the domain, %zu deleted by stages (%.4g kg "
+      "in all)\n",
+      w.particles.size(), sunk, left_domain, deleted, removed_mass(w));
+  std::printf("  time split: neighbours %.1f s, forces %.1f s, integration %.1f s (stepping %.1f s in all)\n",
+              pt.neighbour, pt.force, pt.integrate, pt.stepping);
   std::printf("  particle_steps: %.6g, particle_steps_per_second: %.4g (stepping time), %.4g (whole run)\n",
               pt.particle_steps, pt.particle_steps / pt.stepping, pt.particle_steps / total);
   std::printf("  output: %s (%d snapshots; open %s in ParaView), %s, %s, %s\n", snaps.h5_path().c_str(), snaps.count(),

@@ -56,7 +56,8 @@ ScalingConfig load_scaling(const std::string& path) {
   if (!t) top.fail("scaling", "missing: a scaling study needs a [scaling] table");
   io::Reader r(*t, path + " [scaling]");
   c.case_path = r.string("case");
-  if (fs::path(c.case_path).is_relative()) c.case_path = (fs::path(path).parent_path() / c.case_path).lexically_normal().string();
+  if (fs::path(c.case_path).is_relative())
+    c.case_path = (fs::path(path).parent_path() / c.case_path).lexically_normal().string();
   if (!fs::exists(c.case_path)) r.fail("case", "no file '" + c.case_path + "'");
   c.factors = r.numbers("factors");
   if (c.factors.size() < 2) r.fail("factors", "list at least two scaling factors");
@@ -127,8 +128,8 @@ int scaling_command(const ScalingOptions& opt) {
     if (fs::exists(dir / "summary.toml")) {
       std::printf("\n== S = %g: finished earlier, read from %s\n", s, dir.c_str());
     } else {
-      std::printf("\n== S = %g: spheres %.2f-%.2f mm, slab %.2f mm -> %s\n", s, c.spec.dmin() * 1e3, c.spec.dmax() * 1e3,
-                  c.spec.thickness() * 1e3, dir.c_str());
+      std::printf("\n== S = %g: spheres %.2f-%.2f mm, slab %.2f mm -> %s\n", s, c.spec.dmin() * 1e3,
+                  c.spec.dmax() * 1e3, c.spec.thickness() * 1e3, dir.c_str());
       std::fflush(stdout);
       experiments::CaseRunOptions ro;
       ro.out_dir = dir.string();
@@ -136,7 +137,9 @@ int scaling_command(const ScalingOptions& opt) {
       ro.quiet = opt.quiet;
       ro.threads = opt.threads;
       const int rc = experiments::run_sinkhole_case(c, ro);
-      if (rc != 0) throw SimulationError("scaling: the run at S = " + std::to_string(s) + " ended with status " + std::to_string(rc), 0);
+      if (rc != 0)
+        throw SimulationError(
+            "scaling: the run at S = " + std::to_string(s) + " ended with status " + std::to_string(rc), 0);
     }
     runs.push_back(load_sinkhole_outputs(dir.string()));
   }
@@ -145,7 +148,8 @@ int scaling_command(const ScalingOptions& opt) {
   for (std::size_t k = 0; k < sc.factors.size(); ++k)
     if (sc.factors[k] == sc.reference) ref = k;
   const double Tc_ref = runs[ref].num("critical_time_s");
-  if (std::isnan(Tc_ref)) throw SimulationError("scaling: the reference run (S = " + std::to_string(sc.reference) + ") has no T_c", 0);
+  if (std::isnan(Tc_ref))
+    throw SimulationError("scaling: the reference run (S = " + std::to_string(sc.reference) + ") has no T_c", 0);
   const GridFrameData wref = read_grid_frame(runs[ref].dir, Tc_ref, sc.grid);
 
   io::LinePlot zp;
@@ -156,14 +160,18 @@ int scaling_command(const ScalingOptions& opt) {
   const double Dt = runs[ref].num("soil_height_m"), B = runs[ref].num("gate_width_m");
   md << "# Particle scaling: " << fs::path(sc.case_path).filename().string() << " (D_t/B = " << Dt / B << ")\n\n"
      << "Made by `demcal scaling " << opt.config << "` (demcal " << DEMCAL_VERSION << "). The same case at each S: "
-     << "spheres 0.6-1.0 mm x S, slab 2.5 d_max thick, the same seed, and the packing fitted to the case's target void ratio "
+     << "spheres 0.6-1.0 mm x S, slab 2.5 d_max thick, the same seed, and the packing fitted to the case's target void "
+        "ratio "
      << "at each S (or, without one, prepared with the case's friction). "
      << "Field difference: NRMSE of the vertical displacement w at T_c on the common grid (" << sc.grid
-     << " thickness), against S = " << sc.reference << ": sqrt(mean (w_S - w_ref)^2) / (max w_ref - min w_ref) over the "
+     << " thickness), against S = " << sc.reference
+     << ": sqrt(mean (w_S - w_ref)^2) / (max w_ref - min w_ref) over the "
      << "nodes valid in both.\n\n"
-     << "| S | spheres (mm) | particles | e core | T_c (ms) | T_c / T_c,ref | NRMSE of w at T_c | max settlement at T_c (mm) | packing+fit wall | drain wall | total wall |\n"
+     << "| S | spheres (mm) | particles | e core | T_c (ms) | T_c / T_c,ref | NRMSE of w at T_c | max settlement at "
+        "T_c (mm) | packing+fit wall | drain wall | total wall |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  csv << "scale,particles,void_ratio_core,critical_time_s,tc_ratio,nrmse_w_tc,nodes_compared,max_settlement_mm,packing_fit_wall_s,drain_wall_s,total_wall_s\n";
+  csv << "scale,particles,void_ratio_core,critical_time_s,tc_ratio,nrmse_w_tc,nodes_compared,max_settlement_mm,packing_"
+         "fit_wall_s,drain_wall_s,total_wall_s\n";
   std::printf("\n  S  particles  e core   T_c (ms)  T_c/T_c,ref  NRMSE(w at T_c)  total wall\n");
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SinkholeOutputs& r = runs[k];
@@ -187,7 +195,9 @@ int scaling_command(const ScalingOptions& opt) {
           // the same node of the reference grid (same spacing in mm; origins may differ by whole nodes)
           const double fi = (g.x(i) - wref.x0) / wref.dx, fj = (g.z(j) - wref.z0) / wref.dz;
           const long ri = std::lround(fi), rj = std::lround(fj);
-          if (std::fabs(fi - ri) > 1e-6 || std::fabs(fj - rj) > 1e-6 || ri < 0 || rj < 0 || ri >= wref.nx || rj >= wref.nz) continue;
+          if (std::fabs(fi - ri) > 1e-6 || std::fabs(fj - rj) > 1e-6 || ri < 0 || rj < 0 || ri >= wref.nx ||
+              rj >= wref.nz)
+            continue;
           const std::size_t b = static_cast<std::size_t>(rj * wref.nx + ri);
           if (!wref.valid[b]) continue;
           ss += (g.w[a] - wref.w[b]) * (g.w[a] - wref.w[b]);
@@ -198,29 +208,40 @@ int scaling_command(const ScalingOptions& opt) {
         }
       if (nodes && wmax_ref > wmin_ref) nrmse = std::sqrt(ss / static_cast<double>(nodes)) / (wmax_ref - wmin_ref);
       char title[200];
-      std::snprintf(title, sizeof title, "S = %g minus S = %g: w at T_c (%s thickness)", s, sc.reference, sc.grid.c_str());
+      std::snprintf(title, sizeof title, "S = %g minus S = %g: w at T_c (%s thickness)", s, sc.reference,
+                    sc.grid.c_str());
       diff.title = title, diff.unit = "dw (mm)", diff.diverging = true;
       if (k != ref) io::write_field_png((fs::path(out) / ("w_difference_" + factor_tag(s) + ".png")).string(), diff);
       const fs::path pic = fs::path(r.dir) / (sc.grid == "front" ? "w_front_Tc.png" : "w_whole_Tc.png");
-      if (fs::exists(pic)) fs::copy_file(pic, fs::path(out) / ("w_Tc_" + factor_tag(s) + ".png"), fs::copy_options::overwrite_existing);
-      io::PlotSeries z{"S = " + factor_tag(s).substr(1) + " (" + std::to_string(static_cast<long>(r.num("particles"))) + " particles)", {}, {}, {}, true, false};
+      if (fs::exists(pic))
+        fs::copy_file(pic, fs::path(out) / ("w_Tc_" + factor_tag(s) + ".png"), fs::copy_options::overwrite_existing);
+      io::PlotSeries z{"S = " + factor_tag(s).substr(1) + " (" + std::to_string(static_cast<long>(r.num("particles"))) +
+                           " particles)",
+                       {},
+                       {},
+                       {},
+                       true,
+                       false};
       for (std::size_t q = 0; q < r.rows.size(); ++q)
-        z.x.push_back(r.col(q, "t_s") / Tc), z.y.push_back(r.col(q, sc.grid == "front" ? "z_front_over_Dt" : "z_whole_over_Dt"));
+        z.x.push_back(r.col(q, "t_s") / Tc),
+            z.y.push_back(r.col(q, sc.grid == "front" ? "z_front_over_Dt" : "z_whole_over_Dt"));
       zp.series.push_back(z);
     }
     const double fitw = r.summary["fit_wall_s"] ? r.num("fit_wall_s") : 0.0;
     const double packw = fitw + (r.summary["packing_reused"].value_or(false) ? 0.0 : r.num("packing_wall_s"));
     char row[512];
-    std::snprintf(row, sizeof row, "| %g | %.1f-%.1f | %.0f | %.3f | %.1f | %.2f | %s | %.2f | %s | %s | %s |\n", s, 0.6 * s, 1.0 * s,
-                  r.num("particles"), r.num("void_ratio_core"), Tc * 1e3, Tc / Tc_ref,
+    std::snprintf(row, sizeof row, "| %g | %.1f-%.1f | %.0f | %.3f | %.1f | %.2f | %s | %.2f | %s | %s | %s |\n", s,
+                  0.6 * s, 1.0 * s, r.num("particles"), r.num("void_ratio_core"), Tc * 1e3, Tc / Tc_ref,
                   k == ref ? "(reference)" : (std::isnan(nrmse) ? "-" : (std::to_string(nrmse).substr(0, 5)).c_str()),
-                  -minw * 1e3, hms(packw).c_str(), hms(r.num("drain_wall_s")).c_str(), hms(packw + r.num("drain_wall_s")).c_str());
+                  -minw * 1e3, hms(packw).c_str(), hms(r.num("drain_wall_s")).c_str(),
+                  hms(packw + r.num("drain_wall_s")).c_str());
     md << row;
     csv << s << "," << r.num("particles") << "," << r.num("void_ratio_core") << "," << Tc << "," << Tc / Tc_ref << ","
-        << (k == ref ? 0.0 : nrmse) << "," << nodes << "," << -minw * 1e3 << "," << packw << "," << r.num("drain_wall_s") << ","
-        << packw + r.num("drain_wall_s") << "\n";
-    std::printf("  %-2g %9.0f  %.3f  %8.1f  %11.2f  %15s  %s\n", s, r.num("particles"), r.num("void_ratio_core"), Tc * 1e3,
-                Tc / Tc_ref, k == ref ? "(reference)" : (std::isnan(nrmse) ? "-" : std::to_string(nrmse).substr(0, 5)).c_str(),
+        << (k == ref ? 0.0 : nrmse) << "," << nodes << "," << -minw * 1e3 << "," << packw << ","
+        << r.num("drain_wall_s") << "," << packw + r.num("drain_wall_s") << "\n";
+    std::printf("  %-2g %9.0f  %.3f  %8.1f  %11.2f  %15s  %s\n", s, r.num("particles"), r.num("void_ratio_core"),
+                Tc * 1e3, Tc / Tc_ref,
+                k == ref ? "(reference)" : (std::isnan(nrmse) ? "-" : std::to_string(nrmse).substr(0, 5)).c_str(),
                 hms(packw + r.num("drain_wall_s")).c_str());
   }
   md << "\nPictures: z_over_Dt.png (all factors), w_Tc_S<S>.png (each field at its T_c), w_difference_S<S>.png "

@@ -2,9 +2,9 @@
 // [[sensitivity.parameter]] (designs and estimators in calib/sensitivity.hpp). The config is
 // either a lifting-cylinder study (response: the angle of repose) or a sinkhole case (responses:
 // T_c, or the void ratio of the packing, each point a full case run in points/point<N>/; or the
-// PIV-field misfit of [calibrate], each point a drainage of its packing). Every design point is one evaluation of a batch (calib/batch: the points
-// side by side on the cores, and across MPI ranks under mpirun), logged the moment it finishes in
-// sensitivity.log.h5 (--resume runs only the missing points).
+// PIV-field misfit of [calibrate], each point a drainage of its packing). Every design point is one evaluation of a
+// batch (calib/batch: the points side by side on the cores, and across MPI ranks under mpirun), logged the moment it
+// finishes in sensitivity.log.h5 (--resume runs only the missing points).
 //
 // Outputs in the directory: points.csv (every point: design, unit coordinates, values, response),
 // morris.csv, sobol.csv, surrogate.csv (the quadratic surface: coefficients, leave-one-out error,
@@ -94,13 +94,13 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
                 batch_layout(job.batch).c_str());
     std::fflush(stdout);
   }
-  const LoggedBatch run = run_logged_batch(points, names, job.config_text, job.batch, out + "/sensitivity.log.h5",
-                                           opt.resume, job.evaluate, [&](const calib::Evaluation& e) {
-                                             char b[64];
-                                             std::snprintf(b, sizeof b, "%s %.4g %s", R.c_str(),
-                                                           sample_stats(e.values).mean, U.c_str());
-                                             return std::string(b);
-                                           });
+  const LoggedBatch run =
+      run_logged_batch(points, names, job.config_text, job.batch, out + "/sensitivity.log.h5", opt.resume, job.evaluate,
+                       [&](const calib::Evaluation& e) {
+                         char b[64];
+                         std::snprintf(b, sizeof b, "%s %.4g %s", R.c_str(), sample_stats(e.values).mean, U.c_str());
+                         return std::string(b);
+                       });
   if (!root) return 0;
 
   std::vector<double> y(points.size(), NAN);
@@ -109,8 +109,10 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& e = run.by_index[i];
     wall += e.wall_seconds;
-    if (e.failed) ++failed;
-    else y[i] = sample_stats(e.values).mean;
+    if (e.failed)
+      ++failed;
+    else
+      y[i] = sample_stats(e.values).mean;
   }
   {
     std::ofstream f(out + "/points.csv");
@@ -134,10 +136,12 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
      << "Made by `demcal sensitivity " << opt.config << " -o " << out << "` (demcal " << DEMCAL_VERSION << ").\n\n"
      << "Response: " << job.description << ".\n\n"
      << "| parameter | lo | hi | scale |\n|---|---|---|---|\n";
-  for (const auto& p : z.parameters) md << "| " << p.name << " | " << p.lo << " | " << p.hi << " | " << (p.log ? "log" : "linear") << " |\n";
-  md << "\n" << points.size() << " simulations (" << failed << " failed), " << run.new_count << " run now; "
-     << "sum of evaluation wall times " << hms(wall) << ", elapsed " << hms(run.seconds) << " (" << batch_layout(job.batch)
-     << ").\n";
+  for (const auto& p : z.parameters)
+    md << "| " << p.name << " | " << p.lo << " | " << p.hi << " | " << (p.log ? "log" : "linear") << " |\n";
+  md << "\n"
+     << points.size() << " simulations (" << failed << " failed), " << run.new_count << " run now; "
+     << "sum of evaluation wall times " << hms(wall) << ", elapsed " << hms(run.seconds) << " ("
+     << batch_layout(job.batch) << ").\n";
   const int B = z.bootstrap;
   const double conf = z.confidence;
   const std::string ci = std::to_string(static_cast<int>(std::lround(conf * 100))) + " %";
@@ -146,11 +150,13 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     const auto m = calib::morris_indices(morris, k, ym, B, conf, z.design_seed + 1);
     std::ofstream f(out + "/morris.csv");
     f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects\n";
-    md << "\n## Morris elementary effects\n\n" << z.trajectories << " trajectories x (" << k << " + 1) = "
-       << morris.unit.size() << " runs, " << z.levels << " levels, step " << f3(morris.delta)
-       << " of each range. EE = change of the " << R << " over the full range of the parameter (" << U << "). " << ci
+    md << "\n## Morris elementary effects\n\n"
+       << z.trajectories << " trajectories x (" << k << " + 1) = " << morris.unit.size() << " runs, " << z.levels
+       << " levels, step " << f3(morris.delta) << " of each range. EE = change of the " << R
+       << " over the full range of the parameter (" << U << "). " << ci
        << " interval of mu* by bootstrap over the trajectories (" << B << " resamples).\n\n"
-       << "| parameter | mu (" << U << ") | mu* (" << U << ") | mu* " << ci << " interval | sigma (" << U << ") | effects |\n|---|---|---|---|---|---|\n";
+       << "| parameter | mu (" << U << ") | mu* (" << U << ") | mu* " << ci << " interval | sigma (" << U
+       << ") | effects |\n|---|---|---|---|---|---|\n";
     std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
                 morris.unit.size(), ci.c_str(), U.c_str());
     io::BarChart bc;
@@ -182,12 +188,12 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     std::ofstream f(out + "/sobol.csv");
     f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi\n";
     md << "\n## Sobol indices (Saltelli sampling)\n\nN = " << z.samples << ", " << saltelli.unit.size() << " runs; "
-       << s.rows_used << " of " << z.samples << " rows complete. Mean " << R << " " << f3(s.mean) << " " << U << ", variance "
-       << f3(s.variance) << " " << U << "^2. First order: Saltelli (2010); total: Jansen (1999); " << ci
-       << " percentile bootstrap over the rows (" << B << " resamples).\n\n"
+       << s.rows_used << " of " << z.samples << " rows complete. Mean " << R << " " << f3(s.mean) << " " << U
+       << ", variance " << f3(s.variance) << " " << U << "^2. First order: Saltelli (2010); total: Jansen (1999); "
+       << ci << " percentile bootstrap over the rows (" << B << " resamples).\n\n"
        << "| parameter | S1 | S1 " << ci << " | ST | ST " << ci << " |\n|---|---|---|---|---|\n";
-    std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n", saltelli.unit.size(),
-                s.rows_used);
+    std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n",
+                saltelli.unit.size(), s.rows_used);
     io::BarSeries s1{"S1 (Saltelli, " + ci + ")", {}, {}, {}}, st{"ST (Jansen, " + ci + ")", {}, {}, {}};
     for (std::size_t j = 0; j < k; ++j) {
       const auto& q = s.indices[j];
@@ -214,10 +220,13 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
       for (std::size_t i = 0; i < k; ++i)
         for (std::size_t j = i; j < k; ++j) terms.push_back("u_" + names[i] + "*u_" + names[j]);
       for (std::size_t t = 0; t < terms.size(); ++t) f << terms[t] << "," << q.coef[t] << "\n";
-      md << "\n## Quadratic response surface\n\nFitted to all " << q.points << " successful points on the unit cube (u = 0 at lo, 1 at hi"
-         << (std::any_of(z.parameters.begin(), z.parameters.end(), [](const auto& p) { return p.log; }) ? "; log-scaled parameters geometrically" : "")
-         << "): " << terms.size() << " coefficients (surrogate.csv). Fit RMSE " << f3(q.fit_rmse)
-         << " " << U << "; leave-one-out RMSE " << f3(q.loo_rmse) << " " << U << "; Q^2 = " << f3(q.q2)
+      md << "\n## Quadratic response surface\n\nFitted to all " << q.points
+         << " successful points on the unit cube (u = 0 at lo, 1 at hi"
+         << (std::any_of(z.parameters.begin(), z.parameters.end(), [](const auto& p) { return p.log; })
+                 ? "; log-scaled parameters geometrically"
+                 : "")
+         << "): " << terms.size() << " coefficients (surrogate.csv). Fit RMSE " << f3(q.fit_rmse) << " " << U
+         << "; leave-one-out RMSE " << f3(q.loo_rmse) << " " << U << "; Q^2 = " << f3(q.q2)
          << ". Sobol indices of the surface (Saltelli, N = 16384 on the surface, no simulations):\n\n"
          << "| parameter | S1 (surface) | ST (surface) |\n|---|---|---|\n";
       std::printf("\nquadratic surface over %zu points: fit RMSE %.4g %s, leave-one-out RMSE %.4g %s, Q^2 %.3f\n",
@@ -241,8 +250,8 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     f << md.str();
   }
   std::printf("\nwrote %s/sensitivity.md, points.csv%s%s%s; %d new evaluations in %s\n", out.c_str(),
-              z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "",
-              sc.series.empty() ? "" : ", sobol.png", run.new_count, hms(run.seconds).c_str());
+              z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "", sc.series.empty() ? "" : ", sobol.png",
+              run.new_count, hms(run.seconds).c_str());
   return run.exit_status();
 }
 
@@ -289,20 +298,22 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
   job.seeds = {c.spec.seed};
   job.response = void_ratio ? "void ratio" : "T_c";
   job.unit = void_ratio ? "-" : "s";
-  job.description = void_ratio
-                        ? "void ratio of the core region of the prepared packing (sinkhole case " + c.name + ", seed " +
-                              std::to_string(c.spec.seed) + " at every point)"
-                        : "critical time T_c after the gate opened (sinkhole case " + c.name + ", seed " +
-                              std::to_string(c.spec.seed) + " at every point)";
+  job.description = void_ratio ? "void ratio of the core region of the prepared packing (sinkhole case " + c.name +
+                                     ", seed " + std::to_string(c.spec.seed) + " at every point)"
+                               : "critical time T_c after the gate opened (sinkhole case " + c.name + ", seed " +
+                                     std::to_string(c.spec.seed) + " at every point)";
   const int threads = z.threads_per_run;
   if (misfit) {
     if (!c.calibrate.present)
-      throw InputError(opt.config + ": response \"piv_misfit\" needs a [calibrate] table (the measured fields and the packing)");
+      throw InputError(opt.config +
+                       ": response \"piv_misfit\" needs a [calibrate] table (the measured fields and the packing)");
     auto model = std::make_shared<const experiments::PivMisfitModel>(c, threads);
     job.response = "PIV misfit";
     job.unit = "-";
-    job.description = "misfit (normalised RMSE, objectives/piv_field) between the measured fields of [calibrate] and the DEM "
-                      "fields of a drainage of " + c.calibrate.packing + " (sinkhole case " + c.name + ")";
+    job.description =
+        "misfit (normalised RMSE, objectives/piv_field) between the measured fields of [calibrate] and the DEM "
+        "fields of a drainage of " +
+        c.calibrate.packing + " (sinkhole case " + c.name + ")";
     job.evaluate = [model, names, set = z.set](const calib::BatchPoint& p) {
       std::vector<std::string> n = names;
       std::vector<double> x = p.x;
@@ -334,7 +345,8 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
     calib::Evaluation e;
     e.seeds = {c.spec.seed};
     e.values = {v};
-    if (std::isnan(v)) e.failed = true, e.message = void_ratio ? "no void ratio" : "T_c not reached before the drainage stopped";
+    if (std::isnan(v))
+      e.failed = true, e.message = void_ratio ? "no void ratio" : "T_c not reached before the drainage stopped";
     e.objective = v;
     return e;
   };

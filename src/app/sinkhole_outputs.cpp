@@ -69,7 +69,8 @@ GridFrameData read_grid_frame(const std::string& dir, double t, const std::strin
   const std::size_t n = static_cast<std::size_t>(g.nx * g.nz), at = best * n;
   const auto u = f.read_doubles("frames/" + which + "_u"), w = f.read_doubles("frames/" + which + "_w");
   const auto v = f.read_ints("frames/" + which + "_valid");
-  if (w.size() < at + n || u.size() < at + n || v.size() < at + n) throw InputError(path + ": frames shorter than the grid");
+  if (w.size() < at + n || u.size() < at + n || v.size() < at + n)
+    throw InputError(path + ": frames shorter than the grid");
   g.u.assign(u.begin() + static_cast<long>(at), u.begin() + static_cast<long>(at + n));
   g.w.assign(w.begin() + static_cast<long>(at), w.begin() + static_cast<long>(at + n));
   g.valid.assign(v.begin() + static_cast<long>(at), v.begin() + static_cast<long>(at + n));

@@ -10,7 +10,7 @@ namespace demcal::app {
 struct SinkholeOutputs {
   std::string name, dir;
   toml::table summary;
-  std::vector<std::string> columns;        // of series.csv
+  std::vector<std::string> columns;  // of series.csv
   std::vector<std::vector<double>> rows;
   double col(std::size_t r, const std::string& c) const;  // InputError naming the file for a missing column
   double num(const std::string& k) const;                 // a number of summary.toml (InputError if absent)

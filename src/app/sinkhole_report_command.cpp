@@ -36,11 +36,14 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
   for (const auto& d : o.dirs) cases.push_back(load_sinkhole_outputs(d));
   fs::create_directories(o.out_dir);
   std::map<std::string, io::LinePlot> zplots;
-  io::LinePlot strong{"Strong contacts (F_n > 2 x mean) against normalised time", "T = t / T_c", "strong contacts (%)", {}, {}};
+  io::LinePlot strong{
+      "Strong contacts (F_n > 2 x mean) against normalised time", "T = t / T_c", "strong contacts (%)", {}, {}};
   io::LinePlot lost{"Mass lost through the gate", "t (ms)", "lost mass (g)", {}, {}};
   std::ostringstream md;
-  md << "| case | D_t/B | target e | e core | e whole layer | fit | particles | T_c (ms) | stage 2 (ms) | stage 4 (ms) | "
-        "lost grains | packing+fit wall | drain wall | drain particle-steps/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | D_t/B | target e | e core | e whole layer | fit | particles | T_c (ms) | stage 2 (ms) | stage 4 (ms) "
+        "| "
+        "lost grains | packing+fit wall | drain wall | drain particle-steps/s "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SinkholeOutputs& c : cases) {
     const double Dt = c.num("soil_height_m"), B = c.num("gate_width_m"), Tc = c.num("critical_time_s");
     const std::string density = c.name.substr(0, c.name.find('_'));
@@ -49,7 +52,8 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
     auto& zp = zplots[density];
     zp.title = density + ": height z of the 1.2 mm settlement zone above the gate";
     zp.xlabel = "T = t / T_c", zp.ylabel = "z / D_t";
-    io::PlotSeries z{label, {}, {}, {}, true, false}, st{c.name, {}, {}, {}, true, false}, lm{c.name, {}, {}, {}, true, false};
+    io::PlotSeries z{label, {}, {}, {}, true, false}, st{c.name, {}, {}, {}, true, false},
+        lm{c.name, {}, {}, {}, true, false};
     for (std::size_t r = 0; r < c.rows.size(); ++r) {
       const double t = c.col(r, "t_s");
       if (!std::isnan(Tc)) {
@@ -64,18 +68,21 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
        << (c.summary["target_void_ratio"] ? fmt(c.num("target_void_ratio"), "%.3f") : "-") << " | "
        << fmt(c.num("void_ratio_core"), "%.3f") << " | " << fmt(c.num("void_ratio_whole_layer"), "%.3f") << " | "
        << (fitted ? (c.summary["fit_reached"].value_or(false) ? "reached" : "**not reached**") + std::string(", ") +
-                        fmt(c.summary["fit_evaluations"].value_or(0.0), "%.0f") + " evaluations, prep mu = " +
-                        fmt(c.num("prep_friction"), "%.3f")
+                        fmt(c.summary["fit_evaluations"].value_or(0.0), "%.0f") +
+                        " evaluations, prep mu = " + fmt(c.num("prep_friction"), "%.3f")
                   : "-")
        << " | " << fmt(c.num("particles"), "%.0f") << " | " << fmt(1e3 * Tc, "%.1f") << " | "
        << fmt(1e3 * c.num("stage2_s"), "%.1f") << " | " << fmt(1e3 * c.num("stage4_s"), "%.0f") << " | "
        << fmt(c.num("lost_particles"), "%.0f") << " | "
        << fmt(((c.summary["fit_wall_s"] ? c.num("fit_wall_s") : 0.0) +
-               (c.summary["packing_reused"].value_or(false) ? 0.0 : c.num("packing_wall_s"))) / 60, "%.1f min") << " | "
-       << fmt(c.num("drain_wall_s") / 60, "%.1f min") << " | " << fmt(c.num("drain_particle_steps_per_s") / 1e6, "%.1f M")
-       << " |\n";
+               (c.summary["packing_reused"].value_or(false) ? 0.0 : c.num("packing_wall_s"))) /
+                  60,
+              "%.1f min")
+       << " | " << fmt(c.num("drain_wall_s") / 60, "%.1f min") << " | "
+       << fmt(c.num("drain_particle_steps_per_s") / 1e6, "%.1f M") << " |\n";
   }
-  for (auto& [density, p] : zplots) io::write_png((fs::path(o.out_dir) / ("z_over_Dt_" + density + ".png")).string(), p);
+  for (auto& [density, p] : zplots)
+    io::write_png((fs::path(o.out_dir) / ("z_over_Dt_" + density + ".png")).string(), p);
   io::write_png((fs::path(o.out_dir) / "strong_contacts.png").string(), strong);
   io::write_png((fs::path(o.out_dir) / "lost_mass.png").string(), lost);
   std::ofstream(fs::path(o.out_dir) / "cases.md") << md.str();

@@ -85,7 +85,8 @@ class Study {
     if (!failures.empty()) throw SimulationError(failures, 0);
     // keep the first seed's pile (for the pictures of the best candidate)
     io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);
-    e.objective = have_target ? objectives::AngleOfReposeObjective(target)(e.values).misfit : sample_stats(e.values).mean;
+    e.objective =
+        have_target ? objectives::AngleOfReposeObjective(target)(e.values).misfit : sample_stats(e.values).mean;
     return e;
   }
 
@@ -114,15 +115,15 @@ void pile_outputs(const std::string& pile_checkpoint, const std::string& stem, c
     if (f.view_angle == 0.0) flanks.push_back(f);
   char cap[256];
   std::snprintf(cap, sizeof cap, "%s: silhouette %.1f +- %.1f deg, profile %.1f +- %.1f deg, cone %.1f deg",
-                what.c_str(), a.silhouette.mean_deg, a.silhouette.spread_deg, a.profile.mean_deg,
-                a.profile.spread_deg, a.cone.mean_deg);
+                what.c_str(), a.silhouette.mean_deg, a.silhouette.spread_deg, a.profile.mean_deg, a.profile.spread_deg,
+                a.cone.mean_deg);
   io::write_pile_side_png(stem + "_pile_side.png", pile, o.axis_point, 0.0, flanks, cap);
   io::SnapshotWriter snap(stem + "_final_pile");
   snap.write(w);
 }
 
-void append_csv(const std::string& path, const std::vector<std::string>& names, const std::string& stage,
-                int index, const calib::Evaluation& e) {
+void append_csv(const std::string& path, const std::vector<std::string>& names, const std::string& stage, int index,
+                const calib::Evaluation& e) {
   const bool fresh = !fs::exists(path);
   std::ofstream f(path, std::ios::app);
   if (fresh) {
@@ -134,8 +135,8 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
     f << stage << "," << index;
     for (double x : e.x) f << "," << x;
     f << "," << (k < e.seeds.size() ? std::to_string(e.seeds[k]) : "") << ","
-      << (k < e.values.size() ? e.values[k] : NAN) << "," << e.objective << "," << e.failed << ","
-      << e.wall_seconds << "\n";
+      << (k < e.values.size() ? e.values[k] : NAN) << "," << e.objective << "," << e.failed << "," << e.wall_seconds
+      << "\n";
   }
 }
 
@@ -156,15 +157,17 @@ int calibrate_command(const StudyOptions& opt) {
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   fs::create_directories(out);
   if (!opt.resume && fs::exists(out + "/evaluations.csv"))
-    throw InputError("output directory '" + out + "' holds a calibration already: continue it with --resume, or remove it");
+    throw InputError("output directory '" + out +
+                     "' holds a calibration already: continue it with --resume, or remove it");
   if (opt.resume) fs::remove(out + "/evaluations.csv");  // rewritten from the logs below
   Study study(c, out, opt.quiet);
   const auto t_start = std::chrono::steady_clock::now();
   std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
-  std::printf("  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
-              "%d at a time x %d thread(s)\n",
-              c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3,
-              c.estimator.c_str(), c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
+  std::printf(
+      "  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
+      "%d at a time x %d thread(s)\n",
+      c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
+      c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;
@@ -183,10 +186,11 @@ int calibrate_command(const StudyOptions& opt) {
                 c.optimiser.max_evaluations);
     for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
     if (params.size() > 1)
-      std::printf("  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
-                  "  valley of equally good pairs; the whole evaluation budget is spent mapping it (no stop at the\n"
-                  "  first point within tolerance), and the valley is reported at the end of the stage.\n",
-                  params.size());
+      std::printf(
+          "  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
+          "  valley of equally good pairs; the whole evaluation budget is spent mapping it (no stop at the\n"
+          "  first point within tolerance), and the valley is reported at the end of the stage.\n",
+          params.size());
 
     io::Hdf5EvaluationLog log(out + "/" + stage.name + ".log.h5", names, c.text, opt.resume);
     double tol = c.tolerance_deg;
@@ -196,8 +200,10 @@ int calibrate_command(const StudyOptions& opt) {
       const SampleStats m = sample_stats(e.values);
       if (m.standard_error > tol) {
         if (!tol_noted)
-          std::printf("  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
-                      "seeds); using %.2f deg\n", tol, m.standard_error, e.values.size(), m.standard_error);
+          std::printf(
+              "  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
+              "seeds); using %.2f deg\n",
+              tol, m.standard_error, e.values.size(), m.standard_error);
         tol_noted = true;
         tol = m.standard_error;
       }
@@ -212,8 +218,8 @@ int calibrate_command(const StudyOptions& opt) {
     const auto objective = [&](const std::vector<double>& x) {
       LiftingCylinderSpec s = spec;
       for (std::size_t k = 0; k < x.size(); ++k) io::set_test_field(s, names[k], x[k]);
-      return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(index + 1),
-                            stage.target_aor, true);
+      return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(index + 1), stage.target_aor,
+                            true);
     };
     const auto t_stage = std::chrono::steady_clock::now();
     double new_seconds = 0;
@@ -227,8 +233,10 @@ int calibrate_command(const StudyOptions& opt) {
       const double eta = new_count ? (p.max_evaluations - p.index) * new_seconds / new_count : NAN;
       std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
                   values_text(names, p.evaluation->x).c_str());
-      if (p.evaluation->failed) std::printf("FAILED: %s", p.evaluation->message.c_str());
-      else std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
+      if (p.evaluation->failed)
+        std::printf("FAILED: %s", p.evaluation->message.c_str());
+      else
+        std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
       std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
                   p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective,
                   hms(elapsed).c_str(), hms(eta).c_str());
@@ -279,11 +287,12 @@ int calibrate_command(const StudyOptions& opt) {
     for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
     if (names.size() == 1 && coef.size() == 2 && std::fabs(coef(1)) > 1e-9) {
       const double slope = coef(1), sx = bm.standard_error / std::fabs(slope), tx = tol / std::fabs(slope);
-      std::printf("  %s = %.4f +- %.4f (AoR noise %.2f deg / local slope %.1f deg per unit, from the %zu evaluations "
-                  "nearest the best); within the %.2f deg tolerance: +- %.4f\n", names[0].c_str(), r.best_x[0], sx, bm.standard_error,
-                  slope, fit_points.size(), tol, tx);
-      result << names[0] << "_uncertainty = " << sx << "\n" << names[0] << "_tolerance_interval = " << tx
-             << "\nslope_deg_per_unit = " << slope << "\n";
+      std::printf(
+          "  %s = %.4f +- %.4f (AoR noise %.2f deg / local slope %.1f deg per unit, from the %zu evaluations "
+          "nearest the best); within the %.2f deg tolerance: +- %.4f\n",
+          names[0].c_str(), r.best_x[0], sx, bm.standard_error, slope, fit_points.size(), tol, tx);
+      result << names[0] << "_uncertainty = " << sx << "\n"
+             << names[0] << "_tolerance_interval = " << tx << "\nslope_deg_per_unit = " << slope << "\n";
     } else if (names.size() > 1 && coef.size() == static_cast<long>(names.size() + 1)) {
       std::printf("  valley (local linear fit AoR = %.2f", coef(0));
       for (std::size_t k = 0; k < names.size(); ++k) std::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
@@ -335,7 +344,8 @@ int calibrate_command(const StudyOptions& opt) {
     io::write_png(out + "/" + stage.name + "_objective.png", obj_plot);
     const std::string pile = out + "/piles/" + stage.name + "_eval" + std::to_string(best + 1) + ".h5";
     if (fs::exists(pile))
-      pile_outputs(pile, out + "/" + stage.name, "best of stage " + stage.name + " (" + values_text(names, r.best_x) + ")");
+      pile_outputs(pile, out + "/" + stage.name,
+                   "best of stage " + stage.name + " (" + values_text(names, r.best_x) + ")");
   }
   {
     std::ofstream f(out + "/result.toml");
@@ -370,15 +380,16 @@ int sweep_command(const StudyOptions& opt) {
   }
   if (root)
     std::printf("demcal %s sweep %s -> %s: %zu points x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
-                opt.config.c_str(), out.c_str(), n, c.seeds.size(), batch_layout(batch_settings(c)).c_str(), c.estimator.c_str());
-  const LoggedBatch run = run_logged_batch(
-      points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume, aor_point_evaluator(c, base, names, out, true),
-      [](const calib::Evaluation& e) {
-        const SampleStats m = sample_stats(e.values);
-        char b[96];
-        std::snprintf(b, sizeof b, "AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.standard_error, m.sd);
-        return std::string(b);
-      });
+                opt.config.c_str(), out.c_str(), n, c.seeds.size(), batch_layout(batch_settings(c)).c_str(),
+                c.estimator.c_str());
+  const LoggedBatch run =
+      run_logged_batch(points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume,
+                       aor_point_evaluator(c, base, names, out, true), [](const calib::Evaluation& e) {
+                         const SampleStats m = sample_stats(e.values);
+                         char b[96];
+                         std::snprintf(b, sizeof b, "AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.standard_error, m.sd);
+                         return std::string(b);
+                       });
   if (!root) return 0;
   const std::vector<calib::Evaluation>& done = run.by_index;
   // CSV (one row per point) and the plot: AoR against the first axis, one series per value of the others
@@ -406,8 +417,8 @@ int sweep_command(const StudyOptions& opt) {
     s.yerr.push_back(m.standard_error);
   }
   io::LinePlot p;
-  p.title = "angle of repose (" + c.estimator + "), lifting cylinder D = " +
-            std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";
+  p.title = "angle of repose (" + c.estimator +
+            "), lifting cylinder D = " + std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";
   p.xlabel = names[0];
   p.ylabel = "AoR (deg, mean +- s.e. over " + std::to_string(c.seeds.size()) + " seeds)";
   for (auto& [k, s] : series) p.series.push_back(s);

@@ -68,7 +68,8 @@ Evaluation evaluate_guarded(const PointEvaluator& f, const BatchPoint& p) {
   }
   e.x = p.x;
   e.index = static_cast<std::int64_t>(p.index);
-  if (e.wall_seconds == 0.0) e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (e.wall_seconds == 0.0)
+    e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }
 
@@ -167,7 +168,8 @@ ProcessGroupScope::ProcessGroupScope(int& argc, char**& argv) {
   MPI_Comm_free(&node);
 #else
   (void)argc, (void)argv;
-  if (launched_by_mpi() && std::getenv("OMPI_COMM_WORLD_RANK") && std::string(std::getenv("OMPI_COMM_WORLD_RANK")) != "0")
+  if (launched_by_mpi() && std::getenv("OMPI_COMM_WORLD_RANK") &&
+      std::string(std::getenv("OMPI_COMM_WORLD_RANK")) != "0")
     throw InputError("this demcal was built without MPI (OpenMPI not found at build time): run it without mpirun");
 #endif
 }
@@ -211,7 +213,8 @@ void run_batch(const std::vector<BatchPoint>& points, const std::vector<std::siz
                const PointEvaluator& evaluate, const BatchSettings& settings,
                const std::function<void(const BatchResult&)>& on_result) {
   for (std::size_t k = 0; k < points.size(); ++k)
-    if (points[k].index != k) throw InputError("run_batch: point " + std::to_string(k) + " carries index " + std::to_string(points[k].index));
+    if (points[k].index != k)
+      throw InputError("run_batch: point " + std::to_string(k) + " carries index " + std::to_string(points[k].index));
   LocalSlots slots;
   slots.capacity = batch_slots(settings);
 #ifdef DEMCAL_HAVE_MPI

@@ -33,15 +33,24 @@ nlopt::algorithm find_algorithm(const std::string& name) {
 
 std::string reason_text(nlopt::result r) {
   switch (r) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "objective reached the stop value";
-    case nlopt::FTOL_REACHED: return "objective tolerance reached";
-    case nlopt::XTOL_REACHED: return "parameter tolerance reached";
-    case nlopt::MAXEVAL_REACHED: return "evaluation budget used up";
-    case nlopt::MAXTIME_REACHED: return "time budget used up";
-    case nlopt::ROUNDOFF_LIMITED: return "round-off limited (the objective's noise stops further progress)";
-    case nlopt::FORCED_STOP: return "stopped";
-    default: return "NLopt error " + std::to_string(static_cast<int>(r));
+    case nlopt::SUCCESS:
+      return "success";
+    case nlopt::STOPVAL_REACHED:
+      return "objective reached the stop value";
+    case nlopt::FTOL_REACHED:
+      return "objective tolerance reached";
+    case nlopt::XTOL_REACHED:
+      return "parameter tolerance reached";
+    case nlopt::MAXEVAL_REACHED:
+      return "evaluation budget used up";
+    case nlopt::MAXTIME_REACHED:
+      return "time budget used up";
+    case nlopt::ROUNDOFF_LIMITED:
+      return "round-off limited (the objective's noise stops further progress)";
+    case nlopt::FORCED_STOP:
+      return "stopped";
+    default:
+      return "NLopt error " + std::to_string(static_cast<int>(r));
   }
 }
 
@@ -157,8 +166,8 @@ nlopt::result secant_search(Run& run, double x0, double lo, double hi, double st
       c = std::clamp(c, b - reach, b + reach);
       c = std::clamp(c, lo, hi);
       if (std::fabs(c - b) < 1e-15 * std::max(1.0, std::fabs(b)) && (c == lo || c == hi)) {
-        run.stop_message = "the residual keeps its sign up to the bound " + std::to_string(c) +
-                           ": the target lies outside the range";
+        run.stop_message =
+            "the residual keeps its sign up to the bound " + std::to_string(c) + ": the target lies outside the range";
         return nlopt::FAILURE;
       }
     }
@@ -166,8 +175,10 @@ nlopt::result secant_search(Run& run, double x0, double lo, double hi, double st
     double rc = 0;
     if (!residual_at(c, rc)) return nlopt::FAILURE;
     if (bracketed) {  // Illinois: keep the bracket [a, b] around the root
-      if ((rc < 0) != (rb < 0)) a = b, ra = rb;
-      else ra *= 0.5;
+      if ((rc < 0) != (rb < 0))
+        a = b, ra = rb;
+      else
+        ra *= 0.5;
     } else if ((rc < 0) != (rb < 0)) {
       bracketed = true, a = b, ra = rb;
     } else if (std::fabs(rc) > std::fabs(rb) && std::fabs(rb) < std::fabs(ra)) {

@@ -28,11 +28,11 @@ struct OptimiserSettings {
   double xtol_abs = 1e-3;            // in parameter units
   double ftol_abs = 0.0;             // in objective units (0 = off)
   int max_evaluations = 30;
-  double initial_step = 0.0;         // 0 = 10 % of each range. BOBYQA moves a start that lies
-                                     // closer to a bound than its step to bound + step, so there
-                                     // the step is cut to that distance (not below 10 % of itself):
-                                     // the first evaluation is the given start.
-  bool stop_on_failure = false;      // otherwise a failed candidate scores failure_penalty
+  double initial_step = 0.0;     // 0 = 10 % of each range. BOBYQA moves a start that lies
+                                 // closer to a bound than its step to bound + step, so there
+                                 // the step is cut to that distance (not below 10 % of itself):
+                                 // the first evaluation is the given start.
+  bool stop_on_failure = false;  // otherwise a failed candidate scores failure_penalty
   double failure_penalty = 1e6;
   // Optional: a non-empty reason returned after an evaluation (replayed ones included) ends the
   // search there (e.g. "the AoR is within tolerance of the target"); it becomes the stop_reason.
@@ -48,13 +48,13 @@ struct OptimiserSettings {
 struct Evaluation {
   std::vector<double> x;
   std::vector<std::uint64_t> seeds;
-  std::vector<double> values;   // the measured response per seed (e.g. AoR in degrees)
+  std::vector<double> values;  // the measured response per seed (e.g. AoR in degrees)
   double objective = 0.0;
   bool failed = false;
-  std::string message;          // why it failed
-  std::string notes;            // what went wrong beside a result that stands (a side file not written)
+  std::string message;  // why it failed
+  std::string notes;    // what went wrong beside a result that stands (a side file not written)
   double wall_seconds = 0.0;
-  std::int64_t index = -1;        // position in a batch's point list (calib/batch); -1 outside a batch
+  std::int64_t index = -1;  // position in a batch's point list (calib/batch); -1 outside a batch
 };
 
 // Where evaluations are kept (an HDF5 file in io/evaluation_log; in memory in tests).
@@ -75,9 +75,9 @@ class MemoryStore : public EvaluationStore {
 };
 
 struct Progress {
-  int index;           // 1-based evaluation number
+  int index;  // 1-based evaluation number
   int max_evaluations;
-  bool replayed;       // answered from the store
+  bool replayed;  // answered from the store
   const Evaluation* evaluation;
   double best_objective;
   const std::vector<double>* best_x;
@@ -87,7 +87,7 @@ struct Progress {
 struct CalibrationResult {
   std::vector<double> best_x;
   double best_objective = 0.0;
-  int evaluations = 0;   // in all, replayed included
+  int evaluations = 0;  // in all, replayed included
   int replayed = 0;
   int failed = 0;
   std::string stop_reason;

@@ -39,9 +39,7 @@ Interval percentile(std::vector<double> v, double confidence) {
 
 }  // namespace
 
-double SensitivityParameter::from_unit(double u) const {
-  return log ? lo * std::pow(hi / lo, u) : lo + u * (hi - lo);
-}
+double SensitivityParameter::from_unit(double u) const { return log ? lo * std::pow(hi / lo, u) : lo + u * (hi - lo); }
 
 double SensitivityParameter::to_unit(double x) const {
   return log ? std::log(x / lo) / std::log(hi / lo) : (x - lo) / (hi - lo);
@@ -57,8 +55,10 @@ void validate(const std::vector<SensitivityParameter>& params) {
 
 MorrisDesign morris_design(std::size_t k, int trajectories, int levels, std::uint64_t seed) {
   if (k < 1) throw InputError("Morris design: no parameters");
-  if (trajectories < 2) throw InputError("Morris design: trajectories must be >= 2 (got " + std::to_string(trajectories) + ")");
-  if (levels < 2 || levels % 2) throw InputError("Morris design: levels must be even and >= 2 (got " + std::to_string(levels) + ")");
+  if (trajectories < 2)
+    throw InputError("Morris design: trajectories must be >= 2 (got " + std::to_string(trajectories) + ")");
+  if (levels < 2 || levels % 2)
+    throw InputError("Morris design: levels must be even and >= 2 (got " + std::to_string(levels) + ")");
   MorrisDesign d;
   d.trajectories = trajectories;
   d.levels = levels;
@@ -92,7 +92,8 @@ MorrisDesign morris_design(std::size_t k, int trajectories, int levels, std::uin
 std::vector<MorrisIndex> morris_indices(const MorrisDesign& d, std::size_t k, const std::vector<double>& y,
                                         int bootstrap, double confidence, std::uint64_t seed) {
   if (y.size() != d.unit.size())
-    throw InputError("Morris: " + std::to_string(y.size()) + " responses for " + std::to_string(d.unit.size()) + " points");
+    throw InputError("Morris: " + std::to_string(y.size()) + " responses for " + std::to_string(d.unit.size()) +
+                     " points");
   // ee[i][t]: effect of parameter i in trajectory t (NaN if a point failed)
   std::vector<std::vector<double>> ee(k, std::vector<double>(static_cast<std::size_t>(d.trajectories), NAN));
   for (int t = 0; t < d.trajectories; ++t) {
@@ -134,9 +135,11 @@ std::vector<MorrisIndex> morris_indices(const MorrisDesign& d, std::size_t k, co
 }
 
 SaltelliDesign saltelli_design(std::size_t k, std::size_t n) {
-  if (k < 1 || 2 * k > 40) throw InputError("Saltelli design: 1 to 20 parameters (GSL's Sobol sequence has at most 40 dimensions)");
+  if (k < 1 || 2 * k > 40)
+    throw InputError("Saltelli design: 1 to 20 parameters (GSL's Sobol sequence has at most 40 dimensions)");
   if (n < 2) throw InputError("Saltelli design: samples must be >= 2");
-  std::unique_ptr<gsl_qrng, void (*)(gsl_qrng*)> q(gsl_qrng_alloc(gsl_qrng_sobol, static_cast<unsigned>(2 * k)), gsl_qrng_free);
+  std::unique_ptr<gsl_qrng, void (*)(gsl_qrng*)> q(gsl_qrng_alloc(gsl_qrng_sobol, static_cast<unsigned>(2 * k)),
+                                                   gsl_qrng_free);
   std::vector<double> v(2 * k);
   gsl_qrng_get(q.get(), v.data());  // the origin
   SaltelliDesign d;
@@ -161,7 +164,8 @@ SaltelliDesign saltelli_design(std::size_t k, std::size_t n) {
 namespace {
 
 // Indices from the rows listed (repeats allowed: the bootstrap).
-SobolResult sobol_from_rows(const SaltelliDesign& d, const std::vector<double>& y, const std::vector<std::size_t>& rows) {
+SobolResult sobol_from_rows(const SaltelliDesign& d, const std::vector<double>& y,
+                            const std::vector<std::size_t>& rows) {
   const std::size_t n = d.n, k = d.k;
   SobolResult r;
   r.indices.resize(k);
@@ -197,7 +201,8 @@ SobolResult sobol_from_rows(const SaltelliDesign& d, const std::vector<double>& 
 SobolResult sobol_indices(const SaltelliDesign& d, const std::vector<double>& y, int bootstrap, double confidence,
                           std::uint64_t seed) {
   if (y.size() != d.unit.size())
-    throw InputError("Sobol: " + std::to_string(y.size()) + " responses for " + std::to_string(d.unit.size()) + " points");
+    throw InputError("Sobol: " + std::to_string(y.size()) + " responses for " + std::to_string(d.unit.size()) +
+                     " points");
   std::vector<std::size_t> rows;
   for (std::size_t row = 0; row < d.n; ++row) {
     bool ok = std::isfinite(y[row]) && std::isfinite(y[d.n + row]);
@@ -251,9 +256,9 @@ QuadraticSurface fit_quadratic(const std::vector<std::vector<double>>& unit, con
   for (std::size_t i = 0; i < y.size(); ++i)
     if (std::isfinite(y[i])) ok.push_back(i);
   if (ok.size() < terms + 1)
-    throw InputError("response surface: a quadratic in " + std::to_string(k) + " parameters has " + std::to_string(terms) +
-                     " coefficients and needs at least " + std::to_string(terms + 1) + " successful points (have " +
-                     std::to_string(ok.size()) + ")");
+    throw InputError("response surface: a quadratic in " + std::to_string(k) + " parameters has " +
+                     std::to_string(terms) + " coefficients and needs at least " + std::to_string(terms + 1) +
+                     " successful points (have " + std::to_string(ok.size()) + ")");
   Eigen::MatrixXd X(static_cast<long>(ok.size()), static_cast<long>(terms));
   Eigen::VectorXd Y(static_cast<long>(ok.size()));
   for (std::size_t r = 0; r < ok.size(); ++r) {
@@ -263,8 +268,8 @@ QuadraticSurface fit_quadratic(const std::vector<std::vector<double>>& unit, con
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
   if (qr.rank() < static_cast<long>(terms))
-    throw InputError("response surface: the points do not determine a quadratic (rank " + std::to_string(qr.rank()) + " of " +
-                     std::to_string(terms) + "); use more levels or points");
+    throw InputError("response surface: the points do not determine a quadratic (rank " + std::to_string(qr.rank()) +
+                     " of " + std::to_string(terms) + "); use more levels or points");
   const Eigen::VectorXd c = qr.solve(Y);
   QuadraticSurface s;
   s.k = k;
@@ -289,7 +294,8 @@ QuadraticSurface fit_quadratic(const std::vector<std::vector<double>>& unit, con
   return s;
 }
 
-SobolResult sobol_of_function(std::size_t k, std::size_t n, const std::function<double(const std::vector<double>&)>& f) {
+SobolResult sobol_of_function(std::size_t k, std::size_t n,
+                              const std::function<double(const std::vector<double>&)>& f) {
   const SaltelliDesign d = saltelli_design(k, n);
   std::vector<double> y(d.unit.size());
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = f(d.unit[i]);

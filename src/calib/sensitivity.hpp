@@ -50,9 +50,9 @@ struct Interval {
 // ---- Morris ----
 struct MorrisDesign {
   int trajectories = 0, levels = 0;
-  double delta = 0.0;                 // step on the unit scale
+  double delta = 0.0;                     // step on the unit scale
   std::vector<std::vector<double>> unit;  // r (k + 1) points, trajectory by trajectory
-  std::vector<int> moved;             // for point j > 0 of a trajectory: which parameter moved (-1 at its start)
+  std::vector<int> moved;                 // for point j > 0 of a trajectory: which parameter moved (-1 at its start)
 };
 MorrisDesign morris_design(std::size_t k, int trajectories, int levels, std::uint64_t seed);
 
@@ -88,9 +88,9 @@ SobolResult sobol_indices(const SaltelliDesign& d, const std::vector<double>& y,
 // ---- quadratic response surface ----
 struct QuadraticSurface {
   std::size_t k = 0;
-  std::vector<double> coef;       // 1, u_1..u_k, then u_i u_j for i <= j (row-major)
-  double loo_rmse = 0.0;          // leave-one-out root-mean-square error (response units)
-  double q2 = 0.0;                // 1 - PRESS / sum (y - mean)^2
+  std::vector<double> coef;  // 1, u_1..u_k, then u_i u_j for i <= j (row-major)
+  double loo_rmse = 0.0;     // leave-one-out root-mean-square error (response units)
+  double q2 = 0.0;           // 1 - PRESS / sum (y - mean)^2
   double fit_rmse = 0.0;
   std::size_t points = 0;
   double operator()(const std::vector<double>& unit) const;

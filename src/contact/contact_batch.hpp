@@ -82,6 +82,8 @@ void evaluate_batch(ContactBatch& b, int n, double dt) {
   }
 }
 
-inline void hertz_mindlin_epsd2_batch(ContactBatch& b, int n, double dt) { evaluate_batch<HertzMindlinEpsd2>(b, n, dt); }
+inline void hertz_mindlin_epsd2_batch(ContactBatch& b, int n, double dt) {
+  evaluate_batch<HertzMindlinEpsd2>(b, n, dt);
+}
 
 }  // namespace demcal

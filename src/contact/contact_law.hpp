@@ -28,7 +28,7 @@ struct ContactHistory {
 };
 
 struct ContactResult {
-  Vec3 force_i;   // total force on i (minus on j)
+  Vec3 force_i;     // total force on i (minus on j)
   Vec3 tangential;  // F_t on i, for the torques -c (n x F_t)
   Vec3 rolling;     // M: -M on i, +M on j
   double normal_force;
@@ -70,7 +70,7 @@ struct HookeHistory {
 };
 
 inline LaneGeometry lane_geometry(const ContactGeometry& g) {
-  return {g.n.x, g.n.y, g.n.z, g.overlap, g.r_eff, g.m_eff, g.v_n,
+  return {g.n.x,    g.n.y,    g.n.z,    g.overlap,     g.r_eff,       g.m_eff,      g.v_n,
           g.v_tr.x, g.v_tr.y, g.v_tr.z, g.omega_rel.x, g.omega_rel.y, g.omega_rel.z};
 }
 

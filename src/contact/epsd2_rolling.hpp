@@ -26,7 +26,7 @@ inline void epsd2_rolling_lane(const LaneGeometry& g, const LaneParams& p, doubl
 // Updates the stored rolling torque and returns it (apply -M to i and +M to j).
 inline Vec3 epsd2_rolling(const ContactGeometry& g, const PairLaw& p, double normal_force, double k_t, double dt,
                           Vec3& torque_spring) {
-  const LaneGeometry lg{g.n.x, g.n.y, g.n.z, g.overlap, g.r_eff, g.m_eff, g.v_n,
+  const LaneGeometry lg{g.n.x,    g.n.y,    g.n.z,    g.overlap,     g.r_eff,       g.m_eff,      g.v_n,
                         g.v_tr.x, g.v_tr.y, g.v_tr.z, g.omega_rel.x, g.omega_rel.y, g.omega_rel.z};
   LaneHistory h{0, 0, 0, torque_spring.x, torque_spring.y, torque_spring.z};
   LaneForces f{};

@@ -7,13 +7,13 @@
 namespace demcal {
 
 struct ContactGeometry {
-  Vec3 n;               // unit normal, j -> i
-  double overlap;       // delta, m
-  double r_eff;         // R*
-  double m_eff;         // m*
-  double v_n;           // (v_i - v_j) . n
-  Vec3 v_tr;            // tangential relative velocity of the contact points
-  Vec3 omega_rel;       // relative rotation rate used by the rolling law (not yet projected)
+  Vec3 n;          // unit normal, j -> i
+  double overlap;  // delta, m
+  double r_eff;    // R*
+  double m_eff;    // m*
+  double v_n;      // (v_i - v_j) . n
+  Vec3 v_tr;       // tangential relative velocity of the contact points
+  Vec3 omega_rel;  // relative rotation rate used by the rolling law (not yet projected)
 };
 
 // 1/r, R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j) with two divisions instead of
@@ -46,8 +46,8 @@ inline ContactGeometry pair_geometry(const Vec3& n, double overlap, double r_eff
 
 // Sphere against a wall moving with velocity vw (no wall spin): R* = R, m* = m, arm c = R - delta/2,
 // omega_rel = w c / (R - delta) (LIGGGHTS rolling_model_epsd2 wall branch).
-inline ContactGeometry wall_geometry(const Vec3& n, double overlap, double r, double m, const Vec3& v,
-                                     const Vec3& w, const Vec3& vw) {
+inline ContactGeometry wall_geometry(const Vec3& n, double overlap, double r, double m, const Vec3& v, const Vec3& w,
+                                     const Vec3& vw) {
   ContactGeometry g;
   g.n = n;
   g.overlap = overlap;

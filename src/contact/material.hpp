@@ -31,14 +31,14 @@ struct Interaction {
 
 // Everything the hot loop needs for one pair, precomputed once.
 struct PairLaw {
-  double e_star = 0.0;           // effective Young's modulus E*
-  double g_star = 0.0;           // effective shear modulus G*
-  double friction = 0.0;         // mu
-  double rolling_friction = 0.0; // mu_r
-  double damping_n = 0.0;        // gamma_n = damping_n * sqrt(a m*)
-  double damping_t = 0.0;        // gamma_t = damping_t * sqrt(a m*)
-  double k_n = 0.0, k_t = 0.0;   // hooke_history: the linear springs, N/m
-  double damping_hooke = 0.0;    // hooke_history: c_n = damping_hooke * sqrt(k_n m*) = -2 beta sqrt(k_n m*)
+  double e_star = 0.0;            // effective Young's modulus E*
+  double g_star = 0.0;            // effective shear modulus G*
+  double friction = 0.0;          // mu
+  double rolling_friction = 0.0;  // mu_r
+  double damping_n = 0.0;         // gamma_n = damping_n * sqrt(a m*)
+  double damping_t = 0.0;         // gamma_t = damping_t * sqrt(a m*)
+  double k_n = 0.0, k_t = 0.0;    // hooke_history: the linear springs, N/m
+  double damping_hooke = 0.0;     // hooke_history: c_n = damping_hooke * sqrt(k_n m*) = -2 beta sqrt(k_n m*)
   bool defined = false;
 };
 

@@ -46,9 +46,9 @@ inline double mindlin_tangential_lane(const LaneGeometry& g, const LaneParams& p
   return k_t;
 }
 
-inline TangentialForce mindlin_tangential(const ContactGeometry& g, const PairLaw& p, const NormalForce& nf,
-                                          double dt, Vec3& spring) {
-  const LaneGeometry lg{g.n.x, g.n.y, g.n.z, g.overlap, g.r_eff, g.m_eff, g.v_n,
+inline TangentialForce mindlin_tangential(const ContactGeometry& g, const PairLaw& p, const NormalForce& nf, double dt,
+                                          Vec3& spring) {
+  const LaneGeometry lg{g.n.x,    g.n.y,    g.n.z,    g.overlap,     g.r_eff,       g.m_eff,      g.v_n,
                         g.v_tr.x, g.v_tr.y, g.v_tr.z, g.omega_rel.x, g.omega_rel.y, g.omega_rel.z};
   LaneHistory h{spring.x, spring.y, spring.z, 0, 0, 0};
   LaneForces f{};

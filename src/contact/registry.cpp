@@ -10,8 +10,9 @@ namespace {
 
 void needs_no_springs(const Interaction& in, const std::string& where) {
   if (in.normal_stiffness != 0.0 || in.tangential_stiffness != 0.0)
-    throw InputError(where + ": normal_stiffness / tangential_stiffness belong to hooke_history; this law takes its "
-                             "stiffness from the materials' Young's moduli");
+    throw InputError(where +
+                     ": normal_stiffness / tangential_stiffness belong to hooke_history; this law takes its "
+                     "stiffness from the materials' Young's moduli");
 }
 
 void needs_springs(const Interaction& in, const std::string& where) {
@@ -20,8 +21,9 @@ void needs_springs(const Interaction& in, const std::string& where) {
   if (!(in.tangential_stiffness >= 0.0) || !std::isfinite(in.tangential_stiffness))
     throw InputError(where + ": tangential_stiffness must be >= 0 (N/m; 0 = 2/7 of normal_stiffness)");
   if (in.rolling_friction != 0.0)
-    throw InputError(where + ": hooke_history has no rolling resistance (LAMMPS gran/hooke/history): set "
-                             "rolling_friction = 0, or choose hertz_mindlin_epsd2 / hertz_mindlin_cdt");
+    throw InputError(where +
+                     ": hooke_history has no rolling resistance (LAMMPS gran/hooke/history): set "
+                     "rolling_friction = 0, or choose hertz_mindlin_epsd2 / hertz_mindlin_cdt");
 }
 
 }  // namespace
@@ -41,8 +43,7 @@ const std::vector<ContactModel>& contact_models() {
       {"hooke_history",
        "linear spring-dashpot normal (damping from the restitution), linear tangential spring with history and "
        "Coulomb limit, no rolling resistance (LAMMPS: pair_style gran/hooke/history)",
-       evaluate_batch<HookeHistory>, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>,
-       needs_springs},
+       evaluate_batch<HookeHistory>, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>, needs_springs},
   };
   return table;
 }

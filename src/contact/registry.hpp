@@ -18,8 +18,8 @@
 namespace demcal {
 
 struct ContactModel {
-  std::string name;         // as written in a config
-  std::string description;  // one line for `demcal models` and error messages
+  std::string name;                                // as written in a config
+  std::string description;                         // one line for `demcal models` and error messages
   void (*batch)(ContactBatch&, int n, double dt);  // particle pairs, a block at a time
   ContactResult (*contact)(const ContactGeometry&, const PairLaw&, double dt, ContactHistory&);  // walls, tools
   double (*normal_force)(const ContactGeometry&, const PairLaw&);  // statistics, force networks

@@ -31,17 +31,30 @@ struct Particles {
   }
 
   void resize(std::size_t n) {
-    id.resize(n); material.resize(n); radius.resize(n); mass.resize(n); inv_mass.resize(n);
-    inv_inertia.resize(n); x.resize(n); v.resize(n); omega.resize(n); force.resize(n);
-    torque.resize(n); x_origin.resize(n);
+    id.resize(n);
+    material.resize(n);
+    radius.resize(n);
+    mass.resize(n);
+    inv_mass.resize(n);
+    inv_inertia.resize(n);
+    x.resize(n);
+    v.resize(n);
+    omega.resize(n);
+    force.resize(n);
+    torque.resize(n);
+    x_origin.resize(n);
   }
 
   // Applies f(name, array) to every per-particle array: the one list that permutation, compaction
   // and checkpoints go through, so a new array cannot be forgotten by any of them.
   template <class F>
-  void for_each_named(F&& f) { visit(*this, f); }
+  void for_each_named(F&& f) {
+    visit(*this, f);
+  }
   template <class F>
-  void for_each_named(F&& f) const { visit(*this, f); }
+  void for_each_named(F&& f) const {
+    visit(*this, f);
+  }
   template <class F>
   void for_each_array(F&& f) {
     for_each_named([&](const char*, auto& a) { f(a); });
@@ -50,9 +63,18 @@ struct Particles {
  private:
   template <class Self, class F>
   static void visit(Self& p, F& f) {
-    f("id", p.id); f("material", p.material); f("radius", p.radius); f("mass", p.mass);
-    f("inv_mass", p.inv_mass); f("inv_inertia", p.inv_inertia); f("x", p.x); f("v", p.v);
-    f("omega", p.omega); f("force", p.force); f("torque", p.torque); f("x_origin", p.x_origin);
+    f("id", p.id);
+    f("material", p.material);
+    f("radius", p.radius);
+    f("mass", p.mass);
+    f("inv_mass", p.inv_mass);
+    f("inv_inertia", p.inv_inertia);
+    f("x", p.x);
+    f("v", p.v);
+    f("omega", p.omega);
+    f("force", p.force);
+    f("torque", p.torque);
+    f("x_origin", p.x_origin);
   }
 };
 

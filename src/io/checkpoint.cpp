@@ -30,7 +30,8 @@ struct InteractionField {
   void (*set)(Interaction&, double);
 };
 const InteractionField kInteractionFields[] = {
-    {"restitution", [](const Interaction& i) { return i.restitution; }, [](Interaction& i, double v) { i.restitution = v; }},
+    {"restitution", [](const Interaction& i) { return i.restitution; },
+     [](Interaction& i, double v) { i.restitution = v; }},
     {"friction", [](const Interaction& i) { return i.friction; }, [](Interaction& i, double v) { i.friction = v; }},
     {"rolling_friction", [](const Interaction& i) { return i.rolling_friction; },
      [](Interaction& i, double v) { i.rolling_friction = v; }},
@@ -60,11 +61,33 @@ std::vector<ContactHistory> join(const std::vector<Vec3>& s, const std::vector<V
 
 // Wall definition as a flat record of doubles (order fixed by this function pair).
 std::vector<double> wall_record(const Wall& w) {
-  return {static_cast<double>(w.kind), static_cast<double>(w.material), w.point.x, w.point.y, w.point.z,
-          w.normal.x, w.normal.y, w.normal.z, w.axis_u.x, w.axis_u.y, w.axis_u.z, w.half_u, w.half_v,
-          w.has_hole ? 1.0 : 0.0, w.hole_center_u, w.hole_center_v, w.hole_half_u, w.hole_half_v,
-          w.hole_open_time, w.radius, w.length, w.motion.velocity.x, w.motion.velocity.y, w.motion.velocity.z,
-          w.motion.start, w.motion.stop, w.remove_time};
+  return {static_cast<double>(w.kind),
+          static_cast<double>(w.material),
+          w.point.x,
+          w.point.y,
+          w.point.z,
+          w.normal.x,
+          w.normal.y,
+          w.normal.z,
+          w.axis_u.x,
+          w.axis_u.y,
+          w.axis_u.z,
+          w.half_u,
+          w.half_v,
+          w.has_hole ? 1.0 : 0.0,
+          w.hole_center_u,
+          w.hole_center_v,
+          w.hole_half_u,
+          w.hole_half_v,
+          w.hole_open_time,
+          w.radius,
+          w.length,
+          w.motion.velocity.x,
+          w.motion.velocity.y,
+          w.motion.velocity.z,
+          w.motion.start,
+          w.motion.stop,
+          w.remove_time};
 }
 Wall wall_from(const std::vector<double>& r, const std::string& name) {
   Wall w;
@@ -72,16 +95,26 @@ Wall wall_from(const std::vector<double>& r, const std::string& name) {
   std::size_t k = 0;
   w.kind = static_cast<WallKind>(static_cast<int>(r[k++]));
   w.material = static_cast<int>(r[k++]);
-  w.point = {r[k], r[k + 1], r[k + 2]}; k += 3;
-  w.normal = {r[k], r[k + 1], r[k + 2]}; k += 3;
-  w.axis_u = {r[k], r[k + 1], r[k + 2]}; k += 3;
-  w.half_u = r[k++]; w.half_v = r[k++];
+  w.point = {r[k], r[k + 1], r[k + 2]};
+  k += 3;
+  w.normal = {r[k], r[k + 1], r[k + 2]};
+  k += 3;
+  w.axis_u = {r[k], r[k + 1], r[k + 2]};
+  k += 3;
+  w.half_u = r[k++];
+  w.half_v = r[k++];
   w.has_hole = r[k++] != 0.0;
-  w.hole_center_u = r[k++]; w.hole_center_v = r[k++]; w.hole_half_u = r[k++]; w.hole_half_v = r[k++];
+  w.hole_center_u = r[k++];
+  w.hole_center_v = r[k++];
+  w.hole_half_u = r[k++];
+  w.hole_half_v = r[k++];
   w.hole_open_time = r[k++];
-  w.radius = r[k++]; w.length = r[k++];
-  w.motion.velocity = {r[k], r[k + 1], r[k + 2]}; k += 3;
-  w.motion.start = r[k++]; w.motion.stop = r[k++];
+  w.radius = r[k++];
+  w.length = r[k++];
+  w.motion.velocity = {r[k], r[k + 1], r[k + 2]};
+  k += 3;
+  w.motion.start = r[k++];
+  w.motion.stop = r[k++];
   w.remove_time = r[k++];
   return w;
 }
@@ -113,9 +146,9 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
 
     // Settings and domain.
     const Settings& s = w.settings;
-    f.write("/settings", std::vector<double>{s.dt, s.rayleigh_fraction, s.max_rayleigh_fraction, s.gravity.x,
-                                             s.gravity.y, s.gravity.z, s.skin, double(s.sort_every),
-                                             s.max_overlap_fraction, double(s.threads)});
+    f.write("/settings",
+            std::vector<double>{s.dt, s.rayleigh_fraction, s.max_rayleigh_fraction, s.gravity.x, s.gravity.y,
+                                s.gravity.z, s.skin, double(s.sort_every), s.max_overlap_fraction, double(s.threads)});
     f.write("/domain", std::vector<double>{w.domain.lo.x, w.domain.lo.y, w.domain.lo.z, w.domain.hi.x, w.domain.hi.y,
                                            w.domain.hi.z, double(w.domain.periodic[0]), double(w.domain.periodic[1]),
                                            double(w.domain.periodic[2])});
@@ -179,7 +212,12 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
     std::vector<double> rt, rm;
     std::vector<std::int64_t> rid;
     std::vector<int> rs;
-    for (const auto& r : w.removed) { rt.push_back(r.time); rm.push_back(r.mass); rid.push_back(r.id); rs.push_back(r.sink); }
+    for (const auto& r : w.removed) {
+      rt.push_back(r.time);
+      rm.push_back(r.mass);
+      rid.push_back(r.id);
+      rs.push_back(r.sink);
+    }
     f.write("/removed/time", rt);
     f.write("/removed/mass", rm);
     f.write("/removed/id", rid);
@@ -231,7 +269,8 @@ void check_particles_and_pairs(const World& w, const Checker& c) {
   c.length("/particles/x_ref", w.x_ref.size(), n);
   c.indices("/particles/material", P.material, 0, w.material_count());
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(P.radius[i] > 0) || !std::isfinite(P.radius[i])) c.bad("/particles/radius[" + std::to_string(i) + "] is not > 0");
+    if (!(P.radius[i] > 0) || !std::isfinite(P.radius[i]))
+      c.bad("/particles/radius[" + std::to_string(i) + "] is not > 0");
     if (!(P.mass[i] > 0) || !std::isfinite(P.mass[i])) c.bad("/particles/mass[" + std::to_string(i) + "] is not > 0");
     if (P.id[i] < 0 || P.id[i] >= w.next_id) c.bad("/particles/id[" + std::to_string(i) + "] is not below next_id");
   }
@@ -258,17 +297,20 @@ void check_particles_and_pairs(const World& w, const Checker& c) {
 
 void check_world(const World& w, const std::string& path) {
   const Checker c{path};
-  for (auto [name, v] : {std::pair{"time", w.time}, {"dt", w.dt}, {"skin", w.skin}}) c.finite(std::string("/") + name, v);
+  for (auto [name, v] : {std::pair{"time", w.time}, {"dt", w.dt}, {"skin", w.skin}})
+    c.finite(std::string("/") + name, v);
   if (w.dt < 0 || w.skin < 0 || w.next_id < 0 || w.step < 0) c.bad("a negative time step, skin, step or next_id");
   for (int a = 0; a < 3; ++a)
-    if (!(w.domain.hi[a] > w.domain.lo[a]) || !std::isfinite(w.domain.hi[a] - w.domain.lo[a])) c.bad("/domain is empty or not finite");
+    if (!(w.domain.hi[a] > w.domain.lo[a]) || !std::isfinite(w.domain.hi[a] - w.domain.lo[a]))
+      c.bad("/domain is empty or not finite");
   c.finite("/settings gravity", norm2(w.settings.gravity));
   check_particles_and_pairs(w, c);
   const std::size_t n = w.particles.size();
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const std::string g = "/walls/" + std::to_string(k);
     const Wall& wall = w.walls[k];
-    if (wall.material < 0 || wall.material >= w.material_count()) c.bad(g + " names material " + std::to_string(wall.material));
+    if (wall.material < 0 || wall.material >= w.material_count())
+      c.bad(g + " names material " + std::to_string(wall.material));
     c.finite(g + "/definition", {wall.point, wall.normal, wall.axis_u, wall.motion.velocity});
     c.length(g + "/spring", w.wall_history[k].size(), n);
     c.length(g + "/touching", w.wall_touching[k].size(), n);
@@ -284,8 +326,9 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   if (!f.exists("/particles") || f.attr_string("/", "format") != kFormat)
     throw InputError("file '" + path + "' is not a demcal checkpoint");
   if (f.attr_int64("/", "format_version") != kFormatVersion)
-    throw InputError("checkpoint '" + path + "' has format version " + std::to_string(f.attr_int64("/", "format_version")) +
-                     ", this demcal reads version " + std::to_string(kFormatVersion));
+    throw InputError("checkpoint '" + path + "' has format version " +
+                     std::to_string(f.attr_int64("/", "format_version")) + ", this demcal reads version " +
+                     std::to_string(kFormatVersion));
   World w;
   w.time = f.attr_double("/", "time");
   w.step = f.attr_int64("/", "step");
@@ -313,7 +356,8 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   const auto mats = f.read_doubles("/materials/properties");
   const auto names = lines(f.read_bytes("/materials/names"));
   c.length("/materials/properties", mats.size(), 3 * names.size());
-  for (std::size_t k = 0; k < names.size(); ++k) w.materials.push_back({names[k], mats[3 * k], mats[3 * k + 1], mats[3 * k + 2]});
+  for (std::size_t k = 0; k < names.size(); ++k)
+    w.materials.push_back({names[k], mats[3 * k], mats[3 * k + 1], mats[3 * k + 2]});
   const int nm = w.material_count();
   w.contact_model = f.attr_string("/", "contact_model");
   try {
@@ -336,7 +380,8 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   for (int a = 0; a < nm; ++a)
     for (int b = 0; b < nm; ++b) {
       w.interaction_given[a][b] = given[static_cast<std::size_t>(a) * nm + b] != 0;
-      if (w.interaction_given[a][b]) w.pair_law[a * nm + b] = make_pair_law(w.materials[a], w.materials[b], w.interactions[a][b]);
+      if (w.interaction_given[a][b])
+        w.pair_law[a * nm + b] = make_pair_law(w.materials[a], w.materials[b], w.interactions[a][b]);
     }
 
   w.particles.for_each_named([&](const char* name, auto& a) { f.read(std::string("/particles/") + name, a); });
@@ -378,7 +423,8 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   const auto sink_names = lines(f.read_bytes("/sinks/names"));
   c.length("/sinks/boxes", sinks.size(), 6 * sink_names.size());
   for (std::size_t k = 0; k < sink_names.size(); ++k)
-    w.sinks.push_back({sink_names[k], {sinks[6 * k], sinks[6 * k + 1], sinks[6 * k + 2]},
+    w.sinks.push_back({sink_names[k],
+                       {sinks[6 * k], sinks[6 * k + 1], sinks[6 * k + 2]},
                        {sinks[6 * k + 3], sinks[6 * k + 4], sinks[6 * k + 5]}});
   const auto rt = f.read_doubles("/removed/time");
   const auto rm = f.read_doubles("/removed/mass");

@@ -12,8 +12,8 @@
 namespace demcal::io {
 
 struct CheckpointMeta {
-  std::string config_text;                    // the run's configuration, verbatim
-  std::map<std::string, std::string> extra;   // caller's progress markers (stage, ...)
+  std::string config_text;                   // the run's configuration, verbatim
+  std::map<std::string, std::string> extra;  // caller's progress markers (stage, ...)
 };
 
 void write_checkpoint(const std::string& path, const World& w, const CheckpointMeta& meta = {});

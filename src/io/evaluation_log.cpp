@@ -107,15 +107,18 @@ Hdf5EvaluationLog::~Hdf5EvaluationLog() {
   try {
     close();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "demcal: note: evaluation log '%s' not merged (%s); its journal '%s' keeps every "
-                 "evaluation and --resume reads it\n", path_.c_str(), e.what(), journal_path().c_str());
+    std::fprintf(stderr,
+                 "demcal: note: evaluation log '%s' not merged (%s); its journal '%s' keeps every "
+                 "evaluation and --resume reads it\n",
+                 path_.c_str(), e.what(), journal_path().c_str());
   }
 }
 
 void Hdf5EvaluationLog::load() {
   H5File f(path_, H5File::Mode::Read);
   if (f.read_bytes("/parameter_names") != joined(names_))
-    throw InputError("evaluation log '" + path_ + "' was made for other parameters (" + f.read_bytes("/parameter_names") + ")");
+    throw InputError("evaluation log '" + path_ + "' was made for other parameters (" +
+                     f.read_bytes("/parameter_names") + ")");
   if (f.read_bytes("/config") != config_)
     throw InputError("evaluation log '" + path_ + "' was made with another config: resume with the same one");
   for (std::size_t k = 0; f.exists(group_of(k)); ++k) {
@@ -144,24 +147,27 @@ void Hdf5EvaluationLog::load() {
     ok = ok && get(j, at, k) && get(j, at, n) && n <= j.size() - at;
     std::string payload;
     if (ok) payload = j.substr(at, n), at += n;
-    ok = ok && get(j, at, h) && h == fnv1a(payload.data(), payload.size(), fnv1a(reinterpret_cast<const char*>(&k), sizeof k));
+    ok = ok && get(j, at, h) &&
+         h == fnv1a(payload.data(), payload.size(), fnv1a(reinterpret_cast<const char*>(&k), sizeof k));
     if (ok && k < records_.size()) continue;  // merged already
     if (ok && k == records_.size()) {
       try {
         records_.push_back(calib::unpack_evaluation(payload));
         continue;
-      } catch (const std::exception&) {
-      }
+      } catch (const std::exception&) {}
     }
-    std::fprintf(stderr, "demcal: note: evaluation log journal '%s': %zu bytes from offset %zu are not a whole "
-                 "record (a write cut short); dropped\n", journal_path().c_str(), j.size() - start, start);
+    std::fprintf(stderr,
+                 "demcal: note: evaluation log journal '%s': %zu bytes from offset %zu are not a whole "
+                 "record (a write cut short); dropped\n",
+                 journal_path().c_str(), j.size() - start, start);
     break;
   }
 }
 
 void Hdf5EvaluationLog::open_journal() {
   journal_ = ::open(journal_path().c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (journal_ < 0) throw OutputError("evaluation log journal '" + journal_path() + "': cannot create it: " + sys_reason());
+  if (journal_ < 0)
+    throw OutputError("evaluation log journal '" + journal_path() + "': cannot create it: " + sys_reason());
 }
 
 void Hdf5EvaluationLog::append(const calib::Evaluation& e) {
@@ -174,8 +180,7 @@ void Hdf5EvaluationLog::append(const calib::Evaluation& e) {
     if (w < 0 && errno == EINTR) continue;
     if (w <= 0) {
       const std::string reason = w < 0 ? sys_reason() : "the disk took no more bytes";
-      if (before >= 0 && ::ftruncate(journal_, before) != 0) {
-      }  // a torn record is dropped on reading anyway
+      if (before >= 0 && ::ftruncate(journal_, before) != 0) {}  // a torn record is dropped on reading anyway
       throw OutputError("evaluation log journal '" + journal_path() + "': cannot append evaluation " +
                         std::to_string(records_.size() + 1) + ": " + reason + " (the " +
                         std::to_string(records_.size()) + " before it are kept)");

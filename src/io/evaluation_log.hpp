@@ -36,14 +36,14 @@ class Hdf5EvaluationLog : public calib::EvaluationStore {
   std::string journal_path() const { return path_ + ".journal"; }
 
  private:
-  void load();            // the HDF5 file, then the journal's intact records
-  void save() const;      // every record into a new HDF5 file, renamed over path_
+  void load();        // the HDF5 file, then the journal's intact records
+  void save() const;  // every record into a new HDF5 file, renamed over path_
   void open_journal();
   std::string path_;
   std::vector<std::string> names_;
   std::string config_;
   std::vector<calib::Evaluation> records_;
-  int journal_ = -1;      // file descriptor, -1 when closed
+  int journal_ = -1;  // file descriptor, -1 when closed
 };
 
 }  // namespace demcal::io

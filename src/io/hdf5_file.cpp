@@ -69,17 +69,20 @@ H5File::H5File(const std::string& path, Mode mode) : path_(path), written_(path)
   // never a failure inside HDF5's own clean-up (which crashed at exit, HDF5 1.10).
   if (mode == Mode::Replace) H5Pset_fapl_core(fapl, 1 << 20, 0);
   if (!create) verify_trailer(path, mode == Mode::ReadWrite);
-  if (create) file_ = H5Fcreate(written_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
-  else file_ = H5Fopen(path.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR, fapl);
+  if (create)
+    file_ = H5Fcreate(written_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  else
+    file_ = H5Fopen(path.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR, fapl);
   H5Pclose(fapl);
   if (file_ >= 0) return;
   const std::string reason = hdf5_reason();
   if (create || mode == Mode::ReadWrite)
-    throw OutputError("HDF5 file '" + written_ + "': cannot " + (create ? "create" : "open for writing") + " it: " + reason);
+    throw OutputError("HDF5 file '" + written_ + "': cannot " + (create ? "create" : "open for writing") +
+                      " it: " + reason);
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw InputError("HDF5 file '" + path + "': it does not exist");
-  throw InputError("HDF5 file '" + path + "': cannot open it (not an HDF5 file, damaged, or no permission: " + reason + ")");
+  if (!std::filesystem::exists(path, ec)) throw InputError("HDF5 file '" + path + "': it does not exist");
+  throw InputError("HDF5 file '" + path + "': cannot open it (not an HDF5 file, damaged, or no permission: " + reason +
+                   ")");
 }
 
 H5File::~H5File() {
@@ -213,7 +216,9 @@ void H5File::commit() {
     if (++commits == std::strtol(at, nullptr, 10)) ::kill(::getpid(), SIGKILL);
   std::error_code ec;
   std::filesystem::rename(written_, path_, ec);
-  if (ec) throw OutputError("HDF5 file '" + path_ + "': cannot move the finished file '" + written_ + "' into place: " + ec.message());
+  if (ec)
+    throw OutputError("HDF5 file '" + path_ + "': cannot move the finished file '" + written_ +
+                      "' into place: " + ec.message());
   written_ = path_;
 }
 
@@ -339,7 +344,8 @@ void H5File::write_attr(const std::string& object, const std::string& key, hid_t
   Handle space{H5Screate(H5S_SCALAR), H5Sclose};
   Handle a{H5Acreate_by_name(file_, object.c_str(), key.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
            H5Aclose};
-  if (a.id < 0 || H5Awrite(a.id, type, data) < 0) fail_write("cannot write attribute '" + key + "' of '" + object + "'");
+  if (a.id < 0 || H5Awrite(a.id, type, data) < 0)
+    fail_write("cannot write attribute '" + key + "' of '" + object + "'");
 }
 
 void H5File::set_attr(const std::string& object, const std::string& key, double v) {
@@ -358,13 +364,15 @@ void H5File::set_attr(const std::string& object, const std::string& key, const s
 double H5File::attr_double(const std::string& object, const std::string& key) const {
   Handle a{H5Aopen_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
   double v = 0;
-  if (a.id < 0 || H5Aread(a.id, H5T_NATIVE_DOUBLE, &v) < 0) fail("attribute '" + key + "' of '" + object + "' is missing");
+  if (a.id < 0 || H5Aread(a.id, H5T_NATIVE_DOUBLE, &v) < 0)
+    fail("attribute '" + key + "' of '" + object + "' is missing");
   return v;
 }
 std::int64_t H5File::attr_int64(const std::string& object, const std::string& key) const {
   Handle a{H5Aopen_by_name(file_, object.c_str(), key.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
   std::int64_t v = 0;
-  if (a.id < 0 || H5Aread(a.id, H5T_NATIVE_INT64, &v) < 0) fail("attribute '" + key + "' of '" + object + "' is missing");
+  if (a.id < 0 || H5Aread(a.id, H5T_NATIVE_INT64, &v) < 0)
+    fail("attribute '" + key + "' of '" + object + "' is missing");
   return v;
 }
 std::string H5File::attr_string(const std::string& object, const std::string& key) const {
@@ -376,6 +384,5 @@ std::string H5File::attr_string(const std::string& object, const std::string& ke
   while (!s.empty() && s.back() == '\0') s.pop_back();
   return s;
 }
-
 
 }  // namespace demcal::io

@@ -66,7 +66,7 @@ class H5File {
   [[noreturn]] void fail_write(const std::string& what) const;  // a write: OutputError with the reason
 
   std::string path_;
-  std::string written_;  // the file HDF5 writes: path_, or the temporary one of Mode::Replace
+  std::string written_;     // the file HDF5 writes: path_, or the temporary one of Mode::Replace
   bool in_memory_ = false;  // Mode::Replace: HDF5's core driver, the image written by close()
   hid_t file_ = -1;
 };

@@ -97,12 +97,15 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
       for (int b = 0; b < 3; ++b)
         if (b != a && (s.lo[b] > w.domain.lo[b] || s.hi[b] < w.domain.hi[b])) spans = false;
       if (!spans) continue;
-      if (s.lo[a] <= w.domain.lo[a] && s.hi[a] < w.domain.hi[a]) lo[a] = std::max(lo[a], s.hi[a]), done = true;
-      else if (s.hi[a] >= w.domain.hi[a] && s.lo[a] > w.domain.lo[a]) hi[a] = std::min(hi[a], s.lo[a]), done = true;
+      if (s.lo[a] <= w.domain.lo[a] && s.hi[a] < w.domain.hi[a])
+        lo[a] = std::max(lo[a], s.hi[a]), done = true;
+      else if (s.hi[a] >= w.domain.hi[a] && s.lo[a] > w.domain.lo[a])
+        hi[a] = std::min(hi[a], s.lo[a]), done = true;
     }
     if (!done)
-      throw InputError(what + ": sink '" + s.name +
-                       "' is not a slab at one end of the domain; LIGGGHTS could only delete atoms there with extra fixes");
+      throw InputError(
+          what + ": sink '" + s.name +
+          "' is not a slab at one end of the domain; LIGGGHTS could only delete atoms there with extra fixes");
   }
 
   if (o.replicate < 1) throw InputError(what + ": replicate must be at least 1");
@@ -124,12 +127,14 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
       throw InputError(what + ": " + wname + " moves; only static walls are exported");
     const Vec3 p = wl.point + wl.motion.displacement(w.time);
     const int n = axis_of(wl.normal);
-    if (wl.kind == WallKind::Cylinder) throw InputError(what + ": " + wname + " is a cylinder; only planes and plates are exported");
+    if (wl.kind == WallKind::Cylinder)
+      throw InputError(what + ": " + wname + " is a cylinder; only planes and plates are exported");
     if (n < 0) throw InputError(what + ": " + wname + " is not normal to a coordinate axis");
     const int type = wl.material + 1;
     if (wl.kind == WallKind::Plane) {
-      walls << "# wall " << k << ": " << wl.name << "\nfix w" << k << " all wall/gran " << kModel << " primitive type " << type
-            << " " << "xyz"[n] << "plane " << fmt(p[n]) << "\n";
+      walls << "# wall " << k << ": " << wl.name << "\nfix w" << k << " all wall/gran " << kModel << " primitive type "
+            << type << " "
+            << "xyz"[n] << "plane " << fmt(p[n]) << "\n";
       ++sum.primitive_walls;
       continue;
     }
@@ -160,8 +165,10 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
     if (!wl.has_hole) {
       solid.push_back(rect(-wl.half_u, wl.half_u, -wl.half_v, wl.half_v));
     } else {
-      const double hu0 = std::max(-wl.half_u, wl.hole_center_u - wl.hole_half_u), hu1 = std::min(wl.half_u, wl.hole_center_u + wl.hole_half_u);
-      const double hv0 = std::max(-wl.half_v, wl.hole_center_v - wl.hole_half_v), hv1 = std::min(wl.half_v, wl.hole_center_v + wl.hole_half_v);
+      const double hu0 = std::max(-wl.half_u, wl.hole_center_u - wl.hole_half_u),
+                   hu1 = std::min(wl.half_u, wl.hole_center_u + wl.hole_half_u);
+      const double hv0 = std::max(-wl.half_v, wl.hole_center_v - wl.hole_half_v),
+                   hv1 = std::min(wl.half_v, wl.hole_center_v + wl.hole_half_v);
       if (hu0 > -wl.half_u) solid.push_back(rect(-wl.half_u, hu0, -wl.half_v, wl.half_v));
       if (hu1 < wl.half_u) solid.push_back(rect(hu1, wl.half_u, -wl.half_v, wl.half_v));
       if (hv0 > -wl.half_v) solid.push_back(rect(hu0, hu1, -wl.half_v, hv0));
@@ -172,8 +179,8 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
       if (rects.empty()) return;
       const std::string id = "m" + std::to_string(k) + suffix, file = "wall_" + std::to_string(k) + suffix + ".stl";
       write_stl((fs::path(o.directory) / file).string(), wl.name + suffix, rects);
-      walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file << " type " << type
-            << "\n";
+      walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file
+            << " type " << type << "\n";
       mesh_ids.push_back(id);
       sum.triangles += 2 * static_cast<int>(rects.size());
       ++sum.meshes;
@@ -195,39 +202,45 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
   for (int a = 0; a < 3; ++a)
     if (w.domain.periodic[a]) reps[a] = o.replicate;
   for (int ra = 0; ra < reps[0]; ++ra)
-  for (int rb = 0; rb < reps[1]; ++rb)
-  for (int rc = 0; rc < reps[2]; ++rc)
-  for (std::size_t i = 0; i < P.size(); ++i) {
-    Vec3 x = P.x[i];
-    const int copy[3] = {ra, rb, rc};
-    bool inside = true;
-    for (int a = 0; a < 3; ++a) {
-      if (w.domain.periodic[a]) {
-        const double L = w.domain.length(a);
-        x[a] -= L * std::floor((x[a] - w.domain.lo[a]) / L);
-        if (x[a] >= w.domain.hi[a]) x[a] = w.domain.lo[a];
-        x[a] += copy[a] * L;
-      } else if (x[a] < lo[a] || x[a] > hi[a]) {
-        inside = false;
-      }
-    }
-    if (!inside) { ++sum.left_out; continue; }
-    const int m = P.material[i];
-    ++sum.atoms;
-    atoms << sum.atoms << " " << m + 1 << " " << fmt(2.0 * P.radius[i]) << " " << fmt(w.materials[m].density) << " "
-          << fmt(x.x) << " " << fmt(x.y) << " " << fmt(x.z) << "\n";
-    vels << sum.atoms << " " << fmt(P.v[i].x) << " " << fmt(P.v[i].y) << " " << fmt(P.v[i].z) << " " << fmt(P.omega[i].x)
-         << " " << fmt(P.omega[i].y) << " " << fmt(P.omega[i].z) << "\n";
-  }
+    for (int rb = 0; rb < reps[1]; ++rb)
+      for (int rc = 0; rc < reps[2]; ++rc)
+        for (std::size_t i = 0; i < P.size(); ++i) {
+          Vec3 x = P.x[i];
+          const int copy[3] = {ra, rb, rc};
+          bool inside = true;
+          for (int a = 0; a < 3; ++a) {
+            if (w.domain.periodic[a]) {
+              const double L = w.domain.length(a);
+              x[a] -= L * std::floor((x[a] - w.domain.lo[a]) / L);
+              if (x[a] >= w.domain.hi[a]) x[a] = w.domain.lo[a];
+              x[a] += copy[a] * L;
+            } else if (x[a] < lo[a] || x[a] > hi[a]) {
+              inside = false;
+            }
+          }
+          if (!inside) {
+            ++sum.left_out;
+            continue;
+          }
+          const int m = P.material[i];
+          ++sum.atoms;
+          atoms << sum.atoms << " " << m + 1 << " " << fmt(2.0 * P.radius[i]) << " " << fmt(w.materials[m].density)
+                << " " << fmt(x.x) << " " << fmt(x.y) << " " << fmt(x.z) << "\n";
+          vels << sum.atoms << " " << fmt(P.v[i].x) << " " << fmt(P.v[i].y) << " " << fmt(P.v[i].z) << " "
+               << fmt(P.omega[i].x) << " " << fmt(P.omega[i].y) << " " << fmt(P.omega[i].z) << "\n";
+        }
   {
     const std::string path = (fs::path(o.directory) / "data.demcal").string();
     std::ofstream d(path);
     if (!d) throw InputError(what + ": cannot write " + path);
     d << "LIGGGHTS data file written by demcal " DEMCAL_VERSION " from " << (o.source.empty() ? "a World" : o.source)
       << " at t = " << fmt(w.time) << " s\n\n"
-      << sum.atoms << " atoms\n" << nm << " atom types\n\n";
+      << sum.atoms << " atoms\n"
+      << nm << " atom types\n\n";
     for (int a = 0; a < 3; ++a)
-      d << fmt(lo[a]) << " " << fmt(hi[a]) << " " << "xyz"[a] << "lo " << "xyz"[a] << "hi\n";
+      d << fmt(lo[a]) << " " << fmt(hi[a]) << " "
+        << "xyz"[a] << "lo "
+        << "xyz"[a] << "hi\n";
     d << "\nAtoms\n\n" << atoms.str() << "\nVelocities\n\n" << vels.str();
     if (!d) throw InputError(what + ": writing " + path + " failed");
   }
@@ -246,9 +259,10 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
     if (phi[a] - plo[a] > phi[split] - plo[split]) split = a;
   std::ostringstream deck;
   deck << "# LIGGGHTS 3.8 input written by demcal " DEMCAL_VERSION " (demcal export --liggghts)\n"
-       << "# from " << (o.source.empty() ? std::string("a World") : o.source) << " at t = " << fmt(w.time) << " s: " << sum.atoms
-       << " atoms" << (o.open_holes ? ", holes opened" : "")
-       << (o.replicate > 1 ? ", the particles copied " + std::to_string(o.replicate) + " times along each periodic axis" : "")
+       << "# from " << (o.source.empty() ? std::string("a World") : o.source) << " at t = " << fmt(w.time)
+       << " s: " << sum.atoms << " atoms" << (o.open_holes ? ", holes opened" : "")
+       << (o.replicate > 1 ? ", the particles copied " + std::to_string(o.replicate) + " times along each periodic axis"
+                           : "")
        << ".\n"
        << "# Runs " << o.steps << " steps in chunks of " << o.chunk
        << " (one \"Loop time\" line each). Contact histories start afresh.\n"
@@ -257,7 +271,11 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
        << "boundary        " << (w.domain.periodic[0] ? "p" : "f") << " " << (w.domain.periodic[1] ? "p" : "f") << " "
        << (w.domain.periodic[2] ? "p" : "f") << "\n"
        << "newton          off\ncommunicate     single vel yes\nunits           si\n"
-       << "processors      " << (split == 0 ? "* 1 1" : split == 1 ? "1 * 1" : "1 1 *") << "\n"
+       << "processors      "
+       << (split == 0   ? "* 1 1"
+           : split == 1 ? "1 * 1"
+                        : "1 1 *")
+       << "\n"
        << "read_data       data.demcal\n"
        << "neighbor        " << fmt(skin) << " bin\nneigh_modify    delay 0\n\n";
   bool hard = false;  // LIGGGHTS refuses E > 1e9 Pa in SI units unless told
@@ -287,8 +305,10 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
   if (g > 0)
     deck << "fix gravi all gravity " << fmt(g) << " vector " << fmt(w.settings.gravity.x / g) << " "
          << fmt(w.settings.gravity.y / g) << " " << fmt(w.settings.gravity.z / g) << "\n";
-  deck << "\n" << walls.str() << "\nfix integr all nve/sphere\n\n"
-       << "thermo_style    custom step atoms ke cpu\nthermo_modify   lost ignore norm no\nthermo          " << o.chunk << "\n"
+  deck << "\n"
+       << walls.str() << "\nfix integr all nve/sphere\n\n"
+       << "thermo_style    custom step atoms ke cpu\nthermo_modify   lost ignore norm no\nthermo          " << o.chunk
+       << "\n"
        << "run 0\n"
        << "variable chunks loop " << (o.steps + o.chunk - 1) / o.chunk << "\n"
        << "label chunk\nrun " << o.chunk << " pre no post no\nnext chunks\njump SELF chunk\n"

@@ -20,15 +20,15 @@
 namespace demcal::io {
 
 struct LiggghtsExportOptions {
-  std::string directory;     // created if missing; gets in.demcal, data.demcal and wall_*.stl
-  bool open_holes = false;   // treat every hole as open (the gate removed at the exported time)
-  double skin = 0.0;         // neighbour skin, m; 0 = the World's skin
-  long long steps = 20000;   // steps the deck runs
-  long long chunk = 1000;    // the deck runs in chunks of this many steps (one "Loop time" line each)
-  int replicate = 1;         // copies of the particles along every periodic axis (the period grows as much):
-                             // LIGGGHTS 3.8's mesh walls abort ("assertion failed", region_neighbor_list_I.h)
-                             // in a periodic slab as thin as the sinkhole's 7.5 mm; 2 copies run
-  std::string source;        // named in the deck's header
+  std::string directory;    // created if missing; gets in.demcal, data.demcal and wall_*.stl
+  bool open_holes = false;  // treat every hole as open (the gate removed at the exported time)
+  double skin = 0.0;        // neighbour skin, m; 0 = the World's skin
+  long long steps = 20000;  // steps the deck runs
+  long long chunk = 1000;   // the deck runs in chunks of this many steps (one "Loop time" line each)
+  int replicate = 1;        // copies of the particles along every periodic axis (the period grows as much):
+                            // LIGGGHTS 3.8's mesh walls abort ("assertion failed", region_neighbor_list_I.h)
+                            // in a periodic slab as thin as the sinkhole's 7.5 mm; 2 copies run
+  std::string source;       // named in the deck's header
 };
 
 struct LiggghtsExportSummary {

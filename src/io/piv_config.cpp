@@ -56,7 +56,8 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
     } else {
       r.fail("files", "missing (give files = [...] or directory = \"...\")");
     }
-    if (c.files.size() < 2) r.fail("files", "a sequence needs at least 2 images, found " + std::to_string(c.files.size()));
+    if (c.files.size() < 2)
+      r.fail("files", "a sequence needs at least 2 images, found " + std::to_string(c.files.size()));
     for (const auto& f : c.files)
       if (!fs::exists(f)) r.fail("files", "image '" + f + "' does not exist");
     c.frame_rate = r.number("frame_rate", 1.0, 1e-9);

@@ -21,7 +21,7 @@ struct PivConfig {
   std::string source, text;
   std::vector<std::string> files;
   double frame_rate = 1.0;
-  double m_per_px = 0;                       // 0: from points + distance
+  double m_per_px = 0;  // 0: from points + distance
   std::vector<piv::Point2> scale_points;
   double scale_distance = 0;
   bool has_origin = false;

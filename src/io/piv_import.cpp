@@ -137,17 +137,25 @@ std::vector<double> axis(const std::vector<double>& c, const std::string& what, 
 measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
   if (!std::filesystem::exists(s.path)) throw InputError("PIV import '" + s.path + "': no such file");
   double to_m;
-  if (s.units == "px") to_m = s.m_per_px;
-  else if (s.units == "mm") to_m = 1e-3;
-  else if (s.units == "m") to_m = 1.0;
-  else throw InputError("PIV import '" + s.path + "': units '" + s.units + "' (expected px, mm or m)");
+  if (s.units == "px")
+    to_m = s.m_per_px;
+  else if (s.units == "mm")
+    to_m = 1e-3;
+  else if (s.units == "m")
+    to_m = 1.0;
+  else
+    throw InputError("PIV import '" + s.path + "': units '" + s.units + "' (expected px, mm or m)");
   if (!(to_m > 0)) throw InputError("PIV import '" + s.path + "': m_per_px must be > 0");
   const std::string e = lower_ext(s.path);
   Columns c;
-  if (e == ".csv" || e == ".txt") c = read_csv(s);
-  else if (e == ".h5" || e == ".hdf5") c = read_h5(s);
-  else if (e == ".mat") c = read_mat(s);
-  else throw InputError("PIV import '" + s.path + "': unknown format '" + e + "' (expected .csv, .h5 or .mat)");
+  if (e == ".csv" || e == ".txt")
+    c = read_csv(s);
+  else if (e == ".h5" || e == ".hdf5")
+    c = read_h5(s);
+  else if (e == ".mat")
+    c = read_mat(s);
+  else
+    throw InputError("PIV import '" + s.path + "': unknown format '" + e + "' (expected .csv, .h5 or .mat)");
   const std::size_t n = c.x.size();
   if (n == 0 || c.y.size() != n || c.u.size() != n || c.v.size() != n || (!c.valid.empty() && c.valid.size() != n))
     throw InputError("PIV import '" + s.path + "': x, y, u, v (and valid) must have the same, non-zero size");
@@ -156,16 +164,16 @@ measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
   // A PIV field fills most of its grid (masks leave holes); points that fill under 1/16 of the
   // grid their coordinates span (e.g. on a diagonal: n points, an n x n grid) are not a field.
   if (static_cast<double>(xs.size()) * static_cast<double>(ys.size()) > 16.0 * static_cast<double>(n))
-    throw InputError("PIV import '" + s.path + "': the " + std::to_string(n) + " points do not lie on a regular grid (" +
-                     std::to_string(xs.size()) + " distinct " + s.x + " values x " + std::to_string(ys.size()) +
-                     " distinct " + s.y + " values)");
+    throw InputError("PIV import '" + s.path + "': the " + std::to_string(n) +
+                     " points do not lie on a regular grid (" + std::to_string(xs.size()) + " distinct " + s.x +
+                     " values x " + std::to_string(ys.size()) + " distinct " + s.y + " values)");
   const double dx = xs.size() > 1 ? xs[1] - xs[0] : 1.0, dy = ys.size() > 1 ? ys[1] - ys[0] : 1.0;
   const double sy = s.y_down ? -1.0 : 1.0;  // physical z = sy * (y - origin_y)
   // z grows with j: for y down, the lowest row is the largest y
   const double z_lowest = sy > 0 ? (ys.front() - s.origin_y) * to_m : (s.origin_y - ys.back()) * to_m;
-  measure::DisplacementGrid g = measure::make_displacement_grid((xs.front() - s.origin_x) * to_m, z_lowest, dx * to_m,
-                                                                dy * to_m, static_cast<int>(xs.size()),
-                                                                static_cast<int>(ys.size()));
+  measure::DisplacementGrid g =
+      measure::make_displacement_grid((xs.front() - s.origin_x) * to_m, z_lowest, dx * to_m, dy * to_m,
+                                      static_cast<int>(xs.size()), static_cast<int>(ys.size()));
   for (std::size_t k = 0; k < n; ++k) {
     if (!std::isfinite(c.x[k]) || !std::isfinite(c.y[k])) continue;
     const int i = static_cast<int>(std::lround((c.x[k] - xs.front()) / dx));

@@ -149,9 +149,14 @@ void write_png(const std::string& path, const LinePlot& p) {
     if (s.line) {
       bool started = false;
       for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (!std::isfinite(s.y[i])) { started = false; continue; }
-        if (started) cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
-        else cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
+        if (!std::isfinite(s.y[i])) {
+          started = false;
+          continue;
+        }
+        if (started)
+          cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
+        else
+          cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
         started = true;
       }
       cairo_stroke(cr);
@@ -262,8 +267,8 @@ void write_bar_png(const std::string& path, const BarChart& p) {
   save(surf, path);
 }
 
-void write_pile_side_png(const std::string& path, const measure::PileParticles& pile, const Vec3& c,
-                         double view_angle, const std::vector<measure::FlankLine>& flanks, const std::string& caption) {
+void write_pile_side_png(const std::string& path, const measure::PileParticles& pile, const Vec3& c, double view_angle,
+                         const std::vector<measure::FlankLine>& flanks, const std::string& caption) {
   if (pile.x.empty()) throw InputError("pile picture " + path + ": no particles");
   const double cu = std::cos(view_angle), su = std::sin(view_angle);
   struct Disc {
@@ -324,10 +329,13 @@ namespace {
 Rgb colour(double t, bool diverging) {
   t = std::clamp(t, 0.0, 1.0);
   // anchors: viridis-like for sequential, blue-white-red for diverging
-  static const Rgb seq[] = {{0.267, 0.005, 0.329}, {0.231, 0.322, 0.545}, {0.128, 0.567, 0.551},
-                            {0.369, 0.789, 0.383}, {0.993, 0.906, 0.144}};
-  static const Rgb div[] = {{0.019, 0.188, 0.380}, {0.400, 0.655, 0.812}, {0.97, 0.97, 0.97},
-                            {0.957, 0.647, 0.510}, {0.404, 0.0, 0.051}};
+  static const Rgb seq[] = {{0.267, 0.005, 0.329},
+                            {0.231, 0.322, 0.545},
+                            {0.128, 0.567, 0.551},
+                            {0.369, 0.789, 0.383},
+                            {0.993, 0.906, 0.144}};
+  static const Rgb div[] = {
+      {0.019, 0.188, 0.380}, {0.400, 0.655, 0.812}, {0.97, 0.97, 0.97}, {0.957, 0.647, 0.510}, {0.404, 0.0, 0.051}};
   const Rgb* a = diverging ? div : seq;
   const double x = t * 4;
   const int k = std::min(3, static_cast<int>(x));
@@ -346,7 +354,7 @@ struct XzFrame {
   double x_lo, z_lo;           // coordinates at the frame's left and bottom edges (m)
   double length_scale;         // axis units per m
   std::string unit;
-  int z_ticks;                 // about this many ticks along z
+  int z_ticks;  // about this many ticks along z
 };
 
 void xz_frame(cairo_t* cr, const XzFrame& f, int H) {
@@ -381,7 +389,8 @@ void write_field_png(const std::string& path, const FieldMap& m) {
   if (std::isnan(lo) || std::isnan(hi)) {
     double a = INFINITY, b = -INFINITY;
     for (std::size_t k = 0; k < n; ++k)
-      if ((m.valid.empty() || m.valid[k]) && std::isfinite(m.values[k])) a = std::min(a, m.values[k]), b = std::max(b, m.values[k]);
+      if ((m.valid.empty() || m.valid[k]) && std::isfinite(m.values[k]))
+        a = std::min(a, m.values[k]), b = std::max(b, m.values[k]);
     if (!std::isfinite(a)) a = 0, b = 1;
     if (m.diverging) b = std::max(std::fabs(a), std::fabs(b)), a = -b;
     if (b - a < 1e-300) b = a + 1;
@@ -401,7 +410,8 @@ void write_field_png(const std::string& path, const FieldMap& m) {
   for (int j = 0; j < m.nz; ++j)
     for (int i = 0; i < m.nx; ++i) {
       const std::size_t k = static_cast<std::size_t>(j) * m.nx + i;
-      if ((!m.valid.empty() && !m.valid[k]) || !std::isfinite(m.values[k])) cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
+      if ((!m.valid.empty() && !m.valid[k]) || !std::isfinite(m.values[k]))
+        cairo_set_source_rgb(cr, 0.75, 0.75, 0.75);
       else {
         const Rgb c = colour((m.values[k] - lo) / (hi - lo), m.diverging);
         cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -456,8 +466,10 @@ void write_network_png(const std::string& path, const NetworkPicture& p) {
     for (std::size_t k = 0; k < n; ++k) {
       const bool strong = p.force[k] > p.strong_factor * mean;
       if (strong != (pass == 1)) continue;
-      if (strong) cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
-      else cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
+      if (strong)
+        cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
+      else
+        cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
       cairo_set_line_width(cr, std::clamp(1.2 * p.force[k] / mean, 0.3, 6.0));
       cairo_move_to(cr, X(p.x1[k]), Z(p.z1[k]));
       cairo_line_to(cr, X(p.x2[k]), Z(p.z2[k]));
@@ -465,7 +477,8 @@ void write_network_png(const std::string& path, const NetworkPicture& p) {
     }
   xz_frame(cr, {L, T, wx, wz, scale, p.x_lo, p.z_lo, 1e3, "mm", 5}, H);
   char cap[160];
-  std::snprintf(cap, sizeof cap, "  (%zu contacts; red: F > %.0f x mean = %.3g N)", n, p.strong_factor, p.strong_factor * mean);
+  std::snprintf(cap, sizeof cap, "  (%zu contacts; red: F > %.0f x mean = %.3g N)", n, p.strong_factor,
+                p.strong_factor * mean);
   text(cr, W / 2.0, 14, p.title + cap, 15, 0.5, 0.0);
   cairo_destroy(cr);
   save(surf, path);

@@ -15,10 +15,10 @@ struct PlotSeries {
   bool line = true, markers = true;
 };
 
-struct PlotLine {                   // a horizontal reference line (a target) or band
+struct PlotLine {  // a horizontal reference line (a target) or band
   double y;
   std::string label;
-  double half_band = 0.0;           // > 0: shaded band y +- half_band
+  double half_band = 0.0;  // > 0: shaded band y +- half_band
 };
 
 struct LinePlot {
@@ -35,8 +35,8 @@ void write_png(const std::string& path, const LinePlot& plot);
 // each group, with an optional interval per bar (drawn as a whisker from lo to hi).
 struct BarSeries {
   std::string label;
-  std::vector<double> value;       // one per category (NaN: no bar)
-  std::vector<double> lo, hi;      // empty or one per category
+  std::vector<double> value;   // one per category (NaN: no bar)
+  std::vector<double> lo, hi;  // empty or one per category
 };
 struct BarChart {
   std::string title, ylabel;
@@ -50,14 +50,14 @@ void write_bar_png(const std::string& path, const BarChart& chart);
 // paper): sequential colours, or a diverging blue-white-red map centred on zero for signed fields.
 struct FieldMap {
   int nx = 0, nz = 0;
-  double x0 = 0, z0 = 0, dx = 1, dz = 1;   // node (i, j) at (x0 + i dx, z0 + j dz); j = 0 the lowest row
-  std::vector<double> values;              // row-major, j slow
-  std::vector<unsigned char> valid;        // empty = all valid; invalid nodes are left grey
-  std::string title, unit;                 // the colour bar's label
-  double length_scale = 1e3;               // axis labels in mm for metre coordinates
+  double x0 = 0, z0 = 0, dx = 1, dz = 1;  // node (i, j) at (x0 + i dx, z0 + j dz); j = 0 the lowest row
+  std::vector<double> values;             // row-major, j slow
+  std::vector<unsigned char> valid;       // empty = all valid; invalid nodes are left grey
+  std::string title, unit;                // the colour bar's label
+  double length_scale = 1e3;              // axis labels in mm for metre coordinates
   std::string axis_unit = "mm";
   bool diverging = false;
-  double lo = NAN, hi = NAN;               // colour range; NaN = from the data
+  double lo = NAN, hi = NAN;  // colour range; NaN = from the data
 };
 void write_field_png(const std::string& path, const FieldMap& map);
 
@@ -71,7 +71,7 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
 // segment between the two centres, its width proportional to the normal force over the mean (at
 // most 6 px); strong contacts (force above `strong_factor` x the mean) red, the others grey.
 struct NetworkPicture {
-  std::vector<double> x1, z1, x2, z2, force;  // m, N
+  std::vector<double> x1, z1, x2, z2, force;      // m, N
   double x_lo = 0, x_hi = 1, z_lo = 0, z_hi = 1;  // the frame (m)
   std::string title;
   double strong_factor = 2.0;

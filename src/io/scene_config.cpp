@@ -40,11 +40,14 @@ InsertSpec parse_insert(Reader& r, const std::string& src) {
     s.sizes.table_mass_fraction = tr.numbers("mass_fraction");
     tr.finish();
   } else {
-    r.fail("diameter", "missing: give diameter = {min, max} (uniform by number) or size_table = {diameter = [...], mass_fraction = [...]}");
+    r.fail("diameter",
+           "missing: give diameter = {min, max} (uniform by number) or size_table = {diameter = [...], mass_fraction = "
+           "[...]}");
   }
   s.sizes.validate(r.where());
   const toml::table* g = r.table("region");
-  if (!g) r.fail("region", "missing: give region = {shape = \"box\", lo, hi} or {shape = \"cylinder\", center, radius, z}");
+  if (!g)
+    r.fail("region", "missing: give region = {shape = \"box\", lo, hi} or {shape = \"cylinder\", center, radius, z}");
   Reader gr(*g, r.where() + ".region");
   const std::string shape = gr.string("shape", "box");
   if (shape == "box") {
@@ -145,7 +148,7 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     in.friction = r.number("friction", {}, 0.0, 100.0);
     in.rolling_friction = r.number("rolling_friction", 0.0, 0.0, 100.0);
     in.tangential_damping = r.boolean("tangential_damping", true);
-    in.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0);        // hooke_history, N/m
+    in.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0);          // hooke_history, N/m
     in.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0);  // hooke_history, N/m
     r.finish();
     try {
@@ -257,7 +260,9 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
       s.action = StageAction::DeleteAbove;
       s.z = r.number("z");
     } else {
-      r.fail("action", "'" + action + "' is not a stage action (expected insert, settle, run, open_hole, remove_wall, move_wall or delete_above)");
+      r.fail("action", "'" + action +
+                           "' is not a stage action (expected insert, settle, run, open_hole, remove_wall, move_wall "
+                           "or delete_above)");
     }
     r.finish();
     scene.stages.push_back(s);
@@ -278,8 +283,6 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
   return scene;
 }
 
-Scene load_scene_file(const std::string& path) {
-  return load_scene_text(read_config_file(path), path);
-}
+Scene load_scene_file(const std::string& path) { return load_scene_text(read_config_file(path), path); }
 
 }  // namespace demcal::io

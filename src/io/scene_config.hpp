@@ -27,21 +27,21 @@ enum class StageAction { Insert, Settle, Run, OpenHole, RemoveWall, MoveWall, De
 struct Stage {
   std::string name;
   StageAction action = StageAction::Run;
-  InsertSpec insert;          // Insert
-  double duration = 0.0;      // Run; MoveWall: how long the motion lasts (inf = until removed)
-  double max_time = 1.0;      // Settle: give up after this much simulated time
+  InsertSpec insert;            // Insert
+  double duration = 0.0;        // Run; MoveWall: how long the motion lasts (inf = until removed)
+  double max_time = 1.0;        // Settle: give up after this much simulated time
   double rest_velocity = 2e-4;  // Settle: done when the rms particle speed is below this, m/s
-  double min_time = 0.0;      // Settle: run at least this long
-  std::string wall;           // OpenHole, RemoveWall, MoveWall
-  Vec3 velocity{};            // MoveWall
-  double z = 0.0;             // DeleteAbove: particles whose centre is above z are removed
+  double min_time = 0.0;        // Settle: run at least this long
+  std::string wall;             // OpenHole, RemoveWall, MoveWall
+  Vec3 velocity{};              // MoveWall
+  double z = 0.0;               // DeleteAbove: particles whose centre is above z are removed
 };
 
 struct OutputSpec {
   std::string directory = "out";
-  double snapshot_interval = 0.0;   // simulated seconds between snapshots (0: only after each stage)
-  bool contacts = false;            // contact lists in the snapshots
-  double checkpoint_interval = 300; // wall-clock seconds between checkpoints (and after each stage)
+  double snapshot_interval = 0.0;    // simulated seconds between snapshots (0: only after each stage)
+  bool contacts = false;             // contact lists in the snapshots
+  double checkpoint_interval = 300;  // wall-clock seconds between checkpoints (and after each stage)
 };
 
 struct Scene {

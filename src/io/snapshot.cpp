@@ -21,7 +21,8 @@ SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append
       if (!f.exists(name)) break;
       const std::string g = name;
       if (f.attr_double(g, "time") > keep_until) break;  // later groups are overwritten as the run goes on
-      const std::size_t nc = f.exists(g + "/contacts/normal_force") ? f.read_doubles(g + "/contacts/normal_force").size() : 0;
+      const std::size_t nc =
+          f.exists(g + "/contacts/normal_force") ? f.read_doubles(g + "/contacts/normal_force").size() : 0;
       entries_.push_back({g, f.attr_double(g, "time"), f.read_doubles(g + "/radius").size(), nc});
     }
     write_xdmf();
@@ -100,8 +101,12 @@ void SnapshotWriter::write_xdmf() const {
         << "    <Geometry GeometryType=\"XYZ\">\n";
       item("position", 3);
       o << "    </Geometry>\n";
-      for (auto [name, comps] : {std::pair{"radius", 1}, {"velocity", 3}, {"angular_velocity", 3},
-                                 {"displacement", 3}, {"id", 1}, {"material", 1}}) {
+      for (auto [name, comps] : {std::pair{"radius", 1},
+                                 {"velocity", 3},
+                                 {"angular_velocity", 3},
+                                 {"displacement", 3},
+                                 {"id", 1},
+                                 {"material", 1}}) {
         o << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << (comps == 1 ? "Scalar" : "Vector")
           << "\" Center=\"Node\">\n";
         item(name, comps);

@@ -65,12 +65,16 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& w
   Reader r(t, where);
   SensitivitySettings z;
   z.present = true;
-  const std::vector<std::string> methods = r.has("methods") ? r.strings("methods", 0) : std::vector<std::string>{"morris"};
+  const std::vector<std::string> methods =
+      r.has("methods") ? r.strings("methods", 0) : std::vector<std::string>{"morris"};
   if (methods.empty()) r.fail("methods", "name at least one method (\"morris\", \"sobol\")");
   for (const auto& m : methods) {
-    if (m == "morris") z.morris = true;
-    else if (m == "sobol") z.sobol = true;
-    else r.fail("methods", "'" + m + "' is not a method (expected \"morris\" and/or \"sobol\")");
+    if (m == "morris")
+      z.morris = true;
+    else if (m == "sobol")
+      z.sobol = true;
+    else
+      r.fail("methods", "'" + m + "' is not a method (expected \"morris\" and/or \"sobol\")");
   }
   std::string known;
   for (const auto& x : responses) known += (known.empty() ? "\"" : ", \"") + x + "\"";
@@ -146,7 +150,8 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     // the law must run with what the test gives (e.g. hooke_history needs springs it has not)
     try {
       find_contact_model(c.test.contact_model)
-          .check({.restitution = c.test.restitution, .friction = c.test.friction,
+          .check({.restitution = c.test.restitution,
+                  .friction = c.test.friction,
                   .rolling_friction = c.test.rolling_friction},
                  "contact model " + c.test.contact_model);
     } catch (const InputError& e) {
@@ -186,9 +191,11 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
       r.fail("objective", e.what());
     }
     if (c.objective != "angle_of_repose")
-      r.fail("objective", "'" + c.objective + "' is not measured by the lifting-cylinder test; a lifting-cylinder "
-                          "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
-                          "not run yet)");
+      r.fail("objective",
+             "'" + c.objective +
+                 "' is not measured by the lifting-cylinder test; a lifting-cylinder "
+                 "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
+                 "not run yet)");
     c.optimiser.algorithm = r.string("algorithm", "cobyla");
     c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
     c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
@@ -266,14 +273,16 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     double points = 1;
     for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
     if (points > 1e6)
-      r.fail("axis", "the grid has " + num(points) + " points (the product of the axes' lengths), more than the "
-                     "1,000,000 a sweep may hold; sweep fewer values, or split it");
+      r.fail("axis", "the grid has " + num(points) +
+                         " points (the product of the axes' lengths), more than the "
+                         "1,000,000 a sweep may hold; sweep fewer values, or split it");
     r.finish();
   }
 
   if (const toml::table* t = top.table("sensitivity"))
-    c.sensitivity = parse_sensitivity(*t, source + " [sensitivity]", {"aor"},
-                                      [](Reader& r, const std::string& key, const std::string& name) { require_field(r, key, name); });
+    c.sensitivity = parse_sensitivity(
+        *t, source + " [sensitivity]", {"aor"},
+        [](Reader& r, const std::string& key, const std::string& name) { require_field(r, key, name); });
 
   if (const toml::table* t = top.table("output")) {
     Reader r(*t, source + " [output]");
@@ -284,8 +293,6 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   return c;
 }
 
-StudyConfig load_study_file(const std::string& path) {
-  return load_study_text(read_config_file(path), path);
-}
+StudyConfig load_study_file(const std::string& path) { return load_study_text(read_config_file(path), path); }
 
 }  // namespace demcal::io

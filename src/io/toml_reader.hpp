@@ -55,7 +55,9 @@ class Reader {
     if (!n) return def;
     auto v = n->value<long long>();
     if (!v || !n->is_integer()) fail(k, "expected an integer");
-    if (*v < lo || *v > hi) fail(k, "value " + std::to_string(*v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (*v < lo || *v > hi)
+      fail(k,
+           "value " + std::to_string(*v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return *v;
   }
   bool boolean(const std::string& k, bool def) {
@@ -86,10 +88,12 @@ class Reader {
     for (const auto& e : *a) {
       auto v = e.value<double>();
       if (!v || !(e.is_floating_point() || e.is_integer())) fail(k, "every element must be a number");
-      if (!std::isfinite(*v)) fail(k, "element " + std::to_string(out.size() + 1) + " (" + num(*v) + ") is not a finite number");
+      if (!std::isfinite(*v))
+        fail(k, "element " + std::to_string(out.size() + 1) + " (" + num(*v) + ") is not a finite number");
       out.push_back(*v);
     }
-    if (want && out.size() != want) fail(k, "expected " + std::to_string(want) + " numbers, got " + std::to_string(out.size()));
+    if (want && out.size() != want)
+      fail(k, "expected " + std::to_string(want) + " numbers, got " + std::to_string(out.size()));
     return out;
   }
   Vec3 vec3(const std::string& k, std::optional<Vec3> def = {}) {
@@ -133,8 +137,9 @@ class Reader {
     used_.insert(k);
     const toml::array* a = t_.get_as<toml::array>(k);
     if (!a || (want && a->size() != want))
-      fail(k, std::string(t_.contains(k) ? "" : "missing: ") +
-                  (want ? "expected an array of " + std::to_string(want) + " strings" : "expected an array of strings"));
+      fail(k,
+           std::string(t_.contains(k) ? "" : "missing: ") +
+               (want ? "expected an array of " + std::to_string(want) + " strings" : "expected an array of strings"));
     std::vector<std::string> out;
     for (const auto& e : *a) {
       auto v = e.value<std::string>();
@@ -185,7 +190,8 @@ inline std::vector<const toml::table*> array_of_tables(Reader& top, const toml::
 inline std::string read_config_file(const std::string& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw InputError("config file '" + path + "': cannot open it (it does not exist)");
+  if (ec || !std::filesystem::exists(status))
+    throw InputError("config file '" + path + "': cannot open it (it does not exist)");
   if (!std::filesystem::is_regular_file(status))
     throw InputError("config file '" + path + "': not a regular file (a directory, device or pipe)");
   constexpr std::uintmax_t kMax = 16u << 20;
@@ -203,7 +209,8 @@ inline toml::table parse_toml(const std::string& text, const std::string& source
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
-    s << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: " << e.description();
+    s << source << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": TOML syntax error: " << e.description();
     throw InputError(s.str());
   }
 }

@@ -147,13 +147,13 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
       double slope, a;
       if (fit_slope(xl, yl, slope, 3 * mean_d, &a)) {
         deg.push_back(std::atan(slope) * kDeg);
-        out.silhouette_flanks.push_back({angle, *std::min_element(xl.begin(), xl.end()),
-                                         *std::max_element(xl.begin(), xl.end()), a, slope});
+        out.silhouette_flanks.push_back(
+            {angle, *std::min_element(xl.begin(), xl.end()), *std::max_element(xl.begin(), xl.end()), a, slope});
       }
       if (fit_slope(xr, yr, slope, 3 * mean_d, &a)) {
         deg.push_back(std::atan(-slope) * kDeg);
-        out.silhouette_flanks.push_back({angle, *std::min_element(xr.begin(), xr.end()),
-                                         *std::max_element(xr.begin(), xr.end()), a, slope});
+        out.silhouette_flanks.push_back(
+            {angle, *std::min_element(xr.begin(), xr.end()), *std::max_element(xr.begin(), xr.end()), a, slope});
       }
     }
     out.silhouette = summarise(deg);
@@ -178,7 +178,8 @@ Silhouette render_silhouette(const PileParticles& pile, const Vec3& c, double vi
   for (std::size_t i = 0; i < pile.x.size(); ++i) {
     const double u = (pile.x[i].x - c.x) * cu + (pile.x[i].y - c.y) * su - s.u0;
     const double z = pile.x[i].z - c.z, r = pile.radius[i];
-    for (int row = std::max(0, int((zmax - z - r) / pixel)); row <= std::min(s.height - 1, int((zmax - z + r) / pixel)); ++row)
+    for (int row = std::max(0, int((zmax - z - r) / pixel)); row <= std::min(s.height - 1, int((zmax - z + r) / pixel));
+         ++row)
       for (int col = std::max(0, int((u - r) / pixel)); col <= std::min(s.width - 1, int((u + r) / pixel)); ++col) {
         const double du = (col + 0.5) * pixel - u, dz = zmax - (row + 0.5) * pixel - z;
         if (du * du + dz * dz < r * r) s.covered[static_cast<std::size_t>(row) * s.width + col] = 1;

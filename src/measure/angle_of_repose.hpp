@@ -30,19 +30,19 @@ struct PileParticles {
 };
 
 struct AngleOfReposeOptions {
-  Vec3 axis_point{};          // a point on the pile axis (vertical); z is the floor height
-  int sectors = 8;            // profile estimator
-  double bin_width = 0.0;     // m; 0 = the mean particle diameter
-  double band_lo = 0.2;       // flank band, fractions of the pile height
+  Vec3 axis_point{};       // a point on the pile axis (vertical); z is the floor height
+  int sectors = 8;         // profile estimator
+  double bin_width = 0.0;  // m; 0 = the mean particle diameter
+  double band_lo = 0.2;    // flank band, fractions of the pile height
   double band_hi = 0.8;
-  int views = 4;              // silhouette estimator: view directions over 180 degrees
-  double pixel = 0.0;         // m; 0 = a fifth of the mean particle diameter
+  int views = 4;       // silhouette estimator: view directions over 180 degrees
+  double pixel = 0.0;  // m; 0 = a fifth of the mean particle diameter
 };
 
 struct AngleEstimate {
   double mean_deg = 0.0;
-  double spread_deg = 0.0;    // standard deviation over sectors / flanks (0 for the cone estimate)
-  int samples = 0;            // sectors or flanks that gave a fit
+  double spread_deg = 0.0;  // standard deviation over sectors / flanks (0 for the cone estimate)
+  int samples = 0;          // sectors or flanks that gave a fit
 };
 
 // One fitted silhouette flank: z = intercept + slope u over [u_lo, u_hi] (m, u across the image,
@@ -54,8 +54,8 @@ struct FlankLine {
 struct AngleOfRepose {
   AngleEstimate profile, cone, silhouette;
   std::vector<FlankLine> silhouette_flanks;
-  double pile_height = 0.0;   // m above the floor (highest particle top)
-  double pile_radius = 0.0;   // m, farthest particle edge from the axis
+  double pile_height = 0.0;  // m above the floor (highest particle top)
+  double pile_radius = 0.0;  // m, farthest particle edge from the axis
 };
 
 // Throws InputError for an empty pile or options out of range.

@@ -30,9 +30,8 @@ DisplacementGrid make_displacement_grid(double x0, double z0, double dx, double 
 // particles (with include[i] true, or all if include is empty) whose reference centre lies in the
 // window of width `window` (m) centred on the node, as a PIV subset of that size would see them;
 // nodes with fewer than `min_particles` are invalid. Throws InputError on mismatched arrays.
-void gather_particle_displacements(DisplacementGrid& g, const std::vector<Vec3>& x_ref,
-                                   const std::vector<Vec3>& x_now, const std::vector<char>& include, double window,
-                                   int min_particles = 1);
+void gather_particle_displacements(DisplacementGrid& g, const std::vector<Vec3>& x_ref, const std::vector<Vec3>& x_now,
+                                   const std::vector<char>& include, double window, int min_particles = 1);
 
 // Normalised RMS difference of two fields on the same grid, over nodes valid in both:
 // sqrt(mean |d_a - d_b|^2) / max |d_b| (b is the reference). Also returns the node count.

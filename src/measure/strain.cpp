@@ -12,10 +12,14 @@ bool derivative(const DisplacementGrid& g, const std::vector<double>& f, int i, 
   const double h = along_x ? g.dx : g.dz;
   auto ok = [&](int a, int b) { return a >= 0 && b >= 0 && a < g.nx && b < g.nz && g.valid[g.index(a, b)]; };
   const bool fwd = ok(i + di, j + dj), back = ok(i - di, j - dj);
-  if (fwd && back) out = (f[g.index(i + di, j + dj)] - f[g.index(i - di, j - dj)]) / (2 * h);
-  else if (fwd) out = (f[g.index(i + di, j + dj)] - f[g.index(i, j)]) / h;
-  else if (back) out = (f[g.index(i, j)] - f[g.index(i - di, j - dj)]) / h;
-  else return false;
+  if (fwd && back)
+    out = (f[g.index(i + di, j + dj)] - f[g.index(i - di, j - dj)]) / (2 * h);
+  else if (fwd)
+    out = (f[g.index(i + di, j + dj)] - f[g.index(i, j)]) / h;
+  else if (back)
+    out = (f[g.index(i, j)] - f[g.index(i - di, j - dj)]) / h;
+  else
+    return false;
   return true;
 }
 

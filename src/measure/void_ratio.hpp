@@ -24,7 +24,7 @@ struct VoidRatio {
   double region_volume = 0.0;  // m^3
   double void_ratio = 0.0;
   double porosity = 0.0;
-  int whole = 0, cut = 0;      // spheres wholly inside / cut by the region's faces
+  int whole = 0, cut = 0;  // spheres wholly inside / cut by the region's faces
 };
 
 // Throws InputError for an empty region or mismatched arrays.

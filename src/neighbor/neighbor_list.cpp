@@ -91,8 +91,8 @@ inline Vec3 minimum_image(Vec3 d, const Domain& domain) {
 
 }  // namespace
 
-void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
-                     const Domain& domain, const CellGrid& grid, PairList& out) {
+void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin, const Domain& domain,
+                     const CellGrid& grid, PairList& out) {
   const int np = static_cast<int>(x.size());
   const bool periodic = domain.any_periodic();
   const auto& start = grid.cell_start();
@@ -145,7 +145,10 @@ void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radi
       std::vector<std::pair<int, Vec3>> row;
       for (int q = b; q < e; ++q) row.emplace_back(out.partner[q], out.shift[q]);
       std::sort(row.begin(), row.end(), [](auto& l, auto& r) { return l.first < r.first; });
-      for (int q = b; q < e; ++q) { out.partner[q] = row[q - b].first; out.shift[q] = row[q - b].second; }
+      for (int q = b; q < e; ++q) {
+        out.partner[q] = row[q - b].first;
+        out.shift[q] = row[q - b].second;
+      }
     }
   }
 }

@@ -14,14 +14,20 @@
 namespace demcal {
 
 struct PairList {
-  std::vector<int> offset;                 // size n + 1; pairs of i are [offset[i], offset[i+1])
-  std::vector<int> partner;                // j > i
-  std::vector<ContactHistory> history;     // per stored pair; meaningful only where touching = 1
-  std::vector<std::uint8_t> touching;      // 1 if the pair overlapped at the last force pass
-  std::vector<Vec3> shift;                 // periodic image shift added to x_i - x_j (empty if no periodic axis)
+  std::vector<int> offset;              // size n + 1; pairs of i are [offset[i], offset[i+1])
+  std::vector<int> partner;             // j > i
+  std::vector<ContactHistory> history;  // per stored pair; meaningful only where touching = 1
+  std::vector<std::uint8_t> touching;   // 1 if the pair overlapped at the last force pass
+  std::vector<Vec3> shift;              // periodic image shift added to x_i - x_j (empty if no periodic axis)
 
   std::size_t pairs() const { return partner.size(); }
-  void clear() { offset.assign(1, 0); partner.clear(); history.clear(); touching.clear(); shift.clear(); }
+  void clear() {
+    offset.assign(1, 0);
+    partner.clear();
+    history.clear();
+    touching.clear();
+    shift.clear();
+  }
 };
 
 class CellGrid {
@@ -46,8 +52,8 @@ class CellGrid {
 
 // Builds the half list of all pairs with |x_i - x_j| < R_i + R_j + skin (minimum image on periodic
 // axes). `grid` must have been built from the same x.
-void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
-                     const Domain& domain, const CellGrid& grid, PairList& out);
+void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin, const Domain& domain,
+                     const CellGrid& grid, PairList& out);
 
 // Copies each pair's history from `old` (in the slot numbering before the permutation) to `fresh`.
 // old_of_new[i] is the old slot of new slot i. A pair stored the other way round in `old` gets its

@@ -43,8 +43,7 @@ inline int mirror(int i, int n) {
 
 }  // namespace
 
-BSplineImage::BSplineImage(const Image& im, int degree)
-    : w_(im.width), h_(im.height), degree_(degree) {
+BSplineImage::BSplineImage(const Image& im, int degree) : w_(im.width), h_(im.height), degree_(degree) {
   if (degree != 3 && degree != 5) throw InputError("B-spline interpolation: degree must be 3 or 5");
   const std::size_t n = static_cast<std::size_t>(w_) * h_;
   if (im.pixels.size() != n)
@@ -53,7 +52,7 @@ BSplineImage::BSplineImage(const Image& im, int degree)
   c_ = BigBuffer<double>(n + kPad);
   v_ = BigBuffer<float>(n);
   for (int k = 0; k < kPad; ++k) c_[n + k] = 0.0;
-  // the rows are copied (the first touch of both buffers, spread over the threads) and prefiltered
+    // the rows are copied (the first touch of both buffers, spread over the threads) and prefiltered
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < h_; ++y) {
     const std::size_t r = static_cast<std::size_t>(y) * w_;
@@ -71,10 +70,12 @@ BSplineImage::BSplineImage(const Image& im, int degree)
     for (int b = 0; b < blocks; ++b) {
       const int x0 = b * kBlock, nb = std::min(kBlock, w_ - x0);
       for (int y = 0; y < h_; ++y)
-        for (int i = 0; i < nb; ++i) col[static_cast<std::size_t>(i) * h_ + y] = c_[static_cast<std::size_t>(y) * w_ + x0 + i];
+        for (int i = 0; i < nb; ++i)
+          col[static_cast<std::size_t>(i) * h_ + y] = c_[static_cast<std::size_t>(y) * w_ + x0 + i];
       for (int i = 0; i < nb; ++i) prefilter(&col[static_cast<std::size_t>(i) * h_], h_, 1, degree_);
       for (int y = 0; y < h_; ++y)
-        for (int i = 0; i < nb; ++i) c_[static_cast<std::size_t>(y) * w_ + x0 + i] = col[static_cast<std::size_t>(i) * h_ + y];
+        for (int i = 0; i < nb; ++i)
+          c_[static_cast<std::size_t>(y) * w_ + x0 + i] = col[static_cast<std::size_t>(i) * h_ + y];
     }
   }
 }

@@ -27,13 +27,17 @@ struct SplineLanes<6> {
   static constexpr double k = 1.0 / 120;
   static V weights(double t) {
     constexpr V a0 = {k, 26 * k, 66 * k, 26 * k, k, 0, 0, 0}, a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0},
-                a2 = {10 * k, 20 * k, -60 * k, 20 * k, 10 * k, 0, 0, 0}, a3 = {-10 * k, 20 * k, 0, -20 * k, 10 * k, 0, 0, 0},
-                a4 = {5 * k, -20 * k, 30 * k, -20 * k, 5 * k, 0, 0, 0}, a5 = {-k, 5 * k, -10 * k, 10 * k, -5 * k, k, 0, 0};
+                a2 = {10 * k, 20 * k, -60 * k, 20 * k, 10 * k, 0, 0, 0},
+                a3 = {-10 * k, 20 * k, 0, -20 * k, 10 * k, 0, 0, 0},
+                a4 = {5 * k, -20 * k, 30 * k, -20 * k, 5 * k, 0, 0, 0},
+                a5 = {-k, 5 * k, -10 * k, 10 * k, -5 * k, k, 0, 0};
     return ((((a5 * t + a4) * t + a3) * t + a2) * t + a1) * t + a0;
   }
   static V derivative(double t) {
-    constexpr V a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0}, a2 = {20 * k, 40 * k, -120 * k, 40 * k, 20 * k, 0, 0, 0},
-                a3 = {-30 * k, 60 * k, 0, -60 * k, 30 * k, 0, 0, 0}, a4 = {20 * k, -80 * k, 120 * k, -80 * k, 20 * k, 0, 0, 0},
+    constexpr V a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0},
+                a2 = {20 * k, 40 * k, -120 * k, 40 * k, 20 * k, 0, 0, 0},
+                a3 = {-30 * k, 60 * k, 0, -60 * k, 30 * k, 0, 0, 0},
+                a4 = {20 * k, -80 * k, 120 * k, -80 * k, 20 * k, 0, 0, 0},
                 a5 = {-5 * k, 25 * k, -50 * k, 50 * k, -25 * k, 5 * k, 0, 0};
     return (((a5 * t + a4) * t + a3) * t + a2) * t + a1;
   }
@@ -43,7 +47,8 @@ struct SplineLanes<4> {
   using V = double __attribute__((vector_size(32)));
   static constexpr double k = 1.0 / 6;
   static V weights(double t) {
-    constexpr V a0 = {k, 4 * k, k, 0}, a1 = {-3 * k, 0, 3 * k, 0}, a2 = {3 * k, -6 * k, 3 * k, 0}, a3 = {-k, 3 * k, -3 * k, k};
+    constexpr V a0 = {k, 4 * k, k, 0}, a1 = {-3 * k, 0, 3 * k, 0}, a2 = {3 * k, -6 * k, 3 * k, 0},
+                a3 = {-k, 3 * k, -3 * k, k};
     return ((a3 * t + a2) * t + a1) * t + a0;
   }
   static V derivative(double t) {
@@ -132,13 +137,12 @@ class BSplineImage {
   void compute_pixels() const;
 
   int w_, h_, degree_;
-  static constexpr int kPad = 8;  // zeros after the coefficients: a row load may read 2 past the last
-  BigBuffer<double> c_;                 // coefficients, row-major, then kPad zeros
-  BigBuffer<float> v_;                  // the pixels (the spline's values at the pixel centres)
-  mutable BigBuffer<double> gx_, gy_;   // the spline's gradient at every pixel centre
+  static constexpr int kPad = 8;       // zeros after the coefficients: a row load may read 2 past the last
+  BigBuffer<double> c_;                // coefficients, row-major, then kPad zeros
+  BigBuffer<float> v_;                 // the pixels (the spline's values at the pixel centres)
+  mutable BigBuffer<double> gx_, gy_;  // the spline's gradient at every pixel centre
   mutable std::once_flag pixels_once_;
 };
-
 
 inline void BSplineImage::weights(int degree, double t, double* w, double* dw) {
   if (degree == 3) {

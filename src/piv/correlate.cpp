@@ -13,11 +13,16 @@ namespace demcal::piv {
 
 const char* flag_name(Flag f) {
   switch (f) {
-    case Flag::Valid: return "valid";
-    case Flag::LowCorrelation: return "low correlation";
-    case Flag::NotConverged: return "not converged";
-    case Flag::OutsideImage: return "outside the image";
-    default: return "unreached";
+    case Flag::Valid:
+      return "valid";
+    case Flag::LowCorrelation:
+      return "low correlation";
+    case Flag::NotConverged:
+      return "not converged";
+    case Flag::OutsideImage:
+      return "outside the image";
+    default:
+      return "unreached";
   }
 }
 
@@ -46,7 +51,7 @@ struct RefSubset {
   std::vector<double> J[6];             // dC/dp per pixel: gx, gx dx, gx dy, gy, gy dx, gy dy
   double df = 0;                        // sqrt(sum (f - mean)^2)
   Mat6 Hinv;
-  Eigen::Matrix2d H0inv;                // translation only (shape_order 0)
+  Eigen::Matrix2d H0inv;  // translation only (shape_order 0)
   bool ok = false;
 };
 
@@ -74,8 +79,8 @@ void reference_subset(const BSplineImage& F, double x, double y, int S, RefSubse
   // pixel-centred subsets (every first-frame subset: make_grid puts them there) read the
   // precomputed pixel values and gradients
   const double x0 = x - h, y0 = y - h;
-  const bool on_pixels = x0 == std::floor(x0) && y0 == std::floor(y0) && x0 >= 0 && y0 >= 0 &&
-                         x0 + S <= F.width() && y0 + S <= F.height();
+  const bool on_pixels =
+      x0 == std::floor(x0) && y0 == std::floor(y0) && x0 >= 0 && y0 >= 0 && x0 + S <= F.width() && y0 + S <= F.height();
   const float* pv = nullptr;
   const double *pgx = nullptr, *pgy = nullptr;
   if (on_pixels) F.pixel_arrays(pv, pgx, pgy);
@@ -286,7 +291,8 @@ PivField make_grid(int width, int height, const PivSettings& s) {
   double x0 = s.roi.x0, y0 = s.roi.y0, x1 = s.roi.x1, y1 = s.roi.y1;
   if (!s.roi.polygon.empty()) {
     x0 = x1 = s.roi.polygon[0].x, y0 = y1 = s.roi.polygon[0].y;
-    for (const auto& q : s.roi.polygon) x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+    for (const auto& q : s.roi.polygon)
+      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
   } else if (x0 == 0 && x1 == 0 && y0 == 0 && y1 == 0) {
     x1 = width - 1, y1 = height - 1;
   }
@@ -363,8 +369,9 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   for (int t = 0; t < tries && seed < 0; ++t) {
     const int k = order[t];
     Subset& sub = f.subsets[k];
-    if (use_guess) sub.u = guess[k].u, sub.v = guess[k].v, sub.ux = guess[k].ux, sub.uy = guess[k].uy,
-                   sub.vx = guess[k].vx, sub.vy = guess[k].vy;
+    if (use_guess)
+      sub.u = guess[k].u, sub.v = guess[k].v, sub.ux = guess[k].ux, sub.uy = guess[k].uy, sub.vx = guess[k].vx,
+      sub.vy = guess[k].vy;
     Scratch& w = scratch();
     reference_subset(F, sub.x, sub.y, s.subset, w.ref);
     const RefSubset& r = w.ref;
@@ -387,8 +394,10 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   if (seed < 0) {
     std::ostringstream m;
     m << "PIV: the seed subset does not correlate at ";
-    if (s.seed) m << "(" << s.seed->x << ", " << s.seed->y << ")";
-    else m << "any of the " << tries << " nodes nearest the centre";
+    if (s.seed)
+      m << "(" << s.seed->x << ", " << s.seed->y << ")";
+    else
+      m << "any of the " << tries << " nodes nearest the centre";
     m << ": " << reasons.text(s.max_iterations) << "; give another seed, a larger search_radius or an initial guess";
     throw InputError(m.str());
   }

@@ -11,8 +11,8 @@
 // - Sub-pixel: inverse-compositional Gauss-Newton (Baker & Matthews 2004; Pan et al. 2013) with a
 //   first-order subset shape function (u, du/dx, du/dy, v, dv/dx, dv/dy), the reference subset's
 //   gradients and Hessian precomputed once, the deformed image sampled by cubic B-spline
-//   interpolation (piv/bspline.hpp), quintic by default, cubic on request. Stops when |dp| (displacement and gradient x half subset)
-//   < `convergence` px or after `max_iterations`.
+//   interpolation (piv/bspline.hpp), quintic by default, cubic on request. Stops when |dp| (displacement and gradient x
+//   half subset) < `convergence` px or after `max_iterations`.
 // - `shape_order` 0 fits the translation only (u, v): lower random error for rigid or nearly
 //   uniform fields, where the gradients are not worth their noise.
 // - Optional Gaussian pre-filter of both images (`gauss_sigma`; Pan 2013 shows it lowers the
@@ -41,32 +41,32 @@ struct Point2 {
 struct Roi {
   // Rectangle [x0, x1] x [y0, y1] in pixels; all zero = the whole image.
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  std::vector<Point2> polygon;               // if given, replaces the rectangle
-  std::vector<std::vector<Point2>> masks;    // subsets whose centre falls inside one are left out
+  std::vector<Point2> polygon;             // if given, replaces the rectangle
+  std::vector<std::vector<Point2>> masks;  // subsets whose centre falls inside one are left out
 };
 
 struct PivSettings {
-  int subset = 31;              // px, odd or even (square)
-  int step = 16;                // px between subset centres
+  int subset = 31;  // px, odd or even (square)
+  int step = 16;    // px between subset centres
   Roi roi;
-  std::optional<Point2> seed;   // the seed subset's position (default: the node nearest the ROI centre)
-  int search_radius = 16;       // px, integer search at the seed
-  double cc_seed = 0.9;         // the seed must correlate at least this well
-  double cc_valid = 0.6;        // below this a subset is flagged invalid
+  std::optional<Point2> seed;  // the seed subset's position (default: the node nearest the ROI centre)
+  int search_radius = 16;      // px, integer search at the seed
+  double cc_seed = 0.9;        // the seed must correlate at least this well
+  double cc_valid = 0.6;       // below this a subset is flagged invalid
   int max_iterations = 40;
-  double convergence = 1e-4;    // px
-  double gauss_sigma = 0.0;     // px; > 0: both images low-passed first (lowers noise-induced error)
-  int shape_order = 1;          // 1: first-order subset shape function; 0: translation only
-  int interpolation = 5;        // B-spline degree: 5 (quintic) or 3 (cubic)
+  double convergence = 1e-4;  // px
+  double gauss_sigma = 0.0;   // px; > 0: both images low-passed first (lowers noise-induced error)
+  int shape_order = 1;        // 1: first-order subset shape function; 0: translation only
+  int interpolation = 5;      // B-spline degree: 5 (quintic) or 3 (cubic)
 };
 
 enum class Flag { Valid = 0, LowCorrelation, NotConverged, OutsideImage, Unreached };
 const char* flag_name(Flag f);
 
 struct Subset {
-  double x = 0, y = 0;                       // centre in the reference image, px
-  double u = 0, v = 0;                       // displacement, px
-  double ux = 0, uy = 0, vx = 0, vy = 0;     // displacement gradients of the shape function
+  double x = 0, y = 0;                    // centre in the reference image, px
+  double u = 0, v = 0;                    // displacement, px
+  double ux = 0, uy = 0, vx = 0, vy = 0;  // displacement gradients of the shape function
   double zncc = 0;
   int iterations = 0;
   Flag flag = Flag::Unreached;
@@ -74,10 +74,10 @@ struct Subset {
 };
 
 struct PivField {
-  int nx = 0, ny = 0;             // grid of nodes (row-major; nodes outside the ROI are absent)
+  int nx = 0, ny = 0;                         // grid of nodes (row-major; nodes outside the ROI are absent)
   double x_first = 0, y_first = 0, step = 1;  // node (i, j) is at (x_first + i step, y_first + j step)
-  std::vector<Subset> subsets;    // one per node inside the ROI
-  std::vector<int> node;          // nx * ny: index into subsets or -1
+  std::vector<Subset> subsets;                // one per node inside the ROI
+  std::vector<int> node;                      // nx * ny: index into subsets or -1
   int valid_count() const;
 };
 

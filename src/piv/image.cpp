@@ -33,8 +33,10 @@ namespace {
 Image load_image_unchecked(const std::string& path) {
   cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (m.empty()) throw InputError("image '" + path + "': cannot read it (expected PNG, TIFF, JPEG or BMP)");
-  if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
-  else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
+  if (m.channels() == 3)
+    cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+  else if (m.channels() == 4)
+    cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
   if (m.channels() != 1) throw InputError("image '" + path + "': " + std::to_string(m.channels()) + " channels");
   cv::Mat f;
   m.convertTo(f, CV_32F);

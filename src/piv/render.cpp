@@ -65,8 +65,10 @@ Image render_front_view(const std::vector<Vec3>& x, const std::vector<double>& r
   for (std::size_t p = 0; p < x.size(); ++p) {
     const double r = radius[p], cx = (x[p].x - v.x0) * v.px_per_m, cz = (v.z1 - x[p].z) * v.px_per_m;
     const double rp = r * v.px_per_m;
-    const int c0 = std::max(0, static_cast<int>(std::floor(cx - rp - 1))), c1 = std::min(im.width - 1, static_cast<int>(std::ceil(cx + rp + 1)));
-    const int r0 = std::max(0, static_cast<int>(std::floor(cz - rp - 1))), r1 = std::min(im.height - 1, static_cast<int>(std::ceil(cz + rp + 1)));
+    const int c0 = std::max(0, static_cast<int>(std::floor(cx - rp - 1))),
+              c1 = std::min(im.width - 1, static_cast<int>(std::ceil(cx + rp + 1)));
+    const int r0 = std::max(0, static_cast<int>(std::floor(cz - rp - 1))),
+              r1 = std::min(im.height - 1, static_cast<int>(std::ceil(cz + rp + 1)));
     if (c0 > c1 || r0 > r1) continue;
     const Texture t = texture_of(id[p]);
     for (int row = r0; row <= r1; ++row)

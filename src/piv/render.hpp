@@ -18,7 +18,7 @@ namespace demcal::piv {
 struct RenderView {
   double x0 = 0, x1 = 0.1, z0 = 0, z1 = 0.1;  // m, the window seen
   double px_per_m = 5000;
-  float background = 25;                      // grey level of the voids
+  float background = 25;  // grey level of the voids
 };
 
 Image render_front_view(const std::vector<Vec3>& x, const std::vector<double>& radius,

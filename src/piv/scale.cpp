@@ -17,9 +17,9 @@ measure::DisplacementGrid to_displacement_grid(const PivField& grid, const Frame
     throw InputError("PIV: the frame does not belong to this grid");
   const double step = grid.step, gx0 = grid.x_first, gy0 = grid.y_first;
   const double ybottom = gy0 + (grid.ny - 1) * step;
-  measure::DisplacementGrid g = measure::make_displacement_grid(
-      (gx0 - s.origin_x) * s.m_per_px, (s.origin_y - ybottom) * s.m_per_px, step * s.m_per_px, step * s.m_per_px,
-      grid.nx, grid.ny);
+  measure::DisplacementGrid g =
+      measure::make_displacement_grid((gx0 - s.origin_x) * s.m_per_px, (s.origin_y - ybottom) * s.m_per_px,
+                                      step * s.m_per_px, step * s.m_per_px, grid.nx, grid.ny);
   for (std::size_t n = 0; n < grid.node.size(); ++n) {
     if (grid.node[n] < 0) continue;
     const int i = static_cast<int>(n % grid.nx), jimg = static_cast<int>(n / grid.nx);

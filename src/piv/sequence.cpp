@@ -47,16 +47,16 @@ SequenceResult track_sequence(int count, const std::function<Image(int)>& image,
   out.frames.push_back(first);
   if (progress) progress(first);
 
-  int r = 0;                                 // reference frame index
+  int r = 0;                                        // reference frame index
   std::vector<TrackedPoint> at_ref = first.points;  // totals at the reference frame
   std::vector<char> lost(n, 0);
-  PivField guess = out.grid;                 // last increment from the reference: the next guess
+  PivField guess = out.grid;  // last increment from the reference: the next guess
   for (int k = 1; k < count; ++k) {
     std::shared_ptr<Loaded> cur = load(image, k, ps);
     if (cur->image.width != ref->image.width || cur->image.height != ref->image.height)
       throw InputError("PIV: image " + std::to_string(k) + " is " + std::to_string(cur->image.width) + " x " +
-                       std::to_string(cur->image.height) + ", the first is " + std::to_string(ref->image.width) + " x " +
-                       std::to_string(ref->image.height));
+                       std::to_string(cur->image.height) + ", the first is " + std::to_string(ref->image.width) +
+                       " x " + std::to_string(ref->image.height));
     bool updated = false;
     for (;;) {
       PivField g = guess;

@@ -20,26 +20,26 @@ struct SequenceSettings {
 };
 
 struct TrackedPoint {
-  double x0 = 0, y0 = 0;      // position in the first frame, px
-  double u = 0, v = 0;        // total displacement since the first frame, px
-  double du = 0, dv = 0;      // increment since the previous frame, px
+  double x0 = 0, y0 = 0;  // position in the first frame, px
+  double u = 0, v = 0;    // total displacement since the first frame, px
+  double du = 0, dv = 0;  // increment since the previous frame, px
   double zncc = 0;
   Flag flag = Flag::Unreached;
-  bool lost = false;          // invalid in a reference frame: not tracked any more
+  bool lost = false;  // invalid in a reference frame: not tracked any more
   bool valid() const { return flag == Flag::Valid && !lost; }
 };
 
 struct FrameResult {
   int frame = 0;
-  int reference = 0;          // index of the image used as reference for this frame
+  int reference = 0;  // index of the image used as reference for this frame
   bool reference_updated = false;
   std::vector<TrackedPoint> points;  // the subsets of the first frame's grid, in its order
   int valid_count() const;
 };
 
 struct SequenceResult {
-  PivField grid;                     // the first frame's grid (nx, ny, node map)
-  std::vector<FrameResult> frames;   // frames[0] is the first frame (zero displacement)
+  PivField grid;                    // the first frame's grid (nx, ny, node map)
+  std::vector<FrameResult> frames;  // frames[0] is the first frame (zero displacement)
 };
 
 // `image(k)` returns frame k (k < count); images are loaded when needed, two or three at a time.

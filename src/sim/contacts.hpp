@@ -10,8 +10,8 @@
 namespace demcal {
 
 struct ContactRecord {
-  std::int64_t id_i;  // particle id
-  std::int64_t id_j;  // particle id, or -1 - wall index for a wall contact
+  std::int64_t id_i;    // particle id
+  std::int64_t id_j;    // particle id, or -1 - wall index for a wall contact
   double normal_force;  // N, Hertz elastic + damping as in the law
   double overlap;       // m
   Vec3 point;           // contact point (midway into the overlap)

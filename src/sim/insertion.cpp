@@ -23,7 +23,8 @@ void SizeDistribution::validate(const std::string& where) const {
                        std::to_string(table_mass_fraction.size()) + " mass fractions");
     double sum = 0.0;
     for (std::size_t k = 0; k < table_diameter.size(); ++k) {
-      if (!(table_diameter[k] > 0.0)) throw InputError(where + ": diameter " + std::to_string(table_diameter[k]) + " must be > 0");
+      if (!(table_diameter[k] > 0.0))
+        throw InputError(where + ": diameter " + std::to_string(table_diameter[k]) + " must be > 0");
       if (!(table_mass_fraction[k] >= 0.0)) throw InputError(where + ": mass fraction must be >= 0");
       sum += table_mass_fraction[k];
     }
@@ -64,9 +65,13 @@ namespace {
 struct Grid {
   double cell;
   std::unordered_map<long long, std::vector<int>> bins;
-  long long key(int a, int b, int c) const { return ((long long)a * 73856093LL) ^ ((long long)b * 19349663LL) ^ ((long long)c * 83492791LL); }
+  long long key(int a, int b, int c) const {
+    return ((long long)a * 73856093LL) ^ ((long long)b * 19349663LL) ^ ((long long)c * 83492791LL);
+  }
   void cell_of(const Vec3& p, int& a, int& b, int& c) const {
-    a = (int)std::floor(p.x / cell); b = (int)std::floor(p.y / cell); c = (int)std::floor(p.z / cell);
+    a = (int)std::floor(p.x / cell);
+    b = (int)std::floor(p.y / cell);
+    c = (int)std::floor(p.z / cell);
   }
 };
 
@@ -95,7 +100,8 @@ InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
   if (spec.count > 0) {
     for (long long k = 0; k < spec.count; ++k) diam.push_back(spec.sizes.sample(rng));
   } else {
-    if (!(spec.solid_volume > 0.0)) throw InputError("insert '" + spec.material + "': give count > 0 or solid_volume > 0");
+    if (!(spec.solid_volume > 0.0))
+      throw InputError("insert '" + spec.material + "': give count > 0 or solid_volume > 0");
     while (solid < spec.solid_volume) {
       const double d = spec.sizes.sample(rng);
       diam.push_back(d);
@@ -163,8 +169,8 @@ InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
     if (!placed) {
       std::ostringstream s;
       s << "insert '" << spec.material << "': placed only " << specs.size() << " of " << diam.size()
-        << " spheres (solid fraction reached " << rep.solid_volume / reg.volume()
-        << " of the region) after " << spec.attempts
+        << " spheres (solid fraction reached " << rep.solid_volume / reg.volume() << " of the region) after "
+        << spec.attempts
         << " attempts for the next one; enlarge the region, lower the count or solid_volume, or insert in stages";
       throw InputError(s.str());
     }

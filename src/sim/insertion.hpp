@@ -29,9 +29,9 @@ enum class RegionShape { Box, Cylinder };
 
 struct InsertRegion {
   RegionShape shape = RegionShape::Box;
-  Vec3 lo{}, hi{};          // box; for a cylinder the z range is [lo.z, hi.z]
-  Vec3 center{};            // cylinder axis (parallel to z) through (center.x, center.y)
-  double radius = 0.0;      // cylinder radius
+  Vec3 lo{}, hi{};      // box; for a cylinder the z range is [lo.z, hi.z]
+  Vec3 center{};        // cylinder axis (parallel to z) through (center.x, center.y)
+  double radius = 0.0;  // cylinder radius
   double volume() const;
 };
 
@@ -39,10 +39,10 @@ struct InsertSpec {
   std::string material;
   SizeDistribution sizes;
   InsertRegion region;
-  long long count = 0;          // stop after this many particles (0 = use solid_volume)
-  double solid_volume = 0.0;    // m^3 of solid to insert (when count = 0)
+  long long count = 0;        // stop after this many particles (0 = use solid_volume)
+  double solid_volume = 0.0;  // m^3 of solid to insert (when count = 0)
   Vec3 velocity{};
-  int attempts = 2000;          // random positions tried per sphere
+  int attempts = 2000;  // random positions tried per sphere
 };
 
 struct InsertReport {

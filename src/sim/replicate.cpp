@@ -50,7 +50,8 @@ Simulation replicate_periodic(const Simulation& sim, int n) {
     const double shift = L * std::floor((P.x[i][a] - w.domain.lo[a]) / L);
     P.x[i] = P.x[i] - shift * e;
     P.x_origin[i] = P.x_origin[i] - shift * e;
-    for (int k = 1; k < n; ++k) copies.push_back({P.x[i] + (k * L) * e, P.radius[i], P.material[i], P.v[i], P.omega[i]});
+    for (int k = 1; k < n; ++k)
+      copies.push_back({P.x[i] + (k * L) * e, P.radius[i], P.material[i], P.v[i], P.omega[i]});
   }
   w.pairs.clear();
   for (auto& h : w.wall_history) h.assign(P.size(), ContactHistory{});

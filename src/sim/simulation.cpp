@@ -47,8 +47,8 @@ void permute(std::vector<T>& a, const std::vector<int>& old_of_new) {
 void Simulation::set_domain(const Domain& d) {
   for (int a = 0; a < 3; ++a)
     if (!(d.hi[a] > d.lo[a]))
-      throw InputError("domain: hi must exceed lo on every axis (axis " + std::to_string(a) + ": lo " +
-                       fmt(d.lo[a]) + ", hi " + fmt(d.hi[a]) + ")");
+      throw InputError("domain: hi must exceed lo on every axis (axis " + std::to_string(a) + ": lo " + fmt(d.lo[a]) +
+                       ", hi " + fmt(d.hi[a]) + ")");
   w_.domain = d;
 }
 
@@ -199,7 +199,10 @@ std::vector<std::int64_t> Simulation::add_particles(const std::vector<ParticleSp
   {
     std::vector<Vec3> x(P.x);
     std::vector<double> r(P.radius);
-    for (const auto& s : specs) { x.push_back(s.x); r.push_back(s.radius); }
+    for (const auto& s : specs) {
+      x.push_back(s.x);
+      r.push_back(s.radius);
+    }
     double rmax = 0.0;
     for (double q : r) rmax = std::max(rmax, q);
     CellGrid grid;
@@ -279,16 +282,19 @@ double Simulation::time_step() {
   int mat_min = 0;
   for (std::size_t i = 0; i < P.size(); ++i) {
     const double tr = rayleigh_time(w_.materials[P.material[i]], P.radius[i]);
-    if (tr < tr_min) { tr_min = tr; r_min = P.radius[i]; mat_min = P.material[i]; }
+    if (tr < tr_min) {
+      tr_min = tr;
+      r_min = P.radius[i];
+      mat_min = P.material[i];
+    }
   }
   const Settings& s = w_.settings;
   if (s.dt > 0.0) {
     if (s.dt > s.max_rayleigh_fraction * tr_min)
-      throw InputError("time step " + fmt(s.dt) + " s is " + fmt(s.dt / tr_min) +
-                       " of the Rayleigh time " + fmt(tr_min) + " s of the smallest particle (radius " +
-                       fmt(r_min) + " m, material '" + w_.materials[mat_min].name + "'); the limit is " +
-                       fmt(s.max_rayleigh_fraction) + ": lower dt or leave it unset to use " +
-                       fmt(s.rayleigh_fraction) + " of the Rayleigh time");
+      throw InputError("time step " + fmt(s.dt) + " s is " + fmt(s.dt / tr_min) + " of the Rayleigh time " +
+                       fmt(tr_min) + " s of the smallest particle (radius " + fmt(r_min) + " m, material '" +
+                       w_.materials[mat_min].name + "'); the limit is " + fmt(s.max_rayleigh_fraction) +
+                       ": lower dt or leave it unset to use " + fmt(s.rayleigh_fraction) + " of the Rayleigh time");
     w_.dt = s.dt;
   } else {
     if (!(s.rayleigh_fraction > 0.0 && s.rayleigh_fraction <= s.max_rayleigh_fraction))
@@ -340,8 +346,10 @@ void Simulation::prepare() {
         throw InputError("periodic axis " + std::to_string(a) + ": length " + fmt(w_.domain.length(a)) +
                          " m must exceed 2 (2 R_max + skin) = " + fmt(need) + " m");
     }
-  if (w_.x_ref.size() != w_.particles.size()) rebuild();
-  else set_chunks();
+  if (w_.x_ref.size() != w_.particles.size())
+    rebuild();
+  else
+    set_chunks();
   prepared_ = true;
 }
 
@@ -390,7 +398,10 @@ std::size_t Simulation::remove_particles(const std::function<bool(const World&, 
   std::vector<char> drop(n, 0);
   std::size_t count = 0;
   for (int i = 0; i < n; ++i)
-    if (remove(w_, i)) { drop[i] = 1; ++count; }
+    if (remove(w_, i)) {
+      drop[i] = 1;
+      ++count;
+    }
   if (count == 0) return 0;
   if (!prepared_) prepare();
   rebuild(&drop);
@@ -629,7 +640,8 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
       if (!(list[e] & 1)) h = ContactHistory{};
       const WallTouch& tw = touches[e];
       const double ri = P.radius[i];
-      if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio) worst = {tw.overlap / ri, i, static_cast<int>(k), true};
+      if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio)
+        worst = {tw.overlap / ri, i, static_cast<int>(k), true};
       const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
       const ContactResult c = model.contact(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
       P.force[i] += c.force_i;
@@ -675,8 +687,10 @@ void Simulation::overlap_failure(int i, int j, bool wall, double ratio) const {
   s.precision(4);
   s << "unstable at step " << w_.step << " (t = " << w_.time << " s): particle id " << P.id[i] << " (radius "
     << P.radius[i] << " m, speed " << norm(P.v[i]) << " m/s) overlaps ";
-  if (wall) s << "wall '" << w_.walls[j].name << "'";
-  else s << "particle id " << P.id[j] << " (radius " << P.radius[j] << " m, speed " << norm(P.v[j]) << " m/s)";
+  if (wall)
+    s << "wall '" << w_.walls[j].name << "'";
+  else
+    s << "particle id " << P.id[j] << " (radius " << P.radius[j] << " m, speed " << norm(P.v[j]) << " m/s)";
   const double tr = rayleigh_time(w_.materials[P.material[i]], P.radius[i]);
   s << " by " << 100.0 * ratio << " % of the radius (limit " << 100.0 * w_.settings.max_overlap_fraction
     << " %). Likely cause: the time step " << w_.dt << " s (" << w_.dt / tr
@@ -716,7 +730,10 @@ void Simulation::step() {
   times_.integrate += seconds_since(t0);
   if (bad) {
     for (int i = 0; i < n; ++i)
-      if (!finite(P.x[i])) { bad_slot = i; break; }
+      if (!finite(P.x[i])) {
+        bad_slot = i;
+        break;
+      }
     std::ostringstream s;
     s.precision(4);
     s << "non-finite state at step " << w_.step << " (t = " << w_.time << " s): particle id "

@@ -34,10 +34,10 @@ struct ParticleSpec {
 // Wall-clock seconds spent in each phase since the simulation was created.
 struct PhaseTimes {
   double neighbour = 0.0;
-  double force = 0.0;               // contacts and gravity, with the closing half kick of each step
-  double integrate = 0.0;           // the opening half kick and drift
-  double stepping = 0.0;            // all of step(), observers excluded
-  double particle_steps = 0.0;      // sum over steps of the particle count
+  double force = 0.0;           // contacts and gravity, with the closing half kick of each step
+  double integrate = 0.0;       // the opening half kick and drift
+  double stepping = 0.0;        // all of step(), observers excluded
+  double particle_steps = 0.0;  // sum over steps of the particle count
 };
 
 // Threads used when settings.threads is 0: OMP_NUM_THREADS where it is set to a positive number
@@ -96,14 +96,17 @@ class Simulation {
   double time_step();                    // fixes dt (and skin) if not done yet
   double kinetic_energy() const;         // translational + rotational, J
   double max_speed() const;
-  std::int64_t contact_count() const;    // pair + wall contacts with overlap > 0 at the last force pass
+  std::int64_t contact_count() const;  // pair + wall contacts with overlap > 0 at the last force pass
   std::int64_t pair_contact_count() const { return last_pair_contacts_; }
   const PhaseTimes& phase_times() const { return times_; }
   int threads() const { return threads_; }
 
  private:
   // After a wall command: the next step rebuilds the neighbour and wall-candidate lists.
-  void walls_changed() { w_.x_ref.clear(); prepared_ = false; }
+  void walls_changed() {
+    w_.x_ref.clear();
+    prepared_ = false;
+  }
   Wall& wall_at(int wall, const char* command);
   void prepare();
   void check_interactions() const;
@@ -133,8 +136,8 @@ class Simulation {
   std::vector<std::vector<Queued>> queued_;
   std::vector<Worst> worst_, wall_worst_;
   std::vector<std::vector<WallTouch>> wall_touch_scratch_;
-  std::vector<std::vector<int>> touch_scratch_;  // per thread: the touching pairs of its slots
-  std::vector<std::vector<int>> row_scratch_;    // per thread: the row (slot i) of each of them
+  std::vector<std::vector<int>> touch_scratch_;               // per thread: the touching pairs of its slots
+  std::vector<std::vector<int>> row_scratch_;                 // per thread: the row (slot i) of each of them
   std::vector<std::unique_ptr<ContactBatch>> batch_scratch_;  // per thread: the SIMD block
   std::int64_t last_contacts_ = 0;
   std::int64_t last_pair_contacts_ = 0;

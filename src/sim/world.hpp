@@ -51,12 +51,12 @@ struct World {
   std::vector<Material> materials;
   std::vector<std::vector<Interaction>> interactions;  // as given; [a][b], symmetric
   std::vector<std::vector<bool>> interaction_given;
-  std::vector<PairLaw> pair_law;                        // [a * materials.size() + b]
+  std::vector<PairLaw> pair_law;  // [a * materials.size() + b]
   std::vector<Wall> walls;
   std::vector<std::vector<ContactHistory>> wall_history;  // [wall][particle slot], valid where touching
-  std::vector<std::vector<std::uint8_t>> wall_touching;  // [wall][particle slot]: overlapped at the last pass
-  std::vector<std::vector<int>> wall_candidates;         // [wall] slots within reach at the last rebuild
-  std::vector<Vec3> wall_offset_ref;                     // wall displacement at the last rebuild
+  std::vector<std::vector<std::uint8_t>> wall_touching;   // [wall][particle slot]: overlapped at the last pass
+  std::vector<std::vector<int>> wall_candidates;          // [wall] slots within reach at the last rebuild
+  std::vector<Vec3> wall_offset_ref;                      // wall displacement at the last rebuild
   std::vector<SinkRegion> sinks;
   Domain domain;
   Settings settings;

@@ -21,8 +21,7 @@ Wall make_plane(std::string name, Vec3 point, Vec3 normal, int material) {
   return w;
 }
 
-Wall make_plate(std::string name, Vec3 center, Vec3 normal, Vec3 axis_u, double half_u, double half_v,
-                int material) {
+Wall make_plate(std::string name, Vec3 center, Vec3 normal, Vec3 axis_u, double half_u, double half_v, int material) {
   Wall w;
   w.name = std::move(name);
   w.kind = WallKind::Plate;
@@ -48,8 +47,7 @@ Wall make_cylinder(std::string name, Vec3 base_center, Vec3 axis, double radius,
   return w;
 }
 
-std::vector<Wall> make_box(const std::string& name, Vec3 lo, Vec3 hi, int material, bool open_top,
-                           bool open_bottom) {
+std::vector<Wall> make_box(const std::string& name, Vec3 lo, Vec3 hi, int material, bool open_top, bool open_bottom) {
   std::vector<Wall> walls;
   walls.push_back(make_plane(name + ".xlo", lo, {1, 0, 0}, material));
   walls.push_back(make_plane(name + ".xhi", hi, {-1, 0, 0}, material));

@@ -99,10 +99,14 @@ inline WallTouch wall_touch(const Wall& w, const Vec3& offset, bool hole_open, c
           // Inside the opening: the nearest solid point lies on the hole's rim.
           const double to_lo_u = cu - lo_u, to_hi_u = hi_u - cu, to_lo_v = cv - lo_v, to_hi_v = hi_v - cv;
           const double m = std::min({to_lo_u, to_hi_u, to_lo_v, to_hi_v});
-          if (m == to_lo_u) cu = lo_u;
-          else if (m == to_hi_u) cu = hi_u;
-          else if (m == to_lo_v) cv = lo_v;
-          else cv = hi_v;
+          if (m == to_lo_u)
+            cu = lo_u;
+          else if (m == to_hi_u)
+            cu = hi_u;
+          else if (m == to_lo_v)
+            cv = lo_v;
+          else
+            cv = hi_v;
         }
       }
       const Vec3 q = p + cu * w.axis_u + cv * v_axis;
@@ -124,11 +128,9 @@ inline WallTouch wall_touch(const Wall& w, const Vec3& offset, bool hole_open, c
   return {w.normal, -kNever};
 }
 
-
 // Helpers that build the usual geometries.
 Wall make_plane(std::string name, Vec3 point, Vec3 normal, int material);
-Wall make_plate(std::string name, Vec3 center, Vec3 normal, Vec3 axis_u, double half_u, double half_v,
-                int material);
+Wall make_plate(std::string name, Vec3 center, Vec3 normal, Vec3 axis_u, double half_u, double half_v, int material);
 Wall make_cylinder(std::string name, Vec3 base_center, Vec3 axis, double radius, double length, int material);
 // Up to six inward-facing planes of an axis-aligned box; `open_top` leaves out z = hi and
 // `open_bottom` z = lo (for a floor made of plates, as in the trapdoor box).

@@ -45,8 +45,9 @@ struct Case {
 TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_bad_input");
   const std::string scene = read(source_dir() + "/tests/fixtures/tiny_trapdoor.toml");
-  const std::string study = std::string(demcal::testing::kTinyStudyOneSeed) +
-                            "[sweep]\nset = { rolling_friction = 0.3 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n";
+  const std::string study =
+      std::string(demcal::testing::kTinyStudyOneSeed) +
+      "[sweep]\nset = { rolling_friction = 0.3 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n";
   const std::string twin = read(source_dir() + "/experiments/piv_twin/calibrate.toml");
   auto file = [&](const std::string& name, const std::string& text) {
     const std::string p = (dir / name).string();
@@ -62,15 +63,19 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
   fs::create_symlink("/dev/zero", dir / "zero.toml");
   file("a_file", "not a directory");
   const std::vector<Case> cases = {
-      {"output path is a file", "run " + file("s1.toml", scene) + " -o " + (dir / "a_file").string(), "output directory"},
+      {"output path is a file", "run " + file("s1.toml", scene) + " -o " + (dir / "a_file").string(),
+       "output directory"},
       {"stage duration inf", "run " + file("s2.toml", replaced(scene, "duration = 0.05", "duration = inf")),
        "is not a finite number"},
-      {"snapshot_interval inf", "run " + file("s3.toml", replaced(scene, "snapshot_interval = 0.01", "snapshot_interval = inf")),
+      {"snapshot_interval inf",
+       "run " + file("s3.toml", replaced(scene, "snapshot_interval = 0.01", "snapshot_interval = inf")),
        "is not a finite number"},
-      {"gravity nan", "run " + file("s4.toml", replaced(scene, "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]")),
+      {"gravity nan",
+       "run " + file("s4.toml", replaced(scene, "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]")),
        "is not a finite number"},
-      {"periodic as numbers", "run " + file("s5.toml", replaced(scene, "hi = [0.051, 0.0085, 0.100]\n",
-                                                                 "hi = [0.051, 0.0085, 0.100]\nperiodic = [1, 0, 0]\n")),
+      {"periodic as numbers",
+       "run " + file("s5.toml", replaced(scene, "hi = [0.051, 0.0085, 0.100]\n",
+                                         "hi = [0.051, 0.0085, 0.100]\nperiodic = [1, 0, 0]\n")),
        "booleans"},
       {"huge solid_volume", "run " + file("s6.toml", replaced(scene, "solid_volume = 2.0e-6", "solid_volume = 1e6")),
        "is more than the region"},
@@ -82,9 +87,17 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
       {"seed 1e30", "sweep " + file("t3.toml", replaced(study, "seeds = [1]", "seeds = [1e30]")), "must be an integer"},
       {"sweep of 8e9 points", "sweep " + file("t4.toml", std::string(demcal::testing::kTinyStudyOneSeed) + big_axes),
        "more than the 1,000,000"},
-      {"measured as a number", "calibrate " + file("c1.toml", replaced(twin, twin.substr(twin.find("measured = ["), twin.find("]\ntimes") + 1 - twin.find("measured = [")), "measured = 5")),
+      {"measured as a number",
+       "calibrate " + file("c1.toml", replaced(twin,
+                                               twin.substr(twin.find("measured = ["),
+                                                           twin.find("]\ntimes") + 1 - twin.find("measured = [")),
+                                               "measured = 5")),
        "expected an array of strings"},
-      {"measured as a string", "calibrate " + file("c2.toml", replaced(twin, twin.substr(twin.find("measured = ["), twin.find("]\ntimes") + 1 - twin.find("measured = [")), "measured = \"a.csv\"")),
+      {"measured as a string",
+       "calibrate " + file("c2.toml", replaced(twin,
+                                               twin.substr(twin.find("measured = ["),
+                                                           twin.find("]\ntimes") + 1 - twin.find("measured = [")),
+                                               "measured = \"a.csv\"")),
        "expected an array of strings"},
   };
   for (const Case& c : cases) {
@@ -92,7 +105,8 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
     EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
     const auto at = r.output.rfind("demcal:");
-    std::printf("%-24s exit %d: %s", c.name.c_str(), r.status, r.output.substr(at == std::string::npos ? 0 : at).c_str());
+    std::printf("%-24s exit %d: %s", c.name.c_str(), r.status,
+                r.output.substr(at == std::string::npos ? 0 : at).c_str());
   }
   // `demcal aor` on a real checkpoint with a NaN axis point (it segfaulted)
   const std::string run_dir = (dir / "run").string();

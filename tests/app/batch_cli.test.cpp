@@ -51,7 +51,8 @@ TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
 #if !defined(DEMCAL_TESTS_HAVE_MPI)
   GTEST_SKIP() << "demcal was built without MPI (OpenMPI not found at configure time)";
 #else
-  if (std::system("command -v " DEMCAL_MPIEXEC " > /dev/null 2>&1") != 0) GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
+  if (std::system("command -v " DEMCAL_MPIEXEC " > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
   const fs::path dir = demcal::testing::fresh_dir("demcal_mpi_sweep");
   const std::string cfg = (dir / "sweep.toml").string();
   std::ofstream(cfg) << kSweep;
@@ -60,7 +61,8 @@ TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
   // root in a container: OpenMPI asks for these; --oversubscribe: ctest runs other tests beside it
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-  const auto mpi = run_demcal("sweep " + cfg + " -o " + (dir / "mpi").string(), DEMCAL_MPIEXEC " -np 2 --oversubscribe");
+  const auto mpi =
+      run_demcal("sweep " + cfg + " -o " + (dir / "mpi").string(), DEMCAL_MPIEXEC " -np 2 --oversubscribe");
   ASSERT_EQ(mpi.status, 0) << mpi.output;
   EXPECT_NE(mpi.output.find("2 processes"), std::string::npos) << mpi.output;
   EXPECT_NE(mpi.output.find("(rank 1)"), std::string::npos) << mpi.output;
@@ -147,7 +149,8 @@ hi = 0.6
   EXPECT_NE(resumed.output.find("9 of 9 points from the log"), std::string::npos) << resumed.output;
   EXPECT_NE(resumed.output.find("0 new evaluations"), std::string::npos) << resumed.output;
 
-  std::ofstream(cfg) << "[sensitivity]\nmethods = [\"sobol\"]\n[[sensitivity.parameter]]\nname = \"friction\"\nlo = 0.3\nhi = 0.6\n";
+  std::ofstream(cfg)
+      << "[sensitivity]\nmethods = [\"sobol\"]\n[[sensitivity.parameter]]\nname = \"friction\"\nlo = 0.3\nhi = 0.6\n";
   const auto bad = run_demcal("sensitivity " + cfg + " -o " + out + "_bad");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.output.find("samples"), std::string::npos) << bad.output;
@@ -194,7 +197,8 @@ hi = 0.6
   EXPECT_GT(mu, 0.05) << line;  // frictionless settling packs much denser than mu = 0.6
   EXPECT_TRUE(fs::exists(fs::path(out) / "points" / "point1" / "packing_summary.toml"));
   // a varied parameter that [packing] fits is refused
-  std::ofstream(cfg, std::ios::app) << "[packing]\ntarget_void_ratio = 0.8\n[[packing.parameter]]\nname = \"prep_friction\"\nlo = 0\nhi = 0.8\n";
+  std::ofstream(cfg, std::ios::app)
+      << "[packing]\ntarget_void_ratio = 0.8\n[[packing.parameter]]\nname = \"prep_friction\"\nlo = 0\nhi = 0.8\n";
   const auto bad = run_demcal("sensitivity " + cfg + " -o " + out + "_bad");
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("fitted by [packing]"), std::string::npos) << bad.output;
@@ -255,7 +259,8 @@ values = [0.3, 0.5]
 // hertz_mindlin_cdt, and a law it cannot feed (hooke_history: no springs) is refused on reading.
 TEST(SweepCli, TheTestNamesItsContactModel) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_model");
-  const std::string sweep = "[sweep]\nset = { rolling_friction = 0.3 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.4]\n";
+  const std::string sweep =
+      "[sweep]\nset = { rolling_friction = 0.3 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.4]\n";
   std::string cdt = std::string(demcal::testing::kTinyStudyOneSeed) + sweep;
   cdt.replace(cdt.find("[test]\n"), 7, "[test]\ncontact_model = \"hertz_mindlin_cdt\"\n");
   std::ofstream(dir / "cdt.toml") << cdt;

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <sstream>
 
-
 #include "io/study_config.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"

@@ -75,7 +75,8 @@ TEST(RunCli, KilledAtACheckpointRenameAndResumedGivesTheUninterruptedOutputs) {
     EXPECT_EQ(state.step, ref_state.step);
     for (std::size_t i = 0; i < state.particles.size(); ++i)
       for (int a = 0; a < 3; ++a)
-        ASSERT_EQ(state.particles.x[i][a], ref_state.particles.x[i][a]) << "particle " << i << ", killed at commit " << at;
+        ASSERT_EQ(state.particles.x[i][a], ref_state.particles.x[i][a])
+            << "particle " << i << ", killed at commit " << at;
     for (const auto& e : fs::directory_iterator(b))
       EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path() << " left behind";
   }
@@ -95,10 +96,10 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
   // Two runs into one folder at once: the second is refused while the first writes.
   const fs::path two = dir / "two";
   const std::string cmd = std::string(DEMCAL_EXE) + " run " + scene() + " -o " + two.string() + " -t 1 -q";
-  const int rc = std::system(("( " + cmd + " > " + (dir / "first.txt").string() + " 2>&1 & ); sleep 0.3; " + cmd +
-                              " > " + (dir / "second.txt").string() + " 2>&1; echo $? > " + (dir / "second_rc.txt").string() +
-                              "; wait")
-                                 .c_str());
+  const int rc =
+      std::system(("( " + cmd + " > " + (dir / "first.txt").string() + " 2>&1 & ); sleep 0.3; " + cmd + " > " +
+                   (dir / "second.txt").string() + " 2>&1; echo $? > " + (dir / "second_rc.txt").string() + "; wait")
+                      .c_str());
   ASSERT_EQ(rc, 0);
   EXPECT_EQ(slurp(dir / "second_rc.txt"), "2\n") << slurp(dir / "second.txt");
   EXPECT_NE(slurp(dir / "second.txt").find("being written by another demcal process"), std::string::npos)
@@ -114,7 +115,8 @@ TEST(RunCli, ASceneRunsWithEveryRegisteredContactModel) {
   for (const char* name : {"hertz_mindlin_epsd2", "hertz_mindlin_cdt", "hooke_history"}) {
     EXPECT_NE(models.output.find(name), std::string::npos) << models.output;
     std::string text = base;
-    text.replace(text.find("contact_model = \"hertz_mindlin_epsd2\""), 37, std::string("contact_model = \"") + name + "\"");
+    text.replace(text.find("contact_model = \"hertz_mindlin_epsd2\""), 37,
+                 std::string("contact_model = \"") + name + "\"");
     if (std::string(name) == "hooke_history")  // its springs, and no rolling resistance
       for (std::size_t at; (at = text.find("rolling_friction = 0.3")) != std::string::npos;)
         text.replace(at, 22, "rolling_friction = 0.0\nnormal_stiffness = 2e4");

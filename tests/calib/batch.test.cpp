@@ -24,8 +24,7 @@ TEST(Batch, EveryPointOnceOnFourSlotsAndFailuresAreKept) {
   const PointEvaluator f = [&](const BatchPoint& p) {
     const int now = ++running;
     int m = most.load();
-    while (now > m && !most.compare_exchange_weak(m, now)) {
-    }
+    while (now > m && !most.compare_exchange_weak(m, now)) {}
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
     --running;
     if (p.index == 7) throw std::runtime_error("seed 1: particles left the domain");

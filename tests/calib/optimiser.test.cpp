@@ -102,7 +102,8 @@ TEST(Calibrate, FailingEvaluationsArePenalisedAndLoggedOrStopClearly) {
   MemoryStore store2;
   st.stop_on_failure = true;
   const CalibrationResult r2 = calibrate(kParams, st, fragile, store2);
-  EXPECT_NE(r2.stop_reason.find("failed and stop_on_failure is set: unstable at step 12"), std::string::npos) << r2.stop_reason;
+  EXPECT_NE(r2.stop_reason.find("failed and stop_on_failure is set: unstable at step 12"), std::string::npos)
+      << r2.stop_reason;
 }
 
 TEST(Calibrate, BadSettingsAreNamed) {
@@ -149,14 +150,17 @@ TEST(Calibrate, BobyqaEvaluatesAStartNearABoundWhereItIsGiven) {
   st.max_evaluations = 5;
   MemoryStore store;
   std::vector<double> tried;
-  calibrate(params, st, [&](const std::vector<double>& x) {
-    tried.push_back(x[0]);
-    Evaluation e;
-    e.values = {(x[0] - 0.2) * (x[0] - 0.2)};
-    e.seeds = {1};
-    e.objective = e.values[0];
-    return e;
-  }, store);
+  calibrate(
+      params, st,
+      [&](const std::vector<double>& x) {
+        tried.push_back(x[0]);
+        Evaluation e;
+        e.values = {(x[0] - 0.2) * (x[0] - 0.2)};
+        e.seeds = {1};
+        e.objective = e.values[0];
+        return e;
+      },
+      store);
   ASSERT_FALSE(tried.empty());
   EXPECT_DOUBLE_EQ(tried.front(), 0.03);
   for (double x : tried) EXPECT_GE(x, 0.0);

@@ -62,9 +62,8 @@ TEST(Sobol, IshigamiIndicesWithinHalfAHundredthAtN8192) {
 TEST(Sobol, LinearModelIndicesAreSquaredCoefficientShares) {
   const double c[3] = {1.0, 2.0, 0.5};
   const double sum = 1 + 4 + 0.25;
-  const SobolResult r = sobol_of_function(3, 4096, [&](const std::vector<double>& u) {
-    return c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
-  });
+  const SobolResult r =
+      sobol_of_function(3, 4096, [&](const std::vector<double>& u) { return c[0] * u[0] + c[1] * u[1] + c[2] * u[2]; });
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(r.indices[i].first, c[i] * c[i] / sum, 0.01);
     EXPECT_NEAR(r.indices[i].total, c[i] * c[i] / sum, 0.01);
@@ -75,7 +74,7 @@ TEST(Sobol, FailedPointsDropTheirRowsOnly) {
   const SaltelliDesign d = saltelli_design(2, 64);
   std::vector<double> y;
   for (const auto& u : d.unit) y.push_back(u[0] + u[1]);
-  y[3] = NAN;           // row 3 of A
+  y[3] = NAN;            // row 3 of A
   y[2 * 64 + 10] = NAN;  // row 10 of AB_1
   const SobolResult r = sobol_indices(d, y, 0, 0.95, 1);
   EXPECT_EQ(r.rows_used, 62u);

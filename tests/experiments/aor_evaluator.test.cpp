@@ -44,7 +44,7 @@ TEST(AorEvaluator, ReusedPackingGivesTheFreshResultAndOtherInputsAreNotReused) {
   EXPECT_FALSE(reference[0].packing_reused);
   EXPECT_EQ(second[0].aor_deg, reference[0].aor_deg);  // bit for bit
   EXPECT_EQ(second[0].result.particles, reference[0].result.particles);
-  EXPECT_GT(second[0].aor_deg, first[0].aor_deg);       // mu_r 0.5 piles steeper than 0.1
+  EXPECT_GT(second[0].aor_deg, first[0].aor_deg);  // mu_r 0.5 piles steeper than 0.1
 
   LiftingCylinderSpec other = b;
   other.prep_friction = 0.6;  // another preparation: a new packing, not the saved one

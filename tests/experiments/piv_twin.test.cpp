@@ -109,7 +109,9 @@ directory = ")" + D + R"(/calibrate"
   std::ofstream(D + "/calibrate.toml", std::ios::app)
       << "[sensitivity]\nresponse = \"piv_misfit\"\ntrajectories = 2\nlevels = 2\nbootstrap = 0\nsurrogate = false\n"
          "[[sensitivity.parameter]]\nname = \"rolling_friction\"\nlo = 0.0\nhi = 0.3\n";
-  ASSERT_EQ(std::system((exe + " sensitivity " + D + "/calibrate.toml -o " + D + "/sens > " + D + "/sens.log 2>&1").c_str()), 0)
+  ASSERT_EQ(
+      std::system((exe + " sensitivity " + D + "/calibrate.toml -o " + D + "/sens > " + D + "/sens.log 2>&1").c_str()),
+      0)
       << D + "/sens.log";
   std::ifstream pts(D + "/sens/points.csv");
   std::string line;

@@ -108,7 +108,8 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
                         "network_stage1-2.png", "fields.h5", "networks.h5", "snapshots.xdmf", "packing.h5"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   // the comparison report reads the outputs back
-  const std::string cmd = std::string(DEMCAL_EXE) + " sinkhole-report " + out.string() + " -o " + (out / "report").string() + " > /dev/null";
+  const std::string cmd = std::string(DEMCAL_EXE) + " sinkhole-report " + out.string() + " -o " +
+                          (out / "report").string() + " > /dev/null";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_TRUE(fs::exists(out / "report" / "cases.md"));
   EXPECT_TRUE(fs::exists(out / "report" / "z_over_Dt_small.png"));
@@ -143,9 +144,9 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
 TEST(SinkholeTrapdoor, DisplacedHeightAndStageRules) {
   measure::DisplacementGrid g = measure::make_displacement_grid(-0.02, 0.005, 0.01, 0.01, 5, 4);
   for (auto& v : g.valid) v = 1;
-  g.w[g.index(2, 0)] = -5e-3;   // x = 0, z = 5 mm
-  g.w[g.index(2, 2)] = -1.3e-3; // x = 0, z = 25 mm
-  g.w[g.index(4, 3)] = -9e-3;   // x = 20 mm: outside the gate's half width 10 mm
+  g.w[g.index(2, 0)] = -5e-3;    // x = 0, z = 5 mm
+  g.w[g.index(2, 2)] = -1.3e-3;  // x = 0, z = 25 mm
+  g.w[g.index(4, 3)] = -9e-3;    // x = 20 mm: outside the gate's half width 10 mm
   EXPECT_DOUBLE_EQ(displaced_height(g, 0.010, 1.2e-3), 0.025);
   g.valid[g.index(2, 2)] = 0;
   EXPECT_DOUBLE_EQ(displaced_height(g, 0.010, 1.2e-3), 0.005);
@@ -175,9 +176,10 @@ TEST(SinkholeTrapdoor, CaseFileErrorsNameTheKey) {
   EXPECT_NE(msg("[sinkhole]\nsoil_hieght = 0.05\n").find("unknown key 'soil_hieght'"), std::string::npos);
   EXPECT_NE(msg("[sinkhole]\ncompaction = \"tamping\"\n").find("compaction must be"), std::string::npos);
   EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n").find("needs at least one"), std::string::npos);
-  EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n[[packing.parameter]]\nname = \"mu\"\nlo = 0\nhi = 1\n")
-                .find("unknown sinkhole parameter 'mu'"),
-            std::string::npos);
+  EXPECT_NE(
+      msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n[[packing.parameter]]\nname = \"mu\"\nlo = 0\nhi = 1\n")
+          .find("unknown sinkhole parameter 'mu'"),
+      std::string::npos);
   EXPECT_NE(msg("[sinkhole]\ngate_width = 0.4\n").find("gate_width must be less"), std::string::npos);
   EXPECT_TRUE(is_sinkhole_case("[sinkhole]\n"));
   EXPECT_FALSE(is_sinkhole_case("[simulation]\nseed = 1\n"));

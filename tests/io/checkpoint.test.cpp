@@ -110,11 +110,13 @@ std::uint64_t digest(const World& w) {
   };
   auto vec = [&](const auto& v) { mix(v.data(), v.size() * sizeof(v[0])); };
   w.particles.for_each_named([&](const char*, const auto& a) { vec(a); });
-  vec(w.x_ref), vec(w.pairs.offset), vec(w.pairs.partner), vec(w.pairs.history), vec(w.pairs.touching), vec(w.pairs.shift);
+  vec(w.x_ref), vec(w.pairs.offset), vec(w.pairs.partner), vec(w.pairs.history), vec(w.pairs.touching),
+      vec(w.pairs.shift);
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const Wall& x = w.walls[k];
-    for (double v : {x.point.x, x.point.y, x.point.z, x.normal.x, x.normal.y, x.normal.z, x.half_u, x.half_v,
-                     x.hole_half_u, x.hole_open_time, x.motion.velocity.x, x.motion.start, x.motion.stop, x.remove_time})
+    for (double v :
+         {x.point.x, x.point.y, x.point.z, x.normal.x, x.normal.y, x.normal.z, x.half_u, x.half_v, x.hole_half_u,
+          x.hole_open_time, x.motion.velocity.x, x.motion.start, x.motion.stop, x.remove_time})
       mix(&v, sizeof v);
     mix(&x.material, sizeof x.material);
     vec(w.wall_history[k]), vec(w.wall_touching[k]), vec(w.wall_candidates[k]);
@@ -133,7 +135,8 @@ std::uint64_t digest(const World& w) {
 // notice. Now every flip is either refused by name (the checksum the writer appends to the file,
 // then the length and index checks) or lands where it changes nothing the run uses.
 TEST(Checkpoint, DamagedFilesAreRefusedByNameOrChangeNothing) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("demcal_ckpt_flip_" + std::to_string(::getpid()) + ".h5")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("demcal_ckpt_flip_" + std::to_string(::getpid()) + ".h5")).string();
   Simulation a = scene();
   a.run_steps(3000);
   io::write_checkpoint(path, a.world());
@@ -165,7 +168,8 @@ TEST(Checkpoint, DamagedFilesAreRefusedByNameOrChangeNothing) {
 }
 
 TEST(Checkpoint, OutOfRangeIndicesAndNonFiniteValuesAreRefused) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("demcal_ckpt_bad_" + std::to_string(::getpid()) + ".h5")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("demcal_ckpt_bad_" + std::to_string(::getpid()) + ".h5")).string();
   Simulation a = scene();
   a.run_steps(500);
   const std::size_t n = a.world().particles.size();

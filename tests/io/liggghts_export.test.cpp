@@ -45,8 +45,11 @@ Simulation trapdoor(double hole_open_time) {
   s.add_sink({"below", {-0.031, 0.0, -0.01}, {0.031, 0.0075, -0.004}});
   std::vector<ParticleSpec> ps;
   for (int i = 0; i < 10; ++i)  // a row across, some centres outside [0, 7.5 mm) in y (never wrapped in demcal)
-    ps.push_back({{-0.025 + 0.005 * i, -0.004 + 0.0015 * i, 0.0012 + 0.0001 * i}, 0.0011 + 0.00002 * i, 0,
-                  {0.01 * i, 0, -0.02}, {0, 1.5 * i, 0}});
+    ps.push_back({{-0.025 + 0.005 * i, -0.004 + 0.0015 * i, 0.0012 + 0.0001 * i},
+                  0.0011 + 0.00002 * i,
+                  0,
+                  {0.01 * i, 0, -0.02},
+                  {0, 1.5 * i, 0}});
   s.add_particles(ps);
   s.step();  // fixes the skin
   return s;
@@ -65,7 +68,11 @@ std::vector<std::vector<double>> section(const std::string& text, const std::str
   std::vector<std::vector<double>> rows;
   bool inside = false;
   for (std::string line; std::getline(in, line);) {
-    if (line == name) { inside = true; std::getline(in, line); continue; }
+    if (line == name) {
+      inside = true;
+      std::getline(in, line);
+      continue;
+    }
     if (!inside) continue;
     if (line.empty()) break;
     std::istringstream ls(line);
@@ -105,7 +112,8 @@ fs::path fresh_dir(const std::string& name) {
 }
 
 // Exports the open trapdoor into a fresh temporary directory `name`; returns that directory.
-fs::path export_open_trapdoor(const Simulation& s, const std::string& name, long long steps, long long chunk, int replicate) {
+fs::path export_open_trapdoor(const Simulation& s, const std::string& name, long long steps, long long chunk,
+                              int replicate) {
   const fs::path dir = fresh_dir(name);
   io::LiggghtsExportOptions o;
   o.directory = dir.string();
@@ -157,7 +165,7 @@ TEST(LiggghtsExport, DataFileHoldsEveryParticleWrappedAndCopied) {
 }
 
 TEST(LiggghtsExport, FloorMeshIsThePlateLessItsOpenHole) {
-  const Simulation s = trapdoor(1.0);  // the gate is still closed at the exported time
+  const Simulation s = trapdoor(1.0);                        // the gate is still closed at the exported time
   const double plate = 0.06 * 0.0075, hole = 0.01 * 0.0075;  // clipped to the period across y
   {
     const fs::path dir = fresh_dir("demcal_lx_closed");

@@ -79,7 +79,8 @@ set = { friction = 0.4 }
 [[sweep.axis]]
 parameter = "rolling_friction"
 values = [0, 0.5, 1]
-)", "study.toml");
+)",
+                                                "study.toml");
   ASSERT_EQ(c.stages.size(), 1u);
   EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 31.0);
   ASSERT_EQ(c.sweep_axes.size(), 1u);
@@ -88,8 +89,9 @@ values = [0, 0.5, 1]
 }
 
 TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
-  EXPECT_NE(error_of("[test]\ndiamter = 0.03\n").find("study.toml [test], key 'diamter': 'diamter' is not a "
-                                                     "lifting-cylinder input (known: diameter"),
+  EXPECT_NE(error_of("[test]\ndiamter = 0.03\n")
+                .find("study.toml [test], key 'diamter': 'diamter' is not a "
+                      "lifting-cylinder input (known: diameter"),
             std::string::npos)
       << error_of("[test]\ndiamter = 0.03\n");
   EXPECT_NE(error_of("[evaluation]\nestimator = \"photo\"\n").find("'photo' is not an estimator"), std::string::npos);

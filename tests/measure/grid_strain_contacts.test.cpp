@@ -48,10 +48,10 @@ TEST(DisplacementGrid, SelectionAndEmptyWindows) {
   const std::vector<Vec3> ref = {{0.0, 0, 0.01}, {0.02, 0, 0.01}}, now = {{0.0, 0, 0.009}, {0.02, 0, 0.0}};
   DisplacementGrid g = make_displacement_grid(-0.01, 0.01, 0.01, 0.01, 4, 1);
   gather_particle_displacements(g, ref, now, {1, 0}, 0.010);
-  EXPECT_FALSE(g.valid[0]);                 // x = -10 mm: window [-15, -5] mm is empty
-  EXPECT_TRUE(g.valid[1]);                  // x = 0
+  EXPECT_FALSE(g.valid[0]);  // x = -10 mm: window [-15, -5] mm is empty
+  EXPECT_TRUE(g.valid[1]);   // x = 0
   EXPECT_NEAR(g.w[1], -0.001, 1e-15);
-  EXPECT_FALSE(g.valid[3]);                 // x = 20 mm: only the excluded grain
+  EXPECT_FALSE(g.valid[3]);  // x = 20 mm: only the excluded grain
 }
 
 TEST(StrainField, LinearDisplacementGivesItsConstantStrainExactly) {

@@ -46,8 +46,9 @@ TEST(VoidRatio, SimpleCubicAndFccLatticesGiveTheirClosedForm) {
       const VoidRatio v = void_ratio(l.x, l.r, box);
       EXPECT_NEAR(v.void_ratio, exact, 2e-3) << (fcc ? "fcc" : "sc") << " offset " << off;
       EXPECT_GT(v.cut, 0);
-      std::printf("VERIFY | void ratio, %s lattice, box offset %.2f a | %.6f | %.6f | %.3g | %.3g\n", fcc ? "fcc" : "simple cubic",
-                  off / a, v.void_ratio, exact, std::fabs(v.void_ratio - exact) / exact, 2e-3 / exact);
+      std::printf("VERIFY | void ratio, %s lattice, box offset %.2f a | %.6f | %.6f | %.3g | %.3g\n",
+                  fcc ? "fcc" : "simple cubic", off / a, v.void_ratio, exact, std::fabs(v.void_ratio - exact) / exact,
+                  2e-3 / exact);
     }
   }
 }

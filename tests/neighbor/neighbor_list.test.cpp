@@ -11,7 +11,8 @@ using namespace demcal;
 
 namespace {
 
-std::set<std::pair<int, int>> brute(const std::vector<Vec3>& x, const std::vector<double>& r, double skin, const Domain& d) {
+std::set<std::pair<int, int>> brute(const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
+                                    const Domain& d) {
   std::set<std::pair<int, int>> out;
   for (std::size_t i = 0; i < x.size(); ++i)
     for (std::size_t j = i + 1; j < x.size(); ++j) {
@@ -71,9 +72,9 @@ TEST(NeighbourList, HistoryFollowsPairsThroughAPermutation) {
   grid.build(x, d, 3e-3);
   PairList old;
   build_pair_list(x, r, 1e-4, d, grid, old);
-  ASSERT_EQ(old.pairs(), 2u);  // (0,1) and (1,2)
-  old.history[0] = {{1, 2, 3}, {4, 5, 6}};   // pair (0,1)
-  old.history[1] = {{7, 8, 9}, {1, 1, 1}};   // pair (1,2)
+  ASSERT_EQ(old.pairs(), 2u);               // (0,1) and (1,2)
+  old.history[0] = {{1, 2, 3}, {4, 5, 6}};  // pair (0,1)
+  old.history[1] = {{7, 8, 9}, {1, 1, 1}};  // pair (1,2)
   old.touching = {1, 1};
   // New order: old slot 2 first, then 0, then 1. Pair (old 1, old 2) is now (new 2, new 0),
   // stored as (0, 2): orientation flips, so the history is negated.

@@ -15,7 +15,8 @@ TEST(BSpline, InterpolatesPixelsGradientIsTheDerivativeAndPolynomialsAreExact) {
   im.width = 40, im.height = 30;
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x)
-      im.pixels.push_back(static_cast<float>(100 + 50 * std::sin(0.7 * x) * std::cos(0.45 * y) + ((x * 7 + y * 3) % 5)));
+      im.pixels.push_back(
+          static_cast<float>(100 + 50 * std::sin(0.7 * x) * std::cos(0.45 * y) + ((x * 7 + y * 3) % 5)));
   Image quad;
   quad.width = 80, quad.height = 60;
   auto q = [](double x, double y) { return 3 + 0.5 * x + 0.25 * y + 0.02 * x * x - 0.01 * x * y + 0.03 * y * y; };

@@ -88,7 +88,8 @@ TEST(PivOnDem, RenderedTrapdoorMatchesTheFrontLayerDisplacements) {
   ss.piv.roi = {25, 25, 275, 175, {}, {}};
   ss.piv.seed = piv::Point2{40, 40};  // far from the gate, where the soil moves least
   ss.piv.cc_valid = 0.8;
-  const piv::SequenceResult r = piv::track_sequence(static_cast<int>(frames.size()), [&](int k) { return frames[k]; }, ss);
+  const piv::SequenceResult r = piv::track_sequence(
+      static_cast<int>(frames.size()), [&](int k) { return frames[k]; }, ss);
   const piv::ImageScale scale = piv::view_scale(view);
 
   // front layer at the gate opening: the grains touching the front wall (y = 0)
@@ -125,9 +126,10 @@ TEST(PivOnDem, RenderedTrapdoorMatchesTheFrontLayerDisplacements) {
     double max_w = 0;
     for (std::size_t n = 0; n < dem.w.size(); ++n)
       if (dem.valid[n]) max_w = std::max(max_w, std::fabs(dem.w[n]));
-    std::printf("t = %.0f ms: PIV valid %d of %zu subsets, %d nodes compared, max settlement %.2f mm, "
-                "normalised RMS difference %.3f\n",
-                10.0 * k, r.frames[k].valid_count(), r.frames[k].points.size(), nodes, max_w * 1e3, nrmse);
+    std::printf(
+        "t = %.0f ms: PIV valid %d of %zu subsets, %d nodes compared, max settlement %.2f mm, "
+        "normalised RMS difference %.3f\n",
+        10.0 * k, r.frames[k].valid_count(), r.frames[k].points.size(), nodes, max_w * 1e3, nrmse);
     std::printf("   away from the free surface and the opening's corners: %d nodes, normalised RMS difference %.3f\n",
                 inner_nodes, inner_nrmse);
     valid_nodes = nodes;

@@ -26,8 +26,8 @@ std::string data_dir() {
   return (fs::path(src ? src : ".") / ".." / "shared" / "data" / "piv").string();
 }
 
-#define REQUIRE_DATA(sub)                                                                 \
-  const std::string dir = data_dir() + "/" + sub;                                         \
+#define REQUIRE_DATA(sub)                         \
+  const std::string dir = data_dir() + "/" + sub; \
   if (!fs::exists(dir)) GTEST_SKIP() << dir << " is absent (the DIC Challenge images)";
 
 struct Stats {
@@ -128,7 +128,8 @@ TEST(DicChallenge, IntegerShiftsFromOneSeedAndChainedIncrements) {
     EXPECT_EQ(invalid, 0) << "k = " << k;
     EXPECT_LE(worst, 0.01) << "k = " << k;
     EXPECT_GE(min_cc, 0.999) << "k = " << k;
-    std::printf("integer shift %d: %zu points, max |error| %.2e px, min ZNCC %.6f\n", k, f.subsets.size(), worst, min_cc);
+    std::printf("integer shift %d: %zu points, max |error| %.2e px, min ZNCC %.6f\n", k, f.subsets.size(), worst,
+                min_cc);
     if (k == 15) demcal::testing::report("PIV integer shift 15 px from one seed: max |error|", worst, 0.0, 0.01);
     // increment from the previous image, at the centre subset
     PivSettings si = s;
@@ -158,13 +159,15 @@ TEST(DicChallenge, IntegerShiftSequencesFromOneSeedTrackEveryFrame) {
   s.piv.search_radius = 16;
   s.piv.seed = Point2{256, 256};
   s.piv.roi = {15, 15, 511.0 - 15 - 15, 511.0 - 15 - 15, {}, {}};  // subsets inside every frame's overlap
-  for (const std::vector<int>& shifts : {std::vector<int>{0, 1, 2, 5, 10, 15}, std::vector<int>{0, 10, 10},
-                                       std::vector<int>{0, 15, 15}}) {
+  for (const std::vector<int>& shifts :
+       {std::vector<int>{0, 1, 2, 5, 10, 15}, std::vector<int>{0, 10, 10}, std::vector<int>{0, 15, 15}}) {
     auto image = [&](int k) {
-      return load_image(dir + (shifts[k] == 0 ? std::string("/ref.tif") : "/def_" + std::to_string(shifts[k]) + ".tif"));
+      return load_image(dir +
+                        (shifts[k] == 0 ? std::string("/ref.tif") : "/def_" + std::to_string(shifts[k]) + ".tif"));
     };
     SequenceResult r;
-    ASSERT_NO_THROW(r = track_sequence(static_cast<int>(shifts.size()), image, s)) << "sequence ending " << shifts.back();
+    ASSERT_NO_THROW(r = track_sequence(static_cast<int>(shifts.size()), image, s))
+        << "sequence ending " << shifts.back();
     ASSERT_EQ(r.frames.size(), shifts.size());
     for (std::size_t k = 1; k < shifts.size(); ++k) {
       double worst = 0;
@@ -192,8 +195,8 @@ TEST(DicChallenge, SeedRejectionSaysItDidNotConverge) {
   s.subset = 31;
   s.step = 16;
   s.seed = Point2{256, 256};
-  s.search_radius = 0;       // no integer search: the guess stays 1 px off
-  s.max_iterations = 1;      // and one iteration cannot converge from there
+  s.search_radius = 0;   // no integer search: the guess stays 1 px off
+  s.max_iterations = 1;  // and one iteration cannot converge from there
   s.convergence = 1e-12;
   try {
     correlate(ref, def, make_grid(ref.width, ref.height, s), s);
@@ -254,10 +257,12 @@ TEST(DicChallenge, Sample14SinusoidColumnMeans) {
     EXPECT_GE(r, 0.98) << files[level];
     EXPECT_LE(std::fabs(vsum / vn), 0.01) << files[level];
     EXPECT_LE(worst, 0.05) << files[level];
-    std::printf("sinusoid %s: %zu columns, RMS %.4f px, r %.4f, mean v %.4f, worst column %.4f px; single subsets: "
-                "%zu, RMS error %.4f px\n", files[level], a.size(), rms, r, vsum / vn, worst, f.subsets.size(),
-                std::sqrt(e2 / f.subsets.size()));
-    demcal::testing::report(std::string("PIV sinusoid ") + files[level] + ": RMS of column means", rms, 0.0, rms_tol[level]);
+    std::printf(
+        "sinusoid %s: %zu columns, RMS %.4f px, r %.4f, mean v %.4f, worst column %.4f px; single subsets: "
+        "%zu, RMS error %.4f px\n",
+        files[level], a.size(), rms, r, vsum / vn, worst, f.subsets.size(), std::sqrt(e2 / f.subsets.size()));
+    demcal::testing::report(std::string("PIV sinusoid ") + files[level] + ": RMS of column means", rms, 0.0,
+                            rms_tol[level]);
   }
 }
 
@@ -313,8 +318,9 @@ TEST(DicChallenge, Star2SpatialResolution) {
   ASSERT_GT(m, 600);  // DICe has 702 points with x >= 1000
   const double rms = std::sqrt(se / m);
   EXPECT_LE(rms, 0.02);
-  std::printf("Star2: %d points x >= 1000, mean v / (0.5 sinc(S/p)) = %.4f, mean u %.4f, RMS vs DICe %.4f px (%d points)\n",
-              n, ratio, usum / n, rms, m);
+  std::printf(
+      "Star2: %d points x >= 1000, mean v / (0.5 sinc(S/p)) = %.4f, mean u %.4f, RMS vs DICe %.4f px (%d points)\n", n,
+      ratio, usum / n, rms, m);
   demcal::testing::report("PIV Star2 x >= 1000: v / (0.5 sinc(S/p))", ratio, 1.0, 0.05);
   demcal::testing::report("PIV Star2: RMS against DICe", rms, 0.0, 0.02);
 }

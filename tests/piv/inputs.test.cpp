@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 TEST(PivInputs, EightAndSixteenBitGreyAndColourImagesLoad) {
   const fs::path dir = fs::temp_directory_path() / "demcal_piv_inputs";
   fs::create_directories(dir);
-  cv::Mat g8(4, 5, CV_8U, cv::Scalar(7)), g16(4, 5, CV_16U, cv::Scalar(40000)), c8(4, 5, CV_8UC3, cv::Scalar(10, 20, 30));
+  cv::Mat g8(4, 5, CV_8U, cv::Scalar(7)), g16(4, 5, CV_16U, cv::Scalar(40000)),
+      c8(4, 5, CV_8UC3, cv::Scalar(10, 20, 30));
   g8.at<unsigned char>(1, 2) = 200;
   ASSERT_TRUE(cv::imwrite((dir / "g8.png").string(), g8));
   ASSERT_TRUE(cv::imwrite((dir / "g16.tif").string(), g16));
@@ -29,9 +30,10 @@ TEST(PivInputs, EightAndSixteenBitGreyAndColourImagesLoad) {
   const Image a = load_image((dir / "g8.png").string());
   EXPECT_EQ(a.width, 5);
   EXPECT_EQ(a.height, 4);
-  EXPECT_EQ(a.at(2, 1), 200.0f);  // x = column 2, y = row 1
+  EXPECT_EQ(a.at(2, 1), 200.0f);                                         // x = column 2, y = row 1
   EXPECT_EQ(load_image((dir / "g16.tif").string()).at(0, 0), 40000.0f);  // 16-bit kept, not truncated
-  EXPECT_NEAR(load_image((dir / "c8.bmp").string()).at(0, 0), 0.299 * 30 + 0.587 * 20 + 0.114 * 10, 0.6);  // BGR -> grey
+  EXPECT_NEAR(load_image((dir / "c8.bmp").string()).at(0, 0), 0.299 * 30 + 0.587 * 20 + 0.114 * 10,
+              0.6);  // BGR -> grey
   EXPECT_EQ(load_image((dir / "g8.jpg").string()).width, 5);
   EXPECT_THROW(load_image((dir / "missing.png").string()), InputError);
   fs::remove_all(dir);
@@ -41,8 +43,8 @@ TEST(PivInputs, PolygonRoiAndMasksSelectTheSubsetCentres) {
   PivSettings s;
   s.subset = 11;
   s.step = 10;
-  s.roi.polygon = {{5, 5}, {195, 5}, {195, 195}, {5, 195}};          // a square ...
-  s.roi.masks = {{{85, 85}, {125, 85}, {125, 125}, {85, 125}}};      // ... with a masked hole (the gate)
+  s.roi.polygon = {{5, 5}, {195, 5}, {195, 195}, {5, 195}};      // a square ...
+  s.roi.masks = {{{85, 85}, {125, 85}, {125, 125}, {85, 125}}};  // ... with a masked hole (the gate)
   const PivField f = make_grid(200, 200, s);
   for (const auto& p : f.subsets) {
     EXPECT_TRUE(p.x >= 5 && p.x <= 195 && p.y >= 5 && p.y <= 195);
@@ -73,13 +75,15 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
   cv::imwrite((dir / "b.png").string(), cv::Mat(64, 64, CV_8U, cv::Scalar(9)));
   const std::string imgs = "[images]\ndirectory = \"" + dir.string() + "\"\n";
   EXPECT_NE(error_of(imgs).find("key 'scale': missing"), std::string::npos) << error_of(imgs);
-  EXPECT_NE(error_of(imgs + "[scale]\nm_per_px = 1e-4\n[piv]\nsubset = 3\n").find("key 'subset': value 3 is out of range"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(imgs + "[scale]\nm_per_px = 1e-4\n[piv]\nsubset = 3\n").find("key 'subset': value 3 is out of range"),
+      std::string::npos);
   EXPECT_NE(error_of(imgs + "[scale]\nm_per_px = 1e-4\n[piv]\nsubsets = 31\n").find("unknown key 'subsets'"),
             std::string::npos);
   EXPECT_NE(error_of(imgs + "[scale]\nm_per_px = 1e-4\n[roi]\nrect = [10, 10, 5, 50]\n").find("x1 > x0"),
             std::string::npos);
-  const io::PivConfig ok = io::load_piv_text(imgs + "[scale]\npoints = [[0, 0], [0, 100]]\ndistance = 0.01\n", "piv.toml", ".");
+  const io::PivConfig ok =
+      io::load_piv_text(imgs + "[scale]\npoints = [[0, 0], [0, 100]]\ndistance = 0.01\n", "piv.toml", ".");
   EXPECT_EQ(ok.files.size(), 2u);
   EXPECT_DOUBLE_EQ(ok.scale_distance, 0.01);
   fs::remove_all(dir);

@@ -81,8 +81,9 @@ Errors run(const Field& truth, double noise, const std::string& what, const PivS
 
 TEST(PivSpeckle, SubpixelTranslationsNoiseFree) {
   for (double t : {0.1, 0.25, 0.5, 0.75, 3.4}) {
-    const Errors e = run([t](double, double, double& u, double& v) { u = t, v = -0.6 * t; }, 0.0,
-                         "translation (" + std::to_string(t).substr(0, 4) + ", " + std::to_string(-0.6 * t).substr(0, 5) + ") px");
+    const Errors e =
+        run([t](double, double, double& u, double& v) { u = t, v = -0.6 * t; }, 0.0,
+            "translation (" + std::to_string(t).substr(0, 4) + ", " + std::to_string(-0.6 * t).substr(0, 5) + ") px");
     EXPECT_EQ(e.invalid, 0);
     EXPECT_LT(std::fabs(e.bias_u), 0.02) << t;  // the targets: bias and random error < 0.02 px
     EXPECT_LT(std::fabs(e.bias_v), 0.02) << t;
@@ -92,8 +93,9 @@ TEST(PivSpeckle, SubpixelTranslationsNoiseFree) {
 }
 
 TEST(PivSpeckle, UniformStrainRotationAndSmoothField) {
-  const Errors strain = run([](double x, double y, double& u, double& v) { u = 0.01 * (x - kC), v = -0.005 * (y - kC); },
-                            0.0, "uniform strain exx 1e-2, eyy -5e-3");
+  const Errors strain =
+      run([](double x, double y, double& u, double& v) { u = 0.01 * (x - kC), v = -0.005 * (y - kC); }, 0.0,
+          "uniform strain exx 1e-2, eyy -5e-3");
   EXPECT_LT(strain.max, 0.02);
   const double th = 2.0 * M_PI / 180;
   const Errors rot = run(
@@ -125,7 +127,8 @@ TEST(PivSpeckle, UniformStrainRotationAndSmoothField) {
       u = au * 0.5 * std::sin(ku * x), v = av * 0.3 * std::cos(kv * y);
     });
     row("smooth field against its subset average (x " + std::to_string(au).substr(0, 5) + ", " +
-            std::to_string(av).substr(0, 5) + ")", 0.0, s, e);
+            std::to_string(av).substr(0, 5) + ")",
+        0.0, s, e);
     EXPECT_LT(e.rms, 0.01);
     EXPECT_LT(e.max, 0.02);
     EXPECT_GT(raw.rms, e.rms);  // the attenuation is what the raw comparison sees
@@ -157,7 +160,8 @@ TEST(PivSpeckle, SequenceWithReferenceUpdatesStaysLagrangian) {
   // from the third on, so totals are accumulated over updated references at moving positions.
   const auto& sp = speckle();
   auto field = [](int k) {
-    return [k](double x, double y, double& u, double& v) { u = 0.004 * k * (x - kC) + 0.6 * k, v = 0.003 * k * (y - kC); };
+    return
+        [k](double x, double y, double& u, double& v) { u = 0.004 * k * (x - kC) + 0.6 * k, v = 0.003 * k * (y - kC); };
   };
   std::vector<Image> frames;
   for (int k = 0; k < 6; ++k) frames.push_back(sp.render(field(k), 0.0, 1));
@@ -165,7 +169,8 @@ TEST(PivSpeckle, SequenceWithReferenceUpdatesStaysLagrangian) {
   ss.piv = settings();
   ss.piv.step = 16;
   ss.cc_min = 0.9999;
-  const SequenceResult r = track_sequence(6, [&](int k) { return frames[k]; }, ss);
+  const SequenceResult r = track_sequence(
+      6, [&](int k) { return frames[k]; }, ss);
   ASSERT_EQ(r.frames.size(), 6u);
   int updates = 0;
   for (const auto& f : r.frames) updates += f.reference_updated;

@@ -26,8 +26,10 @@ TEST(Periodic, CollisionAcrossTheBoundaryIsTheSameAsInside) {
   bool touched = false;
   for (int k = 0; k < 2000; ++k) {
     s.step();
-    if (s.contact_count() > 0) touched = true;
-    else if (touched) break;
+    if (s.contact_count() > 0)
+      touched = true;
+    else if (touched)
+      break;
   }
   ASSERT_TRUE(touched);
   const auto& P = s.world().particles;

@@ -47,7 +47,8 @@ TEST(Threads, OneAndTwoThreadsGiveTheSamePhysics) {
   ASSERT_EQ(b.threads(), 2);
   auto by_id = [](const Simulation& s) {
     std::vector<Vec3> x(s.world().next_id);
-    for (std::size_t i = 0; i < s.world().particles.size(); ++i) x[s.world().particles.id[i]] = s.world().particles.x[i];
+    for (std::size_t i = 0; i < s.world().particles.size(); ++i)
+      x[s.world().particles.id[i]] = s.world().particles.x[i];
     return x;
   };
   auto xa = by_id(a), xb = by_id(b);
@@ -121,7 +122,8 @@ TEST(BadInput, OverlappingParticles) {
   Simulation s = make_sim({}, 1e-6);
   s.add_particles({{{0, 0, 0}, 1e-3, 0}});
   const auto msg = error_of([&] { s.add_particles({{{0.0005, 0, 0}, 1e-3, 0}}); });
-  EXPECT_TRUE(contains(msg, "overlapping particles: existing particle id 0 and new particle 0 overlap by 150 %")) << msg;
+  EXPECT_TRUE(contains(msg, "overlapping particles: existing particle id 0 and new particle 0 overlap by 150 %"))
+      << msg;
 }
 
 TEST(BadInput, TooLargeATimeStep) {

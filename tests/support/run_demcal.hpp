@@ -23,7 +23,8 @@ inline Ran run_demcal(const std::string& args, const std::string& prefix = "") {
   const std::string log = (std::filesystem::temp_directory_path() /
                            ("demcal_cli_" + std::to_string(getpid()) + "_" + std::to_string(++calls) + ".txt"))
                               .string();
-  const int rc = std::system((prefix + (prefix.empty() ? "" : " ") + DEMCAL_EXE + " " + args + " > " + log + " 2>&1").c_str());
+  const int rc =
+      std::system((prefix + (prefix.empty() ? "" : " ") + DEMCAL_EXE + " " + args + " > " + log + " 2>&1").c_str());
   std::stringstream s;
   {
     std::ifstream in(log);

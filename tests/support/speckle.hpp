@@ -14,8 +14,8 @@ namespace demcal::testing {
 
 struct Speckle {
   int width, height;
-  double radius;                      // blob radius (1/e), px
-  std::vector<double> bx, by, amp;    // blobs
+  double radius;                    // blob radius (1/e), px
+  std::vector<double> bx, by, amp;  // blobs
   std::vector<std::vector<int>> bucket;
   int cell, ncx, ncy;
 

@@ -23,8 +23,7 @@ struct Outcome {
 
 Outcome head_on_pair(double e, double dt, double v_rel = 1.0) {
   Simulation s = make_sim({e, 0.4, 0.3}, dt);
-  s.add_particles({{{-(R + 1e-7), 0, 0}, R, 0, {0.5 * v_rel, 0, 0}},
-                   {{R + 1e-7, 0, 0}, R, 0, {-0.5 * v_rel, 0, 0}}});
+  s.add_particles({{{-(R + 1e-7), 0, 0}, R, 0, {0.5 * v_rel, 0, 0}}, {{R + 1e-7, 0, 0}, R, 0, {-0.5 * v_rel, 0, 0}}});
   const double ke0 = s.kinetic_energy();
   bool touched = false;
   long steps_in_contact = 0;
@@ -32,8 +31,11 @@ Outcome head_on_pair(double e, double dt, double v_rel = 1.0) {
     s.step();
     const auto& x = s.world().particles.x;
     const double overlap = 2 * R - (x[1].x - x[0].x);
-    if (overlap > 0) { touched = true; ++steps_in_contact; }
-    else if (touched) break;
+    if (overlap > 0) {
+      touched = true;
+      ++steps_in_contact;
+    } else if (touched)
+      break;
   }
   const auto& v = s.world().particles.v;
   return {(v[1].x - v[0].x) / v_rel, steps_in_contact * dt, s.kinetic_energy() / ke0};
@@ -72,8 +74,10 @@ TEST(HeadOnCollision, RealisedRestitutionMatchesTargetForSeveralE) {
 
 TEST(HeadOnCollision, ReproducesLiggghtsDiscreteRestitutionExactly) {
   // LIGGGHTS 3.8 [run] = reference re-implementation to 12 digits, contact-model.md 8.1.
-  report("pair head-on restitution e=0.2, dt=1e-6, vs LIGGGHTS 3.8", head_on_pair(0.2, 1e-6).restitution, 0.198312878157, 1e-9);
-  report("pair head-on restitution e=0.2, dt=1e-6, vs analytic e (first order in dt; spec: -0.85 %)", head_on_pair(0.2, 1e-6).restitution, 0.2, 0.0085);
+  report("pair head-on restitution e=0.2, dt=1e-6, vs LIGGGHTS 3.8", head_on_pair(0.2, 1e-6).restitution,
+         0.198312878157, 1e-9);
+  report("pair head-on restitution e=0.2, dt=1e-6, vs analytic e (first order in dt; spec: -0.85 %)",
+         head_on_pair(0.2, 1e-6).restitution, 0.2, 0.0085);
   EXPECT_NEAR(head_on_pair(0.2, 1e-6).restitution, 0.198312878157, 1e-10);
   EXPECT_NEAR(head_on_pair(0.2, 2e-6).restitution, 0.194614, 1e-6);
   EXPECT_NEAR(head_on_pair(0.2, 2e-7).restitution, 0.199610, 1e-6);
@@ -98,8 +102,11 @@ Outcome wall_impact(double e, double dt, double v) {
   for (int k = 0; k < 1000000; ++k) {
     s.step();
     const double overlap = R - s.world().particles.x[0].z;
-    if (overlap > 0) { touched = true; ++steps_in_contact; }
-    else if (touched) break;
+    if (overlap > 0) {
+      touched = true;
+      ++steps_in_contact;
+    } else if (touched)
+      break;
   }
   return {s.world().particles.v[0].z / v, steps_in_contact * dt, 0};
 }

@@ -49,7 +49,8 @@ double elastic_energy(const World& w) {
 TEST(Conservation, ElasticFrictionlessGasKeepsItsEnergy) {
   // 60 spheres in a closed box, e = 1, mu = mu_r = 0, no gravity, dt = 1e-6 s (5 % of t_R):
   // velocity Verlet is symplectic; the energy error per collision is O(dt^2) (6e-6 for one
-  // head-on collision at this dt). Stated tolerance: 1e-4 relative drift over >= 500 collisions (measured 1.5e-5 over 1177).
+  // head-on collision at this dt). Stated tolerance: 1e-4 relative drift over >= 500 collisions (measured 1.5e-5 over
+  // 1177).
   const double L = 0.02;
   Simulation s = make_sim({1.0, 0.0, 0.0}, 1e-6, {0, 0, 0}, 0.02);
   for (Wall& w : make_box("box", {-L / 2, -L / 2, -L / 2}, {L / 2, L / 2, L / 2}, 0, false)) s.add_wall(w);

@@ -17,8 +17,10 @@ long run_through_contact(Simulation& s, Overlap overlap) {
   bool touched = false;
   for (long k = 1; k < 100000; ++k) {
     s.step();
-    if (overlap() > 0) touched = true;
-    else if (touched) return k;
+    if (overlap() > 0)
+      touched = true;
+    else if (touched)
+      return k;
   }
   return -1;
 }
@@ -30,7 +32,8 @@ void expect_rel(double got, double want, double tol = 1e-9) {
 }  // namespace
 
 TEST(LiggghtsRegression, ObliqueWallImpact) {
-  for (auto [mu, vx, wy] : {std::tuple{0.4, 0.247267200363, 187.328942418}, std::tuple{0.1, 0.404407762262, 18.7486850216}}) {
+  for (auto [mu, vx, wy] :
+       {std::tuple{0.4, 0.247267200363, 187.328942418}, std::tuple{0.1, 0.404407762262, 18.7486850216}}) {
     Simulation s = make_sim({0.2, mu, 0.3}, 1e-6);
     s.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, 0));
     s.add_particles({{{0, 0, 1.2001e-3}, 1.2e-3, 0, {0.5, 0, -0.5}}});
@@ -38,7 +41,8 @@ TEST(LiggghtsRegression, ObliqueWallImpact) {
     const long end = run_through_contact(s, [&] { return 1.2e-3 - P.x[0].z; });
     EXPECT_EQ(end, 110);
     report("oblique wall impact mu=" + std::to_string(mu).substr(0, 3) + ": v_x vs LIGGGHTS", P.v[0].x, vx, 1e-9);
-    report("oblique wall impact mu=" + std::to_string(mu).substr(0, 3) + ": omega_y vs LIGGGHTS", P.omega[0].y, wy, 1e-9);
+    report("oblique wall impact mu=" + std::to_string(mu).substr(0, 3) + ": omega_y vs LIGGGHTS", P.omega[0].y, wy,
+           1e-9);
     expect_rel(P.v[0].x, vx);
     expect_rel(P.omega[0].y, wy);
     expect_rel(P.v[0].z, 0.0989852838899);
@@ -56,10 +60,12 @@ TEST(LiggghtsRegression, ObliqueSpinningPairUnequalRadii) {
   EXPECT_EQ(end, 111);
   const int a = slot(0), b = slot(1);
   const Vec3 v1{-0.271698078434, 0.226333802075, -0.063105111608}, w1{2.15663214039, -16.017461076, -87.7583456021};
-  const Vec3 v2{-0.104890583842, -0.0134829066623, -0.0188901828567}, w2{-2.38355882031, -21.8881729743, -72.1762770286};
+  const Vec3 v2{-0.104890583842, -0.0134829066623, -0.0188901828567},
+      w2{-2.38355882031, -21.8881729743, -72.1762770286};
   double worst = 0;
   for (int k = 0; k < 3; ++k)
-    for (auto [got, want] : {std::pair{P.v[a][k], v1[k]}, {P.omega[a][k], w1[k]}, {P.v[b][k], v2[k]}, {P.omega[b][k], w2[k]}})
+    for (auto [got, want] :
+         {std::pair{P.v[a][k], v1[k]}, {P.omega[a][k], w1[k]}, {P.v[b][k], v2[k]}, {P.omega[b][k], w2[k]}})
       worst = std::max(worst, std::fabs(got - want) / std::fabs(want));
   report("oblique spinning unequal pair: worst of 12 components vs LIGGGHTS", worst, 0.0, 1e-9);
   for (int k = 0; k < 3; ++k) {

@@ -105,8 +105,10 @@ TEST(HookeHistory, FreeCollisionReturnsTheRestitutionAndLastsTheAnalyticTime) {
     for (int k = 0; k < 1000000; ++k) {
       s.step();
       const auto& x = s.world().particles.x;
-      if (2 * R - (x[1].x - x[0].x) > 0) touched = true, ++steps;
-      else if (touched) break;
+      if (2 * R - (x[1].x - x[0].x) > 0)
+        touched = true, ++steps;
+      else if (touched)
+        break;
     }
     const auto& v = s.world().particles.v;
     const double e_out = v[1].x - v[0].x;

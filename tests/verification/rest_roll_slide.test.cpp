@@ -48,7 +48,10 @@ TEST(SphereOnPlane, SlidingSphereStartsRollingAtFiveSeventhsOfV0) {
   while (s.world().time < 0.2) {
     s.step();
     const double slip = P.v[0].x - P.omega[0].y * (R - 8.4849e-8 / 2);
-    if (std::fabs(slip) < 1e-3 * v0) { t_roll = s.world().time; break; }
+    if (std::fabs(slip) < 1e-3 * v0) {
+      t_roll = s.world().time;
+      break;
+    }
   }
   const double expected_t = 2 * v0 / (7 * mu * g);
   ASSERT_GT(t_roll, 0);
@@ -135,7 +138,8 @@ TEST(SphereOnIncline, HeldBelowAndRollsAboveTheEpsd2Threshold) {
     const double t = th * kDeg;
     const double expected = 5.0 / 7.0 * g * (std::sin(t) - 0.3 * std::cos(t));
     const double got = incline_acceleration(th);
-    report("incline " + std::to_string(int(th)) + " deg, EPSD2: rolling acceleration (m/s^2)", got, expected, th < 18 ? 0.01 : 1e-3);
+    report("incline " + std::to_string(int(th)) + " deg, EPSD2: rolling acceleration (m/s^2)", got, expected,
+           th < 18 ? 0.01 : 1e-3);
     EXPECT_NEAR(got / expected, 1.0, th < 18 ? 0.01 : 1e-3) << th << " deg";
   }
   EXPECT_NEAR(incline_acceleration(17.0), 0.03833, 2e-4);

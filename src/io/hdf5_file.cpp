@@ -114,16 +114,25 @@ std::uint64_t image_hash(const char* p, std::size_t n) {
 }  // namespace
 
 void H5File::verify_trailer(const std::string& path, bool strip) {
+  // Only the last 16 bytes are read first: a file written in place (snapshots, PIV results) has no
+  // trailer and is not read through again at every open.
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return;  // the open below reports it
+  char tail[kTrailer];
+  const bool has = std::fseek(f, -static_cast<long>(kTrailer), SEEK_END) == 0 &&
+                   std::fread(tail, 1, kTrailer, f) == kTrailer && std::memcmp(tail, kTrailerMagic, 8) == 0;
+  if (!has) {
+    std::fclose(f);
+    return;
+  }
   std::vector<char> bytes;
+  std::rewind(f);
   char buf[1 << 16];
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.insert(bytes.end(), buf, buf + n);
   std::fclose(f);
-  if (bytes.size() < kTrailer || std::memcmp(bytes.data() + bytes.size() - kTrailer, kTrailerMagic, 8) != 0) return;
   std::uint64_t stored = 0;
-  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (stored != image_hash(bytes.data(), bytes.size() - kTrailer))
+  std::memcpy(&stored, tail + 8, 8);
+  if (bytes.size() < kTrailer || stored != image_hash(bytes.data(), bytes.size() - kTrailer))
     throw InputError("HDF5 file '" + path + "': damaged (its checksum does not match its contents)");
   // In-place writes would leave the checksum stale: the file is then an ordinary HDF5 file.
   if (strip) std::filesystem::resize_file(path, bytes.size() - kTrailer);

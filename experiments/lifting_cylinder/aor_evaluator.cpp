@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "io/checkpoint.hpp"
 
 namespace demcal::experiments {
@@ -48,8 +49,7 @@ namespace {
 
 // FNV-1a: a stable file-name hash of the packing key (the full key is compared on load).
 std::string short_hash(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  const std::uint64_t h = fnv1a(text.data(), text.size());
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;

@@ -13,6 +13,7 @@
 
 #include "calib/batch.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/stats.hpp"
 #include "io/hdf5_file.hpp"
 #include "version.hpp"
@@ -33,11 +34,6 @@ std::string group_of(std::size_t k) {
   char b[48];
   std::snprintf(b, sizeof b, "/evaluations/%06zu", k);
   return b;
-}
-
-std::uint64_t fnv1a(const char* p, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-  for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(p[k])) * 1099511628211ull;
-  return h;
 }
 
 template <class T>

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 
 namespace demcal::io {
 
@@ -105,11 +106,7 @@ namespace {
 constexpr char kTrailerMagic[8] = {'D', 'M', 'C', 'H', 'A', 'S', 'H', '1'};
 constexpr std::size_t kTrailer = 16;
 
-std::uint64_t image_hash(const char* p, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(p[k])) * 1099511628211ull;
-  return h;
-}
+std::uint64_t image_hash(const char* p, std::size_t n) { return fnv1a(p, n); }
 
 }  // namespace
 

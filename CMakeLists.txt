@@ -52,6 +52,7 @@ add_library(demcal_core STATIC
   src/sim/contacts.cpp
   src/sim/replicate.cpp
   src/contact/registry.cpp
+  src/core/evaluation.cpp
 )
 target_include_directories(demcal_core PUBLIC src)
 target_link_libraries(demcal_core PUBLIC OpenMP::OpenMP_CXX)
@@ -65,7 +66,7 @@ configure_file(src/io/default_scene.cpp.in ${CMAKE_BINARY_DIR}/generated/default
 set(DEMCAL_DEFAULT_STUDY ${CMAKE_SOURCE_DIR}/experiments/lifting_cylinder/calibrate_mu_r.toml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DEMCAL_DEFAULT_STUDY})
 file(READ ${DEMCAL_DEFAULT_STUDY} DEMCAL_DEFAULT_STUDY_TEXT)
-configure_file(src/io/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default_study.cpp @ONLY)
+configure_file(experiments/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default_study.cpp @ONLY)
 
 # Measurements of what the lab measures (GSL for fits).
 add_library(demcal_measure STATIC
@@ -80,6 +81,8 @@ target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 
 # The virtual lab tests (experiments/<test>/).
 add_library(demcal_experiments STATIC
+  ${CMAKE_BINARY_DIR}/generated/default_study.cpp
+  experiments/study_config.cpp
   experiments/lifting_cylinder/lifting_cylinder.cpp
   experiments/lifting_cylinder/aor_evaluator.cpp
   experiments/sinkhole_trapdoor/sinkhole.cpp
@@ -139,14 +142,12 @@ endif()
 # I/O: the only HDF5 and TOML user.
 add_library(demcal_io STATIC
   ${CMAKE_BINARY_DIR}/generated/default_scene.cpp
-  ${CMAKE_BINARY_DIR}/generated/default_study.cpp
   src/io/hdf5_file.cpp
   src/io/checkpoint.cpp
   src/io/snapshot.cpp
   src/io/scene_config.cpp
   src/io/evaluation_log.cpp
   src/io/plot.cpp
-  src/io/study_config.cpp
   src/io/piv_import.cpp
   src/io/piv_config.cpp
   src/io/liggghts_export.cpp

@@ -12,8 +12,8 @@
 
 namespace {
 
-demcal::calib::Evaluation sample(int k) {
-  demcal::calib::Evaluation e;
+demcal::Evaluation sample(int k) {
+  demcal::Evaluation e;
   e.x = {0.001 * k, 0.4};
   e.seeds = {1, 2, 3, 4};
   e.values = {28.1, 29.3, 27.7, 28.8};

@@ -166,15 +166,15 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
   }
   if (const toml::table* zt = top.table("sensitivity")) {
     c.sensitivity =
-        io::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
-                              [](io::Reader& r, const std::string& key, const std::string& name) {
-                                SinkholeSpec probe;
-                                try {
-                                  set_spec_field(probe, name, 0.0);
-                                } catch (const InputError& e) {
-                                  r.fail(key, e.what());
-                                }
-                              });
+        experiments::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
+                                       [](io::Reader& r, const std::string& key, const std::string& name) {
+                                         SinkholeSpec probe;
+                                         try {
+                                           set_spec_field(probe, name, 0.0);
+                                         } catch (const InputError& e) {
+                                           r.fail(key, e.what());
+                                         }
+                                       });
     for (const auto& p : c.sensitivity.parameters)
       for (const auto& f : c.fit) {
         bool fitted = f.range.name == p.name;

@@ -9,7 +9,7 @@
 //                (fields set to the same value, e.g. the rolling with the sliding friction)
 //   [output]     directory, checkpoint_interval (wall s between drainage checkpoints, 120)
 //   [sensitivity] + [[sensitivity.parameter]]: `demcal sensitivity <case>` over [sinkhole] fields
-//                (schema in io/study_config.hpp; responses "critical_time", "void_ratio")
+//                (schema in experiments/study_config.hpp; responses "critical_time", "void_ratio")
 //
 // The run: fit the preparation parameters to the target void ratio (every evaluation in
 // packing_fit.log.h5, replayed by --resume). On the full box (column_width = 0, the default) each
@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "calib/optimiser.hpp"
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 #include "measure/displacement_grid.hpp"
 #include "objectives/piv_field.hpp"
 #include <memory>
@@ -79,7 +79,8 @@ struct SinkholeCase {
   double checkpoint_interval = 120.0;  // wall seconds between drainage checkpoints (0: every observation)
   RenderSpec render;
   CalibrateSpec calibrate;
-  io::SensitivitySettings sensitivity;  // [sensitivity]: `demcal sensitivity <case>` (io/study_config.hpp)
+  experiments::SensitivitySettings
+      sensitivity;  // [sensitivity]: `demcal sensitivity <case>` (experiments/study_config.hpp)
 };
 
 // True when the TOML text has a [sinkhole] table (how `demcal run` tells a case from a scene).

@@ -32,7 +32,8 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
   return s.str();
 }
 
-calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
+calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
+                                          const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
                                           bool keep_piles) {
   experiments::AorEvaluatorSettings es;
@@ -45,7 +46,7 @@ calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experi
   if (keep_piles) fs::create_directories(out_dir + "/piles");
   return [eval, base, names, out_dir, keep_piles](const calib::BatchPoint& p) {
     experiments::LiftingCylinderSpec s = base;
-    for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(s, names[k], p.x[k]);
+    for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(s, names[k], p.x[k]);
     const auto outcomes = eval->evaluate(s);
     calib::Evaluation e;
     const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
@@ -64,7 +65,7 @@ calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experi
   };
 }
 
-calib::BatchSettings batch_settings(const io::StudyConfig& c) {
+calib::BatchSettings batch_settings(const experiments::StudyConfig& c) {
   calib::BatchSettings bs;
   bs.slots = c.parallel_runs;
   bs.threads_per_evaluation = c.threads_per_run;

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "calib/batch.hpp"
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 
 namespace demcal::app {
 
@@ -16,7 +16,8 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
 // turn (the seeds of a point run one after another in its slot; the points run side by side).
 // values = the estimator's angle per seed; a failed seed fails the point with its message. With
 // piles_dir set, the first seed's pile is kept there as point<index+1>.h5.
-calib::PointEvaluator aor_point_evaluator(const io::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
+calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
+                                          const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
                                           bool keep_piles);
 
@@ -39,7 +40,7 @@ LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const
                              const std::function<std::string(const calib::Evaluation&)>& describe);
 
 // A study's batch settings ([evaluation] parallel_runs and threads_per_run).
-calib::BatchSettings batch_settings(const io::StudyConfig& c);
+calib::BatchSettings batch_settings(const experiments::StudyConfig& c);
 // "N processes x S evaluations at a time x T threads" for the banner.
 std::string batch_layout(const calib::BatchSettings& b);
 

@@ -43,7 +43,7 @@ std::string interval(const calib::Interval& i) { return std::isfinite(i.lo) ? f3
 
 // What a test contributes to a sensitivity study; the rest is the same for every test.
 struct SensitivityJob {
-  const io::SensitivitySettings* z = nullptr;
+  const experiments::SensitivitySettings* z = nullptr;
   std::string config_text;
   calib::BatchSettings batch;
   calib::PointEvaluator evaluate;
@@ -53,7 +53,7 @@ struct SensitivityJob {
 };
 
 int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const std::string& out) {
-  const io::SensitivitySettings& z = *job.z;
+  const experiments::SensitivitySettings& z = *job.z;
   const bool root = calib::process_group().is_root();
   fs::create_directories(out);
   const std::size_t k = z.parameters.size();
@@ -257,10 +257,11 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
 
 // The lifting-cylinder front end: a study file with [sensitivity]; response the angle of repose.
 int aor_sensitivity(const StudyOptions& opt) {
-  const io::StudyConfig c = io::load_study_file(opt.config);
-  if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see src/io/study_config.hpp)");
+  const experiments::StudyConfig c = experiments::load_study_file(opt.config);
+  if (!c.sensitivity.present)
+    throw InputError(opt.config + ": no [sensitivity] table (see experiments/study_config.hpp)");
   experiments::LiftingCylinderSpec base = c.test;
-  for (const auto& [key, v] : c.sensitivity.set) io::set_test_field(base, key, v);
+  for (const auto& [key, v] : c.sensitivity.set) experiments::set_test_field(base, key, v);
   std::vector<std::string> names;
   for (const auto& p : c.sensitivity.parameters) names.push_back(p.name);
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
@@ -284,8 +285,9 @@ int aor_sensitivity(const StudyOptions& opt) {
 // for the void ratio) in points/point<N>/ and reads its summary.
 int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
   const experiments::SinkholeCase c = experiments::load_sinkhole_case(text, opt.config);
-  if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see src/io/study_config.hpp)");
-  const io::SensitivitySettings& z = c.sensitivity;
+  if (!c.sensitivity.present)
+    throw InputError(opt.config + ": no [sensitivity] table (see experiments/study_config.hpp)");
+  const experiments::SensitivitySettings& z = c.sensitivity;
   const std::string out = opt.out_dir.empty() ? c.directory + "_sensitivity" : opt.out_dir;
   const bool void_ratio = z.response == "void_ratio", misfit = z.response == "piv_misfit";
   std::vector<std::string> names;

@@ -1,5 +1,5 @@
 // `demcal calibrate` and `demcal sweep`: angle-of-repose studies on the lifting-cylinder test
-// (config schema in io/study_config.hpp).
+// (config schema in experiments/study_config.hpp).
 //
 // calibrate: the stages in order; each fits its parameters with NLopt to its target AoR, every
 // candidate evaluated with K packings (mean of the chosen estimator). Outputs in the directory:
@@ -34,7 +34,7 @@
 #include "io/evaluation_log.hpp"
 #include "io/plot.hpp"
 #include "io/snapshot.hpp"
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 #include "objectives/angle_of_repose.hpp"
 #include "version.hpp"
 
@@ -49,7 +49,7 @@ namespace {
 // the heartbeat lines.
 class Study {
  public:
-  Study(const io::StudyConfig& c, const std::string& out, bool quiet) : quiet_(quiet) {
+  Study(const experiments::StudyConfig& c, const std::string& out, bool quiet) : quiet_(quiet) {
     experiments::AorEvaluatorSettings es;
     es.seeds = c.seeds;
     es.estimator = experiments::parse_estimator(c.estimator);
@@ -151,8 +151,10 @@ int calibrate_command(const StudyOptions& opt) {
       return experiments::calibrate_sinkhole_case(experiments::load_sinkhole_case(text, opt.config), ro);
     }
   }
-  const io::StudyConfig c = opt.config.empty() ? io::load_study_text(io::default_study_text(), io::kDefaultStudySource)
-                                               : io::load_study_file(opt.config);
+  const experiments::StudyConfig c =
+      opt.config.empty()
+          ? experiments::load_study_text(experiments::default_study_text(), experiments::kDefaultStudySource)
+          : experiments::load_study_file(opt.config);
   if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   fs::create_directories(out);
@@ -173,7 +175,7 @@ int calibrate_command(const StudyOptions& opt) {
   std::ostringstream result;
   result << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\n";
   for (const auto& stage : c.stages) {
-    for (const auto& [k, v] : stage.set) io::set_test_field(spec, k, v);
+    for (const auto& [k, v] : stage.set) experiments::set_test_field(spec, k, v);
     std::vector<calib::Parameter> params;
     for (const auto& f : stage.fit)
       for (const auto& p : c.parameters)
@@ -217,7 +219,7 @@ int calibrate_command(const StudyOptions& opt) {
     int index = 0;
     const auto objective = [&](const std::vector<double>& x) {
       LiftingCylinderSpec s = spec;
-      for (std::size_t k = 0; k < x.size(); ++k) io::set_test_field(s, names[k], x[k]);
+      for (std::size_t k = 0; k < x.size(); ++k) experiments::set_test_field(s, names[k], x[k]);
       return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(index + 1), stage.target_aor,
                             true);
     };
@@ -255,7 +257,7 @@ int calibrate_command(const StudyOptions& opt) {
     for (std::size_t k = 0; k < evs.size(); ++k)
       if (!evs[k].failed && evs[k].x == r.best_x) best = k;
     const SampleStats bm = sample_stats(evs[best].values);
-    for (std::size_t k = 0; k < names.size(); ++k) io::set_test_field(spec, names[k], r.best_x[k]);
+    for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(spec, names[k], r.best_x[k]);
     std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
                 values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
     result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
@@ -358,13 +360,13 @@ int calibrate_command(const StudyOptions& opt) {
 }
 
 int sweep_command(const StudyOptions& opt) {
-  const io::StudyConfig c = io::load_study_file(opt.config);
+  const experiments::StudyConfig c = experiments::load_study_file(opt.config);
   if (c.sweep_axes.empty()) throw InputError(opt.config + ": no [sweep] with [[sweep.axis]] tables");
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   const bool root = calib::process_group().is_root();
   fs::create_directories(out);
   LiftingCylinderSpec base = c.test;
-  for (const auto& [k, v] : c.sweep_set) io::set_test_field(base, k, v);
+  for (const auto& [k, v] : c.sweep_set) experiments::set_test_field(base, k, v);
   std::vector<std::string> names;
   std::size_t n = 1;
   for (const auto& a : c.sweep_axes) names.push_back(a.parameter), n *= a.values.size();

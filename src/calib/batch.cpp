@@ -29,7 +29,7 @@ bool launched_by_mpi() {
   return false;
 }
 
-// --- serialisation: little-endian native layout, length-prefixed vectors and strings ---
+// --- message framing: little-endian native layout (the evaluations: core/evaluation.hpp) ---
 template <class T>
 void put(std::string& s, const T& v) {
   s.append(reinterpret_cast<const char*>(&v), sizeof v);
@@ -40,19 +40,6 @@ T get(const std::string& s, std::size_t& at) {
   T v;
   std::memcpy(&v, s.data() + at, sizeof v);
   at += sizeof v;
-  return v;
-}
-template <class T>
-void put_vec(std::string& s, const std::vector<T>& v) {
-  put<std::uint64_t>(s, v.size());
-  for (const T& x : v) put(s, x);
-}
-template <class T>
-std::vector<T> get_vec(const std::string& s, std::size_t& at) {
-  const auto n = get<std::uint64_t>(s, at);
-  if (n > (s.size() - at) / sizeof(T)) throw std::runtime_error("truncated evaluation message");
-  std::vector<T> v(n);
-  for (T& x : v) x = get<T>(s, at);
   return v;
 }
 
@@ -277,41 +264,6 @@ void run_batch(const std::vector<BatchPoint>& points, const std::vector<std::siz
   if (distributed)
     for (int r = 1; r < g_group.size; ++r) send_bytes(std::string(), r, kStop);
 #endif
-}
-
-std::string pack_evaluation(const Evaluation& e) {
-  std::string s;
-  put<std::int64_t>(s, e.index);
-  put_vec(s, e.x);
-  put_vec(s, e.seeds);
-  put_vec(s, e.values);
-  put(s, e.objective);
-  put<std::uint8_t>(s, e.failed);
-  for (const std::string* t : {&e.message, &e.notes}) {
-    put<std::uint64_t>(s, t->size());
-    s += *t;
-  }
-  put(s, e.wall_seconds);
-  return s;
-}
-
-Evaluation unpack_evaluation(const std::string& s) {
-  Evaluation e;
-  std::size_t at = 0;
-  e.index = get<std::int64_t>(s, at);
-  e.x = get_vec<double>(s, at);
-  e.seeds = get_vec<std::uint64_t>(s, at);
-  e.values = get_vec<double>(s, at);
-  e.objective = get<double>(s, at);
-  e.failed = get<std::uint8_t>(s, at) != 0;
-  for (std::string* t : {&e.message, &e.notes}) {
-    const auto n = get<std::uint64_t>(s, at);
-    if (n > s.size() - at) throw std::runtime_error("truncated evaluation message");
-    *t = s.substr(at, n);
-    at += n;
-  }
-  e.wall_seconds = get<double>(s, at);
-  return e;
 }
 
 }  // namespace demcal::calib

@@ -83,8 +83,8 @@ void run_batch(const std::vector<BatchPoint>& points, const std::vector<std::siz
                const PointEvaluator& evaluate, const BatchSettings& settings,
                const std::function<void(const BatchResult&)>& on_result);
 
-// Serialised form of an Evaluation (for MPI messages; also used by the tests).
-std::string pack_evaluation(const Evaluation& e);
-Evaluation unpack_evaluation(const std::string& bytes);
+// Serialised form of an Evaluation (core/evaluation.hpp: MPI messages, the log's journal).
+using demcal::pack_evaluation;
+using demcal::unpack_evaluation;
 
 }  // namespace demcal::calib

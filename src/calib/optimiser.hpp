@@ -15,7 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "core/evaluation.hpp"
+
 namespace demcal::calib {
+
+using demcal::Evaluation;
+using demcal::EvaluationStore;
+using demcal::MemoryStore;
 
 struct Parameter {
   std::string name;
@@ -36,42 +42,13 @@ struct OptimiserSettings {
   double failure_penalty = 1e6;
   // Optional: a non-empty reason returned after an evaluation (replayed ones included) ends the
   // search there (e.g. "the AoR is within tolerance of the target"); it becomes the stop_reason.
-  std::function<std::string(const struct Evaluation&)> stop_when;
+  std::function<std::string(const Evaluation&)> stop_when;
   // For "secant": the signed residual of an evaluation (e.g. void ratio - target), whose root is
   // sought. The search starts at the initial value and initial value + step (- step where that
   // leaves the range), extrapolates by secants while the residual keeps its sign and, once the
   // root is bracketed, narrows the bracket by the Illinois variant of regula falsi (never
   // leaving it), so a noisy monotone response is searched safely in a few evaluations.
-  std::function<double(const struct Evaluation&)> residual;
-};
-
-struct Evaluation {
-  std::vector<double> x;
-  std::vector<std::uint64_t> seeds;
-  std::vector<double> values;  // the measured response per seed (e.g. AoR in degrees)
-  double objective = 0.0;
-  bool failed = false;
-  std::string message;  // why it failed
-  std::string notes;    // what went wrong beside a result that stands (a side file not written)
-  double wall_seconds = 0.0;
-  std::int64_t index = -1;  // position in a batch's point list (calib/batch); -1 outside a batch
-};
-
-// Where evaluations are kept (an HDF5 file in io/evaluation_log; in memory in tests).
-class EvaluationStore {
- public:
-  virtual ~EvaluationStore() = default;
-  virtual const std::vector<Evaluation>& evaluations() const = 0;
-  virtual void append(const Evaluation& e) = 0;  // durable when it returns
-};
-
-class MemoryStore : public EvaluationStore {
- public:
-  const std::vector<Evaluation>& evaluations() const override { return e_; }
-  void append(const Evaluation& e) override { e_.push_back(e); }
-
- private:
-  std::vector<Evaluation> e_;
+  std::function<double(const Evaluation&)> residual;
 };
 
 struct Progress {

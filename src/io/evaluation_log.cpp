@@ -11,7 +11,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "calib/batch.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/stats.hpp"
@@ -28,6 +27,13 @@ std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += x + '\n';
   return s;
+}
+
+std::vector<std::string> split_lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
 }
 
 std::string group_of(std::size_t k) {
@@ -119,7 +125,7 @@ void Hdf5EvaluationLog::load() {
     throw InputError("evaluation log '" + path_ + "' was made with another config: resume with the same one");
   for (std::size_t k = 0; f.exists(group_of(k)); ++k) {
     const std::string g = group_of(k);
-    calib::Evaluation e;
+    Evaluation e;
     e.x = f.read_doubles(g + "/x");
     const auto seeds = f.read_int64s(g + "/seeds");
     e.seeds.assign(seeds.begin(), seeds.end());
@@ -130,6 +136,9 @@ void Hdf5EvaluationLog::load() {
     if (f.exists(g + "/notes")) e.notes = f.read_bytes(g + "/notes");
     e.wall_seconds = f.attr_double(g, "wall_seconds");
     if (f.exists(g + "/index")) e.index = f.read_int64s(g + "/index").at(0);
+    if (f.exists(g + "/measurement_names"))
+      for (const std::string& name : split_lines(f.read_bytes(g + "/measurement_names")))
+        e.measurements[name] = f.read_doubles(g + "/measurements/" + name);
     records_.push_back(e);
   }
   // The journal: intact records in order; a torn or damaged tail is dropped (and reported).
@@ -148,7 +157,7 @@ void Hdf5EvaluationLog::load() {
     if (ok && k < records_.size()) continue;  // merged already
     if (ok && k == records_.size()) {
       try {
-        records_.push_back(calib::unpack_evaluation(payload));
+        records_.push_back(unpack_evaluation(payload));
         continue;
       } catch (const std::exception&) {}
     }
@@ -166,9 +175,9 @@ void Hdf5EvaluationLog::open_journal() {
     throw OutputError("evaluation log journal '" + journal_path() + "': cannot create it: " + sys_reason());
 }
 
-void Hdf5EvaluationLog::append(const calib::Evaluation& e) {
+void Hdf5EvaluationLog::append(const Evaluation& e) {
   if (journal_ < 0) throw OutputError("evaluation log '" + path_ + "' is closed");
-  const std::string r = record(records_.size(), calib::pack_evaluation(e));
+  const std::string r = record(records_.size(), pack_evaluation(e));
   const off_t before = ::lseek(journal_, 0, SEEK_END);
   std::size_t done = 0;
   while (done < r.size()) {
@@ -213,6 +222,14 @@ void Hdf5EvaluationLog::save() const {
     if (!e.notes.empty()) f.write_bytes(g + "/notes", e.notes);
     f.set_attr(g, "wall_seconds", e.wall_seconds);
     if (e.index >= 0) f.write(g + "/index", std::vector<std::int64_t>{e.index});
+    if (!e.measurements.empty()) {
+      std::vector<std::string> names;
+      for (const auto& [name, v] : e.measurements) {
+        names.push_back(name);
+        f.write(g + "/measurements/" + name, v);
+      }
+      f.write_bytes(g + "/measurement_names", joined(names));
+    }
     // the mean over the seeds and its standard error s / sqrt(K) (0 for one seed), for readers
     const SampleStats st = sample_stats(e.values);
     f.set_attr(g, "values_mean", st.mean);

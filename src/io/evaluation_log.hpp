@@ -1,6 +1,6 @@
 // The calibration's evaluation log: an HDF5 file with one group per evaluation (parameters, seeds,
-// per-seed values with their mean and standard error, objective, failure and its message, notes,
-// wall time) plus the parameter names, the config and the code version.
+// per-seed values with their mean and standard error, every named measurement per seed, objective,
+// failure and its message, notes, wall time) plus the parameter names, the config and the code version.
 //
 // While a study runs, each append goes to a journal beside it (`path.journal`): one record (the
 // evaluation's sequence number, the evaluation packed as for the MPI farm, an FNV-1a hash of
@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "calib/optimiser.hpp"
+#include "core/evaluation.hpp"
 
 namespace demcal::io {
 
-class Hdf5EvaluationLog : public calib::EvaluationStore {
+class Hdf5EvaluationLog : public EvaluationStore {
  public:
   // resume = false: starts an empty log at `path` (InputError if one holding evaluations exists;
   // an empty one, left by a run stopped before its first evaluation, is replaced).
@@ -29,8 +29,8 @@ class Hdf5EvaluationLog : public calib::EvaluationStore {
   Hdf5EvaluationLog(const Hdf5EvaluationLog&) = delete;
   Hdf5EvaluationLog& operator=(const Hdf5EvaluationLog&) = delete;
 
-  const std::vector<calib::Evaluation>& evaluations() const override { return records_; }
-  void append(const calib::Evaluation& e) override;
+  const std::vector<Evaluation>& evaluations() const override { return records_; }
+  void append(const Evaluation& e) override;
   void close();  // merges the journal into the HDF5 file; OutputError if the disk refuses
   const std::string& path() const { return path_; }
   std::string journal_path() const { return path_ + ".journal"; }
@@ -42,7 +42,7 @@ class Hdf5EvaluationLog : public calib::EvaluationStore {
   std::string path_;
   std::vector<std::string> names_;
   std::string config_;
-  std::vector<calib::Evaluation> records_;
+  std::vector<Evaluation> records_;
   int journal_ = -1;  // file descriptor, -1 when closed
 };
 

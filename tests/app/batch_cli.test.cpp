@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "io/evaluation_log.hpp"
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"
 

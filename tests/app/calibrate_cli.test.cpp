@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"
 
@@ -49,7 +49,8 @@ values = [0.2]
 }  // namespace
 
 TEST(StudyConfig, EmbeddedDefaultIsTheMuRCalibration) {
-  const auto c = demcal::io::load_study_text(demcal::io::default_study_text(), demcal::io::kDefaultStudySource);
+  const auto c = demcal::experiments::load_study_text(demcal::experiments::default_study_text(),
+                                                      demcal::experiments::kDefaultStudySource);
   ASSERT_EQ(c.stages.size(), 1u);
   EXPECT_EQ(c.stages[0].fit, std::vector<std::string>{"rolling_friction"});
   EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 29.0);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -39,8 +40,8 @@ fs::path fresh(const std::string& name) {
   return d;
 }
 
-calib::Evaluation evaluation(int k) {
-  calib::Evaluation e;
+Evaluation evaluation(int k) {
+  Evaluation e;
   e.x = {0.1 * k};
   e.seeds = {1, 2};
   e.values = {20.0 + k, 21.0 + k};
@@ -145,4 +146,30 @@ TEST(EvaluationLog, AnEmptyLogDoesNotBlockAFreshStart) {
     log.append(evaluation(1));
   }
   EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_r"}, "another config", false), InputError);  // one to lose
+}
+
+TEST(EvaluationLog, EveryNamedMeasurementSurvivesTheJournalAndTheMerge) {
+  // Each seed's other measurements (e.g. all three angle-of-repose estimators) are kept beside the
+  // value the objective used, in the journal record and in the merged HDF5 file.
+  const fs::path d = fresh("demcal_log_measurements");
+  const std::string path = (d / "fit.log.h5").string();
+  Evaluation e = evaluation(2);
+  e.measurements["aor_profile_deg"] = {21.5, NAN};
+  e.measurements["aor_cone_deg"] = {30.25, 31.0};
+  const Evaluation round = unpack_evaluation(pack_evaluation(e));
+  EXPECT_EQ(round.measurements.size(), 2u);
+  EXPECT_EQ(round.measurements.at("aor_cone_deg"), e.measurements.at("aor_cone_deg"));
+  {
+    io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", false);
+    log.append(e);
+    log.append(evaluation(3));  // none
+  }
+  io::Hdf5EvaluationLog log(path, {"mu_r"}, "config", true);
+  ASSERT_EQ(log.evaluations().size(), 2u);
+  const auto& m = log.evaluations()[0].measurements;
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m.at("aor_profile_deg")[0], 21.5);
+  EXPECT_TRUE(std::isnan(m.at("aor_profile_deg")[1]));
+  EXPECT_EQ(m.at("aor_cone_deg"), (std::vector<double>{30.25, 31.0}));
+  EXPECT_TRUE(log.evaluations()[1].measurements.empty());
 }

@@ -1,6 +1,6 @@
 // The config of an angle-of-repose study: `demcal calibrate` and `demcal sweep` read the same file.
 //
-//   [test]          lifting-cylinder inputs by name (experiments/lifting_cylinder spec_fields():
+//   [test]          lifting-cylinder inputs by name (lifting_cylinder/lifting_cylinder.hpp spec_fields():
 //                   diameter, fill_height, scale, lift_speed, friction, rolling_friction, ...; SI
 //                   units); unset keys keep the defaults of lifting_cylinder.hpp
 //   [evaluation]    seeds = [1, 2] (K packings per candidate), estimator = "silhouette" | "profile"
@@ -41,6 +41,10 @@
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
 namespace demcal::io {
+class Reader;
+}
+
+namespace demcal::experiments {
 
 struct StudyStage {
   std::string name;
@@ -71,7 +75,7 @@ struct SensitivitySettings {
 
 struct StudyConfig {
   std::string source, text;
-  experiments::LiftingCylinderSpec test;
+  LiftingCylinderSpec test;
   // evaluation
   std::vector<std::uint64_t> seeds = {1, 2};
   std::string estimator = "silhouette";
@@ -91,16 +95,15 @@ struct StudyConfig {
 };
 
 // Sets the [test] field `name` of spec; InputError naming the known fields otherwise.
-void set_test_field(experiments::LiftingCylinderSpec& spec, const std::string& name, double value);
-double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::string& name);
+void set_test_field(LiftingCylinderSpec& spec, const std::string& name, double value);
+double get_test_field(const LiftingCylinderSpec& spec, const std::string& name);
 
 StudyConfig load_study_text(const std::string& text, const std::string& source);
 
 // A [sensitivity] table (the keys above) of any test: `responses` are the names the test measures
 // (the first is the default), check_name(reader, key, name) rejects a parameter name the test does
 // not know.
-class Reader;
-using FieldCheck = std::function<void(Reader&, const std::string& key, const std::string& name)>;
+using FieldCheck = std::function<void(io::Reader&, const std::string& key, const std::string& name)>;
 SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
                                       const std::vector<std::string>& responses, const FieldCheck& check_name);
 StudyConfig load_study_file(const std::string& path);
@@ -109,4 +112,4 @@ StudyConfig load_study_file(const std::string& path);
 const std::string& default_study_text();
 inline const char* kDefaultStudySource = "<embedded default: experiments/lifting_cylinder/calibrate_mu_r.toml>";
 
-}  // namespace demcal::io
+}  // namespace demcal::experiments

@@ -1,4 +1,4 @@
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 
 #include <algorithm>
 #include <fstream>
@@ -11,24 +11,24 @@
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
 
-namespace demcal::io {
+namespace demcal::experiments {
 
 namespace {
 
 std::string field_names() {
   std::string s;
-  for (const auto& [n, m] : experiments::spec_fields()) s += (s.empty() ? "" : ", ") + std::string(n);
+  for (const auto& [n, m] : spec_fields()) s += (s.empty() ? "" : ", ") + std::string(n);
   return s;
 }
 
-double experiments::LiftingCylinderSpec::*find_field(const std::string& name) {
-  for (const auto& [n, m] : experiments::spec_fields())
+double LiftingCylinderSpec::*find_field(const std::string& name) {
+  for (const auto& [n, m] : spec_fields())
     if (name == n) return m;
   throw InputError("'" + name + "' is not a lifting-cylinder input (known: " + field_names() + ")");
 }
 
 // A [test] field name given under `key` of r's table: reported there if it is not one.
-void require_field(Reader& r, const std::string& key, const std::string& name) {
+void require_field(io::Reader& r, const std::string& key, const std::string& name) {
   try {
     find_field(name);
   } catch (const InputError& e) {
@@ -36,11 +36,11 @@ void require_field(Reader& r, const std::string& key, const std::string& name) {
   }
 }
 
-std::map<std::string, double> read_set(Reader& r, const std::string& key) {
+std::map<std::string, double> read_set(io::Reader& r, const std::string& key) {
   std::map<std::string, double> out;
   const toml::table* t = r.table(key);
   if (!t) return out;
-  Reader s(*t, r.where() + "." + key);
+  io::Reader s(*t, r.where() + "." + key);
   for (const auto& [k, v] : *t) {
     const std::string name(k.str());
     require_field(s, name, name);
@@ -52,17 +52,15 @@ std::map<std::string, double> read_set(Reader& r, const std::string& key) {
 
 }  // namespace
 
-void set_test_field(experiments::LiftingCylinderSpec& spec, const std::string& name, double value) {
+void set_test_field(LiftingCylinderSpec& spec, const std::string& name, double value) {
   spec.*find_field(name) = value;
 }
 
-double get_test_field(const experiments::LiftingCylinderSpec& spec, const std::string& name) {
-  return spec.*find_field(name);
-}
+double get_test_field(const LiftingCylinderSpec& spec, const std::string& name) { return spec.*find_field(name); }
 
 SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
                                       const std::vector<std::string>& responses, const FieldCheck& check_name) {
-  Reader r(t, where);
+  io::Reader r(t, where);
   SensitivitySettings z;
   z.present = true;
   const std::vector<std::string> methods =
@@ -93,7 +91,7 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& w
   z.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
   z.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
   if (const toml::table* st = r.table("set")) {
-    Reader sr(*st, where + ".set");
+    io::Reader sr(*st, where + ".set");
     for (const auto& [k, v] : *st) {
       const std::string name(k.str());
       check_name(sr, name, name);
@@ -102,8 +100,8 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& w
     sr.finish();
   }
   int k = 0;
-  for (const toml::table* a : array_of_tables(r, t, "parameter")) {
-    Reader pr(*a, where + " [[parameter]] #" + std::to_string(++k));
+  for (const toml::table* a : io::array_of_tables(r, t, "parameter")) {
+    io::Reader pr(*a, where + " [[parameter]] #" + std::to_string(++k));
     calib::SensitivityParameter p;
     p.name = pr.string("name");
     check_name(pr, "name", p.name);
@@ -125,14 +123,14 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& w
 }
 
 StudyConfig load_study_text(const std::string& text, const std::string& source) {
-  toml::table root = parse_toml(text, source);
+  toml::table root = io::parse_toml(text, source);
   StudyConfig c;
   c.source = source;
   c.text = text;
-  Reader top(root, source);
+  io::Reader top(root, source);
 
   if (const toml::table* t = top.table("test")) {
-    Reader r(*t, source + " [test]");
+    io::Reader r(*t, source + " [test]");
     for (const auto& [k, v] : *t) {
       const std::string name(k.str());
       if (name == "contact_model") {  // the law, by name (the one input that is not a number)
@@ -161,7 +159,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   }
 
   if (const toml::table* t = top.table("evaluation")) {
-    Reader r(*t, source + " [evaluation]");
+    io::Reader r(*t, source + " [evaluation]");
     if (r.has("seeds")) {
       c.seeds.clear();
       for (long long s : r.integers("seeds", 0, std::numeric_limits<long long>::max())) {
@@ -183,7 +181,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   double single_target = 29.0;
   bool has_single_target = false;
   if (const toml::table* t = top.table("calibration")) {
-    Reader r(*t, source + " [calibration]");
+    io::Reader r(*t, source + " [calibration]");
     c.objective = r.string("objective", c.objective);
     try {
       objectives::find_objective(c.objective);
@@ -210,8 +208,8 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   }
 
   int k = 0;
-  for (const toml::table* t : array_of_tables(top, root, "parameter")) {
-    Reader r(*t, source + " [[parameter]] #" + std::to_string(++k));
+  for (const toml::table* t : io::array_of_tables(top, root, "parameter")) {
+    io::Reader r(*t, source + " [[parameter]] #" + std::to_string(++k));
     calib::Parameter p;
     p.name = r.string("name");
     require_field(r, "name", p.name);
@@ -226,8 +224,8 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   }
 
   k = 0;
-  for (const toml::table* t : array_of_tables(top, root, "stage")) {
-    Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
+  for (const toml::table* t : io::array_of_tables(top, root, "stage")) {
+    io::Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
     StudyStage s;
     s.name = r.string("name", "stage" + std::to_string(k));
     s.target_aor = r.number("target_aor", {}, 0.0, 90.0);
@@ -256,11 +254,11 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   }
 
   if (const toml::table* t = top.table("sweep")) {
-    Reader r(*t, source + " [sweep]");
+    io::Reader r(*t, source + " [sweep]");
     c.sweep_set = read_set(r, "set");
     k = 0;
-    for (const toml::table* a : array_of_tables(r, *t, "axis")) {
-      Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
+    for (const toml::table* a : io::array_of_tables(r, *t, "axis")) {
+      io::Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
       SweepAxis ax;
       ax.parameter = ar.string("parameter");
       require_field(ar, "parameter", ax.parameter);
@@ -273,7 +271,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     double points = 1;
     for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
     if (points > 1e6)
-      r.fail("axis", "the grid has " + num(points) +
+      r.fail("axis", "the grid has " + io::num(points) +
                          " points (the product of the axes' lengths), more than the "
                          "1,000,000 a sweep may hold; sweep fewer values, or split it");
     r.finish();
@@ -282,10 +280,10 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   if (const toml::table* t = top.table("sensitivity"))
     c.sensitivity = parse_sensitivity(
         *t, source + " [sensitivity]", {"aor"},
-        [](Reader& r, const std::string& key, const std::string& name) { require_field(r, key, name); });
+        [](io::Reader& r, const std::string& key, const std::string& name) { require_field(r, key, name); });
 
   if (const toml::table* t = top.table("output")) {
-    Reader r(*t, source + " [output]");
+    io::Reader r(*t, source + " [output]");
     c.output_dir = r.string("directory", c.output_dir);
     r.finish();
   }
@@ -293,6 +291,6 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   return c;
 }
 
-StudyConfig load_study_file(const std::string& path) { return load_study_text(read_config_file(path), path); }
+StudyConfig load_study_file(const std::string& path) { return load_study_text(io::read_config_file(path), path); }
 
-}  // namespace demcal::io
+}  // namespace demcal::experiments

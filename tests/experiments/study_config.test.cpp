@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "io/study_config.hpp"
+#include "experiments/study_config.hpp"
 
 using namespace demcal;
 
@@ -11,7 +11,7 @@ namespace {
 
 std::string error_of(const std::string& text) {
   try {
-    io::load_study_text(text, "study.toml");
+    experiments::load_study_text(text, "study.toml");
   } catch (const InputError& e) {
     return e.what();
   }
@@ -52,7 +52,7 @@ fit = ["rolling_friction"]
 }  // namespace
 
 TEST(StudyConfig, StagedCalibrationParses) {
-  const io::StudyConfig c = io::load_study_text(kStaged, "study.toml");
+  const experiments::StudyConfig c = experiments::load_study_text(kStaged, "study.toml");
   EXPECT_DOUBLE_EQ(c.test.diameter, 0.03);
   EXPECT_EQ(c.seeds, (std::vector<std::uint64_t>{1, 2, 3}));
   EXPECT_EQ(c.estimator, "cone");
@@ -67,7 +67,7 @@ TEST(StudyConfig, StagedCalibrationParses) {
 }
 
 TEST(StudyConfig, OneStageFromParametersAndASweepGrid) {
-  const io::StudyConfig c = io::load_study_text(R"(
+  const experiments::StudyConfig c = experiments::load_study_text(R"(
 [calibration]
 target_aor = 31
 [[parameter]]
@@ -80,7 +80,7 @@ set = { friction = 0.4 }
 parameter = "rolling_friction"
 values = [0, 0.5, 1]
 )",
-                                                "study.toml");
+                                                                  "study.toml");
   ASSERT_EQ(c.stages.size(), 1u);
   EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 31.0);
   ASSERT_EQ(c.sweep_axes.size(), 1u);
@@ -117,7 +117,7 @@ TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
   EXPECT_NE(error_of("[test]\ndiameter = \"big\"\n").find("key 'diameter': expected a number"), std::string::npos);
   EXPECT_NE(error_of("[test\n").find("study.toml:1:"), std::string::npos);
   try {
-    io::load_study_file("/nonexistent/study.toml");
+    experiments::load_study_file("/nonexistent/study.toml");
     FAIL() << "no error for a missing file";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("config file '/nonexistent/study.toml': cannot open it"), std::string::npos);

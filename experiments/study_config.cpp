@@ -8,6 +8,7 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "io/field_reader.hpp"
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
 
@@ -15,51 +16,26 @@ namespace demcal::experiments {
 
 namespace {
 
-std::string field_names() {
-  std::string s;
-  for (const auto& [n, m] : spec_fields()) s += (s.empty() ? "" : ", ") + std::string(n);
+const std::string& kWhat = lifting_cylinder_fields().unknown_phrase();
+
+const FieldSchema& schema() {
+  static const FieldSchema s = lifting_cylinder_fields().schema();
   return s;
-}
-
-double LiftingCylinderSpec::*find_field(const std::string& name) {
-  for (const auto& [n, m] : spec_fields())
-    if (name == n) return m;
-  throw InputError("'" + name + "' is not a lifting-cylinder input (known: " + field_names() + ")");
-}
-
-// A [test] field name given under `key` of r's table: reported there if it is not one.
-void require_field(io::Reader& r, const std::string& key, const std::string& name) {
-  try {
-    find_field(name);
-  } catch (const InputError& e) {
-    r.fail(key, e.what());
-  }
-}
-
-std::map<std::string, double> read_set(io::Reader& r, const std::string& key) {
-  std::map<std::string, double> out;
-  const toml::table* t = r.table(key);
-  if (!t) return out;
-  io::Reader s(*t, r.where() + "." + key);
-  for (const auto& [k, v] : *t) {
-    const std::string name(k.str());
-    require_field(s, name, name);
-    out[name] = s.number(name);
-  }
-  s.finish();
-  return out;
 }
 
 }  // namespace
 
 void set_test_field(LiftingCylinderSpec& spec, const std::string& name, double value) {
-  spec.*find_field(name) = value;
+  lifting_cylinder_fields().set(spec, name, value);
 }
 
-double get_test_field(const LiftingCylinderSpec& spec, const std::string& name) { return spec.*find_field(name); }
+double get_test_field(const LiftingCylinderSpec& spec, const std::string& name) {
+  return lifting_cylinder_fields().get(spec, name);
+}
 
 SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
-                                      const std::vector<std::string>& responses, const FieldCheck& check_name) {
+                                      const std::vector<std::string>& responses, const FieldSchema& fields,
+                                      const std::string& what) {
   io::Reader r(t, where);
   SensitivitySettings z;
   z.present = true;
@@ -90,31 +66,15 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& w
   z.surrogate = r.boolean("surrogate", true);
   z.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
   z.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
-  if (const toml::table* st = r.table("set")) {
-    io::Reader sr(*st, where + ".set");
-    for (const auto& [k, v] : *st) {
-      const std::string name(k.str());
-      check_name(sr, name, name);
-      z.set[name] = sr.number(name);
-    }
-    sr.finish();
-  }
+  z.set = io::read_set(r, "set", fields, what);
   int k = 0;
-  for (const toml::table* a : io::array_of_tables(r, t, "parameter")) {
-    io::Reader pr(*a, where + " [[parameter]] #" + std::to_string(++k));
-    calib::SensitivityParameter p;
-    p.name = pr.string("name");
-    check_name(pr, "name", p.name);
-    for (const auto& q : z.parameters)
-      if (q.name == p.name) pr.fail("name", "parameter '" + p.name + "' is given twice");
-    if (z.set.count(p.name)) pr.fail("name", "'" + p.name + "' is also in set");
-    p.lo = pr.number("lo");
-    p.hi = pr.number("hi");
-    if (!(p.lo < p.hi)) pr.fail("hi", "must be greater than lo (" + std::to_string(p.lo) + ")");
-    p.log = pr.boolean("log", false);
-    if (p.log && !(p.lo > 0)) pr.fail("log", "a log-scaled parameter needs lo > 0");
-    pr.finish();
-    z.parameters.push_back(p);
+  for (const io::ParameterRow& row : io::read_parameter_tables(r, t, "parameter", where + " [[parameter]]", fields,
+                                                               what, {.initial = false, .log = true})) {
+    if (z.set.count(row.name))
+      throw InputError(where + " [[parameter]] #" + std::to_string(k + 1) + ", key 'name': '" + row.name +
+                       "' is also in set");
+    ++k;
+    z.parameters.push_back({row.name, row.lo, row.hi, row.log});
   }
   if (z.parameters.empty()) r.fail("parameter", "name at least one [[sensitivity.parameter]]");
   if (z.sobol && 2 * z.parameters.size() > 40) r.fail("parameter", "Sobol indices take at most 20 parameters");
@@ -142,8 +102,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
         }
         continue;
       }
-      require_field(r, name, name);
-      set_test_field(c.test, name, r.number(name));
+      set_test_field(c.test, name, io::read_field_value(r, name, io::field_named(r, name, name, schema(), kWhat)));
     }
     // the law must run with what the test gives (e.g. hooke_history needs springs it has not)
     try {
@@ -207,23 +166,11 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     r.finish();
   }
 
-  int k = 0;
-  for (const toml::table* t : io::array_of_tables(top, root, "parameter")) {
-    io::Reader r(*t, source + " [[parameter]] #" + std::to_string(++k));
-    calib::Parameter p;
-    p.name = r.string("name");
-    require_field(r, "name", p.name);
-    for (const auto& q : c.parameters)
-      if (q.name == p.name) r.fail("name", "parameter '" + p.name + "' is given twice");
-    p.lo = r.number("lo");
-    p.hi = r.number("hi");
-    if (!(p.lo < p.hi)) r.fail("hi", "must be greater than lo (" + std::to_string(p.lo) + ")");
-    p.initial = r.number("initial", 0.5 * (p.lo + p.hi), p.lo, p.hi);
-    r.finish();
-    c.parameters.push_back(p);
-  }
+  for (const io::ParameterRow& row :
+       io::read_parameter_tables(top, root, "parameter", source + " [[parameter]]", schema(), kWhat))
+    c.parameters.push_back({row.name, row.lo, row.hi, row.initial});
 
-  k = 0;
+  int k = 0;
   for (const toml::table* t : io::array_of_tables(top, root, "stage")) {
     io::Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
     StudyStage s;
@@ -237,7 +184,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
       for (const auto& p : c.parameters) known |= p.name == f;
       if (!known) r.fail("fit", "'" + f + "' is not one of the [[parameter]] tables");
     }
-    s.set = read_set(r, "set");
+    s.set = io::read_set(r, "set", schema(), kWhat);
     for (const auto& f : s.fit)
       if (s.set.count(f)) r.fail("set", "'" + f + "' is both fitted and set by this stage");
     r.finish();
@@ -255,15 +202,17 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
 
   if (const toml::table* t = top.table("sweep")) {
     io::Reader r(*t, source + " [sweep]");
-    c.sweep_set = read_set(r, "set");
+    c.sweep_set = io::read_set(r, "set", schema(), kWhat);
     k = 0;
     for (const toml::table* a : io::array_of_tables(r, *t, "axis")) {
       io::Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
       SweepAxis ax;
       ax.parameter = ar.string("parameter");
-      require_field(ar, "parameter", ax.parameter);
+      const FieldInfo& f = io::field_named(ar, "parameter", ax.parameter, schema(), kWhat);
       ax.values = ar.numbers("values");
       if (ax.values.empty()) ar.fail("values", "list at least one value");
+      for (double v : ax.values)
+        if (!f.contains(v)) ar.fail("values", f.refusal(v));
       ar.finish();
       c.sweep_axes.push_back(ax);
     }
@@ -278,9 +227,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   }
 
   if (const toml::table* t = top.table("sensitivity"))
-    c.sensitivity = parse_sensitivity(
-        *t, source + " [sensitivity]", {"aor"},
-        [](io::Reader& r, const std::string& key, const std::string& name) { require_field(r, key, name); });
+    c.sensitivity = parse_sensitivity(*t, source + " [sensitivity]", {"aor"}, schema(), kWhat);
 
   if (const toml::table* t = top.table("output")) {
     io::Reader r(*t, source + " [output]");

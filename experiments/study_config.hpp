@@ -1,6 +1,6 @@
 // The config of an angle-of-repose study: `demcal calibrate` and `demcal sweep` read the same file.
 //
-//   [test]          lifting-cylinder inputs by name (lifting_cylinder/lifting_cylinder.hpp spec_fields():
+//   [test]          lifting-cylinder inputs by name (lifting_cylinder/lifting_cylinder.hpp lifting_cylinder_fields():
 //                   diameter, fill_height, scale, lift_speed, friction, rolling_friction, ...; SI
 //                   units); unset keys keep the defaults of lifting_cylinder.hpp
 //   [evaluation]    seeds = [1, 2] (K packings per candidate), estimator = "silhouette" | "profile"
@@ -39,10 +39,6 @@
 #include "calib/optimiser.hpp"
 #include "calib/sensitivity.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
-
-namespace demcal::io {
-class Reader;
-}
 
 namespace demcal::experiments {
 
@@ -103,9 +99,11 @@ StudyConfig load_study_text(const std::string& text, const std::string& source);
 // A [sensitivity] table (the keys above) of any test: `responses` are the names the test measures
 // (the first is the default), check_name(reader, key, name) rejects a parameter name the test does
 // not know.
-using FieldCheck = std::function<void(io::Reader&, const std::string& key, const std::string& name)>;
+// A [sensitivity] table (the keys above) of any test: `responses` are the names the test measures
+// (the first is the default); the parameters are inputs of `fields` (io/field_reader).
 SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
-                                      const std::vector<std::string>& responses, const FieldCheck& check_name);
+                                      const std::vector<std::string>& responses, const FieldSchema& fields,
+                                      const std::string& what);
 StudyConfig load_study_file(const std::string& path);
 
 // The default calibration compiled into the binary: experiments/lifting_cylinder/calibrate_mu_r.toml.

@@ -46,6 +46,38 @@ void report_every(Simulation& sim, const StageProgress& progress, const std::str
 
 }  // namespace
 
+const FieldTable<LiftingCylinderSpec>& lifting_cylinder_fields() {
+  using S = LiftingCylinderSpec;
+  const Range mu = non_negative(10.0);  // friction coefficients
+  static const FieldTable<S> t(
+      "lifting-cylinder", "'{}' is not a lifting-cylinder input",
+      {field("diameter", &S::diameter, "m", positive(10), "inner diameter D of the cylinder"),
+       field("fill_height", &S::fill_height, "m", positive(10), "height H of the settled fill"),
+       field("scale", &S::scale, "-", positive(1000), "particle scaling factor S"),
+       field("d_min", &S::d_min, "m", positive(1), "smallest grain diameter before scaling"),
+       field("d_max", &S::d_max, "m", positive(1), "largest grain diameter before scaling"),
+       field("lift_speed", &S::lift_speed, "m/s", positive(10), "speed of the lifted cylinder"),
+       field("fill_solid_fraction", &S::fill_solid_fraction, "-", positive(1.8),
+             "inserted solid / (pi R^2 H); the insertion region is 2.5 H tall"),
+       field("settle_rest_speed", &S::settle_rest_speed, "m/s", positive(10), "rms speed that ends settling"),
+       field("rest_speed", &S::rest_speed, "m/s", positive(10), "rms speed of a pile at rest"),
+       field("max_settle_time", &S::max_settle_time, "s", positive(1e4), "longest settling stage"),
+       field("max_rest_time", &S::max_rest_time, "s", positive(1e4), "longest run of the pile to rest"),
+       field("youngs_modulus", &S::youngs_modulus, "Pa", positive(1e13), "Young's modulus of the grains"),
+       field("poisson_ratio", &S::poisson_ratio, "-", half_open(0, 0.5), "Poisson's ratio of the grains"),
+       field("density", &S::density, "kg/m^3", positive(1e5), "grain density"),
+       field("restitution", &S::restitution, "-", positive(1), "coefficient of restitution"),
+       field("friction", &S::friction, "-", mu, "grain-grain sliding friction"),
+       field("rolling_friction", &S::rolling_friction, "-", mu, "grain-grain rolling friction"),
+       field("wall_friction", &S::wall_friction, "-", mu, "grain-cylinder and grain-floor sliding friction"),
+       field("wall_rolling_friction", &S::wall_rolling_friction, "-", mu,
+             "grain-cylinder and grain-floor rolling friction"),
+       field("prep_friction", &S::prep_friction, "-", mu, "grain-grain sliding friction while the fill settles"),
+       field("prep_rolling_friction", &S::prep_rolling_friction, "-", mu,
+             "grain-grain rolling friction while the fill settles")});
+  return t;
+}
+
 std::string packing_key(const LiftingCylinderSpec& s) {
   std::ostringstream k;
   k.precision(17);

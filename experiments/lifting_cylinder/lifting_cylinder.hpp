@@ -28,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/fields.hpp"
 #include "measure/angle_of_repose.hpp"
 #include "sim/world.hpp"
 
@@ -59,34 +60,10 @@ struct LiftingCylinderSpec {
   std::string contact_model = "hertz_mindlin_epsd2";
 };
 
-// The spec's numeric inputs by name: the keys of a study config's [test] table and the names a
-// calibration or sweep may vary (seed and threads excepted: they come from [evaluation]).
-inline const std::vector<std::pair<const char*, double LiftingCylinderSpec::*>>& spec_fields() {
-  using S = LiftingCylinderSpec;
-  static const std::vector<std::pair<const char*, double S::*>> f = {
-      {"diameter", &S::diameter},
-      {"fill_height", &S::fill_height},
-      {"scale", &S::scale},
-      {"d_min", &S::d_min},
-      {"d_max", &S::d_max},
-      {"lift_speed", &S::lift_speed},
-      {"fill_solid_fraction", &S::fill_solid_fraction},
-      {"settle_rest_speed", &S::settle_rest_speed},
-      {"rest_speed", &S::rest_speed},
-      {"max_settle_time", &S::max_settle_time},
-      {"max_rest_time", &S::max_rest_time},
-      {"youngs_modulus", &S::youngs_modulus},
-      {"poisson_ratio", &S::poisson_ratio},
-      {"density", &S::density},
-      {"restitution", &S::restitution},
-      {"friction", &S::friction},
-      {"rolling_friction", &S::rolling_friction},
-      {"wall_friction", &S::wall_friction},
-      {"wall_rolling_friction", &S::wall_rolling_friction},
-      {"prep_friction", &S::prep_friction},
-      {"prep_rolling_friction", &S::prep_rolling_friction}};
-  return f;
-}
+// The spec's numeric inputs, each with its unit and physical range: the keys of a study config's
+// [test] table and the names a calibration or sweep may vary (seed and threads excepted: they come
+// from [evaluation]). A value outside its range is refused when the file is read.
+const FieldTable<LiftingCylinderSpec>& lifting_cylinder_fields();
 
 struct LiftingCylinderResult {
   measure::AngleOfRepose aor;

@@ -134,47 +134,54 @@ void wrapped_spheres(const World& w, std::vector<Vec3>& x, std::vector<double>& 
 
 }  // namespace
 
-const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fields() {
+const FieldTable<SinkholeSpec>& sinkhole_fields() {
   using S = SinkholeSpec;
-  static const std::vector<std::pair<const char*, double S::*>> f = {
-      {"width", &S::width},
-      {"soil_height", &S::soil_height},
-      {"gate_width", &S::gate_width},
-      {"thickness_factor", &S::thickness_factor},
-      {"scale", &S::scale},
-      {"d_min", &S::d_min},
-      {"d_max", &S::d_max},
-      {"youngs_modulus", &S::youngs_modulus},
-      {"poisson_ratio", &S::poisson_ratio},
-      {"density", &S::density},
-      {"restitution", &S::restitution},
-      {"friction", &S::friction},
-      {"rolling_friction", &S::rolling_friction},
-      {"face_friction", &S::face_friction},
-      {"face_rolling_friction", &S::face_rolling_friction},
-      {"box_friction", &S::box_friction},
-      {"box_rolling_friction", &S::box_rolling_friction},
-      {"prep_friction", &S::prep_friction},
-      {"prep_rolling_friction", &S::prep_rolling_friction},
-      {"layer_height", &S::layer_height},
-      {"fill_solid_fraction", &S::fill_solid_fraction},
-      {"insert_solid_fraction", &S::insert_solid_fraction},
-      {"compaction_pressure", &S::compaction_pressure},
-      {"compaction_speed", &S::compaction_speed},
-      {"settle_rest_speed", &S::settle_rest_speed},
-      {"max_settle_time", &S::max_settle_time},
-      {"void_clearance", &S::void_clearance},
-      {"void_clearance_y", &S::void_clearance_y},
-      {"max_drain_time", &S::max_drain_time},
-      {"after_open", &S::after_open},
-      {"stop_after_tc", &S::stop_after_tc},
-      {"threshold", &S::threshold},
-      {"observe_interval", &S::observe_interval},
-      {"subset", &S::subset},
-      {"spacing", &S::spacing},
-      {"network_interval", &S::network_interval},
-      {"front_gap", &S::front_gap}};
-  return f;
+  const Range mu = non_negative(10.0);
+  static const FieldTable<S> t(
+      "sinkhole", "unknown sinkhole parameter '{}'",
+      {field("width", &S::width, "m", positive(10), "box width W"),
+       field("soil_height", &S::soil_height, "m", positive(10), "soil height D_t above the gate"),
+       field("gate_width", &S::gate_width, "m", positive(10), "gate width B"),
+       field("thickness_factor", &S::thickness_factor, "-", positive(1000), "slab thickness / largest scaled diameter"),
+       field("scale", &S::scale, "-", positive(1000), "particle scaling factor S"),
+       field("d_min", &S::d_min, "m", positive(1), "smallest grain diameter before scaling"),
+       field("d_max", &S::d_max, "m", positive(1), "largest grain diameter before scaling"),
+       field("youngs_modulus", &S::youngs_modulus, "Pa", positive(1e13), "Young's modulus of the grains"),
+       field("poisson_ratio", &S::poisson_ratio, "-", half_open(0, 0.5), "Poisson's ratio of the grains"),
+       field("density", &S::density, "kg/m^3", positive(1e5), "grain density"),
+       field("restitution", &S::restitution, "-", positive(1), "coefficient of restitution"),
+       field("friction", &S::friction, "-", mu, "grain-grain sliding friction"),
+       field("rolling_friction", &S::rolling_friction, "-", mu, "grain-grain rolling friction"),
+       field("face_friction", &S::face_friction, "-", mu, "grain-acrylic sliding friction (front and back)"),
+       field("face_rolling_friction", &S::face_rolling_friction, "-", mu, "grain-acrylic rolling friction"),
+       field("box_friction", &S::box_friction, "-", mu, "grain-side wall and grain-floor sliding friction"),
+       field("box_rolling_friction", &S::box_rolling_friction, "-", mu, "grain-side wall and floor rolling friction"),
+       field("prep_friction", &S::prep_friction, "-", mu, "grain-grain sliding friction while settling"),
+       field("prep_rolling_friction", &S::prep_rolling_friction, "-", mu,
+             "grain-grain rolling friction while settling"),
+       field("layer_height", &S::layer_height, "m", positive(10), "thickness of each placed layer"),
+       field("fill_solid_fraction", &S::fill_solid_fraction, "-", positive(1),
+             "solid inserted per layer / layer volume"),
+       field("insert_solid_fraction", &S::insert_solid_fraction, "-", positive(0.74),
+             "solid fraction of the random insertion region"),
+       field("compaction_pressure", &S::compaction_pressure, "Pa", non_negative(1e9), "pressure of the top plate"),
+       field("compaction_speed", &S::compaction_speed, "m/s", positive(100), "approach speed of the top plate"),
+       field("settle_rest_speed", &S::settle_rest_speed, "m/s", positive(10), "rms speed that ends a settling stage"),
+       field("max_settle_time", &S::max_settle_time, "s", positive(1e4), "longest settling stage"),
+       field("void_clearance", &S::void_clearance, "-", non_negative(1e3),
+             "core region's clearance from walls and surface / largest diameter"),
+       field("void_clearance_y", &S::void_clearance_y, "-", non_negative(1e3),
+             "core region's clearance from the faces / largest diameter"),
+       field("max_drain_time", &S::max_drain_time, "s", positive(1e4), "longest drainage after the gate opened"),
+       field("after_open", &S::after_open, "s", non_negative(1e4), "run on after the channel opened"),
+       field("stop_after_tc", &S::stop_after_tc, "-", non_negative(1e6), "stop at T = t / T_c = this (0: off)"),
+       field("threshold", &S::threshold, "m", positive(1), "settlement marking the critical stage"),
+       field("observe_interval", &S::observe_interval, "s", positive(1e3), "time between observations"),
+       field("subset", &S::subset, "m", positive(10), "PIV subset (gathering window) size"),
+       field("spacing", &S::spacing, "m", positive(10), "grid spacing"),
+       field("network_interval", &S::network_interval, "s", positive(1e4), "time between kept contact networks"),
+       field("front_gap", &S::front_gap, "-", non_negative(100), "front layer: gap to the face / smallest diameter")});
+  return t;
 }
 
 std::string packing_key(const SinkholeSpec& s, double column_width) {
@@ -183,13 +190,13 @@ std::string packing_key(const SinkholeSpec& s, double column_width) {
   k << "test = sinkhole_trapdoor\ncode_version = " << DEMCAL_VERSION << "\ncolumn_width = " << column_width
     << "\nperiodic_y = " << s.periodic_y << "\ncompaction = " << s.compaction << "\n";
   // everything but the drainage and measurement inputs
-  for (const auto& [name, field] : sinkhole_fields()) {
-    const std::string n = name;
+  for (const auto& f : sinkhole_fields().fields()) {
+    const std::string& n = f.info.name;
     if (n == "max_drain_time" || n == "after_open" || n == "stop_after_tc" || n == "threshold" ||
         n == "observe_interval" || n == "subset" || n == "spacing" || n == "front_gap" || n == "void_clearance" ||
         n == "void_clearance_y" || n == "network_interval")
       continue;
-    k << n << " = " << s.*field << "\n";
+    k << n << " = " << s.*f.member << "\n";
   }
   k << "seed = " << s.seed << "\nthreads = " << s.threads << "\n";
   return k.str();

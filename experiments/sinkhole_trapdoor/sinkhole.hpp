@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/fields.hpp"
 #include "measure/displacement_grid.hpp"
 #include "measure/void_ratio.hpp"
 #include "sim/world.hpp"
@@ -84,9 +85,9 @@ struct SinkholeSpec {
 // Throws InputError naming the first bad value.
 void validate_spec(const SinkholeSpec& spec);
 
-// The numeric inputs by name (the keys of a case's [sinkhole] table and the names a packing fit
-// may vary).
-const std::vector<std::pair<const char*, double SinkholeSpec::*>>& sinkhole_fields();
+// The numeric inputs, each with its unit and physical range (the keys of a case's [sinkhole] table
+// and the names a packing fit, a calibration or a sensitivity study may vary).
+const FieldTable<SinkholeSpec>& sinkhole_fields();
 
 // Every input the packing depends on, one "key = value" per line (stored with a saved packing;
 // a packing made with other inputs is never re-used).

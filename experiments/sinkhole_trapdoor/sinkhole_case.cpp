@@ -15,6 +15,7 @@
 #include "io/hdf5_file.hpp"
 #include "io/plot.hpp"
 #include "io/snapshot.hpp"
+#include "io/field_reader.hpp"
 #include "io/toml_reader.hpp"
 #include "measure/strain.hpp"
 #include "piv/image.hpp"
@@ -26,16 +27,14 @@ namespace demcal::experiments {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-void set_spec_field(SinkholeSpec& s, const std::string& name, double value) {
-  for (const auto& [n, f] : sinkhole_fields())
-    if (name == n) {
-      s.*f = value;
-      return;
-    }
-  std::string known;
-  for (const auto& [n, f] : sinkhole_fields()) known += (known.empty() ? "" : ", ") + std::string(n);
-  throw InputError("unknown sinkhole parameter '" + name + "' (known: " + known + ")");
+void set_spec_field(SinkholeSpec& s, const std::string& name, double value) { sinkhole_fields().set(s, name, value); }
+
+namespace {
+const FieldSchema& schema() {
+  static const FieldSchema s = sinkhole_fields().schema();
+  return s;
 }
+}  // namespace
 
 bool is_sinkhole_case(const std::string& text) {
   try {
@@ -55,8 +54,7 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
   if (!st) top.fail("sinkhole", "missing [sinkhole] table");
   {
     io::Reader r(*st, source + ", [sinkhole]");
-    for (const auto& [name, field] : sinkhole_fields())
-      if (r.has(name)) c.spec.*field = r.number(name);
+    for (const auto& [name, v] : io::read_fields(r, *st, schema())) set_spec_field(c.spec, name, v);
     c.spec.periodic_y = r.boolean("periodic_y", c.spec.periodic_y);
     c.spec.compaction = r.string("compaction", c.spec.compaction);
     c.spec.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, (1LL << 62)));
@@ -75,30 +73,10 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
     c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
     c.initial_step = r.number("initial_step", c.initial_step, 0.0, 10.0);
-    int k = 0;
-    for (const toml::table* p : io::array_of_tables(r, *pt, "parameter")) {
-      io::Reader q(*p, source + ", [[packing.parameter]] " + std::to_string(++k));
-      PackingFitParameter fp;
-      fp.range.name = q.string("name");
-      SinkholeSpec probe;
-      set_spec_field(probe, fp.range.name, 0.0);  // names a field?
-      fp.range.lo = q.number("lo");
-      fp.range.hi = q.number("hi");
-      fp.range.initial = q.number("initial", 0.5 * (fp.range.lo + fp.range.hi));
-      if (!(fp.range.lo < fp.range.hi) || fp.range.initial < fp.range.lo || fp.range.initial > fp.range.hi)
-        q.fail("initial", "need lo < hi and lo <= initial <= hi");
-      if (q.has("also")) {
-        const toml::array* a = p->get_as<toml::array>("also");
-        if (!a) q.fail("also", "expected an array of parameter names");
-        for (const auto& e : *a) {
-          if (!e.is_string()) q.fail("also", "expected an array of parameter names");
-          fp.also.push_back(*e.value<std::string>());
-          set_spec_field(probe, fp.also.back(), 0.0);
-        }
-      }
-      q.finish();
-      c.fit.push_back(fp);
-    }
+    for (const io::ParameterRow& row :
+         io::read_parameter_tables(r, *pt, "parameter", source + ", [[packing.parameter]]", schema(),
+                                   sinkhole_fields().unknown_phrase(), {.also = true}))
+      c.fit.push_back({{row.name, row.lo, row.hi, row.initial}, row.also});
     r.finish();
     if (!std::isnan(c.target_void_ratio) && c.fit.empty())
       throw InputError(source + ", [packing]: a target_void_ratio needs at least one [[packing.parameter]] to vary");
@@ -147,34 +125,15 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     k.max_evaluations = static_cast<int>(r.integer("max_evaluations", k.max_evaluations, 1, 1000));
     k.xtol = r.number("xtol", k.xtol, 0.0, 1.0);
     k.initial_step = r.number("initial_step", 0.0, 0.0, 10.0);
-    int n = 0;
-    for (const toml::table* p : io::array_of_tables(r, *ct, "parameter")) {
-      io::Reader q(*p, source + ", [[calibrate.parameter]] " + std::to_string(++n));
-      calib::Parameter cp;
-      cp.name = q.string("name");
-      SinkholeSpec probe;
-      set_spec_field(probe, cp.name, 0.0);
-      cp.lo = q.number("lo"), cp.hi = q.number("hi");
-      cp.initial = q.number("initial", 0.5 * (cp.lo + cp.hi));
-      if (!(cp.lo < cp.hi) || cp.initial < cp.lo || cp.initial > cp.hi)
-        q.fail("initial", "need lo < hi and lo <= initial <= hi");
-      q.finish();
-      k.parameters.push_back(cp);
-    }
+    for (const io::ParameterRow& row : io::read_parameter_tables(
+             r, *ct, "parameter", source + ", [[calibrate.parameter]]", schema(), sinkhole_fields().unknown_phrase()))
+      k.parameters.push_back({row.name, row.lo, row.hi, row.initial});
     if (k.parameters.empty()) r.fail("parameter", "no [[calibrate.parameter]] to fit");
     r.finish();
   }
   if (const toml::table* zt = top.table("sensitivity")) {
-    c.sensitivity =
-        experiments::parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
-                                       [](io::Reader& r, const std::string& key, const std::string& name) {
-                                         SinkholeSpec probe;
-                                         try {
-                                           set_spec_field(probe, name, 0.0);
-                                         } catch (const InputError& e) {
-                                           r.fail(key, e.what());
-                                         }
-                                       });
+    c.sensitivity = parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
+                                      schema(), sinkhole_fields().unknown_phrase());
     for (const auto& p : c.sensitivity.parameters)
       for (const auto& f : c.fit) {
         bool fitted = f.range.name == p.name;

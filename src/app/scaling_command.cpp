@@ -27,6 +27,7 @@
 #include "core/error.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
 #include "io/plot.hpp"
+#include "io/field_reader.hpp"
 #include "io/toml_reader.hpp"
 #include "version.hpp"
 
@@ -69,21 +70,9 @@ ScalingConfig load_scaling(const std::string& path) {
   if (!has_ref) r.fail("reference", "must be one of the factors");
   c.grid = r.string("grid", "whole");
   if (c.grid != "whole" && c.grid != "front") r.fail("grid", "expected \"whole\" or \"front\"");
-  if (const toml::table* s = r.table("set")) {
-    io::Reader sr(*s, path + " [scaling.set]");
-    for (const auto& [k, v] : *s) {
-      const std::string name(k.str());
-      experiments::SinkholeSpec probe;
-      try {
-        experiments::set_spec_field(probe, name, 0.0);
-      } catch (const InputError& e) {
-        sr.fail(name, e.what());
-      }
-      if (name == "scale") sr.fail(name, "the scale is what the study varies (use factors)");
-      c.set[name] = sr.number(name);
-    }
-    sr.finish();
-  }
+  c.set =
+      io::read_set(r, "set", experiments::sinkhole_fields().schema(), experiments::sinkhole_fields().unknown_phrase());
+  if (c.set.count("scale")) r.fail("set", "the scale is what the study varies (use factors)");
   c.packing_initial = r.number("packing_initial", NAN);
   c.packing_step = r.number("packing_step", NAN, 0.0);
   r.finish();

@@ -27,12 +27,12 @@ namespace {
 const std::string kSweep = std::string(demcal::testing::kTinyStudyOneSeed) + R"([sweep]
 set = { rolling_friction = 0.3 }
 [[sweep.axis]]
-parameter = "friction"
-values = [0.3, -0.2, 0.5]
+parameter = "fill_solid_fraction"
+values = [0.75, 0.05, 0.8]
 )";
 
 std::map<std::int64_t, demcal::calib::Evaluation> by_index(const std::string& log, const std::string& config) {
-  demcal::io::Hdf5EvaluationLog l(log, {"friction"}, config, true);
+  demcal::io::Hdf5EvaluationLog l(log, {"fill_solid_fraction"}, config, true);
   std::map<std::int64_t, demcal::calib::Evaluation> m;
   for (const auto& e : l.evaluations()) m[e.index] = e;
   return m;
@@ -85,8 +85,10 @@ TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
         EXPECT_EQ(e.values[k], f.values[k]) << "point " << i;  // bit for bit
       }
   }
-  EXPECT_TRUE(a.at(1).failed);  // friction = -0.2
-  EXPECT_NE(a.at(1).message.find("friction"), std::string::npos) << a.at(1).message;
+  // fill_solid_fraction = 0.05 settles below the fill height: a failed evaluation (a value outside
+  // the physical range, the way this test failed a point before, is now refused when read)
+  EXPECT_TRUE(a.at(1).failed);
+  EXPECT_NE(a.at(1).message.find("fill_solid_fraction"), std::string::npos) << a.at(1).message;
   EXPECT_FALSE(a.at(0).failed);
   EXPECT_FALSE(a.at(2).failed);
   EXPECT_GT(a.at(0).values[0], 5.0);

@@ -85,7 +85,7 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("[1/3] (from log)"), std::string::npos) << resumed.output;
 
-  std::ofstream(cfg) << "[test]\nfriction = -1\n[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n";
+  std::ofstream(cfg) << "[test]\nfriction = 0.5\n[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n";
   const Ran bad = run_demcal("sweep " + cfg + " -o " + out + "_bad");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.output.find("no [sweep]"), std::string::npos) << bad.output;

@@ -181,6 +181,18 @@ TEST(SinkholeTrapdoor, CaseFileErrorsNameTheKey) {
           .find("unknown sinkhole parameter 'mu'"),
       std::string::npos);
   EXPECT_NE(msg("[sinkhole]\ngate_width = 0.4\n").find("gate_width must be less"), std::string::npos);
+  // physical ranges (sinkhole_fields()), in [sinkhole] and in every parameter table
+  EXPECT_NE(msg("[sinkhole]\nrolling_friction = -0.1\n")
+                .find("[sinkhole], key 'rolling_friction': value -0.1 is outside the physical range [0, 10]"),
+            std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n[[packing.parameter]]\nname = \"prep_friction\"\n"
+                "lo = 0\nhi = 20\n")
+                .find("[[packing.parameter]] #1, key 'hi': value 20 is outside the physical range [0, 10]"),
+            std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n[[packing.parameter]]\nname = \"prep_friction\"\n"
+                "lo = 0\nhi = 0.9\nalso = [\"insert_solid_fraction\"]\n")
+                .find("key 'also': 'insert_solid_fraction' takes the values of prep_friction, but value 0 is outside"),
+            std::string::npos);
   EXPECT_TRUE(is_sinkhole_case("[sinkhole]\n"));
   EXPECT_FALSE(is_sinkhole_case("[simulation]\nseed = 1\n"));
 }

@@ -123,3 +123,35 @@ TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
     EXPECT_NE(std::string(e.what()).find("config file '/nonexistent/study.toml': cannot open it"), std::string::npos);
   }
 }
+
+TEST(StudyConfig, ValuesOutsideTheirPhysicalRangeAreRefusedWhenRead) {
+  // Issue 14, item 4: a negative rolling friction passed the reader and surfaced later as a failed,
+  // penalised evaluation. Every input is declared once with its unit and range
+  // (lifting_cylinder_fields()); the [test] table, [[parameter]] bounds, sweep values and `set`
+  // tables are all read by io/field_reader.
+  EXPECT_EQ(error_of("[test]\nrolling_friction = -0.2\n"),
+            "study.toml [test], key 'rolling_friction': value -0.2 is outside the physical range [0, 10] of "
+            "rolling_friction (grain-grain rolling friction)");
+  EXPECT_NE(error_of("[test]\npoisson_ratio = 0.5\n").find("outside the physical range [0, 0.5) of poisson_ratio"),
+            std::string::npos);
+  EXPECT_NE(error_of("[test]\ndiameter = 0\n").find("outside the physical range (0, 10] m of diameter"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[parameter]]\nname = \"friction\"\nlo = -1\nhi = 1\n")
+                .find("study.toml [[parameter]] #1, key 'lo': value -1 is outside the physical range"),
+            std::string::npos);
+  EXPECT_NE(error_of("[sweep]\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3, -0.2]\n")
+                .find("key 'values': value -0.2 is outside the physical range [0, 10] of friction"),
+            std::string::npos);
+  EXPECT_NE(error_of("[sweep]\nset = { restitution = 0 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n")
+                .find("key 'restitution': value 0 is outside the physical range (0, 1] of restitution"),
+            std::string::npos);
+  EXPECT_NE(error_of("[sensitivity]\n[[sensitivity.parameter]]\nname = \"density\"\nlo = -5\nhi = 3000\n")
+                .find("key 'lo': value -5 is outside the physical range (0, 100000] kg/m^3 of density"),
+            std::string::npos);
+  // values inside the range still read, and a value computed at run time is checked by the table
+  EXPECT_EQ(error_of("[test]\nrolling_friction = 0\nfriction = 10\n"), "(no error)");
+  experiments::LiftingCylinderSpec s;
+  EXPECT_THROW(experiments::set_test_field(s, "wall_friction", -0.1), InputError);
+  experiments::set_test_field(s, "wall_friction", 0.25);
+  EXPECT_EQ(s.wall_friction, 0.25);
+}

@@ -75,6 +75,7 @@ add_library(demcal_measure STATIC
   src/measure/displacement_grid.cpp
   src/measure/strain.cpp
   src/measure/void_ratio.cpp
+  src/measure/measurements.cpp
 )
 target_include_directories(demcal_measure PUBLIC src)
 target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
@@ -83,6 +84,8 @@ target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 add_library(demcal_experiments STATIC
   ${CMAKE_BINARY_DIR}/generated/default_study.cpp
   experiments/study_config.cpp
+  experiments/experiment.cpp
+  experiments/evaluator.cpp
   experiments/lifting_cylinder/lifting_cylinder.cpp
   experiments/lifting_cylinder/aor_evaluator.cpp
   experiments/sinkhole_trapdoor/sinkhole.cpp

@@ -1,20 +1,15 @@
-// Evaluates the angle of repose of one parameter set with K random packings (seeds), the unit of
-// work of `demcal calibrate` and `demcal sweep`.
-//
-// Cores: the K seeds run as independent simulations, `parallel_runs` at a time, each with
-// `threads_per_run` OpenMP threads (default 1 thread and as many runs as cores: independent runs
-// scale better than threads on a small pile, and a result then depends only on the config, not on
-// the machine's core count, since a run's bits depend on its thread count).
-//
-// Packings: with a packing directory, each seed's filled and settled cylinder is saved there
-// (HDF5 checkpoint) with its packing_key() text, and re-used by a later evaluation only when that
-// text is identical (see lifting_cylinder.hpp for why re-use is valid); otherwise it is made anew.
+// The angle of repose of one parameter set with K random packings (seeds): the lifting-cylinder
+// view of the one multi-seed evaluator (experiments/evaluator.hpp), used by `demcal calibrate`
+// and `demcal sweep` of a study file. Cores, packing re-use and failures: see evaluator.hpp (why
+// re-use across a friction calibration is valid: lifting_cylinder.hpp).
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "experiments/evaluator.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
 namespace demcal::experiments {
@@ -40,14 +35,8 @@ struct SeedOutcome {
   bool packing_reused = false;
   double aor_deg = 0.0;  // the chosen estimator
   LiftingCylinderResult result;
+  std::map<std::string, double> measurements;  // every measurement (all three estimators)
   double wall_seconds = 0.0;
-};
-
-// Live state of one run, for progress lines: stage name and simulated time.
-struct RunStatus {
-  std::uint64_t seed;
-  std::string stage;
-  double time;
 };
 
 // The seeds' notes (packings not read or not saved), "" when there are none.
@@ -56,6 +45,8 @@ std::string gather_notes(const std::vector<SeedOutcome>& outcomes);
 // failures as "seed S: why; ..." ("" when none failed).
 std::string gather_outcomes(const std::vector<SeedOutcome>& outcomes, std::vector<std::uint64_t>& seeds,
                             std::vector<double>& values);
+// Every measurement per seed (NaN where a seed failed), for Evaluation::measurements.
+std::map<std::string, std::vector<double>> gather_measurements(const std::vector<SeedOutcome>& outcomes);
 
 class AorEvaluator {
  public:
@@ -65,12 +56,11 @@ class AorEvaluator {
   std::vector<SeedOutcome> evaluate(const LiftingCylinderSpec& spec,
                                     const std::function<void(const RunStatus&)>& status = {}) const;
   const AorEvaluatorSettings& settings() const { return s_; }
-  int concurrent_runs() const;
+  int concurrent_runs() const { return seeds_.concurrent_runs(); }
 
  private:
-  World packing_for(const LiftingCylinderSpec& spec, bool& reused, std::string& notes,
-                    const StageProgress& progress) const;
   AorEvaluatorSettings s_;
+  SeedEvaluator seeds_;
 };
 
 }  // namespace demcal::experiments

@@ -204,6 +204,32 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   return out;
 }
 
+std::vector<std::string> LiftingCylinderExperiment::measurement_names() const {
+  return {"aor_silhouette_deg",        "aor_profile_deg",        "aor_cone_deg",
+          "aor_silhouette_spread_deg", "aor_profile_spread_deg", "pile_height_m",
+          "settled_fill_height_m",     "lift_end_time_s",        "particles"};
+}
+
+measure::Measurements LiftingCylinderExperiment::run(World packing, const StageProgress& progress) const {
+  LiftingCylinderResult r = run_from_packing(spec_, std::move(packing), progress);
+  measure::Measurements m;
+  m.scalars = {{"aor_silhouette_deg", r.aor.silhouette.mean_deg},
+               {"aor_profile_deg", r.aor.profile.mean_deg},
+               {"aor_cone_deg", r.aor.cone.mean_deg},
+               {"aor_silhouette_spread_deg", r.aor.silhouette.spread_deg},
+               {"aor_profile_spread_deg", r.aor.profile.spread_deg},
+               {"pile_height_m", r.aor.pile_height},
+               {"settled_fill_height_m", r.settled_fill_height},
+               {"lift_end_time_s", r.lift_end_time},
+               {"particles", static_cast<double>(r.particles)}};
+  if (!r.came_to_rest) m.invalid = "the pile was still moving at max_rest_time (raise it, or rest_speed)";
+  m.particle_steps = r.particle_steps;
+  m.stepping_seconds = r.stepping_seconds;
+  m.final_state = r.final_state;
+  m.detail = std::move(r);
+  return m;
+}
+
 LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& s, const StageProgress& progress) {
   return run_from_packing(s, prepare_packing(s, progress), progress);
 }

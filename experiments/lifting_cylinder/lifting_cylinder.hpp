@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "core/fields.hpp"
+#include "experiments/experiment.hpp"
 #include "measure/angle_of_repose.hpp"
 #include "sim/world.hpp"
 
@@ -77,8 +78,8 @@ struct LiftingCylinderResult {
   World final_state;           // the pile at rest (for snapshots and pictures)
 };
 
-// Progress: called with the stage name and the world about once per simulated 0.05 s.
-using StageProgress = std::function<void(const std::string& stage, const World&)>;
+// Progress (experiments/experiment.hpp StageProgress): called with the stage name and the world
+// about once per simulated 0.05 s.
 
 // Every input the packing depends on, one "key = value" per line (stored with a saved packing and
 // compared on re-use: a packing made with other inputs is never re-used).
@@ -94,5 +95,32 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& spec, World pa
 
 // Throws InputError for a bad spec, SimulationError if the run fails.
 LiftingCylinderResult run_lifting_cylinder(const LiftingCylinderSpec& spec, const StageProgress& progress = {});
+
+// The protocol (experiments/experiment.hpp) over a LiftingCylinderSpec. Measurements:
+//   aor_silhouette_deg, aor_profile_deg, aor_cone_deg        the three estimators (deg)
+//   aor_silhouette_spread_deg, aor_profile_spread_deg         their spread over flanks / sectors
+//   pile_height_m, settled_fill_height_m, lift_end_time_s, particles
+// A pile still moving at max_rest_time is an invalid run. `detail` holds the LiftingCylinderResult.
+class LiftingCylinderExperiment : public Experiment {
+ public:
+  explicit LiftingCylinderExperiment(LiftingCylinderSpec spec = {}) : spec_(std::move(spec)) {}
+  std::string name() const override { return "lifting_cylinder"; }
+  std::unique_ptr<Experiment> clone() const override { return std::make_unique<LiftingCylinderExperiment>(*this); }
+  FieldSchema inputs() const override { return lifting_cylinder_fields().schema(); }
+  void set(const std::string& input, double value) override { lifting_cylinder_fields().set(spec_, input, value); }
+  double get(const std::string& input) const override { return lifting_cylinder_fields().get(spec_, input); }
+  void set_seed(std::uint64_t seed) override { spec_.seed = seed; }
+  void set_threads(int threads) override { spec_.threads = threads; }
+  std::uint64_t seed() const override { return spec_.seed; }
+  std::vector<std::string> measurement_names() const override;
+  std::string packing_key() const override { return experiments::packing_key(spec_); }
+  World prepare(const StageProgress& progress) const override { return prepare_packing(spec_, progress); }
+  measure::Measurements run(World packing, const StageProgress& progress) const override;
+  const LiftingCylinderSpec& spec() const { return spec_; }
+  LiftingCylinderSpec& spec() { return spec_; }
+
+ private:
+  LiftingCylinderSpec spec_;
+};
 
 }  // namespace demcal::experiments

@@ -487,4 +487,81 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
   return out;
 }
 
+namespace {
+constexpr double SinkholeSpec::*kDrainFriction[6] = {&SinkholeSpec::friction,      &SinkholeSpec::rolling_friction,
+                                                     &SinkholeSpec::face_friction, &SinkholeSpec::face_rolling_friction,
+                                                     &SinkholeSpec::box_friction,  &SinkholeSpec::box_rolling_friction};
+}  // namespace
+
+SinkholeExperiment::SinkholeExperiment(SinkholeSpec spec) : spec_(std::move(spec)) {
+  for (int k = 0; k < 6; ++k) packing_friction_[k] = spec_.*kDrainFriction[k];
+}
+
+std::vector<std::string> SinkholeExperiment::measurement_names() const {
+  return {"void_ratio",    "critical_time_s", "stage2_time_s",    "stage3_time_s",
+          "stage4_time_s", "lost_mass_kg",    "initial_particles"};
+}
+
+void SinkholeExperiment::request_frames(const FrameRequest& r) {
+  if (r.times.size() != r.grids.size())
+    throw InputError("sinkhole: " + std::to_string(r.times.size()) + " frame times for " +
+                     std::to_string(r.grids.size()) + " grids");
+  for (double t : r.times)
+    if (!(t >= 0)) throw InputError("sinkhole: frame times (s after the gate opened) must be >= 0");
+  frames_ = r;
+}
+
+SinkholeSpec SinkholeExperiment::packing_spec() const {
+  SinkholeSpec p = spec_;
+  for (int k = 0; k < 6; ++k) p.*kDrainFriction[k] = packing_friction_[k];
+  return p;
+}
+
+std::string SinkholeExperiment::packing_key() const { return experiments::packing_key(packing_spec()); }
+
+World SinkholeExperiment::prepare(const StageProgress& progress) const {
+  return prepare_packing(packing_spec(), nullptr, 0.0, progress);
+}
+
+measure::Measurements SinkholeExperiment::run(World packing, const StageProgress& progress) const {
+  SinkholeSpec s = spec_;
+  measure::Measurements m;
+  m.scalars["void_ratio"] = measure_packing(s, packing).core.void_ratio;
+  double t_max = 0;
+  for (double t : frames_.times) t_max = std::max(t_max, t);
+  if (!frames_.times.empty()) {  // a fit to fields drains until its last frame, no longer
+    s.max_drain_time = t_max + 1.5 * s.observe_interval;
+    s.stop_after_tc = 0.0;
+  }
+  const double window = frames_.window > 0 ? frames_.window : s.subset;
+  m.frames.resize(frames_.times.size());
+  std::vector<char> done(frames_.times.size(), 0);
+  DrainOptions d;
+  d.progress = progress;
+  d.on_observe = [&](const World& w, const SinkholeSample& p) {
+    for (std::size_t k = 0; k < frames_.times.size(); ++k) {
+      if (done[k] || p.t < frames_.times[k] - 0.5 * s.observe_interval) continue;
+      m.frames[k].t = p.t;
+      m.frames[k].grid = frames_.grids[k];
+      measure::gather_particle_displacements(m.frames[k].grid, w.particles.x_origin, w.particles.x, {}, window);
+      done[k] = 1;
+    }
+  };
+  SinkholeResult r = run_drainage(s, std::move(packing), d);
+  for (std::size_t k = 0; k < done.size(); ++k)
+    if (!done[k])
+      m.invalid = "the drainage ended before the frame at t = " + std::to_string(frames_.times[k]) + " s was gathered";
+  m.scalars["critical_time_s"] = r.critical_time;
+  m.scalars["stage2_time_s"] = r.stages.stage2;
+  m.scalars["stage3_time_s"] = r.stages.stage3;
+  m.scalars["stage4_time_s"] = r.stages.stage4;
+  m.scalars["lost_mass_kg"] = r.samples.empty() ? 0.0 : r.samples.back().lost_mass;
+  m.scalars["initial_particles"] = static_cast<double>(r.initial_particles);
+  m.particle_steps = r.particle_steps;
+  m.stepping_seconds = r.stepping_seconds;
+  m.final_state = r.final_state;
+  m.detail = std::move(r);
+  return m;
+}
+
 }  // namespace demcal::experiments

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "core/fields.hpp"
+#include "experiments/experiment.hpp"
 #include "measure/displacement_grid.hpp"
 #include "measure/void_ratio.hpp"
 #include "sim/world.hpp"
@@ -100,8 +101,6 @@ struct PackingReport {
   std::size_t particles = 0;
   double simulated_time = 0.0, particle_steps = 0.0, stepping_seconds = 0.0;
 };
-
-using StageProgress = std::function<void(const std::string& stage, const World&)>;
 
 // generate + compact + strike off + restore. column_width > 0 makes a narrow column of that width,
 // periodic along x, without side walls or gate (a cheap stand-in for the packing fit: the void
@@ -188,5 +187,40 @@ SinkholeResult run_drainage(const SinkholeSpec& spec, World packing, const Drain
 // displacement is <= -threshold, or 0 when none.
 double displaced_height(const measure::DisplacementGrid& g, double half_width, double threshold);
 StageTimes detect_stages(const std::vector<SinkholeSample>& s, const SinkholeSpec& spec);
+
+// The protocol (experiments/experiment.hpp) over a SinkholeSpec: prepare = prepare_packing of the
+// full box, run = run_drainage. The packing is made with the friction the experiment was built with
+// (the case's own); a candidate's friction (friction, rolling_friction and the face and box
+// friction) acts from the gate opening, so one packing per seed serves every candidate of a
+// friction calibration (as [calibrate] of a case has always done). Measurements:
+//   void_ratio (of the core region of the packing), critical_time_s (T_c, NaN: not reached),
+//   stage2_time_s, stage3_time_s, stage4_time_s, lost_mass_kg, initial_particles
+// and the asked frames (request_frames: the whole-thickness displacements gathered on the asked
+// grids at the asked times after the gate opened; with frames asked, the drainage stops after the
+// last one, so T_c may then be NaN). `detail` holds the SinkholeResult.
+class SinkholeExperiment : public Experiment {
+ public:
+  explicit SinkholeExperiment(SinkholeSpec spec = {});
+  std::string name() const override { return "sinkhole"; }
+  std::unique_ptr<Experiment> clone() const override { return std::make_unique<SinkholeExperiment>(*this); }
+  FieldSchema inputs() const override { return sinkhole_fields().schema(); }
+  void set(const std::string& input, double value) override { sinkhole_fields().set(spec_, input, value); }
+  double get(const std::string& input) const override { return sinkhole_fields().get(spec_, input); }
+  void set_seed(std::uint64_t seed) override { spec_.seed = seed; }
+  void set_threads(int threads) override { spec_.threads = threads; }
+  std::uint64_t seed() const override { return spec_.seed; }
+  std::vector<std::string> measurement_names() const override;
+  void request_frames(const FrameRequest& request) override;
+  std::string packing_key() const override;
+  World prepare(const StageProgress& progress) const override;
+  measure::Measurements run(World packing, const StageProgress& progress) const override;
+  const SinkholeSpec& spec() const { return spec_; }
+
+ private:
+  SinkholeSpec packing_spec() const;  // spec_ with the friction the packing is made with
+  SinkholeSpec spec_;
+  double packing_friction_[6];  // friction, rolling, face, face rolling, box, box rolling at construction
+  FrameRequest frames_;
+};
 
 }  // namespace demcal::experiments

@@ -52,6 +52,7 @@ calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
     const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
     if (!failures.empty()) e.failed = true, e.message = failures;
     e.notes = experiments::gather_notes(outcomes);
+    e.measurements = experiments::gather_measurements(outcomes);
     double sum = 0;
     for (double v : e.values) sum += v;
     e.objective = sum / static_cast<double>(e.values.size());

@@ -81,6 +81,7 @@ class Study {
     status_.clear();
     calib::Evaluation e;
     const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
+    e.measurements = experiments::gather_measurements(outcomes);
     for (const auto& o : outcomes) reused_ += o.packing_reused;
     if (!failures.empty()) throw SimulationError(failures, 0);
     // keep the first seed's pile (for the pictures of the best candidate)

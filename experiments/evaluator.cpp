@@ -1,0 +1,142 @@
+#include "experiments/evaluator.hpp"
+
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "io/checkpoint.hpp"
+
+namespace demcal::experiments {
+
+namespace {
+
+// FNV-1a: a stable file-name hash of the packing key (the full key is compared on load).
+std::string short_hash(const std::string& text) {
+  const std::uint64_t h = fnv1a(text.data(), text.size());
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+void add_note(std::string& notes, const std::string& note) {
+  if (!note.empty()) notes += (notes.empty() ? "" : "; ") + note;
+}
+
+}  // namespace
+
+World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& notes,
+                                const StageProgress& progress) const {
+  reused = false;
+  if (dir_.empty()) return e.prepare(progress);
+  const std::string key = e.packing_key();
+  const std::string path = dir_ + "/packing_seed" + std::to_string(e.seed()) + "_" + short_hash(key) + ".h5";
+  if (std::filesystem::exists(path)) {
+    try {
+      io::CheckpointMeta meta;
+      meta.extra["packing_key"] = "";  // read_checkpoint fills the markers asked for
+      World w = io::read_checkpoint(path, &meta);
+      if (meta.extra["packing_key"] == key) {
+        reused = true;
+        return w;
+      }
+      std::fprintf(stderr, "note: %s was made with other inputs; making the packing again\n", path.c_str());
+    } catch (const InputError& err) {  // damaged or cut short: made again (and rewritten) below
+      add_note(notes, std::string("packing unreadable, made again: ") + err.what());
+    }
+  }
+  World w = e.prepare(progress);
+  add_note(notes, side_file("packing " + path, [&] {
+             std::filesystem::create_directories(dir_);
+             io::CheckpointMeta meta;
+             meta.extra["packing_key"] = key;
+             io::write_checkpoint(path, w, meta);
+           }));
+  return w;
+}
+
+SeedEvaluator::SeedEvaluator(SeedEvaluatorSettings s) : s_(std::move(s)), store_(s_.packing_dir) {
+  if (s_.seeds.empty()) throw InputError("evaluation: seeds must list at least one seed");
+  if (s_.threads_per_run < 1) throw InputError("evaluation: threads_per_run must be >= 1");
+  if (s_.parallel_runs < 0) throw InputError("evaluation: parallel_runs must be >= 0 (0 = cores / threads_per_run)");
+}
+
+int SeedEvaluator::concurrent_runs() const {
+  const int cores = omp_get_num_procs();
+  const int p = s_.parallel_runs > 0 ? s_.parallel_runs : std::max(1, cores / s_.threads_per_run);
+  return std::min<int>(p, static_cast<int>(s_.seeds.size()));
+}
+
+std::vector<SeedRun> SeedEvaluator::evaluate(const Experiment& experiment,
+                                             const std::function<void(const RunStatus&)>& status) const {
+  std::vector<SeedRun> out(s_.seeds.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex lock;
+  auto one = [&](SeedRun& o) {
+    std::unique_ptr<Experiment> e = experiment.clone();
+    e->set_seed(o.seed);
+    e->set_threads(s_.threads_per_run);
+    StageProgress progress;
+    if (status)
+      progress = [&, seed = o.seed](const std::string& stage, const World& w) {
+        std::lock_guard<std::mutex> g(lock);
+        status({seed, stage, w.time});
+      };
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      World packing = store_.packing_for(*e, o.packing_reused, o.notes, progress);
+      o.measurements = e->run(std::move(packing), progress);
+      if (!o.measurements.invalid.empty()) o.failed = true, o.message = o.measurements.invalid;
+    } catch (const SimulationError& err) {
+      o.failed = true, o.message = err.what();
+    } catch (const InputError& err) {  // e.g. no flank to fit: a degenerate result for these inputs
+      o.failed = true, o.message = err.what();
+    }
+    o.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < s_.seeds.size();) {
+      out[k].seed = s_.seeds[k];
+      one(out[k]);
+    }
+  };
+  const int n = concurrent_runs();
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return out;
+}
+
+std::string gather_notes(const std::vector<SeedRun>& runs) {
+  std::string notes;
+  for (const auto& o : runs)
+    if (!o.notes.empty()) add_note(notes, "seed " + std::to_string(o.seed) + ": " + o.notes);
+  return notes;
+}
+
+std::string gather_failures(const std::vector<SeedRun>& runs) {
+  std::string f;
+  for (const auto& o : runs)
+    if (o.failed) add_note(f, "seed " + std::to_string(o.seed) + ": " + o.message);
+  return f;
+}
+
+std::vector<double> per_seed(const std::vector<SeedRun>& runs, const std::string& measurement) {
+  std::vector<double> v;
+  for (const auto& o : runs) {
+    const auto it = o.measurements.scalars.find(measurement);
+    v.push_back(o.failed || it == o.measurements.scalars.end() ? std::numeric_limits<double>::quiet_NaN()
+                                                               : it->second);
+  }
+  return v;
+}
+
+}  // namespace demcal::experiments

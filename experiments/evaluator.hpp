@@ -1,0 +1,86 @@
+// One multi-seed evaluator and one packing store for every experiment (experiments/experiment.hpp):
+// the unit of work of calibrate, sweep, sensitivity and the joint calibration engine.
+//
+// Cores: the K seeds run as independent simulations, `parallel_runs` at a time, each with
+// `threads_per_run` OpenMP threads (default 1 thread and as many runs as cores: independent runs
+// scale better than threads on a small scene, and a result then depends only on the config, not on
+// the machine's core count, since a run's bits depend on its thread count). Across MPI ranks, the
+// points of a batch are spread by calib/batch; each point's seeds run here.
+//
+// Packings: with a store directory, each seed's packing is saved there (HDF5 checkpoint) with its
+// packing_key() text, and re-used by a later evaluation only when that text is identical;
+// otherwise it is made anew. A packing that cannot be read is made again and a packing that cannot
+// be saved is noted: the result stands either way.
+//
+// Failures are carried, not thrown: a seed whose simulation fails (SimulationError), whose inputs
+// give no measurable result (InputError, e.g. a pile without a flank to fit) or whose run is
+// invalid (Measurements::invalid) comes back with failed = true and the message.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "experiments/experiment.hpp"
+
+namespace demcal::experiments {
+
+class PackingStore {
+ public:
+  explicit PackingStore(std::string dir = "") : dir_(std::move(dir)) {}  // "": no re-use
+  // The packing of `e` (its seed included): read when the store holds one of the same key, else
+  // prepared (and saved). `notes` gathers what went wrong beside a packing that stands.
+  World packing_for(const Experiment& e, bool& reused, std::string& notes, const StageProgress& progress) const;
+  const std::string& directory() const { return dir_; }
+
+ private:
+  std::string dir_;
+};
+
+struct SeedEvaluatorSettings {
+  std::vector<std::uint64_t> seeds = {1, 2};
+  int threads_per_run = 1;
+  int parallel_runs = 0;    // 0 = cores / threads_per_run (at least 1)
+  std::string packing_dir;  // empty: no packing re-use
+};
+
+struct SeedRun {
+  std::uint64_t seed = 0;
+  bool failed = false;
+  std::string message;  // why it failed
+  std::string notes;    // a packing that could not be read (made again) or saved; the result stands
+  bool packing_reused = false;
+  measure::Measurements measurements;
+  double wall_seconds = 0.0;
+};
+
+// Live state of one run, for progress lines: stage name and simulated time.
+struct RunStatus {
+  std::uint64_t seed;
+  std::string stage;
+  double time;
+};
+
+class SeedEvaluator {
+ public:
+  explicit SeedEvaluator(SeedEvaluatorSettings s);  // InputError for bad settings
+  // Runs every seed of `experiment` (its seed and thread count are replaced). `status` is called
+  // from the worker threads (serialised by a lock) about every 0.05 s simulated.
+  std::vector<SeedRun> evaluate(const Experiment& experiment,
+                                const std::function<void(const RunStatus&)>& status = {}) const;
+  const SeedEvaluatorSettings& settings() const { return s_; }
+  int concurrent_runs() const;
+
+ private:
+  SeedEvaluatorSettings s_;
+  PackingStore store_;
+};
+
+// The seeds' notes ("seed S: ...; ..."), "" when there are none.
+std::string gather_notes(const std::vector<SeedRun>& runs);
+// The failures as "seed S: why; ..." ("" when none failed).
+std::string gather_failures(const std::vector<SeedRun>& runs);
+// Per seed, the named scalar (NaN where a seed failed or did not measure it).
+std::vector<double> per_seed(const std::vector<SeedRun>& runs, const std::string& measurement);
+
+}  // namespace demcal::experiments

@@ -101,6 +101,7 @@ add_library(demcal_objectives STATIC
   objectives/angle_of_repose.cpp
   objectives/piv_field.cpp
   objectives/registry.cpp
+  objectives/objective.cpp
 )
 target_include_directories(demcal_objectives PUBLIC . src)
 target_link_libraries(demcal_objectives PUBLIC demcal_core demcal_measure)
@@ -161,8 +162,17 @@ target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objecti
                       PkgConfig::CAIRO PkgConfig::MATIO)
 add_dependencies(demcal_io demcal_version)
 
+# The calibration engine: weighted objectives over one or several experiments.
+add_library(demcal_engine STATIC
+  src/engine/joint_study.cpp
+  src/engine/engine.cpp
+)
+target_include_directories(demcal_engine PUBLIC . src)
+target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io)
+
 add_executable(demcal
   src/app/main.cpp
+  src/app/joint_command.cpp
   src/app/run_command.cpp
   src/app/output_dir.cpp
   src/app/bench_command.cpp
@@ -181,7 +191,7 @@ target_include_directories(demcal PRIVATE . src)
 target_link_libraries(demcal PRIVATE Eigen3::Eigen demcal_piv)
 # Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
 set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-target_link_libraries(demcal PRIVATE demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
+target_link_libraries(demcal PRIVATE demcal_engine demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
 
 if(DEMCAL_TESTS)
   enable_testing()
@@ -189,7 +199,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_engine demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
   target_compile_definitions(demcal_tests PRIVATE DEMCAL_EXE="$<TARGET_FILE:demcal>")
   target_include_directories(demcal_tests PRIVATE ${OpenCV_INCLUDE_DIRS})  # tests write images in other formats
   target_link_libraries(demcal_tests PRIVATE ${OpenCV_LIBS})

@@ -133,8 +133,7 @@ std::vector<double> per_seed(const std::vector<SeedRun>& runs, const std::string
   std::vector<double> v;
   for (const auto& o : runs) {
     const auto it = o.measurements.scalars.find(measurement);
-    v.push_back(o.failed || it == o.measurements.scalars.end() ? std::numeric_limits<double>::quiet_NaN()
-                                                               : it->second);
+    v.push_back(o.failed || it == o.measurements.scalars.end() ? std::numeric_limits<double>::quiet_NaN() : it->second);
   }
   return v;
 }

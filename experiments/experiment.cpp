@@ -10,6 +10,10 @@ void Experiment::request_frames(const FrameRequest& request) {
   if (!request.times.empty()) throw InputError("the " + name() + " test measures no displacement fields");
 }
 
+void Experiment::set_option(const std::string& option, const std::string&) {
+  throw InputError("the " + name() + " test has no option '" + option + "'");
+}
+
 const std::vector<ExperimentInfo>& experiment_registry() {
   static const std::vector<ExperimentInfo> r = {
       {"lifting_cylinder", "angle of repose: a cylinder of sand lifted off a floor (paper section 3.1)",

@@ -46,6 +46,15 @@ class Experiment {
   virtual void set_threads(int threads) = 0;
   virtual std::uint64_t seed() const = 0;
 
+  // Inputs that are not numbers (e.g. contact_model = "hertz_mindlin_cdt", periodic_y = true):
+  // their names, and set_option(name, text) with booleans as "true" / "false".
+  virtual std::vector<std::string> option_names() const { return {}; }
+  virtual void set_option(const std::string& name, const std::string& value);
+  // Called once the experiment's table is read: the inputs as they are now are those its packing
+  // is made with (an experiment whose candidates' friction acts from the test's start, as the
+  // sinkhole's does, keeps its packing when they change); nothing for the others.
+  virtual void fix_packing_inputs() {}
+
   virtual std::vector<std::string> measurement_names() const = 0;
   // Frames to gather during run(); an experiment without displacement fields refuses a request.
   virtual void request_frames(const FrameRequest& request);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "sim/insertion.hpp"
 #include "sim/simulation.hpp"
@@ -202,6 +203,14 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   out.stepping_seconds = sim.phase_times().stepping;
   out.final_state = sim.world();
   return out;
+}
+
+void LiftingCylinderExperiment::set_option(const std::string& name, const std::string& value) {
+  if (name != "contact_model") return Experiment::set_option(name, value);
+  find_contact_model(value)  // known, and runs with what the test gives (no spring stiffness)
+      .check({.restitution = spec_.restitution, .friction = spec_.friction, .rolling_friction = spec_.rolling_friction},
+             "contact model " + value + " (the lifting-cylinder test gives no spring stiffness)");
+  spec_.contact_model = value;
 }
 
 std::vector<std::string> LiftingCylinderExperiment::measurement_names() const {

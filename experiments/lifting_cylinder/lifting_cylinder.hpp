@@ -112,6 +112,8 @@ class LiftingCylinderExperiment : public Experiment {
   void set_seed(std::uint64_t seed) override { spec_.seed = seed; }
   void set_threads(int threads) override { spec_.threads = threads; }
   std::uint64_t seed() const override { return spec_.seed; }
+  std::vector<std::string> option_names() const override { return {"contact_model"}; }
+  void set_option(const std::string& name, const std::string& value) override;
   std::vector<std::string> measurement_names() const override;
   std::string packing_key() const override { return experiments::packing_key(spec_); }
   World prepare(const StageProgress& progress) const override { return prepare_packing(spec_, progress); }

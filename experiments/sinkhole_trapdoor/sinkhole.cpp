@@ -493,8 +493,22 @@ constexpr double SinkholeSpec::*kDrainFriction[6] = {&SinkholeSpec::friction,   
                                                      &SinkholeSpec::box_friction,  &SinkholeSpec::box_rolling_friction};
 }  // namespace
 
-SinkholeExperiment::SinkholeExperiment(SinkholeSpec spec) : spec_(std::move(spec)) {
+SinkholeExperiment::SinkholeExperiment(SinkholeSpec spec) : spec_(std::move(spec)) { fix_packing_inputs(); }
+
+void SinkholeExperiment::fix_packing_inputs() {
   for (int k = 0; k < 6; ++k) packing_friction_[k] = spec_.*kDrainFriction[k];
+}
+
+void SinkholeExperiment::set_option(const std::string& name, const std::string& value) {
+  if (name == "periodic_y") {
+    if (value != "true" && value != "false") throw InputError("sinkhole: periodic_y must be true or false");
+    spec_.periodic_y = value == "true";
+  } else if (name == "compaction") {
+    if (value != "none" && value != "plate") throw InputError("sinkhole: compaction must be \"none\" or \"plate\"");
+    spec_.compaction = value;
+  } else {
+    Experiment::set_option(name, value);
+  }
 }
 
 std::vector<std::string> SinkholeExperiment::measurement_names() const {

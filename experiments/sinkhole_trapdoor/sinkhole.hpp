@@ -209,6 +209,9 @@ class SinkholeExperiment : public Experiment {
   void set_seed(std::uint64_t seed) override { spec_.seed = seed; }
   void set_threads(int threads) override { spec_.threads = threads; }
   std::uint64_t seed() const override { return spec_.seed; }
+  std::vector<std::string> option_names() const override { return {"periodic_y", "compaction"}; }
+  void set_option(const std::string& name, const std::string& value) override;
+  void fix_packing_inputs() override;
   std::vector<std::string> measurement_names() const override;
   void request_frames(const FrameRequest& request) override;
   std::string packing_key() const override;

@@ -57,6 +57,8 @@ struct StudyOptions {
   bool quiet = false;
 };
 int calibrate_command(const StudyOptions& o);
+// A study with [[objective]] tables (engine/joint_study.hpp), given its text.
+int joint_calibrate_command(const StudyOptions& o, const std::string& text);
 int sweep_command(const StudyOptions& o);
 int sensitivity_command(const StudyOptions& o);
 

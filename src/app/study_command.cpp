@@ -29,6 +29,7 @@
 #include "calib/optimiser.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
+#include "engine/joint_study.hpp"
 #include "experiments/lifting_cylinder/aor_evaluator.hpp"
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
@@ -146,6 +147,7 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
 int calibrate_command(const StudyOptions& opt) {
   if (!opt.config.empty()) {
     const std::string text = io::read_config_file(opt.config);
+    if (engine::is_joint_study(text)) return joint_calibrate_command(opt, text);
     if (experiments::is_sinkhole_case(text)) {
       experiments::CaseRunOptions ro;
       ro.out_dir = opt.out_dir, ro.resume = opt.resume, ro.quiet = opt.quiet;

@@ -20,9 +20,9 @@ struct GridFrame {
 
 // Displacement frames an objective asks a run to gather (e.g. on the grid of a measured PIV field).
 struct FrameRequest {
-  std::vector<double> times;             // s after the test's origin (the gate opening)
-  std::vector<DisplacementGrid> grids;   // the nodes to gather on, one per time
-  double window = 0.0;                   // m, gathering window (0: the experiment's own)
+  std::vector<double> times;            // s after the test's origin (the gate opening)
+  std::vector<DisplacementGrid> grids;  // the nodes to gather on, one per time
+  double window = 0.0;                  // m, gathering window (0: the experiment's own)
 };
 
 struct Measurements {

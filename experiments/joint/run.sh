@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The joint calibration at tiny size: the "lab" (a sinkhole box at mu_r = 0.3, rendered; demcal's
+# PIV of its frames), then `demcal calibrate experiments/joint/tiny_joint.toml`, which fits mu_r to
+# the truth's angle of repose and PIV fields at once. Copies what is committed into results/joint/.
+# Usage from the repository root: bash experiments/joint/run.sh
+set -euo pipefail
+DEMCAL=${DEMCAL:-./build/release/demcal}
+d=experiments/joint
+res=results/joint
+rm -rf out/joint
+mkdir -p "$res" out/joint
+{
+  echo "\$ demcal sweep $d/truth_cylinder.toml -q"; /usr/bin/time -f "wall %e s" "$DEMCAL" sweep $d/truth_cylinder.toml -q
+  echo "\$ demcal run $d/truth_sinkhole.toml -q";   /usr/bin/time -f "wall %e s" "$DEMCAL" run $d/truth_sinkhole.toml -q
+  echo "\$ demcal piv $d/piv.toml";                 /usr/bin/time -f "wall %e s" "$DEMCAL" piv $d/piv.toml
+  echo "\$ demcal calibrate $d/tiny_joint.toml";    /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_joint.toml
+} 2>&1 | tee out/joint/terminal.txt
+cp out/joint/terminal.txt out/joint/calibrate/{result.toml,evaluations.csv,objective.png} "$res/"
+cp out/joint/truth_cylinder/sweep.csv "$res/truth_cylinder.csv"
+echo "bash experiments/joint/run.sh   # $(date -u +%F), $(nproc) cores, $("$DEMCAL" --version)" > "$res/COMMAND"

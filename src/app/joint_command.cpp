@@ -1,0 +1,164 @@
+// `demcal calibrate <study with [[objective]] tables>`: the calibration engine (engine/joint_study.hpp)
+// fits the [[parameter]] inputs to the weighted sum of the objectives, over one or several
+// experiments. Outputs in the directory:
+//   fit.log.h5         every evaluation the moment it finishes, with every measurement per seed
+//                      and every term's misfit (resumable: --resume)
+//   evaluations.csv    one row per evaluation: parameters, objective, each term's misfit and mean
+//   objective.png      misfit per evaluation and best so far
+//   result.toml        the fitted values, the terms at the best candidate, the stop reason
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/batch_study.hpp"
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "core/stats.hpp"
+#include "engine/joint_study.hpp"
+#include "io/evaluation_log.hpp"
+#include "io/plot.hpp"
+#include "io/toml_reader.hpp"
+#include "version.hpp"
+
+namespace demcal::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string term_summary(const engine::JointStudy& s, const calib::Evaluation& e) {
+  std::ostringstream o;
+  o.precision(4);
+  for (std::size_t i = 0; i < s.terms.size(); ++i) {
+    const std::string tag = "term" + std::to_string(i + 1);
+    const auto m = e.measurements.find(tag + "." + s.terms[i].objective->measurement());
+    const auto f = e.measurements.find(tag + ".misfit");
+    o << (i ? "; " : "") << s.terms[i].experiment << " " << s.terms[i].objective->measurement();
+    if (m != e.measurements.end()) o << " " << sample_stats(m->second).mean;
+    if (f != e.measurements.end() && !f->second.empty()) o << " (misfit " << f->second[0] << ")";
+  }
+  return o.str();
+}
+
+void write_csv(const std::string& path, const engine::JointStudy& s, const std::vector<std::string>& names,
+               const std::vector<calib::Evaluation>& evs) {
+  std::ofstream f(path);
+  f << "evaluation";
+  for (const auto& n : names) f << "," << n;
+  f << ",objective";
+  for (std::size_t i = 0; i < s.terms.size(); ++i)
+    f << ",term" << i + 1 << "_misfit,term" << i + 1 << "_mean_" << s.terms[i].objective->measurement();
+  f << ",failed,wall_seconds\n";
+  for (std::size_t k = 0; k < evs.size(); ++k) {
+    const auto& e = evs[k];
+    f << k + 1;
+    for (double x : e.x) f << "," << x;
+    f << "," << e.objective;
+    for (std::size_t i = 0; i < s.terms.size(); ++i) {
+      const std::string tag = "term" + std::to_string(i + 1);
+      const auto m = e.measurements.find(tag + ".misfit");
+      const auto v = e.measurements.find(tag + "." + s.terms[i].objective->measurement());
+      f << "," << (m != e.measurements.end() && !m->second.empty() ? m->second[0] : NAN) << ","
+        << (v != e.measurements.end() ? sample_stats(v->second).mean : NAN);
+    }
+    f << "," << e.failed << "," << e.wall_seconds << "\n";
+  }
+}
+
+void write_pictures(const std::string& out, const std::vector<calib::Evaluation>& evs) {
+  io::LinePlot p;
+  p.title = "joint calibration: weighted misfit per evaluation";
+  p.xlabel = "evaluation";
+  p.ylabel = "misfit (sum of weighted terms)";
+  io::PlotSeries so{"evaluation", {}, {}, {}, false, true}, sb{"best so far", {}, {}, {}, true, false};
+  double best = INFINITY;
+  for (std::size_t k = 0; k < evs.size(); ++k) {
+    if (evs[k].failed) continue;
+    best = std::min(best, evs[k].objective);
+    so.x.push_back(k + 1), so.y.push_back(evs[k].objective);
+    sb.x.push_back(k + 1), sb.y.push_back(best);
+  }
+  p.series = {so, sb};
+  io::write_png(out + "/objective.png", p);
+}
+
+void write_result(const std::string& path, const engine::JointStudy& s, const std::vector<std::string>& names,
+                  const calib::CalibrationResult& r, const calib::Evaluation& best) {
+  std::ofstream f(path);
+  f.precision(10);
+  f << "# demcal " << DEMCAL_VERSION << " calibrate " << s.source << "\n";
+  for (std::size_t k = 0; k < names.size(); ++k) f << names[k] << " = " << r.best_x[k] << "\n";
+  f << "objective = " << r.best_objective << "\nevaluations = " << r.evaluations << "\nfailed = " << r.failed
+    << "\nstop = \"" << r.stop_reason << "\"\nseeds = " << s.evaluation.seeds.size() << "\n";
+  for (std::size_t i = 0; i < s.terms.size(); ++i) {
+    const std::string tag = "term" + std::to_string(i + 1);
+    const auto& t = s.terms[i];
+    f << "\n[" << tag << "]\nkind = \"" << t.kind << "\"\nexperiment = \"" << t.experiment << "\"\nweight = " << t.weight
+      << "\nformula = \"" << t.objective->describe() << "\"\n";
+    const auto m = best.measurements.find(tag + ".misfit");
+    const auto v = best.measurements.find(tag + "." + t.objective->measurement());
+    if (m != best.measurements.end() && !m->second.empty()) f << "misfit = " << m->second[0] << "\n";
+    if (v != best.measurements.end()) {
+      const SampleStats st = sample_stats(v->second);
+      f << t.objective->measurement() << "_mean = " << st.mean << "\n"
+        << t.objective->measurement() << "_standard_error = " << st.standard_error << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
+  const engine::JointStudy s = engine::load_joint_study(text, opt.config);
+  const std::string out = opt.out_dir.empty() ? s.output_dir : opt.out_dir;
+  fs::create_directories(out);
+  const engine::Engine engine(s, out + "/packings");
+  std::vector<std::string> names;
+  for (const auto& p : s.parameters) names.push_back(p.name);
+  std::printf("demcal %s calibrate %s -> %s\n  fit", DEMCAL_VERSION, s.source.c_str(), out.c_str());
+  for (const auto& n : names) std::printf(" %s", n.c_str());
+  std::printf(" to %zu objective(s) over %zu experiment(s); %zu seeds, %d at a time; %s, at most %d evaluations\n",
+              s.terms.size(), s.experiments.size(), s.evaluation.seeds.size(), engine.evaluator().concurrent_runs(),
+              s.optimiser.algorithm.c_str(), s.optimiser.max_evaluations);
+  for (std::size_t i = 0; i < s.terms.size(); ++i)
+    std::printf("  term %zu: %s x %s on %s\n", i + 1, io::num(s.terms[i].weight).c_str(),
+                s.terms[i].objective->describe().c_str(), s.terms[i].experiment.c_str());
+  std::fflush(stdout);
+  io::Hdf5EvaluationLog log(out + "/fit.log.h5", names, s.text, opt.resume);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto progress = [&](const calib::Progress& p) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
+                values_text(names, p.evaluation->x).c_str());
+    if (p.evaluation->failed)
+      std::printf("FAILED: %s", p.evaluation->message.c_str());
+    else
+      std::printf("misfit %.4g  [%s]", p.evaluation->objective, term_summary(s, *p.evaluation).c_str());
+    std::printf("  elapsed %s\n", hms(elapsed).c_str());
+    std::fflush(stdout);
+  };
+  const auto objective = [&](const std::vector<double>& x) { return engine.evaluate(names, x); };
+  const calib::CalibrationResult r = calib::calibrate(s.parameters, s.optimiser, objective, log, progress);
+  const auto& evs = log.evaluations();
+  if (r.evaluations > 0 && r.failed == r.evaluations) {
+    std::fprintf(stderr, "demcal: every one of the %d evaluations failed (the first: %s)\n", r.evaluations,
+                 evs.front().message.c_str());
+    return 3;
+  }
+  const calib::Evaluation* best = &evs.front();
+  for (const auto& e : evs)
+    if (!e.failed && e.x == r.best_x) best = &e;
+  std::printf("  stopped: %s\n  best: %s  misfit %.4g  [%s]\n", r.stop_reason.c_str(),
+              values_text(names, r.best_x).c_str(), r.best_objective, term_summary(s, *best).c_str());
+  write_csv(out + "/evaluations.csv", s, names, evs);
+  write_result(out + "/result.toml", s, names, r, *best);
+  write_pictures(out, evs);
+  log.close();
+  std::printf("result: %s/result.toml (evaluations.csv, objective.png, fit.log.h5 beside it)\n", out.c_str());
+  return 0;
+}
+
+}  // namespace demcal::app

@@ -1,0 +1,62 @@
+#include <chrono>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "engine/joint_study.hpp"
+
+namespace demcal::engine {
+
+namespace {
+
+experiments::SeedEvaluatorSettings with_store(experiments::SeedEvaluatorSettings s, const std::string& dir) {
+  s.packing_dir = dir;
+  return s;
+}
+
+}  // namespace
+
+Engine::Engine(const JointStudy& study, const std::string& packing_dir)
+    : study_(study), seeds_(with_store(study.evaluation, study.reuse_packings ? packing_dir : "")) {}
+
+calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
+                                   const std::function<void(const experiments::RunStatus&)>& status) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  calib::Evaluation e;
+  e.x = x;
+  e.seeds = study_.evaluation.seeds;
+  std::map<std::string, std::vector<experiments::SeedRun>> runs;
+  std::string failures;
+  for (const auto& [name, base] : study_.experiments) {
+    std::unique_ptr<experiments::Experiment> ex = base->clone();
+    const FieldSchema inputs = ex->inputs();
+    for (std::size_t k = 0; k < names.size(); ++k)
+      for (const FieldInfo& f : inputs)
+        if (f.name == names[k]) ex->set(names[k], x[k]);
+    for (const Term& t : study_.terms)
+      if (t.experiment == name && !t.objective->frames().times.empty()) ex->request_frames(t.objective->frames());
+    auto& r = runs[name] = seeds_.evaluate(*ex, status);
+    const std::string f = experiments::gather_failures(r);
+    if (!f.empty()) failures += (failures.empty() ? "" : "; ") + name + ": " + f;
+    const std::string n = experiments::gather_notes(r);
+    if (!n.empty()) e.notes += (e.notes.empty() ? "" : "; ") + name + ": " + n;
+    for (const std::string& m : ex->measurement_names()) e.measurements[name + "." + m] = experiments::per_seed(r, m);
+  }
+  if (!failures.empty()) throw SimulationError(failures, 0);
+  double total = 0;
+  for (std::size_t i = 0; i < study_.terms.size(); ++i) {
+    const Term& t = study_.terms[i];
+    std::vector<const measure::Measurements*> seeds;
+    for (const auto& r : runs.at(t.experiment)) seeds.push_back(&r.measurements);
+    const objectives::TermValue v = (*t.objective)(seeds);
+    const std::string tag = "term" + std::to_string(i + 1);
+    e.measurements[tag + ".misfit"] = {v.misfit};
+    e.measurements[tag + "." + t.objective->measurement()] = v.per_seed;
+    if (i == 0) e.values = v.per_seed;
+    total += t.weight * v.misfit;
+  }
+  e.objective = total;
+  e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
+}  // namespace demcal::engine

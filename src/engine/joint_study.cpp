@@ -1,0 +1,199 @@
+#include "engine/joint_study.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "core/error.hpp"
+#include "io/field_reader.hpp"
+#include "io/piv_import.hpp"
+#include "io/toml_reader.hpp"
+#include "objectives/registry.hpp"
+
+namespace demcal::engine {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// [experiment.<name>]: the inputs through the experiment's field table, then its options.
+std::shared_ptr<const experiments::Experiment> read_experiment(io::Reader& parent, const std::string& name,
+                                                               const toml::table& t, const std::string& where) {
+  std::unique_ptr<experiments::Experiment> e;
+  try {
+    e = experiments::make_experiment(name);
+  } catch (const InputError& err) {
+    parent.fail(name, err.what());
+  }
+  io::Reader r(t, where);
+  for (const auto& [input, v] : io::read_fields(r, t, e->inputs())) e->set(input, v);
+  for (const std::string& o : e->option_names()) {
+    if (!t.contains(o)) continue;
+    const toml::node* n = t.get(o);
+    const std::string value = n->is_boolean() ? (*n->value<bool>() ? "true" : "false") : r.string(o);
+    r.has(o);
+    try {
+      e->set_option(o, value);
+    } catch (const InputError& err) {
+      r.fail(o, err.what());
+    }
+  }
+  r.finish();
+  e->fix_packing_inputs();
+  return e;
+}
+
+void read_evaluation(io::Reader& top, JointStudy& s) {
+  const toml::table* t = top.table("evaluation");
+  if (!t) return;
+  io::Reader r(*t, s.source + " [evaluation]");
+  if (r.has("seeds")) {
+    s.evaluation.seeds.clear();
+    for (long long k : r.integers("seeds", 0, (1LL << 62))) s.evaluation.seeds.push_back(static_cast<std::uint64_t>(k));
+    if (s.evaluation.seeds.empty()) r.fail("seeds", "list at least one seed");
+    if (std::set<std::uint64_t>(s.evaluation.seeds.begin(), s.evaluation.seeds.end()).size() !=
+        s.evaluation.seeds.size())
+      r.fail("seeds", "seeds must differ (each is one random packing)");
+  }
+  s.evaluation.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
+  s.evaluation.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
+  s.reuse_packings = r.boolean("reuse_packings", true);
+  r.finish();
+}
+
+objectives::PivEnsembleSettings read_piv_target(io::Reader& r, const std::string& source) {
+  objectives::PivEnsembleSettings p;
+  const fs::path base = fs::path(source).parent_path();
+  io::PivImportSpec is;
+  is.x = r.string("x", "x_m"), is.y = r.string("y", "z_m"), is.u = r.string("u", "u_m"), is.v = r.string("v", "w_m");
+  is.valid = r.string("valid", "valid"), is.units = r.string("units", "m");
+  is.y_down = r.boolean("y_down", false);
+  p.times = r.numbers("times");
+  const std::vector<std::string> files = r.strings("measured", 0);
+  if (files.size() != p.times.size())
+    r.fail("times", std::to_string(p.times.size()) + " times for " + std::to_string(files.size()) + " measured fields");
+  for (double t : p.times)
+    if (!(t >= 0)) r.fail("times", "times after the gate opened must be >= 0");
+  for (const std::string& f : files) {
+    is.path = fs::path(f).is_absolute() ? f : (base / f).lexically_normal().string();
+    try {
+      p.measured.push_back(io::import_piv_field(is));
+    } catch (const InputError& err) {
+      r.fail("measured", err.what());
+    }
+  }
+  p.both_components = r.boolean("both_components", false);
+  p.window = r.number("window", 0.0, 0.0, 1.0);
+  return p;
+}
+
+Term read_objective(const toml::table& t, const std::string& where, const JointStudy& s) {
+  io::Reader r(t, where);
+  Term term;
+  term.kind = r.string("kind");
+  term.experiment = r.string("experiment");
+  if (!s.experiments.count(term.experiment))
+    r.fail("experiment", "'" + term.experiment + "' has no [experiment." + term.experiment + "] table");
+  term.weight = r.number("weight", 1.0, 0.0, 1e12);
+  objectives::ObjectiveInputs in;
+  if (term.kind == "piv_field") {
+    in.piv = read_piv_target(r, s.source);
+  } else {
+    in.measurement = r.string("measurement", "");
+    in.target = r.number("target");
+    in.scale = r.number("scale", 1.0, 0.0, 1e12);
+  }
+  try {
+    term.objective = objectives::make_objective(term.kind, in);
+  } catch (const InputError& err) {
+    r.fail("kind", err.what());
+  }
+  const auto names = s.experiments.at(term.experiment)->measurement_names();
+  const std::string m = term.objective->measurement();
+  if (term.kind != "piv_field" && std::find(names.begin(), names.end(), m) == names.end())
+    r.fail("measurement", "'" + m + "' is not measured by the " + term.experiment + " test");
+  r.finish();
+  return term;
+}
+
+void read_calibration(io::Reader& top, JointStudy& s) {
+  calib::OptimiserSettings& o = s.optimiser;
+  o.algorithm = "bobyqa", o.max_evaluations = 12, o.failure_penalty = 1e4;
+  const toml::table* t = top.table("calibration");
+  if (!t) return;
+  io::Reader r(*t, s.source + " [calibration]");
+  o.algorithm = r.string("algorithm", o.algorithm);
+  o.max_evaluations = static_cast<int>(r.integer("max_evaluations", o.max_evaluations, 1, 100000));
+  o.xtol_abs = r.number("xtol", 1e-3, 0.0);
+  o.initial_step = r.number("initial_step", 0.0, 0.0);
+  o.failure_penalty = r.number("failure_penalty", o.failure_penalty, 0.0);
+  r.finish();
+}
+
+// A fitted parameter: an input of at least one experiment, within every such one's range.
+void read_parameters(io::Reader& top, const toml::table& root, JointStudy& s) {
+  FieldSchema all;
+  for (const auto& [name, e] : s.experiments)
+    for (const FieldInfo& f : e->inputs()) {
+      auto it = std::find_if(all.begin(), all.end(), [&](const FieldInfo& g) { return g.name == f.name; });
+      if (it == all.end()) {
+        all.push_back(f);
+      } else {  // the intersection of the ranges
+        if (f.lo > it->lo || (f.lo == it->lo && f.lo_open)) it->lo = f.lo, it->lo_open = f.lo_open;
+        if (f.hi < it->hi || (f.hi == it->hi && f.hi_open)) it->hi = f.hi, it->hi_open = f.hi_open;
+      }
+    }
+  for (const io::ParameterRow& p :
+       io::read_parameter_tables(top, root, "parameter", s.source + " [[parameter]]", all, "'{}' is not an input of the study's experiments"))
+    s.parameters.push_back({p.name, p.lo, p.hi, p.initial});
+  if (s.parameters.empty()) top.fail("parameter", "name at least one [[parameter]] to fit");
+}
+
+}  // namespace
+
+bool is_joint_study(const std::string& text) {
+  try {
+    return toml::parse(text).contains("objective");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
+JointStudy load_joint_study(const std::string& text, const std::string& source) {
+  const toml::table root = io::parse_toml(text, source);
+  JointStudy s;
+  s.source = source, s.text = text;
+  io::Reader top(root, source);
+  if (const toml::table* t = top.table("experiment")) {
+    io::Reader er(*t, source + " [experiment]");
+    for (const auto& [k, v] : *t) {
+      const std::string name(k.str());
+      if (!v.is_table()) er.fail(name, "expected a table [experiment." + name + "]");
+      er.has(name);
+      s.experiments[name] = read_experiment(er, name, *v.as_table(), source + " [experiment." + name + "]");
+    }
+    er.finish();
+  }
+  if (s.experiments.empty()) top.fail("experiment", "name at least one [experiment.<name>] table");
+  read_evaluation(top, s);
+  int k = 0;
+  for (const toml::table* t : io::array_of_tables(top, root, "objective"))
+    s.terms.push_back(read_objective(*t, source + " [[objective]] #" + std::to_string(++k), s));
+  if (s.terms.empty()) top.fail("objective", "name at least one [[objective]]");
+  std::set<std::string> framed;
+  for (const Term& t : s.terms)
+    if (!t.objective->frames().times.empty() && !framed.insert(t.experiment).second)
+      top.fail("objective", "two piv_field objectives on the " + t.experiment + " test; give one (with all its times)");
+  read_calibration(top, s);
+  read_parameters(top, root, s);
+  if (const toml::table* t = top.table("output")) {
+    io::Reader r(*t, source + " [output]");
+    s.output_dir = r.string("directory", s.output_dir);
+    r.finish();
+  }
+  top.finish();
+  return s;
+}
+
+}  // namespace demcal::engine

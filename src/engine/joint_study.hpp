@@ -1,0 +1,77 @@
+// The one calibration engine: a study of weighted objectives over one or several experiments,
+// sharing the parameters it fits (e.g. the rolling friction of a lifting-cylinder angle and of a
+// sinkhole PIV field). `demcal calibrate` runs a study file that has [[objective]] tables with it.
+//
+//   [experiment.<name>]   an experiment of experiments/experiment.cpp's registry (lifting_cylinder,
+//                         sinkhole) with its inputs by name (SI units, physical ranges checked when
+//                         read) and its options (lifting_cylinder: contact_model; sinkhole:
+//                         periodic_y, compaction)
+//   [evaluation]          seeds = [1, 2] (K packings per candidate and experiment, the same seeds
+//                         for every candidate: common random numbers), threads_per_run = 1,
+//                         parallel_runs = 0, reuse_packings = true
+//   [[objective]]         kind (objectives/registry: angle_of_repose, measurement, piv_field),
+//                         experiment, weight = 1, and per kind: measurement, target, scale
+//                         (measurement kinds); measured = [files], times = [s], x/y/u/v/valid
+//                         column names, units, y_down, both_components, window (piv_field)
+//   [calibration]         algorithm = "bobyqa", max_evaluations = 12, xtol = 1e-3, initial_step,
+//                         failure_penalty = 1e4
+//   [[parameter]]         name, lo, hi, initial: an input of at least one of the experiments; it is
+//                         set in every experiment that has it; lo and hi within each one's range
+//   [output]              directory
+//
+// The misfit of a candidate x: sum_i weight_i term_i(x), each term on the K seeds of its
+// experiment (objectives/objective.hpp for each term's formula). A seed that fails fails the
+// candidate (logged with its message; it scores failure_penalty).
+#pragma once
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "calib/optimiser.hpp"
+#include "experiments/evaluator.hpp"
+#include "experiments/experiment.hpp"
+#include "objectives/objective.hpp"
+
+namespace demcal::engine {
+
+struct Term {
+  std::string kind, experiment;
+  double weight = 1.0;
+  std::shared_ptr<const objectives::Objective> objective;
+};
+
+struct JointStudy {
+  std::string source, text;
+  std::map<std::string, std::shared_ptr<const experiments::Experiment>> experiments;  // by registry name
+  std::vector<Term> terms;
+  experiments::SeedEvaluatorSettings evaluation;
+  bool reuse_packings = true;
+  calib::OptimiserSettings optimiser;
+  std::vector<calib::Parameter> parameters;
+  std::string output_dir = "out/joint";
+};
+
+// True when the TOML text has [[objective]] tables (how `demcal calibrate` tells the engine's
+// studies from the older single-test files).
+bool is_joint_study(const std::string& text);
+JointStudy load_joint_study(const std::string& text, const std::string& source);  // InputError
+
+// Evaluates candidates of a study: thread-safe and const (candidates may run side by side).
+class Engine {
+ public:
+  Engine(const JointStudy& study, const std::string& packing_dir);
+  // The candidate's Evaluation: objective = the weighted sum; values = the first term's per-seed
+  // values; measurements: "<experiment>.<name>" per seed for every scalar measured, and per term
+  // "term<i>.misfit" and "term<i>.<measurement>" (per seed). Throws SimulationError naming the
+  // failed seeds.
+  calib::Evaluation evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
+                             const std::function<void(const experiments::RunStatus&)>& status = {}) const;
+  const experiments::SeedEvaluator& evaluator() const { return seeds_; }
+
+ private:
+  const JointStudy& study_;
+  experiments::SeedEvaluator seeds_;
+};
+
+}  // namespace demcal::engine

@@ -126,6 +126,7 @@ add_library(demcal_calib STATIC
   src/calib/optimiser.cpp
   src/calib/sensitivity.cpp
   src/calib/batch.cpp
+  src/calib/root_fit.cpp
 )
 target_include_directories(demcal_calib PUBLIC src PRIVATE ${NLOPT_INCLUDE_DIR})
 target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY} GSL::gsl PRIVATE Eigen3::Eigen)

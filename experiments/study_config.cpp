@@ -137,6 +137,7 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     r.finish();
   }
 
+  bool has_algorithm = false;
   double single_target = 29.0;
   bool has_single_target = false;
   if (const toml::table* t = top.table("calibration")) {
@@ -153,9 +154,13 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
                  "' is not measured by the lifting-cylinder test; a lifting-cylinder "
                  "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
                  "not run yet)");
+    has_algorithm = r.has("algorithm");
     c.optimiser.algorithm = r.string("algorithm", "cobyla");
     c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
     c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
+    c.final_seeds = static_cast<int>(r.integer("final_seeds", c.final_seeds, 0, 1000));
+    c.target_standard_error = r.number("target_standard_error", 0.0, 0.0, 90.0);
+    c.confidence = r.number("confidence", 0.95, 0.5, 0.999);
     c.optimiser.xtol_abs = r.number("xtol", 0.01, 0.0);
     c.optimiser.initial_step = r.number("initial_step", 0.0, 0.0);
     c.optimiser.stop_on_failure = r.boolean("stop_on_failure", false);
@@ -199,6 +204,12 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   } else if (!c.stages.empty() && has_single_target) {
     top.fail("calibration", "target_aor is given both in [calibration] and in [[stage]]; keep one");
   }
+
+  // without an algorithm named: the bracketing secant where every stage fits one parameter (a
+  // monotone root in one unknown), COBYLA otherwise
+  if (!has_algorithm && !c.stages.empty() &&
+      std::all_of(c.stages.begin(), c.stages.end(), [](const StudyStage& s) { return s.fit.size() == 1; }))
+    c.optimiser.algorithm = "secant";
 
   if (const toml::table* t = top.table("sweep")) {
     io::Reader r(*t, source + " [sweep]");

@@ -6,10 +6,15 @@
 //   [evaluation]    seeds = [1, 2] (K packings per candidate), estimator = "silhouette" | "profile"
 //                   | "cone", threads_per_run = 1, parallel_runs = 0 (0 = cores / threads),
 //                   reuse_packings = true
-//   [calibration]   objective = "angle_of_repose", algorithm (calib::algorithm_names()),
+//   [calibration]   objective = "angle_of_repose", algorithm (calib::algorithm_names(); default
+//                   "secant" where every stage fits one parameter, else "cobyla"),
 //                   max_evaluations, tolerance_deg (stop when |mean AoR - target| <= it; raised to
 //                   the measured standard error if set below it), xtol (parameter units),
-//                   initial_step, stop_on_failure, failure_penalty, target_aor (deg, for a single stage)
+//                   initial_step, stop_on_failure, failure_penalty, target_aor (deg, for a single stage),
+//                   final_seeds = 4 (a one-parameter stage ends with one evaluation at the fitted root
+//                   with this many seeds: the [evaluation] seeds and more; 0 = none),
+//                   target_standard_error = 0 (deg: the lab angle's own), confidence = 0.95 (of the
+//                   interval of the fitted value: calib/root_fit, Fieller's inverse prediction)
 //   [[parameter]]   name (a [test] key), lo, hi, initial: the bounded parameters a stage may fit
 //   [[stage]]       name, target_aor, fit = ["friction", ...], set = { rolling_friction = 0.0 }:
 //                   stages run in order; the values fitted by a stage are kept by the later ones.
@@ -81,6 +86,9 @@ struct StudyConfig {
   std::string objective = "angle_of_repose";
   calib::OptimiserSettings optimiser;
   double tolerance_deg = 0.5;
+  int final_seeds = 4;                 // seeds at the final point of a one-parameter stage (0: none)
+  double target_standard_error = 0.0;  // deg, the lab angle's own standard error
+  double confidence = 0.95;            // of the fitted value's interval
   std::vector<calib::Parameter> parameters;
   std::vector<StudyStage> stages;
   // sweep

@@ -22,9 +22,9 @@
 namespace demcal::objectives {
 
 struct TermValue {
-  double misfit = 0.0;            // dimensionless (measurement: in units of scale^2)
-  std::vector<double> per_seed;   // the measurement per seed (piv_field: each seed's own misfit)
-  double mean = 0.0;              // mean of per_seed
+  double misfit = 0.0;           // dimensionless (measurement: in units of scale^2)
+  std::vector<double> per_seed;  // the measurement per seed (piv_field: each seed's own misfit)
+  double mean = 0.0;             // mean of per_seed
 };
 
 class Objective {

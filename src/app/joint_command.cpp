@@ -96,8 +96,8 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
   for (std::size_t i = 0; i < s.terms.size(); ++i) {
     const std::string tag = "term" + std::to_string(i + 1);
     const auto& t = s.terms[i];
-    f << "\n[" << tag << "]\nkind = \"" << t.kind << "\"\nexperiment = \"" << t.experiment << "\"\nweight = " << t.weight
-      << "\nformula = \"" << t.objective->describe() << "\"\n";
+    f << "\n[" << tag << "]\nkind = \"" << t.kind << "\"\nexperiment = \"" << t.experiment
+      << "\"\nweight = " << t.weight << "\nformula = \"" << t.objective->describe() << "\"\n";
     const auto m = best.measurements.find(tag + ".misfit");
     const auto v = best.measurements.find(tag + "." + t.objective->measurement());
     if (m != best.measurements.end() && !m->second.empty()) f << "misfit = " << m->second[0] << "\n";

@@ -27,6 +27,7 @@
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
 #include "calib/optimiser.hpp"
+#include "calib/root_fit.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
@@ -51,24 +52,30 @@ namespace {
 class Study {
  public:
   Study(const experiments::StudyConfig& c, const std::string& out, bool quiet) : quiet_(quiet) {
-    experiments::AorEvaluatorSettings es;
-    es.seeds = c.seeds;
-    es.estimator = experiments::parse_estimator(c.estimator);
-    es.threads_per_run = c.threads_per_run;
-    es.parallel_runs = c.parallel_runs;
-    if (c.reuse_packings) es.packing_dir = out + "/packings";
-    eval_ = std::make_unique<experiments::AorEvaluator>(es);
+    es_.seeds = c.seeds;
+    es_.estimator = experiments::parse_estimator(c.estimator);
+    es_.threads_per_run = c.threads_per_run;
+    es_.parallel_runs = c.parallel_runs;
+    if (c.reuse_packings) es_.packing_dir = out + "/packings";
+    eval_ = std::make_unique<experiments::AorEvaluator>(es_);
     fs::create_directories(out + "/piles");
   }
 
   const experiments::AorEvaluator& evaluator() const { return *eval_; }
 
   // One candidate: K seeds. Throws SimulationError (caught by the optimiser) if a seed failed.
+  // `seeds` (non-empty) replaces the [evaluation] seeds for this candidate.
   calib::Evaluation evaluate(const LiftingCylinderSpec& spec, const std::string& pile_stem, double target,
-                             bool have_target) {
+                             bool have_target, const std::vector<std::uint64_t>& seeds = {}) {
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
-    auto outcomes = eval_->evaluate(spec, [&](const experiments::RunStatus& st) {
+    std::unique_ptr<experiments::AorEvaluator> other;
+    if (!seeds.empty()) {
+      experiments::AorEvaluatorSettings es = es_;
+      es.seeds = seeds;
+      other = std::make_unique<experiments::AorEvaluator>(es);
+    }
+    auto outcomes = (other ? *other : *eval_).evaluate(spec, [&](const experiments::RunStatus& st) {
       if (quiet_) return;
       status_[st.seed] = st.stage + " t=" + fmt2(st.time) + " s";
       const auto now = std::chrono::steady_clock::now();
@@ -101,10 +108,13 @@ class Study {
     return b;
   }
   bool quiet_;
+  experiments::AorEvaluatorSettings es_;
   std::unique_ptr<experiments::AorEvaluator> eval_;
   std::map<std::uint64_t, std::string> status_;
   int reused_ = 0;
 };
+
+constexpr const char* kEstimators[] = {"silhouette", "profile", "cone"};
 
 // Side view + ParaView file of a saved pile.
 void pile_outputs(const std::string& pile_checkpoint, const std::string& stem, const std::string& what) {
@@ -131,15 +141,192 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
   if (fresh) {
     f << "stage,evaluation";
     for (const auto& n : names) f << "," << n;
-    f << ",seed,aor_deg,objective,failed,wall_seconds\n";
+    f << ",seed,aor_deg";
+    for (const char* est : kEstimators) f << ",aor_" << est << "_deg";
+    f << ",objective,failed,wall_seconds\n";
   }
   for (std::size_t k = 0; k < std::max<std::size_t>(1, e.seeds.size()); ++k) {
     f << stage << "," << index;
     for (double x : e.x) f << "," << x;
     f << "," << (k < e.seeds.size() ? std::to_string(e.seeds[k]) : "") << ","
-      << (k < e.values.size() ? e.values[k] : NAN) << "," << e.objective << "," << e.failed << "," << e.wall_seconds
-      << "\n";
+      << (k < e.values.size() ? e.values[k] : NAN);
+    for (const char* est : kEstimators) {
+      const auto it = e.measurements.find(std::string("aor_") + est + "_deg");
+      f << "," << (it != e.measurements.end() && k < it->second.size() ? it->second[k] : NAN);
+    }
+    f << "," << e.objective << "," << e.failed << "," << e.wall_seconds << "\n";
   }
+}
+
+struct StageContext {
+  const experiments::StudyConfig& c;
+  const experiments::StudyStage& stage;
+  const std::string& out;
+  bool resume;
+  double tolerance;
+};
+
+// Every seed's angle by one estimator, per successful evaluation (the logged measurements; a log
+// written before they were kept gives only the stage's own estimator, from its values).
+std::vector<calib::SeedPoints> seed_points(const std::vector<calib::Evaluation>& evs, const std::string& estimator,
+                                           const std::string& chosen) {
+  std::vector<calib::SeedPoints> out;
+  for (const auto& e : evs) {
+    if (e.failed || e.x.size() != 1) continue;
+    const auto it = e.measurements.find("aor_" + estimator + "_deg");
+    if (it != e.measurements.end())
+      out.push_back({e.x[0], it->second});
+    else if (estimator == chosen)
+      out.push_back({e.x[0], e.values});
+  }
+  return out;
+}
+
+// The seeds of the final point: the [evaluation] seeds, then the next unused numbers.
+std::vector<std::uint64_t> final_seeds(const experiments::StudyConfig& c) {
+  std::vector<std::uint64_t> s = c.seeds;
+  std::uint64_t next = 1;
+  while (static_cast<int>(s.size()) < c.final_seeds) {
+    while (std::find(s.begin(), s.end(), next) != s.end()) ++next;
+    s.push_back(next);
+  }
+  return s;
+}
+
+// After the search: evaluations at the fitted root with final_seeds seeds (the [evaluation] seeds
+// and more: common random numbers), refitted after each, until the root's interval is within xtol
+// or the evaluations left in the budget (at least one) are spent. They are logged in
+// <stage>_final.log.h5 (a resumed run reads them back in order). Appends the successful ones to
+// `all`; returns the number of final evaluations and sets `why` to the reason they stopped.
+int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec, const calib::Parameter& p,
+                 const calib::CalibrationResult& r, std::vector<calib::Evaluation>& all, std::string& why) {
+  if (ctx.c.final_seeds <= 0) return 0;
+  const std::string path = ctx.out + "/" + ctx.stage.name + "_final.log.h5";
+  io::Hdf5EvaluationLog log(path, {p.name}, ctx.c.text, ctx.resume && fs::exists(path));
+  const std::vector<std::uint64_t> seeds = final_seeds(ctx.c);
+  const int budget = std::max(1, ctx.c.optimiser.max_evaluations - r.evaluations);
+  const std::string est = ctx.c.estimator;
+  for (int k = 0;; ++k) {
+    const calib::RootFit f = calib::fit_root(seed_points(all, est, est), ctx.stage.target_aor,
+                                             ctx.c.target_standard_error, ctx.c.confidence, p.lo, p.hi);
+    if (k > 0 && f.bounded && 0.5 * (f.hi - f.lo) <= ctx.c.optimiser.xtol_abs) {
+      why = "the interval is within xtol";
+      return k;
+    }
+    if (k >= budget) {
+      why = "the evaluation budget is spent";
+      return k;
+    }
+    const double x = f.ok ? std::clamp(f.root, p.lo, p.hi) : r.best_x[0];
+    calib::Evaluation e;
+    const bool replayed = static_cast<std::size_t>(k) < log.evaluations().size();
+    if (replayed) {
+      e = log.evaluations()[k];
+    } else {
+      LiftingCylinderSpec s = spec;
+      experiments::set_test_field(s, p.name, x);
+      try {
+        e = study.evaluate(s, ctx.out + "/piles/" + ctx.stage.name + "_final" + std::to_string(k + 1),
+                           ctx.stage.target_aor, true, seeds);
+      } catch (const SimulationError& err) {
+        e = {};
+        e.failed = true, e.message = err.what(), e.seeds = seeds;
+      }
+      e.x = {x};
+      log.append(e);
+    }
+    const SampleStats m = sample_stats(e.values);
+    if (e.failed)
+      std::printf("  final %d%s: %s = %.4f FAILED: %s\n", k + 1, replayed ? " (from log)" : "", p.name.c_str(), e.x[0],
+                  e.message.c_str());
+    else
+      std::printf("  final %d%s: %s = %.4f  AoR %.2f +- %.2f deg over %zu seeds\n", k + 1,
+                  replayed ? " (from log)" : "", p.name.c_str(), e.x[0], m.mean, m.standard_error, e.values.size());
+    std::fflush(stdout);
+    if (!e.failed) all.push_back(e);
+  }
+}
+
+void print_fit(const char* what, const std::string& name, const calib::RootFit& f, double confidence) {
+  if (!f.ok) {
+    std::printf("  %s: no fit (%s)\n", what, f.note.c_str());
+    return;
+  }
+  std::printf(
+      "  %s: %s = %.4f, %.0f %% interval [%.4f, %.4f]%s%s (slope %.1f deg per unit, %d seed points at %d values)\n",
+      what, name.c_str(), f.root, 100 * confidence, f.lo, f.hi, f.bounded ? "" : " NOT IDENTIFIED",
+      f.note.empty() ? "" : (" - " + f.note).c_str(), f.slope, f.points, f.values);
+}
+
+void write_fit_picture(const std::string& path, const std::string& name, const std::vector<calib::SeedPoints>& pts,
+                       const calib::RootFit& f, double target, double tol, const std::string& estimator,
+                       double confidence) {
+  io::LinePlot p;
+  p.title = "angle of repose (" + estimator + ") against " + name;
+  p.xlabel = name;
+  p.ylabel = "AoR (deg)";
+  io::PlotSeries seeds{"each seed", {}, {}, {}, false, true}, means{"mean +- s.e.", {}, {}, {}, false, true};
+  for (const auto& q : pts) {
+    for (double y : q.y)
+      if (std::isfinite(y)) seeds.x.push_back(q.x), seeds.y.push_back(y);
+    const SampleStats m = sample_stats(q.y);
+    means.x.push_back(q.x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
+  }
+  p.series = {seeds, means};
+  if (f.ok) {
+    char label[160];
+    std::snprintf(label, sizeof label, "fit: root %.4f, %.0f %% interval [%.4f, %.4f]", f.root, 100 * confidence, f.lo,
+                  f.hi);
+    io::PlotSeries line{label, {}, {}, {}, true, false};
+    for (double x : {f.x_lo, f.x_hi}) line.x.push_back(x), line.y.push_back(f.intercept + f.slope * x);
+    p.series.push_back(line);
+  }
+  p.hlines = {{target, "target +- tolerance", tol}};
+  io::write_png(path, p);
+}
+
+// A one-parameter stage's answer: the final point at the root, then the root and its interval by
+// inverse prediction for every estimator (calib/root_fit). Returns the stage's value.
+double one_parameter_answer(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec,
+                            const calib::Parameter& p, const std::vector<calib::Evaluation>& evs,
+                            const calib::CalibrationResult& r, std::ostringstream& result) {
+  const std::string chosen = ctx.c.estimator;
+  std::vector<calib::Evaluation> all = evs;
+  std::string why;
+  const int finals = final_points(ctx, study, spec, p, r, all, why);
+  const calib::RootFit primary = calib::fit_root(seed_points(all, chosen, chosen), ctx.stage.target_aor,
+                                                 ctx.c.target_standard_error, ctx.c.confidence, p.lo, p.hi);
+  print_fit(("fitted (" + chosen + ", the study's estimator)").c_str(), p.name, primary, ctx.c.confidence);
+  const double value = primary.ok ? std::clamp(primary.root, p.lo, p.hi) : r.best_x[0];
+  const double half = 0.5 * (primary.hi - primary.lo), xtol = ctx.c.optimiser.xtol_abs;
+  const bool within = primary.bounded && half <= xtol;
+  std::printf("  %d final evaluation(s) with %d seeds, stopped because %s: interval half-width %s %s xtol %s%s\n",
+              finals, std::max(ctx.c.final_seeds, static_cast<int>(ctx.c.seeds.size())),
+              why.empty() ? "none were asked" : why.c_str(), io::num(half).c_str(), within ? "<=" : ">",
+              io::num(xtol).c_str(), within ? "" : " (raise max_evaluations, seeds or final_seeds)");
+  result << p.name << " = " << value << "\n"
+         << p.name << "_ci95 = [" << primary.lo << ", " << primary.hi << "]\n"
+         << "identified = " << (primary.bounded ? "true" : "false") << "\n"
+         << "interval_within_xtol = " << (within ? "true" : "false") << "\n"
+         << "confidence = " << ctx.c.confidence << "\nestimator = \"" << chosen << "\"\nseeds = " << ctx.c.seeds.size()
+         << "\nfinal_seeds = " << (finals ? final_seeds(ctx.c).size() : 0) << "\nfinal_evaluations = " << finals
+         << "\nslope_deg_per_unit = " << primary.slope
+         << "\nmethod = \"OLS line through every seed of the evaluations nearest the root; Fieller interval\"\n"
+         << "wall_protocol = \"wall_friction = " << spec.wall_friction
+         << ", wall_rolling_friction = " << spec.wall_rolling_friction << "\"\n";
+  if (!primary.note.empty()) result << "note = \"" << primary.note << "\"\n";
+  for (const char* est : kEstimators) {
+    if (est == chosen) continue;
+    const calib::RootFit f = calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor,
+                                             ctx.c.target_standard_error, ctx.c.confidence, p.lo, p.hi);
+    print_fit((std::string("the ") + est + " estimator would give").c_str(), p.name, f, ctx.c.confidence);
+    if (f.ok)
+      result << p.name << "_" << est << " = " << f.root << "\n"
+             << p.name << "_" << est << "_ci95 = [" << f.lo << ", " << f.hi << "]\n";
+  }
+  write_fit_picture(ctx.out + "/" + ctx.stage.name + "_aor.png", p.name, seed_points(all, chosen, chosen), primary,
+                    ctx.stage.target_aor, ctx.tolerance, chosen, ctx.c.confidence);
+  return value;
 }
 
 }  // namespace
@@ -201,6 +388,9 @@ int calibrate_command(const StudyOptions& opt) {
     double tol = c.tolerance_deg;
     bool tol_noted = false;
     calib::OptimiserSettings os = c.optimiser;
+    std::vector<calib::Evaluation> seen;  // the successful evaluations so far (replayed ones included)
+    if (names.size() == 1)                // for "secant": the signed distance of the seed mean from the target
+      os.residual = [&](const calib::Evaluation& e) { return sample_stats(e.values).mean - stage.target_aor; };
     os.stop_when = [&](const calib::Evaluation& e) -> std::string {
       const SampleStats m = sample_stats(e.values);
       if (m.standard_error > tol) {
@@ -212,10 +402,18 @@ int calibrate_command(const StudyOptions& opt) {
         tol_noted = true;
         tol = m.standard_error;
       }
-      if (names.size() == 1 && std::fabs(m.mean - stage.target_aor) <= tol) {
-        char b[160];
-        std::snprintf(b, sizeof b, "AoR %.2f deg is within %.2f deg of the target", m.mean, tol);
-        return b;
+      // one parameter: stop once the root's interval (calib/root_fit over every evaluation so far) is
+      // within xtol; an angle within the tolerance of the target is not yet a known root
+      if (names.size() == 1) {
+        seen.push_back(e);
+        const calib::RootFit f = calib::fit_root(seed_points(seen, c.estimator, c.estimator), stage.target_aor,
+                                                 c.target_standard_error, c.confidence, params[0].lo, params[0].hi);
+        if (f.bounded && 0.5 * (f.hi - f.lo) <= c.optimiser.xtol_abs) {
+          char b[200];
+          std::snprintf(b, sizeof b, "the %.0f %% interval of the root, [%.4f, %.4f], is within xtol %g",
+                        100 * c.confidence, f.lo, f.hi, c.optimiser.xtol_abs);
+          return b;
+        }
       }
       return "";
     };
@@ -289,16 +487,14 @@ int calibrate_command(const StudyOptions& opt) {
       }
       coef = A.colPivHouseholderQr().solve(y);
     }
-    for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
-    if (names.size() == 1 && coef.size() == 2 && std::fabs(coef(1)) > 1e-9) {
-      const double slope = coef(1), sx = bm.standard_error / std::fabs(slope), tx = tol / std::fabs(slope);
-      std::printf(
-          "  %s = %.4f +- %.4f (AoR noise %.2f deg / local slope %.1f deg per unit, from the %zu evaluations "
-          "nearest the best); within the %.2f deg tolerance: +- %.4f\n",
-          names[0].c_str(), r.best_x[0], sx, bm.standard_error, slope, fit_points.size(), tol, tx);
-      result << names[0] << "_uncertainty = " << sx << "\n"
-             << names[0] << "_tolerance_interval = " << tx << "\nslope_deg_per_unit = " << slope << "\n";
-    } else if (names.size() > 1 && coef.size() == static_cast<long>(names.size() + 1)) {
+    if (names.size() == 1) {
+      const double answer =
+          one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result);
+      experiments::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
+    } else {
+      for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
+    }
+    if (names.size() > 1 && coef.size() == static_cast<long>(names.size() + 1)) {
       std::printf("  valley (local linear fit AoR = %.2f", coef(0));
       for (std::size_t k = 0; k < names.size(); ++k) std::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
       std::printf("): every point on AoR = %.2f fits equally well.\n  evaluated points within %.2f deg:\n",
@@ -345,7 +541,7 @@ int calibrate_command(const StudyOptions& opt) {
     aor_plot.series = {sa};
     aor_plot.hlines = {{stage.target_aor, "target +- tolerance", tol}};
     obj_plot.series = {so, sb};
-    io::write_png(out + "/" + stage.name + "_aor.png", aor_plot);
+    if (names.size() > 1) io::write_png(out + "/" + stage.name + "_aor.png", aor_plot);  // one: against x
     io::write_png(out + "/" + stage.name + "_objective.png", obj_plot);
     const std::string pile = out + "/piles/" + stage.name + "_eval" + std::to_string(best + 1) + ".h5";
     if (fs::exists(pile))

@@ -144,8 +144,8 @@ void read_parameters(io::Reader& top, const toml::table& root, JointStudy& s) {
         if (f.hi < it->hi || (f.hi == it->hi && f.hi_open)) it->hi = f.hi, it->hi_open = f.hi_open;
       }
     }
-  for (const io::ParameterRow& p :
-       io::read_parameter_tables(top, root, "parameter", s.source + " [[parameter]]", all, "'{}' is not an input of the study's experiments"))
+  for (const io::ParameterRow& p : io::read_parameter_tables(top, root, "parameter", s.source + " [[parameter]]", all,
+                                                             "'{}' is not an input of the study's experiments"))
     s.parameters.push_back({p.name, p.lo, p.hi, p.initial});
   if (s.parameters.empty()) top.fail("parameter", "name at least one [[parameter]] to fit");
 }

@@ -2,6 +2,7 @@
 // outputs written, a second start refused without --resume, a resumed run answered from the log,
 // and a bad config reported with exit status 2.
 #include <gtest/gtest.h>
+#include <toml++/toml.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -76,6 +77,18 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
   rs << result.rdbuf();
   EXPECT_NE(rs.str().find("rolling_friction = "), std::string::npos) << rs.str();
   EXPECT_NE(rs.str().find("aor_standard_error = "), std::string::npos);
+  // issue 15: the fitted value with its 95 % interval (inverse prediction), the estimator, and
+  // every estimator's angle per seed in evaluations.csv
+  const toml::table rt = toml::parse(rs.str());
+  const toml::array* ci = rt["fit"]["rolling_friction_ci95"].as_array();
+  ASSERT_NE(ci, nullptr) << rs.str();
+  ASSERT_EQ(ci->size(), 2u);
+  EXPECT_LE(ci->get(0)->value_or(2.0), ci->get(1)->value_or(-1.0));
+  EXPECT_EQ(rt["fit"]["estimator"].value_or(std::string()), "silhouette");
+  std::ifstream csv(fs::path(out) / "evaluations.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_NE(header.find("aor_silhouette_deg,aor_profile_deg,aor_cone_deg"), std::string::npos) << header;
 
   const Ran again = run_demcal("calibrate " + cfg + " -o " + out + " -q");
   EXPECT_EQ(again.status, 2);

@@ -124,9 +124,9 @@ directory = ")" << D << "/fit\"\n";
   for (const auto& e : log.evaluations()) {
     ASSERT_FALSE(e.failed) << e.message;
     best = std::min(best, e.objective);
-    for (const char* m : {"lifting_cylinder.aor_profile_deg", "lifting_cylinder.aor_cone_deg",
-                          "lifting_cylinder.aor_silhouette_deg", "sinkhole.void_ratio", "term1.misfit",
-                          "term2.misfit", "term2.piv_misfit"})
+    for (const char* m :
+         {"lifting_cylinder.aor_profile_deg", "lifting_cylinder.aor_cone_deg", "lifting_cylinder.aor_silhouette_deg",
+          "sinkhole.void_ratio", "term1.misfit", "term2.misfit", "term2.piv_misfit"})
       ASSERT_EQ(e.measurements.count(m), 1u) << m;
     EXPECT_NEAR(e.objective, e.measurements.at("term1.misfit")[0] + 100.0 * e.measurements.at("term2.misfit")[0],
                 1e-9 * e.objective);
@@ -151,19 +151,22 @@ TEST(JointCalibration, StudyErrorsNameTheTableAndKey) {
   EXPECT_NE(error_of(std::string(kCylinder) + piv + "measurement = \"void_ratio\"\ntarget = 0.6\n")
                 .find("'void_ratio' is not measured by the lifting_cylinder test"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(kCylinder) + piv + "measurement = \"aor_cone_deg\"\ntarget = 30\n"
-                                                    "[[objective]]\nkind = \"measurement\"\n"
-                                                    "experiment = \"sinkhole\"\nmeasurement = \"void_ratio\"\n"
-                                                    "target = 0.6\n")
+  EXPECT_NE(error_of(std::string(kCylinder) + piv +
+                     "measurement = \"aor_cone_deg\"\ntarget = 30\n"
+                     "[[objective]]\nkind = \"measurement\"\n"
+                     "experiment = \"sinkhole\"\nmeasurement = \"void_ratio\"\n"
+                     "target = 0.6\n")
                 .find("'sinkhole' has no [experiment.sinkhole] table"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(kCylinder) + piv + "measurement = \"aor_cone_deg\"\ntarget = 30\n"
-                                                    "[[parameter]]\nname = \"box_friction\"\nlo = 0\nhi = 1\n")
+  EXPECT_NE(error_of(std::string(kCylinder) + piv +
+                     "measurement = \"aor_cone_deg\"\ntarget = 30\n"
+                     "[[parameter]]\nname = \"box_friction\"\nlo = 0\nhi = 1\n")
                 .find("'box_friction' is not an input of the study's experiments"),
             std::string::npos);
   EXPECT_NE(error_of(std::string(kCylinder) + "contact_model = \"hooke_history\"\n").find("spring stiffness"),
             std::string::npos);
-  EXPECT_EQ(error_of(std::string(kCylinder) + piv + "measurement = \"aor_cone_deg\"\ntarget = 30\n"
-                                                    "[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n"),
+  EXPECT_EQ(error_of(std::string(kCylinder) + piv +
+                     "measurement = \"aor_cone_deg\"\ntarget = 30\n"
+                     "[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n"),
             "(no error)");
 }

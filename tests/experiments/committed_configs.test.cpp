@@ -16,7 +16,7 @@ using namespace demcal;
 TEST(CommittedConfigs, EveryStudyAndCaseUnderExperimentsReads) {
   const char* src = std::getenv("DEMCAL_SOURCE_DIR");
   if (!src) GTEST_SKIP() << "DEMCAL_SOURCE_DIR not set (run through ctest)";
-  int studies = 0, cases = 0;
+  int studies = 0, cases = 0, joint = 0;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(src) / "experiments")) {
     if (e.path().extension() != ".toml") continue;
     std::ifstream in(e.path());
@@ -24,6 +24,10 @@ TEST(CommittedConfigs, EveryStudyAndCaseUnderExperimentsReads) {
     text << in.rdbuf();
     const toml::table t = toml::parse(text.str());
     const std::string path = e.path().string();
+    if (t.contains("objective")) {
+      ++joint;   // a study of the calibration engine: its measured fields are made by its run.sh
+      continue;  // (tests/app/joint_cli.test.cpp reads and runs one)
+    }
     if (t.contains("sinkhole")) {
       EXPECT_NO_THROW(experiments::load_sinkhole_case(text.str(), path)) << path;
       ++cases;
@@ -34,4 +38,5 @@ TEST(CommittedConfigs, EveryStudyAndCaseUnderExperimentsReads) {
   }
   EXPECT_GE(studies, 8);
   EXPECT_GE(cases, 8);
+  EXPECT_GE(joint, 1);
 }

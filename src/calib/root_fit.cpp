@@ -1,0 +1,122 @@
+#include "calib/root_fit.hpp"
+
+#include <gsl/gsl_cdf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace demcal::calib {
+
+namespace {
+
+struct Line {
+  double a = 0, b = 0, s2 = 0, var_a = 0, var_b = 0, cov = 0;
+  int n = 0;
+};
+
+// OLS of every finite seed value of the chosen evaluations.
+Line fit_line(const std::vector<const SeedPoints*>& evs) {
+  Line l;
+  double sx = 0, sy = 0;
+  for (const auto* e : evs)
+    for (double y : e->y)
+      if (std::isfinite(y)) sx += e->x, sy += y, ++l.n;
+  if (l.n < 3) return l;
+  const double mx = sx / l.n, my = sy / l.n;
+  double sxx = 0, sxy = 0;
+  for (const auto* e : evs)
+    for (double y : e->y)
+      if (std::isfinite(y)) sxx += (e->x - mx) * (e->x - mx), sxy += (e->x - mx) * (y - my);
+  if (!(sxx > 0)) return l;
+  l.b = sxy / sxx;
+  l.a = my - l.b * mx;
+  double rss = 0;
+  for (const auto* e : evs)
+    for (double y : e->y)
+      if (std::isfinite(y)) rss += (y - l.a - l.b * e->x) * (y - l.a - l.b * e->x);
+  l.s2 = rss / (l.n - 2);
+  l.var_b = l.s2 / sxx;
+  l.var_a = l.s2 * (1.0 / l.n + mx * mx / sxx);
+  l.cov = -mx * l.s2 / sxx;
+  return l;
+}
+
+// The m distinct x values nearest `centre` (at least 3 where there are).
+std::vector<const SeedPoints*> nearest(const std::vector<SeedPoints>& evs, double centre) {
+  std::map<double, std::vector<const SeedPoints*>> by_x;
+  for (const auto& e : evs)
+    if (std::any_of(e.y.begin(), e.y.end(), [](double y) { return std::isfinite(y); })) by_x[e.x].push_back(&e);
+  std::vector<double> xs;
+  for (const auto& [x, v] : by_x) xs.push_back(x);
+  std::sort(xs.begin(), xs.end(), [&](double p, double q) { return std::fabs(p - centre) < std::fabs(q - centre); });
+  if (xs.size() > 5) xs.resize(5);
+  std::vector<const SeedPoints*> out;
+  for (double x : xs)
+    for (const auto* e : by_x[x]) out.push_back(e);
+  return out;
+}
+
+}  // namespace
+
+RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double confidence, double range_lo,
+                 double range_hi) {
+  RootFit r;
+  double centre = 0.5 * (range_lo + range_hi);
+  {  // start from the evaluation whose mean is nearest the target
+    double best = INFINITY;
+    for (const auto& e : evs) {
+      double s = 0;
+      int n = 0;
+      for (double y : e.y)
+        if (std::isfinite(y)) s += y, ++n;
+      if (n && std::fabs(s / n - T) < best) best = std::fabs(s / n - T), centre = e.x;
+    }
+  }
+  Line l;
+  std::vector<const SeedPoints*> used;
+  for (int pass = 0; pass < 2; ++pass) {
+    used = nearest(evs, centre);
+    l = fit_line(used);
+    if (l.n < 3 || l.b == 0) break;
+    centre = std::clamp((T - l.a) / l.b, range_lo, range_hi);
+  }
+  r.points = l.n;
+  r.values = 0;
+  r.x_lo = INFINITY, r.x_hi = -INFINITY;
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    r.values += k == 0 || used[k]->x != used[k - 1]->x;
+    r.x_lo = std::min(r.x_lo, used[k]->x), r.x_hi = std::max(r.x_hi, used[k]->x);
+  }
+  if (l.n < 3 || l.b == 0) {
+    r.note = "too few evaluations for a line (need 2 distinct values and 3 seed points)";
+    r.lo = range_lo, r.hi = range_hi;
+    return r;
+  }
+  r.ok = true;
+  r.intercept = l.a, r.slope = l.b, r.residual_sd = std::sqrt(l.s2);
+  r.root = (T - l.a) / l.b;
+  const double t = l.n > 2 ? gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), l.n - 2) : INFINITY;
+  // Fieller: A x^2 + B x + C <= 0
+  const double t2 = t * t, A = l.b * l.b - t2 * l.var_b, B = 2 * (l.b * (l.a - T) - t2 * l.cov),
+               C = (l.a - T) * (l.a - T) - t2 * (l.var_a + sT * sT);
+  double disc = B * B - 4 * A * C;
+  if (disc < 0 && disc > -1e-9 * B * B) disc = 0;  // a noiseless line: round-off of a zero-width interval
+  if (!(A > 0) || disc < 0) {
+    r.note = "the slope is not significant at this level: the data do not identify the root";
+    r.lo = range_lo, r.hi = range_hi;
+    return r;
+  }
+  r.bounded = true;
+  r.lo = (-B - std::sqrt(disc)) / (2 * A), r.hi = (-B + std::sqrt(disc)) / (2 * A);
+  if (r.root < range_lo || r.root > range_hi) r.note = "the root lies outside the search range (extrapolated)";
+  if (r.hi < range_lo || r.lo > range_hi) {  // wholly outside: kept as it is, and said
+    r.note = "the root and its interval lie outside the search range (extrapolated)";
+  } else if (r.lo < range_lo || r.hi > range_hi) {
+    if (r.note.empty()) r.note = "the interval reaches a bound of the search range (clipped)";
+    r.lo = std::max(r.lo, range_lo), r.hi = std::min(r.hi, range_hi);
+  }
+  return r;
+}
+
+}  // namespace demcal::calib

@@ -1,0 +1,41 @@
+// The root of a noisy monotone response and its confidence interval by inverse prediction: the
+// answer of a one-parameter calibration to one measured value (e.g. the rolling friction that gives
+// the lab's angle of repose), from every seed of every evaluation near the root.
+//
+// Method. The seed-level points (x_i, y_i) (each seed of each evaluated parameter value is one
+// point, so that evaluations with more seeds weigh more) are fitted by ordinary least squares with
+// a straight line y = a + b x over the m distinct parameter values nearest the root (m = 3 to 5,
+// re-centred once on the fitted root). The residual variance s^2 (n - 2 degrees of freedom) holds
+// the seed-to-seed noise and any lack of fit. The root is x0 = (T - a) / b, T the target. Its
+// confidence interval (level c) is Fieller's: the x with
+//     (a + b x - T)^2 <= t^2 [ var(a) + 2 x cov(a, b) + x^2 var(b) + s_T^2 ],
+// t the Student quantile (1 + c) / 2 with n - 2 degrees of freedom, s_T the target's own standard
+// error (0 for an exact target). The set is a bounded interval only when the slope is significant
+// (b^2 > t^2 var(b)); otherwise the data do not identify the root (bounded = false, lo / hi are the
+// search range).
+#pragma once
+#include <string>
+#include <vector>
+
+namespace demcal::calib {
+
+struct SeedPoints {  // one evaluation: its parameter value and the response per seed
+  double x = 0.0;
+  std::vector<double> y;
+};
+
+struct RootFit {
+  bool ok = false;       // a line could be fitted (at least 2 distinct x and 3 seed points)
+  bool bounded = false;  // the interval is finite (the slope is significant)
+  double root = 0.0, lo = 0.0, hi = 0.0;
+  double intercept = 0.0, slope = 0.0, residual_sd = 0.0;
+  int points = 0, values = 0;  // seed points and distinct parameter values used
+  double x_lo = 0.0, x_hi = 0.0;  // the range of the parameter values used
+  std::string note;            // why not ok / not bounded, or that the root is extrapolated
+};
+
+// range_lo / range_hi: the search range (the interval is clipped to it, and an unbounded one is it).
+RootFit fit_root(const std::vector<SeedPoints>& evaluations, double target, double target_standard_error,
+                 double confidence, double range_lo, double range_hi);
+
+}  // namespace demcal::calib

@@ -118,7 +118,7 @@ add_library(demcal_piv STATIC
 )
 target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(demcal_piv PUBLIC demcal_core demcal_measure PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)
-set_source_files_properties(src/piv/correlate.cpp src/calib/sensitivity.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(src/piv/correlate.cpp src/calib/sensitivity.cpp src/calib/minimum_fit.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # Calibration (the only NLopt user), sensitivity designs (GSL's Sobol sequence) and batches of
 # evaluations (threads, and MPI ranks where OpenMPI is found: the only MPI user).
@@ -127,6 +127,7 @@ add_library(demcal_calib STATIC
   src/calib/sensitivity.cpp
   src/calib/batch.cpp
   src/calib/root_fit.cpp
+  src/calib/minimum_fit.cpp
 )
 target_include_directories(demcal_calib PUBLIC src PRIVATE ${NLOPT_INCLUDE_DIR})
 target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY} GSL::gsl PRIVATE Eigen3::Eigen)
@@ -167,6 +168,7 @@ add_dependencies(demcal_io demcal_version)
 add_library(demcal_engine STATIC
   src/engine/joint_study.cpp
   src/engine/engine.cpp
+  src/engine/grid_fit.cpp
 )
 target_include_directories(demcal_engine PUBLIC . src)
 target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io)

@@ -1,5 +1,6 @@
 #include "objectives/objective.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -15,6 +16,21 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? NAN : s / static_cast<double>(v.size());
 }
 }  // namespace
+
+double Objective::misfit_noise(const TermValue& v) const {
+  double s = 0, q = 0;
+  int n = 0;
+  for (double x : v.per_seed)
+    if (std::isfinite(x)) s += x, q += x * x, ++n;
+  if (n < 2) return 0.0;
+  const double mean = s / n, var = std::max(0.0, (q - n * mean * mean) / (n - 1));
+  return std::sqrt(var / n);
+}
+
+double MeasurementObjective::misfit_noise(const TermValue& v) const {
+  const double e = Objective::misfit_noise(v);
+  return (2 * std::fabs(v.mean - target_) * e + e * e) / (scale_ * scale_);
+}
 
 MeasurementObjective::MeasurementObjective(std::string measurement, double target, double scale)
     : measurement_(std::move(measurement)), target_(target), scale_(scale) {

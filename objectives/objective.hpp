@@ -12,6 +12,8 @@
 //                     w_ens = (1 / K_n) sum_k w_k (and u likewise); a node valid in no seed is
 //                     invalid. Each seed's own misfit is reported beside it (its spread is the
 //                     realisation noise of the comparison).
+// Each kind also gives the noise (standard error) of its misfit, for the one-parameter fit of the
+// engine (calib/minimum_fit).
 #pragma once
 #include <memory>
 #include <string>
@@ -36,6 +38,9 @@ class Objective {
   virtual measure::FrameRequest frames() const { return {}; }
   // InputError when no seed is given or a measurement is missing.
   virtual TermValue operator()(const std::vector<const measure::Measurements*>& seeds) const = 0;
+  // The noise (standard error) of the term's misfit: here the standard error of the per-seed
+  // values, sd / sqrt(K), where those are misfits themselves.
+  virtual double misfit_noise(const TermValue& v) const;
 };
 
 class MeasurementObjective : public Objective {
@@ -44,6 +49,9 @@ class MeasurementObjective : public Objective {
   std::string describe() const override;
   std::string measurement() const override { return measurement_; }
   TermValue operator()(const std::vector<const measure::Measurements*>& seeds) const override;
+  // From the standard error e of the seed mean m: |d misfit / d m| e + (e / scale)^2, i.e.
+  // (2 |m - target| e + e^2) / scale^2.
+  double misfit_noise(const TermValue& v) const override;
 
  private:
   std::string measurement_;

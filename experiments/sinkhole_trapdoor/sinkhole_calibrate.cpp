@@ -85,6 +85,11 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   for (double t : k.times) std::printf(" %.4g", t);
   std::printf(" s after the gate opened; packing %s (%zu grains); DEM gathered in %.1f mm windows\n", k.packing.c_str(),
               model.packing_particles(), model.window() * 1e3);
+  std::printf(
+      "  note: every candidate drains this one packing, so the fit assumes the lab's own grain arrangement\n"
+      "  (a lab never gives that; for independent packings and an ensemble misfit with its interval, write\n"
+      "  the study with [experiment.sinkhole] and a piv_field [[objective]]: experiments/piv_twin/\n"
+      "  calibrate_independent.toml)\n");
 
   std::vector<std::string> names;
   for (const auto& p : k.parameters) names.push_back(p.name);
@@ -129,7 +134,8 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   res.precision(8);
   res << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\nevaluations = " << r.evaluations
       << "\nreplayed = " << r.replayed << "\nstop_reason = \"" << r.stop_reason
-      << "\"\nbest_misfit = " << r.best_objective << "\nwall_s = " << elapsed() << "\n";
+      << "\"\nbest_misfit = " << r.best_objective << "\nwall_s = " << elapsed()
+      << "\npacking = \"given: the fit assumes the lab's own grain arrangement\"\n";
   for (std::size_t i = 0; i < names.size(); ++i) res << names[i] << " = " << r.best_x[i] << "\n";
   std::printf("calibrate: %d evaluations (%s), best", r.evaluations, r.stop_reason.c_str());
   for (std::size_t i = 0; i < names.size(); ++i) std::printf(" %s = %.4f", names[i].c_str(), r.best_x[i]);

@@ -6,6 +6,7 @@
 //   evaluations.csv    one row per evaluation: parameters, objective, each term's misfit and mean
 //   objective.png      misfit per evaluation and best so far
 //   result.toml        the fitted values, the terms at the best candidate, the stop reason
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
+#include "engine/grid_fit.hpp"
 #include "engine/joint_study.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/plot.hpp"
@@ -85,12 +87,54 @@ void write_pictures(const std::string& out, const std::vector<calib::Evaluation>
   io::write_png(out + "/objective.png", p);
 }
 
+// One parameter: the misfit against it (each evaluation with its noise bar), the fitted parabola
+// over the values it used, and the interval's ends.
+void write_grid_picture(const std::string& path, const std::string& name, const std::vector<calib::Evaluation>& evs,
+                        const calib::MinimumFit& f) {
+  io::LinePlot p;
+  p.title = "weighted misfit against " + name;
+  p.xlabel = name;
+  p.ylabel = "misfit (mean +- noise)";
+  io::PlotSeries pts{"evaluation", {}, {}, {}, false, true};
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& e : evs) {
+    if (e.failed || e.x.size() != 1) continue;
+    const auto n = e.measurements.find("noise");
+    pts.x.push_back(e.x[0]), pts.y.push_back(e.objective);
+    pts.yerr.push_back(n != e.measurements.end() && !n->second.empty() ? n->second[0] : 0.0);
+    lo = std::min(lo, e.x[0]), hi = std::max(hi, e.x[0]);
+  }
+  p.series = {pts};
+  if (f.ok && f.c2 > 0) {
+    char label[160];
+    std::snprintf(label, sizeof label, "parabola: minimum %.4f, interval [%.4f, %.4f]%s", f.x, f.lo, f.hi,
+                  f.identified ? "" : " (not identified)");
+    io::PlotSeries q{label, {}, {}, {}, true, false};
+    for (int i = 0; i <= 40; ++i) {
+      const double x = lo + (hi - lo) * i / 40.0, y = f.c0 + f.c1 * x + f.c2 * x * x;
+      if (y <= 3 * (*std::max_element(pts.y.begin(), pts.y.end()))) q.x.push_back(x), q.y.push_back(y);
+    }
+    p.series.push_back(q);
+    p.hlines = {{f.floor + 1.96 * f.noise, "floor + 1.96 noise", 0.0}};
+  }
+  io::write_png(path, p);
+}
+
 void write_result(const std::string& path, const engine::JointStudy& s, const std::vector<std::string>& names,
-                  const calib::CalibrationResult& r, const calib::Evaluation& best) {
+                  const calib::CalibrationResult& r, const calib::Evaluation& best, const calib::MinimumFit* grid) {
   std::ofstream f(path);
   f.precision(10);
   f << "# demcal " << DEMCAL_VERSION << " calibrate " << s.source << "\n";
-  for (std::size_t k = 0; k < names.size(); ++k) f << names[k] << " = " << r.best_x[k] << "\n";
+  if (grid) {  // one parameter: the fitted minimiser and the range the noise cannot tell from it
+    f << names[0] << " = " << grid->x << "\n"
+      << names[0] << "_ci95 = [" << grid->lo << ", " << grid->hi
+      << "]\nidentified = " << (grid->identified ? "true" : "false") << "\nmisfit_floor = " << grid->floor
+      << "\nmisfit_noise = " << grid->noise << "\nbest_evaluated = " << r.best_x[0]
+      << "\nmethod = \"grid, then parabola minimisers; interval: fitted misfit within 1.96 noise of the minimum\"\n";
+    if (!grid->note.empty()) f << "note = \"" << grid->note << "\"\n";
+  } else {
+    for (std::size_t k = 0; k < names.size(); ++k) f << names[k] << " = " << r.best_x[k] << "\n";
+  }
   f << "objective = " << r.best_objective << "\nevaluations = " << r.evaluations << "\nfailed = " << r.failed
     << "\nstop = \"" << r.stop_reason << "\"\nseeds = " << s.evaluation.seeds.size() << "\n";
   for (std::size_t i = 0; i < s.terms.size(); ++i) {
@@ -141,7 +185,20 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
     std::fflush(stdout);
   };
   const auto objective = [&](const std::vector<double>& x) { return engine.evaluate(names, x); };
-  const calib::CalibrationResult r = calib::calibrate(s.parameters, s.optimiser, objective, log, progress);
+  const bool grid = s.optimiser.algorithm == "grid";
+  calib::CalibrationResult r;
+  calib::MinimumFit mf;
+  if (grid) {
+    const engine::GridFitResult g = engine::grid_fit(s.parameters[0], s.grid_points, s.optimiser.max_evaluations,
+                                                     s.optimiser.xtol_abs, objective, log, progress);
+    mf = g.fit;
+    r.evaluations = g.evaluations, r.replayed = g.replayed, r.failed = g.failed, r.stop_reason = g.stop_reason;
+    r.best_objective = INFINITY;
+    for (const auto& e : log.evaluations())
+      if (!e.failed && e.objective < r.best_objective) r.best_objective = e.objective, r.best_x = e.x;
+  } else {
+    r = calib::calibrate(s.parameters, s.optimiser, objective, log, progress);
+  }
   const auto& evs = log.evaluations();
   if (r.evaluations > 0 && r.failed == r.evaluations) {
     std::fprintf(stderr, "demcal: every one of the %d evaluations failed (the first: %s)\n", r.evaluations,
@@ -153,9 +210,14 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
     if (!e.failed && e.x == r.best_x) best = &e;
   std::printf("  stopped: %s\n  best: %s  misfit %.4g  [%s]\n", r.stop_reason.c_str(),
               values_text(names, r.best_x).c_str(), r.best_objective, term_summary(s, *best).c_str());
+  if (grid)
+    std::printf("  fitted: %s = %.4f, 95 %% interval [%.4f, %.4f]%s (misfit floor %.4g, noise %.2g; %s)\n",
+                names[0].c_str(), mf.x, mf.lo, mf.hi, mf.identified ? "" : " NOT IDENTIFIED", mf.floor, mf.noise,
+                mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
   write_csv(out + "/evaluations.csv", s, names, evs);
-  write_result(out + "/result.toml", s, names, r, *best);
+  write_result(out + "/result.toml", s, names, r, *best, grid ? &mf : nullptr);
   write_pictures(out, evs);
+  if (grid) write_grid_picture(out + "/misfit_vs_" + names[0] + ".png", names[0], evs, mf);
   log.close();
   std::printf("result: %s/result.toml (evaluations.csv, objective.png, fit.log.h5 beside it)\n", out.c_str());
   return 0;

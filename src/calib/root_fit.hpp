@@ -29,9 +29,9 @@ struct RootFit {
   bool bounded = false;  // the interval is finite (the slope is significant)
   double root = 0.0, lo = 0.0, hi = 0.0;
   double intercept = 0.0, slope = 0.0, residual_sd = 0.0;
-  int points = 0, values = 0;  // seed points and distinct parameter values used
+  int points = 0, values = 0;     // seed points and distinct parameter values used
   double x_lo = 0.0, x_hi = 0.0;  // the range of the parameter values used
-  std::string note;            // why not ok / not bounded, or that the root is extrapolated
+  std::string note;               // why not ok / not bounded, or that the root is extrapolated
 };
 
 // range_lo / range_hi: the search range (the interval is clipped to it, and an unbounded one is it).

@@ -42,7 +42,7 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
     for (const std::string& m : ex->measurement_names()) e.measurements[name + "." + m] = experiments::per_seed(r, m);
   }
   if (!failures.empty()) throw SimulationError(failures, 0);
-  double total = 0;
+  double total = 0, noise2 = 0;
   for (std::size_t i = 0; i < study_.terms.size(); ++i) {
     const Term& t = study_.terms[i];
     std::vector<const measure::Measurements*> seeds;
@@ -53,8 +53,11 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
     e.measurements[tag + "." + t.objective->measurement()] = v.per_seed;
     if (i == 0) e.values = v.per_seed;
     total += t.weight * v.misfit;
+    const double n = t.weight * t.objective->misfit_noise(v);
+    noise2 += n * n;
   }
   e.objective = total;
+  e.measurements["noise"] = {std::sqrt(noise2)};
   e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }

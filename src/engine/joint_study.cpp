@@ -119,11 +119,13 @@ Term read_objective(const toml::table& t, const std::string& where, const JointS
 
 void read_calibration(io::Reader& top, JointStudy& s) {
   calib::OptimiserSettings& o = s.optimiser;
-  o.algorithm = "bobyqa", o.max_evaluations = 12, o.failure_penalty = 1e4;
+  o.max_evaluations = 12, o.failure_penalty = 1e4;
+  o.algorithm = "";
   const toml::table* t = top.table("calibration");
   if (!t) return;
   io::Reader r(*t, s.source + " [calibration]");
-  o.algorithm = r.string("algorithm", o.algorithm);
+  o.algorithm = r.string("algorithm", "");
+  s.grid_points = static_cast<int>(r.integer("grid_points", s.grid_points, 3, 1000));
   o.max_evaluations = static_cast<int>(r.integer("max_evaluations", o.max_evaluations, 1, 100000));
   o.xtol_abs = r.number("xtol", 1e-3, 0.0);
   o.initial_step = r.number("initial_step", 0.0, 0.0);
@@ -187,6 +189,10 @@ JointStudy load_joint_study(const std::string& text, const std::string& source) 
       top.fail("objective", "two piv_field objectives on the " + t.experiment + " test; give one (with all its times)");
   read_calibration(top, s);
   read_parameters(top, root, s);
+  if (s.optimiser.algorithm.empty()) s.optimiser.algorithm = s.parameters.size() == 1 ? "grid" : "bobyqa";
+  if (s.optimiser.algorithm == "grid" && s.parameters.size() != 1)
+    top.fail("calibration", "algorithm \"grid\" fits one [[parameter]]; " + std::to_string(s.parameters.size()) +
+                                " are given (use bobyqa, cobyla, ...)");
   if (const toml::table* t = top.table("output")) {
     io::Reader r(*t, source + " [output]");
     s.output_dir = r.string("directory", s.output_dir);

@@ -13,8 +13,14 @@
 //                         experiment, weight = 1, and per kind: measurement, target, scale
 //                         (measurement kinds); measured = [files], times = [s], x/y/u/v/valid
 //                         column names, units, y_down, both_components, window (piv_field)
-//   [calibration]         algorithm = "bobyqa", max_evaluations = 12, xtol = 1e-3, initial_step,
-//                         failure_penalty = 1e4
+//   [calibration]         algorithm ("grid", the default for one parameter; "bobyqa", the
+//                         default for several; any NLopt algorithm of calib), max_evaluations = 12,
+//                         grid_points = 7, xtol = 1e-3, initial_step, failure_penalty = 1e4.
+//                         "grid": the misfit at grid_points values spread over [lo, hi], then at
+//                         the minimiser of a parabola through the points nearest the best one
+//                         until the budget is spent; the answer is that minimiser with the range
+//                         whose fitted misfit lies within 1.96 noise of the minimum
+//                         (calib/minimum_fit.hpp), or "not identified"
 //   [[parameter]]         name, lo, hi, initial: an input of at least one of the experiments; it is
 //                         set in every experiment that has it; lo and hi within each one's range
 //   [output]              directory
@@ -48,6 +54,7 @@ struct JointStudy {
   experiments::SeedEvaluatorSettings evaluation;
   bool reuse_packings = true;
   calib::OptimiserSettings optimiser;
+  int grid_points = 7;
   std::vector<calib::Parameter> parameters;
   std::string output_dir = "out/joint";
 };
@@ -63,8 +70,9 @@ class Engine {
   Engine(const JointStudy& study, const std::string& packing_dir);
   // The candidate's Evaluation: objective = the weighted sum; values = the first term's per-seed
   // values; measurements: "<experiment>.<name>" per seed for every scalar measured, and per term
-  // "term<i>.misfit" and "term<i>.<measurement>" (per seed). Throws SimulationError naming the
-  // failed seeds.
+  // "term<i>.misfit" and "term<i>.<measurement>" (per seed), and "noise": the standard error of
+  // the weighted sum, sqrt(sum_i (w_i s_i)^2) from each term's misfit_noise. Throws
+  // SimulationError naming the failed seeds.
   calib::Evaluation evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
                              const std::function<void(const experiments::RunStatus&)>& status = {}) const;
   const experiments::SeedEvaluator& evaluator() const { return seeds_; }

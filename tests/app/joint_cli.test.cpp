@@ -111,6 +111,12 @@ directory = ")" << D << "/fit\"\n";
   EXPECT_GE(mu_r, 0.0);
   EXPECT_LE(mu_r, 0.8);
   EXPECT_EQ(r["evaluations"].value_or(0LL), 3);
+  // one parameter: the grid fit (engine/grid_fit) with its interval, or "not identified"
+  const toml::array* ci = r["rolling_friction_ci95"].as_array();
+  ASSERT_NE(ci, nullptr);
+  EXPECT_LE(ci->get(0)->value_or(1.0), mu_r + 1e-12);
+  EXPECT_GE(ci->get(1)->value_or(-1.0), mu_r - 1e-12);
+  EXPECT_TRUE(r["identified"].is_boolean());
   EXPECT_EQ(r["term1"]["experiment"].value_or(std::string()), "lifting_cylinder");
   EXPECT_EQ(r["term2"]["kind"].value_or(std::string()), "piv_field");
 

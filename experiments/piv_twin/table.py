@@ -1,0 +1,21 @@
+"""The table of the independent-packing PIV twin (results/piv/twin/README.md) from the result.toml
+of each truth. Usage: python3 experiments/piv_twin/table.py out/piv_twin > results/piv/twin/README.md"""
+import pathlib
+import sys
+import tomllib
+
+root = pathlib.Path(sys.argv[1])
+print("# PIV twin with independent packings\n")
+print("Made by `bash experiments/piv_twin/run.sh` (see COMMAND). Each truth is a sinkhole box drained with")
+print("the given rolling friction on the lab seed 424242, rendered and measured by demcal's PIV; the")
+print("candidates drain packings of their own (seeds 1, 2, 3) and are compared as an ensemble mean")
+print("(`experiments/piv_twin/calibrate_independent.toml`). Interval: the mu_r whose fitted misfit lies")
+print("within 1.96 noise of the minimum (`src/calib/minimum_fit.hpp`).\n")
+print("| truth mu_r | recovered | 95 % interval | identified | misfit floor | noise | evaluations | wall (s) |")
+print("|---|---|---|---|---|---|---|---|")
+for d in sorted(root.glob("mu*")):
+    r = tomllib.loads((d / "calibrate" / "result.toml").read_text())
+    wall = sum(float(line.split(",")[-1]) for line in (d / "calibrate" / "evaluations.csv").read_text().splitlines()[1:])
+    lo, hi = r["rolling_friction_ci95"]
+    print(f"| {d.name[2:]} | {r['rolling_friction']:.3f} | [{lo:.3f}, {hi:.3f}] | {'yes' if r['identified'] else 'no'} | "
+          f"{r['misfit_floor']:.4f} | {r['misfit_noise']:.4f} | {r['evaluations']} | {wall:.0f} |")

@@ -1,0 +1,41 @@
+// The minimiser of a noisy misfit of one parameter and the range the data cannot tell from it: the
+// answer of a one-parameter fit to fields (e.g. the rolling friction from a PIV misfit), where the
+// misfit has a floor (another grain arrangement than the lab's never matches it exactly) and is
+// flat where the fields stop responding to the parameter.
+//
+// Method. A parabola m(x) = c0 + c1 x + c2 x^2 is fitted by least squares, weighted by 1 / s_i^2
+// (s_i the noise of evaluation i's misfit, see below), to the evaluations at the q distinct
+// parameter values nearest the best one (q = 5 where there are, at least 3). Where c2 > 0 the
+// minimiser is x* = -c1 / (2 c2), clipped to the range; otherwise the best evaluation is the answer.
+// The interval is the set of x whose fitted misfit lies within z s* of the minimum,
+//     m(x) - m(x*) <= z s*,   z = 1.96 (95 %),
+// s* the noise at the best evaluation; where the parabola is flat or opens downwards, or the set
+// reaches a bound of the range, or spans more than half of it, the parameter is not identified.
+// The noise of an evaluation's misfit is the standard error of the per-seed misfits, sd / sqrt(K)
+// (an ensemble misfit is lower than the mean of the per-seed ones, but its scatter across
+// candidates is of that size).
+#pragma once
+#include <string>
+#include <vector>
+
+namespace demcal::calib {
+
+struct MisfitPoint {
+  double x = 0.0;
+  double misfit = 0.0;
+  double noise = 0.0;  // standard error of the misfit (> 0; 0 is taken as the smallest one given)
+};
+
+struct MinimumFit {
+  bool ok = false;          // a parabola could be fitted (3 distinct values)
+  bool identified = false;  // bounded interval inside the range, narrower than half of it
+  double x = 0.0, lo = 0.0, hi = 0.0;
+  double c0 = 0, c1 = 0, c2 = 0;
+  double floor = 0.0, noise = 0.0;  // fitted minimum misfit and the noise used
+  int values = 0;
+  std::string note;
+};
+
+MinimumFit fit_minimum(const std::vector<MisfitPoint>& points, double range_lo, double range_hi, double z = 1.96);
+
+}  // namespace demcal::calib

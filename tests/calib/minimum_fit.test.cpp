@@ -1,0 +1,50 @@
+// The noisy-minimum fit (calib/minimum_fit): a parabola's minimiser and its noise interval, and
+// "not identified" where the misfit is flat or the interval reaches a bound.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "calib/minimum_fit.hpp"
+
+using demcal::calib::fit_minimum;
+using demcal::calib::MisfitPoint;
+
+TEST(MinimumFit, ParabolaMinimiserAndTheRangeWithinTheNoiseOfTheFloor) {
+  // m = 0.05 + 2 (x - 0.3)^2 with noise 0.002: the interval is 0.3 +- sqrt(1.96 * 0.002 / 2)
+  std::vector<MisfitPoint> p;
+  for (double x : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8}) p.push_back({x, 0.05 + 2 * (x - 0.3) * (x - 0.3), 0.002});
+  const auto f = fit_minimum(p, 0.0, 0.8);
+  ASSERT_TRUE(f.ok);
+  EXPECT_TRUE(f.identified) << f.note;
+  EXPECT_NEAR(f.x, 0.3, 1e-9);
+  EXPECT_NEAR(f.floor, 0.05, 1e-9);
+  const double half = std::sqrt(1.96 * 0.002 / 2);
+  EXPECT_NEAR(f.lo, 0.3 - half, 1e-9);
+  EXPECT_NEAR(f.hi, 0.3 + half, 1e-9);
+  EXPECT_EQ(f.values, 5);
+}
+
+TEST(MinimumFit, FlatOrBoundedMisfitIsNotIdentified) {
+  // issue 16's landscapes (truth 0.3; the two lab seeds' misfits at one mu_r differ by 0.001-0.011:
+  // noise 0.01). Seed 777: a wide interval, but one that holds the truth and not a bound.
+  const std::vector<MisfitPoint> s777 = {{0.1, 0.092, 0.01}, {0.2, 0.059, 0.01}, {0.3, 0.047, 0.01},
+                                         {0.4, 0.053, 0.01}, {0.5, 0.050, 0.01}, {0.6, 0.059, 0.01}};
+  const auto f = fit_minimum(s777, 0.0, 0.8);
+  ASSERT_TRUE(f.ok);
+  EXPECT_LT(f.lo, 0.3);
+  EXPECT_GT(f.hi, 0.3);
+  EXPECT_GT(f.hi - f.lo, 0.3);  // nothing like the confident 0.168 of BOBYQA
+  // Seed 31337: still falling at 0.6, flat within the noise: not identified
+  const std::vector<MisfitPoint> s31337 = {{0.1, 0.122, 0.01}, {0.2, 0.070, 0.01}, {0.3, 0.048, 0.01},
+                                           {0.4, 0.043, 0.01}, {0.5, 0.039, 0.01}, {0.6, 0.041, 0.01}};
+  const auto h = fit_minimum(s31337, 0.0, 0.8);
+  EXPECT_FALSE(h.identified) << h.lo << " " << h.hi;
+  EXPECT_FALSE(h.note.empty());
+  // a misfit falling to the bound: the interval reaches it
+  const std::vector<MisfitPoint> falling = {{0.0, 0.5, 0.01}, {0.2, 0.3, 0.01}, {0.4, 0.15, 0.01}, {0.6, 0.06, 0.01},
+                                            {0.8, 0.02, 0.01}};
+  const auto g = fit_minimum(falling, 0.0, 0.8);
+  EXPECT_FALSE(g.identified);
+  EXPECT_DOUBLE_EQ(g.hi, 0.8);
+  EXPECT_FALSE(fit_minimum({{0.1, 1.0, 0.1}, {0.2, 0.5, 0.1}}, 0.0, 1.0).ok);
+}

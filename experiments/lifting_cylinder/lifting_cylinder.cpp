@@ -25,14 +25,27 @@ void validate(const LiftingCylinderSpec& s) {
   if (s.diameter < 4 * s.d_max * s.scale)
     throw InputError("lifting cylinder: diameter " + std::to_string(s.diameter) +
                      " m is less than 4 of the largest scaled particles (" + std::to_string(s.d_max * s.scale) + " m)");
-  for (double mu : {s.prep_friction, s.prep_rolling_friction})
+  for (double mu : {s.prep_friction, s.prep_rolling_friction, s.wall_friction, s.wall_rolling_friction})
     if (!std::isnan(mu) && !(mu >= 0))
-      throw InputError("lifting cylinder: prep_friction and prep_rolling_friction must be >= 0 (or unset)");
+      throw InputError(
+          "lifting cylinder: prep_friction, prep_rolling_friction, wall_friction and wall_rolling_friction must be "
+          ">= 0 (or unset)");
 }
 
 double prep_mu(const LiftingCylinderSpec& s) { return std::isnan(s.prep_friction) ? s.friction : s.prep_friction; }
 double prep_mu_r(const LiftingCylinderSpec& s) {
   return std::isnan(s.prep_rolling_friction) ? s.rolling_friction : s.prep_rolling_friction;
+}
+// The walls' friction while the fill settles and from the lift on (NaN: the grains' own then).
+double settle_wall_mu(const LiftingCylinderSpec& s) {
+  return std::isnan(s.wall_friction) ? prep_mu(s) : s.wall_friction;
+}
+double settle_wall_mu_r(const LiftingCylinderSpec& s) {
+  return std::isnan(s.wall_rolling_friction) ? prep_mu_r(s) : s.wall_rolling_friction;
+}
+double test_wall_mu(const LiftingCylinderSpec& s) { return std::isnan(s.wall_friction) ? s.friction : s.wall_friction; }
+double test_wall_mu_r(const LiftingCylinderSpec& s) {
+  return std::isnan(s.wall_rolling_friction) ? s.rolling_friction : s.wall_rolling_friction;
 }
 
 constexpr int kSand = 0, kWall = 1, kCylinder = 1;  // material and wall indices of the scene
@@ -79,6 +92,23 @@ const FieldTable<LiftingCylinderSpec>& lifting_cylinder_fields() {
   return t;
 }
 
+std::string wall_protocol(const LiftingCylinderSpec& s) {
+  std::ostringstream o;
+  o << "floor and cylinder: sliding friction ";
+  if (std::isnan(s.wall_friction))
+    o << "the grains' own";
+  else
+    o << s.wall_friction;
+  o << ", rolling friction ";
+  if (std::isnan(s.wall_rolling_friction))
+    o << "the grains' own";
+  else
+    o << s.wall_rolling_friction;
+  if (std::isnan(s.wall_friction) || std::isnan(s.wall_rolling_friction))
+    o << " (the preparation friction while the fill settles, the candidate's from the lift on)";
+  return o.str();
+}
+
 std::string packing_key(const LiftingCylinderSpec& s) {
   std::ostringstream k;
   k.precision(17);
@@ -88,8 +118,8 @@ std::string packing_key(const LiftingCylinderSpec& s) {
     << "\nsettle_rest_speed = " << s.settle_rest_speed << "\nmax_settle_time = " << s.max_settle_time
     << "\nyoungs_modulus = " << s.youngs_modulus << "\npoisson_ratio = " << s.poisson_ratio
     << "\ndensity = " << s.density << "\nrestitution = " << s.restitution << "\nsettle_friction = " << prep_mu(s)
-    << "\nsettle_rolling_friction = " << prep_mu_r(s) << "\nwall_friction = " << s.wall_friction
-    << "\nwall_rolling_friction = " << s.wall_rolling_friction << "\nseed = " << s.seed << "\nthreads = " << s.threads
+    << "\nsettle_rolling_friction = " << prep_mu_r(s) << "\nwall_friction = " << settle_wall_mu(s)
+    << "\nwall_rolling_friction = " << settle_wall_mu_r(s) << "\nseed = " << s.seed << "\nthreads = " << s.threads
     << "\ncontact_model = " << s.contact_model << "\n";
   return k.str();
 }
@@ -116,7 +146,7 @@ World prepare_packing(const LiftingCylinderSpec& s, const StageProgress& progres
                       {.restitution = s.restitution, .friction = prep_mu(s), .rolling_friction = prep_mu_r(s)});
   sim.set_interaction(
       sand, wall,
-      {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
+      {.restitution = s.restitution, .friction = settle_wall_mu(s), .rolling_friction = settle_wall_mu_r(s)});
   sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, wall));
   sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall));
 
@@ -163,9 +193,9 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   sim.set_interaction(kSand, kSand,
                       {.restitution = s.restitution, .friction = s.friction, .rolling_friction = s.rolling_friction});
   sim.set_interaction(
-      kSand, kWall,
-      {.restitution = s.restitution, .friction = s.wall_friction, .rolling_friction = s.wall_rolling_friction});
-  if (prep_mu(s) != s.friction || prep_mu_r(s) != s.rolling_friction) {
+      kSand, kWall, {.restitution = s.restitution, .friction = test_wall_mu(s), .rolling_friction = test_wall_mu_r(s)});
+  if (prep_mu(s) != s.friction || prep_mu_r(s) != s.rolling_friction || settle_wall_mu(s) != test_wall_mu(s) ||
+      settle_wall_mu_r(s) != test_wall_mu_r(s)) {
     report_every(sim, progress, "settle");
     sim.run_until([&](const World& w) { return rms_speed(w) < s.settle_rest_speed; }, s.max_settle_time);
   }

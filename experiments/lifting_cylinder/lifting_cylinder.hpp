@@ -6,8 +6,9 @@
 // estimators of src/measure/angle_of_repose.hpp.
 //
 // Stages: fill -> settle (struck off at the fill height, settled again) -> lift -> rest. The cylinder
-// and floor are of the grains' elastic constants (as in the LIGGGHTS anchor deck) with their own
-// friction and rolling friction.
+// and floor are of the grains' elastic constants (as in the LIGGGHTS anchor deck); their friction
+// and rolling friction are the grains' own unless wall_friction / wall_rolling_friction are given
+// (then those, throughout).
 //
 // Packing re-use. fill + settle is split off (prepare_packing) from lift + rest (run_from_packing).
 // The packing depends only on the inputs that packing_key() lists: geometry, size distribution and
@@ -49,8 +50,12 @@ struct LiftingCylinderSpec {
   double max_settle_time = 0.5, max_rest_time = 1.5;  // s
   // Material (Table 2) and the parameters a calibration varies.
   double youngs_modulus = 3e8, poisson_ratio = 0.3, density = 2650, restitution = 0.2;
-  double friction = 0.4, rolling_friction = 0.3;            // particle-particle
-  double wall_friction = 0.4, wall_rolling_friction = 0.3;  // particle-cylinder and particle-floor
+  double friction = 0.4, rolling_friction = 0.3;  // particle-particle
+  // Particle-cylinder and particle-floor friction; NaN (the default) = walls of the grains' own
+  // material: the preparation friction while the fill settles, the test's own friction from the
+  // lift on (issue 15: most users expect walls of the same material unless they say otherwise).
+  double wall_friction = std::numeric_limits<double>::quiet_NaN();
+  double wall_rolling_friction = std::numeric_limits<double>::quiet_NaN();
   // Friction while the fill settles (particle-particle); NaN = the test's own (see above).
   double prep_friction = std::numeric_limits<double>::quiet_NaN();
   double prep_rolling_friction = std::numeric_limits<double>::quiet_NaN();
@@ -80,6 +85,9 @@ struct LiftingCylinderResult {
 
 // Progress (experiments/experiment.hpp StageProgress): called with the stage name and the world
 // about once per simulated 0.05 s.
+
+// The walls' protocol in words, for outputs: "walls of the grains' own friction ..." or the values.
+std::string wall_protocol(const LiftingCylinderSpec& spec);
 
 // Every input the packing depends on, one "key = value" per line (stored with a saved packing and
 // compared on re-use: a packing made with other inputs is never re-used).

@@ -96,13 +96,11 @@ void write_grid_picture(const std::string& path, const std::string& name, const 
   p.xlabel = name;
   p.ylabel = "misfit (mean +- noise)";
   io::PlotSeries pts{"evaluation", {}, {}, {}, false, true};
-  double lo = INFINITY, hi = -INFINITY;
   for (const auto& e : evs) {
     if (e.failed || e.x.size() != 1) continue;
     const auto n = e.measurements.find("noise");
     pts.x.push_back(e.x[0]), pts.y.push_back(e.objective);
     pts.yerr.push_back(n != e.measurements.end() && !n->second.empty() ? n->second[0] : 0.0);
-    lo = std::min(lo, e.x[0]), hi = std::max(hi, e.x[0]);
   }
   p.series = {pts};
   if (f.ok && f.c2 > 0) {
@@ -110,9 +108,9 @@ void write_grid_picture(const std::string& path, const std::string& name, const 
     std::snprintf(label, sizeof label, "parabola: minimum %.4f, interval [%.4f, %.4f]%s", f.x, f.lo, f.hi,
                   f.identified ? "" : " (not identified)");
     io::PlotSeries q{label, {}, {}, {}, true, false};
-    for (int i = 0; i <= 40; ++i) {
-      const double x = lo + (hi - lo) * i / 40.0, y = f.c0 + f.c1 * x + f.c2 * x * x;
-      if (y <= 3 * (*std::max_element(pts.y.begin(), pts.y.end()))) q.x.push_back(x), q.y.push_back(y);
+    for (int i = 0; i <= 40; ++i) {  // over the values the parabola was fitted to
+      const double x = f.x_lo + (f.x_hi - f.x_lo) * i / 40.0;
+      q.x.push_back(x), q.y.push_back(f.c0 + f.c1 * x + f.c2 * x * x);
     }
     p.series.push_back(q);
     p.hlines = {{f.floor + 1.96 * f.noise, "floor + 1.96 noise", 0.0}};

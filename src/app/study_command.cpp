@@ -312,8 +312,7 @@ double one_parameter_answer(const StageContext& ctx, Study& study, const Lifting
          << "\nfinal_seeds = " << (finals ? final_seeds(ctx.c).size() : 0) << "\nfinal_evaluations = " << finals
          << "\nslope_deg_per_unit = " << primary.slope
          << "\nmethod = \"OLS line through every seed of the evaluations nearest the root; Fieller interval\"\n"
-         << "wall_protocol = \"wall_friction = " << spec.wall_friction
-         << ", wall_rolling_friction = " << spec.wall_rolling_friction << "\"\n";
+         << "wall_protocol = \"" << experiments::wall_protocol(spec) << "\"\n";
   if (!primary.note.empty()) result << "note = \"" << primary.note << "\"\n";
   for (const char* est : kEstimators) {
     if (est == chosen) continue;
@@ -360,6 +359,7 @@ int calibrate_command(const StudyOptions& opt) {
       "%d at a time x %d thread(s)\n",
       c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
       c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
+  std::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;

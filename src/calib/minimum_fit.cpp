@@ -21,8 +21,7 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
   for (const auto& q : p)
     if (q.noise > 0) smallest = std::min(smallest, q.noise);
   if (!std::isfinite(smallest)) smallest = 1e-12;
-  std::sort(p.begin(), p.end(),
-            [&](auto& a, auto& b) { return std::fabs(a.x - best.x) < std::fabs(b.x - best.x); });
+  std::sort(p.begin(), p.end(), [&](auto& a, auto& b) { return std::fabs(a.x - best.x) < std::fabs(b.x - best.x); });
   std::vector<double> xs;
   std::vector<MisfitPoint> used;
   for (const auto& q : p) {
@@ -33,6 +32,7 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
     used.push_back(q);
   }
   f.values = static_cast<int>(xs.size());
+  f.x_lo = *std::min_element(xs.begin(), xs.end()), f.x_hi = *std::max_element(xs.begin(), xs.end());
   f.x = best.x, f.floor = best.misfit, f.noise = best.noise > 0 ? best.noise : smallest;
   f.lo = lo, f.hi = hi;
   if (xs.size() < 3) {

@@ -33,6 +33,7 @@ struct MinimumFit {
   double c0 = 0, c1 = 0, c2 = 0;
   double floor = 0.0, noise = 0.0;  // fitted minimum misfit and the noise used
   int values = 0;
+  double x_lo = 0.0, x_hi = 0.0;  // the range of the parameter values the parabola used
   std::string note;
 };
 

@@ -46,10 +46,9 @@ using FieldSchema = std::vector<FieldInfo>;
 // "'{}' is not a lifting-cylinder input"), followed by the known names.
 inline std::string unknown_field_message(const std::string& name, const std::string& unknown,
                                          const std::string& known) {
-  std::string s = unknown;
-  const auto at = s.find("{}");
-  if (at != std::string::npos) s.replace(at, 2, name);
-  return s + " (known: " + known + ")";
+  const auto at = unknown.find("{}");
+  const std::string phrase = at == std::string::npos ? unknown : unknown.substr(0, at) + name + unknown.substr(at + 2);
+  return phrase + " (known: " + known + ")";
 }
 
 // Range shorthands for the tables: Positive(hi) = (0, hi], NonNegative(hi) = [0, hi],

@@ -41,8 +41,8 @@ TEST(MinimumFit, FlatOrBoundedMisfitIsNotIdentified) {
   EXPECT_FALSE(h.identified) << h.lo << " " << h.hi;
   EXPECT_FALSE(h.note.empty());
   // a misfit falling to the bound: the interval reaches it
-  const std::vector<MisfitPoint> falling = {{0.0, 0.5, 0.01}, {0.2, 0.3, 0.01}, {0.4, 0.15, 0.01}, {0.6, 0.06, 0.01},
-                                            {0.8, 0.02, 0.01}};
+  const std::vector<MisfitPoint> falling = {
+      {0.0, 0.5, 0.01}, {0.2, 0.3, 0.01}, {0.4, 0.15, 0.01}, {0.6, 0.06, 0.01}, {0.8, 0.02, 0.01}};
   const auto g = fit_minimum(falling, 0.0, 0.8);
   EXPECT_FALSE(g.identified);
   EXPECT_DOUBLE_EQ(g.hi, 0.8);

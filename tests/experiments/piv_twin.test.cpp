@@ -100,6 +100,44 @@ directory = ")" + D + R"(/calibrate"
   std::printf("twin: recovered mu_r = %.4f (truth 0.3) in %lld evaluations, misfit %.4f\n", mu_r,
               r["evaluations"].value_or(0LL), r["best_misfit"].value_or(-1.0));
   EXPECT_NEAR(mu_r, 0.3, 0.05);
+
+  // issue 16: the same fields fitted by candidates on packings of their own (seeds 1, 2 and 3, not
+  // the truth's 77), compared as an ensemble mean, by the engine's grid fit: the truth lies inside the
+  // reported interval, and the interval is narrower than the search range.
+  std::string box = kBox;
+  box.replace(box.find("[sinkhole]"), 10, "[experiment.sinkhole]");
+  box.replace(box.find("seed = 77\n"), 10, "");
+  box.replace(box.find("threads = 1\n"), 12, "");  // [evaluation] threads_per_run (1) in a study
+  write(d / "independent.toml", box + R"(
+[evaluation]
+seeds = [1, 2, 3]
+[[objective]]
+kind = "piv_field"
+experiment = "sinkhole"
+measured = ["piv/frame_0001.csv", "piv/frame_0002.csv", "piv/frame_0003.csv"]
+times = [0.01, 0.02, 0.03]
+window = 0.0082
+[calibration]
+grid_points = 5
+max_evaluations = 8
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 0.8
+[output]
+directory = ")" + D + R"(/independent"
+)");
+  ASSERT_EQ(std::system((exe + " calibrate " + D + "/independent.toml > " + D + "/independent.log 2>&1").c_str()), 0)
+      << D + "/independent.log";
+  const toml::table q = toml::parse_file(D + "/independent/result.toml");
+  const toml::array* ci = q["rolling_friction_ci95"].as_array();
+  ASSERT_NE(ci, nullptr);
+  const double lo = ci->get(0)->value_or(NAN), hi = ci->get(1)->value_or(NAN);
+  std::printf("twin, independent packings: mu_r = %.4f, 95 %% interval [%.4f, %.4f], identified %d\n",
+              q["rolling_friction"].value_or(-1.0), lo, hi, q["identified"].value_or(false));
+  EXPECT_LE(lo, 0.3);
+  EXPECT_GE(hi, 0.3);
+  EXPECT_LT(hi - lo, 0.8);
   EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
 
   // the same misfit as a sensitivity response: Morris over mu_r on a 2-level grid (0 and the

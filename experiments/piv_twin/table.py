@@ -13,9 +13,23 @@ print("(`experiments/piv_twin/calibrate_independent.toml`). Interval: the mu_r w
 print("within 1.96 noise of the minimum (`src/calib/minimum_fit.hpp`).\n")
 print("| truth mu_r | recovered | 95 % interval | identified | misfit floor | noise | evaluations | wall (s) |")
 print("|---|---|---|---|---|---|---|---|")
+floors = []
 for d in sorted(root.glob("mu*")):
     r = tomllib.loads((d / "calibrate" / "result.toml").read_text())
+    floors.append(r["misfit_floor"])
     wall = sum(float(line.split(",")[-1]) for line in (d / "calibrate" / "evaluations.csv").read_text().splitlines()[1:])
     lo, hi = r["rolling_friction_ci95"]
     print(f"| {d.name[2:]} | {r['rolling_friction']:.3f} | [{lo:.3f}, {hi:.3f}] | {'yes' if r['identified'] else 'no'} | "
           f"{r['misfit_floor']:.4f} | {r['misfit_noise']:.4f} | {r['evaluations']} | {wall:.0f} |")
+
+own = root / "calibrate" / "result.toml"
+if own.exists():
+    r = tomllib.loads(own.read_text())
+    print(f"\nFor comparison, the first round's fit at truth 0.3 where every candidate drains the truth's own")
+    print(f"packing (`experiments/piv_twin/calibrate.toml`, BOBYQA): mu_r = {r['rolling_friction']:.3f}, misfit")
+    print(f"{r['best_misfit']:.4f}, {r['evaluations']} evaluations. That misfit floor is what an identical grain")
+    ratio = sum(floors) / len(floors) / r["best_misfit"] if floors else float("nan")
+    print(f"arrangement gives; with independent packings the floor above is {ratio:.1f}x higher, and the answer")
+    print("has to come with the range the realisation noise cannot tell apart.")
+print("\nPictures: `misfit_vs_mu_r_truth<mu>.png` (every evaluation with its noise bar, the parabola over")
+print("the values it was fitted to, the floor + 1.96 noise line). Per-truth results: `result_truth<mu>.toml`.")

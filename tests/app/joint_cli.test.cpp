@@ -95,9 +95,9 @@ max_evaluations = 3
 initial_step = 0.15
 [[parameter]]
 name = "rolling_friction"
-lo = 0.0
+lo = 0.05
 hi = 0.8
-initial = 0.05
+initial = 0.1
 [output]
 directory = ")" << D << "/fit\"\n";
   ASSERT_EQ(run_demcal("run " + D + "/truth.toml -q").status, 0);
@@ -108,7 +108,7 @@ directory = ")" << D << "/fit\"\n";
   EXPECT_NE(fit.output.find("best: rolling_friction="), std::string::npos) << fit.output;
   const toml::table r = toml::parse_file(D + "/fit/result.toml");
   const double mu_r = r["rolling_friction"].value_or(-1.0);
-  EXPECT_GE(mu_r, 0.0);
+  EXPECT_GE(mu_r, 0.05);  // at mu_r = 0 on walls of the grains' own material, the pile never comes to rest
   EXPECT_LE(mu_r, 0.8);
   EXPECT_EQ(r["evaluations"].value_or(0LL), 3);
   // one parameter: the grid fit (engine/grid_fit) with its interval, or "not identified"

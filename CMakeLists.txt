@@ -115,6 +115,7 @@ add_library(demcal_piv STATIC
   src/piv/sequence.cpp
   src/piv/scale.cpp
   src/piv/render.cpp
+  src/piv/pile_photo.cpp
 )
 target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(demcal_piv PUBLIC demcal_core demcal_measure PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Google Benchmark micro-benchmark of one contact-law evaluation (the inner kernel of the pair
 // loop), for comparing changes to the law's arithmetic. Whole-simulation throughput is measured by
 // `demcal bench`.

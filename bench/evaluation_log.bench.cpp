@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Google Benchmark of the evaluation log's append (issue 13, item 2): the cost of the N-th append
 // to a log that holds N - 1 evaluations, for N = 50, 500 and 5,000, and of 5,000 appends in a row
 // followed by the merge into the HDF5 file at close. Before the journal, every append rewrote the

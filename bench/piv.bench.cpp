@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Google Benchmark of the PIV at the paper's camera size: a 2688 x 1520 px speckle pair (rigid
 // sub-pixel shift (2.3, -1.7) px), subset 32 px, spacing 16 px (about 15,700 subsets), one seed
 // and reliability-guided propagation; counter "subsets_per_second". Threads: OMP_NUM_THREADS.

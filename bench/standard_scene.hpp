@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The standard throughput scene of `demcal bench` (issue: DEM core, Speed): N spheres of
 // 1.8-3.0 mm (uniform by number) with the paper's parameters (E = 3e8 Pa, nu = 0.3,
 // rho = 2650 kg/m^3, e = 0.2, mu = 0.4, mu_r = 0.3, dt = 0.2 Rayleigh time of the smallest

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // One multi-seed evaluator and one packing store for every experiment (experiments/experiment.hpp):
 // the unit of work of calibrate, sweep, sensitivity and the joint calibration engine.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The experiment protocol: what every virtual lab test (lifting cylinder, sinkhole trapdoor, and
 // the next one: a rotating drum, a shear box) offers to the one multi-seed evaluator
 // (experiments/evaluator.hpp) and the one calibration engine (objectives/engine.hpp).

@@ -1,6 +1,8 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "experiments/study_config.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -9,6 +11,7 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "piv/pile_photo.hpp"
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
 
@@ -21,6 +24,42 @@ const std::string& kWhat = lifting_cylinder_fields().unknown_phrase();
 const FieldSchema& schema() {
   static const FieldSchema s = lifting_cylinder_fields().schema();
   return s;
+}
+
+std::string relative_to(const std::string& source, const std::string& path) {
+  namespace fs = std::filesystem;
+  if (fs::path(path).is_absolute()) return path;
+  return (fs::path(source).parent_path() / path).lexically_normal().string();
+}
+
+// [photo]: how to read the lab's side photograph of the pile (piv/pile_photo.hpp); measures it and
+// returns the target angle (its standard error goes to target_standard_error unless that is given).
+double read_photo_target(io::Reader& top, const toml::table& root, StudyConfig& c) {
+  const toml::table* t = top.table("photo");
+  if (!t) top.fail("photo", "target_photo needs a [photo] table (scale, floor_line)");
+  io::Reader r(*t, c.source + " [photo]");
+  piv::PilePhotoSpec s;
+  s.path = c.target_photo;
+  s.m_per_px = r.number("m_per_px", 0.0, 0.0, 1.0);
+  if (r.has("scale_points")) s.scale_points = r.numbers("scale_points", 4);
+  s.scale_distance = r.number("scale_distance", 0.0, 0.0, 100.0);
+  if (r.has("floor_line")) s.floor_line = r.numbers("floor_line", 4);
+  s.dark_pile = r.boolean("dark_pile", true);
+  s.grain_diameter = r.number("grain_diameter", 0.5 * (c.test.d_min + c.test.d_max), 1e-6, 1.0);
+  s.band_lo = r.number("band_lo", 0.2, 0.0, 1.0);
+  s.band_hi = r.number("band_hi", 0.8, 0.0, 1.0);
+  r.finish();
+  (void)root;
+  const piv::PilePhotoAngle a = piv::measure_pile_photo(s);
+  if (c.target_standard_error == 0.0) c.target_standard_error = a.standard_error;
+  char b[320];
+  std::snprintf(b, sizeof b,
+                "target from the photo %s: %.2f deg (left flank %.2f, right %.2f; standard error %.2f deg), pile "
+                "%.1f mm high, floor tilted %.2f deg in the image",
+                s.path.c_str(), a.mean_deg, a.left_deg, a.right_deg, a.standard_error, a.pile_height_m * 1e3,
+                a.tilt_deg);
+  c.target_note = b;
+  return a.mean_deg;
 }
 
 }  // namespace
@@ -168,6 +207,11 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     has_single_target = r.has("target_aor");
     single_target = r.number("target_aor", 29.0, 0.0, 90.0);
     if (!(single_target > 0 && single_target < 90)) r.fail("target_aor", "must be strictly between 0 and 90 deg");
+    if (r.has("target_photo")) {
+      if (has_single_target) r.fail("target_photo", "give target_aor or target_photo, not both");
+      c.target_photo = relative_to(source, r.string("target_photo"));
+      has_single_target = true;
+    }
     r.finish();
   }
 
@@ -194,6 +238,12 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
       if (s.set.count(f)) r.fail("set", "'" + f + "' is both fitted and set by this stage");
     r.finish();
     c.stages.push_back(s);
+  }
+  if (!c.target_photo.empty()) {
+    single_target = read_photo_target(top, root, c);
+    if (!c.stages.empty()) top.fail("calibration", "target_photo fits a single stage; remove the [[stage]] tables");
+  } else if (top.has("photo")) {
+    top.fail("photo", "a [photo] table needs [calibration] target_photo");
   }
   if (c.stages.empty() && !c.parameters.empty()) {
     StudyStage s;

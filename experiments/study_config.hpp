@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The config of an angle-of-repose study: `demcal calibrate` and `demcal sweep` read the same file.
 //
 //   [test]          lifting-cylinder inputs by name (lifting_cylinder/lifting_cylinder.hpp lifting_cylinder_fields():
@@ -14,7 +15,13 @@
 //                   final_seeds = 4 (a one-parameter stage ends with one evaluation at the fitted root
 //                   with this many seeds: the [evaluation] seeds and more; 0 = none),
 //                   target_standard_error = 0 (deg: the lab angle's own), confidence = 0.95 (of the
-//                   interval of the fitted value: calib/root_fit, Fieller's inverse prediction)
+//                   interval of the fitted value: calib/root_fit, Fieller's inverse prediction),
+//                   target_photo = "pile.png" (instead of target_aor: the angle measured on the lab's
+//                   side photograph, relative to this file, with [photo])
+//   [photo]         m_per_px, or scale_points = [x1, y1, x2, y2] px and scale_distance (m);
+//                   floor_line = [x1, y1, x2, y2] px; dark_pile = true; grain_diameter (m, default
+//                   the mean of d_min and d_max: the lab's grains); band_lo = 0.2, band_hi = 0.8
+//                   (piv/pile_photo.hpp: how the photo is measured)
 //   [[parameter]]   name (a [test] key), lo, hi, initial: the bounded parameters a stage may fit
 //   [[stage]]       name, target_aor, fit = ["friction", ...], set = { rolling_friction = 0.0 }:
 //                   stages run in order; the values fitted by a stage are kept by the later ones.
@@ -89,6 +96,8 @@ struct StudyConfig {
   int final_seeds = 4;                 // seeds at the final point of a one-parameter stage (0: none)
   double target_standard_error = 0.0;  // deg, the lab angle's own standard error
   double confidence = 0.95;            // of the fitted value's interval
+  std::string target_photo;            // the lab photograph the target angle was measured on ("": none)
+  std::string target_note;             // what was measured on it, for the outputs
   std::vector<calib::Parameter> parameters;
   std::vector<StudyStage> stages;
   // sweep

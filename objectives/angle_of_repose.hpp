@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Objective: misfit between a measured angle of repose (the lab's, in degrees) and the simulated
 // one, averaged over K random packings (seeds):
 //   misfit = (mean_k AoR_k - AoR_target)^2            [deg^2]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // An objective of the calibration engine (objectives/engine.hpp): one term of a study's misfit,
 // built from the registry (objectives/registry.hpp) by name from (experiment, measurement, target,
 // weight), and evaluated on the K seeds' measurements (measure/measurements.hpp) of one candidate.

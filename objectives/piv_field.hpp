@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Objective: misfit between a measured displacement field (demcal's PIV of lab images, or an
 // imported GeoPIV-RG field) and the DEM field gathered on the same subset centres, at matched
 // stages (e.g. the critical stage T_c, or a list of normalised times), over the nodes valid in

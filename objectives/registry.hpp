@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The one table of objectives a calibration config may name.
 //
 // How to add one: write it in objectives/<name>.{hpp,cpp} (an Objective of objectives/objective.hpp)

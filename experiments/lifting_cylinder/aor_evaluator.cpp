@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "experiments/lifting_cylinder/aor_evaluator.hpp"
 
 #include <any>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The angle of repose of one parameter set with K random packings (seeds): the lifting-cylinder
 // view of the one multi-seed evaluator (experiments/evaluator.hpp), used by `demcal calibrate`
 // and `demcal sweep` of a study file. Cores, packing re-use and failures: see evaluator.hpp (why

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The virtual lifting-cylinder angle-of-repose test (paper section 3.1), read like the lab
 // protocol: a hollow cylinder (inner diameter D) standing on a floor plate is filled with the sand's
 // size distribution (0.6-1.0 mm scaled by S), settled, lifted at a constant speed until its rim is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The virtual quasi-2D sinkhole (trapdoor) test of the paper (sections 3.2 and 4.1), read like the
 // lab protocol:
 //

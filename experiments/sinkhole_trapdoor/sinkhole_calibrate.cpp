@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal calibrate <sinkhole case with [calibrate]>`: fit drainage parameters to measured
 // displacement fields (objectives/piv_field). See sinkhole_case.hpp for the schema.
 #include <chrono>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A sinkhole case file (experiments/sinkhole_trapdoor/*.toml) and `demcal run <case>`:
 //
 //   [sinkhole]   any SinkholeSpec field by name (SI units), plus periodic_y, compaction, seed,

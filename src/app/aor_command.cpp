@@ -1,10 +1,14 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal aor <checkpoint.h5>`: the angle of repose of a pile (src/measure/angle_of_repose.hpp)
 // from a run's checkpoint, by the three estimators, with their spread.
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "io/checkpoint.hpp"
 #include "measure/angle_of_repose.hpp"
+#include "piv/pile_photo.hpp"
 
 namespace demcal::app {
 
@@ -26,6 +30,22 @@ int aor_command(const AorOptions& o) {
   std::printf("angle of repose, centre-of-mass cone: %.2f deg\n", a.cone.mean_deg);
   std::printf("angle of repose, side silhouette:     %.2f deg (sd %.2f over %d flanks)\n", a.silhouette.mean_deg,
               a.silhouette.spread_deg, a.silhouette.samples);
+  if (!o.photo.empty()) {  // the camera looks along y; x and z relative to the axis and the floor
+    std::vector<double> x, z;
+    for (const Vec3& p : pile.x) x.push_back(p.x - opt.axis_point.x), z.push_back(p.z - opt.axis_point.z);
+    piv::PhotoRender r;
+    r.tilt_deg = o.photo_tilt;
+    const piv::RenderedPhoto rp = piv::render_pile_photo(o.photo, x, z, pile.radius, r);
+    double view0 = 0;
+    int n = 0;
+    for (const auto& f : a.silhouette_flanks)
+      if (f.view_angle == 0.0) view0 += std::atan(std::fabs(f.slope)) * 180 / M_PI, ++n;
+    std::printf(
+        "synthetic photo %s: %d x %d px; [photo] m_per_px = %g, floor_line = [%.1f, %.1f, %.1f, %.1f]; the "
+        "silhouette seen by this camera (along y): %.2f deg\n",
+        o.photo.c_str(), rp.width, rp.height, rp.m_per_px, rp.floor_line[0], rp.floor_line[1], rp.floor_line[2],
+        rp.floor_line[3], n ? view0 / n : NAN);
+  }
   return 0;
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // What `demcal sweep` and `demcal sensitivity` share: lifting-cylinder points evaluated in a batch
 // (calib/batch: threads, and MPI ranks under mpirun) through one resumable HDF5 log on rank 0.
 #pragma once

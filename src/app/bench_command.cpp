@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal bench`: particle-steps per second on the standard scene (bench/standard_scene.hpp).
 // The settled packing is cached (as a checkpoint) so that repeated runs time the same state.
 #include <chrono>

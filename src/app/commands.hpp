@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The `demcal` subcommands. Each returns the process exit status.
 #pragma once
 #include <string>
@@ -47,6 +48,8 @@ struct AorOptions {
   std::vector<double> axis = {0.0, 0.0, 0.0};  // a point on the pile axis; z = floor height
   int sectors = 8;
   double band_lo = 0.2, band_hi = 0.8;
+  std::string photo;  // non-empty: write a synthetic side photograph there
+  double photo_tilt = 0.0;
 };
 int aor_command(const AorOptions& o);
 

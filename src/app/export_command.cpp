@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal export`: write a saved World (checkpoint or packing) in another code's format. For now
 // LIGGGHTS 3.8 (io/liggghts_export.hpp), so that it can be run side by side on the same state.
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal calibrate <study with [[objective]] tables>`: the calibration engine (engine/joint_study.hpp)
 // fits the [[parameter]] inputs to the weighted sum of the objectives, over one or several
 // experiments. Outputs in the directory:

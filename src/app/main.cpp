@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // demcal: calibration and inverse-parameter optimisation for granular DEM. This file only wires
 // the subcommands; each lives in its own file under src/app.
 #include "version.hpp"
@@ -135,6 +136,10 @@ int run_main(int argc, char** argv) {
   aor->add_option("--sectors", ao.sectors, "Azimuthal sectors of the profile estimator")->check(CLI::Range(1, 360));
   aor->add_option("--band", ao.band_lo, "Lower edge of the flank band, fraction of the pile height")
       ->check(CLI::Range(0.0, 1.0));
+  aor->add_option("--photo", ao.photo,
+                  "Also write a synthetic side photograph of the pile (PNG, 0.1 mm per pixel), and print its scale "
+                  "and floor line for a [photo] table");
+  aor->add_option("--photo-tilt", ao.photo_tilt, "Turn the synthetic camera by this many degrees");
   aor->add_option("--band-hi", ao.band_hi, "Upper edge of the flank band, fraction of the pile height")
       ->check(CLI::Range(0.0, 1.0));
 

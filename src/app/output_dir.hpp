@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The output folder of a command that writes one run (demcal run): created if needed, locked for
 // as long as the command writes it (a second command on the same folder is refused, naming the
 // process that holds it), and protected: a folder that holds an earlier run is continued only with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal piv <config>`: an image sequence through the PIV (src/piv), with progress per frame,
 // and per frame: CSV (image and physical coordinates, total and incremental displacement, ZNCC,
 // validity, strains), a group in piv.h5 written the moment the frame is done, and PNG maps of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal run`: executes the stages of a scene with progress on the terminal, snapshots (HDF5 +
 // XDMF), a time series (CSV), periodic checkpoints and `--resume`.
 #include <algorithm>

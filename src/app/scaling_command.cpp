@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal scaling <config>`: does the particle upscaling change the answer? (section 5.3 of the
 // paper). The same sinkhole case run at several particle scaling factors S (the 0.6-1.0 mm sand x S,
 // the slab 2.5 d_max thick, each packing fitted to the case's target void ratio), then compared:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal sensitivity <config>`: global sensitivity of a measured response to the parameters of
 // [[sensitivity.parameter]] (designs and estimators in calib/sensitivity.hpp). The config is
 // either a lifting-cylinder study (response: the angle of repose) or a sinkhole case (responses:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Reading back what `demcal run <sinkhole case>` wrote in its directory: summary.toml, series.csv
 // and the displacement grids of fields.h5 (for the cross-case report and the scaling study).
 #pragma once

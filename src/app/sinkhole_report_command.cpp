@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal sinkhole-report DIR... -o OUT`: the six-case comparison of the sinkhole study from the
 // outputs of `demcal run <case>` (summary.toml + series.csv of each): z/D_t against T = t/T_c per
 // density (the paper's Figs. 10 and 11), the strong-contact percentage against T for all cases

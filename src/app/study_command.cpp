@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal calibrate` and `demcal sweep`: angle-of-repose studies on the lifting-cylinder test
 // (config schema in experiments/study_config.hpp).
 //
@@ -360,10 +361,12 @@ int calibrate_command(const StudyOptions& opt) {
       c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
       c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
   std::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
+  if (!c.target_note.empty()) std::printf("  %s\n", c.target_note.c_str());
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;
   result << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\n";
+  if (!c.target_photo.empty()) result << "target_photo = \"" << c.target_photo << "\"\n# " << c.target_note << "\n";
   for (const auto& stage : c.stages) {
     for (const auto& [k, v] : stage.set) experiments::set_test_field(spec, k, v);
     std::vector<calib::Parameter> params;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Batches of independent evaluations: sweep points, sensitivity samples, multi-seed runs. Each
 // point is one simulation (or K seeds of one); none depends on another, so they run side by side,
 // on the cores of this process and, when demcal is started by mpirun (and built with OpenMPI),

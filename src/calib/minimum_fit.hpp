@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The minimiser of a noisy misfit of one parameter and the range the data cannot tell from it: the
 // answer of a one-parameter fit to fields (e.g. the rolling friction from a PIV misfit), where the
 // misfit has a floor (another grain arrangement than the lab's never matches it exactly) and is

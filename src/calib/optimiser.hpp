@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Derivative-free calibration over named, bounded parameters with NLopt (the only NLopt user).
 //
 // The objective is a callable that owns its data (DESIGN example 7): it evaluates a candidate and

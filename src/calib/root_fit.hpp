@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The root of a noisy monotone response and its confidence interval by inverse prediction: the
 // answer of a one-parameter calibration to one measured value (e.g. the rolling friction that gives
 // the lab's angle of repose), from every seed of every evaluation near the root.

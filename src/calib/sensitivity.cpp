@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "calib/sensitivity.hpp"
 
 #include <gsl/gsl_qrng.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Global sensitivity analysis over named, bounded parameters: the designs (which points to
 // simulate) and the estimators (what the responses at those points say). The simulations
 // themselves run elsewhere (calib/batch), so a design can be evaluated on many cores or ranks.

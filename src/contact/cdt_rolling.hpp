@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Constant directional torque (CDT) rolling resistance, LIGGGHTS `rolling_friction cdt`, EDEM's
 // rolling friction "type A" (Ai et al. 2011, model A): a torque of constant size against the
 // relative rotation,

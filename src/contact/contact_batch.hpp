@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A contact law of contact_law.hpp evaluated for a block of particle-particle contacts at once, in
 // structure-of-arrays form, so that the compiler runs it in SIMD lanes (AVX-512, AVX2 or SSE,
 // whatever the target has). The loop is marked `GCC ivdep` (the lanes are independent) and left to

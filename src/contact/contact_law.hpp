@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The contact laws the core can use, each composed of sub-models (DESIGN example 3) and written
 // once, in the per-contact number form of lane.hpp, so that the per-contact path below and the
 // SIMD block path (contact_batch.hpp) run the same arithmetic:

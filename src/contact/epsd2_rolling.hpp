@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // EPSD2 rolling resistance, LIGGGHTS `rolling_friction epsd2` (contact-model.md section 5.1):
 //   omega_rel projected on the tangent plane (no twist), k_r = k_t R*^2 (Iwashita & Oda 1998),
 //   M += k_r omega_rel dt, |M| <= mu_r R* |F_n|; no viscous rolling damper (Wensrich & Katterfeld

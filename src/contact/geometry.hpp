@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Kinematics of one contact, shared by particle-particle and particle-wall contacts.
 // Conventions (contact-model.md section 1): n points from partner j (or the wall) to particle i;
 // overlap > 0 in contact; v_n < 0 on approach; lever arms c = R - overlap/2 (walls too).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Hertz normal force with restitution-based (Tsuji-type) damping, LIGGGHTS `model hertz`
 // (contact-model.md section 3):
 //   a = sqrt(R* delta), k_n = 4/3 E* a, S_n = 2 E* a,

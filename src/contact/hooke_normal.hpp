@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Linear spring-dashpot normal force, LAMMPS `pair_style gran/hooke/history` (Silbert et al. 2001,
 // Brilliantov et al. 1996 as LAMMPS writes it): F_n = k_n delta - c_n v_n, with the dashpot set
 // from the restitution e for each contact's m*: c_n = -2 beta sqrt(k_n m*), beta = ln e /

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The state of one contact as plain numbers, the form every contact law is written in once: the
 // per-contact path (contact_law.hpp) fills it from Vec3s, the SIMD block path (contact_batch.hpp)
 // fills one per lane of an `omp simd` loop, and both call the same law. A law is branch-free

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Linear tangential spring with history, LAMMPS `gran/hooke/history`: xi += v_tr dt, projected on
 // the tangent plane each step; F_t = -k_t xi - c_t v_tr with the Coulomb limit mu |F_n| on the
 // whole force (spring and dashpot); where it slides, F_t is cut to the limit and the spring set

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Materials and per-pair contact parameters (LIGGGHTS conventions, contact-model.md section 2).
 // Young's modulus, Poisson ratio and density belong to a material; restitution, sliding and
 // rolling friction belong to a material *pair* and are never mixed: every pair that can touch

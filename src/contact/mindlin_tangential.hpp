@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Mindlin no-slip tangential spring with total-displacement history, Coulomb limit on the
 // elastic part, spring truncated on sliding; LIGGGHTS `tangential history`
 // (contact-model.md section 4):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The one table of contact models a config may name (`contact_model = "..."`). A row selects the
 // code: its kernels are what the core's force pass calls (the SIMD block kernel for particle
 // pairs, the per-contact law for walls, the normal force for contact statistics), and its check

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // An uninitialised array of a trivial type for large per-frame data (B-spline coefficients,
 // gradients): aligned to 2 MiB and, on Linux, marked for transparent huge pages, so that its first
 // touch costs one page fault per 2 MiB instead of one per 4 KiB. The caller writes every element

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The simulation domain: an axis-aligned box that bounds the cell grid. Along a periodic axis the
 // box length is the period; along other axes a particle whose centre leaves the box is removed
 // (counted, as LIGGGHTS does with "lost" atoms).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Typed errors. Input problems are found once at the edge (config parsing, scene set-up) and
 // name what was wrong; physics problems during a run say at which step, for which particles, and
 // what the likely cause is. Callers (calibration) catch SimulationError to penalise a candidate.

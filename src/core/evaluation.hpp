@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // One evaluation of a calibration, sweep or sensitivity study (a candidate parameter set measured
 // with K random packings), where it is kept, and its serialised form.
 //

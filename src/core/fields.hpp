@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Named, typed inputs of an experiment: each declared once with its name, unit, physical range and
 // a line of meaning, and read, set and listed through this table only (DESIGN: one declaration
 // per input). A value outside the physical range is refused where it enters (io/field_reader

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // FNV-1a, 64-bit (Fowler, Noll, Vo): a stable, dependency-free hash of bytes, used where demcal
 // needs to recognise its own data again (file-name keys of packings, the checksum trailer of files
 // it writes, the records of the evaluation log's journal). Not a cryptographic hash.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Particle state as a structure of arrays: one contiguous array per quantity, indexed by the
 // particle's current slot. Slots are permuted by spatial sorting and compacted on removal; the
 // stable identity of a particle is its id.

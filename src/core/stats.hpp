@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Mean, sample standard deviation and standard error of the mean, s / sqrt(K) (0 for one value),
 // of K measured values (e.g. one angle of repose per seed). NaN mean for no values.
 #pragma once

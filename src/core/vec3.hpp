@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Small fixed-size 3-vector used throughout the core. Plain aggregate so that arrays of it are
 // contiguous (x0 y0 z0 x1 y1 z1 ...) and trivially copyable to HDF5 or a GPU buffer.
 #pragma once

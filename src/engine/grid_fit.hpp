@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The one-parameter fit of the calibration engine that survives the noise of a misfit with a
 // floor (engine/joint_study.hpp, algorithm "grid"): the misfit at `points` values evenly spread over
 // [lo, hi], then, while the budget lasts, at the minimiser of the parabola through the evaluations

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The one calibration engine: a study of weighted objectives over one or several experiments,
 // sharing the parameters it fits (e.g. the rolling friction of a lifting-cylinder angle and of a
 // sinkhole PIV field). `demcal calibrate` runs a study file that has [[objective]] tables with it.

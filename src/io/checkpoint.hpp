@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Checkpoint and restore of the complete World to HDF5: particles (all per-slot arrays, forces
 // included), the neighbour list with every contact history, wall definitions with their histories
 // and candidate lists, materials and interactions, settings, time, counters and the random

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The calibration's evaluation log: an HDF5 file with one group per evaluation (parameters, seeds,
 // per-seed values with their mean and standard error, every named measurement per seed, objective,
 // failure and its message, notes, wall time) plus the parameter names, the config and the code version.

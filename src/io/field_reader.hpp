@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The one reader of experiment inputs and bounded-parameter tables (every [test] / [sinkhole]
 // table, every [[parameter]], [[sensitivity.parameter]], [[packing.parameter]],
 // [[calibrate.parameter]] and [[sweep.axis]] table, every `set = { ... }`), over the field table

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A thin RAII layer over the HDF5 C API: files, groups, 1-D/2-D datasets of double, int and
 // int64, and scalar/string attributes. Every failure throws InputError naming the file and object.
 #pragma once

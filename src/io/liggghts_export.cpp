@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // See liggghts_export.hpp. Written from the LIGGGHTS 3.8 documentation of read_data (atom_style
 // granular), fix mesh/surface, fix wall/gran and fix property/global.
 #include "io/liggghts_export.hpp"

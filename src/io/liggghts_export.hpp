@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Export of a demcal World as a LIGGGHTS 3.8 run: a data file (atoms and velocities), STL files
 // for the plates and an input deck with the same contact model, materials, walls, time step and
 // gravity. It exists so that LIGGGHTS can be timed (or compared) on exactly the state demcal

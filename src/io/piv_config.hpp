@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The config of `demcal piv <config>` (TOML; relative paths are relative to the config file):
 //   [images]  files = ["f000.png", ...]  or  directory = "frames" + extension = ".png" (sorted by
 //             name); frame_rate = 1.0 (frames per second, for the time column)

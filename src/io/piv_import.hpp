@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Import of external PIV results onto demcal's DisplacementGrid (measure/displacement_grid.hpp).
 //
 // Accepted: CSV (a header naming the columns; by default x, y, u, v, optional valid), HDF5 (1-D or

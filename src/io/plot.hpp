@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // PNG pictures (Cairo): line/marker plots with error bars for sweeps and objective traces, and a
 // side view of a pile with its fitted flank lines. Axes get "nice" ticks (1, 2, 5 x 10^k).
 #pragma once

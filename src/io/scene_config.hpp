@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // TOML scene files -> a ready Simulation and a list of named stages (the lab protocol). Validated
 // once here: an unknown key, a missing key or an out-of-range value is an InputError naming the
 // file, the table, the key, the value and what was expected. Everything inside is SI.

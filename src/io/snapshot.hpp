@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Particle snapshots for ParaView: one HDF5 file with a group per snapshot (position, radius,
 // velocity, angular velocity, displacement since insertion, id, material; optionally the contact
 // list with normal forces) and an XDMF index rewritten after every snapshot, so that a run that

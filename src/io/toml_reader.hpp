@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Reading TOML tables with precise errors (file, table, key, value, what was expected), shared by
 // the scene and the study configs. Every key read is remembered, so that finish() reports any other.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "measure/angle_of_repose.hpp"
 
 #include <gsl/gsl_fit.h>

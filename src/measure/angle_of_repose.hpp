@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Angle of repose of a conical pile from the final particle positions, by three estimators, so
 // that a user can pick the one that matches the lab method (section 3.1 of the paper measures the
 // pile of a lifting-cylinder test from a photograph).

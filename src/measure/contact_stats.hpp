@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Contact-network statistics of section 5.4 of the paper (Fig. 16a):
 //   strong contact: a particle-particle contact whose normal force exceeds `strong_factor` (2) x the
 //   mean normal force of all particle-particle contacts in the domain at that instant; the strong

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A displacement field on a regular grid in the vertical x-z plane of a quasi-2D test (what a PIV
 // analysis of the front face measures, or what is gathered from the DEM particles).
 //

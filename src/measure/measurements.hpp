@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // What one run of a virtual lab test measured, in memory: named scalars (SI units, or degrees
 // where the name says `_deg`), displacement-grid frames at asked times, and the final state. The
 // experiments fill it (experiments/experiment.hpp), the objectives read it by name

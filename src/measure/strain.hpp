@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Small-strain fields from a gridded displacement field (measure/displacement_grid.hpp):
 //   exx = du/dx, ezz = dw/dz, exz = (du/dz + dw/dx) / 2              (tension positive)
 //   volumetric  ev = exx + ezz   (plane strain; < 0 is compaction, > 0 dilation)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Void ratio of a packing in a measurement region (issue 4, Table 1 of the paper):
 //   e = (V_region - V_solid) / V_solid,   porosity n = e / (1 + e)
 // where V_solid is the volume of the spheres inside the axis-aligned box region: spheres wholly

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Neighbour search: a uniform cell grid (cell edge >= 2 R_max + skin) and a half Verlet list in
 // compressed-row form. Pair (i, j) is stored once, under i, with j > i, so orientation is canonical
 // and the list is a deterministic function of the positions it was built from. The contact history

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // B-spline interpolation of an image (Unser, Aldroubi & Eden 1991; Thevenaz, Blu & Unser 2000),
 // cubic or quintic: the pixel values are prefiltered into B-spline coefficients (causal +
 // anti-causal recursive filters, poles sqrt(3) - 2 for degree 3, and -0.4305753471 and

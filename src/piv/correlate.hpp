@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Subset image correlation in the manner of GeoPIV-RG (Stanier, Blaber, Take & White 2016):
 //
 // - Criterion: zero-normalised sum of squared differences, reported as ZNCC = 1 - ZNSSD / 2

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Grey-level images for the PIV: float pixels, row-major, (0,0) the upper-left pixel with pixel
 // centres at integer coordinates, x right and y down (the DIC Challenge convention).
 #pragma once

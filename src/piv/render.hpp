@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A camera image of a DEM snapshot seen through the front face of a quasi-2D box (what the lab's
 // camera records), for running the PIV on simulations. Orthographic view along +y (the nearest
 // grains, smallest y, in front); each sphere is drawn as a disc with its own fixed texture (a few

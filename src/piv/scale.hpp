@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // From image pixels to the physical x-z plane: image x right, y down (pixel centres at integer
 // coordinates); physical x right, z up, metres. X = (x - origin_x) * m_per_px,
 // Z = (origin_y - y) * m_per_px; displacements u = u_px * m_per_px, w = -v_px * m_per_px.

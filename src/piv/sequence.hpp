@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // An image sequence tracked with automatic reference updating (GeoPIV-RG's leapfrogging):
 // frame k is correlated against the current reference image r (at first the first frame); when
 // the lowest ZNCC among the valid subsets of frame k falls below `cc_min`, the reference becomes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A read-only list of the contacts of a World (pairs and walls with overlap > 0) with their normal
 // force, for output and for the contact-network measurements. Recomputed from the state, so it
 // costs nothing in the step loop.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Random sequential insertion of a size distribution into a region without overlaps, up to a
 // particle count or a solid volume. Sizes are drawn first and placed largest first (large spheres
 // are the hardest to fit); each sphere gets up to `attempts` random positions. Particles already

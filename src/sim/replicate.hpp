@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A state copied n times along its one periodic axis, the period n times longer: the scene that
 // `demcal export --replicate n` hands to LIGGGHTS, so that demcal can be timed (and its drainage
 // compared) on exactly that scene (`demcal bench --replicate n`).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The step loop: velocity Verlet for translation and rotation (LIGGGHTS fix nve/sphere ordering,
 // contact-model.md section 6), gravity, pair and wall contacts, neighbour rebuilds with a skin,
 // spatial sorting, sink removal, stability guards and observer hooks.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The complete, checkpointable state of a DEM run: particles, materials and pair laws, walls and
 // their contact histories, the neighbour list with its contact histories, time, counters and the
 // random generator. Everything a restored run needs to continue bit for bit is in here; the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Walls: infinite plane, finite rectangular plate with an optional rectangular hole that opens at
 // a scheduled time (the trapdoor gate), and the inner surface of a finite cylinder (the lifting
 // cylinder). Every wall can move with a prescribed piecewise-constant velocity and be removed at a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Issue 13, items 7-11: bad inputs that crashed (uncaught exceptions, segfaults, bad_alloc) or
 // were silently accepted now end with a message naming what was wrong and exit status 2. Each case
 // is a config or command line; the table says the status and a part of the message expected.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Batches end to end on the tiny cylinder (20 mm, ~300 spheres):
 //  - `mpirun -np 2 demcal sweep` gives the same evaluation log as the serial run (point by point:
 //    parameters, seeds and angles bit for bit), both ranks evaluate, and a point that fails is

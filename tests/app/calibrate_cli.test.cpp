@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal calibrate` and `demcal sweep` end to end on the tiny cylinder (20 mm, ~300 spheres):
 // outputs written, a second start refused without --resume, a resumed run answered from the log,
 // and a bad config reported with exit status 2.

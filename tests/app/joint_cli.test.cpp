@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The calibration engine end to end, at CI size (experiments/joint/tiny_joint.toml, smaller):
 // `demcal calibrate` of a study with two [[objective]] tables fits one rolling friction to a
 // lifting-cylinder angle and to demcal's PIV of a rendered sinkhole box at once, logs every

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Issue 13, items 4 and 5: `demcal run` killed at a checkpoint's rename (between writing the new
 // file and moving it into place, the worst instant) and resumed gives every output of the
 // uninterrupted run: the particle state, series.csv row for row, stages.csv (but its wall times),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal scaling` end to end on a small box (80 x 30 mm, gate 25 mm, a few hundred grains at
 // S = 4 and 5, preparation friction given, no fit): both runs find T_c, the table compares them on
 // the common grid (the reference's field against itself is not listed; the other's NRMSE is finite

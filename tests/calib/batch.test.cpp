@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Batches of evaluations on the threads of one process: every point evaluated once, results carry
 // their index and point, a throwing evaluation becomes a failed result with its message, and the
 // MPI message form of an evaluation round-trips exactly. (The MPI run itself: tests/app/mpi_sweep.)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The noisy-minimum fit (calib/minimum_fit): a parabola's minimiser and its noise interval, and
 // "not identified" where the misfit is flat or the interval reaches a bound.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The calibration loop on cheap analytic stand-in objectives: recovers a known minimum, resumes
 // after an interruption without repeating evaluations, handles failing evaluations, and refuses
 // bad settings and mismatched logs.

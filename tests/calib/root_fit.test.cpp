@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Inverse prediction of a noisy root (calib/root_fit): the 95 % Fieller interval covers the true
 // root in 95 % of repeated noisy data sets (checked over 2,000 sets: within 93.5-96.5 %, about
 // three binomial standard deviations), a flat response is reported as not identified, and an exact

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Sensitivity designs and estimators against analytic values: the Ishigami function (Ishigami &
 // Homma 1990, a = 7, b = 0.1; indices from Sobol' & Levitan 1999 / Saltelli et al. 2008 sec. 4.5)
 // and a linear model, whose Sobol indices are c_i^2 / sum c^2 and whose Morris effects are exactly

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The SIMD block kernel (contact/contact_batch.hpp) against the per-contact path of the same law
 // (pair_scales -> pair_geometry -> evaluate_contact): random contacts of two materials, new and
 // old, sticking and sliding, rolling torque free and capped; every output agrees to 1e-12 of its

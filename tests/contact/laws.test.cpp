@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Single-contact checks of each law against the derived values of contact-model.md section 8
 // (table "Derived quantities", project parameters, R = 1.2 mm).
 #include <gtest/gtest.h>

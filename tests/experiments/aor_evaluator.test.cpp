@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Multi-seed evaluation and packing re-use on the tiny cylinder: a re-used packing gives exactly
 // the result of a fresh one (so re-use changes nothing but the cost), a packing made with other
 // inputs is never re-used, and each seed is its own packing.

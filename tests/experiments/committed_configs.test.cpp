@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Every study and sinkhole case committed under experiments/ reads without error: the physical
 // ranges of the field tables (core/fields.hpp) refuse nothing a committed study uses.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A tiny lifting-cylinder test end to end: fill, settle, lift, rest, angle of repose in a broad
 // physical range, and the trend with friction (the paper's Fig. 4: more friction, steeper pile).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The PIV twin experiment at CI size, through the command line: a small sinkhole box with a known
 // rolling friction (0.3) is drained and its front view rendered (demcal run with [render]); demcal
 // piv measures the displacement fields on the frames; demcal calibrate fits mu_r to them from

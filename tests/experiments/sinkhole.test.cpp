@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The sinkhole (trapdoor) test on a small box end to end (CI size: 80 mm wide, 30 mm soil, gate
 // 25 mm, about 1,300 grains): the packing fit hits its target void ratio, the gate opens, grains
 // drain and are counted, T_c is found, the stages come in order and the outputs are written. Also

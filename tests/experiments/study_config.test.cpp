@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Study configs (demcal calibrate / sweep): defaults, stages, sweeps, and precise errors for an
 // unknown key, an out-of-range value, a bad name and a missing file.
 #include <gtest/gtest.h>

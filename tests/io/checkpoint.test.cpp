@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Checkpoint-restore: a restored run continues bit for bit (same thread count), through
 // neighbour rebuilds, spatial sorts, removal through a sink, a gate opening and a moving wall.
 #include <gtest/gtest.h>

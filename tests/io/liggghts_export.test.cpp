@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // LIGGGHTS export (io/liggghts_export.hpp): the data file holds every particle wrapped into the box
 // (and copied along periodic axes), the STL floor covers exactly the plate minus its open hole, the
 // deck carries the materials, pair parameters and time step exactly, and states that LIGGGHTS could

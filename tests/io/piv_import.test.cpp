@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Import of external PIV fields: MATLAB v5 and v7.3 (written here with matio, as MATLAB's save
 // -v6 / -v7.3 would), CSV and HDF5, all giving the same DisplacementGrid with image y (down) mapped
 // to z (up) and pixels to metres; bad files are reported precisely.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Scene files: the embedded default parses and runs; mistakes are reported with file, key, value
 // and what was expected.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Issue 13, items 1-2: a write the disk refuses is an error that names the file and the system's
 // reason, the last good file stays as it was, and the evaluation log appends in place (a journal)
 // and survives a record cut short. The "full disk" is a file-size limit (RLIMIT_FSIZE, with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The three angle-of-repose estimators on synthetic cones of known angle: each within 0.5 degrees
 // (issue: lifting cylinder, "Measuring the angle of repose").
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Displacement grid, strain field and contact statistics against exact values: a prescribed rigid
 // displacement is returned exactly on every node, a linear displacement field gives its constant
 // strain exactly (central differences are exact for linear fields), and the strong-contact rule of

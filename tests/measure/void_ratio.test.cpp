@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Void ratio against closed-form packings: simple cubic (e = 6/pi - 1 = 0.9099) and face-centred
 // cubic (e = 3 sqrt(2)/pi - 1 = 0.3505) lattices, measured in boxes that cut spheres at arbitrary
 // offsets (tolerance 2e-3 on e), the cut-sphere volume against the spherical cap, and bad input.

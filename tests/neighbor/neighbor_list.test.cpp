@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The Verlet list equals a brute-force search (with and without periodic axes), and contact
 // history follows the pairs through permutations of the slots.
 #include <gtest/gtest.h>

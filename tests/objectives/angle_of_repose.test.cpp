@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The angle-of-repose misfit against hand-computed values.
 #include <gtest/gtest.h>
 

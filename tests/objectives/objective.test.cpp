@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The engine's objective kinds against hand-computed values (objectives/objective.hpp).
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The PIV-field misfit against hand-computed values: vertical only and both components, only
 // the nodes valid in both count, the T_c term, and errors for grids that do not match.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // B-spline image interpolation: passes through every pixel (both degrees), its gradient is the
 // derivative of its value (central differences), and it reproduces a quadratic ramp exactly
 // away from the borders (the mirror boundary is not polynomial; its effect decays as |pole|^n,

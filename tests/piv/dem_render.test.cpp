@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // PIV on images rendered from a DEM simulation: a small quasi-2D trapdoor (60 x 7.5 mm box, gate
 // 12 mm) drains for 40 ms after the gate opens; its front face is rendered at 0.2 mm per pixel
 // (piv/render.hpp), the sequence goes through the PIV, and the field is compared with the

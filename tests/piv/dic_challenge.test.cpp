@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The acceptance checks of ../shared/data/piv/README.md on the public DIC Challenge images (Reu et
 // al. 2018, 2022) and DICe's integer-shift set. Skipped where that folder is absent (a user's own
 // clone); the synthetic tests in speckle.test.cpp always run.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // PIV inputs: 8- and 16-bit, grey and colour images load as grey levels; a polygon region of
 // interest with masks keeps exactly the subset centres inside it and outside the masks; the
 // pixel size from two marked points; the PIV config's errors name the key.

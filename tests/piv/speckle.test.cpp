@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // PIV on synthetic speckle with known displacement (tests/support/speckle.hpp): rigid sub-pixel
 // translations, uniform strain, rotation and a smooth non-uniform field, noise-free 8-bit and with
 // noise; sequences with reference updating. Each case prints a "PIVACC |" row, collected into

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Periodic boundaries in a run, observer hooks, the NaN guard, and snapshot output (HDF5 + XDMF).
 #include <gtest/gtest.h>
 

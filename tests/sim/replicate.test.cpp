@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // replicate_periodic (sim/replicate.hpp): a periodic slab copied along its periodic axis evolves as
 // copies of the original. Started from the same state with fresh contacts, every grain of copy 1
 // stays one period away from its original (and copy 0 on it) while the gate opens under the

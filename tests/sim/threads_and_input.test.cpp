@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Same physics on 1 and 2 threads; bad input rejected with the stated messages; insertion.
 #include <gtest/gtest.h>
 

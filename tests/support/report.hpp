@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Verification tests print each measured value next to its reference in one greppable line, so
 // that `scripts/verification_report` can collect them into results/verification.md:
 //   VERIFY | what | measured | reference | relative error | tolerance

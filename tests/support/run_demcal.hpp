@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Runs the demcal executable with arguments (through the shell) and returns its exit status and
 // everything it printed (stdout and stderr together).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Small scenes for the verification tests: the project material (contact-model.md section 8:
 // E = 3e8 Pa, nu = 0.3, rho = 2650 kg/m^3) in a large empty domain, no gravity unless asked.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Synthetic speckle images with an exactly known displacement field, for the PIV tests: the
 // reference is a sum of Gaussian blobs (analytic, so it can be evaluated anywhere); the deformed
 // image shows at pixel x the reference at the material point X with x = X + u(X) (solved by

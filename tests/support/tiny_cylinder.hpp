@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The tiny lifting-cylinder test used by the CI tests: D = 20 mm, fill 15 mm (about 300 spheres),
 // lifted at 50 mm/s instead of the lab's 8 mm/s to keep it short.
 #pragma once

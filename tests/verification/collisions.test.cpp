@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Head-on particle-particle and particle-wall collisions (contact-model.md section 8.1):
 // Hertz contact duration, realised restitution, exact agreement with the LIGGGHTS 3.8 algorithm.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Conservation laws: energy for e = 1, mu = 0 over many collisions; linear and angular momentum
 // for a frictional, rolling-resistant, damped cluster (exact up to round-off: the pair forces are
 // antisymmetric and the torque arms c_i + c_j equal the centre distance).

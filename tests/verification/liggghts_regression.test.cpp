@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Algorithm-level regression against LIGGGHTS 3.8 (contact-model.md section 8.6: [run] numbers,
 // equal to an independent re-implementation to 12 digits). These exercise the whole chain:
 // half-step velocities, spring increment-then-project, Coulomb truncation, lever arms, EPSD2.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The two further contact laws of the registry against closed-form results (contact-model.md,
 // "Other laws"), as the paper's law is verified in collisions / rest_roll_slide:
 //   hertz_mindlin_cdt: a sphere rolling on a plane decelerates at a = (5/7) mu_r g (the CDT torque

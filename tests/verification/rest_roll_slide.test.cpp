@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // A sphere on a plane under gravity (contact-model.md sections 8.2-8.4): static Hertz overlap,
 // sliding to rolling at 5/7 v0, EPSD2 rolling deceleration, incline held or rolling either side of
 // the EPSD2 threshold tan(theta) = mu_r.

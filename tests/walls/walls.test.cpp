@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Wall geometry (closest point, edges, rims) and wall behaviour in a run: the trapdoor gate that
 // opens on schedule with removal of what falls through, and the lifting cylinder.
 #include <gtest/gtest.h>

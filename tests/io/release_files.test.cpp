@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The release files: LICENSE is the GPL (compatible with GSL's GPL-3), CITATION.cff and CHANGELOG.md
+// exist, and CITATION.cff gives the version that CMakeLists.txt sets (the one place it is set).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(ReleaseFiles, LicenceCitationAndOneVersion) {
+  const char* src = std::getenv("DEMCAL_SOURCE_DIR");
+  if (!src) GTEST_SKIP() << "DEMCAL_SOURCE_DIR not set (run through ctest)";
+  const std::string root = src;
+  EXPECT_NE(read(root + "/LICENSE").find("GNU GENERAL PUBLIC LICENSE\n                       Version 3"),
+            std::string::npos);
+  EXPECT_FALSE(read(root + "/CHANGELOG.md").empty());
+  std::smatch m;
+  const std::string cmake = read(root + "/CMakeLists.txt"), cff = read(root + "/CITATION.cff");
+  ASSERT_TRUE(std::regex_search(cmake, m, std::regex(R"(project\(demcal VERSION ([0-9.]+))")));
+  const std::string version = m[1];
+  ASSERT_TRUE(std::regex_search(cff, m, std::regex(R"(\nversion: ([0-9.]+))")));
+  EXPECT_EQ(m[1], version);
+  EXPECT_NE(cff.find("license: GPL-3.0-or-later"), std::string::npos);
+}

@@ -55,7 +55,8 @@ cv::Mat pile_mask(const PilePhotoSpec& s, double& tilt, int& floor_row) {
   cv::Mat mask;
   cv::threshold(grey, mask, 0, 255, (s.dark_pile ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
   // rotate so that the floor is horizontal (a positive tilt: the floor falls to the right in the image)
-  const cv::Mat R = cv::getRotationMatrix2D(cv::Point2f(static_cast<float>(x1), static_cast<float>(y1)), tilt * kDeg, 1.0);
+  const cv::Mat R =
+      cv::getRotationMatrix2D(cv::Point2f(static_cast<float>(x1), static_cast<float>(y1)), tilt * kDeg, 1.0);
   cv::Mat level;
   cv::warpAffine(mask, level, R, mask.size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
   floor_row = static_cast<int>(std::floor(y1));
@@ -113,8 +114,8 @@ PilePhotoAngle measure_pile_photo(const PilePhotoSpec& s) {
         {"right", &xr, &yr, &sr}}) {
     if (span(*x) < 3 * s.grain_diameter || !slope_of(*x, *y, *slope))
       fail(s, std::string("the ") + side + " flank spans " + std::to_string(span(*x) * 1e3) +
-                  " mm in the height band, less than three grain diameters (" +
-                  std::to_string(3e3 * s.grain_diameter) + " mm): is the floor line, the scale or the threshold right?");
+                  " mm in the height band, less than three grain diameters (" + std::to_string(3e3 * s.grain_diameter) +
+                  " mm): is the floor line, the scale or the threshold right?");
   }
   out.left_deg = std::atan(sl) * kDeg, out.right_deg = std::atan(-sr) * kDeg;
   out.mean_deg = 0.5 * (out.left_deg + out.right_deg);
@@ -140,7 +141,7 @@ RenderedPhoto render_pile_photo(const std::string& path, const std::vector<doubl
   for (int r = 0; r < h; ++r)  // light background, lit from the left
     for (int c = 0; c < w; ++c) img.at<float>(r, c) = static_cast<float>(225.0 - 35.0 * c / w);
   img.rowRange(floor_row, floor_row + o.floor_px).setTo(45.0);  // the floor plate
-  for (std::size_t i = 0; i < x.size(); ++i) {  // each grain a disc, its own grey level
+  for (std::size_t i = 0; i < x.size(); ++i) {                  // each grain a disc, its own grey level
     const float grey = static_cast<float>(rng.uniform(40.0, 90.0));
     const double cu = (x[i] + umax) / px + o.margin_px, cz = floor_row - z[i] / px, rr = radius[i] / px;
     for (int r = std::max(0, static_cast<int>(cz - rr)); r <= std::min(h - 1, static_cast<int>(cz + rr) + 1); ++r)

@@ -34,10 +34,10 @@ struct PilePhotoSpec {
 
 struct PilePhotoAngle {
   double mean_deg = 0.0, left_deg = 0.0, right_deg = 0.0;
-  double spread_deg = 0.0;       // |left - right| / 2
-  double standard_error = 0.0;   // deg, of the mean of the two flanks: sd / sqrt(2) = |left - right| / 2
+  double spread_deg = 0.0;      // |left - right| / 2
+  double standard_error = 0.0;  // deg, of the mean of the two flanks: sd / sqrt(2) = |left - right| / 2
   double pile_height_m = 0.0;
-  double tilt_deg = 0.0;         // of the floor line in the image
+  double tilt_deg = 0.0;  // of the floor line in the image
   double left_span_m = 0.0, right_span_m = 0.0;
 };
 

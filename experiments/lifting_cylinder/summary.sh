@@ -16,9 +16,12 @@ table() {  # csv parameter-name
   echo
   echo "Made by \`bash experiments/lifting_cylinder/make_results.sh\` (the runs), \`size_table.sh\` and"
   echo "\`summary.sh\` (this page) on this 2-core machine; each folder's COMMAND file holds the command that"
-  echo "made it, terminal.txt what it printed. Reduced test: D = H = 30 mm, sand 0.6-1.0 mm x 3, walls"
-  echo "mu = 0.4 and mu_r = 0.3, lift 8 mm/s, silhouette estimator (side view), seeds 1 and 2, the fill settled"
-  echo "with mu = 0.4, mu_r = 0.3 and the packing re-used for every point (lifting_cylinder.hpp says why)."
+  echo "made it, terminal.txt what it printed. Reduced test: D = H = 30 mm, sand 0.6-1.0 mm x 3, lift 8 mm/s,"
+  echo "silhouette estimator (side view), seeds 1 and 2, the fill settled with mu = 0.4, mu_r = 0.3 and the"
+  echo "packing re-used for every point (lifting_cylinder.hpp says why). The sweeps and the size study hold the"
+  echo "walls at mu = 0.4, mu_r = 0.3 (they name both keys); the default calibration and the calibration to a"
+  echo "photograph use walls of the grains' own material (issue 15), so their angles are not those of the"
+  echo "sweep at the same mu_r."
   echo
   echo "## AoR against mu_s, mu_r = 0 between grains (Fig. 4a): sweep_mu_s/sweep.png"
   echo
@@ -34,6 +37,17 @@ table() {  # csv parameter-name
   grep -v '^    \.\.\.' $res/calibrate_mu_r/terminal.txt
   echo '```'
   echo
+  if [ -f $res/calibrate_from_photo/terminal.txt ]; then
+    echo "## The calibration to a photograph: calibrate_from_photo/"
+    echo
+    echo "The target is measured on \`experiments/lifting_cylinder/photo/lab_pile.png\` (a synthetic photograph of a"
+    echo "demcal pile, camera turned by 1 deg; the silhouette that camera sees: 36.83 deg)."
+    echo
+    echo '```'
+    grep -v '^    \.\.\.' $res/calibrate_from_photo/terminal.txt
+    echo '```'
+    echo
+  fi
   echo "## AoR against the size of the test (size_convergence.md)"
   sed -n '2,$p' $res/size_convergence.md
 } > $res/README.md

@@ -54,6 +54,21 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
     f.note = "the misfit does not curve upwards near its minimum: flat or noisy; not identified";
     return f;
   }
+  // lack of fit: where the points scatter about the parabola by more than their noise (the misfit
+  // is not a parabola over these values, or the noise is under-stated), the noise is scaled by
+  // sqrt(chi^2 / dof), as a fit's parameter errors are
+  if (used.size() > 3) {
+    double chi2 = 0;
+    for (const auto& q : used) {
+      const double r = (q.misfit - (c(0) + c(1) * q.x + c(2) * q.x * q.x)) / (q.noise > 0 ? q.noise : smallest);
+      chi2 += r * r;
+    }
+    const double red = chi2 / static_cast<double>(used.size() - 3);
+    if (red > 1) {
+      f.noise *= std::sqrt(red);
+      f.note = "lack of fit: the noise is scaled by sqrt(chi^2 / dof) = " + std::to_string(std::sqrt(red));
+    }
+  }
   f.x = std::clamp(-c(1) / (2 * c(2)), lo, hi);
   f.floor = c(0) + c(1) * f.x + c(2) * f.x * f.x;
   // c2 (x - x*)^2 <= z s*  (about the unclipped vertex), intersected with the range
@@ -62,10 +77,11 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
   if (f.lo > f.hi) f.lo = f.hi = f.x;  // the vertex lies far outside the range
   const bool at_bound = vertex - half <= lo || vertex + half >= hi;
   f.identified = !at_bound && (f.hi - f.lo) < 0.5 * (hi - lo);
+  const std::string fit_note = f.note.empty() ? "" : "; " + f.note;
   if (at_bound)
-    f.note = "the interval reaches a bound of the search range: not identified there";
+    f.note = "the interval reaches a bound of the search range: not identified there" + fit_note;
   else if (!f.identified)
-    f.note = "the interval spans more than half of the search range: not identified";
+    f.note = "the interval spans more than half of the search range: not identified" + fit_note;
   return f;
 }
 

@@ -12,6 +12,8 @@
 //     m(x) - m(x*) <= z s*,   z = 1.96 (95 %),
 // s* the noise at the best evaluation; where the parabola is flat or opens downwards, or the set
 // reaches a bound of the range, or spans more than half of it, the parameter is not identified.
+// Where the points scatter about the parabola by more than their noise (chi^2 / dof > 1 over the
+// values used), s* is scaled by sqrt(chi^2 / dof) and the note says so.
 // The noise of an evaluation's misfit is the standard error of the per-seed misfits, sd / sqrt(K)
 // (an ensemble misfit is lower than the mean of the per-seed ones, but its scatter across
 // candidates is of that size).

@@ -49,3 +49,16 @@ TEST(MinimumFit, FlatOrBoundedMisfitIsNotIdentified) {
   EXPECT_DOUBLE_EQ(g.hi, 0.8);
   EXPECT_FALSE(fit_minimum({{0.1, 1.0, 0.1}, {0.2, 0.5, 0.1}}, 0.0, 1.0).ok);
 }
+
+TEST(MinimumFit, PointsScatteredBeyondTheirNoiseWidenTheInterval) {
+  // experiments/joint before the lack-of-fit scaling: a V-shaped weighted misfit whose parabola had
+  // a negative floor and an interval [0.317, 0.387] that left out the best evaluation (0.3, 7.05)
+  const std::vector<MisfitPoint> v = {{0.05, 328.9, 40.0}, {0.175, 27.41, 6.0}, {0.3, 7.048, 2.2}, {0.425, 11.45, 3.0},
+                                      {0.55, 48.6, 8.0},   {0.675, 51.76, 8.0}, {0.8, 50.96, 8.0}, {0.359, 13.74, 3.0}};
+  const auto f = fit_minimum(v, 0.05, 0.8);
+  ASSERT_TRUE(f.ok);
+  EXPECT_GT(f.noise, 2.2);  // scaled up
+  EXPECT_NE(f.note.find("lack of fit"), std::string::npos) << f.note;
+  EXPECT_LE(f.lo, 0.3) << f.lo << " " << f.hi;
+  EXPECT_GE(f.hi, 0.3);
+}

@@ -148,16 +148,34 @@ nlopt::result secant_search(Run& run, double x0, double lo, double hi, double st
   };
   auto budget_left = [&] { return static_cast<int>(run.calls) < st.max_evaluations; };
   double a = x0, ra = 0;
+  std::vector<double> xs, rs;  // every point so far
   if (!residual_at(a, ra)) return nlopt::FAILURE;
+  xs.push_back(a), rs.push_back(ra);
   if (!budget_left()) return nlopt::MAXEVAL_REACHED;
   double b = a + step <= hi ? a + step : a - step;
   b = std::clamp(b, lo, hi);
   double rb = 0;
   if (!residual_at(b, rb)) return nlopt::FAILURE;
+  xs.push_back(b), rs.push_back(rb);
   bool bracketed = (ra < 0) != (rb < 0);
+  // Before a bracket, the step is towards the root of the least-squares line through every point
+  // so far (from the two first points, the secant): a noisy residual gives two close points a
+  // slope of any sign, while the line through all of them keeps the trend.
+  const auto line_root = [&](double& c) {
+    const std::size_t n = xs.size();
+    double mx = 0, mr = 0;
+    for (std::size_t i = 0; i < n; ++i) mx += xs[i] / n, mr += rs[i] / n;
+    double sxx = 0, sxr = 0;
+    for (std::size_t i = 0; i < n; ++i) sxx += (xs[i] - mx) * (xs[i] - mx), sxr += (xs[i] - mx) * (rs[i] - mr);
+    if (!(sxx > 0) || sxr == 0) return false;
+    c = mx - mr * sxx / sxr;
+    return std::isfinite(c);
+  };
   while (budget_left()) {
     double c;
-    if (rb == ra) {  // flat: step on, away from a
+    if (!bracketed && xs.size() > 2 && line_root(c)) {
+      // from the point nearest the root so far
+    } else if (rb == ra) {  // flat: step on, away from a
       c = b + (b - a);
     } else {
       c = b - rb * (b - a) / (rb - ra);
@@ -175,6 +193,7 @@ nlopt::result secant_search(Run& run, double x0, double lo, double hi, double st
     if (std::fabs(c - b) < st.xtol_abs) return nlopt::XTOL_REACHED;
     double rc = 0;
     if (!residual_at(c, rc)) return nlopt::FAILURE;
+    xs.push_back(c), rs.push_back(rc);
     if (bracketed) {  // Illinois: keep the bracket [a, b] around the root
       if ((rc < 0) != (rb < 0))
         a = b, ra = rb;
@@ -183,7 +202,7 @@ nlopt::result secant_search(Run& run, double x0, double lo, double hi, double st
     } else if ((rc < 0) != (rb < 0)) {
       bracketed = true, a = b, ra = rb;
     } else if (std::fabs(rc) > std::fabs(rb) && std::fabs(rb) < std::fabs(ra)) {
-      // moved the wrong way (noise): extrapolate from the better two
+      // moved the wrong way (noise): keep the better point as b
       a = c, ra = rc;
       continue;
     } else {

@@ -26,7 +26,7 @@ template <>
 struct SplineLanes<6> {
   using V = double __attribute__((vector_size(64)));
   static constexpr double k = 1.0 / 120;
-  static V weights(double t) {
+  [[gnu::always_inline]] static V weights(double t) {
     constexpr V a0 = {k, 26 * k, 66 * k, 26 * k, k, 0, 0, 0}, a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0},
                 a2 = {10 * k, 20 * k, -60 * k, 20 * k, 10 * k, 0, 0, 0},
                 a3 = {-10 * k, 20 * k, 0, -20 * k, 10 * k, 0, 0, 0},
@@ -34,7 +34,7 @@ struct SplineLanes<6> {
                 a5 = {-k, 5 * k, -10 * k, 10 * k, -5 * k, k, 0, 0};
     return ((((a5 * t + a4) * t + a3) * t + a2) * t + a1) * t + a0;
   }
-  static V derivative(double t) {
+  [[gnu::always_inline]] static V derivative(double t) {
     constexpr V a1 = {-5 * k, -50 * k, 0, 50 * k, 5 * k, 0, 0, 0},
                 a2 = {20 * k, 40 * k, -120 * k, 40 * k, 20 * k, 0, 0, 0},
                 a3 = {-30 * k, 60 * k, 0, -60 * k, 30 * k, 0, 0, 0},
@@ -47,12 +47,12 @@ template <>
 struct SplineLanes<4> {
   using V = double __attribute__((vector_size(32)));
   static constexpr double k = 1.0 / 6;
-  static V weights(double t) {
+  [[gnu::always_inline]] static V weights(double t) {
     constexpr V a0 = {k, 4 * k, k, 0}, a1 = {-3 * k, 0, 3 * k, 0}, a2 = {3 * k, -6 * k, 3 * k, 0},
                 a3 = {-k, 3 * k, -3 * k, k};
     return ((a3 * t + a2) * t + a1) * t + a0;
   }
-  static V derivative(double t) {
+  [[gnu::always_inline]] static V derivative(double t) {
     constexpr V a1 = {-3 * k, 0, 3 * k, 0}, a2 = {6 * k, -12 * k, 6 * k, 0}, a3 = {-3 * k, 9 * k, -9 * k, 3 * k};
     return (a3 * t + a2) * t + a1;
   }
@@ -66,10 +66,10 @@ class BSplineImage {
   int height() const { return h_; }
   int degree() const { return degree_; }
   // Value only (the IC-GN inner loop): inline, fully unrolled for the degree.
-  double value(double x, double y) const {
+  [[gnu::always_inline]] double value(double x, double y) const {
     return degree_ == 5 ? value_taps<6, false>(x, y, nullptr, nullptr) : value_taps<4, false>(x, y, nullptr, nullptr);
   }
-  double value(double x, double y, double& gx, double& gy) const {
+  [[gnu::always_inline]] double value(double x, double y, double& gx, double& gy) const {
     return degree_ == 5 ? value_taps<6, true>(x, y, &gx, &gy) : value_taps<4, true>(x, y, &gx, &gy);
   }
   // Value and exact gradient at pixel centre (i, j) (precomputed once: the reference subsets)
@@ -94,9 +94,10 @@ class BSplineImage {
   // One interpolation: the taps' weights of x and y as vectors (lanes = taps; Horner in the
   // fractional part with the per-tap polynomial coefficients), then Taps row loads of Lanes
   // coefficients weighted by wy and summed, dotted with wx. GCC/Clang vector extensions: AVX-512,
-  // AVX2 or SSE, whatever the target has. `Grad` also gives the exact gradient.
+  // AVX2 or SSE, whatever the target (or the dispatched clone of the caller that inlines it,
+  // core/dispatch.hpp) has. `Grad` also gives the exact gradient.
   template <int Taps, bool Grad>
-  double value_taps(double x, double y, double* gx, double* gy) const {
+  [[gnu::always_inline]] double value_taps(double x, double y, double* gx, double* gy) const {
     using V = typename Lanes<Taps>::V;
     constexpr int back = Taps == 6 ? 2 : 1;
     const double fx = std::floor(x), fy = std::floor(y);
@@ -121,13 +122,13 @@ class BSplineImage {
     return lane_sum<Taps>(acc * wx);
   }
   template <class V>
-  static V load(const double* p) {
+  [[gnu::always_inline]] static V load(const double* p) {
     V v;
     std::memcpy(&v, p, sizeof v);
     return v;
   }
   template <int Taps, class V>
-  static double lane_sum(V v) {
+  [[gnu::always_inline]] static double lane_sum(V v) {
     double s = v[0];
     for (int i = 1; i < Taps; ++i) s += v[i];
     return s;

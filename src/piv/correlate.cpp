@@ -8,6 +8,7 @@
 #include <queue>
 #include <sstream>
 
+#include "core/dispatch.hpp"
 #include "core/error.hpp"
 
 namespace demcal::piv {
@@ -70,7 +71,7 @@ Scratch& scratch() {
   return s;
 }
 
-void reference_subset(const BSplineImage& F, double x, double y, int S, RefSubset& r) {
+DEMCAL_HOT_KERNEL void reference_subset(const BSplineImage& F, double x, double y, int S, RefSubset& r) {
   const double h = 0.5 * (S - 1);
   const std::size_t n = static_cast<std::size_t>(S) * S;
   r.off_x.resize(n), r.off_y.resize(n), r.f.resize(n);
@@ -133,7 +134,8 @@ Eigen::Matrix3d warp_matrix(const Vec6& p) {
 }
 
 // IC-GN from the shape parameters in s (u, ux, uy, v, vx, vy); writes them back with ZNCC and flag.
-void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st, std::vector<double>& g) {
+DEMCAL_HOT_KERNEL void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st,
+                            std::vector<double>& g) {
   if (!r.ok) {
     s.flag = Flag::LowCorrelation;  // a featureless subset: no contrast to correlate
     s.zncc = 0;
@@ -364,11 +366,10 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     const auto d = [&](int k) { return std::hypot(f.subsets[k].x - c.x, f.subsets[k].y - c.y); };
     return d(a) < d(b);
   });
-  const int tries = s.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
-  int seed = -1;
+  // One seed attempt at subset k: the guess (a sequence's previous frame), an integer search where
+  // search_radius > 0, then IC-GN; accepted when valid with ZNCC >= cc_seed, else reset.
   SeedRejections reasons;
-  for (int t = 0; t < tries && seed < 0; ++t) {
-    const int k = order[t];
+  const auto try_seed = [&](int k) {
     Subset& sub = f.subsets[k];
     if (use_guess)
       sub.u = guess[k].u, sub.v = guess[k].v, sub.ux = guess[k].ux, sub.uy = guess[k].uy, sub.vx = guess[k].vx,
@@ -376,7 +377,7 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     Scratch& w = scratch();
     reference_subset(F, sub.x, sub.y, s.subset, w.ref);
     const RefSubset& r = w.ref;
-    if (!r.ok) continue;
+    if (!r.ok) return false;
     int du = 0, dv = 0;
     if (s.search_radius > 0 && integer_search(r, def, sub, s.subset, s.search_radius, du, dv)) {
       // the search gives the whole displacement from the reference position (the guess only
@@ -385,13 +386,17 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
       sub.ux = sub.uy = sub.vx = sub.vy = 0;
     }
     icgn(r, G, sub, s, w.g);
-    if (sub.valid() && sub.zncc >= s.cc_seed) {
-      seed = k;
-    } else {
-      reasons.add(sub, s.cc_seed);
-      sub = Subset{sub.x, sub.y};
-    }
-  }
+    if (sub.valid() && sub.zncc >= s.cc_seed) return true;
+    reasons.add(sub, s.cc_seed);
+    const Flag why = sub.flag == Flag::Valid ? Flag::LowCorrelation : sub.flag;  // valid, but below cc_seed
+    sub = Subset{sub.x, sub.y};
+    sub.flag = why;  // what the attempt found (the propagation may still reach it)
+    return false;
+  };
+  const int tries = s.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
+  int seed = -1;
+  for (int t = 0; t < tries && seed < 0; ++t)
+    if (try_seed(order[t])) seed = order[t];
   if (seed < 0) {
     std::ostringstream m;
     m << "PIV: the seed subset does not correlate at ";
@@ -431,30 +436,51 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     const double *gx, *gy;
     F.pixel_arrays(v, gx, gy);  // the reference's pixel gradients, computed here with all threads
   }
-  done[seed] = 1;
-  push_neighbours(seed);
   std::vector<Item> batch;
-  while (!q.empty()) {
-    batch.clear();
-    while (!q.empty() && static_cast<int>(batch.size()) < kBatch) {
-      const Item it = q.top();
-      q.pop();
-      if (done[it.node]) continue;
-      done[it.node] = 1;
-      batch.push_back(it);
-    }
+  const auto propagate = [&](int from) {
+    done[from] = 1;
+    push_neighbours(from);
+    while (!q.empty()) {
+      batch.clear();
+      while (!q.empty() && static_cast<int>(batch.size()) < kBatch) {
+        const Item it = q.top();
+        q.pop();
+        if (done[it.node]) continue;
+        done[it.node] = 1;
+        batch.push_back(it);
+      }
 #pragma omp parallel for schedule(dynamic, 4)
-    for (std::size_t b = 0; b < batch.size(); ++b) {
-      Subset& sub = f.subsets[batch[b].node];
-      const Subset& p = f.subsets[batch[b].parent];
-      const double dx = sub.x - p.x, dy = sub.y - p.y;
-      sub.u = p.u + p.ux * dx + p.uy * dy;
-      sub.v = p.v + p.vx * dx + p.vy * dy;
-      sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
-      solve_subset(F, G, sub, s);
+      for (std::size_t b = 0; b < batch.size(); ++b) {
+        Subset& sub = f.subsets[batch[b].node];
+        const Subset& p = f.subsets[batch[b].parent];
+        const double dx = sub.x - p.x, dy = sub.y - p.y;
+        sub.u = p.u + p.ux * dx + p.uy * dy;
+        sub.v = p.v + p.vx * dx + p.vy * dy;
+        sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
+        solve_subset(F, G, sub, s);
+      }
+      for (const Item& it : batch)
+        if (f.subsets[it.node].valid()) push_neighbours(it.node);
     }
-    for (const Item& it : batch)
-      if (f.subsets[it.node].valid()) push_neighbours(it.node);
+  };
+  propagate(seed);
+  // Islands: subsets the propagation never reached (cut off from the seed by a band that does not
+  // correlate, e.g. where the soil over a trapdoor shears) get seeds of their own, as GeoPIV-RG's
+  // multiple seeds do. Each unreached subset is tried once as a seed, in order of its guess's ZNCC
+  // (a sequence's previous frame; else nearest the first seed first); a seed that takes is
+  // propagated from before the next is tried. At most one extra solve per subset; deterministic.
+  std::vector<int> unreached;
+  for (std::size_t k = 0; k < f.subsets.size(); ++k)
+    if (!done[k]) unreached.push_back(static_cast<int>(k));
+  const auto rank = [&](int k) {
+    return use_guess && guess[k].flag == Flag::Valid
+               ? 2.0 + guess[k].zncc
+               : -std::hypot(f.subsets[k].x - f.subsets[seed].x, f.subsets[k].y - f.subsets[seed].y);
+  };
+  std::stable_sort(unreached.begin(), unreached.end(), [&](int a, int b) { return rank(a) > rank(b); });
+  for (const int k : unreached) {
+    if (done[k]) continue;          // reached from an earlier island's seed
+    if (try_seed(k)) propagate(k);  // a failed try stays open to the propagation of a later seed
   }
   return f;
 }

@@ -4,6 +4,8 @@
 // bad settings and mismatched logs.
 #include <gtest/gtest.h>
 
+#include "core/hash.hpp"
+
 #include <cmath>
 #include <filesystem>
 
@@ -199,6 +201,45 @@ TEST(Calibrate, SecantFindsTheRootOfANoisyMonotoneResponseInFewEvaluations) {
     for (const auto& e : store.evaluations()) EXPECT_TRUE(e.x[0] >= 0.0 && e.x[0] <= 0.8);
     std::printf("secant: target %.2f reached in %d evaluations\n", target, r.evaluations);
   }
+}
+
+// The packing fit of the CI's small sinkhole box: from prep_friction = 0.1 upwards to e = 0.80
+// +- 0.01. Its void ratio, measured at nine frictions, is e = 0.565 + 0.79 x - 0.358 x^2 with
+// realisation noise of standard deviation 0.005 (0.3174 -> 0.789, 0.3344 -> 0.783, 0.3275 ->
+// 0.787): here white noise, uniform in +-0.009, from a hash of x and of the realisation. A secant
+// through the last two points took the noise for the slope and wandered below the root for its
+// whole budget; the step from the line through every point keeps the trend.
+TEST(Calibrate, SecantKeepsTheTrendWhenNoiseTiltsTheLastTwoPoints) {
+  int reached = 0, worst = 0;
+  constexpr int kRealisations = 40;
+  for (int k = 0; k < kRealisations; ++k) {
+    const auto e_of = [k](const std::vector<double>& x) {
+      const std::uint64_t h = demcal::fnv1a(reinterpret_cast<const char*>(&x[0]), sizeof(double),
+                                            0xcbf29ce484222325ULL + static_cast<std::uint64_t>(k));
+      const double u = static_cast<double>(h >> 11) * 0x1.0p-53;  // [0, 1)
+      Evaluation e;
+      e.values = {0.565 + 0.79 * x[0] - 0.358 * x[0] * x[0] + 0.009 * (2 * u - 1)};
+      e.seeds = {1};
+      return e;
+    };
+    OptimiserSettings st;
+    st.algorithm = "secant";
+    st.initial_step = 0.1;
+    st.max_evaluations = 8;
+    st.residual = [](const Evaluation& e) { return e.values[0] - 0.80; };
+    st.stop_when = [](const Evaluation& e) {
+      return std::fabs(e.values[0] - 0.80) <= 0.01 ? std::string("within tolerance") : std::string();
+    };
+    MemoryStore store;
+    const CalibrationResult r = calibrate({{"prep_friction", 0.0, 0.8, 0.1}}, st, e_of, store);
+    if (r.stop_reason == "within tolerance") ++reached, worst = std::max(worst, r.evaluations);
+  }
+  std::printf(
+      "secant from 0.1 to e = 0.80 +- 0.01 under noise of sd 0.005: %d of %d realisations reached, in at most "
+      "%d evaluations\n",
+      reached, kRealisations, worst);
+  EXPECT_EQ(reached, kRealisations);
+  EXPECT_LE(worst, 5);  // the two-point secant needed up to 7 of the 8 (and the real box all 8, in vain)
 }
 
 TEST(Calibrate, SecantSaysWhenTheTargetLiesOutsideTheRangeAndRefusesSeveralParameters) {

@@ -209,3 +209,37 @@ TEST(PivSpeckle, BadSettingsAndFailingSeedAreReported) {
     EXPECT_NE(std::string(e.what()).find("seed subset does not correlate"), std::string::npos) << e.what();
   }
 }
+
+// A band that does not correlate (here a featureless stripe, in a sinkhole the shear band over the
+// gate) cuts the grid in two: the propagation from the seed cannot cross it, and the subsets
+// beyond it get a seed of their own instead of being left unreached.
+TEST(PivSpeckle, SubsetsCutOffFromTheSeedGetTheirOwnSeed) {
+  const auto& sp = speckle();
+  const auto truth = [](double, double, double& u, double& v) { u = 1.3, v = -0.8; };
+  const Image ref = sp.render([](double, double, double& u, double& v) { u = v = 0; }, 0.0, 1);
+  Image def = sp.render(truth, 0.0, 2);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 110; x < 150; ++x) def.pixels[static_cast<std::size_t>(y) * kW + x] = 128.0f;
+  PivSettings s = settings();
+  s.seed = Point2{40, 128};
+  const PivField f = correlate(ref, def, make_grid(kW, kH, s), s);
+  int beyond = 0, valid_beyond = 0, band = 0;
+  double worst = 0;
+  for (const auto& p : f.subsets) {
+    if (p.x > 110 - 15 && p.x < 150 + 15) {  // the subset window touches the stripe
+      band += !p.valid();
+      continue;
+    }
+    if (p.x < 150) continue;
+    ++beyond;
+    if (!p.valid()) continue;
+    ++valid_beyond;
+    worst = std::max({worst, std::fabs(p.u - 1.3), std::fabs(p.v + 0.8)});
+  }
+  std::printf("beyond the stripe: %d of %d subsets valid, worst error %.4f px; %d invalid on the stripe\n",
+              valid_beyond, beyond, worst, band);
+  ASSERT_GT(beyond, 50);
+  EXPECT_EQ(valid_beyond, beyond);
+  EXPECT_LT(worst, 0.02);
+  EXPECT_GT(band, 0) << "the stripe does not correlate";
+}

@@ -264,6 +264,14 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   if (const toml::table* t = top.table("sweep")) {
     io::Reader r(*t, source + " [sweep]");
     c.sweep_set = io::read_set(r, "set", schema(), kWhat);
+    if (r.has("points")) {  // an arbitrary list of points instead of a grid
+      const std::string file = relative_to(source, r.string("points"));
+      if (t->contains("axis")) r.fail("points", "give either points or [[sweep.axis]] tables, not both");
+      const io::PointList list = io::read_point_list(file, schema(), kWhat);
+      for (std::size_t k = 0; k < list.names.size(); ++k) c.sweep_axes.push_back({list.names[k], {}});
+      c.sweep_points = list.points;
+      c.sweep_points_file = file;
+    }
     k = 0;
     for (const toml::table* a : io::array_of_tables(r, *t, "axis")) {
       io::Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
@@ -277,10 +285,10 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
       ar.finish();
       c.sweep_axes.push_back(ax);
     }
-    if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]]");
+    if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]], or points = \"points.csv\"");
     double points = 1;
     for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
-    if (points > 1e6)
+    if (c.sweep_points.empty() && points > 1e6)
       r.fail("axis", "the grid has " + io::num(points) +
                          " points (the product of the axes' lengths), more than the "
                          "1,000,000 a sweep may hold; sweep fewer values, or split it");

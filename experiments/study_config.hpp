@@ -27,7 +27,8 @@
 //                   stages run in order; the values fitted by a stage are kept by the later ones.
 //                   Without [[stage]], one stage fits every [[parameter]] to [calibration].target_aor.
 //   [sweep]         set = { ... }; [[sweep.axis]] parameter, values = [...]: the grid of all
-//                   combinations of the axes' values
+//                   combinations of the axes' values; or points = "points.csv" (relative to this
+//                   file: a header of [test] names, one line per point; io/field_reader.hpp)
 //   [sensitivity]   methods = ["morris", "sobol"] (either or both), response = "aor" (the
 //                   [evaluation] estimator's angle, mean over the seeds), trajectories = 6 and
 //                   levels = 4 (Morris: r (k + 1) runs), samples = 0 (Sobol N: N (k + 2) runs;
@@ -101,8 +102,10 @@ struct StudyConfig {
   std::vector<calib::Parameter> parameters;
   std::vector<StudyStage> stages;
   // sweep
-  std::vector<SweepAxis> sweep_axes;
+  std::vector<SweepAxis> sweep_axes;  // with sweep_points: the list's columns (values empty)
   std::map<std::string, double> sweep_set;
+  std::vector<std::vector<double>> sweep_points;  // [sweep] points = "file.csv": the list, in order
+  std::string sweep_points_file;
   SensitivitySettings sensitivity;
   std::string output_dir = "out/study";
 };

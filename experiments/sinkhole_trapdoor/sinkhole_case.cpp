@@ -746,7 +746,9 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
                    {},
                    {}};
     io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
+    if (!std::isnan(Tc)) z.x_min = 0, z.x_max = io::kNormalisedTimeWindow;
     io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
+    sc.x_min = z.x_min, sc.x_max = z.x_max;
     io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
     io::LinePlot lm{tag + ": mass lost through the gate", "t (s)", "lost mass (g)", {}, {}};
     io::PlotSeries ls{"lost mass", {}, {}, {}, true, false};

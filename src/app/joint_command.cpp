@@ -76,6 +76,7 @@ void write_pictures(const std::string& out, const std::vector<calib::Evaluation>
   p.title = "joint calibration: weighted misfit per evaluation";
   p.xlabel = "evaluation";
   p.ylabel = "misfit (sum of weighted terms)";
+  p.y_from_zero = true;
   io::PlotSeries so{"evaluation", {}, {}, {}, false, true}, sb{"best so far", {}, {}, {}, true, false};
   double best = INFINITY;
   for (std::size_t k = 0; k < evs.size(); ++k) {
@@ -96,6 +97,7 @@ void write_grid_picture(const std::string& path, const std::string& name, const 
   p.title = "weighted misfit against " + name;
   p.xlabel = name;
   p.ylabel = "misfit (mean +- noise)";
+  p.y_from_zero = true;
   io::PlotSeries pts{"evaluation", {}, {}, {}, false, true};
   for (const auto& e : evs) {
     if (e.failed || e.x.size() != 1) continue;

@@ -145,6 +145,7 @@ int scaling_command(const ScalingOptions& opt) {
   io::LinePlot zp;
   zp.title = "z / D_t against T = t / T_c for each scaling factor";
   zp.xlabel = "T = t / T_c";
+  zp.x_min = 0, zp.x_max = io::kNormalisedTimeWindow;
   zp.ylabel = "z / D_t";
   std::ostringstream md, csv;
   const double Dt = runs[ref].num("soil_height_m"), B = runs[ref].num("gate_width_m");

@@ -160,11 +160,14 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
        << ") | effects |\n|---|---|---|---|---|---|\n";
     std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
                 morris.unit.size(), ci.c_str(), U.c_str());
-    io::BarChart bc;
-    bc.title = "Morris elementary effects of the " + R + " (" + std::to_string(morris.unit.size()) + " runs)";
-    bc.ylabel = U + " over the parameter's range";
-    bc.categories = names;
-    io::BarSeries ms{"mu* (" + ci + " bootstrap)", {}, {}, {}}, ss{"sigma", {}, {}, {}};
+    // the usual mu*-sigma plane: one marker per parameter (mu* with its bootstrap interval as a
+    // bar along x is in morris.csv), and the line sigma = mu* (above it: non-linear or interacting)
+    io::LinePlot plane;
+    plane.title = "Morris elementary effects of the " + R + " (" + std::to_string(morris.unit.size()) + " runs)";
+    plane.xlabel = "mu* (" + U + " over the parameter's range)";
+    plane.ylabel = "sigma (" + U + ")";
+    plane.y_from_zero = true;
+    double top = 0;
     for (std::size_t j = 0; j < k; ++j) {
       f << names[j] << "," << m[j].mu << "," << m[j].mu_star << "," << m[j].mu_star_ci.lo << "," << m[j].mu_star_ci.hi
         << "," << m[j].sigma << "," << m[j].effects << "\n";
@@ -172,11 +175,17 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
          << " | " << f3(m[j].sigma) << " | " << m[j].effects << " |\n";
       std::printf("  %-22s %8.3f %8.3f [%s] %8.3f\n", names[j].c_str(), m[j].mu, m[j].mu_star,
                   interval(m[j].mu_star_ci).c_str(), m[j].sigma);
-      ms.value.push_back(m[j].mu_star), ms.lo.push_back(m[j].mu_star_ci.lo), ms.hi.push_back(m[j].mu_star_ci.hi);
-      ss.value.push_back(m[j].sigma);
+      plane.series.push_back(
+          {names[j] + " (mu* " + ci + " [" + f3(m[j].mu_star_ci.lo) + ", " + f3(m[j].mu_star_ci.hi) + "])",
+           {m[j].mu_star},
+           {m[j].sigma},
+           {},
+           false,
+           true});
+      top = std::max({top, m[j].mu_star_ci.hi, m[j].sigma});
     }
-    bc.series = {ms, ss};
-    io::write_bar_png(out + "/morris.png", bc);
+    plane.series.push_back({"sigma = mu*", {0.0, top}, {0.0, top}, {}, true, false});
+    io::write_png(out + "/morris.png", plane);
   }
 
   io::BarChart sc;

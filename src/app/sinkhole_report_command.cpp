@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal sinkhole-report DIR... -o OUT`: the six-case comparison of the sinkhole study from the
 // outputs of `demcal run <case>` (summary.toml + series.csv of each): z/D_t against T = t/T_c per
-// density (the paper's Figs. 10 and 11), the strong-contact percentage against T for all cases
-// (Fig. 16a), lost mass against time, and a Markdown table of void ratios, particle counts, T_c,
-// stage times, wall times and drainage speed.
+// density (the paper's Figs. 10 and 11; T in [0, 1.5] shown), the strong-contact percentage against T, one panel per
+// case (Fig. 16a), lost mass against time, and a Markdown table of void ratios, particle counts, T_c, stage times, wall
+// times and drainage speed.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -39,6 +39,7 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
   std::map<std::string, io::LinePlot> zplots;
   io::LinePlot strong{
       "Strong contacts (F_n > 2 x mean) against normalised time", "T = t / T_c", "strong contacts (%)", {}, {}};
+  strong.x_min = 0, strong.x_max = io::kNormalisedTimeWindow;
   io::LinePlot lost{"Mass lost through the gate", "t (ms)", "lost mass (g)", {}, {}};
   std::ostringstream md;
   md << "| case | D_t/B | target e | e core | e whole layer | fit | particles | T_c (ms) | stage 2 (ms) | stage 4 (ms) "
@@ -53,6 +54,7 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
     auto& zp = zplots[density];
     zp.title = density + ": height z of the 1.2 mm settlement zone above the gate";
     zp.xlabel = "T = t / T_c", zp.ylabel = "z / D_t";
+    zp.x_min = 0, zp.x_max = io::kNormalisedTimeWindow;
     io::PlotSeries z{label, {}, {}, {}, true, false}, st{c.name, {}, {}, {}, true, false},
         lm{c.name, {}, {}, {}, true, false};
     for (std::size_t r = 0; r < c.rows.size(); ++r) {
@@ -84,7 +86,18 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
   }
   for (auto& [density, p] : zplots)
     io::write_png((fs::path(o.out_dir) / ("z_over_Dt_" + density + ".png")).string(), p);
-  io::write_png((fs::path(o.out_dir) / "strong_contacts.png").string(), strong);
+  {  // one panel per case: six noisy series in one frame hide each other
+    std::vector<io::LinePlot> panels;
+    for (std::size_t k = 0; k < strong.series.size(); ++k) {
+      io::LinePlot q = strong;
+      q.title = "strong contacts (F_n > 2 x mean): " + strong.series[k].label;
+      q.series = {strong.series[k]};
+      q.series[0].label.clear();
+      q.width = 600, q.height = 420;
+      panels.push_back(std::move(q));
+    }
+    if (!panels.empty()) io::write_panels_png((fs::path(o.out_dir) / "strong_contacts.png").string(), panels, 3);
+  }
   io::write_png((fs::path(o.out_dir) / "lost_mass.png").string(), lost);
   std::ofstream(fs::path(o.out_dir) / "cases.md") << md.str();
   std::printf("%s", md.str().c_str());

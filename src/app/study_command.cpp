@@ -531,6 +531,7 @@ int calibrate_command(const StudyOptions& opt) {
     obj_plot.title = "stage " + stage.name + ": objective (mean AoR - target)^2";
     obj_plot.xlabel = "evaluation";
     obj_plot.ylabel = "misfit (deg^2)";
+    obj_plot.y_from_zero = true;
     io::PlotSeries so{"evaluation", {}, {}, {}, false, true}, sb{"best so far", {}, {}, {}, true, false};
     double running = INFINITY;
     for (std::size_t k = 0; k < evs.size(); ++k) {
@@ -573,7 +574,9 @@ int sweep_command(const StudyOptions& opt) {
   std::size_t n = 1;
   for (const auto& a : c.sweep_axes) names.push_back(a.parameter), n *= a.values.size();
   std::vector<calib::BatchPoint> points;
-  for (std::size_t i = 0; i < n; ++i) {  // the last axis varies fastest
+  if (!c.sweep_points.empty()) n = 0;  // a list of points, in the file's order
+  for (std::size_t i = 0; i < c.sweep_points.size(); ++i) points.push_back({i, c.sweep_points[i]});
+  for (std::size_t i = 0; i < n; ++i) {  // the grid: the last axis varies fastest
     std::vector<double> x(names.size());
     std::size_t r = i;
     for (std::size_t k = names.size(); k-- > 0;) {
@@ -582,10 +585,12 @@ int sweep_command(const StudyOptions& opt) {
     }
     points.push_back({i, x});
   }
+  n = points.size();
   if (root)
-    std::printf("demcal %s sweep %s -> %s: %zu points x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
-                opt.config.c_str(), out.c_str(), n, c.seeds.size(), batch_layout(batch_settings(c)).c_str(),
-                c.estimator.c_str());
+    std::printf("demcal %s sweep %s -> %s: %zu points%s x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
+                opt.config.c_str(), out.c_str(), n,
+                c.sweep_points.empty() ? "" : (" (from " + c.sweep_points_file + ")").c_str(), c.seeds.size(),
+                batch_layout(batch_settings(c)).c_str(), c.estimator.c_str());
   const LoggedBatch run =
       run_logged_batch(points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume,
                        aor_point_evaluator(c, base, names, out, true), [](const calib::Evaluation& e) {
@@ -625,7 +630,15 @@ int sweep_command(const StudyOptions& opt) {
             "), lifting cylinder D = " + std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";
   p.xlabel = names[0];
   p.ylabel = "AoR (deg, mean +- s.e. over " + std::to_string(c.seeds.size()) + " seeds)";
-  for (auto& [k, s] : series) p.series.push_back(s);
+  for (auto& [k, s] : series) {  // a list of points may come in any order: draw each series along x
+    std::vector<std::size_t> order(s.x.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.x[a] < s.x[b]; });
+    io::PlotSeries sorted = s;
+    for (std::size_t i = 0; i < order.size(); ++i)
+      sorted.x[i] = s.x[order[i]], sorted.y[i] = s.y[order[i]], sorted.yerr[i] = s.yerr[order[i]];
+    p.series.push_back(sorted);
+  }
   io::write_png(out + "/sweep.png", p);
   std::printf("wrote %s/sweep.csv and sweep.png; %d new evaluations in %s\n", out.c_str(), run.new_count,
               hms(run.seconds).c_str());

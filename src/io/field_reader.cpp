@@ -1,6 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/field_reader.hpp"
 
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
 namespace demcal::io {
 
 namespace {
@@ -78,6 +85,63 @@ std::vector<ParameterRow> read_parameter_tables(Reader& top, const toml::table& 
     r.finish();
     out.push_back(p);
   }
+  return out;
+}
+
+PointList read_point_list(const std::string& path, const FieldSchema& schema, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the point list (" + std::strerror(errno) + ")");
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream s(line);
+    while (std::getline(s, cell, ',')) {
+      const auto a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
+      cells.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+    }
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    return cells;
+  };
+  PointList out;
+  std::vector<const FieldInfo*> fields;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::string at = path + ", line " + std::to_string(n);
+    const std::vector<std::string> cells = split(line);
+    if (out.names.empty()) {
+      for (const std::string& name : cells) {
+        const FieldInfo* f = nullptr;
+        for (const FieldInfo& g : schema)
+          if (g.name == name) f = &g;
+        if (!f) {
+          std::string known;
+          for (const FieldInfo& g : schema) known += (known.empty() ? "" : ", ") + g.name;
+          throw InputError(at + ": column '" + name + "': " + unknown_field_message(name, what, known));
+        }
+        if (std::find(out.names.begin(), out.names.end(), name) != out.names.end())
+          throw InputError(at + ": column '" + name + "' is given twice");
+        out.names.push_back(name), fields.push_back(f);
+      }
+      continue;
+    }
+    if (cells.size() != out.names.size())
+      throw InputError(at + ": " + std::to_string(cells.size()) + " values for the " +
+                       std::to_string(out.names.size()) + " columns of the header");
+    std::vector<double> x;
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[k].c_str(), &end);
+      if (cells[k].empty() || end != cells[k].c_str() + cells[k].size())
+        throw InputError(at + ", column " + out.names[k] + ": '" + cells[k] + "' is not a number");
+      if (!fields[k]->contains(v)) throw InputError(at + ", column " + out.names[k] + ": " + fields[k]->refusal(v));
+      x.push_back(v);
+    }
+    out.points.push_back(std::move(x));
+  }
+  if (out.names.empty() || out.points.empty())
+    throw InputError(path + ": no points (expected a header line of input names, then one line per point)");
   return out;
 }
 

@@ -53,4 +53,14 @@ std::vector<ParameterRow> read_parameter_tables(Reader& top, const toml::table& 
                                                 const std::string& where, const FieldSchema& schema,
                                                 const std::string& what, ParameterTableKeys keys = {});
 
+// A list of points (`points = "points.csv"` of a sweep): a CSV file whose first line not starting
+// with '#' names the inputs (each a field of the schema, once), then one line per point with one
+// number per input, each within the field's physical range. InputError names the file, line,
+// column and value; an empty list is refused.
+struct PointList {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> points;
+};
+PointList read_point_list(const std::string& path, const FieldSchema& schema, const std::string& what);
+
 }  // namespace demcal::io

@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/plot.hpp"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <regex>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -36,8 +39,48 @@ std::string tick_label(double v, double step) {
   return buf;
 }
 
-void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align_x = 0.0,
+}  // namespace
+
+std::string display_text(const std::string& in) {
+  // Order matters: the bare names first (a replaced code name must not be replaced again).
+  static const std::vector<std::pair<std::regex, std::string>> rules = {
+      {std::regex("^friction$"), "sliding friction \u03bc\u209b"},
+      {std::regex("against friction$"), "against sliding friction \u03bc\u209b"},
+      {std::regex("\\bprep_rolling_friction\\b"), "preparation rolling friction"},
+      {std::regex("\\bprep_friction\\b"), "preparation sliding friction"},
+      {std::regex("\\bwall_rolling_friction\\b"), "wall rolling friction"},
+      {std::regex("\\bwall_friction\\b"), "wall sliding friction"},
+      {std::regex("\\brolling_friction\\b"), "rolling friction \u03bc\u1d63"},
+      {std::regex("\\baor_silhouette_deg\\b"), "silhouette angle (deg)"},
+      {std::regex("\\baor_profile_deg\\b"), "profile angle (deg)"},
+      {std::regex("\\baor_cone_deg\\b"), "cone angle (deg)"},
+      {std::regex("\\bvoid_ratio\\b"), "void ratio e"},
+      {std::regex("\\bcritical_time_s\\b"), "critical time T_c (s)"},
+      {std::regex("\\bmu_r\\b"), "\u03bc\u1d63"},
+      {std::regex("\\bmu_s\\b"), "\u03bc\u209b"},
+      {std::regex("\\bmu\\*"), "\u03bc*"},
+      {std::regex("\\bsigma\\b"), "\u03c3"},
+      {std::regex("\\bgamma\\b"), "\u03b3"},
+      {std::regex("\\+-"), "\u00b1"},
+      {std::regex("\\bdeg\\^2\\b"), "deg\u00b2"},
+      {std::regex("\\(deg\\)"), "(\u00b0)"},
+      {std::regex("\\(deg, "), "(\u00b0, "},
+      {std::regex("([0-9]) deg\\b"), "$1\u00b0"},
+      {std::regex("\\bD_t\\b"), "D\u209c"},
+      {std::regex("\\bT_c\\b"), "T\u1d9c"},
+      {std::regex("\\bR\\^2\\b"), "R\u00b2"},
+      {std::regex(" \\^ "), "^"},
+  };
+  std::string s = in;
+  for (const auto& [re, to] : rules) s = std::regex_replace(s, re, to);
+  return s;
+}
+
+namespace {
+
+void text(cairo_t* cr, double x, double y, const std::string& raw, double size, double align_x = 0.0,
           double align_y = 0.0, bool vertical = false) {
+  const std::string s = display_text(raw);
   cairo_set_font_size(cr, size);
   cairo_text_extents_t e;
   cairo_text_extents(cr, s.c_str(), &e);
@@ -49,9 +92,11 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size, do
   cairo_restore(cr);
 }
 
-// A white RGB picture with the text font chosen.
+// A white picture with the text font chosen: drawn on a recording surface, which save() then plays
+// into the PNG and, beside it, the same picture as vectors (.svg and .pdf: the text stays text).
 cairo_t* white_canvas(int width, int height, cairo_surface_t*& surf) {
-  surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  const cairo_rectangle_t extents = {0, 0, static_cast<double>(width), static_cast<double>(height)};
+  surf = cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &extents);
   cairo_t* cr = cairo_create(surf);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_source_rgb(cr, 1, 1, 1);
@@ -71,20 +116,61 @@ void y_grid(cairo_t* cr, double y0, double y1, double ys, double L, double R, F&
   }
 }
 
+// Plays a recording into `target` (a vector surface is finished: written out); the status of the whole.
+cairo_status_t play(cairo_surface_t* recording, cairo_surface_t* target, bool finish) {
+  cairo_t* cr = cairo_create(target);
+  cairo_set_source_surface(cr, recording, 0, 0);
+  cairo_paint(cr);
+  cairo_status_t st = cairo_status(cr);
+  cairo_destroy(cr);
+  if (finish) cairo_surface_finish(target);
+  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_status(target);
+  return st;
+}
+
+std::string with_extension(const std::string& path, const std::string& ext) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ext;
+  return path.substr(0, dot) + ext;
+}
+
+// The PNG at `path`, and the same picture as SVG and PDF beside it (path with .svg, .pdf).
 void save(cairo_surface_t* surf, const std::string& path) {
-  const cairo_status_t st = cairo_surface_write_to_png(surf, path.c_str());
+  cairo_rectangle_t e{};
+  cairo_recording_surface_get_extents(surf, &e);
+  const int w = static_cast<int>(e.width), h = static_cast<int>(e.height);
+  cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_status_t st = play(surf, png, false);
+  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_write_to_png(png, path.c_str());
+  cairo_surface_destroy(png);
+  std::string failed = st == CAIRO_STATUS_SUCCESS ? "" : path;
+  for (const std::string ext : {".svg", ".pdf"}) {
+    if (!failed.empty()) break;
+    const std::string vpath = with_extension(path, ext);
+    cairo_surface_t* v = ext == ".svg" ? cairo_svg_surface_create(vpath.c_str(), e.width, e.height)
+                                       : cairo_pdf_surface_create(vpath.c_str(), e.width, e.height);
+    st = play(surf, v, true);
+    cairo_surface_destroy(v);
+    if (st != CAIRO_STATUS_SUCCESS) failed = vpath;
+  }
   cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS)
-    throw OutputError("cannot write the picture " + path + ": " + cairo_status_to_string(st));
+  if (!failed.empty()) throw OutputError("cannot write the picture " + failed + ": " + cairo_status_to_string(st));
 }
 
 }  // namespace
 
-void write_png(const std::string& path, const LinePlot& p) {
+namespace {
+
+// One line plot in the rectangle (0, 0)-(p.width, p.height) of cr's current frame.
+void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  const auto in_window = [&](double x) {
+    return !(std::isfinite(p.x_min) && x < p.x_min) && !(std::isfinite(p.x_max) && x > p.x_max);
+  };
   for (const auto& s : p.series)
     for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !in_window(s.x[i])) continue;
       const double e = i < s.yerr.size() ? s.yerr[i] : 0.0;
       x0 = std::min(x0, s.x[i]);
       x1 = std::max(x1, s.x[i]);
@@ -97,16 +183,37 @@ void write_png(const std::string& path, const LinePlot& p) {
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1;
   if (!std::isfinite(y0)) y0 = 0, y1 = 1;
+  if (p.y_from_zero) y0 = std::min(y0, 0.0), y1 = std::max(y1, 0.0);
+  const bool x_nonnegative = x0 >= 0, y_nonnegative = y0 >= 0;
+  if (std::isfinite(p.x_min)) x0 = p.x_min;
+  if (std::isfinite(p.x_max)) x1 = p.x_max;
   if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
   const double xs = nice_step(x1 - x0, 6), ys = nice_step(y1 - y0, 6);
-  const double xpad = 0.04 * (x1 - x0);  // markers at the ends stay inside the frame
-  x0 -= xpad, x1 += xpad;
+  if (!std::isfinite(p.x_min) && !std::isfinite(p.x_max)) {
+    const double xpad = 0.04 * (x1 - x0);  // markers at the ends stay inside the frame
+    x0 -= xpad, x1 += xpad;
+  }
   y0 = std::floor(y0 / ys - 0.25) * ys, y1 = std::ceil(y1 / ys + 0.25) * ys;
+  // a quantity that is never negative (a misfit, a lost mass, z / D_t) gets no negative axis
+  if (x_nonnegative) x0 = std::max(x0, 0.0);
+  if (y_nonnegative) y0 = std::max(y0, 0.0);
 
-  cairo_surface_t* surf = nullptr;
-  cairo_t* cr = white_canvas(p.width, p.height, surf);
-  const double L = 90, R = p.width - 30, T = 50, B = p.height - 70;
+  // the legend goes right of the frame, never over the data
+  double legend_w = 0;
+  {
+    cairo_set_font_size(cr, 14);
+    const auto widen = [&](const std::string& label) {
+      if (label.empty()) return;
+      cairo_text_extents_t e;
+      cairo_text_extents(cr, display_text(label).c_str(), &e);
+      legend_w = std::max(legend_w, e.x_advance + 50);
+    };
+    for (const auto& s : p.series) widen(s.label);
+    for (const auto& h : p.hlines) widen(h.label);
+    legend_w = std::min(legend_w, 0.45 * p.width);
+  }
+  const double L = 90, R = p.width - 30 - legend_w, T = 50, B = p.height - 70;
   auto X = [&](double v) { return L + (v - x0) / (x1 - x0) * (R - L); };
   auto Y = [&](double v) { return B - (v - y0) / (y1 - y0) * (B - T); };
 
@@ -180,25 +287,52 @@ void write_png(const std::string& path, const LinePlot& p) {
   }
   cairo_restore(cr);
 
-  // legend
+  // legend, right of the frame
+  const double lx = R + 14;
   double ly = T + 12;
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     if (p.series[k].label.empty()) continue;
     const Rgb c = kPalette[k % 6];
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
-    cairo_rectangle(cr, L + 12, ly - 5, 18, 10);
+    cairo_rectangle(cr, lx, ly - 5, 18, 10);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, L + 36, ly, p.series[k].label, 14, 0.0, 0.5);
+    text(cr, lx + 24, ly, p.series[k].label, 14, 0.0, 0.5);
     ly += 20;
   }
   for (const auto& h : p.hlines) {
     if (h.label.empty()) continue;
     cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
-    cairo_move_to(cr, L + 12, ly), cairo_line_to(cr, L + 30, ly), cairo_stroke(cr);
+    cairo_move_to(cr, lx, ly), cairo_line_to(cr, lx + 18, ly), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, L + 36, ly, h.label, 14, 0.0, 0.5);
+    text(cr, lx + 24, ly, h.label, 14, 0.0, 0.5);
     ly += 20;
+  }
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const LinePlot& p) {
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(p.width, p.height, surf);
+  draw_line_plot(cr, p);
+  cairo_destroy(cr);
+  save(surf, path);
+}
+
+void write_panels_png(const std::string& path, const std::vector<LinePlot>& panels, int columns) {
+  if (panels.empty()) throw InputError("write_panels_png: no panel for " + path);
+  columns = std::max(1, std::min<int>(columns, static_cast<int>(panels.size())));
+  const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
+  int w = 0, h = 0;
+  for (const auto& p : panels) w = std::max(w, p.width), h = std::max(h, p.height);
+  cairo_surface_t* surf = nullptr;
+  cairo_t* cr = white_canvas(columns * w, rows * h, surf);
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    cairo_save(cr);
+    cairo_translate(cr, static_cast<double>(k % columns) * w, static_cast<double>(k / columns) * h);
+    draw_line_plot(cr, panels[k]);
+    cairo_restore(cr);
   }
   cairo_destroy(cr);
   save(surf, path);

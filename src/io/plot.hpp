@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// PNG pictures (Cairo): line/marker plots with error bars for sweeps and objective traces, and a
-// side view of a pile with its fitted flank lines. Axes get "nice" ticks (1, 2, 5 x 10^k).
+// Pictures (Cairo): line/marker plots with error bars for sweeps and objective traces, and a
+// side view of a pile with its fitted flank lines. Axes get "nice" ticks (1, 2, 5 x 10^k); an axis
+// whose data are never negative starts at 0 at the lowest; legends sit right of the frame. Every
+// write_*_png also writes the same picture as vectors beside it (.svg and .pdf, same stem). Text
+// goes through display_text: code names and ASCII stand-ins become words and symbols.
 #pragma once
 #include <cmath>
 #include <string>
@@ -27,10 +30,23 @@ struct LinePlot {
   std::vector<PlotSeries> series;
   std::vector<PlotLine> hlines;
   int width = 900, height = 600;
+  double x_min = NAN, x_max = NAN;  // the x window shown (NaN: the data's); y fits the data inside it
+  bool y_from_zero = false;         // the y axis includes 0 (e.g. a misfit)
 };
 
-// Throws IoError (naming the path) if the PNG cannot be written.
+// The normalised time T = t / T_c that sinkhole pictures show by default: where the paper's
+// Figs 10, 11 and 16 live (the run itself goes on to T of 30 and more).
+inline constexpr double kNormalisedTimeWindow = 1.5;
+
+// What a picture shows for a label: rolling_friction -> "rolling friction μᵣ", "+-" -> "±",
+// "(deg)" -> "(°)", D_t -> "Dₜ", ... (the table in plot.cpp).
+std::string display_text(const std::string& label);
+
+// Throws OutputError (naming the path) if the picture cannot be written.
 void write_png(const std::string& path, const LinePlot& plot);
+// Small multiples: one panel per plot (each of its own width and height), `columns` per row; for
+// noisy series that would hide each other in one frame.
+void write_panels_png(const std::string& path, const std::vector<LinePlot>& panels, int columns);
 
 // Grouped bars (sensitivity indices): one group per category (a parameter), one bar per series in
 // each group, with an optional interval per bar (drawn as a whisker from lo to hi).

@@ -277,3 +277,68 @@ TEST(SweepCli, TheTestNamesItsContactModel) {
   EXPECT_EQ(h.status, 2) << h.output;
   EXPECT_NE(h.output.find("key 'contact_model'"), std::string::npos) << h.output;
 }
+
+// `[sweep] points = "points.csv"`: an arbitrary list of points, evaluated in the file's order; the
+// same point gives the same bits as in a grid sweep (the points are evaluated alike).
+TEST(SweepCli, AListOfPointsFromACsvFileIsSweptInItsOrder) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_points");
+  std::ofstream(dir / "points.csv") << "# two points, not on a grid\nrolling_friction, fill_solid_fraction\n"
+                                    << "0.5, 0.8\n0.2, 0.75\n";
+  std::ofstream(dir / "list.toml") << demcal::testing::kTinyStudyOneSeed << "[sweep]\npoints = \"points.csv\"\n";
+  const auto r = run_demcal("sweep " + (dir / "list.toml").string() + " -o " + (dir / "list").string() + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("2 points (from "), std::string::npos) << r.output;
+  const std::string csv = slurp(dir / "list" / "sweep.csv");
+  const auto first = csv.find("\n0.5,0.8,"), second = csv.find("\n0.2,0.75,");
+  ASSERT_NE(first, std::string::npos) << csv;
+  ASSERT_NE(second, std::string::npos) << csv;
+  EXPECT_LT(first, second) << "the file's order is kept";
+  EXPECT_TRUE(fs::exists(dir / "list" / "sweep.svg"));
+  // the second point as a one-point grid: the same angle to the last bit
+  std::ofstream(dir / "grid.toml") << demcal::testing::kTinyStudyOneSeed
+                                   << "[sweep]\nset = { fill_solid_fraction = 0.75 }\n[[sweep.axis]]\n"
+                                      "parameter = \"rolling_friction\"\nvalues = [0.2]\n";
+  const auto g = run_demcal("sweep " + (dir / "grid.toml").string() + " -o " + (dir / "grid").string() + " -q");
+  ASSERT_EQ(g.status, 0) << g.output;
+  const std::string gcsv = slurp(dir / "grid" / "sweep.csv");
+  const auto cells = [](const std::string& text, const std::string& row_start) {
+    std::vector<std::string> out;
+    const auto at = text.find("\n" + row_start);
+    if (at == std::string::npos) return out;
+    std::stringstream line(text.substr(at + 1, text.find('\n', at + 1) - at - 1));
+    for (std::string c; std::getline(line, c, ',');) out.push_back(c);
+    return out;
+  };
+  const auto list_row = cells(csv, "0.2,0.75,"), grid_row = cells(gcsv, "0.2,");
+  ASSERT_GE(list_row.size(), 3u) << csv;
+  ASSERT_GE(grid_row.size(), 2u) << gcsv;
+  EXPECT_EQ(list_row[2], grid_row[1]) << "aor_mean_deg of the same point\n" << csv << "\n" << gcsv;
+}
+
+TEST(SweepCli, ABadPointListIsRefusedNamingTheFileLineAndColumn) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_points_bad");
+  const auto refused = [&](const std::string& points, const std::string& extra = "") {
+    std::ofstream(dir / "points.csv") << points;
+    std::ofstream(dir / "s.toml") << demcal::testing::kTinyStudyOneSeed << "[sweep]\npoints = \"points.csv\"\n"
+                                  << extra;
+    const auto r = run_demcal("sweep " + (dir / "s.toml").string() + " -o " + (dir / "out").string() + " -q");
+    EXPECT_EQ(r.status, 2) << r.output;
+    return r.output;
+  };
+  EXPECT_NE(refused("rolling_friction\n-0.2\n")
+                .find("points.csv, line 2, column rolling_friction: value -0.2 is "
+                      "outside the physical range"),
+            std::string::npos);
+  EXPECT_NE(refused("rolling_fricton\n0.2\n").find("line 1: column 'rolling_fricton'"), std::string::npos);
+  EXPECT_NE(refused("rolling_friction,friction\n0.2\n").find("line 2: 1 values for the 2 columns"), std::string::npos);
+  EXPECT_NE(refused("rolling_friction\nabc\n").find("'abc' is not a number"), std::string::npos);
+  EXPECT_NE(refused("# nothing\n").find("no points"), std::string::npos);
+  EXPECT_NE(refused("rolling_friction\n0.2\n", "[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.4]\n")
+                .find("either points or [[sweep.axis]]"),
+            std::string::npos);
+  fs::remove(dir / "points.csv");
+  std::ofstream(dir / "s.toml") << demcal::testing::kTinyStudyOneSeed << "[sweep]\npoints = \"points.csv\"\n";
+  const auto r = run_demcal("sweep " + (dir / "s.toml").string() + " -o " + (dir / "out").string() + " -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("cannot read the point list"), std::string::npos) << r.output;
+}

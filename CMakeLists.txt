@@ -9,17 +9,30 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(DEMCAL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+# Portable by default: the binary runs on any x86-64 machine; the hot kernels (the contact laws'
+# SIMD blocks, the PIV correlation) are compiled three times, for x86-64-v4 (AVX-512), v3 (AVX2 +
+# FMA) and the baseline, and the loader picks the one the CPU runs (core/dispatch.hpp).
+# DEMCAL_NATIVE=ON instead builds everything for the build machine's CPU only.
+option(DEMCAL_NATIVE "Optimise for the build machine's CPU only (-march=native; the binary may not run elsewhere)" OFF)
+option(DEMCAL_PYTHON "Build the Python module demcal (pybind11), if pybind11 and Python's headers are found" ON)
 option(DEMCAL_TESTS "Build the tests" ON)
 option(DEMCAL_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(DEMCAL_MPI "Distribute batches of evaluations (sweep, sensitivity) over MPI ranks, if OpenMPI is found" ON)
 
-add_compile_options(-Wall -Wextra -Wno-unknown-pragmas)
+# -Wno-psabi: the B-spline lanes return GCC vectors (piv/bspline.hpp), inlined, never across an ABI boundary
+add_compile_options(-Wall -Wextra -Wno-unknown-pragmas -Wno-psabi)
 # sqrt without the errno branch: same results, lets the compiler schedule the square roots freely.
 add_compile_options(-fno-math-errno)
+# No fused multiply-adds: a*b+c rounds twice, as written, whichever clone of a kernel the CPU runs
+# (an FMA-capable clone would otherwise round once), so a run gives the same bits on every x86-64
+# machine.
+add_compile_options(-ffp-contract=off)
 if(DEMCAL_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-march=native)
+  add_compile_definitions(DEMCAL_NATIVE_BUILD=1)
 endif()
+# The static libraries also go into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # No -ffast-math: results must be reproducible and IEEE-conforming.
 
 find_package(OpenMP REQUIRED)
@@ -182,6 +195,7 @@ add_executable(demcal
   src/app/bench_command.cpp
   src/app/export_command.cpp
   src/app/aor_command.cpp
+  src/app/inputs_command.cpp
   src/app/study_command.cpp
   src/app/batch_study.cpp
   src/app/sensitivity_command.cpp
@@ -196,6 +210,46 @@ target_link_libraries(demcal PRIVATE Eigen3::Eigen demcal_piv)
 # Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
 set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 target_link_libraries(demcal PRIVATE demcal_engine demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
+
+# The Python module `demcal` (src/python/module.cpp), built into build/<preset>/python. Debian's
+# interpreter is preferred: python3-numpy and python3-optuna install into it (a pyenv or venv
+# python3 earlier on PATH would not see them); -DPython_EXECUTABLE=... chooses another.
+if(DEMCAL_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+endif()
+if(DEMCAL_PYTHON AND pybind11_FOUND)
+  pybind11_add_module(demcal_python MODULE NO_EXTRAS src/python/module.cpp)
+  set_target_properties(demcal_python PROPERTIES OUTPUT_NAME demcal LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_include_directories(demcal_python PRIVATE . src ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(demcal_python PRIVATE demcal_engine demcal_io demcal_experiments demcal_calib)
+  add_dependencies(demcal_python demcal_version)
+  message(STATUS "demcal: Python module for ${Python_EXECUTABLE} (${Python_VERSION})")
+  set(DEMCAL_HAVE_PYTHON ON)
+else()
+  message(STATUS "demcal: no Python module (needs pybind11-dev and python3-dev)")
+  set(DEMCAL_HAVE_PYTHON OFF)
+endif()
+
+# cmake --install: the binary, the Python module (into the interpreter's site-packages layout
+# under the prefix, e.g. ~/.local/lib/python3.11/site-packages), the example configs.
+include(GNUInstallDirs)
+install(TARGETS demcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(DEMCAL_HAVE_PYTHON)
+  set(DEMCAL_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"
+      CACHE STRING "Where cmake --install puts the Python module, relative to the prefix")
+  install(TARGETS demcal_python LIBRARY DESTINATION ${DEMCAL_PYTHON_INSTALL_DIR})
+endif()
+install(DIRECTORY experiments/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demcal/experiments
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.sh" PATTERN "*.md" PATTERN "*.csv")
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demcal/examples)
+install(FILES LICENSE README.md CITATION.cff CHANGELOG.md docs/manual.md docs/inputs.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(DEMCAL_TESTS)
   enable_testing()
@@ -218,6 +272,14 @@ if(DEMCAL_TESTS)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT
                        "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  if(DEMCAL_HAVE_PYTHON)
+    # The module's tests (tests/python, unittest) with the module's interpreter, and the install
+    # check: cmake --install into a temporary prefix, then the binary and the module from there.
+    add_test(NAME python.module COMMAND ${Python_EXECUTABLE} -m unittest discover -s ${CMAKE_SOURCE_DIR}/tests/python -p "test_*.py" -v)
+    set_tests_properties(python.module PROPERTIES ENVIRONMENT
+                         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR};DEMCAL_EXE=$<TARGET_FILE:demcal>")
+    add_test(NAME install.prefix COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/check_install.sh ${CMAKE_BINARY_DIR} ${Python_EXECUTABLE})
+  endif()
 endif()
 
 if(DEMCAL_BENCH)

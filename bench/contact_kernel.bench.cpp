@@ -32,6 +32,7 @@ BENCHMARK(BM_HertzMindlinEpsd2);
 #include <random>
 
 #include "contact/contact_batch.hpp"
+#include "contact/registry.hpp"
 
 template <class B = ContactBatch>
 static B& random_batch() {
@@ -57,13 +58,15 @@ static B& random_batch() {
   return b;
 }
 
+// Through the registry, as the force pass calls it: the clone for this CPU (core/dispatch.hpp).
 static void BM_HertzMindlinEpsd2Batch64(benchmark::State& state) {
+  const auto kernel = find_contact_model("hertz_mindlin_epsd2").batch;
   static const ContactBatch start = random_batch();
   static ContactBatch b;
   b = start;
   for (auto _ : state) {
     std::copy(start.sx, start.sx + ContactBatch::kSize, b.sx);  // the same springs each time
-    hertz_mindlin_epsd2_batch(b, ContactBatch::kSize, 3e-6);
+    kernel(b, ContactBatch::kSize, 3e-6);
     benchmark::DoNotOptimize(b.fx[0]);
     benchmark::ClobberMemory();
   }

@@ -53,6 +53,10 @@ struct AorOptions {
 };
 int aor_command(const AorOptions& o);
 
+// `demcal inputs [--markdown]`: every experiment's inputs (docs/inputs.md is the Markdown form).
+std::string inputs_text(bool markdown);
+int inputs_command(bool markdown);
+
 struct StudyOptions {
   std::string config;
   std::string out_dir;  // empty: [output].directory of the config

@@ -16,6 +16,7 @@
 #include "app/commands.hpp"
 #include "calib/batch.hpp"
 #include "contact/registry.hpp"
+#include "core/dispatch.hpp"
 #include "core/error.hpp"
 
 namespace {
@@ -60,7 +61,7 @@ int run_main(int argc, char** argv) {
                "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
                "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(DEMCAL_VERSION));
+  app.set_version_flag("--version", std::string(DEMCAL_VERSION) + " (kernels: " + kernel_isa() + ")");
 
   app::RunOptions ro;
   auto* run = app.add_subcommand("run",
@@ -188,6 +189,9 @@ int run_main(int argc, char** argv) {
   pivc->add_option("-o,--out", po.out_dir, "Output directory (default: [output].directory of the config)");
 
   auto* models = app.add_subcommand("models", "List the contact models a config may name");
+  bool inputs_markdown = false;
+  auto* inputs = app.add_subcommand("inputs", "Every experiment's inputs: unit, physical range, default, meaning");
+  inputs->add_flag("--markdown", inputs_markdown, "As Markdown (docs/inputs.md)");
 
   try {
     app.parse(argc, argv);
@@ -211,6 +215,7 @@ int run_main(int argc, char** argv) {
     if (*sens) return app::sensitivity_command(seo);
     if (*scal) return app::scaling_command(sco);
     if (*pivc) return app::piv_command(po);
+    if (*inputs) return app::inputs_command(inputs_markdown);
     if (*models) {
       for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
       return 0;

@@ -41,8 +41,10 @@ struct alignas(64) ContactBatch {
 };
 
 // Evaluates contacts [0, n) of the block (n <= kSize) through law `Law`; dt is the time step.
+// Always inlined, so that a dispatched caller (contact/registry.cpp) compiles it for its own
+// instruction set.
 template <class Law>
-void evaluate_batch(ContactBatch& b, int n, double dt) {
+[[gnu::always_inline]] inline void evaluate_batch(ContactBatch& b, int n, double dt) {
 #pragma GCC ivdep
   for (int c = 0; c < n; ++c) {
     // pair_scales, pair_geometry

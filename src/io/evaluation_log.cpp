@@ -117,33 +117,34 @@ Hdf5EvaluationLog::~Hdf5EvaluationLog() {
   }
 }
 
-void Hdf5EvaluationLog::load() {
-  H5File f(path_, H5File::Mode::Read);
-  if (f.read_bytes("/parameter_names") != joined(names_))
-    throw InputError("evaluation log '" + path_ + "' was made for other parameters (" +
-                     f.read_bytes("/parameter_names") + ")");
-  if (f.read_bytes("/config") != config_)
-    throw InputError("evaluation log '" + path_ + "' was made with another config: resume with the same one");
-  for (std::size_t k = 0; f.exists(group_of(k)); ++k) {
-    const std::string g = group_of(k);
-    Evaluation e;
-    e.x = f.read_doubles(g + "/x");
-    const auto seeds = f.read_int64s(g + "/seeds");
-    e.seeds.assign(seeds.begin(), seeds.end());
-    e.values = f.read_doubles(g + "/values");
-    e.objective = f.attr_double(g, "objective");
-    e.failed = f.attr_int64(g, "failed") != 0;
-    e.message = f.attr_string(g, "message");
-    if (f.exists(g + "/notes")) e.notes = f.read_bytes(g + "/notes");
-    e.wall_seconds = f.attr_double(g, "wall_seconds");
-    if (f.exists(g + "/index")) e.index = f.read_int64s(g + "/index").at(0);
-    if (f.exists(g + "/measurement_names"))
-      for (const std::string& name : split_lines(f.read_bytes(g + "/measurement_names")))
-        e.measurements[name] = f.read_doubles(g + "/measurements/" + name);
-    records_.push_back(e);
+EvaluationLogContents read_evaluation_log(const std::string& path) {
+  EvaluationLogContents c;
+  {
+    H5File f(path, H5File::Mode::Read);
+    c.parameter_names = split_lines(f.read_bytes("/parameter_names"));
+    c.config = f.read_bytes("/config");
+    for (std::size_t k = 0; f.exists(group_of(k)); ++k) {
+      const std::string g = group_of(k);
+      Evaluation e;
+      e.x = f.read_doubles(g + "/x");
+      const auto seeds = f.read_int64s(g + "/seeds");
+      e.seeds.assign(seeds.begin(), seeds.end());
+      e.values = f.read_doubles(g + "/values");
+      e.objective = f.attr_double(g, "objective");
+      e.failed = f.attr_int64(g, "failed") != 0;
+      e.message = f.attr_string(g, "message");
+      if (f.exists(g + "/notes")) e.notes = f.read_bytes(g + "/notes");
+      e.wall_seconds = f.attr_double(g, "wall_seconds");
+      if (f.exists(g + "/index")) e.index = f.read_int64s(g + "/index").at(0);
+      if (f.exists(g + "/measurement_names"))
+        for (const std::string& name : split_lines(f.read_bytes(g + "/measurement_names")))
+          e.measurements[name] = f.read_doubles(g + "/measurements/" + name);
+      c.evaluations.push_back(e);
+    }
   }
   // The journal: intact records in order; a torn or damaged tail is dropped (and reported).
-  const std::string j = slurp(journal_path());
+  const std::string journal = path + ".journal";
+  const std::string j = slurp(journal);
   std::size_t at = 0;
   while (at < j.size()) {
     const std::size_t start = at;
@@ -155,19 +156,30 @@ void Hdf5EvaluationLog::load() {
     if (ok) payload = j.substr(at, n), at += n;
     ok = ok && get(j, at, h) &&
          h == fnv1a(payload.data(), payload.size(), fnv1a(reinterpret_cast<const char*>(&k), sizeof k));
-    if (ok && k < records_.size()) continue;  // merged already
-    if (ok && k == records_.size()) {
+    if (ok && k < c.evaluations.size()) continue;  // merged already
+    if (ok && k == c.evaluations.size()) {
       try {
-        records_.push_back(unpack_evaluation(payload));
+        c.evaluations.push_back(unpack_evaluation(payload));
         continue;
       } catch (const std::exception&) {}
     }
     std::fprintf(stderr,
                  "demcal: note: evaluation log journal '%s': %zu bytes from offset %zu are not a whole "
                  "record (a write cut short); dropped\n",
-                 journal_path().c_str(), j.size() - start, start);
+                 journal.c_str(), j.size() - start, start);
     break;
   }
+  return c;
+}
+
+void Hdf5EvaluationLog::load() {
+  EvaluationLogContents c = read_evaluation_log(path_);
+  if (c.parameter_names != names_)
+    throw InputError("evaluation log '" + path_ + "' was made for other parameters (" + joined(c.parameter_names) +
+                     ")");
+  if (c.config != config_)
+    throw InputError("evaluation log '" + path_ + "' was made with another config: resume with the same one");
+  records_ = std::move(c.evaluations);
 }
 
 void Hdf5EvaluationLog::open_journal() {

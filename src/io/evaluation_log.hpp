@@ -20,6 +20,15 @@
 
 namespace demcal::io {
 
+// What a log holds, read without changing it (the HDF5 file and its journal's intact records):
+// for `demcal` readers such as the Python module's read_evaluation_log.
+struct EvaluationLogContents {
+  std::vector<std::string> parameter_names;
+  std::string config;
+  std::vector<Evaluation> evaluations;
+};
+EvaluationLogContents read_evaluation_log(const std::string& path);  // InputError: not a log
+
 class Hdf5EvaluationLog : public EvaluationStore {
  public:
   // resume = false: starts an empty log at `path` (InputError if one holding evaluations exists;

@@ -1,0 +1,183 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Python module demcal (src/python/module.cpp), on tiny scenes. Run by ctest (python.module)
+with PYTHONPATH at build/<preset>/python; DEMCAL_EXE names the CLI, to compare messages with it."""
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import demcal
+
+SOURCE = os.environ.get("DEMCAL_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+EXE = os.environ.get("DEMCAL_EXE", "demcal")
+
+TINY = {  # the tiny cylinder of the CI tests: D = 20 mm, 15 mm of sand
+    "diameter": 0.020,
+    "fill_height": 0.015,
+    "lift_speed": 0.05,
+    "friction": 0.4,
+    "prep_friction": 0.4,
+    "prep_rolling_friction": 0.3,
+}
+
+
+def tiny_study(seeds=(1,)):
+    return {
+        "experiment": {"lifting_cylinder": dict(TINY)},
+        "evaluation": {"seeds": list(seeds)},
+        "objective": [{"kind": "measurement", "experiment": "lifting_cylinder",
+                       "measurement": "aor_silhouette_deg", "target": 20.0, "scale": 1.0}],
+        "parameter": [{"name": "rolling_friction", "lo": 0.0, "hi": 1.0}],
+    }
+
+
+class Registry(unittest.TestCase):
+    def test_version_and_experiments(self):
+        self.assertTrue(demcal.__version__.startswith("0."))
+        names = [e["name"] for e in demcal.experiments()]
+        self.assertEqual(names, ["lifting_cylinder", "sinkhole"])
+
+    def test_inputs_carry_units_and_ranges(self):
+        inputs = {i["name"]: i for i in demcal.inputs("lifting_cylinder")}
+        mu_r = inputs["rolling_friction"]
+        self.assertEqual(mu_r["unit"], "-")
+        self.assertEqual(mu_r["lo"], 0.0)
+        self.assertGreater(mu_r["hi"], 0.0)
+        self.assertEqual(inputs["diameter"]["unit"], "m")
+
+    def test_unknown_experiment_names_the_known_ones(self):
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.run_experiment("rotating_drum", {})
+        self.assertIn("unknown experiment 'rotating_drum'", str(c.exception))
+        self.assertIn("lifting_cylinder", str(c.exception))
+        self.assertTrue(issubclass(demcal.InputError, ValueError))
+
+    def test_out_of_range_input_raises_the_message_the_cli_prints(self):
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.run_experiment("lifting_cylinder", {"rolling_friction": -0.2})
+        message = str(c.exception)
+        self.assertIn("value -0.2 is outside the physical range", message)
+        message = message[message.index("value -0.2"):]
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "bad.toml")
+            with open(path, "w") as f:
+                f.write("[experiment.lifting_cylinder]\nrolling_friction = -0.2\n"
+                        "[[objective]]\nkind = \"angle_of_repose\"\nexperiment = \"lifting_cylinder\"\ntarget = 30.0\n"
+                        "[[parameter]]\nname = \"friction\"\nlo = 0.1\nhi = 0.9\n")
+            cli = subprocess.run([EXE, "calibrate", path, "-o", os.path.join(d, "out")], capture_output=True, text=True)
+            self.assertEqual(cli.returncode, 2, cli.stderr)
+            with self.assertRaises(demcal.InputError) as b:
+                demcal.evaluate_batch(path, [{"friction": 0.4}])
+            self.assertIn(str(b.exception), cli.stderr)
+            self.assertIn(message, str(b.exception))
+
+    def test_a_point_naming_no_input_is_refused(self):
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.evaluate_batch(tiny_study(), [{"rolling_fricton": 0.3}])
+        self.assertIn("'rolling_fricton' is not an input", str(c.exception))
+
+
+class Runs(unittest.TestCase):
+    def test_run_experiment_returns_measurements_and_arrays_with_the_gil_released(self):
+        stages = []
+        ticks = [0]
+        out = {}
+
+        def work():
+            out["runs"] = demcal.run_experiment("lifting_cylinder", dict(TINY, rolling_friction=0.3), seeds=[3],
+                                                progress=lambda p: stages.append(p["stage"]))
+
+        t = threading.Thread(target=work)
+        t.start()
+        while t.is_alive():  # the main thread keeps running while the simulation does
+            ticks[0] += 1
+            time.sleep(0.01)
+        t.join()
+        self.assertGreater(ticks[0], 20)
+        (r,) = out["runs"]
+        self.assertFalse(r["failed"], r["message"])
+        self.assertEqual(r["seed"], 3)
+        for k in ("aor_silhouette_deg", "aor_profile_deg", "aor_cone_deg"):
+            self.assertIn(k, r["scalars"])
+        self.assertTrue(5.0 < r["scalars"]["aor_silhouette_deg"] < 60.0)
+        pos = r["state"]["position"]
+        self.assertEqual(pos.ndim, 2)
+        self.assertEqual(pos.shape[1], 3)
+        self.assertEqual(pos.shape[0], r["state"]["radius"].shape[0])
+        self.assertGreater(pos.shape[0], 50)
+        self.assertIn("lift", " ".join(stages))
+
+    def test_evaluate_batch_runs_points_side_by_side_and_returns_failures(self):
+        with tempfile.TemporaryDirectory() as d:
+            pts = [{"rolling_friction": 0.2}, {"rolling_friction": -1.0}, {"rolling_friction": 0.2}]
+            res = demcal.evaluate_batch(tiny_study(), pts, packing_dir=d, progress=False)
+            self.assertEqual(len(res), 3)
+            self.assertFalse(res[0]["failed"], res[0]["message"])
+            self.assertTrue(res[1]["failed"])
+            self.assertIn("outside the physical range", res[1]["message"])
+            # the same point and seed give the same bits (reproducible from inputs and seed)
+            self.assertEqual(res[0]["objective"], res[2]["objective"])
+            a = res[0]["measurements"]["lifting_cylinder.aor_silhouette_deg"][0]
+            self.assertAlmostEqual(res[0]["objective"], (a - 20.0) ** 2, places=9)
+            self.assertEqual(res[0]["x"], {"rolling_friction": 0.2})
+            # the packing was kept and reads back as a checkpoint
+            files = [f for f in os.listdir(d) if f.endswith(".h5")]
+            self.assertTrue(files, os.listdir(d))
+            state = demcal.read_checkpoint(os.path.join(d, files[0]))
+            self.assertEqual(state["position"].shape[1], 3)
+            self.assertGreater(state["position"].shape[0], 50)
+
+
+class Readers(unittest.TestCase):
+    def test_read_evaluation_log_of_a_cli_calibration(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "study.toml")
+            with open(path, "w") as f:
+                f.write("[experiment.lifting_cylinder]\n")
+                for k, v in TINY.items():
+                    f.write(f"{k} = {v}\n")
+                f.write("[evaluation]\nseeds = [1]\n[[objective]]\nkind = \"measurement\"\n"
+                        "experiment = \"lifting_cylinder\"\nmeasurement = \"aor_silhouette_deg\"\ntarget = 20.0\n"
+                        "[[parameter]]\nname = \"rolling_friction\"\nlo = 0.0\nhi = 1.0\ninitial = 0.3\n"
+                        "[calibration]\nalgorithm = \"bobyqa\"\nmax_evaluations = 2\n")
+            cli = subprocess.run([EXE, "calibrate", path, "-o", os.path.join(d, "out")], capture_output=True, text=True)
+            self.assertEqual(cli.returncode, 0, cli.stdout + cli.stderr)
+            log = demcal.read_evaluation_log(os.path.join(d, "out", "fit.log.h5"))
+            self.assertEqual(log["parameter_names"], ["rolling_friction"])
+            self.assertEqual(len(log["evaluations"]), 2)
+            e = log["evaluations"][0]
+            self.assertEqual(e["x"], {"rolling_friction": 0.3})
+            a = e["measurements"]["lifting_cylinder.aor_silhouette_deg"][0]
+            self.assertAlmostEqual(e["objective"], (a - 20.0) ** 2, places=9)
+            # the module gives the same bits for the same point (CLI and module share the engine)
+            r = demcal.evaluate_batch(path, [{"rolling_friction": 0.3}], progress=False)[0]
+            self.assertEqual(r["objective"], e["objective"])
+
+    def test_readers_refuse_what_is_not_theirs(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "nothing.h5")
+            with self.assertRaises(demcal.InputError):
+                demcal.read_checkpoint(p)
+            with self.assertRaises(demcal.InputError):
+                demcal.read_evaluation_log(p)
+
+
+class OptunaExample(unittest.TestCase):
+    def test_the_optuna_example_runs_with_a_small_budget(self):
+        example = os.path.join(SOURCE, "examples", "python", "optuna_mu_r.py")
+        r = subprocess.run([sys.executable, example, "--trials", "2", "--batch", "2", "--seeds", "1"],
+                           capture_output=True, text=True, env=dict(os.environ))
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("best: mu_r = ", r.stdout)
+        best = float(r.stdout.split("best: mu_r = ")[1].split(",")[0])
+        self.assertTrue(0.0 <= best <= 1.0)
+        trials = [line for line in r.stdout.splitlines() if line.startswith("  [")]
+        self.assertEqual(len(trials), 4, r.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -47,7 +47,8 @@ std::string inputs_text(bool markdown) {
   for (const auto& info : experiments::experiment_registry()) {
     const auto e = info.make();
     if (markdown) {
-      o << "\n## " << info.name << "\n\n" << info.description << ".\n\n| input | unit | range | default | meaning |\n"
+      o << "\n## " << info.name << "\n\n"
+        << info.description << ".\n\n| input | unit | range | default | meaning |\n"
         << "|---|---|---|---|---|\n";
       for (const FieldInfo& f : e->inputs())
         o << "| `" << f.name << "` | " << f.unit << " | " << range(f) << " | " << number(e->get(f.name)) << " | "

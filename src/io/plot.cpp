@@ -2,7 +2,6 @@
 #include "io/plot.hpp"
 
 #include <cairo-pdf.h>
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
@@ -67,7 +66,8 @@ std::string display_text(const std::string& in) {
       {std::regex("\\(deg, "), "(\u00b0, "},
       {std::regex("([0-9]) deg\\b"), "$1\u00b0"},
       {std::regex("\\bD_t\\b"), "D\u209c"},
-      {std::regex("\\bT_c\\b"), "T\u1d9c"},
+      {std::regex("\\bF_n\\b"), "F\u2099"},
+      {std::regex("([0-9]) x "), "$1 \u00d7 "},
       {std::regex("\\bR\\^2\\b"), "R\u00b2"},
       {std::regex(" \\^ "), "^"},
   };
@@ -93,7 +93,7 @@ void text(cairo_t* cr, double x, double y, const std::string& raw, double size, 
 }
 
 // A white picture with the text font chosen: drawn on a recording surface, which save() then plays
-// into the PNG and, beside it, the same picture as vectors (.svg and .pdf: the text stays text).
+// into the PNG and, beside it, the same picture as vectors (.pdf: the text stays text).
 cairo_t* white_canvas(int width, int height, cairo_surface_t*& surf) {
   const cairo_rectangle_t extents = {0, 0, static_cast<double>(width), static_cast<double>(height)};
   surf = cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &extents);
@@ -135,7 +135,7 @@ std::string with_extension(const std::string& path, const std::string& ext) {
   return path.substr(0, dot) + ext;
 }
 
-// The PNG at `path`, and the same picture as SVG and PDF beside it (path with .svg, .pdf).
+// The PNG at `path`, and the same picture as a PDF beside it (path with .pdf).
 void save(cairo_surface_t* surf, const std::string& path) {
   cairo_rectangle_t e{};
   cairo_recording_surface_get_extents(surf, &e);
@@ -145,11 +145,9 @@ void save(cairo_surface_t* surf, const std::string& path) {
   if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_write_to_png(png, path.c_str());
   cairo_surface_destroy(png);
   std::string failed = st == CAIRO_STATUS_SUCCESS ? "" : path;
-  for (const std::string ext : {".svg", ".pdf"}) {
-    if (!failed.empty()) break;
-    const std::string vpath = with_extension(path, ext);
-    cairo_surface_t* v = ext == ".svg" ? cairo_svg_surface_create(vpath.c_str(), e.width, e.height)
-                                       : cairo_pdf_surface_create(vpath.c_str(), e.width, e.height);
+  if (failed.empty()) {
+    const std::string vpath = with_extension(path, ".pdf");
+    cairo_surface_t* v = cairo_pdf_surface_create(vpath.c_str(), e.width, e.height);
     st = play(surf, v, true);
     cairo_surface_destroy(v);
     if (st != CAIRO_STATUS_SUCCESS) failed = vpath;
@@ -160,11 +158,9 @@ void save(cairo_surface_t* surf, const std::string& path) {
 
 }  // namespace
 
-namespace {
-
-// One line plot in the rectangle (0, 0)-(p.width, p.height) of cr's current frame.
-void draw_line_plot(cairo_t* cr, const LinePlot& p) {
+PlotFrame line_plot_frame(const LinePlot& p) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  bool values_nonnegative = true;  // judged on the values, not on their error bars
   const auto in_window = [&](double x) {
     return !(std::isfinite(p.x_min) && x < p.x_min) && !(std::isfinite(p.x_max) && x > p.x_max);
   };
@@ -176,28 +172,41 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
       x1 = std::max(x1, s.x[i]);
       y0 = std::min(y0, s.y[i] - e);
       y1 = std::max(y1, s.y[i] + e);
+      values_nonnegative = values_nonnegative && s.y[i] >= 0;
     }
   for (const auto& h : p.hlines) {
     y0 = std::min(y0, h.y - h.half_band);
     y1 = std::max(y1, h.y + h.half_band);
+    values_nonnegative = values_nonnegative && h.y >= 0;
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1;
   if (!std::isfinite(y0)) y0 = 0, y1 = 1;
   if (p.y_from_zero) y0 = std::min(y0, 0.0), y1 = std::max(y1, 0.0);
-  const bool x_nonnegative = x0 >= 0, y_nonnegative = y0 >= 0;
+  const bool x_nonnegative = x0 >= 0;
   if (std::isfinite(p.x_min)) x0 = p.x_min;
   if (std::isfinite(p.x_max)) x1 = p.x_max;
   if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
-  const double xs = nice_step(x1 - x0, 6), ys = nice_step(y1 - y0, 6);
+  PlotFrame f;
+  f.x_step = nice_step(x1 - x0, 6), f.y_step = nice_step(y1 - y0, 6);
   if (!std::isfinite(p.x_min) && !std::isfinite(p.x_max)) {
     const double xpad = 0.04 * (x1 - x0);  // markers at the ends stay inside the frame
     x0 -= xpad, x1 += xpad;
   }
-  y0 = std::floor(y0 / ys - 0.25) * ys, y1 = std::ceil(y1 / ys + 0.25) * ys;
+  y0 = std::floor(y0 / f.y_step - 0.25) * f.y_step, y1 = std::ceil(y1 / f.y_step + 0.25) * f.y_step;
   // a quantity that is never negative (a misfit, a lost mass, z / D_t) gets no negative axis
   if (x_nonnegative) x0 = std::max(x0, 0.0);
-  if (y_nonnegative) y0 = std::max(y0, 0.0);
+  if (values_nonnegative) y0 = std::max(y0, 0.0);
+  f.x0 = x0, f.x1 = x1, f.y0 = y0, f.y1 = y1;
+  return f;
+}
+
+namespace {
+
+// One line plot in the rectangle (0, 0)-(p.width, p.height) of cr's current frame.
+void draw_line_plot(cairo_t* cr, const LinePlot& p) {
+  const PlotFrame fr = line_plot_frame(p);
+  const double x0 = fr.x0, x1 = fr.x1, xs = fr.x_step, y0 = fr.y0, y1 = fr.y1, ys = fr.y_step;
 
   // the legend goes right of the frame, never over the data
   double legend_w = 0;

@@ -2,7 +2,7 @@
 // Pictures (Cairo): line/marker plots with error bars for sweeps and objective traces, and a
 // side view of a pile with its fitted flank lines. Axes get "nice" ticks (1, 2, 5 x 10^k); an axis
 // whose data are never negative starts at 0 at the lowest; legends sit right of the frame. Every
-// write_*_png also writes the same picture as vectors beside it (.svg and .pdf, same stem). Text
+// write_*_png also writes the same picture as vectors beside it (.pdf, same stem: for papers). Text
 // goes through display_text: code names and ASCII stand-ins become words and symbols.
 #pragma once
 #include <cmath>
@@ -41,6 +41,13 @@ inline constexpr double kNormalisedTimeWindow = 1.5;
 // What a picture shows for a label: rolling_friction -> "rolling friction μᵣ", "+-" -> "±",
 // "(deg)" -> "(°)", D_t -> "Dₜ", ... (the table in plot.cpp).
 std::string display_text(const std::string& label);
+
+// The axes a line plot gets: the data's range (inside the x window), padded to "nice" ticks; an
+// axis whose values are never negative stops at 0 (error bars below 0 are clipped).
+struct PlotFrame {
+  double x0, x1, x_step, y0, y1, y_step;
+};
+PlotFrame line_plot_frame(const LinePlot& plot);
 
 // Throws OutputError (naming the path) if the picture cannot be written.
 void write_png(const std::string& path, const LinePlot& plot);

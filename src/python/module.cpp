@@ -220,8 +220,7 @@ std::pair<std::string, std::string> study_text(const py::object& study) {
     if (s.find('\n') != std::string::npos) return {s, "<study text>"};
     return {io::read_config_file(s), s};
   }
-  throw InputError("study: expected a file path, TOML text or a dict, not a " +
-                   std::string(py::str(study.get_type())));
+  throw InputError("study: expected a file path, TOML text or a dict, not a " + std::string(py::str(study.get_type())));
 }
 
 // ---- progress ----------------------------------------------------------------------------------
@@ -336,9 +335,9 @@ py::list run_experiment(const std::string& name, const py::dict& inputs, const s
     measure::FrameRequest req;
     req.times = f["times"].cast<std::vector<double>>();
     const py::dict g = f["grid"].cast<py::dict>();
-    const auto grid = measure::make_displacement_grid(g["x0"].cast<double>(), g["z0"].cast<double>(),
-                                                      g["dx"].cast<double>(), g["dz"].cast<double>(),
-                                                      g["nx"].cast<int>(), g["nz"].cast<int>());
+    const auto grid =
+        measure::make_displacement_grid(g["x0"].cast<double>(), g["z0"].cast<double>(), g["dx"].cast<double>(),
+                                        g["dz"].cast<double>(), g["nx"].cast<int>(), g["nz"].cast<int>());
     req.grids.assign(req.times.size(), grid);
     if (f.contains("window")) req.window = f["window"].cast<double>();
     e->request_frames(req);
@@ -410,9 +409,8 @@ py::list evaluate_batch(const py::object& study, const py::list& points, int par
     calib::run_batch(
         batch, todo,
         [&](const calib::BatchPoint& b) {
-          Evaluation e = eng.evaluate(names, b.x, [&](const experiments::RunStatus& st) {
-            prog.report(static_cast<long>(b.index), st);
-          });
+          Evaluation e = eng.evaluate(
+              names, b.x, [&](const experiments::RunStatus& st) { prog.report(static_cast<long>(b.index), st); });
           e.index = static_cast<std::int64_t>(b.index);
           return e;
         },
@@ -488,9 +486,9 @@ PYBIND11_MODULE(demcal, m) {
   m.def("inputs", &inputs_of, py::arg("name"),
         "An experiment's inputs with their SI unit, physical range and default value (options: unit 'option').");
   m.def("run_experiment", &run_experiment, py::arg("name"), py::arg("inputs") = py::dict(),
-        py::arg("seeds") = std::vector<std::uint64_t>{1}, py::arg("threads_per_run") = 1,
-        py::arg("parallel_runs") = 0, py::arg("packing_dir") = "", py::arg("frames") = py::none(),
-        py::arg("progress") = py::none(), py::arg("raise_on_failure") = false,
+        py::arg("seeds") = std::vector<std::uint64_t>{1}, py::arg("threads_per_run") = 1, py::arg("parallel_runs") = 0,
+        py::arg("packing_dir") = "", py::arg("frames") = py::none(), py::arg("progress") = py::none(),
+        py::arg("raise_on_failure") = false,
         R"(Runs an experiment (prepare + run) once per seed, the seeds side by side.
 
 name: 'lifting_cylinder' or 'sinkhole' (experiments()); inputs: {input: value} in SI units, options

@@ -293,7 +293,7 @@ TEST(SweepCli, AListOfPointsFromACsvFileIsSweptInItsOrder) {
   ASSERT_NE(first, std::string::npos) << csv;
   ASSERT_NE(second, std::string::npos) << csv;
   EXPECT_LT(first, second) << "the file's order is kept";
-  EXPECT_TRUE(fs::exists(dir / "list" / "sweep.svg"));
+  EXPECT_TRUE(fs::exists(dir / "list" / "sweep.pdf"));
   // the second point as a one-point grid: the same angle to the last bit
   std::ofstream(dir / "grid.toml") << demcal::testing::kTinyStudyOneSeed
                                    << "[sweep]\nset = { fill_solid_fraction = 0.75 }\n[[sweep.axis]]\n"

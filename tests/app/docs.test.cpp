@@ -34,7 +34,8 @@ TEST(Docs, TheInputsPageIsWhatTheCommandPrints) {
   const std::string page = slurp(fs::path(src) / "docs" / "inputs.md");
   EXPECT_EQ(page, r.output) << "docs/inputs.md is stale: run ./build/release/demcal inputs --markdown > docs/inputs.md";
   for (const auto& info : demcal::experiments::experiment_registry())
-    for (const auto& f : info.make()->inputs()) EXPECT_NE(page.find("| `" + f.name + "` |"), std::string::npos) << f.name;
+    for (const auto& f : info.make()->inputs())
+      EXPECT_NE(page.find("| `" + f.name + "` |"), std::string::npos) << f.name;
 }
 
 TEST(Docs, TheManualNamesEveryCommand) {

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Pictures (io/plot): axes of nonnegative quantities stop at 0 (before, the padding formula gave a
+// misfit, a lost mass or z/D_t a negative range), every picture comes with a PDF beside it, and
+// labels show words and symbols instead of code names.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "io/plot.hpp"
+#include "support/run_demcal.hpp"
+
+using namespace demcal::io;
+namespace fs = std::filesystem;
+
+TEST(Plot, NonnegativeQuantitiesGetNoNegativeAxis) {
+  LinePlot misfit;  // a misfit from 0.01 to 0.5 with noise bars reaching below 0
+  misfit.series.push_back({"misfit", {0.0, 0.1, 0.2, 0.3}, {0.5, 0.1, 0.01, 0.2}, {0.02, 0.05, 0.03, 0.02}});
+  const PlotFrame f = line_plot_frame(misfit);
+  EXPECT_EQ(f.y0, 0.0);
+  EXPECT_EQ(f.x0, 0.0);
+  EXPECT_GE(f.y1, 0.52);
+  EXPECT_GE(f.x1, 0.3);
+  LinePlot lost;  // a lost mass that starts at exactly 0
+  lost.series.push_back({"lost", {0, 1, 2, 3}, {0, 0, 2.5, 7.0}, {}});
+  EXPECT_EQ(line_plot_frame(lost).y0, 0.0);
+  LinePlot z;  // z / D_t in a window of T: only the points inside count
+  z.series.push_back({"z", {0, 0.5, 1.0, 1.5, 20.0}, {0, 0.2, 0.9, 0.95, 40.0}, {}});
+  z.x_min = 0, z.x_max = 1.5;
+  const PlotFrame w = line_plot_frame(z);
+  EXPECT_EQ(w.x0, 0.0);
+  EXPECT_EQ(w.x1, 1.5);
+  EXPECT_EQ(w.y0, 0.0);
+  EXPECT_LT(w.y1, 2.0) << "the point at T = 20 lies outside the window";
+  LinePlot aor;  // an angle between 20 and 30 deg: the axis need not start at 0
+  aor.series.push_back({"aor", {0.1, 0.2, 0.3}, {21.0, 25.0, 29.0}, {}});
+  EXPECT_GT(line_plot_frame(aor).y0, 10.0);
+  LinePlot signed_;  // a signed quantity keeps its negative side
+  signed_.series.push_back({"w", {0, 1}, {-2.0, 1.0}, {}});
+  EXPECT_LT(line_plot_frame(signed_).y0, -2.0 + 1e-9);
+}
+
+TEST(Plot, LabelsShowWordsAndSymbols) {
+  EXPECT_EQ(display_text("rolling_friction"), "rolling friction \u03bc\u1d63");
+  EXPECT_EQ(display_text("friction"), "sliding friction \u03bc\u209b");
+  EXPECT_EQ(display_text("prep_rolling_friction"), "preparation rolling friction");
+  EXPECT_EQ(display_text("AoR (deg, mean +- s.e. over 2 seeds)"), "AoR (\u00b0, mean \u00b1 s.e. over 2 seeds)");
+  EXPECT_EQ(display_text("misfit (deg^2)"), "misfit (deg\u00b2)");
+  EXPECT_EQ(display_text("silhouette 28.0 deg"), "silhouette 28.0\u00b0");
+  EXPECT_EQ(display_text("z / D_t"), "z / D\u209c");
+  EXPECT_EQ(display_text("strong contacts (F_n > 2 x mean)"), "strong contacts (F\u2099 > 2 \u00d7 mean)");
+  EXPECT_EQ(display_text("angle of repose against friction"), "angle of repose against sliding friction \u03bc\u209b");
+  EXPECT_EQ(display_text("frictionless settling"), "frictionless settling");
+}
+
+TEST(Plot, EveryPictureComesWithAPdf) {
+  const fs::path d = demcal::testing::fresh_dir("demcal_plot_pdf");
+  LinePlot p;
+  p.title = "a test";
+  p.series.push_back({"s", {0, 1, 2}, {1, 2, 3}, {}});
+  write_png((d / "line.png").string(), p);
+  BarChart b;
+  b.categories = {"a", "b"};
+  b.series.push_back({"v", {1, 2}, {}, {}});
+  write_bar_png((d / "bars.png").string(), b);
+  write_panels_png((d / "panels.png").string(), {p, p, p}, 2);
+  for (const char* stem : {"line", "bars", "panels"}) {
+    for (const char* ext : {".png", ".pdf"}) EXPECT_GT(fs::file_size(d / (std::string(stem) + ext)), 500u) << stem << ext;
+    std::ifstream f(d / (std::string(stem) + ".pdf"), std::ios::binary);
+    std::string head(4, '\0');
+    f.read(head.data(), 4);
+    EXPECT_EQ(head, "%PDF") << stem;
+  }
+  EXPECT_THROW(write_png((d / "no_such_dir" / "x.png").string(), p), demcal::OutputError);
+}

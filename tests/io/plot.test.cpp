@@ -66,7 +66,8 @@ TEST(Plot, EveryPictureComesWithAPdf) {
   write_bar_png((d / "bars.png").string(), b);
   write_panels_png((d / "panels.png").string(), {p, p, p}, 2);
   for (const char* stem : {"line", "bars", "panels"}) {
-    for (const char* ext : {".png", ".pdf"}) EXPECT_GT(fs::file_size(d / (std::string(stem) + ext)), 500u) << stem << ext;
+    for (const char* ext : {".png", ".pdf"})
+      EXPECT_GT(fs::file_size(d / (std::string(stem) + ext)), 500u) << stem << ext;
     std::ifstream f(d / (std::string(stem) + ".pdf"), std::ios::binary);
     std::string head(4, '\0');
     f.read(head.data(), 4);

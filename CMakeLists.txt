@@ -165,6 +165,7 @@ add_library(demcal_io STATIC
   src/io/hdf5_file.cpp
   src/io/checkpoint.cpp
   src/io/snapshot.cpp
+  src/io/paraview.cpp
   src/io/scene_config.cpp
   src/io/evaluation_log.cpp
   src/io/plot.cpp
@@ -272,6 +273,9 @@ if(DEMCAL_TESTS)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT
                        "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  # ParaView's reader on every XDMF file demcal writes; skipped (77) where pvpython is absent.
+  add_test(NAME paraview.load COMMAND bash ${CMAKE_SOURCE_DIR}/tests/paraview/check_paraview.sh $<TARGET_FILE:demcal>)
+  set_tests_properties(paraview.load PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "OMP_NUM_THREADS=1")
   if(DEMCAL_HAVE_PYTHON)
     # The module's tests (tests/python, unittest) with the module's interpreter, and the install
     # check: cmake --install into a temporary prefix, then the binary and the module from there.

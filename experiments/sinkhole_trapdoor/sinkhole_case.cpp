@@ -14,6 +14,7 @@
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/paraview.hpp"
 #include "io/plot.hpp"
 #include "io/snapshot.hpp"
 #include "io/field_reader.hpp"
@@ -666,6 +667,13 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       res.stages.stage2, res.stages.stage3, res.stages.stage4);
 
   // --- fields ---
+  {  // for ParaView: every observed frame as a structured grid, with its strains (io/paraview.hpp)
+    io::GridSeriesWriter whole((out / "fields_whole").string()), front((out / "fields_front").string());
+    for (const auto& fr : res.frames) {
+      whole.write(fr.t, fr.whole, io::strain_node_fields(measure::strain_field(fr.whole)));
+      front.write(fr.t, fr.front, io::strain_node_fields(measure::strain_field(fr.front)));
+    }
+  }
   {
     io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Replace);
     const auto& g0 = res.frames.front().whole;

@@ -12,6 +12,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/paraview.hpp"
 #include "io/piv_config.hpp"
 #include "io/plot.hpp"
 #include "measure/strain.hpp"
@@ -67,9 +68,11 @@ int piv_command(const PivOptions& opt) {
   // each frame is written the moment it is done (HDF5 group, CSV, pictures)
   const piv::PivField grid = piv::make_grid(first.width, first.height, c.sequence.piv);
   io::H5File f(h5, io::H5File::Mode::ReadWrite);
+  io::GridSeriesWriter grids(out + "/piv_grid");  // ParaView: piv_grid.xdmf, one structured grid per frame
   auto write_frame = [&](const piv::FrameResult& fr) {
     const measure::DisplacementGrid g = piv::to_displacement_grid(grid, fr, scale);
     const measure::StrainField e = measure::strain_field(g);
+    grids.write(fr.frame / c.frame_rate, g, io::strain_node_fields(e));
     char name[64];
     std::snprintf(name, sizeof name, "frame_%04d", fr.frame);
     const std::string stem = out + "/" + name;

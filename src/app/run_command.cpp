@@ -209,10 +209,15 @@ int run_command(const RunOptions& o) {
     for (; stage < scene.stages.size(); ++stage) {
       const io::Stage& s = scene.stages[stage];
       World& w = sim.mutable_world();
-      if (stage != first_stage || !o.resume) stage_start = w.time;
+      const bool fresh_stage = stage != first_stage || !o.resume;
+      if (fresh_stage) stage_start = w.time;
       const auto t_stage = Clock::now();
       say("stage %zu/%zu '%s' (%s) at t = %.6g s\n", stage + 1, scene.stages.size(), s.name.c_str(),
           action_name(s.action), w.time);
+      if (fresh_stage && s.name == scene.output.displacement_from) {
+        for (std::size_t i = 0; i < w.particles.size(); ++i) w.particles.x_origin[i] = w.particles.x[i];
+        say("  displacements count from here (t = %.6g s; [output] displacement_from)\n", w.time);
+      }
       switch (s.action) {
         case io::StageAction::Insert: {
           const InsertReport r = insert_particles(sim, s.insert);

@@ -278,8 +278,26 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     scene.output.contacts = r.boolean("contacts", false);
     // 0: at every progress check (200 steps): for tests of kill and resume
     scene.output.checkpoint_interval = r.number("checkpoint_interval", 300.0, 0.0);
+    if (r.has("displacement_from")) {
+      scene.output.displacement_from = r.string("displacement_from");
+      std::string names;
+      bool known = false;
+      for (const Stage& st : scene.stages) {
+        names += (names.empty() ? "'" : ", '") + st.name + "'";
+        known = known || st.name == scene.output.displacement_from;
+      }
+      if (!known)
+        r.fail("displacement_from",
+               "'" + scene.output.displacement_from + "' is not a stage (the stages: " + names + ")");
+    }
     r.finish();
   }
+  if (scene.output.displacement_from.empty())  // default: the gate opening, where a scene opens one
+    for (const Stage& st : scene.stages)
+      if (st.action == StageAction::OpenHole) {
+        scene.output.displacement_from = st.name;
+        break;
+      }
   top.finish();
   return scene;
 }

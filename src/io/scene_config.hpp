@@ -43,6 +43,9 @@ struct OutputSpec {
   double snapshot_interval = 0.0;    // simulated seconds between snapshots (0: only after each stage)
   bool contacts = false;             // contact lists in the snapshots
   double checkpoint_interval = 300;  // wall-clock seconds between checkpoints (and after each stage)
+  // The stage from whose start the snapshots' `displacement` counts (Particles::x_origin); by
+  // default the first open_hole stage (the gate opening), "" (no such stage): from insertion.
+  std::string displacement_from;
 };
 
 struct Scene {

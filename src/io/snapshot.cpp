@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/paraview.hpp"
 #include "sim/contacts.hpp"
 
 namespace demcal::io {
@@ -24,7 +26,13 @@ SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append
       if (f.attr_double(g, "time") > keep_until) break;  // later groups are overwritten as the run goes on
       const std::size_t nc =
           f.exists(g + "/contacts/normal_force") ? f.read_doubles(g + "/contacts/normal_force").size() : 0;
-      entries_.push_back({g, f.attr_double(g, "time"), f.read_doubles(g + "/radius").size(), nc});
+      Entry e{g, f.attr_double(g, "time"), f.read_doubles(g + "/radius").size(), nc};
+      if (f.exists(g + "/walls/wall")) {
+        e.wall_triangles = f.read_doubles(g + "/walls/wall").size();
+        e.wall_points = f.read_vec3s(g + "/walls/points").size();
+      }
+      if (f.exists(g + "/chains/normal_force")) e.chains = f.read_doubles(g + "/chains/normal_force").size();
+      entries_.push_back(e);
     }
     write_xdmf();
     return;
@@ -72,57 +80,104 @@ void SnapshotWriter::write(const World& w) {
     f.write(g + "/contacts/normal_force", fn);
     f.write(g + "/contacts/point", pt);
   }
+  Entry e{g, w.time, P.size(), nc};
+  const WallSurfaces walls = wall_surfaces(w);
+  if (!walls.wall.empty()) {
+    f.write(g + "/walls/points", walls.points);
+    f.write(g + "/walls/triangles", walls.triangles);
+    f.write(g + "/walls/wall", walls.wall);
+    e.wall_points = walls.points.size(), e.wall_triangles = walls.wall.size();
+  }
+  if (contacts_) {
+    const ForceChains chains = force_chains(w);
+    if (!chains.normal_force.empty()) {
+      std::vector<std::int64_t> nodes(chains.ends.size());
+      for (std::size_t k = 0; k < nodes.size(); ++k) nodes[k] = static_cast<std::int64_t>(k);
+      f.write(g + "/chains/ends", chains.ends);
+      f.write(g + "/chains/nodes", nodes);
+      f.write(g + "/chains/normal_force", chains.normal_force);
+      e.chains = chains.normal_force.size();
+    }
+  }
   f.set_attr(g, "time", w.time);
   f.set_attr(g, "step", static_cast<std::int64_t>(w.step));
   f.close();  // checked: a snapshot the disk did not take stops the run with the file's name
-  entries_.push_back({g, w.time, P.size(), nc});
+  entries_.push_back(e);
   write_xdmf();
 }
 
 void SnapshotWriter::write_xdmf() const {
   const std::string file = std::filesystem::path(h5_path()).filename().string();
-  const std::string tmp = xdmf_path() + ".tmp";
-  {
-    std::ofstream o(tmp);
-    if (!o) throw OutputError("cannot create '" + tmp + "'");
+  const auto data = [&](std::ostringstream& o, const std::string& dims, const char* type, int precision,
+                        const std::string& dataset) {
+    o << "     <DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"" << precision
+      << "\" Format=\"HDF\">" << file << ":" << dataset << "</DataItem>\n";
+  };
+  const auto head = [](std::ostringstream& o, const char* name) {
     o.precision(17);
     o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-      << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto& e : entries_) {
-      const auto n = e.particles;
-      auto item = [&](const std::string& ds, int comps) {
-        o << "     <DataItem Dimensions=\"" << n;
-        if (comps > 1) o << " " << comps;
-        o << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << file << ":" << e.group << "/" << ds
-          << "</DataItem>\n";
-      };
-      o << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
-        << "    <Time Value=\"" << e.time << "\"/>\n"
-        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-        << "    <Geometry GeometryType=\"XYZ\">\n";
-      item("position", 3);
-      o << "    </Geometry>\n";
-      for (auto [name, comps] : {std::pair{"radius", 1},
-                                 {"velocity", 3},
-                                 {"angular_velocity", 3},
-                                 {"displacement", 3},
-                                 {"id", 1},
-                                 {"material", 1}}) {
-        o << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << (comps == 1 ? "Scalar" : "Vector")
-          << "\" Center=\"Node\">\n";
-        item(name, comps);
-        o << "    </Attribute>\n";
-      }
-      o << "   </Grid>\n";
+      << "  <Grid Name=\"" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  };
+  const char* tail = "  </Grid>\n </Domain>\n</Xdmf>\n";
+  std::ostringstream o, ow, oc;
+  head(o, "particles"), head(ow, "walls"), head(oc, "force chains");
+  for (const auto& e : entries_) {
+    const std::string n = std::to_string(e.particles);
+    o << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << e.time << "\"/>\n"
+      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+      << "    <Geometry GeometryType=\"XYZ\">\n";
+    data(o, n + " 3", "Float", 8, e.group + "/position");
+    o << "    </Geometry>\n";
+    for (auto [name, comps] : {std::pair{"radius", 1},
+                               {"velocity", 3},
+                               {"angular_velocity", 3},
+                               {"displacement", 3},
+                               {"id", 1},
+                               {"material", 1}}) {
+      o << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << (comps == 1 ? "Scalar" : "Vector")
+        << "\" Center=\"Node\">\n";
+      data(o, comps == 1 ? n : n + " 3", "Float", 8, e.group + "/" + name);
+      o << "    </Attribute>\n";
     }
-    o << "  </Grid>\n </Domain>\n</Xdmf>\n";
-    o.close();
-    if (!o) {
-      std::filesystem::remove(tmp);
-      throw OutputError("cannot write '" + tmp + "' (disk full or a file-size limit?); '" + xdmf_path() + "' is kept");
+    o << "   </Grid>\n";
+    // walls: an empty step (no wall left) is a grid of no triangles, so that the time steps match
+    const std::string tp = std::to_string(e.wall_points), tt = std::to_string(e.wall_triangles);
+    ow << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
+       << "    <Time Value=\"" << e.time << "\"/>\n";
+    if (e.wall_triangles > 0) {
+      ow << "    <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << tt << "\">\n";
+      data(ow, tt + " 3", "Int", 8, e.group + "/walls/triangles");
+      ow << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
+      data(ow, tp + " 3", "Float", 8, e.group + "/walls/points");
+      ow << "    </Geometry>\n    <Attribute Name=\"wall\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+      data(ow, tt, "Float", 8, e.group + "/walls/wall");
+      ow << "    </Attribute>\n";
+    } else {
+      ow << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n";
     }
+    ow << "   </Grid>\n";
+    if (!contacts_) continue;
+    const std::string nc = std::to_string(e.chains), ne = std::to_string(2 * e.chains);
+    oc << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
+       << "    <Time Value=\"" << e.time << "\"/>\n";
+    if (e.chains > 0) {
+      oc << "    <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nc << "\">\n";
+      data(oc, nc + " 2", "Int", 8, e.group + "/chains/nodes");
+      oc << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
+      data(oc, ne + " 3", "Float", 8, e.group + "/chains/ends");
+      oc << "    </Geometry>\n    <Attribute Name=\"normal_force\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+      data(oc, nc, "Float", 8, e.group + "/chains/normal_force");
+      oc << "    </Attribute>\n";
+    } else {
+      oc << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n";
+    }
+    oc << "   </Grid>\n";
   }
-  std::filesystem::rename(tmp, xdmf_path());
+  o << tail, ow << tail, oc << tail;
+  write_text_atomically(xdmf_path(), o.str());
+  write_text_atomically(walls_xdmf_path(), ow.str());
+  if (contacts_) write_text_atomically(chains_xdmf_path(), oc.str());
 }
 
 }  // namespace demcal::io

@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Particle snapshots for ParaView: one HDF5 file with a group per snapshot (position, radius,
-// velocity, angular velocity, displacement since insertion, id, material; optionally the contact
-// list with normal forces) and an XDMF index rewritten after every snapshot, so that a run that
-// stops early still opens. Open the .xdmf in ParaView (reader "XDMF Reader"), show as Point
-// Gaussian with the radius array as scale, or apply a Glyph filter (sphere, scale by radius, factor 2).
+// Snapshots for ParaView: one HDF5 file with a group per snapshot (position, radius, velocity,
+// angular velocity, displacement since the reference time (Particles::x_origin: insertion, or
+// the stage a scene names, e.g. the gate opening), id, material; the walls as surfaces; optionally
+// the contact list and the force chains) and XDMF indexes rewritten after every snapshot, so that
+// a run that stops early still opens: stem.xdmf (the particles), stem_walls.xdmf (walls at their
+// position, a plate without its hole once open) and, with contacts, stem_chains.xdmf (a line per
+// particle-particle contact with its normal force; io/paraview.hpp). Every snapshot has its own
+// time value. In ParaView open them with the "XDMF Reader"; show the particles as Point Gaussian
+// with the radius array as scale, or apply a Glyph filter (sphere, scale by radius, factor 2).
 #pragma once
 #include <limits>
 #include <string>
@@ -24,6 +28,8 @@ class SnapshotWriter {
   int count() const { return static_cast<int>(entries_.size()); }
   std::string h5_path() const { return stem_ + ".h5"; }
   std::string xdmf_path() const { return stem_ + ".xdmf"; }
+  std::string walls_xdmf_path() const { return stem_ + "_walls.xdmf"; }
+  std::string chains_xdmf_path() const { return stem_ + "_chains.xdmf"; }
 
  private:
   void write_xdmf() const;
@@ -32,6 +38,7 @@ class SnapshotWriter {
     double time;
     std::size_t particles;
     std::size_t contacts;
+    std::size_t wall_points = 0, wall_triangles = 0, chains = 0;
   };
   std::string stem_;
   bool contacts_;

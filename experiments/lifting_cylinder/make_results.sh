@@ -16,7 +16,7 @@ resume_flag() { [ -e "$1" ] && echo --resume || true; }
 keep() {  # copies the small outputs of a run into results/ with the command that made them
   local from=$1 to=$2 cmd=$3
   mkdir -p "$to"
-  find "$from" -maxdepth 1 -type f \( -name '*.csv' -o -name '*.png' -o -name '*.toml' -o -name '*.log.h5' -o -name '*.txt' \) \
+  find "$from" -maxdepth 1 -type f \( -name '*.csv' -o -name '*.png' -o -name '*.pdf' -o -name '*.toml' -o -name '*.log.h5' -o -name '*.txt' \) \
     -exec cp {} "$to"/ \;
   echo "$cmd" > "$to/COMMAND"
 }

@@ -22,6 +22,7 @@ mkdir -p "$res" out/piv_twin
     echo "\$ demcal piv $w/piv.toml";       /usr/bin/time -f "wall %e s" "$DEMCAL" piv $w/piv.toml
     echo "\$ demcal calibrate $w/calibrate.toml"; /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $w/calibrate.toml
     cp $w/calibrate/misfit_vs_rolling_friction.png "$res/misfit_vs_mu_r_truth$mu.png"
+    cp $w/calibrate/misfit_vs_rolling_friction.pdf "$res/misfit_vs_mu_r_truth$mu.pdf"
     cp $w/calibrate/result.toml "$res/result_truth$mu.toml"
   done
   # the first round's fit on the truth's own packing (mu_r = 0.3), for comparison

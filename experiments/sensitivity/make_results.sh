@@ -13,7 +13,7 @@ resume=""
 [ -e $out/sensitivity.log.h5 ] && resume=--resume
 mkdir -p $out $res
 ${MPIRUN:-} $demcal sensitivity experiments/sensitivity/aor_morris.toml -o $out $resume | tee -a $out/terminal.txt
-for f in sensitivity.md points.csv morris.csv morris.png sobol.png surrogate.csv sensitivity.log.h5 terminal.txt; do
+for f in sensitivity.md points.csv morris.csv morris.png morris.pdf sobol.png sobol.pdf surrogate.csv sensitivity.log.h5 terminal.txt; do
   [ -e $out/$f ] && cp $out/$f $res/
 done
 echo "bash experiments/sensitivity/make_results.sh  (demcal sensitivity experiments/sensitivity/aor_morris.toml -o $out)" > $res/COMMAND

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "objectives/objective.hpp"
 
+#include "core/stats.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -11,21 +13,15 @@
 namespace demcal::objectives {
 
 namespace {
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / static_cast<double>(v.size());
-}
+double mean_of(const std::vector<double>& v) { return sample_stats(v).mean; }
 }  // namespace
 
+// The standard error of the per-seed values that are numbers (core/stats.hpp); 0 below two.
 double Objective::misfit_noise(const TermValue& v) const {
-  double s = 0, q = 0;
-  int n = 0;
+  std::vector<double> finite;
   for (double x : v.per_seed)
-    if (std::isfinite(x)) s += x, q += x * x, ++n;
-  if (n < 2) return 0.0;
-  const double mean = s / n, var = std::max(0.0, (q - n * mean * mean) / (n - 1));
-  return std::sqrt(var / n);
+    if (std::isfinite(x)) finite.push_back(x);
+  return sample_stats(finite).standard_error;
 }
 
 double MeasurementObjective::misfit_noise(const TermValue& v) const {

@@ -279,8 +279,21 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
     std::snprintf(label, sizeof label, "fit: root %.4f, %.0f %% interval [%.4f, %.4f]", f.root, 100 * confidence, f.lo,
                   f.hi);
     io::PlotSeries line{label, {}, {}, {}, true, false};
+    line.colour = 2;
     for (double x : {f.x_lo, f.x_hi}) line.x.push_back(x), line.y.push_back(f.intercept + f.slope * x);
     p.series.push_back(line);
+    if (std::isfinite(f.t_quantile)) {  // the line's confidence band (the same level as the interval)
+      char band[64];
+      std::snprintf(band, sizeof band, "%.0f %% confidence band of the line", 100 * confidence);
+      io::PlotSeries lo{band, {}, {}, {}, true, false}, hi{"", {}, {}, {}, true, false};
+      lo.colour = hi.colour = 2, lo.dashed = hi.dashed = true;
+      for (int k = 0; k <= 24; ++k) {
+        const double x = f.x_lo + (f.x_hi - f.x_lo) * k / 24.0, y = f.intercept + f.slope * x;
+        lo.x.push_back(x), lo.y.push_back(y - f.band(x));
+        hi.x.push_back(x), hi.y.push_back(y + f.band(x));
+      }
+      p.series.push_back(lo), p.series.push_back(hi);
+    }
   }
   p.hlines = {{target, "target +- tolerance", tol}};
   io::write_png(path, p);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "calib/batch.hpp"
 
+#include "core/bytes.hpp"
+
 #include <omp.h>
 
 #include <chrono>
@@ -31,17 +33,10 @@ bool launched_by_mpi() {
 }
 
 // --- message framing: little-endian native layout (the evaluations: core/evaluation.hpp) ---
-template <class T>
-void put(std::string& s, const T& v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
+using bytes::put;
 template <class T>
 T get(const std::string& s, std::size_t& at) {
-  if (at + sizeof(T) > s.size()) throw std::runtime_error("truncated evaluation message");
-  T v;
-  std::memcpy(&v, s.data() + at, sizeof v);
-  at += sizeof v;
-  return v;
+  return bytes::get<T>(s, at, "truncated evaluation message");
 }
 
 Evaluation evaluate_guarded(const PointEvaluator& f, const BatchPoint& p) {

@@ -98,6 +98,7 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
   r.intercept = l.a, r.slope = l.b, r.residual_sd = std::sqrt(l.s2);
   r.root = (T - l.a) / l.b;
   const double t = l.n > 2 ? gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), l.n - 2) : INFINITY;
+  r.var_intercept = l.var_a, r.var_slope = l.var_b, r.cov_intercept_slope = l.cov, r.t_quantile = t;
   // Fieller: A x^2 + B x + C <= 0
   const double t2 = t * t, A = l.b * l.b - t2 * l.var_b, B = 2 * (l.b * (l.a - T) - t2 * l.cov),
                C = (l.a - T) * (l.a - T) - t2 * (l.var_a + sT * sT);

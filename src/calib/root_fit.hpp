@@ -15,6 +15,8 @@
 // (b^2 > t^2 var(b)); otherwise the data do not identify the root (bounded = false, lo / hi are the
 // search range).
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,12 @@ struct RootFit {
   int points = 0, values = 0;     // seed points and distinct parameter values used
   double x_lo = 0.0, x_hi = 0.0;  // the range of the parameter values used
   std::string note;               // why not ok / not bounded, or that the root is extrapolated
+  // the line's covariance and the Student quantile of the interval: its confidence band is
+  // a + b x +- band(x) (the pictures draw it)
+  double var_intercept = 0.0, var_slope = 0.0, cov_intercept_slope = 0.0, t_quantile = 0.0;
+  double band(double x) const {
+    return t_quantile * std::sqrt(std::max(0.0, var_intercept + 2 * x * cov_intercept_slope + x * x * var_slope));
+  }
 };
 
 // range_lo / range_hi: the search range (the interval is clipped to it, and an unbounded one is it).

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "core/evaluation.hpp"
 
+#include "core/bytes.hpp"
+
 #include <cstring>
 #include <stdexcept>
 
@@ -8,17 +10,10 @@ namespace demcal {
 
 namespace {
 
-template <class T>
-void put(std::string& s, const T& v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
+using bytes::put;
 template <class T>
 T get(const std::string& s, std::size_t& at) {
-  if (at + sizeof(T) > s.size()) throw std::runtime_error("truncated evaluation message");
-  T v;
-  std::memcpy(&v, s.data() + at, sizeof v);
-  at += sizeof v;
-  return v;
+  return bytes::get<T>(s, at, "truncated evaluation message");
 }
 template <class T>
 void put_vec(std::string& s, const std::vector<T>& v) {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/evaluation_log.hpp"
 
+#include "core/bytes.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -43,16 +45,10 @@ std::string group_of(std::size_t k) {
   return b;
 }
 
-template <class T>
-void put(std::string& s, T v) {
-  s.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
+using bytes::put;
 template <class T>
 bool get(const std::string& s, std::size_t& at, T& v) {
-  if (s.size() - at < sizeof v) return false;
-  std::memcpy(&v, s.data() + at, sizeof v);
-  at += sizeof v;
-  return true;
+  return bytes::try_get(s, at, v);
 }
 
 // One journal record: magic, sequence number, payload length, payload, hash of number + payload.

@@ -260,9 +260,11 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   }
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     const auto& s = p.series[k];
-    const Rgb c = kPalette[k % 6];
+    const Rgb c = kPalette[(s.colour >= 0 ? static_cast<std::size_t>(s.colour) : k) % 6];
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_set_line_width(cr, 2);
+    const double dash[] = {6, 4};
+    cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
     if (s.line) {
       bool started = false;
       for (std::size_t i = 0; i < s.x.size(); ++i) {
@@ -278,6 +280,7 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
       }
       cairo_stroke(cr);
     }
+    cairo_set_dash(cr, nullptr, 0, 0);  // bars and markers solid
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       if (!std::isfinite(s.y[i])) continue;
       if (i < s.yerr.size() && s.yerr[i] > 0) {
@@ -301,7 +304,7 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   double ly = T + 12;
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     if (p.series[k].label.empty()) continue;
-    const Rgb c = kPalette[k % 6];
+    const Rgb c = kPalette[(p.series[k].colour >= 0 ? static_cast<std::size_t>(p.series[k].colour) : k) % 6];
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_rectangle(cr, lx, ly - 5, 18, 10);
     cairo_fill(cr);

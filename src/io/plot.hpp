@@ -17,6 +17,8 @@ struct PlotSeries {
   std::string label;
   std::vector<double> x, y, yerr;  // yerr empty or one per point (half-length of the bar)
   bool line = true, markers = true;
+  int colour = -1;      // palette index (-1: the series' own position)
+  bool dashed = false;  // a dashed line (e.g. a confidence band's edges)
 };
 
 struct PlotLine {  // a horizontal reference line (a target) or band

@@ -56,7 +56,7 @@ TEST(SceneConfig, ErrorsNameFileKeyValueAndExpectation) {
   std::string t = kMinimal;
   EXPECT_EQ(error_of(t + "[output]\ncolour = 1\n"),
             "test.toml [output]: unknown key 'colour' (allowed here: checkpoint_interval, contacts, directory, "
-            "snapshot_interval)");
+            "displacement_from, snapshot_interval)");
   std::string bad = t;
   bad.replace(bad.find("poisson_ratio = 0.3"), 19, "poisson_ratio = 0.7");
   EXPECT_EQ(error_of(bad), "test.toml [[material]] #1, key 'poisson_ratio': value 0.7 is out of range [0, 0.5]");

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 demcal=${DEMCAL:-./build/release/demcal}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
 res=results/lifting_cylinder
-mkdir -p "$res"
+mkdir -p "$res" out
 steps=("$@")
 [ ${#steps[@]} -gt 0 ] || steps=(sweep_mu_r calibrate sweep_mu_s size)
 

@@ -43,15 +43,15 @@ Line fit_line(const std::vector<const SeedPoints*>& evs) {
   return l;
 }
 
-// The m distinct x values nearest `centre` (at least 3 where there are).
-std::vector<const SeedPoints*> nearest(const std::vector<SeedPoints>& evs, double centre) {
+// The seed points of the m distinct x values nearest `centre` (all of them where there are fewer).
+std::vector<const SeedPoints*> nearest(const std::vector<SeedPoints>& evs, double centre, std::size_t m = 5) {
   std::map<double, std::vector<const SeedPoints*>> by_x;
   for (const auto& e : evs)
     if (std::any_of(e.y.begin(), e.y.end(), [](double y) { return std::isfinite(y); })) by_x[e.x].push_back(&e);
   std::vector<double> xs;
   for (const auto& [x, v] : by_x) xs.push_back(x);
   std::sort(xs.begin(), xs.end(), [&](double p, double q) { return std::fabs(p - centre) < std::fabs(q - centre); });
-  if (xs.size() > 5) xs.resize(5);
+  if (xs.size() > m) xs.resize(m);
   std::vector<const SeedPoints*> out;
   for (double x : xs)
     for (const auto* e : by_x[x]) out.push_back(e);
@@ -81,6 +81,25 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
     l = fit_line(used);
     if (l.n < 3 || l.b == 0) break;
     centre = std::clamp((T - l.a) / l.b, range_lo, range_hi);
+  }
+  // Evaluations clustered at the root (the final points) pin the line's level but not its slope:
+  // while the slope is not significant, the window takes in the next nearest value, one at a time.
+  const auto significant = [&](const Line& q) {
+    if (q.n < 3 || q.b == 0) return false;
+    const double t = gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), q.n - 2);
+    return q.b * q.b - t * t * q.var_b > 0;
+  };
+  std::size_t distinct = 0;
+  {
+    std::vector<double> xs;
+    for (const auto& e : evs)
+      if (std::any_of(e.y.begin(), e.y.end(), [](double y) { return std::isfinite(y); })) xs.push_back(e.x);
+    std::sort(xs.begin(), xs.end());
+    distinct = static_cast<std::size_t>(std::unique(xs.begin(), xs.end()) - xs.begin());
+  }
+  for (std::size_t m = 6; m <= distinct && !significant(l); ++m) {
+    used = nearest(evs, centre, m);
+    l = fit_line(used);
   }
   r.points = l.n;
   r.values = 0;

@@ -6,9 +6,10 @@
 // Method. The seed-level points (x_i, y_i) (each seed of each evaluated parameter value is one
 // point, so that evaluations with more seeds weigh more) are fitted by ordinary least squares with
 // a straight line y = a + b x over the m distinct parameter values nearest the root (m = 3 to 5,
-// re-centred once on the fitted root). The residual variance s^2 (n - 2 degrees of freedom) holds
-// the seed-to-seed noise and any lack of fit. The root is x0 = (T - a) / b, T the target. Its
-// confidence interval (level c) is Fieller's: the x with
+// re-centred once on the fitted root; widened one value at a time while the slope is not
+// significant, as when the final evaluations cluster at the root and pin only the line's level). The residual variance
+// s^2 (n - 2 degrees of freedom) holds the seed-to-seed noise and any lack of fit. The root is x0 = (T - a) / b, T the
+// target. Its confidence interval (level c) is Fieller's: the x with
 //     (a + b x - T)^2 <= t^2 [ var(a) + 2 x cov(a, b) + x^2 var(b) + s_T^2 ],
 // t the Student quantile (1 + c) / 2 with n - 2 degrees of freedom, s_T the target's own standard
 // error (0 for an exact target). The set is a bounded interval only when the slope is significant

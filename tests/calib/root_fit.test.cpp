@@ -69,3 +69,26 @@ TEST(RootFit, FlatResponseIsNotIdentifiedAndAnExactLineGivesItsRoot) {
   EXPECT_GT(wide.hi - wide.lo, 0.1);
   EXPECT_FALSE(fit_root({{0.2, {24.0, 25.0}}}, 26.0, 0.0, 0.95, 0.0, 1.0).ok);  // one value: no line
 }
+
+// The default calibration's own evaluations (demcal calibrate, 7200287): four search points and
+// three final points of 4 seeds clustered within 0.006 of the root. The five values nearest the
+// root span 0.19-0.20 only: their slope is not significant against 1.5 deg of seed noise, and the
+// answer was "not identified" although the search had seen 0.176 and 0.3. The window now takes in
+// farther values until the slope is significant.
+TEST(RootFit, FinalPointsClusteredAtTheRootStillGiveAnInterval) {
+  const std::vector<SeedPoints> evs = {{0.2, {28.198, 31.171}},
+                                       {0.3, {32.931, 32.119}},
+                                       {0.17588948797916198, {28.697, 27.871}},
+                                       {0.19684174359270873, {26.829, 31.568}},
+                                       {0.18985229633120274, {27.211, 28.094, 30.826, 28.045}},
+                                       {0.19521078381180013, {28.774, 30.049, 29.474, 27.352}},
+                                       {0.19441407558011253, {29.251, 28.733, 30.303, 30.094}}};
+  const RootFit r = fit_root(evs, 29.0, 0.0, 0.95, 0.0, 1.0);
+  std::printf("root %.4f [%.4f, %.4f], slope %.1f deg per unit, %d seed points at %d values\n", r.root, r.lo, r.hi,
+              r.slope, r.points, r.values);
+  EXPECT_TRUE(r.bounded) << r.note;
+  EXPECT_GT(r.values, 5);
+  EXPECT_LT(r.hi - r.lo, 0.2);
+  EXPECT_GT(r.root, 0.15);
+  EXPECT_LT(r.root, 0.25);
+}

@@ -22,6 +22,7 @@
 
 namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
+using demcal::testing::slurp;
 
 namespace {
 
@@ -37,13 +38,6 @@ std::map<std::int64_t, demcal::calib::Evaluation> by_index(const std::string& lo
   std::map<std::int64_t, demcal::calib::Evaluation> m;
   for (const auto& e : l.evaluations()) m[e.index] = e;
   return m;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 }  // namespace

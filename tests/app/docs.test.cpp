@@ -14,17 +14,9 @@
 
 namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
+using demcal::testing::slurp;
 
-namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 TEST(Docs, TheInputsPageIsWhatTheCommandPrints) {
   const char* src = std::getenv("DEMCAL_SOURCE_DIR");

@@ -17,19 +17,13 @@
 
 namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
+using demcal::testing::slurp;
 
 namespace {
 
 std::string scene() {
   const char* src = std::getenv("DEMCAL_SOURCE_DIR");
   return (fs::path(src ? src : ".") / "tests" / "fixtures" / "tiny_trapdoor.toml").string();
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 std::string without_last_column(const std::string& csv) {

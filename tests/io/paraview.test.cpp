@@ -21,6 +21,7 @@
 
 using namespace demcal;
 namespace fs = std::filesystem;
+using demcal::testing::slurp;
 
 namespace {
 
@@ -31,13 +32,6 @@ double area(const io::WallSurfaces& s) {
     a += 0.5 * norm(cross(q - p, r - p));
   }
   return a;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 }  // namespace

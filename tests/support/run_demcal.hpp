@@ -43,4 +43,12 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// The whole file as text ("" where it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
 }  // namespace demcal::testing

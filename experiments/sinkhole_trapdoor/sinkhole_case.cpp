@@ -668,11 +668,12 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
 
   // --- fields ---
   {  // for ParaView: every observed frame as a structured grid, with its strains (io/paraview.hpp)
-    io::GridSeriesWriter whole((out / "fields_whole").string()), front((out / "fields_front").string());
+    io::GridSeriesWriter whole((out / "fields_whole").string(), false), front((out / "fields_front").string(), false);
     for (const auto& fr : res.frames) {
       whole.write(fr.t, fr.whole, io::strain_node_fields(measure::strain_field(fr.whole)));
       front.write(fr.t, fr.front, io::strain_node_fields(measure::strain_field(fr.front)));
     }
+    whole.finish(), front.finish();
   }
   {
     io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Replace);

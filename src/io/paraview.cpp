@@ -136,7 +136,7 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-GridSeriesWriter::GridSeriesWriter(std::string stem) : stem_(std::move(stem)) {
+GridSeriesWriter::GridSeriesWriter(std::string stem, bool live) : stem_(std::move(stem)), live_(live) {
   H5File f(stem_ + ".h5", H5File::Mode::Create);
   f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
   f.close();
@@ -165,7 +165,7 @@ void GridSeriesWriter::write(double time, const measure::DisplacementGrid& g,
   f.set_attr(fr.group, "time", time);
   f.close();
   frames_.push_back(std::move(fr));
-  write_xdmf();
+  if (live_) write_xdmf();
 }
 
 void GridSeriesWriter::write_xdmf() const {

@@ -38,12 +38,14 @@ struct ForceChains {
 ForceChains force_chains(const World& w);
 
 // A time series of x-z grids for ParaView: stem.h5 (one group per frame) and stem.xdmf, rewritten
-// after each frame so that a run that stops early still opens. A frame at the time of the
+// after each frame so that a run that stops early still opens (live = true), or once by finish()
+// for frames written all at once after a run (live = false: no index rewritten per frame). A frame at the time of the
 // previous one replaces it (unique time values). Fields are node values in the grid's order
 // (index(i, j)); "u" and "w" of the grid are always written, as the vector "displacement" too.
 class GridSeriesWriter {
  public:
-  explicit GridSeriesWriter(std::string stem);
+  explicit GridSeriesWriter(std::string stem, bool live = true);
+  void finish() const { write_xdmf(); }  // the index (live writers keep it current themselves)
   void write(double time, const measure::DisplacementGrid& g,
              const std::map<std::string, std::vector<double>>& extra = {});
   int count() const { return static_cast<int>(frames_.size()); }
@@ -59,6 +61,7 @@ class GridSeriesWriter {
   };
   void write_xdmf() const;
   std::string stem_;
+  bool live_;
   std::vector<Frame> frames_;
 };
 

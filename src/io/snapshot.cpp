@@ -141,38 +141,32 @@ void SnapshotWriter::write_xdmf() const {
       o << "    </Attribute>\n";
     }
     o << "   </Grid>\n";
-    // walls: an empty step (no wall left) is a grid of no triangles, so that the time steps match
-    const std::string tp = std::to_string(e.wall_points), tt = std::to_string(e.wall_triangles);
-    ow << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
-       << "    <Time Value=\"" << e.time << "\"/>\n";
-    if (e.wall_triangles > 0) {
-      ow << "    <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << tt << "\">\n";
-      data(ow, tt + " 3", "Int", 8, e.group + "/walls/triangles");
-      ow << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
-      data(ow, tp + " 3", "Float", 8, e.group + "/walls/points");
-      ow << "    </Geometry>\n    <Attribute Name=\"wall\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
-      data(ow, tt, "Float", 8, e.group + "/walls/wall");
-      ow << "    </Attribute>\n";
-    } else {
-      ow << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n";
-    }
-    ow << "   </Grid>\n";
-    if (!contacts_) continue;
-    const std::string nc = std::to_string(e.chains), ne = std::to_string(2 * e.chains);
-    oc << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
-       << "    <Time Value=\"" << e.time << "\"/>\n";
-    if (e.chains > 0) {
-      oc << "    <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nc << "\">\n";
-      data(oc, nc + " 2", "Int", 8, e.group + "/chains/nodes");
-      oc << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
-      data(oc, ne + " 3", "Float", 8, e.group + "/chains/ends");
-      oc << "    </Geometry>\n    <Attribute Name=\"normal_force\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
-      data(oc, nc, "Float", 8, e.group + "/chains/normal_force");
-      oc << "    </Attribute>\n";
-    } else {
-      oc << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n";
-    }
-    oc << "   </Grid>\n";
+    // One step of cells (walls: triangles; chains: 2-node lines) with one cell value; an empty
+    // step (no wall left, no contact) is a grid of no cells, so that the time steps match.
+    const auto cells = [&](std::ostringstream& out, const char* topology, std::size_t count, int nodes_per_cell,
+                           std::size_t points, const std::string& cell_ds, const std::string& point_ds,
+                           const char* value, const std::string& value_ds) {
+      out << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
+          << "    <Time Value=\"" << e.time << "\"/>\n";
+      if (count == 0) {
+        out << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n   </Grid>\n";
+        return;
+      }
+      const std::string nc = std::to_string(count);
+      out << "    <Topology TopologyType=\"" << topology << "\""
+          << (nodes_per_cell == 2 ? " NodesPerElement=\"2\"" : "") << " NumberOfElements=\"" << nc << "\">\n";
+      data(out, nc + " " + std::to_string(nodes_per_cell), "Int", 8, e.group + cell_ds);
+      out << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
+      data(out, std::to_string(points) + " 3", "Float", 8, e.group + point_ds);
+      out << "    </Geometry>\n    <Attribute Name=\"" << value << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+      data(out, nc, "Float", 8, e.group + value_ds);
+      out << "    </Attribute>\n   </Grid>\n";
+    };
+    cells(ow, "Triangle", e.wall_triangles, 3, e.wall_points, "/walls/triangles", "/walls/points", "wall",
+          "/walls/wall");
+    if (contacts_)
+      cells(oc, "Polyline", e.chains, 2, 2 * e.chains, "/chains/nodes", "/chains/ends", "normal_force",
+            "/chains/normal_force");
   }
   o << tail, ow << tail, oc << tail;
   write_text_atomically(xdmf_path(), o.str());

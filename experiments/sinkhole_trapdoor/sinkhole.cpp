@@ -32,9 +32,13 @@ void validate_spec(const SinkholeSpec& s) {
   need(s.layer_height > 0, "layer_height must be > 0");
   need(s.fill_solid_fraction > 0 && s.fill_solid_fraction < 0.75, "fill_solid_fraction must lie in (0, 0.75)");
   need(s.insert_solid_fraction > 0 && s.insert_solid_fraction <= 0.35, "insert_solid_fraction must lie in (0, 0.35]");
-  need(s.compaction == "none" || s.compaction == "plate",
-       "compaction must be \"none\" or \"plate\" (got \"" + s.compaction + "\")");
+  need(s.compaction == "none" || s.compaction == "plate" || s.compaction == "tap",
+       "compaction must be \"none\", \"plate\" or \"tap\" (got \"" + s.compaction + "\")");
   need(s.compaction_pressure > 0 && s.compaction_speed > 0, "compaction_pressure and compaction_speed must be > 0");
+  need(s.tap_count >= 0 && s.tap_count == std::floor(s.tap_count) && s.tap_count <= 1e6,
+       "tap_count must be a whole number in [0, 1e6]");
+  need(s.tap_intensity >= 0 && s.tap_frequency > 0 && s.tap_rest >= 0,
+       "tap_intensity and tap_rest must be >= 0, tap_frequency > 0");
   for (double mu : {s.friction, s.rolling_friction, s.prep_friction, s.prep_rolling_friction, s.face_friction,
                     s.face_rolling_friction, s.box_friction, s.box_rolling_friction})
     need(mu >= 0, "friction coefficients must be >= 0");
@@ -99,6 +103,18 @@ void compact_with_plate(Simulation& sim, const SinkholeSpec& s, double plan_area
   sim.stop_wall_at(k, sim.world().time);  // hold
   sim.run_for(0.02);
   sim.remove_wall_at(k, sim.world().time);
+  settle(sim, s);
+}
+
+// Taps the box: tap_count times one cycle of a vertical shake of peak acceleration tap_intensity x g
+// at tap_frequency (Simulation::shake_box), each followed by tap_rest s at rest; then settles.
+void tap(Simulation& sim, const SinkholeSpec& s) {
+  const double w = 2.0 * 3.14159265358979323846 * s.tap_frequency;
+  const double amplitude = s.tap_intensity * norm(sim.world().settings.gravity) / (w * w);
+  for (int k = 0; k < static_cast<int>(s.tap_count); ++k) {
+    sim.shake_box({0, 0, amplitude}, s.tap_frequency, sim.world().time, 1);
+    sim.run_for(1.0 / s.tap_frequency + s.tap_rest);
+  }
   settle(sim, s);
 }
 
@@ -167,6 +183,10 @@ const FieldTable<SinkholeSpec>& sinkhole_fields() {
              "solid fraction of the random insertion region"),
        field("compaction_pressure", &S::compaction_pressure, "Pa", non_negative(1e9), "pressure of the top plate"),
        field("compaction_speed", &S::compaction_speed, "m/s", positive(100), "approach speed of the top plate"),
+       field("tap_intensity", &S::tap_intensity, "-", non_negative(100), "a tap's peak box acceleration / g"),
+       field("tap_frequency", &S::tap_frequency, "Hz", positive(1e5), "frequency of a tap's one-cycle shake"),
+       field("tap_count", &S::tap_count, "-", non_negative(1e6), "taps per layer (a whole number)"),
+       field("tap_rest", &S::tap_rest, "s", non_negative(1e3), "rest after each tap"),
        field("settle_rest_speed", &S::settle_rest_speed, "m/s", positive(10), "rms speed that ends a settling stage"),
        field("max_settle_time", &S::max_settle_time, "s", positive(1e4), "longest settling stage"),
        field("void_clearance", &S::void_clearance, "-", non_negative(1e3),
@@ -267,6 +287,9 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
     if (s.compaction == "plate") {
       report_every(sim, progress, "compact " + name);
       compact_with_plate(sim, s, W * t, t);
+    } else if (s.compaction == "tap") {
+      report_every(sim, progress, "tap " + name);
+      tap(sim, s);
     }
   }
   // strike off at the soil height, settle
@@ -505,7 +528,8 @@ void SinkholeExperiment::set_option(const std::string& name, const std::string& 
     if (value != "true" && value != "false") throw InputError("sinkhole: periodic_y must be true or false");
     spec_.periodic_y = value == "true";
   } else if (name == "compaction") {
-    if (value != "none" && value != "plate") throw InputError("sinkhole: compaction must be \"none\" or \"plate\"");
+    if (value != "none" && value != "plate" && value != "tap")
+      throw InputError("sinkhole: compaction must be \"none\", \"plate\" or \"tap\"");
     spec_.compaction = value;
   } else {
     Experiment::set_option(name, value);

@@ -6,7 +6,10 @@
 //                random in layers of `layer_height` (the lab placed the sand layer by layer) and
 //                each layer settles under gravity with the *preparation* friction;
 //   compact   -> optional: a rigid top plate is pressed down until it carries `compaction_pressure`
-//                (a static surcharge, as tamping does), then lifted off (compaction = "plate");
+//                (a static surcharge, as tamping does), then lifted off (compaction = "plate"); or
+//                the box is tapped `tap_count` times (compaction = "tap"): each tap one cycle of a
+//                vertical shake of peak acceleration `tap_intensity` x g at `tap_frequency`, then
+//                `tap_rest` s at rest (the lab's vibrated or knocked mould);
 //   strike off-> grains whose centre lies above the soil height D_t are removed; settle again;
 //   restore   -> the calibrated friction (Table 2) is assigned and the layer re-equilibrates;
 //   open gate -> the gate (width B, centred in the floor) opens at t0; grains that fall through it
@@ -56,9 +59,13 @@ struct SinkholeSpec {
   double layer_height = 0.050;          // m, thickness of each placed layer
   double fill_solid_fraction = 0.70;    // solid inserted per layer / layer volume (> what settles)
   double insert_solid_fraction = 0.28;  // solid fraction of the random insertion region
-  std::string compaction = "none";      // "none" or "plate"
+  std::string compaction = "none";      // "none", "plate" or "tap"
   double compaction_pressure = 5e3;     // Pa on the top plate ("plate")
   double compaction_speed = 0.05;       // m/s, plate approach speed
+  double tap_intensity = 2.0;           // Gamma: a tap's peak box acceleration / g ("tap")
+  double tap_frequency = 30.0;          // Hz of the one-cycle shake of a tap
+  double tap_count = 10;                // taps per layer (a whole number)
+  double tap_rest = 0.03;               // s at rest after each tap
   double settle_rest_speed = 2e-3;      // m/s rms: a layer has settled
   double max_settle_time = 0.4;         // s per settling stage
   // Void-ratio measurement: the core region is clear of the side walls, the floor and the free

@@ -150,6 +150,9 @@ void write_checkpoint(const std::string& path, const World& w, const CheckpointM
     f.write("/settings",
             std::vector<double>{s.dt, s.rayleigh_fraction, s.max_rayleigh_fraction, s.gravity.x, s.gravity.y,
                                 s.gravity.z, s.skin, double(s.sort_every), s.max_overlap_fraction, double(s.threads)});
+    const BoxShaking& sh = w.shaking;
+    f.write("/shaking",
+            std::vector<double>{sh.amplitude.x, sh.amplitude.y, sh.amplitude.z, sh.frequency, sh.start, sh.end});
     f.write("/domain", std::vector<double>{w.domain.lo.x, w.domain.lo.y, w.domain.lo.z, w.domain.hi.x, w.domain.hi.y,
                                            w.domain.hi.z, double(w.domain.periodic[0]), double(w.domain.periodic[1]),
                                            double(w.domain.periodic[2])});
@@ -305,6 +308,7 @@ void check_world(const World& w, const std::string& path) {
     if (!(w.domain.hi[a] > w.domain.lo[a]) || !std::isfinite(w.domain.hi[a] - w.domain.lo[a]))
       c.bad("/domain is empty or not finite");
   c.finite("/settings gravity", norm2(w.settings.gravity));
+  c.finite("/shaking", norm2(w.shaking.amplitude) + w.shaking.frequency + w.shaking.start + w.shaking.end);
   check_particles_and_pairs(w, c);
   const std::size_t n = w.particles.size();
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
@@ -348,6 +352,11 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   const auto s = f.read_doubles("/settings");
   c.length("/settings", s.size(), 10);
   w.settings = {s[0], s[1], s[2], {s[3], s[4], s[5]}, s[6], int(s[7]), s[8], int(s[9])};
+  if (f.exists("/shaking")) {  // absent in checkpoints written before box shaking existed: none
+    const auto sh = f.read_doubles("/shaking");
+    c.length("/shaking", sh.size(), 6);
+    w.shaking = {{sh[0], sh[1], sh[2]}, sh[3], sh[4], sh[5]};
+  }
   const auto d = f.read_doubles("/domain");
   c.length("/domain", d.size(), 9);
   w.domain.lo = {d[0], d[1], d[2]};

@@ -142,6 +142,12 @@ void Simulation::stop_wall_at(int wall, double t) {
   walls_changed();
 }
 
+void Simulation::shake_box(const Vec3& amplitude, double frequency, double t, int cycles) {
+  if (!finite(amplitude) || !(frequency > 0) || !std::isfinite(frequency) || !std::isfinite(t) || cycles < 0)
+    throw InputError("shake_box: need a finite amplitude, a finite frequency > 0, a finite start and cycles >= 0");
+  w_.shaking = {amplitude, frequency, t, t + cycles / frequency};
+}
+
 void Simulation::set_contact_model(const std::string& name) {
   const ContactModel& m = find_contact_model(name);
   const int n = w_.material_count();
@@ -501,7 +507,7 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     auto& queue = queued_[t];
     queue.clear();
     Worst worst;
-    const Vec3 g = w_.settings.gravity;
+    const Vec3 g = w_.settings.gravity - w_.shaking.acceleration(w_.time);
     for (int i = lo; i < hi; ++i) {
       P.force[i] = P.mass[i] * g;
       P.torque[i] = {};

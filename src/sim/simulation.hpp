@@ -78,6 +78,9 @@ class Simulation {
   // From t, the wall moves at `velocity` until `stop`, starting from where earlier motion took it.
   void move_wall(int wall, const Vec3& velocity, double t, double stop);
   void stop_wall_at(int wall, double t);  // holds it where it is at t
+  // From t, the whole box (every wall at once) shakes for `cycles` whole cycles of the acceleration
+  // amplitude w^2 sin(w (t' - t)), w = 2 pi frequency (world.hpp BoxShaking), in the box's frame.
+  void shake_box(const Vec3& amplitude, double frequency, double t, int cycles);
   // The next neighbour rebuild also sorts the slots spatially (after many particles were appended).
   void sort_at_next_rebuild() { sort_requested_ = true; }
 

@@ -39,6 +39,26 @@ struct SinkRegion {
   }
 };
 
+// An oscillation of the whole box, simulated in the box's frame: the walls stay where they are and
+// every particle feels the inertial force -m a_box(t) on top of gravity, which is exact for a rigid
+// box. For start <= t < end (whole cycles) the box accelerates as
+//   a_box(t) = amplitude w^2 sin(w tau),  tau = t - start, w = 2 pi frequency,
+// so its velocity amplitude w (1 - cos(w tau)) starts and ends each cycle at zero, and it moves
+// u(tau) = amplitude (w tau - sin(w tau)), 2 pi amplitude per cycle (immaterial in its own frame).
+// The acceleration is continuous at both ends (no jolt the integrator would smear over a step); its
+// peak over g is the tap intensity Gamma. One cycle is one tap: pressed for half a cycle, then
+// pulled down faster than g when Gamma > 1.
+struct BoxShaking {
+  Vec3 amplitude{};               // m
+  double frequency = 0.0;         // Hz
+  double start = 0.0, end = 0.0;  // s; no shaking outside [start, end)
+  Vec3 acceleration(double t) const {
+    if (!(t >= start && t < end)) return {};
+    const double w = 2.0 * 3.14159265358979323846 * frequency;
+    return (w * w * std::sin(w * (t - start))) * amplitude;
+  }
+};
+
 struct RemovalRecord {
   double time;
   std::int64_t id;
@@ -61,6 +81,7 @@ struct World {
   std::vector<SinkRegion> sinks;
   Domain domain;
   Settings settings;
+  BoxShaking shaking;
 
   double dt = 0.0;
   double skin = 0.0;

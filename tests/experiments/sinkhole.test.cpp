@@ -142,6 +142,28 @@ TEST(SinkholeTrapdoor, SmallBoxEndToEnd) {
   fs::remove_all(out);
 }
 
+TEST(SinkholeTrapdoor, TappingDensifiesALooseFrictionalPacking) {
+  // Issue 13 item 14: compaction = "tap". A column settled with friction (a loose packing) and then
+  // tapped at Gamma = 2.5 ends denser than the same column untapped (the tapping experiments of
+  // Knight et al. 1995: tapped frictional beads compact towards random close packing).
+  SinkholeSpec s;
+  s.soil_height = 0.030;
+  s.layer_height = 0.030;
+  s.periodic_y = true;
+  s.prep_friction = 0.5, s.prep_rolling_friction = 0.5;
+  s.threads = 1;
+  s.seed = 7;
+  PackingReport plain, tapped;
+  prepare_packing(s, &plain, 0.03);
+  s.compaction = "tap";
+  s.tap_intensity = 2.5;
+  s.tap_count = 8;
+  prepare_packing(s, &tapped, 0.03);
+  std::printf("column 30 x 30 mm: e = %.4f untapped, %.4f after 8 taps at Gamma 2.5 (%zu, %zu grains)\n",
+              plain.core.void_ratio, tapped.core.void_ratio, plain.particles, tapped.particles);
+  EXPECT_LT(tapped.core.void_ratio, plain.core.void_ratio - 0.02);
+}
+
 TEST(SinkholeTrapdoor, DisplacedHeightAndStageRules) {
   measure::DisplacementGrid g = measure::make_displacement_grid(-0.02, 0.005, 0.01, 0.01, 5, 4);
   for (auto& v : g.valid) v = 1;
@@ -176,6 +198,8 @@ TEST(SinkholeTrapdoor, CaseFileErrorsNameTheKey) {
   };
   EXPECT_NE(msg("[sinkhole]\nsoil_hieght = 0.05\n").find("unknown key 'soil_hieght'"), std::string::npos);
   EXPECT_NE(msg("[sinkhole]\ncompaction = \"tamping\"\n").find("compaction must be"), std::string::npos);
+  EXPECT_NE(msg("[sinkhole]\ncompaction = \"tap\"\ntap_count = 2.5\n").find("tap_count must be a whole number"),
+            std::string::npos);
   EXPECT_NE(msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n").find("needs at least one"), std::string::npos);
   EXPECT_NE(
       msg("[sinkhole]\n[packing]\ntarget_void_ratio = 0.7\n[[packing.parameter]]\nname = \"mu\"\nlo = 0\nhi = 1\n")

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Checkpoint-restore: a restored run continues bit for bit (same thread count), through
-// neighbour rebuilds, spatial sorts, removal through a sink, a gate opening and a moving wall.
+// neighbour rebuilds, spatial sorts, removal through a sink, a gate opening, a moving wall and a
+// shaken box.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -40,6 +41,7 @@ Simulation scene() {
   paddle.motion = {{0.05, 0, 0}, 0.025, 0.03};
   s.add_wall(paddle);
   s.add_sink({"below", {-0.05, -0.05, -0.05}, {0.05, 0.05, -0.01}});
+  s.shake_box({0, 0, 2e-4}, 50.0, 0.002, 2);  // shaken from 2 to 42 ms: across the checkpoint
   InsertSpec in;
   in.material = "sand";
   in.sizes = {1.8e-3, 3.0e-3, {}, {}};

@@ -35,6 +35,8 @@
 //                   required with "sobol"), design_seed = 1, bootstrap = 1000, confidence = 0.95,
 //                   surrogate = true (quadratic response surface over all points), set = { ... };
 //                   [[sensitivity.parameter]] name (a [test] key), lo, hi, log = false.
+//                   Or points = "points.csv" instead of methods: the listed points (a header of
+//                   the parameters' names; each value within lo..hi) analysed by the surface.
 //                   The same table in a sinkhole case file (experiments/sinkhole_trapdoor) varies
 //                   [sinkhole] fields; its responses are "critical_time" (T_c, s),
 //                   "void_ratio" (of the core region; packing only) and "piv_misfit" (the
@@ -80,6 +82,10 @@ struct SensitivitySettings {
   int parallel_runs = 0, threads_per_run = 1;  // sinkhole cases (a study file takes these from [evaluation])
   std::vector<calib::SensitivityParameter> parameters;
   std::map<std::string, double> set;
+  // points = "points.csv": the listed points (each in the parameters' order) replace the Morris and
+  // Saltelli designs, and the analysis is the quadratic response surface with its Sobol indices.
+  std::vector<std::vector<double>> points;
+  std::string points_file;
 };
 
 struct StudyConfig {
@@ -117,11 +123,9 @@ double get_test_field(const LiftingCylinderSpec& spec, const std::string& name);
 StudyConfig load_study_text(const std::string& text, const std::string& source);
 
 // A [sensitivity] table (the keys above) of any test: `responses` are the names the test measures
-// (the first is the default), check_name(reader, key, name) rejects a parameter name the test does
-// not know.
-// A [sensitivity] table (the keys above) of any test: `responses` are the names the test measures
-// (the first is the default); the parameters are inputs of `fields` (io/field_reader).
-SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& where,
+// (the first is the default); the parameters are inputs of `fields` (io/field_reader). `source` is
+// the config file's path (a points file is relative to it), `where` names the table in messages.
+SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& source, const std::string& where,
                                       const std::vector<std::string>& responses, const FieldSchema& fields,
                                       const std::string& what);
 StudyConfig load_study_file(const std::string& path);

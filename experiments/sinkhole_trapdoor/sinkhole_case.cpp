@@ -134,8 +134,9 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
     r.finish();
   }
   if (const toml::table* zt = top.table("sensitivity")) {
-    c.sensitivity = parse_sensitivity(*zt, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
-                                      schema(), sinkhole_fields().unknown_phrase());
+    c.sensitivity =
+        parse_sensitivity(*zt, source, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
+                          schema(), sinkhole_fields().unknown_phrase());
     for (const auto& p : c.sensitivity.parameters)
       for (const auto& f : c.fit) {
         bool fitted = f.range.name == p.name;

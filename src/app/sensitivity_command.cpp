@@ -75,6 +75,11 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     saltelli = calib::saltelli_design(k, z.samples);
     for (const auto& u : saltelli.unit) unit.push_back(u), design_of.push_back("saltelli");
   }
+  for (const auto& x : z.points) {  // points = "points.csv": the user's list instead of the designs
+    std::vector<double> u(k);
+    for (std::size_t j = 0; j < k; ++j) u[j] = z.parameters[j].to_unit(x[j]);
+    unit.push_back(u), design_of.push_back("list");
+  }
   std::vector<calib::BatchPoint> points;
   for (std::size_t i = 0; i < unit.size(); ++i) {
     std::vector<double> x(k);
@@ -91,6 +96,9 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
                   z.trajectories, k, morris.unit.size(), z.levels, morris.delta);
     if (z.sobol)
       std::printf("  Sobol (Saltelli): N = %zu x (%zu + 2) = %zu runs\n", z.samples, k, saltelli.unit.size());
+    if (!z.points.empty())
+      std::printf("  %zu listed points (%s), analysed by a quadratic response surface\n", z.points.size(),
+                  z.points_file.c_str());
     std::printf("  %zu points x %zu seed%s (%s)\n", points.size(), job.seeds.size(), job.seeds.size() > 1 ? "s" : "",
                 batch_layout(job.batch).c_str());
     std::fflush(stdout);
@@ -143,6 +151,9 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
      << points.size() << " simulations (" << failed << " failed), " << run.new_count << " run now; "
      << "sum of evaluation wall times " << hms(wall) << ", elapsed " << hms(run.seconds) << " ("
      << batch_layout(job.batch) << ").\n";
+  if (!z.points.empty())
+    md << "\nThe points are the " << z.points.size() << " listed in `" << z.points_file
+       << "` (no Morris or Saltelli design); they are analysed by the quadratic response surface below.\n";
   const int B = z.bootstrap;
   const double conf = z.confidence;
   const std::string ci = std::to_string(static_cast<int>(std::lround(conf * 100))) + " %";

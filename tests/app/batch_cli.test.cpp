@@ -154,6 +154,61 @@ hi = 0.6
   fs::remove_all(dir);
 }
 
+// Issue 17: `[sensitivity] points = "points.csv"`: the user's list of points instead of the Morris
+// and Saltelli designs, analysed by the quadratic response surface; a bad list is refused by name.
+TEST(SensitivityCli, AListOfPointsIsAnalysedByTheQuadraticSurface) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sensitivity_points");
+  const std::string head = std::string(demcal::testing::kTinyStudyOneSeed) + "[sensitivity]\npoints = \"points.csv\"\n";
+  const std::string param = "[[sensitivity.parameter]]\nname = \"rolling_friction\"\nlo = 0.05\nhi = 0.5\n";
+  auto refused = [&](const std::string& points, const std::string& extra) {
+    std::ofstream(dir / "points.csv") << points;
+    std::ofstream(dir / "bad.toml") << head << extra << param;
+    return run_demcal("sensitivity " + (dir / "bad.toml").string() + " -o " + (dir / "bad").string());
+  };
+  const std::string four = "rolling_friction\n0.05\n0.2\n0.35\n0.5\n";
+  auto r = refused(four, "methods = [\"morris\"]\n");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("give either points or methods"), std::string::npos) << r.output;
+  r = refused("rolling_friction\n0.05\n0.2\n0.35\n0.7\n", "");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("point 4: rolling_friction = 0.7 lies outside"), std::string::npos) << r.output;
+  r = refused("rolling_friction\n0.05\n0.2\n0.5\n", "");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("lists 3 points; a quadratic surface in 1 parameters has 3 coefficients"), std::string::npos)
+      << r.output;
+  r = refused("friction\n0.3\n0.4\n0.5\n0.6\n", "");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("has no column 'rolling_friction'"), std::string::npos) << r.output;
+
+  std::ofstream(dir / "points.csv") << "# four points, unevenly spaced\n" << four;
+  std::ofstream(dir / "s.toml") << head << param;
+  const std::string out = (dir / "out").string();
+  r = run_demcal("sensitivity " + (dir / "s.toml").string() + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("4 listed points"), std::string::npos) << r.output;
+  const std::string md = slurp(fs::path(out) / "sensitivity.md");
+  EXPECT_NE(md.find("the 4 listed in"), std::string::npos) << md;
+  EXPECT_EQ(md.find("## Morris"), std::string::npos) << md;
+  EXPECT_NE(md.find("Fitted to all 4 successful points"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "surrogate.csv"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "morris.csv"));
+  // points.csv: one row per listed point, in the file's order, design "list"
+  std::stringstream rows(slurp(fs::path(out) / "points.csv"));
+  std::string line;
+  std::getline(rows, line);
+  std::vector<double> mu_r;
+  while (std::getline(rows, line)) {
+    std::stringstream cells(line);
+    std::string point, design, u, x;
+    std::getline(cells, point, ','), std::getline(cells, design, ','), std::getline(cells, u, ',');
+    std::getline(cells, x, ',');
+    EXPECT_EQ(design, "list") << line;
+    mu_r.push_back(std::stod(x));
+  }
+  EXPECT_EQ(mu_r, (std::vector<double>{0.05, 0.2, 0.35, 0.5}));
+  fs::remove_all(dir);
+}
+
 TEST(SensitivityCli, SinkholeVoidRatioAgainstThePreparationFriction) {
   // a small sinkhole box (80 x 30 mm, S = 4, a few hundred grains), packing only: the void ratio
   // of the prepared box against the preparation friction; more friction, a looser packing (mu > 0)

@@ -173,6 +173,7 @@ add_library(demcal_io STATIC
   src/io/piv_config.cpp
   src/io/liggghts_export.cpp
   src/io/field_reader.cpp
+  src/io/csv_table.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus

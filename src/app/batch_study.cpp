@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "experiments/lifting_cylinder/aor_evaluator.hpp"
 #include "io/checkpoint.hpp"
+#include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
 
 namespace demcal::app {
@@ -90,6 +91,44 @@ int LoggedBatch::exit_status() const {
   std::fprintf(stderr, "demcal: every one of the %zu evaluations failed (the first: %s)\n", by_index.size(),
                by_index.front().message.c_str());
   return 3;
+}
+
+LoggedBatch batch_from_table(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
+                             const std::vector<std::uint64_t>& seeds, const std::string& table_path,
+                             const std::string& value_prefix) {
+  const io::CsvTable t = io::read_csv_table(table_path);
+  std::vector<std::size_t> coord, value;
+  for (const auto& n : names) coord.push_back(t.column(n));
+  for (auto seed : seeds) value.push_back(t.column(value_prefix + std::to_string(seed)));
+  const std::size_t failed = t.column("failed"), wall = t.column("wall_seconds");
+  auto same = [](double a, double b) { return std::fabs(a - b) <= 5e-6 * std::max(1.0, std::fabs(b)); };
+  LoggedBatch out;
+  std::vector<bool> used(t.rows.size(), false);
+  for (const auto& p : points) {
+    std::size_t r = 0;
+    for (; r < t.rows.size(); ++r) {
+      if (used[r]) continue;
+      bool match = true;
+      for (std::size_t k = 0; k < names.size() && match; ++k) match = same(t.rows[r][coord[k]], p.x[k]);
+      if (match) break;
+    }
+    if (r == t.rows.size())
+      throw InputError(table_path + ": no row for point " + std::to_string(p.index + 1) + " (" +
+                       values_text(names, p.x) + "): the table was written for another config");
+    used[r] = true;
+    calib::Evaluation e;
+    e.x = p.x;
+    e.index = static_cast<std::int64_t>(p.index);
+    e.seeds = seeds;
+    for (std::size_t k : value)
+      if (std::isfinite(t.rows[r][k])) e.values.push_back(t.rows[r][k]);
+    e.failed = t.rows[r][failed] != 0;
+    if (e.failed) e.message = "failed in the run that wrote " + table_path;
+    e.wall_seconds = t.rows[r][wall];
+    out.by_index.push_back(std::move(e));
+  }
+  std::printf("--redraw: %zu points read back from %s (nothing run)\n", points.size(), table_path.c_str());
+  return out;
 }
 
 LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,

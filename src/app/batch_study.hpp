@@ -40,6 +40,15 @@ LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const
                              const std::string& log_path, bool resume, const calib::PointEvaluator& evaluate,
                              const std::function<std::string(const calib::Evaluation&)>& describe);
 
+// --redraw: the results of a finished run read back from the table it wrote (sweep.csv,
+// points.csv), one Evaluation per point in point order, running nothing. Each point is found by its
+// coordinates (columns `names`, to the 6 digits the table holds); the per-seed values are the
+// columns `value_prefix` + seed, with "failed" and "wall_seconds". InputError naming the table when
+// it is missing or a point has no row (a table of another config).
+LoggedBatch batch_from_table(const std::vector<calib::BatchPoint>& points, const std::vector<std::string>& names,
+                             const std::vector<std::uint64_t>& seeds, const std::string& table_path,
+                             const std::string& value_prefix);
+
 // A study's batch settings ([evaluation] parallel_runs and threads_per_run).
 calib::BatchSettings batch_settings(const experiments::StudyConfig& c);
 // "N processes x S evaluations at a time x T threads" for the banner.

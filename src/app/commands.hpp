@@ -62,6 +62,7 @@ struct StudyOptions {
   std::string out_dir;  // empty: [output].directory of the config
   bool resume = false;
   bool quiet = false;
+  bool redraw = false;  // sweep, sensitivity: tables and pictures again from the run's CSV, nothing run
 };
 int calibrate_command(const StudyOptions& o);
 // A study with [[objective]] tables (engine/joint_study.hpp), given its text.

@@ -158,6 +158,8 @@ int run_main(int argc, char** argv) {
   sweep->add_option("config", so.config, "Study TOML file with a [sweep] table")->required()->check(CLI::ExistingFile);
   sweep->add_option("-o,--out", so.out_dir, "Output directory (default: [output].directory of the config)");
   sweep->add_flag("--resume", so.resume, "Continue from sweep.log.h5 in the output directory");
+  sweep->add_flag("--redraw", so.redraw,
+                  "Write sweep.csv and the pictures again from the sweep.csv a finished run left there; runs nothing");
   sweep->add_flag("-q,--quiet", so.quiet, "No progress lines within an evaluation");
   app::StudyOptions seo;
   auto* sens = app.add_subcommand(
@@ -167,6 +169,8 @@ int run_main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   sens->add_option("-o,--out", seo.out_dir, "Output directory (default: [output].directory of the config)");
   sens->add_flag("--resume", seo.resume, "Continue from sensitivity.log.h5 in the output directory");
+  sens->add_flag("--redraw", seo.redraw,
+                 "Write the tables and pictures again from the points.csv a finished run left there; runs nothing");
 
   app::ScalingOptions sco;
   auto* scal = app.add_subcommand(

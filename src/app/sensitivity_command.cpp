@@ -24,6 +24,7 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "io/csv_table.hpp"
 #include "io/toml_reader.hpp"
 #include "io/plot.hpp"
 #include "version.hpp"
@@ -103,13 +104,15 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
                 batch_layout(job.batch).c_str());
     std::fflush(stdout);
   }
-  const LoggedBatch run =
-      run_logged_batch(points, names, job.config_text, job.batch, out + "/sensitivity.log.h5", opt.resume, job.evaluate,
-                       [&](const calib::Evaluation& e) {
-                         char b[64];
-                         std::snprintf(b, sizeof b, "%s %.4g %s", R.c_str(), sample_stats(e.values).mean, U.c_str());
-                         return std::string(b);
-                       });
+  const LoggedBatch run = opt.redraw
+                              ? batch_from_table(points, names, job.seeds, out + "/points.csv", "value_seed")
+                              : run_logged_batch(points, names, job.config_text, job.batch, out + "/sensitivity.log.h5",
+                                                 opt.resume, job.evaluate, [&](const calib::Evaluation& e) {
+                                                   char b[64];
+                                                   std::snprintf(b, sizeof b, "%s %.4g %s", R.c_str(),
+                                                                 sample_stats(e.values).mean, U.c_str());
+                                                   return std::string(b);
+                                                 });
   if (!root) return 0;
 
   std::vector<double> y(points.size(), NAN);
@@ -133,10 +136,10 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     for (std::size_t i = 0; i < points.size(); ++i) {
       const auto& e = run.by_index[i];
       f << i + 1 << "," << design_of[i];
-      for (double u : unit[i]) f << "," << u;
-      for (double x : points[i].x) f << "," << x;
-      for (std::size_t s = 0; s < job.seeds.size(); ++s) f << "," << (s < e.values.size() ? e.values[s] : NAN);
-      f << "," << y[i] << "," << e.failed << "," << e.wall_seconds << "\n";
+      for (double u : unit[i]) f << "," << io::exact(u);
+      for (double x : points[i].x) f << "," << io::exact(x);
+      for (std::size_t s = 0; s < job.seeds.size(); ++s) f << "," << io::exact(s < e.values.size() ? e.values[s] : NAN);
+      f << "," << io::exact(y[i]) << "," << e.failed << "," << io::exact(e.wall_seconds) << "\n";
     }
   }
 

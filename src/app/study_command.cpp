@@ -35,6 +35,7 @@
 #include "experiments/lifting_cylinder/aor_evaluator.hpp"
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
+#include "io/csv_table.hpp"
 #include "io/plot.hpp"
 #include "io/snapshot.hpp"
 #include "experiments/study_config.hpp"
@@ -605,13 +606,15 @@ int sweep_command(const StudyOptions& opt) {
                 c.sweep_points.empty() ? "" : (" (from " + c.sweep_points_file + ")").c_str(), c.seeds.size(),
                 batch_layout(batch_settings(c)).c_str(), c.estimator.c_str());
   const LoggedBatch run =
-      run_logged_batch(points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume,
-                       aor_point_evaluator(c, base, names, out, true), [](const calib::Evaluation& e) {
-                         const SampleStats m = sample_stats(e.values);
-                         char b[96];
-                         std::snprintf(b, sizeof b, "AoR %.2f +- %.2f deg (sd %.2f)", m.mean, m.standard_error, m.sd);
-                         return std::string(b);
-                       });
+      opt.redraw ? batch_from_table(points, names, c.seeds, out + "/sweep.csv", "aor_seed")
+                 : run_logged_batch(points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume,
+                                    aor_point_evaluator(c, base, names, out, true), [](const calib::Evaluation& e) {
+                                      const SampleStats m = sample_stats(e.values);
+                                      char b[96];
+                                      std::snprintf(b, sizeof b, "AoR %.2f +- %.2f deg (sd %.2f)", m.mean,
+                                                    m.standard_error, m.sd);
+                                      return std::string(b);
+                                    });
   if (!root) return 0;
   const std::vector<calib::Evaluation>& done = run.by_index;
   // CSV (one row per point) and the plot: AoR against the first axis, one series per value of the others
@@ -624,10 +627,10 @@ int sweep_command(const StudyOptions& opt) {
   for (std::size_t i = 0; i < n; ++i) {
     const calib::Evaluation* e = &done[i];
     const SampleStats m = sample_stats(e->values);
-    for (double x : points[i].x) csv << x << ",";
-    csv << m.mean << "," << m.standard_error << "," << m.sd << "," << e->values.size();
-    for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << "," << (k < e->values.size() ? e->values[k] : NAN);
-    csv << "," << e->failed << "," << e->wall_seconds << "\n";
+    for (double x : points[i].x) csv << io::exact(x) << ",";
+    csv << io::exact(m.mean) << "," << io::exact(m.standard_error) << "," << io::exact(m.sd) << "," << e->values.size();
+    for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << "," << io::exact(k < e->values.size() ? e->values[k] : NAN);
+    csv << "," << e->failed << "," << io::exact(e->wall_seconds) << "\n";
     std::vector<double> rest(points[i].x.begin() + 1, points[i].x.end());
     io::PlotSeries& s = series[rest];
     if (s.label.empty() && !rest.empty()) {

@@ -206,6 +206,13 @@ TEST(SensitivityCli, AListOfPointsIsAnalysedByTheQuadraticSurface) {
     mu_r.push_back(std::stod(x));
   }
   EXPECT_EQ(mu_r, (std::vector<double>{0.05, 0.2, 0.35, 0.5}));
+  // --redraw: the same report again from points.csv, nothing run
+  const std::string surface = slurp(fs::path(out) / "surrogate.csv");
+  fs::remove(fs::path(out) / "surrogate.csv"), fs::remove(fs::path(out) / "sensitivity.log.h5");
+  r = run_demcal("sensitivity " + (dir / "s.toml").string() + " -o " + out + " --redraw");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("4 points read back from"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(fs::path(out) / "surrogate.csv"), surface);
   fs::remove_all(dir);
 }
 
@@ -362,6 +369,24 @@ TEST(SweepCli, AListOfPointsFromACsvFileIsSweptInItsOrder) {
   ASSERT_GE(list_row.size(), 3u) << csv;
   ASSERT_GE(grid_row.size(), 2u) << gcsv;
   EXPECT_EQ(list_row[2], grid_row[1]) << "aor_mean_deg of the same point\n" << csv << "\n" << gcsv;
+
+  // --redraw: the table and the pictures again from sweep.csv, nothing run (no log needed)
+  fs::remove(dir / "list" / "sweep.png"), fs::remove(dir / "list" / "sweep.pdf"),
+      fs::remove(dir / "list" / "sweep.log.h5");
+  const auto re = run_demcal("sweep " + (dir / "list.toml").string() + " -o " + (dir / "list").string() + " --redraw");
+  ASSERT_EQ(re.status, 0) << re.output;
+  EXPECT_NE(re.output.find("2 points read back from"), std::string::npos) << re.output;
+  EXPECT_EQ(re.output.find("[1/2]"), std::string::npos) << re.output;
+  EXPECT_EQ(slurp(dir / "list" / "sweep.csv"), csv);
+  EXPECT_TRUE(fs::exists(dir / "list" / "sweep.png"));
+  EXPECT_TRUE(fs::exists(dir / "list" / "sweep.pdf"));
+  EXPECT_FALSE(fs::exists(dir / "list" / "sweep.log.h5"));
+  // a table of another config is refused by name
+  std::ofstream(dir / "points.csv") << "rolling_friction, fill_solid_fraction\n0.5, 0.8\n0.3, 0.75\n";
+  const auto other =
+      run_demcal("sweep " + (dir / "list.toml").string() + " -o " + (dir / "list").string() + " --redraw");
+  EXPECT_EQ(other.status, 2) << other.output;
+  EXPECT_NE(other.output.find("sweep.csv: no row for point 2"), std::string::npos) << other.output;
 }
 
 TEST(SweepCli, ABadPointListIsRefusedNamingTheFileLineAndColumn) {

@@ -152,8 +152,10 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     md << "| " << p.name << " | " << p.lo << " | " << p.hi << " | " << (p.log ? "log" : "linear") << " |\n";
   md << "\n"
      << points.size() << " simulations (" << failed << " failed), " << run.new_count << " run now; "
-     << "sum of evaluation wall times " << hms(wall) << ", elapsed " << hms(run.seconds) << " ("
-     << batch_layout(job.batch) << ").\n";
+     << "sum of evaluation wall times " << hms(wall)
+     << (opt.redraw ? " (read back from points.csv by --redraw; the run's elapsed time is in its terminal output)"
+                    : ", elapsed " + hms(run.seconds) + " (" + batch_layout(job.batch) + ")")
+     << ".\n";
   if (!z.points.empty())
     md << "\nThe points are the " << z.points.size() << " listed in `" << z.points_file
        << "` (no Morris or Saltelli design); they are analysed by the quadratic response surface below.\n";

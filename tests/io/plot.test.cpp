@@ -45,6 +45,8 @@ TEST(Plot, LabelsShowWordsAndSymbols) {
   EXPECT_EQ(display_text("rolling_friction"), "rolling friction \u03bc\u1d63");
   EXPECT_EQ(display_text("friction"), "sliding friction \u03bc\u209b");
   EXPECT_EQ(display_text("prep_rolling_friction"), "preparation rolling friction");
+  EXPECT_EQ(display_text("youngs_modulus"), "Young's modulus E");
+  EXPECT_EQ(display_text("restitution"), "restitution coefficient");
   EXPECT_EQ(display_text("AoR (deg, mean +- s.e. over 2 seeds)"), "AoR (\u00b0, mean \u00b1 s.e. over 2 seeds)");
   EXPECT_EQ(display_text("misfit (deg^2)"), "misfit (deg\u00b2)");
   EXPECT_EQ(display_text("silhouette 28.0 deg"), "silhouette 28.0\u00b0");

@@ -37,14 +37,28 @@ TOML
 }
 add mu0_taps0_s1 0 0 0.0 20261220
 add mu0_taps0_s2 0 0 0.0 20261221
-for g in 1.5 3 5; do
+for g in 1.5 3; do
   for n in 10 30 100; do add "mu0_gamma${g}_taps${n}_s1" "$g" "$n" 0.0 20261220; done
 done
+add mu0_gamma5_taps30_s1 5 30 0.0 20261220
 add mu0_gamma3_taps100_s2 3 100 0.0 20261221
-# a rough preparation (the loose cases' knob) tapped hard: how far tapping alone brings it
+# a rough preparation (the loose cases' knob) tapped: how far tapping alone brings it
 add mu0.4_taps0_s1 0 0 0.4 20261220
-add mu0.4_gamma3_taps100_s1 3 100 0.4 20261220
-printf '%s\n' "${configs[@]}" | xargs -P 2 -I{} sh -c "'$DEMCAL' run '$OUT/{}.toml' --packing-only -q --force > '$OUT/{}.log' 2>&1 || { echo 'failed: {}' >&2; cat '$OUT/{}.log' >&2; exit 1; }"
+add mu0.4_gamma3_taps30_s1 3 30 0.4 20261220
+# a run is kept when its marker holds the checksum of its config (re-running the script after an
+# interruption runs only what is missing or changed)
+todo=()
+for n in "${configs[@]}"; do
+  [ -f "$OUT/$n.done" ] && [ "$(cat "$OUT/$n.done")" = "$(sha1sum < "$OUT/$n.toml")" ] && continue
+  todo+=("$n")
+done
+run_one() {
+  "$DEMCAL" run "$OUT/$1.toml" --packing-only -q --force > "$OUT/$1.log" 2>&1 || { echo "failed: $1" >&2; cat "$OUT/$1.log" >&2; return 1; }
+  sha1sum < "$OUT/$1.toml" > "$OUT/$1.done"
+}
+export -f run_one
+export DEMCAL OUT
+[ ${#todo[@]} -eq 0 ] || printf '%s\n' "${todo[@]}" | xargs -P 2 -I{} bash -c 'run_one {}'
 
 echo "# Tap compaction of the sinkhole box: void ratio against compaction effort"
 echo

@@ -57,6 +57,9 @@ PivEnsembleObjective::PivEnsembleObjective(PivEnsembleSettings s) : s_(std::move
   if (s_.measured.size() != s_.times.size())
     throw InputError("piv_field objective: " + std::to_string(s_.times.size()) + " times for " +
                      std::to_string(s_.measured.size()) + " measured fields");
+  PivFieldSettings ps;  // the weights and zones are checked here, when the study is read
+  ps.frame_weights = s_.frame_weights, ps.zone_edges = s_.zone_edges, ps.zone_weights = s_.zone_weights;
+  const PivFieldObjective check(s_.measured, ps);
 }
 
 std::string PivEnsembleObjective::describe() const {
@@ -89,7 +92,12 @@ TermValue PivEnsembleObjective::operator()(const std::vector<const measure::Meas
   if (seeds.empty()) throw InputError("piv_field objective: no seed to average");
   PivFieldSettings ps;
   ps.both_components = s_.both_components;
+  ps.frame_weights = s_.frame_weights, ps.zone_edges = s_.zone_edges, ps.zone_weights = s_.zone_weights;
   const PivFieldObjective one(s_.measured, ps);
+  const std::vector<std::string> zones = zone_names(s_.zone_edges);
+  auto part = [&](std::size_t frame, std::size_t zone) {
+    return "frame" + std::to_string(frame + 1) + "." + zones[zone];
+  };
   std::vector<measure::DisplacementGrid> mean;
   for (std::size_t k = 0; k < s_.times.size(); ++k) {
     std::vector<const measure::DisplacementGrid*> f;
@@ -105,10 +113,16 @@ TermValue PivEnsembleObjective::operator()(const std::vector<const measure::Meas
   for (const auto* m : seeds) {
     std::vector<measure::DisplacementGrid> own;
     for (const auto& fr : m->frames) own.push_back(fr.grid);
-    t.per_seed.push_back(one(own).misfit);
+    const PivFieldMisfit mf = one(own);
+    t.per_seed.push_back(mf.misfit);
+    for (std::size_t f = 0; f < mf.zone_errors.size(); ++f)
+      for (std::size_t z = 0; z < zones.size(); ++z) t.parts_per_seed[part(f, z)].push_back(mf.zone_errors[f][z]);
   }
   t.mean = mean_of(t.per_seed);
-  t.misfit = one(mean).misfit;
+  const PivFieldMisfit ens = one(mean);
+  t.misfit = ens.misfit;
+  for (std::size_t f = 0; f < ens.zone_errors.size(); ++f)
+    for (std::size_t z = 0; z < zones.size(); ++z) t.parts[part(f, z)] = ens.zone_errors[f][z];
   return t;
 }
 

@@ -16,6 +16,7 @@
 // Each kind also gives the noise (standard error) of its misfit, for the one-parameter fit of the
 // engine (calib/minimum_fit).
 #pragma once
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ struct TermValue {
   double misfit = 0.0;           // dimensionless (measurement: in units of scale^2)
   std::vector<double> per_seed;  // the measurement per seed (piv_field: each seed's own misfit)
   double mean = 0.0;             // mean of per_seed
+  // Where the misfit comes from (piv_field: "frame<k>.<zone>", the error of frame k in that zone,
+  // objectives/piv_field): the ensemble's value and each seed's own.
+  std::map<std::string, double> parts;
+  std::map<std::string, std::vector<double>> parts_per_seed;
 };
 
 class Objective {
@@ -63,7 +68,8 @@ struct PivEnsembleSettings {
   std::vector<measure::DisplacementGrid> measured;  // one per time
   std::vector<double> times;                        // s after the gate opened
   bool both_components = false;
-  double window = 0.0;  // m, DEM gathering window (0: the experiment's subset)
+  double window = 0.0;                                          // m, DEM gathering window (0: the experiment's subset)
+  std::vector<double> frame_weights, zone_edges, zone_weights;  // objectives/piv_field.hpp
 };
 
 class PivEnsembleObjective : public Objective {

@@ -7,12 +7,15 @@
 //   evaluations.csv    one row per evaluation: parameters, objective, each term's misfit and mean
 //   objective.png      misfit per evaluation and best so far
 //   result.toml        the fitted values, the terms at the best candidate, the stop reason
+//   information.md/csv/png  where the information is: each part of a term (a PIV term's error per
+//                      frame and zone) over the candidates against its realisation noise
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "app/batch_study.hpp"
@@ -154,6 +157,115 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
   }
 }
 
+// Where the information is (issue 16 item 4): for every part of a term (a PIV term's error per
+// frame and zone), how far it moves over the evaluated candidates against its realisation noise.
+//   range = max - min over the evaluations of the ensemble's part error
+//   noise = median over the evaluations of the standard error of the seeds' own part errors
+//   slope = least-squares slope of the part error against the first parameter
+// A part whose range is within its noise carries no information about the parameter.
+void write_information(const std::string& out, const engine::JointStudy& s, const std::vector<std::string>& names,
+                       const std::vector<calib::Evaluation>& evs) {
+  struct Row {
+    std::string term, part;
+    double lo = INFINITY, hi = -INFINITY, noise = NAN, slope = NAN;
+    std::vector<double> x, y;
+  };
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < s.terms.size(); ++i) {
+    const std::string prefix = "term" + std::to_string(i + 1) + ".part.";
+    std::map<std::string, Row> by;
+    std::map<std::string, std::vector<double>> noises;
+    for (const auto& e : evs) {
+      if (e.failed || e.x.empty()) continue;
+      for (const auto& [key, v] : e.measurements) {
+        if (key.rfind(prefix, 0) != 0 || v.empty()) continue;
+        const std::string rest = key.substr(prefix.size());
+        const bool per_seed = rest.size() > 9 && rest.compare(rest.size() - 9, 9, ".per_seed") == 0;
+        const std::string part = per_seed ? rest.substr(0, rest.size() - 9) : rest;
+        Row& r = by[part];
+        r.term = "term" + std::to_string(i + 1), r.part = part;
+        if (per_seed) {
+          const SampleStats st = sample_stats(v);
+          if (std::isfinite(st.standard_error) && v.size() > 1) noises[part].push_back(st.standard_error);
+        } else if (std::isfinite(v[0])) {
+          r.lo = std::min(r.lo, v[0]), r.hi = std::max(r.hi, v[0]);
+          r.x.push_back(e.x[0]), r.y.push_back(v[0]);
+        }
+      }
+    }
+    for (auto& [part, r] : by) {
+      auto& n = noises[part];
+      if (!n.empty()) {
+        std::sort(n.begin(), n.end());
+        r.noise = n.size() % 2 ? n[n.size() / 2] : 0.5 * (n[n.size() / 2 - 1] + n[n.size() / 2]);
+      }
+      if (r.x.size() >= 2) {
+        double mx = 0, my = 0;
+        for (std::size_t k = 0; k < r.x.size(); ++k) mx += r.x[k], my += r.y[k];
+        mx /= r.x.size(), my /= r.y.size();
+        double sxy = 0, sxx = 0;
+        for (std::size_t k = 0; k < r.x.size(); ++k)
+          sxy += (r.x[k] - mx) * (r.y[k] - my), sxx += (r.x[k] - mx) * (r.x[k] - mx);
+        if (sxx > 0) r.slope = sxy / sxx;
+      }
+      if (std::isfinite(r.lo)) rows.push_back(r);
+    }
+  }
+  if (rows.empty()) return;
+  auto ratio = [](const Row& r) { return r.noise > 0 ? (r.hi - r.lo) / r.noise : NAN; };
+  std::stable_sort(rows.begin(), rows.end(), [&](const Row& a, const Row& b) {
+    const double ra = ratio(a), rb = ratio(b);
+    return (std::isfinite(ra) ? ra : -1) > (std::isfinite(rb) ? rb : -1);
+  });
+  std::ofstream csv(out + "/information.csv");
+  csv << "term,part,min,max,range,noise,range_over_noise,slope_per_" << names[0] << ",evaluations\n";
+  std::ofstream md(out + "/information.md");
+  md << "# Where the information is\n\nMade by `demcal calibrate " << s.source << "` (demcal " << DEMCAL_VERSION
+     << "). For each part of the misfit (a PIV term: the error of frame k in a zone: `gate` |x| below the first "
+        "zone edge, `flanks` up to the second, `outside`), over the evaluated candidates: the range of the "
+        "ensemble's part error, its noise (median standard error of the seeds' own part errors) and their ratio. "
+        "A ratio near or below 2 says the part cannot tell the candidates apart; weight the parts that can "
+        "(`frame_weights`, `zone_weights` of the [[objective]]).\n\n"
+     << "| term | part | min | max | range / noise | slope per unit " << names[0] << " |\n|---|---|---|---|---|---|\n";
+  std::printf("  where the information is (range over the candidates / noise; information.md):\n");
+  for (const auto& r : rows) {
+    csv << r.term << "," << r.part << "," << io::num(r.lo) << "," << io::num(r.hi) << "," << io::num(r.hi - r.lo) << ","
+        << io::num(r.noise) << "," << io::num(ratio(r)) << "," << io::num(r.slope) << "," << r.x.size() << "\n";
+    char line[200];
+    std::snprintf(line, sizeof line, "| %s | %s | %.4g | %.4g | %.3g | %.3g |\n", r.term.c_str(), r.part.c_str(), r.lo,
+                  r.hi, ratio(r), r.slope);
+    md << line;
+    std::printf("    %s %-16s %.4g .. %.4g  range/noise %.3g\n", r.term.c_str(), r.part.c_str(), r.lo, r.hi, ratio(r));
+  }
+  // one panel per zone: each frame's part error against the first parameter
+  std::map<std::string, io::LinePlot> panels;
+  for (const auto& r : rows) {
+    const auto dot = r.part.find('.');
+    const std::string zone = dot == std::string::npos ? r.part : r.part.substr(dot + 1);
+    io::LinePlot& p = panels[r.term + " " + zone];
+    if (p.title.empty()) {
+      p.title = r.term + ": error in zone " + zone;
+      p.xlabel = names[0];
+      p.ylabel = "part error (normalised RMSE)";
+      p.y_from_zero = true;
+    }
+    std::vector<std::size_t> order(r.x.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r.x[a] < r.x[b]; });
+    io::PlotSeries ser{dot == std::string::npos ? r.part : r.part.substr(0, dot), {}, {}, {}, true, true};
+    for (std::size_t k : order) ser.x.push_back(r.x[k]), ser.y.push_back(r.y[k]);
+    p.series.push_back(ser);
+  }
+  std::vector<io::LinePlot> list;
+  for (auto& [k, p] : panels) {
+    std::sort(p.series.begin(), p.series.end(), [](const io::PlotSeries& a, const io::PlotSeries& b) {
+      return a.label.size() != b.label.size() ? a.label.size() < b.label.size() : a.label < b.label;
+    });
+    list.push_back(p);
+  }
+  io::write_panels_png(out + "/information.png", list, static_cast<int>(std::min<std::size_t>(3, list.size())));
+}
+
 }  // namespace
 
 int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
@@ -218,6 +330,7 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
   write_csv(out + "/evaluations.csv", s, names, evs);
   write_result(out + "/result.toml", s, names, r, *best, grid ? &mf : nullptr);
   write_pictures(out, evs);
+  write_information(out, s, names, evs);
   if (grid) write_grid_picture(out + "/misfit_vs_" + names[0] + ".png", names[0], evs, mf);
   log.close();
   std::printf("result: %s/result.toml (evaluations.csv, objective.png, fit.log.h5 beside it)\n", out.c_str());

@@ -52,6 +52,8 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
     const std::string tag = "term" + std::to_string(i + 1);
     e.measurements[tag + ".misfit"] = {v.misfit};
     e.measurements[tag + "." + t.objective->measurement()] = v.per_seed;
+    for (const auto& [part, value] : v.parts) e.measurements[tag + ".part." + part] = {value};
+    for (const auto& [part, values] : v.parts_per_seed) e.measurements[tag + ".part." + part + ".per_seed"] = values;
     if (i == 0) e.values = v.per_seed;
     total += t.weight * v.misfit;
     const double n = t.weight * t.objective->misfit_noise(v);

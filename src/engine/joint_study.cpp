@@ -86,6 +86,10 @@ objectives::PivEnsembleSettings read_piv_target(io::Reader& r, const std::string
   }
   p.both_components = r.boolean("both_components", false);
   p.window = r.number("window", 0.0, 0.0, 1.0);
+  // where the information is (objectives/piv_field.hpp): frame and zone weights, the zones' edges
+  if (r.has("frame_weights")) p.frame_weights = r.numbers("frame_weights", p.times.size());
+  if (r.has("zone_edges")) p.zone_edges = r.numbers("zone_edges", 2);
+  if (r.has("zone_weights")) p.zone_weights = r.numbers("zone_weights", 3);
   return p;
 }
 
@@ -100,6 +104,15 @@ Term read_objective(const toml::table& t, const std::string& where, const JointS
   objectives::ObjectiveInputs in;
   if (term.kind == "piv_field") {
     in.piv = read_piv_target(r, s.source);
+    const experiments::Experiment& ex = *s.experiments.at(term.experiment);
+    bool gated = false;
+    for (const FieldInfo& f : ex.inputs()) gated |= f.name == "gate_width";
+    if (in.piv.zone_edges.empty() && gated) {  // default zones: above the gate, one gate width either side
+      const double B = ex.get("gate_width");
+      in.piv.zone_edges = {0.5 * B, 1.5 * B};
+    }
+    if (!in.piv.zone_weights.empty() && in.piv.zone_edges.empty())
+      r.fail("zone_weights", "needs zone_edges (this experiment has no gate to place the zones by)");
   } else {
     in.measurement = r.string("measurement", "");
     in.target = r.number("target");

@@ -13,7 +13,10 @@
 //   [[objective]]         kind (objectives/registry: angle_of_repose, measurement, piv_field),
 //                         experiment, weight = 1, and per kind: measurement, target, scale
 //                         (measurement kinds); measured = [files], times = [s], x/y/u/v/valid
-//                         column names, units, y_down, both_components, window (piv_field)
+//                         column names, units, y_down, both_components, window (piv_field),
+//                         frame_weights = [one per time], zone_edges = [a, b] (m, |x| from the
+//                         gate's centre; default B/2 and 3B/2 on the sinkhole), zone_weights =
+//                         [gate, flanks, outside] (objectives/piv_field.hpp: the weighted misfit)
 //   [calibration]         algorithm ("grid", the default for one parameter; "bobyqa", the
 //                         default for several; any NLopt algorithm of calib), max_evaluations = 12,
 //                         grid_points = 7, xtol = 1e-3, initial_step, failure_penalty = 1e4.

@@ -138,7 +138,17 @@ directory = ")" << D << "/fit\"\n";
     EXPECT_NEAR(e.objective, e.measurements.at("term1.misfit")[0] + 100.0 * e.measurements.at("term2.misfit")[0],
                 1e-9 * e.objective);
     EXPECT_GT(e.measurements.at("sinkhole.void_ratio")[0], 0.3);
+    // where the information is: the PIV term's error per frame and zone (default zones of the gate)
+    for (const char* m : {"term2.part.frame1.gate", "term2.part.frame1.flanks", "term2.part.frame1.outside"}) {
+      ASSERT_EQ(e.measurements.count(m), 1u) << m;
+      ASSERT_EQ(e.measurements.count(std::string(m) + ".per_seed"), 1u) << m;
+      EXPECT_EQ(e.measurements.at(std::string(m) + ".per_seed").size(), e.seeds.size()) << m;
+    }
   }
+  const std::string info = demcal::testing::slurp(fs::path(D) / "fit" / "information.csv");
+  EXPECT_NE(info.find("term2,frame1.gate,"), std::string::npos) << info;
+  EXPECT_TRUE(fs::exists(fs::path(D) / "fit" / "information.md"));
+  EXPECT_TRUE(fs::exists(fs::path(D) / "fit" / "information.png"));
   EXPECT_LE(best, first);
   EXPECT_NEAR(r["objective"].value_or(-1.0), best, 1e-8 * best);
   log.close();

@@ -51,3 +51,51 @@ TEST(PivFieldObjective, MismatchedOrEmptyComparisonsAreErrors) {
   EXPECT_THROW(f({other}), InputError);
   EXPECT_THROW(objectives::PivFieldObjective({meas}, {false, 1.0}, 0.0), InputError);  // T_c term without T_c
 }
+
+// Issue 16 item 4: frame and zone weights, and each frame's error per zone, by hand on a row of
+// nodes at x = -25, -15, -5, 5, 15, 25 mm with zones |x| < 10 mm (gate), < 20 mm (flanks), beyond.
+TEST(PivFieldObjective, FrameAndZoneWeightsAndTheErrorPerZone) {
+  auto row = [](std::vector<double> w) {
+    measure::DisplacementGrid g = measure::make_displacement_grid(-0.025, 0, 0.01, 0.01, 6, 1);
+    g.w = w, g.u.assign(6, 0.0), g.valid.assign(6, 1);
+    return g;
+  };
+  const auto meas = row({-1, -1, -2, -2, -1, -1});
+  const auto sim = row({-1, -0.5, -1, -2, -1.5, -1});  // dw: 0, 0.5, 1, 0, -0.5, 0; max |w_meas| = 2
+  objectives::PivFieldSettings zoned;
+  zoned.zone_edges = {0.010, 0.020};
+  EXPECT_EQ(objectives::zone_names(zoned.zone_edges), (std::vector<std::string>{"gate", "flanks", "outside"}));
+  const auto r = objectives::PivFieldObjective({meas, meas}, zoned)({sim, meas});
+  // unweighted: the plain formula; per zone: gate sqrt((1 + 0) / 2) / 2, flanks sqrt(0.5 / 2) / 2, outside 0
+  EXPECT_NEAR(r.stage_errors[0], std::sqrt(1.5 / 6) / 2, 1e-15);
+  EXPECT_NEAR(r.zone_errors[0][0], std::sqrt(0.5) / 2, 1e-15);
+  EXPECT_NEAR(r.zone_errors[0][1], std::sqrt(0.25) / 2, 1e-15);
+  EXPECT_EQ(r.zone_errors[0][2], 0.0);
+  EXPECT_EQ(r.zone_errors[1][0], 0.0);
+  // every weight 1 is the unweighted misfit to the last bit
+  objectives::PivFieldSettings ones = zoned;
+  ones.frame_weights = {1, 1}, ones.zone_weights = {1, 1, 1};
+  const objectives::PivFieldObjective plain({meas, meas});
+  EXPECT_EQ(objectives::PivFieldObjective({meas, meas}, ones)({sim, meas}).misfit, plain({sim, meas}).misfit);
+  // only the gate zone, only the first frame: e = sqrt((1 + 0) / 2) / 2
+  objectives::PivFieldSettings gate = zoned;
+  gate.zone_weights = {1, 0, 0}, gate.frame_weights = {1, 0};
+  EXPECT_NEAR(objectives::PivFieldObjective({meas, meas}, gate)({sim, meas}).misfit, std::sqrt(0.5) / 2, 1e-15);
+  // frames weighted 3 : 1 -> (3 e_1 + e_2) / 4 with e_2 = 0
+  objectives::PivFieldSettings frames;
+  frames.frame_weights = {3, 1};
+  EXPECT_NEAR(objectives::PivFieldObjective({meas, meas}, frames)({sim, meas}).misfit, 0.75 * std::sqrt(1.5 / 6) / 2,
+              1e-15);
+  // refused: counts, signs, edges
+  objectives::PivFieldSettings bad = zoned;
+  bad.zone_weights = {1, 1};
+  EXPECT_THROW(objectives::PivFieldObjective({meas}, bad), InputError);
+  bad = zoned, bad.frame_weights = {1, 1};
+  EXPECT_THROW(objectives::PivFieldObjective({meas}, bad), InputError);
+  bad = zoned, bad.zone_weights = {1, -1, 1};
+  EXPECT_THROW(objectives::PivFieldObjective({meas}, bad), InputError);
+  bad = zoned, bad.zone_weights = {0, 0, 0};
+  EXPECT_THROW(objectives::PivFieldObjective({meas}, bad), InputError);
+  bad = {}, bad.zone_edges = {0.02, 0.01};
+  EXPECT_THROW(objectives::PivFieldObjective({meas}, bad), InputError);
+}

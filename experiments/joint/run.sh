@@ -15,6 +15,6 @@ mkdir -p "$res" out/joint
   echo "\$ demcal piv $d/piv.toml";                 /usr/bin/time -f "wall %e s" "$DEMCAL" piv $d/piv.toml
   echo "\$ demcal calibrate $d/tiny_joint.toml";    /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_joint.toml
 } 2>&1 | tee out/joint/terminal.txt
-cp out/joint/terminal.txt out/joint/calibrate/{result.toml,evaluations.csv,objective.png,objective.pdf} "$res/"
+cp out/joint/terminal.txt out/joint/calibrate/{result.toml,evaluations.csv,objective.png,objective.pdf,information.md,information.png} "$res/"
 cp out/joint/truth_cylinder/sweep.csv "$res/truth_cylinder.csv"
 echo "bash experiments/joint/run.sh   # $(date -u +%F), $(nproc) cores, $("$DEMCAL" --version)" > "$res/COMMAND"

@@ -21,7 +21,10 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
   double smallest = std::numeric_limits<double>::infinity();
   for (const auto& q : p)
     if (q.noise > 0) smallest = std::min(smallest, q.noise);
-  if (!std::isfinite(smallest)) smallest = 1e-12;
+  // No noise known (one seed per candidate: no spread to take a standard error from): the scatter
+  // about the parabola is the only estimate, and without a spare point there is none.
+  const bool noise_known = std::isfinite(smallest);
+  if (!noise_known) smallest = 1.0;
   std::sort(p.begin(), p.end(), [&](auto& a, auto& b) { return std::fabs(a.x - best.x) < std::fabs(b.x - best.x); });
   std::vector<double> xs;
   std::vector<MisfitPoint> used;
@@ -54,6 +57,15 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
     f.note = "the misfit does not curve upwards near its minimum: flat or noisy; not identified";
     return f;
   }
+  if (!noise_known && used.size() <= 3) {
+    f.x = std::clamp(-c(1) / (2 * c(2)), lo, hi);
+    f.floor = c(0) + c(1) * f.x + c(2) * f.x * f.x;
+    f.noise = NAN;
+    f.note =
+        "the misfit's noise is unknown (one seed per candidate) and no point is spare to estimate it from "
+        "the scatter: not identified (use two or more seeds, or more evaluations)";
+    return f;
+  }
   // lack of fit: where the points scatter about the parabola by more than their noise (the misfit
   // is not a parabola over these values, or the noise is under-stated), the noise is scaled by
   // sqrt(chi^2 / dof), as a fit's parameter errors are
@@ -64,7 +76,13 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
       chi2 += r * r;
     }
     const double red = chi2 / static_cast<double>(used.size() - 3);
-    if (red > 1) {
+    if (!noise_known) {
+      f.noise = std::sqrt(red);
+      f.note =
+          "the misfit's noise is unknown (one seed per candidate): taken from the scatter about the parabola "
+          "(" +
+          std::to_string(used.size() - 3) + " degrees of freedom)";
+    } else if (red > 1) {
       f.noise *= std::sqrt(red);
       f.note = "lack of fit: the noise is scaled by sqrt(chi^2 / dof) = " + std::to_string(std::sqrt(red));
     }

@@ -14,6 +14,9 @@
 // reaches a bound of the range, or spans more than half of it, the parameter is not identified.
 // Where the points scatter about the parabola by more than their noise (chi^2 / dof > 1 over the
 // values used), s* is scaled by sqrt(chi^2 / dof) and the note says so.
+// Where no evaluation has a noise (one seed per candidate), it is unknown, never 0: with more than
+// 3 evaluations it is the scatter about the parabola (sqrt(chi^2 / dof) at unit weights), with 3
+// the parameter is not identified.
 // The noise of an evaluation's misfit is the standard error of the per-seed misfits, sd / sqrt(K)
 // (an ensemble misfit is lower than the mean of the per-seed ones, but its scatter across
 // candidates is of that size).
@@ -26,7 +29,7 @@ namespace demcal::calib {
 struct MisfitPoint {
   double x = 0.0;
   double misfit = 0.0;
-  double noise = 0.0;  // standard error of the misfit (> 0; 0 is taken as the smallest one given)
+  double noise = 0.0;  // standard error of the misfit (> 0; 0: unknown, the smallest one given is used)
 };
 
 struct MinimumFit {

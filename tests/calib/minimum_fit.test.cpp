@@ -62,3 +62,26 @@ TEST(MinimumFit, PointsScatteredBeyondTheirNoiseWidenTheInterval) {
   EXPECT_LE(f.lo, 0.3) << f.lo << " " << f.hi;
   EXPECT_GE(f.hi, 0.3);
 }
+
+// One seed per candidate gives no spread, so the noise is unknown (it was taken as 0, and three
+// points then gave a zero-width "identified" interval). Now: three points are not identified; with
+// spare points the noise is the scatter about the parabola.
+TEST(MinimumFit, UnknownNoiseIsNeverTakenAsZero) {
+  const std::vector<MisfitPoint> three = {{0.2, 0.07, 0.0}, {0.3, 0.05, 0.0}, {0.4, 0.06, 0.0}};
+  const auto f = fit_minimum(three, 0.0, 0.8);
+  ASSERT_TRUE(f.ok);
+  EXPECT_FALSE(f.identified) << f.lo << " " << f.hi;
+  EXPECT_TRUE(std::isnan(f.noise));
+  EXPECT_NE(f.note.find("noise is unknown"), std::string::npos) << f.note;
+  // m = 0.05 + 2 (x - 0.3)^2 + d, d = +-0.002 alternating: the noise comes out near 0.002 (not 0)
+  std::vector<MisfitPoint> p;
+  int k = 0;
+  for (double x : {0.1, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5})
+    p.push_back({x, 0.05 + 2 * (x - 0.3) * (x - 0.3) + (k++ % 2 ? 0.002 : -0.002), 0.0});
+  const auto g = fit_minimum(p, 0.0, 0.8);
+  ASSERT_TRUE(g.ok);
+  EXPECT_GT(g.noise, 0.001);
+  EXPECT_LT(g.noise, 0.004);
+  EXPECT_GT(g.hi - g.lo, 0.02);
+  EXPECT_NE(g.note.find("taken from the scatter"), std::string::npos) << g.note;
+}

@@ -178,7 +178,11 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
     }
     auto add_mesh = [&](const std::vector<Rect>& rects, const std::string& suffix) {
       if (rects.empty()) return;
-      const std::string id = "m" + std::to_string(k) + suffix, file = "wall_" + std::to_string(k) + suffix + ".stl";
+      // appended piece by piece: GCC 12 warns (-Wrestrict, a false positive: its bug 105329) on
+      // "literal" + std::string temporaries here
+      std::string id = "m", file = "wall_";
+      id.append(std::to_string(k)).append(suffix);
+      file.append(std::to_string(k)).append(suffix).append(".stl");
       write_stl((fs::path(o.directory) / file).string(), wl.name + suffix, rects);
       walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file
             << " type " << type << "\n";

@@ -336,6 +336,40 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     r.finish();
   }
 
+  if (const toml::table* t = top.table("size_bridge")) {
+    io::Reader r(*t, source + " [size_bridge]");
+    SizeBridgeSettings& b = c.size_bridge;
+    b.present = true;
+    const FieldInfo& d = io::field_named(r, "diameters", "diameter", schema(), kWhat);
+    b.diameters = r.numbers("diameters");
+    if (b.diameters.empty()) r.fail("diameters", "list at least one cylinder diameter larger than the fit's");
+    for (double v : b.diameters) {
+      if (!d.contains(v)) r.fail("diameters", d.refusal(v));
+      if (!(v > c.test.diameter))
+        r.fail("diameters", "each must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m (got " +
+                                io::num(v) + ")");
+    }
+    if (!std::is_sorted(b.diameters.begin(), b.diameters.end()) ||
+        std::adjacent_find(b.diameters.begin(), b.diameters.end()) != b.diameters.end())
+      r.fail("diameters", "list them increasing, each once");
+    b.lab_diameter = r.number("lab_diameter", b.lab_diameter);
+    if (!d.contains(b.lab_diameter)) r.fail("lab_diameter", d.refusal(b.lab_diameter));
+    if (!(b.lab_diameter > c.test.diameter))
+      r.fail("lab_diameter", "must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m");
+    b.seeds = c.seeds;
+    if (r.has("seeds")) {
+      b.seeds.clear();
+      for (long long v : r.integers("seeds", 0, std::numeric_limits<long long>::max()))
+        b.seeds.push_back(static_cast<std::uint64_t>(v));
+      if (b.seeds.empty()) r.fail("seeds", "list at least one seed");
+    }
+    b.verify_at_lab_size = r.boolean("verify_at_lab_size", false);
+    r.finish();
+    if (c.parameters.size() != 1)
+      top.fail("size_bridge",
+               "the size bridge corrects one fitted parameter; the study fits " + std::to_string(c.parameters.size()));
+  }
+
   if (const toml::table* t = top.table("sensitivity"))
     c.sensitivity = parse_sensitivity(*t, source, source + " [sensitivity]", {"aor"}, schema(), kWhat);
 

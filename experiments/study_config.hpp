@@ -29,6 +29,11 @@
 //   [sweep]         set = { ... }; [[sweep.axis]] parameter, values = [...]: the grid of all
 //                   combinations of the axes' values; or points = "points.csv" (relative to this
 //                   file: a header of [test] names, one line per point; io/field_reader.hpp)
+//   [size_bridge]   diameters = [0.045, 0.060] (m, larger cylinders than the fit's), lab_diameter =
+//                   0.100 (m), seeds = the [evaluation] seeds, verify_at_lab_size = false: after a
+//                   one-parameter fit, the fitted value runs at each diameter (fill height scaled
+//                   with D), the angle is fitted against d_mean / D and extrapolated to the lab's
+//                   cylinder, and the parameter corrected for the size (app/study_command.cpp)
 //   [sensitivity]   methods = ["morris", "sobol"] (either or both), response = "aor" (the
 //                   [evaluation] estimator's angle, mean over the seeds), trajectories = 6 and
 //                   levels = 4 (Morris: r (k + 1) runs), samples = 0 (Sobol N: N (k + 2) runs;
@@ -88,6 +93,14 @@ struct SensitivitySettings {
   std::string points_file;
 };
 
+struct SizeBridgeSettings {
+  bool present = false;
+  std::vector<double> diameters;  // m, the larger cylinders the fitted value runs in
+  double lab_diameter = 0.100;    // m
+  std::vector<std::uint64_t> seeds;
+  bool verify_at_lab_size = false;  // also run the lab's cylinder itself (a cluster job)
+};
+
 struct StudyConfig {
   std::string source, text;
   LiftingCylinderSpec test;
@@ -113,6 +126,7 @@ struct StudyConfig {
   std::vector<std::vector<double>> sweep_points;  // [sweep] points = "file.csv": the list, in order
   std::string sweep_points_file;
   SensitivitySettings sensitivity;
+  SizeBridgeSettings size_bridge;
   std::string output_dir = "out/study";
 };
 

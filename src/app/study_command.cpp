@@ -302,9 +302,9 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
 
 // A one-parameter stage's answer: the final point at the root, then the root and its interval by
 // inverse prediction for every estimator (calib/root_fit). Returns the stage's value.
-double one_parameter_answer(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec,
-                            const calib::Parameter& p, const std::vector<calib::Evaluation>& evs,
-                            const calib::CalibrationResult& r, std::ostringstream& result) {
+calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec,
+                                    const calib::Parameter& p, const std::vector<calib::Evaluation>& evs,
+                                    const calib::CalibrationResult& r, std::ostringstream& result, double& value_out) {
   const std::string chosen = ctx.c.estimator;
   std::vector<calib::Evaluation> all = evs;
   std::string why;
@@ -340,7 +340,158 @@ double one_parameter_answer(const StageContext& ctx, Study& study, const Lifting
   }
   write_fit_picture(ctx.out + "/" + ctx.stage.name + "_aor.png", p.name, seed_points(all, chosen, chosen), primary,
                     ctx.stage.target_aor, ctx.tolerance, chosen, ctx.c.confidence);
-  return value;
+  value_out = value;
+  return primary;
+}
+
+// The bridge to the lab's cylinder ([size_bridge], issue 15 item 5). The fitted value runs at each
+// larger diameter D_k (fill height H_k = D_k H / D, the study's seeds or its own), logged in
+// size_bridge.log.h5 (resumable), and so does the fit's own size. Model, fitted by ordinary least
+// squares to every seed's angle at every size:
+//     AoR(x) = A + B x,   x = d_mean / D   (a finite-size correction linear in the grain-to-cylinder ratio)
+// The lab's angle at the fitted value is A + B x_lab, its interval +-t sqrt(var A + 2 x cov + x^2 var B)
+// (Student t, n - 2). The size changes the angle by Delta = B (x_lab - x_fit); the parameter that
+// gives the target at the lab's size is p_lab = p_fit - Delta / s, s = d AoR / d p at the fit's size
+// (the root fit's slope). Its standard error combines, to first order, the fit's own (half its
+// interval / 1.96), Delta's (|x_lab - x_fit| sd B) and the slope's: se^2 = se_fit^2 + (se_Delta / s)^2
+// + (Delta se_s / s^2)^2; the interval is p_lab +- 1.96 se.
+void size_bridge(const experiments::StudyConfig& c, Study& study, const std::string& out, bool resume,
+                 LiftingCylinderSpec spec, const calib::Parameter& p, double value, const calib::RootFit& fit,
+                 double target, std::ostringstream& result) {
+  const experiments::SizeBridgeSettings& b = c.size_bridge;
+  const double d_mean = 0.5 * (spec.d_min + spec.d_max) * spec.scale, D0 = spec.diameter;
+  const double ratio = spec.fill_height / spec.diameter;
+  std::vector<double> sizes = b.diameters;
+  if (b.verify_at_lab_size) sizes.push_back(b.lab_diameter);
+  std::printf(
+      "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
+      p.name.c_str(), value,
+      [&] {
+        std::string t;
+        for (double d : sizes) t += (t.empty() ? "" : ", ") + io::num(d * 1e3);
+        return t;
+      }()
+          .c_str(),
+      D0 * 1e3, ratio, b.seeds.size(), b.lab_diameter * 1e3);
+  std::fflush(stdout);
+  io::Hdf5EvaluationLog log(out + "/size_bridge.log.h5", {"diameter"}, c.text, resume);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<calib::SeedPoints> at;  // x = d_mean / D, the seeds' angles
+  // the fit's own size runs too, at the fitted value with the bridge's seeds (the final points ran
+  // at the root as it stood before their own results refined it)
+  std::vector<double> run_sizes = sizes;
+  run_sizes.insert(run_sizes.begin(), D0);
+  std::vector<std::pair<double, calib::Evaluation>> runs;
+  for (std::size_t k = 0; k < run_sizes.size(); ++k) {
+    const double D = run_sizes[k];
+    calib::Evaluation e;
+    const bool replayed = k < log.evaluations().size();
+    if (replayed) {
+      e = log.evaluations()[k];
+    } else {
+      LiftingCylinderSpec s = spec;
+      s.diameter = D, s.fill_height = ratio * D;
+      const auto ts = std::chrono::steady_clock::now();
+      try {
+        e = study.evaluate(s, out + "/piles/size_bridge_D" + io::num(D * 1e3) + "mm", target, true, b.seeds);
+      } catch (const SimulationError& err) {
+        e.failed = true, e.message = err.what();
+      }
+      e.x = {D};
+      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+      log.append(e);
+    }
+    const SampleStats m = sample_stats(e.values);
+    std::printf("  D = %.0f mm%s: ", D * 1e3, replayed ? " (from log)" : "");
+    if (e.failed)
+      std::printf("FAILED: %s\n", e.message.c_str());
+    else
+      std::printf("AoR %.2f +- %.2f deg over %zu seeds, %s\n", m.mean, m.standard_error, e.values.size(),
+                  hms(e.wall_seconds).c_str());
+    std::fflush(stdout);
+    if (!e.failed) runs.push_back({D, e});
+  }
+  for (const auto& [D, e] : runs)
+    if (D != b.lab_diameter || !b.verify_at_lab_size) at.push_back({d_mean / D, e.values});
+  const calib::SeedLine line = calib::fit_seed_line(at);
+  result
+      << "\n[size_bridge]\nmodel = \"AoR = A + B d_mean / D, OLS over every seed; p_lab = p_fit - B (x_lab - x_fit) / "
+         "(dAoR/dp)\"\nlab_diameter = "
+      << b.lab_diameter << "\nd_mean = " << d_mean << "\n";
+  if (at.size() < 2 || line.n < 3) {
+    std::printf("  size bridge: fewer than two sizes with results: no extrapolation\n");
+    result << "note = \"fewer than two sizes with results: no extrapolation\"\n";
+    return;
+  }
+  const double A = line.a, B = line.b, s2 = line.s2, n = line.n, t = line.t(0.95);
+  const double x_lab = d_mean / b.lab_diameter, x_fit = d_mean / D0;
+  const double aor_lab = line.at(x_lab), band_lab = t * line.sd_at(x_lab);
+  const double delta = B * (x_lab - x_fit), se_delta = std::fabs(x_lab - x_fit) * std::sqrt(line.var_b);
+  const double slope = fit.slope, se_slope = std::sqrt(fit.var_slope);
+  const double se_fit = fit.bounded ? 0.5 * (fit.hi - fit.lo) / 1.96 : NAN;
+  const double p_lab = std::clamp(value - delta / slope, p.lo, p.hi);
+  const double se_lab =
+      std::sqrt(se_fit * se_fit + std::pow(se_delta / slope, 2) + std::pow(delta * se_slope / (slope * slope), 2));
+  const double lab_lo = std::max(p.lo, p_lab - 1.96 * se_lab), lab_hi = std::min(p.hi, p_lab + 1.96 * se_lab);
+  const bool lab_identified = std::isfinite(se_lab) && lab_lo > p.lo && lab_hi < p.hi;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("  AoR = %.2f %+.2f d_mean/D (OLS over %d seed angles at %zu sizes, residual sd %.2f deg)\n", A, B,
+              static_cast<int>(n), at.size(), std::sqrt(s2));
+  std::printf(
+      "  at the lab's D = %.0f mm the fitted value gives AoR %.2f deg (95 %% [%.2f, %.2f]); the size shifts "
+      "the angle by %+.2f +- %.2f deg\n",
+      b.lab_diameter * 1e3, aor_lab, aor_lab - band_lab, aor_lab + band_lab, delta, se_delta);
+  std::printf("  %s for the lab's size: %.4f, 95 %% [%.4f, %.4f]%s (fitted at D = %.0f mm: %.4f); %s\n", p.name.c_str(),
+              p_lab, lab_lo, lab_hi, lab_identified ? "" : " (reaches the search range: not identified)", D0 * 1e3,
+              value, hms(wall).c_str());
+  result << "diameters = [";
+  for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << d_mean / at[k].x;
+  result << "]\naor_mean = [";
+  for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << sample_stats(at[k].y).mean;
+  result << "]\naor_standard_error = [";
+  for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << sample_stats(at[k].y).standard_error;
+  result << "]\nintercept = " << A << "\nslope_per_d_over_D = " << B << "\nresidual_sd = " << std::sqrt(s2)
+         << "\naor_at_lab = " << aor_lab << "\naor_at_lab_ci95 = [" << aor_lab - band_lab << ", " << aor_lab + band_lab
+         << "]\nsize_shift_deg = " << delta << "\nsize_shift_standard_error = " << se_delta << "\n"
+         << p.name << "_lab = " << p_lab << "\n"
+         << p.name << "_lab_ci95 = [" << lab_lo << ", " << lab_hi << "]\n"
+         << p.name << "_lab_identified = " << (lab_identified ? "true" : "false") << "\nwall_s = " << wall << "\n";
+  for (const auto& [D, e] : runs)
+    if (b.verify_at_lab_size && D == b.lab_diameter) {
+      const SampleStats m = sample_stats(e.values);
+      std::printf("  measured at the lab's size: AoR %.2f +- %.2f deg (predicted %.2f)\n", m.mean, m.standard_error,
+                  aor_lab);
+      result << "aor_measured_at_lab = " << m.mean << "\naor_measured_at_lab_standard_error = " << m.standard_error
+             << "\n";
+    }
+  // the picture: every seed, the means with their standard errors, the line with its band, the lab
+  io::LinePlot pic;
+  pic.title = "size bridge: AoR of " + p.name + " = " + io::num(value) + " against d_mean / D";
+  pic.xlabel = "d_mean / D";
+  pic.ylabel = "AoR (deg)";
+  pic.x_min = 0.0;
+  io::PlotSeries seeds{"each seed", {}, {}, {}, false, true}, means{"mean +- s.e.", {}, {}, {}, false, true};
+  for (const auto& q : at) {
+    for (double y : q.y) seeds.x.push_back(q.x), seeds.y.push_back(y);
+    const SampleStats m = sample_stats(q.y);
+    means.x.push_back(q.x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
+  }
+  io::PlotSeries fitted{"fit A + B x, 95 % band", {}, {}, {}, true, false}, lo{"", {}, {}, {}, true, false},
+      hi{"", {}, {}, {}, true, false};
+  lo.dashed = hi.dashed = true;
+  double xmax = 0;
+  for (const auto& q : at) xmax = std::max(xmax, q.x);
+  for (int i = 0; i <= 40; ++i) {
+    const double x = xmax * 1.05 * i / 40.0;
+    const double y = line.at(x), w = t * line.sd_at(x);
+    fitted.x.push_back(x), fitted.y.push_back(y), lo.x.push_back(x), lo.y.push_back(y - w), hi.x.push_back(x),
+        hi.y.push_back(y + w);
+  }
+  io::PlotSeries lab{
+      "lab D = " + io::num(b.lab_diameter * 1e3) + " mm (extrapolated)", {x_lab}, {aor_lab}, {band_lab}, false, true};
+  pic.series = {seeds, means, fitted, lo, hi, lab};
+  pic.hlines = {{target, "target at D = " + io::num(D0 * 1e3) + " mm", 0.0}};
+  io::write_png(out + "/size_bridge.png", pic);
 }
 
 }  // namespace
@@ -379,6 +530,7 @@ int calibrate_command(const StudyOptions& opt) {
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;
+  std::function<void()> bridge;  // the size bridge after the last stage (one parameter)
   result << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\n";
   if (!c.target_photo.empty()) result << "target_photo = \"" << c.target_photo << "\"\n# " << c.target_note << "\n";
   for (const auto& stage : c.stages) {
@@ -505,9 +657,14 @@ int calibrate_command(const StudyOptions& opt) {
       coef = A.colPivHouseholderQr().solve(y);
     }
     if (names.size() == 1) {
-      const double answer =
-          one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result);
+      double answer = 0;
+      const calib::RootFit fit =
+          one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, answer);
       experiments::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
+      if (c.size_bridge.present && &stage == &c.stages.back())
+        bridge = [&, fit, answer, p = params[0], target = stage.target_aor, s = spec] {
+          size_bridge(c, study, out, opt.resume, s, p, answer, fit, target, result);
+        };
     } else {
       for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
     }
@@ -565,6 +722,12 @@ int calibrate_command(const StudyOptions& opt) {
     if (fs::exists(pile))
       pile_outputs(pile, out + "/" + stage.name,
                    "best of stage " + stage.name + " (" + values_text(names, r.best_x) + ")");
+  }
+  if (c.size_bridge.present) {
+    if (bridge)
+      bridge();
+    else
+      std::printf("\nsize bridge: skipped (the last stage does not fit exactly one parameter)\n");
   }
   {
     std::ofstream f(out + "/result.toml");

@@ -11,14 +11,9 @@ namespace demcal::calib {
 
 namespace {
 
-struct Line {
-  double a = 0, b = 0, s2 = 0, var_a = 0, var_b = 0, cov = 0;
-  int n = 0;
-};
-
 // OLS of every finite seed value of the chosen evaluations.
-Line fit_line(const std::vector<const SeedPoints*>& evs) {
-  Line l;
+SeedLine fit_line(const std::vector<const SeedPoints*>& evs) {
+  SeedLine l;
   double sx = 0, sy = 0;
   for (const auto* e : evs)
     for (double y : e->y)
@@ -60,6 +55,16 @@ std::vector<const SeedPoints*> nearest(const std::vector<SeedPoints>& evs, doubl
 
 }  // namespace
 
+SeedLine fit_seed_line(const std::vector<SeedPoints>& points) {
+  std::vector<const SeedPoints*> all;
+  for (const auto& p : points) all.push_back(&p);
+  return fit_line(all);
+}
+
+double SeedLine::t(double confidence) const {
+  return n > 2 ? gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), n - 2) : INFINITY;
+}
+
 RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double confidence, double range_lo,
                  double range_hi) {
   RootFit r;
@@ -74,7 +79,7 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
       if (n && std::fabs(s / n - T) < best) best = std::fabs(s / n - T), centre = e.x;
     }
   }
-  Line l;
+  SeedLine l;
   std::vector<const SeedPoints*> used;
   for (int pass = 0; pass < 2; ++pass) {
     used = nearest(evs, centre);
@@ -84,7 +89,7 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
   }
   // Evaluations clustered at the root (the final points) pin the line's level but not its slope:
   // while the slope is not significant, the window takes in the next nearest value, one at a time.
-  const auto significant = [&](const Line& q) {
+  const auto significant = [&](const SeedLine& q) {
     if (q.n < 3 || q.b == 0) return false;
     const double t = gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), q.n - 2);
     return q.b * q.b - t * t * q.var_b > 0;

@@ -44,6 +44,18 @@ struct RootFit {
   }
 };
 
+// The straight line y = a + b x by ordinary least squares through every finite seed value of every
+// point (n of them), with the residual variance s2 (n - 2 degrees of freedom) and the covariance of
+// (a, b); n < 3 or a single x gives b = 0 and zero variances.
+struct SeedLine {
+  double a = 0, b = 0, s2 = 0, var_a = 0, var_b = 0, cov = 0;
+  int n = 0;
+  double at(double x) const { return a + b * x; }
+  double sd_at(double x) const { return std::sqrt(std::max(0.0, var_a + 2 * x * cov + x * x * var_b)); }
+  double t(double confidence) const;  // Student quantile (1 + c) / 2 with n - 2 degrees of freedom
+};
+SeedLine fit_seed_line(const std::vector<SeedPoints>& points);
+
 // range_lo / range_hi: the search range (the interval is clipped to it, and an unbounded one is it).
 RootFit fit_root(const std::vector<SeedPoints>& evaluations, double target, double target_standard_error,
                  double confidence, double range_lo, double range_hi);

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "experiments/study_config.hpp"
@@ -132,5 +133,69 @@ hi = 0.6
   rs << result.rdbuf();
   EXPECT_NE(rs.str().find("valley_fit = ["), std::string::npos) << rs.str();
   EXPECT_NE(rs.str().find("valley_points = ["), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Issue 15 item 5: [size_bridge] runs the fitted value in a larger cylinder, fits the angle
+// against d_mean / D and extrapolates to the lab's cylinder; --resume reads the bridge back.
+TEST(CalibrateCli, SizeBridgeExtrapolatesTheFitToTheLabCylinder) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const fs::path dir = demcal::testing::fresh_dir("demcal_cli_size_bridge");
+  const std::string cfg = (dir / "bridge.toml").string(), out = (dir / "out").string();
+  const std::string study = R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1, 2]
+[calibration]
+max_evaluations = 3
+final_seeds = 2
+target_aor = 26.0
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 1.0
+initial = 0.2
+)";
+  std::ofstream(cfg) << study << "[size_bridge]\ndiameters = [0.015]\n";
+  Ran bad = run_demcal("calibrate " + cfg + " -o " + out);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("[size_bridge], key 'diameters': each must exceed the fit's cylinder diameter 0.02 m"),
+            std::string::npos)
+      << bad.output;
+  std::ofstream(cfg) << study << "[size_bridge]\ndiameters = [0.026]\nlab_diameter = 0.100\n";
+  const Ran r = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::printf("%s\n", r.output.substr(r.output.find("size bridge:")).c_str());
+  EXPECT_NE(r.output.find("size bridge: rolling_friction = "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rolling_friction for the lab's size: "), std::string::npos) << r.output;
+  const toml::table t = toml::parse_file(out + "/result.toml");
+  const auto* b = t["size_bridge"].as_table();
+  ASSERT_NE(b, nullptr) << r.output;
+  const double lab = (*b)["rolling_friction_lab"].value_or(kNaN);
+  const toml::array* ci = (*b)["rolling_friction_lab_ci95"].as_array();
+  ASSERT_NE(ci, nullptr);
+  EXPECT_GE(lab, 0.0);
+  EXPECT_LE(lab, 1.0);
+  EXPECT_LE(ci->get(0)->value_or(kNaN), lab);
+  EXPECT_GE(ci->get(1)->value_or(kNaN), lab);
+  const toml::array* sizes = (*b)["diameters"].as_array();
+  ASSERT_NE(sizes, nullptr);
+  EXPECT_EQ(sizes->size(), 2u);  // the fit's own 20 mm (run at the fitted value) and 26 mm
+  EXPECT_NEAR(sizes->get(0)->value_or(0.0), 0.020, 1e-12);
+  EXPECT_NEAR(sizes->get(1)->value_or(0.0), 0.026, 1e-12);
+  // the lab's angle at the fitted value is the line's value there: A + B d_mean / D_lab
+  const double d_mean = 0.5 * (0.6e-3 + 1.0e-3) * 3.0;  // result.toml holds 6 digits
+  EXPECT_NEAR((*b)["aor_at_lab"].value_or(kNaN),
+              (*b)["intercept"].value_or(kNaN) + (*b)["slope_per_d_over_D"].value_or(kNaN) * d_mean / 0.100, 1e-3);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "size_bridge.png"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "size_bridge.log.h5"));
+  const Ran again = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("D = 26 mm (from log)"), std::string::npos) << again.output;
   fs::remove_all(dir);
 }

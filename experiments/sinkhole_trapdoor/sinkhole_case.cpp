@@ -350,27 +350,28 @@ SinkholeResult load_partial(const std::string& path, std::size_t samples, std::s
 
 }  // namespace
 
-int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
-  const fs::path out = o.out_dir.empty() ? fs::path(c.directory) : fs::path(o.out_dir);
-  fs::create_directories(out);
-  auto say = [&](const char* fmt, auto... args) {
-    if (!o.quiet) {
+namespace {
+
+// Progress lines unless quiet.
+struct Say {
+  bool quiet = false;
+  template <class... A>
+  void operator()(const char* fmt, A... args) const {
+    if (!quiet) {
       std::printf(fmt, args...);
       std::fflush(stdout);
     }
-  };
-  const auto t_start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
-  SinkholeSpec spec = c.spec;
-  if (o.threads > 0) spec.threads = o.threads;
-  std::ofstream(out / "config.toml") << c.text;
-  say("demcal run: sinkhole case '%s' (%s)\n  box %.0f x %.1f mm, D_t = %.0f mm, B = %.0f mm, S = %g (grains %.2f-%.2f "
-      "mm), %s\n",
-      c.name.c_str(), c.source.c_str(), spec.width * 1e3, spec.thickness() * 1e3, spec.soil_height * 1e3,
-      spec.gate_width * 1e3, spec.scale, spec.dmin() * 1e3, spec.dmax() * 1e3,
-      spec.periodic_y ? "periodic across the thickness" : "front and back faces");
+  }
+};
 
-  // --- packing fit ---
+// The [packing] fit of a case (when it has a target void ratio): sets the fitted inputs in `spec`
+// and returns the summary.toml lines and the fit's wall time. The best box is kept as packing.h5.
+struct FitOutcome {
+  std::string summary;
+  double seconds = 0.0;
+};
+FitOutcome fit_case_packing(const SinkholeCase& c, const CaseRunOptions& o, SinkholeSpec& spec, const fs::path& out,
+                            const Say& say) {
   std::ostringstream fit_summary;
   double fit_seconds = 0.0;
   if (!std::isnan(c.target_void_ratio)) {
@@ -472,7 +473,18 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     for (std::size_t k = 0; k < names.size(); ++k) fit_summary << "fitted_" << names[k] << " = " << r.best_x[k] << "\n";
   }
 
-  // --- the full box ---
+  return {fit_summary.str(), fit_seconds};
+}
+
+// The case's box: packing.h5 when it was made with the same preparation inputs, else a new one
+// (written there).
+struct CaseBox {
+  World packing;
+  double seconds = 0.0;
+  bool reused = false;
+};
+CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeSpec& spec, const fs::path& out,
+                 const Say& say, const std::function<double()>& elapsed) {
   const std::string key = packing_key(spec);
   const fs::path packing_path = out / "packing.h5";
   World packing;
@@ -509,6 +521,178 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     std::snprintf(ws, sizeof ws, "%.3f", packing_seconds);
     io::write_checkpoint(packing_path.string(), packing, {c.text, {{"packing_key", key}, {"packing_wall_s", ws}}});
   }
+  return {std::move(packing), packing_seconds, reused};
+}
+
+// fields.h5 (every observed frame's grids, the strains at the strain times) and the ParaView series.
+void write_case_fields(const fs::path& out, const SinkholeSpec& spec, const SinkholeResult& res, double Tc) {
+  {  // for ParaView: every observed frame as a structured grid, with its strains (io/paraview.hpp)
+    io::GridSeriesWriter whole((out / "fields_whole").string(), false), front((out / "fields_front").string(), false);
+    for (const auto& fr : res.frames) {
+      whole.write(fr.t, fr.whole, io::strain_node_fields(measure::strain_field(fr.whole)));
+      front.write(fr.t, fr.front, io::strain_node_fields(measure::strain_field(fr.front)));
+    }
+    whole.finish(), front.finish();
+  }
+  {
+    io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Replace);
+    const auto& g0 = res.frames.front().whole;
+    f.create_group("grid");
+    f.set_attr("grid", "nx", static_cast<std::int64_t>(g0.nx));
+    f.set_attr("grid", "nz", static_cast<std::int64_t>(g0.nz));
+    f.set_attr("grid", "x0_m", g0.x0), f.set_attr("grid", "z0_m", g0.z0);
+    f.set_attr("grid", "dx_m", g0.dx), f.set_attr("grid", "dz_m", g0.dz);
+    f.set_attr("grid", "subset_m", spec.subset);
+    f.set_attr(
+        "grid", "layout",
+        std::string("frames x nz x nx, row-major, j = 0 the lowest row; u horizontal, w vertical (m), "
+                    "displacement since the gate opened, mean over grains whose reference centre lies in the subset"));
+    std::vector<double> t;
+    std::vector<int> vf, vw;
+    for (const auto& fr : res.frames) {
+      t.push_back(fr.t);
+      vf.insert(vf.end(), fr.front.valid.begin(), fr.front.valid.end());
+      vw.insert(vw.end(), fr.whole.valid.begin(), fr.whole.valid.end());
+    }
+    f.write("frames/t_s", t);
+    write_flat(f, "frames/front_u", res.frames, true, false);
+    write_flat(f, "frames/front_w", res.frames, true, true);
+    f.write("frames/front_valid", vf);
+    write_flat(f, "frames/whole_u", res.frames, false, false);
+    write_flat(f, "frames/whole_w", res.frames, false, true);
+    f.write("frames/whole_valid", vw);
+    f.set_attr("frames", "critical_time_s", Tc);
+    if (!std::isnan(Tc))
+      for (double T : spec.strain_times) {
+        const auto& fr = res.frames[nearest_frame(res.frames, T * Tc)];
+        char grp[64];
+        std::snprintf(grp, sizeof grp, "strain/T_%.2f", T);
+        for (int front = 0; front < 2; ++front) {
+          const measure::StrainField sf = measure::strain_field(front ? fr.front : fr.whole);
+          const std::string g = std::string(grp) + (front ? "/front" : "/whole");
+          f.write(g + "/volumetric", sf.volumetric);
+          f.write(g + "/max_shear", sf.max_shear);
+          f.write(g + "/exx", sf.exx), f.write(g + "/ezz", sf.ezz), f.write(g + "/exz", sf.exz);
+          f.write(g + "/valid", std::vector<int>(sf.valid.begin(), sf.valid.end()));
+          f.set_attr(g, "t_s", fr.t);
+        }
+      }
+    f.commit();
+  }
+}
+
+// The case's pictures (fields at T_c, strains, z/D_t, strong contacts, lost mass, contact networks
+// with networks.h5).
+void write_case_pictures(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec,
+                         const SinkholeResult& res, double Tc) {
+  const std::string tag = c.name;
+  auto png = [&](const std::string& name) { return (out / name).string(); };
+  if (!std::isnan(Tc)) {
+    const auto& fr = res.frames[nearest_frame(res.frames, Tc)];
+    char title[200];
+    for (int front = 0; front < 2; ++front) {
+      const auto& g = front ? fr.front : fr.whole;
+      std::snprintf(title, sizeof title, "%s: vertical displacement at T_c = %.1f ms (%s)", tag.c_str(), fr.t * 1e3,
+                    front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it")
+                          : "whole thickness");
+      io::write_field_png(png(front ? "w_front_Tc.png" : "w_whole_Tc.png"),
+                          field_map(g, g.w, g.valid, title, "w (mm)", 1e3, false));
+    }
+    for (double T : spec.strain_times) {
+      const auto& fs_ = res.frames[nearest_frame(res.frames, T * Tc)];
+      const measure::StrainField sf = measure::strain_field(fs_.front);
+      char name[64];
+      std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T,
+                    fs_.t * 1e3);
+      std::snprintf(name, sizeof name, "strain_volumetric_T%.2f.png", T);
+      io::write_field_png(png(name), field_map(fs_.front, sf.volumetric, sf.valid, title, "e_v (%)", 100, true));
+      std::snprintf(title, sizeof title, "%s: max shear strain at T = %.2f (t = %.1f ms)", tag.c_str(), T, fs_.t * 1e3);
+      std::snprintf(name, sizeof name, "strain_shear_T%.2f.png", T);
+      io::write_field_png(png(name), field_map(fs_.front, sf.max_shear, sf.valid, title, "gamma (%)", 100, false));
+    }
+  }
+  {
+    io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate",
+                   std::isnan(Tc) ? "t (s)" : "T = t / T_c",
+                   "z / D_t",
+                   {},
+                   {}};
+    io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
+    if (!std::isnan(Tc)) z.x_min = 0, z.x_max = io::kNormalisedTimeWindow;
+    io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
+    sc.x_min = z.x_min, sc.x_max = z.x_max;
+    io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
+    io::LinePlot lm{tag + ": mass lost through the gate", "t (s)", "lost mass (g)", {}, {}};
+    io::PlotSeries ls{"lost mass", {}, {}, {}, true, false};
+    for (const auto& p : res.samples) {
+      const double x = std::isnan(Tc) ? p.t : p.t / Tc;
+      zw.x.push_back(x), zw.y.push_back(p.z_displaced / spec.soil_height);
+      zf.x.push_back(x), zf.y.push_back(p.z_front / spec.soil_height);
+      ss.x.push_back(x), ss.y.push_back(100 * p.strong_fraction);
+      ls.x.push_back(p.t), ls.y.push_back(p.lost_mass * 1e3);
+    }
+    z.series = {zw};
+    if (!spec.periodic_y) z.series.push_back(zf);
+    sc.series = {ss}, lm.series = {ls};
+    io::write_png(png("z_over_Dt.png"), z);
+    io::write_png(png("strong_contacts.png"), sc);
+    io::write_png(png("lost_mass.png"), lm);
+  }
+  const double phase_t[3] = {res.stages.stage2, res.stages.stage3, res.stages.stage4};
+  {
+    io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Replace);
+    for (int ph = 0; ph < 3; ++ph) {
+      if (std::isnan(phase_t[ph]) || res.networks.empty()) continue;
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < res.networks.size(); ++k)
+        if (std::fabs(res.networks[k].t - phase_t[ph]) < std::fabs(res.networks[best].t - phase_t[ph])) best = k;
+      const NetworkFrame& nf = res.networks[best];
+      io::NetworkPicture np;
+      auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
+      np.x1 = d(nf.x1), np.z1 = d(nf.z1), np.x2 = d(nf.x2), np.z2 = d(nf.z2), np.force = d(nf.force);
+      np.x_lo = -0.5 * spec.width, np.x_hi = 0.5 * spec.width, np.z_lo = 0, np.z_hi = spec.soil_height + spec.dmax();
+      char title[160];
+      std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1,
+                    ph + 2, nf.t * 1e3);
+      np.title = title;
+      char name[64];
+      std::snprintf(name, sizeof name, "network_stage%d-%d.png", ph + 1, ph + 2);
+      io::write_network_png(png(name), np);
+      const std::string g = "transition_" + std::to_string(ph + 1) + "-" + std::to_string(ph + 2);
+      f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2),
+          f.write(g + "/z2_m", np.z2);
+      f.write(g + "/normal_force_N", np.force);
+      f.set_attr(g, "t_s", nf.t);
+    }
+    f.commit();
+  }
+}
+
+}  // namespace
+
+int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
+  const fs::path out = o.out_dir.empty() ? fs::path(c.directory) : fs::path(o.out_dir);
+  fs::create_directories(out);
+  const Say say{o.quiet};
+  const auto t_start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
+  SinkholeSpec spec = c.spec;
+  if (o.threads > 0) spec.threads = o.threads;
+  std::ofstream(out / "config.toml") << c.text;
+  say("demcal run: sinkhole case '%s' (%s)\n  box %.0f x %.1f mm, D_t = %.0f mm, B = %.0f mm, S = %g (grains %.2f-%.2f "
+      "mm), %s\n",
+      c.name.c_str(), c.source.c_str(), spec.width * 1e3, spec.thickness() * 1e3, spec.soil_height * 1e3,
+      spec.gate_width * 1e3, spec.scale, spec.dmin() * 1e3, spec.dmax() * 1e3,
+      spec.periodic_y ? "periodic across the thickness" : "front and back faces");
+
+  // --- packing fit, then the box ---
+  const FitOutcome fit = fit_case_packing(c, o, spec, out, say);
+  const std::string fit_summary = fit.summary;
+  CaseBox box = case_box(c, o, spec, out, say, elapsed);
+  const std::string key = packing_key(spec);
+  World& packing = box.packing;
+  const double packing_seconds = box.seconds;
+  const bool reused = box.reused;
   const PackingReport pr = measure_packing(spec, packing);
   say("packing: %zu grains, surface at %.1f mm, void ratio %.4f in the core (%.4f over the whole layer)%s, %s\n",
       pr.particles, pr.surface_height * 1e3, pr.core.void_ratio, pr.whole.void_ratio,
@@ -524,7 +708,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
        << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\nparticles = " << pr.particles
        << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
        << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
-       << fit_summary.str() << "packing_wall_s = " << packing_seconds << "\n";
+       << fit_summary << "packing_wall_s = " << packing_seconds << "\n";
     say("wrote %s (--packing-only: no drainage)\n", (out / "packing_summary.toml").string().c_str());
     return 0;
   }
@@ -667,143 +851,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       "%.4f\n",
       res.stages.stage2, res.stages.stage3, res.stages.stage4);
 
-  // --- fields ---
-  {  // for ParaView: every observed frame as a structured grid, with its strains (io/paraview.hpp)
-    io::GridSeriesWriter whole((out / "fields_whole").string(), false), front((out / "fields_front").string(), false);
-    for (const auto& fr : res.frames) {
-      whole.write(fr.t, fr.whole, io::strain_node_fields(measure::strain_field(fr.whole)));
-      front.write(fr.t, fr.front, io::strain_node_fields(measure::strain_field(fr.front)));
-    }
-    whole.finish(), front.finish();
-  }
-  {
-    io::H5File f((out / "fields.h5").string(), io::H5File::Mode::Replace);
-    const auto& g0 = res.frames.front().whole;
-    f.create_group("grid");
-    f.set_attr("grid", "nx", static_cast<std::int64_t>(g0.nx));
-    f.set_attr("grid", "nz", static_cast<std::int64_t>(g0.nz));
-    f.set_attr("grid", "x0_m", g0.x0), f.set_attr("grid", "z0_m", g0.z0);
-    f.set_attr("grid", "dx_m", g0.dx), f.set_attr("grid", "dz_m", g0.dz);
-    f.set_attr("grid", "subset_m", spec.subset);
-    f.set_attr(
-        "grid", "layout",
-        std::string("frames x nz x nx, row-major, j = 0 the lowest row; u horizontal, w vertical (m), "
-                    "displacement since the gate opened, mean over grains whose reference centre lies in the subset"));
-    std::vector<double> t;
-    std::vector<int> vf, vw;
-    for (const auto& fr : res.frames) {
-      t.push_back(fr.t);
-      vf.insert(vf.end(), fr.front.valid.begin(), fr.front.valid.end());
-      vw.insert(vw.end(), fr.whole.valid.begin(), fr.whole.valid.end());
-    }
-    f.write("frames/t_s", t);
-    write_flat(f, "frames/front_u", res.frames, true, false);
-    write_flat(f, "frames/front_w", res.frames, true, true);
-    f.write("frames/front_valid", vf);
-    write_flat(f, "frames/whole_u", res.frames, false, false);
-    write_flat(f, "frames/whole_w", res.frames, false, true);
-    f.write("frames/whole_valid", vw);
-    f.set_attr("frames", "critical_time_s", Tc);
-    if (!std::isnan(Tc))
-      for (double T : spec.strain_times) {
-        const auto& fr = res.frames[nearest_frame(res.frames, T * Tc)];
-        char grp[64];
-        std::snprintf(grp, sizeof grp, "strain/T_%.2f", T);
-        for (int front = 0; front < 2; ++front) {
-          const measure::StrainField sf = measure::strain_field(front ? fr.front : fr.whole);
-          const std::string g = std::string(grp) + (front ? "/front" : "/whole");
-          f.write(g + "/volumetric", sf.volumetric);
-          f.write(g + "/max_shear", sf.max_shear);
-          f.write(g + "/exx", sf.exx), f.write(g + "/ezz", sf.ezz), f.write(g + "/exz", sf.exz);
-          f.write(g + "/valid", std::vector<int>(sf.valid.begin(), sf.valid.end()));
-          f.set_attr(g, "t_s", fr.t);
-        }
-      }
-    f.commit();
-  }
-
-  // --- pictures ---
-  const std::string tag = c.name;
-  auto png = [&](const std::string& name) { return (out / name).string(); };
-  if (!std::isnan(Tc)) {
-    const auto& fr = res.frames[nearest_frame(res.frames, Tc)];
-    char title[200];
-    for (int front = 0; front < 2; ++front) {
-      const auto& g = front ? fr.front : fr.whole;
-      std::snprintf(title, sizeof title, "%s: vertical displacement at T_c = %.1f ms (%s)", tag.c_str(), fr.t * 1e3,
-                    front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it")
-                          : "whole thickness");
-      io::write_field_png(png(front ? "w_front_Tc.png" : "w_whole_Tc.png"),
-                          field_map(g, g.w, g.valid, title, "w (mm)", 1e3, false));
-    }
-    for (double T : spec.strain_times) {
-      const auto& fs_ = res.frames[nearest_frame(res.frames, T * Tc)];
-      const measure::StrainField sf = measure::strain_field(fs_.front);
-      char name[64];
-      std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T,
-                    fs_.t * 1e3);
-      std::snprintf(name, sizeof name, "strain_volumetric_T%.2f.png", T);
-      io::write_field_png(png(name), field_map(fs_.front, sf.volumetric, sf.valid, title, "e_v (%)", 100, true));
-      std::snprintf(title, sizeof title, "%s: max shear strain at T = %.2f (t = %.1f ms)", tag.c_str(), T, fs_.t * 1e3);
-      std::snprintf(name, sizeof name, "strain_shear_T%.2f.png", T);
-      io::write_field_png(png(name), field_map(fs_.front, sf.max_shear, sf.valid, title, "gamma (%)", 100, false));
-    }
-  }
-  {
-    io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate",
-                   std::isnan(Tc) ? "t (s)" : "T = t / T_c",
-                   "z / D_t",
-                   {},
-                   {}};
-    io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
-    if (!std::isnan(Tc)) z.x_min = 0, z.x_max = io::kNormalisedTimeWindow;
-    io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
-    sc.x_min = z.x_min, sc.x_max = z.x_max;
-    io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
-    io::LinePlot lm{tag + ": mass lost through the gate", "t (s)", "lost mass (g)", {}, {}};
-    io::PlotSeries ls{"lost mass", {}, {}, {}, true, false};
-    for (const auto& p : res.samples) {
-      const double x = std::isnan(Tc) ? p.t : p.t / Tc;
-      zw.x.push_back(x), zw.y.push_back(p.z_displaced / spec.soil_height);
-      zf.x.push_back(x), zf.y.push_back(p.z_front / spec.soil_height);
-      ss.x.push_back(x), ss.y.push_back(100 * p.strong_fraction);
-      ls.x.push_back(p.t), ls.y.push_back(p.lost_mass * 1e3);
-    }
-    z.series = {zw};
-    if (!spec.periodic_y) z.series.push_back(zf);
-    sc.series = {ss}, lm.series = {ls};
-    io::write_png(png("z_over_Dt.png"), z);
-    io::write_png(png("strong_contacts.png"), sc);
-    io::write_png(png("lost_mass.png"), lm);
-  }
-  const double phase_t[3] = {res.stages.stage2, res.stages.stage3, res.stages.stage4};
-  {
-    io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Replace);
-    for (int ph = 0; ph < 3; ++ph) {
-      if (std::isnan(phase_t[ph]) || res.networks.empty()) continue;
-      std::size_t best = 0;
-      for (std::size_t k = 1; k < res.networks.size(); ++k)
-        if (std::fabs(res.networks[k].t - phase_t[ph]) < std::fabs(res.networks[best].t - phase_t[ph])) best = k;
-      const NetworkFrame& nf = res.networks[best];
-      io::NetworkPicture np;
-      auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
-      np.x1 = d(nf.x1), np.z1 = d(nf.z1), np.x2 = d(nf.x2), np.z2 = d(nf.z2), np.force = d(nf.force);
-      np.x_lo = -0.5 * spec.width, np.x_hi = 0.5 * spec.width, np.z_lo = 0, np.z_hi = spec.soil_height + spec.dmax();
-      char title[160];
-      std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1,
-                    ph + 2, nf.t * 1e3);
-      np.title = title;
-      char name[64];
-      std::snprintf(name, sizeof name, "network_stage%d-%d.png", ph + 1, ph + 2);
-      io::write_network_png(png(name), np);
-      const std::string g = "transition_" + std::to_string(ph + 1) + "-" + std::to_string(ph + 2);
-      f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2),
-          f.write(g + "/z2_m", np.z2);
-      f.write(g + "/normal_force_N", np.force);
-      f.set_attr(g, "t_s", nf.t);
-    }
-    f.commit();
-  }
+  write_case_fields(out, spec, res, Tc);
+  write_case_pictures(out, c, spec, res, Tc);
 
   // --- summary ---
   const auto& last = res.samples.back();
@@ -817,7 +866,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
      << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio << "\nsurface_height_m = " << pr.surface_height;
   if (!std::isnan(c.target_void_ratio)) sm << "\ntarget_void_ratio = " << c.target_void_ratio;
   sm << "\nprep_friction = " << spec.prep_friction << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\n"
-     << fit_summary.str() << "critical_time_s = " << Tc << "\nstage2_s = " << res.stages.stage2
+     << fit_summary << "critical_time_s = " << Tc << "\nstage2_s = " << res.stages.stage2
      << "\nstage3_s = " << res.stages.stage3 << "\nstage4_s = " << res.stages.stage4
      << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost
      << "\nlost_mass_kg = " << last.lost_mass << "\npacking_wall_s = " << packing_seconds

@@ -26,7 +26,13 @@ std::string number(double v) {
 }
 
 std::string range(const FieldInfo& f) {
-  return std::string(f.lo_open ? "(" : "[") + number(f.lo) + ", " + number(f.hi) + (f.hi_open ? ")" : "]");
+  // built by appends: GCC 12 warns falsely (-Wrestrict) on literal + temporary string chains
+  std::string r = f.lo_open ? "(" : "[";
+  r += number(f.lo);
+  r += ", ";
+  r += number(f.hi);
+  r += f.hi_open ? ")" : "]";
+  return r;
 }
 
 }  // namespace

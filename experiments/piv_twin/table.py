@@ -33,3 +33,29 @@ if own.exists():
     print("has to come with the range the realisation noise cannot tell apart.")
 print("\nPictures: `misfit_vs_mu_r_truth<mu>.png` (every evaluation with its noise bar, the parabola over")
 print("the values it was fitted to, the floor + 1.96 noise line). Per-truth results: `result_truth<mu>.toml`.")
+print("\n## Where the information is\n")
+print("`information_truth<mu>.md` / `.png`: for each part of the misfit (frame k x zone: `gate` |x| < B/2,")
+print("`flanks` up to 3B/2, `outside`), the range of the ensemble's part error over the candidates against")
+print("its seed noise. Per truth, the parts that tell the candidates apart best and least:\n")
+print("| truth mu_r | strongest parts (range / noise) | weakest parts (range / noise) |")
+print("|---|---|---|")
+for d in sorted(root.glob("mu*")):
+    info = d / "calibrate" / "information.md"
+    if not info.exists():
+        continue
+    parts = []
+    for line in info.read_text().splitlines():
+        f = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(f) == 6 and f[0].startswith("term"):
+            try:
+                parts.append((float(f[4]), f[1]))
+            except ValueError:
+                pass
+    parts.sort(reverse=True)
+    fmt = lambda ps: ", ".join(f"{n} {r:.3g}" for r, n in ps)
+    print(f"| {d.name[2:]} | {fmt(parts[:3])} | {fmt(parts[-3:])} |")
+print("\nThe displacement beyond the flanks carries the most information about mu_r relative to its")
+print("realisation noise, the gate zone the least: there the part error stays high for every candidate")
+print("(its minimum over the candidates is 2 to 8 times the outside zone's) and varies from packing to")
+print("packing. The case file can weight the parts (`frame_weights`, `zone_weights` of the [[objective]]).")
+

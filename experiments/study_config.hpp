@@ -12,8 +12,9 @@
 //                   max_evaluations, tolerance_deg (stop when |mean AoR - target| <= it; raised to
 //                   the measured standard error if set below it), xtol (parameter units),
 //                   initial_step, stop_on_failure, failure_penalty, target_aor (deg, for a single stage),
-//                   final_seeds = 4 (a one-parameter stage ends with one evaluation at the fitted root
-//                   with this many seeds: the [evaluation] seeds and more; 0 = none),
+//                   final_seeds = 4 (a one-parameter stage ends with final evaluations: the value
+//                   nearest the fitted root gets seeds up to this many, the [evaluation] seeds and
+//                   more, then more while it is noisy or new values at the root; 0 = none),
 //                   target_standard_error = 0 (deg: the lab angle's own), confidence = 0.95 (of the
 //                   interval of the fitted value: calib/root_fit, Fieller's inverse prediction),
 //                   target_photo = "pile.png" (instead of target_aor: the angle measured on the lab's

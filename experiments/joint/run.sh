@@ -14,7 +14,13 @@ mkdir -p "$res" out/joint
   echo "\$ demcal run $d/truth_sinkhole.toml -q";   /usr/bin/time -f "wall %e s" "$DEMCAL" run $d/truth_sinkhole.toml -q
   echo "\$ demcal piv $d/piv.toml";                 /usr/bin/time -f "wall %e s" "$DEMCAL" piv $d/piv.toml
   echo "\$ demcal calibrate $d/tiny_joint.toml";    /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_joint.toml
+  # the same fit with one term each: what does the angle of repose add to the PIV fields?
+  echo "\$ demcal calibrate $d/tiny_piv_only.toml";  /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_piv_only.toml
+  echo "\$ demcal calibrate $d/tiny_aor_only.toml";  /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_aor_only.toml
 } 2>&1 | tee out/joint/terminal.txt
 cp out/joint/terminal.txt out/joint/calibrate/{result.toml,evaluations.csv,objective.png,objective.pdf,information.md,information.png} "$res/"
 cp out/joint/truth_cylinder/sweep.csv "$res/truth_cylinder.csv"
+cp out/joint/calibrate_piv_only/result.toml "$res/result_piv_only.toml"
+cp out/joint/calibrate_aor_only/result.toml "$res/result_aor_only.toml"
+python3 $d/table.py "$res" > "$res/README.md"
 echo "bash experiments/joint/run.sh   # $(date -u +%F), $(nproc) cores, $("$DEMCAL" --version)" > "$res/COMMAND"

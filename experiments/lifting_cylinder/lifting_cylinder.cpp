@@ -78,6 +78,8 @@ const FieldTable<LiftingCylinderSpec>& lifting_cylinder_fields() {
        field("rest_speed", &S::rest_speed, "m/s", positive(10), "rms speed of a pile at rest"),
        field("max_settle_time", &S::max_settle_time, "s", positive(1e4), "longest settling stage"),
        field("max_rest_time", &S::max_rest_time, "s", positive(1e4), "longest run of the pile to rest"),
+       field("rayleigh_fraction", &S::rayleigh_fraction, "-", {0, 0.5, true, false},
+             "time step as a fraction of the smallest grain's Rayleigh time (every stage)"),
        field("youngs_modulus", &S::youngs_modulus, "Pa", positive(1e13), "Young's modulus of the grains"),
        field("poisson_ratio", &S::poisson_ratio, "-", half_open(0, 0.5), "Poisson's ratio of the grains"),
        field("density", &S::density, "kg/m^3", positive(1e5), "grain density"),
@@ -117,11 +119,11 @@ std::string packing_key(const LiftingCylinderSpec& s) {
     << "\nfill_height = " << s.fill_height << "\nscale = " << s.scale << "\nd_min = " << s.d_min
     << "\nd_max = " << s.d_max << "\nfill_solid_fraction = " << s.fill_solid_fraction
     << "\nsettle_rest_speed = " << s.settle_rest_speed << "\nmax_settle_time = " << s.max_settle_time
-    << "\nyoungs_modulus = " << s.youngs_modulus << "\npoisson_ratio = " << s.poisson_ratio
-    << "\ndensity = " << s.density << "\nrestitution = " << s.restitution << "\nsettle_friction = " << prep_mu(s)
-    << "\nsettle_rolling_friction = " << prep_mu_r(s) << "\nwall_friction = " << settle_wall_mu(s)
-    << "\nwall_rolling_friction = " << settle_wall_mu_r(s) << "\nseed = " << s.seed << "\nthreads = " << s.threads
-    << "\ncontact_model = " << s.contact_model << "\n";
+    << "\nrayleigh_fraction = " << s.rayleigh_fraction << "\nyoungs_modulus = " << s.youngs_modulus
+    << "\npoisson_ratio = " << s.poisson_ratio << "\ndensity = " << s.density << "\nrestitution = " << s.restitution
+    << "\nsettle_friction = " << prep_mu(s) << "\nsettle_rolling_friction = " << prep_mu_r(s)
+    << "\nwall_friction = " << settle_wall_mu(s) << "\nwall_rolling_friction = " << settle_wall_mu_r(s)
+    << "\nseed = " << s.seed << "\nthreads = " << s.threads << "\ncontact_model = " << s.contact_model << "\n";
   return k.str();
 }
 
@@ -138,6 +140,7 @@ World prepare_packing(const LiftingCylinderSpec& s, const StageProgress& progres
   sim.set_domain(d);
   Settings st;
   st.threads = s.threads;
+  st.rayleigh_fraction = s.rayleigh_fraction;
   sim.set_settings(st);
   sim.mutable_world().rng.seed(s.seed);
   sim.set_contact_model(s.contact_model);
@@ -185,6 +188,11 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   Simulation sim(std::move(packing));
   Settings st = sim.world().settings;
   st.threads = s.threads;
+  if (st.rayleigh_fraction != s.rayleigh_fraction) {  // a packing made with another time step
+    st.rayleigh_fraction = s.rayleigh_fraction;
+    st.dt = 0.0;
+    sim.reset_time_step();
+  }
   sim.set_settings(st);
   LiftingCylinderResult out;
   out.settled_fill_height = top_of(sim.world());

@@ -49,6 +49,10 @@ struct LiftingCylinderSpec {
   double settle_rest_speed = 1e-3;                    // m/s rms: end of settling
   double rest_speed = 1e-3;                           // m/s rms: the pile is at rest
   double max_settle_time = 0.5, max_rest_time = 1.5;  // s
+  // Time step: this fraction of the smallest grain's Rayleigh time, in every stage (fill, settle,
+  // lift, rest). 0.2 is the conservative default of the first round; the default calibration runs
+  // at 0.3 (results/lifting_cylinder/time_step.md: the angle moves less than its seed noise).
+  double rayleigh_fraction = 0.2;
   // Material (Table 2) and the parameters a calibration varies.
   double youngs_modulus = 3e8, poisson_ratio = 0.3, density = 2650, restitution = 0.2;
   double friction = 0.4, rolling_friction = 0.3;  // particle-particle

@@ -195,17 +195,72 @@ std::vector<std::uint64_t> final_seeds(const experiments::StudyConfig& c) {
   return s;
 }
 
-// After the search: evaluations at the fitted root with final_seeds seeds (the [evaluation] seeds
-// and more: common random numbers), refitted after each, until the root's interval is within xtol
-// or the evaluations left in the budget (at least one) are spent. They are logged in
-// <stage>_final.log.h5 (a resumed run reads them back in order). Appends the successful ones to
-// `all`; returns the number of final evaluations and sets `why` to the reason they stopped.
+// Seed runs of the successful evaluations (the cost of the answer).
+std::size_t seed_runs(const std::vector<calib::Evaluation>& all) {
+  std::size_t n = 0;
+  for (const auto& e : all)
+    if (!e.failed) n += e.seeds.size();
+  return n;
+}
+
+// The seeds already run at parameter value x (every successful evaluation there).
+std::vector<std::uint64_t> seeds_at(const std::vector<calib::Evaluation>& all, double x) {
+  std::vector<std::uint64_t> s;
+  for (const auto& e : all)
+    if (!e.failed && e.x.size() == 1 && e.x[0] == x) s.insert(s.end(), e.seeds.begin(), e.seeds.end());
+  return s;
+}
+
+// `count` seed numbers not in `used`: the final seeds first, then the next unused numbers.
+std::vector<std::uint64_t> more_seeds(const experiments::StudyConfig& c, const std::vector<std::uint64_t>& used,
+                                      std::size_t count) {
+  std::vector<std::uint64_t> out, taken = used;
+  for (std::uint64_t s : final_seeds(c))
+    if (out.size() < count && std::find(taken.begin(), taken.end(), s) == taken.end())
+      out.push_back(s), taken.push_back(s);
+  for (std::uint64_t next = 1; out.size() < count; ++next)
+    if (std::find(taken.begin(), taken.end(), next) == taken.end()) out.push_back(next), taken.push_back(next);
+  return out;
+}
+
+// The next final evaluation: where and with which seeds. Adaptive seeds (issue 15): the evaluated
+// value nearest the fitted root gets the seeds it lacks up to final_seeds (the same packings as
+// every other candidate: common random numbers); once it has them, more seeds there while its
+// standard error is above a third of the tolerance and it lies within xtol of the root; else a new
+// value at the root with the [evaluation] seeds, when the budget leaves room to bring it to
+// final_seeds afterwards.
+struct FinalStep {
+  double x = 0.0;
+  std::vector<std::uint64_t> seeds;
+};
+FinalStep next_final_step(const StageContext& ctx, const std::vector<calib::Evaluation>& all, double root,
+                          int steps_left) {
+  double c = root, best = INFINITY;
+  for (const auto& e : all)
+    if (!e.failed && e.x.size() == 1 && std::fabs(e.x[0] - root) < best) best = std::fabs(e.x[0] - root), c = e.x[0];
+  if (!std::isfinite(best)) return {root, ctx.c.seeds};
+  const std::vector<std::uint64_t> have = seeds_at(all, c);
+  const std::size_t want = std::max<std::size_t>(ctx.c.final_seeds, ctx.c.seeds.size());
+  if (have.size() < want) return {c, more_seeds(ctx.c, have, want - have.size())};
+  std::vector<double> y;
+  for (const auto& e : all)
+    if (!e.failed && e.x.size() == 1 && e.x[0] == c) y.insert(y.end(), e.values.begin(), e.values.end());
+  const bool near = std::fabs(c - root) <= ctx.c.optimiser.xtol_abs;
+  if ((near && sample_stats(y).standard_error > ctx.c.tolerance_deg / 3) || steps_left < 2)
+    return {c, more_seeds(ctx.c, have, ctx.c.seeds.size())};
+  return {root, ctx.c.seeds};
+}
+
+// After the search: final evaluations near the fitted root (next_final_step), refitted after each,
+// until the root's interval is within xtol or the evaluations left in the budget (at least one)
+// are spent. They are logged in <stage>_final.log.h5 (a resumed run reads them back in order).
+// Appends the successful ones to `all`; returns the number of final evaluations and sets `why` to
+// the reason they stopped.
 int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec, const calib::Parameter& p,
                  const calib::CalibrationResult& r, std::vector<calib::Evaluation>& all, std::string& why) {
   if (ctx.c.final_seeds <= 0) return 0;
   const std::string path = ctx.out + "/" + ctx.stage.name + "_final.log.h5";
   io::Hdf5EvaluationLog log(path, {p.name}, ctx.c.text, ctx.resume && fs::exists(path));
-  const std::vector<std::uint64_t> seeds = final_seeds(ctx.c);
   const int budget = std::max(1, ctx.c.optimiser.max_evaluations - r.evaluations);
   const std::string est = ctx.c.estimator;
   for (int k = 0;; ++k) {
@@ -219,33 +274,38 @@ int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpe
       why = "the evaluation budget is spent";
       return k;
     }
-    const double x = f.ok ? std::clamp(f.root, p.lo, p.hi) : r.best_x[0];
+    const FinalStep step = next_final_step(ctx, all, f.ok ? std::clamp(f.root, p.lo, p.hi) : r.best_x[0], budget - k);
     calib::Evaluation e;
     const bool replayed = static_cast<std::size_t>(k) < log.evaluations().size();
     if (replayed) {
       e = log.evaluations()[k];
     } else {
       LiftingCylinderSpec s = spec;
-      experiments::set_test_field(s, p.name, x);
+      experiments::set_test_field(s, p.name, step.x);
       try {
         e = study.evaluate(s, ctx.out + "/piles/" + ctx.stage.name + "_final" + std::to_string(k + 1),
-                           ctx.stage.target_aor, true, seeds);
+                           ctx.stage.target_aor, true, step.seeds);
       } catch (const SimulationError& err) {
         e = {};
-        e.failed = true, e.message = err.what(), e.seeds = seeds;
+        e.failed = true, e.message = err.what(), e.seeds = step.seeds;
       }
-      e.x = {x};
+      e.x = {step.x};
       log.append(e);
     }
-    const SampleStats m = sample_stats(e.values);
+    append_csv(ctx.out + "/evaluations.csv", {p.name}, ctx.stage.name + "_final", k + 1, e);
+    if (!e.failed) all.push_back(e);
+    std::vector<double> y;  // every seed at this value so far
+    for (const auto& q : all)
+      if (!q.failed && q.x.size() == 1 && q.x[0] == e.x[0]) y.insert(y.end(), q.values.begin(), q.values.end());
+    const SampleStats m = sample_stats(y);
     if (e.failed)
       std::printf("  final %d%s: %s = %.4f FAILED: %s\n", k + 1, replayed ? " (from log)" : "", p.name.c_str(), e.x[0],
                   e.message.c_str());
     else
-      std::printf("  final %d%s: %s = %.4f  AoR %.2f +- %.2f deg over %zu seeds\n", k + 1,
-                  replayed ? " (from log)" : "", p.name.c_str(), e.x[0], m.mean, m.standard_error, e.values.size());
+      std::printf("  final %d%s: %s = %.4f  +%zu seed(s)  AoR %.2f +- %.2f deg over %zu seeds there\n", k + 1,
+                  replayed ? " (from log)" : "", p.name.c_str(), e.x[0], e.values.size(), m.mean, m.standard_error,
+                  y.size());
     std::fflush(stdout);
-    if (!e.failed) all.push_back(e);
   }
 }
 
@@ -315,17 +375,24 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
   const double value = primary.ok ? std::clamp(primary.root, p.lo, p.hi) : r.best_x[0];
   const double half = 0.5 * (primary.hi - primary.lo), xtol = ctx.c.optimiser.xtol_abs;
   const bool within = primary.bounded && half <= xtol;
-  std::printf("  %d final evaluation(s) with %d seeds, stopped because %s: interval half-width %s %s xtol %s%s\n",
-              finals, std::max(ctx.c.final_seeds, static_cast<int>(ctx.c.seeds.size())),
-              why.empty() ? "none were asked" : why.c_str(), io::num(half).c_str(), within ? "<=" : ">",
-              io::num(xtol).c_str(), within ? "" : " (raise max_evaluations, seeds or final_seeds)");
+  // the evaluated value nearest the answer and its seeds (the "final point")
+  double nearest_x = value, gap = INFINITY;
+  for (const auto& e : all)
+    if (!e.failed && e.x.size() == 1 && std::fabs(e.x[0] - value) < gap)
+      gap = std::fabs(e.x[0] - value), nearest_x = e.x[0];
+  const std::size_t final_n = seeds_at(all, nearest_x).size();
+  std::printf(
+      "  %d final evaluation(s); %zu seeds at %s = %.4f, the value nearest the answer; stopped because %s: interval "
+      "half-width %s %s xtol %s%s\n",
+      finals, final_n, p.name.c_str(), nearest_x, why.empty() ? "none were asked" : why.c_str(), io::num(half).c_str(),
+      within ? "<=" : ">", io::num(xtol).c_str(), within ? "" : " (raise max_evaluations, seeds or final_seeds)");
   result << p.name << " = " << value << "\n"
          << p.name << "_ci95 = [" << primary.lo << ", " << primary.hi << "]\n"
          << "identified = " << (primary.bounded ? "true" : "false") << "\n"
          << "interval_within_xtol = " << (within ? "true" : "false") << "\n"
          << "confidence = " << ctx.c.confidence << "\nestimator = \"" << chosen << "\"\nseeds = " << ctx.c.seeds.size()
-         << "\nfinal_seeds = " << (finals ? final_seeds(ctx.c).size() : 0) << "\nfinal_evaluations = " << finals
-         << "\nslope_deg_per_unit = " << primary.slope
+         << "\nfinal_seeds = " << final_n << "\nfinal_point = " << nearest_x << "\nfinal_evaluations = " << finals
+         << "\nseed_runs = " << seed_runs(all) << "\nslope_deg_per_unit = " << primary.slope
          << "\nmethod = \"OLS line through every seed of the evaluations nearest the root; Fieller interval\"\n"
          << "wall_protocol = \"" << experiments::wall_protocol(spec) << "\"\n";
   if (!primary.note.empty()) result << "note = \"" << primary.note << "\"\n";

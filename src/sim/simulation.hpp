@@ -98,7 +98,10 @@ class Simulation {
   const World& world() const { return w_; }
   World& mutable_world() { return w_; }  // for checkpoint restore and tests
   double time_step();                    // fixes dt (and skin) if not done yet
-  double kinetic_energy() const;         // translational + rotational, J
+  // Forgets the fixed dt: the next step chooses it again from the settings (dt or
+  // rayleigh_fraction), e.g. a packing made at one time step and run at another.
+  void reset_time_step() { w_.dt = 0.0; }
+  double kinetic_energy() const;  // translational + rotational, J
   double max_speed() const;
   std::int64_t contact_count() const;  // pair + wall contacts with overlap > 0 at the last force pass
   std::int64_t pair_contact_count() const { return last_pair_contacts_; }

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <limits>
 #include <sstream>
 
@@ -133,6 +134,56 @@ hi = 0.6
   rs << result.rdbuf();
   EXPECT_NE(rs.str().find("valley_fit = ["), std::string::npos) << rs.str();
   EXPECT_NE(rs.str().find("valley_points = ["), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Issue 15 items 4 and 7: the final point is the evaluated value nearest the fitted root, brought
+// to final_seeds by running only the seeds it lacks (the same packings: common random numbers),
+// not a new value run again on every seed. Every final evaluation is in evaluations.csv.
+TEST(CalibrateCli, FinalPointAddsTheMissingSeedsToTheValueNearestTheRoot) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_cli_final_point");
+  const std::string cfg = (dir / "final.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1, 2]
+[calibration]
+max_evaluations = 3
+final_seeds = 3
+target_aor = 26.0
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 1.0
+initial = 0.2
+)";
+  const Ran r = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream csv(fs::path(out) / "evaluations.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::map<std::string, std::vector<std::string>> seeds_at;     // value -> seeds (search and final rows)
+  std::vector<std::pair<std::string, std::string>> final_rows;  // (value, seed)
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+    ASSERT_GE(f.size(), 5u) << line;
+    if (f[0] == "fit_final") final_rows.push_back({f[2], f[3]});
+    seeds_at[f[2]].push_back(f[3]);
+  }
+  ASSERT_EQ(final_rows.size(), 1u) << r.output;  // one seed was missing: only it ran
+  EXPECT_EQ(final_rows[0].second, "3");
+  EXPECT_EQ(seeds_at[final_rows[0].first], (std::vector<std::string>{"1", "2", "3"})) << r.output;
+  const toml::table t = toml::parse_file(out + "/result.toml");
+  EXPECT_EQ(t["fit"]["final_seeds"].value_or(0), 3);
+  // two seeds per search evaluation, one at the end
+  EXPECT_EQ(t["fit"]["seed_runs"].value_or(0), 2 * t["fit"]["evaluations"].value_or(0) + 1) << r.output;
   fs::remove_all(dir);
 }
 

@@ -561,6 +561,248 @@ void size_bridge(const experiments::StudyConfig& c, Study& study, const std::str
   io::write_png(out + "/size_bridge.png", pic);
 }
 
+// The header lines of a calibration.
+void print_calibration_header(const experiments::StudyConfig& c, const std::string& out, const Study& study) {
+  std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
+  std::printf(
+      "  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
+      "%d at a time x %d thread(s)\n",
+      c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
+      c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
+  std::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
+  if (!c.target_note.empty()) std::printf("  %s\n", c.target_note.c_str());
+}
+
+// The tolerance a stage stops at (raised to the measured noise) and its successful evaluations.
+struct StageNoise {
+  double tol = 0.0;
+  bool noted = false;
+  std::vector<calib::Evaluation> seen;
+};
+
+// The optimiser settings of a stage: for one parameter the secant's residual, and the stop rule
+// (the root's interval within xtol); the tolerance is raised to the measured noise, once said.
+calib::OptimiserSettings stage_settings(const experiments::StudyConfig& c, const experiments::StudyStage& stage,
+                                        const std::vector<calib::Parameter>& params, StageNoise& noise) {
+  calib::OptimiserSettings os = c.optimiser;
+  const bool one = params.size() == 1;
+  if (one)  // for "secant": the signed distance of the seed mean from the target
+    os.residual = [&stage](const calib::Evaluation& e) { return sample_stats(e.values).mean - stage.target_aor; };
+  os.stop_when = [&c, &stage, &params, &noise, one](const calib::Evaluation& e) -> std::string {
+    const SampleStats m = sample_stats(e.values);
+    if (m.standard_error > noise.tol) {
+      if (!noise.noted)
+        std::printf(
+            "  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
+            "seeds); using %.2f deg\n",
+            noise.tol, m.standard_error, e.values.size(), m.standard_error);
+      noise.noted = true;
+      noise.tol = m.standard_error;
+    }
+    // one parameter: stop once the root's interval (calib/root_fit over every evaluation so far) is
+    // within xtol; an angle within the tolerance of the target is not yet a known root
+    if (!one) return "";
+    noise.seen.push_back(e);
+    const calib::RootFit f = calib::fit_root(seed_points(noise.seen, c.estimator, c.estimator), stage.target_aor,
+                                             c.target_standard_error, c.confidence, params[0].lo, params[0].hi);
+    if (!(f.bounded && 0.5 * (f.hi - f.lo) <= c.optimiser.xtol_abs)) return "";
+    char b[200];
+    std::snprintf(b, sizeof b, "the %.0f %% interval of the root, [%.4f, %.4f], is within xtol %g", 100 * c.confidence,
+                  f.lo, f.hi, c.optimiser.xtol_abs);
+    return b;
+  };
+  return os;
+}
+
+// The progress line of each evaluation (and its evaluations.csv rows), with the stage's ETA.
+struct StageProgressPrinter {
+  const std::string& out;
+  const experiments::StudyStage& stage;
+  const std::vector<std::string>& names;
+  int index = 0;  // of the last evaluation (for the pile file names)
+  std::chrono::steady_clock::time_point t_stage = std::chrono::steady_clock::now();
+  double new_seconds = 0;
+  int new_count = 0;
+  void operator()(const calib::Progress& p) {
+    index = p.index;
+    append_csv(out + "/evaluations.csv", names, stage.name, p.index, *p.evaluation);
+    if (!p.replayed) new_seconds += p.evaluation->wall_seconds, ++new_count;
+    const SampleStats m = sample_stats(p.evaluation->values);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_stage).count();
+    const double eta = new_count ? (p.max_evaluations - p.index) * new_seconds / new_count : NAN;
+    std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
+                values_text(names, p.evaluation->x).c_str());
+    if (p.evaluation->failed)
+      std::printf("FAILED: %s", p.evaluation->message.c_str());
+    else
+      std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
+    std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
+                p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective, hms(elapsed).c_str(),
+                hms(eta).c_str());
+    std::fflush(stdout);
+  }
+};
+
+// Least squares AoR = a + b . x over every successful evaluation (the valley's plane of several
+// parameters). Empty when there are too few.
+Eigen::VectorXd valley_plane(const std::vector<const calib::Evaluation*>& ok, std::size_t dims) {
+  Eigen::VectorXd coef;
+  if (ok.size() < dims + 1) return coef;
+  Eigen::MatrixXd A(ok.size(), dims + 1);
+  Eigen::VectorXd y(ok.size());
+  for (std::size_t i = 0; i < ok.size(); ++i) {
+    A(i, 0) = 1;
+    for (std::size_t k = 0; k < dims; ++k) A(i, k + 1) = ok[i]->x[k];
+    y(i) = sample_stats(ok[i]->values).mean;
+  }
+  return A.colPivHouseholderQr().solve(y);
+}
+
+// Several parameters against one angle: the valley of equally good points (printed and in result).
+void report_valley(const Eigen::VectorXd& coef, const std::vector<std::string>& names,
+                   const std::vector<const calib::Evaluation*>& ok, double target, double tol,
+                   std::ostringstream& result) {
+  std::printf("  valley (local linear fit AoR = %.2f", coef(0));
+  for (std::size_t k = 0; k < names.size(); ++k) std::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
+  std::printf("): every point on AoR = %.2f fits equally well.\n  evaluated points within %.2f deg:\n", target, tol);
+  result << "valley_fit = [" << coef(0);
+  for (std::size_t k = 0; k < names.size(); ++k) result << ", " << coef(k + 1);
+  result << "]  # AoR = c0 + c1 x1 + ... ; the valley is c0 + c . x = target_aor\nvalley_points = [";
+  bool first = true;
+  for (const auto* e : ok) {
+    const SampleStats m = sample_stats(e->values);
+    if (std::fabs(m.mean - target) > tol) continue;
+    std::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.standard_error);
+    result << (first ? "" : ", ") << "[";
+    for (std::size_t k = 0; k < e->x.size(); ++k) result << (k ? ", " : "") << e->x[k];
+    result << "]";
+    first = false;
+  }
+  result << "]\n";
+  if (names.size() == 2 && std::fabs(coef(2)) > 1e-9)
+    std::printf("  along the valley, %s = (%.2f - %.2f - %.2f %s) / %.2f\n", names[1].c_str(), target, coef(0), coef(1),
+                names[0].c_str(), coef(2));
+}
+
+// A stage's pictures: the angle per evaluation (several parameters; one is drawn against x by
+// one_parameter_answer), the objective, and the best evaluation's pile.
+void write_stage_pictures(const std::string& out, const experiments::StudyStage& stage,
+                          const std::vector<std::string>& names, const std::vector<calib::Evaluation>& evs,
+                          const std::vector<double>& best_x, std::size_t best, double tol) {
+  io::LinePlot aor_plot, obj_plot;
+  aor_plot.title = "stage " + stage.name + ": angle of repose per evaluation";
+  aor_plot.xlabel = "evaluation";
+  aor_plot.ylabel = "AoR (deg, mean +- s.e. over seeds)";
+  io::PlotSeries sa{"simulated", {}, {}, {}, true, true};
+  obj_plot.title = "stage " + stage.name + ": objective (mean AoR - target)^2";
+  obj_plot.xlabel = "evaluation";
+  obj_plot.ylabel = "misfit (deg^2)";
+  obj_plot.y_from_zero = true;
+  io::PlotSeries so{"evaluation", {}, {}, {}, false, true}, sb{"best so far", {}, {}, {}, true, false};
+  double running = INFINITY;
+  for (std::size_t k = 0; k < evs.size(); ++k) {
+    if (evs[k].failed) continue;
+    const SampleStats m = sample_stats(evs[k].values);
+    sa.x.push_back(k + 1), sa.y.push_back(m.mean), sa.yerr.push_back(m.standard_error);
+    so.x.push_back(k + 1), so.y.push_back(evs[k].objective);
+    running = std::min(running, evs[k].objective);
+    sb.x.push_back(k + 1), sb.y.push_back(running);
+  }
+  aor_plot.series = {sa};
+  aor_plot.hlines = {{stage.target_aor, "target +- tolerance", tol}};
+  obj_plot.series = {so, sb};
+  if (names.size() > 1) io::write_png(out + "/" + stage.name + "_aor.png", aor_plot);  // one: against x
+  io::write_png(out + "/" + stage.name + "_objective.png", obj_plot);
+  const std::string pile = out + "/piles/" + stage.name + "_eval" + std::to_string(best + 1) + ".h5";
+  if (fs::exists(pile))
+    pile_outputs(pile, out + "/" + stage.name, "best of stage " + stage.name + " (" + values_text(names, best_x) + ")");
+}
+
+// The stage's header lines.
+void print_stage_header(const experiments::StudyConfig& c, const experiments::StudyStage& stage,
+                        const std::vector<std::string>& names) {
+  std::printf("\nstage '%s': fit", stage.name.c_str());
+  for (const auto& n : names) std::printf(" %s", n.c_str());
+  std::printf(" to AoR %.2f deg (%s, at most %d evaluations)\n", stage.target_aor, c.optimiser.algorithm.c_str(),
+              c.optimiser.max_evaluations);
+  for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
+  if (names.size() > 1)
+    std::printf(
+        "  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
+        "  valley of equally good pairs; the whole evaluation budget is spent mapping it (no stop at the\n"
+        "  first point within tolerance), and the valley is reported at the end of the stage.\n",
+        names.size());
+}
+
+// One stage: the search, its answer (into `result` and `spec`), its pictures. Sets `bridge` after
+// the last one-parameter stage when the study has a size bridge. Returns 3 when every evaluation
+// failed, else 0.
+int run_stage(const experiments::StudyConfig& c, const experiments::StudyStage& stage, const StudyOptions& opt,
+              const std::string& out, Study& study, LiftingCylinderSpec& spec, std::ostringstream& result,
+              std::function<void()>& bridge) {
+  for (const auto& [k, v] : stage.set) experiments::set_test_field(spec, k, v);
+  std::vector<calib::Parameter> params;
+  for (const auto& f : stage.fit)
+    for (const auto& p : c.parameters)
+      if (p.name == f) params.push_back(p);
+  std::vector<std::string> names;
+  for (const auto& p : params) names.push_back(p.name);
+  print_stage_header(c, stage, names);
+
+  io::Hdf5EvaluationLog log(out + "/" + stage.name + ".log.h5", names, c.text, opt.resume);
+  StageNoise noise;
+  noise.tol = c.tolerance_deg;
+  const calib::OptimiserSettings os = stage_settings(c, stage, params, noise);
+  StageProgressPrinter printer{out, stage, names};
+  const auto objective = [&](const std::vector<double>& x) {
+    LiftingCylinderSpec s = spec;
+    for (std::size_t k = 0; k < x.size(); ++k) experiments::set_test_field(s, names[k], x[k]);
+    return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(printer.index + 1),
+                          stage.target_aor, true);
+  };
+  const calib::CalibrationResult r =
+      calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) { printer(p); });
+  if (r.evaluations > 0 && r.failed == r.evaluations) {
+    std::fprintf(stderr, "demcal: stage '%s': every one of the %d evaluations failed (the first: %s)\n",
+                 stage.name.c_str(), r.evaluations, log.evaluations().front().message.c_str());
+    return 3;
+  }
+  const double tol = noise.tol;
+
+  // the best evaluation
+  const auto& evs = log.evaluations();
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < evs.size(); ++k)
+    if (!evs[k].failed && evs[k].x == r.best_x) best = k;
+  const SampleStats bm = sample_stats(evs[best].values);
+  for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(spec, names[k], r.best_x[k]);
+  std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
+              values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
+  result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
+         << "\naor_standard_error = " << bm.standard_error << "\nevaluations = " << r.evaluations << "\nstop = \""
+         << r.stop_reason << "\"\n";
+  std::vector<const calib::Evaluation*> ok;
+  for (const auto& e : evs)
+    if (!e.failed) ok.push_back(&e);
+  if (names.size() == 1) {
+    double answer = 0;
+    const calib::RootFit fit =
+        one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, answer);
+    experiments::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
+    if (c.size_bridge.present && &stage == &c.stages.back())
+      bridge = [&c, &study, &out, &opt, &result, fit, answer, p = params[0], target = stage.target_aor, s = spec] {
+        size_bridge(c, study, out, opt.resume, s, p, answer, fit, target, result);
+      };
+  } else {
+    for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
+    const Eigen::VectorXd coef = valley_plane(ok, names.size());
+    if (coef.size() == static_cast<long>(names.size() + 1))
+      report_valley(coef, names, ok, stage.target_aor, tol, result);
+  }
+  write_stage_pictures(out, stage, names, evs, r.best_x, best, tol);
+  return 0;
+}
+
 }  // namespace
 
 int calibrate_command(const StudyOptions& opt) {
@@ -586,210 +828,15 @@ int calibrate_command(const StudyOptions& opt) {
   if (opt.resume) fs::remove(out + "/evaluations.csv");  // rewritten from the logs below
   Study study(c, out, opt.quiet);
   const auto t_start = std::chrono::steady_clock::now();
-  std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
-  std::printf(
-      "  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
-      "%d at a time x %d thread(s)\n",
-      c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
-      c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
-  std::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
-  if (!c.target_note.empty()) std::printf("  %s\n", c.target_note.c_str());
+  print_calibration_header(c, out, study);
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;
   std::function<void()> bridge;  // the size bridge after the last stage (one parameter)
   result << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\n";
   if (!c.target_photo.empty()) result << "target_photo = \"" << c.target_photo << "\"\n# " << c.target_note << "\n";
-  for (const auto& stage : c.stages) {
-    for (const auto& [k, v] : stage.set) experiments::set_test_field(spec, k, v);
-    std::vector<calib::Parameter> params;
-    for (const auto& f : stage.fit)
-      for (const auto& p : c.parameters)
-        if (p.name == f) params.push_back(p);
-    std::vector<std::string> names;
-    for (const auto& p : params) names.push_back(p.name);
-    std::printf("\nstage '%s': fit", stage.name.c_str());
-    for (const auto& n : names) std::printf(" %s", n.c_str());
-    std::printf(" to AoR %.2f deg (%s, at most %d evaluations)\n", stage.target_aor, c.optimiser.algorithm.c_str(),
-                c.optimiser.max_evaluations);
-    for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
-    if (params.size() > 1)
-      std::printf(
-          "  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
-          "  valley of equally good pairs; the whole evaluation budget is spent mapping it (no stop at the\n"
-          "  first point within tolerance), and the valley is reported at the end of the stage.\n",
-          params.size());
-
-    io::Hdf5EvaluationLog log(out + "/" + stage.name + ".log.h5", names, c.text, opt.resume);
-    double tol = c.tolerance_deg;
-    bool tol_noted = false;
-    calib::OptimiserSettings os = c.optimiser;
-    std::vector<calib::Evaluation> seen;  // the successful evaluations so far (replayed ones included)
-    if (names.size() == 1)                // for "secant": the signed distance of the seed mean from the target
-      os.residual = [&](const calib::Evaluation& e) { return sample_stats(e.values).mean - stage.target_aor; };
-    os.stop_when = [&](const calib::Evaluation& e) -> std::string {
-      const SampleStats m = sample_stats(e.values);
-      if (m.standard_error > tol) {
-        if (!tol_noted)
-          std::printf(
-              "  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
-              "seeds); using %.2f deg\n",
-              tol, m.standard_error, e.values.size(), m.standard_error);
-        tol_noted = true;
-        tol = m.standard_error;
-      }
-      // one parameter: stop once the root's interval (calib/root_fit over every evaluation so far) is
-      // within xtol; an angle within the tolerance of the target is not yet a known root
-      if (names.size() == 1) {
-        seen.push_back(e);
-        const calib::RootFit f = calib::fit_root(seed_points(seen, c.estimator, c.estimator), stage.target_aor,
-                                                 c.target_standard_error, c.confidence, params[0].lo, params[0].hi);
-        if (f.bounded && 0.5 * (f.hi - f.lo) <= c.optimiser.xtol_abs) {
-          char b[200];
-          std::snprintf(b, sizeof b, "the %.0f %% interval of the root, [%.4f, %.4f], is within xtol %g",
-                        100 * c.confidence, f.lo, f.hi, c.optimiser.xtol_abs);
-          return b;
-        }
-      }
-      return "";
-    };
-    int index = 0;
-    const auto objective = [&](const std::vector<double>& x) {
-      LiftingCylinderSpec s = spec;
-      for (std::size_t k = 0; k < x.size(); ++k) experiments::set_test_field(s, names[k], x[k]);
-      return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(index + 1), stage.target_aor,
-                            true);
-    };
-    const auto t_stage = std::chrono::steady_clock::now();
-    double new_seconds = 0;
-    int new_count = 0;
-    const auto progress = [&](const calib::Progress& p) {
-      index = p.index;
-      append_csv(out + "/evaluations.csv", names, stage.name, p.index, *p.evaluation);
-      if (!p.replayed) new_seconds += p.evaluation->wall_seconds, ++new_count;
-      const SampleStats m = sample_stats(p.evaluation->values);
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_stage).count();
-      const double eta = new_count ? (p.max_evaluations - p.index) * new_seconds / new_count : NAN;
-      std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
-                  values_text(names, p.evaluation->x).c_str());
-      if (p.evaluation->failed)
-        std::printf("FAILED: %s", p.evaluation->message.c_str());
-      else
-        std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
-      std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
-                  p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective,
-                  hms(elapsed).c_str(), hms(eta).c_str());
-      std::fflush(stdout);
-    };
-    const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, progress);
-    if (r.evaluations > 0 && r.failed == r.evaluations) {
-      std::fprintf(stderr, "demcal: stage '%s': every one of the %d evaluations failed (the first: %s)\n",
-                   stage.name.c_str(), r.evaluations, log.evaluations().front().message.c_str());
-      return 3;
-    }
-
-    // the best evaluation, and the uncertainty of a single fitted parameter from the noise and slope
-    const auto& evs = log.evaluations();
-    std::size_t best = 0;
-    for (std::size_t k = 0; k < evs.size(); ++k)
-      if (!evs[k].failed && evs[k].x == r.best_x) best = k;
-    const SampleStats bm = sample_stats(evs[best].values);
-    for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(spec, names[k], r.best_x[k]);
-    std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
-                values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
-    result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
-           << "\naor_standard_error = " << bm.standard_error << "\nevaluations = " << r.evaluations << "\nstop = \""
-           << r.stop_reason << "\"\n";
-    // least squares AoR = a + b . x: for one parameter over the 3 evaluations nearest the best (the
-    // local slope), for several over all successful evaluations (the valley's plane)
-    std::vector<const calib::Evaluation*> ok;
-    for (const auto& e : evs)
-      if (!e.failed) ok.push_back(&e);
-    std::vector<const calib::Evaluation*> fit_points = ok;
-    if (names.size() == 1) {
-      std::sort(fit_points.begin(), fit_points.end(), [&](const calib::Evaluation* a, const calib::Evaluation* b) {
-        return std::fabs(a->x[0] - r.best_x[0]) < std::fabs(b->x[0] - r.best_x[0]);
-      });
-      if (fit_points.size() > 3) fit_points.resize(3);
-    }
-    Eigen::VectorXd coef;
-    if (fit_points.size() >= names.size() + 1) {
-      Eigen::MatrixXd A(fit_points.size(), names.size() + 1);
-      Eigen::VectorXd y(fit_points.size());
-      for (std::size_t i = 0; i < fit_points.size(); ++i) {
-        A(i, 0) = 1;
-        for (std::size_t k = 0; k < names.size(); ++k) A(i, k + 1) = fit_points[i]->x[k];
-        y(i) = sample_stats(fit_points[i]->values).mean;
-      }
-      coef = A.colPivHouseholderQr().solve(y);
-    }
-    if (names.size() == 1) {
-      double answer = 0;
-      const calib::RootFit fit =
-          one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, answer);
-      experiments::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
-      if (c.size_bridge.present && &stage == &c.stages.back())
-        bridge = [&, fit, answer, p = params[0], target = stage.target_aor, s = spec] {
-          size_bridge(c, study, out, opt.resume, s, p, answer, fit, target, result);
-        };
-    } else {
-      for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
-    }
-    if (names.size() > 1 && coef.size() == static_cast<long>(names.size() + 1)) {
-      std::printf("  valley (local linear fit AoR = %.2f", coef(0));
-      for (std::size_t k = 0; k < names.size(); ++k) std::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
-      std::printf("): every point on AoR = %.2f fits equally well.\n  evaluated points within %.2f deg:\n",
-                  stage.target_aor, tol);
-      result << "valley_fit = [" << coef(0);
-      for (std::size_t k = 0; k < names.size(); ++k) result << ", " << coef(k + 1);
-      result << "]  # AoR = c0 + c1 x1 + ... ; the valley is c0 + c . x = target_aor\nvalley_points = [";
-      bool first = true;
-      for (const auto* e : ok) {
-        const SampleStats m = sample_stats(e->values);
-        if (std::fabs(m.mean - stage.target_aor) > tol) continue;
-        std::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.standard_error);
-        result << (first ? "" : ", ") << "[";
-        for (std::size_t k = 0; k < e->x.size(); ++k) result << (k ? ", " : "") << e->x[k];
-        result << "]";
-        first = false;
-      }
-      result << "]\n";
-      if (names.size() == 2 && std::fabs(coef(2)) > 1e-9) {
-        std::printf("  along the valley, %s = (%.2f - %.2f - %.2f %s) / %.2f\n", names[1].c_str(), stage.target_aor,
-                    coef(0), coef(1), names[0].c_str(), coef(2));
-      }
-    }
-
-    // pictures
-    io::LinePlot aor_plot, obj_plot;
-    aor_plot.title = "stage " + stage.name + ": angle of repose per evaluation";
-    aor_plot.xlabel = "evaluation";
-    aor_plot.ylabel = "AoR (deg, mean +- s.e. over seeds)";
-    io::PlotSeries sa{"simulated", {}, {}, {}, true, true};
-    obj_plot.title = "stage " + stage.name + ": objective (mean AoR - target)^2";
-    obj_plot.xlabel = "evaluation";
-    obj_plot.ylabel = "misfit (deg^2)";
-    obj_plot.y_from_zero = true;
-    io::PlotSeries so{"evaluation", {}, {}, {}, false, true}, sb{"best so far", {}, {}, {}, true, false};
-    double running = INFINITY;
-    for (std::size_t k = 0; k < evs.size(); ++k) {
-      if (evs[k].failed) continue;
-      const SampleStats m = sample_stats(evs[k].values);
-      sa.x.push_back(k + 1), sa.y.push_back(m.mean), sa.yerr.push_back(m.standard_error);
-      so.x.push_back(k + 1), so.y.push_back(evs[k].objective);
-      running = std::min(running, evs[k].objective);
-      sb.x.push_back(k + 1), sb.y.push_back(running);
-    }
-    aor_plot.series = {sa};
-    aor_plot.hlines = {{stage.target_aor, "target +- tolerance", tol}};
-    obj_plot.series = {so, sb};
-    if (names.size() > 1) io::write_png(out + "/" + stage.name + "_aor.png", aor_plot);  // one: against x
-    io::write_png(out + "/" + stage.name + "_objective.png", obj_plot);
-    const std::string pile = out + "/piles/" + stage.name + "_eval" + std::to_string(best + 1) + ".h5";
-    if (fs::exists(pile))
-      pile_outputs(pile, out + "/" + stage.name,
-                   "best of stage " + stage.name + " (" + values_text(names, r.best_x) + ")");
-  }
+  for (const auto& stage : c.stages)
+    if (const int rc = run_stage(c, stage, opt, out, study, spec, result, bridge); rc != 0) return rc;
   if (c.size_bridge.present) {
     if (bridge)
       bridge();

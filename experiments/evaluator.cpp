@@ -3,14 +3,17 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <mutex>
 #include <thread>
 
+#include "calib/batch.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/checkpoint.hpp"
@@ -75,6 +78,42 @@ int SeedEvaluator::concurrent_runs() const {
   return std::min<int>(p, static_cast<int>(s_.seeds.size()));
 }
 
+namespace {
+
+// Every rank's seed runs to every rank (spread_over_ranks): each as an Evaluation message (index =
+// the seed's position; the scalars as one-value measurements; values = {packing re-used}).
+void gather_seed_runs(std::vector<SeedRun>& out, const std::vector<std::size_t>& mine) {
+  std::string bytes;
+  for (std::size_t k : mine) {
+    const SeedRun& r = out[k];
+    Evaluation e;
+    e.index = static_cast<std::int64_t>(k);
+    e.seeds = {r.seed};
+    e.failed = r.failed, e.message = r.message, e.notes = r.notes, e.wall_seconds = r.wall_seconds;
+    e.values = {r.packing_reused ? 1.0 : 0.0};
+    for (const auto& [name, v] : r.measurements.scalars) e.measurements[name] = {v};
+    const std::string m = pack_evaluation(e);
+    const std::uint64_t n = m.size();
+    bytes.append(reinterpret_cast<const char*>(&n), sizeof n).append(m);
+  }
+  for (const std::string& from : calib::all_gather(bytes))
+    for (std::size_t at = 0; at < from.size();) {
+      std::uint64_t n = 0;
+      std::memcpy(&n, from.data() + at, sizeof n);
+      const Evaluation e = unpack_evaluation(from.substr(at + sizeof n, n));
+      at += sizeof n + n;
+      SeedRun& r = out.at(static_cast<std::size_t>(e.index));
+      if (std::find(mine.begin(), mine.end(), static_cast<std::size_t>(e.index)) != mine.end()) continue;
+      r.ran_here = false;
+      r.failed = e.failed, r.message = e.message, r.notes = e.notes, r.wall_seconds = e.wall_seconds;
+      r.packing_reused = !e.values.empty() && e.values[0] != 0.0;
+      for (const auto& [name, v] : e.measurements)
+        if (!v.empty()) r.measurements.scalars[name] = v[0];
+    }
+}
+
+}  // namespace
+
 std::vector<SeedRun> SeedEvaluator::evaluate(const Experiment& experiment,
                                              const std::function<void(const RunStatus&)>& status) const {
   std::vector<SeedRun> out(s_.seeds.size());
@@ -102,17 +141,23 @@ std::vector<SeedRun> SeedEvaluator::evaluate(const Experiment& experiment,
     }
     o.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  // the seeds this process runs: all of them, or under spread_over_ranks seed k on rank k % ranks
+  const calib::ProcessGroup& g = calib::process_group();
+  const bool spread = s_.spread_over_ranks && g.size > 1;
+  std::vector<std::size_t> mine;
+  for (std::size_t k = 0; k < s_.seeds.size(); ++k) {
+    out[k].seed = s_.seeds[k];
+    if (!spread || static_cast<int>(k % static_cast<std::size_t>(g.size)) == g.rank) mine.push_back(k);
+  }
   auto worker = [&] {
-    for (std::size_t k; (k = next++) < s_.seeds.size();) {
-      out[k].seed = s_.seeds[k];
-      one(out[k]);
-    }
+    for (std::size_t j; (j = next++) < mine.size();) one(out[mine[j]]);
   };
   const int n = concurrent_runs();
   std::vector<std::thread> pool;
   for (int t = 1; t < n; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (spread) gather_seed_runs(out, mine);
   return out;
 }
 

@@ -43,6 +43,11 @@ struct SeedEvaluatorSettings {
   int threads_per_run = 1;
   int parallel_runs = 0;    // 0 = cores / threads_per_run (at least 1)
   std::string packing_dir;  // empty: no packing re-use
+  // Under mpirun: seed k of every evaluation runs on rank k % ranks, and every rank gets every
+  // seed's scalar measurements back (calib::all_gather). For a search that every rank runs in
+  // lockstep (demcal calibrate); the full result (pile, frames) stays on the rank that ran the seed,
+  // so the first seed's is always on rank 0. Off (the default) in a batch farmed point by point.
+  bool spread_over_ranks = false;
 };
 
 struct SeedRun {
@@ -51,7 +56,8 @@ struct SeedRun {
   std::string message;  // why it failed
   std::string notes;    // a packing that could not be read (made again) or saved; the result stands
   bool packing_reused = false;
-  measure::Measurements measurements;
+  measure::Measurements measurements;  // only scalars where the seed ran on another rank
+  bool ran_here = true;                // false: measured on another MPI rank (spread_over_ranks)
   double wall_seconds = 0.0;
 };
 

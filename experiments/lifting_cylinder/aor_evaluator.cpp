@@ -71,7 +71,8 @@ SeedEvaluatorSettings seed_settings(const AorEvaluatorSettings& s) {
   return {.seeds = s.seeds,
           .threads_per_run = s.threads_per_run,
           .parallel_runs = s.parallel_runs,
-          .packing_dir = s.packing_dir};
+          .packing_dir = s.packing_dir,
+          .spread_over_ranks = s.spread_over_ranks};
 }
 }  // namespace
 
@@ -88,7 +89,11 @@ std::vector<SeedOutcome> AorEvaluator::evaluate(const LiftingCylinderSpec& spec,
     if (const auto* res = std::any_cast<LiftingCylinderResult>(&r.measurements.detail)) {
       o.result = *res;
       o.aor_deg = pick(res->aor, s_.estimator);
+    } else if (const auto it = r.measurements.scalars.find(std::string("aor_") + estimator_name(s_.estimator) + "_deg");
+               it != r.measurements.scalars.end()) {
+      o.aor_deg = it->second;  // measured on another MPI rank: the scalars only
     }
+    o.ran_here = r.ran_here;
     o.measurements = r.measurements.scalars;
     out.push_back(std::move(o));
   }

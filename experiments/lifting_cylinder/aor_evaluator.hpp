@@ -24,8 +24,9 @@ struct AorEvaluatorSettings {
   std::vector<std::uint64_t> seeds = {1, 2};
   AorEstimator estimator = AorEstimator::Silhouette;
   int threads_per_run = 1;
-  int parallel_runs = 0;    // 0 = cores / threads_per_run (at least 1)
-  std::string packing_dir;  // empty: no packing re-use
+  int parallel_runs = 0;           // 0 = cores / threads_per_run (at least 1)
+  std::string packing_dir;         // empty: no packing re-use
+  bool spread_over_ranks = false;  // see SeedEvaluatorSettings (demcal calibrate under mpirun)
 };
 
 struct SeedOutcome {
@@ -34,8 +35,9 @@ struct SeedOutcome {
   std::string message;  // why it failed
   std::string notes;    // a packing that could not be read (made again) or saved; the result stands
   bool packing_reused = false;
-  double aor_deg = 0.0;  // the chosen estimator
-  LiftingCylinderResult result;
+  double aor_deg = 0.0;          // the chosen estimator
+  LiftingCylinderResult result;  // empty where the seed ran on another MPI rank (ran_here false)
+  bool ran_here = true;
   std::map<std::string, double> measurements;  // every measurement (all three estimators)
   double wall_seconds = 0.0;
 };

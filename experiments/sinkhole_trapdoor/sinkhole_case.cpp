@@ -670,6 +670,98 @@ void write_case_pictures(const fs::path& out, const SinkholeCase& c, const Sinkh
 
 }  // namespace
 
+namespace {
+
+// packing_summary.toml of --packing-only.
+void write_packing_summary(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec,
+                           const PackingReport& pr, const std::string& fit_summary, double packing_seconds) {
+  std::ofstream ps(out / "packing_summary.toml");
+  ps.precision(6);
+  ps << "# demcal " << DEMCAL_VERSION << ": packing of sinkhole case " << c.name << " (" << c.source << ")\n"
+     << "case = \"" << c.name << "\"\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\ncompaction = \""
+     << spec.compaction << "\"\nprep_friction = " << spec.prep_friction
+     << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\nparticles = " << pr.particles
+     << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
+     << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
+     << fit_summary << "packing_wall_s = " << packing_seconds << "\n";
+}
+
+// The interrupted drainage of `key` to continue (--resume), or null when there is none (or it
+// belongs to another packing: said).
+std::unique_ptr<DrainResume> read_drain_resume(const fs::path& dck, const fs::path& dpart, const std::string& key,
+                                               const std::string& front_src, const Say& say) {
+  if (!fs::exists(dck) || !fs::exists(dpart)) return nullptr;
+  io::CheckpointMeta meta;
+  for (const char* k :
+       {"packing_key", "t0", "lost0", "surface_height", "next_network", "samples", "networks", "initial_particles"})
+    meta.extra[k] = "";
+  World w = io::read_checkpoint(dck.string(), &meta);
+  if (meta.extra["packing_key"] != key) {
+    say("drain: %s belongs to another packing; draining afresh\n", dck.string().c_str());
+    return nullptr;
+  }
+  auto resume = std::make_unique<DrainResume>();
+  resume->world = std::move(w);
+  resume->state = {std::stod(meta.extra["t0"]), std::stoul(meta.extra["lost0"]),
+                   std::stod(meta.extra["surface_height"]), std::stod(meta.extra["next_network"])};
+  resume->partial = load_partial(dpart.string(), std::stoul(meta.extra["samples"]), std::stoul(meta.extra["networks"]),
+                                 front_src, "DEM whole thickness");
+  resume->partial.initial_particles = std::stoul(meta.extra["initial_particles"]);
+  say("drain: resuming from %s at t = %.4f s after the gate opened (%zu observations kept)\n", dck.string().c_str(),
+      resume->world.time - resume->state.t0, resume->partial.samples.size());
+  return resume;
+}
+
+// Renders the case's [render] frames that are due at observation `p` (frames/frame_NNN.png and
+// frames/times.csv); `next_frame` is the first not yet rendered.
+void render_due_frames(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec, const World& w,
+                       const SinkholeSample& p, std::size_t& next_frame) {
+  while (next_frame < c.render.times.size() && p.t >= c.render.times[next_frame] - 0.5 * spec.observe_interval) {
+    piv::RenderView view;
+    view.x0 = std::isnan(c.render.x0) ? -0.5 * spec.width : c.render.x0;
+    view.x1 = std::isnan(c.render.x1) ? 0.5 * spec.width : c.render.x1;
+    view.z0 = std::isnan(c.render.z0) ? 0.0 : c.render.z0;
+    view.z1 = std::isnan(c.render.z1) ? spec.soil_height + spec.dmax() : c.render.z1;
+    view.px_per_m = c.render.px_per_m;
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%03zu.png", next_frame);
+    piv::save_image_png((out / "frames" / name).string(),
+                        piv::render_front_view(w.particles.x, w.particles.radius, w.particles.id, view));
+    std::ofstream(out / "frames" / "times.csv", next_frame == 0 ? std::ios::trunc : std::ios::app)
+        << (next_frame == 0 ? "frame,t_after_gate_s,x0_m,x1_m,z0_m,z1_m,px_per_m\n" : "") << name << ',' << p.t << ','
+        << view.x0 << ',' << view.x1 << ',' << view.z0 << ',' << view.z1 << ',' << view.px_per_m << '\n';
+    ++next_frame;
+  }
+}
+
+// summary.toml of a drained case.
+void write_case_summary(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec, const PackingReport& pr,
+                        const std::string& fit_summary, const SinkholeResult& res, double packing_seconds, bool reused,
+                        double drain_seconds, double rate, double total_seconds) {
+  const auto& last = res.samples.back();
+  const double Tc = res.critical_time;
+  std::ofstream sm(out / "summary.toml");
+  sm.precision(6);
+  sm << "# demcal " << DEMCAL_VERSION << ": sinkhole case " << c.name << " (" << c.source << ")\n"
+     << "case = \"" << c.name << "\"\ncode_version = \"" << DEMCAL_VERSION << "\"\n"
+     << "soil_height_m = " << spec.soil_height << "\ngate_width_m = " << spec.gate_width << "\nscale = " << spec.scale
+     << "\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\nthickness_m = " << spec.thickness()
+     << "\nparticles = " << pr.particles << "\nvoid_ratio_core = " << pr.core.void_ratio
+     << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio << "\nsurface_height_m = " << pr.surface_height;
+  if (!std::isnan(c.target_void_ratio)) sm << "\ntarget_void_ratio = " << c.target_void_ratio;
+  sm << "\nprep_friction = " << spec.prep_friction << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\n"
+     << fit_summary << "critical_time_s = " << Tc << "\nstage2_s = " << res.stages.stage2
+     << "\nstage3_s = " << res.stages.stage3 << "\nstage4_s = " << res.stages.stage4
+     << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost
+     << "\nlost_mass_kg = " << last.lost_mass << "\npacking_wall_s = " << packing_seconds
+     << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
+     << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << total_seconds
+     << "\nthreads = " << spec.threads << "\n";
+  sm.close();
+}
+
+}  // namespace
+
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const fs::path out = o.out_dir.empty() ? fs::path(c.directory) : fs::path(o.out_dir);
   fs::create_directories(out);
@@ -700,15 +792,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       duration_text(packing_seconds).c_str());
 
   if (o.packing_only) {
-    std::ofstream ps(out / "packing_summary.toml");
-    ps.precision(6);
-    ps << "# demcal " << DEMCAL_VERSION << ": packing of sinkhole case " << c.name << " (" << c.source << ")\n"
-       << "case = \"" << c.name << "\"\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\ncompaction = \""
-       << spec.compaction << "\"\nprep_friction = " << spec.prep_friction
-       << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\nparticles = " << pr.particles
-       << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
-       << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
-       << fit_summary << "packing_wall_s = " << packing_seconds << "\n";
+    write_packing_summary(out, c, spec, pr, fit_summary, packing_seconds);
     say("wrote %s (--packing-only: no drainage)\n", (out / "packing_summary.toml").string().c_str());
     return 0;
   }
@@ -717,27 +801,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const fs::path dck = out / "drain_checkpoint.h5", dpart = out / "drain_partial.h5";
   const std::string front_src =
       "DEM front layer (gap to the front face < " + std::to_string(spec.front_gap) + " d_min)";
-  std::unique_ptr<DrainResume> resume;
-  if (o.resume && fs::exists(dck) && fs::exists(dpart)) {
-    io::CheckpointMeta meta;
-    for (const char* k :
-         {"packing_key", "t0", "lost0", "surface_height", "next_network", "samples", "networks", "initial_particles"})
-      meta.extra[k] = "";
-    World w = io::read_checkpoint(dck.string(), &meta);
-    if (meta.extra["packing_key"] == key) {
-      resume = std::make_unique<DrainResume>();
-      resume->world = std::move(w);
-      resume->state = {std::stod(meta.extra["t0"]), std::stoul(meta.extra["lost0"]),
-                       std::stod(meta.extra["surface_height"]), std::stod(meta.extra["next_network"])};
-      resume->partial = load_partial(dpart.string(), std::stoul(meta.extra["samples"]),
-                                     std::stoul(meta.extra["networks"]), front_src, "DEM whole thickness");
-      resume->partial.initial_particles = std::stoul(meta.extra["initial_particles"]);
-      say("drain: resuming from %s at t = %.4f s after the gate opened (%zu observations kept)\n", dck.string().c_str(),
-          resume->world.time - resume->state.t0, resume->partial.samples.size());
-    } else {
-      say("drain: %s belongs to another packing; draining afresh\n", dck.string().c_str());
-    }
-  }
+  std::unique_ptr<DrainResume> resume = o.resume ? read_drain_resume(dck, dpart, key, front_src, say) : nullptr;
   io::SnapshotWriter snaps((out / "snapshots").string(), true, resume != nullptr,
                            resume ? resume->world.time : std::numeric_limits<double>::infinity());
   if (!resume) snaps.write(packing);
@@ -813,22 +877,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   if (!c.render.times.empty()) {
     fs::create_directories(out / "frames");
     dopt.on_observe = [&](const World& w, const SinkholeSample& p) {
-      while (next_frame < c.render.times.size() && p.t >= c.render.times[next_frame] - 0.5 * spec.observe_interval) {
-        piv::RenderView view;
-        view.x0 = std::isnan(c.render.x0) ? -0.5 * spec.width : c.render.x0;
-        view.x1 = std::isnan(c.render.x1) ? 0.5 * spec.width : c.render.x1;
-        view.z0 = std::isnan(c.render.z0) ? 0.0 : c.render.z0;
-        view.z1 = std::isnan(c.render.z1) ? spec.soil_height + spec.dmax() : c.render.z1;
-        view.px_per_m = c.render.px_per_m;
-        char name[64];
-        std::snprintf(name, sizeof name, "frame_%03zu.png", next_frame);
-        piv::save_image_png((out / "frames" / name).string(),
-                            piv::render_front_view(w.particles.x, w.particles.radius, w.particles.id, view));
-        std::ofstream(out / "frames" / "times.csv", next_frame == 0 ? std::ios::trunc : std::ios::app)
-            << (next_frame == 0 ? "frame,t_after_gate_s,x0_m,x1_m,z0_m,z1_m,px_per_m\n" : "") << name << ',' << p.t
-            << ',' << view.x0 << ',' << view.x1 << ',' << view.z0 << ',' << view.z1 << ',' << view.px_per_m << '\n';
-        ++next_frame;
-      }
+      render_due_frames(out, c, spec, w, p, next_frame);
     };
   }
   dopt.snapshot_interval = 0.02;
@@ -854,26 +903,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   write_case_fields(out, spec, res, Tc);
   write_case_pictures(out, c, spec, res, Tc);
 
-  // --- summary ---
-  const auto& last = res.samples.back();
-  std::ofstream sm(out / "summary.toml");
-  sm.precision(6);
-  sm << "# demcal " << DEMCAL_VERSION << ": sinkhole case " << c.name << " (" << c.source << ")\n"
-     << "case = \"" << c.name << "\"\ncode_version = \"" << DEMCAL_VERSION << "\"\n"
-     << "soil_height_m = " << spec.soil_height << "\ngate_width_m = " << spec.gate_width << "\nscale = " << spec.scale
-     << "\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\nthickness_m = " << spec.thickness()
-     << "\nparticles = " << pr.particles << "\nvoid_ratio_core = " << pr.core.void_ratio
-     << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio << "\nsurface_height_m = " << pr.surface_height;
-  if (!std::isnan(c.target_void_ratio)) sm << "\ntarget_void_ratio = " << c.target_void_ratio;
-  sm << "\nprep_friction = " << spec.prep_friction << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\n"
-     << fit_summary << "critical_time_s = " << Tc << "\nstage2_s = " << res.stages.stage2
-     << "\nstage3_s = " << res.stages.stage3 << "\nstage4_s = " << res.stages.stage4
-     << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost
-     << "\nlost_mass_kg = " << last.lost_mass << "\npacking_wall_s = " << packing_seconds
-     << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
-     << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << elapsed() << "\nthreads = " << spec.threads
-     << "\n";
-  sm.close();
+  write_case_summary(out, c, spec, pr, fit_summary, res, packing_seconds, reused, drain_seconds, rate, elapsed());
   say("wrote %s: series.csv, fields.h5, networks.h5, snapshots.h5/.xdmf, summary.toml and PNGs; %s in all\n",
       out.string().c_str(), duration_text(elapsed()).c_str());
   return 0;

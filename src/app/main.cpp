@@ -205,9 +205,9 @@ int run_main(int argc, char** argv) {
   if (*run || *cal || *sweep || *sens || *scal) install_stop_handlers(argc, argv);
   try {
     const auto& group = calib::process_group();
-    if (group.size > 1 && !*sweep && !*sens)
+    if (group.size > 1 && !*sweep && !*sens && !*cal)
       throw InputError(
-          "under mpirun only `demcal sweep` and `demcal sensitivity` distribute their evaluations over "
+          "under mpirun only `demcal sweep`, `demcal sensitivity` and `demcal calibrate` distribute their work over "
           "ranks; run this command as one process");
     if (*run) return app::run_command(ro);
     if (*srep) return app::sinkhole_report_command(sro);

@@ -27,6 +27,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "calib/batch.hpp"
 #include "calib/optimiser.hpp"
 #include "calib/root_fit.hpp"
 #include "core/error.hpp"
@@ -59,6 +60,7 @@ class Study {
     es_.threads_per_run = c.threads_per_run;
     es_.parallel_runs = c.parallel_runs;
     if (c.reuse_packings) es_.packing_dir = out + "/packings";
+    es_.spread_over_ranks = true;  // under mpirun: every rank runs the search, seed k on rank k % ranks
     eval_ = std::make_unique<experiments::AorEvaluator>(es_);
     fs::create_directories(out + "/piles");
   }
@@ -94,8 +96,9 @@ class Study {
     e.measurements = experiments::gather_measurements(outcomes);
     for (const auto& o : outcomes) reused_ += o.packing_reused;
     if (!failures.empty()) throw SimulationError(failures, 0);
-    // keep the first seed's pile (for the pictures of the best candidate)
-    io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);
+    // keep the first seed's pile (for the pictures of the best candidate; under mpirun it ran here
+    // on rank 0)
+    if (outcomes.front().ran_here) io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);
     e.objective =
         have_target ? objectives::AngleOfReposeObjective(target)(e.values).misfit : sample_stats(e.values).mean;
     return e;
@@ -803,11 +806,45 @@ int run_stage(const experiments::StudyConfig& c, const experiments::StudyStage& 
   return 0;
 }
 
+// The calibration's output directory, claimed: refused without --resume when it holds one already;
+// on --resume its evaluations.csv is rewritten from the logs. Under mpirun every rank runs the same
+// search (the seeds spread over the ranks); the other ranks write their copies of every output
+// under <dir>/.rank<N> (replaced by a fresh start, on --resume given rank 0's logs) and print
+// nothing, so that rank 0's outputs are the only ones.
+std::string calibration_directory(const std::string& dir, bool resume) {
+  const calib::ProcessGroup& g = calib::process_group();
+  if (!g.is_root()) {
+    const std::string own = dir + "/.rank" + std::to_string(g.rank);
+    calib::barrier();  // rank 0 has checked (and, on --resume, not yet rewritten) the directory
+    fs::remove_all(own);
+    fs::create_directories(own);
+    if (resume)
+      for (const auto& f : fs::directory_iterator(dir))
+        if (f.is_regular_file() && f.path().extension() == ".h5") fs::copy_file(f.path(), own / f.path().filename());
+    if (!std::freopen("/dev/null", "w", stdout)) throw OutputError("rank " + std::to_string(g.rank) + ": no /dev/null");
+    calib::barrier();
+    return own;
+  }
+  fs::create_directories(dir);
+  if (!resume && fs::exists(dir + "/evaluations.csv"))
+    throw InputError("output directory '" + dir +
+                     "' holds a calibration already: continue it with --resume, or remove it");
+  calib::barrier();
+  calib::barrier();                                  // the other ranks have copied the logs
+  if (resume) fs::remove(dir + "/evaluations.csv");  // rewritten from the logs below
+  return dir;
+}
+
 }  // namespace
 
 int calibrate_command(const StudyOptions& opt) {
+  const calib::ProcessGroup& group = calib::process_group();
   if (!opt.config.empty()) {
     const std::string text = io::read_config_file(opt.config);
+    if (group.size > 1 && (engine::is_joint_study(text) || experiments::is_sinkhole_case(text)))
+      throw InputError(opt.config +
+                       ": under mpirun, calibrate spreads the seeds of lifting-cylinder studies over the ranks; this "
+                       "study (joint or sinkhole) runs in one process: start it without mpirun");
     if (engine::is_joint_study(text)) return joint_calibrate_command(opt, text);
     if (experiments::is_sinkhole_case(text)) {
       experiments::CaseRunOptions ro;
@@ -820,15 +857,15 @@ int calibrate_command(const StudyOptions& opt) {
           ? experiments::load_study_text(experiments::default_study_text(), experiments::kDefaultStudySource)
           : experiments::load_study_file(opt.config);
   if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");
-  const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
-  fs::create_directories(out);
-  if (!opt.resume && fs::exists(out + "/evaluations.csv"))
-    throw InputError("output directory '" + out +
-                     "' holds a calibration already: continue it with --resume, or remove it");
-  if (opt.resume) fs::remove(out + "/evaluations.csv");  // rewritten from the logs below
-  Study study(c, out, opt.quiet);
+  const std::string out = calibration_directory(opt.out_dir.empty() ? c.output_dir : opt.out_dir, opt.resume);
+  Study study(c, out, opt.quiet || !group.is_root());
   const auto t_start = std::chrono::steady_clock::now();
   print_calibration_header(c, out, study);
+  if (group.size > 1)
+    std::printf(
+        "  mpirun: %d processes run the search in lockstep, seed k of each candidate on rank k %% %d; rank 0 "
+        "writes every output\n",
+        group.size, group.size);
 
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;

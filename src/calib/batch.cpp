@@ -187,6 +187,30 @@ int cores_of_this_process() {
   return std::max(1, (machine > 0 ? machine : mask) / std::max(1, g_group.ranks_on_node));
 }
 
+std::vector<std::string> all_gather(const std::string& mine) {
+#ifdef DEMCAL_HAVE_MPI
+  if (g_group.mpi && g_group.size > 1) {
+    int n = static_cast<int>(mine.size());
+    std::vector<int> sizes(static_cast<std::size_t>(g_group.size)), offsets(sizes.size());
+    MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    int total = 0;
+    for (std::size_t r = 0; r < sizes.size(); ++r) offsets[r] = total, total += sizes[r];
+    std::string all(static_cast<std::size_t>(total), '\0');
+    MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, MPI_COMM_WORLD);
+    std::vector<std::string> out;
+    for (std::size_t r = 0; r < sizes.size(); ++r) out.push_back(all.substr(offsets[r], sizes[r]));
+    return out;
+  }
+#endif
+  return {mine};
+}
+
+void barrier() {
+#ifdef DEMCAL_HAVE_MPI
+  if (g_group.mpi && g_group.size > 1) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
 int batch_slots(const BatchSettings& s) {
   if (s.slots > 0) return s.slots;
   return std::max(1, cores_of_this_process() / std::max(1, s.threads_per_evaluation));

@@ -84,6 +84,12 @@ void run_batch(const std::vector<BatchPoint>& points, const std::vector<std::siz
                const PointEvaluator& evaluate, const BatchSettings& settings,
                const std::function<void(const BatchResult&)>& on_result);
 
+// Collectives for work that every rank runs in lockstep (a calibration whose candidates' seeds are
+// spread over the ranks, experiments/evaluator.hpp). all_gather: every rank's bytes, in rank order,
+// on every rank ({mine} in a group of one). barrier: returns when every rank has called it.
+std::vector<std::string> all_gather(const std::string& mine);
+void barrier();
+
 // Serialised form of an Evaluation (core/evaluation.hpp: MPI messages, the log's journal).
 using demcal::pack_evaluation;
 using demcal::unpack_evaluation;

@@ -4,6 +4,7 @@
 //    parameters, seeds and angles bit for bit), both ranks evaluate, and a point that fails is
 //    logged as failed while the others complete (skipped where demcal was built without MPI or
 //    mpirun is missing);
+//  - `mpirun -np 2 demcal calibrate` writes the same logs and result as one process;
 //  - `demcal sensitivity` (Morris + quadratic surface) writes its tables and pictures, the AoR rises
 //    with the rolling friction (mu > 0), and --resume answers every point from the log.
 #include <gtest/gtest.h>
@@ -94,6 +95,70 @@ TEST(MpiSweep, TwoRanksWriteTheSameLogAsOneProcess) {
     return out.str();
   };
   EXPECT_EQ(strip(slurp(dir / "serial" / "sweep.csv")), strip(slurp(dir / "mpi" / "sweep.csv")));
+  fs::remove_all(dir);
+#endif
+}
+
+// Issue 15 item 6: `mpirun -np 2 demcal calibrate` runs the search on both ranks in lockstep, the
+// seeds of each candidate spread over them; rank 0's logs equal the one-process logs (parameters,
+// seeds, every estimator's angle, bit for bit), and so do result.toml and evaluations.csv.
+TEST(MpiCalibrate, TwoRanksWriteTheSameLogsAsOneProcess) {
+#if !defined(DEMCAL_TESTS_HAVE_MPI)
+  GTEST_SKIP() << "demcal was built without MPI (OpenMPI not found at configure time)";
+#else
+  if (std::system("command -v " DEMCAL_MPIEXEC " > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
+  const fs::path dir = demcal::testing::fresh_dir("demcal_mpi_calibrate");
+  const std::string cfg = (dir / "fit.toml").string();
+  std::ofstream(cfg) << R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1, 2]
+[calibration]
+max_evaluations = 3
+final_seeds = 3
+target_aor = 26.0
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 1.0
+initial = 0.2
+)";
+  const auto serial = run_demcal("calibrate " + cfg + " -o " + (dir / "serial").string() + " -q");
+  ASSERT_EQ(serial.status, 0) << serial.output;
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const auto mpi =
+      run_demcal("calibrate " + cfg + " -o " + (dir / "mpi").string() + " -q", DEMCAL_MPIEXEC " -np 2 --oversubscribe");
+  ASSERT_EQ(mpi.status, 0) << mpi.output;
+  EXPECT_NE(mpi.output.find("mpirun: 2 processes run the search in lockstep"), std::string::npos) << mpi.output;
+  const std::string text = slurp(cfg);
+  for (const char* log : {"fit.log.h5", "fit_final.log.h5"}) {
+    demcal::io::Hdf5EvaluationLog a((dir / "serial" / log).string(), {"rolling_friction"}, text, true);
+    demcal::io::Hdf5EvaluationLog b((dir / "mpi" / log).string(), {"rolling_friction"}, text, true);
+    ASSERT_EQ(a.evaluations().size(), b.evaluations().size()) << log;
+    ASSERT_GT(a.evaluations().size(), 0u) << log;
+    for (std::size_t k = 0; k < a.evaluations().size(); ++k) {
+      const auto &e = a.evaluations()[k], &f = b.evaluations()[k];
+      EXPECT_EQ(e.x, f.x) << log << " " << k;
+      EXPECT_EQ(e.seeds, f.seeds) << log << " " << k;
+      EXPECT_EQ(e.values, f.values) << log << " " << k;  // bit for bit
+      EXPECT_EQ(e.measurements, f.measurements) << log << " " << k;
+    }
+  }
+  const auto strip = [](const std::string& csv) {  // the wall times (last column) differ
+    std::stringstream in(csv), out;
+    for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+    return out.str();
+  };
+  EXPECT_EQ(strip(slurp(dir / "serial" / "evaluations.csv")), strip(slurp(dir / "mpi" / "evaluations.csv")));
+  EXPECT_EQ(slurp(dir / "serial" / "result.toml"), slurp(dir / "mpi" / "result.toml"));
+  EXPECT_TRUE(fs::exists(dir / "mpi" / "fit_pile_side.png"));
   fs::remove_all(dir);
 #endif
 }

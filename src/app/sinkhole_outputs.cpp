@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/csv_table.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace demcal::app {
@@ -37,17 +38,10 @@ SinkholeOutputs load_sinkhole_outputs(const std::string& dir) {
     throw InputError(s.string() + ": " + std::string(e.description()));
   }
   c.name = c.summary["case"].value_or(fs::path(dir).filename().string());
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) c.columns.push_back(h);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) r.push_back(std::stod(cell));
-    if (r.size() == c.columns.size()) c.rows.push_back(std::move(r));
-  }
+  // the one CSV reader (io/csv_table): a torn or non-numeric row is an error naming file and line
+  io::CsvTable t = io::read_csv_table(csv.string());
+  c.columns = std::move(t.columns);
+  c.rows = std::move(t.rows);
   if (c.rows.empty()) throw InputError(csv.string() + ": no rows");
   return c;
 }

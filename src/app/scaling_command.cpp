@@ -94,17 +94,11 @@ std::string factor_tag(double s) {
 
 }  // namespace
 
-int scaling_command(const ScalingOptions& opt) {
-  const ScalingConfig sc = load_scaling(opt.config);
-  const std::string out = opt.out_dir.empty() ? sc.directory : opt.out_dir;
-  fs::create_directories(out);
-  const std::string case_text = io::read_config_file(sc.case_path);
-  std::printf("demcal %s scaling %s -> %s: case %s at S =", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
-              sc.case_path.c_str());
-  for (double s : sc.factors) std::printf(" %g", s);
-  std::printf(" (reference %g)\n", sc.reference);
-  std::fflush(stdout);
+namespace {
 
+// Runs (or reads back, when finished earlier) the case at each scaling factor.
+std::vector<SinkholeOutputs> run_scaled_cases(const ScalingConfig& sc, const std::string& case_text,
+                                              const std::string& out, const ScalingOptions& opt) {
   std::vector<SinkholeOutputs> runs;
   for (double s : sc.factors) {
     experiments::SinkholeCase c = experiments::load_sinkhole_case(case_text, sc.case_path);
@@ -113,7 +107,8 @@ int scaling_command(const ScalingOptions& opt) {
     if (!std::isnan(sc.packing_initial) && !c.fit.empty())
       c.fit.front().range.initial = std::clamp(sc.packing_initial, c.fit.front().range.lo, c.fit.front().range.hi);
     if (!std::isnan(sc.packing_step)) c.initial_step = sc.packing_step;
-    c.name += "_" + factor_tag(s);
+    c.name += '_';  // appended in two steps: GCC 12 warns falsely (-Wrestrict) on "_" + temporary
+    c.name += factor_tag(s);
     const fs::path dir = fs::path(out) / factor_tag(s);
     if (fs::exists(dir / "summary.toml")) {
       std::printf("\n== S = %g: finished earlier, read from %s\n", s, dir.c_str());
@@ -133,6 +128,79 @@ int scaling_command(const ScalingOptions& opt) {
     }
     runs.push_back(load_sinkhole_outputs(dir.string()));
   }
+  return runs;
+}
+
+// The difference of a field from the reference field at the same nodes (the same spacing; origins
+// may differ by whole nodes): NRMSE of w, the nodes compared, the largest settlement of g, and the
+// difference map (mm) on the reference grid.
+struct FieldDifference {
+  double nrmse = NAN, min_w = NAN;
+  std::size_t nodes = 0;
+  io::FieldMap map;
+};
+FieldDifference field_difference(const GridFrameData& g, const GridFrameData& wref) {
+  FieldDifference d;
+  double ss = 0, wmin_ref = INFINITY, wmax_ref = -INFINITY;
+  io::FieldMap& diff = d.map;
+  diff.nx = static_cast<int>(wref.nx), diff.nz = static_cast<int>(wref.nz);
+  diff.x0 = wref.x0, diff.z0 = wref.z0, diff.dx = wref.dx, diff.dz = wref.dz;
+  diff.values.assign(wref.w.size(), 0.0);
+  diff.valid.assign(wref.w.size(), 0);
+  d.min_w = 0;
+  for (long j = 0; j < g.nz; ++j)
+    for (long i = 0; i < g.nx; ++i) {
+      const std::size_t a = static_cast<std::size_t>(j * g.nx + i);
+      if (!g.valid[a]) continue;
+      d.min_w = std::min(d.min_w, g.w[a]);
+      const double fi = (g.x(i) - wref.x0) / wref.dx, fj = (g.z(j) - wref.z0) / wref.dz;
+      const long ri = std::lround(fi), rj = std::lround(fj);
+      if (std::fabs(fi - ri) > 1e-6 || std::fabs(fj - rj) > 1e-6 || ri < 0 || rj < 0 || ri >= wref.nx || rj >= wref.nz)
+        continue;
+      const std::size_t b = static_cast<std::size_t>(rj * wref.nx + ri);
+      if (!wref.valid[b]) continue;
+      ss += (g.w[a] - wref.w[b]) * (g.w[a] - wref.w[b]);
+      wmin_ref = std::min(wmin_ref, wref.w[b]), wmax_ref = std::max(wmax_ref, wref.w[b]);
+      diff.values[b] = (g.w[a] - wref.w[b]) * 1e3;
+      diff.valid[b] = 1;
+      ++d.nodes;
+    }
+  if (d.nodes && wmax_ref > wmin_ref) d.nrmse = std::sqrt(ss / static_cast<double>(d.nodes)) / (wmax_ref - wmin_ref);
+  return d;
+}
+
+// The head of scaling.md: how it was made, the field difference's definition, the table header.
+std::string scaling_md_head(const ScalingConfig& sc, const std::string& config, double Dt, double B) {
+  std::ostringstream md;
+  md << "# Particle scaling: " << fs::path(sc.case_path).filename().string() << " (D_t/B = " << Dt / B << ")\n\n"
+     << "Made by `demcal scaling " << config << "` (demcal " << DEMCAL_VERSION << "). The same case at each S: "
+     << "spheres 0.6-1.0 mm x S, slab 2.5 d_max thick, the same seed, and the packing fitted to the case's target void "
+        "ratio "
+     << "at each S (or, without one, prepared with the case's friction). "
+     << "Field difference: NRMSE of the vertical displacement w at T_c on the common grid (" << sc.grid
+     << " thickness), against S = " << sc.reference
+     << ": sqrt(mean (w_S - w_ref)^2) / (max w_ref - min w_ref) over the "
+     << "nodes valid in both.\n\n"
+     << "| S | spheres (mm) | particles | e core | T_c (ms) | T_c / T_c,ref | NRMSE of w at T_c | max settlement at "
+        "T_c (mm) | packing+fit wall | drain wall | total wall |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  return md.str();
+}
+
+}  // namespace
+
+int scaling_command(const ScalingOptions& opt) {
+  const ScalingConfig sc = load_scaling(opt.config);
+  const std::string out = opt.out_dir.empty() ? sc.directory : opt.out_dir;
+  fs::create_directories(out);
+  const std::string case_text = io::read_config_file(sc.case_path);
+  std::printf("demcal %s scaling %s -> %s: case %s at S =", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
+              sc.case_path.c_str());
+  for (double s : sc.factors) std::printf(" %g", s);
+  std::printf(" (reference %g)\n", sc.reference);
+  std::fflush(stdout);
+
+  const std::vector<SinkholeOutputs> runs = run_scaled_cases(sc, case_text, out, opt);
 
   std::size_t ref = 0;
   for (std::size_t k = 0; k < sc.factors.size(); ++k)
@@ -149,55 +217,19 @@ int scaling_command(const ScalingOptions& opt) {
   zp.ylabel = "z / D_t";
   std::ostringstream md, csv;
   const double Dt = runs[ref].num("soil_height_m"), B = runs[ref].num("gate_width_m");
-  md << "# Particle scaling: " << fs::path(sc.case_path).filename().string() << " (D_t/B = " << Dt / B << ")\n\n"
-     << "Made by `demcal scaling " << opt.config << "` (demcal " << DEMCAL_VERSION << "). The same case at each S: "
-     << "spheres 0.6-1.0 mm x S, slab 2.5 d_max thick, the same seed, and the packing fitted to the case's target void "
-        "ratio "
-     << "at each S (or, without one, prepared with the case's friction). "
-     << "Field difference: NRMSE of the vertical displacement w at T_c on the common grid (" << sc.grid
-     << " thickness), against S = " << sc.reference
-     << ": sqrt(mean (w_S - w_ref)^2) / (max w_ref - min w_ref) over the "
-     << "nodes valid in both.\n\n"
-     << "| S | spheres (mm) | particles | e core | T_c (ms) | T_c / T_c,ref | NRMSE of w at T_c | max settlement at "
-        "T_c (mm) | packing+fit wall | drain wall | total wall |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << scaling_md_head(sc, opt.config, Dt, B);
   csv << "scale,particles,void_ratio_core,critical_time_s,tc_ratio,nrmse_w_tc,nodes_compared,max_settlement_mm,packing_"
          "fit_wall_s,drain_wall_s,total_wall_s\n";
   std::printf("\n  S  particles  e core   T_c (ms)  T_c/T_c,ref  NRMSE(w at T_c)  total wall\n");
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const SinkholeOutputs& r = runs[k];
     const double s = sc.factors[k], Tc = r.num("critical_time_s");
-    double nrmse = NAN, wmin_ref = INFINITY, wmax_ref = -INFINITY, minw = NAN;
+    double nrmse = NAN, minw = NAN;
     std::size_t nodes = 0;
     if (!std::isnan(Tc)) {
-      const GridFrameData g = read_grid_frame(r.dir, Tc, sc.grid);
-      double ss = 0;
-      io::FieldMap diff;
-      diff.nx = static_cast<int>(wref.nx), diff.nz = static_cast<int>(wref.nz);
-      diff.x0 = wref.x0, diff.z0 = wref.z0, diff.dx = wref.dx, diff.dz = wref.dz;
-      diff.values.assign(wref.w.size(), 0.0);
-      diff.valid.assign(wref.w.size(), 0);
-      minw = 0;
-      for (long j = 0; j < g.nz; ++j)
-        for (long i = 0; i < g.nx; ++i) {
-          const std::size_t a = static_cast<std::size_t>(j * g.nx + i);
-          if (!g.valid[a]) continue;
-          minw = std::min(minw, g.w[a]);
-          // the same node of the reference grid (same spacing in mm; origins may differ by whole nodes)
-          const double fi = (g.x(i) - wref.x0) / wref.dx, fj = (g.z(j) - wref.z0) / wref.dz;
-          const long ri = std::lround(fi), rj = std::lround(fj);
-          if (std::fabs(fi - ri) > 1e-6 || std::fabs(fj - rj) > 1e-6 || ri < 0 || rj < 0 || ri >= wref.nx ||
-              rj >= wref.nz)
-            continue;
-          const std::size_t b = static_cast<std::size_t>(rj * wref.nx + ri);
-          if (!wref.valid[b]) continue;
-          ss += (g.w[a] - wref.w[b]) * (g.w[a] - wref.w[b]);
-          wmin_ref = std::min(wmin_ref, wref.w[b]), wmax_ref = std::max(wmax_ref, wref.w[b]);
-          diff.values[b] = (g.w[a] - wref.w[b]) * 1e3;
-          diff.valid[b] = 1;
-          ++nodes;
-        }
-      if (nodes && wmax_ref > wmin_ref) nrmse = std::sqrt(ss / static_cast<double>(nodes)) / (wmax_ref - wmin_ref);
+      FieldDifference fd = field_difference(read_grid_frame(r.dir, Tc, sc.grid), wref);
+      nrmse = fd.nrmse, minw = fd.min_w, nodes = fd.nodes;
+      io::FieldMap& diff = fd.map;
       char title[200];
       std::snprintf(title, sizeof title, "S = %g minus S = %g: w at T_c (%s thickness)", s, sc.reference,
                     sc.grid.c_str());

@@ -33,6 +33,8 @@ table() {  # csv parameter-name
   echo
   echo "## The default calibration (README command 1): calibrate_mu_r/"
   echo
+  # the run's context (when and how it was made, what changed), written beside it by hand
+  if [ -f $res/calibrate_mu_r/NOTES.md ]; then cat $res/calibrate_mu_r/NOTES.md; echo; fi
   echo '```'
   grep -v '^    \.\.\.' $res/calibrate_mu_r/terminal.txt
   echo '```'
@@ -46,6 +48,11 @@ table() {  # csv parameter-name
     echo '```'
     grep -v '^    \.\.\.' $res/calibrate_from_photo/terminal.txt
     echo '```'
+    echo
+  fi
+  if [ -f $res/time_step.md ]; then
+    echo "## The time step (time_step.md)"
+    sed -n '2,$p' $res/time_step.md
     echo
   fi
   echo "## AoR against the size of the test (size_convergence.md)"

@@ -36,6 +36,107 @@ void field_png(const std::string& path, const measure::DisplacementGrid& g, cons
 
 }  // namespace
 
+namespace {
+
+// The strains of the grid node at each PIV subset (NaN where the node has none): exx, ezz, exz,
+// volumetric, max_shear.
+struct SubsetStrains {
+  std::vector<double> exx, ezz, exz, volumetric, max_shear;
+};
+SubsetStrains subset_strains(const piv::PivField& grid, const measure::DisplacementGrid& g,
+                             const measure::StrainField& e, std::size_t subsets) {
+  SubsetStrains st;
+  st.exx.assign(subsets, NAN), st.ezz = st.exx, st.exz = st.exx, st.volumetric = st.exx, st.max_shear = st.exx;
+  for (std::size_t n = 0; n < grid.node.size(); ++n) {
+    if (grid.node[n] < 0) continue;
+    const int i = static_cast<int>(n % grid.nx), j = grid.ny - 1 - static_cast<int>(n / grid.nx);
+    const std::size_t k = g.index(i, j);
+    if (!e.valid[k]) continue;
+    const int s = grid.node[n];
+    st.exx[s] = e.exx[k], st.ezz[s] = e.ezz[k], st.exz[s] = e.exz[k], st.volumetric[s] = e.volumetric[k];
+    st.max_shear[s] = e.max_shear[k];
+  }
+  return st;
+}
+
+// Writes each tracked frame the moment it is done: the ParaView grid, frame_NNNN.csv, its group in
+// piv.h5 and (every png_every frames and the last) the vertical-displacement and shear maps.
+struct PivFrameWriter {
+  const io::PivConfig& c;
+  const std::string& out;
+  const piv::ImageScale& scale;
+  const piv::PivField& grid;
+  io::H5File& f;
+  io::GridSeriesWriter& grids;
+  int frames = 0;
+
+  void operator()(const piv::FrameResult& fr) {
+    const measure::DisplacementGrid g = piv::to_displacement_grid(grid, fr, scale);
+    const measure::StrainField e = measure::strain_field(g);
+    grids.write(fr.frame / c.frame_rate, g, io::strain_node_fields(e));
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d", fr.frame);
+    const std::string stem = out + "/" + name;
+    SubsetStrains st = subset_strains(grid, g, e, fr.points.size());
+    write_csv(stem + ".csv", fr, st);
+    write_group(std::string("/") + name, fr, st);
+    const bool last = fr.frame == frames - 1;
+    if (fr.frame > 0 && (last || (c.png_every > 0 && fr.frame % c.png_every == 0))) {
+      std::vector<double> wmm(g.w.size());
+      for (std::size_t k = 0; k < g.w.size(); ++k) wmm[k] = g.w[k] * 1e3;
+      field_png(stem + "_vertical.png", g, wmm, g.valid,
+                std::string("vertical displacement, frame ") + std::to_string(fr.frame), "w (mm)", true);
+      std::vector<double> gp(e.max_shear.size());
+      for (std::size_t k = 0; k < gp.size(); ++k) gp[k] = e.max_shear[k] * 100;
+      field_png(stem + "_shear.png", g, gp, e.valid,
+                std::string("maximum shear strain, frame ") + std::to_string(fr.frame), "gamma (%)", false);
+    }
+  }
+
+  void write_csv(const std::string& path, const piv::FrameResult& fr, const SubsetStrains& st) const {
+    std::ofstream csv(path);
+    csv << "# demcal " << DEMCAL_VERSION << " PIV, frame " << fr.frame << " (time " << fr.frame / c.frame_rate
+        << " s), reference image " << fr.reference << "; image x right, y down; physical x right, z up\n";
+    csv << "x_px,y_px,x_m,z_m,u_px,v_px,du_px,dv_px,u_m,w_m,zncc,valid,flag,exx,ezz,exz,volumetric,max_shear\n";
+    for (std::size_t s = 0; s < fr.points.size(); ++s) {
+      const auto& p = fr.points[s];
+      csv << p.x0 << "," << p.y0 << "," << (p.x0 - scale.origin_x) * scale.m_per_px << ","
+          << (scale.origin_y - p.y0) * scale.m_per_px << "," << p.u << "," << p.v << "," << p.du << "," << p.dv << ","
+          << p.u * scale.m_per_px << "," << -p.v * scale.m_per_px << "," << p.zncc << "," << p.valid() << ","
+          << (p.lost ? "lost" : piv::flag_name(p.flag)) << "," << st.exx[s] << "," << st.ezz[s] << "," << st.exz[s]
+          << "," << st.volumetric[s] << "," << st.max_shear[s] << "\n";
+    }
+  }
+
+  void write_group(const std::string& grp, const piv::FrameResult& fr, SubsetStrains& st) {
+    std::vector<double> xs, ys, us, vs, dus, dvs, cc, valid;
+    for (const auto& p : fr.points) {
+      xs.push_back(p.x0), ys.push_back(p.y0), us.push_back(p.u), vs.push_back(p.v), dus.push_back(p.du);
+      dvs.push_back(p.dv), cc.push_back(p.zncc), valid.push_back(p.valid());
+    }
+    f.create_group(grp);
+    f.set_attr(grp, "reference_frame", static_cast<std::int64_t>(fr.reference));
+    f.set_attr(grp, "time_s", fr.frame / c.frame_rate);
+    for (auto [k, v] : {std::pair{"x_px", &xs},
+                        {"y_px", &ys},
+                        {"u_px", &us},
+                        {"v_px", &vs},
+                        {"du_px", &dus},
+                        {"dv_px", &dvs},
+                        {"zncc", &cc},
+                        {"valid", &valid},
+                        {"exx", &st.exx},
+                        {"ezz", &st.ezz},
+                        {"exz", &st.exz},
+                        {"volumetric", &st.volumetric},
+                        {"max_shear", &st.max_shear}})
+      f.write(grp + "/" + k, *v);
+    f.flush();
+  }
+};
+
+}  // namespace
+
 int piv_command(const PivOptions& opt) {
   const io::PivConfig c = io::load_piv_config(opt.config);
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
@@ -69,69 +170,7 @@ int piv_command(const PivOptions& opt) {
   const piv::PivField grid = piv::make_grid(first.width, first.height, c.sequence.piv);
   io::H5File f(h5, io::H5File::Mode::ReadWrite);
   io::GridSeriesWriter grids(out + "/piv_grid");  // ParaView: piv_grid.xdmf, one structured grid per frame
-  auto write_frame = [&](const piv::FrameResult& fr) {
-    const measure::DisplacementGrid g = piv::to_displacement_grid(grid, fr, scale);
-    const measure::StrainField e = measure::strain_field(g);
-    grids.write(fr.frame / c.frame_rate, g, io::strain_node_fields(e));
-    char name[64];
-    std::snprintf(name, sizeof name, "frame_%04d", fr.frame);
-    const std::string stem = out + "/" + name;
-    // strains at the subsets (through the grid node of each)
-    std::vector<double> exx(fr.points.size(), NAN), ezz = exx, exz = exx, ev = exx, gm = exx;
-    for (std::size_t n = 0; n < grid.node.size(); ++n) {
-      if (grid.node[n] < 0) continue;
-      const int i = static_cast<int>(n % grid.nx), j = grid.ny - 1 - static_cast<int>(n / grid.nx);
-      const std::size_t k = g.index(i, j);
-      if (!e.valid[k]) continue;
-      const int s = grid.node[n];
-      exx[s] = e.exx[k], ezz[s] = e.ezz[k], exz[s] = e.exz[k], ev[s] = e.volumetric[k], gm[s] = e.max_shear[k];
-    }
-    std::ofstream csv(stem + ".csv");
-    csv << "# demcal " << DEMCAL_VERSION << " PIV, frame " << fr.frame << " (time " << fr.frame / c.frame_rate
-        << " s), reference image " << fr.reference << "; image x right, y down; physical x right, z up\n";
-    csv << "x_px,y_px,x_m,z_m,u_px,v_px,du_px,dv_px,u_m,w_m,zncc,valid,flag,exx,ezz,exz,volumetric,max_shear\n";
-    std::vector<double> xs, ys, us, vs, dus, dvs, cc, valid;
-    for (std::size_t s = 0; s < fr.points.size(); ++s) {
-      const auto& p = fr.points[s];
-      csv << p.x0 << "," << p.y0 << "," << (p.x0 - scale.origin_x) * scale.m_per_px << ","
-          << (scale.origin_y - p.y0) * scale.m_per_px << "," << p.u << "," << p.v << "," << p.du << "," << p.dv << ","
-          << p.u * scale.m_per_px << "," << -p.v * scale.m_per_px << "," << p.zncc << "," << p.valid() << ","
-          << (p.lost ? "lost" : piv::flag_name(p.flag)) << "," << exx[s] << "," << ezz[s] << "," << exz[s] << ","
-          << ev[s] << "," << gm[s] << "\n";
-      xs.push_back(p.x0), ys.push_back(p.y0), us.push_back(p.u), vs.push_back(p.v), dus.push_back(p.du);
-      dvs.push_back(p.dv), cc.push_back(p.zncc), valid.push_back(p.valid());
-    }
-    const std::string grp = std::string("/") + name;
-    f.create_group(grp);
-    f.set_attr(grp, "reference_frame", static_cast<std::int64_t>(fr.reference));
-    f.set_attr(grp, "time_s", fr.frame / c.frame_rate);
-    for (auto [k, v] : {std::pair{"x_px", &xs},
-                        {"y_px", &ys},
-                        {"u_px", &us},
-                        {"v_px", &vs},
-                        {"du_px", &dus},
-                        {"dv_px", &dvs},
-                        {"zncc", &cc},
-                        {"valid", &valid},
-                        {"exx", &exx},
-                        {"ezz", &ezz},
-                        {"exz", &exz},
-                        {"volumetric", &ev},
-                        {"max_shear", &gm}})
-      f.write(grp + "/" + k, *v);
-    f.flush();
-    const bool last = fr.frame == frames - 1;
-    if (fr.frame > 0 && (last || (c.png_every > 0 && fr.frame % c.png_every == 0))) {
-      std::vector<double> wmm(g.w.size());
-      for (std::size_t k = 0; k < g.w.size(); ++k) wmm[k] = g.w[k] * 1e3;
-      field_png(stem + "_vertical.png", g, wmm, g.valid,
-                std::string("vertical displacement, frame ") + std::to_string(fr.frame), "w (mm)", true);
-      std::vector<double> gp(e.max_shear.size());
-      for (std::size_t k = 0; k < gp.size(); ++k) gp[k] = e.max_shear[k] * 100;
-      field_png(stem + "_shear.png", g, gp, e.valid,
-                std::string("maximum shear strain, frame ") + std::to_string(fr.frame), "gamma (%)", false);
-    }
-  };
+  PivFrameWriter write_frame{c, out, scale, grid, f, grids, frames};
   const piv::SequenceResult res = piv::track_sequence(
       frames, [&](int k) { return k == 0 ? first : piv::load_image(c.files[k]); }, c.sequence,
       [&](const piv::FrameResult& fr) {

@@ -10,4 +10,5 @@ rm -rf out/time_step
 python3 experiments/lifting_cylinder/time_step/table.py out/time_step/sweep.csv \
   "bash experiments/lifting_cylinder/time_step/run.sh   # $(date -u +%F), $(nproc) cores, $("$DEMCAL" --version)" \
   > results/lifting_cylinder/time_step.md
+cp out/time_step/sweep.csv results/lifting_cylinder/time_step_sweep.csv
 cat results/lifting_cylinder/time_step.md

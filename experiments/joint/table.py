@@ -26,5 +26,23 @@ for label, name in rows:
     t = tomllib.loads((res / name).read_text())
     if "note" in t:
         print(f"- {label}: {t['note']}")
+j = tomllib.loads((res / "result.toml").read_text())
+v = tomllib.loads((res / "result_piv_only.toml").read_text())
+a = tomllib.loads((res / "result_aor_only.toml").read_text())
+wj = j["rolling_friction_ci95"][1] - j["rolling_friction_ci95"][0]
+wv = v["rolling_friction_ci95"][1] - v["rolling_friction_ci95"][0]
+print("\n## What the angle of repose adds\n")
+if j["identified"] and (not v["identified"] or wj < wv):
+    print(f"Here it narrows the interval: {wv:.3f} wide from the PIV fields alone, {wj:.3f} with the angle.")
+else:
+    print(f"Here it does not narrow the interval: {wv:.3f} wide from the PIV fields alone"
+          f"{'' if v['identified'] else ' (not identified)'}, {wj:.3f} with the angle"
+          f"{'' if j['identified'] else ' (not identified)'}. The tiny cylinder's angle alone does"
+          f"{'' if a['identified'] else ' not'} identify mu_r (its misfit noise is {a['misfit_noise']:.2g} against"
+          f" a floor of {a['misfit_floor']:.2g}): at these sizes the seed-to-seed scatter of the angle is as large")
+    print("as its response to mu_r over the grid; summed with the PIV misfit, that noisy, nearly flat term")
+    print("leaves a misfit the parabola no longer finds curved. An angle can only narrow the interval where its")
+    print("noise is small against its slope (the 30 mm default calibration: 47 deg per unit mu_r against a")
+    print("seed spread of about 1 deg); a joint fit at that size has not been run.")
 print("\nPer-part information of the joint fit: `information.md` / `information.png`; misfit against mu_r:")
 print("`objective.png`; every evaluation: `evaluations.csv`.")

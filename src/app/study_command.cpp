@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "app/batch_study.hpp"
@@ -285,6 +286,7 @@ int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpe
     } else {
       LiftingCylinderSpec s = spec;
       experiments::set_test_field(s, p.name, step.x);
+      const auto t0 = std::chrono::steady_clock::now();
       try {
         e = study.evaluate(s, ctx.out + "/piles/" + ctx.stage.name + "_final" + std::to_string(k + 1),
                            ctx.stage.target_aor, true, step.seeds);
@@ -293,6 +295,7 @@ int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpe
         e.failed = true, e.message = err.what(), e.seeds = step.seeds;
       }
       e.x = {step.x};
+      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       log.append(e);
     }
     append_csv(ctx.out + "/evaluations.csv", {p.name}, ctx.stage.name + "_final", k + 1, e);
@@ -331,11 +334,15 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
   p.xlabel = name;
   p.ylabel = "AoR (deg)";
   io::PlotSeries seeds{"each seed", {}, {}, {}, false, true}, means{"mean +- s.e.", {}, {}, {}, false, true};
+  std::map<double, std::vector<double>> at;  // every seed at each value (a final point adds seeds to one)
   for (const auto& q : pts) {
     for (double y : q.y)
       if (std::isfinite(y)) seeds.x.push_back(q.x), seeds.y.push_back(y);
-    const SampleStats m = sample_stats(q.y);
-    means.x.push_back(q.x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
+    at[q.x].insert(at[q.x].end(), q.y.begin(), q.y.end());
+  }
+  for (const auto& [x, ys] : at) {
+    const SampleStats m = sample_stats(ys);
+    means.x.push_back(x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
   }
   p.series = {seeds, means};
   if (f.ok) {

@@ -174,7 +174,10 @@ initial = 0.2
     std::stringstream ls(line);
     for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
     ASSERT_GE(f.size(), 5u) << line;
-    if (f[0] == "fit_final") final_rows.push_back({f[2], f[3]});
+    if (f[0] == "fit_final") {
+      final_rows.push_back({f[2], f[3]});
+      EXPECT_GT(std::stod(f.back()), 0.0) << "the final evaluation's wall time: " << line;
+    }
     seeds_at[f[2]].push_back(f[3]);
   }
   ASSERT_EQ(final_rows.size(), 1u) << r.output;  // one seed was missing: only it ran

@@ -200,7 +200,9 @@ int run_main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help); a bad command line is bad input: status 2, not CLI11's
+    // own codes (105 for a config file that does not exist, 109 for an unknown option, ...)
+    return app.exit(e) == 0 ? 0 : 2;
   }
   if (*run || *cal || *sweep || *sens || *scal) install_stop_handlers(argc, argv);
   try {

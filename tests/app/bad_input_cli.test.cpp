@@ -64,6 +64,9 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
   fs::create_symlink("/dev/zero", dir / "zero.toml");
   file("a_file", "not a directory");
   const std::vector<Case> cases = {
+      {"config file missing", "calibrate " + (dir / "missing.toml").string(), "File does not exist"},
+      {"config is a directory", "run " + dir.string(), "is actually a directory"},
+      {"unknown option", "sweep --no-such-flag " + file("t0.toml", study), "--no-such-flag"},
       {"output path is a file", "run " + file("s1.toml", scene) + " -o " + (dir / "a_file").string(),
        "output directory"},
       {"stage duration inf", "run " + file("s2.toml", replaced(scene, "duration = 0.05", "duration = inf")),

@@ -110,25 +110,7 @@ TEST(MpiCalibrate, TwoRanksWriteTheSameLogsAsOneProcess) {
     GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
   const fs::path dir = demcal::testing::fresh_dir("demcal_mpi_calibrate");
   const std::string cfg = (dir / "fit.toml").string();
-  std::ofstream(cfg) << R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
-seeds = [1, 2]
-[calibration]
-max_evaluations = 3
-final_seeds = 3
-target_aor = 26.0
-[[parameter]]
-name = "rolling_friction"
-lo = 0.0
-hi = 1.0
-initial = 0.2
-)";
+  std::ofstream(cfg) << demcal::testing::kTinySecantStudy;
   const auto serial = run_demcal("calibrate " + cfg + " -o " + (dir / "serial").string() + " -q");
   ASSERT_EQ(serial.status, 0) << serial.output;
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);

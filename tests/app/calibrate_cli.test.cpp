@@ -143,25 +143,7 @@ hi = 0.6
 TEST(CalibrateCli, FinalPointAddsTheMissingSeedsToTheValueNearestTheRoot) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_cli_final_point");
   const std::string cfg = (dir / "final.toml").string(), out = (dir / "out").string();
-  std::ofstream(cfg) << R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
-seeds = [1, 2]
-[calibration]
-max_evaluations = 3
-final_seeds = 3
-target_aor = 26.0
-[[parameter]]
-name = "rolling_friction"
-lo = 0.0
-hi = 1.0
-initial = 0.2
-)";
+  std::ofstream(cfg) << demcal::testing::kTinySecantStudy;
   const Ran r = run_demcal("calibrate " + cfg + " -o " + out + " -q");
   ASSERT_EQ(r.status, 0) << r.output;
   std::ifstream csv(fs::path(out) / "evaluations.csv");

@@ -27,4 +27,26 @@ prep_rolling_friction = 0.3
 seeds = [1]
 )";
 
+// A one-parameter secant calibration of rolling_friction on the tiny test: 2 search seeds, a
+// budget of 3 evaluations, 3 seeds at the final point.
+inline constexpr const char* kTinySecantStudy = R"(
+[test]
+diameter = 0.020
+fill_height = 0.015
+lift_speed = 0.05
+prep_friction = 0.4
+prep_rolling_friction = 0.3
+[evaluation]
+seeds = [1, 2]
+[calibration]
+max_evaluations = 3
+final_seeds = 3
+target_aor = 26.0
+[[parameter]]
+name = "rolling_friction"
+lo = 0.0
+hi = 1.0
+initial = 0.2
+)";
+
 }  // namespace demcal::testing

@@ -2,7 +2,7 @@
 # Produces results/lifting_cylinder/: the two sweeps of Fig. 4, the default calibration and the
 # size-convergence table. About 1 hour on 2 cores. Each step is resumable: re-run the script after a
 # kill and finished evaluations are read back from the logs in out/.
-#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size)
+#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size size_bridge)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 demcal=${DEMCAL:-./build/release/demcal}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
@@ -40,6 +40,12 @@ for step in "${steps[@]}"; do
         $(resume_flag $out/fit.log.h5) 2>&1 | tee $out.txt
       cp $out.txt $out/terminal.txt
       keep $out $res/calibrate_from_photo "demcal calibrate experiments/lifting_cylinder/calibrate_from_photo.toml -o $out" ;;
+    size_bridge)  # about 1 h alone on 2 cores: the fit at 30 mm, then the fitted value at 45 and 60 mm
+      out=out/calibrate_size_bridge
+      /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/calibrate_size_bridge.toml -o $out \
+        $(resume_flag $out/fit.log.h5) 2>&1 | tee $out.txt
+      cp $out.txt $out/terminal.txt
+      keep $out $res/calibrate_size_bridge "demcal calibrate experiments/lifting_cylinder/calibrate_size_bridge.toml -o $out" ;;
     size)
       for d in 20 45; do
         out=out/size_d$d

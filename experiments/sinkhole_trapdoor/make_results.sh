@@ -15,6 +15,8 @@ for c in "${cases[@]}"; do
   echo "== $c: $DEMCAL run $cfg --resume  ($(date -u +%FT%TZ))"
   # --resume: a fit log or packing left by an interrupted run is replayed / re-used
   "$DEMCAL" run "$cfg" --resume 2>&1 | tee "$out/terminal.txt"
+  rm -f "$res"/*.png "$res"/*.pdf  # pictures an earlier version drew and this one does not
   cp "$out"/*.png "$out"/*.pdf "$out/summary.toml" "$out/series.csv" "$out/terminal.txt" "$res/"
-  echo "$DEMCAL run $cfg --resume   # via bash experiments/sinkhole_trapdoor/make_results.sh $c, $(date -u +%F), $(nproc) cores" > "$res/COMMAND"
+  # the command as a user types it, with the version that ran it (not the path of the binary)
+  echo "demcal run $cfg --resume   # $("$DEMCAL" --version | cut -d' ' -f1), via bash experiments/sinkhole_trapdoor/make_results.sh $c, $(date -u +%F), $(nproc) cores" > "$res/COMMAND"
 done

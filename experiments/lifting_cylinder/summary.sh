@@ -50,6 +50,22 @@ table() {  # csv parameter-name
     echo '```'
     echo
   fi
+  if [ -f $res/calibrate_size_bridge/terminal.txt ]; then
+    echo "## The bridge to the lab's size: calibrate_size_bridge/ (size_bridge.png)"
+    echo
+    if [ -f $res/calibrate_size_bridge/NOTES.md ]; then cat $res/calibrate_size_bridge/NOTES.md; echo; fi
+    echo "| D (mm) | d_mean / D | AoR mean (deg) | standard error (deg) | seeds | wall time |"
+    echo "|---|---|---|---|---|---|"
+    dmean=$(awk -F' = ' '$1 == "d_mean" { print $2 }' $res/calibrate_size_bridge/result.toml)
+    # the bridge's lines "  D = 45 mm: AoR 30.10 +- 0.88 deg over 2 seeds, 4m51s"
+    grep -E '^  D = [0-9.]+ mm' $res/calibrate_size_bridge/terminal.txt |
+      awk -v dm="$dmean" '{ gsub(":", "", $4); printf "| %s | %.4f | %s | %s | %s | %s |\n", $3, dm / ($3 / 1000), $6, $8, $11, $13 }'
+    echo
+    echo '```'
+    grep -v '^    \.\.\.' $res/calibrate_size_bridge/terminal.txt
+    echo '```'
+    echo
+  fi
   if [ -f $res/time_step.md ]; then
     echo "## The time step (time_step.md)"
     sed -n '2,$p' $res/time_step.md

@@ -14,11 +14,12 @@ for c in "${cases[@]}"; do
   res=results/scaling/$c
   mkdir -p $out $res
   $demcal scaling experiments/scaling/$c.toml -o $out | tee $out/terminal.txt
-  cp $out/scaling.md $out/scaling.csv $out/*.png $out/terminal.txt $res/
+  rm -f $res/*.png $res/*.pdf  # pictures an earlier version drew and this one does not
+  cp $out/scaling.md $out/scaling.csv $out/*.png $out/*.pdf $out/terminal.txt $res/
   for s in S2 S3 S4; do
     [ -d $out/$s ] || continue
     mkdir -p $res/$s
     cp $out/$s/summary.toml $out/$s/series.csv $res/$s/
   done
-  echo "bash experiments/scaling/make_results.sh $c  (demcal scaling experiments/scaling/$c.toml -o $out)" > $res/COMMAND
+  echo "bash experiments/scaling/make_results.sh $c  (demcal scaling experiments/scaling/$c.toml -o $out; $($demcal --version | cut -d' ' -f1), $(date -u +%F), $(nproc) cores)" > $res/COMMAND
 done

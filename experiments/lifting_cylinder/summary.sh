@@ -45,6 +45,7 @@ table() {  # csv parameter-name
     echo "The target is measured on \`experiments/lifting_cylinder/photo/lab_pile.png\` (a synthetic photograph of a"
     echo "demcal pile, camera turned by 1 deg; the silhouette that camera sees: 36.83 deg)."
     echo
+    if [ -f $res/calibrate_from_photo/NOTES.md ]; then cat $res/calibrate_from_photo/NOTES.md; echo; fi
     echo '```'
     grep -v '^    \.\.\.' $res/calibrate_from_photo/terminal.txt
     echo '```'

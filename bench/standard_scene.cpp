@@ -31,9 +31,9 @@ Simulation make_standard_scene(const StandardScene& s) {
   Settings st;
   st.rayleigh_fraction = 0.2;
   sim.set_settings(st);
-  const int sand = sim.add_material({"sand", 3e8, 0.3, 2650.0});
+  const MaterialId sand = sim.add_material({"sand", 3e8, 0.3, 2650.0});
   sim.set_interaction(sand, sand, {.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3});
-  for (Wall& w : make_box("box", {-0.5 * wx, 0, 0}, {0.5 * wx, wy, height}, sand, true)) sim.add_wall(w);
+  for (Wall& w : make_box("box", {-0.5 * wx, 0, 0}, {0.5 * wx, wy, height}, sand.index, true)) sim.add_wall(w);
   sim.mutable_world().rng.seed(s.seed);
   InsertSpec in;
   in.material = "sand";

@@ -162,104 +162,100 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& s
   return z;
 }
 
-StudyConfig load_study_text(const std::string& text, const std::string& source) {
-  toml::table root = io::parse_toml(text, source);
-  StudyConfig c;
-  c.source = source;
-  c.text = text;
-  io::Reader top(root, source);
-
-  if (const toml::table* t = top.table("test")) {
-    io::Reader r(*t, source + " [test]");
-    for (const auto& [k, v] : *t) {
-      const std::string name(k.str());
-      if (name == "contact_model") {  // the law, by name (the one input that is not a number)
-        c.test.contact_model = r.string(name);
-        try {
-          find_contact_model(c.test.contact_model);
-        } catch (const InputError& e) {
-          r.fail(name, e.what());
-        }
-        continue;
+void read_test(const toml::table* t, const std::string& source, StudyConfig& c) {
+  io::Reader r(*t, source + " [test]");
+  for (const auto& [k, v] : *t) {
+    const std::string name(k.str());
+    if (name == "contact_model") {  // the law, by name (the one input that is not a number)
+      c.test.contact_model = r.string(name);
+      try {
+        find_contact_model(c.test.contact_model);
+      } catch (const InputError& e) {
+        r.fail(name, e.what());
       }
-      set_test_field(c.test, name, io::read_field_value(r, name, io::field_named(r, name, name, schema(), kWhat)));
+      continue;
     }
-    // the law must run with what the test gives (e.g. hooke_history needs springs it has not)
-    try {
-      find_contact_model(c.test.contact_model)
-          .check({.restitution = c.test.restitution,
-                  .friction = c.test.friction,
-                  .rolling_friction = c.test.rolling_friction},
-                 "contact model " + c.test.contact_model);
-    } catch (const InputError& e) {
-      r.fail("contact_model", std::string(e.what()) + " (the lifting-cylinder test gives no spring stiffness)");
-    }
-    r.finish();
+    set_test_field(c.test, name, io::read_field_value(r, name, io::field_named(r, name, name, schema(), kWhat)));
   }
-
-  if (const toml::table* t = top.table("evaluation")) {
-    io::Reader r(*t, source + " [evaluation]");
-    if (r.has("seeds")) {
-      c.seeds.clear();
-      for (long long s : r.integers("seeds", 0, std::numeric_limits<long long>::max())) {
-        c.seeds.push_back(static_cast<std::uint64_t>(s));
-      }
-      if (c.seeds.empty()) r.fail("seeds", "list at least one seed");
-      if (std::set<std::uint64_t>(c.seeds.begin(), c.seeds.end()).size() != c.seeds.size())
-        r.fail("seeds", "seeds must differ (each is one random packing)");
-    }
-    c.estimator = r.string("estimator", c.estimator);
-    if (c.estimator != "silhouette" && c.estimator != "profile" && c.estimator != "cone")
-      r.fail("estimator", "'" + c.estimator + "' is not an estimator (expected silhouette, profile or cone)");
-    c.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
-    c.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
-    c.reuse_packings = r.boolean("reuse_packings", true);
-    r.finish();
+  // the law must run with what the test gives (e.g. hooke_history needs springs it has not)
+  try {
+    find_contact_model(c.test.contact_model)
+        .check({.restitution = c.test.restitution,
+                .friction = c.test.friction,
+                .rolling_friction = c.test.rolling_friction},
+               "contact model " + c.test.contact_model);
+  } catch (const InputError& e) {
+    r.fail("contact_model", std::string(e.what()) + " (the lifting-cylinder test gives no spring stiffness)");
   }
+  r.finish();
+}
 
+void read_evaluation(const toml::table* t, const std::string& source, StudyConfig& c) {
+  io::Reader r(*t, source + " [evaluation]");
+  if (r.has("seeds")) {
+    c.seeds.clear();
+    for (long long s : r.integers("seeds", 0, std::numeric_limits<long long>::max())) {
+      c.seeds.push_back(static_cast<std::uint64_t>(s));
+    }
+    if (c.seeds.empty()) r.fail("seeds", "list at least one seed");
+    if (std::set<std::uint64_t>(c.seeds.begin(), c.seeds.end()).size() != c.seeds.size())
+      r.fail("seeds", "seeds must differ (each is one random packing)");
+  }
+  c.estimator = r.string("estimator", c.estimator);
+  if (c.estimator != "silhouette" && c.estimator != "profile" && c.estimator != "cone")
+    r.fail("estimator", "'" + c.estimator + "' is not an estimator (expected silhouette, profile or cone)");
+  c.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
+  c.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
+  c.reuse_packings = r.boolean("reuse_packings", true);
+  r.finish();
+}
+
+// [calibration]; what a later table needs to know: whether an algorithm and a single target were given.
+struct CalibrationTarget {
   bool has_algorithm = false;
   double single_target = 29.0;
   bool has_single_target = false;
-  if (const toml::table* t = top.table("calibration")) {
-    io::Reader r(*t, source + " [calibration]");
-    c.objective = r.string("objective", c.objective);
-    try {
-      objectives::find_objective(c.objective);
-    } catch (const InputError& e) {
-      r.fail("objective", e.what());
-    }
-    if (c.objective != "angle_of_repose")
-      r.fail("objective",
-             "'" + c.objective +
-                 "' is not measured by the lifting-cylinder test; a lifting-cylinder "
-                 "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
-                 "not run yet)");
-    has_algorithm = r.has("algorithm");
-    c.optimiser.algorithm = r.string("algorithm", "cobyla");
-    c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
-    c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
-    c.final_seeds = static_cast<int>(r.integer("final_seeds", c.final_seeds, 0, 1000));
-    c.target_standard_error = r.number("target_standard_error", 0.0, 0.0, 90.0);
-    c.confidence = r.number("confidence", 0.95, 0.5, 0.999);
-    c.optimiser.xtol_abs = r.number("xtol", 0.01, 0.0);
-    c.optimiser.initial_step = r.number("initial_step", 0.0, 0.0);
-    c.optimiser.stop_on_failure = r.boolean("stop_on_failure", false);
-    c.optimiser.failure_penalty = r.number("failure_penalty", 1e4, 0.0);
-    has_single_target = r.has("target_aor");
-    single_target = r.number("target_aor", 29.0, 0.0, 90.0);
-    if (!(single_target > 0 && single_target < 90)) r.fail("target_aor", "must be strictly between 0 and 90 deg");
-    if (r.has("target_photo")) {
-      if (has_single_target) r.fail("target_photo", "give target_aor or target_photo, not both");
-      c.target_photo = relative_to(source, r.string("target_photo"));
-      has_single_target = true;
-    }
-    r.finish();
+};
+
+CalibrationTarget read_calibration(const toml::table* t, const std::string& source, StudyConfig& c) {
+  CalibrationTarget g;
+  io::Reader r(*t, source + " [calibration]");
+  c.objective = r.string("objective", c.objective);
+  try {
+    objectives::find_objective(c.objective);
+  } catch (const InputError& e) {
+    r.fail("objective", e.what());
   }
+  if (c.objective != "angle_of_repose")
+    r.fail("objective",
+           "'" + c.objective +
+               "' is not measured by the lifting-cylinder test; a lifting-cylinder "
+               "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
+               "not run yet)");
+  g.has_algorithm = r.has("algorithm");
+  c.optimiser.algorithm = r.string("algorithm", "cobyla");
+  c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
+  c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
+  c.final_seeds = static_cast<int>(r.integer("final_seeds", c.final_seeds, 0, 1000));
+  c.target_standard_error = r.number("target_standard_error", 0.0, 0.0, 90.0);
+  c.confidence = r.number("confidence", 0.95, 0.5, 0.999);
+  c.optimiser.xtol_abs = r.number("xtol", 0.01, 0.0);
+  c.optimiser.initial_step = r.number("initial_step", 0.0, 0.0);
+  c.optimiser.stop_on_failure = r.boolean("stop_on_failure", false);
+  c.optimiser.failure_penalty = r.number("failure_penalty", 1e4, 0.0);
+  g.has_single_target = r.has("target_aor");
+  g.single_target = r.number("target_aor", 29.0, 0.0, 90.0);
+  if (!(g.single_target > 0 && g.single_target < 90)) r.fail("target_aor", "must be strictly between 0 and 90 deg");
+  if (r.has("target_photo")) {
+    if (g.has_single_target) r.fail("target_photo", "give target_aor or target_photo, not both");
+    c.target_photo = relative_to(source, r.string("target_photo"));
+    g.has_single_target = true;
+  }
+  r.finish();
+  return g;
+}
 
-  for (const io::ParameterRow& row :
-       io::read_parameter_tables(top, root, "parameter", source + " [[parameter]]", schema(), kWhat))
-    c.parameters.push_back({row.name, row.lo, row.hi, row.initial});
-
+void read_stages(io::Reader& top, const toml::table& root, const std::string& source, StudyConfig& c) {
   int k = 0;
   for (const toml::table* t : io::array_of_tables(top, root, "stage")) {
     io::Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
@@ -280,8 +276,96 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
     r.finish();
     c.stages.push_back(s);
   }
+}
+
+void read_sweep(const toml::table* t, const std::string& source, StudyConfig& c) {
+  io::Reader r(*t, source + " [sweep]");
+  c.sweep_set = io::read_set(r, "set", schema(), kWhat);
+  if (r.has("points")) {  // an arbitrary list of points instead of a grid
+    const std::string file = relative_to(source, r.string("points"));
+    if (t->contains("axis")) r.fail("points", "give either points or [[sweep.axis]] tables, not both");
+    const io::PointList list = io::read_point_list(file, schema(), kWhat);
+    for (std::size_t k = 0; k < list.names.size(); ++k) c.sweep_axes.push_back({list.names[k], {}});
+    c.sweep_points = list.points;
+    c.sweep_points_file = file;
+  }
+  int k = 0;
+  for (const toml::table* a : io::array_of_tables(r, *t, "axis")) {
+    io::Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
+    SweepAxis ax;
+    ax.parameter = ar.string("parameter");
+    const FieldInfo& f = io::field_named(ar, "parameter", ax.parameter, schema(), kWhat);
+    ax.values = ar.numbers("values");
+    if (ax.values.empty()) ar.fail("values", "list at least one value");
+    for (double v : ax.values)
+      if (!f.contains(v)) ar.fail("values", f.refusal(v));
+    ar.finish();
+    c.sweep_axes.push_back(ax);
+  }
+  if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]], or points = \"points.csv\"");
+  double points = 1;
+  for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
+  if (c.sweep_points.empty() && points > 1e6)
+    r.fail("axis", "the grid has " + io::num(points) +
+                       " points (the product of the axes' lengths), more than the "
+                       "1,000,000 a sweep may hold; sweep fewer values, or split it");
+  r.finish();
+}
+
+void read_size_bridge(io::Reader& top, const toml::table* t, const std::string& source, StudyConfig& c) {
+  io::Reader r(*t, source + " [size_bridge]");
+  SizeBridgeSettings& b = c.size_bridge;
+  b.present = true;
+  const FieldInfo& d = io::field_named(r, "diameters", "diameter", schema(), kWhat);
+  b.diameters = r.numbers("diameters");
+  if (b.diameters.empty()) r.fail("diameters", "list at least one cylinder diameter larger than the fit's");
+  for (double v : b.diameters) {
+    if (!d.contains(v)) r.fail("diameters", d.refusal(v));
+    if (!(v > c.test.diameter))
+      r.fail("diameters", "each must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m (got " +
+                              io::num(v) + ")");
+  }
+  if (!std::is_sorted(b.diameters.begin(), b.diameters.end()) ||
+      std::adjacent_find(b.diameters.begin(), b.diameters.end()) != b.diameters.end())
+    r.fail("diameters", "list them increasing, each once");
+  b.lab_diameter = r.number("lab_diameter", b.lab_diameter);
+  if (!d.contains(b.lab_diameter)) r.fail("lab_diameter", d.refusal(b.lab_diameter));
+  if (!(b.lab_diameter > c.test.diameter))
+    r.fail("lab_diameter", "must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m");
+  b.seeds = c.seeds;
+  if (r.has("seeds")) {
+    b.seeds.clear();
+    for (long long v : r.integers("seeds", 0, std::numeric_limits<long long>::max()))
+      b.seeds.push_back(static_cast<std::uint64_t>(v));
+    if (b.seeds.empty()) r.fail("seeds", "list at least one seed");
+  }
+  b.verify_at_lab_size = r.boolean("verify_at_lab_size", false);
+  r.finish();
+  if (c.parameters.size() != 1)
+    top.fail("size_bridge",
+             "the size bridge corrects one fitted parameter; the study fits " + std::to_string(c.parameters.size()));
+}
+
+StudyConfig load_study_text(const std::string& text, const std::string& source) {
+  toml::table root = io::parse_toml(text, source);
+  StudyConfig c;
+  c.source = source;
+  c.text = text;
+  io::Reader top(root, source);
+
+  if (const toml::table* t = top.table("test")) read_test(t, source, c);
+  if (const toml::table* t = top.table("evaluation")) read_evaluation(t, source, c);
+
+  CalibrationTarget g;
+  if (const toml::table* t = top.table("calibration")) g = read_calibration(t, source, c);
+
+  for (const io::ParameterRow& row :
+       io::read_parameter_tables(top, root, "parameter", source + " [[parameter]]", schema(), kWhat))
+    c.parameters.push_back({row.name, row.lo, row.hi, row.initial});
+
+  read_stages(top, root, source, c);
   if (!c.target_photo.empty()) {
-    single_target = read_photo_target(top, root, c);
+    g.single_target = read_photo_target(top, root, c);
     if (!c.stages.empty()) top.fail("calibration", "target_photo fits a single stage; remove the [[stage]] tables");
   } else if (top.has("photo")) {
     top.fail("photo", "a [photo] table needs [calibration] target_photo");
@@ -289,86 +373,22 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
   if (c.stages.empty() && !c.parameters.empty()) {
     StudyStage s;
     s.name = "fit";
-    s.target_aor = single_target;
+    s.target_aor = g.single_target;
     for (const auto& p : c.parameters) s.fit.push_back(p.name);
     c.stages.push_back(s);
-  } else if (!c.stages.empty() && has_single_target) {
+  } else if (!c.stages.empty() && g.has_single_target) {
     top.fail("calibration", "target_aor is given both in [calibration] and in [[stage]]; keep one");
   }
 
   // without an algorithm named: the bracketing secant where every stage fits one parameter (a
   // monotone root in one unknown), COBYLA otherwise
-  if (!has_algorithm && !c.stages.empty() &&
+  if (!g.has_algorithm && !c.stages.empty() &&
       std::all_of(c.stages.begin(), c.stages.end(), [](const StudyStage& s) { return s.fit.size() == 1; }))
     c.optimiser.algorithm = "secant";
 
-  if (const toml::table* t = top.table("sweep")) {
-    io::Reader r(*t, source + " [sweep]");
-    c.sweep_set = io::read_set(r, "set", schema(), kWhat);
-    if (r.has("points")) {  // an arbitrary list of points instead of a grid
-      const std::string file = relative_to(source, r.string("points"));
-      if (t->contains("axis")) r.fail("points", "give either points or [[sweep.axis]] tables, not both");
-      const io::PointList list = io::read_point_list(file, schema(), kWhat);
-      for (std::size_t k = 0; k < list.names.size(); ++k) c.sweep_axes.push_back({list.names[k], {}});
-      c.sweep_points = list.points;
-      c.sweep_points_file = file;
-    }
-    k = 0;
-    for (const toml::table* a : io::array_of_tables(r, *t, "axis")) {
-      io::Reader ar(*a, source + " [[sweep.axis]] #" + std::to_string(++k));
-      SweepAxis ax;
-      ax.parameter = ar.string("parameter");
-      const FieldInfo& f = io::field_named(ar, "parameter", ax.parameter, schema(), kWhat);
-      ax.values = ar.numbers("values");
-      if (ax.values.empty()) ar.fail("values", "list at least one value");
-      for (double v : ax.values)
-        if (!f.contains(v)) ar.fail("values", f.refusal(v));
-      ar.finish();
-      c.sweep_axes.push_back(ax);
-    }
-    if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]], or points = \"points.csv\"");
-    double points = 1;
-    for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
-    if (c.sweep_points.empty() && points > 1e6)
-      r.fail("axis", "the grid has " + io::num(points) +
-                         " points (the product of the axes' lengths), more than the "
-                         "1,000,000 a sweep may hold; sweep fewer values, or split it");
-    r.finish();
-  }
+  if (const toml::table* t = top.table("sweep")) read_sweep(t, source, c);
 
-  if (const toml::table* t = top.table("size_bridge")) {
-    io::Reader r(*t, source + " [size_bridge]");
-    SizeBridgeSettings& b = c.size_bridge;
-    b.present = true;
-    const FieldInfo& d = io::field_named(r, "diameters", "diameter", schema(), kWhat);
-    b.diameters = r.numbers("diameters");
-    if (b.diameters.empty()) r.fail("diameters", "list at least one cylinder diameter larger than the fit's");
-    for (double v : b.diameters) {
-      if (!d.contains(v)) r.fail("diameters", d.refusal(v));
-      if (!(v > c.test.diameter))
-        r.fail("diameters", "each must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m (got " +
-                                io::num(v) + ")");
-    }
-    if (!std::is_sorted(b.diameters.begin(), b.diameters.end()) ||
-        std::adjacent_find(b.diameters.begin(), b.diameters.end()) != b.diameters.end())
-      r.fail("diameters", "list them increasing, each once");
-    b.lab_diameter = r.number("lab_diameter", b.lab_diameter);
-    if (!d.contains(b.lab_diameter)) r.fail("lab_diameter", d.refusal(b.lab_diameter));
-    if (!(b.lab_diameter > c.test.diameter))
-      r.fail("lab_diameter", "must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m");
-    b.seeds = c.seeds;
-    if (r.has("seeds")) {
-      b.seeds.clear();
-      for (long long v : r.integers("seeds", 0, std::numeric_limits<long long>::max()))
-        b.seeds.push_back(static_cast<std::uint64_t>(v));
-      if (b.seeds.empty()) r.fail("seeds", "list at least one seed");
-    }
-    b.verify_at_lab_size = r.boolean("verify_at_lab_size", false);
-    r.finish();
-    if (c.parameters.size() != 1)
-      top.fail("size_bridge",
-               "the size bridge corrects one fitted parameter; the study fits " + std::to_string(c.parameters.size()));
-  }
+  if (const toml::table* t = top.table("size_bridge")) read_size_bridge(top, t, source, c);
 
   if (const toml::table* t = top.table("sensitivity"))
     c.sensitivity = parse_sensitivity(*t, source, source + " [sensitivity]", {"aor"}, schema(), kWhat);

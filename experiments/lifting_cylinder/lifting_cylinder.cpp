@@ -49,7 +49,8 @@ double test_wall_mu_r(const LiftingCylinderSpec& s) {
   return std::isnan(s.wall_rolling_friction) ? s.rolling_friction : s.wall_rolling_friction;
 }
 
-constexpr int kSand = 0, kWall = 1, kCylinder = 1;  // material and wall indices of the scene
+constexpr MaterialId kSand{0}, kWall{1};  // the scene's materials (grains; floor and cylinder)
+constexpr WallId kCylinder{1};            // the scene's walls: the floor is 0
 
 void report_every(Simulation& sim, const StageProgress& progress, const std::string& stage) {
   sim.clear_observers();
@@ -144,15 +145,16 @@ World prepare_packing(const LiftingCylinderSpec& s, const StageProgress& progres
   sim.set_settings(st);
   sim.mutable_world().rng.seed(s.seed);
   sim.set_contact_model(s.contact_model);
-  const int sand = sim.add_material({"sand", s.youngs_modulus, s.poisson_ratio, s.density});
-  const int wall = sim.add_material({"wall", s.youngs_modulus, s.poisson_ratio, s.density});
+  const MaterialId sand = sim.add_material({"sand", s.youngs_modulus, s.poisson_ratio, s.density});
+  const MaterialId wall = sim.add_material({"wall", s.youngs_modulus, s.poisson_ratio, s.density});
   sim.set_interaction(sand, sand,
                       {.restitution = s.restitution, .friction = prep_mu(s), .rolling_friction = prep_mu_r(s)});
   sim.set_interaction(
       sand, wall,
       {.restitution = s.restitution, .friction = settle_wall_mu(s), .rolling_friction = settle_wall_mu_r(s)});
-  sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, wall));
-  sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall));
+  sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, wall.index));
+  if (sim.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, R, wall_length, wall.index)) != kCylinder)
+    throw SimulationError("lifting cylinder: the cylinder is not wall 1", 0);
 
   // fill: random insertion into the cylinder, more than the fill height holds when settled.
   InsertSpec in;
@@ -212,7 +214,7 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   // lift: until the rim is half a largest diameter above the highest grain inside the cylinder's
   // radius, or above the settled fill; then the cylinder is removed.
   report_every(sim, progress, "lift");
-  const double rim0 = sim.world().walls[kCylinder].point.z, t_lift = sim.world().time;
+  const double rim0 = sim.world().walls[kCylinder.index].point.z, t_lift = sim.world().time;
   sim.move_wall(kCylinder, {0, 0, s.lift_speed}, t_lift, kNever);
   auto rim_clear = [&](const World& ww) {
     const double rim = rim0 + s.lift_speed * (ww.time - t_lift);

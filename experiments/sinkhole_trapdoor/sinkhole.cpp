@@ -16,7 +16,7 @@ namespace demcal::experiments {
 
 namespace {
 
-constexpr int kSand = 0, kFace = 1, kBox = 2;  // material indices of the scene
+constexpr MaterialId kSand{0}, kFace{1}, kBox{2};  // the scene's materials: grains, the acrylic faces, the box
 
 }  // namespace
 
@@ -94,12 +94,12 @@ double wall_load(const World& w, int k) {
 void compact_with_plate(Simulation& sim, const SinkholeSpec& s, double plan_area, double t) {
   World& w = sim.mutable_world();
   const double top = top_of(w);
-  Wall plate = make_plane("compaction plate", {0, 0.5 * t, top + 0.25 * s.dmax()}, {0, 0, -1}, kBox);
+  Wall plate = make_plane("compaction plate", {0, 0.5 * t, top + 0.25 * s.dmax()}, {0, 0, -1}, kBox.index);
   plate.motion = {{0, 0, -s.compaction_speed}, w.time, kNever};
-  const int k = sim.add_wall(plate);
+  const WallId k = sim.add_wall(plate);
   const double target = s.compaction_pressure * plan_area;
   const double max_travel = 0.25 * s.layer_height + s.dmax();
-  sim.run_until([&](const World& ww) { return wall_load(ww, k) >= target; }, max_travel / s.compaction_speed, 20);
+  sim.run_until([&](const World& ww) { return wall_load(ww, k.index) >= target; }, max_travel / s.compaction_speed, 20);
   sim.stop_wall_at(k, sim.world().time);  // hold
   sim.run_for(0.02);
   sim.remove_wall_at(k, sim.world().time);
@@ -247,15 +247,15 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
   sim.add_material({"box", s.youngs_modulus, s.poisson_ratio, s.density});
   set_friction(sim, s, s.prep_friction, s.prep_rolling_friction);
   if (!s.periodic_y) {
-    sim.add_wall(make_plane("front", {0, 0, 0}, {0, 1, 0}, kFace));
-    sim.add_wall(make_plane("back", {0, t, 0}, {0, -1, 0}, kFace));
+    sim.add_wall(make_plane("front", {0, 0, 0}, {0, 1, 0}, kFace.index));
+    sim.add_wall(make_plane("back", {0, t, 0}, {0, -1, 0}, kFace.index));
   }
   if (column) {
-    sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, kBox));
+    sim.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, kBox.index));
   } else {
-    sim.add_wall(make_plane("left", {-0.5 * W, 0, 0}, {1, 0, 0}, kBox));
-    sim.add_wall(make_plane("right", {0.5 * W, 0, 0}, {-1, 0, 0}, kBox));
-    Wall floor = make_plate("floor", {0, 0.5 * t, 0}, {0, 0, 1}, {1, 0, 0}, 0.5 * W, 0.5 * t + 0.001, kBox);
+    sim.add_wall(make_plane("left", {-0.5 * W, 0, 0}, {1, 0, 0}, kBox.index));
+    sim.add_wall(make_plane("right", {0.5 * W, 0, 0}, {-1, 0, 0}, kBox.index));
+    Wall floor = make_plate("floor", {0, 0.5 * t, 0}, {0, 0, 1}, {1, 0, 0}, 0.5 * W, 0.5 * t + 0.001, kBox.index);
     floor.has_hole = true;
     floor.hole_center_u = 0, floor.hole_center_v = 0;
     floor.hole_half_u = 0.5 * s.gate_width, floor.hole_half_v = 0.5 * t + 0.001;
@@ -367,99 +367,144 @@ StageTimes detect_stages(const std::vector<SinkholeSample>& samples, const Sinkh
   return st;
 }
 
-SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOptions& opt, const DrainResume* resume) {
-  validate_spec(s);
-  Simulation sim(resume ? resume->world : std::move(packing));
-  Settings st = sim.world().settings;
-  st.threads = s.threads;
-  sim.set_settings(st);
-  set_friction(sim, s, s.friction, s.rolling_friction);
-  World& w = sim.mutable_world();
-  int floor = -1;
-  for (std::size_t k = 0; k < w.walls.size(); ++k)
-    if (w.walls[k].name == "floor" && w.walls[k].has_hole) floor = static_cast<int>(k);
-  if (floor < 0) throw InputError("sinkhole: the packing has no gated floor (a fit column cannot be drained)");
+namespace {
 
-  SinkholeResult out;
-  DrainState ds;
-  if (resume) {
-    out = resume->partial;
-    ds = resume->state;
-  } else {
-    out.initial_particles = w.particles.size();
-    ds.t0 = w.time;
-    ds.lost0 = w.removed.size();
-    ds.surface_height = measure_packing(s, w).surface_height;
-    for (std::size_t i = 0; i < w.particles.size(); ++i) w.particles.x_origin[i] = w.particles.x[i];
+WallId gated_floor(const World& w) {
+  for (std::size_t k = 0; k < w.walls.size(); ++k)
+    if (w.walls[k].name == "floor" && w.walls[k].has_hole) return WallId(static_cast<int>(k));
+  throw InputError("sinkhole: the packing has no gated floor (a fit column cannot be drained)");
+}
+
+// One drainage: the gate opens, and every observe_interval a sample (settlement, displaced height,
+// lost mass, contact statistics), two displacement grids and now and then a contact network are taken.
+class Drainage {
+ public:
+  Drainage(const SinkholeSpec& s, const DrainOptions& opt, Simulation& sim, const DrainResume* resume)
+      : s_(s), opt_(opt), sim_(sim), floor_(gated_floor(sim.world())) {
+    World& w = sim_.mutable_world();
+    if (resume) {
+      out_ = resume->partial;
+      ds_ = resume->state;
+    } else {
+      out_.initial_particles = w.particles.size();
+      ds_.t0 = w.time;
+      ds_.lost0 = w.removed.size();
+      ds_.surface_height = measure_packing(s, w).surface_height;
+      for (std::size_t i = 0; i < w.particles.size(); ++i) w.particles.x_origin[i] = w.particles.x[i];
+    }
+    mark_grains(w.particles);
+    nx_ = static_cast<int>(std::floor(s.width / s.spacing + 1e-9)) - 1;
+    nz_ = static_cast<int>(std::floor(s.soil_height / s.spacing + 1e-9));
+    x0_ = -0.5 * (nx_ - 1) * s.spacing, z0_ = 0.5 * s.spacing;
+    if (!resume) sim_.open_hole_at(floor_, w.time);
   }
-  const double t0 = ds.t0, dmax = s.dmax(), half_gate = 0.5 * s.gate_width;
-  const Particles& P = w.particles;
+
+  SinkholeResult run(bool resumed) {
+    sim_.clear_observers();
+    const int every = std::max(1, static_cast<int>(std::lround(s_.observe_interval / sim_.time_step())));
+    if (!resumed) observe(sim_.world());
+    sim_.add_observer(every, [this](const World& ww) { observe(ww); });
+    if (opt_.on_snapshot && opt_.snapshot_interval > 0)
+      sim_.add_observer(std::max(1, static_cast<int>(std::lround(opt_.snapshot_interval / sim_.time_step()))),
+                        [this](const World& ww) { opt_.on_snapshot(ww); });
+    if (opt_.progress) {
+      const int pe = std::max(1, static_cast<int>(std::lround(0.01 / sim_.time_step())));
+      sim_.add_observer(pe, [this](const World& ww) { opt_.progress("drain", ww); });
+    }
+    const double dmax = s_.dmax();
+    for (const SinkholeSample& p : out_.samples) {  // a resumed run knows these already
+      if (std::isnan(open_at_) && p.surface_centre < 2 * dmax) open_at_ = p.t;
+      if (std::isnan(tc_) && p.surface_settlement >= s_.threshold) tc_ = p.t;
+    }
+    sim_.run_until([this](const World& ww) { return done(ww); }, s_.max_drain_time - (sim_.world().time - ds_.t0),
+                   every);
+    sim_.clear_observers();
+    out_.stages = detect_stages(out_.samples, s_);
+    out_.critical_time = out_.stages.stage3;
+    out_.particle_steps = sim_.phase_times().particle_steps;
+    out_.stepping_seconds = sim_.phase_times().stepping;
+    out_.final_state = sim_.world();
+    return std::move(out_);
+  }
+
+ private:
   // the front layer and the surface grains above the gate, by id, from the positions at the gate
   // opening (x_origin)
-  std::vector<char> front_by_id(w.next_id, 0), surface_by_id(w.next_id, 0);
-  for (std::size_t i = 0; i < P.size(); ++i) {
-    const Vec3& x = P.x_origin[i];
-    if (!s.periodic_y && x.y - P.radius[i] < s.front_gap * s.dmin()) front_by_id[P.id[i]] = 1;
-    if (std::fabs(x.x) <= half_gate && x.z + P.radius[i] > ds.surface_height - dmax) surface_by_id[P.id[i]] = 1;
+  void mark_grains(const Particles& P) {
+    const double half_gate = 0.5 * s_.gate_width, dmax = s_.dmax();
+    front_by_id_.assign(sim_.world().next_id, 0), surface_by_id_.assign(sim_.world().next_id, 0);
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const Vec3& x = P.x_origin[i];
+      if (!s_.periodic_y && x.y - P.radius[i] < s_.front_gap * s_.dmin()) front_by_id_[P.id[i]] = 1;
+      if (std::fabs(x.x) <= half_gate && x.z + P.radius[i] > ds_.surface_height - dmax) surface_by_id_[P.id[i]] = 1;
+    }
+    if (s_.periodic_y) front_by_id_.assign(front_by_id_.size(), 1);  // no face: the whole thickness is seen
   }
-  if (s.periodic_y) front_by_id.assign(front_by_id.size(), 1);  // no face: the whole thickness is seen
-  const double W = s.width;
-  const int nx = static_cast<int>(std::floor(W / s.spacing + 1e-9)) - 1;
-  const int nz = static_cast<int>(std::floor(s.soil_height / s.spacing + 1e-9));
-  const double x0 = -0.5 * (nx - 1) * s.spacing, z0 = 0.5 * s.spacing;
 
-  if (!resume) sim.open_hole_at(floor, w.time);
-  const std::size_t lost0 = ds.lost0;
-  std::vector<char> inc_front, inc_all;
-  double& next_network = ds.next_network;
-  std::vector<int> slot;
-  auto keep_network = [&](const World& ww, const std::vector<ContactRecord>& contacts) {
-    const double tt = ww.time - t0;
-    if (tt < next_network - 1e-12) return;
-    next_network += s.network_interval;
+  // The stop: s.after_open after the gate's centre is open to the floor, or stop_after_tc x T_c.
+  bool done(const World& ww) {
+    if (out_.samples.empty()) return false;
+    const double t = ww.time - ds_.t0;
+    if (std::isnan(open_at_) && out_.samples.back().surface_centre < 2 * s_.dmax()) open_at_ = t;
+    if (std::isnan(tc_) && out_.samples.back().surface_settlement >= s_.threshold) tc_ = out_.samples.back().t;
+    if (s_.stop_after_tc > 0 && !std::isnan(tc_) && t >= s_.stop_after_tc * tc_) return true;
+    return !std::isnan(open_at_) && t >= open_at_ + s_.after_open;
+  }
+
+  void keep_network(const World& ww, const std::vector<ContactRecord>& contacts) {
+    const double tt = ww.time - ds_.t0;
+    if (tt < ds_.next_network - 1e-12) return;
+    ds_.next_network += s_.network_interval;
     NetworkFrame nf;
     nf.t = tt;
-    slot.assign(ww.next_id, -1);
-    for (std::size_t i = 0; i < ww.particles.size(); ++i) slot[ww.particles.id[i]] = static_cast<int>(i);
+    slot_.assign(ww.next_id, -1);
+    for (std::size_t i = 0; i < ww.particles.size(); ++i) slot_[ww.particles.id[i]] = static_cast<int>(i);
     for (const ContactRecord& c : contacts) {
       if (c.id_j < 0) continue;
-      const Vec3& a = ww.particles.x[slot[c.id_i]];
-      const Vec3& b = ww.particles.x[slot[c.id_j]];
+      const Vec3& a = ww.particles.x[slot_[c.id_i]];
+      const Vec3& b = ww.particles.x[slot_[c.id_j]];
       nf.x1.push_back(static_cast<float>(a.x)), nf.z1.push_back(static_cast<float>(a.z));
       nf.x2.push_back(static_cast<float>(b.x)), nf.z2.push_back(static_cast<float>(b.z));
       nf.force.push_back(static_cast<float>(c.normal_force));
     }
-    out.networks.push_back(std::move(nf));
-  };
-  auto observe = [&](const World& ww) {
-    SinkholeSample p;
-    p.t = ww.time - t0;
-    p.particles = ww.particles.size();
-    p.lost = ww.removed.size() - lost0;
-    for (std::size_t k = lost0; k < ww.removed.size(); ++k) p.lost_mass += ww.removed[k].mass;
-    const Particles& Q = ww.particles;
-    inc_front.assign(Q.size(), 0), inc_all.assign(Q.size(), 1);
-    double sw = 0;
+    out_.networks.push_back(std::move(nf));
+  }
+
+  // the settlement of the surface grains above the gate, and the top of the grains over its centre
+  void surface_of(const Particles& Q, SinkholeSample& p) {
+    const double half_gate = 0.5 * s_.gate_width;
+    inc_front_.assign(Q.size(), 0), inc_all_.assign(Q.size(), 1);
+    double sw = 0, centre_top = 0;
     int ns = 0;
-    double centre_top = 0;
     for (std::size_t i = 0; i < Q.size(); ++i) {
-      inc_front[i] = front_by_id[Q.id[i]];
-      if (surface_by_id[Q.id[i]]) sw += Q.x[i].z - Q.x_origin[i].z, ++ns;
+      inc_front_[i] = front_by_id_[Q.id[i]];
+      if (surface_by_id_[Q.id[i]]) sw += Q.x[i].z - Q.x_origin[i].z, ++ns;
       if (std::fabs(Q.x[i].x) < 0.5 * half_gate && Q.x[i].z > -Q.radius[i])
         centre_top = std::max(centre_top, Q.x[i].z + Q.radius[i]);
     }
-    p.surface_settlement = ns > 0 ? -sw / ns : (out.samples.empty() ? 0.0 : out.samples.back().surface_settlement);
+    p.surface_settlement = ns > 0 ? -sw / ns : (out_.samples.empty() ? 0.0 : out_.samples.back().surface_settlement);
     p.surface_centre = centre_top;
+  }
+
+  void observe(const World& ww) {
+    SinkholeSample p;
+    p.t = ww.time - ds_.t0;
+    p.particles = ww.particles.size();
+    p.lost = ww.removed.size() - ds_.lost0;
+    for (std::size_t k = ds_.lost0; k < ww.removed.size(); ++k) p.lost_mass += ww.removed[k].mass;
+    const Particles& Q = ww.particles;
+    surface_of(Q, p);
     GridFrame f;
     f.t = p.t;
-    f.front = measure::make_displacement_grid(x0, z0, s.spacing, s.spacing, nx, nz);
+    f.front = measure::make_displacement_grid(x0_, z0_, s_.spacing, s_.spacing, nx_, nz_);
     f.whole = f.front;
-    f.front.source = "DEM front layer (gap to the front face < " + std::to_string(s.front_gap) + " d_min)";
+    f.front.source = "DEM front layer (gap to the front face < " + std::to_string(s_.front_gap) + " d_min)";
     f.whole.source = "DEM whole thickness";
-    measure::gather_particle_displacements(f.front, Q.x_origin, Q.x, inc_front, s.subset);
-    measure::gather_particle_displacements(f.whole, Q.x_origin, Q.x, inc_all, s.subset);
-    p.z_displaced = displaced_height(f.whole, half_gate, s.threshold);
-    p.z_front = displaced_height(f.front, half_gate, s.threshold);
+    measure::gather_particle_displacements(f.front, Q.x_origin, Q.x, inc_front_, s_.subset);
+    measure::gather_particle_displacements(f.whole, Q.x_origin, Q.x, inc_all_, s_.subset);
+    const double half_gate = 0.5 * s_.gate_width;
+    p.z_displaced = displaced_height(f.whole, half_gate, s_.threshold);
+    p.z_front = displaced_height(f.front, half_gate, s_.threshold);
     const std::vector<ContactRecord> contacts = collect_contacts(ww);
     keep_network(ww, contacts);
     std::vector<double> forces;
@@ -468,47 +513,38 @@ SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOpt
     const measure::ContactStats cs = measure::contact_stats(forces, Q.size());
     p.strong_fraction = cs.strong_fraction, p.coordination = cs.coordination, p.mean_force = cs.mean_force;
     p.contacts = cs.contacts;
-    p.kinetic_energy = sim.kinetic_energy();
-    out.samples.push_back(p);
-    out.frames.push_back(std::move(f));
-    if (opt.on_sample) opt.on_sample(p);
-    if (opt.on_observe) opt.on_observe(ww, out.samples.back());
-    if (opt.on_checkpoint && opt.checkpoint_due && opt.checkpoint_due()) opt.on_checkpoint(ww, out, ds);
-  };
+    p.kinetic_energy = sim_.kinetic_energy();
+    out_.samples.push_back(p);
+    out_.frames.push_back(std::move(f));
+    if (opt_.on_sample) opt_.on_sample(p);
+    if (opt_.on_observe) opt_.on_observe(ww, out_.samples.back());
+    if (opt_.on_checkpoint && opt_.checkpoint_due && opt_.checkpoint_due()) opt_.on_checkpoint(ww, out_, ds_);
+  }
 
-  sim.clear_observers();
-  const int every = std::max(1, static_cast<int>(std::lround(s.observe_interval / sim.time_step())));
-  if (!resume) observe(sim.world());
-  sim.add_observer(every, [&](const World& ww) { observe(ww); });
-  if (opt.on_snapshot && opt.snapshot_interval > 0)
-    sim.add_observer(std::max(1, static_cast<int>(std::lround(opt.snapshot_interval / sim.time_step()))),
-                     [&](const World& ww) { opt.on_snapshot(ww); });
-  if (opt.progress) {
-    const int pe = std::max(1, static_cast<int>(std::lround(0.01 / sim.time_step())));
-    sim.add_observer(pe, [&](const World& ww) { opt.progress("drain", ww); });
-  }
-  double open_at = NAN, tc = NAN;
-  for (const SinkholeSample& p : out.samples) {  // a resumed run knows these already
-    if (std::isnan(open_at) && p.surface_centre < 2 * dmax) open_at = p.t;
-    if (std::isnan(tc) && p.surface_settlement >= s.threshold) tc = p.t;
-  }
-  sim.run_until(
-      [&](const World& ww) {
-        if (out.samples.empty()) return false;
-        const double t = ww.time - t0;
-        if (std::isnan(open_at) && out.samples.back().surface_centre < 2 * dmax) open_at = t;
-        if (std::isnan(tc) && out.samples.back().surface_settlement >= s.threshold) tc = out.samples.back().t;
-        if (s.stop_after_tc > 0 && !std::isnan(tc) && t >= s.stop_after_tc * tc) return true;
-        return !std::isnan(open_at) && t >= open_at + s.after_open;
-      },
-      s.max_drain_time - (sim.world().time - t0), every);
-  sim.clear_observers();
-  out.stages = detect_stages(out.samples, s);
-  out.critical_time = out.stages.stage3;
-  out.particle_steps = sim.phase_times().particle_steps;
-  out.stepping_seconds = sim.phase_times().stepping;
-  out.final_state = sim.world();
-  return out;
+  const SinkholeSpec& s_;
+  const DrainOptions& opt_;
+  Simulation& sim_;
+  const WallId floor_;
+  SinkholeResult out_;
+  DrainState ds_;
+  std::vector<char> front_by_id_, surface_by_id_, inc_front_, inc_all_;
+  std::vector<int> slot_;
+  int nx_ = 0, nz_ = 0;
+  double x0_ = 0, z0_ = 0;
+  double open_at_ = NAN, tc_ = NAN;
+};
+
+}  // namespace
+
+SinkholeResult run_drainage(const SinkholeSpec& s, World packing, const DrainOptions& opt, const DrainResume* resume) {
+  validate_spec(s);
+  Simulation sim(resume ? resume->world : std::move(packing));
+  Settings st = sim.world().settings;
+  st.threads = s.threads;
+  sim.set_settings(st);
+  set_friction(sim, s, s.friction, s.rolling_friction);
+  Drainage d(s, opt, sim, resume);
+  return d.run(resume != nullptr);
 }
 
 namespace {

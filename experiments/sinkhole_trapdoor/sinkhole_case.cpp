@@ -46,6 +46,80 @@ bool is_sinkhole_case(const std::string& text) {
   }
 }
 
+namespace {
+
+void read_packing_table(const toml::table* pt, const std::string& source, SinkholeCase& c) {
+  io::Reader r(*pt, source + ", [packing]");
+  c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
+  c.tolerance = r.number("tolerance", 0.01, 1e-4, 0.5);
+  c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
+  c.algorithm = r.string("algorithm", "");
+  c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
+  c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
+  c.initial_step = r.number("initial_step", c.initial_step, 0.0, 10.0);
+  for (const io::ParameterRow& row :
+       io::read_parameter_tables(r, *pt, "parameter", source + ", [[packing.parameter]]", schema(),
+                                 sinkhole_fields().unknown_phrase(), {.also = true}))
+    c.fit.push_back({{row.name, row.lo, row.hi, row.initial}, row.also});
+  r.finish();
+  if (!std::isnan(c.target_void_ratio) && c.fit.empty())
+    throw InputError(source + ", [packing]: a target_void_ratio needs at least one [[packing.parameter]] to vary");
+  if (c.algorithm.empty()) c.algorithm = c.fit.size() == 1 ? "secant" : "bobyqa";
+  if (c.algorithm == "secant" && c.fit.size() != 1)
+    throw InputError(source + ", [packing]: key 'algorithm': value \"secant\" fits one [[packing.parameter]], " +
+                     std::to_string(c.fit.size()) + " are given (use bobyqa, cobyla, ...)");
+}
+
+void read_render_table(const toml::table* rt, const std::string& source, SinkholeCase& c) {
+  io::Reader r(*rt, source + ", [render]");
+  c.render.times = r.numbers("times");
+  for (double t : c.render.times)
+    if (!(t >= 0)) r.fail("times", "times after the gate opened must be >= 0");
+  c.render.px_per_m = r.number("px_per_m", c.render.px_per_m, 100, 1e6);
+  if (r.has("window")) {
+    const auto w = r.numbers("window", 4);
+    c.render.x0 = w[0], c.render.x1 = w[1], c.render.z0 = w[2], c.render.z1 = w[3];
+    if (!(w[1] > w[0] && w[3] > w[2])) r.fail("window", "expected [x0, x1, z0, z1] with x1 > x0 and z1 > z0 (m)");
+  }
+  r.finish();
+}
+
+void read_calibrate_table(const toml::table* ct, const std::string& source, SinkholeCase& c) {
+  io::Reader r(*ct, source + ", [calibrate]");
+  CalibrateSpec& k = c.calibrate;
+  k.present = true;
+  const std::string objective = r.string("objective", "piv_field");
+  if (objective != "piv_field")
+    r.fail("objective", "the sinkhole test calibrates to \"piv_field\" only (got \"" + objective + "\")");
+  const fs::path base = fs::path(source).parent_path();
+  auto rel = [&](const std::string& p) {
+    return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+  };
+  if (!r.has("measured")) r.fail("measured", "missing: the measured field files, one per time");
+  for (const std::string& m : r.strings("measured", 0)) k.measured.push_back(rel(m));
+  k.times = r.numbers("times");
+  if (k.times.size() != k.measured.size())
+    r.fail("times",
+           std::to_string(k.times.size()) + " times for " + std::to_string(k.measured.size()) + " measured fields");
+  k.x = r.string("x", k.x), k.y = r.string("y", k.y), k.u = r.string("u", k.u), k.v = r.string("v", k.v);
+  k.valid = r.string("valid", k.valid), k.units = r.string("units", k.units);
+  k.y_down = r.boolean("y_down", k.y_down);
+  k.both_components = r.boolean("both_components", k.both_components);
+  k.window = r.number("window", 0.0, 0.0, 1.0);
+  k.packing = rel(r.string("packing"));
+  k.algorithm = r.string("algorithm", k.algorithm);
+  k.max_evaluations = static_cast<int>(r.integer("max_evaluations", k.max_evaluations, 1, 1000));
+  k.xtol = r.number("xtol", k.xtol, 0.0, 1.0);
+  k.initial_step = r.number("initial_step", 0.0, 0.0, 10.0);
+  for (const io::ParameterRow& row : io::read_parameter_tables(
+           r, *ct, "parameter", source + ", [[calibrate.parameter]]", schema(), sinkhole_fields().unknown_phrase()))
+    k.parameters.push_back({row.name, row.lo, row.hi, row.initial});
+  if (k.parameters.empty()) r.fail("parameter", "no [[calibrate.parameter]] to fit");
+  r.finish();
+}
+
+}  // namespace
+
 SinkholeCase load_sinkhole_case(const std::string& text, const std::string& source) {
   SinkholeCase c;
   c.source = source, c.text = text;
@@ -66,73 +140,9 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
       if (!(T > 0)) r.fail("strain_times", "normalised times T = t / T_c must be > 0");
     r.finish();
   }
-  if (const toml::table* pt = top.table("packing")) {
-    io::Reader r(*pt, source + ", [packing]");
-    c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
-    c.tolerance = r.number("tolerance", 0.01, 1e-4, 0.5);
-    c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
-    c.algorithm = r.string("algorithm", "");
-    c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
-    c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
-    c.initial_step = r.number("initial_step", c.initial_step, 0.0, 10.0);
-    for (const io::ParameterRow& row :
-         io::read_parameter_tables(r, *pt, "parameter", source + ", [[packing.parameter]]", schema(),
-                                   sinkhole_fields().unknown_phrase(), {.also = true}))
-      c.fit.push_back({{row.name, row.lo, row.hi, row.initial}, row.also});
-    r.finish();
-    if (!std::isnan(c.target_void_ratio) && c.fit.empty())
-      throw InputError(source + ", [packing]: a target_void_ratio needs at least one [[packing.parameter]] to vary");
-    if (c.algorithm.empty()) c.algorithm = c.fit.size() == 1 ? "secant" : "bobyqa";
-    if (c.algorithm == "secant" && c.fit.size() != 1)
-      throw InputError(source + ", [packing]: key 'algorithm': value \"secant\" fits one [[packing.parameter]], " +
-                       std::to_string(c.fit.size()) + " are given (use bobyqa, cobyla, ...)");
-  }
-  if (const toml::table* rt = top.table("render")) {
-    io::Reader r(*rt, source + ", [render]");
-    c.render.times = r.numbers("times");
-    for (double t : c.render.times)
-      if (!(t >= 0)) r.fail("times", "times after the gate opened must be >= 0");
-    c.render.px_per_m = r.number("px_per_m", c.render.px_per_m, 100, 1e6);
-    if (r.has("window")) {
-      const auto w = r.numbers("window", 4);
-      c.render.x0 = w[0], c.render.x1 = w[1], c.render.z0 = w[2], c.render.z1 = w[3];
-      if (!(w[1] > w[0] && w[3] > w[2])) r.fail("window", "expected [x0, x1, z0, z1] with x1 > x0 and z1 > z0 (m)");
-    }
-    r.finish();
-  }
-  if (const toml::table* ct = top.table("calibrate")) {
-    io::Reader r(*ct, source + ", [calibrate]");
-    CalibrateSpec& k = c.calibrate;
-    k.present = true;
-    const std::string objective = r.string("objective", "piv_field");
-    if (objective != "piv_field")
-      r.fail("objective", "the sinkhole test calibrates to \"piv_field\" only (got \"" + objective + "\")");
-    const fs::path base = fs::path(source).parent_path();
-    auto rel = [&](const std::string& p) {
-      return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
-    };
-    if (!r.has("measured")) r.fail("measured", "missing: the measured field files, one per time");
-    for (const std::string& m : r.strings("measured", 0)) k.measured.push_back(rel(m));
-    k.times = r.numbers("times");
-    if (k.times.size() != k.measured.size())
-      r.fail("times",
-             std::to_string(k.times.size()) + " times for " + std::to_string(k.measured.size()) + " measured fields");
-    k.x = r.string("x", k.x), k.y = r.string("y", k.y), k.u = r.string("u", k.u), k.v = r.string("v", k.v);
-    k.valid = r.string("valid", k.valid), k.units = r.string("units", k.units);
-    k.y_down = r.boolean("y_down", k.y_down);
-    k.both_components = r.boolean("both_components", k.both_components);
-    k.window = r.number("window", 0.0, 0.0, 1.0);
-    k.packing = rel(r.string("packing"));
-    k.algorithm = r.string("algorithm", k.algorithm);
-    k.max_evaluations = static_cast<int>(r.integer("max_evaluations", k.max_evaluations, 1, 1000));
-    k.xtol = r.number("xtol", k.xtol, 0.0, 1.0);
-    k.initial_step = r.number("initial_step", 0.0, 0.0, 10.0);
-    for (const io::ParameterRow& row : io::read_parameter_tables(
-             r, *ct, "parameter", source + ", [[calibrate.parameter]]", schema(), sinkhole_fields().unknown_phrase()))
-      k.parameters.push_back({row.name, row.lo, row.hi, row.initial});
-    if (k.parameters.empty()) r.fail("parameter", "no [[calibrate.parameter]] to fit");
-    r.finish();
-  }
+  if (const toml::table* pt = top.table("packing")) read_packing_table(pt, source, c);
+  if (const toml::table* rt = top.table("render")) read_render_table(rt, source, c);
+  if (const toml::table* ct = top.table("calibrate")) read_calibrate_table(ct, source, c);
   if (const toml::table* zt = top.table("sensitivity")) {
     c.sensitivity =
         parse_sensitivity(*zt, source, source + ", [sensitivity]", {"critical_time", "void_ratio", "piv_misfit"},
@@ -364,6 +374,55 @@ struct Say {
   }
 };
 
+// The objective of the packing kept in out/packing.h5 by an earlier (interrupted) fit, if the log
+// holds the evaluation that made it; infinity otherwise.
+double kept_packing_objective(const SinkholeCase& c, const SinkholeSpec& spec, const fs::path& out,
+                              const io::Hdf5EvaluationLog& log) {
+  double best = INFINITY;
+  if (c.column_width == 0.0 && fs::exists(out / "packing.h5") && !log.evaluations().empty()) {
+    io::CheckpointMeta meta;
+    meta.extra = {{"packing_key", ""}};
+    io::read_checkpoint((out / "packing.h5").string(), &meta);
+    for (const auto& ev : log.evaluations()) {
+      SinkholeSpec s = spec;
+      apply(s, c.fit, ev.x);
+      if (packing_key(s) == meta.extra["packing_key"]) best = std::min(best, ev.objective);
+    }
+  }
+  return best;
+}
+
+// One evaluation of the packing fit: a packing at x, its core void ratio; on the full box, the best
+// so far is kept as out/packing.h5.
+calib::Evaluation packing_fit_evaluation(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeSpec& spec,
+                                         const fs::path& out, const std::vector<double>& x, double& best_objective) {
+  SinkholeSpec s = spec;
+  apply(s, c.fit, x);
+  PackingReport rep;
+  Ticker tick{o.quiet};
+  const auto t0 = Clock::now();
+  World w_fit = prepare_packing(s, &rep, c.column_width, [&](const std::string& stage, const World& w) {
+    tick.maybe(w, [&](double rate) {
+      std::printf("    [fit packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s\n",
+                  stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6);
+    });
+  });
+  calib::Evaluation e;
+  e.x = x;
+  e.seeds = {s.seed};
+  e.values = {rep.core.void_ratio};
+  e.objective = (rep.core.void_ratio - c.target_void_ratio) * (rep.core.void_ratio - c.target_void_ratio);
+  e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (c.column_width == 0.0 && !(e.objective >= best_objective)) {  // keep the best box
+    best_objective = e.objective;
+    char ws[32];
+    std::snprintf(ws, sizeof ws, "%.3f", e.wall_seconds);
+    io::write_checkpoint((out / "packing.h5").string(), w_fit,
+                         {c.text, {{"packing_key", packing_key(s)}, {"packing_wall_s", ws}}});
+  }
+  return e;
+}
+
 // The [packing] fit of a case (when it has a target void ratio): sets the fitted inputs in `spec`
 // and returns the summary.toml lines and the fit's wall time. The best box is kept as packing.h5.
 struct FitOutcome {
@@ -392,18 +451,7 @@ FitOutcome fit_case_packing(const SinkholeCase& c, const CaseRunOptions& o, Sink
             : "the full box",
         log.path().c_str());
     // the packing kept by an earlier (interrupted) fit counts as the best so far
-    double best_fit_objective = INFINITY;
-    if (c.column_width == 0.0 && fs::exists(out / "packing.h5") && !log.evaluations().empty()) {
-      io::CheckpointMeta meta;
-      meta.extra = {{"packing_key", ""}};
-      io::read_checkpoint((out / "packing.h5").string(), &meta);
-      for (const auto& ev : log.evaluations()) {
-        SinkholeSpec s = spec;
-        apply(s, c.fit, ev.x);
-        if (packing_key(s) == meta.extra["packing_key"])
-          best_fit_objective = std::min(best_fit_objective, ev.objective);
-      }
-    }
+    double best_fit_objective = kept_packing_objective(c, spec, out, log);
     calib::OptimiserSettings os;
     os.algorithm = c.algorithm;
     os.max_evaluations = c.max_evaluations;
@@ -418,31 +466,7 @@ FitOutcome fit_case_packing(const SinkholeCase& c, const CaseRunOptions& o, Sink
       return e.values.empty() ? NAN : e.values[0] - c.target_void_ratio;
     };
     auto objective = [&](const std::vector<double>& x) {
-      SinkholeSpec s = spec;
-      apply(s, c.fit, x);
-      PackingReport rep;
-      Ticker tick{o.quiet};
-      const auto t0 = Clock::now();
-      World w_fit = prepare_packing(s, &rep, c.column_width, [&](const std::string& stage, const World& w) {
-        tick.maybe(w, [&](double rate) {
-          std::printf("    [fit packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s\n",
-                      stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6);
-        });
-      });
-      calib::Evaluation e;
-      e.x = x;
-      e.seeds = {s.seed};
-      e.values = {rep.core.void_ratio};
-      e.objective = (rep.core.void_ratio - c.target_void_ratio) * (rep.core.void_ratio - c.target_void_ratio);
-      e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      if (c.column_width == 0.0 && !(e.objective >= best_fit_objective)) {  // keep the best box
-        best_fit_objective = e.objective;
-        char ws[32];
-        std::snprintf(ws, sizeof ws, "%.3f", e.wall_seconds);
-        io::write_checkpoint((out / "packing.h5").string(), w_fit,
-                             {c.text, {{"packing_key", packing_key(s)}, {"packing_wall_s", ws}}});
-      }
-      return e;
+      return packing_fit_evaluation(c, o, spec, out, x, best_fit_objective);
     };
     const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) {
       std::string xs;
@@ -760,6 +784,141 @@ void write_case_summary(const fs::path& out, const SinkholeCase& c, const Sinkho
   sm.close();
 }
 
+// The drainage of a case's packing with its outputs: series.csv row by row, snapshots every 20 ms,
+// drainage checkpoints every checkpoint_interval (--resume continues an interrupted drainage), the
+// [render] frames, and a progress line.
+class CaseDrainage {
+ public:
+  CaseDrainage(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeSpec& spec, const fs::path& out,
+               const Say& say, std::function<double()> elapsed)
+      : c_(c), o_(o), spec_(spec), out_(out), say_(say), elapsed_(std::move(elapsed)), tick_{o.quiet} {}
+
+  // Drains `packing` (or resumes the drainage of it); the result and its wall time.
+  SinkholeResult run(const World& packing, const std::string& key, double& drain_seconds) {
+    key_ = key;
+    const std::string front_src =
+        "DEM front layer (gap to the front face < " + std::to_string(spec_.front_gap) + " d_min)";
+    std::unique_ptr<DrainResume> resume = o_.resume ? read_drain_resume(dck(), dpart(), key, front_src, say_) : nullptr;
+    io::SnapshotWriter snaps((out_ / "snapshots").string(), true, resume != nullptr,
+                             resume ? resume->world.time : std::numeric_limits<double>::infinity());
+    if (!resume) snaps.write(packing);
+    open_series(resume.get());
+    DrainOptions dopt;
+    dopt.checkpoint_due = [this] {
+      return std::chrono::duration<double>(Clock::now() - last_ckpt_).count() >= c_.checkpoint_interval;
+    };
+    dopt.on_checkpoint = [this](const World& w, const SinkholeResult& partial, const DrainState& ds) {
+      checkpoint(w, partial, ds);
+    };
+    dopt.on_sample = [this](const SinkholeSample& p) { on_sample(p); };
+    t_open_ = packing.time;
+    dopt.progress = [this](const std::string&, const World& w) { progress(w); };
+    if (resume)
+      while (next_frame_ < c_.render.times.size() &&
+             resume->partial.samples.back().t >= c_.render.times[next_frame_] - 0.5 * spec_.observe_interval)
+        ++next_frame_;
+    if (!c_.render.times.empty()) {
+      fs::create_directories(out_ / "frames");
+      dopt.on_observe = [this](const World& w, const SinkholeSample& p) {
+        render_due_frames(out_, c_, spec_, w, p, next_frame_);
+      };
+    }
+    dopt.snapshot_interval = 0.02;
+    dopt.on_snapshot = [&snaps](const World& w) { snaps.write(w); };
+    say_(
+        "drain: gate of %.0f mm open at t = 0; observing every %.1f ms (grid %g mm subsets every %g mm), until the "
+        "channel is open + %.0f ms or %.2f s\n",
+        spec_.gate_width * 1e3, spec_.observe_interval * 1e3, spec_.subset * 1e3, spec_.spacing * 1e3,
+        spec_.after_open * 1e3, spec_.max_drain_time);
+    const auto t_drain = Clock::now();
+    SinkholeResult res = run_drainage(spec_, resume ? World{} : packing, dopt, resume.get());  // no copy when resuming
+    fs::remove(dck()), fs::remove(dpart());  // done: a later --resume starts from the packing
+    drain_seconds = std::chrono::duration<double>(Clock::now() - t_drain).count();
+    snaps.write(res.final_state);
+    series_.close();
+    return res;
+  }
+
+ private:
+  fs::path dck() const { return out_ / "drain_checkpoint.h5"; }
+  fs::path dpart() const { return out_ / "drain_partial.h5"; }
+
+  void open_series(const DrainResume* resume) {
+    series_.open(out_ / "series.csv");
+    series_.precision(8);
+    series_ << "t_s,particles,lost,lost_mass_kg,surface_settlement_mm,z_whole_over_Dt,z_front_over_Dt,surface_centre_"
+               "mm,strong_percent,coordination,mean_force_N,contacts,kinetic_energy_J\n";
+    if (resume)
+      for (const SinkholeSample& p : resume->partial.samples) {
+        write_row(p);
+        if (std::isnan(tc_seen_) && p.surface_settlement >= spec_.threshold) tc_seen_ = p.t;
+      }
+  }
+
+  void write_row(const SinkholeSample& p) {
+    series_ << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3
+            << ',' << p.z_displaced / spec_.soil_height << ',' << p.z_front / spec_.soil_height << ','
+            << p.surface_centre * 1e3 << ',' << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force
+            << ',' << p.contacts << ',' << p.kinetic_energy << '\n';
+  }
+
+  void on_sample(const SinkholeSample& p) {
+    write_row(p);
+    lost_now_ = p.lost;
+    if (std::isnan(tc_seen_) && p.surface_settlement >= spec_.threshold) {
+      tc_seen_ = p.t;
+      say_("  critical stage: the surface above the gate has settled %.2f mm at t = %.4f s after the gate opened\n",
+           spec_.threshold * 1e3, p.t);
+    }
+  }
+
+  void checkpoint(const World& w, const SinkholeResult& partial, const DrainState& ds) {
+    save_partial(dpart().string(), partial);
+    io::write_checkpoint(dck().string(), w,
+                         {c_.text,
+                          {{"packing_key", key_},
+                           {"t0", exact(ds.t0)},
+                           {"lost0", std::to_string(ds.lost0)},
+                           {"surface_height", exact(ds.surface_height)},
+                           {"next_network", exact(ds.next_network)},
+                           {"samples", std::to_string(partial.samples.size())},
+                           {"networks", std::to_string(partial.networks.size())},
+                           {"initial_particles", std::to_string(partial.initial_particles)}}});
+    series_.flush();
+    last_ckpt_ = Clock::now();
+    if (o_.interrupt_after_checkpoints > 0 && ++checkpoints_ >= o_.interrupt_after_checkpoints)
+      throw SimulationError("interrupted after " + std::to_string(checkpoints_) + " drainage checkpoints (as asked)",
+                            w.step);
+  }
+
+  void progress(const World& w) {
+    tick_.maybe(w, [&](double rate) {
+      const double t = w.time - t_open_;
+      const double sim_rate = rate / std::max<std::size_t>(1, w.particles.size()) * w.dt;
+      char T[64] = "";
+      if (!std::isnan(tc_seen_)) std::snprintf(T, sizeof T, " (T = t/T_c = %.2f)", t / tc_seen_);
+      std::printf("  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n",
+                  t, T, w.particles.size(), lost_now_, rate / 1e6,
+                  duration_text((spec_.max_drain_time - t) / std::max(sim_rate, 1e-12)).c_str(),
+                  duration_text(elapsed_()).c_str());
+    });
+  }
+
+  const SinkholeCase& c_;
+  const CaseRunOptions& o_;
+  const SinkholeSpec& spec_;
+  const fs::path out_;
+  const Say say_;
+  const std::function<double()> elapsed_;
+  std::string key_;
+  std::ofstream series_;
+  Ticker tick_;
+  double tc_seen_ = NAN, t_open_ = 0.0;
+  std::size_t lost_now_ = 0, next_frame_ = 0;
+  Clock::time_point last_ckpt_ = Clock::now();
+  int checkpoints_ = 0;
+};
+
 }  // namespace
 
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
@@ -767,7 +926,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   fs::create_directories(out);
   const Say say{o.quiet};
   const auto t_start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
+  auto elapsed = [t_start] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
   SinkholeSpec spec = c.spec;
   if (o.threads > 0) spec.threads = o.threads;
   std::ofstream(out / "config.toml") << c.text;
@@ -782,9 +941,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const std::string fit_summary = fit.summary;
   CaseBox box = case_box(c, o, spec, out, say, elapsed);
   const std::string key = packing_key(spec);
-  World& packing = box.packing;
+  const World& packing = box.packing;
   const double packing_seconds = box.seconds;
-  const bool reused = box.reused;
   const PackingReport pr = measure_packing(spec, packing);
   say("packing: %zu grains, surface at %.1f mm, void ratio %.4f in the core (%.4f over the whole layer)%s, %s\n",
       pr.particles, pr.surface_height * 1e3, pr.core.void_ratio, pr.whole.void_ratio,
@@ -798,100 +956,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   }
 
   // --- drainage (checkpointed; --resume continues a drainage that was interrupted) ---
-  const fs::path dck = out / "drain_checkpoint.h5", dpart = out / "drain_partial.h5";
-  const std::string front_src =
-      "DEM front layer (gap to the front face < " + std::to_string(spec.front_gap) + " d_min)";
-  std::unique_ptr<DrainResume> resume = o.resume ? read_drain_resume(dck, dpart, key, front_src, say) : nullptr;
-  io::SnapshotWriter snaps((out / "snapshots").string(), true, resume != nullptr,
-                           resume ? resume->world.time : std::numeric_limits<double>::infinity());
-  if (!resume) snaps.write(packing);
-  std::ofstream series(out / "series.csv");
-  series.precision(8);
-  series << "t_s,particles,lost,lost_mass_kg,surface_settlement_mm,z_whole_over_Dt,z_front_over_Dt,surface_centre_mm,"
-            "strong_percent,coordination,mean_force_N,contacts,kinetic_energy_J\n";
-  Ticker tick{o.quiet};
-  double tc_seen = NAN;
-  std::size_t lost_now = 0;
-  auto write_row = [&](const SinkholeSample& p) {
-    series << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3
-           << ',' << p.z_displaced / spec.soil_height << ',' << p.z_front / spec.soil_height << ','
-           << p.surface_centre * 1e3 << ',' << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force
-           << ',' << p.contacts << ',' << p.kinetic_energy << '\n';
-  };
-  if (resume)
-    for (const SinkholeSample& p : resume->partial.samples) {
-      write_row(p);
-      if (std::isnan(tc_seen) && p.surface_settlement >= spec.threshold) tc_seen = p.t;
-    }
-  DrainOptions dopt;
-  auto last_ckpt = Clock::now();
-  int checkpoints = 0;
-  dopt.checkpoint_due = [&] {
-    return std::chrono::duration<double>(Clock::now() - last_ckpt).count() >= c.checkpoint_interval;
-  };
-  dopt.on_checkpoint = [&](const World& w, const SinkholeResult& partial, const DrainState& ds) {
-    save_partial(dpart.string(), partial);
-    io::write_checkpoint(dck.string(), w,
-                         {c.text,
-                          {{"packing_key", key},
-                           {"t0", exact(ds.t0)},
-                           {"lost0", std::to_string(ds.lost0)},
-                           {"surface_height", exact(ds.surface_height)},
-                           {"next_network", exact(ds.next_network)},
-                           {"samples", std::to_string(partial.samples.size())},
-                           {"networks", std::to_string(partial.networks.size())},
-                           {"initial_particles", std::to_string(partial.initial_particles)}}});
-    series.flush();
-    last_ckpt = Clock::now();
-    if (o.interrupt_after_checkpoints > 0 && ++checkpoints >= o.interrupt_after_checkpoints)
-      throw SimulationError("interrupted after " + std::to_string(checkpoints) + " drainage checkpoints (as asked)",
-                            w.step);
-  };
-  dopt.on_sample = [&](const SinkholeSample& p) {
-    write_row(p);
-    lost_now = p.lost;
-    if (std::isnan(tc_seen) && p.surface_settlement >= spec.threshold) {
-      tc_seen = p.t;
-      say("  critical stage: the surface above the gate has settled %.2f mm at t = %.4f s after the gate opened\n",
-          spec.threshold * 1e3, p.t);
-    }
-  };
-  const double t_open = packing.time;
-  dopt.progress = [&](const std::string&, const World& w) {
-    tick.maybe(w, [&](double rate) {
-      const double t = w.time - t_open;
-      const double sim_rate = rate / std::max<std::size_t>(1, w.particles.size()) * w.dt;
-      char T[64] = "";
-      if (!std::isnan(tc_seen)) std::snprintf(T, sizeof T, " (T = t/T_c = %.2f)", t / tc_seen);
-      std::printf("  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n",
-                  t, T, w.particles.size(), lost_now, rate / 1e6,
-                  duration_text((spec.max_drain_time - t) / std::max(sim_rate, 1e-12)).c_str(),
-                  duration_text(elapsed()).c_str());
-    });
-  };
-  std::size_t next_frame = 0;
-  if (resume)
-    while (next_frame < c.render.times.size() &&
-           resume->partial.samples.back().t >= c.render.times[next_frame] - 0.5 * spec.observe_interval)
-      ++next_frame;
-  if (!c.render.times.empty()) {
-    fs::create_directories(out / "frames");
-    dopt.on_observe = [&](const World& w, const SinkholeSample& p) {
-      render_due_frames(out, c, spec, w, p, next_frame);
-    };
-  }
-  dopt.snapshot_interval = 0.02;
-  dopt.on_snapshot = [&](const World& w) { snaps.write(w); };
-  say("drain: gate of %.0f mm open at t = 0; observing every %.1f ms (grid %g mm subsets every %g mm), until the "
-      "channel is open + %.0f ms or %.2f s\n",
-      spec.gate_width * 1e3, spec.observe_interval * 1e3, spec.subset * 1e3, spec.spacing * 1e3, spec.after_open * 1e3,
-      spec.max_drain_time);
-  const auto t_drain = Clock::now();
-  SinkholeResult res = run_drainage(spec, resume ? World{} : packing, dopt, resume.get());  // no copy when resuming
-  fs::remove(dck), fs::remove(dpart);  // done: a later --resume starts from the packing
-  const double drain_seconds = std::chrono::duration<double>(Clock::now() - t_drain).count();
-  snaps.write(res.final_state);
-  series.close();
+  double drain_seconds = 0;
+  const SinkholeResult res = CaseDrainage(c, o, spec, out, say, elapsed).run(packing, key, drain_seconds);
   const double Tc = res.critical_time;
   const double rate = res.particle_steps / std::max(res.stepping_seconds, 1e-9);
   say("drain: %.4f s simulated in %s, %.2f M particle-steps/s; %zu grains lost of %zu\n", res.samples.back().t,
@@ -903,7 +969,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   write_case_fields(out, spec, res, Tc);
   write_case_pictures(out, c, spec, res, Tc);
 
-  write_case_summary(out, c, spec, pr, fit_summary, res, packing_seconds, reused, drain_seconds, rate, elapsed());
+  write_case_summary(out, c, spec, pr, fit_summary, res, packing_seconds, box.reused, drain_seconds, rate, elapsed());
   say("wrote %s: series.csv, fields.h5, networks.h5, snapshots.h5/.xdmf, summary.toml and PNGs; %s in all\n",
       out.string().c_str(), duration_text(elapsed()).c_str());
   return 0;

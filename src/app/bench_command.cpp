@@ -25,48 +25,48 @@ long peak_rss_kib() {
   return -1;
 }
 
-}  // namespace
-
-int bench_command(const BenchOptions& o) {
+// The state to time: --from's, else the cached settled standard scene (settled and cached once).
+Simulation bench_state(const BenchOptions& o) {
   namespace fs = std::filesystem;
   fs::create_directories(o.cache_dir);
   char name[160];
   std::snprintf(name, sizeof name, "standard_%s_n%lld_seed%u_settle%g.h5", o.three_d ? "3d" : "slab", o.particles,
                 o.seed, o.settle_time);
   const std::string cache = (fs::path(o.cache_dir) / name).string();
-  Simulation sim;
-  bool have = false;
   if (!o.from.empty()) {
-    sim = Simulation(io::read_checkpoint(o.from));
-    have = true;
+    Simulation sim(io::read_checkpoint(o.from));
     std::printf("state: %s (%zu particles at t = %.4g s)\n", o.from.c_str(), sim.world().particles.size(),
                 sim.world().time);
-  } else if (fs::exists(cache)) {
+    return sim;
+  }
+  if (fs::exists(cache)) {
     try {
-      sim = Simulation(io::read_checkpoint(cache));
-      have = true;
+      Simulation sim(io::read_checkpoint(cache));
       std::printf("settled packing: %s (reused)\n", cache.c_str());
+      return sim;
     } catch (const InputError& e) {
       std::printf("cached packing not usable (%s); making it again\n", e.what());
     }
   }
-  if (!have) {
-    sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
-    if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
-    std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles,
-                o.settle_time, cache.c_str());
-    std::fflush(stdout);
-    const auto t0 = std::chrono::steady_clock::now();
-    sim.run_for(o.settle_time);
-    std::printf("  settled in %.1f s wall, kinetic energy %.3g J\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), sim.kinetic_energy());
-    io::write_checkpoint(cache, sim.world());
-  }
-  sim.mutable_world().settings.threads = o.threads;
+  Simulation sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
+  if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
+  std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles,
+              o.settle_time, cache.c_str());
+  std::fflush(stdout);
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run_for(o.settle_time);
+  std::printf("  settled in %.1f s wall, kinetic energy %.3g J\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), sim.kinetic_energy());
+  io::write_checkpoint(cache, sim.world());
+  return sim;
+}
+
+// --open-holes, --replicate, --fresh-contacts.
+void prepare_bench_state(const BenchOptions& o, Simulation& sim) {
   if (o.open_holes) {
     int opened = 0;
     for (std::size_t k = 0; k < sim.world().walls.size(); ++k)
-      if (sim.world().walls[k].has_hole) sim.open_hole_at(static_cast<int>(k), sim.world().time), ++opened;
+      if (sim.world().walls[k].has_hole) sim.open_hole_at(WallId(static_cast<int>(k)), sim.world().time), ++opened;
     if (opened == 0)
       throw InputError("bench --open-holes: no wall of " +
                        (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
@@ -84,6 +84,14 @@ int bench_command(const BenchOptions& o) {
       for (auto& h : wh) h = ContactHistory{};
     std::printf("contact histories cleared (tangential springs and rolling torques start at zero)\n");
   }
+}
+
+}  // namespace
+
+int bench_command(const BenchOptions& o) {
+  Simulation sim = bench_state(o);
+  sim.mutable_world().settings.threads = o.threads;
+  prepare_bench_state(o, sim);
   sim.step();  // warm up (and sets the thread count)
   const PhaseTimes before = sim.phase_times();
   const auto rebuilds0 = sim.world().rebuilds;

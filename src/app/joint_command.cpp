@@ -157,23 +157,19 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
   }
 }
 
-// Where the information is (issue 16 item 4): for every part of a term (a PIV term's error per
-// frame and zone), how far it moves over the evaluated candidates against its realisation noise.
-//   range = max - min over the evaluations of the ensemble's part error
-//   noise = median over the evaluations of the standard error of the seeds' own part errors
-//   slope = least-squares slope of the part error against the first parameter
-// A part whose range is within its noise carries no information about the parameter.
-void write_information(const std::string& out, const engine::JointStudy& s, const std::vector<std::string>& names,
-                       const std::vector<calib::Evaluation>& evs) {
-  struct Row {
-    std::string term, part;
-    double lo = INFINITY, hi = -INFINITY, noise = NAN, slope = NAN;
-    std::vector<double> x, y;
-  };
-  std::vector<Row> rows;
+struct InformationRow {
+  std::string term, part;
+  double lo = INFINITY, hi = -INFINITY, noise = NAN, slope = NAN;
+  std::vector<double> x, y;
+};
+
+// Every part of every term, from the evaluations' measurements: its range over the candidates, its
+// noise (the median of the seeds' standard errors) and its slope against the first parameter.
+std::vector<InformationRow> information_rows(const engine::JointStudy& s, const std::vector<calib::Evaluation>& evs) {
+  std::vector<InformationRow> rows;
   for (std::size_t i = 0; i < s.terms.size(); ++i) {
     const std::string prefix = "term" + std::to_string(i + 1) + ".part.";
-    std::map<std::string, Row> by;
+    std::map<std::string, InformationRow> by;
     std::map<std::string, std::vector<double>> noises;
     for (const auto& e : evs) {
       if (e.failed || e.x.empty()) continue;
@@ -182,7 +178,7 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
         const std::string rest = key.substr(prefix.size());
         const bool per_seed = rest.size() > 9 && rest.compare(rest.size() - 9, 9, ".per_seed") == 0;
         const std::string part = per_seed ? rest.substr(0, rest.size() - 9) : rest;
-        Row& r = by[part];
+        InformationRow& r = by[part];
         r.term = "term" + std::to_string(i + 1), r.part = part;
         if (per_seed) {
           const SampleStats st = sample_stats(v);
@@ -211,33 +207,12 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
       if (std::isfinite(r.lo)) rows.push_back(r);
     }
   }
-  if (rows.empty()) return;
-  auto ratio = [](const Row& r) { return r.noise > 0 ? (r.hi - r.lo) / r.noise : NAN; };
-  std::stable_sort(rows.begin(), rows.end(), [&](const Row& a, const Row& b) {
-    const double ra = ratio(a), rb = ratio(b);
-    return (std::isfinite(ra) ? ra : -1) > (std::isfinite(rb) ? rb : -1);
-  });
-  std::ofstream csv(out + "/information.csv");
-  csv << "term,part,min,max,range,noise,range_over_noise,slope_per_" << names[0] << ",evaluations\n";
-  std::ofstream md(out + "/information.md");
-  md << "# Where the information is\n\nMade by `demcal calibrate " << s.source << "` (demcal " << DEMCAL_VERSION
-     << "). For each part of the misfit (a PIV term: the error of frame k in a zone: `gate` |x| below the first "
-        "zone edge, `flanks` up to the second, `outside`), over the evaluated candidates: the range of the "
-        "ensemble's part error, its noise (median standard error of the seeds' own part errors) and their ratio. "
-        "A ratio near or below 2 says the part cannot tell the candidates apart; weight the parts that can "
-        "(`frame_weights`, `zone_weights` of the [[objective]]).\n\n"
-     << "| term | part | min | max | range / noise | slope per unit " << names[0] << " |\n|---|---|---|---|---|---|\n";
-  std::printf("  where the information is (range over the candidates / noise; information.md):\n");
-  for (const auto& r : rows) {
-    csv << r.term << "," << r.part << "," << io::num(r.lo) << "," << io::num(r.hi) << "," << io::num(r.hi - r.lo) << ","
-        << io::num(r.noise) << "," << io::num(ratio(r)) << "," << io::num(r.slope) << "," << r.x.size() << "\n";
-    char line[200];
-    std::snprintf(line, sizeof line, "| %s | %s | %.4g | %.4g | %.3g | %.3g |\n", r.term.c_str(), r.part.c_str(), r.lo,
-                  r.hi, ratio(r), r.slope);
-    md << line;
-    std::printf("    %s %-16s %.4g .. %.4g  range/noise %.3g\n", r.term.c_str(), r.part.c_str(), r.lo, r.hi, ratio(r));
-  }
-  // one panel per zone: each frame's part error against the first parameter
+  return rows;
+}
+
+// information.png: one panel per zone, each frame's part error against the first parameter.
+void write_information_panels(const std::string& out, const std::vector<InformationRow>& rows,
+                              const std::vector<std::string>& names) {
   std::map<std::string, io::LinePlot> panels;
   for (const auto& r : rows) {
     const auto dot = r.part.find('.');
@@ -264,6 +239,44 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
     list.push_back(p);
   }
   io::write_panels_png(out + "/information.png", list, static_cast<int>(std::min<std::size_t>(3, list.size())));
+}
+
+// Where the information is (issue 16 item 4): for every part of a term (a PIV term's error per
+// frame and zone), how far it moves over the evaluated candidates against its realisation noise.
+//   range = max - min over the evaluations of the ensemble's part error
+//   noise = median over the evaluations of the standard error of the seeds' own part errors
+//   slope = least-squares slope of the part error against the first parameter
+// A part whose range is within its noise carries no information about the parameter.
+void write_information(const std::string& out, const engine::JointStudy& s, const std::vector<std::string>& names,
+                       const std::vector<calib::Evaluation>& evs) {
+  std::vector<InformationRow> rows = information_rows(s, evs);
+  if (rows.empty()) return;
+  auto ratio = [](const InformationRow& r) { return r.noise > 0 ? (r.hi - r.lo) / r.noise : NAN; };
+  std::stable_sort(rows.begin(), rows.end(), [&](const InformationRow& a, const InformationRow& b) {
+    const double ra = ratio(a), rb = ratio(b);
+    return (std::isfinite(ra) ? ra : -1) > (std::isfinite(rb) ? rb : -1);
+  });
+  std::ofstream csv(out + "/information.csv");
+  csv << "term,part,min,max,range,noise,range_over_noise,slope_per_" << names[0] << ",evaluations\n";
+  std::ofstream md(out + "/information.md");
+  md << "# Where the information is\n\nMade by `demcal calibrate " << s.source << "` (demcal " << DEMCAL_VERSION
+     << "). For each part of the misfit (a PIV term: the error of frame k in a zone: `gate` |x| below the first "
+        "zone edge, `flanks` up to the second, `outside`), over the evaluated candidates: the range of the "
+        "ensemble's part error, its noise (median standard error of the seeds' own part errors) and their ratio. "
+        "A ratio near or below 2 says the part cannot tell the candidates apart; weight the parts that can "
+        "(`frame_weights`, `zone_weights` of the [[objective]]).\n\n"
+     << "| term | part | min | max | range / noise | slope per unit " << names[0] << " |\n|---|---|---|---|---|---|\n";
+  std::printf("  where the information is (range over the candidates / noise; information.md):\n");
+  for (const auto& r : rows) {
+    csv << r.term << "," << r.part << "," << io::num(r.lo) << "," << io::num(r.hi) << "," << io::num(r.hi - r.lo) << ","
+        << io::num(r.noise) << "," << io::num(ratio(r)) << "," << io::num(r.slope) << "," << r.x.size() << "\n";
+    char line[200];
+    std::snprintf(line, sizeof line, "| %s | %s | %.4g | %.4g | %.3g | %.3g |\n", r.term.c_str(), r.part.c_str(), r.lo,
+                  r.hi, ratio(r), r.slope);
+    md << line;
+    std::printf("    %s %-16s %.4g .. %.4g  range/noise %.3g\n", r.term.c_str(), r.part.c_str(), r.lo, r.hi, ratio(r));
+  }
+  write_information_panels(out, rows, names);
 }
 
 }  // namespace

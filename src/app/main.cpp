@@ -53,179 +53,211 @@ void install_stop_handlers(int argc, char** argv) {
   std::signal(SIGTERM, on_stop_signal);
 }
 
-int run_main(int argc, char** argv) {
-  using namespace demcal;
-  CLI::App app{"demcal " DEMCAL_VERSION
-               " - DEM calibration for granular soils.\n"
-               "Embedded DEM core: Hertz-Mindlin contacts with Coulomb friction and EPSD2 rolling resistance\n"
-               "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
-               "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(DEMCAL_VERSION) + " (kernels: " + kernel_isa() + ")");
+using namespace demcal;
 
-  app::RunOptions ro;
-  auto* run = app.add_subcommand("run",
+// Every subcommand's options, and which subcommand the command line named.
+struct Commands {
+  app::RunOptions run;
+  app::SinkholeReportOptions sinkhole_report;
+  app::BenchOptions bench;
+  app::ExportOptions export_;
+  app::AorOptions aor;
+  app::StudyOptions calibrate, sweep, sensitivity;
+  app::ScalingOptions scaling;
+  app::PivOptions piv;
+  bool inputs_markdown = false;
+  CLI::App *run_cmd = nullptr, *sinkhole_report_cmd = nullptr, *bench_cmd = nullptr, *export_cmd = nullptr,
+           *aor_cmd = nullptr, *calibrate_cmd = nullptr, *sweep_cmd = nullptr, *sensitivity_cmd = nullptr,
+           *scaling_cmd = nullptr, *piv_cmd = nullptr, *models_cmd = nullptr, *inputs_cmd = nullptr;
+};
+
+// The subcommands of the scene and sinkhole runs, and their report.
+void add_run_commands(CLI::App& app, Commands& c) {
+  c.run_cmd = app.add_subcommand("run",
                                  "Run a scene (the stages of a TOML config), a sinkhole case (a config with "
                                  "[sinkhole]), or the embedded default job");
-  run->add_option("config", ro.config, "Scene or sinkhole-case TOML file (omit for the embedded default job)")
+  c.run_cmd->add_option("config", c.run.config, "Scene or sinkhole-case TOML file (omit for the embedded default job)")
       ->check(CLI::ExistingFile);
-  run->add_option("-o,--out", ro.out_dir, "Output directory (default: [output].directory of the config)");
-  run->add_flag("--resume", ro.resume, "Continue from the checkpoint in the output directory");
-  run->add_flag("--force", ro.force, "Replace an earlier run in the output directory (without it, one is refused)");
-  run->add_option("-t,--threads", ro.threads, "OpenMP threads (default: config, else all cores)")
+  c.run_cmd->add_option("-o,--out", c.run.out_dir, "Output directory (default: [output].directory of the config)");
+  c.run_cmd->add_flag("--resume", c.run.resume, "Continue from the checkpoint in the output directory");
+  c.run_cmd->add_flag("--force", c.run.force,
+                      "Replace an earlier run in the output directory (without it, one is refused)");
+  c.run_cmd->add_option("-t,--threads", c.run.threads, "OpenMP threads (default: config, else all cores)")
       ->check(CLI::NonNegativeNumber);
-  run->add_flag("-q,--quiet", ro.quiet, "Print only the summary");
-  run->add_flag("--packing-only", ro.packing_only,
-                "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
+  c.run_cmd->add_flag("-q,--quiet", c.run.quiet, "Print only the summary");
+  c.run_cmd->add_flag("--packing-only", c.run.packing_only,
+                      "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
 
-  app::SinkholeReportOptions sro;
-  auto* srep = app.add_subcommand(
+  c.sinkhole_report_cmd = app.add_subcommand(
       "sinkhole-report",
       "Compare sinkhole cases: z/D_t and strong contacts against T, and a table (from `demcal run <case>` outputs)");
-  srep->add_option("dirs", sro.dirs, "Output directories of the cases")->required()->check(CLI::ExistingDirectory);
-  srep->add_option("-o,--out", sro.out_dir, "Where the pictures and cases.md go");
+  c.sinkhole_report_cmd->add_option("dirs", c.sinkhole_report.dirs, "Output directories of the cases")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  c.sinkhole_report_cmd->add_option("-o,--out", c.sinkhole_report.out_dir, "Where the pictures and cases.md go");
+}
 
-  app::BenchOptions bo;
-  auto* bench = app.add_subcommand(
+// The subcommands of benchmark, LIGGGHTS export, the angle of a saved pile.
+void add_tool_commands(CLI::App& app, Commands& c) {
+  c.bench_cmd = app.add_subcommand(
       "bench", "Throughput on the standard scene: spheres of 1.8-3.0 mm settled in a box, then timed steps");
-  bench->add_option("-n,--particles", bo.particles, "Number of spheres")->check(CLI::Range(10LL, 100000000LL));
-  bench->add_option("-s,--steps", bo.steps, "Timed steps")->check(CLI::Range(1LL, 100000000LL));
-  bench->add_option("-t,--threads", bo.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
-  bench->add_flag("--3d", bo.three_d, "A 3-D box instead of the quasi-2D slab 7.5 mm thick");
-  bench->add_option("--cache", bo.cache_dir, "Where settled packings are kept for reuse");
-  bench->add_option("--settle-time", bo.settle_time, "Simulated settling time before timing, s");
-  bench
-      ->add_option("--from", bo.from,
+  c.bench_cmd->add_option("-n,--particles", c.bench.particles, "Number of spheres")
+      ->check(CLI::Range(10LL, 100000000LL));
+  c.bench_cmd->add_option("-s,--steps", c.bench.steps, "Timed steps")->check(CLI::Range(1LL, 100000000LL));
+  c.bench_cmd->add_option("-t,--threads", c.bench.threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  c.bench_cmd->add_flag("--3d", c.bench.three_d, "A 3-D box instead of the quasi-2D slab 7.5 mm thick");
+  c.bench_cmd->add_option("--cache", c.bench.cache_dir, "Where settled packings are kept for reuse");
+  c.bench_cmd->add_option("--settle-time", c.bench.settle_time, "Simulated settling time before timing, s");
+  c.bench_cmd
+      ->add_option("--from", c.bench.from,
                    "Time the steps of this checkpoint instead (any World file, e.g. a sinkhole case's packing.h5)")
       ->check(CLI::ExistingFile);
-  bench->add_flag("--open-holes", bo.open_holes,
-                  "Open every wall's hole first (with --from: time a trapdoor's drainage)");
-  bench->add_flag(
-      "--fresh-contacts", bo.fresh_contacts,
+  c.bench_cmd->add_flag("--open-holes", c.bench.open_holes,
+                        "Open every wall's hole first (with --from: time a trapdoor's drainage)");
+  c.bench_cmd->add_flag(
+      "--fresh-contacts", c.bench.fresh_contacts,
       "Zero every contact's tangential spring and rolling torque first (as LIGGGHTS starts an exported state)");
-  bench
+  c.bench_cmd
       ->add_option(
-          "--replicate", bo.replicate,
+          "--replicate", c.bench.replicate,
           "Copy the state N times along its periodic axis first (the scene `demcal export --replicate N` gives "
           "LIGGGHTS); contacts start afresh")
       ->check(CLI::Range(1, 64));
 
-  app::ExportOptions eo;
-  auto* exp = app.add_subcommand(
+  c.export_cmd = app.add_subcommand(
       "export", "Write a saved state as a LIGGGHTS 3.8 run (deck, data file, STL walls) to time or compare it there");
-  exp->add_option("state", eo.state, "A World file: a checkpoint.h5 or a sinkhole case's packing.h5")
+  c.export_cmd->add_option("state", c.export_.state, "A World file: a checkpoint.h5 or a sinkhole case's packing.h5")
       ->required()
       ->check(CLI::ExistingFile);
-  exp->add_option("--liggghts", eo.liggghts_dir, "Directory for in.demcal, data.demcal and wall_*.stl")->required();
-  exp->add_flag("--open-holes", eo.open_holes, "Leave every wall's hole open (a trapdoor with its gate removed)");
-  exp->add_option("--skin", eo.skin, "Neighbour skin for LIGGGHTS, m (default: the state's own)")
+  c.export_cmd->add_option("--liggghts", c.export_.liggghts_dir, "Directory for in.demcal, data.demcal and wall_*.stl")
+      ->required();
+  c.export_cmd->add_flag("--open-holes", c.export_.open_holes,
+                         "Leave every wall's hole open (a trapdoor with its gate removed)");
+  c.export_cmd->add_option("--skin", c.export_.skin, "Neighbour skin for LIGGGHTS, m (default: the state's own)")
       ->check(CLI::NonNegativeNumber);
-  exp->add_option("--steps", eo.steps, "Steps the deck runs")->check(CLI::Range(1LL, 1000000000LL));
-  exp->add_option("--chunk", eo.chunk, "The deck runs in chunks of this many steps (one Loop time line each)")
+  c.export_cmd->add_option("--steps", c.export_.steps, "Steps the deck runs")->check(CLI::Range(1LL, 1000000000LL));
+  c.export_cmd
+      ->add_option("--chunk", c.export_.chunk, "The deck runs in chunks of this many steps (one Loop time line each)")
       ->check(CLI::Range(1LL, 1000000000LL));
-  exp->add_option(
-         "--replicate", eo.replicate,
-         "Copies of the particles along every periodic axis, the period as many times longer (LIGGGHTS 3.8's mesh "
-         "walls abort in a periodic slab as thin as the sinkhole's; 2 copies run)")
+  c.export_cmd
+      ->add_option(
+          "--replicate", c.export_.replicate,
+          "Copies of the particles along every periodic axis, the period as many times longer (LIGGGHTS 3.8's mesh "
+          "walls abort in a periodic slab as thin as the sinkhole's; 2 copies run)")
       ->check(CLI::Range(1, 64));
 
-  app::AorOptions ao;
-  auto* aor = app.add_subcommand(
+  c.aor_cmd = app.add_subcommand(
       "aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");
-  aor->add_option("checkpoint", ao.checkpoint, "A run's checkpoint.h5")->required()->check(CLI::ExistingFile);
-  aor->add_option("--axis", ao.axis, "A point on the pile axis, x y z (z = floor height), m")->expected(3);
-  aor->add_option("--sectors", ao.sectors, "Azimuthal sectors of the profile estimator")->check(CLI::Range(1, 360));
-  aor->add_option("--band", ao.band_lo, "Lower edge of the flank band, fraction of the pile height")
+  c.aor_cmd->add_option("checkpoint", c.aor.checkpoint, "A run's checkpoint.h5")->required()->check(CLI::ExistingFile);
+  c.aor_cmd->add_option("--axis", c.aor.axis, "A point on the pile axis, x y z (z = floor height), m")->expected(3);
+  c.aor_cmd->add_option("--sectors", c.aor.sectors, "Azimuthal sectors of the profile estimator")
+      ->check(CLI::Range(1, 360));
+  c.aor_cmd->add_option("--band", c.aor.band_lo, "Lower edge of the flank band, fraction of the pile height")
       ->check(CLI::Range(0.0, 1.0));
-  aor->add_option("--photo", ao.photo,
-                  "Also write a synthetic side photograph of the pile (PNG, 0.1 mm per pixel), and print its scale "
-                  "and floor line for a [photo] table");
-  aor->add_option("--photo-tilt", ao.photo_tilt, "Turn the synthetic camera by this many degrees");
-  aor->add_option("--band-hi", ao.band_hi, "Upper edge of the flank band, fraction of the pile height")
+  c.aor_cmd->add_option(
+      "--photo", c.aor.photo,
+      "Also write a synthetic side photograph of the pile (PNG, 0.1 mm per pixel), and print its scale "
+      "and floor line for a [photo] table");
+  c.aor_cmd->add_option("--photo-tilt", c.aor.photo_tilt, "Turn the synthetic camera by this many degrees");
+  c.aor_cmd->add_option("--band-hi", c.aor.band_hi, "Upper edge of the flank band, fraction of the pile height")
       ->check(CLI::Range(0.0, 1.0));
+}
 
-  app::StudyOptions co, so;
-  auto* cal = app.add_subcommand(
+// The subcommands of the studies of a parameter set: calibrate, sweep, sensitivity, scaling.
+void add_study_commands(CLI::App& app, Commands& c) {
+  c.calibrate_cmd = app.add_subcommand(
       "calibrate", "Fit friction parameters to a measured angle of repose (NLopt over lifting-cylinder tests)");
-  cal->add_option("config", co.config,
-                  "Study TOML file (see experiments/lifting_cylinder/*.toml); omit for the embedded default: fit "
-                  "mu_r to 29 deg at mu_s = 0.4 on the reduced 30 mm test")
+  c.calibrate_cmd
+      ->add_option("config", c.calibrate.config,
+                   "Study TOML file (see experiments/lifting_cylinder/*.toml); omit for the embedded default: fit "
+                   "mu_r to 29 deg at mu_s = 0.4 on the reduced 30 mm test")
       ->check(CLI::ExistingFile);
-  cal->add_option("-o,--out", co.out_dir, "Output directory (default: [output].directory of the config)");
-  cal->add_flag("--resume", co.resume, "Continue from the evaluation logs in the output directory");
-  cal->add_flag("-q,--quiet", co.quiet, "No progress lines within an evaluation");
-  auto* sweep = app.add_subcommand("sweep", "Angle of repose over a list or grid of parameter values (CSV + PNG)");
-  sweep->add_option("config", so.config, "Study TOML file with a [sweep] table")->required()->check(CLI::ExistingFile);
-  sweep->add_option("-o,--out", so.out_dir, "Output directory (default: [output].directory of the config)");
-  sweep->add_flag("--resume", so.resume, "Continue from sweep.log.h5 in the output directory");
-  sweep->add_flag("--redraw", so.redraw,
-                  "Write sweep.csv and the pictures again from the sweep.csv a finished run left there; runs nothing");
-  sweep->add_flag("-q,--quiet", so.quiet, "No progress lines within an evaluation");
-  app::StudyOptions seo;
-  auto* sens = app.add_subcommand(
-      "sensitivity", "Which parameters matter: Morris elementary effects and Sobol indices of the angle of repose");
-  sens->add_option("config", seo.config, "Study TOML file with a [sensitivity] table (experiments/sensitivity/)")
+  c.calibrate_cmd->add_option("-o,--out", c.calibrate.out_dir,
+                              "Output directory (default: [output].directory of the config)");
+  c.calibrate_cmd->add_flag("--resume", c.calibrate.resume,
+                            "Continue from the evaluation logs in the output directory");
+  c.calibrate_cmd->add_flag("-q,--quiet", c.calibrate.quiet, "No progress lines within an evaluation");
+  c.sweep_cmd = app.add_subcommand("sweep", "Angle of repose over a list or grid of parameter values (CSV + PNG)");
+  c.sweep_cmd->add_option("config", c.sweep.config, "Study TOML file with a [sweep] table")
       ->required()
       ->check(CLI::ExistingFile);
-  sens->add_option("-o,--out", seo.out_dir, "Output directory (default: [output].directory of the config)");
-  sens->add_flag("--resume", seo.resume, "Continue from sensitivity.log.h5 in the output directory");
-  sens->add_flag("--redraw", seo.redraw,
-                 "Write the tables and pictures again from the points.csv a finished run left there; runs nothing");
+  c.sweep_cmd->add_option("-o,--out", c.sweep.out_dir, "Output directory (default: [output].directory of the config)");
+  c.sweep_cmd->add_flag("--resume", c.sweep.resume, "Continue from sweep.log.h5 in the output directory");
+  c.sweep_cmd->add_flag(
+      "--redraw", c.sweep.redraw,
+      "Write sweep.csv and the pictures again from the sweep.csv a finished run left there; runs nothing");
+  c.sweep_cmd->add_flag("-q,--quiet", c.sweep.quiet, "No progress lines within an evaluation");
+  c.sensitivity_cmd = app.add_subcommand(
+      "sensitivity", "Which parameters matter: Morris elementary effects and Sobol indices of the angle of repose");
+  c.sensitivity_cmd
+      ->add_option("config", c.sensitivity.config,
+                   "Study TOML file with a [sensitivity] table (experiments/sensitivity/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c.sensitivity_cmd->add_option("-o,--out", c.sensitivity.out_dir,
+                                "Output directory (default: [output].directory of the config)");
+  c.sensitivity_cmd->add_flag("--resume", c.sensitivity.resume,
+                              "Continue from sensitivity.log.h5 in the output directory");
+  c.sensitivity_cmd->add_flag(
+      "--redraw", c.sensitivity.redraw,
+      "Write the tables and pictures again from the points.csv a finished run left there; runs nothing");
 
-  app::ScalingOptions sco;
-  auto* scal = app.add_subcommand(
+  c.scaling_cmd = app.add_subcommand(
       "scaling",
       "Particle scaling: one sinkhole case at several scaling factors S, fields at T_c compared (section 5.3)");
-  scal->add_option("config", sco.config, "Scaling TOML file with a [scaling] table (experiments/scaling/)")
+  c.scaling_cmd
+      ->add_option("config", c.scaling.config, "Scaling TOML file with a [scaling] table (experiments/scaling/)")
       ->required()
       ->check(CLI::ExistingFile);
-  scal->add_option("-o,--out", sco.out_dir, "Output directory (default: [output].directory of the config)");
-  scal->add_option("-t,--threads", sco.threads, "OpenMP threads per run (default: the case's, else all cores)")
+  c.scaling_cmd->add_option("-o,--out", c.scaling.out_dir,
+                            "Output directory (default: [output].directory of the config)");
+  c.scaling_cmd
+      ->add_option("-t,--threads", c.scaling.threads, "OpenMP threads per run (default: the case's, else all cores)")
       ->check(CLI::NonNegativeNumber);
-  scal->add_flag("-q,--quiet", sco.quiet, "Only the summary of each run");
+  c.scaling_cmd->add_flag("-q,--quiet", c.scaling.quiet, "Only the summary of each run");
+}
 
-  app::PivOptions po;
-  auto* pivc =
+// The subcommands of PIV and the listings.
+void add_other_commands(CLI::App& app, Commands& c) {
+  c.piv_cmd =
       app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
-  pivc->add_option("config", po.config, "PIV TOML file (see src/io/piv_config.hpp, experiments/piv/)")
+  c.piv_cmd->add_option("config", c.piv.config, "PIV TOML file (see src/io/piv_config.hpp, experiments/piv/)")
       ->required()
       ->check(CLI::ExistingFile);
-  pivc->add_option("-o,--out", po.out_dir, "Output directory (default: [output].directory of the config)");
+  c.piv_cmd->add_option("-o,--out", c.piv.out_dir, "Output directory (default: [output].directory of the config)");
 
-  auto* models = app.add_subcommand("models", "List the contact models a config may name");
-  bool inputs_markdown = false;
-  auto* inputs = app.add_subcommand("inputs", "Every experiment's inputs: unit, physical range, default, meaning");
-  inputs->add_flag("--markdown", inputs_markdown, "As Markdown (docs/inputs.md)");
+  c.models_cmd = app.add_subcommand("models", "List the contact models a config may name");
+  c.inputs_cmd = app.add_subcommand("inputs", "Every experiment's inputs: unit, physical range, default, meaning");
+  c.inputs_cmd->add_flag("--markdown", c.inputs_markdown, "As Markdown (docs/inputs.md)");
+}
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // CLI11 prints the message (or the help); a bad command line is bad input: status 2, not CLI11's
-    // own codes (105 for a config file that does not exist, 109 for an unknown option, ...)
-    return app.exit(e) == 0 ? 0 : 2;
+// Runs the subcommand the command line named.
+int dispatch(const Commands& c) {
+  if (*c.run_cmd) return app::run_command(c.run);
+  if (*c.sinkhole_report_cmd) return app::sinkhole_report_command(c.sinkhole_report);
+  if (*c.bench_cmd) return app::bench_command(c.bench);
+  if (*c.export_cmd) return app::export_command(c.export_);
+  if (*c.aor_cmd) return app::aor_command(c.aor);
+  if (*c.calibrate_cmd) return app::calibrate_command(c.calibrate);
+  if (*c.sweep_cmd) return app::sweep_command(c.sweep);
+  if (*c.sensitivity_cmd) return app::sensitivity_command(c.sensitivity);
+  if (*c.scaling_cmd) return app::scaling_command(c.scaling);
+  if (*c.piv_cmd) return app::piv_command(c.piv);
+  if (*c.inputs_cmd) return app::inputs_command(c.inputs_markdown);
+  if (*c.models_cmd) {
+    for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
+    return 0;
   }
-  if (*run || *cal || *sweep || *sens || *scal) install_stop_handlers(argc, argv);
+  return 0;
+}
+
+// Runs fn; an error becomes its message on stderr and the exit status the README gives (2: the
+// input, 3: the simulation, the output or the machine).
+template <typename F>
+int guarded(F&& fn) {
   try {
-    const auto& group = calib::process_group();
-    if (group.size > 1 && !*sweep && !*sens && !*cal)
-      throw InputError(
-          "under mpirun only `demcal sweep`, `demcal sensitivity` and `demcal calibrate` distribute their work over "
-          "ranks; run this command as one process");
-    if (*run) return app::run_command(ro);
-    if (*srep) return app::sinkhole_report_command(sro);
-    if (*bench) return app::bench_command(bo);
-    if (*exp) return app::export_command(eo);
-    if (*aor) return app::aor_command(ao);
-    if (*cal) return app::calibrate_command(co);
-    if (*sweep) return app::sweep_command(so);
-    if (*sens) return app::sensitivity_command(seo);
-    if (*scal) return app::scaling_command(sco);
-    if (*pivc) return app::piv_command(po);
-    if (*inputs) return app::inputs_command(inputs_markdown);
-    if (*models) {
-      for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
-      return 0;
-    }
+    return fn();
   } catch (const InputError& e) {
     std::fprintf(stderr, "demcal: input error: %s\n", e.what());
     calib::ProcessGroupScope::abort(2);  // the other ranks would wait for this one
@@ -252,7 +284,38 @@ int run_main(int argc, char** argv) {
     calib::ProcessGroupScope::abort(3);
     return 3;
   }
-  return 0;
+}
+
+int run_main(int argc, char** argv) {
+  CLI::App app{"demcal " DEMCAL_VERSION
+               " - DEM calibration for granular soils.\n"
+               "Embedded DEM core: Hertz-Mindlin contacts with Coulomb friction and EPSD2 rolling resistance\n"
+               "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
+               "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(DEMCAL_VERSION) + " (kernels: " + kernel_isa() + ")");
+  Commands c;
+  add_run_commands(app, c);
+  add_tool_commands(app, c);
+  add_study_commands(app, c);
+  add_other_commands(app, c);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints the message (or the help); a bad command line is bad input: status 2, not CLI11's
+    // own codes (105 for a config file that does not exist, 109 for an unknown option, ...)
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (*c.run_cmd || *c.calibrate_cmd || *c.sweep_cmd || *c.sensitivity_cmd || *c.scaling_cmd)
+    install_stop_handlers(argc, argv);
+  return guarded([&] {
+    const auto& group = calib::process_group();
+    if (group.size > 1 && !*c.sweep_cmd && !*c.sensitivity_cmd && !*c.calibrate_cmd)
+      throw InputError(
+          "under mpirun only `demcal sweep`, `demcal sensitivity` and `demcal calibrate` distribute their work over "
+          "ranks; run this command as one process");
+    return dispatch(c);
+  });
 }
 
 }  // namespace

@@ -54,56 +54,214 @@ struct SensitivityJob {
   std::vector<std::uint64_t> seeds;
 };
 
-int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const std::string& out) {
-  const experiments::SensitivitySettings& z = *job.z;
-  const bool root = calib::process_group().is_root();
-  fs::create_directories(out);
-  const std::size_t k = z.parameters.size();
-  std::vector<std::string> names;
-  for (const auto& p : z.parameters) names.push_back(p.name);
-  const std::string R = job.response, U = job.unit;
-
-  // the designs: Morris points first, then Saltelli's A, B, AB_i
+// The points of a study: Morris trajectories first, then Saltelli's A, B, AB_i, then a listed file's
+// points; each with its unit-cube coordinates and the design it belongs to.
+struct Designs {
   calib::MorrisDesign morris;
   calib::SaltelliDesign saltelli;
   std::vector<std::vector<double>> unit;
   std::vector<std::string> design_of;
+  std::vector<calib::BatchPoint> points;
+};
+
+Designs make_designs(const experiments::SensitivitySettings& z) {
+  const std::size_t k = z.parameters.size();
+  Designs d;
   if (z.morris) {
-    morris = calib::morris_design(k, z.trajectories, z.levels, z.design_seed);
-    for (const auto& u : morris.unit) unit.push_back(u), design_of.push_back("morris");
+    d.morris = calib::morris_design(k, z.trajectories, z.levels, z.design_seed);
+    for (const auto& u : d.morris.unit) d.unit.push_back(u), d.design_of.push_back("morris");
   }
   if (z.sobol) {
-    saltelli = calib::saltelli_design(k, z.samples);
-    for (const auto& u : saltelli.unit) unit.push_back(u), design_of.push_back("saltelli");
+    d.saltelli = calib::saltelli_design(k, z.samples);
+    for (const auto& u : d.saltelli.unit) d.unit.push_back(u), d.design_of.push_back("saltelli");
   }
   for (const auto& x : z.points) {  // points = "points.csv": the user's list instead of the designs
     std::vector<double> u(k);
     for (std::size_t j = 0; j < k; ++j) u[j] = z.parameters[j].to_unit(x[j]);
-    unit.push_back(u), design_of.push_back("list");
+    d.unit.push_back(u), d.design_of.push_back("list");
   }
-  std::vector<calib::BatchPoint> points;
-  for (std::size_t i = 0; i < unit.size(); ++i) {
+  for (std::size_t i = 0; i < d.unit.size(); ++i) {
     std::vector<double> x(k);
-    for (std::size_t j = 0; j < k; ++j) x[j] = z.parameters[j].from_unit(unit[i][j]);
-    points.push_back({i, x});
+    for (std::size_t j = 0; j < k; ++j) x[j] = z.parameters[j].from_unit(d.unit[i][j]);
+    d.points.push_back({i, x});
   }
-  if (root) {
-    std::printf("demcal %s sensitivity %s -> %s\n  response: %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
-                job.description.c_str());
-    for (const auto& p : z.parameters)
-      std::printf("  %s in [%g, %g]%s\n", p.name.c_str(), p.lo, p.hi, p.log ? " (log scale)" : "");
-    if (z.morris)
-      std::printf("  Morris: %d trajectories x (%zu + 1) = %zu runs, %d levels, step %.3f of each range\n",
-                  z.trajectories, k, morris.unit.size(), z.levels, morris.delta);
-    if (z.sobol)
-      std::printf("  Sobol (Saltelli): N = %zu x (%zu + 2) = %zu runs\n", z.samples, k, saltelli.unit.size());
-    if (!z.points.empty())
-      std::printf("  %zu listed points (%s), analysed by a quadratic response surface\n", z.points.size(),
-                  z.points_file.c_str());
-    std::printf("  %zu points x %zu seed%s (%s)\n", points.size(), job.seeds.size(), job.seeds.size() > 1 ? "s" : "",
-                batch_layout(job.batch).c_str());
-    std::fflush(stdout);
+  return d;
+}
+
+void print_study_head(const StudyOptions& opt, const SensitivityJob& job, const std::string& out, const Designs& d) {
+  const experiments::SensitivitySettings& z = *job.z;
+  const std::size_t k = z.parameters.size();
+  std::printf("demcal %s sensitivity %s -> %s\n  response: %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
+              job.description.c_str());
+  for (const auto& p : z.parameters)
+    std::printf("  %s in [%g, %g]%s\n", p.name.c_str(), p.lo, p.hi, p.log ? " (log scale)" : "");
+  if (z.morris)
+    std::printf("  Morris: %d trajectories x (%zu + 1) = %zu runs, %d levels, step %.3f of each range\n",
+                z.trajectories, k, d.morris.unit.size(), z.levels, d.morris.delta);
+  if (z.sobol)
+    std::printf("  Sobol (Saltelli): N = %zu x (%zu + 2) = %zu runs\n", z.samples, k, d.saltelli.unit.size());
+  if (!z.points.empty())
+    std::printf("  %zu listed points (%s), analysed by a quadratic response surface\n", z.points.size(),
+                z.points_file.c_str());
+  std::printf("  %zu points x %zu seed%s (%s)\n", d.points.size(), job.seeds.size(), job.seeds.size() > 1 ? "s" : "",
+              batch_layout(job.batch).c_str());
+  std::fflush(stdout);
+}
+
+void write_points_csv(const std::string& path, const SensitivityJob& job, const std::vector<std::string>& names,
+                      const Designs& d, const LoggedBatch& run, const std::vector<double>& y) {
+  std::ofstream f(path);
+  f << "point,design";
+  for (const auto& n : names) f << ",u_" << n;
+  for (const auto& n : names) f << "," << n;
+  for (auto s : job.seeds) f << ",value_seed" << s;
+  f << ",response,failed,wall_seconds\n";
+  for (std::size_t i = 0; i < d.points.size(); ++i) {
+    const auto& e = run.by_index[i];
+    f << i + 1 << "," << d.design_of[i];
+    for (double u : d.unit[i]) f << "," << io::exact(u);
+    for (double x : d.points[i].x) f << "," << io::exact(x);
+    for (std::size_t s = 0; s < job.seeds.size(); ++s) f << "," << io::exact(s < e.values.size() ? e.values[s] : NAN);
+    f << "," << io::exact(y[i]) << "," << e.failed << "," << io::exact(e.wall_seconds) << "\n";
   }
+}
+
+// What the analysis sections share: the study, its designs and responses, and the report being written.
+struct Analysis {
+  const experiments::SensitivitySettings& z;
+  const std::vector<std::string>& names;
+  const Designs& d;
+  const std::vector<double>& y;
+  const std::string& out;
+  std::string R, U, ci;  // the response's short name and unit; "95 %"
+  std::ostringstream& md;
+  io::BarChart& sobol_chart;
+};
+
+void morris_section(Analysis& a) {
+  const auto& z = a.z;
+  const auto& morris = a.d.morris;
+  const std::size_t k = a.names.size();
+  const std::vector<double> ym(a.y.begin(), a.y.begin() + static_cast<long>(morris.unit.size()));
+  const auto m = calib::morris_indices(morris, k, ym, z.bootstrap, z.confidence, z.design_seed + 1);
+  std::ofstream f(a.out + "/morris.csv");
+  f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects\n";
+  a.md << "\n## Morris elementary effects\n\n"
+       << z.trajectories << " trajectories x (" << k << " + 1) = " << morris.unit.size() << " runs, " << z.levels
+       << " levels, step " << f3(morris.delta) << " of each range. EE = change of the " << a.R
+       << " over the full range of the parameter (" << a.U << "). " << a.ci
+       << " interval of mu* by bootstrap over the trajectories (" << z.bootstrap << " resamples).\n\n"
+       << "| parameter | mu (" << a.U << ") | mu* (" << a.U << ") | mu* " << a.ci << " interval | sigma (" << a.U
+       << ") | effects |\n|---|---|---|---|---|---|\n";
+  std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
+              morris.unit.size(), a.ci.c_str(), a.U.c_str());
+  // the usual mu*-sigma plane: one marker per parameter (mu* with its bootstrap interval as a
+  // bar along x is in morris.csv), and the line sigma = mu* (above it: non-linear or interacting)
+  io::LinePlot plane;
+  plane.title = "Morris elementary effects of the " + a.R + " (" + std::to_string(morris.unit.size()) + " runs)";
+  plane.xlabel = "mu* (" + a.U + " over the parameter's range)";
+  plane.ylabel = "sigma (" + a.U + ")";
+  plane.y_from_zero = true;
+  double top = 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    const auto& n = a.names[j];
+    f << n << "," << m[j].mu << "," << m[j].mu_star << "," << m[j].mu_star_ci.lo << "," << m[j].mu_star_ci.hi << ","
+      << m[j].sigma << "," << m[j].effects << "\n";
+    a.md << "| " << n << " | " << f3(m[j].mu) << " | " << f3(m[j].mu_star) << " | " << interval(m[j].mu_star_ci)
+         << " | " << f3(m[j].sigma) << " | " << m[j].effects << " |\n";
+    std::printf("  %-22s %8.3f %8.3f [%s] %8.3f\n", n.c_str(), m[j].mu, m[j].mu_star, interval(m[j].mu_star_ci).c_str(),
+                m[j].sigma);
+    plane.series.push_back({n + " (mu* " + a.ci + " [" + f3(m[j].mu_star_ci.lo) + ", " + f3(m[j].mu_star_ci.hi) + "])",
+                            {m[j].mu_star},
+                            {m[j].sigma},
+                            {},
+                            false,
+                            true});
+    top = std::max({top, m[j].mu_star_ci.hi, m[j].sigma});
+  }
+  plane.series.push_back({"sigma = mu*", {0.0, top}, {0.0, top}, {}, true, false});
+  io::write_png(a.out + "/morris.png", plane);
+}
+
+void sobol_section(Analysis& a) {
+  const auto& z = a.z;
+  const auto& saltelli = a.d.saltelli;
+  const std::size_t k = a.names.size();
+  const std::vector<double> ys(a.y.begin() + static_cast<long>(z.morris ? a.d.morris.unit.size() : 0), a.y.end());
+  const auto s = calib::sobol_indices(saltelli, ys, z.bootstrap, z.confidence, z.design_seed + 2);
+  std::ofstream f(a.out + "/sobol.csv");
+  f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi\n";
+  a.md << "\n## Sobol indices (Saltelli sampling)\n\nN = " << z.samples << ", " << saltelli.unit.size() << " runs; "
+       << s.rows_used << " of " << z.samples << " rows complete. Mean " << a.R << " " << f3(s.mean) << " " << a.U
+       << ", variance " << f3(s.variance) << " " << a.U << "^2. First order: Saltelli (2010); total: Jansen (1999); "
+       << a.ci << " percentile bootstrap over the rows (" << z.bootstrap << " resamples).\n\n"
+       << "| parameter | S1 | S1 " << a.ci << " | ST | ST " << a.ci << " |\n|---|---|---|---|---|\n";
+  std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n", saltelli.unit.size(),
+              s.rows_used);
+  io::BarSeries s1{"S1 (Saltelli, " + a.ci + ")", {}, {}, {}}, st{"ST (Jansen, " + a.ci + ")", {}, {}, {}};
+  for (std::size_t j = 0; j < k; ++j) {
+    const auto& q = s.indices[j];
+    const auto& n = a.names[j];
+    f << n << "," << q.first << "," << q.first_ci.lo << "," << q.first_ci.hi << "," << q.total << "," << q.total_ci.lo
+      << "," << q.total_ci.hi << "\n";
+    a.md << "| " << n << " | " << f3(q.first) << " | " << interval(q.first_ci) << " | " << f3(q.total) << " | "
+         << interval(q.total_ci) << " |\n";
+    std::printf("  %-22s %7.3f [%s] %7.3f [%s]\n", n.c_str(), q.first, interval(q.first_ci).c_str(), q.total,
+                interval(q.total_ci).c_str());
+    s1.value.push_back(q.first), s1.lo.push_back(q.first_ci.lo), s1.hi.push_back(q.first_ci.hi);
+    st.value.push_back(q.total), st.lo.push_back(q.total_ci.lo), st.hi.push_back(q.total_ci.hi);
+  }
+  a.sobol_chart.series = {s1, st};
+}
+
+void surrogate_section(Analysis& a) {
+  const std::size_t k = a.names.size();
+  const auto& names = a.names;
+  try {
+    const calib::QuadraticSurface q = calib::fit_quadratic(a.d.unit, a.y);
+    const calib::SobolResult qs = calib::sobol_of_function(k, 1 << 14, q);
+    std::ofstream f(a.out + "/surrogate.csv");
+    f << "term,coefficient\n";
+    std::vector<std::string> terms{"1"};
+    for (const auto& n : names) terms.push_back("u_" + n);
+    for (std::size_t i = 0; i < k; ++i)
+      for (std::size_t j = i; j < k; ++j) terms.push_back("u_" + names[i] + "*u_" + names[j]);
+    for (std::size_t t = 0; t < terms.size(); ++t) f << terms[t] << "," << q.coef[t] << "\n";
+    a.md << "\n## Quadratic response surface\n\nFitted to all " << q.points
+         << " successful points on the unit cube (u = 0 at lo, 1 at hi"
+         << (std::any_of(a.z.parameters.begin(), a.z.parameters.end(), [](const auto& p) { return p.log; })
+                 ? "; log-scaled parameters geometrically"
+                 : "")
+         << "): " << terms.size() << " coefficients (surrogate.csv). Fit RMSE " << f3(q.fit_rmse) << " " << a.U
+         << "; leave-one-out RMSE " << f3(q.loo_rmse) << " " << a.U << "; Q^2 = " << f3(q.q2)
+         << ". Sobol indices of the surface (Saltelli, N = 16384 on the surface, no simulations):\n\n"
+         << "| parameter | S1 (surface) | ST (surface) |\n|---|---|---|\n";
+    std::printf("\nquadratic surface over %zu points: fit RMSE %.4g %s, leave-one-out RMSE %.4g %s, Q^2 %.3f\n",
+                q.points, q.fit_rmse, a.U.c_str(), q.loo_rmse, a.U.c_str(), q.q2);
+    io::BarSeries s1{"S1 (quadratic surface)", {}, {}, {}}, st{"ST (quadratic surface)", {}, {}, {}};
+    for (std::size_t j = 0; j < k; ++j) {
+      a.md << "| " << names[j] << " | " << f3(qs.indices[j].first) << " | " << f3(qs.indices[j].total) << " |\n";
+      std::printf("  %-22s S1 %.3f  ST %.3f (surface)\n", names[j].c_str(), qs.indices[j].first, qs.indices[j].total);
+      s1.value.push_back(qs.indices[j].first), st.value.push_back(qs.indices[j].total);
+    }
+    a.sobol_chart.series.push_back(s1), a.sobol_chart.series.push_back(st);
+    f << "loo_rmse," << q.loo_rmse << "\nq2," << q.q2 << "\nfit_rmse," << q.fit_rmse << "\n";
+  } catch (const InputError& e) {
+    a.md << "\n## Quadratic response surface\n\nNot fitted: " << e.what() << "\n";
+    std::printf("\nquadratic surface not fitted: %s\n", e.what());
+  }
+}
+
+int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const std::string& out) {
+  const experiments::SensitivitySettings& z = *job.z;
+  const bool root = calib::process_group().is_root();
+  fs::create_directories(out);
+  std::vector<std::string> names;
+  for (const auto& p : z.parameters) names.push_back(p.name);
+  const std::string R = job.response, U = job.unit;
+  const Designs d = make_designs(z);
+  const auto& points = d.points;
+  if (root) print_study_head(opt, job, out, d);
   const LoggedBatch run = opt.redraw
                               ? batch_from_table(points, names, job.seeds, out + "/points.csv", "value_seed")
                               : run_logged_batch(points, names, job.config_text, job.batch, out + "/sensitivity.log.h5",
@@ -126,22 +284,7 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     else
       y[i] = sample_stats(e.values).mean;
   }
-  {
-    std::ofstream f(out + "/points.csv");
-    f << "point,design";
-    for (const auto& n : names) f << ",u_" << n;
-    for (const auto& n : names) f << "," << n;
-    for (auto s : job.seeds) f << ",value_seed" << s;
-    f << ",response,failed,wall_seconds\n";
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const auto& e = run.by_index[i];
-      f << i + 1 << "," << design_of[i];
-      for (double u : unit[i]) f << "," << io::exact(u);
-      for (double x : points[i].x) f << "," << io::exact(x);
-      for (std::size_t s = 0; s < job.seeds.size(); ++s) f << "," << io::exact(s < e.values.size() ? e.values[s] : NAN);
-      f << "," << io::exact(y[i]) << "," << e.failed << "," << io::exact(e.wall_seconds) << "\n";
-    }
-  }
+  write_points_csv(out + "/points.csv", job, names, d, run, y);
 
   std::ostringstream md;
   md << "# " << R << " sensitivity: " << opt.config << "\n\n"
@@ -159,117 +302,15 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   if (!z.points.empty())
     md << "\nThe points are the " << z.points.size() << " listed in `" << z.points_file
        << "` (no Morris or Saltelli design); they are analysed by the quadratic response surface below.\n";
-  const int B = z.bootstrap;
-  const double conf = z.confidence;
-  const std::string ci = std::to_string(static_cast<int>(std::lround(conf * 100))) + " %";
-  if (z.morris) {
-    const std::vector<double> ym(y.begin(), y.begin() + static_cast<long>(morris.unit.size()));
-    const auto m = calib::morris_indices(morris, k, ym, B, conf, z.design_seed + 1);
-    std::ofstream f(out + "/morris.csv");
-    f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects\n";
-    md << "\n## Morris elementary effects\n\n"
-       << z.trajectories << " trajectories x (" << k << " + 1) = " << morris.unit.size() << " runs, " << z.levels
-       << " levels, step " << f3(morris.delta) << " of each range. EE = change of the " << R
-       << " over the full range of the parameter (" << U << "). " << ci
-       << " interval of mu* by bootstrap over the trajectories (" << B << " resamples).\n\n"
-       << "| parameter | mu (" << U << ") | mu* (" << U << ") | mu* " << ci << " interval | sigma (" << U
-       << ") | effects |\n|---|---|---|---|---|---|\n";
-    std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
-                morris.unit.size(), ci.c_str(), U.c_str());
-    // the usual mu*-sigma plane: one marker per parameter (mu* with its bootstrap interval as a
-    // bar along x is in morris.csv), and the line sigma = mu* (above it: non-linear or interacting)
-    io::LinePlot plane;
-    plane.title = "Morris elementary effects of the " + R + " (" + std::to_string(morris.unit.size()) + " runs)";
-    plane.xlabel = "mu* (" + U + " over the parameter's range)";
-    plane.ylabel = "sigma (" + U + ")";
-    plane.y_from_zero = true;
-    double top = 0;
-    for (std::size_t j = 0; j < k; ++j) {
-      f << names[j] << "," << m[j].mu << "," << m[j].mu_star << "," << m[j].mu_star_ci.lo << "," << m[j].mu_star_ci.hi
-        << "," << m[j].sigma << "," << m[j].effects << "\n";
-      md << "| " << names[j] << " | " << f3(m[j].mu) << " | " << f3(m[j].mu_star) << " | " << interval(m[j].mu_star_ci)
-         << " | " << f3(m[j].sigma) << " | " << m[j].effects << " |\n";
-      std::printf("  %-22s %8.3f %8.3f [%s] %8.3f\n", names[j].c_str(), m[j].mu, m[j].mu_star,
-                  interval(m[j].mu_star_ci).c_str(), m[j].sigma);
-      plane.series.push_back(
-          {names[j] + " (mu* " + ci + " [" + f3(m[j].mu_star_ci.lo) + ", " + f3(m[j].mu_star_ci.hi) + "])",
-           {m[j].mu_star},
-           {m[j].sigma},
-           {},
-           false,
-           true});
-      top = std::max({top, m[j].mu_star_ci.hi, m[j].sigma});
-    }
-    plane.series.push_back({"sigma = mu*", {0.0, top}, {0.0, top}, {}, true, false});
-    io::write_png(out + "/morris.png", plane);
-  }
-
   io::BarChart sc;
   sc.title = "Sobol indices of the " + R;
   sc.ylabel = "share of the " + R + " variance";
   sc.categories = names;
-  if (z.sobol) {
-    const std::vector<double> ys(y.begin() + static_cast<long>(z.morris ? morris.unit.size() : 0), y.end());
-    const auto s = calib::sobol_indices(saltelli, ys, B, conf, z.design_seed + 2);
-    std::ofstream f(out + "/sobol.csv");
-    f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi\n";
-    md << "\n## Sobol indices (Saltelli sampling)\n\nN = " << z.samples << ", " << saltelli.unit.size() << " runs; "
-       << s.rows_used << " of " << z.samples << " rows complete. Mean " << R << " " << f3(s.mean) << " " << U
-       << ", variance " << f3(s.variance) << " " << U << "^2. First order: Saltelli (2010); total: Jansen (1999); "
-       << ci << " percentile bootstrap over the rows (" << B << " resamples).\n\n"
-       << "| parameter | S1 | S1 " << ci << " | ST | ST " << ci << " |\n|---|---|---|---|---|\n";
-    std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n",
-                saltelli.unit.size(), s.rows_used);
-    io::BarSeries s1{"S1 (Saltelli, " + ci + ")", {}, {}, {}}, st{"ST (Jansen, " + ci + ")", {}, {}, {}};
-    for (std::size_t j = 0; j < k; ++j) {
-      const auto& q = s.indices[j];
-      f << names[j] << "," << q.first << "," << q.first_ci.lo << "," << q.first_ci.hi << "," << q.total << ","
-        << q.total_ci.lo << "," << q.total_ci.hi << "\n";
-      md << "| " << names[j] << " | " << f3(q.first) << " | " << interval(q.first_ci) << " | " << f3(q.total) << " | "
-         << interval(q.total_ci) << " |\n";
-      std::printf("  %-22s %7.3f [%s] %7.3f [%s]\n", names[j].c_str(), q.first, interval(q.first_ci).c_str(), q.total,
-                  interval(q.total_ci).c_str());
-      s1.value.push_back(q.first), s1.lo.push_back(q.first_ci.lo), s1.hi.push_back(q.first_ci.hi);
-      st.value.push_back(q.total), st.lo.push_back(q.total_ci.lo), st.hi.push_back(q.total_ci.hi);
-    }
-    sc.series = {s1, st};
-  }
-
-  if (z.surrogate) {
-    try {
-      const calib::QuadraticSurface q = calib::fit_quadratic(unit, y);
-      const calib::SobolResult qs = calib::sobol_of_function(k, 1 << 14, q);
-      std::ofstream f(out + "/surrogate.csv");
-      f << "term,coefficient\n";
-      std::vector<std::string> terms{"1"};
-      for (const auto& n : names) terms.push_back("u_" + n);
-      for (std::size_t i = 0; i < k; ++i)
-        for (std::size_t j = i; j < k; ++j) terms.push_back("u_" + names[i] + "*u_" + names[j]);
-      for (std::size_t t = 0; t < terms.size(); ++t) f << terms[t] << "," << q.coef[t] << "\n";
-      md << "\n## Quadratic response surface\n\nFitted to all " << q.points
-         << " successful points on the unit cube (u = 0 at lo, 1 at hi"
-         << (std::any_of(z.parameters.begin(), z.parameters.end(), [](const auto& p) { return p.log; })
-                 ? "; log-scaled parameters geometrically"
-                 : "")
-         << "): " << terms.size() << " coefficients (surrogate.csv). Fit RMSE " << f3(q.fit_rmse) << " " << U
-         << "; leave-one-out RMSE " << f3(q.loo_rmse) << " " << U << "; Q^2 = " << f3(q.q2)
-         << ". Sobol indices of the surface (Saltelli, N = 16384 on the surface, no simulations):\n\n"
-         << "| parameter | S1 (surface) | ST (surface) |\n|---|---|---|\n";
-      std::printf("\nquadratic surface over %zu points: fit RMSE %.4g %s, leave-one-out RMSE %.4g %s, Q^2 %.3f\n",
-                  q.points, q.fit_rmse, U.c_str(), q.loo_rmse, U.c_str(), q.q2);
-      io::BarSeries a{"S1 (quadratic surface)", {}, {}, {}}, b{"ST (quadratic surface)", {}, {}, {}};
-      for (std::size_t j = 0; j < k; ++j) {
-        md << "| " << names[j] << " | " << f3(qs.indices[j].first) << " | " << f3(qs.indices[j].total) << " |\n";
-        std::printf("  %-22s S1 %.3f  ST %.3f (surface)\n", names[j].c_str(), qs.indices[j].first, qs.indices[j].total);
-        a.value.push_back(qs.indices[j].first), b.value.push_back(qs.indices[j].total);
-      }
-      sc.series.push_back(a), sc.series.push_back(b);
-      f << "loo_rmse," << q.loo_rmse << "\nq2," << q.q2 << "\nfit_rmse," << q.fit_rmse << "\n";
-    } catch (const InputError& e) {
-      md << "\n## Quadratic response surface\n\nNot fitted: " << e.what() << "\n";
-      std::printf("\nquadratic surface not fitted: %s\n", e.what());
-    }
-  }
+  Analysis a{z,  names, d, y, out, R, U, std::to_string(static_cast<int>(std::lround(z.confidence * 100))) + " %",
+             md, sc};
+  if (z.morris) morris_section(a);
+  if (z.sobol) sobol_section(a);
+  if (z.surrogate) surrogate_section(a);
   if (!sc.series.empty()) io::write_bar_png(out + "/sobol.png", sc);
   {
     std::ofstream f(out + "/sensitivity.md");

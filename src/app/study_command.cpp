@@ -432,32 +432,17 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
 // (the root fit's slope). Its standard error combines, to first order, the fit's own (half its
 // interval / 1.96), Delta's (|x_lab - x_fit| sd B) and the slope's: se^2 = se_fit^2 + (se_Delta / s)^2
 // + (Delta se_s / s^2)^2; the interval is p_lab +- 1.96 se.
-void size_bridge(const experiments::StudyConfig& c, Study& study, const std::string& out, bool resume,
-                 LiftingCylinderSpec spec, const calib::Parameter& p, double value, const calib::RootFit& fit,
-                 double target, std::ostringstream& result) {
+// Runs the bridge's sizes (the fit's own first), each at the fitted value with the bridge's seeds;
+// logged in size_bridge.log.h5, a resumed bridge reads back what it ran. Returns (D, evaluation) of
+// every size that did not fail.
+std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const experiments::StudyConfig& c, Study& study,
+                                                                   const std::string& out, bool resume,
+                                                                   const LiftingCylinderSpec& spec,
+                                                                   const std::vector<double>& run_sizes,
+                                                                   double target) {
   const experiments::SizeBridgeSettings& b = c.size_bridge;
-  const double d_mean = 0.5 * (spec.d_min + spec.d_max) * spec.scale, D0 = spec.diameter;
   const double ratio = spec.fill_height / spec.diameter;
-  std::vector<double> sizes = b.diameters;
-  if (b.verify_at_lab_size) sizes.push_back(b.lab_diameter);
-  std::printf(
-      "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
-      p.name.c_str(), value,
-      [&] {
-        std::string t;
-        for (double d : sizes) t += (t.empty() ? "" : ", ") + io::num(d * 1e3);
-        return t;
-      }()
-          .c_str(),
-      D0 * 1e3, ratio, b.seeds.size(), b.lab_diameter * 1e3);
-  std::fflush(stdout);
   io::Hdf5EvaluationLog log(out + "/size_bridge.log.h5", {"diameter"}, c.text, resume);
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<calib::SeedPoints> at;  // x = d_mean / D, the seeds' angles
-  // the fit's own size runs too, at the fitted value with the bridge's seeds (the final points ran
-  // at the root as it stood before their own results refined it)
-  std::vector<double> run_sizes = sizes;
-  run_sizes.insert(run_sizes.begin(), D0);
   std::vector<std::pair<double, calib::Evaluation>> runs;
   for (std::size_t k = 0; k < run_sizes.size(); ++k) {
     const double D = run_sizes[k];
@@ -488,6 +473,68 @@ void size_bridge(const experiments::StudyConfig& c, Study& study, const std::str
     std::fflush(stdout);
     if (!e.failed) runs.push_back({D, e});
   }
+  return runs;
+}
+
+// The picture of the bridge: every seed, the means with their standard errors, the line with its
+// band, the lab's extrapolated angle.
+void write_bridge_picture(const std::string& path, const std::string& name, double value,
+                          const std::vector<calib::SeedPoints>& at, const calib::SeedLine& line, double x_lab,
+                          double aor_lab, double band_lab, double lab_diameter, double D0, double target) {
+  io::LinePlot pic;
+  char v[32];
+  std::snprintf(v, sizeof v, "%.4f", value);
+  pic.title = "size bridge: AoR at " + name + " = " + v + " against d_mean / D";
+  pic.xlabel = "d_mean / D";
+  pic.ylabel = "AoR (deg)";
+  pic.x_min = 0.0;
+  io::PlotSeries seeds{"each seed", {}, {}, {}, false, true}, means{"mean +- s.e.", {}, {}, {}, false, true};
+  for (const auto& q : at) {
+    for (double y : q.y) seeds.x.push_back(q.x), seeds.y.push_back(y);
+    const SampleStats m = sample_stats(q.y);
+    means.x.push_back(q.x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
+  }
+  io::PlotSeries fitted{"fit A + B x, 95 % band", {}, {}, {}, true, false}, lo{"", {}, {}, {}, true, false},
+      hi{"", {}, {}, {}, true, false};
+  lo.dashed = hi.dashed = true;
+  lo.colour = hi.colour = 2;  // the band's edges in the fit's colour (its position in the series)
+  const double t = line.t(0.95);
+  double xmax = 0;
+  for (const auto& q : at) xmax = std::max(xmax, q.x);
+  for (int i = 0; i <= 40; ++i) {
+    const double x = xmax * 1.05 * i / 40.0;
+    const double y = line.at(x), w = t * line.sd_at(x);
+    fitted.x.push_back(x), fitted.y.push_back(y), lo.x.push_back(x), lo.y.push_back(y - w), hi.x.push_back(x),
+        hi.y.push_back(y + w);
+  }
+  io::PlotSeries lab{
+      "lab D = " + io::num(lab_diameter * 1e3) + " mm (extrapolated)", {x_lab}, {aor_lab}, {band_lab}, false, true};
+  pic.series = {seeds, means, fitted, lo, hi, lab};
+  pic.hlines = {{target, "target at D = " + io::num(D0 * 1e3) + " mm", 0.0}};
+  io::write_png(path, pic);
+}
+
+void size_bridge(const experiments::StudyConfig& c, Study& study, const std::string& out, bool resume,
+                 LiftingCylinderSpec spec, const calib::Parameter& p, double value, const calib::RootFit& fit,
+                 double target, std::ostringstream& result) {
+  const experiments::SizeBridgeSettings& b = c.size_bridge;
+  const double d_mean = 0.5 * (spec.d_min + spec.d_max) * spec.scale, D0 = spec.diameter;
+  std::vector<double> sizes = b.diameters;
+  if (b.verify_at_lab_size) sizes.push_back(b.lab_diameter);
+  std::string listed;
+  for (double d : sizes) listed += (listed.empty() ? "" : ", ") + io::num(d * 1e3);
+  std::printf(
+      "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
+      p.name.c_str(), value, listed.c_str(), D0 * 1e3, spec.fill_height / spec.diameter, b.seeds.size(),
+      b.lab_diameter * 1e3);
+  std::fflush(stdout);
+  const auto t0 = std::chrono::steady_clock::now();
+  // the fit's own size runs too, at the fitted value with the bridge's seeds (the final points ran
+  // at the root as it stood before their own results refined it)
+  std::vector<double> run_sizes = sizes;
+  run_sizes.insert(run_sizes.begin(), D0);
+  const auto runs = run_bridge_sizes(c, study, out, resume, spec, run_sizes, target);
+  std::vector<calib::SeedPoints> at;  // x = d_mean / D, the seeds' angles
   for (const auto& [D, e] : runs)
     if (D != b.lab_diameter || !b.verify_at_lab_size) at.push_back({d_mean / D, e.values});
   const calib::SeedLine line = calib::fit_seed_line(at);
@@ -541,34 +588,8 @@ void size_bridge(const experiments::StudyConfig& c, Study& study, const std::str
       result << "aor_measured_at_lab = " << m.mean << "\naor_measured_at_lab_standard_error = " << m.standard_error
              << "\n";
     }
-  // the picture: every seed, the means with their standard errors, the line with its band, the lab
-  io::LinePlot pic;
-  pic.title = "size bridge: AoR of " + p.name + " = " + io::num(value) + " against d_mean / D";
-  pic.xlabel = "d_mean / D";
-  pic.ylabel = "AoR (deg)";
-  pic.x_min = 0.0;
-  io::PlotSeries seeds{"each seed", {}, {}, {}, false, true}, means{"mean +- s.e.", {}, {}, {}, false, true};
-  for (const auto& q : at) {
-    for (double y : q.y) seeds.x.push_back(q.x), seeds.y.push_back(y);
-    const SampleStats m = sample_stats(q.y);
-    means.x.push_back(q.x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
-  }
-  io::PlotSeries fitted{"fit A + B x, 95 % band", {}, {}, {}, true, false}, lo{"", {}, {}, {}, true, false},
-      hi{"", {}, {}, {}, true, false};
-  lo.dashed = hi.dashed = true;
-  double xmax = 0;
-  for (const auto& q : at) xmax = std::max(xmax, q.x);
-  for (int i = 0; i <= 40; ++i) {
-    const double x = xmax * 1.05 * i / 40.0;
-    const double y = line.at(x), w = t * line.sd_at(x);
-    fitted.x.push_back(x), fitted.y.push_back(y), lo.x.push_back(x), lo.y.push_back(y - w), hi.x.push_back(x),
-        hi.y.push_back(y + w);
-  }
-  io::PlotSeries lab{
-      "lab D = " + io::num(b.lab_diameter * 1e3) + " mm (extrapolated)", {x_lab}, {aor_lab}, {band_lab}, false, true};
-  pic.series = {seeds, means, fitted, lo, hi, lab};
-  pic.hlines = {{target, "target at D = " + io::num(D0 * 1e3) + " mm", 0.0}};
-  io::write_png(out + "/size_bridge.png", pic);
+  write_bridge_picture(out + "/size_bridge.png", p.name, value, at, line, x_lab, aor_lab, band_lab, b.lab_diameter, D0,
+                       target);
 }
 
 // The header lines of a calibration.

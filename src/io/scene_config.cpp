@@ -167,7 +167,7 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     const std::string type = r.string("type");
     int mat;
     try {
-      mat = sim.material_index(r.string("material"));
+      mat = sim.material_index(r.string("material")).index;
     } catch (const InputError& e) {
       r.fail("material", e.what());
     }

@@ -80,7 +80,7 @@ struct Grid {
 
 InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
   spec.sizes.validate("insert '" + spec.material + "'");
-  const int mat = sim.material_index(spec.material);
+  const int mat = sim.material_index(spec.material).index;
   World& w = sim.mutable_world();
   auto& rng = w.rng;
   const auto& reg = spec.region;

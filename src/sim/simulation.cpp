@@ -53,7 +53,7 @@ void Simulation::set_domain(const Domain& d) {
   w_.domain = d;
 }
 
-int Simulation::add_material(const Material& m) {
+MaterialId Simulation::add_material(const Material& m) {
   check_positive("material", m.name, m.youngs_modulus);
   if (!(m.poisson_ratio >= 0.0 && m.poisson_ratio <= 0.5))
     throw InputError("material '" + m.name + "': poisson_ratio " + fmt(m.poisson_ratio) + " must be in [0, 0.5]");
@@ -71,20 +71,20 @@ int Simulation::add_material(const Material& m) {
     for (std::size_t b = 0; b < n; ++b)
       if (w_.interaction_given[a][b])
         w_.pair_law[a * n + b] = make_pair_law(w_.materials[a], w_.materials[b], w_.interactions[a][b]);
-  return static_cast<int>(n - 1);
+  return MaterialId(static_cast<int>(n - 1));
 }
 
-int Simulation::material_index(const std::string& name) const {
+MaterialId Simulation::material_index(const std::string& name) const {
   std::string known;
   for (std::size_t k = 0; k < w_.materials.size(); ++k) {
-    if (w_.materials[k].name == name) return static_cast<int>(k);
+    if (w_.materials[k].name == name) return MaterialId(static_cast<int>(k));
     known += (k ? ", " : "") + w_.materials[k].name;
   }
   throw InputError("unknown material '" + name + "' (defined: " + (known.empty() ? "none" : known) + ")");
 }
 
-void Simulation::set_interaction(int a, int b, const Interaction& in) {
-  const int n = w_.material_count();
+void Simulation::set_interaction(MaterialId ma, MaterialId mb, const Interaction& in) {
+  const int a = ma.index, b = mb.index, n = w_.material_count();
   if (a < 0 || b < 0 || a >= n || b >= n)
     throw InputError("interaction refers to material index " + std::to_string(std::max(a, b)) + " but only " +
                      std::to_string(n) + " materials are defined");
@@ -103,41 +103,42 @@ void Simulation::set_interaction(int a, int b, const Interaction& in) {
   }
 }
 
-int Simulation::wall_index(const std::string& name) const {
+WallId Simulation::wall_index(const std::string& name) const {
   std::string known;
   for (std::size_t k = 0; k < w_.walls.size(); ++k) {
-    if (w_.walls[k].name == name) return static_cast<int>(k);
+    if (w_.walls[k].name == name) return WallId(static_cast<int>(k));
     known += (known.empty() ? "" : ", ") + w_.walls[k].name;
   }
   throw InputError("no wall named '" + name + "' (walls: " + (known.empty() ? "none" : known) + ")");
 }
 
-Wall& Simulation::wall_at(int wall, const char* command) {
+Wall& Simulation::wall_at(WallId id, const char* command) {
+  const int wall = id.index;
   if (wall < 0 || wall >= static_cast<int>(w_.walls.size()))
     throw InputError(std::string(command) + ": no wall with index " + std::to_string(wall));
   return w_.walls[wall];
 }
 
-void Simulation::open_hole_at(int wall, double t) {
+void Simulation::open_hole_at(WallId wall, double t) {
   Wall& w = wall_at(wall, "open_hole");
   if (!w.has_hole) throw InputError("open_hole: wall '" + w.name + "' has no hole to open");
   w.hole_open_time = t;
   walls_changed();
 }
 
-void Simulation::remove_wall_at(int wall, double t) {
+void Simulation::remove_wall_at(WallId wall, double t) {
   wall_at(wall, "remove_wall").remove_time = t;
   walls_changed();
 }
 
-void Simulation::move_wall(int wall, const Vec3& velocity, double t, double stop) {
+void Simulation::move_wall(WallId wall, const Vec3& velocity, double t, double stop) {
   Wall& w = wall_at(wall, "move_wall");
   w.point += w.motion.displacement(t);  // keep where earlier motion took it
   w.motion = {velocity, t, stop};
   walls_changed();
 }
 
-void Simulation::stop_wall_at(int wall, double t) {
+void Simulation::stop_wall_at(WallId wall, double t) {
   wall_at(wall, "stop_wall").motion.stop = t;
   walls_changed();
 }
@@ -159,7 +160,7 @@ void Simulation::set_contact_model(const std::string& name) {
   w_.contact_model = name;
 }
 
-int Simulation::add_wall(Wall w) {
+WallId Simulation::add_wall(Wall w) {
   if (w.material < 0 || w.material >= w_.material_count())
     throw InputError("wall '" + w.name + "': material index " + std::to_string(w.material) + " is not defined");
   if (w.kind == WallKind::Plate) {
@@ -177,7 +178,7 @@ int Simulation::add_wall(Wall w) {
   w_.wall_offset_ref.push_back(w_.walls.back().motion.displacement(w_.time));
   w_.forces_valid = false;
   prepared_ = false;
-  return static_cast<int>(w_.walls.size() - 1);
+  return WallId(static_cast<int>(w_.walls.size() - 1));
 }
 
 std::vector<std::int64_t> Simulation::add_particles(const std::vector<ParticleSpec>& specs) {

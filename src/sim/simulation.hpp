@@ -20,6 +20,7 @@
 
 #include "contact/contact_batch.hpp"
 #include "contact/registry.hpp"
+#include "sim/ids.hpp"
 #include "sim/world.hpp"
 
 namespace demcal {
@@ -55,14 +56,14 @@ class Simulation {
   // --- scene set-up (validated; errors are InputError naming the offending item) ---
   void set_domain(const Domain& d);
   void set_settings(const Settings& s) { w_.settings = s; }
-  int add_material(const Material& m);
-  int material_index(const std::string& name) const;
-  void set_interaction(int a, int b, const Interaction& in);
+  MaterialId add_material(const Material& m);
+  MaterialId material_index(const std::string& name) const;
+  void set_interaction(MaterialId a, MaterialId b, const Interaction& in);
   // The contact law (a name of contact/registry.cpp); every interaction given so far and later is
   // checked against what the law needs. InputError for an unknown name or a missing parameter.
   void set_contact_model(const std::string& name);
   const ContactModel& contact_model() const { return find_contact_model(w_.contact_model); }
-  int add_wall(Wall w);
+  WallId add_wall(Wall w);
   void add_sink(const SinkRegion& s) { w_.sinks.push_back(s); }
   std::vector<std::int64_t> add_particles(const std::vector<ParticleSpec>& specs);
   // Removes the particles for which remove(world, slot) holds (recorded with sink index -2).
@@ -70,14 +71,14 @@ class Simulation {
   std::size_t remove_particles(const std::function<bool(const World&, int)>& remove);
 
   // --- wall commands: each keeps the neighbour and wall-candidate lists consistent itself (the
-  // next step rebuilds them), so no caller has to remember to. `wall` is an index from add_wall or
+  // next step rebuilds them), so no caller has to remember to. `wall` is a handle from add_wall or
   // wall_index; InputError names a wall that does not exist or cannot do what is asked.
-  int wall_index(const std::string& name) const;
-  void open_hole_at(int wall, double t);  // the wall's hole (its trapdoor gate) is open from t on
-  void remove_wall_at(int wall, double t);
+  WallId wall_index(const std::string& name) const;
+  void open_hole_at(WallId wall, double t);  // the wall's hole (its trapdoor gate) is open from t on
+  void remove_wall_at(WallId wall, double t);
   // From t, the wall moves at `velocity` until `stop`, starting from where earlier motion took it.
-  void move_wall(int wall, const Vec3& velocity, double t, double stop);
-  void stop_wall_at(int wall, double t);  // holds it where it is at t
+  void move_wall(WallId wall, const Vec3& velocity, double t, double stop);
+  void stop_wall_at(WallId wall, double t);  // holds it where it is at t
   // From t, the whole box (every wall at once) shakes for `cycles` whole cycles of the acceleration
   // amplitude w^2 sin(w (t' - t)), w = 2 pi frequency (world.hpp BoxShaking), in the box's frame.
   void shake_box(const Vec3& amplitude, double frequency, double t, int cycles);
@@ -114,7 +115,7 @@ class Simulation {
     w_.x_ref.clear();
     prepared_ = false;
   }
-  Wall& wall_at(int wall, const char* command);
+  Wall& wall_at(WallId wall, const char* command);
   void prepare();
   void check_interactions() const;
   void rebuild(const std::vector<char>* drop = nullptr);

@@ -136,7 +136,7 @@ TEST(ContactBatch, EveryRegisteredLawRunsTheSameArithmeticInBothPaths) {
   for (const ContactModel& m : contact_models()) {
     const bool springs = m.name == "hooke_history";
     auto in = [&](double e, double mu, double mu_r, double kn) {
-      Interaction i{e, mu, springs ? 0.0 : mu_r, true};
+      Interaction i{.restitution = e, .friction = mu, .rolling_friction = springs ? 0.0 : mu_r};
       if (springs) i.normal_stiffness = kn;
       return i;
     };

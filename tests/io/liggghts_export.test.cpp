@@ -33,11 +33,11 @@ Simulation trapdoor(double hole_open_time) {
   d.hi = {0.031, 0.0075, 0.05};
   d.periodic = {false, true, false};
   s.set_domain(d);
-  const int box = s.add_material({"box", 2e9, 0.25, 1190});
-  s.set_interaction(0, box, {0.3, 0.5, 0.1, true});
-  s.add_wall(make_plane("left", {-0.03, 0, 0}, {1, 0, 0}, box));
-  s.add_wall(make_plane("right", {0.03, 0, 0}, {-1, 0, 0}, box));
-  Wall floor = make_plate("floor", {0, 0.00375, 0}, {0, 0, 1}, {1, 0, 0}, 0.03, 0.00475, box);
+  const MaterialId box = s.add_material({"box", 2e9, 0.25, 1190});
+  s.set_interaction(MaterialId{0}, box, {.restitution = 0.3, .friction = 0.5, .rolling_friction = 0.1});
+  s.add_wall(make_plane("left", {-0.03, 0, 0}, {1, 0, 0}, box.index));
+  s.add_wall(make_plane("right", {0.03, 0, 0}, {-1, 0, 0}, box.index));
+  Wall floor = make_plate("floor", {0, 0.00375, 0}, {0, 0, 1}, {1, 0, 0}, 0.03, 0.00475, box.index);
   floor.has_hole = true;
   floor.hole_half_u = 0.005;
   floor.hole_half_v = 0.00475;

@@ -74,11 +74,11 @@ TEST(ParaView, ForceChainsJoinTheTwoCentresAlsoAcrossAPeriodicBoundary) {
   d.lo = {0, 0, 0}, d.hi = {0.02, 0.01, 0.01};
   d.periodic = {true, false, false};
   sim.set_domain(d);
-  const int sand = sim.add_material({"sand", 3e8, 0.3, 2650});
-  sim.set_interaction(sand, sand, {0.2, 0.4, 0.3, true});
+  const MaterialId sand = sim.add_material({"sand", 3e8, 0.3, 2650});
+  sim.set_interaction(sand, sand, {.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3});
   // two spheres of 1 mm radius overlapping by 0.1 mm through the periodic x boundary
-  sim.add_particles(
-      {{{0.0009, 0.005, 0.005}, 0.001, sand, {}, {}}, {{0.0200 - 0.001, 0.005, 0.005}, 0.001, sand, {}, {}}});
+  sim.add_particles({{{0.0009, 0.005, 0.005}, 0.001, sand.index, {}, {}},
+                     {{0.0200 - 0.001, 0.005, 0.005}, 0.001, sand.index, {}, {}}});
   sim.run_for(1e-5);  // a few steps: the pair list and the contact exist
   const io::ForceChains c = io::force_chains(sim.world());
   ASSERT_EQ(c.normal_force.size(), 1u);

@@ -138,8 +138,8 @@ TEST(BadInput, TooLargeATimeStep) {
 TEST(BadInput, UnknownMaterialAndMissingInteraction) {
   Simulation s = make_sim({}, 1e-6);
   EXPECT_EQ(error_of([&] { s.material_index("glass"); }), "unknown material 'glass' (defined: sand)");
-  const int steel = s.add_material({"steel", 2e11, 0.3, 7800});
-  s.add_wall(make_plane("floor", {0, 0, -0.01}, {0, 0, 1}, steel));
+  const MaterialId steel = s.add_material({"steel", 2e11, 0.3, 7800});
+  s.add_wall(make_plane("floor", {0, 0, -0.01}, {0, 0, 1}, steel.index));
   s.add_particles({{{0, 0, 0}, 1e-3, 0}});
   const auto msg = error_of([&] { s.step(); });
   EXPECT_TRUE(contains(msg, "no interaction is defined for materials 'sand' and 'steel'")) << msg;

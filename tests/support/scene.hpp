@@ -27,7 +27,7 @@ inline Simulation make_sim(Pair p, double dt, Vec3 gravity = {0, 0, 0}, double h
   st.threads = 1;
   s.set_settings(st);
   s.add_material({"sand", kE, kNu, kRho});
-  s.set_interaction(0, 0, {p.e, p.mu, p.mu_r, true});
+  s.set_interaction(MaterialId{0}, MaterialId{0}, {.restitution = p.e, .friction = p.mu, .rolling_friction = p.mu_r});
   return s;
 }
 

@@ -43,9 +43,9 @@ Simulation hooke_sim(double e, double mu, double dt, Vec3 gravity) {
   s.set_settings(st);
   s.set_contact_model("hooke_history");
   s.add_material({"sand", kE, kNu, kRho});
-  Interaction in{e, mu, 0.0, true};
+  Interaction in{.restitution = e, .friction = mu, .rolling_friction = 0.0};
   in.normal_stiffness = kn;
-  s.set_interaction(0, 0, in);
+  s.set_interaction(MaterialId{0}, MaterialId{0}, in);
   return s;
 }
 
@@ -159,14 +159,18 @@ TEST(ContactRegistry, LawsRefuseTheParametersTheyDoNotUse) {
   Simulation s;
   s.add_material({"sand", kE, kNu, kRho});
   s.set_contact_model("hooke_history");
-  EXPECT_THROW(s.set_interaction(0, 0, {0.2, 0.4, 0.0, true}), InputError);  // no normal_stiffness
-  Interaction with_roll{0.2, 0.4, 0.3, true};
+  EXPECT_THROW(
+      s.set_interaction(MaterialId{0}, MaterialId{0}, {.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.0}),
+      InputError);  // no normal_stiffness
+  Interaction with_roll{.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3};
   with_roll.normal_stiffness = kn;
-  EXPECT_THROW(s.set_interaction(0, 0, with_roll), InputError);  // no rolling resistance in this law
+  EXPECT_THROW(s.set_interaction(MaterialId{0}, MaterialId{0}, with_roll),
+               InputError);  // no rolling resistance in this law
   Simulation t;
   t.add_material({"sand", kE, kNu, kRho});
-  Interaction springs{0.2, 0.4, 0.3, true};
+  Interaction springs{.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3};
   springs.normal_stiffness = kn;
-  EXPECT_THROW(t.set_interaction(0, 0, springs), InputError);  // springs belong to hooke_history
+  EXPECT_THROW(t.set_interaction(MaterialId{0}, MaterialId{0}, springs),
+               InputError);  // springs belong to hooke_history
   EXPECT_THROW(t.set_contact_model("hooke"), InputError);
 }

@@ -50,8 +50,8 @@ Simulation bench_state(const BenchOptions& o) {
   }
   Simulation sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
   if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
-  std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles,
-              o.settle_time, cache.c_str());
+  std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles, o.settle_time,
+              cache.c_str());
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   sim.run_for(o.settle_time);

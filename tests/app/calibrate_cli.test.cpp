@@ -178,14 +178,7 @@ TEST(CalibrateCli, SizeBridgeExtrapolatesTheFitToTheLabCylinder) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const fs::path dir = demcal::testing::fresh_dir("demcal_cli_size_bridge");
   const std::string cfg = (dir / "bridge.toml").string(), out = (dir / "out").string();
-  const std::string study = R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
+  const std::string study = std::string(demcal::testing::kTinyTestTable) + R"([evaluation]
 seeds = [1, 2]
 [calibration]
 max_evaluations = 3

@@ -15,6 +15,7 @@
 #include "engine/joint_study.hpp"
 #include "io/evaluation_log.hpp"
 #include "support/run_demcal.hpp"
+#include "support/tiny_cylinder.hpp"
 
 namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
@@ -34,14 +35,7 @@ prep_rolling_friction = 0.3
 max_drain_time = 0.031
 )";
 
-const char* kCylinder = R"(
-[experiment.lifting_cylinder]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-)";
+const char* kCylinder = "\n[experiment.lifting_cylinder]\n" DEMCAL_TINY_TEST_FIELDS;  // support/tiny_cylinder.hpp
 
 std::string error_of(const std::string& text) {
   try {

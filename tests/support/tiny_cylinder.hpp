@@ -14,29 +14,21 @@ inline experiments::LiftingCylinderSpec tiny_cylinder() {
   return s;
 }
 
-// The same test as the [test] table of a study file (with a fixed preparation friction, so that
-// one packing per seed serves every candidate), followed by [evaluation] with one seed.
-inline constexpr const char* kTinyStudyOneSeed = R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
+// The same test as the body of a study file's [test] table (with a fixed preparation friction, so
+// that one packing per seed serves every candidate). A macro, so that each study text below is one
+// literal; kTinyTestTable is it with its header.
+#define DEMCAL_TINY_TEST_FIELDS \
+  "diameter = 0.020\nfill_height = 0.015\nlift_speed = 0.05\nprep_friction = 0.4\nprep_rolling_friction = 0.3\n"
+inline constexpr const char* kTinyTestTable = "\n[test]\n" DEMCAL_TINY_TEST_FIELDS;
+
+// The tiny test followed by [evaluation] with one seed.
+inline constexpr const char* kTinyStudyOneSeed = "\n[test]\n" DEMCAL_TINY_TEST_FIELDS R"([evaluation]
 seeds = [1]
 )";
 
 // A one-parameter secant calibration of rolling_friction on the tiny test: 2 search seeds, a
 // budget of 3 evaluations, 3 seeds at the final point.
-inline constexpr const char* kTinySecantStudy = R"(
-[test]
-diameter = 0.020
-fill_height = 0.015
-lift_speed = 0.05
-prep_friction = 0.4
-prep_rolling_friction = 0.3
-[evaluation]
+inline constexpr const char* kTinySecantStudy = "\n[test]\n" DEMCAL_TINY_TEST_FIELDS R"([evaluation]
 seeds = [1, 2]
 [calibration]
 max_evaluations = 3

@@ -235,9 +235,11 @@ int scaling_command(const ScalingOptions& opt) {
                     sc.grid.c_str());
       diff.title = title, diff.unit = "dw (mm)", diff.diverging = true;
       if (k != ref) io::write_field_png((fs::path(out) / ("w_difference_" + factor_tag(s) + ".png")).string(), diff);
-      const fs::path pic = fs::path(r.dir) / (sc.grid == "front" ? "w_front_Tc.png" : "w_whole_Tc.png");
-      if (fs::exists(pic))
-        fs::copy_file(pic, fs::path(out) / ("w_Tc_" + factor_tag(s) + ".png"), fs::copy_options::overwrite_existing);
+      for (const char* ext : {".png", ".pdf"}) {  // the run's own picture of the field, both formats
+        const fs::path pic = fs::path(r.dir) / ((sc.grid == "front" ? "w_front_Tc" : "w_whole_Tc") + std::string(ext));
+        if (fs::exists(pic))
+          fs::copy_file(pic, fs::path(out) / ("w_Tc_" + factor_tag(s) + ext), fs::copy_options::overwrite_existing);
+      }
       io::PlotSeries z{"S = " + factor_tag(s).substr(1) + " (" + std::to_string(static_cast<long>(r.num("particles"))) +
                            " particles)",
                        {},

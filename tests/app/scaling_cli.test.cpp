@@ -42,7 +42,9 @@ set = { stop_after_tc = 1.5 }
   const auto r = run_demcal("scaling " + (dir / "scaling.toml").string() + " -o " + out + " -q");
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"scaling.md", "scaling.csv", "z_over_Dt.png", "w_Tc_S4.png", "w_Tc_S5.png",
-                        "w_difference_S5.png", "S4/summary.toml", "S5/summary.toml"})
+                        "w_difference_S5.png", "S4/summary.toml", "S5/summary.toml",
+                        // every picture also as PDF (issue 17 item 4), the copied fields too
+                        "z_over_Dt.pdf", "w_difference_S5.pdf", "w_Tc_S4.pdf", "w_Tc_S5.pdf"})
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   std::ifstream csv(fs::path(out) / "scaling.csv");
   std::string line;

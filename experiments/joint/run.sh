@@ -18,7 +18,7 @@ mkdir -p "$res" out/joint
   echo "\$ demcal calibrate $d/tiny_piv_only.toml";  /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_piv_only.toml
   echo "\$ demcal calibrate $d/tiny_aor_only.toml";  /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/tiny_aor_only.toml
 } 2>&1 | tee out/joint/terminal.txt
-cp out/joint/terminal.txt out/joint/calibrate/{result.toml,evaluations.csv,objective.png,objective.pdf,information.md,information.png} "$res/"
+cp out/joint/terminal.txt out/joint/calibrate/{result.toml,evaluations.csv,objective.png,objective.pdf,information.md,information.png,information.pdf} "$res/"
 cp out/joint/truth_cylinder/sweep.csv "$res/truth_cylinder.csv"
 cp out/joint/calibrate_piv_only/result.toml "$res/result_piv_only.toml"
 cp out/joint/calibrate_aor_only/result.toml "$res/result_aor_only.toml"

@@ -26,6 +26,7 @@ mkdir -p "$res" out/piv_twin
     cp $w/calibrate/result.toml "$res/result_truth$mu.toml"
     cp $w/calibrate/information.md "$res/information_truth$mu.md"
     cp $w/calibrate/information.png "$res/information_truth$mu.png"
+    cp $w/calibrate/information.pdf "$res/information_truth$mu.pdf"
   done
   # the first round's fit on the truth's own packing (mu_r = 0.3), for comparison
   mkdir -p out/piv_twin/truth && cp -r out/piv_twin/mu0.3/truth/. out/piv_twin/truth/ && cp -r out/piv_twin/mu0.3/piv out/piv_twin/piv

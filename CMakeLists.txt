@@ -189,6 +189,17 @@ add_library(demcal_engine STATIC
 target_include_directories(demcal_engine PUBLIC . src)
 target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io)
 
+# The app layer of a sinkhole case: `demcal run <case>` and `demcal calibrate <case>` with every
+# file they write (experiments/ measure in memory; this writes out). A library so that the tests
+# run a case in process.
+add_library(demcal_cases STATIC
+  src/app/sinkhole_case_run.cpp
+  src/app/sinkhole_calibrate_command.cpp
+)
+target_include_directories(demcal_cases PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(demcal_cases PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)
+add_dependencies(demcal_cases demcal_version)
+
 add_executable(demcal
   src/app/main.cpp
   src/app/joint_command.cpp
@@ -211,7 +222,7 @@ target_include_directories(demcal PRIVATE . src)
 target_link_libraries(demcal PRIVATE Eigen3::Eigen demcal_piv)
 # Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
 set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-target_link_libraries(demcal PRIVATE demcal_engine demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
+target_link_libraries(demcal PRIVATE demcal_cases demcal_engine demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
 
 # The Python module `demcal` (src/python/module.cpp), built into build/<preset>/python. Debian's
 # interpreter is preferred: python3-numpy and python3-optuna install into it (a pyenv or venv
@@ -259,7 +270,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_engine demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_cases demcal_engine demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
   target_compile_definitions(demcal_tests PRIVATE DEMCAL_EXE="$<TARGET_FILE:demcal>")
   target_include_directories(demcal_tests PRIVATE ${OpenCV_INCLUDE_DIRS})  # tests write images in other formats
   target_link_libraries(demcal_tests PRIVATE ${OpenCV_LIBS})

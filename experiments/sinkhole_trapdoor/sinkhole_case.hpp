@@ -89,18 +89,6 @@ bool is_sinkhole_case(const std::string& text);
 // Parses and validates; InputError naming the file, table, key and value.
 SinkholeCase load_sinkhole_case(const std::string& text, const std::string& source);
 
-struct CaseRunOptions {
-  std::string out_dir;  // overrides [output] directory
-  bool resume = false;
-  bool quiet = false;
-  int threads = 0;                      // > 0 overrides [sinkhole] threads
-  bool packing_only = false;            // stop after the packing (fit and box), with packing_summary.toml
-  int interrupt_after_checkpoints = 0;  // tests: > 0 throws after that many drainage checkpoints
-};
-
-// Runs the case and writes its outputs; returns the process exit status.
-int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
-
 // The [calibrate] misfit of one candidate: drains the [calibrate] packing with the named [sinkhole]
 // fields set to x, gathers the DEM field at the measured times and compares it with the measured
 // fields (objectives/piv_field). Evaluation: objective = the misfit, values = the error per time.
@@ -121,10 +109,6 @@ class PivMisfitModel {
   std::shared_ptr<const World> packing_;
   double t_max_ = 0, window_ = 0;
 };
-
-// `demcal calibrate <case>`: the [calibrate] fit; writes calibrate.log.h5, evaluations.csv,
-// result.toml and misfit.png in the output directory. Returns the exit status.
-int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
 
 // Sets the named spec field (InputError for an unknown name).
 void set_spec_field(SinkholeSpec& s, const std::string& name, double value);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/sinkhole_case_run.hpp"
 #include "app/output_dir.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
@@ -342,8 +343,8 @@ int run_command(const RunOptions& o) {
   if (!o.config.empty()) {
     const std::string text = io::read_config_file(o.config);
     if (experiments::is_sinkhole_case(text))
-      return experiments::run_sinkhole_case(experiments::load_sinkhole_case(text, o.config),
-                                            {o.out_dir, o.resume, o.quiet, o.threads, o.packing_only});
+      return run_sinkhole_case(experiments::load_sinkhole_case(text, o.config),
+                               {o.out_dir, o.resume, o.quiet, o.threads, o.packing_only});
   }
   if (o.packing_only) throw InputError("--packing-only applies to sinkhole cases (a config with [sinkhole]) only");
   io::Scene scene = o.config.empty()

@@ -24,6 +24,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/sinkhole_case_run.hpp"
 #include "app/sinkhole_outputs.hpp"
 #include "core/error.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
@@ -116,12 +117,12 @@ std::vector<SinkholeOutputs> run_scaled_cases(const ScalingConfig& sc, const std
       std::printf("\n== S = %g: spheres %.2f-%.2f mm, slab %.2f mm -> %s\n", s, c.spec.dmin() * 1e3,
                   c.spec.dmax() * 1e3, c.spec.thickness() * 1e3, dir.c_str());
       std::fflush(stdout);
-      experiments::CaseRunOptions ro;
+      CaseRunOptions ro;
       ro.out_dir = dir.string();
       ro.resume = fs::exists(dir / "packing_fit.log.h5") || fs::exists(dir / "packing.h5");
       ro.quiet = opt.quiet;
       ro.threads = opt.threads;
-      const int rc = experiments::run_sinkhole_case(c, ro);
+      const int rc = run_sinkhole_case(c, ro);
       if (rc != 0)
         throw SimulationError(
             "scaling: the run at S = " + std::to_string(s) + " ended with status " + std::to_string(rc), 0);

@@ -20,6 +20,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/sinkhole_case_run.hpp"
 #include "calib/sensitivity.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
@@ -400,14 +401,14 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
     pc.render = {};
     pc.calibrate = {};
     const fs::path dir = fs::path(out) / "points" / ("point" + std::to_string(p.index + 1));
-    experiments::CaseRunOptions ro;
+    CaseRunOptions ro;
     ro.out_dir = dir.string();
     ro.quiet = true;
     ro.threads = threads;
     ro.packing_only = void_ratio;
     ro.resume = fs::exists(dir / "packing.h5") || fs::exists(dir / "packing_fit.log.h5");
     fs::remove(dir / "summary.toml");
-    if (experiments::run_sinkhole_case(pc, ro) != 0) throw SimulationError("the case run failed", 0);
+    if (run_sinkhole_case(pc, ro) != 0) throw SimulationError("the case run failed", 0);
     const fs::path sum = dir / (void_ratio ? "packing_summary.toml" : "summary.toml");
     const toml::table t = toml::parse_file(sum.string());
     const double v = t[void_ratio ? "void_ratio_core" : "critical_time_s"].value_or(NAN);

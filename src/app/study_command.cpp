@@ -28,6 +28,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/sinkhole_case_run.hpp"
 #include "calib/batch.hpp"
 #include "calib/optimiser.hpp"
 #include "calib/root_fit.hpp"
@@ -875,9 +876,9 @@ int calibrate_command(const StudyOptions& opt) {
                        "study (joint or sinkhole) runs in one process: start it without mpirun");
     if (engine::is_joint_study(text)) return joint_calibrate_command(opt, text);
     if (experiments::is_sinkhole_case(text)) {
-      experiments::CaseRunOptions ro;
+      CaseRunOptions ro;
       ro.out_dir = opt.out_dir, ro.resume = opt.resume, ro.quiet = opt.quiet;
-      return experiments::calibrate_sinkhole_case(experiments::load_sinkhole_case(text, opt.config), ro);
+      return calibrate_sinkhole_case(experiments::load_sinkhole_case(text, opt.config), ro);
     }
   }
   const experiments::StudyConfig c =

@@ -14,10 +14,13 @@
 
 #include "core/error.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole.hpp"
+#include "app/sinkhole_case_run.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
 
 using namespace demcal;
 using namespace demcal::experiments;
+using demcal::app::CaseRunOptions;
+using demcal::app::run_sinkhole_case;
 namespace fs = std::filesystem;
 
 namespace {

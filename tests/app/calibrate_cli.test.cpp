@@ -184,12 +184,7 @@ seeds = [1, 2]
 max_evaluations = 3
 final_seeds = 2
 target_aor = 26.0
-[[parameter]]
-name = "rolling_friction"
-lo = 0.0
-hi = 1.0
-initial = 0.2
-)";
+)" DEMCAL_TINY_ROLLING_FRICTION_PARAMETER;
   std::ofstream(cfg) << study << "[size_bridge]\ndiameters = [0.015]\n";
   Ran bad = run_demcal("calibrate " + cfg + " -o " + out);
   EXPECT_EQ(bad.status, 2);

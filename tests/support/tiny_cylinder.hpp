@@ -28,17 +28,15 @@ seeds = [1]
 
 // A one-parameter secant calibration of rolling_friction on the tiny test: 2 search seeds, a
 // budget of 3 evaluations, 3 seeds at the final point.
+// Its [[parameter]] table (a macro, like the test's fields, for studies that vary the rest).
+#define DEMCAL_TINY_ROLLING_FRICTION_PARAMETER \
+  "[[parameter]]\nname = \"rolling_friction\"\nlo = 0.0\nhi = 1.0\ninitial = 0.2\n"
 inline constexpr const char* kTinySecantStudy = "\n[test]\n" DEMCAL_TINY_TEST_FIELDS R"([evaluation]
 seeds = [1, 2]
 [calibration]
 max_evaluations = 3
 final_seeds = 3
 target_aor = 26.0
-[[parameter]]
-name = "rolling_friction"
-lo = 0.0
-hi = 1.0
-initial = 0.2
-)";
+)" DEMCAL_TINY_ROLLING_FRICTION_PARAMETER;
 
 }  // namespace demcal::testing

@@ -66,6 +66,7 @@ add_library(demcal_core STATIC
   src/sim/replicate.cpp
   src/contact/registry.cpp
   src/core/evaluation.cpp
+  src/core/replaced_file.cpp
 )
 target_include_directories(demcal_core PUBLIC src)
 target_link_libraries(demcal_core PUBLIC OpenMP::OpenMP_CXX)

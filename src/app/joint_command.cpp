@@ -28,6 +28,7 @@
 #include "io/plot.hpp"
 #include "io/toml_reader.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -51,7 +52,7 @@ std::string term_summary(const engine::JointStudy& s, const calib::Evaluation& e
 
 void write_csv(const std::string& path, const engine::JointStudy& s, const std::vector<std::string>& names,
                const std::vector<calib::Evaluation>& evs) {
-  std::ofstream f(path);
+  ReplacedFile f(path);
   f << "evaluation";
   for (const auto& n : names) f << "," << n;
   f << ",objective";
@@ -72,6 +73,7 @@ void write_csv(const std::string& path, const engine::JointStudy& s, const std::
     }
     f << "," << e.failed << "," << e.wall_seconds << "\n";
   }
+  f.commit();
 }
 
 void write_pictures(const std::string& out, const std::vector<calib::Evaluation>& evs) {
@@ -126,7 +128,7 @@ void write_grid_picture(const std::string& path, const std::string& name, const 
 
 void write_result(const std::string& path, const engine::JointStudy& s, const std::vector<std::string>& names,
                   const calib::CalibrationResult& r, const calib::Evaluation& best, const calib::MinimumFit* grid) {
-  std::ofstream f(path);
+  ReplacedFile f(path);
   f.precision(10);
   f << "# demcal " << DEMCAL_VERSION << " calibrate " << s.source << "\n";
   if (grid) {  // one parameter: the fitted minimiser and the range the noise cannot tell from it
@@ -155,6 +157,7 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
         << t.objective->measurement() << "_standard_error = " << st.standard_error << "\n";
     }
   }
+  f.commit();
 }
 
 struct InformationRow {
@@ -256,9 +259,9 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
     const double ra = ratio(a), rb = ratio(b);
     return (std::isfinite(ra) ? ra : -1) > (std::isfinite(rb) ? rb : -1);
   });
-  std::ofstream csv(out + "/information.csv");
+  ReplacedFile csv(out + "/information.csv");
   csv << "term,part,min,max,range,noise,range_over_noise,slope_per_" << names[0] << ",evaluations\n";
-  std::ofstream md(out + "/information.md");
+  ReplacedFile md(out + "/information.md");
   md << "# Where the information is\n\nMade by `demcal calibrate " << s.source << "` (demcal " << DEMCAL_VERSION
      << "). For each part of the misfit (a PIV term: the error of frame k in a zone: `gate` |x| below the first "
         "zone edge, `flanks` up to the second, `outside`), over the evaluated candidates: the range of the "
@@ -277,6 +280,8 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
     std::printf("    %s %-16s %.4g .. %.4g  range/noise %.3g\n", r.term.c_str(), r.part.c_str(), r.lo, r.hi, ratio(r));
   }
   write_information_panels(out, rows, names);
+  csv.commit();
+  md.commit();
 }
 
 }  // namespace

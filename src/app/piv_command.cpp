@@ -18,6 +18,7 @@
 #include "measure/strain.hpp"
 #include "piv/scale.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -94,7 +95,7 @@ struct PivFrameWriter {
   }
 
   void write_csv(const std::string& path, const piv::FrameResult& fr, const SubsetStrains& st) const {
-    std::ofstream csv(path);
+    ReplacedFile csv(path);
     csv << "# demcal " << DEMCAL_VERSION << " PIV, frame " << fr.frame << " (time " << fr.frame / c.frame_rate
         << " s), reference image " << fr.reference << "; image x right, y down; physical x right, z up\n";
     csv << "x_px,y_px,x_m,z_m,u_px,v_px,du_px,dv_px,u_m,w_m,zncc,valid,flag,exx,ezz,exz,volumetric,max_shear\n";
@@ -106,6 +107,7 @@ struct PivFrameWriter {
           << (p.lost ? "lost" : piv::flag_name(p.flag)) << "," << st.exx[s] << "," << st.ezz[s] << "," << st.exz[s]
           << "," << st.volumetric[s] << "," << st.max_shear[s] << "\n";
     }
+    csv.commit();
   }
 
   void write_group(const std::string& grp, const piv::FrameResult& fr, SubsetStrains& st) {
@@ -152,7 +154,7 @@ int piv_command(const PivOptions& opt) {
   std::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %.4g mm/px, subset %d px, step %d px\n", DEMCAL_VERSION,
               opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height, scale.m_per_px * 1e3,
               c.sequence.piv.subset, c.sequence.piv.step);
-  { std::ofstream(out + "/config.toml") << c.text; }
+  replace_file(out + "/config.toml", c.text);
   const std::string h5 = out + "/piv.h5";
   {
     io::H5File f(h5, io::H5File::Mode::Create);

@@ -21,6 +21,7 @@
 #include "io/snapshot.hpp"
 #include "io/toml_reader.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -88,7 +89,7 @@ void keep_rows(const fs::path& file, const std::function<bool(const std::string&
     if (n != fields) break;
     if (keep(line, index++)) kept += line + '\n';
   }
-  std::ofstream(file, std::ios::binary | std::ios::trunc) << kept;
+  replace_file(file, kept);
 }
 
 // One `demcal run` of a scene: its outputs in one directory, the stages one after another, a
@@ -151,7 +152,7 @@ class SceneRun {
 
   void start_or_resume() {
     if (!o_.resume) {
-      std::ofstream(out_ / "config.toml") << scene_.text;
+      replace_file(out_ / "config.toml", scene_.text);
       say("demcal run: %s\n", scene_.source.c_str());
       return;
     }

@@ -32,6 +32,7 @@
 #include "io/field_reader.hpp"
 #include "io/toml_reader.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -273,8 +274,8 @@ int scaling_command(const ScalingOptions& opt) {
   md << "\nPictures: z_over_Dt.png (all factors), w_Tc_S<S>.png (each field at its T_c), w_difference_S<S>.png "
         "(w_S - w_ref at T_c on the reference grid).\n";
   io::write_png((fs::path(out) / "z_over_Dt.png").string(), zp);
-  std::ofstream(fs::path(out) / "scaling.md") << md.str();
-  std::ofstream(fs::path(out) / "scaling.csv") << csv.str();
+  replace_file(fs::path(out) / "scaling.md", md.str());
+  replace_file(fs::path(out) / "scaling.csv", csv.str());
   std::printf("\nwrote %s/scaling.md, scaling.csv, z_over_Dt.png, w_Tc_S*.png, w_difference_S*.png\n", out.c_str());
   return 0;
 }

@@ -29,6 +29,7 @@
 #include "io/toml_reader.hpp"
 #include "io/plot.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -111,7 +112,7 @@ void print_study_head(const StudyOptions& opt, const SensitivityJob& job, const 
 
 void write_points_csv(const std::string& path, const SensitivityJob& job, const std::vector<std::string>& names,
                       const Designs& d, const LoggedBatch& run, const std::vector<double>& y) {
-  std::ofstream f(path);
+  ReplacedFile f(path);
   f << "point,design";
   for (const auto& n : names) f << ",u_" << n;
   for (const auto& n : names) f << "," << n;
@@ -125,6 +126,7 @@ void write_points_csv(const std::string& path, const SensitivityJob& job, const 
     for (std::size_t s = 0; s < job.seeds.size(); ++s) f << "," << io::exact(s < e.values.size() ? e.values[s] : NAN);
     f << "," << io::exact(y[i]) << "," << e.failed << "," << io::exact(e.wall_seconds) << "\n";
   }
+  f.commit();
 }
 
 // What the analysis sections share: the study, its designs and responses, and the report being written.
@@ -145,7 +147,7 @@ void morris_section(Analysis& a) {
   const std::size_t k = a.names.size();
   const std::vector<double> ym(a.y.begin(), a.y.begin() + static_cast<long>(morris.unit.size()));
   const auto m = calib::morris_indices(morris, k, ym, z.bootstrap, z.confidence, z.design_seed + 1);
-  std::ofstream f(a.out + "/morris.csv");
+  ReplacedFile f(a.out + "/morris.csv");
   f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects\n";
   a.md << "\n## Morris elementary effects\n\n"
        << z.trajectories << " trajectories x (" << k << " + 1) = " << morris.unit.size() << " runs, " << z.levels
@@ -182,6 +184,7 @@ void morris_section(Analysis& a) {
   }
   plane.series.push_back({"sigma = mu*", {0.0, top}, {0.0, top}, {}, true, false});
   io::write_png(a.out + "/morris.png", plane);
+  f.commit();
 }
 
 void sobol_section(Analysis& a) {
@@ -190,7 +193,7 @@ void sobol_section(Analysis& a) {
   const std::size_t k = a.names.size();
   const std::vector<double> ys(a.y.begin() + static_cast<long>(z.morris ? a.d.morris.unit.size() : 0), a.y.end());
   const auto s = calib::sobol_indices(saltelli, ys, z.bootstrap, z.confidence, z.design_seed + 2);
-  std::ofstream f(a.out + "/sobol.csv");
+  ReplacedFile f(a.out + "/sobol.csv");
   f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi\n";
   a.md << "\n## Sobol indices (Saltelli sampling)\n\nN = " << z.samples << ", " << saltelli.unit.size() << " runs; "
        << s.rows_used << " of " << z.samples << " rows complete. Mean " << a.R << " " << f3(s.mean) << " " << a.U
@@ -213,6 +216,7 @@ void sobol_section(Analysis& a) {
     st.value.push_back(q.total), st.lo.push_back(q.total_ci.lo), st.hi.push_back(q.total_ci.hi);
   }
   a.sobol_chart.series = {s1, st};
+  f.commit();
 }
 
 void surrogate_section(Analysis& a) {
@@ -221,7 +225,7 @@ void surrogate_section(Analysis& a) {
   try {
     const calib::QuadraticSurface q = calib::fit_quadratic(a.d.unit, a.y);
     const calib::SobolResult qs = calib::sobol_of_function(k, 1 << 14, q);
-    std::ofstream f(a.out + "/surrogate.csv");
+    ReplacedFile f(a.out + "/surrogate.csv");
     f << "term,coefficient\n";
     std::vector<std::string> terms{"1"};
     for (const auto& n : names) terms.push_back("u_" + n);
@@ -247,6 +251,7 @@ void surrogate_section(Analysis& a) {
     }
     a.sobol_chart.series.push_back(s1), a.sobol_chart.series.push_back(st);
     f << "loo_rmse," << q.loo_rmse << "\nq2," << q.q2 << "\nfit_rmse," << q.fit_rmse << "\n";
+    f.commit();
   } catch (const InputError& e) {
     a.md << "\n## Quadratic response surface\n\nNot fitted: " << e.what() << "\n";
     std::printf("\nquadratic surface not fitted: %s\n", e.what());
@@ -314,8 +319,9 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   if (z.surrogate) surrogate_section(a);
   if (!sc.series.empty()) io::write_bar_png(out + "/sobol.png", sc);
   {
-    std::ofstream f(out + "/sensitivity.md");
+    ReplacedFile f(out + "/sensitivity.md");
     f << md.str();
+    f.commit();
   }
   std::printf("\nwrote %s/sensitivity.md, points.csv%s%s%s; %d new evaluations in %s\n", out.c_str(),
               z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "", sc.series.empty() ? "" : ", sobol.png",

@@ -15,6 +15,7 @@
 #include "io/plot.hpp"
 #include "objectives/piv_field.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -60,7 +61,7 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   });
 
   // outputs: evaluations.csv, misfit.png, result.toml
-  std::ofstream csv(out / "evaluations.csv");
+  ReplacedFile csv(out / "evaluations.csv");
   csv << "evaluation";
   for (const auto& n : names) csv << ',' << n;
   csv << ",misfit,wall_s\n";
@@ -73,6 +74,7 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     csv << ',' << e.objective << ',' << e.wall_seconds << '\n';
     ms.x.push_back(n), ms.y.push_back(e.objective);
   }
+  csv.commit();
   plot.series = {ms};
   io::write_png((out / "misfit.png").string(), plot);
   if (names.size() == 1) {
@@ -82,13 +84,14 @@ int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
     sp.series = {pts};
     io::write_png((out / ("misfit_vs_" + names[0] + ".png")).string(), sp);
   }
-  std::ofstream res(out / "result.toml");
+  ReplacedFile res(out / "result.toml");
   res.precision(8);
   res << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\nevaluations = " << r.evaluations
       << "\nreplayed = " << r.replayed << "\nstop_reason = \"" << r.stop_reason
       << "\"\nbest_misfit = " << r.best_objective << "\nwall_s = " << elapsed()
       << "\npacking = \"given: the fit assumes the lab's own grain arrangement\"\n";
   for (std::size_t i = 0; i < names.size(); ++i) res << names[i] << " = " << r.best_x[i] << "\n";
+  res.commit();
   std::printf("calibrate: %d evaluations (%s), best", r.evaluations, r.stop_reason.c_str());
   for (std::size_t i = 0; i < names.size(); ++i) std::printf(" %s = %.4f", names[i].c_str(), r.best_x[i]);
   std::printf(", misfit %.4f; %.0f s; wrote result.toml, evaluations.csv, misfit.png in %s\n", r.best_objective,

@@ -26,6 +26,7 @@
 #include "piv/image.hpp"
 #include "piv/render.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -561,7 +562,7 @@ namespace {
 // packing_summary.toml of --packing-only.
 void write_packing_summary(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec,
                            const PackingReport& pr, const std::string& fit_summary, double packing_seconds) {
-  std::ofstream ps(out / "packing_summary.toml");
+  ReplacedFile ps(out / "packing_summary.toml");
   ps.precision(6);
   ps << "# demcal " << DEMCAL_VERSION << ": packing of sinkhole case " << c.name << " (" << c.source << ")\n"
      << "case = \"" << c.name << "\"\nperiodic_y = " << (spec.periodic_y ? "true" : "false") << "\ncompaction = \""
@@ -570,6 +571,7 @@ void write_packing_summary(const fs::path& out, const SinkholeCase& c, const Sin
      << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
      << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
      << fit_summary << "packing_wall_s = " << packing_seconds << "\n";
+  ps.commit();
 }
 
 // The interrupted drainage of `key` to continue (--resume), or null when there is none (or it
@@ -626,7 +628,7 @@ void write_case_summary(const fs::path& out, const SinkholeCase& c, const Sinkho
                         double drain_seconds, double rate, double total_seconds) {
   const auto& last = res.samples.back();
   const double Tc = res.critical_time;
-  std::ofstream sm(out / "summary.toml");
+  ReplacedFile sm(out / "summary.toml");
   sm.precision(6);
   sm << "# demcal " << DEMCAL_VERSION << ": sinkhole case " << c.name << " (" << c.source << ")\n"
      << "case = \"" << c.name << "\"\ncode_version = \"" << DEMCAL_VERSION << "\"\n"
@@ -643,7 +645,7 @@ void write_case_summary(const fs::path& out, const SinkholeCase& c, const Sinkho
      << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
      << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << total_seconds
      << "\nthreads = " << spec.threads << "\n";
-  sm.close();
+  sm.commit();
 }
 
 // The drainage of a case's packing with its outputs: series.csv row by row, snapshots every 20 ms,
@@ -747,6 +749,8 @@ class CaseDrainage {
                            {"networks", std::to_string(partial.networks.size())},
                            {"initial_particles", std::to_string(partial.initial_particles)}}});
     series_.flush();
+    if (!series_)
+      throw OutputError("cannot write '" + (out_ / "series.csv").string() + "' (disk full or a file-size limit?)");
     last_ckpt_ = Clock::now();
     if (o_.interrupt_after_checkpoints > 0 && ++checkpoints_ >= o_.interrupt_after_checkpoints)
       throw SimulationError("interrupted after " + std::to_string(checkpoints_) + " drainage checkpoints (as asked)",
@@ -791,7 +795,7 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   auto elapsed = [t_start] { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
   SinkholeSpec spec = c.spec;
   if (o.threads > 0) spec.threads = o.threads;
-  std::ofstream(out / "config.toml") << c.text;
+  replace_file(out / "config.toml", c.text);
   say("demcal run: sinkhole case '%s' (%s)\n  box %.0f x %.1f mm, D_t = %.0f mm, B = %.0f mm, S = %g (grains %.2f-%.2f "
       "mm), %s\n",
       c.name.c_str(), c.source.c_str(), spec.width * 1e3, spec.thickness() * 1e3, spec.soil_height * 1e3,

@@ -16,6 +16,7 @@
 #include "app/sinkhole_outputs.hpp"
 #include "core/error.hpp"
 #include "io/plot.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -99,7 +100,7 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
     if (!panels.empty()) io::write_panels_png((fs::path(o.out_dir) / "strong_contacts.png").string(), panels, 3);
   }
   io::write_png((fs::path(o.out_dir) / "lost_mass.png").string(), lost);
-  std::ofstream(fs::path(o.out_dir) / "cases.md") << md.str();
+  replace_file(fs::path(o.out_dir) / "cases.md", md.str());
   std::printf("%s", md.str().c_str());
   std::printf("wrote %s: cases.md, z_over_Dt_<density>.png, strong_contacts.png, lost_mass.png\n", o.out_dir.c_str());
   return 0;

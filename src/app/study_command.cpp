@@ -44,6 +44,7 @@
 #include "experiments/study_config.hpp"
 #include "objectives/angle_of_repose.hpp"
 #include "version.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::app {
 
@@ -163,6 +164,9 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
     }
     f << "," << e.objective << "," << e.failed << "," << e.wall_seconds << "\n";
   }
+  f.close();
+  if (!f)
+    throw OutputError("cannot append to '" + path + "' (disk full or a file-size limit?); the evaluation log keeps it");
 }
 
 struct StageContext {
@@ -909,10 +913,7 @@ int calibrate_command(const StudyOptions& opt) {
     else
       std::printf("\nsize bridge: skipped (the last stage does not fit exactly one parameter)\n");
   }
-  {
-    std::ofstream f(out + "/result.toml");
-    f << result.str();
-  }
+  replace_file(out + "/result.toml", result.str());
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::printf("\nresult: %s/result.toml (pictures and logs beside it); packings re-used %d times; wall time %s\n",
               out.c_str(), study.packings_reused(), hms(total).c_str());
@@ -961,7 +962,7 @@ int sweep_command(const StudyOptions& opt) {
   if (!root) return 0;
   const std::vector<calib::Evaluation>& done = run.by_index;
   // CSV (one row per point) and the plot: AoR against the first axis, one series per value of the others
-  std::ofstream csv(out + "/sweep.csv");
+  ReplacedFile csv(out + "/sweep.csv");
   for (const auto& nm : names) csv << nm << ",";
   csv << "aor_mean_deg,aor_standard_error_deg,aor_sd_deg,seeds";
   for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << ",aor_seed" << c.seeds[k];
@@ -984,6 +985,7 @@ int sweep_command(const StudyOptions& opt) {
     s.y.push_back(e->failed ? NAN : m.mean);
     s.yerr.push_back(m.standard_error);
   }
+  csv.commit();
   io::LinePlot p;
   p.title = "angle of repose (" + c.estimator +
             "), lifting cylinder D = " + std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";

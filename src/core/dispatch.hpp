@@ -5,11 +5,14 @@
 // ifunc). What such a function inlines (the contact laws, the B-spline weights) is compiled into
 // each clone. The build has no FMA contraction (-ffp-contract=off), so every clone rounds alike
 // and a run gives the same bits on every machine. In a native build (DEMCAL_NATIVE=ON), or with
-// a compiler or target without clones, it is empty: one version for the build machine.
+// a compiler or target without clones, it is empty: one version for the build machine. Under a
+// sanitizer (the tsan preset) it is empty too: the loader runs an ifunc's resolver while it
+// relocates the binary, before the sanitizer's runtime is up, and the instrumented resolver
+// crashed the ThreadSanitizer build at start-up.
 #pragma once
 
 #if !defined(DEMCAL_NATIVE_BUILD) && defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    defined(__linux__)
+    defined(__linux__) && !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #define DEMCAL_HOT_KERNEL __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #define DEMCAL_HAVE_CLONES 1
 #else

@@ -17,6 +17,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::io {
 
@@ -59,9 +60,7 @@ H5File::H5File(const std::string& path, Mode mode) : path_(path), written_(path)
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions, not stderr
   if (mode == Mode::Replace) {
     remove_stale_temporaries(path);
-    std::ostringstream tmp;
-    tmp << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
-    written_ = tmp.str();
+    written_ = temporary_for(path);
   }
   const bool create = mode == Mode::Create || mode == Mode::Replace;
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
@@ -136,34 +135,6 @@ void H5File::verify_trailer(const std::string& path, bool strip) {
   if (strip) std::filesystem::resize_file(path, bytes.size() - kTrailer);
 }
 
-namespace {
-
-// Writes `n` bytes to a new file at `path`, every call checked; the system's reason on failure.
-void write_image(const std::string& path, const char* data, std::size_t n) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw OutputError("HDF5 file '" + path + "': cannot create it: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < n) {
-    const ssize_t w = ::write(fd, data + done, n - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      const std::string reason = w < 0 ? std::strerror(errno) : "the disk took no more bytes";
-      ::close(fd);
-      ::unlink(path.c_str());
-      throw OutputError("HDF5 file '" + path + "': cannot write it (" + std::to_string(done) + " of " +
-                        std::to_string(n) + " bytes written): " + reason);
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  if (::close(fd) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(path.c_str());
-    throw OutputError("HDF5 file '" + path + "': cannot write it: " + reason);
-  }
-}
-
-}  // namespace
-
 void H5File::flush() {
   if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) {
     const std::string reason = hdf5_reason();
@@ -188,7 +159,7 @@ void H5File::close() {
     H5Fclose(file_);
     file_ = -1;
     if (!got) throw OutputError("HDF5 file '" + written_ + "': cannot assemble it in memory: " + reason);
-    write_image(written_, image.data(), image.size());
+    write_whole_file(written_, image.data(), image.size(), "HDF5 file");
     return;
   }
   const herr_t flushed = H5Fflush(file_, H5F_SCOPE_GLOBAL);
@@ -197,20 +168,6 @@ void H5File::close() {
   if (closed < 0 && reason.empty()) reason = hdf5_reason();
   file_ = -1;
   if (flushed < 0 || closed < 0) throw OutputError("HDF5 file '" + written_ + "': cannot write it: " + reason);
-}
-
-void H5File::remove_stale_temporaries(const std::string& path) {
-  // `path.tmp.<pid>.<thread>` of a process that no longer runs (killed while writing): removed.
-  const std::filesystem::path p(path);
-  const std::string prefix = p.filename().string() + ".tmp.";
-  std::error_code ec;
-  const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) std::filesystem::remove(e.path(), ec);
-  }
 }
 
 void H5File::commit() {

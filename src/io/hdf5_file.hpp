@@ -62,9 +62,8 @@ class H5File {
   std::vector<hsize_t> dims_of(const std::string& name) const;
   void read_raw(const std::string& name, hid_t type, void* data) const;
   static void verify_trailer(const std::string& path, bool strip);  // Mode::Replace's checksum
-  static void remove_stale_temporaries(const std::string& path);
-  [[noreturn]] void fail(const std::string& what) const;        // a read: InputError
-  [[noreturn]] void fail_write(const std::string& what) const;  // a write: OutputError with the reason
+  [[noreturn]] void fail(const std::string& what) const;            // a read: InputError
+  [[noreturn]] void fail_write(const std::string& what) const;      // a write: OutputError with the reason
 
   std::string path_;
   std::string written_;     // the file HDF5 writes: path_, or the temporary one of Mode::Replace

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 #include "version.hpp"
 
 namespace demcal::io {
@@ -50,8 +51,7 @@ struct Rect {  // an axis-aligned rectangle in the plane normal to axis `n` at h
 
 // Two triangles per rectangle, ASCII STL.
 void write_stl(const std::string& path, const std::string& name, const std::vector<Rect>& rects) {
-  std::ofstream out(path);
-  if (!out) throw InputError("export: cannot write " + path);
+  ReplacedFile out(path);
   out << "solid " << name << "\n";
   for (const Rect& r : rects) {
     const int u = (r.n + 1) % 3, v = (r.n + 2) % 3;
@@ -71,6 +71,7 @@ void write_stl(const std::string& path, const std::string& name, const std::vect
   }
   out << "endsolid " << name << "\n";
   if (!out) throw InputError("export: writing " + path + " failed");
+  out.commit();
 }
 
 }  // namespace
@@ -236,8 +237,7 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
         }
   {
     const std::string path = (fs::path(o.directory) / "data.demcal").string();
-    std::ofstream d(path);
-    if (!d) throw InputError(what + ": cannot write " + path);
+    ReplacedFile d(path);
     d << "LIGGGHTS data file written by demcal " DEMCAL_VERSION " from " << (o.source.empty() ? "a World" : o.source)
       << " at t = " << fmt(w.time) << " s\n\n"
       << sum.atoms << " atoms\n"
@@ -247,7 +247,7 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
         << "xyz"[a] << "lo "
         << "xyz"[a] << "hi\n";
     d << "\nAtoms\n\n" << atoms.str() << "\nVelocities\n\n" << vels.str();
-    if (!d) throw InputError(what + ": writing " + path + " failed");
+    d.commit();
   }
 
   // The deck.
@@ -319,10 +319,7 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
        << "label chunk\nrun " << o.chunk << " pre no post no\nnext chunks\njump SELF chunk\n"
        << "print \"DEMCAL_EXPORT done\"\n";
   const std::string path = (fs::path(o.directory) / "in.demcal").string();
-  std::ofstream f(path);
-  if (!f) throw InputError(what + ": cannot write " + path);
-  f << deck.str();
-  if (!f) throw InputError(what + ": writing " + path + " failed");
+  replace_file(path, deck.str());
   return sum;
 }
 

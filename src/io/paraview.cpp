@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 #include "sim/contacts.hpp"
 #include "version.hpp"
 
@@ -121,21 +122,6 @@ std::map<std::string, std::vector<double>> strain_node_fields(const measure::Str
           {"strain_valid", std::vector<double>(e.valid.begin(), e.valid.end())}};
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp);
-    if (!o) throw OutputError("cannot create '" + tmp + "'");
-    o << text;
-    o.close();
-    if (!o) {
-      std::filesystem::remove(tmp);
-      throw OutputError("cannot write '" + tmp + "' (disk full or a file-size limit?); '" + path + "' is kept");
-    }
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 GridSeriesWriter::GridSeriesWriter(std::string stem, bool live) : stem_(std::move(stem)), live_(live) {
   H5File f(stem_ + ".h5", H5File::Mode::Create);
   f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
@@ -199,7 +185,7 @@ void GridSeriesWriter::write_xdmf() const {
     o << "   </Grid>\n";
   }
   o << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  write_text_atomically(xdmf_path(), o.str());
+  replace_file(xdmf_path(), o.str());
 }
 
 }  // namespace demcal::io

@@ -69,8 +69,4 @@ class GridSeriesWriter {
 // strain_valid (measure/strain.hpp).
 std::map<std::string, std::vector<double>> strain_node_fields(const measure::StrainField& e);
 
-// Writes `text` to `path` through path.tmp and a rename; OutputError naming the file if the disk
-// refuses it (the previous file stays).
-void write_text_atomically(const std::string& path, const std::string& text);
-
 }  // namespace demcal::io

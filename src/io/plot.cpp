@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::io {
 
@@ -139,25 +140,36 @@ std::string with_extension(const std::string& path, const std::string& ext) {
   return path.substr(0, dot) + ext;
 }
 
-// The PNG at `path`, and the same picture as a PDF beside it (path with .pdf).
+// Cairo's stream callback: the bytes are collected in memory, then written with checked calls.
+cairo_status_t append_bytes(void* out, const unsigned char* data, unsigned int n) {
+  static_cast<std::string*>(out)->append(reinterpret_cast<const char*>(data), n);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+// The PNG at `path`, and the same picture as a PDF beside it (path with .pdf). Each is drawn into
+// memory and then replaces its file whole (io/replaced_file): a full disk leaves the last good
+// picture as it was and is an OutputError naming the file.
 void save(cairo_surface_t* surf, const std::string& path) {
   cairo_rectangle_t e{};
   cairo_recording_surface_get_extents(surf, &e);
   const int w = static_cast<int>(e.width), h = static_cast<int>(e.height);
+  std::string png_bytes, pdf_bytes;
   cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
   cairo_status_t st = play(surf, png, false);
-  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_write_to_png(png, path.c_str());
+  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_write_to_png_stream(png, append_bytes, &png_bytes);
   cairo_surface_destroy(png);
+  const std::string vpath = with_extension(path, ".pdf");
   std::string failed = st == CAIRO_STATUS_SUCCESS ? "" : path;
   if (failed.empty()) {
-    const std::string vpath = with_extension(path, ".pdf");
-    cairo_surface_t* v = cairo_pdf_surface_create(vpath.c_str(), e.width, e.height);
+    cairo_surface_t* v = cairo_pdf_surface_create_for_stream(append_bytes, &pdf_bytes, e.width, e.height);
     st = play(surf, v, true);
     cairo_surface_destroy(v);
     if (st != CAIRO_STATUS_SUCCESS) failed = vpath;
   }
   cairo_surface_destroy(surf);
-  if (!failed.empty()) throw OutputError("cannot write the picture " + failed + ": " + cairo_status_to_string(st));
+  if (!failed.empty()) throw OutputError("cannot draw the picture " + failed + ": " + cairo_status_to_string(st));
+  replace_file(path, png_bytes, "picture");
+  replace_file(vpath, pdf_bytes, "picture");
 }
 
 }  // namespace

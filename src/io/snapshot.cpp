@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/paraview.hpp"
 #include "sim/contacts.hpp"
@@ -169,9 +170,9 @@ void SnapshotWriter::write_xdmf() const {
             "/chains/normal_force");
   }
   o << tail, ow << tail, oc << tail;
-  write_text_atomically(xdmf_path(), o.str());
-  write_text_atomically(walls_xdmf_path(), ow.str());
-  if (contacts_) write_text_atomically(chains_xdmf_path(), oc.str());
+  replace_file(xdmf_path(), o.str());
+  replace_file(walls_xdmf_path(), ow.str());
+  if (contacts_) replace_file(chains_xdmf_path(), oc.str());
 }
 
 }  // namespace demcal::io

@@ -9,6 +9,7 @@
 #include <new>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::piv {
 
@@ -76,7 +77,9 @@ void save_image_png(const std::string& path, const Image& im) {
   cv::Mat m(im.height, im.width, CV_8U);
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) m.at<unsigned char>(y, x) = cv::saturate_cast<unsigned char>(im.at(x, y));
-  if (!cv::imwrite(path, m)) throw InputError("cannot write the image " + path);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", m, png)) throw OutputError("cannot encode the image " + path + " as PNG");
+  replace_file(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), "image");
 }
 
 }  // namespace demcal::piv

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 
 namespace demcal::piv {
 
@@ -158,7 +159,11 @@ RenderedPhoto render_pile_photo(const std::string& path, const std::vector<doubl
   turned += noise;
   cv::Mat out;
   turned.convertTo(out, CV_8U);
-  if (!cv::imwrite(path, out)) throw OutputError("pile photo '" + path + "': cannot write it");
+  std::vector<unsigned char> bytes;
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (ext.empty()) ext = ".png";
+  if (!cv::imencode(ext, out, bytes)) throw OutputError("pile photo '" + path + "': cannot encode it as " + ext);
+  replace_file(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), "pile photo");
   RenderedPhoto rp;
   rp.width = w, rp.height = h, rp.m_per_px = px;
   for (double cx : {0.1 * w, 0.9 * w}) {  // two points on the floor line, turned with the image

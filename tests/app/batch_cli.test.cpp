@@ -334,6 +334,21 @@ values = [0.3, 0.5]
   const auto resumed = run_demcal("sweep " + cfg + " -o " + out + " -q --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("2 of 2 points from the log"), std::string::npos) << resumed.output;
+  // The finished sweep's table and pictures, re-drawn from the log under a 1 KiB limit: the
+  // command fails naming a file, and every earlier file stays byte for byte (the PNG was cut to
+  // the limit in place before the outputs went through core/replaced_file).
+  std::map<std::string, std::string> before;
+  for (const char* name : {"sweep.csv", "sweep.png", "sweep.pdf"}) before[name] = slurp(fs::path(out) / name);
+  const auto redraw = run_demcal("sweep " + cfg + " -o " + out + " -q --resume", "trap '' XFSZ; ulimit -f 1;");
+  EXPECT_GE(redraw.status, 2) << redraw.output;
+  EXPECT_LE(redraw.status, 3) << redraw.output;
+  EXPECT_NE(redraw.output.find("File too large"), std::string::npos) << redraw.output;
+  for (const auto& [name, bytes] : before) {
+    EXPECT_FALSE(bytes.empty()) << name;
+    EXPECT_EQ(slurp(fs::path(out) / name), bytes) << name << " changed by the failed write";
+  }
+  for (const auto& p : fs::directory_iterator(out))
+    EXPECT_EQ(p.path().filename().string().find(".tmp."), std::string::npos) << p.path() << " left behind";
 
   // A packing cut short: the next sweep (its own output, the packings copied) makes it again.
   const std::string out2 = (dir / "out2").string();

@@ -101,6 +101,22 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
       << slurp(dir / "second.txt");
 }
 
+// Issue 13, item 11: SIGINT ended a run without a word. Now it says where the run stands and the
+// command that continues it, then ends as the signal would (status 130 through timeout's
+// --preserve-status); the folder's lock goes with the process, so --resume or --force can go on.
+TEST(RunCli, AnInterruptSaysWhereTheRunStandsAndHowToContinue) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_run_sigint");
+  const std::string out = (dir / "run").string();
+  const auto r = run_demcal("run " + scene() + " -o " + out + " -t 1", "timeout --preserve-status -s INT 0.3");
+  ASSERT_EQ(r.status, 130) << r.output;
+  EXPECT_NE(r.output.find("demcal: interrupted (SIGINT)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("what had finished is on disk"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("continue with: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(out + " -t 1 --resume"), std::string::npos) << r.output;
+  const auto again = run_demcal("run " + scene() + " -o " + out + " -t 1 -q --force");
+  EXPECT_EQ(again.status, 0) << again.output;
+}
+
 // Issue 14, item 6: a scene names its law with contact_model; each registered law runs the scene.
 TEST(RunCli, ASceneRunsWithEveryRegisteredContactModel) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_run_models");

@@ -13,8 +13,10 @@
 #include <fstream>
 
 #include "core/error.hpp"
+#include "core/replaced_file.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/plot.hpp"
 
 using namespace demcal;
 namespace fs = std::filesystem;
@@ -77,6 +79,67 @@ TEST(WriteErrors, ReplacedFileThatTheDiskRefusesIsAnErrorAndTheGoodFileStays) {
   io::H5File f(path, io::H5File::Mode::Read);
   EXPECT_EQ(f.read_doubles("/x"), (std::vector<double>{1, 2, 3}));
   for (const auto& p : fs::directory_iterator(d)) EXPECT_EQ(p.path().filename(), "state.h5") << "left behind";
+}
+
+// A picture (PNG and its PDF) that the disk refuses: an error naming it, the last good picture
+// byte for byte, no temporary left. Cairo wrote into the file itself before, so the PNG was cut
+// to the limit in place.
+TEST(WriteErrors, APictureTheDiskRefusesLeavesTheLastGoodPicture) {
+  const fs::path d = fresh("demcal_picture_full");
+  const std::string path = (d / "plot.png").string();
+  io::LinePlot p;
+  p.title = "a picture";
+  p.xlabel = "x";
+  p.ylabel = "y";
+  p.series = {{"y = x", {0, 1, 2}, {0, 1, 2}, {}}};
+  io::write_png(path, p);
+  auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string png = bytes(path), pdf = bytes(d / "plot.pdf");
+  ASSERT_GT(png.size(), 4096u);
+  p.series[0].y = {2, 1, 0};
+  try {
+    FileSizeLimit limit(4096);
+    io::write_png(path, p);
+    FAIL() << "the picture was written past the limit";
+  } catch (const OutputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("plot.png"), std::string::npos) << m;
+    EXPECT_NE(m.find("File too large"), std::string::npos) << m;
+  }
+  EXPECT_EQ(bytes(path), png);
+  EXPECT_EQ(bytes(d / "plot.pdf"), pdf);
+  for (const auto& f : fs::directory_iterator(d))
+    EXPECT_TRUE(f.path().filename() == "plot.png" || f.path().filename() == "plot.pdf") << f.path() << " left behind";
+}
+
+// Every text output (result.toml, CSV tables, reports) goes through ReplacedFile: a table longer
+// than the disk takes is an error naming it, and the previous table stays whole.
+TEST(WriteErrors, ATextOutputTheDiskRefusesKeepsTheLastGoodFile) {
+  const fs::path d = fresh("demcal_text_full");
+  const std::string path = (d / "result.toml").string();
+  {
+    ReplacedFile f(path);
+    f << "rolling_friction = 0.2\n";
+    f.commit();
+  }
+  try {
+    FileSizeLimit limit(4096);
+    ReplacedFile f(path);
+    for (int k = 0; k < 1000; ++k) f << "row_" << k << " = 0.123456789\n";  // about 20 kB
+    f.commit();
+    FAIL() << "the table was written past the limit";
+  } catch (const OutputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("result.toml"), std::string::npos) << m;
+    EXPECT_NE(m.find("File too large"), std::string::npos) << m;
+    EXPECT_NE(m.find("is kept as it was"), std::string::npos) << m;
+  }
+  std::ifstream in(path);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "rolling_friction = 0.2\n");
+  for (const auto& f : fs::directory_iterator(d)) EXPECT_EQ(f.path().filename(), "result.toml") << "left behind";
 }
 
 TEST(WriteErrors, EvaluationLogKeepsEveryAppendBeforeTheDiskFilled) {

@@ -67,6 +67,7 @@ add_library(demcal_core STATIC
   src/contact/registry.cpp
   src/core/evaluation.cpp
   src/core/replaced_file.cpp
+  src/core/memory.cpp
 )
 target_include_directories(demcal_core PUBLIC src)
 target_link_libraries(demcal_core PUBLIC OpenMP::OpenMP_CXX)

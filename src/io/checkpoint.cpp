@@ -270,7 +270,10 @@ void check_particles_and_pairs(const World& w, const Checker& c) {
   const auto& P = w.particles;
   const std::size_t n = P.id.size();
   P.for_each_named([&](const char* name, const auto& a) { c.length(std::string("/particles/") + name, a.size(), n); });
-  c.length("/particles/x_ref", w.x_ref.size(), n);
+  // x_ref empty: no neighbour list since the last insertion (the next step builds one); the pair
+  // arrays are then the list of the particles before it, which the rebuild carries over.
+  const bool listed = !w.x_ref.empty();
+  if (listed) c.length("/particles/x_ref", w.x_ref.size(), n);
   c.indices("/particles/material", P.material, 0, w.material_count());
   for (std::size_t i = 0; i < n; ++i) {
     if (!(P.radius[i] > 0) || !std::isfinite(P.radius[i]))
@@ -288,9 +291,17 @@ void check_particles_and_pairs(const World& w, const Checker& c) {
   }
   c.finite("/particles/x_ref", w.x_ref);
   const auto& L = w.pairs;
-  c.length("/pairs/offset", L.offset.size(), n + 1);
+  const std::size_t rows = listed || L.offset.empty() ? n : L.offset.size() - 1;
+  if (rows > n) c.bad("/pairs/offset has " + std::to_string(rows) + " rows for " + std::to_string(n) + " particles");
+  if (!listed && L.offset.empty()) {
+    c.length("/pairs/partner", L.partner.size(), 0);
+    c.length("/pairs/spring", L.history.size(), 0);
+    c.length("/pairs/touching", L.touching.size(), 0);
+    return;
+  }
+  c.length("/pairs/offset", L.offset.size(), rows + 1);
   if (L.offset.front() != 0) c.bad("/pairs/offset does not start at 0");
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < rows; ++i)
     if (L.offset[i + 1] < L.offset[i]) c.bad("/pairs/offset decreases at " + std::to_string(i));
   c.length("/pairs/partner", L.partner.size(), static_cast<std::size_t>(L.offset.back()));
   c.indices("/pairs/partner", L.partner, 0, static_cast<long long>(n));

@@ -9,6 +9,7 @@
 #include <new>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "core/replaced_file.hpp"
 
 namespace demcal::piv {
@@ -35,6 +36,9 @@ namespace {
 Image load_image_unchecked(const std::string& path) {
   cv::Mat m = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (m.empty()) throw InputError("image '" + path + "': cannot read it (expected PNG, TIFF, JPEG or BMP)");
+  require_memory(8.0 * m.total(),
+                 "image '" + path + "' (" + std::to_string(m.cols) + " x " + std::to_string(m.rows) + " px)",
+                 "its grey values as floats, twice while they are converted");
   if (m.channels() == 3)
     cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
   else if (m.channels() == 4)

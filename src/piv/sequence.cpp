@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 
 namespace demcal::piv {
 
@@ -22,7 +23,16 @@ struct Loaded {
 
 std::shared_ptr<Loaded> load(const std::function<Image(int)>& image, int k, const PivSettings& s) {
   auto l = std::make_shared<Loaded>();
-  l->image = gaussian_blur(image(k), s.gauss_sigma);
+  Image raw = image(k);
+  if (k == 0) {
+    // Up to three frames live at once (the reference, the previous and the current), each as
+    // grey values, a blurred copy, B-spline coefficients and the pixel values with their gradient.
+    constexpr double kBytesPerPixel = 4 + 4 + 8 + 4 + 16;
+    require_memory(3 * kBytesPerPixel * static_cast<double>(raw.width) * raw.height,
+                   "PIV of " + std::to_string(raw.width) + " x " + std::to_string(raw.height) + " px images",
+                   "3 frames at once, 36 bytes per pixel each; crop the images");
+  }
+  l->image = gaussian_blur(raw, s.gauss_sigma);
   l->spline = std::make_unique<BSplineImage>(l->image, s.interpolation);
   return l;
 }

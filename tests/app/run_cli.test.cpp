@@ -54,8 +54,10 @@ TEST(RunCli, KilledAtACheckpointRenameAndResumedGivesTheUninterruptedOutputs) {
   const auto ref_state = demcal::io::read_checkpoint((dir / "ref" / "checkpoint.h5").string());
   const auto ref_times = snapshot_times(dir / "ref");
   for (std::size_t k = 1; k < ref_times.size(); ++k) EXPECT_LT(ref_times[k - 1], ref_times[k]) << "snapshot " << k;
-  // commits 60 and 160: periodic checkpoints in the settling and the drainage; 203: near the end
-  for (int at : {60, 160, 203}) {
+  // commit 2: the checkpoint at the end of the fill, before any neighbour list (its resume was
+  // refused: "x_ref holds 0 values"); 60 and 160: periodic checkpoints in the settling and the
+  // drainage; 203: near the end
+  for (int at : {2, 60, 160, 203}) {
     const fs::path b = dir / ("killed_at_" + std::to_string(at));
     const auto killed = run_demcal("run " + scene() + " -o " + b.string() + " -t 1 -q",
                                    "DEMCAL_FAULT_KILL_AT_COMMIT=" + std::to_string(at));

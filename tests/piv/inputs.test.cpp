@@ -11,7 +11,9 @@
 
 #include "core/error.hpp"
 #include "io/piv_config.hpp"
+#include "core/memory.hpp"
 #include "piv/correlate.hpp"
+#include "piv/sequence.hpp"
 #include "piv/scale.hpp"
 
 using namespace demcal;
@@ -88,4 +90,26 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
   EXPECT_EQ(ok.files.size(), 2u);
   EXPECT_DOUBLE_EQ(ok.scale_distance, 0.01);
   fs::remove_all(dir);
+}
+
+// Issue 13, item 7: a 30000 x 30000 px sequence was killed by the system (SIGKILL, exit 137, no
+// message) once its frames were splined: Linux over-commits, so no bad_alloc came. The sequence
+// now says what it needs before it allocates. The frame here has its size but no pixels.
+TEST(PivInputs, ASequenceTooLargeForTheMachineIsRefusedBeforeItAllocates) {
+  SequenceSettings s;
+  auto huge = [](int) {
+    Image im;
+    im.width = im.height = 200000;  // 4e10 px: 4 TiB at 108 bytes per pixel
+    return im;
+  };
+  try {
+    track_sequence(2, huge, s);
+    FAIL() << "a 200000 x 200000 px sequence was started";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("200000 x 200000 px"), std::string::npos) << m;
+    EXPECT_NE(m.find("GiB"), std::string::npos) << m;
+    EXPECT_NE(m.find("this machine has available"), std::string::npos) << m;
+  }
+  EXPECT_GT(available_memory_bytes(), std::size_t{1} << 26);  // some memory is seen at all
 }

@@ -991,7 +991,8 @@ int sweep_command(const StudyOptions& opt) {
             "), lifting cylinder D = " + std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";
   p.xlabel = names[0];
   p.ylabel = "AoR (deg, mean +- s.e. over " + std::to_string(c.seeds.size()) + " seeds)";
-  for (auto& [k, s] : series) {  // a list of points may come in any order: draw each series along x
+  for (auto& entry : series) {         // a list of points may come in any order: draw each series along x
+    io::PlotSeries& s = entry.second;  // (a named reference: Clang 14 cannot capture a structured binding)
     std::vector<std::size_t> order(s.x.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.x[a] < s.x[b]; });

@@ -26,31 +26,49 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
   const bool noise_known = std::isfinite(smallest);
   if (!noise_known) smallest = 1.0;
   std::sort(p.begin(), p.end(), [&](auto& a, auto& b) { return std::fabs(a.x - best.x) < std::fabs(b.x - best.x); });
-  std::vector<double> xs;
-  std::vector<MisfitPoint> used;
-  for (const auto& q : p) {
-    if (std::find(xs.begin(), xs.end(), q.x) == xs.end()) {
-      if (xs.size() == 5) break;
-      xs.push_back(q.x);
-    }
-    used.push_back(q);
-  }
-  f.values = static_cast<int>(xs.size());
-  f.x_lo = *std::min_element(xs.begin(), xs.end()), f.x_hi = *std::max_element(xs.begin(), xs.end());
+  std::vector<double> all_x;
+  for (const auto& q : p)
+    if (std::find(all_x.begin(), all_x.end(), q.x) == all_x.end()) all_x.push_back(q.x);
   f.x = best.x, f.floor = best.misfit, f.noise = best.noise > 0 ? best.noise : smallest;
   f.lo = lo, f.hi = hi;
-  if (xs.size() < 3) {
+  if (all_x.size() < 3) {
+    f.values = static_cast<int>(all_x.size());
     f.note = "fewer than 3 parameter values: no parabola";
     return f;
   }
-  Eigen::MatrixXd A(used.size(), 3);
-  Eigen::VectorXd y(used.size());
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    const double w = 1.0 / (used[i].noise > 0 ? used[i].noise : smallest);
-    A(i, 0) = w, A(i, 1) = w * used[i].x, A(i, 2) = w * used[i].x * used[i].x;
-    y(i) = w * used[i].misfit;
+  // The window: the q distinct values nearest the best (q = 5 where there are, at least 3). While
+  // its curvature is not resolved (c2 <= 2 standard errors of c2), the next nearest value joins:
+  // refinements clustered about the minimum, closer together than their noise can curve, left a
+  // window that could not tell a minimum from a slope though the coarse points around it could.
+  std::vector<MisfitPoint> used;
+  Eigen::Vector3d c;
+  for (std::size_t q = std::min<std::size_t>(5, all_x.size());; ++q) {
+    used.clear();
+    for (const auto& pt : p)
+      if (std::find(all_x.begin(), all_x.begin() + static_cast<long>(q), pt.x) != all_x.begin() + static_cast<long>(q))
+        used.push_back(pt);
+    Eigen::MatrixXd A(used.size(), 3);
+    Eigen::VectorXd y(used.size());
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      const double w = 1.0 / (used[i].noise > 0 ? used[i].noise : smallest);
+      A(i, 0) = w, A(i, 1) = w * used[i].x, A(i, 2) = w * used[i].x * used[i].x;
+      y(i) = w * used[i].misfit;
+    }
+    c = A.colPivHouseholderQr().solve(y);
+    f.values = static_cast<int>(q);
+    if (q == all_x.size()) break;
+    double scale =
+        1.0;  // the covariance's scale: the reduced chi^2 where it can be had (at least 1 with a known noise)
+    if (used.size() > 3) {
+      const double red = (A * c - y).squaredNorm() / static_cast<double>(used.size() - 3);
+      scale = noise_known ? std::max(1.0, red) : red;
+    }
+    const Eigen::Matrix3d ata = A.transpose() * A;
+    const double se_c2 = std::sqrt(std::max(0.0, scale * ata.inverse()(2, 2)));
+    if (c(2) > 2 * se_c2 && (noise_known || used.size() > 3)) break;
   }
-  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
+  f.x_lo = f.x_hi = used.front().x;
+  for (const auto& q : used) f.x_lo = std::min(f.x_lo, q.x), f.x_hi = std::max(f.x_hi, q.x);
   f.ok = true;
   f.c0 = c(0), f.c1 = c(1), f.c2 = c(2);
   if (!(c(2) > 0)) {
@@ -94,10 +112,23 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
   f.lo = std::max(lo, vertex - half), f.hi = std::min(hi, vertex + half);
   if (f.lo > f.hi) f.lo = f.hi = f.x;  // the vertex lies far outside the range
   const bool at_bound = vertex - half <= lo || vertex + half >= hi;
-  f.identified = !at_bound && (f.hi - f.lo) < 0.5 * (hi - lo);
+  // The parabola's interval must be closed by the data: on each side an evaluation beyond it whose
+  // misfit lies above the threshold. A parabola widened over a steep side can curve where the
+  // evaluations are flat, or extrapolate past the last one.
+  const double threshold = f.floor + z * f.noise;
+  bool closed_lo = false, closed_hi = false;
+  for (const auto& q : p) {
+    closed_lo = closed_lo || (q.x < f.lo && q.misfit > threshold);
+    closed_hi = closed_hi || (q.x > f.hi && q.misfit > threshold);
+  }
+  const bool open = !at_bound && !(closed_lo && closed_hi);
+  f.identified = !at_bound && !open && (f.hi - f.lo) < 0.5 * (hi - lo);
   const std::string fit_note = f.note.empty() ? "" : "; " + f.note;
   if (at_bound)
     f.note = "the interval reaches a bound of the search range: not identified there" + fit_note;
+  else if (open)
+    f.note = std::string("no evaluation ") + (closed_lo ? "above" : "below") +
+             " the interval lies above the noise threshold: the data do not close it there; not identified" + fit_note;
   else if (!f.identified)
     f.note = "the interval spans more than half of the search range: not identified" + fit_note;
   return f;

@@ -6,12 +6,15 @@
 //
 // Method. A parabola m(x) = c0 + c1 x + c2 x^2 is fitted by least squares, weighted by 1 / s_i^2
 // (s_i the noise of evaluation i's misfit, see below), to the evaluations at the q distinct
-// parameter values nearest the best one (q = 5 where there are, at least 3). Where c2 > 0 the
+// parameter values nearest the best one (q = 5 where there are, at least 3; while c2 is not more
+// than 2 standard errors above 0, the next nearest value joins, up to all of them). Where c2 > 0 the
 // minimiser is x* = -c1 / (2 c2), clipped to the range; otherwise the best evaluation is the answer.
 // The interval is the set of x whose fitted misfit lies within z s* of the minimum,
 //     m(x) - m(x*) <= z s*,   z = 1.96 (95 %),
 // s* the noise at the best evaluation; where the parabola is flat or opens downwards, or the set
-// reaches a bound of the range, or spans more than half of it, the parameter is not identified.
+// reaches a bound of the range, or spans more than half of it, or is not closed by the data (no
+// evaluation beyond it on one side whose misfit exceeds the minimum + z s*), the parameter is not
+// identified.
 // Where the points scatter about the parabola by more than their noise (chi^2 / dof > 1 over the
 // values used), s* is scaled by sqrt(chi^2 / dof) and the note says so.
 // Where no evaluation has a noise (one seed per candidate), it is unknown, never 0: with more than

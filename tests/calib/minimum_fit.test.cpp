@@ -85,3 +85,21 @@ TEST(MinimumFit, UnknownNoiseIsNeverTakenAsZero) {
   EXPECT_GT(g.hi - g.lo, 0.02);
   EXPECT_NE(g.note.find("taken from the scatter"), std::string::npos) << g.note;
 }
+
+// experiments/joint (results/joint, 0.1.0+5c66229): three refinements clustered at 0.33-0.36 with
+// small noise took the five-value window, whose parabola opened downwards (c2 = -180 +- 625), so
+// the fit said "not identified" though the coarse grid around it (0.175: 24.3, 0.425: 10.4) shows
+// the minimum. The window now widens until the curvature is resolved; the truth (0.3) is inside.
+TEST(MinimumFit, ClusteredRefinementsWidenTheWindowUntilTheCurvatureIsResolved) {
+  const std::vector<MisfitPoint> joint = {
+      {0.05, 235.8268, 6.9977},   {0.175, 24.2948, 3.6269},  {0.3, 7.8476, 5.4745},  {0.425, 10.3610, 4.0175},
+      {0.55, 24.3912, 9.6444},    {0.675, 31.5650, 27.4828}, {0.8, 24.0844, 2.9481}, {0.345734, 6.6746, 0.3701},
+      {0.356703, 8.4158, 0.8376}, {0.330544, 5.6722, 0.3263}};
+  const auto f = fit_minimum(joint, 0.05, 0.8);
+  ASSERT_TRUE(f.ok);
+  EXPECT_TRUE(f.identified) << f.note;
+  EXPECT_GT(f.c2, 0);
+  EXPECT_GT(f.values, 5);  // widened
+  EXPECT_LT(f.lo, 0.3) << f.lo << " " << f.hi;
+  EXPECT_GT(f.hi, 0.3) << f.lo << " " << f.hi;
+}

@@ -14,6 +14,7 @@ print("within 1.96 noise of the minimum (`src/calib/minimum_fit.hpp`).\n")
 print("| truth mu_r | recovered | 95 % interval | identified | misfit floor | noise | evaluations | wall (s) |")
 print("|---|---|---|---|---|---|---|---|")
 floors = []
+notes = []
 for d in sorted(root.glob("mu*")):
     r = tomllib.loads((d / "calibrate" / "result.toml").read_text())
     floors.append(r["misfit_floor"])
@@ -21,6 +22,11 @@ for d in sorted(root.glob("mu*")):
     lo, hi = r["rolling_friction_ci95"]
     print(f"| {d.name[2:]} | {r['rolling_friction']:.3f} | [{lo:.3f}, {hi:.3f}] | {'yes' if r['identified'] else 'no'} | "
           f"{r['misfit_floor']:.4f} | {r['misfit_noise']:.4f} | {r['evaluations']} | {wall:.0f} |")
+    if not r["identified"]:
+        notes.append(f"- truth {d.name[2:]}: {r.get('note', 'not identified')}")
+if notes:
+    print("\nWhere the fit does not identify mu_r, it says why:\n")
+    print("\n".join(notes))
 
 own = root / "calibrate" / "result.toml"
 if own.exists():

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <regex>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -95,6 +96,30 @@ void text(cairo_t* cr, double x, double y, const std::string& raw, double size, 
   cairo_move_to(cr, -align_x * e.width - e.x_bearing, -align_y * e.height - e.y_bearing);
   cairo_show_text(cr, s.c_str());
   cairo_restore(cr);
+}
+
+// The width of a text as drawn (display_text applied) at the current font size.
+double text_width(cairo_t* cr, const std::string& raw) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, display_text(raw).c_str(), &e);
+  return e.x_advance;
+}
+
+// A label split at spaces into lines no wider than max_width as drawn (a word wider than that
+// keeps a line of its own); an empty label gives no line.
+std::vector<std::string> wrap_words(cairo_t* cr, const std::string& label, double max_width) {
+  std::vector<std::string> lines;
+  std::istringstream words(label);
+  std::string word, line;
+  while (words >> word) {
+    const std::string longer = line.empty() ? word : line + " " + word;
+    if (!line.empty() && text_width(cr, longer) > max_width)
+      lines.push_back(line), line = word;
+    else
+      line = longer;
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
 }
 
 // A white picture with the text font chosen: drawn on a recording surface, which save() then plays
@@ -224,18 +249,20 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   const PlotFrame fr = line_plot_frame(p);
   const double x0 = fr.x0, x1 = fr.x1, xs = fr.x_step, y0 = fr.y0, y1 = fr.y1, ys = fr.y_step;
 
-  // the legend goes right of the frame, never over the data
+  // the legend goes right of the frame, never over the data; a label wider than its column (at
+  // most 0.45 of the picture) is wrapped at spaces onto further lines
   double legend_w = 0;
+  std::vector<std::vector<std::string>> series_lines, hline_lines;
   {
     cairo_set_font_size(cr, 14);
-    const auto widen = [&](const std::string& label) {
-      if (label.empty()) return;
-      cairo_text_extents_t e;
-      cairo_text_extents(cr, display_text(label).c_str(), &e);
-      legend_w = std::max(legend_w, e.x_advance + 50);
+    const double max_text = 0.45 * p.width - 50;
+    const auto wrap = [&](const std::string& label) {
+      std::vector<std::string> lines = wrap_words(cr, label, max_text);
+      for (const auto& l : lines) legend_w = std::max(legend_w, text_width(cr, l) + 50);
+      return lines;
     };
-    for (const auto& s : p.series) widen(s.label);
-    for (const auto& h : p.hlines) widen(h.label);
+    for (const auto& s : p.series) series_lines.push_back(wrap(s.label));
+    for (const auto& h : p.hlines) hline_lines.push_back(wrap(h.label));
     legend_w = std::min(legend_w, 0.45 * p.width);
   }
   const double L = 90, R = p.width - 30 - legend_w, T = 50, B = p.height - 70;
@@ -325,16 +352,16 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
     cairo_rectangle(cr, lx, ly - 5, 18, 10);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, lx + 24, ly, p.series[k].label, 14, 0.0, 0.5);
-    ly += 20;
+    for (const auto& line : series_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
+    ly += 2;
   }
-  for (const auto& h : p.hlines) {
-    if (h.label.empty()) continue;
+  for (std::size_t k = 0; k < p.hlines.size(); ++k) {
+    if (p.hlines[k].label.empty()) continue;
     cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
     cairo_move_to(cr, lx, ly), cairo_line_to(cr, lx + 18, ly), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, lx + 24, ly, h.label, 14, 0.0, 0.5);
-    ly += 20;
+    for (const auto& line : hline_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
+    ly += 2;
   }
 }
 

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "core/error.hpp"
 #include "io/plot.hpp"
 #include "support/run_demcal.hpp"
@@ -76,4 +78,27 @@ TEST(Plot, EveryPictureComesWithAPdf) {
     EXPECT_EQ(head, "%PDF") << stem;
   }
   EXPECT_THROW(write_png((d / "no_such_dir" / "x.png").string(), p), demcal::OutputError);
+}
+
+// results/piv/twin (867f372): the label "parabola: minimum 0.4346, interval [0.2655, 0.6037] (not
+// identified)" ran past the picture's right edge, cut at "(no". A legend label too wide for its
+// column is wrapped at spaces onto further lines; nothing is drawn in the picture's right margin.
+TEST(Plot, ALongLegendLabelWrapsInsideThePicture) {
+  const fs::path d = demcal::testing::fresh_dir("demcal_plot_legend");
+  LinePlot p;
+  p.title = "weighted misfit against rolling_friction";
+  p.series.push_back({"evaluation", {0, 0.4, 0.8}, {0.2, 0.03, 0.05}, {}, false, true});
+  p.series.push_back({"parabola: minimum 0.4346, interval [0.2655, 0.6037] (not identified)",
+                      {0.1, 0.4, 0.6},
+                      {0.1, 0.034, 0.05},
+                      {},
+                      true,
+                      false});
+  write_png((d / "legend.png").string(), p);
+  const cv::Mat img = cv::imread((d / "legend.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty());
+  int dark = 0;  // pixels of text or lines in the 12 px right margin
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = img.cols - 12; x < img.cols; ++x) dark += img.at<unsigned char>(y, x) < 200;
+  EXPECT_EQ(dark, 0) << "something is drawn in the right margin of " << img.cols << " px";
 }

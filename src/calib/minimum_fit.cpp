@@ -69,6 +69,16 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
   }
   f.x_lo = f.x_hi = used.front().x;
   for (const auto& q : used) f.x_lo = std::min(f.x_lo, q.x), f.x_hi = std::max(f.x_hi, q.x);
+  // The noise of the minimum, pooled over the evaluations the parabola uses (the root mean square
+  // of their noises): one evaluation's standard error from a few seeds is itself uncertain by tens
+  // of per cent, and a lucky small one made the interval narrow.
+  if (noise_known) {
+    double sum2 = 0;
+    int n = 0;
+    for (const auto& q : used)
+      if (q.noise > 0) sum2 += q.noise * q.noise, ++n;
+    if (n > 0) f.noise = std::sqrt(sum2 / n);
+  }
   f.ok = true;
   f.c0 = c(0), f.c1 = c(1), f.c2 = c(2);
   if (!(c(2) > 0)) {

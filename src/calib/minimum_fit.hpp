@@ -11,18 +11,16 @@
 // minimiser is x* = -c1 / (2 c2), clipped to the range; otherwise the best evaluation is the answer.
 // The interval is the set of x whose fitted misfit lies within z s* of the minimum,
 //     m(x) - m(x*) <= z s*,   z = 1.96 (95 %),
-// s* the noise at the best evaluation; where the parabola is flat or opens downwards, or the set
-// reaches a bound of the range, or spans more than half of it, or is not closed by the data (no
-// evaluation beyond it on one side whose misfit exceeds the minimum + z s*), the parameter is not
-// identified.
-// Where the points scatter about the parabola by more than their noise (chi^2 / dof > 1 over the
-// values used), s* is scaled by sqrt(chi^2 / dof) and the note says so.
-// Where no evaluation has a noise (one seed per candidate), it is unknown, never 0: with more than
-// 3 evaluations it is the scatter about the parabola (sqrt(chi^2 / dof) at unit weights), with 3
-// the parameter is not identified.
-// The noise of an evaluation's misfit is the standard error of the per-seed misfits, sd / sqrt(K)
-// (an ensemble misfit is lower than the mean of the per-seed ones, but its scatter across
-// candidates is of that size).
+// s* the noise of the minimum, pooled over the evaluations the parabola uses (the root mean square
+// of their noises; one evaluation's few-seed standard error is too uncertain to set it alone).
+// Where the parabola is flat or opens downwards, or the set reaches a bound of the range, or spans more than half of
+// it, or is not closed by the data (no evaluation beyond it on one side whose misfit exceeds the minimum + z s*), the
+// parameter is not identified. Where the points scatter about the parabola by more than their noise (chi^2 / dof > 1
+// over the values used), s* is scaled by sqrt(chi^2 / dof) and the note says so. Where no evaluation has a noise (one
+// seed per candidate), it is unknown, never 0: with more than 3 evaluations it is the scatter about the parabola
+// (sqrt(chi^2 / dof) at unit weights), with 3 the parameter is not identified. The noise of an evaluation's misfit is
+// the standard error of the per-seed misfits, sd / sqrt(K) (an ensemble misfit is lower than the mean of the per-seed
+// ones, but its scatter across candidates is of that size).
 #pragma once
 #include <string>
 #include <vector>

@@ -103,3 +103,24 @@ TEST(MinimumFit, ClusteredRefinementsWidenTheWindowUntilTheCurvatureIsResolved) 
   EXPECT_LT(f.lo, 0.3) << f.lo << " " << f.hi;
   EXPECT_GT(f.hi, 0.3) << f.lo << " " << f.hi;
 }
+
+// results/joint (98128ee): the joint fit's interval came from the noise of its best evaluation
+// alone, a 2-seed standard error (the PIV part 0.0021 there against 0.0096 at the PIV-only fit's
+// best): a lucky small spread at one point made the interval narrow. The noise of the minimum is
+// now pooled over the evaluations the parabola uses (the root mean square of their noises).
+TEST(MinimumFit, TheNoiseOfTheMinimumIsPooledOverTheWindowNotTakenFromOneLuckyPoint) {
+  std::vector<MisfitPoint> even, lucky;
+  for (double x : {0.1, 0.2, 0.3, 0.4, 0.5}) {
+    const double m = 1.0 + 10.0 * (x - 0.3) * (x - 0.3);
+    even.push_back({x, m, 0.01});
+    lucky.push_back({x, m, x == 0.3 ? 0.001 : 0.01});  // the best evaluation's spread came out small
+  }
+  const auto e = fit_minimum(even, 0.0, 1.0), l = fit_minimum(lucky, 0.0, 1.0);
+  ASSERT_TRUE(e.ok && l.ok);
+  EXPECT_NEAR(e.x, 0.3, 1e-9);
+  EXPECT_NEAR(l.x, 0.3, 1e-9);
+  // pooled: sqrt((4 x 0.01^2 + 0.001^2) / 5) = 0.00895, a width sqrt(0.895) = 0.95 of the even one's
+  EXPECT_NEAR(l.noise, std::sqrt((4 * 1e-4 + 1e-6) / 5), 1e-9);
+  EXPECT_GT(l.hi - l.lo, 0.9 * (e.hi - e.lo))
+      << "[" << l.lo << ", " << l.hi << "] against [" << e.lo << ", " << e.hi << "]";
+}

@@ -33,7 +33,15 @@ wj = j["rolling_friction_ci95"][1] - j["rolling_friction_ci95"][0]
 wv = v["rolling_friction_ci95"][1] - v["rolling_friction_ci95"][0]
 print("\n## What the angle of repose adds\n")
 if j["identified"] and (not v["identified"] or wj < wv):
-    print(f"Here it narrows the interval: {wv:.3f} wide from the PIV fields alone, {wj:.3f} with the angle.")
+    wa = a["rolling_friction_ci95"][1] - a["rolling_friction_ci95"][0]
+    print(f"Here it narrows the interval: {wv:.3f} wide from the PIV fields alone"
+          f"{'' if v['identified'] else ' (not identified)'}, {wa:.3f} from the angle alone"
+          f"{'' if a['identified'] else ' (not identified)'}, {wj:.3f} with both. Two independent terms add")
+    print("their curvatures, so the joint width should be about 1 / sqrt(1 / w_piv^2 + 1 / w_angle^2)"
+          f" = {1 / (1 / wv**2 + 1 / wa**2) ** 0.5:.3f}")
+    print("(the noises of the two terms differ, so this is a rough check, not a prediction). Both truths here are")
+    print("demcal's own at mu_r = 0.3, a tiny cylinder and a tiny box on 2 seeds: at the 30 mm default size the angle's")
+    print("slope against its seed noise is larger, and a joint fit there has not been run.")
 else:
     print(f"Here it does not narrow the interval: {wv:.3f} wide from the PIV fields alone"
           f"{'' if v['identified'] else ' (not identified)'}, {wj:.3f} with the angle"

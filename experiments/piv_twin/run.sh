@@ -17,7 +17,7 @@ mkdir -p "$res" out/piv_twin
     mkdir -p $w
     sed -e "s|^rolling_friction = 0.3 .*|rolling_friction = $mu|" -e "s|out/piv_twin/truth|$w/truth|" $d/truth.toml > $w/truth.toml
     sed -e "s|../../out/piv_twin/truth|truth|g" -e "s|out/piv_twin/piv|$w/piv|" $d/piv.toml > $w/piv.toml
-    sed -e "s|^directory = \"calibrate\"|directory = \"$w/calibrate\"|" $d/calibrate_independent.toml > $w/calibrate.toml
+    sed -e "s|^directory = \"calibrate\"|directory = \"$w/calibrate\"|" -e "s|^known_value = 0.3 |known_value = $mu |" $d/calibrate_independent.toml > $w/calibrate.toml
     echo "\$ demcal run $w/truth.toml -q   # truth mu_r = $mu"; /usr/bin/time -f "wall %e s" "$DEMCAL" run $w/truth.toml -q
     echo "\$ demcal piv $w/piv.toml";       /usr/bin/time -f "wall %e s" "$DEMCAL" piv $w/piv.toml
     echo "\$ demcal calibrate $w/calibrate.toml"; /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $w/calibrate.toml

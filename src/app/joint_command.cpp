@@ -95,9 +95,9 @@ void write_pictures(const std::string& out, const std::vector<calib::Evaluation>
 }
 
 // One parameter: the misfit against it (each evaluation with its noise bar), the fitted parabola
-// over the values it used, and the interval's ends.
+// over the values it used, the floor + 1.96 noise line, and the known value where one is given.
 void write_grid_picture(const std::string& path, const std::string& name, const std::vector<calib::Evaluation>& evs,
-                        const calib::MinimumFit& f) {
+                        const calib::MinimumFit& f, double known) {
   io::LinePlot p;
   p.title = "weighted misfit against " + name;
   p.xlabel = name;
@@ -123,6 +123,15 @@ void write_grid_picture(const std::string& path, const std::string& name, const 
     p.series.push_back(q);
     p.hlines = {{f.floor + 1.96 * f.noise, "floor + 1.96 noise", 0.0}};
   }
+  if (std::isfinite(known) && !pts.y.empty()) {  // a vertical dashed line from 0 to the highest bar
+    double top = 0;
+    for (std::size_t i = 0; i < pts.y.size(); ++i) top = std::max(top, pts.y[i] + pts.yerr[i]);
+    char label[96];
+    std::snprintf(label, sizeof label, "known value %.4g (the data's truth)", known);
+    io::PlotSeries k{label, {known, known}, {0.0, top}, {}, true, false};
+    k.colour = 3, k.dashed = true;
+    p.series.push_back(k);
+  }
   io::write_png(path, p);
 }
 
@@ -138,6 +147,10 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
       << "\nmisfit_noise = " << grid->noise << "\nbest_evaluated = " << r.best_x[0]
       << "\nmethod = \"grid, then parabola minimisers; interval: fitted misfit within 1.96 noise of the minimum\"\n";
     if (!grid->note.empty()) f << "note = \"" << grid->note << "\"\n";
+    if (std::isfinite(s.known_value))
+      f << "known_value = " << s.known_value
+        << "\nknown_value_inside = " << (grid->lo <= s.known_value && s.known_value <= grid->hi ? "true" : "false")
+        << "\n";
   } else {
     for (std::size_t k = 0; k < names.size(); ++k) f << names[k] << " = " << r.best_x[k] << "\n";
   }
@@ -345,11 +358,14 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
     std::printf("  fitted: %s = %.4f, 95 %% interval [%.4f, %.4f]%s (misfit floor %.4g, noise %.2g; %s)\n",
                 names[0].c_str(), mf.x, mf.lo, mf.hi, mf.identified ? "" : " NOT IDENTIFIED", mf.floor, mf.noise,
                 mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
+  if (grid && std::isfinite(s.known_value))
+    std::printf("  known value %s = %.4g: %s the interval\n", names[0].c_str(), s.known_value,
+                mf.lo <= s.known_value && s.known_value <= mf.hi ? "inside" : "OUTSIDE");
   write_csv(out + "/evaluations.csv", s, names, evs);
   write_result(out + "/result.toml", s, names, r, *best, grid ? &mf : nullptr);
   write_pictures(out, evs);
   write_information(out, s, names, evs);
-  if (grid) write_grid_picture(out + "/misfit_vs_" + names[0] + ".png", names[0], evs, mf);
+  if (grid) write_grid_picture(out + "/misfit_vs_" + names[0] + ".png", names[0], evs, mf, s.known_value);
   log.close();
   std::printf("result: %s/result.toml (evaluations.csv, objective.png, fit.log.h5 beside it)\n", out.c_str());
   return 0;

@@ -210,6 +210,12 @@ JointStudy load_joint_study(const std::string& text, const std::string& source) 
   if (const toml::table* t = top.table("output")) {
     io::Reader r(*t, source + " [output]");
     s.output_dir = r.string("directory", s.output_dir);
+    if (r.has("known_value")) {
+      if (s.parameters.size() != 1)
+        r.fail("known_value",
+               "marks the value of one [[parameter]]; " + std::to_string(s.parameters.size()) + " are given");
+      s.known_value = r.number("known_value", {}, s.parameters[0].lo, s.parameters[0].hi);
+    }
     r.finish();
   }
   top.finish();

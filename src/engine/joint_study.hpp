@@ -27,12 +27,15 @@
 //                         (calib/minimum_fit.hpp), or "not identified"
 //   [[parameter]]         name, lo, hi, initial: an input of at least one of the experiments; it is
 //                         set in every experiment that has it; lo and hi within each one's range
-//   [output]              directory
+//   [output]              directory; known_value: where the data were made with a known value of
+//                         the one parameter (a twin experiment), that value is drawn on the misfit
+//                         picture and result.toml says whether the interval holds it (never fitted)
 //
 // The misfit of a candidate x: sum_i weight_i term_i(x), each term on the K seeds of its
 // experiment (objectives/objective.hpp for each term's formula). A seed that fails fails the
 // candidate (logged with its message; it scores failure_penalty).
 #pragma once
+#include <cmath>
 #include <map>
 #include <memory>
 #include <string>
@@ -61,6 +64,7 @@ struct JointStudy {
   int grid_points = 7;
   std::vector<calib::Parameter> parameters;
   std::string output_dir = "out/joint";
+  double known_value = NAN;  // [output] known_value (NaN: none)
 };
 
 // True when the TOML text has [[objective]] tables (how `demcal calibrate` tells the engine's

@@ -180,4 +180,16 @@ TEST(JointCalibration, StudyErrorsNameTheTableAndKey) {
                      "measurement = \"aor_cone_deg\"\ntarget = 30\n"
                      "[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n"),
             "(no error)");
+  // a twin's known value: inside the parameter's range, for one parameter only
+  EXPECT_NE(error_of(std::string(kCylinder) + piv +
+                     "measurement = \"aor_cone_deg\"\ntarget = 30\n"
+                     "[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n"
+                     "[output]\nknown_value = 1.5\n")
+                .find("[output], key 'known_value': value 1.5 is out of range [0, 1]"),
+            std::string::npos);
+  EXPECT_EQ(error_of(std::string(kCylinder) + piv +
+                     "measurement = \"aor_cone_deg\"\ntarget = 30\n"
+                     "[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n"
+                     "[output]\nknown_value = 0.3\n"),
+            "(no error)");
 }

@@ -127,6 +127,7 @@ lo = 0.0
 hi = 0.8
 [output]
 directory = ")" + D + R"(/independent"
+known_value = 0.3
 )");
   ASSERT_EQ(std::system((exe + " calibrate " + D + "/independent.toml > " + D + "/independent.log 2>&1").c_str()), 0)
       << D + "/independent.log";
@@ -139,6 +140,8 @@ directory = ")" + D + R"(/independent"
   EXPECT_LE(lo, 0.3);
   EXPECT_GE(hi, 0.3);
   EXPECT_LT(hi - lo, 0.8);
+  EXPECT_EQ(q["known_value"].value_or(-1.0), 0.3);
+  EXPECT_EQ(q["known_value_inside"].value_or(false), lo <= 0.3 && 0.3 <= hi);
   EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
 
   // the same misfit as a sensitivity response: Morris over mu_r on a 2-level grid (0 and the

@@ -59,6 +59,7 @@ PivEnsembleObjective::PivEnsembleObjective(PivEnsembleSettings s) : s_(std::move
                      std::to_string(s_.measured.size()) + " measured fields");
   PivFieldSettings ps;  // the weights and zones are checked here, when the study is read
   ps.frame_weights = s_.frame_weights, ps.zone_edges = s_.zone_edges, ps.zone_weights = s_.zone_weights;
+  ps.zncc_weights = s_.zncc_weights;
   const PivFieldObjective check(s_.measured, ps);
 }
 
@@ -93,6 +94,7 @@ TermValue PivEnsembleObjective::operator()(const std::vector<const measure::Meas
   PivFieldSettings ps;
   ps.both_components = s_.both_components;
   ps.frame_weights = s_.frame_weights, ps.zone_edges = s_.zone_edges, ps.zone_weights = s_.zone_weights;
+  ps.zncc_weights = s_.zncc_weights;
   const PivFieldObjective one(s_.measured, ps);
   const std::vector<std::string> zones = zone_names(s_.zone_edges);
   auto part = [&](std::size_t frame, std::size_t zone) {

@@ -70,6 +70,7 @@ struct PivEnsembleSettings {
   bool both_components = false;
   double window = 0.0;                                          // m, DEM gathering window (0: the experiment's subset)
   std::vector<double> frame_weights, zone_edges, zone_weights;  // objectives/piv_field.hpp
+  bool zncc_weights = false;                                    // objectives/piv_field.hpp
 };
 
 class PivEnsembleObjective : public Objective {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "objectives/piv_field.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -30,6 +31,13 @@ PivFieldObjective::PivFieldObjective(std::vector<measure::DisplacementGrid> meas
     if (!(w >= 0 && std::isfinite(w))) throw InputError("piv_field objective: zone weights must be finite and >= 0");
     zone_sum += w;
   }
+  if (s_.zncc_weights)
+    for (std::size_t k = 0; k < measured_.size(); ++k)
+      if (measured_[k].zncc.size() != measured_[k].u.size())
+        throw InputError("piv_field objective: zncc_weights needs each subset's ZNCC, and measured field " +
+                         std::to_string(k + 1) +
+                         (measured_[k].source.empty() ? "" : " ('" + measured_[k].source + "')") +
+                         " has none (a PIV CSV's 'zncc' column)");
   if (!s_.frame_weights.empty() && !(frames > 0)) throw InputError("piv_field objective: every frame weight is 0");
   if (!s_.zone_weights.empty() && !(zone_sum > 0)) throw InputError("piv_field objective: every zone weight is 0");
 }
@@ -67,7 +75,8 @@ PivFieldMisfit PivFieldObjective::operator()(const std::vector<measure::Displace
         const double ax = std::fabs(b.x0 + static_cast<double>(i % static_cast<std::size_t>(b.nx)) * b.dx);
         z = ax < s_.zone_edges[0] ? 0 : ax < s_.zone_edges[1] ? 1 : 2;
       }
-      const double v = s_.zone_weights.empty() ? 1.0 : s_.zone_weights[z];
+      double v = s_.zone_weights.empty() ? 1.0 : s_.zone_weights[z];
+      if (s_.zncc_weights) v /= std::max(1.0 - (std::isfinite(b.zncc[i]) ? b.zncc[i] : 0.0), 1e-3);
       se += v * (dw * dw + du * du);
       weights += v;
       zse[z] += dw * dw + du * du, ++zn[z];

@@ -8,6 +8,10 @@
 //   misfit = mean_s e_s  +  tc_weight * ( (T_c,dem - T_c,meas) / T_c,meas )^2     (T_c term optional)
 // Weighted (issue 16 item 4; with every weight 1 this is the formula above, to the last bit):
 //   e_s = sqrt( sum_n v_z(n) dw_n^2 / sum_n v_z(n) ) / max_n |w_meas|,  misfit = sum_s W_s e_s / sum_s W_s
+//   (with zncc_weights, v_z(n) becomes v_z(n) q_n, q_n = 1 / max(1 - ZNCC_n, 1e-3): a node is
+//   weighted by the inverse variance of the measured displacement, which for a subset of given
+//   texture grows as 1 - ZNCC (the image noise over the subset's contrast); the floor caps the
+//   weight of a near-perfect match at 1000 times that of ZNCC = 0)
 // with W_s the frame weights and v_z the weight of the zone z a node lies in: |x| < zone_edges[0]
 // ("gate": the column above the gate, x = 0 at its centre), zone_edges[0] <= |x| < zone_edges[1]
 // ("flanks"), beyond ("outside"). Beside the misfit, each frame's error per zone (the same RMSE
@@ -28,6 +32,7 @@ struct PivFieldSettings {
   std::vector<double> frame_weights;  // W_s, one per stage (empty: 1 each)
   std::vector<double> zone_edges;     // m: empty (one zone, "all") or 2 increasing |x| edges
   std::vector<double> zone_weights;   // v_z, one per zone (empty: 1 each)
+  bool zncc_weights = false;          // q_n from the measured field's ZNCC (below); false: q_n = 1
 };
 
 // The zones' names for the edges of PivFieldSettings: {"all"} or {"gate", "flanks", "outside"}.

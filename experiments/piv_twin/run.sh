@@ -28,6 +28,11 @@ mkdir -p "$res" out/piv_twin
     cp $w/calibrate/information.png "$res/information_truth$mu.png"
     cp $w/calibrate/information.pdf "$res/information_truth$mu.pdf"
   done
+  # truth 0.3 once more with the subsets weighted by the lab PIV's own noise (its ZNCC)
+  w=out/piv_twin/mu0.3
+  sed -e 's|^window = 0.0082 .*|&\nzncc_weights = true|' -e "s|^directory = \".*\"|directory = \"$w/calibrate_zncc\"|" $w/calibrate.toml > $w/calibrate_zncc.toml
+  echo "\$ demcal calibrate $w/calibrate_zncc.toml   # zncc_weights = true"; /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $w/calibrate_zncc.toml
+  cp $w/calibrate_zncc/result.toml "$res/result_truth0.3_zncc_weights.toml"
   # the first round's fit on the truth's own packing (mu_r = 0.3), for comparison
   mkdir -p out/piv_twin/truth && cp -r out/piv_twin/mu0.3/truth/. out/piv_twin/truth/ && cp -r out/piv_twin/mu0.3/piv out/piv_twin/piv
   echo "\$ demcal calibrate $d/calibrate.toml   # own packing"; /usr/bin/time -f "wall %e s" "$DEMCAL" calibrate $d/calibrate.toml

@@ -37,6 +37,16 @@ if own.exists():
     ratio = sum(floors) / len(floors) / r["best_misfit"] if floors else float("nan")
     print(f"arrangement gives; with independent packings the floor above is {ratio:.1f}x higher, and the answer")
     print("has to come with the range the realisation noise cannot tell apart.")
+zw = root / "mu0.3" / "calibrate_zncc" / "result.toml"
+if zw.exists():
+    r = tomllib.loads(zw.read_text())
+    lo, hi = r["rolling_friction_ci95"]
+    print("\nWith the subsets weighted by the lab PIV's own noise (`zncc_weights = true`: weight 1 / max(1 - ZNCC, 1e-3),")
+    print(f"`result_truth0.3_zncc_weights.toml`), truth 0.3 gives {r['rolling_friction']:.3f} [{lo:.3f}, {hi:.3f}]"
+          f"{'' if r['identified'] else ' (not identified)'} against the unweighted fit above. The weights favour the")
+    print("subsets the PIV matches best: on these rendered frames the nearly still grains far from the gate (ZNCC about")
+    print("0.999 beyond 40 mm against 0.90-0.98 above the gate at 30 ms, so weights up to 100 times larger). The")
+    print("committed fits leave the subsets unweighted.")
 print("\nPictures: `misfit_vs_mu_r_truth<mu>.png` (every evaluation with its noise bar, the parabola over")
 print("the values it was fitted to, the floor + 1.96 noise line, the truth as a dashed line; `[output] known_value`).")
 print("Per-truth results: `result_truth<mu>.toml` (`known_value_inside` says whether the interval holds the truth).")

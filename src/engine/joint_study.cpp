@@ -70,6 +70,8 @@ objectives::PivEnsembleSettings read_piv_target(io::Reader& r, const std::string
   is.x = r.string("x", "x_m"), is.y = r.string("y", "z_m"), is.u = r.string("u", "u_m"), is.v = r.string("v", "w_m");
   is.valid = r.string("valid", "valid"), is.units = r.string("units", "m");
   is.y_down = r.boolean("y_down", false);
+  p.zncc_weights = r.boolean("zncc_weights", false);  // weight the subsets by the lab PIV's own noise
+  if (p.zncc_weights) is.zncc = r.string("zncc", "zncc");
   p.times = r.numbers("times");
   const std::vector<std::string> files = r.strings("measured", 0);
   if (files.size() != p.times.size())

@@ -16,7 +16,9 @@
 //                         column names, units, y_down, both_components, window (piv_field),
 //                         frame_weights = [one per time], zone_edges = [a, b] (m, |x| from the
 //                         gate's centre; default B/2 and 3B/2 on the sinkhole), zone_weights =
-//                         [gate, flanks, outside] (objectives/piv_field.hpp: the weighted misfit)
+//                         [gate, flanks, outside] (objectives/piv_field.hpp: the weighted misfit),
+//                         zncc_weights = false (true: each subset weighted by the lab PIV's own
+//                         noise, from the measured files' `zncc` column, or the one named by zncc)
 //   [calibration]         algorithm ("grid", the default for one parameter; "bobyqa", the
 //                         default for several; any NLopt algorithm of calib), max_evaluations = 12,
 //                         grid_points = 7, xtol = 1e-3, initial_step, failure_penalty = 1e4.

@@ -18,7 +18,7 @@ namespace demcal::io {
 namespace {
 
 struct Columns {
-  std::vector<double> x, y, u, v, valid;
+  std::vector<double> x, y, u, v, valid, zncc;
 };
 
 std::string lower_ext(const std::string& p) {
@@ -51,6 +51,7 @@ Columns read_csv(const PivImportSpec& s) {
   };
   const int cx = col(s.x, true), cy = col(s.y, true), cu = col(s.u, true), cv = col(s.v, true);
   const int cval = s.valid.empty() ? -1 : col(s.valid, true);
+  const int czncc = s.zncc.empty() ? -1 : col(s.zncc, true);
   Columns out;
   int row = 1;
   while (std::getline(in, line)) {
@@ -69,6 +70,7 @@ Columns read_csv(const PivImportSpec& s) {
                        " values, the header has " + std::to_string(header.size()));
     out.x.push_back(r[cx]), out.y.push_back(r[cy]), out.u.push_back(r[cu]), out.v.push_back(r[cv]);
     if (cval >= 0) out.valid.push_back(r[cval]);
+    if (czncc >= 0) out.zncc.push_back(r[czncc]);
   }
   return out;
 }
@@ -81,6 +83,10 @@ Columns read_h5(const PivImportSpec& s) {
     *dst = f.read_doubles("/" + name);
   }
   if (!s.valid.empty()) out.valid = f.read_doubles("/" + s.valid);
+  if (!s.zncc.empty()) {
+    if (!f.exists("/" + s.zncc)) throw InputError("PIV import '" + s.path + "': no dataset '/" + s.zncc + "'");
+    out.zncc = f.read_doubles("/" + s.zncc);
+  }
   return out;
 }
 
@@ -107,6 +113,7 @@ Columns read_mat(const PivImportSpec& s) {
   try {
     out.x = mat_var(m, s, s.x), out.y = mat_var(m, s, s.y), out.u = mat_var(m, s, s.u), out.v = mat_var(m, s, s.v);
     if (!s.valid.empty()) out.valid = mat_var(m, s, s.valid);
+    if (!s.zncc.empty()) out.zncc = mat_var(m, s, s.zncc);
   } catch (...) {
     Mat_Close(m);
     throw;
@@ -158,8 +165,9 @@ measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
   else
     throw InputError("PIV import '" + s.path + "': unknown format '" + e + "' (expected .csv, .h5 or .mat)");
   const std::size_t n = c.x.size();
-  if (n == 0 || c.y.size() != n || c.u.size() != n || c.v.size() != n || (!c.valid.empty() && c.valid.size() != n))
-    throw InputError("PIV import '" + s.path + "': x, y, u, v (and valid) must have the same, non-zero size");
+  if (n == 0 || c.y.size() != n || c.u.size() != n || c.v.size() != n || (!c.valid.empty() && c.valid.size() != n) ||
+      (!s.zncc.empty() && c.zncc.size() != n))
+    throw InputError("PIV import '" + s.path + "': x, y, u, v (and valid, zncc) must have the same, non-zero size");
   const std::vector<double> xs = axis(c.x, s.x, s.path), ys = axis(c.y, s.y, s.path);
   if (xs.size() < 1 || ys.size() < 1) throw InputError("PIV import '" + s.path + "': no finite coordinates");
   // A PIV field fills most of its grid (masks leave holes); points that fill under 1/16 of the
@@ -175,6 +183,7 @@ measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
   measure::DisplacementGrid g =
       measure::make_displacement_grid((xs.front() - s.origin_x) * to_m, z_lowest, dx * to_m, dy * to_m,
                                       static_cast<int>(xs.size()), static_cast<int>(ys.size()));
+  if (!s.zncc.empty()) g.zncc.assign(g.u.size(), NAN);
   for (std::size_t k = 0; k < n; ++k) {
     if (!std::isfinite(c.x[k]) || !std::isfinite(c.y[k])) continue;
     const int i = static_cast<int>(std::lround((c.x[k] - xs.front()) / dx));
@@ -185,6 +194,7 @@ measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
     g.valid[idx] = ok;
     g.u[idx] = ok ? c.u[k] * to_m : 0.0;
     g.w[idx] = ok ? sy * c.v[k] * to_m : 0.0;
+    if (!g.zncc.empty()) g.zncc[idx] = c.zncc[k];
   }
   g.source = s.path;
   return g;

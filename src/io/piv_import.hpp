@@ -20,7 +20,8 @@ namespace demcal::io {
 struct PivImportSpec {
   std::string path;
   std::string x = "x", y = "y", u = "u", v = "v", valid;  // column / dataset / variable names
-  std::string units = "px";                               // px, mm or m
+  std::string zncc;          // each subset's ZNCC (empty: not read), to weight a comparison by the PIV's own noise
+  std::string units = "px";  // px, mm or m
   bool y_down = true;
   double m_per_px = 1e-3;             // for px
   double origin_x = 0, origin_y = 0;  // in the file's units: where physical (0, 0) is

@@ -18,7 +18,8 @@ struct DisplacementGrid {
   double x0 = 0, z0 = 0, dx = 0, dz = 0;
   std::vector<double> u, w;
   std::vector<unsigned char> valid;
-  std::string source;  // where it came from (file, method)
+  std::vector<double> zncc;  // per node, the PIV's correlation coefficient where it came from a PIV (empty: none)
+  std::string source;        // where it came from (file, method)
   std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * nx + i; }
   double x(int i) const { return x0 + i * dx; }
   double z(int j) const { return z0 + j * dz; }

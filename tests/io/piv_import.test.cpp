@@ -132,3 +132,44 @@ TEST(PivImport, BadFilesAreReportedPrecisely) {
   EXPECT_NE(error_of(units).find("units 'inch'"), std::string::npos);
   fs::remove_all(dir);
 }
+
+// Each subset's ZNCC, where asked for (to weight a comparison by the PIV's own noise), lands on the
+// same node as its displacement, from CSV and HDF5; a missing column is named.
+TEST(PivImport, TheZnccColumnLandsOnEachSubsetsNode) {
+  const fs::path dir = fs::temp_directory_path() / "demcal_piv_import_zncc";
+  fs::create_directories(dir);
+  const Sample s;
+  std::vector<double> zncc;
+  for (std::size_t k = 0; k < s.x.size(); ++k) zncc.push_back(0.5 + 0.001 * s.x[k] + 0.0001 * s.y[k]);
+  {
+    std::ofstream f(dir / "field.csv");
+    f << "x,y,u,v,zncc\n";
+    for (std::size_t k = 0; k < s.x.size(); ++k)
+      f << s.x[k] << "," << s.y[k] << "," << s.u[k] << "," << s.v[k] << "," << zncc[k] << "\n";
+  }
+  {
+    io::H5File h((dir / "field.h5").string(), io::H5File::Mode::Create);
+    h.write("/x", s.x), h.write("/y", s.y), h.write("/u", s.u), h.write("/v", s.v), h.write("/zncc", zncc);
+  }
+  for (const char* file : {"field.csv", "field.h5"}) {
+    io::PivImportSpec sp = spec((dir / file).string());
+    EXPECT_TRUE(io::import_piv_field(sp).zncc.empty()) << "not read unless asked for";
+    sp.zncc = "zncc";
+    const auto g = io::import_piv_field(sp);
+    check(g);
+    ASSERT_EQ(g.zncc.size(), g.u.size());
+    for (int i = 0; i < g.nx; ++i)
+      for (int j = 0; j < g.nz; ++j) {  // image y down: row j of the grid is image row nz - 1 - j
+        const double x_px = 100 + 16.0 * i, y_px = 50 + 16.0 * (g.nz - 1 - j);
+        EXPECT_NEAR(g.zncc[g.index(i, j)], 0.5 + 0.001 * x_px + 0.0001 * y_px, 1e-12) << file << " " << i << " " << j;
+      }
+    sp.zncc = "correlation";
+    try {
+      io::import_piv_field(sp);
+      ADD_FAILURE() << file << ": a missing zncc column was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("correlation"), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}

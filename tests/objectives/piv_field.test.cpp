@@ -99,3 +99,28 @@ TEST(PivFieldObjective, FrameAndZoneWeightsAndTheErrorPerZone) {
   bad = {}, bad.zone_edges = {0.02, 0.01};
   EXPECT_THROW(objectives::PivFieldObjective({meas}, bad), InputError);
 }
+
+// Issue 16 item 2: the lab field's own PIV noise weights the subsets. q_n = 1 / max(1 - ZNCC, 1e-3)
+// by hand; equal ZNCC everywhere changes nothing; a measured field without ZNCC is refused.
+TEST(PivFieldObjective, ZnccWeightsTheSubsetsByThePivsOwnNoise) {
+  auto meas = grid({0, 0, 0, 0}, {-4, -4, -4, -4}, {1, 1, 1, 1});
+  const auto sim = grid({0, 0, 0, 0}, {-4, -4, -3, -2}, {1, 1, 1, 1});  // off where the PIV is poor
+  meas.zncc = {0.9995, 0.99, 0.8, 0.5};
+  objectives::PivFieldSettings s;
+  s.zncc_weights = true;
+  const objectives::PivFieldObjective weighted({meas}, s), plain({meas});
+  const double q[4] = {1000, 100, 5, 2};  // 1 / max(1 - ZNCC, 1e-3)
+  const double expected = std::sqrt((q[2] * 1 + q[3] * 4) / (q[0] + q[1] + q[2] + q[3])) / 4;
+  EXPECT_NEAR(weighted({sim}).misfit, expected, 1e-12);
+  EXPECT_NEAR(plain({sim}).misfit, std::sqrt(5.0 / 4) / 4, 1e-12);
+  EXPECT_LT(weighted({sim}).misfit, 0.2 * plain({sim}).misfit);
+  meas.zncc.assign(4, 0.95);
+  EXPECT_NEAR(objectives::PivFieldObjective({meas}, s)({sim}).misfit, plain({sim}).misfit, 1e-15);
+  meas.zncc.clear();
+  try {
+    objectives::PivFieldObjective({meas}, s);
+    ADD_FAILURE() << "a field without ZNCC was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("zncc_weights needs each subset's ZNCC"), std::string::npos) << e.what();
+  }
+}

@@ -14,6 +14,14 @@ namespace demcal::objectives {
 
 namespace {
 double mean_of(const std::vector<double>& v) { return sample_stats(v).mean; }
+
+// The per-frame misfit's settings (objectives/piv_field.hpp) an ensemble objective compares with.
+PivFieldSettings field_settings(const PivEnsembleSettings& s) {
+  PivFieldSettings ps;
+  ps.both_components = s.both_components, ps.zncc_weights = s.zncc_weights;
+  ps.frame_weights = s.frame_weights, ps.zone_edges = s.zone_edges, ps.zone_weights = s.zone_weights;
+  return ps;
+}
 }  // namespace
 
 // The standard error of the per-seed values that are numbers (core/stats.hpp); 0 below two.
@@ -57,10 +65,7 @@ PivEnsembleObjective::PivEnsembleObjective(PivEnsembleSettings s) : s_(std::move
   if (s_.measured.size() != s_.times.size())
     throw InputError("piv_field objective: " + std::to_string(s_.times.size()) + " times for " +
                      std::to_string(s_.measured.size()) + " measured fields");
-  PivFieldSettings ps;  // the weights and zones are checked here, when the study is read
-  ps.frame_weights = s_.frame_weights, ps.zone_edges = s_.zone_edges, ps.zone_weights = s_.zone_weights;
-  ps.zncc_weights = s_.zncc_weights;
-  const PivFieldObjective check(s_.measured, ps);
+  const PivFieldObjective check(s_.measured, field_settings(s_));  // weights and zones checked when read
 }
 
 std::string PivEnsembleObjective::describe() const {
@@ -91,11 +96,7 @@ measure::DisplacementGrid ensemble_mean(const std::vector<const measure::Displac
 
 TermValue PivEnsembleObjective::operator()(const std::vector<const measure::Measurements*>& seeds) const {
   if (seeds.empty()) throw InputError("piv_field objective: no seed to average");
-  PivFieldSettings ps;
-  ps.both_components = s_.both_components;
-  ps.frame_weights = s_.frame_weights, ps.zone_edges = s_.zone_edges, ps.zone_weights = s_.zone_weights;
-  ps.zncc_weights = s_.zncc_weights;
-  const PivFieldObjective one(s_.measured, ps);
+  const PivFieldObjective one(s_.measured, field_settings(s_));
   const std::vector<std::string> zones = zone_names(s_.zone_edges);
   auto part = [&](std::size_t frame, std::size_t zone) {
     return "frame" + std::to_string(frame + 1) + "." + zones[zone];

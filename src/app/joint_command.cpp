@@ -94,6 +94,9 @@ void write_pictures(const std::string& out, const std::vector<calib::Evaluation>
   io::write_png(out + "/objective.png", p);
 }
 
+// Whether the fitted interval holds the study's known value (a twin's truth).
+bool holds_known_value(const calib::MinimumFit& f, double known) { return f.lo <= known && known <= f.hi; }
+
 // One parameter: the misfit against it (each evaluation with its noise bar), the fitted parabola
 // over the values it used, the floor + 1.96 noise line, and the known value where one is given.
 void write_grid_picture(const std::string& path, const std::string& name, const std::vector<calib::Evaluation>& evs,
@@ -149,8 +152,7 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
     if (!grid->note.empty()) f << "note = \"" << grid->note << "\"\n";
     if (std::isfinite(s.known_value))
       f << "known_value = " << s.known_value
-        << "\nknown_value_inside = " << (grid->lo <= s.known_value && s.known_value <= grid->hi ? "true" : "false")
-        << "\n";
+        << "\nknown_value_inside = " << (holds_known_value(*grid, s.known_value) ? "true" : "false") << "\n";
   } else {
     for (std::size_t k = 0; k < names.size(); ++k) f << names[k] << " = " << r.best_x[k] << "\n";
   }
@@ -360,7 +362,7 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
                 mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
   if (grid && std::isfinite(s.known_value))
     std::printf("  known value %s = %.4g: %s the interval\n", names[0].c_str(), s.known_value,
-                mf.lo <= s.known_value && s.known_value <= mf.hi ? "inside" : "OUTSIDE");
+                holds_known_value(mf, s.known_value) ? "inside" : "OUTSIDE");
   write_csv(out + "/evaluations.csv", s, names, evs);
   write_result(out + "/result.toml", s, names, r, *best, grid ? &mf : nullptr);
   write_pictures(out, evs);

@@ -57,8 +57,8 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
     c = A.colPivHouseholderQr().solve(y);
     f.values = static_cast<int>(q);
     if (q == all_x.size()) break;
-    double scale =
-        1.0;  // the covariance's scale: the reduced chi^2 where it can be had (at least 1 with a known noise)
+    // the covariance's scale: the reduced chi^2 where it can be had (at least 1 with a known noise)
+    double scale = 1.0;
     if (used.size() > 3) {
       const double red = (A * c - y).squaredNorm() / static_cast<double>(used.size() - 3);
       scale = noise_known ? std::max(1.0, red) : red;

@@ -51,7 +51,7 @@ double read_photo_target(io::Reader& top, const toml::table& root, StudyConfig& 
   r.finish();
   (void)root;
   const piv::PilePhotoAngle a = piv::measure_pile_photo(s);
-  if (c.target_standard_error == 0.0) c.target_standard_error = a.standard_error;
+  if (!c.target_standard_error_given) c.target_standard_error = a.standard_error;
   char b[320];
   std::snprintf(b, sizeof b,
                 "target from the photo %s: %.2f deg (left flank %.2f, right %.2f; standard error %.2f deg), pile "
@@ -237,7 +237,10 @@ CalibrationTarget read_calibration(const toml::table* t, const std::string& sour
   c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
   c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
   c.final_seeds = static_cast<int>(r.integer("final_seeds", c.final_seeds, 0, 1000));
+  c.target_standard_error_given = r.has("target_standard_error");
   c.target_standard_error = r.number("target_standard_error", 0.0, 0.0, 90.0);
+  c.lab_realisations =
+      static_cast<int>(r.integer("lab_realisations", c.target_standard_error_given ? 0 : 1, 0, 1000000));
   c.confidence = r.number("confidence", 0.95, 0.5, 0.999);
   c.optimiser.xtol_abs = r.number("xtol", 0.01, 0.0);
   c.optimiser.initial_step = r.number("initial_step", 0.0, 0.0);

@@ -15,7 +15,11 @@
 //                   final_seeds = 4 (a one-parameter stage ends with final evaluations: the value
 //                   nearest the fitted root gets seeds up to this many, the [evaluation] seeds and
 //                   more, then more while it is noisy or new values at the root; 0 = none),
-//                   target_standard_error = 0 (deg: the lab angle's own), confidence = 0.95 (of the
+//                   target_standard_error (deg: the lab angle's standard error, where the lab
+//                   repeated its test; given, the target counts as exact but for it),
+//                   lab_realisations = 1 (the target is one pile: the interval counts that pile's
+//                   own realisation spread, the seed-level spread at the answer; N: the mean of N
+//                   piles; 0: exact; default 0 where target_standard_error is given), confidence = 0.95 (of the
 //                   interval of the fitted value: calib/root_fit, Fieller's inverse prediction),
 //                   target_photo = "pile.png" (instead of target_aor: the angle measured on the lab's
 //                   side photograph, relative to this file, with [photo])
@@ -115,10 +119,15 @@ struct StudyConfig {
   calib::OptimiserSettings optimiser;
   double tolerance_deg = 0.5;
   int final_seeds = 4;                 // seeds at the final point of a one-parameter stage (0: none)
-  double target_standard_error = 0.0;  // deg, the lab angle's own standard error
-  double confidence = 0.95;            // of the fitted value's interval
-  std::string target_photo;            // the lab photograph the target angle was measured on ("": none)
-  std::string target_note;             // what was measured on it, for the outputs
+  double target_standard_error = 0.0;  // deg, the target's measurement error s_m (given, or a photograph's own)
+  bool target_standard_error_given = false;
+  // The target is the mean of this many lab realisations (piles), each scattering like one simulated
+  // seed (calib/root_fit.hpp): 1 by default, 0 where the study gives target_standard_error (a lab
+  // that repeated its test gives its mean's standard error), or as given.
+  int lab_realisations = 1;
+  double confidence = 0.95;  // of the fitted value's interval
+  std::string target_photo;  // the lab photograph the target angle was measured on ("": none)
+  std::string target_note;   // what was measured on it, for the outputs
   std::vector<calib::Parameter> parameters;
   std::vector<StudyStage> stages;
   // sweep

@@ -56,6 +56,7 @@ TermValue MeasurementObjective::operator()(const std::vector<const measure::Meas
   t.mean = mean_of(t.per_seed);
   const double r = (t.mean - target_) / scale_;
   t.misfit = r * r;
+  for (double m : t.per_seed) t.per_seed_misfit.push_back(((m - target_) / scale_) * ((m - target_) / scale_));
   if (!std::isfinite(t.misfit)) throw InputError("objective on " + measurement_ + ": the measurement is not finite");
   return t;
 }
@@ -122,6 +123,7 @@ TermValue PivEnsembleObjective::operator()(const std::vector<const measure::Meas
       for (std::size_t z = 0; z < zones.size(); ++z) t.parts_per_seed[part(f, z)].push_back(mf.zone_errors[f][z]);
   }
   t.mean = mean_of(t.per_seed);
+  t.per_seed_misfit = t.per_seed;
   const PivFieldMisfit ens = one(mean);
   t.misfit = ens.misfit;
   for (std::size_t f = 0; f < ens.zone_errors.size(); ++f)

@@ -29,6 +29,10 @@ struct TermValue {
   double misfit = 0.0;           // dimensionless (measurement: in units of scale^2)
   std::vector<double> per_seed;  // the measurement per seed (piv_field: each seed's own misfit)
   double mean = 0.0;             // mean of per_seed
+  // Each seed's own misfit, as if that seed alone were the candidate (measurement: ((m_k - target) /
+  // scale)^2; piv_field: per_seed): the lab-realisation spread of the answer is read from these
+  // (calib/minimum_fit.hpp, realisation_spread).
+  std::vector<double> per_seed_misfit;
   // Where the misfit comes from (piv_field: "frame<k>.<zone>", the error of frame k in that zone,
   // objectives/piv_field): the ensemble's value and each seed's own.
   std::map<std::string, double> parts;

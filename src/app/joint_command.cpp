@@ -138,8 +138,34 @@ void write_grid_picture(const std::string& path, const std::string& name, const 
   io::write_png(path, p);
 }
 
+// What the one-parameter interval counts (issue 26): the simulations' part, each seed's own answer
+// and their spread (the lab realisation's part), and how it would shrink with more lab tests or seeds.
+void write_lab_part(ReplacedFile& f, const engine::JointStudy& s, const std::string& name,
+                    const engine::GridFitResult& g) {
+  const calib::RealisationSpread& l = g.lab;
+  f << name << "_simulation_ci95 = [" << g.simulation_fit.lo << ", " << g.simulation_fit.hi << "]\n"
+    << "lab_realisations = " << s.lab_realisations << "\n";
+  if (s.lab_realisations == 0) {
+    f << "lab_realisation_method = \"none: the lab's data treated as exact (lab_realisations = 0)\"\n";
+    return;
+  }
+  f << "lab_realisation_method = \"each seed fitted alone to the lab data; their spread is a lab realisation's "
+       "(calib/minimum_fit.hpp): h = t(K-1) sd sqrt(1/N + 1/K)\"\n";
+  f << "seed_answers = [";
+  for (std::size_t k = 0; k < l.answers.size(); ++k) f << (k ? ", " : "") << l.answers[k];
+  f << "]\n";
+  if (!(l.half >= 0)) return;
+  f << "seed_answer_sd = " << l.sd << "\nlab_half_width = " << l.half << "\nplan_lab_realisations = [1, 2, 4, 8]\n"
+    << "plan_half_width_by_lab_realisations = [";
+  for (int n : {1, 2, 4, 8}) f << (n > 1 ? ", " : "") << l.planned_half_width(1.0, n);
+  f << "]\nplan_seed_factor = [1, 2, 4]\nplan_half_width_by_seed_factor = [";
+  for (int m : {1, 2, 4}) f << (m > 1 ? ", " : "") << l.planned_half_width(m, s.lab_realisations);
+  f << "]\n";
+}
+
 void write_result(const std::string& path, const engine::JointStudy& s, const std::vector<std::string>& names,
-                  const calib::CalibrationResult& r, const calib::Evaluation& best, const calib::MinimumFit* grid) {
+                  const calib::CalibrationResult& r, const calib::Evaluation& best, const engine::GridFitResult* g) {
+  const calib::MinimumFit* grid = g ? &g->fit : nullptr;
   ReplacedFile f(path);
   f.precision(10);
   f << "# demcal " << DEMCAL_VERSION << " calibrate " << s.source << "\n";
@@ -150,6 +176,7 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
       << "\nmisfit_noise = " << grid->noise << "\nbest_evaluated = " << r.best_x[0]
       << "\nmethod = \"grid, then parabola minimisers; interval: fitted misfit within 1.96 noise of the minimum\"\n";
     if (!grid->note.empty()) f << "note = \"" << grid->note << "\"\n";
+    write_lab_part(f, s, names[0], *g);
     if (std::isfinite(s.known_value))
       f << "known_value = " << s.known_value
         << "\nknown_value_inside = " << (holds_known_value(*grid, s.known_value) ? "true" : "false") << "\n";
@@ -334,9 +361,10 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
   const bool grid = s.optimiser.algorithm == "grid";
   calib::CalibrationResult r;
   calib::MinimumFit mf;
+  engine::GridFitResult g;
   if (grid) {
-    const engine::GridFitResult g = engine::grid_fit(s.parameters[0], s.grid_points, s.optimiser.max_evaluations,
-                                                     s.optimiser.xtol_abs, objective, log, progress);
+    g = engine::grid_fit(s.parameters[0], s.grid_points, s.optimiser.max_evaluations, s.optimiser.xtol_abs, objective,
+                         log, progress, s.lab_realisations);
     mf = g.fit;
     r.evaluations = g.evaluations, r.replayed = g.replayed, r.failed = g.failed, r.stop_reason = g.stop_reason;
     r.best_objective = INFINITY;
@@ -360,11 +388,16 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
     std::printf("  fitted: %s = %.4f, 95 %% interval [%.4f, %.4f]%s (misfit floor %.4g, noise %.2g; %s)\n",
                 names[0].c_str(), mf.x, mf.lo, mf.hi, mf.identified ? "" : " NOT IDENTIFIED", mf.floor, mf.noise,
                 mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
+  if (grid && s.lab_realisations > 0 && g.lab.half >= 0)
+    std::printf(
+        "  the interval counts the lab's own realisation: each of the %d seeds fitted alone gives sd %.4f, so "
+        "+-%.4f (t %.2f, %d lab test(s)); the simulations alone give [%.4f, %.4f]\n",
+        g.lab.seeds, g.lab.sd, g.lab.half, g.lab.t, s.lab_realisations, g.simulation_fit.lo, g.simulation_fit.hi);
   if (grid && std::isfinite(s.known_value))
     std::printf("  known value %s = %.4g: %s the interval\n", names[0].c_str(), s.known_value,
                 holds_known_value(mf, s.known_value) ? "inside" : "OUTSIDE");
   write_csv(out + "/evaluations.csv", s, names, evs);
-  write_result(out + "/result.toml", s, names, r, *best, grid ? &mf : nullptr);
+  write_result(out + "/result.toml", s, names, r, *best, grid ? &g : nullptr);
   write_pictures(out, evs);
   write_information(out, s, names, evs);
   if (grid) write_grid_picture(out + "/misfit_vs_" + names[0] + ".png", names[0], evs, mf, s.known_value);

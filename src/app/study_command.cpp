@@ -273,6 +273,8 @@ int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpe
   const int budget = std::max(1, ctx.c.optimiser.max_evaluations - r.evaluations);
   const std::string est = ctx.c.estimator;
   for (int k = 0;; ++k) {
+    // the stop rule reads the simulations' part of the interval (no lab realisation: more seeds
+    // cannot shrink that part, calib/root_fit.hpp)
     const calib::RootFit f = calib::fit_root(seed_points(all, est, est), ctx.stage.target_aor,
                                              ctx.c.target_standard_error, ctx.c.confidence, p.lo, p.hi);
     if (k > 0 && f.bounded && 0.5 * (f.hi - f.lo) <= ctx.c.optimiser.xtol_abs) {
@@ -375,6 +377,41 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
   io::write_png(path, p);
 }
 
+// What the interval counts (issue 26): the target's standard error and where it comes from, the
+// simulations' part of the interval, and how the interval would shrink with more lab piles or
+// more simulated seeds (calib/root_fit.hpp, RootFit::planned_half_width).
+void write_target_noise(const experiments::StudyConfig& c, const calib::Parameter& p, const calib::RootFit& f,
+                        std::ostringstream& result) {
+  std::string source;
+  if (c.lab_realisations > 0)
+    source =
+        "the realisation spread of " +
+        (c.lab_realisations == 1 ? std::string("one lab pile") : std::to_string(c.lab_realisations) + " lab piles") +
+        " at the answer (the seed-level residual sd of the line, " + io::num(f.residual_sd) + " deg)";
+  if (c.target_standard_error > 0)
+    source += std::string(source.empty() ? "" : ", and ") +
+              (c.target_standard_error_given ? "target_standard_error given by the study"
+                                             : "the photograph's own measurement error") +
+              " (" + io::num(c.target_standard_error) + " deg)";
+  if (source.empty()) source = "none: the target is treated as exact (lab_realisations = 0)";
+  result << "target_standard_error = " << f.target_sd << "\ntarget_standard_error_source = \"" << source
+         << "\"\nlab_realisations = " << c.lab_realisations << "\n"
+         << p.name << "_simulation_ci95 = [" << f.sim_lo << ", " << f.sim_hi << "]\n";
+  std::printf("  the interval counts: %s; the simulations alone give [%.4f, %.4f]\n", source.c_str(), f.sim_lo,
+              f.sim_hi);
+  if (!f.ok) return;
+  result << "plan_lab_realisations = [1, 2, 4, 8]\nplan_half_width_by_lab_realisations = [";
+  for (int n : {1, 2, 4, 8}) result << (n > 1 ? ", " : "") << f.planned_half_width(1.0, n);
+  result << "]\nplan_seed_factor = [1, 2, 4]\nplan_half_width_by_seed_factor = [";
+  for (int m : {1, 2, 4}) result << (m > 1 ? ", " : "") << f.planned_half_width(m, c.lab_realisations);
+  result << "]\n";
+  std::printf(
+      "  95 %% half-width with 1 / 2 / 4 / 8 lab piles: %.3f / %.3f / %.3f / %.3f; with 2x / 4x the seeds: %.3f / "
+      "%.3f\n",
+      f.planned_half_width(1, 1), f.planned_half_width(1, 2), f.planned_half_width(1, 4), f.planned_half_width(1, 8),
+      f.planned_half_width(2, c.lab_realisations), f.planned_half_width(4, c.lab_realisations));
+}
+
 // A one-parameter stage's answer: the final point at the root, then the root and its interval by
 // inverse prediction for every estimator (calib/root_fit). Returns the stage's value.
 calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec,
@@ -384,12 +421,13 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
   std::vector<calib::Evaluation> all = evs;
   std::string why;
   const int finals = final_points(ctx, study, spec, p, r, all, why);
-  const calib::RootFit primary = calib::fit_root(seed_points(all, chosen, chosen), ctx.stage.target_aor,
-                                                 ctx.c.target_standard_error, ctx.c.confidence, p.lo, p.hi);
+  const calib::RootFit primary =
+      calib::fit_root(seed_points(all, chosen, chosen), ctx.stage.target_aor, ctx.c.target_standard_error,
+                      ctx.c.confidence, p.lo, p.hi, ctx.c.lab_realisations);
   print_fit(("fitted (" + chosen + ", the study's estimator)").c_str(), p.name, primary, ctx.c.confidence);
   const double value = primary.ok ? std::clamp(primary.root, p.lo, p.hi) : r.best_x[0];
-  const double half = 0.5 * (primary.hi - primary.lo), xtol = ctx.c.optimiser.xtol_abs;
-  const bool within = primary.bounded && half <= xtol;
+  const double half = 0.5 * (primary.sim_hi - primary.sim_lo), xtol = ctx.c.optimiser.xtol_abs;
+  const bool within = primary.sim_bounded && half <= xtol;
   // the evaluated value nearest the answer and its seeds (the "final point")
   double nearest_x = value, gap = INFINITY;
   for (const auto& e : all)
@@ -397,13 +435,14 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
       gap = std::fabs(e.x[0] - value), nearest_x = e.x[0];
   const std::size_t final_n = seeds_at(all, nearest_x).size();
   std::printf(
-      "  %d final evaluation(s); %zu seeds at %s = %.4f, the value nearest the answer; stopped because %s: interval "
-      "half-width %s %s xtol %s%s\n",
+      "  %d final evaluation(s); %zu seeds at %s = %.4f, the value nearest the answer; stopped because %s: the "
+      "simulations' part of the interval has half-width %s %s xtol %s%s\n",
       finals, final_n, p.name.c_str(), nearest_x, why.empty() ? "none were asked" : why.c_str(), io::num(half).c_str(),
       within ? "<=" : ">", io::num(xtol).c_str(), within ? "" : " (raise max_evaluations, seeds or final_seeds)");
+  const bool identified = primary.bounded && primary.hi - primary.lo <= 0.5 * (p.hi - p.lo);
   result << p.name << " = " << value << "\n"
          << p.name << "_ci95 = [" << primary.lo << ", " << primary.hi << "]\n"
-         << "identified = " << (primary.bounded ? "true" : "false") << "\n"
+         << "identified = " << (identified ? "true" : "false") << "\n"
          << "interval_within_xtol = " << (within ? "true" : "false") << "\n"
          << "confidence = " << ctx.c.confidence << "\nestimator = \"" << chosen << "\"\nseeds = " << ctx.c.seeds.size()
          << "\nfinal_seeds = " << final_n << "\nfinal_point = " << nearest_x << "\nfinal_evaluations = " << finals
@@ -411,14 +450,20 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
          << "\nmethod = \"OLS line through every seed of the evaluations nearest the root; Fieller interval\"\n"
          << "wall_protocol = \"" << experiments::wall_protocol(spec) << "\"\n";
   if (!primary.note.empty()) result << "note = \"" << primary.note << "\"\n";
+  if (primary.bounded && !identified)
+    result << "identification = \"not identified by this measurement: the interval spans more than half of [" << p.lo
+           << ", " << p.hi << "]\"\n";
+  write_target_noise(ctx.c, p, primary, result);
   for (const char* est : kEstimators) {
     if (est == chosen) continue;
-    const calib::RootFit f = calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor,
-                                             ctx.c.target_standard_error, ctx.c.confidence, p.lo, p.hi);
+    const calib::RootFit f =
+        calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor, ctx.c.target_standard_error,
+                        ctx.c.confidence, p.lo, p.hi, ctx.c.lab_realisations);
     print_fit((std::string("the ") + est + " estimator would give").c_str(), p.name, f, ctx.c.confidence);
     if (f.ok)
       result << p.name << "_" << est << " = " << f.root << "\n"
-             << p.name << "_" << est << "_ci95 = [" << f.lo << ", " << f.hi << "]\n";
+             << p.name << "_" << est << "_ci95 = [" << f.lo << ", " << f.hi << "]\n"
+             << p.name << "_" << est << "_simulation_ci95 = [" << f.sim_lo << ", " << f.sim_hi << "]\n";
   }
   write_fit_picture(ctx.out + "/" + ctx.stage.name + "_aor.png", p.name, seed_points(all, chosen, chosen), primary,
                     ctx.stage.target_aor, ctx.tolerance, chosen, ctx.c.confidence);
@@ -636,7 +681,8 @@ calib::OptimiserSettings stage_settings(const experiments::StudyConfig& c, const
       noise.tol = m.standard_error;
     }
     // one parameter: stop once the root's interval (calib/root_fit over every evaluation so far) is
-    // within xtol; an angle within the tolerance of the target is not yet a known root
+    // within xtol; an angle within the tolerance of the target is not yet a known root. The
+    // simulations' part of it: the lab realisation's part does not shrink with more evaluations.
     if (!one) return "";
     noise.seen.push_back(e);
     const calib::RootFit f = calib::fit_root(seed_points(noise.seen, c.estimator, c.estimator), stage.target_aor,

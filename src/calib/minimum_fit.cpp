@@ -5,6 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include <gsl/gsl_cdf.h>
+
+#include "core/stats.hpp"
 
 namespace demcal::calib {
 
@@ -141,6 +146,53 @@ MinimumFit fit_minimum(const std::vector<MisfitPoint>& pts, double lo, double hi
              " the interval lies above the noise threshold: the data do not close it there; not identified" + fit_note;
   else if (!f.identified)
     f.note = "the interval spans more than half of the search range: not identified" + fit_note;
+  return f;
+}
+
+double RealisationSpread::planned_half_width(double seed_factor, int lab_n) const {
+  if (!(sd >= 0) || seeds < 2) return NAN;
+  const double lab = lab_n > 0 ? 1.0 / lab_n : 0.0;
+  return t * sd * std::sqrt(lab + 1.0 / (seed_factor * seeds));
+}
+
+RealisationSpread realisation_spread(const std::vector<std::vector<MisfitPoint>>& per_seed, double lo, double hi,
+                                     int lab_realisations, double confidence) {
+  RealisationSpread r;
+  r.lab_realisations = std::max(0, lab_realisations);
+  for (const auto& curve : per_seed) {
+    const MinimumFit f = fit_minimum(curve, lo, hi);
+    double x = f.x;  // the parabola's minimiser where it curves upwards, else the seed's best value
+    if (!(f.ok && f.c2 > 0)) {
+      double best = INFINITY;
+      for (const auto& q : curve)
+        if (std::isfinite(q.misfit) && q.misfit < best) best = q.misfit, x = q.x;
+      if (!std::isfinite(best)) continue;
+    }
+    r.answers.push_back(std::clamp(x, lo, hi));
+  }
+  r.seeds = static_cast<int>(r.answers.size());
+  if (r.seeds < 2) return r;
+  r.sd = sample_stats(r.answers).sd;
+  r.t = gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), r.seeds - 1);
+  r.half = r.planned_half_width(1.0, r.lab_realisations);
+  return r;
+}
+
+MinimumFit with_lab_realisation(const MinimumFit& sim, const RealisationSpread& s, double lo, double hi) {
+  MinimumFit f = sim;
+  if (!sim.ok) return f;
+  auto add = [&f](const std::string& n) { f.note += (f.note.empty() ? "" : "; ") + n; };
+  if (!(s.half >= 0)) {
+    add("one seed: the lab realisation's spread is unknown, the interval counts the simulations only");
+    return f;
+  }
+  f.lo = std::max(lo, std::min(sim.lo, sim.x - s.half));
+  f.hi = std::min(hi, std::max(sim.hi, sim.x + s.half));
+  if (f.identified && f.hi - f.lo > 0.5 * (hi - lo)) {
+    f.identified = false;
+    add("not identified by this measurement: with the lab's own realisation spread the interval spans more than half "
+        "the range");
+  }
   return f;
 }
 

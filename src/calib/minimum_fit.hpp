@@ -22,6 +22,7 @@
 // the standard error of the per-seed misfits, sd / sqrt(K) (an ensemble misfit is lower than the mean of the per-seed
 // ones, but its scatter across candidates is of that size).
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -45,5 +46,43 @@ struct MinimumFit {
 };
 
 MinimumFit fit_minimum(const std::vector<MisfitPoint>& points, double range_lo, double range_hi, double z = 1.96);
+
+// The lab's field is one realisation too (issue 26). The interval above counts how noisy the
+// simulated ensemble's misfit is; it does not count that the lab's field is itself one random
+// packing, which can look like the ensemble mean of another parameter value. The spread that the
+// lab's realisation gives the answer is measured from the simulations, by exchangeability: the lab
+// realisation and each simulated one are draws of the same random packing, so the K simulated
+// realisations, each fitted alone to the lab (the minimiser x_k of seed k's own misfit curve over
+// the candidates; common random numbers make each curve smooth), scatter about the ensemble's
+// answer as a lab realisation would. To first order, with fields f_k = mu(x) + e_k and the lab
+// L = mu(x_true) + e_L, x_k - x_true ~ g (e_L - e_k) and the ensemble's x* - x_true ~ g (e_L - mean e_k),
+// so s_x^2 = var_k(x_k) estimates g^2 var(e) and
+//     var(x* - x_true) = s_x^2 (1 / N + 1 / K),
+// N the lab realisations the measured field averages (1: one test). The interval is
+//     [x* - h, x* + h] joined with the simulations' own interval,  h = t_{K-1} s_x sqrt(1 / N + 1 / K),
+// t the Student quantile (1 + c) / 2 with K - 1 degrees of freedom (s_x is estimated from K
+// answers). Leave-one-out or a parametric bootstrap of pseudo-labs would need every seed's fields
+// at every candidate kept beside the log; this needs only each seed's own misfit, which the log
+// holds, so a resumed fit gives the same interval. With one seed there is no spread to measure: the
+// interval counts the simulations only and says so.
+struct RealisationSpread {
+  std::vector<double> answers;  // x_k, one per seed
+  double sd = NAN;              // s_x
+  double t = NAN;               // Student quantile, K - 1 degrees of freedom
+  int seeds = 0, lab_realisations = 1;
+  double half = NAN;  // h
+  // h for a study with m times the seeds and N lab realisations (the same s_x and t).
+  double planned_half_width(double seed_factor, int lab_n) const;
+};
+
+// per_seed[k]: seed k's own misfit at each evaluated value (noise 0).
+RealisationSpread realisation_spread(const std::vector<std::vector<MisfitPoint>>& per_seed, double range_lo,
+                                     double range_hi, int lab_realisations, double confidence = 0.95);
+
+// The fit whose interval counts the lab's realisation: [x* - h, x* + h] joined with the simulations'
+// interval, clipped to the range; identified where the simulations' fit is and the interval spans at
+// most half the range ("not identified by this measurement" otherwise, in the note).
+MinimumFit with_lab_realisation(const MinimumFit& simulations, const RealisationSpread& s, double range_lo,
+                                double range_hi);
 
 }  // namespace demcal::calib

@@ -53,6 +53,21 @@ std::vector<const SeedPoints*> nearest(const std::vector<SeedPoints>& evs, doubl
   return out;
 }
 
+// Fieller's set {x : (a + b x - T)^2 <= t^2 [var(a) + 2 x cov + x^2 var(b) + var_T]}: bounded when
+// A x^2 + B x + C <= 0 has A > 0 and real roots.
+struct Interval {
+  bool bounded = false;
+  double lo = 0, hi = 0;
+};
+Interval fieller(const SeedLine& l, double T, double var_T, double t) {
+  const double t2 = t * t, A = l.b * l.b - t2 * l.var_b, B = 2 * (l.b * (l.a - T) - t2 * l.cov),
+               C = (l.a - T) * (l.a - T) - t2 * (l.var_a + var_T);
+  double disc = B * B - 4 * A * C;
+  if (disc < 0 && disc > -1e-9 * B * B) disc = 0;  // a noiseless line: round-off of a zero-width interval
+  if (!(A > 0) || disc < 0) return {};
+  return {true, (-B - std::sqrt(disc)) / (2 * A), (-B + std::sqrt(disc)) / (2 * A)};
+}
+
 }  // namespace
 
 SeedLine fit_seed_line(const std::vector<SeedPoints>& points) {
@@ -65,9 +80,19 @@ double SeedLine::t(double confidence) const {
   return n > 2 ? gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), n - 2) : INFINITY;
 }
 
-RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double confidence, double range_lo,
-                 double range_hi) {
-  RootFit r;
+double RootFit::planned_half_width(double seed_factor, int lab_n) const {
+  if (!ok || slope == 0) return INFINITY;
+  const double x = root, line = (var_intercept + 2 * x * cov_intercept_slope + x * x * var_slope) / seed_factor;
+  const double own2 = target_sd * target_sd - lab_sd * lab_sd;  // s_m^2
+  const double lab2 = lab_n > 0 ? residual_sd * residual_sd / lab_n : 0.0;
+  return t_quantile / std::fabs(slope) * std::sqrt(std::max(0.0, line + own2 + lab2));
+}
+
+// The line of the seed points of the values nearest the root: the m = 5 nearest the evaluation whose
+// mean is nearest the target, re-centred once on the fitted root, then widened one value at a time
+// while the slope is not significant. `used` gets the seed points of the window.
+static SeedLine window_line(const std::vector<SeedPoints>& evs, double T, double confidence, double range_lo,
+                            double range_hi, std::vector<const SeedPoints*>& used) {
   double centre = 0.5 * (range_lo + range_hi);
   {  // start from the evaluation whose mean is nearest the target
     double best = INFINITY;
@@ -80,7 +105,6 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
     }
   }
   SeedLine l;
-  std::vector<const SeedPoints*> used;
   for (int pass = 0; pass < 2; ++pass) {
     used = nearest(evs, centre);
     l = fit_line(used);
@@ -106,6 +130,14 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
     used = nearest(evs, centre, m);
     l = fit_line(used);
   }
+  return l;
+}
+
+RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double confidence, double range_lo,
+                 double range_hi, int lab_n) {
+  RootFit r;
+  std::vector<const SeedPoints*> used;
+  const SeedLine l = window_line(evs, T, confidence, range_lo, range_hi, used);
   r.points = l.n;
   r.values = 0;
   r.x_lo = INFINITY, r.x_hi = -INFINITY;
@@ -123,18 +155,19 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
   r.root = (T - l.a) / l.b;
   const double t = l.n > 2 ? gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), l.n - 2) : INFINITY;
   r.var_intercept = l.var_a, r.var_slope = l.var_b, r.cov_intercept_slope = l.cov, r.t_quantile = t;
-  // Fieller: A x^2 + B x + C <= 0
-  const double t2 = t * t, A = l.b * l.b - t2 * l.var_b, B = 2 * (l.b * (l.a - T) - t2 * l.cov),
-               C = (l.a - T) * (l.a - T) - t2 * (l.var_a + sT * sT);
-  double disc = B * B - 4 * A * C;
-  if (disc < 0 && disc > -1e-9 * B * B) disc = 0;  // a noiseless line: round-off of a zero-width interval
-  if (!(A > 0) || disc < 0) {
+  r.lab_realisations = std::max(0, lab_n);
+  r.lab_sd = r.lab_realisations > 0 ? std::sqrt(l.s2 / r.lab_realisations) : 0.0;
+  r.target_sd = std::sqrt(sT * sT + r.lab_sd * r.lab_sd);
+  const Interval sim = fieller(l, T, sT * sT, t);
+  r.sim_bounded = sim.bounded, r.sim_lo = sim.bounded ? sim.lo : range_lo, r.sim_hi = sim.bounded ? sim.hi : range_hi;
+  const Interval all = fieller(l, T, r.target_sd * r.target_sd, t);
+  if (!all.bounded) {
     r.note = "the slope is not significant at this level: the data do not identify the root";
     r.lo = range_lo, r.hi = range_hi;
     return r;
   }
   r.bounded = true;
-  r.lo = (-B - std::sqrt(disc)) / (2 * A), r.hi = (-B + std::sqrt(disc)) / (2 * A);
+  r.lo = all.lo, r.hi = all.hi;
   if (r.root < range_lo || r.root > range_hi) r.note = "the root lies outside the search range (extrapolated)";
   if (r.hi < range_lo || r.lo > range_hi) {  // wholly outside: kept as it is, and said
     r.note = "the root and its interval lie outside the search range (extrapolated)";
@@ -142,6 +175,7 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
     if (r.note.empty()) r.note = "the interval reaches a bound of the search range (clipped)";
     r.lo = std::max(r.lo, range_lo), r.hi = std::min(r.hi, range_hi);
   }
+  if (r.sim_bounded) r.sim_lo = std::max(r.sim_lo, range_lo), r.sim_hi = std::min(r.sim_hi, range_hi);
   return r;
 }
 

@@ -11,10 +11,21 @@
 // s^2 (n - 2 degrees of freedom) holds the seed-to-seed noise and any lack of fit. The root is x0 = (T - a) / b, T the
 // target. Its confidence interval (level c) is Fieller's: the x with
 //     (a + b x - T)^2 <= t^2 [ var(a) + 2 x cov(a, b) + x^2 var(b) + s_T^2 ],
-// t the Student quantile (1 + c) / 2 with n - 2 degrees of freedom, s_T the target's own standard
-// error (0 for an exact target). The set is a bounded interval only when the slope is significant
-// (b^2 > t^2 var(b)); otherwise the data do not identify the root (bounded = false, lo / hi are the
-// search range).
+// t the Student quantile (1 + c) / 2 with n - 2 degrees of freedom, s_T the target's standard error.
+// The set is a bounded interval only when the slope is significant (b^2 > t^2 var(b)); otherwise the
+// data do not identify the root (bounded = false, lo / hi are the search range).
+//
+// The target is itself a realisation (issue 26). A lab angle is one pile of a random packing: it
+// scatters about the ensemble mean like one simulated seed does. With lab_realisations = N > 0 the
+// target is the mean of N such realisations, and its variance is
+//     s_T^2 = s_m^2 + s^2 / N,
+// s_m the measurement's own standard error (given, e.g. a photograph's left / right spread) and s^2
+// the seed-level residual variance of the line near the root, the realisations' own spread at the
+// answer. This is the classical calibration (inverse prediction) interval of a new observation
+// (Draper & Smith, Applied Regression Analysis, 3.2), with the same t (s^2 is the same estimate).
+// N = 0 treats the target as exact but for s_m (a lab that repeated its test and gives the mean's
+// standard error as s_m). The interval that counts the simulations alone (s_T = s_m) is kept beside
+// it: more seeds shrink that part only, and the search's stop rule reads it.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -39,6 +50,15 @@ struct RootFit {
   // the line's covariance and the Student quantile of the interval: its confidence band is
   // a + b x +- band(x) (the pictures draw it)
   double var_intercept = 0.0, var_slope = 0.0, cov_intercept_slope = 0.0, t_quantile = 0.0;
+  // The parts of the interval (issue 26): the one with the simulations' noise and the measurement's
+  // own alone (s_T = s_m), the lab realisations' standard deviation s / sqrt(N) (0 for N = 0), and
+  // the target's standard error used for lo / hi.
+  bool sim_bounded = false;
+  double sim_lo = 0.0, sim_hi = 0.0, lab_sd = 0.0, target_sd = 0.0;
+  int lab_realisations = 0;
+  // The 95 % half-width to first order, (t / |b|) sqrt(var_line(x0) / m + s_m^2 + s^2 / N), for a
+  // study with m times the seeds and N lab realisations: how the interval shrinks with either.
+  double planned_half_width(double seed_factor, int lab_n) const;
   double band(double x) const {
     return t_quantile * std::sqrt(std::max(0.0, var_intercept + 2 * x * cov_intercept_slope + x * x * var_slope));
   }
@@ -57,7 +77,8 @@ struct SeedLine {
 SeedLine fit_seed_line(const std::vector<SeedPoints>& points);
 
 // range_lo / range_hi: the search range (the interval is clipped to it, and an unbounded one is it).
+// target_standard_error: s_m above; lab_realisations: N above (0: the target exact but for s_m).
 RootFit fit_root(const std::vector<SeedPoints>& evaluations, double target, double target_standard_error,
-                 double confidence, double range_lo, double range_hi);
+                 double confidence, double range_lo, double range_hi, int lab_realisations = 0);
 
 }  // namespace demcal::calib

@@ -44,6 +44,7 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
   }
   if (!failures.empty()) throw SimulationError(failures, 0);
   double total = 0, noise2 = 0;
+  std::vector<double> seed_misfit;  // each seed's own weighted misfit (calib/minimum_fit.hpp)
   for (std::size_t i = 0; i < study_.terms.size(); ++i) {
     const Term& t = study_.terms[i];
     std::vector<const measure::Measurements*> seeds;
@@ -55,12 +56,16 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
     for (const auto& [part, value] : v.parts) e.measurements[tag + ".part." + part] = {value};
     for (const auto& [part, values] : v.parts_per_seed) e.measurements[tag + ".part." + part + ".per_seed"] = values;
     if (i == 0) e.values = v.per_seed;
+    if (seed_misfit.empty()) seed_misfit.assign(v.per_seed_misfit.size(), 0.0);
+    for (std::size_t k = 0; k < std::min(seed_misfit.size(), v.per_seed_misfit.size()); ++k)
+      seed_misfit[k] += t.weight * v.per_seed_misfit[k];
     total += t.weight * v.misfit;
     const double n = t.weight * t.objective->misfit_noise(v);
     noise2 += n * n;
   }
   e.objective = total;
   e.measurements["noise"] = {std::sqrt(noise2)};
+  e.measurements["seed_misfit"] = seed_misfit;
   e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }

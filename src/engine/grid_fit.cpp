@@ -23,9 +23,25 @@ calib::MinimumFit fit_of(const std::vector<Evaluation>& done, const calib::Param
 
 }  // namespace
 
+GridFitResult fit_evaluations(const std::vector<Evaluation>& done, const calib::Parameter& p, int lab_realisations) {
+  GridFitResult r;
+  r.simulation_fit = fit_of(done, p);
+  std::vector<std::vector<calib::MisfitPoint>> per_seed;
+  for (const auto& e : done) {
+    const auto m = e.measurements.find("seed_misfit");
+    if (e.failed || m == e.measurements.end()) continue;
+    if (per_seed.size() < m->second.size()) per_seed.resize(m->second.size());
+    for (std::size_t k = 0; k < m->second.size(); ++k) per_seed[k].push_back({e.x[0], m->second[k], 0.0});
+  }
+  r.lab = calib::realisation_spread(per_seed, p.lo, p.hi, lab_realisations);
+  r.fit = lab_realisations > 0 ? calib::with_lab_realisation(r.simulation_fit, r.lab, p.lo, p.hi) : r.simulation_fit;
+  return r;
+}
+
 GridFitResult grid_fit(const calib::Parameter& p, int points, int budget, double xtol,
                        const std::function<calib::Evaluation(const std::vector<double>&)>& objective,
-                       EvaluationStore& store, const std::function<void(const calib::Progress&)>& progress) {
+                       EvaluationStore& store, const std::function<void(const calib::Progress&)>& progress,
+                       int lab_realisations) {
   if (points < 3) throw InputError("grid fit: grid_points must be >= 3");
   GridFitResult r;
   std::vector<Evaluation> done;
@@ -77,8 +93,9 @@ GridFitResult grid_fit(const calib::Parameter& p, int points, int budget, double
     }
     run(f.x);
   }
-  r.fit = fit_of(done, p);
-  return r;
+  GridFitResult f = fit_evaluations(done, p, lab_realisations);
+  f.evaluations = r.evaluations, f.replayed = r.replayed, f.failed = r.failed, f.stop_reason = r.stop_reason;
+  return f;
 }
 
 }  // namespace demcal::engine

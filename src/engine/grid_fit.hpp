@@ -16,7 +16,9 @@
 namespace demcal::engine {
 
 struct GridFitResult {
-  calib::MinimumFit fit;
+  calib::MinimumFit fit;             // the answer; its interval counts the lab's realisation (lab_realisations > 0)
+  calib::MinimumFit simulation_fit;  // the interval from the simulations' misfit noise alone
+  calib::RealisationSpread lab;      // each seed's own answer and their spread
   int evaluations = 0, replayed = 0, failed = 0;
   std::string stop_reason;
 };
@@ -25,6 +27,12 @@ struct GridFitResult {
 // the evaluation's measurements["noise"] is the noise of its objective.
 GridFitResult grid_fit(const calib::Parameter& p, int points, int budget, double xtol,
                        const std::function<calib::Evaluation(const std::vector<double>&)>& objective,
-                       EvaluationStore& store, const std::function<void(const calib::Progress&)>& progress = {});
+                       EvaluationStore& store, const std::function<void(const calib::Progress&)>& progress = {},
+                       int lab_realisations = 1);
+
+// The fit of evaluations already made: the simulations' one, each seed's own answers (from the
+// evaluations' "seed_misfit") and the answer whose interval counts the lab's realisation.
+GridFitResult fit_evaluations(const std::vector<calib::Evaluation>& done, const calib::Parameter& p,
+                              int lab_realisations);
 
 }  // namespace demcal::engine

@@ -146,6 +146,7 @@ void read_calibration(io::Reader& top, JointStudy& s) {
   o.xtol_abs = r.number("xtol", 1e-3, 0.0);
   o.initial_step = r.number("initial_step", 0.0, 0.0);
   o.failure_penalty = r.number("failure_penalty", o.failure_penalty, 0.0);
+  s.lab_realisations = static_cast<int>(r.integer("lab_realisations", 1, 0, 1000000));
   r.finish();
 }
 

@@ -21,12 +21,17 @@
 //                         noise, from the measured files' `zncc` column, or the one named by zncc)
 //   [calibration]         algorithm ("grid", the default for one parameter; "bobyqa", the
 //                         default for several; any NLopt algorithm of calib), max_evaluations = 12,
+//                         lab_realisations = 1 (below),
 //                         grid_points = 7, xtol = 1e-3, initial_step, failure_penalty = 1e4.
 //                         "grid": the misfit at grid_points values spread over [lo, hi], then at
 //                         the minimiser of a parabola through the points nearest the best one
 //                         until the budget is spent; the answer is that minimiser with the range
 //                         whose fitted misfit lies within 1.96 noise of the minimum
-//                         (calib/minimum_fit.hpp), or "not identified"
+//                         (calib/minimum_fit.hpp), or "not identified"; lab_realisations = 1: the
+//                         lab's data are one realisation (one pile, one PIV sequence), and the
+//                         interval counts its spread, measured from the seeds each fitted alone
+//                         (calib/minimum_fit.hpp, realisation_spread); N: the mean of N lab tests;
+//                         0: the lab's data treated as exact
 //   [[parameter]]         name, lo, hi, initial: an input of at least one of the experiments; it is
 //                         set in every experiment that has it; lo and hi within each one's range
 //   [output]              directory; known_value: where the data were made with a known value of
@@ -64,6 +69,7 @@ struct JointStudy {
   bool reuse_packings = true;
   calib::OptimiserSettings optimiser;
   int grid_points = 7;
+  int lab_realisations = 1;  // [calibration] lab_realisations: the measured data average this many lab tests
   std::vector<calib::Parameter> parameters;
   std::string output_dir = "out/joint";
   double known_value = NAN;  // [output] known_value (NaN: none)

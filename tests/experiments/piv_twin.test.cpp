@@ -102,16 +102,17 @@ directory = ")" + D + R"(/calibrate"
               r["evaluations"].value_or(0LL), r["best_misfit"].value_or(-1.0));
   EXPECT_NEAR(mu_r, 0.3, 0.05);
 
-  // issue 16: the same fields fitted by candidates on packings of their own (seeds 1, 2 and 3, not
-  // the truth's 77), compared as an ensemble mean, by the engine's grid fit: the truth lies inside the
-  // reported interval, and the interval is narrower than the search range.
+  // issue 16: the same fields fitted by candidates on packings of their own (seeds 1-6, not the
+  // truth's 77; six, since the lab realisation's spread is measured from their own answers: with
+  // three, t(2) = 4.3 made the interval the whole range), compared as an ensemble mean, by the engine's grid fit: the
+  // truth lies inside the reported interval, and the interval is narrower than the search range.
   std::string box = kBox;
   box.replace(box.find("[sinkhole]"), 10, "[experiment.sinkhole]");
   box.replace(box.find("seed = 77\n"), 10, "");
   box.replace(box.find("threads = 1\n"), 12, "");  // [evaluation] threads_per_run (1) in a study
   write(d / "independent.toml", box + R"(
 [evaluation]
-seeds = [1, 2, 3]
+seeds = [1, 2, 3, 4, 5, 6]
 [[objective]]
 kind = "piv_field"
 experiment = "sinkhole"
@@ -142,6 +143,18 @@ known_value = 0.3
   EXPECT_LT(hi - lo, 0.8);
   EXPECT_EQ(q["known_value"].value_or(-1.0), 0.3);
   EXPECT_EQ(q["known_value_inside"].value_or(false), lo <= 0.3 && 0.3 <= hi);
+  // issue 26: the lab's frames are one realisation (seed 77, which no candidate drains); the interval
+  // counts its spread, measured from the six seeds each fitted alone, and holds the simulations'
+  // own interval
+  const toml::array* seed_answers = q["seed_answers"].as_array();
+  ASSERT_NE(seed_answers, nullptr);
+  EXPECT_EQ(seed_answers->size(), 6u);
+  EXPECT_GT(q["lab_half_width"].value_or(0.0), 0.0);
+  EXPECT_EQ(q["lab_realisations"].value_or(0LL), 1);
+  const toml::array* sim = q["rolling_friction_simulation_ci95"].as_array();
+  ASSERT_NE(sim, nullptr);
+  EXPECT_LE(lo, sim->get(0)->value_or(NAN));
+  EXPECT_GE(hi, sim->get(1)->value_or(NAN));
   EXPECT_LT(r["best_misfit"].value_or(1.0), 0.05);
 
   // the same misfit as a sensitivity response: Morris over mu_r on a 2-level grid (0 and the

@@ -407,4 +407,24 @@ StudyConfig load_study_text(const std::string& text, const std::string& source) 
 
 StudyConfig load_study_file(const std::string& path) { return load_study_text(io::read_config_file(path), path); }
 
+std::vector<std::uint64_t> final_seed_list(const StudyConfig& c) {
+  std::vector<std::uint64_t> s = c.seeds;
+  std::uint64_t next = s.empty() ? 1 : *std::max_element(s.begin(), s.end()) + 1;
+  while (static_cast<int>(s.size()) < c.final_seeds) s.push_back(next++);
+  return s;
+}
+
+std::vector<std::uint64_t> more_seeds(const StudyConfig& c, const std::vector<std::uint64_t>& used, std::size_t count) {
+  std::vector<std::uint64_t> out, taken = used;
+  const std::vector<std::uint64_t> finals = final_seed_list(c);
+  for (std::uint64_t s : finals)
+    if (out.size() < count && std::find(taken.begin(), taken.end(), s) == taken.end())
+      out.push_back(s), taken.push_back(s);
+  std::uint64_t next = 1;
+  for (std::uint64_t s : taken) next = std::max(next, s + 1);
+  for (std::uint64_t s : finals) next = std::max(next, s + 1);
+  while (out.size() < count) out.push_back(next++);
+  return out;
+}
+
 }  // namespace demcal::experiments

@@ -158,4 +158,13 @@ StudyConfig load_study_file(const std::string& path);
 const std::string& default_study_text();
 inline const char* kDefaultStudySource = "<embedded default: experiments/lifting_cylinder/calibrate_mu_r.toml>";
 
+// The seeds of a one-parameter stage's final point: the [evaluation] seeds, then the numbers after
+// the largest of them, up to final_seeds ([evaluation] seeds = [11, 12] and final_seeds = 4: 11, 12,
+// 13, 14). A study's seeds are never mixed with another study's low numbers: the default job's are
+// 1-6, so a repeat on seeds 11, 12 shares none of them (issue 30 item 16).
+std::vector<std::uint64_t> final_seed_list(const StudyConfig& c);
+// `count` seed numbers not in `used`: the final seeds first, then the numbers after the largest
+// seed used or listed.
+std::vector<std::uint64_t> more_seeds(const StudyConfig& c, const std::vector<std::uint64_t>& used, std::size_t count);
+
 }  // namespace demcal::experiments

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "measure/angle_of_repose.hpp"
 #include "piv/pile_photo.hpp"
@@ -21,6 +22,25 @@ int aor_command(const AorOptions& o) {
   opt.band_lo = o.band_lo;
   opt.band_hi = o.band_hi;
   const measure::AngleOfRepose a = measure::angle_of_repose(pile, opt);
+  // A pile's flanks slope down and away from its axis: every estimator gives an angle in (0, 90)
+  // deg, and the silhouette's flanks agree on a slope: their mean is more than 3 standard errors
+  // above 0 (a pile at mu_r = 0.02, 6 deg over 8 flanks of sd 1.6, is 11). Anything else (a column
+  // still in its cylinder, a flat layer, a sinkhole box; issue 30 item 12: -40 deg was printed with
+  // exit status 0) is no pile around this axis.
+  const auto is_angle = [](double deg) { return std::isfinite(deg) && deg > 0 && deg < 90; };
+  const double flank_se = a.silhouette.samples > 1 ? a.silhouette.spread_deg / std::sqrt(a.silhouette.samples) : NAN;
+  if (pile.x.empty() || !is_angle(a.silhouette.mean_deg) || !is_angle(a.cone.mean_deg) ||
+      !is_angle(a.profile.mean_deg) || !(a.silhouette.mean_deg > 3 * flank_se)) {
+    char b[400];
+    std::snprintf(
+        b, sizeof b,
+        "%s: no pile found around the axis point (%g, %g, %g): %zu particles; the estimators give %.2f "
+        "(silhouette), %.2f (cone), %.2f (profile) deg, where a pile's flanks give angles between 0 and 90 "
+        "deg (a checkpoint taken after the rest stage of a lifting-cylinder run; --axis for a pile elsewhere)",
+        o.checkpoint.c_str(), o.axis[0], o.axis[1], o.axis[2], pile.x.size(), a.silhouette.mean_deg, a.cone.mean_deg,
+        a.profile.mean_deg);
+    throw InputError(b);
+  }
   std::printf("pile: %zu particles, height %.2f mm, radius %.2f mm (t = %.4g s)\n", pile.x.size(), 1e3 * a.pile_height,
               1e3 * a.pile_radius, w.time);
   std::printf(

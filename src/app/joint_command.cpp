@@ -176,6 +176,9 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
       << "\nmisfit_noise = " << grid->noise << "\nbest_evaluated = " << r.best_x[0]
       << "\nmethod = \"grid, then parabola minimisers; interval: fitted misfit within 1.96 noise of the minimum\"\n";
     if (!grid->note.empty()) f << "note = \"" << grid->note << "\"\n";
+    if (!grid->identified)
+      f << "answer = \"not identified by this measurement: " << names[0] << " anywhere in [" << grid->lo << ", "
+        << grid->hi << "]\"\n";
     write_lab_part(f, s, names[0], *g);
     if (std::isfinite(s.known_value))
       f << "known_value = " << s.known_value
@@ -388,6 +391,9 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
     std::printf("  fitted: %s = %.4f, 95 %% interval [%.4f, %.4f]%s (misfit floor %.4g, noise %.2g; %s)\n",
                 names[0].c_str(), mf.x, mf.lo, mf.hi, mf.identified ? "" : " NOT IDENTIFIED", mf.floor, mf.noise,
                 mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
+  if (grid && !mf.identified)
+    std::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", names[0].c_str(), mf.lo,
+                mf.hi);
   if (grid && s.lab_realisations > 0 && g.lab.half >= 0)
     std::printf(
         "  the interval counts the lab's own realisation: each of the %d seeds fitted alone gives sd %.4f, so "

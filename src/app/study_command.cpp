@@ -193,17 +193,6 @@ std::vector<calib::SeedPoints> seed_points(const std::vector<calib::Evaluation>&
   return out;
 }
 
-// The seeds of the final point: the [evaluation] seeds, then the next unused numbers.
-std::vector<std::uint64_t> final_seeds(const experiments::StudyConfig& c) {
-  std::vector<std::uint64_t> s = c.seeds;
-  std::uint64_t next = 1;
-  while (static_cast<int>(s.size()) < c.final_seeds) {
-    while (std::find(s.begin(), s.end(), next) != s.end()) ++next;
-    s.push_back(next);
-  }
-  return s;
-}
-
 // Seed runs of the successful evaluations (the cost of the answer).
 std::size_t seed_runs(const std::vector<calib::Evaluation>& all) {
   std::size_t n = 0;
@@ -218,18 +207,6 @@ std::vector<std::uint64_t> seeds_at(const std::vector<calib::Evaluation>& all, d
   for (const auto& e : all)
     if (!e.failed && e.x.size() == 1 && e.x[0] == x) s.insert(s.end(), e.seeds.begin(), e.seeds.end());
   return s;
-}
-
-// `count` seed numbers not in `used`: the final seeds first, then the next unused numbers.
-std::vector<std::uint64_t> more_seeds(const experiments::StudyConfig& c, const std::vector<std::uint64_t>& used,
-                                      std::size_t count) {
-  std::vector<std::uint64_t> out, taken = used;
-  for (std::uint64_t s : final_seeds(c))
-    if (out.size() < count && std::find(taken.begin(), taken.end(), s) == taken.end())
-      out.push_back(s), taken.push_back(s);
-  for (std::uint64_t next = 1; out.size() < count; ++next)
-    if (std::find(taken.begin(), taken.end(), next) == taken.end()) out.push_back(next), taken.push_back(next);
-  return out;
 }
 
 // The next final evaluation: where and with which seeds. Adaptive seeds (issue 15): the evaluated
@@ -250,13 +227,13 @@ FinalStep next_final_step(const StageContext& ctx, const std::vector<calib::Eval
   if (!std::isfinite(best)) return {root, ctx.c.seeds};
   const std::vector<std::uint64_t> have = seeds_at(all, c);
   const std::size_t want = std::max<std::size_t>(ctx.c.final_seeds, ctx.c.seeds.size());
-  if (have.size() < want) return {c, more_seeds(ctx.c, have, want - have.size())};
+  if (have.size() < want) return {c, experiments::more_seeds(ctx.c, have, want - have.size())};
   std::vector<double> y;
   for (const auto& e : all)
     if (!e.failed && e.x.size() == 1 && e.x[0] == c) y.insert(y.end(), e.values.begin(), e.values.end());
   const bool near = std::fabs(c - root) <= ctx.c.optimiser.xtol_abs;
   if ((near && sample_stats(y).standard_error > ctx.c.tolerance_deg / 3) || steps_left < 2)
-    return {c, more_seeds(ctx.c, have, ctx.c.seeds.size())};
+    return {c, experiments::more_seeds(ctx.c, have, ctx.c.seeds.size())};
   return {root, ctx.c.seeds};
 }
 
@@ -450,9 +427,12 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
          << "\nmethod = \"OLS line through every seed of the evaluations nearest the root; Fieller interval\"\n"
          << "wall_protocol = \"" << experiments::wall_protocol(spec) << "\"\n";
   if (!primary.note.empty()) result << "note = \"" << primary.note << "\"\n";
-  if (primary.bounded && !identified)
-    result << "identification = \"not identified by this measurement: the interval spans more than half of [" << p.lo
-           << ", " << p.hi << "]\"\n";
+  if (!identified) {
+    result << "answer = \"not identified by this measurement: " << p.name << " anywhere in [" << primary.lo << ", "
+           << primary.hi << "]\"\n";
+    std::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", p.name.c_str(),
+                primary.lo, primary.hi);
+  }
   write_target_noise(ctx.c, p, primary, result);
   for (const char* est : kEstimators) {
     if (est == chosen) continue;

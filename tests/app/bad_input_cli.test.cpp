@@ -118,4 +118,8 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
   const auto aor = run_demcal("aor " + run_dir + "/checkpoint.h5 --axis nan nan nan");
   EXPECT_EQ(aor.status, 2) << aor.output;
   EXPECT_NE(aor.output.find("axis point must be finite"), std::string::npos) << aor.output;
+  // issue 30 item 12: a checkpoint without a pile printed an angle of -40 deg and exit status 0
+  const auto no_pile = run_demcal("aor " + run_dir + "/checkpoint.h5");
+  EXPECT_EQ(no_pile.status, 2) << no_pile.output;
+  EXPECT_NE(no_pile.output.find("no pile found"), std::string::npos) << no_pile.output;
 }

@@ -43,9 +43,10 @@ TEST(RealisationSpread, TheRootIntervalHoldsTheTruthWhenTheLabAngleIsOneRealisat
     EXPECT_GE(r.hi, r.sim_hi - 1e-12);
   }
   const double c = static_cast<double>(covered) / trials, cs = static_cast<double>(sim_covered) / trials;
-  std::printf("VERIFY | root fit, lab = one realisation | coverage %.3f (simulations only %.3f), mean width %.4f | "
-              "0.935-0.965\n",
-              c, cs, width / trials);
+  std::printf(
+      "VERIFY | root fit, lab = one realisation | coverage %.3f (simulations only %.3f), mean width %.4f | "
+      "0.935-0.965\n",
+      c, cs, width / trials);
   EXPECT_GT(c, 0.935);
   EXPECT_LT(c, 0.965);
   EXPECT_LT(cs, 0.80);  // the old interval: confident and wrong one time in four or more
@@ -107,9 +108,10 @@ TEST(RealisationSpread, EachSeedFittedAloneGivesTheLabRealisationsSpreadOfTheAns
     sim_covered += sim.lo <= truth && truth <= sim.hi;
   }
   const double c = static_cast<double>(covered) / trials, cs = static_cast<double>(sim_covered) / trials;
-  std::printf("VERIFY | minimum fit, lab = one realisation | coverage %.3f (simulations only %.3f), mean seed-answer sd "
-              "%.4f (true 0.1) | 0.935-0.965\n",
-              c, cs, sd_sum / trials);
+  std::printf(
+      "VERIFY | minimum fit, lab = one realisation | coverage %.3f (simulations only %.3f), mean seed-answer sd "
+      "%.4f (true 0.1) | 0.935-0.965\n",
+      c, cs, sd_sum / trials);
   EXPECT_GT(c, 0.935);
   EXPECT_LT(c, 0.975);  // the join with the simulations' interval can only add
   EXPECT_LT(cs, 0.5);

@@ -889,10 +889,38 @@ std::string calibration_directory(const std::string& dir, bool resume) {
     throw InputError("output directory '" + dir +
                      "' holds a calibration already: continue it with --resume, or remove it");
   calib::barrier();
-  calib::barrier();                                  // the other ranks have copied the logs
-  if (resume) fs::remove(dir + "/evaluations.csv");  // rewritten from the logs below
+  calib::barrier();  // the other ranks have copied the logs
   return dir;
 }
+
+// On --resume, evaluations.csv is rewritten from the logs; until the calibration has finished, the
+// one it had is kept as evaluations.csv.before-resume and put back if the run stops on an error
+// (issue 30 item 18: a resume refused for a changed config or a damaged log deleted it). A run
+// killed while resuming leaves the kept copy for the next resume, which keeps it again.
+class ResumedCsv {
+ public:
+  ResumedCsv(const std::string& dir, bool resume) : csv_(dir + "/evaluations.csv"), kept_(csv_ + ".before-resume") {
+    if (!resume || !calib::process_group().is_root()) return;
+    if (fs::exists(kept_))
+      fs::remove(csv_);  // a previous resume was killed: its partial rewrite goes, the kept copy stays
+    else if (fs::exists(csv_))
+      fs::rename(csv_, kept_);
+    armed_ = fs::exists(kept_);
+  }
+  void finished() {
+    if (armed_) fs::remove(kept_);
+    armed_ = false;
+  }
+  ~ResumedCsv() {
+    if (!armed_) return;
+    std::error_code ec;
+    fs::rename(kept_, csv_, ec);  // the last complete table back in place
+  }
+
+ private:
+  std::string csv_, kept_;
+  bool armed_ = false;
+};
 
 }  // namespace
 
@@ -917,6 +945,7 @@ int calibrate_command(const StudyOptions& opt) {
           : experiments::load_study_file(opt.config);
   if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");
   const std::string out = calibration_directory(opt.out_dir.empty() ? c.output_dir : opt.out_dir, opt.resume);
+  ResumedCsv csv(out, opt.resume);
   Study study(c, out, opt.quiet || !group.is_root());
   const auto t_start = std::chrono::steady_clock::now();
   print_calibration_header(c, out, study);
@@ -940,6 +969,7 @@ int calibrate_command(const StudyOptions& opt) {
       std::printf("\nsize bridge: skipped (the last stage does not fit exactly one parameter)\n");
   }
   replace_file(out + "/result.toml", result.str());
+  csv.finished();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::printf("\nresult: %s/result.toml (pictures and logs beside it); packings re-used %d times; wall time %s\n",
               out.c_str(), study.packings_reused(), hms(total).c_str());

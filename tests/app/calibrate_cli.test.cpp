@@ -100,6 +100,29 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
   const Ran resumed = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("[1/3] (from log)"), std::string::npos) << resumed.output;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "evaluations.csv.before-resume"));
+
+  // issue 30 item 18: a refused resume changes nothing (it deleted evaluations.csv): a changed
+  // target, then a damaged log (cut in half)
+  const auto slurp = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  const std::string table = slurp(fs::path(out) / "evaluations.csv");
+  ASSERT_FALSE(table.empty());
+  std::string changed = kTiny;
+  changed.replace(changed.find("target_aor = 26.0"), 17, "target_aor = 27.0");
+  const std::string cfg2 = (dir / "changed.toml").string();
+  std::ofstream(cfg2) << changed;
+  const Ran refused = run_demcal("calibrate " + cfg2 + " -o " + out + " -q --resume");
+  EXPECT_EQ(refused.status, 2) << refused.output;
+  EXPECT_EQ(slurp(fs::path(out) / "evaluations.csv"), table);
+  fs::resize_file(fs::path(out) / "fit.log.h5", fs::file_size(fs::path(out) / "fit.log.h5") / 2);
+  const Ran damaged = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
+  EXPECT_NE(damaged.status, 0) << damaged.output;
+  EXPECT_EQ(slurp(fs::path(out) / "evaluations.csv"), table);
 
   std::ofstream(cfg) << "[test]\nfriction = 0.5\n[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n";
   const Ran bad = run_demcal("sweep " + cfg + " -o " + out + "_bad");

@@ -18,6 +18,7 @@
 #include "contact/registry.hpp"
 #include "core/dispatch.hpp"
 #include "core/error.hpp"
+#include "sim/simulation.hpp"
 
 namespace {
 
@@ -95,6 +96,15 @@ void add_run_commands(CLI::App& app, Commands& c) {
       ->required()
       ->check(CLI::ExistingDirectory);
   c.sinkhole_report_cmd->add_option("-o,--out", c.sinkhole_report.out_dir, "Where the pictures and cases.md go");
+}
+
+// A -t above the machine's cores runs on the cores (sim/simulation.hpp, bounded_thread_count): said
+// once, before the run.
+void note_threads(int requested) {
+  const int used = demcal::bounded_thread_count(requested);
+  if (requested > used)
+    std::fprintf(stderr, "demcal: note: -t %d exceeds this machine's %d cores; running %d threads\n", requested, used,
+                 used);
 }
 
 // The subcommands of benchmark, LIGGGHTS export, the angle of a saved pile.
@@ -234,6 +244,7 @@ void add_other_commands(CLI::App& app, Commands& c) {
 
 // Runs the subcommand the command line named.
 int dispatch(const Commands& c) {
+  note_threads(c.run.threads), note_threads(c.bench.threads), note_threads(c.scaling.threads);
   if (*c.run_cmd) return app::run_command(c.run);
   if (*c.sinkhole_report_cmd) return app::sinkhole_report_command(c.sinkhole_report);
   if (*c.bench_cmd) return app::bench_command(c.bench);

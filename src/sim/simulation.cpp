@@ -322,11 +322,16 @@ int default_thread_count() {
   return omp_get_num_procs();
 }
 
+int bounded_thread_count(int requested) {
+  const int want = requested > 0 ? requested : default_thread_count();
+  return std::max(1, std::min(want, omp_get_num_procs()));
+}
+
 void Simulation::prepare() {
   // threads = 0 means OMP_NUM_THREADS where that is set, else all cores; set explicitly every time,
   // so that one Simulation's choice never leaks into another's through OpenMP's global default
   // (the neighbour build uses it).
-  const int want = w_.settings.threads > 0 ? w_.settings.threads : default_thread_count();
+  const int want = bounded_thread_count(w_.settings.threads);
   omp_set_num_threads(want);
   if (want != threads_ || static_cast<int>(queued_.size()) != want) {  // per-thread scratch follows the count
     threads_ = want;

@@ -45,6 +45,10 @@ struct PhaseTimes {
 // Threads used when settings.threads is 0: OMP_NUM_THREADS where it is set to a positive number
 // (so that a batch job or the test runner can share the cores), else every core of the machine.
 int default_thread_count();
+// The threads a run uses for `requested` (0: default_thread_count()): at most the machine's cores.
+// More OpenMP threads than cores only slow a run down, and past a few thousand the OpenMP runtime
+// crashes (issue 30 item 17: -t 100000 ended in SIGSEGV); the command line notes the bound.
+int bounded_thread_count(int requested);
 
 class Simulation {
  public:

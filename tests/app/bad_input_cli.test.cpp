@@ -118,6 +118,11 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
   const auto aor = run_demcal("aor " + run_dir + "/checkpoint.h5 --axis nan nan nan");
   EXPECT_EQ(aor.status, 2) << aor.output;
   EXPECT_NE(aor.output.find("axis point must be finite"), std::string::npos) << aor.output;
+  // issue 30 item 17: -t 100000 died with SIGSEGV in the OpenMP runtime; the run is bounded to the
+  // machine's cores, with a note
+  const auto many = run_demcal("run " + file("s1.toml", scene) + " -o " + run_dir + "_many -t 100000 -q");
+  EXPECT_EQ(many.status, 0) << many.output;
+  EXPECT_NE(many.output.find("exceeds this machine's"), std::string::npos) << many.output;
   // issue 30 item 12: a checkpoint without a pile printed an angle of -40 deg and exit status 0
   const auto no_pile = run_demcal("aor " + run_dir + "/checkpoint.h5");
   EXPECT_EQ(no_pile.status, 2) << no_pile.output;

@@ -143,7 +143,10 @@ std::vector<double> axis(const std::vector<double>& c, const std::string& what, 
 }  // namespace
 
 measure::DisplacementGrid import_piv_field(const PivImportSpec& s) {
-  if (!std::filesystem::exists(s.path)) throw InputError("PIV import '" + s.path + "': no such file");
+  if (!std::filesystem::exists(s.path))
+    throw InputError("PIV import '" + s.path +
+                     "': no such file: it does not exist (a measured field is a PIV output, demcal piv <config>; a "
+                     "study's header names the command that makes its measured files)");
   double to_m;
   if (s.units == "px")
     to_m = s.m_per_px;

@@ -180,6 +180,11 @@ TEST(JointCalibration, StudyErrorsNameTheTableAndKey) {
                      "measurement = \"aor_cone_deg\"\ntarget = 30\n"
                      "[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n"),
             "(no error)");
+  // issue 30 item 11: a measured field that has not been made yet says what makes it
+  EXPECT_NE(error_of("[experiment.sinkhole]\n[[objective]]\nkind = \"piv_field\"\nexperiment = \"sinkhole\"\n"
+                     "measured = [\"not_made_yet/frame_0001.csv\"]\ntimes = [0.01]\n")
+                .find("does not exist (a measured field is a PIV output, demcal piv"),
+            std::string::npos);
   // a twin's known value: inside the parameter's range, for one parameter only
   EXPECT_NE(error_of(std::string(kCylinder) + piv +
                      "measurement = \"aor_cone_deg\"\ntarget = 30\n"

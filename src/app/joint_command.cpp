@@ -20,6 +20,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/output_dir.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/grid_fit.hpp"
@@ -334,7 +335,7 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
 int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
   const engine::JointStudy s = engine::load_joint_study(text, opt.config);
   const std::string out = opt.out_dir.empty() ? s.output_dir : opt.out_dir;
-  fs::create_directories(out);
+  const DirectoryLock lock(out);
   const engine::Engine engine(s, out + "/packings");
   std::vector<std::string> names;
   for (const auto& p : s.parameters) names.push_back(p.name);

@@ -24,6 +24,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/output_dir.hpp"
 #include "app/sinkhole_case_run.hpp"
 #include "app/sinkhole_outputs.hpp"
 #include "core/error.hpp"
@@ -194,7 +195,7 @@ std::string scaling_md_head(const ScalingConfig& sc, const std::string& config, 
 int scaling_command(const ScalingOptions& opt) {
   const ScalingConfig sc = load_scaling(opt.config);
   const std::string out = opt.out_dir.empty() ? sc.directory : opt.out_dir;
-  fs::create_directories(out);
+  const DirectoryLock lock(out);
   const std::string case_text = io::read_config_file(sc.case_path);
   std::printf("demcal %s scaling %s -> %s: case %s at S =", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
               sc.case_path.c_str());

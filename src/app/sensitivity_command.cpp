@@ -11,6 +11,7 @@
 // morris.csv, sobol.csv, surrogate.csv (the quadratic surface: coefficients, leave-one-out error,
 // its Sobol indices), sensitivity.md (the tables, the cost of each method, the command),
 // morris.png and sobol.png (bar charts with the bootstrap intervals).
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,7 @@
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/output_dir.hpp"
 #include "app/sinkhole_case_run.hpp"
 #include "calib/sensitivity.hpp"
 #include "core/error.hpp"
@@ -262,6 +264,8 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   const experiments::SensitivitySettings& z = *job.z;
   const bool root = calib::process_group().is_root();
   fs::create_directories(out);
+  std::optional<DirectoryLock> lock;
+  if (root) lock.emplace(out);
   std::vector<std::string> names;
   for (const auto& p : z.parameters) names.push_back(p.name);
   const std::string R = job.response, U = job.unit;

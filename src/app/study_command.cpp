@@ -24,10 +24,12 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "app/batch_study.hpp"
 #include "app/commands.hpp"
+#include "app/output_dir.hpp"
 #include "app/sinkhole_case_run.hpp"
 #include "calib/batch.hpp"
 #include "calib/optimiser.hpp"
@@ -945,6 +947,8 @@ int calibrate_command(const StudyOptions& opt) {
           : experiments::load_study_file(opt.config);
   if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");
   const std::string out = calibration_directory(opt.out_dir.empty() ? c.output_dir : opt.out_dir, opt.resume);
+  std::optional<DirectoryLock> lock;
+  if (group.is_root()) lock.emplace(out);
   ResumedCsv csv(out, opt.resume);
   Study study(c, out, opt.quiet || !group.is_root());
   const auto t_start = std::chrono::steady_clock::now();
@@ -982,6 +986,8 @@ int sweep_command(const StudyOptions& opt) {
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   const bool root = calib::process_group().is_root();
   fs::create_directories(out);
+  std::optional<DirectoryLock> lock;
+  if (root) lock.emplace(out);
   LiftingCylinderSpec base = c.test;
   for (const auto& [k, v] : c.sweep_set) experiments::set_test_field(base, k, v);
   std::vector<std::string> names;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/scene_config.hpp"
 
+#include <algorithm>
+#include <map>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -141,9 +143,14 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
 
   // [[interaction]]
   k = 0;
+  std::map<std::pair<std::string, std::string>, int> pairs;  // a second one for a pair replaced the first
   for (const toml::table* t : array_of_tables(top, root, "interaction")) {
     Reader r(*t, source + " [[interaction]] #" + std::to_string(++k));
     auto names = r.strings("materials", 2);
+    const auto pair = std::minmax(names[0], names[1]);
+    if (const auto [it, fresh] = pairs.emplace(pair, k); !fresh)
+      r.fail("materials", "a second [[interaction]] for (" + pair.first + ", " + pair.second + "), after #" +
+                              std::to_string(it->second) + ": give each pair of materials once");
     Interaction in;
     in.restitution = r.number("restitution", {}, 0.05 + 1e-12, 1.0);
     in.friction = r.number("friction", {}, 0.0, 100.0);
@@ -161,9 +168,13 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
 
   // [[wall]]
   k = 0;
+  std::map<std::string, int> wall_names;
   for (const toml::table* t : array_of_tables(top, root, "wall")) {
     Reader r(*t, source + " [[wall]] #" + std::to_string(++k));
     const std::string name = r.string("name");
+    if (const auto [it, fresh] = wall_names.emplace(name, k); !fresh)
+      r.fail("name", "'" + name + "' names wall #" + std::to_string(it->second) +
+                         " already: stages move, open and remove walls by name, so names must differ");
     const std::string type = r.string("type");
     int mat;
     try {
@@ -243,6 +254,9 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
       s.action = StageAction::Settle;
       s.max_time = r.number("max_time", {}, 0.0);
       s.min_time = r.number("min_time", 0.0, 0.0);
+      if (s.min_time > s.max_time)
+        r.fail("min_time", io::num(s.min_time) + " s is above max_time = " + io::num(s.max_time) +
+                               " s: the stage would end at max_time unsettled, whatever min_time says");
       s.rest_velocity = r.number("rest_velocity", 2e-4, 0.0);
     } else if (action == "run") {
       s.action = StageAction::Run;

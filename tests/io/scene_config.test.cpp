@@ -68,3 +68,20 @@ TEST(SceneConfig, ErrorsNameFileKeyValueAndExpectation) {
   EXPECT_NE(error_of(bad).find("key 'action': 'jump' is not a stage action"), std::string::npos);
   EXPECT_NE(error_of("[domain\n").find("test.toml:1:"), std::string::npos);
 }
+
+// Issue 30 item 20: silent nonsense in scenes, each now refused with what is wrong and where.
+TEST(SceneConfig, DuplicateNamesAndPairsAndAnInvertedSettleAreRefused) {
+  const std::string t = kMinimal;
+  EXPECT_NE(error_of(t + "[[interaction]]\nmaterials = [\"sand\", \"sand\"]\nrestitution = 0.5\nfriction = 0.1\n")
+                .find("[[interaction]] #2, key 'materials': a second [[interaction]] for (sand, sand), after #1"),
+            std::string::npos);
+  const std::string plane =
+      "[[wall]]\nname = \"floor\"\ntype = \"plane\"\nmaterial = \"sand\"\npoint = [0, 0, 0]\n"
+      "normal = [0, 0, 1]\n";
+  EXPECT_EQ(error_of(t + plane), "(no error)");
+  EXPECT_NE(error_of(t + plane + plane).find("[[wall]] #2, key 'name': 'floor' names wall #1 already"),
+            std::string::npos);
+  EXPECT_NE(error_of(t + "[[stage]]\nname = \"rest\"\naction = \"settle\"\nmax_time = 0.1\nmin_time = 0.5\n")
+                .find("key 'min_time': 0.5 s is above max_time = 0.1 s"),
+            std::string::npos);
+}

@@ -418,7 +418,7 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
       "simulations' part of the interval has half-width %s %s xtol %s%s\n",
       finals, final_n, p.name.c_str(), nearest_x, why.empty() ? "none were asked" : why.c_str(), io::num(half).c_str(),
       within ? "<=" : ">", io::num(xtol).c_str(), within ? "" : " (raise max_evaluations, seeds or final_seeds)");
-  const bool identified = primary.bounded && primary.hi - primary.lo <= 0.5 * (p.hi - p.lo);
+  const bool identified = primary.identified_in(p.lo, p.hi);
   result << p.name << " = " << value << "\n"
          << p.name << "_ci95 = [" << primary.lo << ", " << primary.hi << "]\n"
          << "identified = " << (identified ? "true" : "false") << "\n"
@@ -429,7 +429,12 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
          << "\nmethod = \"OLS line through every seed of the evaluations nearest the root; Fieller interval\"\n"
          << "wall_protocol = \"" << experiments::wall_protocol(spec) << "\"\n";
   if (!primary.note.empty()) result << "note = \"" << primary.note << "\"\n";
-  if (!identified) {
+  if (primary.ok && (primary.root < p.lo || primary.root > p.hi)) {
+    result << "answer = \"not reached: the target lies beyond what " << p.name << " in [" << p.lo << ", " << p.hi
+           << "] gives (the line's root is " << primary.root << ")\"\n";
+    std::printf("  answer: not reached: the target lies beyond what %s in [%g, %g] gives (the line's root is %.4g)\n",
+                p.name.c_str(), p.lo, p.hi, primary.root);
+  } else if (!identified) {
     result << "answer = \"not identified by this measurement: " << p.name << " anywhere in [" << primary.lo << ", "
            << primary.hi << "]\"\n";
     std::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", p.name.c_str(),

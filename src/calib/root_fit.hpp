@@ -59,6 +59,12 @@ struct RootFit {
   // The 95 % half-width to first order, (t / |b|) sqrt(var_line(x0) / m + s_m^2 + s^2 / N), for a
   // study with m times the seeds and N lab realisations: how the interval shrinks with either.
   double planned_half_width(double seed_factor, int lab_n) const;
+  // The root is identified by the data within the search range: a bounded interval, the root inside
+  // the range, and the interval at most half the range wide (issue 30 item 20: a target of 89 deg
+  // gave a root clamped to the range with an interval [2.70, 4.17] beyond it, "identified").
+  bool identified_in(double range_lo, double range_hi) const {
+    return bounded && root >= range_lo && root <= range_hi && hi - lo <= 0.5 * (range_hi - range_lo);
+  }
   double band(double x) const {
     return t_quantile * std::sqrt(std::max(0.0, var_intercept + 2 * x * cov_intercept_slope + x * x * var_slope));
   }

@@ -25,8 +25,8 @@ TEST(FolderLock, ASecondStudyOnTheSameFolderIsRefusedAndTheFirstKeepsItsResults)
   const std::string out = (d / "F").string();
   // A in the background; B once A holds the folder (its lock file names A's pid)
   const std::string a_log = (d / "a.log").string();
-  ASSERT_EQ(std::system(("(" + std::string(DEMCAL_EXE) + " sweep " + (d / "a.toml").string() + " -o " + out +
-                         " -q > " + a_log + " 2>&1; echo $? > " + (d / "a.status").string() + ") &")
+  ASSERT_EQ(std::system(("(" + std::string(DEMCAL_EXE) + " sweep " + (d / "a.toml").string() + " -o " + out + " -q > " +
+                         a_log + " 2>&1; echo $? > " + (d / "a.status").string() + ") &")
                             .c_str()),
             0);
   for (int i = 0; i < 200 && demcal::testing::slurp(fs::path(out) / ".demcal.lock").empty(); ++i)

@@ -70,6 +70,17 @@ TEST(RealisationSpread, PlannedHalfWidthShrinksWithLabPilesAndSeedsAsItsFormulaS
   EXPECT_NEAR(exact.target_sd, 0.5, 1e-15);
 }
 
+TEST(RealisationSpread, ARootBeyondTheRangeIsNotIdentified) {
+  // issue 30 item 20: a target of 89 deg on a line of 20 + 20 x: root 3.45, far beyond [0, 1]
+  const std::vector<SeedPoints> evs = {{0.1, {21.0, 23.0}}, {0.2, {23.0, 25.0}}, {0.4, {27.0, 29.0}}};
+  const RootFit far = fit_root(evs, 89.0, 0.0, 0.95, 0.0, 1.0, 1);
+  ASSERT_TRUE(far.ok);
+  EXPECT_GT(far.root, 1.0);
+  EXPECT_FALSE(far.identified_in(0.0, 1.0));
+  const RootFit near = fit_root(evs, 26.0, 0.0, 0.95, 0.0, 1.0, 0);
+  EXPECT_TRUE(near.identified_in(0.0, 1.0));
+}
+
 namespace {
 // The misfit curve of a field f(x) = x + offset against the lab L: (x + offset - L)^2 + floor, on
 // the grid of a study.

@@ -298,6 +298,14 @@ void read_sweep(const toml::table* t, const std::string& source, StudyConfig& c)
     SweepAxis ax;
     ax.parameter = ar.string("parameter");
     const FieldInfo& f = io::field_named(ar, "parameter", ax.parameter, schema(), kWhat);
+    // issue 30 item 20: a second axis on one parameter won silently, and so did an axis over a value
+    // [sweep] set fixes
+    for (const SweepAxis& other : c.sweep_axes)
+      if (other.parameter == ax.parameter)
+        ar.fail("parameter",
+                "'" + ax.parameter + "' has an axis already: give each parameter one axis, its values in one list");
+    if (c.sweep_set.count(ax.parameter))
+      ar.fail("parameter", "'" + ax.parameter + "' is also fixed by [sweep] set: sweep it or set it, not both");
     ax.values = ar.numbers("values");
     if (ax.values.empty()) ar.fail("values", "list at least one value");
     for (double v : ax.values)
@@ -341,6 +349,8 @@ void read_size_bridge(io::Reader& top, const toml::table* t, const std::string& 
     for (long long v : r.integers("seeds", 0, std::numeric_limits<long long>::max()))
       b.seeds.push_back(static_cast<std::uint64_t>(v));
     if (b.seeds.empty()) r.fail("seeds", "list at least one seed");
+    if (std::set<std::uint64_t>(b.seeds.begin(), b.seeds.end()).size() != b.seeds.size())
+      r.fail("seeds", "seeds must differ (each is one random packing; [1, 1] ran the same pile twice)");
   }
   b.verify_at_lab_size = r.boolean("verify_at_lab_size", false);
   r.finish();

@@ -116,6 +116,16 @@ TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
   EXPECT_NE(error_of("[sweep]\nset = { friction = 0.4 }\n").find("a sweep needs at least one [[sweep.axis]]"),
             std::string::npos);
   EXPECT_NE(error_of("[test]\ndiameter = \"big\"\n").find("key 'diameter': expected a number"), std::string::npos);
+  // issue 30 item 20: two axes on one parameter, an axis over a value [sweep] set fixes, and a size
+  // bridge on one seed twice were read silently
+  const std::string axis = "[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3, 0.5]\n";
+  EXPECT_NE(error_of("[sweep]\n" + axis + axis).find("'friction' has an axis already"), std::string::npos);
+  EXPECT_NE(error_of("[sweep]\nset = { friction = 0.4 }\n" + axis).find("also fixed by [sweep] set"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[parameter]]\nname = \"rolling_friction\"\nlo = 0\nhi = 1\n[size_bridge]\ndiameters = "
+                     "[0.045]\nseeds = [1, 1]\n")
+                .find("[size_bridge], key 'seeds': seeds must differ"),
+            std::string::npos);
   EXPECT_NE(error_of("[test\n").find("study.toml:1:"), std::string::npos);
   try {
     experiments::load_study_file("/nonexistent/study.toml");

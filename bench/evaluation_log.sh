@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The evaluation log's append cost at 50, 500 and 5,000 entries and 5,000 appends with the merge at
 # close (bench/evaluation_log.bench.cpp); writes results/bench/evaluation_log.md.
 #   bash bench/evaluation_log.sh

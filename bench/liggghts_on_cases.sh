@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # LIGGGHTS 3.8 and demcal on the six sinkhole cases' own drainage: each case's packing
 # (out/sinkhole/<case>/packing.h5, made by experiments/sinkhole_trapdoor/make_results.sh) is
 # written as a LIGGGHTS run by `demcal export --liggghts --open-holes` and stepped by both codes

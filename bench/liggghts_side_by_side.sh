@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Side-by-side throughput of LIGGGHTS 3.8 (Debian's package) and demcal on the same scene: the
 # anchor deck ../shared/anchors/liggghts-trapdoor/in.trapdoor (quasi-2D trapdoor, D_t = 50 mm)
 # and its demcal twin experiments/bench/trapdoor_anchor.toml, on 1 and 2 cores, one after the

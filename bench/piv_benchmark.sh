@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # PIV speed on the paper's camera size (2688 x 1520 px, subset 32 px, step 16 px; quintic and
 # cubic B-spline), on 1 and 2 threads, into results/piv/benchmark.md.
 #   bash bench/piv_benchmark.sh

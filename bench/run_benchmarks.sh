@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # demcal bench on the standard scene (20,000 spheres of 1.8-3.0 mm, quasi-2D slab and 3-D box) on
 # 1 and 2 threads; writes results/bench/demcal_bench.md with the command lines and their output.
 #   bash bench/run_benchmarks.sh        (first run settles and caches the packings: ~5 min)

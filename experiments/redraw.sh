@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Redraws the committed pictures of the sweeps and of the sensitivity study from the tables those
 # runs committed (sweep.csv, points.csv), running no simulation: `demcal sweep|sensitivity CONFIG
 # -o DIR --redraw`. Each table is rewritten with its numbers as read (the tables of runs before

@@ -1,4 +1,5 @@
 #!/bin/bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # A Slurm job running `demcal sensitivity` (or `demcal sweep`) across nodes: one MPI rank per
 # evaluation slot. Submit from the repository root:
 #   sbatch experiments/cluster/sensitivity.slurm experiments/sensitivity/aor_morris.toml

@@ -1,4 +1,5 @@
 #!/bin/bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # A Slurm job running the size-bridged calibration with the lab's cylinder itself
 # (experiments/lifting_cylinder/calibrate_size_bridge.toml with verify_at_lab_size = true): the fit
 # at 30 mm, the fitted value at 45, 60 and 100 mm, and the measured 100 mm angle beside the

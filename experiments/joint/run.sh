@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The joint calibration at tiny size: the "lab" (a sinkhole box at mu_r = 0.3, rendered; demcal's
 # PIV of its frames), then `demcal calibrate experiments/joint/tiny_joint.toml`, which fits mu_r to
 # the truth's angle of repose and PIV fields at once. Copies what is committed into results/joint/.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """results/joint/README.md from the three result files run.sh copies there (joint, PIV only, AoR only)."""
 import sys
 import tomllib

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Produces results/lifting_cylinder/: the two sweeps of Fig. 4, the default calibration and the
 # size-convergence table. About 1 hour on 2 cores. Each step is resumable: re-run the script after a
 # kill and finished evaluations are read back from the logs in out/.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Writes results/lifting_cylinder/size_convergence.md from the size runs of make_results.sh
 # (D = 20 and 45 mm: out/size_d20, out/size_d45; D = 30 mm: the mu_r = 0.3 point of out/sweep_mu_r),
 # all at mu_s = 0.4, mu_r = 0.3, the same seeds and estimator.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Writes results/lifting_cylinder/README.md: the tables of the two sweeps (Fig. 4 of the paper),
 # the default calibration's result and the size table, from what make_results.sh and
 # size_table.sh left in results/lifting_cylinder/.

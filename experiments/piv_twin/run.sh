@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The PIV twin experiment with independent packings (issue 16): for each truth mu_r (0.15, 0.3,
 # 0.5), render a DEM run of the box on the lab seed, run demcal's PIV on its frames, and calibrate
 # mu_r to the PIV fields with candidates on packings of their own (calibrate_independent.toml);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
 """The table of the independent-packing PIV twin (results/piv/twin/README.md) from the result.toml
 of each truth. Usage: python3 experiments/piv_twin/table.py out/piv_twin > results/piv/twin/README.md"""
 import pathlib

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Produces results/scaling/<case>/: the particle-scaling study (S = 4, 3, 2) of the sinkhole cases
 # named (default: loose_dt1 dense_dt1 loose_dt2 dense_dt2). Each factor's run is resumable and a finished one
 # is re-used: re-run after a kill.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Produces results/sensitivity/aor_morris/: Morris screening of the angle of repose on the reduced
 # lifting cylinder (30 simulations, about 45 min on 2 cores). Resumable: re-run after a kill.
 #   bash experiments/sensitivity/make_results.sh

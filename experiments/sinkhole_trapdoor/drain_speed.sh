@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Drainage throughput of the six sinkhole cases, timed on their own packings: each case's
 # packing.h5 (made by make_results.sh) is loaded, its gate opened, and 20,000 steps (58.6 ms of
 # drainage) are timed with `demcal bench --from ... --open-holes` on 1 and 2 threads.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The D_t/B = 1 cases from nothing (packing fit included) on this machine's cores, timed: writes
 # results/sinkhole_trapdoor/dt1_wall_time.md (fit path, packing, drainage, total wall time).
 # Outputs in out/sinkhole_walltime/<case>/ (removed first, so nothing is re-used).

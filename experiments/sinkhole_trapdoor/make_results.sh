@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Runs the six sinkhole cases one after another (2 cores) and copies what is committed (pictures,
 # tables, terminal output) into results/sinkhole_trapdoor/<case>/. Usage, from the repository root:
 #   bash experiments/sinkhole_trapdoor/make_results.sh [case ...]     (default: all six)

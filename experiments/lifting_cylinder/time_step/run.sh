@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The time-step check of the default calibration's protocol (sweep.toml here): the angle of repose
 # at mu_r = 0.2 with the time step at 0.2 / 0.3 / 0.4 of the Rayleigh time, 4 seeds each, and the
 # wall time of one seed's lift and rest on one core. Writes results/lifting_cylinder/time_step.md.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
 """results/lifting_cylinder/time_step.md from the sweep.csv of time_step/sweep.toml (argv[1]) and the
 command line that made it (argv[2])."""
 import csv

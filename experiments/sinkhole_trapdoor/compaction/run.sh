@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # Issue 13 item 14: how dense can tapping make the sinkhole box? Void ratio against compaction
 # effort (tap intensity Gamma x number of taps), frictionless preparation (the densest settling),
 # periodic thickness, D_t = 50 mm (one 50 mm layer, so each tap shakes the whole fill), a box 100 mm

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
 # The void ratios the sinkhole box can reach: frictionless and rough preparation, with flat faces
 # or a periodic thickness, with and without plate compaction. Usage from the repository root:
 #   bash experiments/sinkhole_trapdoor/packing_limits/run.sh > results/sinkhole_trapdoor/packing_limits.md

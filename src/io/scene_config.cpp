@@ -73,6 +73,33 @@ InsertSpec parse_insert(Reader& r, const std::string& src) {
   return s;
 }
 
+// [[interaction]]: the pair laws, each pair of materials once.
+void read_interactions(Reader& top, const toml::table& root, const std::string& source, Simulation& sim) {
+  int k = 0;
+  std::map<std::pair<std::string, std::string>, int> pairs;  // a second one for a pair replaced the first
+  for (const toml::table* t : array_of_tables(top, root, "interaction")) {
+    Reader r(*t, source + " [[interaction]] #" + std::to_string(++k));
+    auto names = r.strings("materials", 2);
+    const auto pair = std::minmax(names[0], names[1]);
+    if (const auto [it, fresh] = pairs.emplace(pair, k); !fresh)
+      r.fail("materials", "a second [[interaction]] for (" + pair.first + ", " + pair.second + "), after #" +
+                              std::to_string(it->second) + ": give each pair of materials once");
+    Interaction in;
+    in.restitution = r.number("restitution", {}, 0.05 + 1e-12, 1.0);
+    in.friction = r.number("friction", {}, 0.0, 100.0);
+    in.rolling_friction = r.number("rolling_friction", 0.0, 0.0, 100.0);
+    in.tangential_damping = r.boolean("tangential_damping", true);
+    in.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0);          // hooke_history, N/m
+    in.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0);  // hooke_history, N/m
+    r.finish();
+    try {
+      sim.set_interaction(sim.material_index(names[0]), sim.material_index(names[1]), in);
+    } catch (const InputError& e) {
+      throw InputError(r.where() + ": " + e.what());
+    }
+  }
+}
+
 }  // namespace
 
 Scene load_scene_text(const std::string& text, const std::string& source) {
@@ -141,30 +168,7 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
   }
   if (k == 0) top.fail("material", "missing: give at least one [[material]]");
 
-  // [[interaction]]
-  k = 0;
-  std::map<std::pair<std::string, std::string>, int> pairs;  // a second one for a pair replaced the first
-  for (const toml::table* t : array_of_tables(top, root, "interaction")) {
-    Reader r(*t, source + " [[interaction]] #" + std::to_string(++k));
-    auto names = r.strings("materials", 2);
-    const auto pair = std::minmax(names[0], names[1]);
-    if (const auto [it, fresh] = pairs.emplace(pair, k); !fresh)
-      r.fail("materials", "a second [[interaction]] for (" + pair.first + ", " + pair.second + "), after #" +
-                              std::to_string(it->second) + ": give each pair of materials once");
-    Interaction in;
-    in.restitution = r.number("restitution", {}, 0.05 + 1e-12, 1.0);
-    in.friction = r.number("friction", {}, 0.0, 100.0);
-    in.rolling_friction = r.number("rolling_friction", 0.0, 0.0, 100.0);
-    in.tangential_damping = r.boolean("tangential_damping", true);
-    in.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0);          // hooke_history, N/m
-    in.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0);  // hooke_history, N/m
-    r.finish();
-    try {
-      sim.set_interaction(sim.material_index(names[0]), sim.material_index(names[1]), in);
-    } catch (const InputError& e) {
-      throw InputError(r.where() + ": " + e.what());
-    }
-  }
+  read_interactions(top, root, source, sim);
 
   // [[wall]]
   k = 0;

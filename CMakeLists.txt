@@ -67,6 +67,7 @@ add_library(demcal_core STATIC
   src/contact/registry.cpp
   src/core/evaluation.cpp
   src/core/replaced_file.cpp
+  src/core/dispatch.cpp
   src/core/memory.cpp
 )
 target_include_directories(demcal_core PUBLIC src)
@@ -134,6 +135,12 @@ add_library(demcal_piv STATIC
 )
 target_include_directories(demcal_piv PUBLIC src PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(demcal_piv PUBLIC demcal_core demcal_measure PRIVATE ${OpenCV_LIBS} Eigen3::Eigen)
+# The contact laws' block path without trapping math: it may then compute both sides of a law's
+# selects in every lane (a division or square root whose result a lane does not take), which the
+# AVX2 clone needs to vectorise at all (GCC if-converts such a select only with masked arithmetic,
+# which AVX-512 has and AVX2 lacks; issue 29). Values are unchanged: the flag only lets the
+# compiler ignore floating-point exceptions, which demcal neither enables nor reads.
+set_source_files_properties(src/contact/registry.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 set_source_files_properties(src/piv/correlate.cpp src/calib/sensitivity.cpp src/calib/minimum_fit.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # Calibration (the only NLopt user), sensitivity designs (GSL's Sobol sequence) and batches of
@@ -287,6 +294,9 @@ if(DEMCAL_TESTS)
   gtest_discover_tests(demcal_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT
                        "DEMCAL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  # Every kernel clone vectorised at its width (objdump of the binary); skipped (77) without clones.
+  add_test(NAME isa.clone_width COMMAND bash ${CMAKE_SOURCE_DIR}/tests/isa/check_clone_width.sh $<TARGET_FILE:demcal>)
+  set_tests_properties(isa.clone_width PROPERTIES SKIP_RETURN_CODE 77)
   # ParaView's reader on every XDMF file demcal writes; skipped (77) where pvpython is absent.
   add_test(NAME paraview.load COMMAND bash ${CMAKE_SOURCE_DIR}/tests/paraview/check_paraview.sh $<TARGET_FILE:demcal>)
   set_tests_properties(paraview.load PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -3,6 +3,7 @@
 // The settled packing is cached (as a checkpoint) so that repeated runs time the same state.
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,7 +11,9 @@
 
 #include "app/commands.hpp"
 #include "bench/standard_scene.hpp"
+#include "core/dispatch.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "io/checkpoint.hpp"
 #include "sim/replicate.hpp"
 
@@ -113,7 +116,8 @@ int bench_command(const BenchOptions& o) {
     std::printf("scene: %s, %zu spheres after the timed steps, %zu walls, dt = %.4g s, periodic axes %d%d%d\n",
                 o.from.c_str(), w.particles.size(), w.walls.size(), w.dt, w.domain.periodic[0], w.domain.periodic[1],
                 w.domain.periodic[2]);
-  std::printf("threads: %d, timed steps: %lld, wall %.3f s\n", sim.threads(), o.steps, wall);
+  std::printf("threads: %d, timed steps: %lld, wall %.3f s, kernels %s\n", sim.threads(), o.steps, wall,
+              kernel_isa().c_str());
   std::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
   std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n",
               100 * nb / wall, 100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
@@ -123,6 +127,12 @@ int bench_command(const BenchOptions& o) {
   const double wall_c = static_cast<double>(sim.contact_count()) - pair_c;
   std::printf("mean contacts per particle: %.3f (coordination: particle-particle %.3f + wall %.3f)\n",
               (2.0 * pair_c + wall_c) / n, 2.0 * pair_c / n, wall_c / n);
+  // the bits of the state after the timed steps: the same on every clone of the kernels, every
+  // thread count and every machine (tests/core/isa_clones.test.cpp)
+  std::uint64_t h = kFnv1aBasis;
+  for (const auto* v : {&w.particles.x, &w.particles.v, &w.particles.omega})
+    h = fnv1a(v->data(), v->size() * sizeof(Vec3), h);
+  std::printf("state hash (positions, velocities, spins): %016llx\n", static_cast<unsigned long long>(h));
   const long kib = peak_rss_kib();
   std::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n,
               kib / 1024.0);

@@ -304,7 +304,15 @@ int run_main(int argc, char** argv) {
                "(LIGGGHTS-compatible), walls, quasi-2D slabs, HDF5/XDMF output, checkpoint and resume.\n"
                "Run `demcal run` for the embedded default job, `demcal <command> --help` for details."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(DEMCAL_VERSION) + " (kernels: " + kernel_isa() + ")");
+  // the kernels' clone, from DEMCAL_ISA or the CPU: a bad DEMCAL_ISA is bad input, said before any work
+  std::string isa;
+  if (const int rc = guarded([&] {
+        isa = kernel_isa();
+        return 0;
+      });
+      rc != 0)
+    return rc;
+  app.set_version_flag("--version", std::string(DEMCAL_VERSION) + " (kernels: " + isa + ")");
   Commands c;
   add_run_commands(app, c);
   add_tool_commands(app, c);

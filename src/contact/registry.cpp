@@ -28,12 +28,15 @@ void needs_springs(const Interaction& in, const std::string& where) {
                      "rolling_friction = 0, or choose hertz_mindlin_epsd2 / hertz_mindlin_cdt");
 }
 
-// The block path of a law, cloned per instruction set (core/dispatch.hpp): the law is inlined
-// into each clone, so its SIMD lanes are AVX-512, AVX2 or SSE2 as the CPU allows.
+// The block path of each law, one clone per instruction set (core/dispatch.hpp): the law is inlined
+// into each clone, so its SIMD lanes are AVX-512, AVX2 or SSE2 wide (8, 4 or 2 contacts at once).
 template <class Law>
-DEMCAL_HOT_KERNEL void dispatched_batch(ContactBatch& b, int n, double dt) {
+[[gnu::always_inline]] inline void batch_body(ContactBatch& b, int n, double dt) {
   evaluate_batch<Law>(b, n, dt);
 }
+DEMCAL_KERNEL_CLONES(void, epsd2_batch, batch_body<HertzMindlinEpsd2>, (ContactBatch & b, int n, double dt), (b, n, dt))
+DEMCAL_KERNEL_CLONES(void, cdt_batch, batch_body<HertzMindlinCdt>, (ContactBatch & b, int n, double dt), (b, n, dt))
+DEMCAL_KERNEL_CLONES(void, hooke_batch, batch_body<HookeHistory>, (ContactBatch & b, int n, double dt), (b, n, dt))
 
 }  // namespace
 
@@ -42,18 +45,15 @@ const std::vector<ContactModel>& contact_models() {
       {"hertz_mindlin_epsd2",
        "Hertz normal + restitution damping, Mindlin history spring with Coulomb limit, EPSD2 rolling "
        "(LIGGGHTS: model hertz tangential history rolling_friction epsd2)",
-       dispatched_batch<HertzMindlinEpsd2>, evaluate_contact<HertzMindlinEpsd2>,
-       contact_normal_force<HertzMindlinEpsd2>, needs_no_springs},
+       epsd2_batch, evaluate_contact<HertzMindlinEpsd2>, contact_normal_force<HertzMindlinEpsd2>, needs_no_springs},
       {"hertz_mindlin_cdt",
        "Hertz normal + restitution damping, Mindlin history spring with Coulomb limit, constant directional "
        "torque rolling (LIGGGHTS: rolling_friction cdt; EDEM rolling friction type A)",
-       dispatched_batch<HertzMindlinCdt>, evaluate_contact<HertzMindlinCdt>, contact_normal_force<HertzMindlinCdt>,
-       needs_no_springs},
+       cdt_batch, evaluate_contact<HertzMindlinCdt>, contact_normal_force<HertzMindlinCdt>, needs_no_springs},
       {"hooke_history",
        "linear spring-dashpot normal (damping from the restitution), linear tangential spring with history and "
        "Coulomb limit, no rolling resistance (LAMMPS: pair_style gran/hooke/history)",
-       dispatched_batch<HookeHistory>, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>,
-       needs_springs},
+       hooke_batch, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>, needs_springs},
   };
   return table;
 }
@@ -68,18 +68,5 @@ const ContactModel& find_contact_model(const std::string& name) {
 }
 
 const ContactModel& default_contact_model() { return contact_models().front(); }
-
-const char* kernel_isa() {
-#if DEMCAL_HAVE_CLONES
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("x86-64-v4")) return "x86-64-v4 (AVX-512)";
-  if (__builtin_cpu_supports("x86-64-v3")) return "x86-64-v3 (AVX2)";
-  return "x86-64 (SSE2)";
-#elif defined(DEMCAL_NATIVE_BUILD)
-  return "native (-march=native)";
-#else
-  return "the build's target";
-#endif
-}
 
 }  // namespace demcal

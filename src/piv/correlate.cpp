@@ -57,8 +57,22 @@ struct RefSubset {
   bool ok = false;
 };
 
-// The sums over a subset are `omp simd` reductions: vectorised, in an order fixed by the build
-// (not by the thread count), so results stay reproducible.
+// A sum over a subset's pixels in an order that no lane width changes: kLanes partial sums (pixel
+// k goes to partial sum k % kLanes), added pairwise at the end. Each clone of the kernels
+// (core/dispatch.hpp) vectorises the partial sums at its own width (2, 4 or 8 doubles) without
+// reordering them, so every clone, like every thread count, gives the same bits; an `omp simd`
+// reduction would keep one partial sum per lane of the clone, and the SSE2, AVX2 and AVX-512
+// clones differed in the last bits of 308 of 312 subsets (issue 29).
+constexpr std::size_t kLanes = 8;
+template <class Term>
+[[gnu::always_inline]] inline double lane_sum(std::size_t n, Term term) {
+  double acc[kLanes] = {};
+  std::size_t k = 0;
+  for (; k + kLanes <= n; k += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) acc[l] += term(k + l);
+  for (std::size_t l = 0; k < n; ++k, ++l) acc[l] += term(k);
+  return ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]));
+}
 
 // Per-thread scratch of the IC-GN: the deformed subset's grey levels.
 struct Scratch {
@@ -71,7 +85,8 @@ Scratch& scratch() {
   return s;
 }
 
-DEMCAL_HOT_KERNEL void reference_subset(const BSplineImage& F, double x, double y, int S, RefSubset& r) {
+[[gnu::always_inline]] inline void reference_subset_body(const BSplineImage& F, double x, double y, int S,
+                                                         RefSubset& r) {
   const double h = 0.5 * (S - 1);
   const std::size_t n = static_cast<std::size_t>(S) * S;
   r.off_x.resize(n), r.off_y.resize(n), r.f.resize(n);
@@ -97,13 +112,12 @@ DEMCAL_HOT_KERNEL void reference_subset(const BSplineImage& F, double x, double 
       }
       r.off_x[k] = dx, r.off_y[k] = dy;
     }
-  double mean = 0;
-#pragma omp simd reduction(+ : mean)
-  for (std::size_t k = 0; k < n; ++k) mean += r.f[k];
-  mean /= n;
-  double ss = 0;
-#pragma omp simd reduction(+ : ss)
-  for (std::size_t k = 0; k < n; ++k) r.f[k] -= mean, ss += r.f[k] * r.f[k];
+  double* f = r.f.data();
+  const double mean = lane_sum(n, [&](std::size_t k) { return f[k]; }) / n;
+  const double ss = lane_sum(n, [&](std::size_t k) {
+    f[k] -= mean;
+    return f[k] * f[k];
+  });
   r.df = std::sqrt(ss);
   for (std::size_t k = 0; k < n; ++k) {
     r.J[1][k] = gx[k] * r.off_x[k], r.J[2][k] = gx[k] * r.off_y[k];
@@ -114,10 +128,7 @@ DEMCAL_HOT_KERNEL void reference_subset(const BSplineImage& F, double x, double 
     for (int b = a; b < 6; ++b) {
       const double* ja = r.J[a].data();
       const double* jb = r.J[b].data();
-      double sum = 0;
-#pragma omp simd reduction(+ : sum)
-      for (std::size_t k = 0; k < n; ++k) sum += ja[k] * jb[k];
-      H(a, b) = H(b, a) = sum;
+      H(a, b) = H(b, a) = lane_sum(n, [&](std::size_t k) { return ja[k] * jb[k]; });
     }
   Eigen::FullPivLU<Mat6> lu(H);
   r.ok = r.df > 1e-9 && lu.isInvertible();
@@ -133,9 +144,12 @@ Eigen::Matrix3d warp_matrix(const Vec6& p) {
   return m;
 }
 
+DEMCAL_KERNEL_CLONES(void, reference_subset, reference_subset_body,
+                     (const BSplineImage& F, double x, double y, int S, RefSubset& r), (F, x, y, S, r))
+
 // IC-GN from the shape parameters in s (u, ux, uy, v, vx, vy); writes them back with ZNCC and flag.
-DEMCAL_HOT_KERNEL void icgn(const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st,
-                            std::vector<double>& g) {
+[[gnu::always_inline]] inline void icgn_body(const RefSubset& r, const BSplineImage& G, Subset& s,
+                                             const PivSettings& st, std::vector<double>& g) {
   if (!r.ok) {
     s.flag = Flag::LowCorrelation;  // a featureless subset: no contrast to correlate
     s.zncc = 0;
@@ -169,10 +183,11 @@ DEMCAL_HOT_KERNEL void icgn(const RefSubset& r, const BSplineImage& G, Subset& s
       gm += g[k];
     }
     gm /= n;
-    double ss = 0;
-#pragma omp simd reduction(+ : ss)
-    for (std::size_t k = 0; k < n; ++k) g[k] -= gm, ss += g[k] * g[k];
-    const double dg = std::sqrt(ss);
+    double* gp = g.data();
+    const double dg = std::sqrt(lane_sum(n, [&](std::size_t k) {
+      gp[k] -= gm;
+      return gp[k] * gp[k];
+    }));
     if (!(dg > 1e-9)) {
       s.flag = Flag::LowCorrelation;
       return;
@@ -182,14 +197,9 @@ DEMCAL_HOT_KERNEL void icgn(const RefSubset& r, const BSplineImage& G, Subset& s
     double b[6];
     for (int m = 0; m < 6; ++m) {
       const double* jm = r.J[m].data();
-      double sum = 0;
-#pragma omp simd reduction(+ : sum)
-      for (std::size_t k = 0; k < n; ++k) sum += jm[k] * (ratio * g[k] - f[k]);
-      b[m] = sum;
+      b[m] = lane_sum(n, [&](std::size_t k) { return jm[k] * (ratio * gp[k] - f[k]); });
     }
-    double fg = 0;
-#pragma omp simd reduction(+ : fg)
-    for (std::size_t k = 0; k < n; ++k) fg += f[k] * g[k];
+    const double fg = lane_sum(n, [&](std::size_t k) { return f[k] * gp[k]; });
     s.zncc = fg / (r.df * dg);
     Vec6 dp = Vec6::Zero();
     if (st.shape_order == 0) {
@@ -211,6 +221,11 @@ DEMCAL_HOT_KERNEL void icgn(const RefSubset& r, const BSplineImage& G, Subset& s
   s.u = p(0), s.ux = p(1), s.uy = p(2), s.v = p(3), s.vx = p(4), s.vy = p(5);
   if (s.flag == Flag::Valid && s.zncc < st.cc_valid) s.flag = Flag::LowCorrelation;
 }
+
+DEMCAL_KERNEL_CLONES(void, icgn, icgn_body,
+                     (const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st,
+                      std::vector<double>& g),
+                     (r, G, s, st, g))
 
 // The reference subset at (x, y) and IC-GN from s, in this thread's scratch.
 void solve_subset(const BSplineImage& F, const BSplineImage& G, Subset& s, const PivSettings& st) {

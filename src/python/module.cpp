@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "calib/batch.hpp"
+#include "core/dispatch.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
@@ -481,6 +482,8 @@ PYBIND11_MODULE(demcal, m) {
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<SimulationError>(m, "SimulationError", PyExc_RuntimeError);
   py::register_exception<OutputError>(m, "OutputError", PyExc_OSError);
+  // the kernels' clone (DEMCAL_ISA or the CPU's best): a bad DEMCAL_ISA fails the import, not a run
+  m.attr("kernels") = kernel_isa();
 
   m.def("experiments", &experiments_list, "The experiments a study may name: [{name, description}].");
   m.def("inputs", &inputs_of, py::arg("name"),

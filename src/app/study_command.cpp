@@ -44,6 +44,7 @@
 #include "io/plot.hpp"
 #include "io/snapshot.hpp"
 #include "experiments/study_config.hpp"
+#include "measure/angle_of_repose.hpp"
 #include "objectives/angle_of_repose.hpp"
 #include "version.hpp"
 #include "core/replaced_file.hpp"
@@ -356,22 +357,57 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
   io::write_png(path, p);
 }
 
+// The target's own standard error s_m at the answer (calib/root_fit.hpp): given by the study, as
+// given; a photograph's, the spread of a 2-flank view about its pile's silhouette mean, from every
+// simulated pile's flank spread (calib::photo_view_error), or where no pile logged one (a log of an
+// older demcal) the photograph's own |left - right| / 2; `why` says which.
+double target_error_at_answer(const experiments::StudyConfig& c, const std::vector<calib::Evaluation>& evs,
+                              std::string& why, double& dof) {
+  why.clear();
+  dof = 0.0;
+  if (c.target_photo.empty() || c.target_standard_error_given) return c.target_standard_error;
+  std::vector<double> spreads;
+  for (const auto& e : evs) {
+    if (e.failed) continue;
+    const auto it = e.measurements.find("aor_silhouette_spread_deg");
+    if (it != e.measurements.end()) spreads.insert(spreads.end(), it->second.begin(), it->second.end());
+  }
+  const int views = measure::AngleOfReposeOptions{}.views;
+  const double s = calib::photo_view_error(spreads, views);
+  if (!std::isfinite(s)) {
+    why = "the photograph's own left / right spread";
+    return c.target_standard_error;
+  }
+  double rms = 0;
+  int n = 0;
+  for (double v : spreads)
+    if (std::isfinite(v)) rms += v * v, ++n;
+  rms = std::sqrt(rms / n);
+  dof = static_cast<double>(n) * (2 * views - 1);
+  why = "a photograph's 2 flanks about the mean of its pile's " + std::to_string(2 * views) + " flanks: flank sd " +
+        io::num(rms) + " deg pooled over " + std::to_string(n) + " simulated piles (" + io::num(dof) +
+        " degrees of freedom), times sqrt(1/2 - 1/" + std::to_string(2 * views) +
+        "); the photograph's own left / right spread, " + io::num(c.target_standard_error) +
+        " deg, is one degree of freedom";
+  return s;
+}
+
 // What the interval counts (issue 26): the target's standard error and where it comes from, the
 // simulations' part of the interval, and how the interval would shrink with more lab piles or
 // more simulated seeds (calib/root_fit.hpp, RootFit::planned_half_width).
 void write_target_noise(const experiments::StudyConfig& c, const calib::Parameter& p, const calib::RootFit& f,
-                        std::ostringstream& result) {
+                        double s_m, const std::string& s_m_why, std::ostringstream& result) {
   std::string source;
   if (c.lab_realisations > 0)
     source =
         "the realisation spread of " +
         (c.lab_realisations == 1 ? std::string("one lab pile") : std::to_string(c.lab_realisations) + " lab piles") +
         " at the answer (the seed-level residual sd of the line, " + io::num(f.residual_sd) + " deg)";
-  if (c.target_standard_error > 0)
+  if (s_m > 0)
     source += std::string(source.empty() ? "" : ", and ") +
-              (c.target_standard_error_given ? "target_standard_error given by the study"
-                                             : "the photograph's own measurement error") +
-              " (" + io::num(c.target_standard_error) + " deg)";
+              (c.target_standard_error_given ? std::string("target_standard_error given by the study")
+                                             : "the photograph's own measurement error (" + s_m_why + ")") +
+              " (" + io::num(s_m) + " deg)";
   if (source.empty()) source = "none: the target is treated as exact (lab_realisations = 0)";
   result << "target_standard_error = " << f.target_sd << "\ntarget_standard_error_source = \"" << source
          << "\"\nlab_realisations = " << c.lab_realisations << "\n"
@@ -400,9 +436,11 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
   std::vector<calib::Evaluation> all = evs;
   std::string why;
   const int finals = final_points(ctx, study, spec, p, r, all, why);
-  const calib::RootFit primary =
-      calib::fit_root(seed_points(all, chosen, chosen), ctx.stage.target_aor, ctx.c.target_standard_error,
-                      ctx.c.confidence, p.lo, p.hi, ctx.c.lab_realisations);
+  std::string s_m_why;
+  double s_m_dof = 0;
+  const double s_m = target_error_at_answer(ctx.c, all, s_m_why, s_m_dof);
+  const calib::RootFit primary = calib::fit_root(seed_points(all, chosen, chosen), ctx.stage.target_aor, s_m,
+                                                 ctx.c.confidence, p.lo, p.hi, ctx.c.lab_realisations, s_m_dof);
   print_fit(("fitted (" + chosen + ", the study's estimator)").c_str(), p.name, primary, ctx.c.confidence);
   const double value = primary.ok ? std::clamp(primary.root, p.lo, p.hi) : r.best_x[0];
   const double half = 0.5 * (primary.sim_hi - primary.sim_lo), xtol = ctx.c.optimiser.xtol_abs;
@@ -440,12 +478,11 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
     std::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", p.name.c_str(),
                 primary.lo, primary.hi);
   }
-  write_target_noise(ctx.c, p, primary, result);
+  write_target_noise(ctx.c, p, primary, s_m, s_m_why, result);
   for (const char* est : kEstimators) {
     if (est == chosen) continue;
-    const calib::RootFit f =
-        calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor, ctx.c.target_standard_error,
-                        ctx.c.confidence, p.lo, p.hi, ctx.c.lab_realisations);
+    const calib::RootFit f = calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor, s_m, ctx.c.confidence,
+                                             p.lo, p.hi, ctx.c.lab_realisations, s_m_dof);
     print_fit((std::string("the ") + est + " estimator would give").c_str(), p.name, f, ctx.c.confidence);
     if (f.ok)
       result << p.name << "_" << est << " = " << f.root << "\n"

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace demcal::calib {
@@ -133,8 +134,17 @@ static SeedLine window_line(const std::vector<SeedPoints>& evs, double T, double
   return l;
 }
 
+double photo_view_error(const std::vector<double>& flank_sds, int views) {
+  double sum = 0.0;
+  int n = 0;
+  for (double s : flank_sds)
+    if (std::isfinite(s)) sum += s * s, ++n;
+  if (n == 0 || views < 1) return std::numeric_limits<double>::quiet_NaN();
+  return std::sqrt(sum / n * (0.5 - 0.5 / views));
+}
+
 RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double confidence, double range_lo,
-                 double range_hi, int lab_n) {
+                 double range_hi, int lab_n, double sT_dof) {
   RootFit r;
   std::vector<const SeedPoints*> used;
   const SeedLine l = window_line(evs, T, confidence, range_lo, range_hi, used);
@@ -158,9 +168,17 @@ RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double
   r.lab_realisations = std::max(0, lab_n);
   r.lab_sd = r.lab_realisations > 0 ? std::sqrt(l.s2 / r.lab_realisations) : 0.0;
   r.target_sd = std::sqrt(sT * sT + r.lab_sd * r.lab_sd);
-  const Interval sim = fieller(l, T, sT * sT, t);
+  // an s_m with degrees of freedom of its own: Welch-Satterthwaite's for the sum of the parts that
+  // scale with the residual variance (n - 2) and s_m^2 (sT_dof), at the root
+  auto quantile = [&](double lab_var) {
+    if (!(sT_dof > 0) || sT == 0.0) return t;
+    const double x = r.root, from_line = l.var_a + 2 * x * l.cov + x * x * l.var_b + lab_var, m = sT * sT;
+    const double nu = (from_line + m) * (from_line + m) / (from_line * from_line / (l.n - 2) + m * m / sT_dof);
+    return gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), nu);
+  };
+  const Interval sim = fieller(l, T, sT * sT, quantile(0.0));
   r.sim_bounded = sim.bounded, r.sim_lo = sim.bounded ? sim.lo : range_lo, r.sim_hi = sim.bounded ? sim.hi : range_hi;
-  const Interval all = fieller(l, T, r.target_sd * r.target_sd, t);
+  const Interval all = fieller(l, T, r.target_sd * r.target_sd, quantile(r.lab_sd * r.lab_sd));
   if (!all.bounded) {
     r.note = "the slope is not significant at this level: the data do not identify the root";
     r.lo = range_lo, r.hi = range_hi;

@@ -84,7 +84,23 @@ SeedLine fit_seed_line(const std::vector<SeedPoints>& points);
 
 // range_lo / range_hi: the search range (the interval is clipped to it, and an unbounded one is it).
 // target_standard_error: s_m above; lab_realisations: N above (0: the target exact but for s_m).
+// target_dof: s_m's degrees of freedom where it is itself estimated (e.g. photo_view_error's,
+// pooled over many piles): the quantile is then Student's with the Welch-Satterthwaite degrees of
+// freedom of the whole variance at the root; 0 (the default): the line's n - 2 for all of it.
 RootFit fit_root(const std::vector<SeedPoints>& evaluations, double target, double target_standard_error,
-                 double confidence, double range_lo, double range_hi, int lab_realisations = 0);
+                 double confidence, double range_lo, double range_hi, int lab_realisations = 0,
+                 double target_dof = 0.0);
+
+// s_m of an angle measured on one photograph of a pile (issue 26). A photograph shows 2 flanks;
+// the candidates' silhouette angle is the mean of a pile's 2 v flanks (v views), and the line's
+// seed-level residuals already count how that mean scatters from pile to pile. What they do not
+// count: how the mean of 2 flanks scatters about the mean of 2 v flanks of the same pile, for
+// flanks that scatter by sigma_f about their pile's mean:
+//   s_m = sigma_f sqrt(1/2 - 1/(2 v)),   sigma_f^2 = the mean of the piles' flank variances,
+// pooled over every simulated pile (flank_sds: each pile's standard deviation over its 2 v flanks,
+// 2 v - 1 degrees of freedom each), instead of the photograph's own |left - right| / 2, a
+// one-degree-of-freedom estimate that made intervals too narrow one time in three or more
+// (results/coverage/photo.md). NaN where no pile gives a finite flank spread.
+double photo_view_error(const std::vector<double>& flank_sds, int views);
 
 }  // namespace demcal::calib

@@ -11,6 +11,7 @@
 //   covers the truth at 95 % (93.5-96.5 %), the simulations' own interval far less.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "calib/minimum_fit.hpp"
@@ -143,4 +144,63 @@ TEST(RealisationSpread, OneSeedLeavesTheSpreadUnknownAndSaysSo) {
   const MinimumFit g = with_lab_realisation(sim, wide, 0.0, 0.8);
   EXPECT_FALSE(g.identified);
   EXPECT_NE(g.note.find("not identified by this measurement"), std::string::npos);
+}
+
+// The photograph (issue 26): piles whose flanks scatter by sigma_f = 3 deg about the pile's mean,
+// which itself scatters by 0.8 deg about 20 + 20 x; a candidate's angle is the mean of its pile's 8
+// flanks (4 views), the lab's photograph the mean of 2 flanks of one pile at the truth. With s_m
+// from the piles' pooled flank spread (photo_view_error, with its 7 degrees of freedom per pile)
+// the interval covers the truth at 95 % (93.5-96.5 % over 2,000 sets); with the photograph's own
+// |left - right| / 2 it did not.
+TEST(RealisationSpread, APhotographsViewSpreadPooledOverThePilesGivesTheStatedCoverage) {
+  std::mt19937_64 rng(29);
+  std::normal_distribution<double> pile(0.0, 0.8), flank(0.0, 3.0);
+  const double truth = 0.3;
+  const int trials = 2000;
+  int covered = 0, covered_own = 0;
+  double width = 0, width_own = 0, s_m = 0;
+  for (int k = 0; k < trials; ++k) {
+    std::vector<SeedPoints> evs;
+    std::vector<double> spreads;
+    for (double x : {0.1, 0.2, 0.25, 0.35, 0.4}) {
+      SeedPoints p{x, {}};
+      for (int s = 0; s < 3; ++s) {
+        const double m = 20 + 20 * x + pile(rng);
+        double sum = 0, sum2 = 0;
+        for (int f = 0; f < 8; ++f) {
+          const double a = m + flank(rng);
+          sum += a, sum2 += a * a;
+        }
+        p.y.push_back(sum / 8);
+        spreads.push_back(std::sqrt((sum2 - sum * sum / 8) / 7));
+      }
+      evs.push_back(p);
+    }
+    const double m = 20 + 20 * truth + pile(rng), left = m + flank(rng), right = m + flank(rng);
+    const double photo = 0.5 * (left + right), own = 0.5 * std::fabs(left - right);
+    const double pooled = photo_view_error(spreads, 4);
+    s_m += pooled / trials;
+    const RootFit r = fit_root(evs, photo, pooled, 0.95, -1.0, 2.0, 1, 7.0 * spreads.size());
+    const RootFit o = fit_root(evs, photo, own, 0.95, -1.0, 2.0, 1);
+    ASSERT_TRUE(r.ok && o.ok);
+    covered += r.lo <= truth && truth <= r.hi;
+    covered_own += o.lo <= truth && truth <= o.hi;
+    width += (r.hi - r.lo) / trials, width_own += (o.hi - o.lo) / trials;
+  }
+  const double c = static_cast<double>(covered) / trials, co = static_cast<double>(covered_own) / trials;
+  std::printf(
+      "VERIFY | root fit, lab = one photograph (2 of 8 flanks) | coverage %.3f with the pooled view spread (mean s_m "
+      "%.3f deg, expected %.3f), %.3f with the photograph's own; mean widths %.3f / %.3f | 0.935-0.965\n",
+      c, s_m, 3.0 * std::sqrt(0.375), co, width, width_own);
+  EXPECT_NEAR(s_m, 3.0 * std::sqrt(0.375), 0.05);
+  EXPECT_GT(c, 0.935);
+  EXPECT_LT(c, 0.965);
+  EXPECT_LT(co, 0.925);
+}
+
+TEST(RealisationSpread, APhotographsViewSpreadIsNaNWithoutAnyPilesFlankSpread) {
+  EXPECT_TRUE(std::isnan(photo_view_error({}, 4)));
+  EXPECT_TRUE(std::isnan(photo_view_error({std::nan("")}, 4)));
+  EXPECT_NEAR(photo_view_error({2.0, 2.0}, 4), 2.0 * std::sqrt(0.375), 1e-15);
+  EXPECT_NEAR(photo_view_error({1.0, 3.0}, 1), 0.0, 1e-15);  // one view: the photograph sees what the candidates do
 }

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "calib/batch.hpp"
+#include "core/cancel.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/checkpoint.hpp"
@@ -115,7 +116,8 @@ void gather_seed_runs(std::vector<SeedRun>& out, const std::vector<std::size_t>&
 }  // namespace
 
 std::vector<SeedRun> SeedEvaluator::evaluate(const Experiment& experiment,
-                                             const std::function<void(const RunStatus&)>& status) const {
+                                             const std::function<void(const RunStatus&)>& status,
+                                             const std::function<void(const SeedRun&)>& done) const {
   std::vector<SeedRun> out(s_.seeds.size());
   std::atomic<std::size_t> next{0};
   std::mutex lock;
@@ -149,8 +151,16 @@ std::vector<SeedRun> SeedEvaluator::evaluate(const Experiment& experiment,
     out[k].seed = s_.seeds[k];
     if (!spread || static_cast<int>(k % static_cast<std::size_t>(g.size)) == g.rank) mine.push_back(k);
   }
+  CancelToken* cancel = current_cancel_token();  // the caller's stop request reaches every seed's thread
   auto worker = [&] {
-    for (std::size_t j; (j = next++) < mine.size();) one(out[mine[j]]);
+    const CancelScope scope(cancel);
+    for (std::size_t j; (j = next++) < mine.size();) {
+      one(out[mine[j]]);
+      if (done) {
+        std::lock_guard<std::mutex> g(lock);
+        done(out[mine[j]]);
+      }
+    }
   };
   const int n = concurrent_runs();
   std::vector<std::thread> pool;

@@ -72,9 +72,11 @@ class SeedEvaluator {
  public:
   explicit SeedEvaluator(SeedEvaluatorSettings s);  // InputError for bad settings
   // Runs every seed of `experiment` (its seed and thread count are replaced). `status` is called
-  // from the worker threads (serialised by a lock) about every 0.05 s simulated.
-  std::vector<SeedRun> evaluate(const Experiment& experiment,
-                                const std::function<void(const RunStatus&)>& status = {}) const;
+  // from the worker threads (serialised by a lock) about every 0.05 s simulated; `done` (under the
+  // same lock) when a seed has ended. The calling thread's CancelToken (core/cancel.hpp) reaches
+  // every seed's thread.
+  std::vector<SeedRun> evaluate(const Experiment& experiment, const std::function<void(const RunStatus&)>& status = {},
+                                const std::function<void(const SeedRun&)>& done = {}) const;
   const SeedEvaluatorSettings& settings() const { return s_; }
   int concurrent_runs() const;
 

@@ -2,6 +2,7 @@
 #include "calib/batch.hpp"
 
 #include "core/bytes.hpp"
+#include "core/cancel.hpp"
 
 #include <omp.h>
 
@@ -68,7 +69,11 @@ struct LocalSlots {
   bool has_room() const { return static_cast<int>(running.size()) < capacity; }
   void start(const std::vector<BatchPoint>& points, std::size_t index, const PointEvaluator& f) {
     const BatchPoint* p = &points.at(index);
-    running.push_back({index, std::async(std::launch::async, [p, &f] { return evaluate_guarded(f, *p); })});
+    CancelToken* cancel = current_cancel_token();  // the caller's stop request reaches every point's thread
+    running.push_back({index, std::async(std::launch::async, [p, &f, cancel] {
+                         const CancelScope scope(cancel);
+                         return evaluate_guarded(f, *p);
+                       })});
   }
   // Collects the finished ones (waits up to `wait` for the first).
   template <class Fn>

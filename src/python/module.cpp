@@ -10,7 +10,9 @@
 //
 // The GIL is released while simulations run (the seeds and points run side by side on threads);
 // progress goes to a callable (called with the GIL held, one dict per report) or, by default, to
-// stderr, one line each time a seed enters a stage. Bad input raises demcal.InputError (a
+// stderr, one line each time a seed enters a stage; each says the seeds (points) done of the total,
+// the elapsed time and an ETA. Ctrl-C raises KeyboardInterrupt within about a second (every running
+// simulation stops after its step), as does an exception the callable raises. Bad input raises demcal.InputError (a
 // ValueError) with the message the CLI prints; a failed simulation in run_experiment raises
 // demcal.SimulationError; a file that cannot be written raises demcal.OutputError (an OSError).
 // Arrays are numpy arrays (numpy is imported on first use, not by `import demcal`).
@@ -19,17 +21,22 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "calib/batch.hpp"
+#include "core/cancel.hpp"
 #include "core/dispatch.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
@@ -226,27 +233,35 @@ std::pair<std::string, std::string> study_text(const py::object& study) {
 
 // ---- progress ----------------------------------------------------------------------------------
 
-// Reports from worker threads: to the Python callable (GIL taken; an exception it raises is kept
-// and raised once the run is over, and stops further calls), or to stderr on each stage change.
+// Reports from worker threads: to the Python callable (GIL taken) or to stderr on each stage
+// change, with the runs (seeds or points) done of the total, the elapsed time and an ETA from the
+// mean time of a finished run. run() does the work in a thread of its own and, every 0.1 s, takes
+// the GIL to check the interpreter's signals: Ctrl-C (KeyboardInterrupt), like an exception the
+// callback raises, sets the cancel token (core/cancel.hpp), so that every running simulation stops
+// after its current step; run() then raises it.
 class Progress {
  public:
-  explicit Progress(py::object callback) : callback_(std::move(callback)) {
-    quiet_ = callback_.is_none() ? false : py::isinstance<py::bool_>(callback_) && !callback_.cast<bool>();
-    if (py::isinstance<py::bool_>(callback_)) callback_ = py::none();
+  Progress(py::object callback, const char* unit, std::size_t total)
+      : callback_(std::move(callback)), unit_(unit), total_(total), t0_(std::chrono::steady_clock::now()) {
+    const bool is_bool = py::isinstance<py::bool_>(callback_);
+    if (!callback_.is_none() && !is_bool && !PyCallable_Check(callback_.ptr()))
+      throw InputError(
+          "progress: expected None (stage lines on stderr), False (quiet) or a callable taking a dict, "
+          "not a " +
+          std::string(py::str(callback_.get_type())));
+    quiet_ = is_bool && !callback_.cast<bool>();
+    if (is_bool) callback_ = py::none();
   }
   void report(long point, const experiments::RunStatus& s) {
-    if (quiet_) return;
+    if (quiet_ || token_.requested.load()) return;
     if (callback_.is_none()) {
       std::lock_guard<std::mutex> lock(mu_);
       std::string& last = stage_[{point, s.seed}];
       if (last == s.stage) return;
       last = s.stage;
-      if (point >= 0)
-        std::fprintf(stderr, "demcal: point %ld seed %llu: %s (t = %.3f s)\n", point + 1,
-                     static_cast<unsigned long long>(s.seed), s.stage.c_str(), s.time);
-      else
-        std::fprintf(stderr, "demcal: seed %llu: %s (t = %.3f s)\n", static_cast<unsigned long long>(s.seed),
-                     s.stage.c_str(), s.time);
+      const std::string where = point >= 0 ? "point " + std::to_string(point + 1) + " seed " : "seed ";
+      std::fprintf(stderr, "demcal: %s%llu: %s (t = %.3f s) [%s]\n", where.c_str(),
+                   static_cast<unsigned long long>(s.seed), s.stage.c_str(), s.time, summary().c_str());
       return;
     }
     py::gil_scoped_acquire gil;
@@ -255,22 +270,77 @@ class Progress {
       py::dict d;
       if (point >= 0) d["point"] = point;
       d["seed"] = s.seed, d["stage"] = s.stage, d["time"] = s.time;
+      const std::size_t done = done_.load();
+      const double elapsed = seconds();
+      d["done"] = done, d["total"] = total_, d["unit"] = unit_;
+      d["fraction"] = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 0.0;
+      d["elapsed_s"] = elapsed;
+      if (done > 0)
+        d["eta_s"] = elapsed / static_cast<double>(done) * static_cast<double>(total_ - done);
+      else
+        d["eta_s"] = py::none();
       callback_(d);
     } catch (py::error_already_set& e) {
-      error_ = std::make_unique<py::error_already_set>(std::move(e));
+      keep(std::move(e));
     }
   }
-  // Raises what the callback raised, if anything (with the GIL held).
-  void rethrow() {
-    if (error_) {
+  // A seed or point has ended (from a worker thread).
+  void finished_one() { ++done_; }
+  // Runs `work` off the interpreter's thread, honouring Ctrl-C within about 0.1 s plus one step.
+  template <class Work>
+  void run(Work&& work) {
+    std::exception_ptr failure;
+    std::promise<void> finished;
+    std::future<void> ended = finished.get_future();
+    {
+      py::gil_scoped_release nogil;
+      std::thread worker([&] {
+        const CancelScope scope(&token_);
+        try {
+          work();
+        } catch (...) {
+          failure = std::current_exception();
+        }
+        finished.set_value();
+      });
+      while (ended.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) keep(py::error_already_set());
+      }
+      worker.join();
+    }
+    if (error_) {  // KeyboardInterrupt, or what the callback raised: the results are discarded
       auto e = std::move(error_);
       throw *e;
     }
+    if (failure) std::rethrow_exception(failure);
   }
 
  private:
+  void keep(py::error_already_set&& e) {  // with the GIL held
+    if (!error_) error_ = std::make_unique<py::error_already_set>(std::move(e));
+    token_.requested = true;
+  }
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  std::string summary() const {
+    const std::size_t done = done_.load();
+    const double elapsed = seconds();
+    char b[160];
+    if (done > 0)
+      std::snprintf(b, sizeof b, "%zu/%zu %s done, elapsed %.0f s, ETA %.0f s", done, total_, unit_, elapsed,
+                    elapsed / static_cast<double>(done) * static_cast<double>(total_ - done));
+    else
+      std::snprintf(b, sizeof b, "0/%zu %s done, elapsed %.0f s", total_, unit_, elapsed);
+    return b;
+  }
+
   py::object callback_;
+  const char* unit_;
+  std::size_t total_;
+  std::chrono::steady_clock::time_point t0_;
+  std::atomic<std::size_t> done_{0};
   bool quiet_ = false;
+  CancelToken token_;
   std::mutex mu_;
   std::map<std::pair<long, std::uint64_t>, std::string> stage_;
   std::unique_ptr<py::error_already_set> error_;
@@ -346,13 +416,13 @@ py::list run_experiment(const std::string& name, const py::dict& inputs, const s
   experiments::SeedEvaluatorSettings s;
   s.seeds = seeds, s.threads_per_run = threads_per_run, s.parallel_runs = parallel_runs, s.packing_dir = packing_dir;
   const experiments::SeedEvaluator ev(s);
-  Progress p(progress);
+  Progress p(progress, "seeds", seeds.size());
   std::vector<experiments::SeedRun> runs;
-  {
-    py::gil_scoped_release nogil;
-    runs = ev.evaluate(*e, [&](const experiments::RunStatus& st) { p.report(-1, st); });
-  }
-  p.rethrow();
+  p.run([&] {
+    runs = ev.evaluate(
+        *e, [&](const experiments::RunStatus& st) { p.report(-1, st); },
+        [&](const experiments::SeedRun&) { p.finished_one(); });
+  });
   const std::string failures = experiments::gather_failures(runs);
   if (raise_on_failure && !failures.empty()) throw SimulationError(name + ": " + failures, 0);
   py::list out;
@@ -387,8 +457,17 @@ py::list evaluate_batch(const py::object& study, const py::list& points, int par
         throw InputError("point " + std::to_string(i + 1) + ": '" + key + "' is not an input of the study's " +
                          "experiments (known: " + list + ")");
       }
+      if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+        throw InputError("point " + std::to_string(i + 1) + ": '" + key + "' must be a number, not a " +
+                         std::string(py::str(v.get_type())));
+      const double x = v.cast<double>();
+      for (const calib::Parameter& q : s.parameters)
+        if (q.name == key && !(x >= q.lo && x <= q.hi))
+          throw InputError("point " + std::to_string(i + 1) + ": " + key + " = " + io::num(x) +
+                           " is outside the study's range [" + io::num(q.lo) + ", " + io::num(q.hi) +
+                           "] ([[parameter]] " + key + "); not run");
       these.push_back(key);
-      b.x.push_back(v.cast<double>());
+      b.x.push_back(x);
     }
     if (i == 0) names = these;
     if (these != names)
@@ -404,9 +483,8 @@ py::list evaluate_batch(const py::object& study, const py::list& points, int par
   std::vector<Evaluation> results(batch.size());
   std::vector<std::size_t> todo(batch.size());
   for (std::size_t i = 0; i < todo.size(); ++i) todo[i] = i;
-  Progress prog(progress);
-  {
-    py::gil_scoped_release nogil;
+  Progress prog(progress, "points", batch.size());
+  prog.run([&] {
     calib::run_batch(
         batch, todo,
         [&](const calib::BatchPoint& b) {
@@ -415,9 +493,12 @@ py::list evaluate_batch(const py::object& study, const py::list& points, int par
           e.index = static_cast<std::int64_t>(b.index);
           return e;
         },
-        bs, [&](const calib::BatchResult& r) { results[r.index] = r.evaluation; });
-  }
-  prog.rethrow();
+        bs,
+        [&](const calib::BatchResult& r) {
+          results[r.index] = r.evaluation;
+          prog.finished_one();
+        });
+  });
   py::list out;
   for (const auto& e : results) out.append(evaluation_dict(e, names));
   return out;
@@ -498,7 +579,10 @@ name: 'lifting_cylinder' or 'sinkhole' (experiments()); inputs: {input: value} i
 (e.g. contact_model, periodic_y) as strings or booleans; seeds: one packing per seed;
 packing_dir: keep and re-use the packings there; frames (sinkhole): {'times': [s after the gate
 opens], 'grid': {'x0', 'z0', 'dx', 'dz', 'nx', 'nz'}, 'window': m} gathers displacement grids;
-progress: None (stage lines on stderr), False (quiet) or a callable taking a dict.
+progress: None (stage lines on stderr), False (quiet) or a callable taking a dict {seed, stage,
+time (simulated, s), done, total, unit ('seeds'), fraction (done / total), elapsed_s, eta_s (None
+until a seed has ended)}; an exception it raises stops the run at once and is raised. Ctrl-C
+raises KeyboardInterrupt within about a second.
 Returns one dict per seed: seed, failed, message, scalars {measurement: value} (the names of the
 CLI, e.g. aor_silhouette_deg, aor_profile_deg, aor_cone_deg, void_ratio, critical_time_s), frames
 [{t, x, z, u, w, valid}], state {position (N, 3), velocity, radius, id, displacement, ...}.
@@ -513,7 +597,9 @@ point with the same keys. parallel_points: points at once (0: cores / concurrent
 packing_dir: where the seeds' packings are kept and re-used ('' = made per point).
 Returns one dict per point, in order: x, objective (the weighted misfit), noise (its standard
 error), seeds, values, measurements {'<experiment>.<name>': per seed, 'term<i>.misfit', ...},
-failed, message, wall_seconds. A failed point is returned with failed = True, not raised.)");
+failed, message, wall_seconds. A failed point is returned with failed = True, not raised. A point
+outside a study parameter's [lo, hi] is refused (InputError) before any runs. progress: as in
+run_experiment, counted in points.)");
   m.def("read_evaluation_log", &read_log, py::arg("path"),
         "An evaluation log (fit.log.h5, sweep.log.h5, ...) with its journal: {parameter_names, config, evaluations}.");
   m.def("read_checkpoint", &read_state, py::arg("path"),

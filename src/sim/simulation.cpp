@@ -12,6 +12,7 @@
 
 #include "contact/contact_batch.hpp"
 #include "contact/contact_law.hpp"
+#include "core/cancel.hpp"
 #include "core/error.hpp"
 
 namespace demcal {
@@ -766,6 +767,7 @@ void Simulation::step() {
   times_.stepping += seconds_since(t_step);
   for (auto& [every, f] : observers_)
     if (w_.step % every == 0) f(w_);
+  check_cancelled(w_.step);  // core/cancel.hpp: a caller's stop request ends the run after this step
 }
 
 void Simulation::run_steps(std::int64_t n) {

@@ -3,6 +3,7 @@
 with PYTHONPATH at build/<preset>/python; DEMCAL_EXE names the CLI, to compare messages with it."""
 import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -113,7 +114,9 @@ class Runs(unittest.TestCase):
 
     def test_evaluate_batch_runs_points_side_by_side_and_returns_failures(self):
         with tempfile.TemporaryDirectory() as d:
-            pts = [{"rolling_friction": 0.2}, {"rolling_friction": -1.0}, {"rolling_friction": 0.2}]
+            # friction is no parameter of the study: -1 is not refused up front, it fails in its run
+            pts = [{"rolling_friction": 0.2, "friction": 0.4}, {"rolling_friction": 0.2, "friction": -1.0},
+                   {"rolling_friction": 0.2, "friction": 0.4}]
             res = demcal.evaluate_batch(tiny_study(), pts, packing_dir=d, progress=False)
             self.assertEqual(len(res), 3)
             self.assertFalse(res[0]["failed"], res[0]["message"])
@@ -123,13 +126,88 @@ class Runs(unittest.TestCase):
             self.assertEqual(res[0]["objective"], res[2]["objective"])
             a = res[0]["measurements"]["lifting_cylinder.aor_silhouette_deg"][0]
             self.assertAlmostEqual(res[0]["objective"], (a - 20.0) ** 2, places=9)
-            self.assertEqual(res[0]["x"], {"rolling_friction": 0.2})
+            self.assertEqual(res[0]["x"], {"rolling_friction": 0.2, "friction": 0.4})
             # the packing was kept and reads back as a checkpoint
             files = [f for f in os.listdir(d) if f.endswith(".h5")]
             self.assertTrue(files, os.listdir(d))
             state = demcal.read_checkpoint(os.path.join(d, files[0]))
             self.assertEqual(state["position"].shape[1], 3)
             self.assertGreater(state["position"].shape[0], 50)
+
+
+class Control(unittest.TestCase):
+    """Issue 30 items 5 and 6: progress with fraction and ETA, a stop within a second on Ctrl-C or
+    when the callback raises, bad progress and out-of-range points refused before any run."""
+
+    def test_progress_says_the_fraction_done_and_an_eta(self):
+        reports = []
+        demcal.run_experiment("lifting_cylinder", dict(TINY, rolling_friction=0.3), seeds=[1, 2], parallel_runs=1,
+                              progress=reports.append)
+        self.assertTrue(reports)
+        for k in ("seed", "stage", "time", "done", "total", "unit", "fraction", "elapsed_s", "eta_s"):
+            self.assertIn(k, reports[0])
+        self.assertEqual(reports[0]["total"], 2)
+        self.assertEqual(reports[0]["unit"], "seeds")
+        self.assertEqual(reports[0]["done"], 0)
+        self.assertIsNone(reports[0]["eta_s"])
+        later = [r for r in reports if r["seed"] == 2]  # one seed at a time: seed 1 has ended
+        self.assertTrue(later)
+        self.assertEqual(later[-1]["done"], 1)
+        self.assertAlmostEqual(later[-1]["fraction"], 0.5)
+        self.assertGreater(later[-1]["eta_s"], 0.0)
+        self.assertGreaterEqual(later[-1]["elapsed_s"], reports[0]["elapsed_s"])
+
+    def test_a_progress_that_is_not_callable_is_refused_before_the_run(self):
+        t0 = time.monotonic()
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.run_experiment("lifting_cylinder", dict(TINY), progress=42)
+        self.assertIn("progress: expected None", str(c.exception))
+        self.assertLess(time.monotonic() - t0, 1.0)  # nothing ran
+        with self.assertRaises(demcal.InputError):
+            demcal.evaluate_batch(tiny_study(), [{"rolling_friction": 0.2}], progress="yes")
+
+    def test_a_callback_that_raises_stops_the_run_at_once(self):
+        calls = []
+
+        def stop(p):
+            calls.append(time.monotonic())
+            raise RuntimeError("enough")
+
+        with self.assertRaises(RuntimeError) as c:
+            demcal.run_experiment("lifting_cylinder", dict(TINY), seeds=[1, 2, 3], progress=stop)
+        latency = time.monotonic() - calls[0]
+        self.assertEqual(str(c.exception), "enough")
+        self.assertEqual(len(calls), 1)  # never called again
+        self.assertLess(latency, 2.0)  # a run of this scene takes about 10 s; it stopped after one step
+
+    def test_ctrl_c_raises_keyboard_interrupt_within_a_second(self):
+        sent = []
+
+        def interrupt():
+            sent.append(time.monotonic())
+            os.kill(os.getpid(), signal.SIGINT)
+
+        timer = threading.Timer(0.5, interrupt)
+        timer.start()
+        try:
+            with self.assertRaises(KeyboardInterrupt):
+                demcal.run_experiment("lifting_cylinder", dict(TINY), seeds=[1, 2], progress=False)
+        finally:
+            timer.cancel()
+        self.assertTrue(sent)
+        self.assertLess(time.monotonic() - sent[0], 1.0)
+        # and the module runs again afterwards (the stop request is the call's own)
+        (r,) = demcal.evaluate_batch(tiny_study(), [{"rolling_friction": 0.2}], progress=False)
+        self.assertFalse(r["failed"], r["message"])
+
+    def test_batch_points_outside_a_parameters_range_are_refused_not_run(self):
+        for bad in (5.0, -0.1):
+            with self.assertRaises(demcal.InputError) as c:
+                demcal.evaluate_batch(tiny_study(), [{"rolling_friction": 0.2}, {"rolling_friction": bad}])
+            self.assertIn("point 2: rolling_friction = %g is outside the study's range [0, 1]" % bad, str(c.exception))
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.evaluate_batch(tiny_study(), [{"rolling_friction": True}])
+        self.assertIn("must be a number", str(c.exception))
 
 
 class Readers(unittest.TestCase):

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <toml++/toml.h>
+
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/stats.hpp"
@@ -168,12 +170,27 @@ EvaluationLogContents read_evaluation_log(const std::string& path) {
   return c;
 }
 
+namespace {
+
+// The same study: the same text, or TOML whose tables are equal (a comment or a blank line edited
+// since the log was written does not change what it would compute).
+bool same_config(const std::string& logged, const std::string& now) {
+  if (logged == now) return true;
+  try {
+    return toml::parse(logged) == toml::parse(now);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
 void Hdf5EvaluationLog::load() {
   EvaluationLogContents c = read_evaluation_log(path_);
   if (c.parameter_names != names_)
     throw InputError("evaluation log '" + path_ + "' was made for other parameters (" + joined(c.parameter_names) +
                      ")");
-  if (c.config != config_)
+  if (!same_config(c.config, config_))
     throw InputError("evaluation log '" + path_ + "' was made with another config: resume with the same one");
   records_ = std::move(c.evaluations);
 }

@@ -237,3 +237,26 @@ TEST(EvaluationLog, EveryNamedMeasurementSurvivesTheJournalAndTheMerge) {
   EXPECT_EQ(m.at("aor_cone_deg"), (std::vector<double>{30.25, 31.0}));
   EXPECT_TRUE(log.evaluations()[1].measurements.empty());
 }
+
+// A resume needs the same study: the same text, or the same TOML with other comments or layout
+// (issue 26: editing a study's header comment had made its finished twins' logs unusable).
+TEST(EvaluationLog, AResumeAcceptsTheSameStudyWithOtherCommentsAndRefusesOtherValues) {
+  const fs::path d = fs::temp_directory_path() / "demcal_log_same_config";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string path = (d / "fit.log.h5").string();
+  const std::string text = "# a study\n[calibration]\ntarget_aor = 29.0 # deg\n";
+  {
+    io::Hdf5EvaluationLog log(path, {"mu_r"}, text, false);
+    Evaluation e;
+    e.x = {0.2}, e.seeds = {1}, e.values = {28.0};
+    log.append(e);
+  }
+  EXPECT_NO_THROW(io::Hdf5EvaluationLog(path, {"mu_r"},
+                                        "# the same study, other words\n\n[calibration]\n"
+                                        "target_aor   = 29.0\n",
+                                        true));
+  EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_r"}, "[calibration]\ntarget_aor = 30.0\n", true), InputError);
+  EXPECT_THROW(io::Hdf5EvaluationLog(path, {"mu_r"}, "not toml [", true), InputError);
+  fs::remove_all(d);
+}

@@ -357,10 +357,14 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
   io::write_png(path, p);
 }
 
-// The target's own standard error s_m at the answer (calib/root_fit.hpp): given by the study, as
-// given; a photograph's, the spread of a 2-flank view about its pile's silhouette mean, from every
-// simulated pile's flank spread (calib::photo_view_error), or where no pile logged one (a log of an
-// older demcal) the photograph's own |left - right| / 2; `why` says which.
+// The target's own standard error s_m at the answer (calib/root_fit.hpp) and its degrees of
+// freedom (0: taken as known): given by the study, as given; a photograph's, the spread of its
+// 2-flank view about its pile's silhouette mean from every simulated pile's flank spread
+// (calib::photo_view_error), unless the photograph's own two flanks differ by more than the
+// simulated piles' flanks do (an F test at the 99 % level: then this pile, or this photograph, is
+// not like the simulated ones, and its own |left - right| / 2 is used, with its one degree of
+// freedom), or no pile logged its flank spread (a log of an older demcal: the photograph's own).
+// `why` says which.
 double target_error_at_answer(const experiments::StudyConfig& c, const std::vector<calib::Evaluation>& evs,
                               std::string& why, double& dof) {
   why.clear();
@@ -373,23 +377,23 @@ double target_error_at_answer(const experiments::StudyConfig& c, const std::vect
     if (it != e.measurements.end()) spreads.insert(spreads.end(), it->second.begin(), it->second.end());
   }
   const int views = measure::AngleOfReposeOptions{}.views;
-  const double s = calib::photo_view_error(spreads, views);
-  if (!std::isfinite(s)) {
+  const double own = c.target_standard_error;
+  const calib::PhotoError p = calib::photo_error(spreads, views, own);
+  dof = p.dof;
+  if (p.piles == 0)
     why = "the photograph's own left / right spread";
-    return c.target_standard_error;
-  }
-  double rms = 0;
-  int n = 0;
-  for (double v : spreads)
-    if (std::isfinite(v)) rms += v * v, ++n;
-  rms = std::sqrt(rms / n);
-  dof = static_cast<double>(n) * (2 * views - 1);
-  why = "a photograph's 2 flanks about the mean of its pile's " + std::to_string(2 * views) + " flanks: flank sd " +
-        io::num(rms) + " deg pooled over " + std::to_string(n) + " simulated piles (" + io::num(dof) +
-        " degrees of freedom), times sqrt(1/2 - 1/" + std::to_string(2 * views) +
-        "); the photograph's own left / right spread, " + io::num(c.target_standard_error) +
-        " deg, is one degree of freedom";
-  return s;
+  else if (!p.pooled)
+    why = "the photograph's own left / right spread, with its one degree of freedom: its flanks differ by " +
+          io::num(2 * own) + " deg, more than the simulated piles' flanks do (flank sd " + io::num(p.flank_sd) +
+          " deg over " + std::to_string(p.piles) + " piles; F = " + io::num(p.F) + " above its 99 % point " +
+          io::num(p.F99) + ")";
+  else
+    why = "a photograph's 2 flanks about the mean of its pile's " + std::to_string(2 * views) + " flanks: flank sd " +
+          io::num(p.flank_sd) + " deg pooled over " + std::to_string(p.piles) + " simulated piles (" + io::num(p.dof) +
+          " degrees of freedom), times sqrt(1/2 - 1/" + std::to_string(2 * views) +
+          "); the photograph's own left / right spread, " + io::num(own) + " deg (F = " + io::num(p.F) +
+          ", below its 99 % point " + io::num(p.F99) + "), is one degree of freedom";
+  return p.sd;
 }
 
 // What the interval counts (issue 26): the target's standard error and where it comes from, the
@@ -742,6 +746,15 @@ struct StageProgressPrinter {
       std::printf("FAILED: %s", p.evaluation->message.c_str());
     else
       std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
+    // the evaluation's speed: its runs' particle-steps over its wall time (the seeds side by side)
+    if (const auto it = p.evaluation->measurements.find("particle_steps");
+        !p.replayed && it != p.evaluation->measurements.end() && p.evaluation->wall_seconds > 0) {
+      double steps = 0;
+      for (double v : it->second)
+        if (std::isfinite(v)) steps += v;
+      std::printf("  %.3g M particle-steps in %s (%.2f M/s)", steps / 1e6, hms(p.evaluation->wall_seconds).c_str(),
+                  steps / p.evaluation->wall_seconds / 1e6);
+    }
     std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
                 p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective, hms(elapsed).c_str(),
                 hms(eta).c_str());

@@ -143,6 +143,26 @@ double photo_view_error(const std::vector<double>& flank_sds, int views) {
   return std::sqrt(sum / n * (0.5 - 0.5 / views));
 }
 
+PhotoError photo_error(const std::vector<double>& flank_sds, int views, double own_sd) {
+  PhotoError e;
+  e.sd = own_sd;
+  double var = 0.0;
+  for (double s : flank_sds)
+    if (std::isfinite(s)) var += s * s, ++e.piles;
+  if (e.piles == 0 || views < 1) return e;
+  var /= e.piles;
+  e.flank_sd = std::sqrt(var);
+  const double nu = static_cast<double>(e.piles) * (2 * views - 1);
+  e.F = var > 0 ? 2 * own_sd * own_sd / var : INFINITY;
+  e.F99 = gsl_cdf_fdist_Pinv(0.99, 1.0, nu);
+  if (e.F > e.F99) {
+    e.dof = 1.0;
+    return e;
+  }
+  e.pooled = true, e.sd = photo_view_error(flank_sds, views), e.dof = nu;
+  return e;
+}
+
 RootFit fit_root(const std::vector<SeedPoints>& evs, double T, double sT, double confidence, double range_lo,
                  double range_hi, int lab_n, double sT_dof) {
   RootFit r;

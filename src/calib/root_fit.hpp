@@ -103,4 +103,18 @@ RootFit fit_root(const std::vector<SeedPoints>& evaluations, double target, doub
 // (results/coverage/photo.md). NaN where no pile gives a finite flank spread.
 double photo_view_error(const std::vector<double>& flank_sds, int views);
 
+// The s_m a photograph's angle gets: photo_view_error, with its degrees of freedom (the piles'
+// 2 v - 1 each), unless the photograph's own two flanks differ by more than the simulated piles'
+// flanks do: own_sd = |left - right| / 2 estimates sigma_f^2 / 2 with one degree of freedom, and
+// where F = 2 own_sd^2 / sigma_f^2 lies above the 99 % point of F(1, dof) the photographed pile is
+// not like the simulated ones, and its own spread is used, with its one degree of freedom. Also
+// the photograph's own where no pile gives a flank spread (dof 0: taken as known, as before).
+struct PhotoError {
+  double sd = 0.0, dof = 0.0;  // s_m and its degrees of freedom (fit_root's target_dof)
+  bool pooled = false;         // the piles' pooled flank spread (else the photograph's own)
+  int piles = 0;
+  double flank_sd = 0.0, F = 0.0, F99 = 0.0;
+};
+PhotoError photo_error(const std::vector<double>& flank_sds, int views, double own_sd);
+
 }  // namespace demcal::calib

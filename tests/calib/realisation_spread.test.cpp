@@ -151,13 +151,14 @@ TEST(RealisationSpread, OneSeedLeavesTheSpreadUnknownAndSaysSo) {
 // flanks (4 views), the lab's photograph the mean of 2 flanks of one pile at the truth. With s_m
 // from the piles' pooled flank spread (photo_view_error, with its 7 degrees of freedom per pile)
 // the interval covers the truth at 95 % (93.5-96.5 % over 2,000 sets); with the photograph's own
-// |left - right| / 2 it did not.
+// |left - right| / 2 it did not. photo_error keeps the photograph's own where its flanks differ
+// beyond the piles' (an F test at 99 %: about 1 % of these photographs).
 TEST(RealisationSpread, APhotographsViewSpreadPooledOverThePilesGivesTheStatedCoverage) {
   std::mt19937_64 rng(29);
   std::normal_distribution<double> pile(0.0, 0.8), flank(0.0, 3.0);
   const double truth = 0.3;
   const int trials = 2000;
-  int covered = 0, covered_own = 0;
+  int covered = 0, covered_own = 0, used_own = 0;
   double width = 0, width_own = 0, s_m = 0;
   for (int k = 0; k < trials; ++k) {
     std::vector<SeedPoints> evs;
@@ -178,9 +179,12 @@ TEST(RealisationSpread, APhotographsViewSpreadPooledOverThePilesGivesTheStatedCo
     }
     const double m = 20 + 20 * truth + pile(rng), left = m + flank(rng), right = m + flank(rng);
     const double photo = 0.5 * (left + right), own = 0.5 * std::fabs(left - right);
+    const PhotoError pe = photo_error(spreads, 4, own);
     const double pooled = photo_view_error(spreads, 4);
     s_m += pooled / trials;
-    const RootFit r = fit_root(evs, photo, pooled, 0.95, -1.0, 2.0, 1, 7.0 * spreads.size());
+    used_own += !pe.pooled;
+    EXPECT_EQ(pe.pooled ? pe.sd : pooled, pooled);
+    const RootFit r = fit_root(evs, photo, pe.sd, 0.95, -1.0, 2.0, 1, pe.dof);
     const RootFit o = fit_root(evs, photo, own, 0.95, -1.0, 2.0, 1);
     ASSERT_TRUE(r.ok && o.ok);
     covered += r.lo <= truth && truth <= r.hi;
@@ -193,9 +197,28 @@ TEST(RealisationSpread, APhotographsViewSpreadPooledOverThePilesGivesTheStatedCo
       "%.3f deg, expected %.3f), %.3f with the photograph's own; mean widths %.3f / %.3f | 0.935-0.965\n",
       c, s_m, 3.0 * std::sqrt(0.375), co, width, width_own);
   EXPECT_NEAR(s_m, 3.0 * std::sqrt(0.375), 0.05);
+  EXPECT_LT(used_own, 0.03 * trials);  // the F test's 1 % of photographs whose flanks differ by chance
   EXPECT_GT(c, 0.935);
   EXPECT_LT(c, 0.965);
   EXPECT_LT(co, 0.925);
+}
+
+TEST(RealisationSpread, APhotographWhoseFlanksDifferBeyondThePilesKeepsItsOwnSpread) {
+  // the committed lab photograph: flanks 27.26 and 40.95 deg against piles of flank sd 2.47 deg
+  const std::vector<double> piles(14, 2.47);
+  const PhotoError odd = photo_error(piles, 4, 6.85);
+  EXPECT_FALSE(odd.pooled);
+  EXPECT_EQ(odd.sd, 6.85);
+  EXPECT_EQ(odd.dof, 1.0);
+  EXPECT_GT(odd.F, odd.F99);
+  const PhotoError usual = photo_error(piles, 4, 1.5);
+  EXPECT_TRUE(usual.pooled);
+  EXPECT_NEAR(usual.sd, 2.47 * std::sqrt(0.375), 1e-12);
+  EXPECT_EQ(usual.dof, 14.0 * 7);
+  const PhotoError none = photo_error({}, 4, 1.5);
+  EXPECT_FALSE(none.pooled);
+  EXPECT_EQ(none.sd, 1.5);
+  EXPECT_EQ(none.dof, 0.0);
 }
 
 TEST(RealisationSpread, APhotographsViewSpreadIsNaNWithoutAnyPilesFlankSpread) {

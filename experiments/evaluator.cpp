@@ -136,6 +136,9 @@ std::vector<SeedRun> SeedEvaluator::evaluate(const Experiment& experiment,
       World packing = store_.packing_for(*e, o.packing_reused, o.notes, progress);
       o.measurements = e->run(std::move(packing), progress);
       if (!o.measurements.invalid.empty()) o.failed = true, o.message = o.measurements.invalid;
+      // the run's own figure (issue 29): its particle-steps (the packing's preparation not counted),
+      // logged with the evaluation beside its wall time
+      if (o.measurements.particle_steps > 0) o.measurements.scalars["particle_steps"] = o.measurements.particle_steps;
     } catch (const SimulationError& err) {
       o.failed = true, o.message = err.what();
     } catch (const InputError& err) {  // e.g. no flank to fit: a degenerate result for these inputs

@@ -41,6 +41,7 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
     const std::string n = experiments::gather_notes(r);
     if (!n.empty()) e.notes += (e.notes.empty() ? "" : "; ") + name + ": " + n;
     for (const std::string& m : ex->measurement_names()) e.measurements[name + "." + m] = experiments::per_seed(r, m);
+    e.measurements[name + ".particle_steps"] = experiments::per_seed(r, "particle_steps");
   }
   if (!failures.empty()) throw SimulationError(failures, 0);
   double total = 0, noise2 = 0;

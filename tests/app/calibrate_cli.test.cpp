@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "experiments/study_config.hpp"
+#include "io/evaluation_log.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"
 
@@ -72,6 +73,22 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
   ASSERT_EQ(first.status, 0) << first.output;
   EXPECT_NE(first.output.find("[1/3]"), std::string::npos) << first.output;
   EXPECT_NE(first.output.find("best: rolling_friction="), std::string::npos);
+  // issue 29 item 5: each evaluation's particle-steps, logged per seed, and its rate on its line
+  EXPECT_NE(first.output.find(" M particle-steps in "), std::string::npos) << first.output;
+  {
+    std::ifstream in(cfg);
+    std::stringstream text;
+    text << in.rdbuf();
+    const demcal::io::Hdf5EvaluationLog log((fs::path(out) / "fit.log.h5").string(), {"rolling_friction"}, text.str(),
+                                            true);
+    ASSERT_FALSE(log.evaluations().empty());
+    for (const auto& e : log.evaluations()) {
+      const auto it = e.measurements.find("particle_steps");
+      ASSERT_NE(it, e.measurements.end());
+      ASSERT_EQ(it->second.size(), e.seeds.size());
+      for (double v : it->second) EXPECT_GT(v, 1e5);  // ~300 spheres over tens of thousands of steps
+    }
+  }
   for (const char* f : {"fit.log.h5", "fit_aor.png", "fit_objective.png", "fit_pile_side.png", "fit_final_pile.h5",
                         "fit_final_pile.xdmf", "result.toml", "evaluations.csv"})
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;

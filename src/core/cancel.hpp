@@ -34,7 +34,9 @@ inline CancelToken* current_cancel_token() { return detail::current_cancel_token
 // Makes `t` the calling thread's token for the scope (null: none), restoring the previous one.
 class CancelScope {
  public:
-  explicit CancelScope(CancelToken* t) : previous_(detail::current_cancel_token()) { detail::current_cancel_token() = t; }
+  explicit CancelScope(CancelToken* t) : previous_(detail::current_cancel_token()) {
+    detail::current_cancel_token() = t;
+  }
   ~CancelScope() { detail::current_cancel_token() = previous_; }
   CancelScope(const CancelScope&) = delete;
   CancelScope& operator=(const CancelScope&) = delete;

@@ -182,9 +182,13 @@ int piv_command(const PivOptions& opt) {
           if (p.valid()) min_cc = std::min(min_cc, p.zncc);
         char eta[32] = "-";
         if (fr.frame > 0) std::snprintf(eta, sizeof eta, "%.1f s", el / fr.frame * (frames - 1 - fr.frame));
-        std::printf("  frame %d/%d: reference %d%s, %d of %zu subsets valid, min ZNCC %.4f, elapsed %.1f s, ETA %s\n",
-                    fr.frame + 1, frames, fr.reference, fr.reference_updated ? " (updated)" : "", fr.valid_count(),
-                    fr.points.size(), min_cc, el, eta);
+        // one numbering: frame_NNNN as in the output files, with the count beside it
+        std::printf(
+            "  frame_%04d (%d of %d): reference frame_%04d%s, %d of %zu subsets valid, min ZNCC %.4f, "
+            "elapsed %.1f s, ETA %s\n",
+            fr.frame, fr.frame + 1, frames, fr.reference, fr.reference_updated ? " (updated)" : "", fr.valid_count(),
+            fr.points.size(), min_cc, el, eta);
+        if (fr.frame > 0) std::printf("    %s\n", piv::seed_text(fr.seeding).c_str());
         std::fflush(stdout);
         write_frame(fr);
       });

@@ -28,6 +28,35 @@ const char* flag_name(Flag f) {
   }
 }
 
+std::string seed_text(const SeedReport& r) {
+  if (r.subset < 0) return "not seeded";
+  std::ostringstream m;
+  m.setf(std::ios::fixed);
+  m.precision(1);
+  m << "seed (" << r.x << ", " << r.y << ") px";
+  if (r.given) {
+    if (r.moved_px > 0)
+      m << " (the node nearest the given (" << r.given_x << ", " << r.given_y << "), " << r.moved_px << " px away)";
+    else
+      m << " (as given)";
+  } else {
+    if (r.tries == 1)
+      m << " (the node nearest the region's centre)";
+    else
+      m << " (node " << r.tries << " in order of distance from the region's centre: the " << r.tries - 1
+        << " nearer did not correlate)";
+  }
+  if (r.searched)
+    m << ", integer search (" << std::showpos << r.search_du << ", " << r.search_dv << std::noshowpos << ") px";
+  m.precision(4);
+  m << ", ZNCC " << r.zncc;
+  m << "; "
+    << (r.extra_seeds == 0 ? std::string("no extra seeds")
+                           : std::to_string(r.extra_seeds) + " extra seed" + (r.extra_seeds > 1 ? "s" : "") +
+                                 " for islands the propagation did not reach");
+  return m.str();
+}
+
 int PivField::valid_count() const {
   int n = 0;
   for (const auto& s : subsets) n += s.valid();
@@ -394,14 +423,24 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     const RefSubset& r = w.ref;
     if (!r.ok) return false;
     int du = 0, dv = 0;
+    bool searched = false;
     if (s.search_radius > 0 && integer_search(r, def, sub, s.subset, s.search_radius, du, dv)) {
       // the search gives the whole displacement from the reference position (the guess only
       // centred its window), so it replaces the guess rather than adding to it
       sub.u = du, sub.v = dv;
       sub.ux = sub.uy = sub.vx = sub.vy = 0;
+      searched = true;
     }
     icgn(r, G, sub, s, w.g);
-    if (sub.valid() && sub.zncc >= s.cc_seed) return true;
+    if (sub.valid() && sub.zncc >= s.cc_seed) {
+      if (f.seeding.subset < 0) {  // the first seed: what the log reports
+        f.seeding.subset = k, f.seeding.x = sub.x, f.seeding.y = sub.y, f.seeding.zncc = sub.zncc;
+        f.seeding.searched = searched, f.seeding.search_du = du, f.seeding.search_dv = dv;
+      } else {
+        ++f.seeding.extra_seeds;
+      }
+      return true;
+    }
     reasons.add(sub, s.cc_seed);
     const Flag why = sub.flag == Flag::Valid ? Flag::LowCorrelation : sub.flag;  // valid, but below cc_seed
     sub = Subset{sub.x, sub.y};
@@ -410,8 +449,13 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
   };
   const int tries = s.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
   int seed = -1;
-  for (int t = 0; t < tries && seed < 0; ++t)
+  f.seeding = SeedReport{};
+  if (s.seed) f.seeding.given = true, f.seeding.given_x = s.seed->x, f.seeding.given_y = s.seed->y;
+  for (int t = 0; t < tries && seed < 0; ++t) {
+    f.seeding.tries = t + 1;
     if (try_seed(order[t])) seed = order[t];
+  }
+  if (s.seed) f.seeding.moved_px = std::hypot(f.seeding.x - s.seed->x, f.seeding.y - s.seed->y);
   if (seed < 0) {
     std::ostringstream m;
     m << "PIV: the seed subset does not correlate at ";

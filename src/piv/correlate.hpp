@@ -74,13 +74,33 @@ struct Subset {
   bool valid() const { return flag == Flag::Valid; }
 };
 
+// How a correlation was seeded, for the log (issue 30 item 9): the subset that seeded it, where
+// that is against the seed asked for (a `seed` between nodes, or off the region, goes to the
+// nearest node of the grid), what the integer search found there, and how many islands (subsets
+// the propagation did not reach) took seeds of their own.
+struct SeedReport {
+  int subset = -1;                                // index into subsets; -1: not seeded yet
+  double x = 0, y = 0;                            // its position, px
+  bool given = false;                             // a `seed` was given ...
+  double given_x = 0, given_y = 0, moved_px = 0;  // ... there, and the node is this far from it
+  int tries = 0;                     // nodes tried before one took (without a given seed: nearest the centre first)
+  bool searched = false;             // the integer search ran and found ...
+  int search_du = 0, search_dv = 0;  // ... this whole-pixel displacement
+  double zncc = 0;                   // the seed's ZNCC after IC-GN
+  int extra_seeds = 0;               // islands seeded
+};
+
 struct PivField {
   int nx = 0, ny = 0;                         // grid of nodes (row-major; nodes outside the ROI are absent)
   double x_first = 0, y_first = 0, step = 1;  // node (i, j) is at (x_first + i step, y_first + j step)
   std::vector<Subset> subsets;                // one per node inside the ROI
   std::vector<int> node;                      // nx * ny: index into subsets or -1
+  SeedReport seeding;                         // how correlate() seeded it
   int valid_count() const;
 };
+// One line for the log, e.g. "seed (150, 90) px (the node nearest the given (152, 91), 2.2 px
+// away), integer search (+3, -1) px, ZNCC 0.993; 2 extra seeds for islands".
+std::string seed_text(const SeedReport& r);
 
 // The grid of subset centres for an image of the given size.
 PivField make_grid(int width, int height, const PivSettings& s);

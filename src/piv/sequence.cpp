@@ -94,6 +94,7 @@ SequenceResult track_sequence(int count, const std::function<Image(int)>& image,
       fr.frame = k;
       fr.reference = r;
       fr.reference_updated = updated;
+      fr.seeding = res.seeding;
       fr.points.resize(n);
       const auto& last = out.frames.back().points;
       for (std::size_t i = 0; i < n; ++i) {

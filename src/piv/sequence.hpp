@@ -34,6 +34,7 @@ struct FrameResult {
   int frame = 0;
   int reference = 0;  // index of the image used as reference for this frame
   bool reference_updated = false;
+  SeedReport seeding;                // how this frame's correlation was seeded (none for frame 0)
   std::vector<TrackedPoint> points;  // the subsets of the first frame's grid, in its order
   int valid_count() const;
 };

@@ -14,9 +14,18 @@ fail() { echo "install check: $*" >&2; exit 1; }
 module=$(find "$prefix" -name 'demcal*.so' | head -1)
 [ -n "$module" ] || fail "no Python module under the prefix"
 for f in share/demcal/examples/python/optuna_mu_r.py share/demcal/experiments/lifting_cylinder/calibrate_mu_r.toml \
-         share/doc/demcal/LICENSE share/doc/demcal/CITATION.cff; do
+         share/demcal/experiments/lifting_cylinder/photo/lab_pile.png share/demcal/experiments/piv_twin/table.py \
+         share/demcal/experiments/coverage/table.py share/doc/demcal/LICENSE share/doc/demcal/CITATION.cff; do
   [ -f "$prefix/$f" ] || fail "$f not installed"
 done
+# every installed script that names the build's binary falls back to DEMCAL or the demcal on PATH
+# (issue 30 item 7), and from the installed tree it takes the installed binary
+for f in $(grep -rl 'build/release/demcal' "$prefix/share/demcal/experiments" --include='*.sh'); do
+  grep -q 'command -v demcal' "$f" || fail "${f#"$prefix"/} calls ./build/release/demcal with no fallback to PATH"
+done
+line=$(grep -m1 '^DEMCAL=' "$prefix/share/demcal/experiments/piv_twin/run.sh")
+got=$(cd "$prefix/share/demcal" && PATH="$prefix/bin:$PATH" bash -c "$line; echo \$DEMCAL")
+[ "$got" = "$prefix/bin/demcal" ] || fail "the installed piv_twin/run.sh would run '$got', not $prefix/bin/demcal"
 # the installed binary, from an unrelated directory
 cd "$prefix"
 version=$("$prefix/bin/demcal" --version)

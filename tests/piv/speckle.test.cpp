@@ -242,4 +242,42 @@ TEST(PivSpeckle, SubsetsCutOffFromTheSeedGetTheirOwnSeed) {
   EXPECT_EQ(valid_beyond, beyond);
   EXPECT_LT(worst, 0.02);
   EXPECT_GT(band, 0) << "the stripe does not correlate";
+  // the log says so (issue 30 item 9): the given seed, and the islands' own seeds
+  EXPECT_TRUE(f.seeding.given);
+  EXPECT_GE(f.seeding.extra_seeds, 1);
+  EXPECT_NE(seed_text(f.seeding).find("for islands the propagation did not reach"), std::string::npos)
+      << seed_text(f.seeding);
+}
+
+// What the log says about the seed (issue 30 item 9): a seed between nodes goes to the nearest
+// node, and says how far; what the integer search found; a seed from the region's centre.
+TEST(PivSpeckle, TheSeedReportSaysWhereItSeededAndWhatTheSearchFound) {
+  const auto& sp = speckle();
+  const auto truth = [](double, double, double& u, double& v) { u = 4.3, v = -2.6; };
+  const Image ref = sp.render([](double, double, double& u, double& v) { u = v = 0; }, 0.0, 1);
+  const Image def = sp.render(truth, 0.0, 2);
+  PivSettings s = settings();
+  s.seed = Point2{101.0, 99.0};  // between the nodes of step 8 (x 24, 32, ...; y 24, 32, ...)
+  const PivField f = correlate(ref, def, make_grid(kW, kH, s), s);
+  const SeedReport& r = f.seeding;
+  ASSERT_GE(r.subset, 0);
+  EXPECT_TRUE(r.given);
+  EXPECT_EQ(r.x, 104.0);
+  EXPECT_EQ(r.y, 96.0);
+  EXPECT_NEAR(r.moved_px, std::hypot(3.0, 3.0), 1e-12);
+  EXPECT_TRUE(r.searched);
+  EXPECT_EQ(r.search_du, 4);
+  EXPECT_EQ(r.search_dv, -3);
+  EXPECT_EQ(r.extra_seeds, 0);
+  const std::string t = seed_text(r);
+  EXPECT_NE(t.find("seed (104.0, 96.0) px (the node nearest the given (101.0, 99.0), 4.2 px away)"), std::string::npos)
+      << t;
+  EXPECT_NE(t.find("integer search (+4, -3) px"), std::string::npos) << t;
+  EXPECT_NE(t.find("no extra seeds"), std::string::npos) << t;
+  PivSettings c = settings();  // no seed: the node nearest the region's centre
+  const PivField g = correlate(ref, def, make_grid(kW, kH, c), c);
+  EXPECT_FALSE(g.seeding.given);
+  EXPECT_EQ(g.seeding.tries, 1);
+  EXPECT_NE(seed_text(g.seeding).find("(the node nearest the region's centre)"), std::string::npos)
+      << seed_text(g.seeding);
 }

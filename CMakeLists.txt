@@ -269,7 +269,8 @@ if(DEMCAL_HAVE_PYTHON)
   install(TARGETS demcal_python LIBRARY DESTINATION ${DEMCAL_PYTHON_INSTALL_DIR})
 endif()
 install(DIRECTORY experiments/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demcal/experiments
-        FILES_MATCHING PATTERN "*.toml" PATTERN "*.sh" PATTERN "*.md" PATTERN "*.csv")
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.sh" PATTERN "*.md" PATTERN "*.csv" PATTERN "*.py"
+                       PATTERN "*.png")
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/demcal/examples)
 install(FILES LICENSE README.md CITATION.cff CHANGELOG.md docs/manual.md docs/inputs.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 

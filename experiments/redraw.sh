@@ -7,7 +7,7 @@
 # each COMMAND file gets a line saying so. Usage from the repository root:
 #   bash experiments/redraw.sh        (DEMCAL=<binary>, default ./build/release/demcal)
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 stamp="$(date -u +%F), $("$DEMCAL" --version | head -1)"
 for d in sweep_mu_r sweep_mu_s size_d20 size_d45; do
   res=results/lifting_cylinder/$d

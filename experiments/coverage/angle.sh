@@ -10,7 +10,7 @@
 # The candidates' packings do not depend on the truth: made once, copied to each twin.
 # Usage from the repository root: bash experiments/coverage/angle.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 main=experiments/lifting_cylinder/calibrate_mu_r.toml
 root=out/coverage/angle
 mkdir -p "$root" results/coverage

@@ -10,7 +10,7 @@
 # their key): copied, not re-made.
 # Usage from the repository root: bash experiments/coverage/photo.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 cfg=experiments/lifting_cylinder/calibrate_from_photo.toml
 root=out/coverage/photo
 mkdir -p "$root" results/coverage

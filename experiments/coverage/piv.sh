@@ -8,7 +8,7 @@
 # The candidates' packings do not depend on the truth: they are made once and copied to each twin.
 # Usage from the repository root: bash experiments/coverage/piv.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 d=experiments/piv_twin
 root=out/coverage/piv
 mkdir -p "$root" results/coverage

@@ -5,7 +5,7 @@
 # the truth's angle of repose and PIV fields at once. Copies what is committed into results/joint/.
 # Usage from the repository root: bash experiments/joint/run.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 d=experiments/joint
 res=results/joint
 rm -rf out/joint

@@ -6,7 +6,7 @@
 #   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size size_bridge)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-demcal=${DEMCAL:-./build/release/demcal}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
+demcal=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
 res=results/lifting_cylinder
 mkdir -p "$res" out
 steps=("$@")

@@ -7,7 +7,7 @@
 # (calibrate.toml: the candidates drain the truth's packing) is kept for comparison at mu_r = 0.3.
 # Usage from the repository root: bash experiments/piv_twin/run.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 d=experiments/piv_twin
 res=results/piv/twin
 rm -rf out/piv_twin "$res"

@@ -7,7 +7,7 @@
 # The CI tests that pin each behaviour are named in results/robustness/README.md.
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
-D=$(realpath "${1:-$root/build/release/demcal}")
+D=$(realpath "${1:-${DEMCAL:-$(command -v "$root/build/release/demcal" || command -v demcal)}}")
 PY=/usr/bin/python3
 work=$root/out/robustness
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1

@@ -7,7 +7,7 @@
 #   DEMCAL=path  runs another build (e.g. a copy, while rebuilding)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-demcal=${DEMCAL:-./build/release/demcal}
+demcal=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 cases=("$@")
 [ ${#cases[@]} -gt 0 ] || cases=(loose_dt1 dense_dt1 loose_dt2 dense_dt2)
 for c in "${cases[@]}"; do

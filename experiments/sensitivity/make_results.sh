@@ -7,7 +7,7 @@
 #   MPIRUN="mpirun -np 2"  distributes the points over MPI ranks instead of threads
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-demcal=${DEMCAL:-./build/release/demcal}
+demcal=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 out=out/sensitivity_aor_morris
 res=results/sensitivity/aor_morris
 resume=""

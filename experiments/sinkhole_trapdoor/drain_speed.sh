@@ -8,7 +8,7 @@
 # The binary is $DEMCAL (default ./build/release/demcal); $BASELINE, if set, is a second binary
 # timed the same way beside it (e.g. a build of an earlier commit).
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 STEPS=${STEPS:-20000}
 out=results/sinkhole_trapdoor/drain_speed.md
 cases=(loose_dt1 dense_dt1 loose_dt2 dense_dt2 loose_dt3 dense_dt3)

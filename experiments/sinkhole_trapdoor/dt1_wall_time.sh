@@ -5,7 +5,7 @@
 # Outputs in out/sinkhole_walltime/<case>/ (removed first, so nothing is re-used).
 #   bash experiments/sinkhole_trapdoor/dt1_wall_time.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 out=results/sinkhole_trapdoor/dt1_wall_time.md
 mkdir -p out/sinkhole_walltime
 {

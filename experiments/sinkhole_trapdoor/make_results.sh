@@ -5,7 +5,7 @@
 #   bash experiments/sinkhole_trapdoor/make_results.sh [case ...]     (default: all six)
 # The binary is $DEMCAL (default ./build/release/demcal). Outputs in out/sinkhole/<case>/.
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 cases=("$@")
 [ ${#cases[@]} -gt 0 ] || cases=(loose_dt1 dense_dt1 loose_dt2 dense_dt2 loose_dt3 dense_dt3)
 for c in "${cases[@]}"; do

@@ -8,7 +8,7 @@
 # Writes results/lifting_cylinder/evaluation_speed.md (about 5 minutes).
 set -eu
 root=$(cd "$(dirname "$0")/../../.." && pwd)
-D=$(realpath "${1:-$root/build/release/demcal}")
+D=$(realpath "${1:-${DEMCAL:-$(command -v "$root/build/release/demcal" || command -v demcal)}}")
 work=$root/out/bench_evaluation
 rm -rf "$work" && mkdir -p "$work"
 # the main job's [test] table, then one seed, one evaluation at a time, and the sweep

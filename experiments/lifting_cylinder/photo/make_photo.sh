@@ -10,7 +10,7 @@
 # Prints the [photo] numbers (scale, floor line) and the silhouette angle this camera sees.
 # Usage from the repository root: bash experiments/lifting_cylinder/photo/make_photo.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 d=experiments/lifting_cylinder/photo
 w=out/photo_pile
 mkdir -p $w

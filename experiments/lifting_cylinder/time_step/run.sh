@@ -5,7 +5,7 @@
 # wall time of one seed's lift and rest on one core. Writes results/lifting_cylinder/time_step.md.
 # Usage from the repository root: bash experiments/lifting_cylinder/time_step/run.sh
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 rm -rf out/time_step
 "$DEMCAL" sweep experiments/lifting_cylinder/time_step/sweep.toml -o out/time_step | tee out/time_step.terminal.txt
 python3 experiments/lifting_cylinder/time_step/table.py out/time_step/sweep.csv \

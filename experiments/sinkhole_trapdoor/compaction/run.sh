@@ -9,7 +9,7 @@
 # Usage from the repository root (about 30 min on 2 cores; two runs side by side, one thread each):
 #   bash experiments/sinkhole_trapdoor/compaction/run.sh > results/sinkhole_trapdoor/compaction.md
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 OUT=out/sinkhole/compaction
 mkdir -p "$OUT"
 configs=()

@@ -4,7 +4,7 @@
 # or a periodic thickness, with and without plate compaction. Usage from the repository root:
 #   bash experiments/sinkhole_trapdoor/packing_limits/run.sh > results/sinkhole_trapdoor/packing_limits.md
 set -euo pipefail
-DEMCAL=${DEMCAL:-./build/release/demcal}
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
 echo "# Void ratios the sinkhole box reaches (D_t = 50 mm, 300 x 7.5 mm, spheres 1.8-3.0 mm)"
 echo
 echo "Made by \`bash experiments/sinkhole_trapdoor/packing_limits/run.sh\` on $(date -u +%F), $(nproc) cores, $("$DEMCAL" --version)."

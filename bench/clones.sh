@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Per-clone throughput against LIGGGHTS 3.8 on the standard scene (issue 29 item 2): the
+# 20,000-sphere quasi-2D slab of `demcal bench`, settled once (cached), then ROUNDS rounds (3),
+# each running, one after the other on 1 and 2 cores, LIGGGHTS on that settled slab and demcal with
+# every kernel clone this CPU runs (DEMCAL_ISA). Medians over the rounds; the interleaving puts a
+# slow spell of this VM on every code alike. Writes results/bench/clones.md.
+#
+# LIGGGHTS runs the settled slab as `demcal export` writes it (deck, data file, walls; the same
+# contact model, parameters and time step), every contact starting afresh (its data file carries
+# no contact history); demcal is timed on the slab as it is and with the same fresh start
+# (`demcal bench --from ... --fresh-contacts`). The ratios are demcal (fresh start) / LIGGGHTS per
+# particle-step.
+#
+#   bash bench/clones.sh                  (about 6 minutes on 2 cores)
+#   ROUNDS=5 STEPS=3000 bash bench/clones.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+DEMCAL=${DEMCAL:-./build/release/demcal}
+ROUNDS=${ROUNDS:-3}
+STEPS=${STEPS:-2000}
+N=${N:-20000}
+SKIN=${SKIN:-0.0006}
+command -v liggghts > /dev/null || { echo "installing liggghts"; apt-get install -y -qq --no-install-recommends liggghts openmpi-bin; }
+[ -x "$DEMCAL" ] || bash scripts/setup
+work=out/bench_clones
+mkdir -p "$work"
+
+# the settled slab (made once, then reused by every run)
+"$DEMCAL" bench --particles "$N" --steps 1 -t 2 --cache "$work/cache" > "$work/settle.txt"
+packing=$(ls "$work"/cache/standard_slab_n"$N"_*.h5 | head -1)
+echo "settled slab: $packing"
+lig=$work/liggghts
+rm -rf "$lig"
+"$DEMCAL" export "$packing" --liggghts "$lig" --skin "$SKIN" --steps "$STEPS" > /dev/null
+
+isas=()
+for isa in x86-64 x86-64-v3 x86-64-v4; do
+  DEMCAL_ISA=$isa "$DEMCAL" --version > /dev/null 2>&1 && isas+=("$isa")
+done
+
+# LIGGGHTS: particle-steps per second over its Loop time lines
+liggghts_rate() { awk '/^Loop time of/ {t += $4; ps += $9 * $12} END {printf "%.6g\n", ps / t}' "$1"; }
+demcal_rate() { sed -nE 's/^particle_steps_per_second: ([0-9.e+]+)/\1/p' "$1"; }
+
+declare -A R  # R[code|cores] = "rate rate rate ..."
+for r in $(seq 1 "$ROUNDS"); do
+  for np in 1 2; do
+    echo "round $r, $np core(s)"
+    log=$work/lig_r${r}_np$np.lammps
+    if [ "$np" = 1 ]; then
+      (cd "$lig" && liggghts -in in.demcal -log "../$(basename "$log")" > /dev/null 2>&1)
+    else
+      (cd "$lig" && mpirun --allow-run-as-root --oversubscribe -np 2 liggghts -in in.demcal -log "../$(basename "$log")" \
+        > /dev/null 2>&1)
+    fi
+    grep -q "DEMCAL_EXPORT done" "$log" || { echo "LIGGGHTS failed: see $log"; exit 1; }
+    R["LIGGGHTS 3.8|$np"]+="$(liggghts_rate "$log") "
+    for isa in "${isas[@]}"; do
+      t=$work/demcal_${isa}_r${r}_np$np
+      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" > "$t.txt"
+      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" --fresh-contacts > "${t}_fresh.txt"
+      R["demcal $isa|$np"]+="$(demcal_rate "$t.txt") "
+      R["demcal $isa, fresh contacts|$np"]+="$(demcal_rate "${t}_fresh.txt") "
+    done
+  done
+done
+
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : 0.5 * (v[NR / 2] + v[NR / 2 + 1])}'; }
+m() { awk -v x="$1" 'BEGIN {printf "%.2f", x / 1e6}'; }
+out=results/bench/clones.md
+cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
+{
+  echo "# Kernel clones against LIGGGHTS 3.8: the standard scene"
+  echo
+  echo "Made by \`bash bench/clones.sh\` (ROUNDS=$ROUNDS, STEPS=$STEPS) on $(date -u +%Y-%m-%d), $cpu, $(nproc) cores,"
+  echo "demcal $("$DEMCAL" --version | sed 's/ (kernels.*//'); LIGGGHTS $(grep -h -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' "$work"/lig_r1_np1.lammps | head -1) (Debian)."
+  echo "Scene: \`demcal bench --particles $N\`'s settled quasi-2D slab ($packing), $STEPS steps from rest."
+  echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (each round: LIGGGHTS, then every clone);"
+  echo "in brackets the rounds' values. Ratio: demcal with fresh contacts (as LIGGGHTS starts) / LIGGGHTS (per particle-step)."
+  echo
+  echo "| code | 1 core | 2 cores | ratio 1 core | ratio 2 cores |"
+  echo "|---|---|---|---|---|"
+  l1=$(echo "${R["LIGGGHTS 3.8|1"]}" | median)
+  l2=$(echo "${R["LIGGGHTS 3.8|2"]}" | median)
+  for code in LIGGGHTS $(for isa in "${isas[@]}"; do echo "demcal_${isa}_as demcal_${isa}_fresh"; done); do
+    case $code in
+      demcal_*_as) isa=${code#demcal_}; isa=${isa%_as}; key="demcal $isa" ;;
+      demcal_*_fresh) isa=${code#demcal_}; isa=${isa%_fresh}; key="demcal $isa, fresh contacts" ;;
+      *) key="LIGGGHTS 3.8" ;;
+    esac
+    a=$(echo "${R["$key|1"]}" | median)
+    b=$(echo "${R["$key|2"]}" | median)
+    list1=$(for v in ${R["$key|1"]}; do m "$v"; echo -n " "; done)
+    list2=$(for v in ${R["$key|2"]}; do m "$v"; echo -n " "; done)
+    r1="-" r2="-"
+    case $key in *"fresh contacts"*) r1=$(awk -v a="$a" -v l="$l1" 'BEGIN {printf "%.2fx", a / l}'); r2=$(awk -v a="$b" -v l="$l2" 'BEGIN {printf "%.2fx", a / l}') ;; esac
+    case $key in LIGGGHTS*) r1="1" r2="1" ;; esac
+    echo "| $key | $(m "$a") (${list1% }) | $(m "$b") (${list2% }) | $r1 | $r2 |"
+  done
+  echo
+  echo "Every clone gives the same bits (\`IsaClones.*\`, \`demcal bench\`'s state hash); the AVX2 clone is vectorised"
+  echo "4 doubles wide since issue 29 (\`isa.clone_width\`)."
+} > "$out"
+cat "$out"

@@ -7,7 +7,8 @@
 //   <stage>.log.h5          every evaluation the moment it finishes (resumable: --resume)
 //   <stage>_objective.png   misfit per evaluation and best so far
 //   <stage>_aor.png         AoR (mean +- standard error) per evaluation, with the target band
-//   <stage>_pile_side.png   side view of the best candidate's pile with its fitted flank lines
+//   <stage>_pile_side.png   side view of the pile of the evaluation with the smallest misfit (its
+//                           first seed; the caption says so: not the answer) with its flank lines
 //   <stage>_final_pile.h5/.xdmf  that pile for ParaView
 //   result.toml             fitted values with uncertainty, per stage
 //   evaluations.csv         all evaluations, one row per seed
@@ -834,7 +835,10 @@ void write_stage_pictures(const std::string& out, const experiments::StudyStage&
   io::write_png(out + "/" + stage.name + "_objective.png", obj_plot);
   const std::string pile = out + "/piles/" + stage.name + "_eval" + std::to_string(best + 1) + ".h5";
   if (fs::exists(pile))
-    pile_outputs(pile, out + "/" + stage.name, "best of stage " + stage.name + " (" + values_text(names, best_x) + ")");
+    // which pile this is (issue 30 item 15): the evaluation with the smallest misfit, not the answer
+    pile_outputs(pile, out + "/" + stage.name,
+                 "evaluation " + std::to_string(best + 1) + ", the smallest misfit of stage " + stage.name + " (" +
+                     values_text(names, best_x) + ", its first seed; the answer is in result.toml)");
 }
 
 // The stage's header lines.

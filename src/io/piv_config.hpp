@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The config of `demcal piv <config>` (TOML; relative paths are relative to the config file):
+// The config of `demcal piv <config>` (TOML). Paths follow demcal's one rule: a file or folder to
+// read (images, masks) relative to the config file, the output directory relative to the working
+// directory (as `[output] directory` of every study and scene):
 //   [images]  files = ["f000.png", ...]  or  directory = "frames" + extension = ".png" (sorted by
 //             name); frame_rate = 1.0 (frames per second, for the time column)
 //   [scale]   m_per_px = 1e-4  or  points = [[x1, y1], [x2, y2]] + distance = 0.05 (m, between

@@ -89,6 +89,13 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
       io::load_piv_text(imgs + "[scale]\npoints = [[0, 0], [0, 100]]\ndistance = 0.01\n", "piv.toml", ".");
   EXPECT_EQ(ok.files.size(), 2u);
   EXPECT_DOUBLE_EQ(ok.scale_distance, 0.01);
+  // one rule for paths (issue 30 item 9): what is read, relative to the config file's folder; the
+  // output directory, relative to the working directory
+  const io::PivConfig rel = io::load_piv_text(
+      "[images]\nfiles = [\"a.png\", \"b.png\"]\n[scale]\nm_per_px = 1e-4\n[output]\ndirectory = \"res\"\n",
+      (dir / "piv.toml").string(), dir.string());
+  EXPECT_EQ(fs::path(rel.files[0]).lexically_normal(), (dir / "a.png").lexically_normal());
+  EXPECT_EQ(fs::path(rel.output_dir).lexically_normal(), (fs::current_path() / "res").lexically_normal());
   fs::remove_all(dir);
 }
 

@@ -36,14 +36,14 @@ std::string seed_text(const SeedReport& r) {
   m << "seed (" << r.x << ", " << r.y << ") px";
   if (r.given) {
     if (r.moved_px > 0)
-      m << " (the node nearest the given (" << r.given_x << ", " << r.given_y << "), " << r.moved_px << " px away)";
+      m << " (the subset nearest the given (" << r.given_x << ", " << r.given_y << "), " << r.moved_px << " px away)";
     else
       m << " (as given)";
   } else {
     if (r.tries == 1)
-      m << " (the node nearest the region's centre)";
+      m << " (the subset nearest the region's centre)";
     else
-      m << " (node " << r.tries << " in order of distance from the region's centre: the " << r.tries - 1
+      m << " (subset " << r.tries << " in order of distance from the region's centre: the " << r.tries - 1
         << " nearer did not correlate)";
   }
   if (r.searched)

@@ -270,7 +270,8 @@ TEST(PivSpeckle, TheSeedReportSaysWhereItSeededAndWhatTheSearchFound) {
   EXPECT_EQ(r.search_dv, -3);
   EXPECT_EQ(r.extra_seeds, 0);
   const std::string t = seed_text(r);
-  EXPECT_NE(t.find("seed (104.0, 96.0) px (the node nearest the given (101.0, 99.0), 4.2 px away)"), std::string::npos)
+  EXPECT_NE(t.find("seed (104.0, 96.0) px (the subset nearest the given (101.0, 99.0), 4.2 px away)"),
+            std::string::npos)
       << t;
   EXPECT_NE(t.find("integer search (+4, -3) px"), std::string::npos) << t;
   EXPECT_NE(t.find("no extra seeds"), std::string::npos) << t;
@@ -278,6 +279,6 @@ TEST(PivSpeckle, TheSeedReportSaysWhereItSeededAndWhatTheSearchFound) {
   const PivField g = correlate(ref, def, make_grid(kW, kH, c), c);
   EXPECT_FALSE(g.seeding.given);
   EXPECT_EQ(g.seeding.tries, 1);
-  EXPECT_NE(seed_text(g.seeding).find("(the node nearest the region's centre)"), std::string::npos)
+  EXPECT_NE(seed_text(g.seeding).find("(the subset nearest the region's centre)"), std::string::npos)
       << seed_text(g.seeding);
 }

@@ -6,14 +6,17 @@ import sys
 import tomllib
 
 root = pathlib.Path(sys.argv[1])
+cfg = tomllib.loads((pathlib.Path(__file__).parent / "calibrate_independent.toml").read_text())
+seeds = ", ".join(str(s) for s in cfg["evaluation"]["seeds"])
 print("# PIV twin with independent packings\n")
 print("Made by `bash experiments/piv_twin/run.sh` (see COMMAND). Each truth is a sinkhole box drained with")
 print("the given rolling friction on the lab seed 424242, rendered and measured by demcal's PIV; the")
-print("candidates drain packings of their own (seeds 1, 2, 3) and are compared as an ensemble mean")
-print("(`experiments/piv_twin/calibrate_independent.toml`). Interval: the mu_r whose fitted misfit lies")
-print("within 1.96 noise of the minimum (`src/calib/minimum_fit.hpp`).\n")
-print("| truth mu_r | recovered | 95 % interval | identified | misfit floor | noise | evaluations | wall (s) |")
-print("|---|---|---|---|---|---|---|---|")
+print(f"candidates drain packings of their own (seeds {seeds}) and are compared as an ensemble mean")
+print("(`experiments/piv_twin/calibrate_independent.toml`). Interval (issue 26): the mu_r whose fitted misfit")
+print("lies within 1.96 noise of the minimum (the simulations' part), joined with the lab realisation's part,")
+print("the spread of the answers of each seed fitted alone (`src/calib/minimum_fit.hpp`).\n")
+print("| truth mu_r | recovered | 95 % interval | inside | simulations' part | identified | misfit floor | noise | evaluations | wall (s) |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 floors = []
 notes = []
 for d in sorted(root.glob("mu*")):
@@ -21,7 +24,10 @@ for d in sorted(root.glob("mu*")):
     floors.append(r["misfit_floor"])
     wall = sum(float(line.split(",")[-1]) for line in (d / "calibrate" / "evaluations.csv").read_text().splitlines()[1:])
     lo, hi = r["rolling_friction_ci95"]
-    print(f"| {d.name[2:]} | {r['rolling_friction']:.3f} | [{lo:.3f}, {hi:.3f}] | {'yes' if r['identified'] else 'no'} | "
+    slo, shi = r.get("rolling_friction_simulation_ci95", [lo, hi])
+    truth = float(d.name[2:])
+    print(f"| {d.name[2:]} | {r['rolling_friction']:.3f} | [{lo:.3f}, {hi:.3f}] | {'yes' if lo <= truth <= hi else 'NO'} | "
+          f"[{slo:.3f}, {shi:.3f}] | {'yes' if r['identified'] else 'no'} | "
           f"{r['misfit_floor']:.4f} | {r['misfit_noise']:.4f} | {r['evaluations']} | {wall:.0f} |")
     if not r["identified"]:
         notes.append(f"- truth {d.name[2:]}: {r.get('note', 'not identified')}")

@@ -39,8 +39,8 @@ bool cpu_runs(Isa i) {
 }
 
 namespace detail {
-int& isa_slot() {
-  static int v = -1;
+std::atomic<int>& isa_slot() {
+  static std::atomic<int> v{-1};
   return v;
 }
 }  // namespace detail
@@ -80,16 +80,17 @@ Isa resolve() {
 }  // namespace
 
 Isa kernel_isa_level() {
-  int& v = detail::isa_slot();
-  if (v < 0) v = static_cast<int>(resolve());
-  return static_cast<Isa>(v);
+  std::atomic<int>& v = detail::isa_slot();
+  int i = v.load(std::memory_order_relaxed);
+  if (i < 0) v.store(i = static_cast<int>(resolve()), std::memory_order_relaxed);  // the same value from any thread
+  return static_cast<Isa>(i);
 }
 
 void use_kernel_isa(Isa i) {
   if (!cpu_runs(i))
     throw InputError(std::string("kernel clone ") + isa_name(i) + " is not available here (" +
                      (DEMCAL_HAVE_CLONES ? "this CPU runs: " + supported_list() : kernel_isa()) + ")");
-  detail::isa_slot() = static_cast<int>(i);
+  detail::isa_slot().store(static_cast<int>(i), std::memory_order_relaxed);
 }
 
 std::string kernel_isa() {

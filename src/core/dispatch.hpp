@@ -13,6 +13,7 @@
 // attributes, there is one version, for the build machine (and DEMCAL_ISA is refused). Under a
 // sanitizer there is one version too (the instrumented clones are not what is being tested).
 #pragma once
+#include <atomic>
 #include <string>
 
 #if !defined(DEMCAL_NATIVE_BUILD) && defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
@@ -41,10 +42,11 @@ void use_kernel_isa(Isa i);
 std::string kernel_isa();
 
 namespace detail {
-int& isa_slot();  // -1 until resolved
-}
+// -1 until resolved; atomic: every kernel call reads it, from any thread, and the first may set it
+std::atomic<int>& isa_slot();
+}  // namespace detail
 inline int current_isa_index() {
-  const int v = detail::isa_slot();
+  const int v = detail::isa_slot().load(std::memory_order_relaxed);
   return v >= 0 ? v : static_cast<int>(kernel_isa_level());
 }
 

@@ -151,6 +151,7 @@ add_library(demcal_calib STATIC
   src/calib/batch.cpp
   src/calib/root_fit.cpp
   src/calib/minimum_fit.cpp
+  src/calib/ensemble.cpp
 )
 target_include_directories(demcal_calib PUBLIC src PRIVATE ${NLOPT_INCLUDE_DIR})
 target_link_libraries(demcal_calib PUBLIC demcal_core ${NLOPT_CXX_LIBRARY} GSL::gsl PRIVATE Eigen3::Eigen)
@@ -183,6 +184,7 @@ add_library(demcal_io STATIC
   src/io/liggghts_export.cpp
   src/io/field_reader.cpp
   src/io/csv_table.cpp
+  src/io/realisations_reader.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus

@@ -11,6 +11,7 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "io/realisations_reader.hpp"
 #include "piv/pile_photo.hpp"
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
@@ -190,17 +191,20 @@ void read_test(const toml::table* t, const std::string& source, StudyConfig& c) 
   r.finish();
 }
 
+// The seeds of a lifting-cylinder study (io/realisations_reader): seeds = [...] or realisations = N
+// (seeds 1 ... N); a calibration evaluates every candidate on the same seeds (common random
+// numbers), so a precision rule is refused.
+std::vector<std::uint64_t> read_fixed_seeds(io::Reader& r, const std::vector<std::uint64_t>& defaults) {
+  calib::Realisations d;
+  d.seeds = defaults;
+  if (r.has("precision"))
+    r.fail("precision", "a calibration evaluates every candidate on the same seeds: give seeds or realisations");
+  return io::read_realisations(r, d, 1, {}).seeds;
+}
+
 void read_evaluation(const toml::table* t, const std::string& source, StudyConfig& c) {
   io::Reader r(*t, source + " [evaluation]");
-  if (r.has("seeds")) {
-    c.seeds.clear();
-    for (long long s : r.integers("seeds", 0, std::numeric_limits<long long>::max())) {
-      c.seeds.push_back(static_cast<std::uint64_t>(s));
-    }
-    if (c.seeds.empty()) r.fail("seeds", "list at least one seed");
-    if (std::set<std::uint64_t>(c.seeds.begin(), c.seeds.end()).size() != c.seeds.size())
-      r.fail("seeds", "seeds must differ (each is one random packing)");
-  }
+  c.seeds = read_fixed_seeds(r, c.seeds);
   c.estimator = r.string("estimator", c.estimator);
   if (c.estimator != "silhouette" && c.estimator != "profile" && c.estimator != "cone")
     r.fail("estimator", "'" + c.estimator + "' is not an estimator (expected silhouette, profile or cone)");
@@ -343,15 +347,7 @@ void read_size_bridge(io::Reader& top, const toml::table* t, const std::string& 
   if (!d.contains(b.lab_diameter)) r.fail("lab_diameter", d.refusal(b.lab_diameter));
   if (!(b.lab_diameter > c.test.diameter))
     r.fail("lab_diameter", "must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m");
-  b.seeds = c.seeds;
-  if (r.has("seeds")) {
-    b.seeds.clear();
-    for (long long v : r.integers("seeds", 0, std::numeric_limits<long long>::max()))
-      b.seeds.push_back(static_cast<std::uint64_t>(v));
-    if (b.seeds.empty()) r.fail("seeds", "list at least one seed");
-    if (std::set<std::uint64_t>(b.seeds.begin(), b.seeds.end()).size() != b.seeds.size())
-      r.fail("seeds", "seeds must differ (each is one random packing; [1, 1] ran the same pile twice)");
-  }
+  b.seeds = read_fixed_seeds(r, c.seeds);
   b.verify_at_lab_size = r.boolean("verify_at_lab_size", false);
   r.finish();
   if (c.parameters.size() != 1)

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
 #include "io/piv_import.hpp"
+#include "io/realisations_reader.hpp"
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
 
@@ -49,14 +50,11 @@ void read_evaluation(io::Reader& top, JointStudy& s) {
   const toml::table* t = top.table("evaluation");
   if (!t) return;
   io::Reader r(*t, s.source + " [evaluation]");
-  if (r.has("seeds")) {
-    s.evaluation.seeds.clear();
-    for (long long k : r.integers("seeds", 0, (1LL << 62))) s.evaluation.seeds.push_back(static_cast<std::uint64_t>(k));
-    if (s.evaluation.seeds.empty()) r.fail("seeds", "list at least one seed");
-    if (std::set<std::uint64_t>(s.evaluation.seeds.begin(), s.evaluation.seeds.end()).size() !=
-        s.evaluation.seeds.size())
-      r.fail("seeds", "seeds must differ (each is one random packing)");
-  }
+  if (r.has("precision"))
+    r.fail("precision", "a calibration evaluates every candidate on the same seeds: give seeds or realisations");
+  calib::Realisations d;
+  d.seeds = s.evaluation.seeds;
+  s.evaluation.seeds = io::read_realisations(r, d, 1, {}).seeds;
   s.evaluation.threads_per_run = static_cast<int>(r.integer("threads_per_run", 1, 1, 1024));
   s.evaluation.parallel_runs = static_cast<int>(r.integer("parallel_runs", 0, 0, 1024));
   s.reuse_packings = r.boolean("reuse_packings", true);

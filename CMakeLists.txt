@@ -206,6 +206,8 @@ target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives 
 add_library(demcal_cases STATIC
   src/app/sinkhole_case_run.cpp
   src/app/sinkhole_calibrate_command.cpp
+  src/app/sinkhole_ensemble.cpp
+  src/app/sinkhole_outputs.cpp
 )
 target_include_directories(demcal_cases PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_cases PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)
@@ -224,7 +226,6 @@ add_executable(demcal
   src/app/batch_study.cpp
   src/app/sensitivity_command.cpp
   src/app/scaling_command.cpp
-  src/app/sinkhole_outputs.cpp
   src/app/piv_command.cpp
   src/app/sinkhole_report_command.cpp
   bench/standard_scene.cpp

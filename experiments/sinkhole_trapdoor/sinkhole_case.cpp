@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "io/realisations_reader.hpp"
 #include "io/toml_reader.hpp"
 
 namespace demcal::experiments {
@@ -26,6 +27,13 @@ const FieldSchema& schema() {
   return s;
 }
 }  // namespace
+
+const std::vector<std::string>& sinkhole_summary_measurements() {
+  static const std::vector<std::string> names = {
+      "critical_time_s",        "stage2_s",     "stage3_s",       "stage4_s",         "void_ratio_core",
+      "void_ratio_whole_layer", "lost_mass_kg", "lost_particles", "surface_height_m", "particles"};
+  return names;
+}
 
 bool is_sinkhole_case(const std::string& text) {
   try {
@@ -145,6 +153,12 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
                                       "' is fitted by [packing] to the target void ratio; remove the target "
                                       "(or the [[packing.parameter]]) to vary it");
       }
+  }
+  c.realisations.seeds = {c.spec.seed};
+  if (const toml::table* et = top.table("evaluation")) {
+    io::Reader r(*et, source + ", [evaluation]");
+    c.realisations = io::read_realisations(r, c.realisations, c.spec.seed, sinkhole_summary_measurements());
+    r.finish();
   }
   if (const toml::table* ot = top.table("output")) {
     io::Reader r(*ot, source + ", [output]");

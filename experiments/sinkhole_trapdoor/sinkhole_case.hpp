@@ -8,6 +8,12 @@
 //                max_evaluations, xtol, initial_step
 //   [[packing.parameter]] name (a SinkholeSpec field), lo, hi, initial, also = [field, ...]
 //                (fields set to the same value, e.g. the rolling with the sliding friction)
+//   [evaluation] the realisations (io/realisations_reader.hpp): seeds = [...], realisations = N
+//                (seeds seed, seed + 1, ...) or precision = { measurement = "critical_time_s",
+//                relative_ci95 = 0.10, min_realisations = 5, max_realisations = 12 }; each one an
+//                independent packing (fitted to the target void ratio on its own) and drainage, run
+//                in <directory>/seed_<seed>/, then summarised in <directory>/ensemble.*. None:
+//                one realisation, the [sinkhole] seed, written in <directory> itself.
 //   [output]     directory, checkpoint_interval (wall s between drainage checkpoints, 120)
 //   [sensitivity] + [[sensitivity.parameter]]: `demcal sensitivity <case>` over [sinkhole] fields
 //                (schema in experiments/study_config.hpp; responses "critical_time", "void_ratio")
@@ -24,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "calib/ensemble.hpp"
 #include "calib/optimiser.hpp"
 #include "experiments/study_config.hpp"
 #include "measure/displacement_grid.hpp"
@@ -81,8 +88,14 @@ struct SinkholeCase {
   RenderSpec render;
   CalibrateSpec calibrate;
   experiments::SensitivitySettings
-      sensitivity;  // [sensitivity]: `demcal sensitivity <case>` (experiments/study_config.hpp)
+      sensitivity;                   // [sensitivity]: `demcal sensitivity <case>` (experiments/study_config.hpp)
+  calib::Realisations realisations;  // [evaluation]; default: the [sinkhole] seed alone
+  // More than one realisation (or a precision rule): the case runs as an ensemble.
+  bool is_ensemble() const { return realisations.precision || realisations.seeds.size() > 1; }
 };
+
+// The numbers of a realisation's summary.toml that a precision rule may name.
+const std::vector<std::string>& sinkhole_summary_measurements();
 
 // True when the TOML text has a [sinkhole] table (how `demcal run` tells a case from a scene).
 bool is_sinkhole_case(const std::string& text);

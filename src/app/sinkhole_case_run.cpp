@@ -4,6 +4,7 @@
 // snapshots, pictures, frames, summary). The experiment itself (preparation, drainage, what is
 // measured) is experiments/sinkhole_trapdoor/sinkhole.hpp; this is the app layer that writes it out.
 #include "app/sinkhole_case_run.hpp"
+#include "app/sinkhole_ensemble.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -788,6 +789,7 @@ class CaseDrainage {
 }  // namespace
 
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
+  if (c.is_ensemble()) return run_sinkhole_ensemble(c, o);
   const fs::path out = o.out_dir.empty() ? fs::path(c.directory) : fs::path(o.out_dir);
   fs::create_directories(out);
   const Say say{o.quiet};

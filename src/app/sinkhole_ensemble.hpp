@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A sinkhole case as an ensemble of realisations (the case's [evaluation], calib/ensemble.hpp):
+// each realisation is the whole case (its own packing, fitted to the target void ratio, and its
+// own drainage) on its own seed, run in <directory>/seed_<seed>/ like a single case (resumable:
+// a finished realisation is read back, an interrupted one continues). With a precision rule the
+// realisations run one after another until the rule's interval is reached or its cap.
+//
+// What the ensemble writes in <directory>:
+//   ensemble.csv         one row per realisation: its seed and every number of its summary.toml,
+//                        with, from its series.csv, the lost mass, the surface settlement and
+//                        z / D_t at its own T_c (*_at_tc)
+//   ensemble.toml        per measurement: n, mean, sd, standard error and the 95 % interval of the
+//                        mean (Student t, n - 1 degrees of freedom); the precision rule and whether
+//                        it was reached or capped
+//   ensemble.md          the same as a table, with each realisation's value
+//   ensemble_series.csv  z / D_t (whole thickness, front), strong contacts (%), lost mass and
+//                        surface settlement against T = t / T_c (each realisation on its own T_c)
+//                        on a common grid: mean, 95 % band of the mean, n per grid point
+//   ensemble_z_over_Dt.png, ensemble_strong_contacts.png, ensemble_lost_mass.png: the mean and
+//                        band, each realisation drawn thin beside them
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "app/sinkhole_case_run.hpp"
+#include "app/sinkhole_outputs.hpp"
+#include "calib/ensemble.hpp"
+
+namespace demcal::app {
+
+// Runs the case's realisations and writes the ensemble's files; returns the exit status.
+int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o);
+
+// What one ensemble directory holds: its realisations' outputs, in the order they ran.
+struct EnsembleOutputs {
+  std::string dir;
+  std::vector<std::uint64_t> seeds;
+  std::vector<SinkholeOutputs> runs;
+  // The named number of every realisation (summary.toml, or a *_at_tc value; NaN where absent).
+  std::vector<double> values(const std::string& measurement) const;
+  calib::Estimate estimate(const std::string& measurement) const;
+};
+bool is_ensemble_dir(const std::string& dir);            // holds an ensemble.csv
+EnsembleOutputs load_ensemble_outputs(const std::string& dir);  // InputError naming what is missing
+
+// A series column of each realisation against T = t / T_c on `grid` (realisations without T_c
+// left out), with its mean and band.
+calib::Band series_band(const std::vector<SinkholeOutputs>& runs, const std::string& column,
+                        const std::vector<double>& grid, double scale = 1.0);
+
+}  // namespace demcal::app

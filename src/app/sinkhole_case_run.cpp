@@ -645,7 +645,7 @@ void write_case_summary(const fs::path& out, const SinkholeCase& c, const Sinkho
      << "\nlost_mass_kg = " << last.lost_mass << "\npacking_wall_s = " << packing_seconds
      << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
      << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << total_seconds
-     << "\nthreads = " << spec.threads << "\n";
+     << "\nthreads = " << spec.threads << "\nseed = " << spec.seed << "\n";
   sm.commit();
 }
 

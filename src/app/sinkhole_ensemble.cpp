@@ -42,8 +42,8 @@ std::vector<std::string> measurement_names(const SinkholeOutputs& first) {
   std::vector<std::string> names = experiments::sinkhole_summary_measurements();
   for (const char* c : kAtTc) names.push_back(std::string(c) + "_at_tc");
   // the case's own inputs, the same in every realisation, are not measurements
-  const std::vector<std::string> inputs = {"soil_height_m", "gate_width_m", "scale",
-                                           "thickness_m",   "threads",      "target_void_ratio"};
+  const std::vector<std::string> inputs = {"soil_height_m", "gate_width_m",      "scale", "thickness_m",
+                                           "threads",       "target_void_ratio", "seed"};
   for (const auto& [k, v] : first.summary) {
     const std::string key(k.str());
     if (std::find(inputs.begin(), inputs.end(), key) != inputs.end()) continue;
@@ -75,9 +75,8 @@ void run_realisation(const SinkholeCase& c, const CaseRunOptions& o, std::uint64
   ro.resume = o.resume || fs::exists(dir / "packing_fit.log.h5") || fs::exists(dir / "packing.h5");
   const int rc = run_sinkhole_case(one, ro);
   if (rc != 0)
-    throw SimulationError("ensemble: realisation seed " + std::to_string(seed) + " ended with status " +
-                              std::to_string(rc),
-                          0);
+    throw SimulationError(
+        "ensemble: realisation seed " + std::to_string(seed) + " ended with status " + std::to_string(rc), 0);
 }
 
 std::string g6(double v) {
@@ -112,7 +111,8 @@ void write_tables(const fs::path& out, const SinkholeCase& c, const EnsembleOutp
      << "). Each realisation is an independent packing and drainage (seeds";
   for (auto s : e.seeds) md << " " << s;
   md << "). Mean, standard error and 95 % interval of the mean (Student t, n - 1 degrees of freedom).\n\n"
-     << "| measurement | n | mean | sd | standard error | 95 % interval | per realisation |\n|---|---|---|---|---|---|---|\n";
+     << "| measurement | n | mean | sd | standard error | 95 % interval | per realisation "
+        "|\n|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < names.size(); ++i) {
     const calib::Estimate s = calib::estimate(cols[i]);
     toml << "\n[" << names[i] << "]\nn = " << s.n << "\nmean = " << g6(s.mean) << "\nsd = " << g6(s.sd)
@@ -137,13 +137,15 @@ void band_picture(const fs::path& png, const std::string& title, const std::stri
     const double Tc = summary_number(r, "critical_time_s");
     if (std::isnan(Tc)) continue;
     io::PlotSeries s{"", {}, {}, {}, true, false, 5};
-    for (std::size_t q = 0; q < r.rows.size(); ++q) s.x.push_back(r.col(q, "t_s") / Tc), s.y.push_back(scale * r.col(q, column));
+    for (std::size_t q = 0; q < r.rows.size(); ++q)
+      s.x.push_back(r.col(q, "t_s") / Tc), s.y.push_back(scale * r.col(q, column));
     p.series.push_back(s);
   }
   const calib::Band b = series_band(runs, column, grid, scale);
   const int n = b.n.empty() ? 0 : *std::max_element(b.n.begin(), b.n.end());
   p.series.push_back({"mean of " + std::to_string(n) + " realisations", b.x, b.mean, {}, true, false, 0});
-  io::PlotSeries lo{"95 % band of the mean", b.x, b.lo, {}, true, false, 0, true}, hi{"", b.x, b.hi, {}, true, false, 0, true};
+  io::PlotSeries lo{"95 % band of the mean", b.x, b.lo, {}, true, false, 0, true},
+      hi{"", b.x, b.hi, {}, true, false, 0, true};
   p.series.push_back(lo), p.series.push_back(hi);
   if (!runs.empty()) p.series.front().label = "each realisation";
   io::write_png(png.string(), p);
@@ -157,7 +159,8 @@ void write_series(const fs::path& out, const SinkholeCase& c, const EnsembleOutp
   }
   const int steps = static_cast<int>(std::floor(std::min(T_max, 5.0) / 0.01 + 1e-9));  // T every 0.01, to 5 at most
   const std::vector<double> grid = calib::uniform_grid(0.0, 0.01 * steps, steps + 1);
-  const char* cols[] = {"z_whole_over_Dt", "z_front_over_Dt", "strong_percent", "lost_mass_kg", "surface_settlement_mm"};
+  const char* cols[] = {"z_whole_over_Dt", "z_front_over_Dt", "strong_percent", "lost_mass_kg",
+                        "surface_settlement_mm"};
   std::vector<calib::Band> bands;
   for (const char* col : cols) bands.push_back(series_band(e.runs, col, grid));
   ReplacedFile f(out / "ensemble_series.csv");
@@ -223,7 +226,8 @@ EnsembleOutputs load_ensemble_outputs(const std::string& dir) {
   EnsembleOutputs e;
   e.dir = dir;
   const fs::path csv = fs::path(dir) / "ensemble.csv";
-  if (!fs::exists(csv)) throw InputError(dir + ": no ensemble.csv (written by `demcal run` of a case with [evaluation])");
+  if (!fs::exists(csv))
+    throw InputError(dir + ": no ensemble.csv (written by `demcal run` of a case with [evaluation])");
   std::ifstream in(csv);
   std::string line;
   std::getline(in, line);
@@ -238,6 +242,15 @@ EnsembleOutputs load_ensemble_outputs(const std::string& dir) {
     e.runs.push_back(load_sinkhole_outputs((fs::path(dir) / seed_dir(e.seeds.back())).string()));
   }
   if (e.runs.empty()) throw InputError(csv.string() + ": no realisations listed");
+  return e;
+}
+
+EnsembleOutputs load_case_outputs(const std::string& dir) {
+  if (is_ensemble_dir(dir)) return load_ensemble_outputs(dir);
+  EnsembleOutputs e;
+  e.dir = dir;
+  e.runs.push_back(load_sinkhole_outputs(dir));
+  e.seeds.push_back(static_cast<std::uint64_t>(e.runs.back().summary["seed"].value_or(0LL)));
   return e;
 }
 
@@ -282,10 +295,10 @@ int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o) {
   std::string rule_text;
   if (R.precision) {
     state = calib::precision_state(e.values(R.precision->measurement), *R.precision);
-    rule_text = "precision_measurement = \"" + R.precision->measurement + "\"\nprecision_relative_ci95 = " +
-                g6(R.precision->relative_ci95) + "\nprecision_min_realisations = " +
-                std::to_string(R.precision->min_realisations) + "\nprecision_max_realisations = " +
-                std::to_string(R.precision->max_realisations) + "\nprecision = \"" +
+    rule_text = "precision_measurement = \"" + R.precision->measurement +
+                "\"\nprecision_relative_ci95 = " + g6(R.precision->relative_ci95) +
+                "\nprecision_min_realisations = " + std::to_string(R.precision->min_realisations) +
+                "\nprecision_max_realisations = " + std::to_string(R.precision->max_realisations) + "\nprecision = \"" +
                 calib::precision_state_name(state) + "\"  # reached: the interval is within the rule; capped: " +
                 "max_realisations ran without reaching it\n";
   }

@@ -41,8 +41,10 @@ struct EnsembleOutputs {
   std::vector<double> values(const std::string& measurement) const;
   calib::Estimate estimate(const std::string& measurement) const;
 };
-bool is_ensemble_dir(const std::string& dir);            // holds an ensemble.csv
+bool is_ensemble_dir(const std::string& dir);                   // holds an ensemble.csv
 EnsembleOutputs load_ensemble_outputs(const std::string& dir);  // InputError naming what is missing
+// An ensemble directory, or a single run's as an ensemble of one.
+EnsembleOutputs load_case_outputs(const std::string& dir);
 
 // A series column of each realisation against T = t / T_c on `grid` (realisations without T_c
 // left out), with its mean and band.

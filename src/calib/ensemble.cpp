@@ -26,6 +26,17 @@ Estimate estimate(const std::vector<double>& values, double confidence) {
   return e;
 }
 
+Estimate ratio(const Estimate& a, const Estimate& b, double confidence) {
+  Estimate r;
+  r.n = std::min(a.n, b.n);
+  r.mean = a.mean / b.mean;
+  if (r.n < 2) return r;
+  r.standard_error = std::fabs(r.mean) * std::hypot(a.standard_error / a.mean, b.standard_error / b.mean);
+  const double t = gsl_cdf_tdist_Pinv(0.5 * (1 + confidence), r.n - 1);
+  r.lo = r.mean - t * r.standard_error, r.hi = r.mean + t * r.standard_error;
+  return r;
+}
+
 PrecisionState precision_state(const std::vector<double>& values, const PrecisionRule& rule) {
   const int run = static_cast<int>(values.size());
   if (run >= rule.min_realisations) {

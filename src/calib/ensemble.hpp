@@ -32,6 +32,12 @@ struct Estimate {
 };
 Estimate estimate(const std::vector<double>& values, double confidence = 0.95);
 
+// The ratio a / b of two independent means (e.g. T_c at one particle scale over T_c at the
+// reference), by the delta method: se_r = |r| sqrt((se_a / a)^2 + (se_b / b)^2), and its 95 %
+// interval with t on min(n_a, n_b) - 1 degrees of freedom (conservative beside Welch's). n is that
+// smaller count; NaN bounds where either has fewer than 2 values.
+Estimate ratio(const Estimate& a, const Estimate& b, double confidence = 0.95);
+
 struct PrecisionRule {
   std::string measurement;
   double relative_ci95 = 0.10;

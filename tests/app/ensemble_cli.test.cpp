@@ -77,7 +77,8 @@ TEST(EnsembleCli, ThreeRealisationsGiveTheMeanStandardErrorAndIntervalOfEveryMea
   std::ifstream series(fs::path(out) / "ensemble_series.csv");
   std::string line;
   std::getline(series, line);
-  EXPECT_EQ(line.rfind("T,z_whole_over_Dt_mean,z_whole_over_Dt_lo,z_whole_over_Dt_hi,z_whole_over_Dt_n", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("T,z_whole_over_Dt_mean,z_whole_over_Dt_lo,z_whole_over_Dt_hi,z_whole_over_Dt_n", 0), 0u)
+      << line;
   bool at_one = false;
   while (std::getline(series, line)) {
     if (line.rfind("1,", 0) != 0) continue;

@@ -33,6 +33,18 @@ TEST(Ensemble, TheEstimateOfFourValuesIsTheHandComputedOne) {
   EXPECT_TRUE(std::isnan(estimate({}).mean));
 }
 
+// a = {9, 11, 10} (mean 10, se 1/sqrt 3), b = {4, 6, 5} (mean 5, se 1/sqrt 3): r = 2, se_r =
+// 2 sqrt((0.0577)^2 + (0.1155)^2) = 0.2582, t_{0.975,2} = 4.302653.
+TEST(Ensemble, TheRatioOfTwoMeansHasTheDeltaMethodInterval) {
+  const Estimate r = ratio(estimate({9, 11, 10}), estimate({4, 6, 5}));
+  EXPECT_DOUBLE_EQ(r.mean, 2.0);
+  EXPECT_EQ(r.n, 3);
+  EXPECT_NEAR(r.standard_error, 2 * std::sqrt(1.0 / 300 + 1.0 / 75), 1e-12);
+  EXPECT_NEAR(r.lo, 2 - 4.302653 * 0.2581989, 1e-5);
+  EXPECT_NEAR(r.hi, 2 + 4.302653 * 0.2581989, 1e-5);
+  EXPECT_TRUE(std::isnan(ratio(estimate({1.0}), estimate({4, 6, 5})).lo));
+}
+
 // Tight values stop the run once min_realisations have run; wide values run to the cap; a
 // realisation without the measurement counts toward the cap only.
 TEST(Ensemble, ThePrecisionRuleStopsWhenTheIntervalIsReachedAndAtTheCapOtherwise) {

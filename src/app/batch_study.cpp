@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -101,6 +102,16 @@ LoggedBatch batch_from_table(const std::vector<calib::BatchPoint>& points, const
   for (const auto& n : names) coord.push_back(t.column(n));
   for (auto seed : seeds) value.push_back(t.column(value_prefix + std::to_string(seed)));
   const std::size_t failed = t.column("failed"), wall = t.column("wall_seconds");
+  // every measurement's per-seed columns, <name>_seed<seed> (write_sweep_table), besides the values'
+  std::map<std::string, std::vector<std::size_t>> measured;
+  const std::string first = "_seed" + (seeds.empty() ? std::string() : std::to_string(seeds.front()));
+  for (const std::string& col : t.columns) {
+    if (seeds.empty() || col.size() <= first.size() || col == value_prefix + std::to_string(seeds.front()) ||
+        col.compare(col.size() - first.size(), first.size(), first) != 0)
+      continue;
+    const std::string name = col.substr(0, col.size() - first.size());
+    for (auto seed : seeds) measured[name].push_back(t.column(name + "_seed" + std::to_string(seed)));
+  }
   auto same = [](double a, double b) { return std::fabs(a - b) <= 5e-6 * std::max(1.0, std::fabs(b)); };
   LoggedBatch out;
   std::vector<bool> used(t.rows.size(), false);
@@ -125,6 +136,8 @@ LoggedBatch batch_from_table(const std::vector<calib::BatchPoint>& points, const
     e.failed = t.rows[r][failed] != 0;
     if (e.failed) e.message = "failed in the run that wrote " + table_path;
     e.wall_seconds = t.rows[r][wall];
+    for (const auto& [name, cols] : measured)
+      for (std::size_t k : cols) e.measurements[name].push_back(t.rows[r][k]);
     out.by_index.push_back(std::move(e));
   }
   std::printf("--redraw: %zu points read back from %s (nothing run)\n", points.size(), table_path.c_str());

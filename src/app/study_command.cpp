@@ -26,6 +26,7 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "app/batch_study.hpp"
@@ -33,6 +34,7 @@
 #include "app/output_dir.hpp"
 #include "app/sinkhole_case_run.hpp"
 #include "calib/batch.hpp"
+#include "calib/ensemble.hpp"
 #include "calib/optimiser.hpp"
 #include "calib/root_fit.hpp"
 #include "core/error.hpp"
@@ -1039,6 +1041,51 @@ int calibrate_command(const StudyOptions& opt) {
   return 0;
 }
 
+namespace {
+
+// sweep.csv: per point its coordinates, the chosen estimator's mean, standard error, sd, seed
+// count and per-seed values (the columns read back by --redraw), the 95 % interval of the mean
+// (Student t), then every measurement of the experiment the same way (<name>_mean,
+// _standard_error, _ci95_lo, _ci95_hi, _seed<seed>), failed, and the wall time last.
+void write_sweep_table(const std::string& path, const std::vector<std::string>& names,
+                       const std::vector<calib::BatchPoint>& points, const std::vector<calib::Evaluation>& done,
+                       const std::vector<std::uint64_t>& seeds) {
+  std::set<std::string> measured;
+  for (const auto& e : done)
+    for (const auto& [m, v] : e.measurements) measured.insert(m);
+  ReplacedFile csv(path);
+  for (const auto& nm : names) csv << nm << ",";
+  csv << "aor_mean_deg,aor_standard_error_deg,aor_sd_deg,seeds";
+  for (auto seed : seeds) csv << ",aor_seed" << seed;
+  csv << ",aor_ci95_lo_deg,aor_ci95_hi_deg";
+  for (const auto& m : measured) {
+    csv << "," << m << "_mean," << m << "_standard_error," << m << "_ci95_lo," << m << "_ci95_hi";
+    for (auto seed : seeds) csv << "," << m << "_seed" << seed;
+  }
+  csv << ",failed,wall_seconds\n";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const calib::Evaluation& e = done[i];
+    const SampleStats m = sample_stats(e.values);
+    const calib::Estimate ci = calib::estimate(e.values);
+    for (double x : points[i].x) csv << io::exact(x) << ",";
+    csv << io::exact(m.mean) << "," << io::exact(m.standard_error) << "," << io::exact(m.sd) << "," << e.values.size();
+    for (std::size_t k = 0; k < seeds.size(); ++k) csv << "," << io::exact(k < e.values.size() ? e.values[k] : NAN);
+    csv << "," << io::exact(ci.lo) << "," << io::exact(ci.hi);
+    for (const auto& name : measured) {
+      const auto it = e.measurements.find(name);
+      const std::vector<double> v = it == e.measurements.end() ? std::vector<double>(seeds.size(), NAN) : it->second;
+      const calib::Estimate s = calib::estimate(v);
+      csv << "," << io::exact(s.mean) << "," << io::exact(s.standard_error) << "," << io::exact(s.lo) << ","
+          << io::exact(s.hi);
+      for (std::size_t k = 0; k < seeds.size(); ++k) csv << "," << io::exact(k < v.size() ? v[k] : NAN);
+    }
+    csv << "," << e.failed << "," << io::exact(e.wall_seconds) << "\n";
+  }
+  csv.commit();
+}
+
+}  // namespace
+
 int sweep_command(const StudyOptions& opt) {
   const experiments::StudyConfig c = experiments::load_study_file(opt.config);
   if (c.sweep_axes.empty()) throw InputError(opt.config + ": no [sweep] with [[sweep.axis]] tables");
@@ -1083,19 +1130,11 @@ int sweep_command(const StudyOptions& opt) {
   if (!root) return 0;
   const std::vector<calib::Evaluation>& done = run.by_index;
   // CSV (one row per point) and the plot: AoR against the first axis, one series per value of the others
-  ReplacedFile csv(out + "/sweep.csv");
-  for (const auto& nm : names) csv << nm << ",";
-  csv << "aor_mean_deg,aor_standard_error_deg,aor_sd_deg,seeds";
-  for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << ",aor_seed" << c.seeds[k];
-  csv << ",failed,wall_seconds\n";
   std::map<std::vector<double>, io::PlotSeries> series;
+  write_sweep_table(out + "/sweep.csv", names, points, done, c.seeds);
   for (std::size_t i = 0; i < n; ++i) {
     const calib::Evaluation* e = &done[i];
-    const SampleStats m = sample_stats(e->values);
-    for (double x : points[i].x) csv << io::exact(x) << ",";
-    csv << io::exact(m.mean) << "," << io::exact(m.standard_error) << "," << io::exact(m.sd) << "," << e->values.size();
-    for (std::size_t k = 0; k < c.seeds.size(); ++k) csv << "," << io::exact(k < e->values.size() ? e->values[k] : NAN);
-    csv << "," << e->failed << "," << io::exact(e->wall_seconds) << "\n";
+    const calib::Estimate m = calib::estimate(e->values);
     std::vector<double> rest(points[i].x.begin() + 1, points[i].x.end());
     io::PlotSeries& s = series[rest];
     if (s.label.empty() && !rest.empty()) {
@@ -1104,14 +1143,13 @@ int sweep_command(const StudyOptions& opt) {
     }
     s.x.push_back(points[i].x[0]);
     s.y.push_back(e->failed ? NAN : m.mean);
-    s.yerr.push_back(m.standard_error);
+    s.yerr.push_back(std::isnan(m.lo) ? 0.0 : m.half_width());
   }
-  csv.commit();
   io::LinePlot p;
   p.title = "angle of repose (" + c.estimator +
             "), lifting cylinder D = " + std::to_string(static_cast<int>(std::lround(c.test.diameter * 1e3))) + " mm";
   p.xlabel = names[0];
-  p.ylabel = "AoR (deg, mean +- s.e. over " + std::to_string(c.seeds.size()) + " seeds)";
+  p.ylabel = "AoR (deg): mean and 95 % interval of the mean over " + std::to_string(c.seeds.size()) + " seeds";
   for (auto& entry : series) {         // a list of points may come in any order: draw each series along x
     io::PlotSeries& s = entry.second;  // (a named reference: Clang 14 cannot capture a structured binding)
     std::vector<std::size_t> order(s.x.size());

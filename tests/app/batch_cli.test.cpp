@@ -16,6 +16,7 @@
 #include <map>
 #include <sstream>
 
+#include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
 #include "experiments/study_config.hpp"
 #include "support/run_demcal.hpp"
@@ -477,4 +478,47 @@ TEST(SweepCli, ABadPointListIsRefusedNamingTheFileLineAndColumn) {
   const auto r = run_demcal("sweep " + (dir / "s.toml").string() + " -o " + (dir / "out").string() + " -q");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("cannot read the point list"), std::string::npos) << r.output;
+}
+
+// Issue 25: a sweep point is an ensemble (`realisations = 3`: seeds 1, 2, 3); sweep.csv gives
+// the 95 % interval of the mean of the chosen estimator, and every measurement (each estimator)
+// with its mean, standard error, interval and per-seed values, checked here by hand; --redraw
+// writes the same table from it.
+TEST(SweepCli, EveryPointGivesTheMeanStandardErrorAndIntervalOfEveryMeasurement) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_ensemble");
+  std::ofstream(dir / "s.toml") << demcal::testing::kTinyTestTable
+                                << "[evaluation]\nrealisations = 3\n[sweep]\n[[sweep.axis]]\n"
+                                   "parameter = \"rolling_friction\"\nvalues = [0.3]\n";
+  const std::string out = (dir / "out").string();
+  const auto r = run_demcal("sweep " + (dir / "s.toml").string() + " -o " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const demcal::io::CsvTable t = demcal::io::read_csv_table(out + "/sweep.csv");
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.at(0, "seeds"), 3);
+  const double t2 = 4.302653;  // t_{0.975, 2}
+  for (const std::string m : {"aor", "aor_silhouette_deg", "aor_profile_deg", "aor_cone_deg"}) {
+    std::vector<double> v;
+    for (int s = 1; s <= 3; ++s) v.push_back(t.at(0, m + "_seed" + std::to_string(s)));
+    const double mean = (v[0] + v[1] + v[2]) / 3;
+    double q = 0;
+    for (double x : v) q += (x - mean) * (x - mean);
+    const double se = std::sqrt(q / 2 / 3);
+    EXPECT_GT(se, 0) << m << ": three packings differ";
+    const std::string lo = m == "aor" ? "aor_ci95_lo_deg" : m + "_ci95_lo",
+                      hi = m == "aor" ? "aor_ci95_hi_deg" : m + "_ci95_hi";
+    EXPECT_NEAR(t.at(0, lo), mean - t2 * se, 1e-5) << m;
+    EXPECT_NEAR(t.at(0, hi), mean + t2 * se, 1e-5) << m;
+    if (m != "aor") {
+      EXPECT_NEAR(t.at(0, m + "_mean"), mean, 1e-12) << m;
+      EXPECT_NEAR(t.at(0, m + "_standard_error"), se, 1e-12) << m;
+    }
+  }
+  // the study's estimator (silhouette) is the one of the aor_* columns
+  EXPECT_EQ(t.at(0, "aor_mean_deg"), t.at(0, "aor_silhouette_deg_mean"));
+  EXPECT_EQ(t.columns.back(), "wall_seconds");
+  const std::string csv = slurp(fs::path(out) / "sweep.csv");
+  const auto re = run_demcal("sweep " + (dir / "s.toml").string() + " -o " + out + " --redraw");
+  ASSERT_EQ(re.status, 0) << re.output;
+  EXPECT_EQ(slurp(fs::path(out) / "sweep.csv"), csv);
+  fs::remove_all(dir);
 }

@@ -137,6 +137,7 @@ struct Analysis {
   const std::vector<std::string>& names;
   const Designs& d;
   const std::vector<double>& y;
+  const std::vector<std::vector<double>>& per_seed;  // each point's response per seed (NaN: failed)
   const std::string& out;
   std::string R, U, ci;  // the response's short name and unit; "95 %"
   std::ostringstream& md;
@@ -149,15 +150,23 @@ void morris_section(Analysis& a) {
   const std::size_t k = a.names.size();
   const std::vector<double> ym(a.y.begin(), a.y.begin() + static_cast<long>(morris.unit.size()));
   const auto m = calib::morris_indices(morris, k, ym, z.bootstrap, z.confidence, z.design_seed + 1);
+  const std::vector<std::vector<double>> ps(a.per_seed.begin(),
+                                            a.per_seed.begin() + static_cast<long>(morris.unit.size()));
+  const auto noise = calib::morris_noise(morris, k, ps, m, z.confidence, z.design_seed + 3);
   ReplacedFile f(a.out + "/morris.csv");
-  f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects\n";
+  f << "parameter,mu,mu_star,mu_star_ci_lo,mu_star_ci_hi,sigma,effects,noise_mu_star,noise_threshold,"
+       "distinguishable\n";
   a.md << "\n## Morris elementary effects\n\n"
        << z.trajectories << " trajectories x (" << k << " + 1) = " << morris.unit.size() << " runs, " << z.levels
        << " levels, step " << f3(morris.delta) << " of each range. EE = change of the " << a.R
        << " over the full range of the parameter (" << a.U << "). " << a.ci
-       << " interval of mu* by bootstrap over the trajectories (" << z.bootstrap << " resamples).\n\n"
+       << " interval of mu* by bootstrap over the trajectories (" << z.bootstrap << " resamples). "
+       << "Replicate noise: the mu* that noise alone gives (each effect's noise from its per-seed effects, "
+       << "calib/sensitivity.hpp), and the " << a.ci << " quantile of that noise's mu*: an input whose mu* is "
+       << "below it is not distinguishable from the noise of the seeds (needs 2 or more seeds per point).\n\n"
        << "| parameter | mu (" << a.U << ") | mu* (" << a.U << ") | mu* " << a.ci << " interval | sigma (" << a.U
-       << ") | effects |\n|---|---|---|---|---|---|\n";
+       << ") | effects | noise mu* | noise " << a.ci << " quantile | distinguishable from the noise |\n"
+       << "|---|---|---|---|---|---|---|---|---|\n";
   std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
               morris.unit.size(), a.ci.c_str(), a.U.c_str());
   // the usual mu*-sigma plane: one marker per parameter (mu* with its bootstrap interval as a
@@ -170,12 +179,17 @@ void morris_section(Analysis& a) {
   double top = 0;
   for (std::size_t j = 0; j < k; ++j) {
     const auto& n = a.names[j];
+    const bool known = noise[j].effects > 0;
+    const char* verdict = !known ? "unknown (one seed)" : noise[j].distinguishable ? "yes" : "no";
     f << n << "," << m[j].mu << "," << m[j].mu_star << "," << m[j].mu_star_ci.lo << "," << m[j].mu_star_ci.hi << ","
-      << m[j].sigma << "," << m[j].effects << "\n";
+      << m[j].sigma << "," << m[j].effects << "," << noise[j].noise_mu_star << "," << noise[j].noise_threshold << ","
+      << (known ? (noise[j].distinguishable ? "1" : "0") : "nan") << "\n";
     a.md << "| " << n << " | " << f3(m[j].mu) << " | " << f3(m[j].mu_star) << " | " << interval(m[j].mu_star_ci)
-         << " | " << f3(m[j].sigma) << " | " << m[j].effects << " |\n";
-    std::printf("  %-22s %8.3f %8.3f [%s] %8.3f\n", n.c_str(), m[j].mu, m[j].mu_star, interval(m[j].mu_star_ci).c_str(),
-                m[j].sigma);
+         << " | " << f3(m[j].sigma) << " | " << m[j].effects << " | " << f3(noise[j].noise_mu_star) << " | "
+         << f3(noise[j].noise_threshold) << " | " << verdict << " |\n";
+    std::printf("  %-22s %8.3f %8.3f [%s] %8.3f  noise %8.3f (%s quantile %.3f): %s\n", n.c_str(), m[j].mu,
+                m[j].mu_star, interval(m[j].mu_star_ci).c_str(), m[j].sigma, noise[j].noise_mu_star, a.ci.c_str(),
+                noise[j].noise_threshold, verdict);
     plane.series.push_back({n + " (mu* " + a.ci + " [" + f3(m[j].mu_star_ci.lo) + ", " + f3(m[j].mu_star_ci.hi) + "])",
                             {m[j].mu_star},
                             {m[j].sigma},
@@ -284,6 +298,7 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   if (!root) return 0;
 
   std::vector<double> y(points.size(), NAN);
+  std::vector<std::vector<double>> per_seed(points.size());
   std::size_t failed = 0;
   double wall = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -292,7 +307,7 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     if (e.failed)
       ++failed;
     else
-      y[i] = sample_stats(e.values).mean;
+      y[i] = sample_stats(e.values).mean, per_seed[i] = e.values;
   }
   write_points_csv(out + "/points.csv", job, names, d, run, y);
 
@@ -316,8 +331,9 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
   sc.title = "Sobol indices of the " + R;
   sc.ylabel = "share of the " + R + " variance";
   sc.categories = names;
-  Analysis a{z,  names, d, y, out, R, U, std::to_string(static_cast<int>(std::lround(z.confidence * 100))) + " %",
-             md, sc};
+  Analysis a{
+      z,  names, d, y, per_seed, out, R, U, std::to_string(static_cast<int>(std::lround(z.confidence * 100))) + " %",
+      md, sc};
   if (z.morris) morris_section(a);
   if (z.sobol) sobol_section(a);
   if (z.surrogate) surrogate_section(a);

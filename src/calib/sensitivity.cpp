@@ -2,6 +2,7 @@
 #include "calib/sensitivity.hpp"
 
 #include <gsl/gsl_qrng.h>
+#include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
 #include <Eigen/Dense>
@@ -21,6 +22,7 @@ struct Rng {
     gsl_rng_set(r.get(), static_cast<unsigned long>(seed));
   }
   std::size_t below(std::size_t n) { return static_cast<std::size_t>(gsl_rng_uniform_int(r.get(), n)); }
+  double normal() { return gsl_ran_ugaussian(r.get()); }
   std::unique_ptr<gsl_rng, void (*)(gsl_rng*)> r;
 };
 
@@ -131,6 +133,58 @@ std::vector<MorrisIndex> morris_indices(const MorrisDesign& d, std::size_t k, co
       boot.push_back(m.mu_star);
     }
     out[i].mu_star_ci = bootstrap > 0 ? percentile(boot, confidence) : Interval{NAN, NAN};
+  }
+  return out;
+}
+
+std::vector<MorrisNoise> morris_noise(const MorrisDesign& d, std::size_t k,
+                                      const std::vector<std::vector<double>>& per_seed,
+                                      const std::vector<MorrisIndex>& indices, double confidence, std::uint64_t seed,
+                                      int draws) {
+  if (per_seed.size() != d.unit.size() || indices.size() != k)
+    throw InputError("Morris noise: " + std::to_string(per_seed.size()) + " points of per-seed responses for " +
+                     std::to_string(d.unit.size()) + " design points");
+  // sd[i][t]: the noise of parameter i's effect in trajectory t
+  std::vector<std::vector<double>> sd(k);
+  for (int t = 0; t < d.trajectories; ++t) {
+    const std::size_t s = static_cast<std::size_t>(t) * (k + 1);
+    for (std::size_t j = 1; j <= k; ++j) {
+      const int i = d.moved[s + j];
+      const double dx = d.unit[s + j][i] - d.unit[s + j - 1][i];
+      const auto& a = per_seed[s + j - 1];
+      const auto& b = per_seed[s + j];
+      std::vector<double> ee;
+      for (std::size_t q = 0; q < std::min(a.size(), b.size()); ++q)
+        if (std::isfinite(a[q]) && std::isfinite(b[q])) ee.push_back((b[q] - a[q]) / dx);
+      if (ee.size() < 2) continue;
+      double m = 0, ss = 0;
+      for (double v : ee) m += v;
+      m /= static_cast<double>(ee.size());
+      for (double v : ee) ss += (v - m) * (v - m);
+      // s / c4(n): the sample sd is biased low for few seeds (c4 = 0.80 at n = 2, 0.92 at 4)
+      const double n_s = static_cast<double>(ee.size());
+      const double c4 = std::sqrt(2.0 / (n_s - 1)) * std::exp(std::lgamma(n_s / 2) - std::lgamma((n_s - 1) / 2));
+      sd[i].push_back(std::sqrt(ss / (n_s - 1)) / c4 / std::sqrt(n_s));
+    }
+  }
+  std::vector<MorrisNoise> out(k);
+  Rng rng(seed);
+  for (std::size_t i = 0; i < k; ++i) {
+    MorrisNoise& n = out[i];
+    n.effects = static_cast<int>(sd[i].size());
+    if (sd[i].empty()) continue;
+    double mean_sd = 0;
+    for (double v : sd[i]) mean_sd += v;
+    n.noise_mu_star = std::sqrt(2.0 / M_PI) * mean_sd / static_cast<double>(sd[i].size());
+    std::vector<double> null(static_cast<std::size_t>(draws));
+    for (auto& v : null) {
+      double sum = 0;
+      for (double s_t : sd[i]) sum += std::fabs(s_t * rng.normal());
+      v = sum / static_cast<double>(sd[i].size());
+    }
+    std::sort(null.begin(), null.end());
+    n.noise_threshold = null[std::min(null.size() - 1, static_cast<std::size_t>(confidence * null.size()))];
+    n.distinguishable = indices[i].mu_star > n.noise_threshold;
   }
   return out;
 }

@@ -26,6 +26,7 @@
 //   says how far to trust it, and its Sobol indices are then computed by Saltelli sampling on the
 //   surface itself (no simulations).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -65,6 +66,27 @@ struct MorrisIndex {
 // y: one response per design point (NaN = failed; the effects that need it are dropped).
 std::vector<MorrisIndex> morris_indices(const MorrisDesign& d, std::size_t k, const std::vector<double>& y,
                                         int bootstrap, double confidence, std::uint64_t seed);
+
+// Replicate noise of Morris (issue 25): with K seeds per design point, an elementary effect is
+// also measured per seed, EE_t^(s) = (y_s(b) - y_s(a)) / Delta, so its noise is that of the mean of
+// K per-seed effects: sd_t = sd_s(EE_t^(s)) / (c4(K) sqrt(K)), c4 the small-sample bias of the
+// sample sd (the seeds are the same at both points, so
+// common random numbers are accounted for). Where parameter i has no effect, EE_t ~ N(0, sd_t^2)
+// and mu* = mean_t |EE_t| has the expectation noise_mu_star = sqrt(2 / pi) mean_t sd_t;
+// noise_threshold is its `confidence` quantile by Monte Carlo (`draws` draws). An input whose mu*
+// exceeds the threshold is distinguishable from the replicate noise; one below is not (its effect
+// may be zero). NaN (and not distinguishable) where fewer than 2 seeds ran at a trajectory's points.
+struct MorrisNoise {
+  double noise_mu_star = NAN, noise_threshold = NAN;
+  bool distinguishable = false;
+  int effects = 0;  // trajectories with per-seed effects from >= 2 seeds
+};
+// per_seed[j]: design point j's response per seed (NaN = that seed failed), the seeds in the same
+// order at every point.
+std::vector<MorrisNoise> morris_noise(const MorrisDesign& d, std::size_t k,
+                                      const std::vector<std::vector<double>>& per_seed,
+                                      const std::vector<MorrisIndex>& indices, double confidence, std::uint64_t seed,
+                                      int draws = 20000);
 
 // ---- Sobol / Saltelli ----
 struct SaltelliDesign {

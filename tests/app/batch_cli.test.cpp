@@ -186,6 +186,10 @@ hi = 0.6
   EXPECT_GT(mu, 0.0) << line;  // a higher rolling friction, a steeper pile
   EXPECT_GE(mu_star, std::fabs(mu) - 1e-12);
   EXPECT_NE(md.find("| rolling_friction |"), std::string::npos);
+  // one seed per point: no replicate noise to compare with, and the table says so (issue 25)
+  EXPECT_NE(slurp(fs::path(out) / "morris.csv").find(",noise_mu_star,noise_threshold,distinguishable\n"),
+            std::string::npos);
+  EXPECT_NE(md.find("unknown (one seed)"), std::string::npos) << md;
 
   const auto again = run_demcal("sensitivity " + cfg + " -o " + out);
   EXPECT_EQ(again.status, 2) << again.output;

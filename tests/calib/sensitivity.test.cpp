@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <numbers>
 
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
 #include "calib/sensitivity.hpp"
 #include "core/error.hpp"
 
@@ -158,4 +161,48 @@ TEST(SensitivityParameter, LogMappingIsGeometric) {
   EXPECT_NEAR(p.to_unit(p.from_unit(0.3)), 0.3, 1e-12);
   const SensitivityParameter q{"mu", 0.2, 0.6, false};
   EXPECT_NEAR(q.from_unit(0.25), 0.3, 1e-15);
+}
+
+// Issue 25: Morris on a noisy analytic function, y_s(u) = 10 u_1 + 0 u_2 + 2 u_3 + N(0, 1) per seed
+// (4 seeds per point, 10 trajectories): u_1 and u_3 stand out of the replicate noise, the
+// zero-effect u_2 does not. Over 400 designs with fresh noise, u_2 is called distinguishable at
+// about the nominal 5 % (between 1 and 10 %), u_1 every time.
+TEST(Morris, AZeroEffectInputIsIndistinguishableFromTheReplicateNoise) {
+  int false_calls = 0, true_calls = 0, designs = 400;
+  for (int rep = 0; rep < designs; ++rep) {
+    const MorrisDesign d = morris_design(3, 10, 4, 100 + rep);
+    gsl_rng* r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 7 + rep);
+    std::vector<double> y;
+    std::vector<std::vector<double>> per_seed;
+    for (const auto& u : d.unit) {
+      per_seed.emplace_back();
+      double mean = 0;
+      for (int s = 0; s < 4; ++s)
+        per_seed.back().push_back(10 * u[0] + 2 * u[2] + gsl_ran_ugaussian(r)), mean += per_seed.back().back() / 4;
+      y.push_back(mean);
+    }
+    gsl_rng_free(r);
+    const auto m = morris_indices(d, 3, y, 0, 0.95, 1);
+    const auto n = morris_noise(d, 3, per_seed, m, 0.95, 3 + rep, 4000);
+    ASSERT_EQ(n.size(), 3u);
+    if (rep == 0) {
+      EXPECT_TRUE(n[0].distinguishable) << m[0].mu_star << " vs " << n[0].noise_threshold;
+      EXPECT_TRUE(n[2].distinguishable) << m[2].mu_star << " vs " << n[2].noise_threshold;
+      EXPECT_FALSE(n[1].distinguishable) << m[1].mu_star << " vs " << n[1].noise_threshold;
+      // the expected mu* of noise alone: sqrt(2/pi) sqrt(2) / (Delta sqrt(4)), Delta = 2/3
+      EXPECT_NEAR(n[1].noise_mu_star, std::sqrt(2 / M_PI) * std::sqrt(2.0) / (2.0 / 3 * 2), 0.25);
+      EXPECT_EQ(n[1].effects, 10);
+    }
+    false_calls += n[1].distinguishable;
+    true_calls += n[0].distinguishable;
+  }
+  const double rate = static_cast<double>(false_calls) / designs;
+  std::printf(
+      "VERIFY | Morris replicate noise | zero-effect input called distinguishable in %.3f of %d designs "
+      "(nominal 0.05) | [0.01, 0.10]\n",
+      rate, designs);
+  EXPECT_GE(rate, 0.01);
+  EXPECT_LE(rate, 0.10);
+  EXPECT_EQ(true_calls, designs);
 }

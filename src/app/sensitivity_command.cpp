@@ -210,22 +210,41 @@ void sobol_section(Analysis& a) {
   const std::vector<double> ys(a.y.begin() + static_cast<long>(z.morris ? a.d.morris.unit.size() : 0), a.y.end());
   const auto s = calib::sobol_indices(saltelli, ys, z.bootstrap, z.confidence, z.design_seed + 2);
   ReplacedFile f(a.out + "/sobol.csv");
-  f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi\n";
+  const std::vector<std::vector<double>> ps(a.per_seed.begin() + static_cast<long>(a.y.size() - ys.size()),
+                                            a.per_seed.end());
+  const double floor = calib::sobol_noise_floor(ps, s.variance);
+  f << "parameter,first_order,first_ci_lo,first_ci_hi,total,total_ci_lo,total_ci_hi,noise_floor,first_distinguishable,"
+       "total_distinguishable\n";
   a.md << "\n## Sobol indices (Saltelli sampling)\n\nN = " << z.samples << ", " << saltelli.unit.size() << " runs; "
        << s.rows_used << " of " << z.samples << " rows complete. Mean " << a.R << " " << f3(s.mean) << " " << a.U
        << ", variance " << f3(s.variance) << " " << a.U << "^2. First order: Saltelli (2010); total: Jansen (1999); "
-       << a.ci << " percentile bootstrap over the rows (" << z.bootstrap << " resamples).\n\n"
-       << "| parameter | S1 | S1 " << a.ci << " | ST | ST " << a.ci << " |\n|---|---|---|---|---|\n";
+       << a.ci << " percentile bootstrap over the rows (" << z.bootstrap << " resamples). Replicate noise: "
+       << (std::isnan(floor) ? std::string("unknown (one seed per point)")
+                             : "mean squared standard error of the points' means / variance = " + f3(floor) +
+                                   ", the ST that noise alone gives (calib/sensitivity.hpp)")
+       << "; distinguishable: S1's interval excludes 0, ST's lies above the noise floor.\n\n"
+       << "| parameter | S1 | S1 " << a.ci << " | ST | ST " << a.ci
+       << " | distinguishable from the noise (S1, ST) |\n|---|---|---|---|---|---|\n";
   std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n", saltelli.unit.size(),
               s.rows_used);
   io::BarSeries s1{"S1 (Saltelli, " + a.ci + ")", {}, {}, {}}, st{"ST (Jansen, " + a.ci + ")", {}, {}, {}};
   for (std::size_t j = 0; j < k; ++j) {
     const auto& q = s.indices[j];
     const auto& n = a.names[j];
+    const bool s1_yes = q.first_ci.lo > 0 || q.first_ci.hi < 0;
+    const bool st_yes = !std::isnan(floor) && q.total_ci.lo > floor;
     f << n << "," << q.first << "," << q.first_ci.lo << "," << q.first_ci.hi << "," << q.total << "," << q.total_ci.lo
-      << "," << q.total_ci.hi << "\n";
+      << "," << q.total_ci.hi << "," << floor << "," << s1_yes << ","
+      << (std::isnan(floor) ? "nan"
+          : st_yes          ? "1"
+                            : "0")
+      << "\n";
     a.md << "| " << n << " | " << f3(q.first) << " | " << interval(q.first_ci) << " | " << f3(q.total) << " | "
-         << interval(q.total_ci) << " |\n";
+         << interval(q.total_ci) << " | " << (s1_yes ? "yes" : "no") << ", "
+         << (std::isnan(floor) ? "unknown"
+             : st_yes          ? "yes"
+                               : "no")
+         << " |\n";
     std::printf("  %-22s %7.3f [%s] %7.3f [%s]\n", n.c_str(), q.first, interval(q.first_ci).c_str(), q.total,
                 interval(q.total_ci).c_str());
     s1.value.push_back(q.first), s1.lo.push_back(q.first_ci.lo), s1.hi.push_back(q.first_ci.hi);

@@ -189,6 +189,23 @@ std::vector<MorrisNoise> morris_noise(const MorrisDesign& d, std::size_t k,
   return out;
 }
 
+double sobol_noise_floor(const std::vector<std::vector<double>>& per_seed, double variance) {
+  double sum = 0;
+  int points = 0;
+  for (const auto& v : per_seed) {
+    double m = 0, ss = 0;
+    int n = 0;
+    for (double x : v)
+      if (std::isfinite(x)) m += x, ++n;
+    if (n < 2) continue;
+    m /= n;
+    for (double x : v)
+      if (std::isfinite(x)) ss += (x - m) * (x - m);
+    sum += ss / (n - 1) / n, ++points;
+  }
+  return points ? sum / points / variance : NAN;
+}
+
 SaltelliDesign saltelli_design(std::size_t k, std::size_t n) {
   if (k < 1 || 2 * k > 40)
     throw InputError("Saltelli design: 1 to 20 parameters (GSL's Sobol sequence has at most 40 dimensions)");

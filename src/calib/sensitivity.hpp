@@ -107,6 +107,14 @@ struct SobolResult {
 };
 SobolResult sobol_indices(const SaltelliDesign& d, const std::vector<double>& y, int bootstrap, double confidence,
                           std::uint64_t seed);
+// Replicate noise of the Sobol indices: each point's mean response carries the noise variance
+// se_j^2 = s_j^2 / K_j of its K_j seeds; Jansen's ST_i = mean((f(A) - f(AB_i))^2) / (2 V) then reads
+// mean(se^2) / V for an input without effect. That share is the noise floor: an ST_i whose
+// interval lies above it is distinguishable from the noise; S_i (Saltelli) has no such offset, so
+// an S_i is distinguishable where its interval excludes 0. NaN where no point has 2 seeds. With
+// the same seeds at every point (common random numbers) the two noises correlate and the true
+// floor is lower: this one errs on the side of "not distinguishable".
+double sobol_noise_floor(const std::vector<std::vector<double>>& per_seed, double variance);
 
 // ---- quadratic response surface ----
 struct QuadraticSurface {

@@ -206,3 +206,10 @@ TEST(Morris, AZeroEffectInputIsIndistinguishableFromTheReplicateNoise) {
   EXPECT_LE(rate, 0.10);
   EXPECT_EQ(true_calls, designs);
 }
+
+// Two points of two seeds each, {1, 3} and {2, 2}, one of three seeds {0, 1, 2}, and one of one
+// seed (no noise estimate): se^2 = 2/2, 0, 1/3, so the floor is mean(1, 0, 1/3) / V with V = 4.
+TEST(Sobol, TheNoiseFloorIsTheMeanSquaredStandardErrorOverTheVariance) {
+  EXPECT_NEAR(sobol_noise_floor({{1, 3}, {2, 2}, {0, 1, 2}, {5}}, 4.0), (1.0 + 0.0 + 1.0 / 3) / 3 / 4, 1e-15);
+  EXPECT_TRUE(std::isnan(sobol_noise_floor({{1}, {2}}, 1.0)));
+}

@@ -103,7 +103,6 @@ add_library(demcal_experiments STATIC
   experiments/experiment.cpp
   experiments/evaluator.cpp
   experiments/lifting_cylinder/lifting_cylinder.cpp
-  experiments/lifting_cylinder/aor_evaluator.cpp
   experiments/sinkhole_trapdoor/sinkhole.cpp
   experiments/sinkhole_trapdoor/sinkhole_case.cpp
   experiments/sinkhole_trapdoor/sinkhole_calibrate.cpp
@@ -213,8 +212,9 @@ target_include_directories(demcal_cases PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}
 target_link_libraries(demcal_cases PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)
 add_dependencies(demcal_cases demcal_version)
 
-add_executable(demcal
-  src/app/main.cpp
+# The commands (everything `demcal` runs but its command line): a library, so that the Python
+# module runs the same studies (demcal.run_study) as the command line.
+add_library(demcal_commands STATIC
   src/app/joint_command.cpp
   src/app/run_command.cpp
   src/app/output_dir.cpp
@@ -230,11 +230,16 @@ add_executable(demcal
   src/app/sinkhole_report_command.cpp
   bench/standard_scene.cpp
 )
-target_include_directories(demcal PRIVATE . src)
-target_link_libraries(demcal PRIVATE Eigen3::Eigen demcal_piv)
+target_include_directories(demcal_commands PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(demcal_commands PUBLIC Eigen3::Eigen demcal_piv demcal_cases demcal_engine demcal_io demcal_measure
+                      demcal_experiments demcal_calib)
+add_dependencies(demcal_commands demcal_version)
 # Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
 set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
-target_link_libraries(demcal PRIVATE demcal_cases demcal_engine demcal_io demcal_measure demcal_experiments demcal_calib CLI11::CLI11)
+
+add_executable(demcal src/app/main.cpp)
+target_include_directories(demcal PRIVATE . src)
+target_link_libraries(demcal PRIVATE demcal_commands CLI11::CLI11)
 
 # The Python module `demcal` (src/python/module.cpp), built into build/<preset>/python. Debian's
 # interpreter is preferred: python3-numpy and python3-optuna install into it (a pyenv or venv
@@ -253,7 +258,7 @@ if(DEMCAL_PYTHON AND pybind11_FOUND)
   pybind11_add_module(demcal_python MODULE NO_EXTRAS src/python/module.cpp)
   set_target_properties(demcal_python PROPERTIES OUTPUT_NAME demcal LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_include_directories(demcal_python PRIVATE . src ${CMAKE_BINARY_DIR}/generated)
-  target_link_libraries(demcal_python PRIVATE demcal_engine demcal_io demcal_experiments demcal_calib)
+  target_link_libraries(demcal_python PRIVATE demcal_commands demcal_engine demcal_io demcal_experiments demcal_calib)
   add_dependencies(demcal_python demcal_version)
   message(STATUS "demcal: Python module for ${Python_EXECUTABLE} (${Python_VERSION})")
   set(DEMCAL_HAVE_PYTHON ON)

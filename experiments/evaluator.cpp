@@ -197,4 +197,14 @@ std::vector<double> per_seed(const std::vector<SeedRun>& runs, const std::string
   return v;
 }
 
+std::string gather_evaluation(const std::vector<SeedRun>& runs, const std::string& measurement, Evaluation& e) {
+  for (const auto& o : runs) e.seeds.push_back(o.seed);
+  e.values = per_seed(runs, measurement);
+  for (const auto& o : runs)
+    for (const auto& [name, v] : o.measurements.scalars)
+      if (!e.measurements.count(name)) e.measurements[name] = per_seed(runs, name);
+  e.notes = gather_notes(runs);
+  return gather_failures(runs);
+}
+
 }  // namespace demcal::experiments

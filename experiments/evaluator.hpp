@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/evaluation.hpp"
 #include "experiments/experiment.hpp"
 
 namespace demcal::experiments {
@@ -91,5 +92,8 @@ std::string gather_notes(const std::vector<SeedRun>& runs);
 std::string gather_failures(const std::vector<SeedRun>& runs);
 // Per seed, the named scalar (NaN where a seed failed or did not measure it).
 std::vector<double> per_seed(const std::vector<SeedRun>& runs, const std::string& measurement);
+// The runs as one evaluation: its seeds, `values` = the named measurement per seed, every scalar
+// measurement per seed (NaN where a seed failed), the notes; returns the failures (gather_failures).
+std::string gather_evaluation(const std::vector<SeedRun>& runs, const std::string& measurement, Evaluation& e);
 
 }  // namespace demcal::experiments

@@ -9,7 +9,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "experiments/lifting_cylinder/aor_evaluator.hpp"
+#include "experiments/evaluator.hpp"
+#include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
@@ -39,30 +40,28 @@ calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
                                           const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
                                           bool keep_piles) {
-  experiments::AorEvaluatorSettings es;
+  experiments::SeedEvaluatorSettings es;
   es.seeds = c.seeds;
-  es.estimator = experiments::parse_estimator(c.estimator);
   es.threads_per_run = c.threads_per_run;
   es.parallel_runs = 1;  // the seeds of a point in turn: the points fill the cores
   if (c.reuse_packings) es.packing_dir = out_dir + "/packings";
-  auto eval = std::make_shared<experiments::AorEvaluator>(es);
+  auto eval = std::make_shared<experiments::SeedEvaluator>(es);
+  const std::string measurement = "aor_" + c.estimator + "_deg";
   if (keep_piles) fs::create_directories(out_dir + "/piles");
-  return [eval, base, names, out_dir, keep_piles](const calib::BatchPoint& p) {
+  return [eval, base, names, out_dir, keep_piles, measurement](const calib::BatchPoint& p) {
     experiments::LiftingCylinderSpec s = base;
     for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(s, names[k], p.x[k]);
-    const auto outcomes = eval->evaluate(s);
+    const auto runs = eval->evaluate(experiments::LiftingCylinderExperiment(s));
     calib::Evaluation e;
-    const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
+    const std::string failures = experiments::gather_evaluation(runs, measurement, e);
     if (!failures.empty()) e.failed = true, e.message = failures;
-    e.notes = experiments::gather_notes(outcomes);
-    e.measurements = experiments::gather_measurements(outcomes);
     double sum = 0;
     for (double v : e.values) sum += v;
     e.objective = sum / static_cast<double>(e.values.size());
-    if (keep_piles && !outcomes.front().failed) {
+    if (keep_piles && !runs.front().failed) {
       const std::string pile = out_dir + "/piles/point" + std::to_string(p.index + 1) + ".h5";
       const std::string note =
-          side_file("pile " + pile, [&] { io::write_checkpoint(pile, outcomes.front().result.final_state); });
+          side_file("pile " + pile, [&] { io::write_checkpoint(pile, runs.front().measurements.final_state); });
       if (!note.empty()) e.notes += (e.notes.empty() ? "" : "; ") + note;
     }
     return e;

@@ -40,7 +40,8 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
-#include "experiments/lifting_cylinder/aor_evaluator.hpp"
+#include "experiments/evaluator.hpp"
+#include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/csv_table.hpp"
@@ -59,22 +60,23 @@ using experiments::LiftingCylinderSpec;
 
 namespace {
 
-// The evaluator of a sequential calibration (a candidate's seeds side by side), the pile store and
+// The evaluator of a sequential calibration (a candidate's seeds side by side, the one multi-seed
+// evaluator of experiments/evaluator.hpp on the lifting-cylinder experiment), the pile store and
 // the heartbeat lines.
 class Study {
  public:
-  Study(const experiments::StudyConfig& c, const std::string& out, bool quiet) : quiet_(quiet) {
+  Study(const experiments::StudyConfig& c, const std::string& out, bool quiet)
+      : quiet_(quiet), measurement_("aor_" + c.estimator + "_deg") {
     es_.seeds = c.seeds;
-    es_.estimator = experiments::parse_estimator(c.estimator);
     es_.threads_per_run = c.threads_per_run;
     es_.parallel_runs = c.parallel_runs;
     if (c.reuse_packings) es_.packing_dir = out + "/packings";
     es_.spread_over_ranks = true;  // under mpirun: every rank runs the search, seed k on rank k % ranks
-    eval_ = std::make_unique<experiments::AorEvaluator>(es_);
+    eval_ = std::make_unique<experiments::SeedEvaluator>(es_);
     fs::create_directories(out + "/piles");
   }
 
-  const experiments::AorEvaluator& evaluator() const { return *eval_; }
+  const experiments::SeedEvaluator& evaluator() const { return *eval_; }
 
   // One candidate: K seeds. Throws SimulationError (caught by the optimiser) if a seed failed.
   // `seeds` (non-empty) replaces the [evaluation] seeds for this candidate.
@@ -82,13 +84,14 @@ class Study {
                              bool have_target, const std::vector<std::uint64_t>& seeds = {}) {
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
-    std::unique_ptr<experiments::AorEvaluator> other;
+    std::unique_ptr<experiments::SeedEvaluator> other;
     if (!seeds.empty()) {
-      experiments::AorEvaluatorSettings es = es_;
+      experiments::SeedEvaluatorSettings es = es_;
       es.seeds = seeds;
-      other = std::make_unique<experiments::AorEvaluator>(es);
+      other = std::make_unique<experiments::SeedEvaluator>(es);
     }
-    auto outcomes = (other ? *other : *eval_).evaluate(spec, [&](const experiments::RunStatus& st) {
+    const experiments::LiftingCylinderExperiment test(spec);
+    auto runs = (other ? *other : *eval_).evaluate(test, [&](const experiments::RunStatus& st) {
       if (quiet_) return;
       status_[st.seed] = st.stage + " t=" + fmt2(st.time) + " s";
       const auto now = std::chrono::steady_clock::now();
@@ -101,13 +104,12 @@ class Study {
     });
     status_.clear();
     calib::Evaluation e;
-    const std::string failures = experiments::gather_outcomes(outcomes, e.seeds, e.values);
-    e.measurements = experiments::gather_measurements(outcomes);
-    for (const auto& o : outcomes) reused_ += o.packing_reused;
+    const std::string failures = experiments::gather_evaluation(runs, measurement_, e);
+    for (const auto& o : runs) reused_ += o.packing_reused;
     if (!failures.empty()) throw SimulationError(failures, 0);
     // keep the first seed's pile (for the pictures of the best candidate; under mpirun it ran here
     // on rank 0)
-    if (outcomes.front().ran_here) io::write_checkpoint(pile_stem + ".h5", outcomes.front().result.final_state);
+    if (runs.front().ran_here) io::write_checkpoint(pile_stem + ".h5", runs.front().measurements.final_state);
     e.objective =
         have_target ? objectives::AngleOfReposeObjective(target)(e.values).misfit : sample_stats(e.values).mean;
     return e;
@@ -122,8 +124,9 @@ class Study {
     return b;
   }
   bool quiet_;
-  experiments::AorEvaluatorSettings es_;
-  std::unique_ptr<experiments::AorEvaluator> eval_;
+  std::string measurement_;  // the study's estimator: aor_<estimator>_deg
+  experiments::SeedEvaluatorSettings es_;
+  std::unique_ptr<experiments::SeedEvaluator> eval_;
   std::map<std::uint64_t, std::string> status_;
   int reused_ = 0;
 };

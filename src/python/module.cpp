@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <map>
@@ -35,6 +36,8 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include "calib/batch.hpp"
 #include "core/cancel.hpp"
 #include "core/dispatch.hpp"
@@ -43,7 +46,9 @@
 #include "engine/joint_study.hpp"
 #include "experiments/evaluator.hpp"
 #include "experiments/experiment.hpp"
+#include "app/commands.hpp"
 #include "io/checkpoint.hpp"
+#include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/toml_reader.hpp"
@@ -346,6 +351,133 @@ class Progress {
   std::unique_ptr<py::error_already_set> error_;
 };
 
+// ---- run_study: what the command line runs -----------------------------------------------------
+
+py::object toml_to_py(const toml::node& n);
+py::dict table_to_py(const toml::table& t) {
+  py::dict d;
+  for (const auto& [k, v] : t) d[py::str(std::string(k.str()))] = toml_to_py(v);
+  return d;
+}
+py::object toml_to_py(const toml::node& n) {
+  if (const auto* t = n.as_table()) return table_to_py(*t);
+  if (const auto* a = n.as_array()) {
+    py::list l;
+    for (const auto& x : *a) l.append(toml_to_py(x));
+    return l;
+  }
+  if (const auto v = n.value_exact<bool>()) return py::bool_(*v);
+  if (const auto v = n.value_exact<std::int64_t>()) return py::int_(*v);
+  if (const auto v = n.value<double>()) return py::float_(*v);
+  if (const auto v = n.value<std::string>()) return py::str(*v);
+  return py::none();
+}
+
+// A CSV table of the command's as {column: [values]} (numbers where a cell is one, else its text).
+py::dict csv_to_py(const std::string& path) {
+  const io::CsvTable t = io::read_csv_table(path);
+  py::dict d;
+  for (std::size_t c = 0; c < t.columns.size(); ++c) {
+    py::list col;
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      const std::string& text = t.text[r][c];
+      if (std::isnan(t.rows[r][c]) && text != "nan" && text != "NaN")
+        col.append(py::str(text));
+      else
+        col.append(t.rows[r][c]);
+    }
+    d[py::str(t.columns[c])] = col;
+  }
+  return d;
+}
+
+// Which command a study file is for: a [scaling] study, a sinkhole case (run), a [sweep] or
+// [sensitivity] without a calibration, else a calibration.
+std::string study_method(const toml::table& t) {
+  if (t.contains("scaling")) return "scaling";
+  if (t.contains("sinkhole")) return "run";
+  const bool calibration = t.contains("calibration") || t.contains("objective") || t.contains("stage");
+  if (t.contains("sweep") && !calibration) return "sweep";
+  if (t.contains("sensitivity") && !calibration) return "sensitivity";
+  return "calibrate";
+}
+
+// What the command wrote that a caller reads first: its result, table or summary.
+py::object study_result(const std::string& method, const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  const auto toml_of = [](const fs::path& p) -> py::object { return table_to_py(toml::parse_file(p.string())); };
+  if (method == "calibrate" && fs::exists(out / "result.toml")) return toml_of(out / "result.toml");
+  if (method == "sweep") return csv_to_py((out / "sweep.csv").string());
+  if (method == "scaling") return csv_to_py((out / "scaling.csv").string());
+  if (method == "run" && fs::exists(out / "ensemble.toml")) return toml_of(out / "ensemble.toml");
+  if (method == "run" && fs::exists(out / "summary.toml")) return toml_of(out / "summary.toml");
+  if (method == "sensitivity") {
+    py::dict d;
+    for (const char* f : {"morris", "sobol", "surrogate"})
+      if (fs::exists(out / (std::string(f) + ".csv"))) d[f] = csv_to_py((out / (std::string(f) + ".csv")).string());
+    return d;
+  }
+  return py::none();
+}
+
+py::dict run_study(const py::object& study, const py::object& out, const std::string& method_arg, bool resume,
+                   bool quiet) {
+  namespace fs = std::filesystem;
+  auto [text, source] = study_text(study);
+  const toml::table root = io::parse_toml(text, source);
+  const std::string method = method_arg == "auto" ? study_method(root) : method_arg;
+  const std::set<std::string> known = {"calibrate", "sweep", "sensitivity", "scaling", "run"};
+  if (!known.count(method))
+    throw InputError("run_study: method '" + method_arg +
+                     "' (known: auto, calibrate, sweep, sensitivity, scaling, run)");
+  std::string dir = out.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(out)));
+  if (dir.empty()) {
+    const auto d = root["output"]["directory"].value<std::string>();
+    if (!d) throw InputError(source + ": no [output] directory; give run_study(..., out = 'DIR')");
+    dir = *d;
+  }
+  // a dict or text is written beside the working directory's other files (its relative paths are
+  // relative to the working directory), and removed afterwards
+  std::string path = source;
+  const bool temporary = source.front() == '<';
+  if (temporary) {
+    path = (fs::current_path() / (".demcal_study_" + std::to_string(::getpid()) + ".toml")).string();
+    std::ofstream(path) << text;
+  }
+  struct Remove {
+    std::string p;
+    bool on;
+    ~Remove() {
+      std::error_code ec;
+      if (on) fs::remove(p, ec);
+    }
+  } remove{path, temporary};
+  Progress p(py::bool_(!quiet), "studies", 1);
+  int status = 0;
+  p.run([&] {
+    if (method == "run") {
+      status = app::run_command({.config = path, .out_dir = dir, .resume = resume, .quiet = quiet});
+    } else if (method == "scaling") {
+      status = app::scaling_command({.config = path, .out_dir = dir, .quiet = quiet});
+    } else {
+      const app::StudyOptions o{.config = path, .out_dir = dir, .resume = resume, .quiet = quiet};
+      status = method == "sweep"         ? app::sweep_command(o)
+               : method == "sensitivity" ? app::sensitivity_command(o)
+                                         : app::calibrate_command(o);
+    }
+    p.finished_one();
+  });
+  py::dict r;
+  r["method"] = method, r["out"] = dir, r["status"] = status;
+  py::list files;
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir)) files.append(e.path().filename().string());
+  files.attr("sort")();
+  r["files"] = files;
+  r["result"] = study_result(method, dir);
+  return r;
+}
+
 // ---- the functions -----------------------------------------------------------------------------
 
 py::list experiments_list() {
@@ -558,7 +690,7 @@ PYBIND11_MODULE(demcal, m) {
   m.doc() =
       "demcal: calibration of granular DEM micro-parameters (lifting-cylinder angle of repose, sinkhole "
       "trapdoor PIV fields) with its own DEM core. Functions: experiments, inputs, run_experiment, "
-      "evaluate_batch, read_evaluation_log, read_checkpoint, read_piv.";
+      "evaluate_batch, run_study, read_evaluation_log, read_checkpoint, read_piv.";
   m.attr("__version__") = DEMCAL_VERSION;
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<SimulationError>(m, "SimulationError", PyExc_RuntimeError);
@@ -600,6 +732,21 @@ error), seeds, values, measurements {'<experiment>.<name>': per seed, 'term<i>.m
 failed, message, wall_seconds. A failed point is returned with failed = True, not raised. A point
 outside a study parameter's [lo, hi] is refused (InputError) before any runs. progress: as in
 run_experiment, counted in points.)");
+  m.def("run_study", &run_study, py::arg("study"), py::arg("out") = py::none(), py::arg("method") = "auto",
+        py::arg("resume") = false, py::arg("quiet") = true,
+        R"(Runs a study as the command line does (the same code: `demcal calibrate`, `sweep`,
+`sensitivity`, `scaling` or `run` of a sinkhole case), off the interpreter's thread (the GIL
+released; Ctrl-C raises KeyboardInterrupt within about a second).
+
+study: a path, TOML text or a dict of the study file's tables (a dict's or text's relative paths
+are relative to the working directory); out: the output directory (default: its [output]
+directory); method: 'auto' (scaling for [scaling], run for a sinkhole case, sweep or sensitivity
+for those tables without a calibration, else calibrate) or one of those names; resume: continue
+from the directory's logs; quiet: no progress lines.
+Returns {method, out, status (the command's exit status), files (what out holds), result}: the
+parsed result.toml (calibrate), the sweep.csv or scaling.csv columns ({column: [values]}), the
+case's ensemble.toml or summary.toml (run), or {morris, sobol, surrogate} tables (sensitivity).
+Bad input raises InputError, as the command line's exit status 2.)");
   m.def("read_evaluation_log", &read_log, py::arg("path"),
         "An evaluation log (fit.log.h5, sweep.log.h5, ...) with its journal: {parameter_names, config, evaluations}.");
   m.def("read_checkpoint", &read_state, py::arg("path"),

@@ -210,6 +210,49 @@ class Control(unittest.TestCase):
         self.assertIn("must be a number", str(c.exception))
 
 
+class RunStudy(unittest.TestCase):
+    """demcal.run_study runs the command line's code: the same files as the CLI, and what they say."""
+
+    SWEEP = {
+        "test": dict(TINY, rolling_friction=0.3),
+        "evaluation": {"seeds": [1]},
+        "sweep": {"axis": [{"parameter": "rolling_friction", "values": [0.3]}]},
+    }
+
+    def test_a_sweep_dict_writes_what_the_cli_writes_and_returns_its_table(self):
+        with tempfile.TemporaryDirectory() as d:
+            r = demcal.run_study(self.SWEEP, out=os.path.join(d, "py"))
+            self.assertEqual(r["method"], "sweep")
+            self.assertEqual(r["status"], 0)
+            self.assertIn("sweep.csv", r["files"])
+            table = r["result"]
+            self.assertEqual(table["rolling_friction"], [0.3])
+            self.assertGreater(table["aor_mean_deg"][0], 10.0)
+            # the same study through the CLI: the same table but for the wall time (last column)
+            study = os.path.join(d, "s.toml")
+            with open(study, "w") as f:
+                f.write("[test]\n" + "".join(f"{k} = {v}\n" for k, v in self.SWEEP["test"].items()))
+                f.write("[evaluation]\nseeds = [1]\n[sweep]\n[[sweep.axis]]\n"
+                        "parameter = \"rolling_friction\"\nvalues = [0.3]\n")
+            subprocess.run([EXE, "sweep", study, "-o", os.path.join(d, "cli"), "-q"], check=True)
+
+            def strip(path):
+                with open(path) as f:
+                    return [line.rsplit(",", 1)[0] for line in f]
+
+            self.assertEqual(strip(os.path.join(d, "py", "sweep.csv")), strip(os.path.join(d, "cli", "sweep.csv")))
+
+    def test_bad_input_raises_the_clis_message_and_an_unknown_method_is_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            bad = dict(self.SWEEP, evaluation={"seeds": [1, 1]})
+            with self.assertRaisesRegex(demcal.InputError, "seeds must differ"):
+                demcal.run_study(bad, out=d)
+            with self.assertRaisesRegex(demcal.InputError, "known: auto, calibrate"):
+                demcal.run_study(self.SWEEP, out=d, method="fit")
+            with self.assertRaisesRegex(demcal.InputError, "give run_study"):
+                demcal.run_study({"test": dict(TINY), "sweep": {}})
+
+
 class Readers(unittest.TestCase):
     def test_read_evaluation_log_of_a_cli_calibration(self):
         with tempfile.TemporaryDirectory() as d:

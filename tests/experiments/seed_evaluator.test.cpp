@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The one multi-seed evaluator and its packing store (experiments/evaluator.hpp) on the tiny
+// cylinder: a re-used packing gives exactly the result of a fresh one (so re-use changes nothing
+// but the cost), a packing made with other inputs is never re-used, and each seed is its own
+// packing. (These were the tests of AorEvaluator, the lifting cylinder's own view of it, now gone.)
+#include <gtest/gtest.h>
+
+#include <any>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "experiments/evaluator.hpp"
+#include "experiments/lifting_cylinder/lifting_cylinder.hpp"
+#include "experiments/study_config.hpp"
+#include "support/tiny_cylinder.hpp"
+
+using namespace demcal;
+using namespace demcal::experiments;
+
+namespace {
+
+LiftingCylinderSpec tiny() {
+  LiftingCylinderSpec s = demcal::testing::tiny_cylinder();
+  s.prep_friction = 0.4;
+  s.prep_rolling_friction = 0.3;
+  return s;
+}
+
+SeedRun first_run(const SeedEvaluatorSettings& s, const LiftingCylinderSpec& spec) {
+  return SeedEvaluator(s).evaluate(LiftingCylinderExperiment(spec)).front();
+}
+
+double angle(const SeedRun& r) { return r.measurements.scalar("aor_silhouette_deg"); }
+
+}  // namespace
+
+TEST(SeedEvaluator, ReusedPackingGivesTheFreshResultAndOtherInputsAreNotReused) {
+  const auto dir = (std::filesystem::temp_directory_path() / "demcal_packing_reuse").string();
+  std::filesystem::remove_all(dir);
+  SeedEvaluatorSettings cached;
+  cached.seeds = {1};
+  cached.packing_dir = dir;
+  SeedEvaluatorSettings fresh = cached;
+  fresh.packing_dir.clear();
+
+  LiftingCylinderSpec a = tiny(), b = tiny();
+  a.rolling_friction = 0.1;
+  b.rolling_friction = 0.5;  // another candidate: same packing inputs
+  const SeedRun first = first_run(cached, a);
+  ASSERT_FALSE(first.failed) << first.message;
+  EXPECT_FALSE(first.packing_reused);
+  const SeedRun second = first_run(cached, b);
+  EXPECT_TRUE(second.packing_reused);
+  const SeedRun reference = first_run(fresh, b);
+  EXPECT_FALSE(reference.packing_reused);
+  EXPECT_EQ(angle(second), angle(reference));  // bit for bit
+  EXPECT_EQ(std::any_cast<LiftingCylinderResult>(second.measurements.detail).particles,
+            std::any_cast<LiftingCylinderResult>(reference.measurements.detail).particles);
+  EXPECT_GT(angle(second), angle(first));  // mu_r 0.5 piles steeper than 0.1
+  // the evaluation of the runs: the chosen estimator's values and every measurement per seed
+  Evaluation e;
+  EXPECT_EQ(gather_evaluation({second}, "aor_cone_deg", e), "");
+  EXPECT_EQ(e.seeds, std::vector<std::uint64_t>{1});
+  EXPECT_EQ(e.values, std::vector<double>{second.measurements.scalar("aor_cone_deg")});
+  EXPECT_EQ(e.measurements.at("aor_silhouette_deg"), std::vector<double>{angle(second)});
+
+  LiftingCylinderSpec other = b;
+  other.prep_friction = 0.6;  // another preparation: a new packing, not the saved one
+  const SeedRun third = first_run(cached, other);
+  EXPECT_FALSE(third.packing_reused);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SeedEvaluator, BadSettingsAndEstimatorNames) {
+  SeedEvaluatorSettings s;
+  s.seeds.clear();
+  EXPECT_THROW(SeedEvaluator{s}, InputError);
+  s.seeds = {1};
+  s.threads_per_run = 0;
+  EXPECT_THROW(SeedEvaluator{s}, InputError);
+  // the estimator is checked once, where the study file is read, naming the known ones
+  try {
+    load_study_text(std::string(demcal::testing::kTinyTestTable) + "[evaluation]\nestimator = \"photo\"\n", "s.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected silhouette, profile or cone"), std::string::npos) << e.what();
+  }
+}

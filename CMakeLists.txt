@@ -184,6 +184,7 @@ add_library(demcal_io STATIC
   src/io/field_reader.cpp
   src/io/csv_table.cpp
   src/io/realisations_reader.cpp
+  src/io/optimiser_reader.cpp
 )
 target_include_directories(demcal_io PUBLIC src ${HDF5_INCLUDE_DIRS} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objectives demcal_calib ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus

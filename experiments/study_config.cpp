@@ -11,6 +11,7 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "io/optimiser_reader.hpp"
 #include "io/realisations_reader.hpp"
 #include "piv/pile_photo.hpp"
 #include "io/toml_reader.hpp"
@@ -237,8 +238,10 @@ CalibrationTarget read_calibration(const toml::table* t, const std::string& sour
                "study fits angle_of_repose (piv_field needs the sinkhole test, which demcal calibrate does "
                "not run yet)");
   g.has_algorithm = r.has("algorithm");
-  c.optimiser.algorithm = r.string("algorithm", "cobyla");
-  c.optimiser.max_evaluations = static_cast<int>(r.integer("max_evaluations", 12, 1, 100000));
+  calib::OptimiserSettings defaults = c.optimiser;
+  defaults.algorithm = "cobyla", defaults.max_evaluations = 12, defaults.xtol_abs = 0.01, defaults.initial_step = 0.0;
+  defaults.stop_on_failure = false, defaults.failure_penalty = 1e4;
+  c.optimiser = io::read_optimiser(r, defaults);
   c.tolerance_deg = r.number("tolerance_deg", 0.5, 0.0, 90.0);
   c.final_seeds = static_cast<int>(r.integer("final_seeds", c.final_seeds, 0, 1000));
   c.target_standard_error_given = r.has("target_standard_error");
@@ -246,10 +249,6 @@ CalibrationTarget read_calibration(const toml::table* t, const std::string& sour
   c.lab_realisations =
       static_cast<int>(r.integer("lab_realisations", c.target_standard_error_given ? 0 : 1, 0, 1000000));
   c.confidence = r.number("confidence", 0.95, 0.5, 0.999);
-  c.optimiser.xtol_abs = r.number("xtol", 0.01, 0.0);
-  c.optimiser.initial_step = r.number("initial_step", 0.0, 0.0);
-  c.optimiser.stop_on_failure = r.boolean("stop_on_failure", false);
-  c.optimiser.failure_penalty = r.number("failure_penalty", 1e4, 0.0);
   g.has_single_target = r.has("target_aor");
   g.single_target = r.number("target_aor", 29.0, 0.0, 90.0);
   if (!(g.single_target > 0 && g.single_target < 90)) r.fail("target_aor", "must be strictly between 0 and 90 deg");

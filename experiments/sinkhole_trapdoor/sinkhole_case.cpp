@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "io/optimiser_reader.hpp"
 #include "io/realisations_reader.hpp"
 #include "io/toml_reader.hpp"
 
@@ -50,10 +51,11 @@ void read_packing_table(const toml::table* pt, const std::string& source, Sinkho
   c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
   c.tolerance = r.number("tolerance", 0.01, 1e-4, 0.5);
   c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
-  c.algorithm = r.string("algorithm", "");
-  c.max_evaluations = static_cast<int>(r.integer("max_evaluations", c.max_evaluations, 1, 1000));
-  c.xtol = r.number("xtol", c.xtol, 0.0, 1.0);
-  c.initial_step = r.number("initial_step", c.initial_step, 0.0, 10.0);
+  calib::OptimiserSettings o;
+  o.algorithm = "", o.max_evaluations = c.max_evaluations, o.xtol_abs = c.xtol, o.initial_step = c.initial_step;
+  o = io::read_optimiser(r, o, {.penalty = false});
+  c.algorithm = o.algorithm, c.max_evaluations = o.max_evaluations, c.xtol = o.xtol_abs,
+  c.initial_step = o.initial_step;
   for (const io::ParameterRow& row :
        io::read_parameter_tables(r, *pt, "parameter", source + ", [[packing.parameter]]", schema(),
                                  sinkhole_fields().unknown_phrase(), {.also = true}))
@@ -104,10 +106,11 @@ void read_calibrate_table(const toml::table* ct, const std::string& source, Sink
   k.both_components = r.boolean("both_components", k.both_components);
   k.window = r.number("window", 0.0, 0.0, 1.0);
   k.packing = rel(r.string("packing"));
-  k.algorithm = r.string("algorithm", k.algorithm);
-  k.max_evaluations = static_cast<int>(r.integer("max_evaluations", k.max_evaluations, 1, 1000));
-  k.xtol = r.number("xtol", k.xtol, 0.0, 1.0);
-  k.initial_step = r.number("initial_step", 0.0, 0.0, 10.0);
+  calib::OptimiserSettings o;
+  o.algorithm = k.algorithm, o.max_evaluations = k.max_evaluations, o.xtol_abs = k.xtol, o.initial_step = 0.0;
+  o = io::read_optimiser(r, o, {.penalty = false});
+  k.algorithm = o.algorithm, k.max_evaluations = o.max_evaluations, k.xtol = o.xtol_abs,
+  k.initial_step = o.initial_step;
   for (const io::ParameterRow& row : io::read_parameter_tables(
            r, *ct, "parameter", source + ", [[calibrate.parameter]]", schema(), sinkhole_fields().unknown_phrase()))
     k.parameters.push_back({row.name, row.lo, row.hi, row.initial});

@@ -221,6 +221,17 @@ std::string algorithm_names() {
   return s + ", directl+<local>, secant";
 }
 
+void check_algorithm(const std::string& name) {
+  const auto plus = name.find('+');
+  if (name == "secant") return;
+  if (plus == std::string::npos) {
+    find_algorithm(name);
+    return;
+  }
+  find_algorithm(name.substr(0, plus));
+  find_algorithm(name.substr(plus + 1));
+}
+
 CalibrationResult calibrate(const std::vector<Parameter>& params, const OptimiserSettings& st,
                             const Objective& objective, EvaluationStore& store,
                             const std::function<void(const Progress&)>& progress) {

@@ -80,5 +80,8 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
 
 // The known algorithm names, for error messages and --help.
 std::string algorithm_names();
+// Throws InputError (naming the known ones) unless `name` is an algorithm calibrate() runs: one of
+// algorithm_names(), a "global+local" pair of them, or secant.
+void check_algorithm(const std::string& name);
 
 }  // namespace demcal::calib

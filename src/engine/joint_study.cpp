@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "io/optimiser_reader.hpp"
 #include "io/piv_import.hpp"
 #include "io/realisations_reader.hpp"
 #include "io/toml_reader.hpp"
@@ -138,12 +139,9 @@ void read_calibration(io::Reader& top, JointStudy& s) {
   const toml::table* t = top.table("calibration");
   if (!t) return;
   io::Reader r(*t, s.source + " [calibration]");
-  o.algorithm = r.string("algorithm", "");
+  o.xtol_abs = 1e-3, o.initial_step = 0.0;
+  o = io::read_optimiser(r, o, {.also = {"grid"}});
   s.grid_points = static_cast<int>(r.integer("grid_points", s.grid_points, 3, 1000));
-  o.max_evaluations = static_cast<int>(r.integer("max_evaluations", o.max_evaluations, 1, 100000));
-  o.xtol_abs = r.number("xtol", 1e-3, 0.0);
-  o.initial_step = r.number("initial_step", 0.0, 0.0);
-  o.failure_penalty = r.number("failure_penalty", o.failure_penalty, 0.0);
   s.lab_realisations = static_cast<int>(r.integer("lab_realisations", 1, 0, 1000000));
   r.finish();
 }

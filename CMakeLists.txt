@@ -113,7 +113,6 @@ add_dependencies(demcal_experiments demcal_version)
 
 # Objectives: one file per misfit, and their registry.
 add_library(demcal_objectives STATIC
-  objectives/angle_of_repose.cpp
   objectives/piv_field.cpp
   objectives/registry.cpp
   objectives/objective.cpp

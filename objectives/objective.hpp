@@ -7,7 +7,7 @@
 // Kinds (the formulas; K = the seeds that succeeded):
 //   measurement       ((mean_k m_k - target) / scale)^2                      any named scalar
 //   angle_of_repose   the same with measurement = aor_<estimator>_deg (default silhouette) and
-//                     scale = 1 deg: (mean AoR - target)^2 in deg^2, as objectives/angle_of_repose
+//                     scale = 1 deg: (mean AoR - target)^2 in deg^2 (the registry's angle_of_repose row)
 //   piv_field         the misfit of objectives/piv_field between the lab's fields and the
 //                     ensemble-mean DEM field: at each node the mean over the seeds valid there,
 //                     w_ens = (1 / K_n) sum_k w_k (and u likewise); a node valid in no seed is

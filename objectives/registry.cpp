@@ -9,6 +9,9 @@ const std::vector<ObjectiveInfo>& objectives() {
   static const std::vector<ObjectiveInfo> table = {
       {"angle_of_repose", "(mean over seeds of the simulated AoR - the measured AoR)^2, deg^2",
        [](const ObjectiveInputs& in) {
+         if (!(in.target > 0.0 && in.target < 90.0))
+           throw InputError("angle_of_repose objective: target " + std::to_string(in.target) +
+                            " deg must be in (0, 90)");
          return std::make_unique<MeasurementObjective>(in.measurement.empty() ? "aor_silhouette_deg" : in.measurement,
                                                        in.target, 1.0);
        }},

@@ -49,7 +49,7 @@
 #include "io/snapshot.hpp"
 #include "experiments/study_config.hpp"
 #include "measure/angle_of_repose.hpp"
-#include "objectives/angle_of_repose.hpp"
+#include "objectives/registry.hpp"
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
@@ -110,8 +110,14 @@ class Study {
     // keep the first seed's pile (for the pictures of the best candidate; under mpirun it ran here
     // on rank 0)
     if (runs.front().ran_here) io::write_checkpoint(pile_stem + ".h5", runs.front().measurements.final_state);
-    e.objective =
-        have_target ? objectives::AngleOfReposeObjective(target)(e.values).misfit : sample_stats(e.values).mean;
+    std::vector<const measure::Measurements*> measured;
+    for (const auto& r : runs) measured.push_back(&r.measurements);
+    e.objective = have_target
+                      ? objectives::make_objective("angle_of_repose", {.measurement = measurement_, .target = target})
+                            ->
+                            operator()(measured)
+                            .misfit
+                      : sample_stats(e.values).mean;
     return e;
   }
 

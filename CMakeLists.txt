@@ -105,7 +105,6 @@ add_library(demcal_experiments STATIC
   experiments/lifting_cylinder/lifting_cylinder.cpp
   experiments/sinkhole_trapdoor/sinkhole.cpp
   experiments/sinkhole_trapdoor/sinkhole_case.cpp
-  experiments/sinkhole_trapdoor/sinkhole_calibrate.cpp
 )
 target_include_directories(demcal_experiments PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(demcal_experiments PUBLIC demcal_measure demcal_io demcal_piv)
@@ -204,7 +203,6 @@ target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives 
 # run a case in process.
 add_library(demcal_cases STATIC
   src/app/sinkhole_case_run.cpp
-  src/app/sinkhole_calibrate_command.cpp
   src/app/sinkhole_ensemble.cpp
   src/app/sinkhole_outputs.cpp
 )

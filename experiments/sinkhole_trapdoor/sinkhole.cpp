@@ -592,9 +592,17 @@ SinkholeSpec SinkholeExperiment::packing_spec() const {
   return p;
 }
 
-std::string SinkholeExperiment::packing_key() const { return experiments::packing_key(packing_spec()); }
+void SinkholeExperiment::set_packing(std::shared_ptr<const World> packing, const std::string& label) {
+  given_packing_ = std::move(packing), given_label_ = label;
+}
+
+std::string SinkholeExperiment::packing_key() const {
+  if (given_packing_) return "test = sinkhole_trapdoor\ngiven_packing = " + given_label_ + "\n";
+  return experiments::packing_key(packing_spec());
+}
 
 World SinkholeExperiment::prepare(const StageProgress& progress) const {
+  if (given_packing_) return *given_packing_;
   return prepare_packing(packing_spec(), nullptr, 0.0, progress);
 }
 

@@ -24,6 +24,7 @@
 // The preparation friction is the knob that sets the void ratio (fit_packing, section 4.1: "by
 // varying friction coefficients during particle settling combined with compaction").
 #pragma once
+#include <memory>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -226,9 +227,14 @@ class SinkholeExperiment : public Experiment {
   World prepare(const StageProgress& progress) const override;
   measure::Measurements run(World packing, const StageProgress& progress) const override;
   const SinkholeSpec& spec() const { return spec_; }
+  // Drain this packing instead of preparing one (a case's [calibrate] packing file, read by the
+  // caller): prepare() returns a copy, and the packing key names `label` (its file).
+  void set_packing(std::shared_ptr<const World> packing, const std::string& label);
 
  private:
   SinkholeSpec packing_spec() const;  // spec_ with the friction the packing is made with
+  std::shared_ptr<const World> given_packing_;
+  std::string given_label_;
   SinkholeSpec spec_;
   double packing_friction_[6];  // friction, rolling, face, face rolling, box, box rolling at construction
   FrameRequest frames_;

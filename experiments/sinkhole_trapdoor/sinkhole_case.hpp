@@ -33,8 +33,6 @@
 #include "calib/ensemble.hpp"
 #include "calib/optimiser.hpp"
 #include "experiments/study_config.hpp"
-#include "measure/displacement_grid.hpp"
-#include "objectives/piv_field.hpp"
 #include <memory>
 #include "experiments/sinkhole_trapdoor/sinkhole.hpp"
 
@@ -56,7 +54,8 @@ struct RenderSpec {
 // [calibrate]: `demcal calibrate <case>` fits named parameters of the drainage (e.g. the rolling
 // friction) to measured displacement fields (objectives/piv_field) at given times after the gate
 // opened. The packing is read from `packing` (a packing.h5 of `demcal run`), made once with the
-// case's own friction; a candidate's friction acts from the gate opening.
+// case's own friction; a candidate's friction acts from the gate opening. The fit is run by the
+// calibration engine (engine::case_calibration_study: this table is an older form of its study).
 struct CalibrateSpec {
   bool present = false;
   std::vector<std::string> measured;  // one field file per time (CSV / HDF5 / .mat, io/piv_import)
@@ -101,27 +100,6 @@ const std::vector<std::string>& sinkhole_summary_measurements();
 bool is_sinkhole_case(const std::string& text);
 // Parses and validates; InputError naming the file, table, key and value.
 SinkholeCase load_sinkhole_case(const std::string& text, const std::string& source);
-
-// The [calibrate] misfit of one candidate: drains the [calibrate] packing with the named [sinkhole]
-// fields set to x, gathers the DEM field at the measured times and compares it with the measured
-// fields (objectives/piv_field). Evaluation: objective = the misfit, values = the error per time.
-// Const and thread-safe: candidates may be evaluated side by side.
-class PivMisfitModel {
- public:
-  PivMisfitModel(const SinkholeCase& c, int threads);  // InputError for a missing file or table
-  calib::Evaluation operator()(const std::vector<std::string>& names, const std::vector<double>& x) const;
-  std::size_t fields() const { return measured_.size(); }
-  std::size_t packing_particles() const { return packing_->particles.size(); }
-  double window() const { return window_; }
-
- private:
-  CalibrateSpec k_;
-  SinkholeSpec base_;
-  std::vector<measure::DisplacementGrid> measured_;
-  std::shared_ptr<const objectives::PivFieldObjective> objective_;
-  std::shared_ptr<const World> packing_;
-  double t_max_ = 0, window_ = 0;
-};
 
 // Sets the named spec field (InputError for an unknown name).
 void set_spec_field(SinkholeSpec& s, const std::string& name, double value);

@@ -4,6 +4,10 @@
 #include <string>
 #include <vector>
 
+namespace demcal::engine {
+struct JointStudy;
+}
+
 namespace demcal::app {
 
 struct RunOptions {
@@ -67,6 +71,8 @@ struct StudyOptions {
 int calibrate_command(const StudyOptions& o);
 // A study with [[objective]] tables (engine/joint_study.hpp), given its text.
 int joint_calibrate_command(const StudyOptions& o, const std::string& text);
+// A study of the engine, however it was read (its file, or an older form translated to it).
+int run_joint_study(const engine::JointStudy& s, const StudyOptions& o);
 int sweep_command(const StudyOptions& o);
 int sensitivity_command(const StudyOptions& o);
 

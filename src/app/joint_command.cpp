@@ -187,8 +187,10 @@ void write_result(const std::string& path, const engine::JointStudy& s, const st
   } else {
     for (std::size_t k = 0; k < names.size(); ++k) f << names[k] << " = " << r.best_x[k] << "\n";
   }
-  f << "objective = " << r.best_objective << "\nevaluations = " << r.evaluations << "\nfailed = " << r.failed
-    << "\nstop = \"" << r.stop_reason << "\"\nseeds = " << s.evaluation.seeds.size() << "\n";
+  f << "objective = " << r.best_objective << "\nbest_misfit = " << r.best_objective
+    << "\nevaluations = " << r.evaluations << "\nfailed = " << r.failed << "\nstop = \"" << r.stop_reason
+    << "\"\nseeds = " << s.evaluation.seeds.size() << "\n";
+  if (!s.note.empty()) f << "study_note = \"" << s.note << "\"\n";
   for (std::size_t i = 0; i < s.terms.size(); ++i) {
     const std::string tag = "term" + std::to_string(i + 1);
     const auto& t = s.terms[i];
@@ -333,7 +335,10 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
 }  // namespace
 
 int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
-  const engine::JointStudy s = engine::load_joint_study(text, opt.config);
+  return run_joint_study(engine::load_joint_study(text, opt.config), opt);
+}
+
+int run_joint_study(const engine::JointStudy& s, const StudyOptions& opt) {
   const std::string out = opt.out_dir.empty() ? s.output_dir : opt.out_dir;
   const DirectoryLock lock(out);
   const engine::Engine engine(s, out + "/packings");
@@ -347,6 +352,7 @@ int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
   for (std::size_t i = 0; i < s.terms.size(); ++i)
     std::printf("  term %zu: %s x %s on %s\n", i + 1, io::num(s.terms[i].weight).c_str(),
                 s.terms[i].objective->describe().c_str(), s.terms[i].experiment.c_str());
+  if (!s.note.empty()) std::printf("  note: %s\n", s.note.c_str());
   std::fflush(stdout);
   io::Hdf5EvaluationLog log(out + "/fit.log.h5", names, s.text, opt.resume);
   const auto t0 = std::chrono::steady_clock::now();

@@ -25,6 +25,7 @@
 #include "app/sinkhole_case_run.hpp"
 #include "calib/sensitivity.hpp"
 #include "core/error.hpp"
+#include "engine/joint_study.hpp"
 #include "core/stats.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
 #include "io/csv_table.hpp"
@@ -422,18 +423,16 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
     if (!c.calibrate.present)
       throw InputError(opt.config +
                        ": response \"piv_misfit\" needs a [calibrate] table (the measured fields and the packing)");
-    auto model = std::make_shared<const experiments::PivMisfitModel>(c, threads);
+    auto study = std::make_shared<const engine::JointStudy>(engine::case_calibration_study(c, threads, z.set));
+    auto model = std::make_shared<const engine::Engine>(*study, "");
     job.response = "PIV misfit";
     job.unit = "-";
     job.description =
         "misfit (normalised RMSE, objectives/piv_field) between the measured fields of [calibrate] and the DEM "
         "fields of a drainage of " +
         c.calibrate.packing + " (sinkhole case " + c.name + ")";
-    job.evaluate = [model, names, set = z.set](const calib::BatchPoint& p) {
-      std::vector<std::string> n = names;
-      std::vector<double> x = p.x;
-      for (const auto& [key, v] : set) n.push_back(key), x.push_back(v);
-      calib::Evaluation e = (*model)(n, x);
+    job.evaluate = [study, model, names](const calib::BatchPoint& p) {
+      calib::Evaluation e = model->evaluate(names, p.x);
       e.values = {e.objective};
       return e;
     };

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Running a sinkhole case (experiments/sinkhole_trapdoor/sinkhole_case.hpp) from the command line:
-// `demcal run <case>` and `demcal calibrate <case>`, with every file they write. This is the app
+// `demcal run <case>`, with every file it writes (`demcal calibrate <case>` is an engine study:
+// engine::case_calibration_study). This is the app
 // layer: experiments/ measure in memory, these functions write the measurements out.
 #pragma once
 #include <string>
@@ -22,9 +23,5 @@ struct CaseRunOptions {
 
 // Runs the case and writes its outputs; returns the process exit status.
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
-
-// `demcal calibrate <case>`: the [calibrate] fit; writes calibrate.log.h5, evaluations.csv,
-// result.toml and misfit.png in the output directory. Returns the exit status.
-int calibrate_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
 
 }  // namespace demcal::app

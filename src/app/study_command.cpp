@@ -1005,10 +1005,11 @@ int calibrate_command(const StudyOptions& opt) {
                        ": under mpirun, calibrate spreads the seeds of lifting-cylinder studies over the ranks; this "
                        "study (joint or sinkhole) runs in one process: start it without mpirun");
     if (engine::is_joint_study(text)) return joint_calibrate_command(opt, text);
-    if (experiments::is_sinkhole_case(text)) {
-      CaseRunOptions ro;
-      ro.out_dir = opt.out_dir, ro.resume = opt.resume, ro.quiet = opt.quiet;
-      return calibrate_sinkhole_case(experiments::load_sinkhole_case(text, opt.config), ro);
+    if (experiments::is_sinkhole_case(text)) {  // its [calibrate]: an older form of an engine study
+      const experiments::SinkholeCase c = experiments::load_sinkhole_case(text, opt.config);
+      if (!c.calibrate.present)
+        throw InputError(c.source + ": no [calibrate] table: nothing to calibrate (use `demcal run` to run the case)");
+      return run_joint_study(engine::case_calibration_study(c, 0), opt);
     }
   }
   const experiments::StudyConfig c =

@@ -8,6 +8,8 @@
 
 #include "core/error.hpp"
 #include "io/field_reader.hpp"
+#include "io/checkpoint.hpp"
+#include "sim/simulation.hpp"
 #include "io/optimiser_reader.hpp"
 #include "io/piv_import.hpp"
 #include "io/realisations_reader.hpp"
@@ -218,6 +220,49 @@ JointStudy load_joint_study(const std::string& text, const std::string& source) 
     r.finish();
   }
   top.finish();
+  return s;
+}
+
+JointStudy case_calibration_study(const experiments::SinkholeCase& c, int threads,
+                                  const std::map<std::string, double>& set) {
+  const experiments::CalibrateSpec& k = c.calibrate;
+  if (!k.present) throw InputError(c.source + ": no [calibrate] table (the measured fields and the packing to drain)");
+  if (!fs::exists(k.packing))
+    throw InputError(c.source + ", [calibrate] packing: no file '" + k.packing + "' (make it with `demcal run`)");
+  JointStudy s;
+  s.source = c.source, s.text = c.text, s.output_dir = c.directory;
+  experiments::SinkholeSpec spec = c.spec;
+  for (const auto& [key, v] : set) experiments::set_spec_field(spec, key, v);
+  auto ex = std::make_shared<experiments::SinkholeExperiment>(spec);
+  ex->set_packing(std::make_shared<const World>(io::read_checkpoint(k.packing)), k.packing);
+  s.experiments["sinkhole"] = ex;
+  objectives::PivEnsembleSettings p;
+  for (const std::string& path : k.measured) {
+    io::PivImportSpec is;
+    is.path = path, is.x = k.x, is.y = k.y, is.u = k.u, is.v = k.v, is.valid = k.valid, is.units = k.units;
+    is.y_down = k.y_down;
+    p.measured.push_back(io::import_piv_field(is));
+  }
+  p.times = k.times, p.both_components = k.both_components, p.window = k.window;
+  Term t;
+  t.kind = "piv_field", t.experiment = "sinkhole";
+  t.objective = objectives::make_objective("piv_field", {.piv = p});
+  s.terms.push_back(t);
+  s.evaluation.seeds = {c.spec.seed};
+  // the case's threads (0: OMP_NUM_THREADS or all cores, as a case run takes them)
+  s.evaluation.threads_per_run = bounded_thread_count(threads > 0 ? threads : c.spec.threads);
+  s.evaluation.parallel_runs = 1;
+  s.reuse_packings = false;  // the packing is the file's
+  s.optimiser.algorithm = k.algorithm, s.optimiser.max_evaluations = k.max_evaluations;
+  s.optimiser.xtol_abs = k.xtol, s.optimiser.initial_step = k.initial_step;
+  s.optimiser.failure_penalty = 1e4;
+  s.parameters = k.parameters;
+  s.lab_realisations = 0;  // one given packing: no realisations to count
+  s.note =
+      "every candidate drains the one packing " + k.packing +
+      ", so the fit assumes the lab's own grain arrangement (a lab never gives that; for independent packings and an "
+      "ensemble misfit with its interval, write the study with [experiment.sinkhole] and a piv_field [[objective]]: "
+      "experiments/piv_twin/calibrate_independent.toml)";
   return s;
 }
 

@@ -51,6 +51,7 @@
 #include "calib/optimiser.hpp"
 #include "experiments/evaluator.hpp"
 #include "experiments/experiment.hpp"
+#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
 #include "objectives/objective.hpp"
 
 namespace demcal::engine {
@@ -73,12 +74,21 @@ struct JointStudy {
   std::vector<calib::Parameter> parameters;
   std::string output_dir = "out/joint";
   double known_value = NAN;  // [output] known_value (NaN: none)
+  std::string note;          // what the reader should know of the study's form (printed, and in result.toml)
 };
 
 // True when the TOML text has [[objective]] tables (how `demcal calibrate` tells the engine's
 // studies from the older single-test files).
 bool is_joint_study(const std::string& text);
 JointStudy load_joint_study(const std::string& text, const std::string& source);  // InputError
+
+// A sinkhole case's [calibrate] (experiments/sinkhole_trapdoor/sinkhole_case.hpp), the older form
+// of a PIV-field fit, as a study of this engine: the case's [sinkhole] as the sinkhole experiment
+// draining the [calibrate] packing file (every candidate drains the same packing), one piv_field
+// objective on the measured fields, the case's seed, the [calibrate] search and parameters.
+// `set`: further [sinkhole] fields (a sensitivity study's); threads > 0: the run's thread count.
+JointStudy case_calibration_study(const experiments::SinkholeCase& c, int threads,
+                                  const std::map<std::string, double>& set = {});
 
 // Evaluates candidates of a study: thread-safe and const (candidates may run side by side).
 class Engine {

@@ -37,6 +37,48 @@ void add_note(std::string& notes, const std::string& note) {
 
 }  // namespace
 
+namespace {
+// read_checkpoint fills the markers asked for; a file written before packing_wall_s was always
+// written (the store's) has only its key
+World read_keyed(const std::string& path, io::CheckpointMeta& meta) {
+  meta.extra = {{"packing_key", ""}, {"packing_wall_s", ""}};
+  try {
+    return io::read_checkpoint(path, &meta);
+  } catch (const InputError&) {
+    meta.extra = {{"packing_key", ""}};
+    return io::read_checkpoint(path, &meta);
+  }
+}
+}  // namespace
+
+std::optional<KeyedPacking> read_keyed_packing(const std::string& path, const std::string& key) {
+  io::CheckpointMeta meta;
+  World w = read_keyed(path, meta);
+  if (meta.extra["packing_key"] != key) return std::nullopt;
+  const std::string& s = meta.extra["packing_wall_s"];
+  return KeyedPacking{std::move(w), s.empty() ? NAN : std::stod(s)};
+}
+
+std::string keyed_packing_key(const std::string& path) {
+  io::CheckpointMeta meta;
+  read_keyed(path, meta);
+  return meta.extra["packing_key"];
+}
+
+void write_keyed_packing(const std::string& path, const World& w, const std::string& key,
+                         const std::string& config_text, double made_seconds) {
+  io::CheckpointMeta meta;
+  meta.config_text = config_text;
+  meta.extra["packing_key"] = key;
+  meta.extra["packing_wall_s"] = "";
+  if (std::isfinite(made_seconds)) {
+    char ws[32];
+    std::snprintf(ws, sizeof ws, "%.3f", made_seconds);
+    meta.extra["packing_wall_s"] = ws;
+  }
+  io::write_checkpoint(path, w, meta);
+}
+
 World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& notes,
                                 const StageProgress& progress) const {
   reused = false;
@@ -45,12 +87,9 @@ World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& 
   const std::string path = dir_ + "/packing_seed" + std::to_string(e.seed()) + "_" + short_hash(key) + ".h5";
   if (std::filesystem::exists(path)) {
     try {
-      io::CheckpointMeta meta;
-      meta.extra["packing_key"] = "";  // read_checkpoint fills the markers asked for
-      World w = io::read_checkpoint(path, &meta);
-      if (meta.extra["packing_key"] == key) {
+      if (auto kept = read_keyed_packing(path, key)) {
         reused = true;
-        return w;
+        return std::move(kept->world);
       }
       std::fprintf(stderr, "note: %s was made with other inputs; making the packing again\n", path.c_str());
     } catch (const InputError& err) {  // damaged or cut short: made again (and rewritten) below
@@ -60,9 +99,7 @@ World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& 
   World w = e.prepare(progress);
   add_note(notes, side_file("packing " + path, [&] {
              std::filesystem::create_directories(dir_);
-             io::CheckpointMeta meta;
-             meta.extra["packing_key"] = key;
-             io::write_checkpoint(path, w, meta);
+             write_keyed_packing(path, w, key);
            }));
   return w;
 }

@@ -17,7 +17,9 @@
 // give no measurable result (InputError, e.g. a pile without a flank to fit) or whose run is
 // invalid (Measurements::invalid) comes back with failed = true and the message.
 #pragma once
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +28,23 @@
 #include "experiments/experiment.hpp"
 
 namespace demcal::experiments {
+
+// A kept packing: a checkpoint file with the packing_key() text it was made with (and the wall
+// seconds its making took): the one format of every packing demcal keeps, the store's below and a
+// sinkhole case's packing.h5.
+struct KeyedPacking {
+  World world;
+  double made_seconds = NAN;  // NaN: not recorded
+};
+// The file's packing when it was made with `key`; nullopt when it was made with other inputs (or
+// has no key). InputError where it cannot be read.
+std::optional<KeyedPacking> read_keyed_packing(const std::string& path, const std::string& key);
+// The key the file was made with ("" where it has none); InputError where it cannot be read.
+std::string keyed_packing_key(const std::string& path);
+// Writes `w` with its key, the config text it came from and the seconds it took (NaN: not
+// recorded); OutputError where it cannot be written.
+void write_keyed_packing(const std::string& path, const World& w, const std::string& key,
+                         const std::string& config_text = "", double made_seconds = NAN);
 
 class PackingStore {
  public:

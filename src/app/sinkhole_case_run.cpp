@@ -5,6 +5,7 @@
 // measured) is experiments/sinkhole_trapdoor/sinkhole.hpp; this is the app layer that writes it out.
 #include "app/sinkhole_case_run.hpp"
 #include "app/sinkhole_ensemble.hpp"
+#include "experiments/evaluator.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -244,13 +245,11 @@ double kept_packing_objective(const SinkholeCase& c, const SinkholeSpec& spec, c
                               const io::Hdf5EvaluationLog& log) {
   double best = INFINITY;
   if (c.column_width == 0.0 && fs::exists(out / "packing.h5") && !log.evaluations().empty()) {
-    io::CheckpointMeta meta;
-    meta.extra = {{"packing_key", ""}};
-    io::read_checkpoint((out / "packing.h5").string(), &meta);
+    const std::string kept = experiments::keyed_packing_key((out / "packing.h5").string());
     for (const auto& ev : log.evaluations()) {
       SinkholeSpec s = spec;
       apply(s, c.fit, ev.x);
-      if (packing_key(s) == meta.extra["packing_key"]) best = std::min(best, ev.objective);
+      if (packing_key(s) == kept) best = std::min(best, ev.objective);
     }
   }
   return best;
@@ -279,10 +278,7 @@ calib::Evaluation packing_fit_evaluation(const SinkholeCase& c, const CaseRunOpt
   e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   if (c.column_width == 0.0 && !(e.objective >= best_objective)) {  // keep the best box
     best_objective = e.objective;
-    char ws[32];
-    std::snprintf(ws, sizeof ws, "%.3f", e.wall_seconds);
-    io::write_checkpoint((out / "packing.h5").string(), w_fit,
-                         {c.text, {{"packing_key", packing_key(s)}, {"packing_wall_s", ws}}});
+    experiments::write_keyed_packing((out / "packing.h5").string(), w_fit, packing_key(s), c.text, e.wall_seconds);
   }
   return e;
 }
@@ -379,13 +375,10 @@ CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeS
   double packing_seconds = 0.0;
   bool reused = false;
   if (fs::exists(packing_path)) {
-    io::CheckpointMeta meta;
-    meta.extra = {{"packing_key", ""}, {"packing_wall_s", ""}};
-    World w = io::read_checkpoint(packing_path.string(), &meta);
-    if (meta.extra["packing_key"] == key) {
-      packing = std::move(w);
+    if (auto kept = experiments::read_keyed_packing(packing_path.string(), key)) {
+      packing = std::move(kept->world);
       reused = true;
-      packing_seconds = std::stod(meta.extra["packing_wall_s"]);
+      packing_seconds = kept->made_seconds;
       say("packing: re-used %s (same preparation inputs; made in %s)\n", packing_path.string().c_str(),
           duration_text(packing_seconds).c_str());
     } else {
@@ -405,9 +398,7 @@ CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeS
       });
     });
     packing_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    char ws[32];
-    std::snprintf(ws, sizeof ws, "%.3f", packing_seconds);
-    io::write_checkpoint(packing_path.string(), packing, {c.text, {{"packing_key", key}, {"packing_wall_s", ws}}});
+    experiments::write_keyed_packing(packing_path.string(), packing, key, c.text, packing_seconds);
   }
   return {std::move(packing), packing_seconds, reused};
 }

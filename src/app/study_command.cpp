@@ -112,12 +112,10 @@ class Study {
     if (runs.front().ran_here) io::write_checkpoint(pile_stem + ".h5", runs.front().measurements.final_state);
     std::vector<const measure::Measurements*> measured;
     for (const auto& r : runs) measured.push_back(&r.measurements);
-    e.objective = have_target
-                      ? objectives::make_objective("angle_of_repose", {.measurement = measurement_, .target = target})
-                            ->
-                            operator()(measured)
-                            .misfit
-                      : sample_stats(e.values).mean;
+    objectives::ObjectiveInputs in;
+    in.measurement = measurement_, in.target = target;
+    e.objective = have_target ? objectives::make_objective("angle_of_repose", in)->operator()(measured).misfit
+                              : sample_stats(e.values).mean;
     return e;
   }
 

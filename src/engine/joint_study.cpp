@@ -246,7 +246,9 @@ JointStudy case_calibration_study(const experiments::SinkholeCase& c, int thread
   p.times = k.times, p.both_components = k.both_components, p.window = k.window;
   Term t;
   t.kind = "piv_field", t.experiment = "sinkhole";
-  t.objective = objectives::make_objective("piv_field", {.piv = p});
+  objectives::ObjectiveInputs in;
+  in.piv = p;
+  t.objective = objectives::make_objective("piv_field", in);
   s.terms.push_back(t);
   s.evaluation.seeds = {c.spec.seed};
   // the case's threads (0: OMP_NUM_THREADS or all cores, as a case run takes them)

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <any>
+#include <cmath>
 #include <filesystem>
 
 #include "core/error.hpp"
 #include "experiments/evaluator.hpp"
+#include "io/checkpoint.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 #include "experiments/study_config.hpp"
 #include "support/tiny_cylinder.hpp"
@@ -85,4 +87,30 @@ TEST(SeedEvaluator, BadSettingsAndEstimatorNames) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("expected silhouette, profile or cone"), std::string::npos) << e.what();
   }
+}
+
+// The one kept-packing format (issue 25: the store's and a sinkhole case's packing.h5 are read and
+// written by the same code): a file keeps its key and the seconds its making took; one written
+// with the key alone (the store's format before) is still re-used, with the seconds unknown.
+TEST(SeedEvaluator, AKeptPackingIsReadBackOnlyUnderItsKey) {
+  const auto dir = std::filesystem::temp_directory_path() / "demcal_keyed_packing";
+  std::filesystem::create_directories(dir);
+  SeedEvaluatorSettings one;
+  one.seeds = {1};
+  const World w = first_run(one, tiny()).measurements.final_state;
+  const std::string a = (dir / "a.h5").string(), b = (dir / "b.h5").string();
+  write_keyed_packing(a, w, "key one", "config", 12.5);
+  const auto kept = read_keyed_packing(a, "key one");
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_EQ(kept->made_seconds, 12.5);
+  EXPECT_EQ(kept->world.particles.size(), w.particles.size());
+  EXPECT_FALSE(read_keyed_packing(a, "key two").has_value());
+  EXPECT_EQ(keyed_packing_key(a), "key one");
+  io::CheckpointMeta old;
+  old.extra["packing_key"] = "key one";
+  io::write_checkpoint(b, w, old);
+  const auto older = read_keyed_packing(b, "key one");
+  ASSERT_TRUE(older.has_value());
+  EXPECT_TRUE(std::isnan(older->made_seconds));
+  std::filesystem::remove_all(dir);
 }

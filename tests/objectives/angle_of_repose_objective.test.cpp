@@ -12,17 +12,22 @@ using namespace demcal;
 using namespace demcal::objectives;
 
 namespace {
-TermValue misfit_of(double target, const std::vector<double>& angles) {
+ObjectiveInputs target(double t) {
+  ObjectiveInputs in;
+  in.target = t;
+  return in;
+}
+TermValue misfit_of(double t, const std::vector<double>& angles) {
   std::vector<measure::Measurements> m(angles.size());
   std::vector<const measure::Measurements*> seeds;
   for (std::size_t k = 0; k < angles.size(); ++k)
     m[k].scalars["aor_silhouette_deg"] = angles[k], seeds.push_back(&m[k]);
-  return make_objective("angle_of_repose", {.target = target})->operator()(seeds);
+  return make_objective("angle_of_repose", target(t))->operator()(seeds);
 }
 }  // namespace
 
 TEST(AngleOfReposeObjective, MeanMisfitAndStandardError) {
-  const auto f = make_objective("angle_of_repose", {.target = 29.0});
+  const auto f = make_objective("angle_of_repose", target(29.0));
   // Seeds give 28, 30, 31: mean 29.667, misfit 0.4444, s = 1.5275, standard error 0.8819.
   const TermValue m = misfit_of(29.0, {28.0, 30.0, 31.0});
   EXPECT_NEAR(m.mean, 89.0 / 3.0, 1e-12);
@@ -35,7 +40,7 @@ TEST(AngleOfReposeObjective, MeanMisfitAndStandardError) {
 }
 
 TEST(AngleOfReposeObjective, BadInputAndRegistry) {
-  EXPECT_THROW(make_objective("angle_of_repose", {.target = 95.0}), InputError);
+  EXPECT_THROW(make_objective("angle_of_repose", target(95.0)), InputError);
   EXPECT_THROW(misfit_of(29.0, {}), InputError);
   EXPECT_THROW(misfit_of(29.0, {NAN}), InputError);
   EXPECT_EQ(find_objective("angle_of_repose").name, "angle_of_repose");

@@ -196,10 +196,26 @@ void morris_section(Analysis& a) {
                             {m[j].sigma},
                             {},
                             false,
-                            true});
-    top = std::max({top, m[j].mu_star_ci.hi, m[j].sigma});
+                            true,
+                            static_cast<int>(j)});
+    top = std::max({top, m[j].mu_star_ci.hi, m[j].sigma, known ? noise[j].noise_threshold : 0.0});
   }
-  plane.series.push_back({"sigma = mu*", {0.0, top}, {0.0, top}, {}, true, false});
+  // each input's noise quantile of mu* as a dashed vertical in its colour: a marker left of its
+  // line is not distinguishable from the seeds' noise
+  bool any_noise = false;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (noise[j].effects == 0) continue;
+    plane.series.push_back({any_noise ? "" : "noise " + a.ci + " quantile of mu* (dashed, in each input's colour)",
+                            {noise[j].noise_threshold, noise[j].noise_threshold},
+                            {0.0, top},
+                            {},
+                            true,
+                            false,
+                            static_cast<int>(j),
+                            true});
+    any_noise = true;
+  }
+  plane.series.push_back({"sigma = mu*", {0.0, top}, {0.0, top}, {}, true, false, static_cast<int>(k)});
   io::write_png(a.out + "/morris.png", plane);
   f.commit();
 }

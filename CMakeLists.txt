@@ -82,7 +82,7 @@ configure_file(src/io/default_scene.cpp.in ${CMAKE_BINARY_DIR}/generated/default
 set(DEMCAL_DEFAULT_STUDY ${CMAKE_SOURCE_DIR}/experiments/lifting_cylinder/calibrate_mu_r.toml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DEMCAL_DEFAULT_STUDY})
 file(READ ${DEMCAL_DEFAULT_STUDY} DEMCAL_DEFAULT_STUDY_TEXT)
-configure_file(experiments/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default_study.cpp @ONLY)
+configure_file(src/engine/default_study.cpp.in ${CMAKE_BINARY_DIR}/generated/default_study.cpp @ONLY)
 
 # Measurements of what the lab measures (GSL for fits).
 add_library(demcal_measure STATIC
@@ -98,16 +98,12 @@ target_link_libraries(demcal_measure PUBLIC demcal_core GSL::gsl)
 
 # The virtual lab tests (experiments/<test>/).
 add_library(demcal_experiments STATIC
-  ${CMAKE_BINARY_DIR}/generated/default_study.cpp
-  experiments/study_config.cpp
   experiments/experiment.cpp
-  experiments/evaluator.cpp
   experiments/lifting_cylinder/lifting_cylinder.cpp
   experiments/sinkhole_trapdoor/sinkhole.cpp
-  experiments/sinkhole_trapdoor/sinkhole_case.cpp
 )
 target_include_directories(demcal_experiments PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(demcal_experiments PUBLIC demcal_measure demcal_io demcal_piv)
+target_link_libraries(demcal_experiments PUBLIC demcal_measure)
 add_dependencies(demcal_experiments demcal_version)
 
 # Objectives: one file per misfit, and their registry.
@@ -177,7 +173,6 @@ add_library(demcal_io STATIC
   src/io/evaluation_log.cpp
   src/io/plot.cpp
   src/io/piv_import.cpp
-  src/io/piv_config.cpp
   src/io/liggghts_export.cpp
   src/io/field_reader.cpp
   src/io/csv_table.cpp
@@ -191,12 +186,17 @@ add_dependencies(demcal_io demcal_version)
 
 # The calibration engine: weighted objectives over one or several experiments.
 add_library(demcal_engine STATIC
+  ${CMAKE_BINARY_DIR}/generated/default_study.cpp
+  src/engine/study_config.cpp
+  src/engine/sinkhole_case.cpp
+  src/engine/evaluator.cpp
+  src/engine/piv_config.cpp
   src/engine/joint_study.cpp
   src/engine/engine.cpp
   src/engine/grid_fit.cpp
 )
 target_include_directories(demcal_engine PUBLIC . src)
-target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io)
+target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)
 
 # The app layer of a sinkhole case: `demcal run <case>` and `demcal calibrate <case>` with every
 # file they write (experiments/ measure in memory; this writes out). A library so that the tests

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The experiment protocol: what every virtual lab test (lifting cylinder, sinkhole trapdoor, and
 // the next one: a rotating drum, a shear box) offers to the one multi-seed evaluator
-// (experiments/evaluator.hpp) and the one calibration engine (objectives/engine.hpp).
+// (engine/evaluator.hpp) and the one calibration engine (objectives/engine.hpp).
 //
 //   inputs()        named, typed inputs with unit and physical range (core/fields.hpp); set()
 //                   refuses a value outside its range

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_table.hpp"
@@ -36,24 +36,23 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
   return s.str();
 }
 
-calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
-                                          const experiments::LiftingCylinderSpec& base,
+calib::PointEvaluator aor_point_evaluator(const engine::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
                                           bool keep_piles) {
-  experiments::SeedEvaluatorSettings es;
+  engine::SeedEvaluatorSettings es;
   es.seeds = c.seeds;
   es.threads_per_run = c.threads_per_run;
   es.parallel_runs = 1;  // the seeds of a point in turn: the points fill the cores
   if (c.reuse_packings) es.packing_dir = out_dir + "/packings";
-  auto eval = std::make_shared<experiments::SeedEvaluator>(es);
+  auto eval = std::make_shared<engine::SeedEvaluator>(es);
   const std::string measurement = "aor_" + c.estimator + "_deg";
   if (keep_piles) fs::create_directories(out_dir + "/piles");
   return [eval, base, names, out_dir, keep_piles, measurement](const calib::BatchPoint& p) {
     experiments::LiftingCylinderSpec s = base;
-    for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(s, names[k], p.x[k]);
+    for (std::size_t k = 0; k < names.size(); ++k) engine::set_test_field(s, names[k], p.x[k]);
     const auto runs = eval->evaluate(experiments::LiftingCylinderExperiment(s));
     calib::Evaluation e;
-    const std::string failures = experiments::gather_evaluation(runs, measurement, e);
+    const std::string failures = engine::gather_evaluation(runs, measurement, e);
     if (!failures.empty()) e.failed = true, e.message = failures;
     double sum = 0;
     for (double v : e.values) sum += v;
@@ -68,7 +67,7 @@ calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
   };
 }
 
-calib::BatchSettings batch_settings(const experiments::StudyConfig& c) {
+calib::BatchSettings batch_settings(const engine::StudyConfig& c) {
   calib::BatchSettings bs;
   bs.slots = c.parallel_runs;
   bs.threads_per_evaluation = c.threads_per_run;

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "calib/batch.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 
 namespace demcal::app {
 
@@ -17,8 +17,7 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
 // turn (the seeds of a point run one after another in its slot; the points run side by side).
 // values = the estimator's angle per seed; a failed seed fails the point with its message. With
 // piles_dir set, the first seed's pile is kept there as point<index+1>.h5.
-calib::PointEvaluator aor_point_evaluator(const experiments::StudyConfig& c,
-                                          const experiments::LiftingCylinderSpec& base,
+calib::PointEvaluator aor_point_evaluator(const engine::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
                                           bool keep_piles);
 
@@ -50,7 +49,7 @@ LoggedBatch batch_from_table(const std::vector<calib::BatchPoint>& points, const
                              const std::string& value_prefix);
 
 // A study's batch settings ([evaluation] parallel_runs and threads_per_run).
-calib::BatchSettings batch_settings(const experiments::StudyConfig& c);
+calib::BatchSettings batch_settings(const engine::StudyConfig& c);
 // "N processes x S evaluations at a time x T threads" for the banner.
 std::string batch_layout(const calib::BatchSettings& b);
 

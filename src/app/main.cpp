@@ -232,7 +232,7 @@ void add_study_commands(CLI::App& app, Commands& c) {
 void add_other_commands(CLI::App& app, Commands& c) {
   c.piv_cmd =
       app.add_subcommand("piv", "Image correlation (GeoPIV-RG style) of an image sequence: displacement and strain");
-  c.piv_cmd->add_option("config", c.piv.config, "PIV TOML file (see src/io/piv_config.hpp, experiments/piv/)")
+  c.piv_cmd->add_option("config", c.piv.config, "PIV TOML file (see src/engine/piv_config.hpp, experiments/piv/)")
       ->required()
       ->check(CLI::ExistingFile);
   c.piv_cmd->add_option("-o,--out", c.piv.out_dir, "Output directory (default: [output].directory of the config)");

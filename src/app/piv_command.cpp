@@ -13,7 +13,7 @@
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/paraview.hpp"
-#include "io/piv_config.hpp"
+#include "engine/piv_config.hpp"
 #include "io/plot.hpp"
 #include "measure/strain.hpp"
 #include "piv/scale.hpp"
@@ -63,7 +63,7 @@ SubsetStrains subset_strains(const piv::PivField& grid, const measure::Displacem
 // Writes each tracked frame the moment it is done: the ParaView grid, frame_NNNN.csv, its group in
 // piv.h5 and (every png_every frames and the last) the vertical-displacement and shear maps.
 struct PivFrameWriter {
-  const io::PivConfig& c;
+  const engine::PivConfig& c;
   const std::string& out;
   const piv::ImageScale& scale;
   const piv::PivField& grid;
@@ -140,7 +140,7 @@ struct PivFrameWriter {
 }  // namespace
 
 int piv_command(const PivOptions& opt) {
-  const io::PivConfig c = io::load_piv_config(opt.config);
+  const engine::PivConfig c = engine::load_piv_config(opt.config);
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   fs::create_directories(out);
   const piv::Image first = piv::load_image(c.files[0]);

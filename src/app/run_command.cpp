@@ -20,7 +20,7 @@
 #include "io/scene_config.hpp"
 #include "io/snapshot.hpp"
 #include "io/toml_reader.hpp"
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 #include "core/replaced_file.hpp"
 
 namespace demcal::app {
@@ -343,8 +343,8 @@ class SceneRun {
 int run_command(const RunOptions& o) {
   if (!o.config.empty()) {
     const std::string text = io::read_config_file(o.config);
-    if (experiments::is_sinkhole_case(text))
-      return run_sinkhole_case(experiments::load_sinkhole_case(text, o.config),
+    if (engine::is_sinkhole_case(text))
+      return run_sinkhole_case(engine::load_sinkhole_case(text, o.config),
                                {o.out_dir, o.resume, o.quiet, o.threads, o.packing_only});
   }
   if (o.packing_only) throw InputError("--packing-only applies to sinkhole cases (a config with [sinkhole]) only");

@@ -37,7 +37,7 @@
 #include "app/sinkhole_ensemble.hpp"
 #include "app/sinkhole_outputs.hpp"
 #include "core/error.hpp"
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 #include "io/plot.hpp"
 #include "io/field_reader.hpp"
 #include "io/realisations_reader.hpp"
@@ -93,10 +93,9 @@ ScalingConfig load_scaling(const std::string& path) {
   r.finish();
   if (const toml::table* e = top.table("evaluation")) {
     io::Reader er(*e, path + " [evaluation]");
-    const experiments::SinkholeCase base =
-        experiments::load_sinkhole_case(io::read_config_file(c.case_path), c.case_path);
+    const engine::SinkholeCase base = engine::load_sinkhole_case(io::read_config_file(c.case_path), c.case_path);
     c.realisations =
-        io::read_realisations(er, base.realisations, base.spec.seed, experiments::sinkhole_summary_measurements());
+        io::read_realisations(er, base.realisations, base.spec.seed, engine::sinkhole_summary_measurements());
     er.finish();
   }
   if (const toml::table* o = top.table("output")) {
@@ -124,8 +123,8 @@ std::vector<EnsembleOutputs> run_scaled_cases(const ScalingConfig& sc, const std
                                               const std::string& out, const ScalingOptions& opt) {
   std::vector<EnsembleOutputs> runs;
   for (double s : sc.factors) {
-    experiments::SinkholeCase c = experiments::load_sinkhole_case(case_text, sc.case_path);
-    for (const auto& [k, v] : sc.set) experiments::set_spec_field(c.spec, k, v);
+    engine::SinkholeCase c = engine::load_sinkhole_case(case_text, sc.case_path);
+    for (const auto& [k, v] : sc.set) engine::set_spec_field(c.spec, k, v);
     c.spec.scale = s;
     if (sc.realisations) c.realisations = *sc.realisations;
     if (!std::isnan(sc.packing_initial) && !c.fit.empty())

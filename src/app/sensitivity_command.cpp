@@ -27,7 +27,7 @@
 #include "core/error.hpp"
 #include "engine/joint_study.hpp"
 #include "core/stats.hpp"
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 #include "io/csv_table.hpp"
 #include "io/toml_reader.hpp"
 #include "io/plot.hpp"
@@ -50,7 +50,7 @@ std::string interval(const calib::Interval& i) { return std::isfinite(i.lo) ? f3
 
 // What a test contributes to a sensitivity study; the rest is the same for every test.
 struct SensitivityJob {
-  const experiments::SensitivitySettings* z = nullptr;
+  const engine::SensitivitySettings* z = nullptr;
   std::string config_text;
   calib::BatchSettings batch;
   calib::PointEvaluator evaluate;
@@ -69,7 +69,7 @@ struct Designs {
   std::vector<calib::BatchPoint> points;
 };
 
-Designs make_designs(const experiments::SensitivitySettings& z) {
+Designs make_designs(const engine::SensitivitySettings& z) {
   const std::size_t k = z.parameters.size();
   Designs d;
   if (z.morris) {
@@ -94,7 +94,7 @@ Designs make_designs(const experiments::SensitivitySettings& z) {
 }
 
 void print_study_head(const StudyOptions& opt, const SensitivityJob& job, const std::string& out, const Designs& d) {
-  const experiments::SensitivitySettings& z = *job.z;
+  const engine::SensitivitySettings& z = *job.z;
   const std::size_t k = z.parameters.size();
   std::printf("demcal %s sensitivity %s -> %s\n  response: %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
               job.description.c_str());
@@ -134,7 +134,7 @@ void write_points_csv(const std::string& path, const SensitivityJob& job, const 
 
 // What the analysis sections share: the study, its designs and responses, and the report being written.
 struct Analysis {
-  const experiments::SensitivitySettings& z;
+  const engine::SensitivitySettings& z;
   const std::vector<std::string>& names;
   const Designs& d;
   const std::vector<double>& y;
@@ -311,7 +311,7 @@ void surrogate_section(Analysis& a) {
 }
 
 int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const std::string& out) {
-  const experiments::SensitivitySettings& z = *job.z;
+  const engine::SensitivitySettings& z = *job.z;
   const bool root = calib::process_group().is_root();
   fs::create_directories(out);
   std::optional<DirectoryLock> lock;
@@ -387,11 +387,10 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
 
 // The lifting-cylinder front end: a study file with [sensitivity]; response the angle of repose.
 int aor_sensitivity(const StudyOptions& opt) {
-  const experiments::StudyConfig c = experiments::load_study_file(opt.config);
-  if (!c.sensitivity.present)
-    throw InputError(opt.config + ": no [sensitivity] table (see experiments/study_config.hpp)");
+  const engine::StudyConfig c = engine::load_study_file(opt.config);
+  if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see engine/study_config.hpp)");
   experiments::LiftingCylinderSpec base = c.test;
-  for (const auto& [key, v] : c.sensitivity.set) experiments::set_test_field(base, key, v);
+  for (const auto& [key, v] : c.sensitivity.set) engine::set_test_field(base, key, v);
   std::vector<std::string> names;
   for (const auto& p : c.sensitivity.parameters) names.push_back(p.name);
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
@@ -414,10 +413,9 @@ int aor_sensitivity(const StudyOptions& opt) {
 // The sinkhole front end: a case file with [sensitivity]; each point runs the case (packing only
 // for the void ratio) in points/point<N>/ and reads its summary.
 int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
-  const experiments::SinkholeCase c = experiments::load_sinkhole_case(text, opt.config);
-  if (!c.sensitivity.present)
-    throw InputError(opt.config + ": no [sensitivity] table (see experiments/study_config.hpp)");
-  const experiments::SensitivitySettings& z = c.sensitivity;
+  const engine::SinkholeCase c = engine::load_sinkhole_case(text, opt.config);
+  if (!c.sensitivity.present) throw InputError(opt.config + ": no [sensitivity] table (see engine/study_config.hpp)");
+  const engine::SensitivitySettings& z = c.sensitivity;
   const std::string out = opt.out_dir.empty() ? c.directory + "_sensitivity" : opt.out_dir;
   const bool void_ratio = z.response == "void_ratio", misfit = z.response == "piv_misfit";
   std::vector<std::string> names;
@@ -455,9 +453,9 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
     return run_sensitivity(opt, job, out);
   }
   job.evaluate = [c, names, out, void_ratio, threads](const calib::BatchPoint& p) {
-    experiments::SinkholeCase pc = c;
-    for (const auto& [key, v] : c.sensitivity.set) experiments::set_spec_field(pc.spec, key, v);
-    for (std::size_t k = 0; k < names.size(); ++k) experiments::set_spec_field(pc.spec, names[k], p.x[k]);
+    engine::SinkholeCase pc = c;
+    for (const auto& [key, v] : c.sensitivity.set) engine::set_spec_field(pc.spec, key, v);
+    for (std::size_t k = 0; k < names.size(); ++k) engine::set_spec_field(pc.spec, names[k], p.x[k]);
     pc.render = {};
     pc.calibrate = {};
     const fs::path dir = fs::path(out) / "points" / ("point" + std::to_string(p.index + 1));
@@ -487,7 +485,7 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
 
 int sensitivity_command(const StudyOptions& opt) {
   const std::string text = io::read_config_file(opt.config);
-  if (experiments::is_sinkhole_case(text)) return sinkhole_sensitivity(opt, text);
+  if (engine::is_sinkhole_case(text)) return sinkhole_sensitivity(opt, text);
   return aor_sensitivity(opt);
 }
 

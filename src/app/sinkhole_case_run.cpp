@@ -5,7 +5,7 @@
 // measured) is experiments/sinkhole_trapdoor/sinkhole.hpp; this is the app layer that writes it out.
 #include "app/sinkhole_case_run.hpp"
 #include "app/sinkhole_ensemble.hpp"
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -33,6 +33,7 @@
 namespace demcal::app {
 
 using namespace demcal::experiments;
+using namespace demcal::engine;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -245,7 +246,7 @@ double kept_packing_objective(const SinkholeCase& c, const SinkholeSpec& spec, c
                               const io::Hdf5EvaluationLog& log) {
   double best = INFINITY;
   if (c.column_width == 0.0 && fs::exists(out / "packing.h5") && !log.evaluations().empty()) {
-    const std::string kept = experiments::keyed_packing_key((out / "packing.h5").string());
+    const std::string kept = engine::keyed_packing_key((out / "packing.h5").string());
     for (const auto& ev : log.evaluations()) {
       SinkholeSpec s = spec;
       apply(s, c.fit, ev.x);
@@ -278,7 +279,7 @@ calib::Evaluation packing_fit_evaluation(const SinkholeCase& c, const CaseRunOpt
   e.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   if (c.column_width == 0.0 && !(e.objective >= best_objective)) {  // keep the best box
     best_objective = e.objective;
-    experiments::write_keyed_packing((out / "packing.h5").string(), w_fit, packing_key(s), c.text, e.wall_seconds);
+    engine::write_keyed_packing((out / "packing.h5").string(), w_fit, packing_key(s), c.text, e.wall_seconds);
   }
   return e;
 }
@@ -375,7 +376,7 @@ CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeS
   double packing_seconds = 0.0;
   bool reused = false;
   if (fs::exists(packing_path)) {
-    if (auto kept = experiments::read_keyed_packing(packing_path.string(), key)) {
+    if (auto kept = engine::read_keyed_packing(packing_path.string(), key)) {
       packing = std::move(kept->world);
       reused = true;
       packing_seconds = kept->made_seconds;
@@ -398,7 +399,7 @@ CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeS
       });
     });
     packing_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    experiments::write_keyed_packing(packing_path.string(), packing, key, c.text, packing_seconds);
+    engine::write_keyed_packing(packing_path.string(), packing, key, c.text, packing_seconds);
   }
   return {std::move(packing), packing_seconds, reused};
 }

@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Running a sinkhole case (experiments/sinkhole_trapdoor/sinkhole_case.hpp) from the command line:
+// Running a sinkhole case (engine/sinkhole_case.hpp) from the command line:
 // `demcal run <case>`, with every file it writes (`demcal calibrate <case>` is an engine study:
 // engine::case_calibration_study). This is the app
 // layer: experiments/ measure in memory, these functions write the measurements out.
 #pragma once
 #include <string>
 
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 
 namespace demcal::app {
 
-using experiments::SinkholeCase;
+using engine::SinkholeCase;
 
 struct CaseRunOptions {
   std::string out_dir;  // overrides [output] directory

@@ -39,7 +39,7 @@ double summary_number(const SinkholeOutputs& r, const std::string& k) {
 
 // The measurements an ensemble reports, in the order of its tables.
 std::vector<std::string> measurement_names(const SinkholeOutputs& first) {
-  std::vector<std::string> names = experiments::sinkhole_summary_measurements();
+  std::vector<std::string> names = engine::sinkhole_summary_measurements();
   for (const char* c : kAtTc) names.push_back(std::string(c) + "_at_tc");
   // the case's own inputs, the same in every realisation, are not measurements
   const std::vector<std::string> inputs = {"soil_height_m", "gate_width_m",      "scale", "thickness_m",

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `demcal calibrate` and `demcal sweep`: angle-of-repose studies on the lifting-cylinder test
-// (config schema in experiments/study_config.hpp).
+// (config schema in engine/study_config.hpp).
 //
 // calibrate: the stages in order; each fits its parameters with NLopt to its target AoR, every
 // candidate evaluated with K packings (mean of the chosen estimator). Outputs in the directory:
@@ -13,7 +13,7 @@
 //   result.toml             fitted values with uncertainty, per stage
 //   evaluations.csv         all evaluations, one row per seed
 // sweep: every point of the grid, the same evaluation; sweep.log.h5, sweep.csv, sweep.png.
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 #include "io/toml_reader.hpp"
 #include <Eigen/Dense>
 
@@ -40,14 +40,14 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/csv_table.hpp"
 #include "io/plot.hpp"
 #include "io/snapshot.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 #include "measure/angle_of_repose.hpp"
 #include "objectives/registry.hpp"
 #include "version.hpp"
@@ -61,22 +61,22 @@ using experiments::LiftingCylinderSpec;
 namespace {
 
 // The evaluator of a sequential calibration (a candidate's seeds side by side, the one multi-seed
-// evaluator of experiments/evaluator.hpp on the lifting-cylinder experiment), the pile store and
+// evaluator of engine/evaluator.hpp on the lifting-cylinder experiment), the pile store and
 // the heartbeat lines.
 class Study {
  public:
-  Study(const experiments::StudyConfig& c, const std::string& out, bool quiet)
+  Study(const engine::StudyConfig& c, const std::string& out, bool quiet)
       : quiet_(quiet), measurement_("aor_" + c.estimator + "_deg") {
     es_.seeds = c.seeds;
     es_.threads_per_run = c.threads_per_run;
     es_.parallel_runs = c.parallel_runs;
     if (c.reuse_packings) es_.packing_dir = out + "/packings";
     es_.spread_over_ranks = true;  // under mpirun: every rank runs the search, seed k on rank k % ranks
-    eval_ = std::make_unique<experiments::SeedEvaluator>(es_);
+    eval_ = std::make_unique<engine::SeedEvaluator>(es_);
     fs::create_directories(out + "/piles");
   }
 
-  const experiments::SeedEvaluator& evaluator() const { return *eval_; }
+  const engine::SeedEvaluator& evaluator() const { return *eval_; }
 
   // One candidate: K seeds. Throws SimulationError (caught by the optimiser) if a seed failed.
   // `seeds` (non-empty) replaces the [evaluation] seeds for this candidate.
@@ -84,14 +84,14 @@ class Study {
                              bool have_target, const std::vector<std::uint64_t>& seeds = {}) {
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
-    std::unique_ptr<experiments::SeedEvaluator> other;
+    std::unique_ptr<engine::SeedEvaluator> other;
     if (!seeds.empty()) {
-      experiments::SeedEvaluatorSettings es = es_;
+      engine::SeedEvaluatorSettings es = es_;
       es.seeds = seeds;
-      other = std::make_unique<experiments::SeedEvaluator>(es);
+      other = std::make_unique<engine::SeedEvaluator>(es);
     }
     const experiments::LiftingCylinderExperiment test(spec);
-    auto runs = (other ? *other : *eval_).evaluate(test, [&](const experiments::RunStatus& st) {
+    auto runs = (other ? *other : *eval_).evaluate(test, [&](const engine::RunStatus& st) {
       if (quiet_) return;
       status_[st.seed] = st.stage + " t=" + fmt2(st.time) + " s";
       const auto now = std::chrono::steady_clock::now();
@@ -104,7 +104,7 @@ class Study {
     });
     status_.clear();
     calib::Evaluation e;
-    const std::string failures = experiments::gather_evaluation(runs, measurement_, e);
+    const std::string failures = engine::gather_evaluation(runs, measurement_, e);
     for (const auto& o : runs) reused_ += o.packing_reused;
     if (!failures.empty()) throw SimulationError(failures, 0);
     // keep the first seed's pile (for the pictures of the best candidate; under mpirun it ran here
@@ -129,8 +129,8 @@ class Study {
   }
   bool quiet_;
   std::string measurement_;  // the study's estimator: aor_<estimator>_deg
-  experiments::SeedEvaluatorSettings es_;
-  std::unique_ptr<experiments::SeedEvaluator> eval_;
+  engine::SeedEvaluatorSettings es_;
+  std::unique_ptr<engine::SeedEvaluator> eval_;
   std::map<std::uint64_t, std::string> status_;
   int reused_ = 0;
 };
@@ -183,8 +183,8 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
 }
 
 struct StageContext {
-  const experiments::StudyConfig& c;
-  const experiments::StudyStage& stage;
+  const engine::StudyConfig& c;
+  const engine::StudyStage& stage;
   const std::string& out;
   bool resume;
   double tolerance;
@@ -240,13 +240,13 @@ FinalStep next_final_step(const StageContext& ctx, const std::vector<calib::Eval
   if (!std::isfinite(best)) return {root, ctx.c.seeds};
   const std::vector<std::uint64_t> have = seeds_at(all, c);
   const std::size_t want = std::max<std::size_t>(ctx.c.final_seeds, ctx.c.seeds.size());
-  if (have.size() < want) return {c, experiments::more_seeds(ctx.c, have, want - have.size())};
+  if (have.size() < want) return {c, engine::more_seeds(ctx.c, have, want - have.size())};
   std::vector<double> y;
   for (const auto& e : all)
     if (!e.failed && e.x.size() == 1 && e.x[0] == c) y.insert(y.end(), e.values.begin(), e.values.end());
   const bool near = std::fabs(c - root) <= ctx.c.optimiser.xtol_abs;
   if ((near && sample_stats(y).standard_error > ctx.c.tolerance_deg / 3) || steps_left < 2)
-    return {c, experiments::more_seeds(ctx.c, have, ctx.c.seeds.size())};
+    return {c, engine::more_seeds(ctx.c, have, ctx.c.seeds.size())};
   return {root, ctx.c.seeds};
 }
 
@@ -282,7 +282,7 @@ int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpe
       e = log.evaluations()[k];
     } else {
       LiftingCylinderSpec s = spec;
-      experiments::set_test_field(s, p.name, step.x);
+      engine::set_test_field(s, p.name, step.x);
       const auto t0 = std::chrono::steady_clock::now();
       try {
         e = study.evaluate(s, ctx.out + "/piles/" + ctx.stage.name + "_final" + std::to_string(k + 1),
@@ -375,8 +375,8 @@ void write_fit_picture(const std::string& path, const std::string& name, const s
 // not like the simulated ones, and its own |left - right| / 2 is used, with its one degree of
 // freedom), or no pile logged its flank spread (a log of an older demcal: the photograph's own).
 // `why` says which.
-double target_error_at_answer(const experiments::StudyConfig& c, const std::vector<calib::Evaluation>& evs,
-                              std::string& why, double& dof) {
+double target_error_at_answer(const engine::StudyConfig& c, const std::vector<calib::Evaluation>& evs, std::string& why,
+                              double& dof) {
   why.clear();
   dof = 0.0;
   if (c.target_photo.empty() || c.target_standard_error_given) return c.target_standard_error;
@@ -409,8 +409,8 @@ double target_error_at_answer(const experiments::StudyConfig& c, const std::vect
 // What the interval counts (issue 26): the target's standard error and where it comes from, the
 // simulations' part of the interval, and how the interval would shrink with more lab piles or
 // more simulated seeds (calib/root_fit.hpp, RootFit::planned_half_width).
-void write_target_noise(const experiments::StudyConfig& c, const calib::Parameter& p, const calib::RootFit& f,
-                        double s_m, const std::string& s_m_why, std::ostringstream& result) {
+void write_target_noise(const engine::StudyConfig& c, const calib::Parameter& p, const calib::RootFit& f, double s_m,
+                        const std::string& s_m_why, std::ostringstream& result) {
   std::string source;
   if (c.lab_realisations > 0)
     source =
@@ -523,12 +523,12 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
 // Runs the bridge's sizes (the fit's own first), each at the fitted value with the bridge's seeds;
 // logged in size_bridge.log.h5, a resumed bridge reads back what it ran. Returns (D, evaluation) of
 // every size that did not fail.
-std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const experiments::StudyConfig& c, Study& study,
+std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const engine::StudyConfig& c, Study& study,
                                                                    const std::string& out, bool resume,
                                                                    const LiftingCylinderSpec& spec,
                                                                    const std::vector<double>& run_sizes,
                                                                    double target) {
-  const experiments::SizeBridgeSettings& b = c.size_bridge;
+  const engine::SizeBridgeSettings& b = c.size_bridge;
   const double ratio = spec.fill_height / spec.diameter;
   io::Hdf5EvaluationLog log(out + "/size_bridge.log.h5", {"diameter"}, c.text, resume);
   std::vector<std::pair<double, calib::Evaluation>> runs;
@@ -602,10 +602,10 @@ void write_bridge_picture(const std::string& path, const std::string& name, doub
   io::write_png(path, pic);
 }
 
-void size_bridge(const experiments::StudyConfig& c, Study& study, const std::string& out, bool resume,
+void size_bridge(const engine::StudyConfig& c, Study& study, const std::string& out, bool resume,
                  LiftingCylinderSpec spec, const calib::Parameter& p, double value, const calib::RootFit& fit,
                  double target, std::ostringstream& result) {
-  const experiments::SizeBridgeSettings& b = c.size_bridge;
+  const engine::SizeBridgeSettings& b = c.size_bridge;
   const double d_mean = 0.5 * (spec.d_min + spec.d_max) * spec.scale, D0 = spec.diameter;
   std::vector<double> sizes = b.diameters;
   if (b.verify_at_lab_size) sizes.push_back(b.lab_diameter);
@@ -681,7 +681,7 @@ void size_bridge(const experiments::StudyConfig& c, Study& study, const std::str
 }
 
 // The header lines of a calibration.
-void print_calibration_header(const experiments::StudyConfig& c, const std::string& out, const Study& study) {
+void print_calibration_header(const engine::StudyConfig& c, const std::string& out, const Study& study) {
   std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
   std::printf(
       "  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
@@ -701,7 +701,7 @@ struct StageNoise {
 
 // The optimiser settings of a stage: for one parameter the secant's residual, and the stop rule
 // (the root's interval within xtol); the tolerance is raised to the measured noise, once said.
-calib::OptimiserSettings stage_settings(const experiments::StudyConfig& c, const experiments::StudyStage& stage,
+calib::OptimiserSettings stage_settings(const engine::StudyConfig& c, const engine::StudyStage& stage,
                                         const std::vector<calib::Parameter>& params, StageNoise& noise) {
   calib::OptimiserSettings os = c.optimiser;
   const bool one = params.size() == 1;
@@ -737,7 +737,7 @@ calib::OptimiserSettings stage_settings(const experiments::StudyConfig& c, const
 // The progress line of each evaluation (and its evaluations.csv rows), with the stage's ETA.
 struct StageProgressPrinter {
   const std::string& out;
-  const experiments::StudyStage& stage;
+  const engine::StudyStage& stage;
   const std::vector<std::string>& names;
   int index = 0;  // of the last evaluation (for the pile file names)
   std::chrono::steady_clock::time_point t_stage = std::chrono::steady_clock::now();
@@ -815,7 +815,7 @@ void report_valley(const Eigen::VectorXd& coef, const std::vector<std::string>& 
 
 // A stage's pictures: the angle per evaluation (several parameters; one is drawn against x by
 // one_parameter_answer), the objective, and the best evaluation's pile.
-void write_stage_pictures(const std::string& out, const experiments::StudyStage& stage,
+void write_stage_pictures(const std::string& out, const engine::StudyStage& stage,
                           const std::vector<std::string>& names, const std::vector<calib::Evaluation>& evs,
                           const std::vector<double>& best_x, std::size_t best, double tol) {
   io::LinePlot aor_plot, obj_plot;
@@ -851,7 +851,7 @@ void write_stage_pictures(const std::string& out, const experiments::StudyStage&
 }
 
 // The stage's header lines.
-void print_stage_header(const experiments::StudyConfig& c, const experiments::StudyStage& stage,
+void print_stage_header(const engine::StudyConfig& c, const engine::StudyStage& stage,
                         const std::vector<std::string>& names) {
   std::printf("\nstage '%s': fit", stage.name.c_str());
   for (const auto& n : names) std::printf(" %s", n.c_str());
@@ -869,10 +869,10 @@ void print_stage_header(const experiments::StudyConfig& c, const experiments::St
 // One stage: the search, its answer (into `result` and `spec`), its pictures. Sets `bridge` after
 // the last one-parameter stage when the study has a size bridge. Returns 3 when every evaluation
 // failed, else 0.
-int run_stage(const experiments::StudyConfig& c, const experiments::StudyStage& stage, const StudyOptions& opt,
+int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, const StudyOptions& opt,
               const std::string& out, Study& study, LiftingCylinderSpec& spec, std::ostringstream& result,
               std::function<void()>& bridge) {
-  for (const auto& [k, v] : stage.set) experiments::set_test_field(spec, k, v);
+  for (const auto& [k, v] : stage.set) engine::set_test_field(spec, k, v);
   std::vector<calib::Parameter> params;
   for (const auto& f : stage.fit)
     for (const auto& p : c.parameters)
@@ -888,7 +888,7 @@ int run_stage(const experiments::StudyConfig& c, const experiments::StudyStage& 
   StageProgressPrinter printer{out, stage, names};
   const auto objective = [&](const std::vector<double>& x) {
     LiftingCylinderSpec s = spec;
-    for (std::size_t k = 0; k < x.size(); ++k) experiments::set_test_field(s, names[k], x[k]);
+    for (std::size_t k = 0; k < x.size(); ++k) engine::set_test_field(s, names[k], x[k]);
     return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(printer.index + 1),
                           stage.target_aor, true);
   };
@@ -907,7 +907,7 @@ int run_stage(const experiments::StudyConfig& c, const experiments::StudyStage& 
   for (std::size_t k = 0; k < evs.size(); ++k)
     if (!evs[k].failed && evs[k].x == r.best_x) best = k;
   const SampleStats bm = sample_stats(evs[best].values);
-  for (std::size_t k = 0; k < names.size(); ++k) experiments::set_test_field(spec, names[k], r.best_x[k]);
+  for (std::size_t k = 0; k < names.size(); ++k) engine::set_test_field(spec, names[k], r.best_x[k]);
   std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
               values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
   result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
@@ -920,7 +920,7 @@ int run_stage(const experiments::StudyConfig& c, const experiments::StudyStage& 
     double answer = 0;
     const calib::RootFit fit =
         one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, answer);
-    experiments::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
+    engine::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
     if (c.size_bridge.present && &stage == &c.stages.back())
       bridge = [&c, &study, &out, &opt, &result, fit, answer, p = params[0], target = stage.target_aor, s = spec] {
         size_bridge(c, study, out, opt.resume, s, p, answer, fit, target, result);
@@ -998,22 +998,21 @@ int calibrate_command(const StudyOptions& opt) {
   const calib::ProcessGroup& group = calib::process_group();
   if (!opt.config.empty()) {
     const std::string text = io::read_config_file(opt.config);
-    if (group.size > 1 && (engine::is_joint_study(text) || experiments::is_sinkhole_case(text)))
+    if (group.size > 1 && (engine::is_joint_study(text) || engine::is_sinkhole_case(text)))
       throw InputError(opt.config +
                        ": under mpirun, calibrate spreads the seeds of lifting-cylinder studies over the ranks; this "
                        "study (joint or sinkhole) runs in one process: start it without mpirun");
     if (engine::is_joint_study(text)) return joint_calibrate_command(opt, text);
-    if (experiments::is_sinkhole_case(text)) {  // its [calibrate]: an older form of an engine study
-      const experiments::SinkholeCase c = experiments::load_sinkhole_case(text, opt.config);
+    if (engine::is_sinkhole_case(text)) {  // its [calibrate]: an older form of an engine study
+      const engine::SinkholeCase c = engine::load_sinkhole_case(text, opt.config);
       if (!c.calibrate.present)
         throw InputError(c.source + ": no [calibrate] table: nothing to calibrate (use `demcal run` to run the case)");
       return run_joint_study(engine::case_calibration_study(c, 0), opt);
     }
   }
-  const experiments::StudyConfig c =
-      opt.config.empty()
-          ? experiments::load_study_text(experiments::default_study_text(), experiments::kDefaultStudySource)
-          : experiments::load_study_file(opt.config);
+  const engine::StudyConfig c = opt.config.empty()
+                                    ? engine::load_study_text(engine::default_study_text(), engine::kDefaultStudySource)
+                                    : engine::load_study_file(opt.config);
   if (c.stages.empty()) throw InputError(c.source + ": no [[parameter]] to calibrate (and no [[stage]])");
   const std::string out = calibration_directory(opt.out_dir.empty() ? c.output_dir : opt.out_dir, opt.resume);
   std::optional<DirectoryLock> lock;
@@ -1095,7 +1094,7 @@ void write_sweep_table(const std::string& path, const std::vector<std::string>& 
 }  // namespace
 
 int sweep_command(const StudyOptions& opt) {
-  const experiments::StudyConfig c = experiments::load_study_file(opt.config);
+  const engine::StudyConfig c = engine::load_study_file(opt.config);
   if (c.sweep_axes.empty()) throw InputError(opt.config + ": no [sweep] with [[sweep.axis]] tables");
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   const bool root = calib::process_group().is_root();
@@ -1103,7 +1102,7 @@ int sweep_command(const StudyOptions& opt) {
   std::optional<DirectoryLock> lock;
   if (root) lock.emplace(out);
   LiftingCylinderSpec base = c.test;
-  for (const auto& [k, v] : c.sweep_set) experiments::set_test_field(base, k, v);
+  for (const auto& [k, v] : c.sweep_set) engine::set_test_field(base, k, v);
   std::vector<std::string> names;
   std::size_t n = 1;
   for (const auto& a : c.sweep_axes) names.push_back(a.parameter), n *= a.values.size();

@@ -85,7 +85,7 @@ void run_batch(const std::vector<BatchPoint>& points, const std::vector<std::siz
                const std::function<void(const BatchResult&)>& on_result);
 
 // Collectives for work that every rank runs in lockstep (a calibration whose candidates' seeds are
-// spread over the ranks, experiments/evaluator.hpp). all_gather: every rank's bytes, in rank order,
+// spread over the ranks, engine/evaluator.hpp). all_gather: every rank's bytes, in rank order,
 // on every rank ({mine} in a group of one). barrier: returns when every rank has called it.
 std::vector<std::string> all_gather(const std::string& mine);
 void barrier();

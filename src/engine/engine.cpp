@@ -9,7 +9,7 @@ namespace demcal::engine {
 
 namespace {
 
-experiments::SeedEvaluatorSettings with_store(experiments::SeedEvaluatorSettings s, const std::string& dir) {
+engine::SeedEvaluatorSettings with_store(engine::SeedEvaluatorSettings s, const std::string& dir) {
   s.packing_dir = dir;
   return s;
 }
@@ -20,12 +20,12 @@ Engine::Engine(const JointStudy& study, const std::string& packing_dir)
     : study_(study), seeds_(with_store(study.evaluation, study.reuse_packings ? packing_dir : "")) {}
 
 calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
-                                   const std::function<void(const experiments::RunStatus&)>& status) const {
+                                   const std::function<void(const engine::RunStatus&)>& status) const {
   const auto t0 = std::chrono::steady_clock::now();
   calib::Evaluation e;
   e.x = x;
   e.seeds = study_.evaluation.seeds;
-  std::map<std::string, std::vector<experiments::SeedRun>> runs;
+  std::map<std::string, std::vector<engine::SeedRun>> runs;
   std::string failures;
   for (const auto& [name, base] : study_.experiments) {
     std::unique_ptr<experiments::Experiment> ex = base->clone();
@@ -36,12 +36,12 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
     for (const Term& t : study_.terms)
       if (t.experiment == name && !t.objective->frames().times.empty()) ex->request_frames(t.objective->frames());
     auto& r = runs[name] = seeds_.evaluate(*ex, status);
-    const std::string f = experiments::gather_failures(r);
+    const std::string f = engine::gather_failures(r);
     if (!f.empty()) failures += (failures.empty() ? "" : "; ") + name + ": " + f;
-    const std::string n = experiments::gather_notes(r);
+    const std::string n = engine::gather_notes(r);
     if (!n.empty()) e.notes += (e.notes.empty() ? "" : "; ") + name + ": " + n;
-    for (const std::string& m : ex->measurement_names()) e.measurements[name + "." + m] = experiments::per_seed(r, m);
-    e.measurements[name + ".particle_steps"] = experiments::per_seed(r, "particle_steps");
+    for (const std::string& m : ex->measurement_names()) e.measurements[name + "." + m] = engine::per_seed(r, m);
+    e.measurements[name + ".particle_steps"] = engine::per_seed(r, "particle_steps");
   }
   if (!failures.empty()) throw SimulationError(failures, 0);
   double total = 0, noise2 = 0;

@@ -223,16 +223,16 @@ JointStudy load_joint_study(const std::string& text, const std::string& source) 
   return s;
 }
 
-JointStudy case_calibration_study(const experiments::SinkholeCase& c, int threads,
+JointStudy case_calibration_study(const engine::SinkholeCase& c, int threads,
                                   const std::map<std::string, double>& set) {
-  const experiments::CalibrateSpec& k = c.calibrate;
+  const engine::CalibrateSpec& k = c.calibrate;
   if (!k.present) throw InputError(c.source + ": no [calibrate] table (the measured fields and the packing to drain)");
   if (!fs::exists(k.packing))
     throw InputError(c.source + ", [calibrate] packing: no file '" + k.packing + "' (make it with `demcal run`)");
   JointStudy s;
   s.source = c.source, s.text = c.text, s.output_dir = c.directory;
   experiments::SinkholeSpec spec = c.spec;
-  for (const auto& [key, v] : set) experiments::set_spec_field(spec, key, v);
+  for (const auto& [key, v] : set) engine::set_spec_field(spec, key, v);
   auto ex = std::make_shared<experiments::SinkholeExperiment>(spec);
   ex->set_packing(std::make_shared<const World>(io::read_checkpoint(k.packing)), k.packing);
   s.experiments["sinkhole"] = ex;

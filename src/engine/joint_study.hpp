@@ -49,9 +49,9 @@
 #include <vector>
 
 #include "calib/optimiser.hpp"
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 #include "experiments/experiment.hpp"
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 #include "objectives/objective.hpp"
 
 namespace demcal::engine {
@@ -66,7 +66,7 @@ struct JointStudy {
   std::string source, text;
   std::map<std::string, std::shared_ptr<const experiments::Experiment>> experiments;  // by registry name
   std::vector<Term> terms;
-  experiments::SeedEvaluatorSettings evaluation;
+  engine::SeedEvaluatorSettings evaluation;
   bool reuse_packings = true;
   calib::OptimiserSettings optimiser;
   int grid_points = 7;
@@ -82,12 +82,12 @@ struct JointStudy {
 bool is_joint_study(const std::string& text);
 JointStudy load_joint_study(const std::string& text, const std::string& source);  // InputError
 
-// A sinkhole case's [calibrate] (experiments/sinkhole_trapdoor/sinkhole_case.hpp), the older form
+// A sinkhole case's [calibrate] (engine/sinkhole_case.hpp), the older form
 // of a PIV-field fit, as a study of this engine: the case's [sinkhole] as the sinkhole experiment
 // draining the [calibrate] packing file (every candidate drains the same packing), one piv_field
 // objective on the measured fields, the case's seed, the [calibrate] search and parameters.
 // `set`: further [sinkhole] fields (a sensitivity study's); threads > 0: the run's thread count.
-JointStudy case_calibration_study(const experiments::SinkholeCase& c, int threads,
+JointStudy case_calibration_study(const engine::SinkholeCase& c, int threads,
                                   const std::map<std::string, double>& set = {});
 
 // Evaluates candidates of a study: thread-safe and const (candidates may run side by side).
@@ -100,12 +100,12 @@ class Engine {
   // the weighted sum, sqrt(sum_i (w_i s_i)^2) from each term's misfit_noise. Throws
   // SimulationError naming the failed seeds.
   calib::Evaluation evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
-                             const std::function<void(const experiments::RunStatus&)>& status = {}) const;
-  const experiments::SeedEvaluator& evaluator() const { return seeds_; }
+                             const std::function<void(const engine::RunStatus&)>& status = {}) const;
+  const engine::SeedEvaluator& evaluator() const { return seeds_; }
 
  private:
   const JointStudy& study_;
-  experiments::SeedEvaluator seeds_;
+  engine::SeedEvaluator seeds_;
 };
 
 }  // namespace demcal::engine

@@ -44,7 +44,7 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 #include "experiments/experiment.hpp"
 #include "app/commands.hpp"
 #include "io/checkpoint.hpp"
@@ -131,7 +131,7 @@ py::dict world_dict(const World& w) {
   return d;
 }
 
-py::dict measurements_dict(const experiments::SeedRun& r) {
+py::dict measurements_dict(const engine::SeedRun& r) {
   py::dict d;
   d["seed"] = r.seed, d["failed"] = r.failed, d["message"] = r.message, d["notes"] = r.notes;
   d["packing_reused"] = r.packing_reused, d["wall_seconds"] = r.wall_seconds;
@@ -257,7 +257,7 @@ class Progress {
     quiet_ = is_bool && !callback_.cast<bool>();
     if (is_bool) callback_ = py::none();
   }
-  void report(long point, const experiments::RunStatus& s) {
+  void report(long point, const engine::RunStatus& s) {
     if (quiet_ || token_.requested.load()) return;
     if (callback_.is_none()) {
       std::lock_guard<std::mutex> lock(mu_);
@@ -545,17 +545,16 @@ py::list run_experiment(const std::string& name, const py::dict& inputs, const s
     if (f.contains("window")) req.window = f["window"].cast<double>();
     e->request_frames(req);
   }
-  experiments::SeedEvaluatorSettings s;
+  engine::SeedEvaluatorSettings s;
   s.seeds = seeds, s.threads_per_run = threads_per_run, s.parallel_runs = parallel_runs, s.packing_dir = packing_dir;
-  const experiments::SeedEvaluator ev(s);
+  const engine::SeedEvaluator ev(s);
   Progress p(progress, "seeds", seeds.size());
-  std::vector<experiments::SeedRun> runs;
+  std::vector<engine::SeedRun> runs;
   p.run([&] {
     runs = ev.evaluate(
-        *e, [&](const experiments::RunStatus& st) { p.report(-1, st); },
-        [&](const experiments::SeedRun&) { p.finished_one(); });
+        *e, [&](const engine::RunStatus& st) { p.report(-1, st); }, [&](const engine::SeedRun&) { p.finished_one(); });
   });
-  const std::string failures = experiments::gather_failures(runs);
+  const std::string failures = engine::gather_failures(runs);
   if (raise_on_failure && !failures.empty()) throw SimulationError(name + ": " + failures, 0);
   py::list out;
   for (const auto& r : runs) out.append(measurements_dict(r));
@@ -621,7 +620,7 @@ py::list evaluate_batch(const py::object& study, const py::list& points, int par
         batch, todo,
         [&](const calib::BatchPoint& b) {
           Evaluation e = eng.evaluate(
-              names, b.x, [&](const experiments::RunStatus& st) { prog.report(static_cast<long>(b.index), st); });
+              names, b.x, [&](const engine::RunStatus& st) { prog.report(static_cast<long>(b.index), st); });
           e.index = static_cast<std::int64_t>(b.index);
           return e;
         },

@@ -18,7 +18,7 @@
 
 #include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"
 

@@ -13,7 +13,7 @@
 #include <limits>
 #include <sstream>
 
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 #include "io/evaluation_log.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"
@@ -54,8 +54,8 @@ values = [0.2]
 }  // namespace
 
 TEST(StudyConfig, EmbeddedDefaultIsTheMuRCalibration) {
-  const auto c = demcal::experiments::load_study_text(demcal::experiments::default_study_text(),
-                                                      demcal::experiments::kDefaultStudySource);
+  const auto c =
+      demcal::engine::load_study_text(demcal::engine::default_study_text(), demcal::engine::kDefaultStudySource);
   ASSERT_EQ(c.stages.size(), 1u);
   EXPECT_EQ(c.stages[0].fit, std::vector<std::string>{"rolling_friction"});
   EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 29.0);

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/sinkhole_case.hpp"
+#include "engine/study_config.hpp"
 
 namespace fs = std::filesystem;
 using namespace demcal;
@@ -30,10 +30,10 @@ TEST(CommittedConfigs, EveryStudyAndCaseUnderExperimentsReads) {
       continue;  // (tests/app/joint_cli.test.cpp reads and runs one)
     }
     if (t.contains("sinkhole")) {
-      EXPECT_NO_THROW(experiments::load_sinkhole_case(text.str(), path)) << path;
+      EXPECT_NO_THROW(engine::load_sinkhole_case(text.str(), path)) << path;
       ++cases;
     } else if (t.contains("test") || t.contains("parameter") || t.contains("sweep") || t.contains("sensitivity")) {
-      EXPECT_NO_THROW(experiments::load_study_text(text.str(), path)) << path;
+      EXPECT_NO_THROW(engine::load_study_text(text.str(), path)) << path;
       ++studies;
     }
   }

@@ -8,8 +8,8 @@
 
 #include "core/error.hpp"
 #include "engine/joint_study.hpp"
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/sinkhole_case.hpp"
+#include "engine/study_config.hpp"
 #include "support/tiny_cylinder.hpp"
 
 using namespace demcal;
@@ -47,8 +47,8 @@ TEST(OptimiserReader, EveryTableRefusesAnUnknownAlgorithmWhereItIsRead) {
   const std::string study =
       std::string(demcal::testing::kTinyTestTable) +
       "[calibration]\ntarget_aor = 29.0\nalgorithm = \"nope\"\n" DEMCAL_TINY_ROLLING_FRICTION_PARAMETER;
-  EXPECT_NE(error_of([&] { experiments::load_study_text(study, "s.toml"); }).find(known), std::string::npos)
-      << error_of([&] { experiments::load_study_text(study, "s.toml"); });
+  EXPECT_NE(error_of([&] { engine::load_study_text(study, "s.toml"); }).find(known), std::string::npos)
+      << error_of([&] { engine::load_study_text(study, "s.toml"); });
   const std::string joint =
       "[experiment.lifting_cylinder]\n[[objective]]\nkind = \"measurement\"\nexperiment = \"lifting_cylinder\"\n"
       "measurement = \"aor_silhouette_deg\"\ntarget = 29.0\n[calibration]\nalgorithm = \"nope\"\n"
@@ -58,15 +58,14 @@ TEST(OptimiserReader, EveryTableRefusesAnUnknownAlgorithmWhereItIsRead) {
   EXPECT_NE(je.find("or grid"), std::string::npos) << je;
   const std::string box = "[sinkhole]\nwidth = 0.08\nsoil_height = 0.03\ngate_width = 0.025\nlayer_height = 0.03\n";
   const std::string pe = error_of([&] {
-    experiments::load_sinkhole_case(
-        box +
-            "[packing]\ntarget_void_ratio = 0.8\nalgorithm = \"nope\"\n"
-            "[[packing.parameter]]\nname = \"prep_friction\"\nlo = 0\nhi = 0.8\ninitial = 0.3\n",
-        "c.toml");
+    engine::load_sinkhole_case(box +
+                                   "[packing]\ntarget_void_ratio = 0.8\nalgorithm = \"nope\"\n"
+                                   "[[packing.parameter]]\nname = \"prep_friction\"\nlo = 0\nhi = 0.8\ninitial = 0.3\n",
+                               "c.toml");
   });
   EXPECT_NE(pe.find("[packing], key 'algorithm'"), std::string::npos) << pe;
   EXPECT_NE(pe.find(known), std::string::npos) << pe;
   const std::string ke =
-      error_of([&] { experiments::load_sinkhole_case(box + "[packing]\nmax_evaluations = 0\n", "c.toml"); });
+      error_of([&] { engine::load_sinkhole_case(box + "[packing]\nmax_evaluations = 0\n", "c.toml"); });
   EXPECT_NE(ke.find("'max_evaluations'"), std::string::npos) << ke;
 }

@@ -10,7 +10,7 @@
 #include <fstream>
 
 #include "core/error.hpp"
-#include "io/piv_config.hpp"
+#include "engine/piv_config.hpp"
 #include "core/memory.hpp"
 #include "piv/correlate.hpp"
 #include "piv/sequence.hpp"
@@ -63,7 +63,7 @@ TEST(PivInputs, PolygonRoiAndMasksSelectTheSubsetCentres) {
 TEST(PivInputs, ConfigErrorsNameTheKey) {
   auto error_of = [](const std::string& text) -> std::string {
     try {
-      io::load_piv_text(text, "piv.toml", ".");
+      engine::load_piv_text(text, "piv.toml", ".");
     } catch (const InputError& e) {
       return e.what();
     }
@@ -85,13 +85,13 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of(imgs + "[scale]\nm_per_px = 1e-4\n[roi]\nrect = [10, 10, 5, 50]\n").find("x1 > x0"),
             std::string::npos);
-  const io::PivConfig ok =
-      io::load_piv_text(imgs + "[scale]\npoints = [[0, 0], [0, 100]]\ndistance = 0.01\n", "piv.toml", ".");
+  const engine::PivConfig ok =
+      engine::load_piv_text(imgs + "[scale]\npoints = [[0, 0], [0, 100]]\ndistance = 0.01\n", "piv.toml", ".");
   EXPECT_EQ(ok.files.size(), 2u);
   EXPECT_DOUBLE_EQ(ok.scale_distance, 0.01);
   // one rule for paths (issue 30 item 9): what is read, relative to the config file's folder; the
   // output directory, relative to the working directory
-  const io::PivConfig rel = io::load_piv_text(
+  const engine::PivConfig rel = engine::load_piv_text(
       "[images]\nfiles = [\"a.png\", \"b.png\"]\n[scale]\nm_per_px = 1e-4\n[output]\ndirectory = \"res\"\n",
       (dir / "piv.toml").string(), dir.string());
   EXPECT_EQ(fs::path(rel.files[0]).lexically_normal(), (dir / "a.png").lexically_normal());

@@ -12,7 +12,7 @@
 
 #include "core/error.hpp"
 #include "measure/angle_of_repose.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 #include "piv/pile_photo.hpp"
 #include "support/report.hpp"
 
@@ -120,7 +120,7 @@ TEST(PilePhoto, AStudyTakesItsTargetAngleFromThePhoto) {
                 rp.m_per_px, rp.floor_line[0], rp.floor_line[1], rp.floor_line[2], rp.floor_line[3]);
   const std::string study = std::string("[calibration]\ntarget_photo = \"lab.png\"\n") + photo +
                             "[[parameter]]\nname = \"rolling_friction\"\nlo = 0.05\nhi = 1\n";
-  const auto c = experiments::load_study_text(study, (d / "study.toml").string());
+  const auto c = engine::load_study_text(study, (d / "study.toml").string());
   piv::PilePhotoSpec s;
   s.path = (d / "lab.png").string(), s.m_per_px = rp.m_per_px, s.floor_line = rp.floor_line, s.grain_diameter = 2.4e-3;
   const piv::PilePhotoAngle a = piv::measure_pile_photo(s);
@@ -130,7 +130,7 @@ TEST(PilePhoto, AStudyTakesItsTargetAngleFromThePhoto) {
   EXPECT_NE(c.target_note.find("target from the photo"), std::string::npos);
   auto error_of = [&](const std::string& text) {
     try {
-      experiments::load_study_text(text, (d / "study.toml").string());
+      engine::load_study_text(text, (d / "study.toml").string());
     } catch (const InputError& e) {
       return std::string(e.what());
     }

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The one multi-seed evaluator and its packing store (experiments/evaluator.hpp) on the tiny
+// The one multi-seed evaluator and its packing store (engine/evaluator.hpp) on the tiny
 // cylinder: a re-used packing gives exactly the result of a fresh one (so re-use changes nothing
 // but the cost), a packing made with other inputs is never re-used, and each seed is its own
 // packing. (These were the tests of AorEvaluator, the lifting cylinder's own view of it, now gone.)
@@ -10,14 +10,15 @@
 #include <filesystem>
 
 #include "core/error.hpp"
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 #include "io/checkpoint.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 #include "support/tiny_cylinder.hpp"
 
 using namespace demcal;
 using namespace demcal::experiments;
+using namespace demcal::engine;
 
 namespace {
 

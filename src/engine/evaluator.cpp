@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "experiments/evaluator.hpp"
+#include "engine/evaluator.hpp"
 
 #include <omp.h>
 
@@ -19,7 +19,9 @@
 #include "core/hash.hpp"
 #include "io/checkpoint.hpp"
 
-namespace demcal::experiments {
+namespace demcal::engine {
+
+using namespace demcal::experiments;  // the experiments this reader and runner serve
 
 namespace {
 
@@ -244,4 +246,4 @@ std::string gather_evaluation(const std::vector<SeedRun>& runs, const std::strin
   return gather_failures(runs);
 }
 
-}  // namespace demcal::experiments
+}  // namespace demcal::engine

@@ -65,7 +65,9 @@
 #include "calib/sensitivity.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 
-namespace demcal::experiments {
+namespace demcal::engine {
+
+using experiments::LiftingCylinderSpec;
 
 struct StudyStage {
   std::string name;
@@ -167,4 +169,4 @@ std::vector<std::uint64_t> final_seed_list(const StudyConfig& c);
 // seed used or listed.
 std::vector<std::uint64_t> more_seeds(const StudyConfig& c, const std::vector<std::uint64_t>& used, std::size_t count);
 
-}  // namespace demcal::experiments
+}  // namespace demcal::engine

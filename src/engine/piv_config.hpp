@@ -18,7 +18,7 @@
 
 #include "piv/sequence.hpp"
 
-namespace demcal::io {
+namespace demcal::engine {
 
 struct PivConfig {
   std::string source, text;
@@ -37,4 +37,4 @@ struct PivConfig {
 PivConfig load_piv_config(const std::string& path);
 PivConfig load_piv_text(const std::string& text, const std::string& source, const std::string& base_dir);
 
-}  // namespace demcal::io
+}  // namespace demcal::engine

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "io/piv_config.hpp"
+#include "engine/piv_config.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -9,7 +9,11 @@
 #include "core/error.hpp"
 #include "io/toml_reader.hpp"
 
-namespace demcal::io {
+namespace demcal::engine {
+
+using io::parse_toml;
+using io::read_config_file;
+using io::Reader;
 
 namespace fs = std::filesystem;
 
@@ -149,4 +153,4 @@ PivConfig load_piv_config(const std::string& path) {
   return load_piv_text(read_config_file(path), path, fs::path(path).parent_path().string());
 }
 
-}  // namespace demcal::io
+}  // namespace demcal::engine

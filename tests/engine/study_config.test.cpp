@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 
 using namespace demcal;
 
@@ -12,7 +12,7 @@ namespace {
 
 std::string error_of(const std::string& text) {
   try {
-    experiments::load_study_text(text, "study.toml");
+    engine::load_study_text(text, "study.toml");
   } catch (const InputError& e) {
     return e.what();
   }
@@ -53,7 +53,7 @@ fit = ["rolling_friction"]
 }  // namespace
 
 TEST(StudyConfig, StagedCalibrationParses) {
-  const experiments::StudyConfig c = experiments::load_study_text(kStaged, "study.toml");
+  const engine::StudyConfig c = engine::load_study_text(kStaged, "study.toml");
   EXPECT_DOUBLE_EQ(c.test.diameter, 0.03);
   EXPECT_EQ(c.seeds, (std::vector<std::uint64_t>{1, 2, 3}));
   EXPECT_EQ(c.estimator, "cone");
@@ -68,7 +68,7 @@ TEST(StudyConfig, StagedCalibrationParses) {
 }
 
 TEST(StudyConfig, OneStageFromParametersAndASweepGrid) {
-  const experiments::StudyConfig c = experiments::load_study_text(R"(
+  const engine::StudyConfig c = engine::load_study_text(R"(
 [calibration]
 target_aor = 31
 [[parameter]]
@@ -81,7 +81,7 @@ set = { friction = 0.4 }
 parameter = "rolling_friction"
 values = [0, 0.5, 1]
 )",
-                                                                  "study.toml");
+                                                        "study.toml");
   ASSERT_EQ(c.stages.size(), 1u);
   EXPECT_DOUBLE_EQ(c.stages[0].target_aor, 31.0);
   ASSERT_EQ(c.sweep_axes.size(), 1u);
@@ -128,7 +128,7 @@ TEST(StudyConfig, ErrorsNameFileTableKeyValueAndExpectation) {
             std::string::npos);
   EXPECT_NE(error_of("[test\n").find("study.toml:1:"), std::string::npos);
   try {
-    experiments::load_study_file("/nonexistent/study.toml");
+    engine::load_study_file("/nonexistent/study.toml");
     FAIL() << "no error for a missing file";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("config file '/nonexistent/study.toml': cannot open it"), std::string::npos);
@@ -162,7 +162,7 @@ TEST(StudyConfig, ValuesOutsideTheirPhysicalRangeAreRefusedWhenRead) {
   // values inside the range still read, and a value computed at run time is checked by the table
   EXPECT_EQ(error_of("[test]\nrolling_friction = 0\nfriction = 10\n"), "(no error)");
   experiments::LiftingCylinderSpec s;
-  EXPECT_THROW(experiments::set_test_field(s, "wall_friction", -0.1), InputError);
-  experiments::set_test_field(s, "wall_friction", 0.25);
+  EXPECT_THROW(engine::set_test_field(s, "wall_friction", -0.1), InputError);
+  engine::set_test_field(s, "wall_friction", 0.25);
   EXPECT_EQ(s.wall_friction, 0.25);
 }

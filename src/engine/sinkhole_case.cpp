@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "experiments/sinkhole_trapdoor/sinkhole_case.hpp"
+#include "engine/sinkhole_case.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -16,7 +16,9 @@
 #include "io/realisations_reader.hpp"
 #include "io/toml_reader.hpp"
 
-namespace demcal::experiments {
+namespace demcal::engine {
+
+using namespace demcal::experiments;  // the experiments this reader and runner serve
 
 namespace fs = std::filesystem;
 
@@ -177,4 +179,4 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
   return c;
 }
 
-}  // namespace demcal::experiments
+}  // namespace demcal::engine

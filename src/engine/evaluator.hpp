@@ -27,7 +27,10 @@
 #include "core/evaluation.hpp"
 #include "experiments/experiment.hpp"
 
-namespace demcal::experiments {
+namespace demcal::engine {
+
+using experiments::Experiment;
+using experiments::StageProgress;
 
 // A kept packing: a checkpoint file with the packing_key() text it was made with (and the wall
 // seconds its making took): the one format of every packing demcal keeps, the store's below and a
@@ -115,4 +118,4 @@ std::vector<double> per_seed(const std::vector<SeedRun>& runs, const std::string
 // measurement per seed (NaN where a seed failed), the notes; returns the failures (gather_failures).
 std::string gather_evaluation(const std::vector<SeedRun>& runs, const std::string& measurement, Evaluation& e);
 
-}  // namespace demcal::experiments
+}  // namespace demcal::engine

@@ -16,7 +16,7 @@
 //                one realisation, the [sinkhole] seed, written in <directory> itself.
 //   [output]     directory, checkpoint_interval (wall s between drainage checkpoints, 120)
 //   [sensitivity] + [[sensitivity.parameter]]: `demcal sensitivity <case>` over [sinkhole] fields
-//                (schema in experiments/study_config.hpp; responses "critical_time", "void_ratio")
+//                (schema in engine/study_config.hpp; responses "critical_time", "void_ratio")
 //
 // The run: fit the preparation parameters to the target void ratio (every evaluation in
 // packing_fit.log.h5, replayed by --resume). On the full box (column_width = 0, the default) each
@@ -32,11 +32,13 @@
 
 #include "calib/ensemble.hpp"
 #include "calib/optimiser.hpp"
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 #include <memory>
 #include "experiments/sinkhole_trapdoor/sinkhole.hpp"
 
-namespace demcal::experiments {
+namespace demcal::engine {
+
+using experiments::SinkholeSpec;
 
 struct PackingFitParameter {
   calib::Parameter range;
@@ -86,9 +88,8 @@ struct SinkholeCase {
   double checkpoint_interval = 120.0;  // wall seconds between drainage checkpoints (0: every observation)
   RenderSpec render;
   CalibrateSpec calibrate;
-  experiments::SensitivitySettings
-      sensitivity;                   // [sensitivity]: `demcal sensitivity <case>` (experiments/study_config.hpp)
-  calib::Realisations realisations;  // [evaluation]; default: the [sinkhole] seed alone
+  engine::SensitivitySettings sensitivity;  // [sensitivity]: `demcal sensitivity <case>` (engine/study_config.hpp)
+  calib::Realisations realisations;         // [evaluation]; default: the [sinkhole] seed alone
   // More than one realisation (or a precision rule): the case runs as an ensemble.
   bool is_ensemble() const { return realisations.precision || realisations.seeds.size() > 1; }
 };
@@ -104,4 +105,4 @@ SinkholeCase load_sinkhole_case(const std::string& text, const std::string& sour
 // Sets the named spec field (InputError for an unknown name).
 void set_spec_field(SinkholeSpec& s, const std::string& name, double value);
 
-}  // namespace demcal::experiments
+}  // namespace demcal::engine

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -17,7 +17,9 @@
 #include "io/toml_reader.hpp"
 #include "objectives/registry.hpp"
 
-namespace demcal::experiments {
+namespace demcal::engine {
+
+using namespace demcal::experiments;  // the experiments this reader and runner serve
 
 namespace {
 
@@ -432,4 +434,4 @@ std::vector<std::uint64_t> more_seeds(const StudyConfig& c, const std::vector<st
   return out;
 }
 
-}  // namespace demcal::experiments
+}  // namespace demcal::engine

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The seeds of a one-parameter stage's final evaluations (experiments/study_config.hpp): they
+// The seeds of a one-parameter stage's final evaluations (engine/study_config.hpp): they
 // continue the study's own list. Issue 30 item 16: with [evaluation] seeds = [11, 12] the final
 // evaluations added seeds 1-6, the default job's own, so an "independent" repeat shared 6 of its 14
 // seed points with the default run.
 #include <gtest/gtest.h>
 
-#include "experiments/study_config.hpp"
+#include "engine/study_config.hpp"
 
-using demcal::experiments::final_seed_list;
-using demcal::experiments::more_seeds;
-using demcal::experiments::StudyConfig;
+using demcal::engine::final_seed_list;
+using demcal::engine::more_seeds;
+using demcal::engine::StudyConfig;
 
 TEST(FinalSeeds, ContinueTheStudysOwnListAndNeverTakeAnotherStudysLowNumbers) {
   StudyConfig c;

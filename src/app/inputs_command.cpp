@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "engine/piv_config.hpp"
 #include "contact/registry.hpp"
 #include "experiments/experiment.hpp"
 
@@ -75,6 +76,29 @@ std::string inputs_text(bool markdown) {
       }
       for (const auto& n : e->option_names()) o << "  " << n << " (option)\n";
     }
+  }
+  // the [piv] table of `demcal piv` (engine/piv_config.hpp): image units, not the experiments' SI
+  if (markdown) {
+    o << "\n## piv\n\nThe `[piv]` table of `demcal piv` (image correlation, `src/engine/piv_config.hpp`). Units "
+         "are image pixels (`px`), not metres: a sinkhole case's `subset` and `spacing` (m) are the DEM gathering "
+         "window and grid, these the correlation's subset and step on the images.\n\n"
+         "| input | unit | range | default | meaning |\n|---|---|---|---|---|\n";
+    for (const auto& k : engine::piv_keys())
+      o << "| `" << k.info.name << "` | " << k.info.unit << " | " << range(k.info) << " | " << number(k.default_value)
+        << " | " << k.info.meaning << (k.integer ? " (an integer)" : "") << " |\n";
+    o << "\nAlso: `seed = [x, y]` (px; the seed subset's position, default the node nearest the region's centre; a "
+         "seed between nodes or off the region goes to the nearest node, and the log says so). The other tables "
+         "(`[images]`, `[scale]`, `[roi]`, `[output]`) are described in `src/engine/piv_config.hpp`.\n";
+  } else {
+    o << "piv: the [piv] table of demcal piv (image pixels, not metres)\n";
+    for (const auto& k : engine::piv_keys()) {
+      char line[512];
+      std::snprintf(line, sizeof line, "  %-28s %-8s %-22s default %-10s %s\n", k.info.name.c_str(),
+                    k.info.unit.c_str(), range(k.info).c_str(), number(k.default_value).c_str(),
+                    k.info.meaning.c_str());
+      o << line;
+    }
+    o << "  seed (option: [x, y] in px)\n";
   }
   if (markdown) {
     o << "\n## Contact models\n\n`contact_model` of a scene's `[simulation]` or of the lifting-cylinder test "

@@ -142,7 +142,9 @@ void read_calibration(io::Reader& top, JointStudy& s) {
   if (!t) return;
   io::Reader r(*t, s.source + " [calibration]");
   o.xtol_abs = 1e-3, o.initial_step = 0.0;
-  o = io::read_optimiser(r, o, {.also = {"grid"}});
+  io::OptimiserKeys keys;
+  keys.also = {"grid"};  // the engine's own search (grid_fit)
+  o = io::read_optimiser(r, o, keys);
   s.grid_points = static_cast<int>(r.integer("grid_points", s.grid_points, 3, 1000));
   s.lab_realisations = static_cast<int>(r.integer("lab_realisations", 1, 0, 1000000));
   r.finish();

@@ -2,6 +2,7 @@
 #include "engine/piv_config.hpp"
 
 #include <algorithm>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,6 +36,42 @@ std::vector<piv::Point2> points(Reader& r, const toml::table& t, const std::stri
 
 std::string resolve(const std::string& base, const std::string& p) {
   return fs::path(p).is_absolute() ? p : (fs::path(base) / p).lexically_normal().string();
+}
+
+}  // namespace
+
+const std::vector<PivKey>& piv_keys() {
+  static const std::vector<PivKey> keys = {
+      {{"subset", "px", 5, 1001, false, false, "side of the square subset"}, 31, true},
+      {{"step", "px", 1, 1000, false, false, "distance between subset centres"}, 16, true},
+      {{"search_radius", "px", 0, 2000, false, false, "integer search radius at the seed subset"}, 16, true},
+      {{"cc_seed", "-", -1, 1, false, false, "lowest ZNCC the seed subset must reach"}, 0.9, false},
+      {{"cc_min", "-", -1, 1, false, false,
+        "reference update: when the lowest valid ZNCC of a frame falls below it, that frame becomes the reference"},
+       0.75,
+       false},
+      {{"cc_valid", "-", -1, 1, false, false, "below this ZNCC a subset is flagged invalid"}, 0.6, false},
+      {{"shape_order", "-", 0, 1, false, false, "subset shape function: 1 first order, 0 translation only"}, 1, true},
+      {{"interpolation", "-", 3, 5, false, false, "B-spline degree of the image interpolation: 3 or 5"}, 5, true},
+      {{"gauss_sigma", "px", 0, 20, false, false, "Gaussian low-pass of both images first (0: none)"}, 0.0, false},
+      {{"max_iterations", "-", 1, 10000, false, false, "IC-GN iterations per subset at most"}, 40, true},
+      {{"convergence", "px", 1e-12, 1, false, false, "IC-GN stops when the update is below this"}, 1e-4, false},
+  };
+  return keys;
+}
+
+namespace {
+
+// Every number of [piv] through piv_keys(): its default, and its range checked here.
+std::map<std::string, double> read_piv_numbers(Reader& r) {
+  std::map<std::string, double> v;
+  for (const PivKey& k : piv_keys()) {
+    const FieldInfo& f = k.info;
+    v[f.name] = k.integer ? static_cast<double>(r.integer(f.name, static_cast<long long>(k.default_value),
+                                                          static_cast<long long>(f.lo), static_cast<long long>(f.hi)))
+                          : r.number(f.name, k.default_value, f.lo, f.hi);
+  }
+  return v;
 }
 
 }  // namespace
@@ -121,22 +158,20 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
   }
   if (const toml::table* t = top.table("piv")) {
     Reader r(*t, source + " [piv]");
-    p.subset = static_cast<int>(r.integer("subset", 31, 5, 1001));
-    p.step = static_cast<int>(r.integer("step", 16, 1, 1000));
     if (r.has("seed")) {
       const auto s = r.numbers("seed", 2);
       p.seed = piv::Point2{s[0], s[1]};
     }
-    p.search_radius = static_cast<int>(r.integer("search_radius", 16, 0, 2000));
-    p.cc_seed = r.number("cc_seed", 0.9, -1.0, 1.0);
-    c.sequence.cc_min = r.number("cc_min", 0.75, -1.0, 1.0);
-    p.cc_valid = r.number("cc_valid", 0.6, -1.0, 1.0);
-    p.shape_order = static_cast<int>(r.integer("shape_order", 1, 0, 1));
-    p.interpolation = static_cast<int>(r.integer("interpolation", 5, 3, 5));
+    const std::map<std::string, double> v = read_piv_numbers(r);
+    p.subset = static_cast<int>(v.at("subset")), p.step = static_cast<int>(v.at("step"));
+    p.search_radius = static_cast<int>(v.at("search_radius"));
+    p.cc_seed = v.at("cc_seed"), c.sequence.cc_min = v.at("cc_min"), p.cc_valid = v.at("cc_valid");
+    p.shape_order = static_cast<int>(v.at("shape_order"));
+    p.interpolation = static_cast<int>(v.at("interpolation"));
     if (p.interpolation == 4) r.fail("interpolation", "expected 3 (cubic) or 5 (quintic B-spline)");
-    p.gauss_sigma = r.number("gauss_sigma", 0.0, 0.0, 20.0);
-    p.max_iterations = static_cast<int>(r.integer("max_iterations", 40, 1, 10000));
-    p.convergence = r.number("convergence", 1e-4, 1e-12, 1.0);
+    p.gauss_sigma = v.at("gauss_sigma");
+    p.max_iterations = static_cast<int>(v.at("max_iterations"));
+    p.convergence = v.at("convergence");
     r.finish();
   }
   if (const toml::table* t = top.table("output")) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/fields.hpp"
 #include "piv/sequence.hpp"
 
 namespace demcal::engine {
@@ -33,6 +34,16 @@ struct PivConfig {
   std::string output_dir = "out/piv";
   int png_every = 0;
 };
+
+// The [piv] table's numbers, each declared once (name, unit, range, default, meaning): read by
+// load_piv_text through this table and listed by `demcal inputs` (docs/inputs.md). Units are image
+// pixels ("px"): not the metres of a sinkhole case's `subset` and `spacing`.
+struct PivKey {
+  FieldInfo info;
+  double default_value;
+  bool integer;
+};
+const std::vector<PivKey>& piv_keys();
 
 PivConfig load_piv_config(const std::string& path);
 PivConfig load_piv_text(const std::string& text, const std::string& source, const std::string& base_dir);

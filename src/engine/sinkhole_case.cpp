@@ -48,6 +48,12 @@ bool is_sinkhole_case(const std::string& text) {
 
 namespace {
 
+io::OptimiserKeys no_penalty() {  // a case's searches have no failure penalty to set
+  io::OptimiserKeys k;
+  k.penalty = false;
+  return k;
+}
+
 void read_packing_table(const toml::table* pt, const std::string& source, SinkholeCase& c) {
   io::Reader r(*pt, source + ", [packing]");
   c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
@@ -55,7 +61,7 @@ void read_packing_table(const toml::table* pt, const std::string& source, Sinkho
   c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
   calib::OptimiserSettings o;
   o.algorithm = "", o.max_evaluations = c.max_evaluations, o.xtol_abs = c.xtol, o.initial_step = c.initial_step;
-  o = io::read_optimiser(r, o, {.penalty = false});
+  o = io::read_optimiser(r, o, no_penalty());
   c.algorithm = o.algorithm, c.max_evaluations = o.max_evaluations, c.xtol = o.xtol_abs,
   c.initial_step = o.initial_step;
   for (const io::ParameterRow& row :
@@ -110,7 +116,7 @@ void read_calibrate_table(const toml::table* ct, const std::string& source, Sink
   k.packing = rel(r.string("packing"));
   calib::OptimiserSettings o;
   o.algorithm = k.algorithm, o.max_evaluations = k.max_evaluations, o.xtol_abs = k.xtol, o.initial_step = 0.0;
-  o = io::read_optimiser(r, o, {.penalty = false});
+  o = io::read_optimiser(r, o, no_penalty());
   k.algorithm = o.algorithm, k.max_evaluations = o.max_evaluations, k.xtol = o.xtol_abs,
   k.initial_step = o.initial_step;
   for (const io::ParameterRow& row : io::read_parameter_tables(

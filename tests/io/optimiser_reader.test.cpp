@@ -39,7 +39,9 @@ TEST(OptimiserReader, DefaultsRangesAndAlgorithmsAreThoseOfOneReader) {
   EXPECT_THROW(calib::check_algorithm("directl+nope"), InputError);
   const toml::table g = io::parse_toml("algorithm = \"grid\"\n", "s.toml");
   io::Reader rg(g, "s.toml [calibration]");
-  EXPECT_EQ(io::read_optimiser(rg, d, {.also = {"grid"}}).algorithm, "grid");
+  io::OptimiserKeys keys;
+  keys.also = {"grid"};
+  EXPECT_EQ(io::read_optimiser(rg, d, keys).algorithm, "grid");
 }
 
 TEST(OptimiserReader, EveryTableRefusesAnUnknownAlgorithmWhereItIsRead) {

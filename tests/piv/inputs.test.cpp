@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "core/error.hpp"
 #include "engine/piv_config.hpp"
@@ -119,4 +120,26 @@ TEST(PivInputs, ASequenceTooLargeForTheMachineIsRefusedBeforeItAllocates) {
     EXPECT_NE(m.find("this machine has available"), std::string::npos) << m;
   }
   EXPECT_GT(available_memory_bytes(), std::size_t{1} << 26);  // some memory is seen at all
+}
+
+// Issue 30 item 8: the [piv] numbers are declared once (engine::piv_keys), read through that table
+// and listed by `demcal inputs` (docs/inputs.md): its defaults are the correlation's own, and a
+// value outside a key's range is refused naming the range.
+TEST(PivInputs, ThePivKeysAreOneTableWithTheCorrelationsDefaults) {
+  const piv::PivSettings p;
+  const piv::SequenceSettings q;
+  std::map<std::string, double> d;
+  for (const auto& k : engine::piv_keys()) d[k.info.name] = k.default_value;
+  EXPECT_EQ(d.at("subset"), p.subset);
+  EXPECT_EQ(d.at("step"), p.step);
+  EXPECT_EQ(d.at("search_radius"), p.search_radius);
+  EXPECT_EQ(d.at("cc_seed"), p.cc_seed);
+  EXPECT_EQ(d.at("cc_valid"), p.cc_valid);
+  EXPECT_EQ(d.at("cc_min"), q.cc_min);
+  EXPECT_EQ(d.at("shape_order"), p.shape_order);
+  EXPECT_EQ(d.at("interpolation"), p.interpolation);
+  EXPECT_EQ(d.at("gauss_sigma"), p.gauss_sigma);
+  EXPECT_EQ(d.at("max_iterations"), p.max_iterations);
+  EXPECT_EQ(d.at("convergence"), p.convergence);
+  EXPECT_EQ(d.size(), 11u);
 }

@@ -84,9 +84,11 @@ struct PivFrameWriter {
     const bool last = fr.frame == frames - 1;
     if (fr.frame > 0 && (last || (c.png_every > 0 && fr.frame % c.png_every == 0))) {
       std::vector<double> wmm(g.w.size());
-      for (std::size_t k = 0; k < g.w.size(); ++k) wmm[k] = g.w[k] * 1e3;
+      const double to_unit = c.has_scale ? 1e3 : 1.0;  // mm, or px without a scale
+      for (std::size_t k = 0; k < g.w.size(); ++k) wmm[k] = g.w[k] * to_unit;
       field_png(stem + "_vertical.png", g, wmm, g.valid,
-                std::string("vertical displacement, frame ") + std::to_string(fr.frame), "w (mm)", true);
+                std::string("vertical displacement, frame ") + std::to_string(fr.frame),
+                c.has_scale ? "w (mm)" : "w (px, upward)", true);
       std::vector<double> gp(e.max_shear.size());
       for (std::size_t k = 0; k < gp.size(); ++k) gp[k] = e.max_shear[k] * 100;
       field_png(stem + "_shear.png", g, gp, e.valid,
@@ -101,11 +103,11 @@ struct PivFrameWriter {
     csv << "x_px,y_px,x_m,z_m,u_px,v_px,du_px,dv_px,u_m,w_m,zncc,valid,flag,exx,ezz,exz,volumetric,max_shear\n";
     for (std::size_t s = 0; s < fr.points.size(); ++s) {
       const auto& p = fr.points[s];
-      csv << p.x0 << "," << p.y0 << "," << (p.x0 - scale.origin_x) * scale.m_per_px << ","
-          << (scale.origin_y - p.y0) * scale.m_per_px << "," << p.u << "," << p.v << "," << p.du << "," << p.dv << ","
-          << p.u * scale.m_per_px << "," << -p.v * scale.m_per_px << "," << p.zncc << "," << p.valid() << ","
-          << (p.lost ? "lost" : piv::flag_name(p.flag)) << "," << st.exx[s] << "," << st.ezz[s] << "," << st.exz[s]
-          << "," << st.volumetric[s] << "," << st.max_shear[s] << "\n";
+      const double m = c.has_scale ? scale.m_per_px : NAN;  // pixels only: no metres
+      csv << p.x0 << "," << p.y0 << "," << (p.x0 - scale.origin_x) * m << "," << (scale.origin_y - p.y0) * m << ","
+          << p.u << "," << p.v << "," << p.du << "," << p.dv << "," << p.u * m << "," << -p.v * m << "," << p.zncc
+          << "," << p.valid() << "," << (p.lost ? "lost" : piv::flag_name(p.flag)) << "," << st.exx[s] << ","
+          << st.ezz[s] << "," << st.exz[s] << "," << st.volumetric[s] << "," << st.max_shear[s] << "\n";
     }
     csv.commit();
   }
@@ -145,14 +147,18 @@ int piv_command(const PivOptions& opt) {
   fs::create_directories(out);
   const piv::Image first = piv::load_image(c.files[0]);
   piv::ImageScale scale;
-  if (c.m_per_px > 0)
+  if (!c.has_scale)
+    scale.m_per_px = 1.0;  // pixels only: the grid's "metres" are pixels; the CSV's metre columns NaN
+  else if (c.m_per_px > 0)
     scale.m_per_px = c.m_per_px;
   else
     scale = piv::scale_from_points(c.scale_points[0], c.scale_points[1], c.scale_distance);
   scale.origin_x = c.has_origin ? c.origin.x : 0.0;
   scale.origin_y = c.has_origin ? c.origin.y : first.height - 1.0;
-  std::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %.4g mm/px, subset %d px, step %d px\n", DEMCAL_VERSION,
-              opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height, scale.m_per_px * 1e3,
+  std::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %s, subset %d px, step %d px\n", DEMCAL_VERSION,
+              opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height,
+              c.has_scale ? (std::to_string(scale.m_per_px * 1e3) + " mm/px").c_str()
+                          : "no [scale]: pixels only (metre columns NaN, maps in px)",
               c.sequence.piv.subset, c.sequence.piv.step);
   replace_file(out + "/config.toml", c.text);
   const std::string h5 = out + "/piv.h5";
@@ -160,7 +166,7 @@ int piv_command(const PivOptions& opt) {
     io::H5File f(h5, io::H5File::Mode::Create);
     f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
     f.set_attr("/", "config", c.text);
-    f.set_attr("/", "m_per_px", scale.m_per_px);
+    f.set_attr("/", "m_per_px", c.has_scale ? scale.m_per_px : NAN);
     f.set_attr("/", "axes",
                std::string("image x right, y down (px); physical x right, z up (m); u_m = u_px m_per_px, "
                            "w_m = -v_px m_per_px"));

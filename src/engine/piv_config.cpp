@@ -107,6 +107,7 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
   }
   if (const toml::table* t = top.table("scale")) {
     Reader r(*t, source + " [scale]");
+    c.has_scale = true;
     if (r.has("m_per_px")) {
       c.m_per_px = r.number("m_per_px", {}, 1e-12);
     } else if (r.has("points")) {
@@ -122,9 +123,7 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
       c.origin = {o[0], o[1]};
     }
     r.finish();
-  } else {
-    top.fail("scale", "missing (the pixel size: m_per_px, or two points a known distance apart)");
-  }
+  }  // no [scale]: pixels only (the physical columns are NaN, the maps in px)
   piv::PivSettings& p = c.sequence.piv;
   if (const toml::table* t = top.table("roi")) {
     Reader r(*t, source + " [roi]");

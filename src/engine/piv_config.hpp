@@ -5,7 +5,9 @@
 //   [images]  files = ["f000.png", ...]  or  directory = "frames" + extension = ".png" (sorted by
 //             name); frame_rate = 1.0 (frames per second, for the time column)
 //   [scale]   m_per_px = 1e-4  or  points = [[x1, y1], [x2, y2]] + distance = 0.05 (m, between
-//             them); origin = [x, y] (the pixel at physical x = z = 0; default: bottom-left pixel)
+//             them); origin = [x, y] (the pixel at physical x = z = 0; default: bottom-left pixel).
+//             Optional: without it the work is in pixels (the CSV's metre columns are NaN, the
+//             maps in px)
 //   [roi]     rect = [x0, y0, x1, y1] or polygon = [[x, y], ...]; masks = [[[x, y], ...], ...]
 //             (the wall faces, the gate); subset centres inside, pixels
 //   [piv]     subset = 31, step = 16, seed = [x, y], search_radius = 16, cc_seed = 0.9,
@@ -25,7 +27,8 @@ struct PivConfig {
   std::string source, text;
   std::vector<std::string> files;
   double frame_rate = 1.0;
-  double m_per_px = 0;  // 0: from points + distance
+  bool has_scale = false;  // [scale] given (else pixels only)
+  double m_per_px = 0;     // 0: from points + distance
   std::vector<piv::Point2> scale_points;
   double scale_distance = 0;
   bool has_origin = false;

@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "engine/piv_config.hpp"
@@ -16,6 +18,7 @@
 #include "piv/correlate.hpp"
 #include "piv/sequence.hpp"
 #include "piv/scale.hpp"
+#include "support/run_demcal.hpp"
 
 using namespace demcal;
 using namespace demcal::piv;
@@ -78,7 +81,10 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
   cv::imwrite((dir / "a.png").string(), cv::Mat(64, 64, CV_8U, cv::Scalar(9)));
   cv::imwrite((dir / "b.png").string(), cv::Mat(64, 64, CV_8U, cv::Scalar(9)));
   const std::string imgs = "[images]\ndirectory = \"" + dir.string() + "\"\n";
-  EXPECT_NE(error_of(imgs).find("key 'scale': missing"), std::string::npos) << error_of(imgs);
+  // no [scale]: pixels only (issue 30 item 9; it was refused, "key 'scale': missing")
+  EXPECT_EQ(error_of(imgs), "(no error)");
+  EXPECT_FALSE(engine::load_piv_text(imgs, "piv.toml", ".").has_scale);
+  EXPECT_TRUE(engine::load_piv_text(imgs + "[scale]\nm_per_px = 1e-4\n", "piv.toml", ".").has_scale);
   EXPECT_NE(
       error_of(imgs + "[scale]\nm_per_px = 1e-4\n[piv]\nsubset = 3\n").find("key 'subset': value 3 is out of range"),
       std::string::npos);
@@ -142,4 +148,46 @@ TEST(PivInputs, ThePivKeysAreOneTableWithTheCorrelationsDefaults) {
   EXPECT_EQ(d.at("max_iterations"), p.max_iterations);
   EXPECT_EQ(d.at("convergence"), p.convergence);
   EXPECT_EQ(d.size(), 11u);
+}
+
+// Issue 30 item 9: `demcal piv` without [scale] works in pixels: it says so, the displacements in
+// px are those of the images (a speckle pattern moved 2 px right, 1 px down), the metre columns
+// are NaN.
+TEST(PivInputs, WithoutAScaleTheWorkIsInPixels) {
+  const fs::path dir = fs::temp_directory_path() / "demcal_piv_pixels";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  cv::Mat a(96, 96, CV_8U);
+  cv::theRNG().state = 12345;
+  cv::randu(a, 0, 255);
+  cv::GaussianBlur(a, a, cv::Size(0, 0), 1.5);
+  cv::Mat b;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 2, 0, 1, 1);
+  cv::warpAffine(a, b, shift, a.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  cv::imwrite((dir / "a.png").string(), a);
+  cv::imwrite((dir / "b.png").string(), b);
+  std::ofstream(dir / "piv.toml") << "[images]\nfiles = [\"a.png\", \"b.png\"]\n[piv]\nsubset = 21\nstep = 16\n"
+                                     "[roi]\nrect = [24, 24, 72, 72]\n";
+  const auto r = demcal::testing::run_demcal("piv " + (dir / "piv.toml").string() + " -o " + (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("pixels only"), std::string::npos) << r.output;
+  std::ifstream csv(dir / "out" / "frame_0001.csv");
+  std::string line;
+  std::getline(csv, line);  // comment
+  std::getline(csv, line);  // header
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_GE(c.size(), 12u) << line;
+    if (c[11] != "1") continue;  // valid subsets
+    ++rows;
+    EXPECT_EQ(c[2], "nan") << line;                   // x_m
+    EXPECT_EQ(c[8], "nan") << line;                   // u_m
+    EXPECT_NEAR(std::stod(c[4]), 2.0, 0.05) << line;  // u_px
+    EXPECT_NEAR(std::stod(c[5]), 1.0, 0.05) << line;  // v_px
+  }
+  EXPECT_GT(rows, 3);
+  fs::remove_all(dir);
 }

@@ -245,6 +245,30 @@ PlotFrame line_plot_frame(const LinePlot& p) {
 namespace {
 
 // One line plot in the rectangle (0, 0)-(p.width, p.height) of cr's current frame.
+// A legend entry drawn as its series is: a line (dashed where the series is), a marker where it
+// has markers, an error bar where it has bars.
+void legend_symbol(cairo_t* cr, const PlotSeries& s, const Rgb& c, double x, double y) {
+  cairo_set_source_rgb(cr, c.r, c.g, c.b);
+  if (s.line) {
+    cairo_set_line_width(cr, 2);
+    const double dash[] = {4, 3};
+    cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
+    cairo_move_to(cr, x, y), cairo_line_to(cr, x + 18, y), cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
+  if (!s.yerr.empty()) {
+    cairo_set_line_width(cr, 1.5);
+    cairo_move_to(cr, x + 9, y - 6), cairo_line_to(cr, x + 9, y + 6);
+    cairo_move_to(cr, x + 6, y - 6), cairo_line_to(cr, x + 12, y - 6);
+    cairo_move_to(cr, x + 6, y + 6), cairo_line_to(cr, x + 12, y + 6);
+    cairo_stroke(cr);
+  }
+  if (s.markers || !s.line) {
+    cairo_arc(cr, x + 9, y, 4.5, 0, 2 * M_PI);
+    cairo_fill(cr);
+  }
+}
+
 void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   const PlotFrame fr = line_plot_frame(p);
   const double x0 = fr.x0, x1 = fr.x1, xs = fr.x_step, y0 = fr.y0, y1 = fr.y1, ys = fr.y_step;
@@ -348,17 +372,24 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     if (p.series[k].label.empty()) continue;
     const Rgb c = kPalette[(p.series[k].colour >= 0 ? static_cast<std::size_t>(p.series[k].colour) : k) % 6];
-    cairo_set_source_rgb(cr, c.r, c.g, c.b);
-    cairo_rectangle(cr, lx, ly - 5, 18, 10);
-    cairo_fill(cr);
+    legend_symbol(cr, p.series[k], c, lx, ly);
     cairo_set_source_rgb(cr, 0, 0, 0);
     for (const auto& line : series_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
     ly += 2;
   }
   for (std::size_t k = 0; k < p.hlines.size(); ++k) {
     if (p.hlines[k].label.empty()) continue;
+    if (p.hlines[k].half_band > 0) {  // the band as it is drawn: shaded, its line dashed through it
+      cairo_set_source_rgba(cr, 0.2, 0.6, 0.2, 0.15);
+      cairo_rectangle(cr, lx, ly - 6, 18, 12);
+      cairo_fill(cr);
+    }
     cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
+    const double dash[] = {4, 3};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_line_width(cr, 1.5);
     cairo_move_to(cr, lx, ly), cairo_line_to(cr, lx + 18, ly), cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
     cairo_set_source_rgb(cr, 0, 0, 0);
     for (const auto& line : hline_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
     ly += 2;

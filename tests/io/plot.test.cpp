@@ -4,6 +4,7 @@
 // labels show words and symbols instead of code names.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -101,4 +102,44 @@ TEST(Plot, ALongLegendLabelWrapsInsideThePicture) {
   for (int y = 0; y < img.rows; ++y)
     for (int x = img.cols - 12; x < img.cols; ++x) dark += img.at<unsigned char>(y, x) < 200;
   EXPECT_EQ(dark, 0) << "something is drawn in the right margin of " << img.cols << " px";
+}
+
+// Issue 30 item 14: a legend entry is drawn as its series is. Along the row of the first entry,
+// the 18 px of its symbol right of the frame are: solid for a line, broken for a dashed line, a
+// round marker with blank ends for markers only (all were filled squares before).
+TEST(Plot, ALegendEntryIsDrawnAsItsSeries) {
+  const fs::path d = demcal::testing::fresh_dir("demcal_plot_symbols");
+  auto symbol_row = [&](PlotSeries s) {
+    LinePlot p;
+    s.label = "series";
+    s.x = {0, 1}, s.y = {1, 2};
+    p.series = {s};
+    write_png((d / "s.png").string(), p);
+    const cv::Mat img = cv::imread((d / "s.png").string(), cv::IMREAD_COLOR);
+    const int y = 62;  // the first entry's row: the frame's top (50) + 12
+    int frame = -1;    // the frame's right edge: the first dark grey pixel right of the middle (antialiased)
+    auto dark = [&](int x) {
+      const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
+      return c[0] < 170 && c[1] < 170 && c[2] < 170 && std::abs(int(c[0]) - int(c[2])) < 30;
+    };
+    for (int x = img.cols / 2; x < img.cols && frame < 0; ++x)
+      if (dark(x)) frame = x;
+    while (frame >= 0 && frame + 1 < img.cols && dark(frame + 1)) ++frame;  // its last dark pixel
+    std::string row;  // '#' coloured, '.' blank, over the symbol's 18 px (frame + 14 ...)
+    for (int x = frame + 14; x < frame + 32; ++x) {  // lx = the frame's edge + 14
+      const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
+      const bool coloured = std::abs(int(c[0]) - int(c[2])) > 40;  // the palette's blue, not grey or white
+      row += coloured ? '#' : '.';
+    }
+    return row;
+  };
+  PlotSeries solid{"", {}, {}, {}, true, false, 0, false}, dashed{"", {}, {}, {}, true, false, 0, true};
+  PlotSeries dots{"", {}, {}, {}, false, true, 0, false};
+  const std::string a = symbol_row(solid), b = symbol_row(dashed), c = symbol_row(dots);
+  EXPECT_EQ(a, std::string(18, '#')) << a;
+  EXPECT_NE(b.find('.'), std::string::npos) << b;
+  EXPECT_GE(std::count(b.begin(), b.end(), '#'), 8) << b;
+  EXPECT_EQ(c.front(), '.') << c;
+  EXPECT_EQ(c.back(), '.') << c;
+  EXPECT_GE(std::count(c.begin(), c.end(), '#'), 5) << c;
 }

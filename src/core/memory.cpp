@@ -26,10 +26,11 @@ std::size_t available_memory_bytes() {
 void require_memory(double bytes, const std::string& what, const std::string& how) {
   const std::size_t have = available_memory_bytes();
   if (have == 0 || bytes <= static_cast<double>(have)) return;
-  char msg[160];
-  std::snprintf(msg, sizeof msg, " needs about %.1f GiB (%s), more than the %.1f GiB this machine has available",
-                bytes / 1073741824.0, how.c_str(), static_cast<double>(have) / 1073741824.0);
-  throw InputError(what + msg);
+  char need[64], avail[64];  // the numbers only: `how` may be long (it was cut at 160 characters)
+  std::snprintf(need, sizeof need, "%.3g", bytes / 1073741824.0);
+  std::snprintf(avail, sizeof avail, "%.1f", static_cast<double>(have) / 1073741824.0);
+  throw InputError(what + " needs about " + need + " GiB (" + how + "), more than the " + avail +
+                   " GiB this machine has available");
 }
 
 }  // namespace demcal

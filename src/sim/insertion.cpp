@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "sim/insertion.hpp"
 
+#include "core/memory.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -94,6 +96,19 @@ InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
     m << "insert '" << spec.material << "': solid_volume " << spec.solid_volume << " m^3 is more than the region of "
       << reg.volume() << " m^3 can hold (0.74 of it, the densest packing of spheres)";
     throw InputError(m.str());
+  }
+  // The spheres it may take, and the memory they need, before any is drawn (issue 30 item 17:
+  // `scale = 1e-3` asked for ~1e13 grains and grew until the kernel killed it). At most the
+  // solid volume over the smallest sphere's; about 4 KiB per particle once simulated (its state,
+  // contacts and neighbour lists: `demcal bench --particles 20000` peaks at 107 MB resident).
+  {
+    const double ds = spec.sizes.smallest();
+    const double n = spec.count > 0 ? static_cast<double>(spec.count) : spec.solid_volume / (M_PI / 6.0 * ds * ds * ds);
+    constexpr double kBytesPerParticle = 4096;
+    std::ostringstream how;
+    how << "up to " << n << " spheres (solid " << spec.solid_volume << " m^3, smallest diameter " << ds
+        << " m) x about 4 KiB each";
+    require_memory(n * kBytesPerParticle, "insert '" + spec.material + "'", how.str());
   }
   // Draw the sizes.
   std::vector<double> diam;

@@ -200,3 +200,27 @@ TEST(Insertion, SizeTableByMassFraction) {
   for (int k = 0; k < n; ++k) small += d.sample(rng) < 1.5e-3;
   EXPECT_NEAR(double(small) / n, 8.0 / 9.0, 0.005);
 }
+
+// Issue 30 item 17: a lifting cylinder at `scale = 1e-3` asked for about 1e13 grains and grew until
+// the kernel killed it. Insertion estimates the spheres it may take (the solid volume over the
+// smallest sphere's) and their memory (about 4 KiB each) before drawing any, and refuses what the
+// machine cannot hold, naming the count; at once, with nothing added.
+TEST(Insertion, ACountTheMachineCannotHoldIsRefusedBeforeAnySphereIsDrawn) {
+  Simulation s = make_sim({}, 0.0, {0, 0, 0}, 0.05);
+  InsertSpec in;
+  in.material = "sand";
+  in.sizes = {0.6e-6, 1.0e-6, {}, {}};  // the 0.6-1.0 mm sand x 1e-3
+  in.region.lo = {-0.015, -0.015, 0};
+  in.region.hi = {0.015, 0.015, 0.03};
+  in.solid_volume = 1.2e-5;  // a 30 mm cylinder's fill: ~1e14 spheres of 0.6 um at most
+  try {
+    insert_particles(s, in);
+    FAIL() << "inserted";
+  } catch (const demcal::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("insert 'sand' needs about"), std::string::npos) << m;
+    EXPECT_NE(m.find("spheres"), std::string::npos) << m;
+    EXPECT_NE(m.find("this machine has available"), std::string::npos) << m;
+  }
+  EXPECT_EQ(s.world().particles.size(), 0u);
+}

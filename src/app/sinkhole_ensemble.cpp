@@ -24,6 +24,19 @@ constexpr const char* kAtTc[] = {"lost_mass_kg", "surface_settlement_mm", "z_who
 
 std::string seed_dir(std::uint64_t seed) { return "seed_" + std::to_string(seed); }
 
+// Each realisation's column against its own T = t / T_c (scaled); realisations without T_c are
+// left out.
+void normalised_series(const std::vector<SinkholeOutputs>& runs, const std::string& column, double scale,
+                       std::vector<std::vector<double>>& xs, std::vector<std::vector<double>>& ys) {
+  for (const auto& r : runs) {
+    const auto Tc = r.summary["critical_time_s"].value<double>();
+    if (!Tc || std::isnan(*Tc)) continue;
+    xs.emplace_back(), ys.emplace_back();
+    for (std::size_t q = 0; q < r.rows.size(); ++q)
+      xs.back().push_back(r.col(q, "t_s") / *Tc), ys.back().push_back(scale * r.col(q, column));
+  }
+}
+
 // A series column at time t (linear between rows; NaN outside the series).
 double at_time(const SinkholeOutputs& r, const std::string& column, double t) {
   std::vector<double> ts, ys;
@@ -133,15 +146,10 @@ void band_picture(const fs::path& png, const std::string& title, const std::stri
                   double scale) {
   io::LinePlot p{title, "T = t / T_c", ylabel, {}, {}};
   p.x_min = 0, p.x_max = io::kNormalisedTimeWindow;
-  for (const auto& r : runs) {
-    const double Tc = summary_number(r, "critical_time_s");
-    if (std::isnan(Tc)) continue;
-    io::PlotSeries s{"", {}, {}, {}, true, false, 5};
-    for (std::size_t q = 0; q < r.rows.size(); ++q)
-      s.x.push_back(r.col(q, "t_s") / Tc), s.y.push_back(scale * r.col(q, column));
-    p.series.push_back(s);
-  }
-  const calib::Band b = series_band(runs, column, grid, scale);
+  std::vector<std::vector<double>> xs, ys;
+  normalised_series(runs, column, scale, xs, ys);
+  for (std::size_t k = 0; k < xs.size(); ++k) p.series.push_back({"", xs[k], ys[k], {}, true, false, 5});
+  const calib::Band b = calib::band_on_grid(xs, ys, grid);
   const int n = b.n.empty() ? 0 : *std::max_element(b.n.begin(), b.n.end());
   p.series.push_back({"mean of " + std::to_string(n) + " realisations", b.x, b.mean, {}, true, false, 0});
   io::PlotSeries lo{"95 % band of the mean", b.x, b.lo, {}, true, false, 0, true},
@@ -210,13 +218,7 @@ calib::Estimate EnsembleOutputs::estimate(const std::string& measurement) const 
 calib::Band series_band(const std::vector<SinkholeOutputs>& runs, const std::string& column,
                         const std::vector<double>& grid, double scale) {
   std::vector<std::vector<double>> xs, ys;
-  for (const auto& r : runs) {
-    const double Tc = summary_number(r, "critical_time_s");
-    if (std::isnan(Tc)) continue;
-    xs.emplace_back(), ys.emplace_back();
-    for (std::size_t q = 0; q < r.rows.size(); ++q)
-      xs.back().push_back(r.col(q, "t_s") / Tc), ys.back().push_back(scale * r.col(q, column));
-  }
+  normalised_series(runs, column, scale, xs, ys);
   return calib::band_on_grid(xs, ys, grid);
 }
 

@@ -442,7 +442,12 @@ py::dict run_study(const py::object& study, const py::object& out, const std::st
   const bool temporary = source.front() == '<';
   if (temporary) {
     path = (fs::current_path() / (".demcal_study_" + std::to_string(::getpid()) + ".toml")).string();
-    std::ofstream(path) << text;
+    std::ofstream f(path);
+    f << text;
+    f.close();
+    if (!f)
+      throw OutputError("run_study: cannot write the study to '" + path +
+                        "' (the working directory must be writable: its relative paths are relative to it)");
   }
   struct Remove {
     std::string p;

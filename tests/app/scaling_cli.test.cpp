@@ -17,9 +17,9 @@
 namespace fs = std::filesystem;
 using demcal::testing::run_demcal;
 
-TEST(ScalingCli, SmallBoxAtTwoFactors) {
-  const fs::path dir = demcal::testing::fresh_dir("demcal_scaling");
-  std::ofstream(dir / "case.toml") << R"(
+namespace {
+// The small box of both tests: preparation friction given (no fit), a few hundred grains.
+const char* kSmallBox = R"(
 [sinkhole]
 width = 0.080
 soil_height = 0.030
@@ -33,6 +33,11 @@ after_open = 0.02
 threads = 1
 seed = 5
 )";
+}  // namespace
+
+TEST(ScalingCli, SmallBoxAtTwoFactors) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_scaling");
+  std::ofstream(dir / "case.toml") << kSmallBox;
   std::ofstream(dir / "scaling.toml") << R"(
 [scaling]
 case = "case.toml"
@@ -84,20 +89,7 @@ set = { stop_after_tc = 1.5 }
 // NRMSE over the pairs of realisations.
 TEST(ScalingCli, EveryFactorAnEnsembleOfThreeRealisations) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_scaling_ensemble");
-  std::ofstream(dir / "case.toml") << R"(
-[sinkhole]
-width = 0.080
-soil_height = 0.030
-gate_width = 0.025
-periodic_y = true
-layer_height = 0.030
-prep_friction = 0.3
-prep_rolling_friction = 0.3
-max_drain_time = 0.2
-after_open = 0.02
-threads = 1
-seed = 5
-)";
+  std::ofstream(dir / "case.toml") << kSmallBox;
   std::ofstream(dir / "scaling.toml") << R"(
 [scaling]
 case = "case.toml"

@@ -194,6 +194,7 @@ add_library(demcal_engine STATIC
   src/engine/joint_study.cpp
   src/engine/engine.cpp
   src/engine/grid_fit.cpp
+  src/engine/search.cpp
 )
 target_include_directories(demcal_engine PUBLIC . src)
 target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)

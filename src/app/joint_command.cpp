@@ -24,6 +24,7 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/grid_fit.hpp"
+#include "engine/search.hpp"
 #include "engine/joint_study.hpp"
 #include "io/evaluation_log.hpp"
 #include "io/plot.hpp"
@@ -369,20 +370,11 @@ int run_joint_study(const engine::JointStudy& s, const StudyOptions& opt) {
   };
   const auto objective = [&](const std::vector<double>& x) { return engine.evaluate(names, x); };
   const bool grid = s.optimiser.algorithm == "grid";
-  calib::CalibrationResult r;
-  calib::MinimumFit mf;
-  engine::GridFitResult g;
-  if (grid) {
-    g = engine::grid_fit(s.parameters[0], s.grid_points, s.optimiser.max_evaluations, s.optimiser.xtol_abs, objective,
-                         log, progress, s.lab_realisations);
-    mf = g.fit;
-    r.evaluations = g.evaluations, r.replayed = g.replayed, r.failed = g.failed, r.stop_reason = g.stop_reason;
-    r.best_objective = INFINITY;
-    for (const auto& e : log.evaluations())
-      if (!e.failed && e.objective < r.best_objective) r.best_objective = e.objective, r.best_x = e.x;
-  } else {
-    r = calib::calibrate(s.parameters, s.optimiser, objective, log, progress);
-  }
+  const engine::SearchResult found =
+      engine::search(s.parameters, {s.optimiser, s.grid_points, s.lab_realisations}, objective, log, progress);
+  const calib::CalibrationResult& r = found.result;
+  const engine::GridFitResult g = found.grid.value_or(engine::GridFitResult{});
+  const calib::MinimumFit& mf = g.fit;
   const auto& evs = log.evaluations();
   if (r.evaluations > 0 && r.failed == r.evaluations) {
     std::fprintf(stderr, "demcal: every one of the %d evaluations failed (the first: %s)\n", r.evaluations,

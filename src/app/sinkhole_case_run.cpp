@@ -6,6 +6,7 @@
 #include "app/sinkhole_case_run.hpp"
 #include "app/sinkhole_ensemble.hpp"
 #include "engine/evaluator.hpp"
+#include "engine/search.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -329,14 +330,15 @@ FitOutcome fit_case_packing(const SinkholeCase& c, const CaseRunOptions& o, Sink
     auto objective = [&](const std::vector<double>& x) {
       return packing_fit_evaluation(c, o, spec, out, x, best_fit_objective);
     };
-    const calib::CalibrationResult r = calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) {
-      std::string xs;
-      for (std::size_t k = 0; k < names.size(); ++k)
-        xs += names[k] + " = " + std::to_string(p.evaluation->x[k]).substr(0, 6) + " ";
-      say("  fit %d/%d %s-> e = %.4f (target %.3f)%s, %s elapsed\n", p.index, p.max_evaluations, xs.c_str(),
-          p.evaluation->values.empty() ? NAN : p.evaluation->values[0], c.target_void_ratio,
-          p.replayed ? " (from log)" : "", duration_text(p.elapsed_seconds).c_str());
-    });
+    const calib::CalibrationResult r =
+        engine::search(params, {os}, objective, log, [&](const calib::Progress& p) {
+          std::string xs;
+          for (std::size_t k = 0; k < names.size(); ++k)
+            xs += names[k] + " = " + std::to_string(p.evaluation->x[k]).substr(0, 6) + " ";
+          say("  fit %d/%d %s-> e = %.4f (target %.3f)%s, %s elapsed\n", p.index, p.max_evaluations, xs.c_str(),
+              p.evaluation->values.empty() ? NAN : p.evaluation->values[0], c.target_void_ratio,
+              p.replayed ? " (from log)" : "", duration_text(p.elapsed_seconds).c_str());
+        }).result;
     apply(spec, c.fit, r.best_x);
     fit_seconds = std::chrono::duration<double>(Clock::now() - t_fit).count();
     double e_best = NAN;
@@ -370,38 +372,27 @@ struct CaseBox {
 };
 CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeSpec& spec, const fs::path& out,
                  const Say& say, const std::function<double()>& elapsed) {
-  const std::string key = packing_key(spec);
   const fs::path packing_path = out / "packing.h5";
-  World packing;
-  double packing_seconds = 0.0;
-  bool reused = false;
-  if (fs::exists(packing_path)) {
-    if (auto kept = engine::read_keyed_packing(packing_path.string(), key)) {
-      packing = std::move(kept->world);
-      reused = true;
-      packing_seconds = kept->made_seconds;
-      say("packing: re-used %s (same preparation inputs; made in %s)\n", packing_path.string().c_str(),
-          duration_text(packing_seconds).c_str());
-    } else {
-      say("packing: %s was made with other inputs; preparing a new one\n", packing_path.string().c_str());
-    }
-  }
-  if (!reused) {
-    const auto t0 = Clock::now();
+  const auto make = [&] {
     Ticker tick{o.quiet};
     say("packing: generating the box in layers of %.0f mm (prep friction %.3f, rolling %.3f, compaction %s)\n",
         spec.layer_height * 1e3, spec.prep_friction, spec.prep_rolling_friction, spec.compaction.c_str());
-    packing = prepare_packing(spec, nullptr, 0.0, [&](const std::string& stage, const World& w) {
+    return prepare_packing(spec, nullptr, 0.0, [&](const std::string& stage, const World& w) {
       tick.maybe(w, [&](double rate) {
         std::printf("  [packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s, %s elapsed\n",
                     stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6,
                     duration_text(elapsed()).c_str());
       });
     });
-    packing_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    engine::write_keyed_packing(packing_path.string(), packing, key, c.text, packing_seconds);
-  }
-  return {std::move(packing), packing_seconds, reused};
+  };
+  const bool had_file = fs::exists(packing_path);
+  engine::KeptPacking kept = engine::keep_packing(packing_path.string(), packing_key(spec), make, c.text, true);
+  if (kept.reused)
+    say("packing: re-used %s (same preparation inputs; made in %s)\n", packing_path.string().c_str(),
+        duration_text(kept.packing.made_seconds).c_str());
+  else if (had_file)
+    say("packing: %s\n", kept.note.c_str());
+  return {std::move(kept.packing.world), kept.packing.made_seconds, kept.reused};
 }
 
 // fields.h5 (every observed frame's grids, the strains at the strain times) and the ParaView series.

@@ -41,6 +41,7 @@
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
 #include "engine/evaluator.hpp"
+#include "engine/search.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
 #include "io/checkpoint.hpp"
 #include "io/evaluation_log.hpp"
@@ -60,66 +61,52 @@ using experiments::LiftingCylinderSpec;
 
 namespace {
 
-// The evaluator of a sequential calibration (a candidate's seeds side by side, the one multi-seed
-// evaluator of engine/evaluator.hpp on the lifting-cylinder experiment), the pile store and
-// the heartbeat lines.
-class Study {
+// How the stages evaluate a candidate: through the engine (engine/joint_study.hpp), as the
+// single-test study of the candidate's inputs (its seeds side by side, each on its own rank under
+// mpirun). Keeps the first seed's pile (the pictures of the best candidate; under mpirun it ran
+// here, on rank 0), prints each seed's stage every 20 s and counts the packings re-used.
+class Candidates {
  public:
-  Study(const engine::StudyConfig& c, const std::string& out, bool quiet)
-      : quiet_(quiet), measurement_("aor_" + c.estimator + "_deg") {
-    es_.seeds = c.seeds;
-    es_.threads_per_run = c.threads_per_run;
-    es_.parallel_runs = c.parallel_runs;
-    if (c.reuse_packings) es_.packing_dir = out + "/packings";
-    es_.spread_over_ranks = true;  // under mpirun: every rank runs the search, seed k on rank k % ranks
-    eval_ = std::make_unique<engine::SeedEvaluator>(es_);
+  Candidates(const engine::StudyConfig& c, const std::string& out, bool quiet) : c_(c), out_(out), quiet_(quiet) {
     fs::create_directories(out + "/piles");
   }
 
-  const engine::SeedEvaluator& evaluator() const { return *eval_; }
-
-  // One candidate: K seeds. Throws SimulationError (caught by the optimiser) if a seed failed.
-  // `seeds` (non-empty) replaces the [evaluation] seeds for this candidate.
+  // One candidate: K seeds (`seeds`, non-empty: instead of the [evaluation] seeds). Throws
+  // SimulationError (caught by the optimiser) if a seed failed.
   calib::Evaluation evaluate(const LiftingCylinderSpec& spec, const std::string& pile_stem, double target,
-                             bool have_target, const std::vector<std::uint64_t>& seeds = {}) {
+                             const std::vector<std::uint64_t>& seeds = {}) {
+    const engine::JointStudy study = engine::single_test_study(c_, spec, target);
+    const engine::Engine engine(study, out_ + "/packings");
     const auto t0 = std::chrono::steady_clock::now();
     auto last = t0;
-    std::unique_ptr<engine::SeedEvaluator> other;
-    if (!seeds.empty()) {
-      engine::SeedEvaluatorSettings es = es_;
-      es.seeds = seeds;
-      other = std::make_unique<engine::SeedEvaluator>(es);
-    }
-    const experiments::LiftingCylinderExperiment test(spec);
-    auto runs = (other ? *other : *eval_).evaluate(test, [&](const engine::RunStatus& st) {
-      if (quiet_) return;
-      status_[st.seed] = st.stage + " t=" + fmt2(st.time) + " s";
-      const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last).count() < 20) return;
-      last = now;
-      std::string line = "    ...";
-      for (const auto& [seed, s] : status_) line += " seed " + std::to_string(seed) + ": " + s + ";";
-      std::printf("%s %s elapsed\n", line.c_str(), hms(std::chrono::duration<double>(now - t0).count()).c_str());
-      std::fflush(stdout);
-    });
-    status_.clear();
-    calib::Evaluation e;
-    const std::string failures = engine::gather_evaluation(runs, measurement_, e);
-    for (const auto& o : runs) reused_ += o.packing_reused;
-    if (!failures.empty()) throw SimulationError(failures, 0);
-    // keep the first seed's pile (for the pictures of the best candidate; under mpirun it ran here
-    // on rank 0)
-    if (runs.front().ran_here) io::write_checkpoint(pile_stem + ".h5", runs.front().measurements.final_state);
-    std::vector<const measure::Measurements*> measured;
-    for (const auto& r : runs) measured.push_back(&r.measurements);
-    objectives::ObjectiveInputs in;
-    in.measurement = measurement_, in.target = target;
-    e.objective = have_target ? objectives::make_objective("angle_of_repose", in)->operator()(measured).misfit
-                              : sample_stats(e.values).mean;
-    return e;
+    std::map<std::uint64_t, std::string> status;
+    engine::CandidateOptions o;
+    o.seeds = seeds;
+    o.runs = [&](const std::string&, const std::vector<engine::SeedRun>& runs) {
+      for (const auto& r : runs) reused_ += r.packing_reused;
+      if (engine::gather_failures(runs).empty() && runs.front().ran_here)
+        io::write_checkpoint(pile_stem + ".h5", runs.front().measurements.final_state);
+    };
+    return engine.evaluate(
+        {}, {},
+        [&](const engine::RunStatus& st) {
+          if (quiet_) return;
+          status[st.seed] = st.stage + " t=" + fmt2(st.time) + " s";
+          const auto now = std::chrono::steady_clock::now();
+          if (std::chrono::duration<double>(now - last).count() < 20) return;
+          last = now;
+          std::string line = "    ...";
+          for (const auto& [seed, s] : status) line += " seed " + std::to_string(seed) + ": " + s + ";";
+          std::printf("%s %s elapsed\n", line.c_str(), hms(std::chrono::duration<double>(now - t0).count()).c_str());
+          std::fflush(stdout);
+        },
+        o);
   }
 
   int packings_reused() const { return reused_; }
+  int concurrent_runs() const {
+    return engine::SeedEvaluator(engine::single_test_study(c_, c_.test, 29.0).evaluation).concurrent_runs();
+  }
 
  private:
   static std::string fmt2(double v) {
@@ -127,13 +114,19 @@ class Study {
     std::snprintf(b, sizeof b, "%.2f", v);
     return b;
   }
+  const engine::StudyConfig& c_;
+  std::string out_;
   bool quiet_;
-  std::string measurement_;  // the study's estimator: aor_<estimator>_deg
-  engine::SeedEvaluatorSettings es_;
-  std::unique_ptr<engine::SeedEvaluator> eval_;
-  std::map<std::uint64_t, std::string> status_;
   int reused_ = 0;
 };
+
+// A candidate's per-seed values of a lifting-cylinder measurement (the engine's key
+// "lifting_cylinder.<name>"; a log written before the engine ran the stages keys it "<name>").
+const std::vector<double>* seed_values(const calib::Evaluation& e, const std::string& name) {
+  for (const std::string& key : {"lifting_cylinder." + name, name})
+    if (const auto it = e.measurements.find(key); it != e.measurements.end()) return &it->second;
+  return nullptr;
+}
 
 constexpr const char* kEstimators[] = {"silhouette", "profile", "cone"};
 
@@ -172,8 +165,8 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
     f << "," << (k < e.seeds.size() ? std::to_string(e.seeds[k]) : "") << ","
       << (k < e.values.size() ? e.values[k] : NAN);
     for (const char* est : kEstimators) {
-      const auto it = e.measurements.find(std::string("aor_") + est + "_deg");
-      f << "," << (it != e.measurements.end() && k < it->second.size() ? it->second[k] : NAN);
+      const std::vector<double>* v = seed_values(e, std::string("aor_") + est + "_deg");
+      f << "," << (v && k < v->size() ? (*v)[k] : NAN);
     }
     f << "," << e.objective << "," << e.failed << "," << e.wall_seconds << "\n";
   }
@@ -197,9 +190,8 @@ std::vector<calib::SeedPoints> seed_points(const std::vector<calib::Evaluation>&
   std::vector<calib::SeedPoints> out;
   for (const auto& e : evs) {
     if (e.failed || e.x.size() != 1) continue;
-    const auto it = e.measurements.find("aor_" + estimator + "_deg");
-    if (it != e.measurements.end())
-      out.push_back({e.x[0], it->second});
+    if (const std::vector<double>* v = seed_values(e, "aor_" + estimator + "_deg"))
+      out.push_back({e.x[0], *v});
     else if (estimator == chosen)
       out.push_back({e.x[0], e.values});
   }
@@ -255,7 +247,7 @@ FinalStep next_final_step(const StageContext& ctx, const std::vector<calib::Eval
 // are spent. They are logged in <stage>_final.log.h5 (a resumed run reads them back in order).
 // Appends the successful ones to `all`; returns the number of final evaluations and sets `why` to
 // the reason they stopped.
-int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec, const calib::Parameter& p,
+int final_points(const StageContext& ctx, Candidates& study, const LiftingCylinderSpec& spec, const calib::Parameter& p,
                  const calib::CalibrationResult& r, std::vector<calib::Evaluation>& all, std::string& why) {
   if (ctx.c.final_seeds <= 0) return 0;
   const std::string path = ctx.out + "/" + ctx.stage.name + "_final.log.h5";
@@ -286,7 +278,7 @@ int final_points(const StageContext& ctx, Study& study, const LiftingCylinderSpe
       const auto t0 = std::chrono::steady_clock::now();
       try {
         e = study.evaluate(s, ctx.out + "/piles/" + ctx.stage.name + "_final" + std::to_string(k + 1),
-                           ctx.stage.target_aor, true, step.seeds);
+                           ctx.stage.target_aor, step.seeds);
       } catch (const SimulationError& err) {
         e = {};
         e.failed = true, e.message = err.what(), e.seeds = step.seeds;
@@ -383,8 +375,8 @@ double target_error_at_answer(const engine::StudyConfig& c, const std::vector<ca
   std::vector<double> spreads;
   for (const auto& e : evs) {
     if (e.failed) continue;
-    const auto it = e.measurements.find("aor_silhouette_spread_deg");
-    if (it != e.measurements.end()) spreads.insert(spreads.end(), it->second.begin(), it->second.end());
+    if (const std::vector<double>* v = seed_values(e, "aor_silhouette_spread_deg"))
+      spreads.insert(spreads.end(), v->begin(), v->end());
   }
   const int views = measure::AngleOfReposeOptions{}.views;
   const double own = c.target_standard_error;
@@ -443,7 +435,7 @@ void write_target_noise(const engine::StudyConfig& c, const calib::Parameter& p,
 
 // A one-parameter stage's answer: the final point at the root, then the root and its interval by
 // inverse prediction for every estimator (calib/root_fit). Returns the stage's value.
-calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const LiftingCylinderSpec& spec,
+calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, const LiftingCylinderSpec& spec,
                                     const calib::Parameter& p, const std::vector<calib::Evaluation>& evs,
                                     const calib::CalibrationResult& r, std::ostringstream& result, double& value_out) {
   const std::string chosen = ctx.c.estimator;
@@ -523,7 +515,7 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Study& study, const
 // Runs the bridge's sizes (the fit's own first), each at the fitted value with the bridge's seeds;
 // logged in size_bridge.log.h5, a resumed bridge reads back what it ran. Returns (D, evaluation) of
 // every size that did not fail.
-std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const engine::StudyConfig& c, Study& study,
+std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const engine::StudyConfig& c, Candidates& study,
                                                                    const std::string& out, bool resume,
                                                                    const LiftingCylinderSpec& spec,
                                                                    const std::vector<double>& run_sizes,
@@ -543,7 +535,7 @@ std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const engine:
       s.diameter = D, s.fill_height = ratio * D;
       const auto ts = std::chrono::steady_clock::now();
       try {
-        e = study.evaluate(s, out + "/piles/size_bridge_D" + io::num(D * 1e3) + "mm", target, true, b.seeds);
+        e = study.evaluate(s, out + "/piles/size_bridge_D" + io::num(D * 1e3) + "mm", target, b.seeds);
       } catch (const SimulationError& err) {
         e.failed = true, e.message = err.what();
       }
@@ -602,7 +594,7 @@ void write_bridge_picture(const std::string& path, const std::string& name, doub
   io::write_png(path, pic);
 }
 
-void size_bridge(const engine::StudyConfig& c, Study& study, const std::string& out, bool resume,
+void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::string& out, bool resume,
                  LiftingCylinderSpec spec, const calib::Parameter& p, double value, const calib::RootFit& fit,
                  double target, std::ostringstream& result) {
   const engine::SizeBridgeSettings& b = c.size_bridge;
@@ -681,13 +673,13 @@ void size_bridge(const engine::StudyConfig& c, Study& study, const std::string& 
 }
 
 // The header lines of a calibration.
-void print_calibration_header(const engine::StudyConfig& c, const std::string& out, const Study& study) {
+void print_calibration_header(const engine::StudyConfig& c, const std::string& out, const Candidates& study) {
   std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
   std::printf(
       "  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
       "%d at a time x %d thread(s)\n",
       c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
-      c.seeds.size(), study.evaluator().concurrent_runs(), c.threads_per_run);
+      c.seeds.size(), study.concurrent_runs(), c.threads_per_run);
   std::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
   if (!c.target_note.empty()) std::printf("  %s\n", c.target_note.c_str());
 }
@@ -757,10 +749,10 @@ struct StageProgressPrinter {
     else
       std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
     // the evaluation's speed: its runs' particle-steps over its wall time (the seeds side by side)
-    if (const auto it = p.evaluation->measurements.find("particle_steps");
-        !p.replayed && it != p.evaluation->measurements.end() && p.evaluation->wall_seconds > 0) {
+    if (const std::vector<double>* per = seed_values(*p.evaluation, "particle_steps");
+        !p.replayed && per && p.evaluation->wall_seconds > 0) {
       double steps = 0;
-      for (double v : it->second)
+      for (double v : *per)
         if (std::isfinite(v)) steps += v;
       std::printf("  %.3g M particle-steps in %s (%.2f M/s)", steps / 1e6, hms(p.evaluation->wall_seconds).c_str(),
                   steps / p.evaluation->wall_seconds / 1e6);
@@ -870,7 +862,7 @@ void print_stage_header(const engine::StudyConfig& c, const engine::StudyStage& 
 // the last one-parameter stage when the study has a size bridge. Returns 3 when every evaluation
 // failed, else 0.
 int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, const StudyOptions& opt,
-              const std::string& out, Study& study, LiftingCylinderSpec& spec, std::ostringstream& result,
+              const std::string& out, Candidates& study, LiftingCylinderSpec& spec, std::ostringstream& result,
               std::function<void()>& bridge) {
   for (const auto& [k, v] : stage.set) engine::set_test_field(spec, k, v);
   std::vector<calib::Parameter> params;
@@ -890,10 +882,10 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
     LiftingCylinderSpec s = spec;
     for (std::size_t k = 0; k < x.size(); ++k) engine::set_test_field(s, names[k], x[k]);
     return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(printer.index + 1),
-                          stage.target_aor, true);
+                          stage.target_aor);
   };
   const calib::CalibrationResult r =
-      calib::calibrate(params, os, objective, log, [&](const calib::Progress& p) { printer(p); });
+      engine::search(params, {os}, objective, log, [&](const calib::Progress& p) { printer(p); }).result;
   if (r.evaluations > 0 && r.failed == r.evaluations) {
     std::fprintf(stderr, "demcal: stage '%s': every one of the %d evaluations failed (the first: %s)\n",
                  stage.name.c_str(), r.evaluations, log.evaluations().front().message.c_str());
@@ -1018,7 +1010,7 @@ int calibrate_command(const StudyOptions& opt) {
   std::optional<DirectoryLock> lock;
   if (group.is_root()) lock.emplace(out);
   ResumedCsv csv(out, opt.resume);
-  Study study(c, out, opt.quiet || !group.is_root());
+  Candidates study(c, out, opt.quiet || !group.is_root());
   const auto t_start = std::chrono::steady_clock::now();
   print_calibration_header(c, out, study);
   if (group.size > 1)

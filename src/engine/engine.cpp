@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "core/error.hpp"
 #include "engine/joint_study.hpp"
@@ -20,11 +21,19 @@ Engine::Engine(const JointStudy& study, const std::string& packing_dir)
     : study_(study), seeds_(with_store(study.evaluation, study.reuse_packings ? packing_dir : "")) {}
 
 calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
-                                   const std::function<void(const engine::RunStatus&)>& status) const {
+                                   const std::function<void(const engine::RunStatus&)>& status,
+                                   const CandidateOptions& options) const {
   const auto t0 = std::chrono::steady_clock::now();
   calib::Evaluation e;
   e.x = x;
-  e.seeds = study_.evaluation.seeds;
+  std::optional<engine::SeedEvaluator> own_seeds;
+  if (!options.seeds.empty()) {
+    engine::SeedEvaluatorSettings es = seeds_.settings();
+    es.seeds = options.seeds;
+    own_seeds.emplace(es);
+  }
+  const engine::SeedEvaluator& evaluator = own_seeds ? *own_seeds : seeds_;
+  e.seeds = evaluator.settings().seeds;
   std::map<std::string, std::vector<engine::SeedRun>> runs;
   std::string failures;
   for (const auto& [name, base] : study_.experiments) {
@@ -35,7 +44,8 @@ calib::Evaluation Engine::evaluate(const std::vector<std::string>& names, const 
         if (f.name == names[k]) ex->set(names[k], x[k]);
     for (const Term& t : study_.terms)
       if (t.experiment == name && !t.objective->frames().times.empty()) ex->request_frames(t.objective->frames());
-    auto& r = runs[name] = seeds_.evaluate(*ex, status);
+    auto& r = runs[name] = evaluator.evaluate(*ex, status);
+    if (options.runs) options.runs(name, r);
     const std::string f = engine::gather_failures(r);
     if (!f.empty()) failures += (failures.empty() ? "" : "; ") + name + ": " + f;
     const std::string n = engine::gather_notes(r);

@@ -81,29 +81,50 @@ void write_keyed_packing(const std::string& path, const World& w, const std::str
   io::write_checkpoint(path, w, meta);
 }
 
+KeptPacking keep_packing(const std::string& path, const std::string& key, const std::function<World()>& make,
+                         const std::string& config_text, bool must_write) {
+  KeptPacking out;
+  if (std::filesystem::exists(path)) {
+    try {
+      if (auto kept = read_keyed_packing(path, key)) {
+        out.packing = std::move(*kept);
+        out.reused = true;
+        return out;
+      }
+      out.other_inputs = true;
+      out.note = path + " was made with other inputs; made again";
+    } catch (const InputError& err) {  // damaged or cut short: made again (and rewritten) below
+      out.note = std::string("packing unreadable, made again: ") + err.what();
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  out.packing.world = make();
+  out.packing.made_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto write = [&] {
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    if (!dir.empty()) std::filesystem::create_directories(dir);
+    write_keyed_packing(path, out.packing.world, key, config_text, out.packing.made_seconds);
+  };
+  if (must_write)
+    write();
+  else
+    add_note(out.note, side_file("packing " + path, write));
+  return out;
+}
+
 World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& notes,
                                 const StageProgress& progress) const {
   reused = false;
   if (dir_.empty()) return e.prepare(progress);
   const std::string key = e.packing_key();
   const std::string path = dir_ + "/packing_seed" + std::to_string(e.seed()) + "_" + short_hash(key) + ".h5";
-  if (std::filesystem::exists(path)) {
-    try {
-      if (auto kept = read_keyed_packing(path, key)) {
-        reused = true;
-        return std::move(kept->world);
-      }
-      std::fprintf(stderr, "note: %s was made with other inputs; making the packing again\n", path.c_str());
-    } catch (const InputError& err) {  // damaged or cut short: made again (and rewritten) below
-      add_note(notes, std::string("packing unreadable, made again: ") + err.what());
-    }
-  }
-  World w = e.prepare(progress);
-  add_note(notes, side_file("packing " + path, [&] {
-             std::filesystem::create_directories(dir_);
-             write_keyed_packing(path, w, key);
-           }));
-  return w;
+  KeptPacking kept = keep_packing(path, key, [&] { return e.prepare(progress); });
+  reused = kept.reused;
+  if (kept.other_inputs)  // not a fault: a study of other inputs shares the directory
+    std::fprintf(stderr, "note: %s\n", kept.note.c_str());
+  else
+    add_note(notes, kept.note);
+  return std::move(kept.packing.world);
 }
 
 SeedEvaluator::SeedEvaluator(SeedEvaluatorSettings s) : s_(std::move(s)), store_(s_.packing_dir) {

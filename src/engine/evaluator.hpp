@@ -49,6 +49,20 @@ std::string keyed_packing_key(const std::string& path);
 void write_keyed_packing(const std::string& path, const World& w, const std::string& key,
                          const std::string& config_text = "", double made_seconds = NAN);
 
+// The one step of every packing demcal keeps (the store below, a sinkhole case's packing.h5):
+// the packing at `path` when it was made with `key`; else (no file, other inputs, or a file that
+// cannot be read: a run killed while writing it) make() makes it, timed, and it is written there
+// with the key and `config_text`. A write that fails throws OutputError where `must_write`, else
+// it is a note (the packing stands). `note` says what was found and done.
+struct KeptPacking {
+  KeyedPacking packing;
+  bool reused = false;
+  bool other_inputs = false;  // the file there was made with other inputs (made again)
+  std::string note;
+};
+KeptPacking keep_packing(const std::string& path, const std::string& key, const std::function<World()>& make,
+                         const std::string& config_text = "", bool must_write = false);
+
 class PackingStore {
  public:
   explicit PackingStore(std::string dir = "") : dir_(std::move(dir)) {}  // "": no re-use

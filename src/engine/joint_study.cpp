@@ -270,4 +270,24 @@ JointStudy case_calibration_study(const engine::SinkholeCase& c, int threads,
   return s;
 }
 
+JointStudy single_test_study(const StudyConfig& c, const experiments::LiftingCylinderSpec& base, double target_aor) {
+  JointStudy s;
+  s.source = c.source, s.text = c.text, s.output_dir = c.output_dir;
+  s.experiments["lifting_cylinder"] = std::make_shared<experiments::LiftingCylinderExperiment>(base);
+  Term t;
+  t.kind = "angle_of_repose", t.experiment = "lifting_cylinder";
+  objectives::ObjectiveInputs in;
+  in.measurement = "aor_" + c.estimator + "_deg", in.target = target_aor;
+  t.objective = objectives::make_objective(t.kind, in);
+  s.terms.push_back(t);
+  s.evaluation.seeds = c.seeds;
+  s.evaluation.threads_per_run = c.threads_per_run;
+  s.evaluation.parallel_runs = c.parallel_runs;
+  s.evaluation.spread_over_ranks = true;  // every rank runs the search, seed k on rank k % ranks
+  s.reuse_packings = c.reuse_packings;
+  s.optimiser = c.optimiser;
+  s.parameters = c.parameters;
+  return s;
+}
+
 }  // namespace demcal::engine

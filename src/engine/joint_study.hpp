@@ -52,6 +52,7 @@
 #include "engine/evaluator.hpp"
 #include "experiments/experiment.hpp"
 #include "engine/sinkhole_case.hpp"
+#include "engine/study_config.hpp"
 #include "objectives/objective.hpp"
 
 namespace demcal::engine {
@@ -90,6 +91,22 @@ JointStudy load_joint_study(const std::string& text, const std::string& source);
 JointStudy case_calibration_study(const engine::SinkholeCase& c, int threads,
                                   const std::map<std::string, double>& set = {});
 
+// The older single-test form of `demcal calibrate` ([test] + [evaluation] + [calibration],
+// engine/study_config.hpp) as a study of this engine: the lifting-cylinder experiment at `base`
+// (a stage's inputs: [test] with the stage's `set` and the earlier stages' answers), one
+// angle_of_repose objective on the study's estimator against `target_aor`, the study's seeds and
+// threads, each seed on its own MPI rank under mpirun (every rank runs the search in lockstep).
+JointStudy single_test_study(const StudyConfig& c, const experiments::LiftingCylinderSpec& base, double target_aor);
+
+// What one candidate may run differently from the study's [evaluation] (demcal calibrate's final
+// evaluations and size bridge).
+struct CandidateOptions {
+  std::vector<std::uint64_t> seeds;  // non-empty: these seeds instead of the study's
+  // called with each experiment's seed runs before they are reduced to the evaluation (e.g. to
+  // keep the first seed's final state)
+  std::function<void(const std::string& experiment, const std::vector<engine::SeedRun>&)> runs;
+};
+
 // Evaluates candidates of a study: thread-safe and const (candidates may run side by side).
 class Engine {
  public:
@@ -100,7 +117,8 @@ class Engine {
   // the weighted sum, sqrt(sum_i (w_i s_i)^2) from each term's misfit_noise. Throws
   // SimulationError naming the failed seeds.
   calib::Evaluation evaluate(const std::vector<std::string>& names, const std::vector<double>& x,
-                             const std::function<void(const engine::RunStatus&)>& status = {}) const;
+                             const std::function<void(const engine::RunStatus&)>& status = {},
+                             const CandidateOptions& options = {}) const;
   const engine::SeedEvaluator& evaluator() const { return seeds_; }
 
  private:

@@ -83,7 +83,8 @@ TEST(CalibrateCli, TinyCalibrationWritesItsOutputsAndResumesFromTheLog) {
                                             true);
     ASSERT_FALSE(log.evaluations().empty());
     for (const auto& e : log.evaluations()) {
-      const auto it = e.measurements.find("particle_steps");
+      // the engine's key, <experiment>.<measurement> (issue 25: the stages evaluate through it)
+      const auto it = e.measurements.find("lifting_cylinder.particle_steps");
       ASSERT_NE(it, e.measurements.end());
       ASSERT_EQ(it->second.size(), e.seeds.size());
       for (double v : it->second) EXPECT_GT(v, 1e5);  // ~300 spheres over tens of thousands of steps

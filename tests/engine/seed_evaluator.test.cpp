@@ -115,3 +115,45 @@ TEST(SeedEvaluator, AKeptPackingIsReadBackOnlyUnderItsKey) {
   EXPECT_TRUE(std::isnan(older->made_seconds));
   std::filesystem::remove_all(dir);
 }
+
+// The one step of every kept packing (issue 25: the store's and a sinkhole case's packing.h5 share
+// it): a file of the same key is re-used; one of other inputs, or one cut short by a killed run, is
+// made again and rewritten; a failed write is an error where the packing must be kept.
+TEST(SeedEvaluator, KeepPackingReusesMakesAgainAndRewrites) {
+  const auto dir = std::filesystem::temp_directory_path() / "demcal_keep_packing";
+  std::filesystem::remove_all(dir);
+  SeedEvaluatorSettings one;
+  one.seeds = {1};
+  const World w = first_run(one, tiny()).measurements.final_state;
+  const std::string path = (dir / "sub" / "packing.h5").string();
+  int made = 0;
+  const auto make = [&] {
+    ++made;
+    return w;
+  };
+  const KeptPacking first = keep_packing(path, "key one", make, "config", true);
+  EXPECT_FALSE(first.reused);
+  EXPECT_EQ(made, 1);
+  EXPECT_TRUE(first.note.empty()) << first.note;
+  EXPECT_TRUE(std::isfinite(read_keyed_packing(path, "key one")->made_seconds));
+  const KeptPacking again = keep_packing(path, "key one", make);
+  EXPECT_TRUE(again.reused);
+  EXPECT_EQ(made, 1);
+  EXPECT_EQ(again.packing.world.particles.size(), w.particles.size());
+  const KeptPacking other = keep_packing(path, "key two", make);
+  EXPECT_FALSE(other.reused);
+  EXPECT_TRUE(other.other_inputs);
+  EXPECT_EQ(made, 2);
+  EXPECT_EQ(keyed_packing_key(path), "key two");
+  std::filesystem::resize_file(path, 100);  // a run killed while writing it
+  const KeptPacking damaged = keep_packing(path, "key two", make, "", true);
+  EXPECT_FALSE(damaged.reused);
+  EXPECT_EQ(made, 3);
+  EXPECT_NE(damaged.note.find("unreadable"), std::string::npos) << damaged.note;
+  EXPECT_TRUE(read_keyed_packing(path, "key two").has_value());
+  const std::string blocked = (dir / "sub" / "packing.h5" / "x.h5").string();  // a file where a folder must be
+  EXPECT_THROW(keep_packing(blocked, "k", make, "", true), std::exception);
+  const KeptPacking noted = keep_packing(blocked, "k", make);
+  EXPECT_NE(noted.note.find("packing"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}

@@ -76,21 +76,25 @@ void write_stl(const std::string& path, const std::string& name, const std::vect
 
 }  // namespace
 
-LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOptions& o) {
-  namespace fs = std::filesystem;
-  const std::string what = "export --liggghts" + (o.source.empty() ? std::string() : " of " + o.source);
+namespace {
+
+// What LIGGGHTS cannot run as demcal does is refused; returns the pair style's model text.
+std::string exportable_model(const World& w, const LiggghtsExportOptions& o, const std::string& what) {
   if (o.steps < 1 || o.chunk < 1) throw InputError(what + ": steps and chunk must be positive");
   const int nm = w.material_count();
   if (nm < 1) throw InputError(what + ": the state has no materials");
-  const std::string kModel = liggghts_model(w.contact_model, what);
   for (int a = 0; a < nm; ++a)
     for (int b = 0; b < nm; ++b)
       if (w.interaction_given[a][b] && !w.interactions[a][b].tangential_damping)
         throw InputError(what + ": materials " + w.materials[a].name + " / " + w.materials[b].name +
                          " have tangential damping off; LIGGGHTS's hertz model always damps tangentially");
+  return liggghts_model(w.contact_model, what);
+}
 
-  // The LIGGGHTS box: the domain, shortened where a sink is a slab at one end of it.
-  Vec3 lo = w.domain.lo, hi = w.domain.hi;
+// The LIGGGHTS box: the domain, shortened where a sink is a slab at one end of it, and along
+// periodic axes `replicate` periods long.
+void export_box(const World& w, const LiggghtsExportOptions& o, const std::string& what, Vec3& lo, Vec3& hi) {
+  lo = w.domain.lo, hi = w.domain.hi;
   for (const SinkRegion& s : w.sinks) {
     bool done = false;
     for (int a = 0; a < 3 && !done; ++a) {
@@ -113,12 +117,78 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
   if (o.replicate < 1) throw InputError(what + ": replicate must be at least 1");
   for (int a = 0; a < 3; ++a)
     if (w.domain.periodic[a]) hi[a] = lo[a] + o.replicate * w.domain.length(a);
+}
 
-  fs::create_directories(o.directory);
-  LiggghtsExportSummary sum;
-  sum.atom_types = nm;
+// A plate wall: its rectangles (the hole's rest, a closed gate as a mesh of its own) as STL meshes
+// in (u, v) = axes (n+1)%3, (n+2)%3 of the box, clipped to the box along periodic axes (LIGGGHTS
+// keeps mesh nodes inside a periodic box).
+void export_plate(const World& w, const LiggghtsExportOptions& o, const std::string& what, const Vec3& lo,
+                  const Vec3& hi, std::size_t k, std::ostringstream& walls, std::vector<std::string>& mesh_ids,
+                  LiggghtsExportSummary& sum) {
+  namespace fs = std::filesystem;
+  const Wall& wl = w.walls[k];
+  const std::string wname = "wall '" + wl.name + "'";
+  const Vec3 p = wl.point + wl.motion.displacement(w.time);
+  const int n = axis_of(wl.normal);
+  const int type = wl.material + 1;
+  // A plate: rectangles in (u, v) = axes (n+1)%3, (n+2)%3 of the box; clipped to the box along
+  // periodic axes (LIGGGHTS keeps mesh nodes inside a periodic box).
+  const Vec3 va = cross(wl.normal, wl.axis_u);
+  const int ua = axis_of(wl.axis_u), vb = axis_of(va);
+  if (ua < 0 || vb < 0) throw InputError(what + ": " + wname + " has an in-plane axis that is not a coordinate axis");
+  auto extent = [&](int axis, double dir, double c0, double c1) {  // wall-local [c0, c1] as box coordinates
+    double a = p[axis] + dir * c0, b = p[axis] + dir * c1;
+    if (a > b) std::swap(a, b);
+    if (w.domain.periodic[axis]) {  // the plate must cover the period; it then covers the replicated one
+      if (a > w.domain.lo[axis] || b < w.domain.hi[axis])
+        throw InputError(what + ": " + wname + " does not span the periodic " + std::string(1, "xyz"[axis]) +
+                         " extent of the domain");
+      a = lo[axis], b = hi[axis];
+    }
+    return std::array<double, 2>{a, b};
+  };
+  auto rect = [&](double u0, double u1, double v0, double v1) {  // in wall-local (axis_u, n x axis_u) coordinates
+    std::array<std::array<double, 2>, 3> e{};
+    e[ua] = extent(ua, wl.axis_u[ua], u0, u1);
+    e[vb] = extent(vb, va[vb], v0, v1);
+    const int u = (n + 1) % 3, v = (n + 2) % 3;
+    return Rect{n, p[n], e[u][0], e[u][1], e[v][0], e[v][1]};
+  };
+  std::vector<Rect> solid, gate;
+  if (!wl.has_hole) {
+    solid.push_back(rect(-wl.half_u, wl.half_u, -wl.half_v, wl.half_v));
+  } else {
+    const double hu0 = std::max(-wl.half_u, wl.hole_center_u - wl.hole_half_u),
+                 hu1 = std::min(wl.half_u, wl.hole_center_u + wl.hole_half_u);
+    const double hv0 = std::max(-wl.half_v, wl.hole_center_v - wl.hole_half_v),
+                 hv1 = std::min(wl.half_v, wl.hole_center_v + wl.hole_half_v);
+    if (hu0 > -wl.half_u) solid.push_back(rect(-wl.half_u, hu0, -wl.half_v, wl.half_v));
+    if (hu1 < wl.half_u) solid.push_back(rect(hu1, wl.half_u, -wl.half_v, wl.half_v));
+    if (hv0 > -wl.half_v) solid.push_back(rect(hu0, hu1, -wl.half_v, hv0));
+    if (hv1 < wl.half_v) solid.push_back(rect(hu0, hu1, hv1, wl.half_v));
+    if (!(o.open_holes || wl.hole_open(w.time))) gate.push_back(rect(hu0, hu1, hv0, hv1));
+  }
+  auto add_mesh = [&](const std::vector<Rect>& rects, const std::string& suffix) {
+    if (rects.empty()) return;
+    // appended piece by piece: GCC 12 warns (-Wrestrict, a false positive: its bug 105329) on
+    // "literal" + std::string temporaries here
+    std::string id = "m", file = "wall_";
+    id.append(std::to_string(k)).append(suffix);
+    file.append(std::to_string(k)).append(suffix).append(".stl");
+    write_stl((fs::path(o.directory) / file).string(), wl.name + suffix, rects);
+    walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file
+          << " type " << type << "\n";
+    mesh_ids.push_back(id);
+    sum.triangles += 2 * static_cast<int>(rects.size());
+    ++sum.meshes;
+  };
+  add_mesh(solid, "");
+  add_mesh(gate, "_gate");
+}
 
-  // Walls: primitive planes and plate meshes.
+// The wall fixes: primitive planes, and every plate's meshes in the one mesh wall/gran fix.
+std::string export_walls(const World& w, const LiggghtsExportOptions& o, const std::string& what, const Vec3& lo,
+                         const Vec3& hi, const std::string& kModel, LiggghtsExportSummary& sum) {
   std::ostringstream walls;
   std::vector<std::string> mesh_ids;
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
@@ -140,68 +210,22 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
       ++sum.primitive_walls;
       continue;
     }
-    // A plate: rectangles in (u, v) = axes (n+1)%3, (n+2)%3 of the box; clipped to the box along
-    // periodic axes (LIGGGHTS keeps mesh nodes inside a periodic box).
-    const Vec3 va = cross(wl.normal, wl.axis_u);
-    const int ua = axis_of(wl.axis_u), vb = axis_of(va);
-    if (ua < 0 || vb < 0) throw InputError(what + ": " + wname + " has an in-plane axis that is not a coordinate axis");
-    auto extent = [&](int axis, double dir, double c0, double c1) {  // wall-local [c0, c1] as box coordinates
-      double a = p[axis] + dir * c0, b = p[axis] + dir * c1;
-      if (a > b) std::swap(a, b);
-      if (w.domain.periodic[axis]) {  // the plate must cover the period; it then covers the replicated one
-        if (a > w.domain.lo[axis] || b < w.domain.hi[axis])
-          throw InputError(what + ": " + wname + " does not span the periodic " + std::string(1, "xyz"[axis]) +
-                           " extent of the domain");
-        a = lo[axis], b = hi[axis];
-      }
-      return std::array<double, 2>{a, b};
-    };
-    auto rect = [&](double u0, double u1, double v0, double v1) {  // in wall-local (axis_u, n x axis_u) coordinates
-      std::array<std::array<double, 2>, 3> e{};
-      e[ua] = extent(ua, wl.axis_u[ua], u0, u1);
-      e[vb] = extent(vb, va[vb], v0, v1);
-      const int u = (n + 1) % 3, v = (n + 2) % 3;
-      return Rect{n, p[n], e[u][0], e[u][1], e[v][0], e[v][1]};
-    };
-    std::vector<Rect> solid, gate;
-    if (!wl.has_hole) {
-      solid.push_back(rect(-wl.half_u, wl.half_u, -wl.half_v, wl.half_v));
-    } else {
-      const double hu0 = std::max(-wl.half_u, wl.hole_center_u - wl.hole_half_u),
-                   hu1 = std::min(wl.half_u, wl.hole_center_u + wl.hole_half_u);
-      const double hv0 = std::max(-wl.half_v, wl.hole_center_v - wl.hole_half_v),
-                   hv1 = std::min(wl.half_v, wl.hole_center_v + wl.hole_half_v);
-      if (hu0 > -wl.half_u) solid.push_back(rect(-wl.half_u, hu0, -wl.half_v, wl.half_v));
-      if (hu1 < wl.half_u) solid.push_back(rect(hu1, wl.half_u, -wl.half_v, wl.half_v));
-      if (hv0 > -wl.half_v) solid.push_back(rect(hu0, hu1, -wl.half_v, hv0));
-      if (hv1 < wl.half_v) solid.push_back(rect(hu0, hu1, hv1, wl.half_v));
-      if (!(o.open_holes || wl.hole_open(w.time))) gate.push_back(rect(hu0, hu1, hv0, hv1));
-    }
-    auto add_mesh = [&](const std::vector<Rect>& rects, const std::string& suffix) {
-      if (rects.empty()) return;
-      // appended piece by piece: GCC 12 warns (-Wrestrict, a false positive: its bug 105329) on
-      // "literal" + std::string temporaries here
-      std::string id = "m", file = "wall_";
-      id.append(std::to_string(k)).append(suffix);
-      file.append(std::to_string(k)).append(suffix).append(".stl");
-      write_stl((fs::path(o.directory) / file).string(), wl.name + suffix, rects);
-      walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file
-            << " type " << type << "\n";
-      mesh_ids.push_back(id);
-      sum.triangles += 2 * static_cast<int>(rects.size());
-      ++sum.meshes;
-    };
-    add_mesh(solid, "");
-    add_mesh(gate, "_gate");
+    export_plate(w, o, what, lo, hi, k, walls, mesh_ids, sum);
   }
   if (!mesh_ids.empty()) {  // LIGGGHTS 3.8 takes one mesh wall/gran fix: every mesh goes in it
     walls << "fix meshwalls all wall/gran " << kModel << " mesh n_meshes " << mesh_ids.size() << " meshes";
     for (const auto& id : mesh_ids) walls << " " << id;
     walls << "\n";
   }
+  return walls.str();
+}
 
-  // Atoms, wrapped into the box along periodic axes (and copied `replicate` times); any already
-  // past a sink face is left out.
+// data.demcal: the atoms, wrapped into the box along periodic axes (and copied `replicate` times);
+// any already past a sink face is left out.
+void export_atoms(const World& w, const LiggghtsExportOptions& o, const Vec3& lo, const Vec3& hi,
+                  LiggghtsExportSummary& sum) {
+  namespace fs = std::filesystem;
+  const int nm = w.material_count();
   const Particles& P = w.particles;
   std::ostringstream atoms, vels;
   std::array<int, 3> reps{1, 1, 1};
@@ -249,8 +273,42 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
     d << "\nAtoms\n\n" << atoms.str() << "\nVelocities\n\n" << vels.str();
     d.commit();
   }
+}
 
-  // The deck.
+// The materials' fixes: per type (E, nu) and per pair (restitution, friction, rolling friction).
+std::string material_fixes(const World& w) {
+  const int nm = w.material_count();
+  std::ostringstream deck;
+  bool hard = false;  // LIGGGHTS refuses E > 1e9 Pa in SI units unless told
+  for (const Material& m : w.materials) hard = hard || m.youngs_modulus > 1e9;
+  if (hard) deck << "hard_particles  yes\n";
+  int fix_no = 0;
+  auto per_type = [&](const char* name, auto get) {
+    deck << "fix mat" << ++fix_no << " all property/global " << name << " peratomtype";
+    for (int a = 0; a < nm; ++a) deck << " " << fmt(get(w.materials[a]));
+    deck << "\n";
+  };
+  per_type("youngsModulus", [](const Material& m) { return m.youngs_modulus; });
+  per_type("poissonsRatio", [](const Material& m) { return m.poisson_ratio; });
+  auto per_pair = [&](const char* name, auto get) {
+    deck << "fix mat" << ++fix_no << " all property/global " << name << " peratomtypepair " << nm;
+    for (int a = 0; a < nm; ++a)
+      for (int b = 0; b < nm; ++b) deck << " " << fmt(get(w.interactions[a][b]));
+    deck << "\n";
+  };
+  per_pair("coefficientRestitution", [](const Interaction& i) { return i.restitution; });
+  per_pair("coefficientFriction", [](const Interaction& i) { return i.friction; });
+  per_pair("coefficientRollingFriction", [](const Interaction& i) { return i.rolling_friction; });
+  deck << "# atom types = demcal materials:";
+  for (int a = 0; a < nm; ++a) deck << " " << a + 1 << " " << w.materials[a].name;
+  return deck.str();
+}
+
+// in.demcal: the deck that reads data.demcal and runs `steps` in chunks.
+std::string liggghts_deck(const World& w, const LiggghtsExportOptions& o, const std::string& what, const Vec3& lo,
+                          const Vec3& hi, const std::string& kModel, const std::string& walls,
+                          const LiggghtsExportSummary& sum) {
+  const Particles& P = w.particles;
   const double skin = o.skin > 0 ? o.skin : w.skin;
   if (!(skin > 0)) throw InputError(what + ": the state has no neighbour skin yet; give --skin");
   if (!(w.dt > 0)) throw InputError(what + ": the state has no time step");
@@ -283,43 +341,38 @@ LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOption
        << "\n"
        << "read_data       data.demcal\n"
        << "neighbor        " << fmt(skin) << " bin\nneigh_modify    delay 0\n\n";
-  bool hard = false;  // LIGGGHTS refuses E > 1e9 Pa in SI units unless told
-  for (const Material& m : w.materials) hard = hard || m.youngs_modulus > 1e9;
-  if (hard) deck << "hard_particles  yes\n";
-  int fix_no = 0;
-  auto per_type = [&](const char* name, auto get) {
-    deck << "fix mat" << ++fix_no << " all property/global " << name << " peratomtype";
-    for (int a = 0; a < nm; ++a) deck << " " << fmt(get(w.materials[a]));
-    deck << "\n";
-  };
-  per_type("youngsModulus", [](const Material& m) { return m.youngs_modulus; });
-  per_type("poissonsRatio", [](const Material& m) { return m.poisson_ratio; });
-  auto per_pair = [&](const char* name, auto get) {
-    deck << "fix mat" << ++fix_no << " all property/global " << name << " peratomtypepair " << nm;
-    for (int a = 0; a < nm; ++a)
-      for (int b = 0; b < nm; ++b) deck << " " << fmt(get(w.interactions[a][b]));
-    deck << "\n";
-  };
-  per_pair("coefficientRestitution", [](const Interaction& i) { return i.restitution; });
-  per_pair("coefficientFriction", [](const Interaction& i) { return i.friction; });
-  per_pair("coefficientRollingFriction", [](const Interaction& i) { return i.rolling_friction; });
-  deck << "# atom types = demcal materials:";
-  for (int a = 0; a < nm; ++a) deck << " " << a + 1 << " " << w.materials[a].name;
+  deck << material_fixes(w);
   deck << "\n\npair_style gran " << kModel << "\npair_coeff * *\ntimestep " << fmt(w.dt) << "\n";
   const double g = norm(w.settings.gravity);
   if (g > 0)
     deck << "fix gravi all gravity " << fmt(g) << " vector " << fmt(w.settings.gravity.x / g) << " "
          << fmt(w.settings.gravity.y / g) << " " << fmt(w.settings.gravity.z / g) << "\n";
   deck << "\n"
-       << walls.str() << "\nfix integr all nve/sphere\n\n"
+       << walls << "\nfix integr all nve/sphere\n\n"
        << "thermo_style    custom step atoms ke cpu\nthermo_modify   lost ignore norm no\nthermo          " << o.chunk
        << "\n"
        << "run 0\n"
        << "variable chunks loop " << (o.steps + o.chunk - 1) / o.chunk << "\n"
        << "label chunk\nrun " << o.chunk << " pre no post no\nnext chunks\njump SELF chunk\n"
        << "print \"DEMCAL_EXPORT done\"\n";
+  return deck.str();
+}
+
+}  // namespace
+
+LiggghtsExportSummary export_liggghts(const World& w, const LiggghtsExportOptions& o) {
+  namespace fs = std::filesystem;
+  const std::string what = "export --liggghts" + (o.source.empty() ? std::string() : " of " + o.source);
+  const std::string kModel = exportable_model(w, o, what);
+  Vec3 lo, hi;
+  export_box(w, o, what, lo, hi);
+  fs::create_directories(o.directory);
+  LiggghtsExportSummary sum;
+  sum.atom_types = w.material_count();
+  const std::string walls = export_walls(w, o, what, lo, hi, kModel, sum);
+  export_atoms(w, o, lo, hi, sum);
   const std::string path = (fs::path(o.directory) / "in.demcal").string();
-  replace_file(path, deck.str());
+  replace_file(path, liggghts_deck(w, o, what, lo, hi, kModel, walls, sum));
   return sum;
 }
 

@@ -102,15 +102,11 @@ void read_interactions(Reader& top, const toml::table& root, const std::string& 
 
 }  // namespace
 
-Scene load_scene_text(const std::string& text, const std::string& source) {
-  toml::table root = parse_toml(text, source);
-  Scene scene;
-  scene.source = source;
-  scene.text = text;
-  Reader top(root, source);
-  Simulation& sim = scene.sim;
+namespace {
 
-  // [simulation]
+// [simulation]: the seed, the contact law, the integrator's settings.
+void read_simulation(Reader& top, const std::string& source, Scene& scene) {
+  Simulation& sim = scene.sim;
   Settings st;
   {
     const toml::table* t = top.table("simulation");
@@ -133,8 +129,10 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
   }
   sim.set_settings(st);
   sim.mutable_world().rng.seed(scene.seed);
+}
 
-  // [domain]
+// [domain]: the box and its periodic axes.
+void read_domain(Reader& top, const std::string& source, Simulation& sim) {
   {
     const toml::table* t = top.table("domain");
     if (!t) top.fail("domain", "missing: give [domain] lo = [x, y, z], hi = [x, y, z]");
@@ -153,8 +151,10 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
       throw InputError(source + " [domain]: " + e.what());
     }
   }
+}
 
-  // [[material]]
+// [[material]]: at least one.
+void read_materials(Reader& top, const toml::table& root, const std::string& source, Simulation& sim) {
   int k = 0;
   for (const toml::table* t : array_of_tables(top, root, "material")) {
     Reader r(*t, source + " [[material]] #" + std::to_string(++k));
@@ -167,11 +167,43 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     sim.add_material(m);
   }
   if (k == 0) top.fail("material", "missing: give at least one [[material]]");
+}
 
-  read_interactions(top, root, source, sim);
+// A [[wall]]'s shape by its type: plane, plate (with a hole), cylinder, box (five or six plates).
+std::vector<Wall> read_wall_shape(Reader& r, const std::string& name, const std::string& type, int mat) {
+  std::vector<Wall> made;
+  if (type == "plane") {
+    made.push_back(make_plane(name, r.vec3("point"), unit_or_fail(r, "normal", r.vec3("normal")), mat));
+  } else if (type == "plate") {
+    Wall w = make_plate(name, r.vec3("center"), unit_or_fail(r, "normal", r.vec3("normal")),
+                        unit_or_fail(r, "axis_u", r.vec3("axis_u")), r.number("half_u", {}, 1e-9),
+                        r.number("half_v", {}, 1e-9), mat);
+    if (const toml::table* h = r.table("hole")) {
+      Reader hr(*h, r.where() + ".hole");
+      w.has_hole = true;
+      w.hole_center_u = hr.number("center_u", 0.0);
+      w.hole_center_v = hr.number("center_v", 0.0);
+      w.hole_half_u = hr.number("half_u", {}, 1e-9);
+      w.hole_half_v = hr.number("half_v", {}, 1e-9);
+      w.hole_open_time = hr.number("open_at", kNever, 0.0);
+      hr.finish();
+    }
+    made.push_back(w);
+  } else if (type == "cylinder") {
+    made.push_back(make_cylinder(name, r.vec3("base"), unit_or_fail(r, "axis", r.vec3("axis")),
+                                 r.number("radius", {}, 1e-9), r.number("length", {}, 1e-9), mat));
+  } else if (type == "box") {
+    made =
+        make_box(name, r.vec3("lo"), r.vec3("hi"), mat, r.boolean("open_top", false), r.boolean("open_bottom", false));
+  } else {
+    r.fail("type", "'" + type + "' is not a wall type (expected plane, plate, cylinder or box)");
+  }
+  return made;
+}
 
-  // [[wall]]
-  k = 0;
+// [[wall]]: each with a name of its own, a material, its motion and removal.
+void read_walls(Reader& top, const toml::table& root, const std::string& source, Simulation& sim) {
+  int k = 0;
   std::map<std::string, int> wall_names;
   for (const toml::table* t : array_of_tables(top, root, "wall")) {
     Reader r(*t, source + " [[wall]] #" + std::to_string(++k));
@@ -186,54 +218,31 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     } catch (const InputError& e) {
       r.fail("material", e.what());
     }
-    std::vector<Wall> made;
-    if (type == "plane") {
-      made.push_back(make_plane(name, r.vec3("point"), unit_or_fail(r, "normal", r.vec3("normal")), mat));
-    } else if (type == "plate") {
-      Wall w = make_plate(name, r.vec3("center"), unit_or_fail(r, "normal", r.vec3("normal")),
-                          unit_or_fail(r, "axis_u", r.vec3("axis_u")), r.number("half_u", {}, 1e-9),
-                          r.number("half_v", {}, 1e-9), mat);
-      if (const toml::table* h = r.table("hole")) {
-        Reader hr(*h, r.where() + ".hole");
-        w.has_hole = true;
-        w.hole_center_u = hr.number("center_u", 0.0);
-        w.hole_center_v = hr.number("center_v", 0.0);
-        w.hole_half_u = hr.number("half_u", {}, 1e-9);
-        w.hole_half_v = hr.number("half_v", {}, 1e-9);
-        w.hole_open_time = hr.number("open_at", kNever, 0.0);
-        hr.finish();
-      }
-      made.push_back(w);
-    } else if (type == "cylinder") {
-      made.push_back(make_cylinder(name, r.vec3("base"), unit_or_fail(r, "axis", r.vec3("axis")),
-                                   r.number("radius", {}, 1e-9), r.number("length", {}, 1e-9), mat));
-    } else if (type == "box") {
-      made = make_box(name, r.vec3("lo"), r.vec3("hi"), mat, r.boolean("open_top", false),
-                      r.boolean("open_bottom", false));
-    } else {
-      r.fail("type", "'" + type + "' is not a wall type (expected plane, plate, cylinder or box)");
-    }
+    const std::vector<Wall> made = read_wall_shape(r, name, type, mat);
     const Vec3 vel = r.vec3("velocity", Vec3{});
     const double start = r.number("move_start", 0.0, 0.0), stop = r.number("move_stop", kNever, 0.0);
     const double remove = r.number("remove_at", kNever, 0.0);
     r.finish();
-    for (Wall& w : made) {
+    for (Wall w : made) {
       w.motion = {vel, start, stop};
       w.remove_time = remove;
       sim.add_wall(w);
     }
   }
+}
 
-  // [[sink]]
-  k = 0;
+// [[sink]]: regions that delete the spheres entering them.
+void read_sinks(Reader& top, const toml::table& root, const std::string& source, Simulation& sim) {
+  int k = 0;
   for (const toml::table* t : array_of_tables(top, root, "sink")) {
     Reader r(*t, source + " [[sink]] #" + std::to_string(++k));
     sim.add_sink({r.string("name"), r.vec3("lo"), r.vec3("hi")});
     r.finish();
   }
+}
 
-  // [[stage]]
-  k = 0;
+// One [[stage]]'s action and its keys.
+void read_stage_action(Reader& r, const std::string& source, const Simulation& sim, Stage& s) {
   auto wall_exists = [&](Reader& r, const std::string& name) {
     for (const auto& w : sim.world().walls)
       if (w.name == name) return;
@@ -241,54 +250,63 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
     for (const auto& w : sim.world().walls) known += (known.empty() ? "" : ", ") + w.name;
     r.fail("wall", "no wall named '" + name + "' (walls: " + known + ")");
   };
+  const std::string action = r.string("action");
+  if (action == "insert") {
+    s.action = StageAction::Insert;
+    s.insert = parse_insert(r, source);
+    try {
+      sim.material_index(s.insert.material);
+    } catch (const InputError& e) {
+      r.fail("material", e.what());
+    }
+  } else if (action == "settle") {
+    s.action = StageAction::Settle;
+    s.max_time = r.number("max_time", {}, 0.0);
+    s.min_time = r.number("min_time", 0.0, 0.0);
+    if (s.min_time > s.max_time)
+      r.fail("min_time", io::num(s.min_time) + " s is above max_time = " + io::num(s.max_time) +
+                             " s: the stage would end at max_time unsettled, whatever min_time says");
+    s.rest_velocity = r.number("rest_velocity", 2e-4, 0.0);
+  } else if (action == "run") {
+    s.action = StageAction::Run;
+    s.duration = r.number("duration", {}, 0.0);
+  } else if (action == "open_hole" || action == "remove_wall") {
+    s.action = action == "open_hole" ? StageAction::OpenHole : StageAction::RemoveWall;
+    s.wall = r.string("wall");
+    wall_exists(r, s.wall);
+  } else if (action == "move_wall") {
+    s.action = StageAction::MoveWall;
+    s.wall = r.string("wall");
+    wall_exists(r, s.wall);
+    s.velocity = r.vec3("velocity");
+    s.duration = r.number("duration", kNever, 0.0);
+  } else if (action == "delete_above") {
+    s.action = StageAction::DeleteAbove;
+    s.z = r.number("z");
+  } else {
+    r.fail("action", "'" + action +
+                         "' is not a stage action (expected insert, settle, run, open_hole, remove_wall, move_wall "
+                         "or delete_above)");
+  }
+}
+
+// [[stage]]: at least one, in order.
+void read_stages(Reader& top, const toml::table& root, const std::string& source, Scene& scene) {
+  const Simulation& sim = scene.sim;
+  int k = 0;
   for (const toml::table* t : array_of_tables(top, root, "stage")) {
     Reader r(*t, source + " [[stage]] #" + std::to_string(++k));
     Stage s;
     s.name = r.string("name");
-    const std::string action = r.string("action");
-    if (action == "insert") {
-      s.action = StageAction::Insert;
-      s.insert = parse_insert(r, source);
-      try {
-        sim.material_index(s.insert.material);
-      } catch (const InputError& e) {
-        r.fail("material", e.what());
-      }
-    } else if (action == "settle") {
-      s.action = StageAction::Settle;
-      s.max_time = r.number("max_time", {}, 0.0);
-      s.min_time = r.number("min_time", 0.0, 0.0);
-      if (s.min_time > s.max_time)
-        r.fail("min_time", io::num(s.min_time) + " s is above max_time = " + io::num(s.max_time) +
-                               " s: the stage would end at max_time unsettled, whatever min_time says");
-      s.rest_velocity = r.number("rest_velocity", 2e-4, 0.0);
-    } else if (action == "run") {
-      s.action = StageAction::Run;
-      s.duration = r.number("duration", {}, 0.0);
-    } else if (action == "open_hole" || action == "remove_wall") {
-      s.action = action == "open_hole" ? StageAction::OpenHole : StageAction::RemoveWall;
-      s.wall = r.string("wall");
-      wall_exists(r, s.wall);
-    } else if (action == "move_wall") {
-      s.action = StageAction::MoveWall;
-      s.wall = r.string("wall");
-      wall_exists(r, s.wall);
-      s.velocity = r.vec3("velocity");
-      s.duration = r.number("duration", kNever, 0.0);
-    } else if (action == "delete_above") {
-      s.action = StageAction::DeleteAbove;
-      s.z = r.number("z");
-    } else {
-      r.fail("action", "'" + action +
-                           "' is not a stage action (expected insert, settle, run, open_hole, remove_wall, move_wall "
-                           "or delete_above)");
-    }
+    read_stage_action(r, source, sim, s);
     r.finish();
     scene.stages.push_back(s);
   }
   if (scene.stages.empty()) top.fail("stage", "missing: give at least one [[stage]]");
+}
 
-  // [output]
+// [output]: where and what a run writes; the displacement's reference stage.
+void read_output(Reader& top, const std::string& source, Scene& scene) {
   if (const toml::table* t = top.table("output")) {
     Reader r(*t, source + " [output]");
     scene.output.directory = r.string("directory", "out");
@@ -316,6 +334,24 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
         scene.output.displacement_from = st.name;
         break;
       }
+}
+
+}  // namespace
+
+Scene load_scene_text(const std::string& text, const std::string& source) {
+  toml::table root = parse_toml(text, source);
+  Scene scene;
+  scene.source = source;
+  scene.text = text;
+  Reader top(root, source);
+  read_simulation(top, source, scene);
+  read_domain(top, source, scene.sim);
+  read_materials(top, root, source, scene.sim);
+  read_interactions(top, root, source, scene.sim);
+  read_walls(top, root, source, scene.sim);
+  read_sinks(top, root, source, scene.sim);
+  read_stages(top, root, source, scene);
+  read_output(top, source, scene);
   top.finish();
   return scene;
 }

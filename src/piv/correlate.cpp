@@ -379,21 +379,18 @@ PivField correlate(const Image& ref, const Image& def, PivField grid, const PivS
                    use_guess);
 }
 
-PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, const BSplineImage& G, PivField f,
-                   const PivSettings& s, bool use_guess) {
-  (void)ref;
+namespace {
+
+void check_correlation_settings(const Image& def, const BSplineImage& G, const PivSettings& s) {
   if (def.width != G.width() || def.height != G.height()) throw InputError("PIV: image and interpolant differ in size");
   if (!(s.cc_seed > -1 && s.cc_seed <= 1 && s.cc_valid > -1 && s.cc_valid <= 1))
     throw InputError("PIV: cc_seed and cc_valid must be in (-1, 1]");
   if (s.search_radius < 0) throw InputError("PIV: search_radius must be >= 0");
   if (s.shape_order != 0 && s.shape_order != 1) throw InputError("PIV: shape_order must be 0 or 1");
-  const std::vector<Subset> guess = f.subsets;
-  for (auto& sub : f.subsets) {
-    const double x = sub.x, y = sub.y;
-    sub = Subset{};
-    sub.x = x, sub.y = y;
-  }
-  // seed candidates: the given position, or the nodes nearest the centre of the grid
+}
+
+// The seed candidates: every subset, nearest the given seed position (or the grid's centre) first.
+std::vector<int> seed_order(const PivField& f, const PivSettings& s, const Image& def) {
   std::vector<int> order(f.subsets.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
   Point2 c{0, 0};
@@ -410,137 +407,195 @@ PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, co
     const auto d = [&](int k) { return std::hypot(f.subsets[k].x - c.x, f.subsets[k].y - c.y); };
     return d(a) < d(b);
   });
+  return order;
+}
+
+// Reliability-guided correlation of one image pair: seeds, and the propagation from each seed to
+// its neighbours, the best-correlated first.
+class Guided {
+ public:
+  Guided(const BSplineImage& F, const Image& def, const BSplineImage& G, PivField& f, const PivSettings& s,
+         bool use_guess)
+      : F_(F),
+        def_(def),
+        G_(G),
+        f_(f),
+        s_(s),
+        use_guess_(use_guess),
+        guess_(f.subsets),
+        done_(f.subsets.size(), 0),
+        node_of_(f.subsets.size()) {
+    for (auto& sub : f_.subsets) {
+      const double x = sub.x, y = sub.y;
+      sub = Subset{};
+      sub.x = x, sub.y = y;
+    }
+    for (std::size_t n = 0; n < f_.node.size(); ++n)
+      if (f_.node[n] >= 0) node_of_[f_.node[n]] = static_cast<int>(n);
+  }
+
   // One seed attempt at subset k: the guess (a sequence's previous frame), an integer search where
   // search_radius > 0, then IC-GN; accepted when valid with ZNCC >= cc_seed, else reset.
-  SeedRejections reasons;
-  const auto try_seed = [&](int k) {
-    Subset& sub = f.subsets[k];
-    if (use_guess)
-      sub.u = guess[k].u, sub.v = guess[k].v, sub.ux = guess[k].ux, sub.uy = guess[k].uy, sub.vx = guess[k].vx,
-      sub.vy = guess[k].vy;
+  bool try_seed(int k) {
+    Subset& sub = f_.subsets[k];
+    if (use_guess_)
+      sub.u = guess_[k].u, sub.v = guess_[k].v, sub.ux = guess_[k].ux, sub.uy = guess_[k].uy, sub.vx = guess_[k].vx,
+      sub.vy = guess_[k].vy;
     Scratch& w = scratch();
-    reference_subset(F, sub.x, sub.y, s.subset, w.ref);
+    reference_subset(F_, sub.x, sub.y, s_.subset, w.ref);
     const RefSubset& r = w.ref;
     if (!r.ok) return false;
     int du = 0, dv = 0;
     bool searched = false;
-    if (s.search_radius > 0 && integer_search(r, def, sub, s.subset, s.search_radius, du, dv)) {
+    if (s_.search_radius > 0 && integer_search(r, def_, sub, s_.subset, s_.search_radius, du, dv)) {
       // the search gives the whole displacement from the reference position (the guess only
       // centred its window), so it replaces the guess rather than adding to it
       sub.u = du, sub.v = dv;
       sub.ux = sub.uy = sub.vx = sub.vy = 0;
       searched = true;
     }
-    icgn(r, G, sub, s, w.g);
-    if (sub.valid() && sub.zncc >= s.cc_seed) {
-      if (f.seeding.subset < 0) {  // the first seed: what the log reports
-        f.seeding.subset = k, f.seeding.x = sub.x, f.seeding.y = sub.y, f.seeding.zncc = sub.zncc;
-        f.seeding.searched = searched, f.seeding.search_du = du, f.seeding.search_dv = dv;
+    icgn(r, G_, sub, s_, w.g);
+    if (sub.valid() && sub.zncc >= s_.cc_seed) {
+      if (f_.seeding.subset < 0) {  // the first seed: what the log reports
+        f_.seeding.subset = k, f_.seeding.x = sub.x, f_.seeding.y = sub.y, f_.seeding.zncc = sub.zncc;
+        f_.seeding.searched = searched, f_.seeding.search_du = du, f_.seeding.search_dv = dv;
       } else {
-        ++f.seeding.extra_seeds;
+        ++f_.seeding.extra_seeds;
       }
       return true;
     }
-    reasons.add(sub, s.cc_seed);
+    reasons_.add(sub, s_.cc_seed);
     const Flag why = sub.flag == Flag::Valid ? Flag::LowCorrelation : sub.flag;  // valid, but below cc_seed
     sub = Subset{sub.x, sub.y};
     sub.flag = why;  // what the attempt found (the propagation may still reach it)
     return false;
-  };
-  const int tries = s.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
-  int seed = -1;
-  f.seeding = SeedReport{};
-  if (s.seed) f.seeding.given = true, f.seeding.given_x = s.seed->x, f.seeding.given_y = s.seed->y;
-  for (int t = 0; t < tries && seed < 0; ++t) {
-    f.seeding.tries = t + 1;
-    if (try_seed(order[t])) seed = order[t];
   }
-  if (s.seed) f.seeding.moved_px = std::hypot(f.seeding.x - s.seed->x, f.seeding.y - s.seed->y);
-  if (seed < 0) {
-    std::ostringstream m;
-    m << "PIV: the seed subset does not correlate at ";
-    if (s.seed)
-      m << "(" << s.seed->x << ", " << s.seed->y << ")";
-    else
-      m << "any of the " << tries << " nodes nearest the centre";
-    m << ": " << reasons.text(s.max_iterations) << "; give another seed, a larger search_radius or an initial guess";
-    throw InputError(m.str());
-  }
-  // reliability-guided propagation
-  struct Item {
-    double cc;
-    int node, parent;
-    bool operator<(const Item& o) const { return cc < o.cc; }
-  };
-  std::vector<char> done(f.subsets.size(), 0);
-  std::vector<int> node_of(f.subsets.size());
-  for (std::size_t n = 0; n < f.node.size(); ++n)
-    if (f.node[n] >= 0) node_of[f.node[n]] = static_cast<int>(n);
-  std::priority_queue<Item> q;
-  auto push_neighbours = [&](int k) {
-    const int n = node_of[k], i = n % f.nx, j = n / f.nx;
-    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
-    for (int d = 0; d < 4; ++d) {
-      const int ii = i + di[d], jj = j + dj[d];
-      if (ii < 0 || jj < 0 || ii >= f.nx || jj >= f.ny) continue;
-      const int m = f.node[static_cast<std::size_t>(jj) * f.nx + ii];
-      if (m >= 0 && !done[m]) q.push({f.subsets[k].zncc, m, k});
+
+  // The first seed: the given position, or the first of the 20 nodes nearest the centre that
+  // correlates; InputError naming why none did.
+  int first_seed(const std::vector<int>& order) {
+    const int tries = s_.seed ? 1 : std::min<int>(20, static_cast<int>(order.size()));
+    int seed = -1;
+    f_.seeding = SeedReport{};
+    if (s_.seed) f_.seeding.given = true, f_.seeding.given_x = s_.seed->x, f_.seeding.given_y = s_.seed->y;
+    for (int t = 0; t < tries && seed < 0; ++t) {
+      f_.seeding.tries = t + 1;
+      if (try_seed(order[t])) seed = order[t];
     }
-  };
+    if (s_.seed) f_.seeding.moved_px = std::hypot(f_.seeding.x - s_.seed->x, f_.seeding.y - s_.seed->y);
+    if (seed < 0) {
+      std::ostringstream m;
+      m << "PIV: the seed subset does not correlate at ";
+      if (s_.seed)
+        m << "(" << s_.seed->x << ", " << s_.seed->y << ")";
+      else
+        m << "any of the " << tries << " nodes nearest the centre";
+      m << ": " << reasons_.text(s_.max_iterations)
+        << "; give another seed, a larger search_radius or an initial guess";
+      throw InputError(m.str());
+    }
+    return seed;
+  }
+
   // Batches of up to kBatch subsets, the best of the queue, are solved in parallel (OpenMP), then
   // their neighbours are queued in batch order: the result does not depend on the thread count.
-  constexpr int kBatch = 64;
-  {
-    const float* v;
-    const double *gx, *gy;
-    F.pixel_arrays(v, gx, gy);  // the reference's pixel gradients, computed here with all threads
-  }
-  std::vector<Item> batch;
-  const auto propagate = [&](int from) {
-    done[from] = 1;
+  void propagate(int from) {
+    done_[from] = 1;
     push_neighbours(from);
-    while (!q.empty()) {
-      batch.clear();
-      while (!q.empty() && static_cast<int>(batch.size()) < kBatch) {
-        const Item it = q.top();
-        q.pop();
-        if (done[it.node]) continue;
-        done[it.node] = 1;
-        batch.push_back(it);
+    while (!q_.empty()) {
+      batch_.clear();
+      while (!q_.empty() && static_cast<int>(batch_.size()) < kBatch) {
+        const Item it = q_.top();
+        q_.pop();
+        if (done_[it.node]) continue;
+        done_[it.node] = 1;
+        batch_.push_back(it);
       }
 #pragma omp parallel for schedule(dynamic, 4)
-      for (std::size_t b = 0; b < batch.size(); ++b) {
-        Subset& sub = f.subsets[batch[b].node];
-        const Subset& p = f.subsets[batch[b].parent];
+      for (std::size_t b = 0; b < batch_.size(); ++b) {
+        Subset& sub = f_.subsets[batch_[b].node];
+        const Subset& p = f_.subsets[batch_[b].parent];
         const double dx = sub.x - p.x, dy = sub.y - p.y;
         sub.u = p.u + p.ux * dx + p.uy * dy;
         sub.v = p.v + p.vx * dx + p.vy * dy;
         sub.ux = p.ux, sub.uy = p.uy, sub.vx = p.vx, sub.vy = p.vy;
-        solve_subset(F, G, sub, s);
+        solve_subset(F_, G_, sub, s_);
       }
-      for (const Item& it : batch)
-        if (f.subsets[it.node].valid()) push_neighbours(it.node);
+      for (const Item& it : batch_)
+        if (f_.subsets[it.node].valid()) push_neighbours(it.node);
     }
-  };
-  propagate(seed);
+  }
+
   // Islands: subsets the propagation never reached (cut off from the seed by a band that does not
   // correlate, e.g. where the soil over a trapdoor shears) get seeds of their own, as GeoPIV-RG's
   // multiple seeds do. Each unreached subset is tried once as a seed, in order of its guess's ZNCC
   // (a sequence's previous frame; else nearest the first seed first); a seed that takes is
   // propagated from before the next is tried. At most one extra solve per subset; deterministic.
-  std::vector<int> unreached;
-  for (std::size_t k = 0; k < f.subsets.size(); ++k)
-    if (!done[k]) unreached.push_back(static_cast<int>(k));
-  const auto rank = [&](int k) {
-    return use_guess && guess[k].flag == Flag::Valid
-               ? 2.0 + guess[k].zncc
-               : -std::hypot(f.subsets[k].x - f.subsets[seed].x, f.subsets[k].y - f.subsets[seed].y);
-  };
-  std::stable_sort(unreached.begin(), unreached.end(), [&](int a, int b) { return rank(a) > rank(b); });
-  for (const int k : unreached) {
-    if (done[k]) continue;          // reached from an earlier island's seed
-    if (try_seed(k)) propagate(k);  // a failed try stays open to the propagation of a later seed
+  void islands(int seed) {
+    std::vector<int> unreached;
+    for (std::size_t k = 0; k < f_.subsets.size(); ++k)
+      if (!done_[k]) unreached.push_back(static_cast<int>(k));
+    const auto rank = [&](int k) {
+      return use_guess_ && guess_[k].flag == Flag::Valid
+                 ? 2.0 + guess_[k].zncc
+                 : -std::hypot(f_.subsets[k].x - f_.subsets[seed].x, f_.subsets[k].y - f_.subsets[seed].y);
+    };
+    std::stable_sort(unreached.begin(), unreached.end(), [&](int a, int b) { return rank(a) > rank(b); });
+    for (const int k : unreached) {
+      if (done_[k]) continue;         // reached from an earlier island's seed
+      if (try_seed(k)) propagate(k);  // a failed try stays open to the propagation of a later seed
+    }
   }
+
+ private:
+  struct Item {
+    double cc;
+    int node, parent;
+    bool operator<(const Item& o) const { return cc < o.cc; }
+  };
+  static constexpr int kBatch = 64;
+
+  void push_neighbours(int k) {
+    const int n = node_of_[k], i = n % f_.nx, j = n / f_.nx;
+    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
+    for (int d = 0; d < 4; ++d) {
+      const int ii = i + di[d], jj = j + dj[d];
+      if (ii < 0 || jj < 0 || ii >= f_.nx || jj >= f_.ny) continue;
+      const int m = f_.node[static_cast<std::size_t>(jj) * f_.nx + ii];
+      if (m >= 0 && !done_[m]) q_.push({f_.subsets[k].zncc, m, k});
+    }
+  }
+
+  const BSplineImage& F_;
+  const Image& def_;
+  const BSplineImage& G_;
+  PivField& f_;
+  const PivSettings& s_;
+  bool use_guess_;
+  const std::vector<Subset> guess_;
+  SeedRejections reasons_;
+  std::vector<char> done_;
+  std::vector<int> node_of_;
+  std::priority_queue<Item> q_;
+  std::vector<Item> batch_;
+};
+
+}  // namespace
+
+PivField correlate(const Image& ref, const BSplineImage& F, const Image& def, const BSplineImage& G, PivField f,
+                   const PivSettings& s, bool use_guess) {
+  (void)ref;
+  check_correlation_settings(def, G, s);
+  Guided rg(F, def, G, f, s, use_guess);
+  const std::vector<int> order = seed_order(f, s, def);
+  const int seed = rg.first_seed(order);
+  {
+    const float* v;
+    const double *gx, *gy;
+    F.pixel_arrays(v, gx, gy);  // the reference's pixel gradients, computed here with all threads
+  }
+  rg.propagate(seed);
+  rg.islands(seed);
   return f;
 }
 

@@ -269,49 +269,60 @@ void legend_symbol(cairo_t* cr, const PlotSeries& s, const Rgb& c, double x, dou
   }
 }
 
-void draw_line_plot(cairo_t* cr, const LinePlot& p) {
-  const PlotFrame fr = line_plot_frame(p);
-  const double x0 = fr.x0, x1 = fr.x1, xs = fr.x_step, y0 = fr.y0, y1 = fr.y1, ys = fr.y_step;
+// The frame of a line plot in the picture: the data ranges, their tick steps and the pixels they
+// map to.
+struct LineFrame {
+  double x0, x1, xs, y0, y1, ys, L, R, T, B;
+  double X(double v) const { return L + (v - x0) / (x1 - x0) * (R - L); }
+  double Y(double v) const { return B - (v - y0) / (y1 - y0) * (B - T); }
+};
 
-  // the legend goes right of the frame, never over the data; a label wider than its column (at
-  // most 0.45 of the picture) is wrapped at spaces onto further lines
-  double legend_w = 0;
-  std::vector<std::vector<std::string>> series_lines, hline_lines;
-  {
-    cairo_set_font_size(cr, 14);
-    const double max_text = 0.45 * p.width - 50;
-    const auto wrap = [&](const std::string& label) {
-      std::vector<std::string> lines = wrap_words(cr, label, max_text);
-      for (const auto& l : lines) legend_w = std::max(legend_w, text_width(cr, l) + 50);
-      return lines;
-    };
-    for (const auto& s : p.series) series_lines.push_back(wrap(s.label));
-    for (const auto& h : p.hlines) hline_lines.push_back(wrap(h.label));
-    legend_w = std::min(legend_w, 0.45 * p.width);
-  }
-  const double L = 90, R = p.width - 30 - legend_w, T = 50, B = p.height - 70;
-  auto X = [&](double v) { return L + (v - x0) / (x1 - x0) * (R - L); };
-  auto Y = [&](double v) { return B - (v - y0) / (y1 - y0) * (B - T); };
+// The legend's lines per series and per line across (a label wider than its column, at most 0.45
+// of the picture, wrapped at spaces) and its width.
+struct LegendText {
+  std::vector<std::vector<std::string>> series, hlines;
+  double width = 0;
+};
+LegendText legend_text(cairo_t* cr, const LinePlot& p) {
+  LegendText t;
+  cairo_set_font_size(cr, 14);
+  const double max_text = 0.45 * p.width - 50;
+  const auto wrap = [&](const std::string& label) {
+    std::vector<std::string> lines = wrap_words(cr, label, max_text);
+    for (const auto& l : lines) t.width = std::max(t.width, text_width(cr, l) + 50);
+    return lines;
+  };
+  for (const auto& s : p.series) t.series.push_back(wrap(s.label));
+  for (const auto& h : p.hlines) t.hlines.push_back(wrap(h.label));
+  t.width = std::min(t.width, 0.45 * p.width);
+  return t;
+}
 
-  // grid, ticks and labels
+// Grid, ticks, frame, title and axis labels.
+void draw_line_axes(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
+  const double L = f.L, R = f.R, T = f.T, B = f.B;
+  auto X = [&](double v) { return f.X(v); };
+  auto Y = [&](double v) { return f.Y(v); };
   cairo_set_line_width(cr, 1);
-  for (double v = std::ceil(x0 / xs - 1e-9) * xs; v <= x1 + 1e-9 * xs; v += xs) {
+  for (double v = std::ceil(f.x0 / f.xs - 1e-9) * f.xs; v <= f.x1 + 1e-9 * f.xs; v += f.xs) {
     cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
     cairo_move_to(cr, X(v), T), cairo_line_to(cr, X(v), B), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, X(v), B + 8, tick_label(v, xs), 14, 0.5, 0.0);
+    text(cr, X(v), B + 8, tick_label(v, f.xs), 14, 0.5, 0.0);
   }
-  y_grid(cr, y0, y1, ys, L, R, Y);
+  y_grid(cr, f.y0, f.y1, f.ys, L, R, Y);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_rectangle(cr, L, T, R - L, B - T);
   cairo_stroke(cr);
   text(cr, 0.5 * (L + R), 15, p.title, 18, 0.5, 0.0);
   text(cr, 0.5 * (L + R), p.height - 30, p.xlabel, 16, 0.5, 0.0);
   text(cr, 22, 0.5 * (T + B), p.ylabel, 16, 0.5, 0.0, true);
+}
 
-  cairo_save(cr);
-  cairo_rectangle(cr, L, T, R - L, B - T);
-  cairo_clip(cr);
+// The horizontal lines (a target, with its shaded band).
+void draw_hlines(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
+  const double L = f.L, R = f.R;
+  auto Y = [&](double v) { return f.Y(v); };
   for (const auto& h : p.hlines) {
     if (h.half_band > 0) {
       cairo_set_source_rgba(cr, 0.2, 0.6, 0.2, 0.15);
@@ -325,6 +336,12 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
     cairo_move_to(cr, L, Y(h.y)), cairo_line_to(cr, R, Y(h.y)), cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
+}
+
+// Each series: its line (broken at non-finite values), its error bars and markers.
+void draw_series(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
+  auto X = [&](double v) { return f.X(v); };
+  auto Y = [&](double v) { return f.Y(v); };
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     const auto& s = p.series[k];
     const Rgb c = kPalette[(s.colour >= 0 ? static_cast<std::size_t>(s.colour) : k) % 6];
@@ -364,9 +381,13 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
       }
     }
   }
-  cairo_restore(cr);
+}
 
-  // legend, right of the frame
+// The legend right of the frame: each series as it is drawn, then each line across.
+void draw_line_legend(cairo_t* cr, const LinePlot& p, const LineFrame& f, const LegendText& t) {
+  const double R = f.R, T = f.T;
+  const auto& series_lines = t.series;
+  const auto& hline_lines = t.hlines;
   const double lx = R + 14;
   double ly = T + 12;
   for (std::size_t k = 0; k < p.series.size(); ++k) {
@@ -394,6 +415,25 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
     for (const auto& line : hline_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
     ly += 2;
   }
+}
+
+void draw_line_plot(cairo_t* cr, const LinePlot& p) {
+  const PlotFrame fr = line_plot_frame(p);
+  // the legend goes right of the frame, never over the data
+  const LegendText legend = legend_text(cr, p);
+  const LineFrame f{fr.x0,     fr.x1,
+                    fr.x_step, fr.y0,
+                    fr.y1,     fr.y_step,
+                    90,        p.width - 30 - legend.width,
+                    50,        static_cast<double>(p.height) - 70};
+  draw_line_axes(cr, p, f);
+  cairo_save(cr);
+  cairo_rectangle(cr, f.L, f.T, f.R - f.L, f.B - f.T);
+  cairo_clip(cr);
+  draw_hlines(cr, p, f);
+  draw_series(cr, p, f);
+  cairo_restore(cr);
+  draw_line_legend(cr, p, f, legend);
 }
 
 }  // namespace

@@ -122,112 +122,131 @@ Wall wall_from(const std::vector<double>& r, const std::string& name) {
 
 }  // namespace
 
+namespace {
+
+// The scalars of the state, its random generator, the config it came from and the caller's markers.
+void write_header(H5File& f, const World& w, const CheckpointMeta& meta) {
+  f.set_attr("/", "format", std::string(kFormat));
+  f.set_attr("/", "format_version", kFormatVersion);
+  f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
+  f.set_attr("/", "time", w.time);
+  f.set_attr("/", "step", static_cast<std::int64_t>(w.step));
+  f.set_attr("/", "dt", w.dt);
+  f.set_attr("/", "skin", w.skin);
+  f.set_attr("/", "next_id", static_cast<std::int64_t>(w.next_id));
+  f.set_attr("/", "rebuilds", static_cast<std::int64_t>(w.rebuilds));
+  f.set_attr("/", "forces_valid", static_cast<std::int64_t>(w.forces_valid));
+  std::ostringstream rng;
+  rng << w.rng;
+  f.write_bytes("/rng", rng.str());
+  f.write_bytes("/config", meta.config_text);
+  f.create_group("/extra");
+  for (const auto& [k, v] : meta.extra) f.set_attr("/extra", k, v);
+}
+
+// Settings, domain, materials and their interactions.
+void write_settings_and_materials(H5File& f, const World& w) {
+  // Settings and domain.
+  const Settings& s = w.settings;
+  f.write("/settings",
+          std::vector<double>{s.dt, s.rayleigh_fraction, s.max_rayleigh_fraction, s.gravity.x, s.gravity.y, s.gravity.z,
+                              s.skin, double(s.sort_every), s.max_overlap_fraction, double(s.threads)});
+  const BoxShaking& sh = w.shaking;
+  f.write("/shaking",
+          std::vector<double>{sh.amplitude.x, sh.amplitude.y, sh.amplitude.z, sh.frequency, sh.start, sh.end});
+  f.write("/domain", std::vector<double>{w.domain.lo.x, w.domain.lo.y, w.domain.lo.z, w.domain.hi.x, w.domain.hi.y,
+                                         w.domain.hi.z, double(w.domain.periodic[0]), double(w.domain.periodic[1]),
+                                         double(w.domain.periodic[2])});
+  // Materials and interactions.
+  const int nm = w.material_count();
+  std::vector<double> mats;
+  std::string names;
+  for (const auto& m : w.materials) {
+    mats.insert(mats.end(), {m.youngs_modulus, m.poisson_ratio, m.density});
+    names += m.name + '\n';
+  }
+  f.write("/materials/properties", mats);
+  f.write_bytes("/materials/names", names);
+  f.set_attr("/", "contact_model", w.contact_model);
+  std::vector<int> given;
+  for (int a = 0; a < nm; ++a)
+    for (int b = 0; b < nm; ++b) given.push_back(w.interaction_given[a][b]);
+  f.write("/materials/interactions/given", given);
+  for (const auto& field : kInteractionFields) {
+    std::vector<double> v;
+    for (int a = 0; a < nm; ++a)
+      for (int b = 0; b < nm; ++b) v.push_back(field.get(w.interactions[a][b]));
+    f.write(std::string("/materials/interactions/") + field.name, v);
+  }
+}
+
+// Particles, the neighbour list and the contact histories.
+void write_particles_and_pairs(H5File& f, const World& w) {
+  // Particles.
+  w.particles.for_each_named([&](const char* name, const auto& a) { f.write(std::string("/particles/") + name, a); });
+  f.write("/particles/x_ref", w.x_ref);
+
+  // Neighbour list and contact histories.
+  f.write("/pairs/offset", w.pairs.offset);
+  f.write("/pairs/partner", w.pairs.partner);
+  f.write("/pairs/spring", springs(w.pairs.history));
+  f.write("/pairs/rolling_torque", rolls(w.pairs.history));
+  f.write("/pairs/shift", w.pairs.shift);
+  f.write("/pairs/touching", std::vector<int>(w.pairs.touching.begin(), w.pairs.touching.end()));
+}
+
+// Walls (with their contact histories), sinks and the removed spheres.
+void write_walls_and_sinks(H5File& f, const World& w) {
+  // Walls.
+  std::string wall_names;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const std::string g = "/walls/" + std::to_string(k);
+    wall_names += w.walls[k].name + '\n';
+    f.write(g + "/definition", wall_record(w.walls[k]));
+    f.write(g + "/spring", springs(w.wall_history[k]));
+    f.write(g + "/rolling_torque", rolls(w.wall_history[k]));
+    f.write(g + "/candidates", w.wall_candidates[k]);
+    f.write(g + "/touching", std::vector<int>(w.wall_touching[k].begin(), w.wall_touching[k].end()));
+    f.write(g + "/offset_ref", std::vector<Vec3>{w.wall_offset_ref[k]});
+  }
+  f.write_bytes("/walls/names", wall_names);
+
+  // Sinks and removals.
+  std::vector<double> sinks;
+  std::string sink_names;
+  for (const auto& s2 : w.sinks) {
+    sinks.insert(sinks.end(), {s2.lo.x, s2.lo.y, s2.lo.z, s2.hi.x, s2.hi.y, s2.hi.z});
+    sink_names += s2.name + '\n';
+  }
+  f.write("/sinks/boxes", sinks);
+  f.write_bytes("/sinks/names", sink_names);
+  std::vector<double> rt, rm;
+  std::vector<std::int64_t> rid;
+  std::vector<int> rs;
+  for (const auto& r : w.removed) {
+    rt.push_back(r.time);
+    rm.push_back(r.mass);
+    rid.push_back(r.id);
+    rs.push_back(r.sink);
+  }
+  f.write("/removed/time", rt);
+  f.write("/removed/mass", rm);
+  f.write("/removed/id", rid);
+  f.write("/removed/sink", rs);
+}
+
+}  // namespace
+
 void write_checkpoint(const std::string& path, const World& w, const CheckpointMeta& meta) {
   // Mode::Replace writes under a temporary name of this process and thread: evaluations running
   // side by side (threads or MPI ranks) may write the same packing at once; each renames its
   // complete file into place, and a failed write leaves the last good file.
-  {
-    H5File f(path, H5File::Mode::Replace);
-    f.set_attr("/", "format", std::string(kFormat));
-    f.set_attr("/", "format_version", kFormatVersion);
-    f.set_attr("/", "code_version", std::string(DEMCAL_VERSION));
-    f.set_attr("/", "time", w.time);
-    f.set_attr("/", "step", static_cast<std::int64_t>(w.step));
-    f.set_attr("/", "dt", w.dt);
-    f.set_attr("/", "skin", w.skin);
-    f.set_attr("/", "next_id", static_cast<std::int64_t>(w.next_id));
-    f.set_attr("/", "rebuilds", static_cast<std::int64_t>(w.rebuilds));
-    f.set_attr("/", "forces_valid", static_cast<std::int64_t>(w.forces_valid));
-    std::ostringstream rng;
-    rng << w.rng;
-    f.write_bytes("/rng", rng.str());
-    f.write_bytes("/config", meta.config_text);
-    f.create_group("/extra");
-    for (const auto& [k, v] : meta.extra) f.set_attr("/extra", k, v);
-
-    // Settings and domain.
-    const Settings& s = w.settings;
-    f.write("/settings",
-            std::vector<double>{s.dt, s.rayleigh_fraction, s.max_rayleigh_fraction, s.gravity.x, s.gravity.y,
-                                s.gravity.z, s.skin, double(s.sort_every), s.max_overlap_fraction, double(s.threads)});
-    const BoxShaking& sh = w.shaking;
-    f.write("/shaking",
-            std::vector<double>{sh.amplitude.x, sh.amplitude.y, sh.amplitude.z, sh.frequency, sh.start, sh.end});
-    f.write("/domain", std::vector<double>{w.domain.lo.x, w.domain.lo.y, w.domain.lo.z, w.domain.hi.x, w.domain.hi.y,
-                                           w.domain.hi.z, double(w.domain.periodic[0]), double(w.domain.periodic[1]),
-                                           double(w.domain.periodic[2])});
-    // Materials and interactions.
-    const int nm = w.material_count();
-    std::vector<double> mats;
-    std::string names;
-    for (const auto& m : w.materials) {
-      mats.insert(mats.end(), {m.youngs_modulus, m.poisson_ratio, m.density});
-      names += m.name + '\n';
-    }
-    f.write("/materials/properties", mats);
-    f.write_bytes("/materials/names", names);
-    f.set_attr("/", "contact_model", w.contact_model);
-    std::vector<int> given;
-    for (int a = 0; a < nm; ++a)
-      for (int b = 0; b < nm; ++b) given.push_back(w.interaction_given[a][b]);
-    f.write("/materials/interactions/given", given);
-    for (const auto& field : kInteractionFields) {
-      std::vector<double> v;
-      for (int a = 0; a < nm; ++a)
-        for (int b = 0; b < nm; ++b) v.push_back(field.get(w.interactions[a][b]));
-      f.write(std::string("/materials/interactions/") + field.name, v);
-    }
-
-    // Particles.
-    w.particles.for_each_named([&](const char* name, const auto& a) { f.write(std::string("/particles/") + name, a); });
-    f.write("/particles/x_ref", w.x_ref);
-
-    // Neighbour list and contact histories.
-    f.write("/pairs/offset", w.pairs.offset);
-    f.write("/pairs/partner", w.pairs.partner);
-    f.write("/pairs/spring", springs(w.pairs.history));
-    f.write("/pairs/rolling_torque", rolls(w.pairs.history));
-    f.write("/pairs/shift", w.pairs.shift);
-    f.write("/pairs/touching", std::vector<int>(w.pairs.touching.begin(), w.pairs.touching.end()));
-
-    // Walls.
-    std::string wall_names;
-    for (std::size_t k = 0; k < w.walls.size(); ++k) {
-      const std::string g = "/walls/" + std::to_string(k);
-      wall_names += w.walls[k].name + '\n';
-      f.write(g + "/definition", wall_record(w.walls[k]));
-      f.write(g + "/spring", springs(w.wall_history[k]));
-      f.write(g + "/rolling_torque", rolls(w.wall_history[k]));
-      f.write(g + "/candidates", w.wall_candidates[k]);
-      f.write(g + "/touching", std::vector<int>(w.wall_touching[k].begin(), w.wall_touching[k].end()));
-      f.write(g + "/offset_ref", std::vector<Vec3>{w.wall_offset_ref[k]});
-    }
-    f.write_bytes("/walls/names", wall_names);
-
-    // Sinks and removals.
-    std::vector<double> sinks;
-    std::string sink_names;
-    for (const auto& s2 : w.sinks) {
-      sinks.insert(sinks.end(), {s2.lo.x, s2.lo.y, s2.lo.z, s2.hi.x, s2.hi.y, s2.hi.z});
-      sink_names += s2.name + '\n';
-    }
-    f.write("/sinks/boxes", sinks);
-    f.write_bytes("/sinks/names", sink_names);
-    std::vector<double> rt, rm;
-    std::vector<std::int64_t> rid;
-    std::vector<int> rs;
-    for (const auto& r : w.removed) {
-      rt.push_back(r.time);
-      rm.push_back(r.mass);
-      rid.push_back(r.id);
-      rs.push_back(r.sink);
-    }
-    f.write("/removed/time", rt);
-    f.write("/removed/mass", rm);
-    f.write("/removed/id", rid);
-    f.write("/removed/sink", rs);
-    f.commit();
-  }
+  H5File f(path, H5File::Mode::Replace);
+  write_header(f, w, meta);
+  write_settings_and_materials(f, w);
+  write_particles_and_pairs(f, w);
+  write_walls_and_sinks(f, w);
+  f.commit();
 }
 
 namespace {
@@ -337,15 +356,16 @@ void check_world(const World& w, const std::string& path) {
 
 }  // namespace
 
-World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
-  H5File f(path, H5File::Mode::Read);
+namespace {
+
+// The file's format and version, checked, and the state's scalars.
+void read_header(const H5File& f, const std::string& path, World& w, CheckpointMeta* meta) {
   if (!f.exists("/particles") || f.attr_string("/", "format") != kFormat)
     throw InputError("file '" + path + "' is not a demcal checkpoint");
   if (f.attr_int64("/", "format_version") != kFormatVersion)
     throw InputError("checkpoint '" + path + "' has format version " +
                      std::to_string(f.attr_int64("/", "format_version")) + ", this demcal reads version " +
                      std::to_string(kFormatVersion));
-  World w;
   w.time = f.attr_double("/", "time");
   w.step = f.attr_int64("/", "step");
   w.dt = f.attr_double("/", "dt");
@@ -358,8 +378,9 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
     rng >> w.rng;
   }
   if (meta) meta->config_text = f.read_bytes("/config");
+}
 
-  const Checker c{path};
+void read_settings_and_materials(const H5File& f, const Checker& c, World& w) {
   const auto s = f.read_doubles("/settings");
   c.length("/settings", s.size(), 10);
   w.settings = {s[0], s[1], s[2], {s[3], s[4], s[5]}, s[6], int(s[7]), s[8], int(s[9])};
@@ -404,7 +425,9 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
       if (w.interaction_given[a][b])
         w.pair_law[a * nm + b] = make_pair_law(w.materials[a], w.materials[b], w.interactions[a][b]);
     }
+}
 
+void read_particles_and_pairs(const H5File& f, const Checker& c, World& w) {
   w.particles.for_each_named([&](const char* name, auto& a) { f.read(std::string("/particles/") + name, a); });
   w.x_ref = f.read_vec3s("/particles/x_ref");
 
@@ -420,7 +443,9 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
     const auto t = f.read_ints("/pairs/touching");
     w.pairs.touching.assign(t.begin(), t.end());
   }
+}
 
+void read_walls_and_sinks(const H5File& f, const Checker& c, World& w) {
   const auto wall_names = lines(f.read_bytes("/walls/names"));
   for (std::size_t k = 0; k < wall_names.size(); ++k) {
     const std::string g = "/walls/" + std::to_string(k);
@@ -455,6 +480,18 @@ World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
   c.length("/removed/id", rid.size(), rt.size());
   c.length("/removed/sink", rs.size(), rt.size());
   for (std::size_t k = 0; k < rt.size(); ++k) w.removed.push_back({rt[k], rid[k], rm[k], rs[k]});
+}
+
+}  // namespace
+
+World read_checkpoint(const std::string& path, CheckpointMeta* meta) {
+  H5File f(path, H5File::Mode::Read);
+  World w;
+  read_header(f, path, w, meta);
+  const Checker c{path};
+  read_settings_and_materials(f, c, w);
+  read_particles_and_pairs(f, c, w);
+  read_walls_and_sinks(f, c, w);
   if (meta) {
     // Attributes of /extra are the caller's markers; read the ones it asks for via extra keys.
     for (auto& [k, v] : meta->extra) v = f.attr_string("/extra", k);

@@ -76,12 +76,31 @@ std::map<std::string, double> read_piv_numbers(Reader& r) {
 
 }  // namespace
 
-PivConfig load_piv_text(const std::string& text, const std::string& source, const std::string& base) {
-  toml::table root = parse_toml(text, source);
-  PivConfig c;
-  c.source = source, c.text = text;
-  Reader top(root, source);
+namespace {
 
+// [roi] masks = [[[x, y], ...], ...]: polygons of at least 3 corners each.
+std::vector<std::vector<piv::Point2>> mask_polygons(Reader& r, const toml::table& t) {
+  std::vector<std::vector<piv::Point2>> masks;
+  const toml::array* a = t.get_as<toml::array>("masks");
+  if (!a) r.fail("masks", "expected an array of polygons");
+  for (const auto& e : *a) {
+    const toml::array* poly = e.as_array();
+    if (!poly) r.fail("masks", "every mask must be a polygon [[x, y], ...]");
+    std::vector<piv::Point2> q;
+    for (const auto& pt : *poly) {
+      const toml::array* xy = pt.as_array();
+      if (!xy || xy->size() != 2 || !(*xy)[0].value<double>() || !(*xy)[1].value<double>())
+        r.fail("masks", "every corner must be an [x, y] pair of numbers");
+      q.push_back({*(*xy)[0].value<double>(), *(*xy)[1].value<double>()});
+    }
+    if (q.size() < 3) r.fail("masks", "a mask polygon needs at least 3 corners");
+    masks.push_back(q);
+  }
+  return masks;
+}
+
+// [images]: the files (listed, or a directory's by extension, sorted) and the frame rate.
+void read_images(Reader& top, const std::string& source, const std::string& base, PivConfig& c) {
   const toml::table* im = top.table("images");
   if (!im) top.fail("images", "missing (expected an [images] table with files or directory)");
   {
@@ -105,6 +124,10 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
     c.frame_rate = r.number("frame_rate", 1.0, 1e-9);
     r.finish();
   }
+}
+
+// [scale] (optional: pixels only without it): m_per_px, or two points and their distance; origin.
+void read_scale(Reader& top, const std::string& source, PivConfig& c) {
   if (const toml::table* t = top.table("scale")) {
     Reader r(*t, source + " [scale]");
     c.has_scale = true;
@@ -124,7 +147,10 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
     }
     r.finish();
   }  // no [scale]: pixels only (the physical columns are NaN, the maps in px)
-  piv::PivSettings& p = c.sequence.piv;
+}
+
+// [roi]: a rectangle, a polygon, masks.
+void read_roi(Reader& top, const std::string& source, piv::PivSettings& p) {
   if (const toml::table* t = top.table("roi")) {
     Reader r(*t, source + " [roi]");
     if (r.has("rect")) {
@@ -136,25 +162,14 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
       p.roi.polygon = points(r, *t, "polygon");
       if (p.roi.polygon.size() < 3) r.fail("polygon", "needs at least 3 corners");
     }
-    if (r.has("masks")) {
-      const toml::array* a = t->get_as<toml::array>("masks");
-      if (!a) r.fail("masks", "expected an array of polygons");
-      for (const auto& e : *a) {
-        const toml::array* poly = e.as_array();
-        if (!poly) r.fail("masks", "every mask must be a polygon [[x, y], ...]");
-        std::vector<piv::Point2> q;
-        for (const auto& pt : *poly) {
-          const toml::array* xy = pt.as_array();
-          if (!xy || xy->size() != 2 || !(*xy)[0].value<double>() || !(*xy)[1].value<double>())
-            r.fail("masks", "every corner must be an [x, y] pair of numbers");
-          q.push_back({*(*xy)[0].value<double>(), *(*xy)[1].value<double>()});
-        }
-        if (q.size() < 3) r.fail("masks", "a mask polygon needs at least 3 corners");
-        p.roi.masks.push_back(q);
-      }
-    }
+    if (r.has("masks")) p.roi.masks = mask_polygons(r, *t);
     r.finish();
   }
+}
+
+// [piv]: the seed and the correlation's numbers (engine::piv_keys).
+void read_piv_table(Reader& top, const std::string& source, PivConfig& c) {
+  piv::PivSettings& p = c.sequence.piv;
   if (const toml::table* t = top.table("piv")) {
     Reader r(*t, source + " [piv]");
     if (r.has("seed")) {
@@ -173,6 +188,19 @@ PivConfig load_piv_text(const std::string& text, const std::string& source, cons
     p.convergence = v.at("convergence");
     r.finish();
   }
+}
+
+}  // namespace
+
+PivConfig load_piv_text(const std::string& text, const std::string& source, const std::string& base) {
+  toml::table root = parse_toml(text, source);
+  PivConfig c;
+  c.source = source, c.text = text;
+  Reader top(root, source);
+  read_images(top, source, base, c);
+  read_scale(top, source, c);
+  read_roi(top, source, c.sequence.piv);
+  read_piv_table(top, source, c);
   if (const toml::table* t = top.table("output")) {
     Reader r(*t, source + " [output]");
     c.output_dir = resolve(fs::current_path().string(), r.string("directory", c.output_dir));

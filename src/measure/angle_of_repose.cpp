@@ -64,7 +64,9 @@ std::vector<double> top_edge(const PileParticles& p, const Vec3& c, double angle
 
 }  // namespace
 
-AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOptions& o) {
+namespace {
+
+void check_pile_options(const PileParticles& pile, const AngleOfReposeOptions& o) {
   const std::size_t n = pile.x.size();
   if (n == 0 || pile.radius.size() != n) throw InputError("angle of repose: the pile has no particles");
   if (o.sectors < 1 || o.views < 1) throw InputError("angle of repose: sectors and views must be >= 1");
@@ -76,6 +78,76 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
                      std::to_string(c.y) + ", " + std::to_string(c.z) + ")");
   if (!(o.bin_width >= 0) || !(o.pixel >= 0) || !std::isfinite(o.bin_width) || !std::isfinite(o.pixel))
     throw InputError("angle of repose: bin_width and pixel must be finite and >= 0 (0 = from the grain size)");
+}
+
+// 1. Profile: highest top per (sector, radial bin), a line through each sector's tops in the band.
+AngleEstimate profile_angle(const PileParticles& pile, const AngleOfReposeOptions& o, const std::vector<double>& rho,
+                            double pile_radius, double bw, double lo, double hi) {
+  const std::size_t n = pile.x.size();
+  const Vec3 c = o.axis_point;
+  const int bins = static_cast<int>(std::ceil(pile_radius / bw)) + 1;
+  std::vector<double> top(static_cast<std::size_t>(o.sectors) * bins, -1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double phi = std::atan2(pile.x[i].y - c.y, pile.x[i].x - c.x) + M_PI;
+    const int s = std::min(o.sectors - 1, static_cast<int>(phi / (2 * M_PI) * o.sectors));
+    const int b = std::min(bins - 1, static_cast<int>(rho[i] / bw));
+    double& t = top[static_cast<std::size_t>(s) * bins + b];
+    t = std::max(t, pile.x[i].z + pile.radius[i] - c.z);
+  }
+  std::vector<double> deg;
+  for (int s = 0; s < o.sectors; ++s) {
+    std::vector<double> xs, ys;
+    for (int b = 0; b < bins; ++b) {
+      const double t = top[static_cast<std::size_t>(s) * bins + b];
+      if (t >= lo && t <= hi) {
+        xs.push_back((b + 0.5) * bw);
+        ys.push_back(t);
+      }
+    }
+    double slope;
+    if (fit_slope(xs, ys, slope, 2 * bw)) deg.push_back(std::atan(-slope) * kDeg);
+  }
+  return summarise(deg);
+}
+
+// 3. Silhouette: top edge per pixel column, left and right flanks, `views` directions.
+void silhouette_angle(const PileParticles& pile, const AngleOfReposeOptions& o, double pixel, double mean_d, double lo,
+                      double hi, AngleOfRepose& out) {
+  const Vec3 c = o.axis_point;
+  const double u_min = -out.pile_radius - pixel;
+  const int columns = static_cast<int>(std::ceil(2 * (out.pile_radius + pixel) / pixel));
+  std::vector<double> deg;
+  for (int v = 0; v < o.views; ++v) {
+    const double angle = M_PI * v / o.views;
+    const std::vector<double> top = top_edge(pile, c, angle, pixel, u_min, columns);
+    std::vector<double> xl, yl, xr, yr;
+    for (int k = 0; k < columns; ++k) {
+      if (!(top[k] >= lo && top[k] <= hi)) continue;
+      const double u = u_min + (k + 0.5) * pixel;
+      (u < 0 ? xl : xr).push_back(u);
+      (u < 0 ? yl : yr).push_back(top[k]);
+    }
+    double slope, a;
+    if (fit_slope(xl, yl, slope, 3 * mean_d, &a)) {
+      deg.push_back(std::atan(slope) * kDeg);
+      out.silhouette_flanks.push_back(
+          {angle, *std::min_element(xl.begin(), xl.end()), *std::max_element(xl.begin(), xl.end()), a, slope});
+    }
+    if (fit_slope(xr, yr, slope, 3 * mean_d, &a)) {
+      deg.push_back(std::atan(-slope) * kDeg);
+      out.silhouette_flanks.push_back(
+          {angle, *std::min_element(xr.begin(), xr.end()), *std::max_element(xr.begin(), xr.end()), a, slope});
+    }
+  }
+  out.silhouette = summarise(deg);
+}
+
+}  // namespace
+
+AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOptions& o) {
+  const std::size_t n = pile.x.size();
+  check_pile_options(pile, o);
+  const Vec3 c = o.axis_point;
   double mean_d = 0;
   for (double r : pile.radius) mean_d += 2 * r / n;
   const double bw = o.bin_width > 0 ? o.bin_width : mean_d;
@@ -90,32 +162,7 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
   }
   const double H = out.pile_height, lo = o.band_lo * H, hi = o.band_hi * H;
 
-  // 1. Profile: highest top per (sector, radial bin).
-  {
-    const int bins = static_cast<int>(std::ceil(out.pile_radius / bw)) + 1;
-    std::vector<double> top(static_cast<std::size_t>(o.sectors) * bins, -1.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double phi = std::atan2(pile.x[i].y - c.y, pile.x[i].x - c.x) + M_PI;
-      const int s = std::min(o.sectors - 1, static_cast<int>(phi / (2 * M_PI) * o.sectors));
-      const int b = std::min(bins - 1, static_cast<int>(rho[i] / bw));
-      double& t = top[static_cast<std::size_t>(s) * bins + b];
-      t = std::max(t, pile.x[i].z + pile.radius[i] - c.z);
-    }
-    std::vector<double> deg;
-    for (int s = 0; s < o.sectors; ++s) {
-      std::vector<double> xs, ys;
-      for (int b = 0; b < bins; ++b) {
-        const double t = top[static_cast<std::size_t>(s) * bins + b];
-        if (t >= lo && t <= hi) {
-          xs.push_back((b + 0.5) * bw);
-          ys.push_back(t);
-        }
-      }
-      double slope;
-      if (fit_slope(xs, ys, slope, 2 * bw)) deg.push_back(std::atan(-slope) * kDeg);
-    }
-    out.profile = summarise(deg);
-  }
+  out.profile = profile_angle(pile, o, rho, out.pile_radius, bw, lo, hi);
 
   // 2. Centre-of-mass cone: tan(theta) = 2 z_c / mean(rho), volume-weighted.
   {
@@ -130,35 +177,7 @@ AngleOfRepose angle_of_repose(const PileParticles& pile, const AngleOfReposeOpti
     out.cone.samples = 1;
   }
 
-  // 3. Silhouette: top edge per pixel column, left and right flanks, `views` directions.
-  {
-    const double u_min = -out.pile_radius - pixel;
-    const int columns = static_cast<int>(std::ceil(2 * (out.pile_radius + pixel) / pixel));
-    std::vector<double> deg;
-    for (int v = 0; v < o.views; ++v) {
-      const double angle = M_PI * v / o.views;
-      const std::vector<double> top = top_edge(pile, c, angle, pixel, u_min, columns);
-      std::vector<double> xl, yl, xr, yr;
-      for (int k = 0; k < columns; ++k) {
-        if (!(top[k] >= lo && top[k] <= hi)) continue;
-        const double u = u_min + (k + 0.5) * pixel;
-        (u < 0 ? xl : xr).push_back(u);
-        (u < 0 ? yl : yr).push_back(top[k]);
-      }
-      double slope, a;
-      if (fit_slope(xl, yl, slope, 3 * mean_d, &a)) {
-        deg.push_back(std::atan(slope) * kDeg);
-        out.silhouette_flanks.push_back(
-            {angle, *std::min_element(xl.begin(), xl.end()), *std::max_element(xl.begin(), xl.end()), a, slope});
-      }
-      if (fit_slope(xr, yr, slope, 3 * mean_d, &a)) {
-        deg.push_back(std::atan(-slope) * kDeg);
-        out.silhouette_flanks.push_back(
-            {angle, *std::min_element(xr.begin(), xr.end()), *std::max_element(xr.begin(), xr.end()), a, slope});
-      }
-    }
-    out.silhouette = summarise(deg);
-  }
+  silhouette_angle(pile, o, pixel, mean_d, lo, hi, out);
   return out;
 }
 

@@ -232,9 +232,10 @@ void check_algorithm(const std::string& name) {
   find_algorithm(name.substr(plus + 1));
 }
 
-CalibrationResult calibrate(const std::vector<Parameter>& params, const OptimiserSettings& st,
-                            const Objective& objective, EvaluationStore& store,
-                            const std::function<void(const Progress&)>& progress) {
+namespace {
+
+void check_calibration(const std::vector<Parameter>& params, const OptimiserSettings& st,
+                       const EvaluationStore& store) {
   if (params.empty()) throw InputError("calibration: no parameters to fit");
   std::set<std::string> names;
   for (const auto& p : params) {
@@ -248,22 +249,68 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     if (e.x.size() != params.size())
       throw InputError("calibration: the evaluation log holds points with " + std::to_string(e.x.size()) +
                        " parameters, this calibration has " + std::to_string(params.size()));
+}
 
+// The box of the search: bounds, start and initial steps. BOBYQA (Powell 2009) shifts an x_k
+// within its initial radius of a bound to bound + radius; a start 0.03 above a bound with a step of
+// 0.05 would first be evaluated at 0.05, so there the step is cut.
+struct SearchBox {
+  std::vector<double> lo, hi, x, step;
+};
+SearchBox search_box(const std::vector<Parameter>& params, const OptimiserSettings& st) {
   const std::size_t n = params.size();
-  std::vector<double> lo(n), hi(n), x(n), step(n);
+  SearchBox b{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n), std::vector<double>(n)};
   for (std::size_t k = 0; k < n; ++k) {
-    lo[k] = params[k].lo;
-    hi[k] = params[k].hi;
-    x[k] = params[k].initial;
-    step[k] = st.initial_step > 0 ? st.initial_step : 0.1 * (hi[k] - lo[k]);
+    b.lo[k] = params[k].lo;
+    b.hi[k] = params[k].hi;
+    b.x[k] = params[k].initial;
+    b.step[k] = st.initial_step > 0 ? st.initial_step : 0.1 * (b.hi[k] - b.lo[k]);
   }
-  // BOBYQA (Powell 2009) shifts an x_k within its initial radius of a bound to bound + radius;
-  // a start 0.03 above a bound with a step of 0.05 would first be evaluated at 0.05.
   if (st.algorithm == "bobyqa")
     for (std::size_t k = 0; k < n; ++k) {
-      const double room = std::min(x[k] - lo[k], hi[k] - x[k]);
-      if (room > 0 && room < step[k]) step[k] = std::max(room, 0.1 * step[k]);
+      const double room = std::min(b.x[k] - b.lo[k], b.hi[k] - b.x[k]);
+      if (room > 0 && room < b.step[k]) b.step[k] = std::max(room, 0.1 * b.step[k]);
     }
+  return b;
+}
+
+// One NLopt stage from b.x (updated to its answer) within `budget` evaluations.
+nlopt::result nlopt_stage(Run& run, const OptimiserSettings& st, SearchBox& b, nlopt::algorithm a, int budget) {
+  const std::size_t n = b.x.size();
+  std::vector<double>& lo = b.lo;
+  std::vector<double>& hi = b.hi;
+  std::vector<double>& x = b.x;
+  const std::vector<double>& step = b.step;
+  nlopt::opt opt(a, static_cast<unsigned>(n));
+  opt.set_lower_bounds(lo);
+  opt.set_upper_bounds(hi);
+  opt.set_min_objective(evaluate, &run);
+  opt.set_xtol_abs(std::vector<double>(n, st.xtol_abs));
+  if (st.ftol_abs > 0) opt.set_ftol_abs(st.ftol_abs);
+  opt.set_maxeval(budget);
+  if (a != nlopt::GN_DIRECT_L) opt.set_initial_step(step);
+  double f = 0;
+  nlopt::result r;
+  try {
+    r = opt.optimize(x, f);
+  } catch (const nlopt::forced_stop&) {
+    r = nlopt::FORCED_STOP;
+  } catch (const nlopt::roundoff_limited&) {
+    r = nlopt::ROUNDOFF_LIMITED;
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("calibration: NLopt refused the settings: ") + e.what());
+  }
+  return r;
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const std::vector<Parameter>& params, const OptimiserSettings& st,
+                            const Objective& objective, EvaluationStore& store,
+                            const std::function<void(const Progress&)>& progress) {
+  check_calibration(params, st, store);
+  const std::size_t n = params.size();
+  SearchBox box = search_box(params, st);
   Run run{&objective, &store, &st, &progress, 0, {}, std::chrono::steady_clock::now(), {}};
   std::string global = st.algorithm, local;
   if (auto plus = st.algorithm.find('+'); plus != std::string::npos) {
@@ -271,28 +318,7 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     local = st.algorithm.substr(plus + 1);
     find_algorithm(local);
   }
-  auto stage = [&](nlopt::algorithm a, int budget) {
-    nlopt::opt opt(a, static_cast<unsigned>(n));
-    opt.set_lower_bounds(lo);
-    opt.set_upper_bounds(hi);
-    opt.set_min_objective(evaluate, &run);
-    opt.set_xtol_abs(std::vector<double>(n, st.xtol_abs));
-    if (st.ftol_abs > 0) opt.set_ftol_abs(st.ftol_abs);
-    opt.set_maxeval(budget);
-    if (a != nlopt::GN_DIRECT_L) opt.set_initial_step(step);
-    double f = 0;
-    nlopt::result r;
-    try {
-      r = opt.optimize(x, f);
-    } catch (const nlopt::forced_stop&) {
-      r = nlopt::FORCED_STOP;
-    } catch (const nlopt::roundoff_limited&) {
-      r = nlopt::ROUNDOFF_LIMITED;
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("calibration: NLopt refused the settings: ") + e.what());
-    }
-    return r;
-  };
+  auto stage = [&](nlopt::algorithm a, int budget) { return nlopt_stage(run, st, box, a, budget); };
   nlopt::result r;
   if (global == "secant") {
     if (n != 1)
@@ -300,7 +326,7 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     if (!st.residual) throw InputError("calibration: algorithm 'secant' needs a target to reach (a signed residual)");
     if (!local.empty()) throw InputError("calibration: algorithm 'secant' takes no local stage");
     try {
-      r = secant_search(run, x[0], lo[0], hi[0], step[0]);
+      r = secant_search(run, box.x[0], box.lo[0], box.hi[0], box.step[0]);
     } catch (const nlopt::forced_stop&) {
       r = nlopt::FORCED_STOP;
     }
@@ -310,7 +336,7 @@ CalibrationResult calibrate(const std::vector<Parameter>& params, const Optimise
     const int first = st.max_evaluations / 2;
     r = stage(find_algorithm(global), first);
     if (r != nlopt::FORCED_STOP && !run.result.best_x.empty()) {
-      x = run.result.best_x;
+      box.x = run.result.best_x;
       r = stage(find_algorithm(local), st.max_evaluations - run.result.evaluations);
     }
   }

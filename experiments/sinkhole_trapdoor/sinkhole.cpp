@@ -223,16 +223,12 @@ std::string packing_key(const SinkholeSpec& s, double column_width) {
   return k.str();
 }
 
-World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width,
-                      const StageProgress& progress) {
-  validate_spec(s);
-  const bool column = column_width > 0;
-  if (column && column_width < 6 * s.dmax())
-    throw InputError("sinkhole: a fit column must be at least 6 largest grains wide");
-  const double W = column ? column_width : s.width, t = s.thickness(), H = s.soil_height, dmax = s.dmax();
-  const double box_top = H + 2.5 * s.layer_height / s.insert_solid_fraction * s.fill_solid_fraction + 4 * dmax;
+namespace {
 
-  Simulation sim;
+// The preparation box: the domain (periodic in x for a fit column, in y for a periodic slab), the
+// materials at the preparation friction, the walls and, under the gate, the sink.
+void build_packing_box(Simulation& sim, const SinkholeSpec& s, double W, double t, double box_top, bool column) {
+  const double dmax = s.dmax();
   Domain d;
   d.lo = {-0.5 * W - (column ? 0.0 : 0.001), s.periodic_y ? 0.0 : -0.001, -0.03};
   d.hi = {0.5 * W + (column ? 0.0 : 0.001), s.periodic_y ? t : t + 0.001, box_top};
@@ -262,8 +258,11 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
     sim.add_wall(floor);
     sim.add_sink({"below the gate", {d.lo.x, d.lo.y, d.lo.z}, {d.hi.x, d.hi.y, -2 * dmax}});
   }
+}
 
-  // generate: layer by layer, each settled (and compacted) before the next is placed
+// The fill, layer by layer, each settled (and compacted) before the next is placed.
+void fill_in_layers(Simulation& sim, const SinkholeSpec& s, double W, double t, const StageProgress& progress) {
+  const double H = s.soil_height, dmax = s.dmax();
   const int layers = std::max(1, static_cast<int>(std::ceil(H / s.layer_height - 1e-9)));
   double placed_to = 0.0;
   for (int k = 1; k <= layers; ++k) {
@@ -292,6 +291,22 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
       tap(sim, s);
     }
   }
+}
+
+}  // namespace
+
+World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width,
+                      const StageProgress& progress) {
+  validate_spec(s);
+  const bool column = column_width > 0;
+  if (column && column_width < 6 * s.dmax())
+    throw InputError("sinkhole: a fit column must be at least 6 largest grains wide");
+  const double W = column ? column_width : s.width, t = s.thickness(), H = s.soil_height, dmax = s.dmax();
+  const double box_top = H + 2.5 * s.layer_height / s.insert_solid_fraction * s.fill_solid_fraction + 4 * dmax;
+
+  Simulation sim;
+  build_packing_box(sim, s, W, t, box_top, column);
+  fill_in_layers(sim, s, W, t, progress);
   // strike off at the soil height, settle
   const double top = top_of(sim.world());
   if (top < H)

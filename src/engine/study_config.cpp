@@ -76,12 +76,10 @@ double get_test_field(const LiftingCylinderSpec& spec, const std::string& name) 
   return lifting_cylinder_fields().get(spec, name);
 }
 
-SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& source, const std::string& where,
-                                      const std::vector<std::string>& responses, const FieldSchema& fields,
-                                      const std::string& what) {
-  io::Reader r(t, where);
-  SensitivitySettings z;
-  z.present = true;
+namespace {
+
+// methods = ["morris", "sobol"] (default morris), or none where points = "..." lists the design.
+void read_sensitivity_methods(io::Reader& r, SensitivitySettings& z) {
   const bool listed = r.has("points");
   if (listed && r.has("methods"))
     r.fail("methods",
@@ -99,6 +97,56 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& s
     else
       r.fail("methods", "'" + m + "' is not a method (expected \"morris\" and/or \"sobol\")");
   }
+}
+
+// points = "file.csv": the listed design, one column per [[sensitivity.parameter]], each point
+// within its ranges, enough of them for the quadratic surface and its leave-one-out error.
+void read_listed_points(io::Reader& r, const std::string& source, const FieldSchema& fields, const std::string& what,
+                        SensitivitySettings& z) {
+  z.points_file = relative_to(source, r.string("points"));
+  const io::PointList list = io::read_point_list(z.points_file, fields, what);
+  const std::size_t k = z.parameters.size();
+  std::vector<std::size_t> column(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    const auto at = std::find(list.names.begin(), list.names.end(), z.parameters[j].name);
+    if (at == list.names.end())
+      r.fail("points", "'" + z.points_file + "' has no column '" + z.parameters[j].name +
+                           "' (each [[sensitivity.parameter]] needs one)");
+    column[j] = static_cast<std::size_t>(at - list.names.begin());
+  }
+  if (list.names.size() != k)
+    r.fail("points", "'" + z.points_file + "' has " + std::to_string(list.names.size()) +
+                         " columns; give exactly the " + std::to_string(k) + " [[sensitivity.parameter]] names");
+  const std::size_t coefficients = (k + 1) * (k + 2) / 2;
+  if (list.points.size() < coefficients + 1)
+    r.fail("points", "'" + z.points_file + "' lists " + std::to_string(list.points.size()) +
+                         " points; a quadratic surface in " + std::to_string(k) + " parameters has " +
+                         std::to_string(coefficients) + " coefficients, so list at least " +
+                         std::to_string(coefficients + 1) + " (one more for its leave-one-out error)");
+  for (std::size_t i = 0; i < list.points.size(); ++i) {
+    std::vector<double> x(k);
+    for (std::size_t j = 0; j < k; ++j) {
+      const auto& p = z.parameters[j];
+      x[j] = list.points[i][column[j]];
+      if (!(x[j] >= p.lo && x[j] <= p.hi))
+        r.fail("points", "'" + z.points_file + "' point " + std::to_string(i + 1) + ": " + p.name + " = " +
+                             io::num(x[j]) + " lies outside its [[sensitivity.parameter]] range [" + io::num(p.lo) +
+                             ", " + io::num(p.hi) + "]");
+    }
+    z.points.push_back(x);
+  }
+}
+
+}  // namespace
+
+SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& source, const std::string& where,
+                                      const std::vector<std::string>& responses, const FieldSchema& fields,
+                                      const std::string& what) {
+  io::Reader r(t, where);
+  SensitivitySettings z;
+  z.present = true;
+  const bool listed = r.has("points");
+  read_sensitivity_methods(r, z);
   std::string known;
   for (const auto& x : responses) known += (known.empty() ? "\"" : ", \"") + x + "\"";
   z.response = r.string("response", responses.front());
@@ -129,38 +177,7 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& s
   if (z.sobol && 2 * z.parameters.size() > 40) r.fail("parameter", "Sobol indices take at most 20 parameters");
   if (listed) {
     if (!z.surrogate) r.fail("surrogate", "points = \"...\" is analysed by the quadratic surface; it cannot be off");
-    z.points_file = relative_to(source, r.string("points"));
-    const io::PointList list = io::read_point_list(z.points_file, fields, what);
-    const std::size_t k = z.parameters.size();
-    std::vector<std::size_t> column(k);
-    for (std::size_t j = 0; j < k; ++j) {
-      const auto at = std::find(list.names.begin(), list.names.end(), z.parameters[j].name);
-      if (at == list.names.end())
-        r.fail("points", "'" + z.points_file + "' has no column '" + z.parameters[j].name +
-                             "' (each [[sensitivity.parameter]] needs one)");
-      column[j] = static_cast<std::size_t>(at - list.names.begin());
-    }
-    if (list.names.size() != k)
-      r.fail("points", "'" + z.points_file + "' has " + std::to_string(list.names.size()) +
-                           " columns; give exactly the " + std::to_string(k) + " [[sensitivity.parameter]] names");
-    const std::size_t coefficients = (k + 1) * (k + 2) / 2;
-    if (list.points.size() < coefficients + 1)
-      r.fail("points", "'" + z.points_file + "' lists " + std::to_string(list.points.size()) +
-                           " points; a quadratic surface in " + std::to_string(k) + " parameters has " +
-                           std::to_string(coefficients) + " coefficients, so list at least " +
-                           std::to_string(coefficients + 1) + " (one more for its leave-one-out error)");
-    for (std::size_t i = 0; i < list.points.size(); ++i) {
-      std::vector<double> x(k);
-      for (std::size_t j = 0; j < k; ++j) {
-        const auto& p = z.parameters[j];
-        x[j] = list.points[i][column[j]];
-        if (!(x[j] >= p.lo && x[j] <= p.hi))
-          r.fail("points", "'" + z.points_file + "' point " + std::to_string(i + 1) + ": " + p.name + " = " +
-                               io::num(x[j]) + " lies outside its [[sensitivity.parameter]] range [" + io::num(p.lo) +
-                               ", " + io::num(p.hi) + "]");
-      }
-      z.points.push_back(x);
-    }
+    read_listed_points(r, source, fields, what, z);
   }
   r.finish();
   return z;

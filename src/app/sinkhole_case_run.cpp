@@ -454,89 +454,102 @@ void write_case_fields(const fs::path& out, const SinkholeSpec& spec, const Sink
 
 // The case's pictures (fields at T_c, strains, z/D_t, strong contacts, lost mass, contact networks
 // with networks.h5).
+// The maps at T_c: vertical displacement (whole thickness, front layer) and the strains at the
+// case's strain times.
+void write_case_maps(const fs::path& out, const std::string& tag, const SinkholeSpec& spec, const SinkholeResult& res,
+                     double Tc) {
+  auto png = [&](const std::string& name) { return (out / name).string(); };
+  const auto& fr = res.frames[nearest_frame(res.frames, Tc)];
+  char title[200];
+  for (int front = 0; front < 2; ++front) {
+    const auto& g = front ? fr.front : fr.whole;
+    std::snprintf(title, sizeof title, "%s: vertical displacement at T_c = %.1f ms (%s)", tag.c_str(), fr.t * 1e3,
+                  front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it")
+                        : "whole thickness");
+    io::write_field_png(png(front ? "w_front_Tc.png" : "w_whole_Tc.png"),
+                        field_map(g, g.w, g.valid, title, "w (mm)", 1e3, false));
+  }
+  for (double T : spec.strain_times) {
+    const auto& fs_ = res.frames[nearest_frame(res.frames, T * Tc)];
+    const measure::StrainField sf = measure::strain_field(fs_.front);
+    char name[64];
+    std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T,
+                  fs_.t * 1e3);
+    std::snprintf(name, sizeof name, "strain_volumetric_T%.2f.png", T);
+    io::write_field_png(png(name), field_map(fs_.front, sf.volumetric, sf.valid, title, "e_v (%)", 100, true));
+    std::snprintf(title, sizeof title, "%s: max shear strain at T = %.2f (t = %.1f ms)", tag.c_str(), T, fs_.t * 1e3);
+    std::snprintf(name, sizeof name, "strain_shear_T%.2f.png", T);
+    io::write_field_png(png(name), field_map(fs_.front, sf.max_shear, sf.valid, title, "gamma (%)", 100, false));
+  }
+}
+
+// The time series: the settlement zone's height, the strong contacts, the lost mass.
+void write_case_series(const fs::path& out, const std::string& tag, const SinkholeSpec& spec, const SinkholeResult& res,
+                       double Tc) {
+  auto png = [&](const std::string& name) { return (out / name).string(); };
+  io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate",
+                 std::isnan(Tc) ? "t (s)" : "T = t / T_c",
+                 "z / D_t",
+                 {},
+                 {}};
+  io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
+  if (!std::isnan(Tc)) z.x_min = 0, z.x_max = io::kNormalisedTimeWindow;
+  io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
+  sc.x_min = z.x_min, sc.x_max = z.x_max;
+  io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
+  io::LinePlot lm{tag + ": mass lost through the gate", "t (s)", "lost mass (g)", {}, {}};
+  io::PlotSeries ls{"lost mass", {}, {}, {}, true, false};
+  for (const auto& p : res.samples) {
+    const double x = std::isnan(Tc) ? p.t : p.t / Tc;
+    zw.x.push_back(x), zw.y.push_back(p.z_displaced / spec.soil_height);
+    zf.x.push_back(x), zf.y.push_back(p.z_front / spec.soil_height);
+    ss.x.push_back(x), ss.y.push_back(100 * p.strong_fraction);
+    ls.x.push_back(p.t), ls.y.push_back(p.lost_mass * 1e3);
+  }
+  z.series = {zw};
+  if (!spec.periodic_y) z.series.push_back(zf);
+  sc.series = {ss}, lm.series = {ls};
+  io::write_png(png("z_over_Dt.png"), z);
+  io::write_png(png("strong_contacts.png"), sc);
+  io::write_png(png("lost_mass.png"), lm);
+}
+
+// The contact networks nearest each stage transition: pictures and networks.h5.
+void write_case_networks(const fs::path& out, const std::string& tag, const SinkholeSpec& spec,
+                         const SinkholeResult& res) {
+  auto png = [&](const std::string& name) { return (out / name).string(); };
+  const double phase_t[3] = {res.stages.stage2, res.stages.stage3, res.stages.stage4};
+  io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Replace);
+  for (int ph = 0; ph < 3; ++ph) {
+    if (std::isnan(phase_t[ph]) || res.networks.empty()) continue;
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < res.networks.size(); ++k)
+      if (std::fabs(res.networks[k].t - phase_t[ph]) < std::fabs(res.networks[best].t - phase_t[ph])) best = k;
+    const NetworkFrame& nf = res.networks[best];
+    io::NetworkPicture np;
+    auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
+    np.x1 = d(nf.x1), np.z1 = d(nf.z1), np.x2 = d(nf.x2), np.z2 = d(nf.z2), np.force = d(nf.force);
+    np.x_lo = -0.5 * spec.width, np.x_hi = 0.5 * spec.width, np.z_lo = 0, np.z_hi = spec.soil_height + spec.dmax();
+    char title[160];
+    std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1, ph + 2,
+                  nf.t * 1e3);
+    np.title = title;
+    char name[64];
+    std::snprintf(name, sizeof name, "network_stage%d-%d.png", ph + 1, ph + 2);
+    io::write_network_png(png(name), np);
+    const std::string g = "transition_" + std::to_string(ph + 1) + "-" + std::to_string(ph + 2);
+    f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2), f.write(g + "/z2_m", np.z2);
+    f.write(g + "/normal_force_N", np.force);
+    f.set_attr(g, "t_s", nf.t);
+  }
+  f.commit();
+}
+
 void write_case_pictures(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec,
                          const SinkholeResult& res, double Tc) {
-  const std::string tag = c.name;
-  auto png = [&](const std::string& name) { return (out / name).string(); };
-  if (!std::isnan(Tc)) {
-    const auto& fr = res.frames[nearest_frame(res.frames, Tc)];
-    char title[200];
-    for (int front = 0; front < 2; ++front) {
-      const auto& g = front ? fr.front : fr.whole;
-      std::snprintf(title, sizeof title, "%s: vertical displacement at T_c = %.1f ms (%s)", tag.c_str(), fr.t * 1e3,
-                    front ? (spec.periodic_y ? "whole thickness = camera view" : "front layer, as the camera sees it")
-                          : "whole thickness");
-      io::write_field_png(png(front ? "w_front_Tc.png" : "w_whole_Tc.png"),
-                          field_map(g, g.w, g.valid, title, "w (mm)", 1e3, false));
-    }
-    for (double T : spec.strain_times) {
-      const auto& fs_ = res.frames[nearest_frame(res.frames, T * Tc)];
-      const measure::StrainField sf = measure::strain_field(fs_.front);
-      char name[64];
-      std::snprintf(title, sizeof title, "%s: volumetric strain at T = %.2f (t = %.1f ms), + dilation", tag.c_str(), T,
-                    fs_.t * 1e3);
-      std::snprintf(name, sizeof name, "strain_volumetric_T%.2f.png", T);
-      io::write_field_png(png(name), field_map(fs_.front, sf.volumetric, sf.valid, title, "e_v (%)", 100, true));
-      std::snprintf(title, sizeof title, "%s: max shear strain at T = %.2f (t = %.1f ms)", tag.c_str(), T, fs_.t * 1e3);
-      std::snprintf(name, sizeof name, "strain_shear_T%.2f.png", T);
-      io::write_field_png(png(name), field_map(fs_.front, sf.max_shear, sf.valid, title, "gamma (%)", 100, false));
-    }
-  }
-  {
-    io::LinePlot z{tag + ": height of the 1.2 mm settlement zone above the gate",
-                   std::isnan(Tc) ? "t (s)" : "T = t / T_c",
-                   "z / D_t",
-                   {},
-                   {}};
-    io::PlotSeries zw{"whole thickness", {}, {}, {}, true, false}, zf{"front layer", {}, {}, {}, true, false};
-    if (!std::isnan(Tc)) z.x_min = 0, z.x_max = io::kNormalisedTimeWindow;
-    io::LinePlot sc{tag + ": strong contacts (F_n > 2 x mean)", z.xlabel, "strong contacts (%)", {}, {}};
-    sc.x_min = z.x_min, sc.x_max = z.x_max;
-    io::PlotSeries ss{"strong contacts", {}, {}, {}, true, false};
-    io::LinePlot lm{tag + ": mass lost through the gate", "t (s)", "lost mass (g)", {}, {}};
-    io::PlotSeries ls{"lost mass", {}, {}, {}, true, false};
-    for (const auto& p : res.samples) {
-      const double x = std::isnan(Tc) ? p.t : p.t / Tc;
-      zw.x.push_back(x), zw.y.push_back(p.z_displaced / spec.soil_height);
-      zf.x.push_back(x), zf.y.push_back(p.z_front / spec.soil_height);
-      ss.x.push_back(x), ss.y.push_back(100 * p.strong_fraction);
-      ls.x.push_back(p.t), ls.y.push_back(p.lost_mass * 1e3);
-    }
-    z.series = {zw};
-    if (!spec.periodic_y) z.series.push_back(zf);
-    sc.series = {ss}, lm.series = {ls};
-    io::write_png(png("z_over_Dt.png"), z);
-    io::write_png(png("strong_contacts.png"), sc);
-    io::write_png(png("lost_mass.png"), lm);
-  }
-  const double phase_t[3] = {res.stages.stage2, res.stages.stage3, res.stages.stage4};
-  {
-    io::H5File f((out / "networks.h5").string(), io::H5File::Mode::Replace);
-    for (int ph = 0; ph < 3; ++ph) {
-      if (std::isnan(phase_t[ph]) || res.networks.empty()) continue;
-      std::size_t best = 0;
-      for (std::size_t k = 1; k < res.networks.size(); ++k)
-        if (std::fabs(res.networks[k].t - phase_t[ph]) < std::fabs(res.networks[best].t - phase_t[ph])) best = k;
-      const NetworkFrame& nf = res.networks[best];
-      io::NetworkPicture np;
-      auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
-      np.x1 = d(nf.x1), np.z1 = d(nf.z1), np.x2 = d(nf.x2), np.z2 = d(nf.z2), np.force = d(nf.force);
-      np.x_lo = -0.5 * spec.width, np.x_hi = 0.5 * spec.width, np.z_lo = 0, np.z_hi = spec.soil_height + spec.dmax();
-      char title[160];
-      std::snprintf(title, sizeof title, "%s: contact forces, transition %d-%d, t = %.1f ms", tag.c_str(), ph + 1,
-                    ph + 2, nf.t * 1e3);
-      np.title = title;
-      char name[64];
-      std::snprintf(name, sizeof name, "network_stage%d-%d.png", ph + 1, ph + 2);
-      io::write_network_png(png(name), np);
-      const std::string g = "transition_" + std::to_string(ph + 1) + "-" + std::to_string(ph + 2);
-      f.write(g + "/x1_m", np.x1), f.write(g + "/z1_m", np.z1), f.write(g + "/x2_m", np.x2),
-          f.write(g + "/z2_m", np.z2);
-      f.write(g + "/normal_force_N", np.force);
-      f.set_attr(g, "t_s", nf.t);
-    }
-    f.commit();
-  }
+  if (!std::isnan(Tc)) write_case_maps(out, c.name, spec, res, Tc);
+  write_case_series(out, c.name, spec, res, Tc);
+  write_case_networks(out, c.name, spec, res);
 }
 
 }  // namespace

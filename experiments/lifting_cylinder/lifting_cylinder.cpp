@@ -230,13 +230,20 @@ LiftingCylinderResult run_from_packing(const LiftingCylinderSpec& s, World packi
   out.lift_end_time = sim.world().time;
   sim.remove_wall_at(kCylinder, sim.world().time);
 
-  // rest
+  // rest, the silhouette angle sampled as the pile comes to rest
+  measure::AngleOfReposeOptions o;
+  o.axis_point = {0, 0, 0};
+  const double t_removed = sim.world().time;
+  const auto sample = [&](const World& ww) {  // at k * kRestSampleInterval after the removal
+    if (ww.time + 0.5 * ww.dt < t_removed + static_cast<double>(out.rest_aor_deg.size()) * kRestSampleInterval) return;
+    out.rest_aor_deg.push_back(measure::angle_of_repose({ww.particles.x, ww.particles.radius}, o).silhouette.mean_deg);
+  };
+  sample(sim.world());
   report_every(sim, progress, "rest");
+  sim.add_observer(1, sample);
   out.came_to_rest = sim.run_until([&](const World& ww) { return rms_speed(ww) < s.rest_speed; }, s.max_rest_time);
   sim.clear_observers();
 
-  measure::AngleOfReposeOptions o;
-  o.axis_point = {0, 0, 0};
   out.aor = measure::angle_of_repose({sim.world().particles.x, sim.world().particles.radius}, o);
   out.particles = sim.world().particles.size();
   out.simulated_time = sim.world().time;
@@ -272,6 +279,8 @@ measure::Measurements LiftingCylinderExperiment::run(World packing, const StageP
                {"settled_fill_height_m", r.settled_fill_height},
                {"lift_end_time_s", r.lift_end_time},
                {"particles", static_cast<double>(r.particles)}};
+  for (std::size_t k = 0; k < r.rest_aor_deg.size(); ++k)
+    m.scalars["rest_aor_deg." + std::to_string(k)] = r.rest_aor_deg[k];
   if (!r.came_to_rest) m.invalid = "the pile was still moving at max_rest_time (raise it, or rest_speed)";
   m.particle_steps = r.particle_steps;
   m.stepping_seconds = r.stepping_seconds;

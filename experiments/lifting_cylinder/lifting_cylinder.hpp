@@ -76,6 +76,10 @@ struct LiftingCylinderSpec {
 // from [evaluation]). A value outside its range is refused when the file is read.
 const FieldTable<LiftingCylinderSpec>& lifting_cylinder_fields();
 
+// The interval of the AoR samples during the rest (LiftingCylinderResult::rest_aor_deg); sample k
+// is at k * this after the cylinder was removed, measured as "rest_aor_deg.<k>".
+inline constexpr double kRestSampleInterval = 0.05;  // s
+
 struct LiftingCylinderResult {
   measure::AngleOfRepose aor;
   std::size_t particles = 0;
@@ -85,7 +89,10 @@ struct LiftingCylinderResult {
   double stepping_seconds = 0.0;
   bool came_to_rest = false;
   double lift_end_time = 0.0;  // s, when the rim cleared the pile and the cylinder was removed
-  World final_state;           // the pile at rest (for snapshots and pictures)
+  // The silhouette angle during the rest, every kRestSampleInterval after the cylinder was removed
+  // (the first at its removal) until the pile came to rest: how the pile's angle settles.
+  std::vector<double> rest_aor_deg;
+  World final_state;  // the pile at rest (for snapshots and pictures)
 };
 
 // Progress (experiments/experiment.hpp StageProgress): called with the stage name and the world

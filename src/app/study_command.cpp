@@ -1083,6 +1083,64 @@ void write_sweep_table(const std::string& path, const std::vector<std::string>& 
   csv.commit();
 }
 
+// A point's silhouette angle during the rest (experiments/lifting_cylinder: rest_aor_deg.<k>,
+// every kRestSampleInterval after the cylinder was removed), per seed; a seed whose pile came to
+// rest sooner holds its last angle after it (a pile at rest keeps its angle). Empty when the
+// evaluation has no samples (failed, or logged before they were measured).
+std::vector<std::vector<double>> rest_series(const calib::Evaluation& e) {
+  std::vector<std::vector<double>> per_seed;  // [seed][k]
+  if (e.failed) return per_seed;
+  for (std::size_t k = 0;; ++k) {
+    const auto it = e.measurements.find("rest_aor_deg." + std::to_string(k));
+    if (it == e.measurements.end()) break;
+    per_seed.resize(it->second.size());
+    for (std::size_t j = 0; j < it->second.size(); ++j) {
+      double v = it->second[j];
+      if (!std::isfinite(v) && !per_seed[j].empty()) v = per_seed[j].back();
+      per_seed[j].push_back(v);
+    }
+  }
+  return per_seed;
+}
+
+// sweep_rest.csv and sweep_rest.png: per point, the mean angle during the rest over the seeds and
+// the 95 % interval of that mean at each sample time (issue 25: a time series as a band).
+void write_rest_band(const std::string& out, const std::vector<std::string>& names,
+                     const std::vector<calib::BatchPoint>& points, const std::vector<calib::Evaluation>& done) {
+  ReplacedFile csv(out + "/sweep_rest.csv");
+  for (const auto& nm : names) csv << nm << ",";
+  csv << "t_after_removal_s,realisations,aor_mean_deg,aor_standard_error_deg,aor_ci95_lo_deg,aor_ci95_hi_deg\n";
+  io::LinePlot p;
+  p.title = "silhouette angle as the pile comes to rest (dashed: 95 % interval of the mean)";
+  p.xlabel = "t after the cylinder was removed (s)";
+  p.ylabel = "AoR (deg): mean and 95 % interval of the mean over the seeds";
+  int drawn = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::vector<std::vector<double>> per_seed = rest_series(done[i]);
+    if (per_seed.empty()) continue;
+    io::PlotSeries mean{values_text(names, points[i].x), {}, {}, {}, true, false}, lo{"", {}, {}, {}, true, false},
+        hi{"", {}, {}, {}, true, false};
+    mean.colour = lo.colour = hi.colour = drawn++;
+    lo.dashed = hi.dashed = true;
+    std::size_t samples = 0;
+    for (const auto& s : per_seed) samples = std::max(samples, s.size());
+    for (std::size_t k = 0; k < samples; ++k) {
+      std::vector<double> at;
+      for (const auto& s : per_seed) at.push_back(s.empty() ? NAN : s[std::min(k, s.size() - 1)]);
+      const calib::Estimate m = calib::estimate(at);
+      const double t = static_cast<double>(k) * experiments::kRestSampleInterval;
+      for (double x : points[i].x) csv << io::exact(x) << ",";
+      csv << io::exact(t) << "," << m.n << "," << io::exact(m.mean) << "," << io::exact(m.standard_error) << ","
+          << io::exact(m.lo) << "," << io::exact(m.hi) << "\n";
+      mean.x.push_back(t), mean.y.push_back(m.mean);
+      lo.x.push_back(t), lo.y.push_back(m.lo), hi.x.push_back(t), hi.y.push_back(m.hi);
+    }
+    p.series.insert(p.series.end(), {mean, lo, hi});
+  }
+  csv.commit();
+  if (drawn > 0) io::write_png(out + "/sweep_rest.png", p);
+}
+
 }  // namespace
 
 int sweep_command(const StudyOptions& opt) {
@@ -1160,8 +1218,11 @@ int sweep_command(const StudyOptions& opt) {
     p.series.push_back(sorted);
   }
   io::write_png(out + "/sweep.png", p);
-  std::printf("wrote %s/sweep.csv and sweep.png; %d new evaluations in %s\n", out.c_str(), run.new_count,
-              hms(run.seconds).c_str());
+  write_rest_band(out, names, points, done);
+  std::printf(
+      "wrote %s/sweep.csv, sweep.png and the angle during the rest (sweep_rest.csv, .png); %d new "
+      "evaluations in %s\n",
+      out.c_str(), run.new_count, hms(run.seconds).c_str());
   return run.exit_status();
 }
 

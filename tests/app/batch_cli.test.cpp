@@ -520,6 +520,29 @@ TEST(SweepCli, EveryPointGivesTheMeanStandardErrorAndIntervalOfEveryMeasurement)
   // the study's estimator (silhouette) is the one of the aor_* columns
   EXPECT_EQ(t.at(0, "aor_mean_deg"), t.at(0, "aor_silhouette_deg_mean"));
   EXPECT_EQ(t.columns.back(), "wall_seconds");
+  // the angle during the rest, a time series as a band: at each sample time (every 0.05 s after the
+  // cylinder was removed) the mean of the seeds' angles and its 95 % interval, a seed whose pile
+  // came to rest sooner holding its last angle; the series ends at the pile's final angle
+  const demcal::io::CsvTable rest = demcal::io::read_csv_table(out + "/sweep_rest.csv");
+  ASSERT_GE(rest.rows.size(), 3u);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "sweep_rest.png"));
+  std::vector<double> last(3, NAN);
+  for (std::size_t k = 0; k < rest.rows.size(); ++k) {
+    EXPECT_NEAR(rest.at(k, "t_after_removal_s"), 0.05 * static_cast<double>(k), 1e-12);
+    for (int s = 1; s <= 3; ++s)
+      if (const double x = t.at(0, "rest_aor_deg." + std::to_string(k) + "_seed" + std::to_string(s)); std::isfinite(x))
+        last[s - 1] = x;
+    const double mean = (last[0] + last[1] + last[2]) / 3;
+    double q = 0;
+    for (double x : last) q += (x - mean) * (x - mean);
+    const double se = std::sqrt(q / 2 / 3);
+    EXPECT_EQ(rest.at(k, "realisations"), 3);
+    EXPECT_NEAR(rest.at(k, "aor_mean_deg"), mean, 1e-9) << k;
+    EXPECT_NEAR(rest.at(k, "aor_ci95_lo_deg"), mean - t2 * se, 1e-5) << k;
+    EXPECT_NEAR(rest.at(k, "aor_ci95_hi_deg"), mean + t2 * se, 1e-5) << k;
+  }
+  for (int s = 1; s <= 3; ++s)  // at rest (rms speed below 1 mm/s) the pile moves little in 0.05 s
+    EXPECT_NEAR(last[s - 1], t.at(0, "aor_silhouette_deg_seed" + std::to_string(s)), 0.5) << "seed " << s;
   const std::string csv = slurp(fs::path(out) / "sweep.csv");
   const auto re = run_demcal("sweep " + (dir / "s.toml").string() + " -o " + out + " --redraw");
   ASSERT_EQ(re.status, 0) << re.output;

@@ -46,6 +46,20 @@ std::string hdf5_reason() {
   return entries.empty() ? std::string("HDF5 gave no reason") : entries.front();
 }
 
+// HDF5 closes every file still open when the process exits (its atexit hook). A file written in
+// place whose write failed (a full disk, a file-size limit) cannot be flushed, so its close fails
+// and the id stays open; HDF5 1.10's exit-time clean-up of it then crashed (SIGSEGV after demcal had
+// printed its output error). Every H5File closes its file itself (the destructor), so the hook has
+// nothing to do: it is turned off before the library starts. (A call after HDF5 has started, e.g.
+// through another library, does nothing.)
+void hdf5_without_exit_hook() {
+  static const bool once = [] {
+    H5dont_atexit();
+    return true;
+  }();
+  (void)once;
+}
+
 struct Handle {
   hid_t id;
   herr_t (*close)(hid_t);
@@ -57,6 +71,7 @@ struct Handle {
 }  // namespace
 
 H5File::H5File(const std::string& path, Mode mode) : path_(path), written_(path), in_memory_(mode == Mode::Replace) {
+  hdf5_without_exit_hook();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by exceptions, not stderr
   if (mode == Mode::Replace) {
     remove_stale_temporaries(path);

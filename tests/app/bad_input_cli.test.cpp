@@ -128,3 +128,37 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
   EXPECT_EQ(no_pile.status, 2) << no_pile.output;
   EXPECT_NE(no_pile.output.find("no pile found"), std::string::npos) << no_pile.output;
 }
+
+namespace {
+
+// A speckle image (binary PGM), its pattern shifted by `dx` pixels to the right.
+void write_speckle(const fs::path& path, int dx) {
+  const int n = 96;
+  std::ofstream f(path, std::ios::binary);
+  f << "P5\n" << n << " " << n << "\n255\n";
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const unsigned h = static_cast<unsigned>((x - dx + 1000) * 73856093u) ^ static_cast<unsigned>(y * 19349663u);
+      f.put(static_cast<char>(h * 2654435761u >> 24));
+    }
+}
+
+}  // namespace
+
+// Issue 30 item 17: with a file-size limit (SIGXFSZ ignored, as a shell's `ulimit -f` leaves it),
+// `demcal piv` printed its output error and then died with SIGSEGV at exit, inside HDF5's clean-up
+// of the grid file whose write had failed. It ends with the output error and status 3.
+TEST(BadInputCli, APivRunPastAFileSizeLimitEndsWithItsOutputError) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_piv_fsize");
+  write_speckle(dir / "a.pgm", 0);
+  write_speckle(dir / "b.pgm", 2);
+  std::ofstream(dir / "p.toml") << "[images]\nfiles = [\"" << (dir / "a.pgm").string() << "\", \""
+                                << (dir / "b.pgm").string() << "\"]\n[piv]\nsubset = 21\nstep = 4\n";
+  const std::string cmd = "piv " + (dir / "p.toml").string() + " -o " + (dir / "F").string();
+  ASSERT_EQ(run_demcal(cmd).status, 0) << "the images correlate";
+  fs::remove_all(dir / "F");
+  const auto r = run_demcal(cmd, "trap '' XFSZ; ulimit -f 8;");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("output error"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}

@@ -79,7 +79,7 @@ const FieldTable<LiftingCylinderSpec>& lifting_cylinder_fields() {
        field("rest_speed", &S::rest_speed, "m/s", positive(10), "rms speed of a pile at rest"),
        field("max_settle_time", &S::max_settle_time, "s", positive(1e4), "longest settling stage"),
        field("max_rest_time", &S::max_rest_time, "s", positive(1e4), "longest run of the pile to rest"),
-       field("rayleigh_fraction", &S::rayleigh_fraction, "-", {0, 0.5, true, false},
+       field("rayleigh_fraction", &S::rayleigh_fraction, "-", closed(0.01, 0.5),
              "time step as a fraction of the smallest grain's Rayleigh time (every stage)"),
        field("youngs_modulus", &S::youngs_modulus, "Pa", positive(1e13), "Young's modulus of the grains"),
        field("poisson_ratio", &S::poisson_ratio, "-", half_open(0, 0.5), "Poisson's ratio of the grains"),

@@ -175,6 +175,14 @@ SensitivitySettings parse_sensitivity(const toml::table& t, const std::string& s
   }
   if (z.parameters.empty()) r.fail("parameter", "name at least one [[sensitivity.parameter]]");
   if (z.sobol && 2 * z.parameters.size() > 40) r.fail("parameter", "Sobol indices take at most 20 parameters");
+  const double inputs = static_cast<double>(z.parameters.size());
+  const double morris_runs = z.morris ? z.trajectories * (inputs + 1) : 0.0;
+  const double sobol_runs = z.sobol ? static_cast<double>(z.samples) * (inputs + 2) : 0.0;
+  if (morris_runs + sobol_runs > static_cast<double>(io::kMaxStudyPoints))
+    r.fail(z.sobol ? "samples" : "trajectories",
+           "the design has " + io::num(morris_runs + sobol_runs) +
+               " points (Morris r (k + 1) = " + io::num(morris_runs) + ", Sobol N (k + 2) = " + io::num(sobol_runs) +
+               "), more than the " + std::to_string(io::kMaxStudyPoints) + " a study may evaluate");
   if (listed) {
     if (!z.surrogate) r.fail("surrogate", "points = \"...\" is analysed by the quadratic surface; it cannot be off");
     read_listed_points(r, source, fields, what, z);
@@ -338,7 +346,7 @@ void read_sweep(const toml::table* t, const std::string& source, StudyConfig& c)
   if (c.sweep_axes.empty()) r.fail("axis", "a sweep needs at least one [[sweep.axis]], or points = \"points.csv\"");
   double points = 1;
   for (const auto& ax : c.sweep_axes) points *= static_cast<double>(ax.values.size());
-  if (c.sweep_points.empty() && points > 1e6)
+  if (c.sweep_points.empty() && points > static_cast<double>(io::kMaxStudyPoints))
     r.fail("axis", "the grid has " + io::num(points) +
                        " points (the product of the axes' lengths), more than the "
                        "1,000,000 a sweep may hold; sweep fewer values, or split it");

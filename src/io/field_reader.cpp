@@ -139,6 +139,9 @@ PointList read_point_list(const std::string& path, const FieldSchema& schema, co
       x.push_back(v);
     }
     out.points.push_back(std::move(x));
+    if (out.points.size() > kMaxStudyPoints)
+      throw InputError(at + ": more than the " + std::to_string(kMaxStudyPoints) +
+                       " points a study may evaluate; split the list");
   }
   if (out.names.empty() || out.points.empty())
     throw InputError(path + ": no points (expected a header line of input names, then one line per point)");

@@ -53,6 +53,10 @@ std::vector<ParameterRow> read_parameter_tables(Reader& top, const toml::table& 
                                                 const std::string& where, const FieldSchema& schema,
                                                 const std::string& what, ParameterTableKeys keys = {});
 
+// The most points a study may evaluate (a sweep's grid or list, a sensitivity design): above it a
+// study runs for months (docs/inputs.md, "Limits").
+inline constexpr std::size_t kMaxStudyPoints = 1'000'000;
+
 // A list of points (`points = "points.csv"` of a sweep): a CSV file whose first line not starting
 // with '#' names the inputs (each a field of the schema, once), then one line per point with one
 // number per input, each within the field's physical range. InputError names the file, line,

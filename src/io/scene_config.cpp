@@ -119,7 +119,9 @@ void read_simulation(Reader& top, const std::string& source, Scene& scene) {
       r.fail("contact_model", e.what());
     }
     st.dt = r.number("dt", 0.0, 0.0, 1.0);
-    st.rayleigh_fraction = r.number("rayleigh_fraction", 0.2, 1e-6, 0.5);
+    // below 0.01 (20 times the default's steps) a run takes days for no accuracy a granular test
+    // can see (docs/inputs.md, "Limits")
+    st.rayleigh_fraction = r.number("rayleigh_fraction", 0.2, 0.01, 0.5);
     st.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
     st.skin = r.number("skin", 0.0, 0.0, 1.0);
     st.threads = static_cast<int>(r.integer("threads", 0, 0, 1024));
@@ -267,6 +269,10 @@ void read_stage_action(Reader& r, const std::string& source, const Simulation& s
       r.fail("min_time", io::num(s.min_time) + " s is above max_time = " + io::num(s.max_time) +
                              " s: the stage would end at max_time unsettled, whatever min_time says");
     s.rest_velocity = r.number("rest_velocity", 2e-4, 0.0);
+    if (!(s.rest_velocity > 0))
+      r.fail("rest_velocity",
+             "0 never ends a settle before max_time: give the rms speed (m/s) at which the packing counts as at "
+             "rest, e.g. 2e-4, or use action = \"run\" with a duration");
   } else if (action == "run") {
     s.action = StageAction::Run;
     s.duration = r.number("duration", {}, 0.0);
@@ -303,6 +309,20 @@ void read_stages(Reader& top, const toml::table& root, const std::string& source
     scene.stages.push_back(s);
   }
   if (scene.stages.empty()) top.fail("stage", "missing: give at least one [[stage]]");
+  if (scene.stages.size() > kMaxStages)
+    top.fail("stage", std::to_string(scene.stages.size()) + " stages, more than the " + std::to_string(kMaxStages) +
+                          " a scene may hold (each ends with a checkpoint): join stages of the same action");
+}
+
+// The simulated time the stages may take at most: runs, settles (to max_time) and timed wall
+// moves; infinite where a move has no end. Inserts, deletions and openings take no time.
+double stages_time_bound(const std::vector<Stage>& stages) {
+  double t = 0;
+  for (const Stage& st : stages) {
+    if (st.action == StageAction::Run || st.action == StageAction::MoveWall) t += st.duration;
+    if (st.action == StageAction::Settle) t += st.max_time;
+  }
+  return t;
 }
 
 // [output]: where and what a run writes; the displacement's reference stage.
@@ -311,6 +331,13 @@ void read_output(Reader& top, const std::string& source, Scene& scene) {
     Reader r(*t, source + " [output]");
     scene.output.directory = r.string("directory", "out");
     scene.output.snapshot_interval = r.number("snapshot_interval", 0.0, 0.0);
+    if (scene.output.snapshot_interval > 0) {
+      const double t = stages_time_bound(scene.stages), n = t / scene.output.snapshot_interval;
+      if (std::isfinite(t) && n > static_cast<double>(kMaxSnapshots))
+        r.fail("snapshot_interval", io::num(scene.output.snapshot_interval) + " s gives up to " + io::num(n) +
+                                        " snapshots over the stages' " + io::num(t) + " s, more than the " +
+                                        std::to_string(kMaxSnapshots) + " a run may write: give a longer interval");
+    }
     scene.output.contacts = r.boolean("contacts", false);
     // 0: at every progress check (200 steps): for tests of kill and resume
     scene.output.checkpoint_interval = r.number("checkpoint_interval", 300.0, 0.0);

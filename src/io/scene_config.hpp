@@ -48,6 +48,11 @@ struct OutputSpec {
   std::string displacement_from;
 };
 
+// What a scene may ask for at most (docs/inputs.md, "Limits"): refused when the file is read, not
+// found out hours into a run.
+inline constexpr std::size_t kMaxStages = 10'000;      // each ends with a checkpoint
+inline constexpr std::size_t kMaxSnapshots = 100'000;  // the stages' longest time / snapshot_interval
+
 struct Scene {
   std::string source;  // file name, or "<embedded default>"
   std::string text;    // verbatim TOML

@@ -162,3 +162,55 @@ TEST(BadInputCli, APivRunPastAFileSizeLimitEndsWithItsOutputError) {
   EXPECT_NE(r.output.find("output error"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
+
+// Issue 30 item 19: work that would hang a run or flood the disk is refused when the file is read,
+// naming the key and the limit (docs/inputs.md, "Limits"), instead of being found out hours later.
+TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_limits");
+  const std::string scene = read(source_dir() + "/tests/fixtures/tiny_trapdoor.toml");
+  auto file = [&](const std::string& name, const std::string& text) {
+    const std::string p = (dir / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  std::string stages;
+  for (int k = 0; k < 10001; ++k)
+    stages += "[[stage]]\nname = \"s" + std::to_string(k) + "\"\naction = \"run\"\nduration = 0.0\n";
+  {
+    std::ofstream points(dir / "points.csv");
+    points << "rolling_friction\n";
+    for (int k = 0; k <= 1'000'000; ++k) points << "0.3\n";
+  }
+  const std::string study = std::string(demcal::testing::kTinyStudyOneSeed);
+  const std::vector<Case> cases = {
+      {"rayleigh_fraction 1e-6",
+       "run " + file("r1.toml", replaced(scene, "rayleigh_fraction = 0.2 ", "rayleigh_fraction = 1e-6 ")),
+       "key 'rayleigh_fraction': value 1e-06 is out of range [0.01, 0.5]"},
+      {"a settle that cannot end",
+       "run " + file("r2.toml", replaced(scene, "rest_velocity = 2e-4", "rest_velocity = 0")),
+       "key 'rest_velocity': 0 never ends a settle before max_time"},
+      {"1e11 snapshots",
+       "run " + file("r3.toml", replaced(scene, "snapshot_interval = 0.01", "snapshot_interval = 1e-12")),
+       "more than the 100000 a run may write"},
+      {"10,001 more stages", "run " + file("r4.toml", replaced(scene, "[output]", stages + "[output]")),
+       "more than the 10000 a scene may hold"},
+      {"test rayleigh_fraction 1e-6",
+       "sweep " + file("t1.toml", std::string(demcal::testing::kTinyTestTable) +
+                                      "rayleigh_fraction = 1e-6\n[sweep]\n[[sweep.axis]]\nparameter = "
+                                      "\"friction\"\nvalues = [0.3]\n"),
+       "outside the physical range [0.01, 0.5] of rayleigh_fraction"},
+      {"a list of 1,000,001 points",
+       "sweep " + file("t2.toml", study + "[sweep]\npoints = \"" + (dir / "points.csv").string() + "\"\n"),
+       "more than the 1000000 points a study may evaluate"},
+      {"Sobol with 30 M runs",
+       "sensitivity " + file("t3.toml", study + "[sensitivity]\nmethods = [\"sobol\"]\nsamples = 10000000\n"
+                                                "[[sensitivity.parameter]]\nname = \"friction\"\nlo = 0.2\nhi = 0.6\n"),
+       "Sobol N (k + 2) = 3e+07), more than the 1000000 a study may evaluate"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_demcal(c.command);
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
+  }
+  fs::remove_all(dir);
+}

@@ -149,11 +149,20 @@ row 11 "periodic = [1, 0, 0]" "$D run s_per.toml -o o_per -q"
 row 11 "unknown algorithm (newton)" "$D calibrate c_alg.toml -o o_alg" "ls o_alg 2>/dev/null | tr '\n' ' '"
 row 11 "... the corrected file into the same folder" "$D calibrate c_alg_fixed.toml -o o_alg -q" "ls o_alg | tr '\n' ' '"
 row 11 "SIGINT 0.3 s into a run" "timeout --preserve-status -s INT 0.3 $D run scene.toml -o o_int -t 1" "ls o_int | tr '\n' ' '"
+# issue 30 items 17 and 19: an output error without a crash; work that would hang or flood
+sub scene.toml 'rayleigh_fraction = 0.2 ' 'rayleigh_fraction = 1e-6 ' > s_ray.toml
+sub scene.toml 'rest_velocity = 2e-4' 'rest_velocity = 0' > s_rest0.toml
+sub scene.toml 'snapshot_interval = 0.01' 'snapshot_interval = 1e-12' > s_snap12.toml
+row 30.19 "rayleigh_fraction = 1e-6" "$D run s_ray.toml -o o_ray -q"
+row 30.19 "settle rest_velocity = 0" "$D run s_rest0.toml -o o_rest0 -q"
+row 30.19 "snapshot_interval = 1e-12" "$D run s_snap12.toml -o o_snap12 -q" "ls o_snap12 2>/dev/null | wc -l"
 if [ -d "$data" ]; then
   row 11 "PIV seed outside the image" "$D piv seedout.toml"
   row 12 "PIV from one seed: ref, 1, 2, 5, 10, 15 px" "$D piv seq15.toml" "tail -n +3 out_seq15/frame_0005.csv | awk -F, '{e = \$5 - 15; if (e < 0) e = -e; if (e > m + 0) m = e; n++} END {printf \"%d subsets at 15 px, max abs(u - 15) = %g px\\n\", n, m}'"
   row 12 "PIV from one seed: ref, 10, 10 px" "$D piv seq10.toml" "tail -n +3 out_seq10/frame_0002.csv | awk -F, '{e = \$5 - 10; if (e < 0) e = -e; if (e > m + 0) m = e; n++} END {printf \"%d subsets at 10 px, max abs(u - 10) = %g px\\n\", n, m}'"
   row 13 "PIV seed that IC-GN cannot converge (1 iteration)" "$D piv noconv.toml"
+  printf '[images]\nfiles = ["%s/ref.tif", "%s/def_1.tif"]\n[piv]\nsubset = 31\nstep = 20\n' "$data" "$data" > fsize.toml
+  row 30.17 "PIV under a 8 KiB file-size limit" "trap '' XFSZ; ulimit -f 8; $D piv fsize.toml -o o_fsize"
 fi
 
 ver=$($D --version | head -1)

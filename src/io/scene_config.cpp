@@ -177,8 +177,11 @@ std::vector<Wall> read_wall_shape(Reader& r, const std::string& name, const std:
   if (type == "plane") {
     made.push_back(make_plane(name, r.vec3("point"), unit_or_fail(r, "normal", r.vec3("normal")), mat));
   } else if (type == "plate") {
-    Wall w = make_plate(name, r.vec3("center"), unit_or_fail(r, "normal", r.vec3("normal")),
-                        unit_or_fail(r, "axis_u", r.vec3("axis_u")), r.number("half_u", {}, 1e-9),
+    const Vec3 normal = unit_or_fail(r, "normal", r.vec3("normal")),
+               axis_u = unit_or_fail(r, "axis_u", r.vec3("axis_u"));
+    if (norm(cross(normal, axis_u)) < 1e-6)
+      r.fail("axis_u", "lies along the normal: give a direction in the plate's plane (its first side)");
+    Wall w = make_plate(name, r.vec3("center"), normal, axis_u, r.number("half_u", {}, 1e-9),
                         r.number("half_v", {}, 1e-9), mat);
     if (const toml::table* h = r.table("hole")) {
       Reader hr(*h, r.where() + ".hole");
@@ -188,6 +191,10 @@ std::vector<Wall> read_wall_shape(Reader& r, const std::string& name, const std:
       w.hole_half_u = hr.number("half_u", {}, 1e-9);
       w.hole_half_v = hr.number("half_v", {}, 1e-9);
       w.hole_open_time = hr.number("open_at", kNever, 0.0);
+      if (std::fabs(w.hole_center_u) - w.hole_half_u >= w.half_u ||
+          std::fabs(w.hole_center_v) - w.hole_half_v >= w.half_v)
+        hr.fail("center_u", "the hole lies outside its plate (half sides " + io::num(w.half_u) + " x " +
+                                io::num(w.half_v) + " m about its centre): nothing would ever fall through it");
       hr.finish();
     }
     made.push_back(w);
@@ -201,6 +208,20 @@ std::vector<Wall> read_wall_shape(Reader& r, const std::string& name, const std:
     r.fail("type", "'" + type + "' is not a wall type (expected plane, plate, cylinder or box)");
   }
   return made;
+}
+
+// Whether a plate's rectangle reaches into the domain box (closed; periodic axes always).
+bool plate_meets_domain(const Wall& w, const Domain& d) {
+  const Vec3 v = cross(w.normal, w.axis_u);
+  Vec3 lo = w.point, hi = w.point;
+  for (double su : {-1.0, 1.0})
+    for (double sv : {-1.0, 1.0}) {
+      const Vec3 c = w.point + su * w.half_u * w.axis_u + sv * w.half_v * v;
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+    }
+  for (int a = 0; a < 3; ++a)
+    if (!d.periodic[a] && (hi[a] < d.lo[a] || lo[a] > d.hi[a])) return false;
+  return true;
 }
 
 // [[wall]]: each with a name of its own, a material, its motion and removal.
@@ -221,6 +242,11 @@ void read_walls(Reader& top, const toml::table& root, const std::string& source,
       r.fail("material", e.what());
     }
     const std::vector<Wall> made = read_wall_shape(r, name, type, mat);
+    for (const Wall& w : made)
+      if (w.kind == WallKind::Plate && !plate_meets_domain(w, sim.world().domain))
+        r.fail("center",
+               "the plate lies wholly outside the domain: no sphere can touch it (check its centre, "
+               "sides and normal against [domain])");
     const Vec3 vel = r.vec3("velocity", Vec3{});
     const double start = r.number("move_start", 0.0, 0.0), stop = r.number("move_stop", kNever, 0.0);
     const double remove = r.number("remove_at", kNever, 0.0);

@@ -214,3 +214,37 @@ TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
   }
   fs::remove_all(dir);
 }
+
+// Issue 30 item 20: scenes that made no sense ran silently; each is refused naming the key.
+TEST(BadInputCli, APlateOutsideTheDomainAlongItsNormalOrWithAHoleOffItIsRefused) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_plates");
+  const std::string scene = read(source_dir() + "/tests/fixtures/tiny_trapdoor.toml");
+  auto file = [&](const std::string& name, const std::string& text) {
+    const std::string p = (dir / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  const auto plate = [](const std::string& center, const std::string& axis_u) {
+    return "[[wall]]\nname = \"extra\"\ntype = \"plate\"\nmaterial = \"acrylic\"\ncenter = " + center +
+           "\nnormal = [0.0, 0.0, 1.0]\naxis_u = " + axis_u +
+           "\nhalf_u = 0.01\nhalf_v = 0.01\n[[wall]]\nname = \"sides\"";
+  };
+  const std::string sides = "[[wall]]\nname = \"sides\"";
+  const std::vector<Case> cases = {
+      {"a plate 5 m away",
+       "run " + file("p1.toml", replaced(scene, sides, plate("[5.0, 0.0, 0.0]", "[1.0, 0.0, 0.0]"))),
+       "[[wall]] #1, key 'center': the plate lies wholly outside the domain"},
+      {"axis_u along the normal",
+       "run " + file("p2.toml", replaced(scene, sides, plate("[0.0, 0.0, 0.05]", "[0.0, 0.0, 1.0]"))),
+       "key 'axis_u': lies along the normal"},
+      {"a hole off its plate",
+       "run " + file("p3.toml", replaced(scene, "hole = { center_u = 0.0", "hole = { center_u = 0.5")),
+       ".hole, key 'center_u': the hole lies outside its plate"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_demcal(c.command);
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
+  }
+  fs::remove_all(dir);
+}

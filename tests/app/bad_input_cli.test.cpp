@@ -199,6 +199,23 @@ TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
                                       "rayleigh_fraction = 1e-6\n[sweep]\n[[sweep.axis]]\nparameter = "
                                       "\"friction\"\nvalues = [0.3]\n"),
        "outside the physical range [0.01, 0.5] of rayleigh_fraction"},
+      // item 20: inputs in range that gave an angle of 0.00 deg, angles of a lift that never ended,
+      // or a lift of an unsettled fill, all with failed = 0
+      {"test density 1e-300",
+       "sweep " +
+           file("t4.toml", std::string(demcal::testing::kTinyTestTable) +
+                               "density = 1e-300\n[sweep]\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n"),
+       "outside the physical range [1, 100000] kg/m^3 of density"},
+      {"test lift_speed 1e-300",
+       "sweep " + file("t5.toml", replaced(std::string(demcal::testing::kTinyTestTable), "lift_speed = 0.05",
+                                           "lift_speed = 1e-300") +
+                                      "[sweep]\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n"),
+       "outside the physical range [0.0001, 10] m/s of lift_speed"},
+      {"test max_settle_time 1e-300",
+       "sweep " + file("t6.toml", std::string(demcal::testing::kTinyTestTable) +
+                                      "max_settle_time = 1e-300\n[sweep]\n[[sweep.axis]]\nparameter = "
+                                      "\"friction\"\nvalues = [0.3]\n"),
+       "outside the physical range [0.01, 10000] s of max_settle_time"},
       {"a list of 1,000,001 points",
        "sweep " + file("t2.toml", study + "[sweep]\npoints = \"" + (dir / "points.csv").string() + "\"\n"),
        "more than the 1000000 points a study may evaluate"},

@@ -157,7 +157,7 @@ TEST(StudyConfig, ValuesOutsideTheirPhysicalRangeAreRefusedWhenRead) {
                 .find("key 'restitution': value 0 is outside the physical range (0, 1] of restitution"),
             std::string::npos);
   EXPECT_NE(error_of("[sensitivity]\n[[sensitivity.parameter]]\nname = \"density\"\nlo = -5\nhi = 3000\n")
-                .find("key 'lo': value -5 is outside the physical range (0, 100000] kg/m^3 of density"),
+                .find("key 'lo': value -5 is outside the physical range [1, 100000] kg/m^3 of density"),
             std::string::npos);
   // values inside the range still read, and a value computed at run time is checked by the table
   EXPECT_EQ(error_of("[test]\nrolling_friction = 0\nfriction = 10\n"), "(no error)");

@@ -40,6 +40,31 @@ std::string range(const FieldInfo& f) {
 
 }  // namespace
 
+namespace {
+
+// The markdown page's end: the contact models and the limits checked when a file is read.
+std::string models_and_limits() {
+  std::ostringstream o;
+  o << "\n## Contact models\n\n`contact_model` of a scene's `[simulation]` or of the lifting-cylinder test "
+       "(`demcal models`):\n\n| name | law |\n|---|---|\n";
+  for (const auto& m : contact_models()) o << "| `" << m.name << "` | " << m.description << " |\n";
+  o << "\n## Limits\n\nRefused when the file is read (issue 30 item 19), so that a run does not hang or fill "
+       "the disk hours after it started:\n\n"
+    << "- `rayleigh_fraction` at least 0.01 (scenes and the lifting-cylinder test): below it a run takes 20 "
+       "times the default's steps and more, for no accuracy a granular test can see.\n"
+    << "- A settle's `rest_velocity` above 0: at 0 a settle never ends before its `max_time`.\n"
+    << "- At most " << io::kMaxStages << " stages in a scene (each ends with a checkpoint), and at most "
+    << io::kMaxSnapshots
+    << " snapshots: the stages' longest simulated time (runs, settles to `max_time`, timed wall moves) over "
+       "`snapshot_interval`.\n"
+    << "- At most " << io::kMaxStudyPoints
+    << " points in a study: a sweep's grid or `points.csv`, a sensitivity design (Morris r (k + 1) plus "
+       "Sobol N (k + 2)).\n";
+  return o.str();
+}
+
+}  // namespace
+
 std::string inputs_text(bool markdown) {
   std::ostringstream o;
   const char* where =
@@ -102,23 +127,7 @@ std::string inputs_text(bool markdown) {
     }
     o << "  seed (option: [x, y] in px)\n";
   }
-  if (markdown) {
-    o << "\n## Contact models\n\n`contact_model` of a scene's `[simulation]` or of the lifting-cylinder test "
-         "(`demcal models`):\n\n| name | law |\n|---|---|\n";
-    for (const auto& m : contact_models()) o << "| `" << m.name << "` | " << m.description << " |\n";
-    o << "\n## Limits\n\nRefused when the file is read (issue 30 item 19), so that a run does not hang or fill "
-         "the disk hours after it started:\n\n"
-      << "- `rayleigh_fraction` at least 0.01 (scenes and the lifting-cylinder test): below it a run takes 20 "
-         "times the default's steps and more, for no accuracy a granular test can see.\n"
-      << "- A settle's `rest_velocity` above 0: at 0 a settle never ends before its `max_time`.\n"
-      << "- At most " << io::kMaxStages << " stages in a scene (each ends with a checkpoint), and at most "
-      << io::kMaxSnapshots
-      << " snapshots: the stages' longest simulated time (runs, settles to `max_time`, timed wall moves) over "
-         "`snapshot_interval`.\n"
-      << "- At most " << io::kMaxStudyPoints
-      << " points in a study: a sweep's grid or `points.csv`, a sensitivity design (Morris r (k + 1) plus "
-         "Sobol N (k + 2)).\n";
-  }
+  if (markdown) o << models_and_limits();
   return o.str();
 }
 

@@ -1083,6 +1083,26 @@ void write_sweep_table(const std::string& path, const std::vector<std::string>& 
   csv.commit();
 }
 
+// The sweep's points: the list of points in the file's order, or the grid (the last axis varies
+// fastest).
+std::vector<calib::BatchPoint> sweep_points(const engine::StudyConfig& c) {
+  std::vector<calib::BatchPoint> points;
+  for (std::size_t i = 0; i < c.sweep_points.size(); ++i) points.push_back({i, c.sweep_points[i]});
+  if (!c.sweep_points.empty()) return points;
+  std::size_t n = 1;
+  for (const auto& a : c.sweep_axes) n *= a.values.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> x(c.sweep_axes.size());
+    std::size_t r = i;
+    for (std::size_t k = c.sweep_axes.size(); k-- > 0;) {
+      x[k] = c.sweep_axes[k].values[r % c.sweep_axes[k].values.size()];
+      r /= c.sweep_axes[k].values.size();
+    }
+    points.push_back({i, x});
+  }
+  return points;
+}
+
 // A point's silhouette angle during the rest (experiments/lifting_cylinder: rest_aor_deg.<k>,
 // every kRestSampleInterval after the cylinder was removed), per seed; a seed whose pile came to
 // rest sooner holds its last angle after it (a pile at rest keeps its angle). Empty when the
@@ -1154,21 +1174,9 @@ int sweep_command(const StudyOptions& opt) {
   LiftingCylinderSpec base = c.test;
   for (const auto& [k, v] : c.sweep_set) engine::set_test_field(base, k, v);
   std::vector<std::string> names;
-  std::size_t n = 1;
-  for (const auto& a : c.sweep_axes) names.push_back(a.parameter), n *= a.values.size();
-  std::vector<calib::BatchPoint> points;
-  if (!c.sweep_points.empty()) n = 0;  // a list of points, in the file's order
-  for (std::size_t i = 0; i < c.sweep_points.size(); ++i) points.push_back({i, c.sweep_points[i]});
-  for (std::size_t i = 0; i < n; ++i) {  // the grid: the last axis varies fastest
-    std::vector<double> x(names.size());
-    std::size_t r = i;
-    for (std::size_t k = names.size(); k-- > 0;) {
-      x[k] = c.sweep_axes[k].values[r % c.sweep_axes[k].values.size()];
-      r /= c.sweep_axes[k].values.size();
-    }
-    points.push_back({i, x});
-  }
-  n = points.size();
+  for (const auto& a : c.sweep_axes) names.push_back(a.parameter);
+  const std::vector<calib::BatchPoint> points = sweep_points(c);
+  const std::size_t n = points.size();
   if (root)
     std::printf("demcal %s sweep %s -> %s: %zu points%s x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
                 opt.config.c_str(), out.c_str(), n,

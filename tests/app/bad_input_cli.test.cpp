@@ -131,6 +131,26 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
 
 namespace {
 
+// Writes `text` to dir/name; returns its path.
+std::string write_file(const fs::path& dir, const std::string& name, const std::string& text) {
+  const std::string p = (dir / name).string();
+  std::ofstream(p) << text;
+  return p;
+}
+
+// Each case ends with its status and a message holding its text.
+void expect_refused(const std::vector<Case>& cases) {
+  for (const Case& c : cases) {
+    const auto r = run_demcal(c.command);
+    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
+  }
+}
+
+}  // namespace
+
+namespace {
+
 // A speckle image (binary PGM), its pattern shifted by `dx` pixels to the right.
 void write_speckle(const fs::path& path, int dx) {
   const int n = 96;
@@ -168,11 +188,7 @@ TEST(BadInputCli, APivRunPastAFileSizeLimitEndsWithItsOutputError) {
 TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_limits");
   const std::string scene = read(source_dir() + "/tests/fixtures/tiny_trapdoor.toml");
-  auto file = [&](const std::string& name, const std::string& text) {
-    const std::string p = (dir / name).string();
-    std::ofstream(p) << text;
-    return p;
-  };
+  const auto file = [&](const std::string& name, const std::string& text) { return write_file(dir, name, text); };
   std::string stages;
   for (int k = 0; k < 10001; ++k)
     stages += "[[stage]]\nname = \"s" + std::to_string(k) + "\"\naction = \"run\"\nduration = 0.0\n";
@@ -224,11 +240,7 @@ TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
                                                 "[[sensitivity.parameter]]\nname = \"friction\"\nlo = 0.2\nhi = 0.6\n"),
        "Sobol N (k + 2) = 3e+07), more than the 1000000 a study may evaluate"},
   };
-  for (const Case& c : cases) {
-    const auto r = run_demcal(c.command);
-    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
-  }
+  expect_refused(cases);
   fs::remove_all(dir);
 }
 
@@ -236,11 +248,7 @@ TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
 TEST(BadInputCli, APlateOutsideTheDomainAlongItsNormalOrWithAHoleOffItIsRefused) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_plates");
   const std::string scene = read(source_dir() + "/tests/fixtures/tiny_trapdoor.toml");
-  auto file = [&](const std::string& name, const std::string& text) {
-    const std::string p = (dir / name).string();
-    std::ofstream(p) << text;
-    return p;
-  };
+  const auto file = [&](const std::string& name, const std::string& text) { return write_file(dir, name, text); };
   const auto plate = [](const std::string& center, const std::string& axis_u) {
     return "[[wall]]\nname = \"extra\"\ntype = \"plate\"\nmaterial = \"acrylic\"\ncenter = " + center +
            "\nnormal = [0.0, 0.0, 1.0]\naxis_u = " + axis_u +
@@ -258,10 +266,6 @@ TEST(BadInputCli, APlateOutsideTheDomainAlongItsNormalOrWithAHoleOffItIsRefused)
        "run " + file("p3.toml", replaced(scene, "hole = { center_u = 0.0", "hole = { center_u = 0.5")),
        ".hole, key 'center_u': the hole lies outside its plate"},
   };
-  for (const Case& c : cases) {
-    const auto r = run_demcal(c.command);
-    EXPECT_EQ(r.status, c.status) << c.name << ": " << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.name << ": " << r.output;
-  }
+  expect_refused(cases);
   fs::remove_all(dir);
 }

@@ -2,6 +2,7 @@
 #include "engine/piv_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <filesystem>
 #include <fstream>
@@ -27,8 +28,9 @@ std::vector<piv::Point2> points(Reader& r, const toml::table& t, const std::stri
   if (!a) r.fail(key, "expected an array of [x, y] pairs");
   for (const auto& e : *a) {
     const toml::array* p = e.as_array();
-    if (!p || p->size() != 2 || !(*p)[0].value<double>() || !(*p)[1].value<double>())
-      r.fail(key, "every element must be an [x, y] pair of numbers");
+    if (!p || p->size() != 2 || !(*p)[0].value<double>() || !(*p)[1].value<double>() ||
+        !std::isfinite(*(*p)[0].value<double>()) || !std::isfinite(*(*p)[1].value<double>()))
+      r.fail(key, "every element must be an [x, y] pair of finite numbers");
     out.push_back({*(*p)[0].value<double>(), *(*p)[1].value<double>()});
   }
   return out;
@@ -89,8 +91,9 @@ std::vector<std::vector<piv::Point2>> mask_polygons(Reader& r, const toml::table
     std::vector<piv::Point2> q;
     for (const auto& pt : *poly) {
       const toml::array* xy = pt.as_array();
-      if (!xy || xy->size() != 2 || !(*xy)[0].value<double>() || !(*xy)[1].value<double>())
-        r.fail("masks", "every corner must be an [x, y] pair of numbers");
+      if (!xy || xy->size() != 2 || !(*xy)[0].value<double>() || !(*xy)[1].value<double>() ||
+          !std::isfinite(*(*xy)[0].value<double>()) || !std::isfinite(*(*xy)[1].value<double>()))
+        r.fail("masks", "every corner must be an [x, y] pair of finite numbers");
       q.push_back({*(*xy)[0].value<double>(), *(*xy)[1].value<double>()});
     }
     if (q.size() < 3) r.fail("masks", "a mask polygon needs at least 3 corners");

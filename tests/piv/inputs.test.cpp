@@ -92,6 +92,17 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of(imgs + "[scale]\nm_per_px = 1e-4\n[roi]\nrect = [10, 10, 5, 50]\n").find("x1 > x0"),
             std::string::npos);
+  // issue 30 items 20 and 21: a NaN corner of a mask was ignored, and one of the ROI polygon or a
+  // scale point ended in "cannot create std::vector larger than max_size()"
+  EXPECT_NE(error_of(imgs + "[roi]\nmasks = [[[0, 0], [nan, 10], [10, 10]]]\n")
+                .find("key 'masks': every corner must be an [x, y] pair of finite numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of(imgs + "[roi]\npolygon = [[0, 0], [10, nan], [10, 10]]\n")
+                .find("key 'polygon': every element must be an [x, y] pair of finite numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of(imgs + "[scale]\npoints = [[0, inf], [0, 100]]\ndistance = 0.01\n")
+                .find("key 'points': every element must be an [x, y] pair of finite numbers"),
+            std::string::npos);
   const engine::PivConfig ok =
       engine::load_piv_text(imgs + "[scale]\npoints = [[0, 0], [0, 100]]\ndistance = 0.01\n", "piv.toml", ".");
   EXPECT_EQ(ok.files.size(), 2u);

@@ -104,9 +104,7 @@ class Candidates {
   }
 
   int packings_reused() const { return reused_; }
-  int concurrent_runs() const {
-    return engine::SeedEvaluator(engine::single_test_study(c_, c_.test, 29.0).evaluation).concurrent_runs();
-  }
+  int concurrent_runs() const { return engine::SeedEvaluator(engine::single_test_evaluation(c_)).concurrent_runs(); }
 
  private:
   static std::string fmt2(double v) {

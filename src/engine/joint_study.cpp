@@ -270,6 +270,15 @@ JointStudy case_calibration_study(const engine::SinkholeCase& c, int threads,
   return s;
 }
 
+engine::SeedEvaluatorSettings single_test_evaluation(const StudyConfig& c) {
+  engine::SeedEvaluatorSettings e;
+  e.seeds = c.seeds;
+  e.threads_per_run = c.threads_per_run;
+  e.parallel_runs = c.parallel_runs;
+  e.spread_over_ranks = true;  // every rank runs the search, seed k on rank k % ranks
+  return e;
+}
+
 JointStudy single_test_study(const StudyConfig& c, const experiments::LiftingCylinderSpec& base, double target_aor) {
   JointStudy s;
   s.source = c.source, s.text = c.text, s.output_dir = c.output_dir;
@@ -280,10 +289,7 @@ JointStudy single_test_study(const StudyConfig& c, const experiments::LiftingCyl
   in.measurement = "aor_" + c.estimator + "_deg", in.target = target_aor;
   t.objective = objectives::make_objective(t.kind, in);
   s.terms.push_back(t);
-  s.evaluation.seeds = c.seeds;
-  s.evaluation.threads_per_run = c.threads_per_run;
-  s.evaluation.parallel_runs = c.parallel_runs;
-  s.evaluation.spread_over_ranks = true;  // every rank runs the search, seed k on rank k % ranks
+  s.evaluation = single_test_evaluation(c);
   s.reuse_packings = c.reuse_packings;
   s.optimiser = c.optimiser;
   s.parameters = c.parameters;

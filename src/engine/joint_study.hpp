@@ -97,6 +97,8 @@ JointStudy case_calibration_study(const engine::SinkholeCase& c, int threads,
 // angle_of_repose objective on the study's estimator against `target_aor`, the study's seeds and
 // threads, each seed on its own MPI rank under mpirun (every rank runs the search in lockstep).
 JointStudy single_test_study(const StudyConfig& c, const experiments::LiftingCylinderSpec& base, double target_aor);
+// Its seeds' settings alone: [evaluation]'s seeds, threads and parallel runs, spread over MPI ranks.
+engine::SeedEvaluatorSettings single_test_evaluation(const StudyConfig& c);
 
 // What one candidate may run differently from the study's [evaluation] (demcal calibrate's final
 // evaluations and size bridge).

@@ -2,7 +2,7 @@
 """The coverage table of a fit (issue 26 item 2) from the twins' result.toml files: per twin the
 truth, the answer, the 95 % interval, the simulations' own interval and whether each holds the
 truth; then the coverage fraction with its exact (Clopper-Pearson) 95 % binomial interval and the
-mean width. Usage: python3 experiments/coverage/table.py <piv|angle|photo> out/coverage/<fit>"""
+mean width. Usage: python3 experiments/coverage/table.py <piv|paper|angle|photo> out/coverage/<fit>"""
 import math
 import pathlib
 import sys
@@ -27,7 +27,8 @@ def clopper_pearson(k, n, alpha=0.05):
 
 
 kind, root = sys.argv[1], pathlib.Path(sys.argv[2])
-titles = {"piv": "the PIV-field fit (small sinkhole box)", "angle": "the angle fit (a lab angle as a number)",
+titles = {"piv": "the PIV-field fit (small sinkhole box)",
+          "paper": "the PIV-field fit at the paper's geometry (loose, D_t/B = 1)", "angle": "the angle fit (a lab angle as a number)",
           "photo": "the angle fit from a photograph"}
 print(f"# Coverage of {titles[kind]}\n")
 print("Each twin is a 'lab' test made by demcal with a known mu_r (the truth) on a lab seed that no candidate")
@@ -37,7 +38,7 @@ print("| twin | truth | lab seed | answer | 95 % interval | inside | sim-only in
 print("|---|---|---|---|---|---|---|---|---|")
 rows = []
 for d in sorted(root.glob("twin*"), key=lambda p: int(p.name[4:])):
-    res = d / ("calibrate" if kind == "piv" else "fit") / "result.toml"
+    res = d / ("calibrate" if kind in ("piv", "paper") else "fit") / "result.toml"
     if not res.exists():
         continue
     text = res.read_text()

@@ -1,10 +1,14 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Fit the rolling friction mu_r of a lifting-cylinder test to a target angle of repose with Optuna,
 through the demcal Python module (no TOML file, no CLI, no CSV).
 
-    python3 examples/python/optuna_mu_r.py                      # 12 trials, 2 seeds, the tiny cylinder
-    python3 examples/python/optuna_mu_r.py --trials 3 --seeds 1 # the CI's budget
+    /usr/bin/python3 examples/python/optuna_mu_r.py                      # 12 trials, 2 seeds, the tiny cylinder
+    /usr/bin/python3 examples/python/optuna_mu_r.py --trials 3 --seeds 1 # the CI's budget
+
+The interpreter that works is Debian's /usr/bin/python3: `bash scripts/setup` installs numpy and
+Optuna for it (python3-numpy, python3-optuna) and links the demcal module into it; a pyenv or venv
+python3 earlier on PATH has neither unless you install them there.
 
 Each trial asks demcal.evaluate_batch for `--batch` candidates at once (they run side by side on
 the cores, with the GIL released); the misfit is the calibration engine's "measurement" objective,
@@ -20,8 +24,13 @@ import os
 import sys
 import tempfile
 
-import demcal
-import optuna
+import demcal  # raises ImportError naming the interpreter where numpy is missing
+
+try:
+    import optuna
+except ImportError:
+    sys.exit(f"optuna_mu_r.py: this interpreter ({sys.executable}) cannot import optuna; run it with "
+             "/usr/bin/python3 (python3-optuna, installed by bash scripts/setup) or install optuna there")
 
 
 def study(target, scale, seeds):

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/paraview.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/replaced_file.hpp"
@@ -17,16 +19,35 @@ namespace demcal::io {
 
 namespace {
 
-// A rectangle centred at c with half extents a (along u) and b (along v), as two triangles.
-void rectangle(WallSurfaces& s, int wall, const Vec3& c, const Vec3& u, const Vec3& v, double a, double b) {
+// A rectangle centred at c with half extents a (along u) and b (along v), clipped to the box
+// [lo, hi] (one face's half-space at a time, Sutherland-Hodgman) and drawn as a fan of triangles:
+// a plane, or a plate longer than a periodic slab is thick, ends at the domain's faces.
+void rectangle(WallSurfaces& s, int wall, const Vec3& c, const Vec3& u, const Vec3& v, double a, double b,
+               const Vec3& lo, const Vec3& hi) {
   if (!(a > 0) || !(b > 0)) return;
+  std::vector<Vec3> poly{c - a * u - b * v, c + a * u - b * v, c + a * u + b * v, c - a * u + b * v};
+  for (int axis = 0; axis < 3 && poly.size() >= 3; ++axis)
+    for (const double side : {-1.0, 1.0}) {  // keep side * (p[axis] - bound) <= 0
+      const double bound = side < 0 ? lo[axis] : hi[axis];
+      const double tol = 1e-12 * std::max(1.0, std::fabs(bound));
+      const auto out = [&](const Vec3& q) { return side * (q[axis] - bound) > tol; };
+      std::vector<Vec3> kept;
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Vec3 &p = poly[i], &q = poly[(i + 1) % poly.size()];
+        if (!out(p)) kept.push_back(p);
+        if (out(p) != out(q)) kept.push_back(p + ((bound - p[axis]) / (q[axis] - p[axis])) * (q - p));
+      }
+      poly = std::move(kept);
+      if (poly.size() < 3) break;
+    }
+  if (poly.size() < 3) return;  // the rectangle lies outside the domain
   const auto base = static_cast<std::int64_t>(s.points.size());
-  s.points.push_back(c - a * u - b * v);
-  s.points.push_back(c + a * u - b * v);
-  s.points.push_back(c + a * u + b * v);
-  s.points.push_back(c - a * u + b * v);
-  for (std::int64_t t : {0, 1, 2, 0, 2, 3}) s.triangles.push_back(base + t);
-  s.wall.push_back(wall), s.wall.push_back(wall);
+  s.points.insert(s.points.end(), poly.begin(), poly.end());
+  for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+    for (std::int64_t t : {std::int64_t{0}, static_cast<std::int64_t>(k), static_cast<std::int64_t>(k + 1)})
+      s.triangles.push_back(base + t);
+    s.wall.push_back(wall);
+  }
 }
 
 // Any unit vector perpendicular to the unit vector n.
@@ -41,22 +62,23 @@ Vec3 perpendicular(const Vec3& n) {
 WallSurfaces wall_surfaces(const World& w) {
   WallSurfaces s;
   const Vec3 mid = 0.5 * (w.domain.lo + w.domain.hi);
-  const double reach = 0.5 * norm(w.domain.hi - w.domain.lo);
+  const double reach = 0.5 * norm(w.domain.hi - w.domain.lo);  // every point of the domain within reach of mid
+  const Vec3 &lo = w.domain.lo, &hi = w.domain.hi;
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const Wall& wall = w.walls[k];
     if (!wall.active(w.time)) continue;
     const int id = static_cast<int>(k);
     const Vec3 p = wall.point + wall.motion.displacement(w.time);
     switch (wall.kind) {
-      case WallKind::Plane: {  // clipped to a square around the domain's centre
+      case WallKind::Plane: {  // a square around the domain's centre, clipped to the domain
         const Vec3 u = perpendicular(wall.normal), v = cross(wall.normal, u);
-        rectangle(s, id, mid - dot(mid - p, wall.normal) * wall.normal, u, v, reach, reach);
+        rectangle(s, id, mid - dot(mid - p, wall.normal) * wall.normal, u, v, reach, reach, lo, hi);
         break;
       }
       case WallKind::Plate: {
         const Vec3 u = wall.axis_u, v = cross(wall.normal, u);
         if (!wall.hole_open(w.time)) {
-          rectangle(s, id, p, u, v, wall.half_u, wall.half_v);
+          rectangle(s, id, p, u, v, wall.half_u, wall.half_v, lo, hi);
           break;
         }
         // the plate around its open hole: strips left and right of it, then below and above it
@@ -66,7 +88,8 @@ WallSurfaces wall_surfaces(const World& w) {
                      hv0 = std::max(v0, wall.hole_center_v - wall.hole_half_v),
                      hv1 = std::min(v1, wall.hole_center_v + wall.hole_half_v);
         const auto box = [&](double a0, double a1, double b0, double b1) {
-          rectangle(s, id, p + (0.5 * (a0 + a1)) * u + (0.5 * (b0 + b1)) * v, u, v, 0.5 * (a1 - a0), 0.5 * (b1 - b0));
+          rectangle(s, id, p + (0.5 * (a0 + a1)) * u + (0.5 * (b0 + b1)) * v, u, v, 0.5 * (a1 - a0), 0.5 * (b1 - b0),
+                    lo, hi);
         };
         box(u0, hu0, v0, v1);
         box(hu1, u1, v0, v1);

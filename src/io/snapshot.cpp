@@ -33,6 +33,7 @@ SnapshotWriter::SnapshotWriter(std::string stem, bool with_contacts, bool append
         e.wall_points = f.read_vec3s(g + "/walls/points").size();
       }
       if (f.exists(g + "/chains/normal_force")) e.chains = f.read_doubles(g + "/chains/normal_force").size();
+      e.vertices = f.exists(g + "/vertices");
       entries_.push_back(e);
     }
     write_xdmf();
@@ -64,6 +65,9 @@ void SnapshotWriter::write(const World& w) {
   f.write(g + "/displacement", disp);
   f.write(g + "/id", id);
   f.write(g + "/material", mat);
+  std::vector<std::int64_t> vertices(P.size());  // one vertex cell per particle: every reader draws them
+  for (std::size_t i = 0; i < vertices.size(); ++i) vertices[i] = static_cast<std::int64_t>(i);
+  f.write(g + "/vertices", vertices);
   std::size_t nc = 0;
   if (contacts_) {
     const auto c = collect_contacts(w);
@@ -107,67 +111,105 @@ void SnapshotWriter::write(const World& w) {
   write_xdmf();
 }
 
+namespace {
+
+// One <DataItem> of the HDF5 file `file`.
+void data_item(std::ostringstream& o, const std::string& file, const std::string& dims, const char* type,
+               const std::string& dataset) {
+  o << "     <DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"8\" Format=\"HDF\">"
+    << file << ":" << dataset << "</DataItem>\n";
+}
+
+// A step with nothing to draw (no particle, no wall left, no contact) is a grid of one point (the
+// origin) and no cell, so that the files' time steps match: a grid without points made ParaView's
+// XDMF Reader crash (SIGSEGV), and every reader refuses an empty data item.
+void empty_grid(std::ostringstream& o) {
+  o << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n"
+    << "    <Geometry GeometryType=\"XYZ\">\n"
+    << "     <DataItem Dimensions=\"1 3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0 0 0</DataItem>\n"
+    << "    </Geometry>\n   </Grid>\n";
+}
+
+void grid_head(std::ostringstream& o, const std::string& group, double time) {
+  o << "   <Grid Name=\"" << group.substr(1) << "\" GridType=\"Uniform\">\n"
+    << "    <Time Value=\"" << time << "\"/>\n";
+}
+
+// The particles of one step: one vertex cell each (explicit, so that the Xdmf3 readers draw them in
+// their default view; they drew points without cells from the implicit form older files keep).
+void particle_grid(std::ostringstream& o, const std::string& file, const std::string& group, double time,
+                   std::size_t particles, bool vertices) {
+  grid_head(o, group, time);
+  if (particles == 0) return empty_grid(o);
+  const std::string n = std::to_string(particles);
+  o << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"";
+  if (vertices) {
+    o << " NodesPerElement=\"1\">\n";
+    data_item(o, file, n + " 1", "Int", group + "/vertices");
+    o << "    </Topology>\n";
+  } else {
+    o << "/>\n";
+  }
+  o << "    <Geometry GeometryType=\"XYZ\">\n";
+  data_item(o, file, n + " 3", "Float", group + "/position");
+  o << "    </Geometry>\n";
+  for (auto [name, comps] : {std::pair{"radius", 1},
+                             {"velocity", 3},
+                             {"angular_velocity", 3},
+                             {"displacement", 3},
+                             {"id", 1},
+                             {"material", 1}}) {
+    o << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << (comps == 1 ? "Scalar" : "Vector")
+      << "\" Center=\"Node\">\n";
+    data_item(o, file, comps == 1 ? n : n + " 3", "Float", group + "/" + name);
+    o << "    </Attribute>\n";
+  }
+  o << "   </Grid>\n";
+}
+
+// One step of cells (walls: triangles; chains: 2-node lines) with one value per cell.
+struct CellGrid {
+  const char* topology;
+  int nodes_per_cell;
+  const char* cells;   // dataset of the cells' nodes, under the step's group
+  const char* points;  // dataset of the nodes
+  const char* value;   // the cell value's name and its dataset
+  const char* value_dataset;
+};
+
+void cell_grid(std::ostringstream& o, const std::string& file, const std::string& group, double time, const CellGrid& c,
+               std::size_t count, std::size_t points) {
+  grid_head(o, group, time);
+  if (count == 0) return empty_grid(o);
+  const std::string nc = std::to_string(count);
+  o << "    <Topology TopologyType=\"" << c.topology << "\"" << (c.nodes_per_cell == 2 ? " NodesPerElement=\"2\"" : "")
+    << " NumberOfElements=\"" << nc << "\">\n";
+  data_item(o, file, nc + " " + std::to_string(c.nodes_per_cell), "Int", group + c.cells);
+  o << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
+  data_item(o, file, std::to_string(points) + " 3", "Float", group + c.points);
+  o << "    </Geometry>\n    <Attribute Name=\"" << c.value << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+  data_item(o, file, nc, "Float", group + c.value_dataset);
+  o << "    </Attribute>\n   </Grid>\n";
+}
+
+}  // namespace
+
 void SnapshotWriter::write_xdmf() const {
   const std::string file = std::filesystem::path(h5_path()).filename().string();
-  const auto data = [&](std::ostringstream& o, const std::string& dims, const char* type, int precision,
-                        const std::string& dataset) {
-    o << "     <DataItem Dimensions=\"" << dims << "\" NumberType=\"" << type << "\" Precision=\"" << precision
-      << "\" Format=\"HDF\">" << file << ":" << dataset << "</DataItem>\n";
-  };
   const auto head = [](std::ostringstream& o, const char* name) {
     o.precision(17);
     o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
       << "  <Grid Name=\"" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   };
   const char* tail = "  </Grid>\n </Domain>\n</Xdmf>\n";
+  constexpr CellGrid walls{"Triangle", 3, "/walls/triangles", "/walls/points", "wall", "/walls/wall"};
+  constexpr CellGrid chains{"Polyline", 2, "/chains/nodes", "/chains/ends", "normal_force", "/chains/normal_force"};
   std::ostringstream o, ow, oc;
   head(o, "particles"), head(ow, "walls"), head(oc, "force chains");
   for (const auto& e : entries_) {
-    const std::string n = std::to_string(e.particles);
-    o << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
-      << "    <Time Value=\"" << e.time << "\"/>\n"
-      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-      << "    <Geometry GeometryType=\"XYZ\">\n";
-    data(o, n + " 3", "Float", 8, e.group + "/position");
-    o << "    </Geometry>\n";
-    for (auto [name, comps] : {std::pair{"radius", 1},
-                               {"velocity", 3},
-                               {"angular_velocity", 3},
-                               {"displacement", 3},
-                               {"id", 1},
-                               {"material", 1}}) {
-      o << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << (comps == 1 ? "Scalar" : "Vector")
-        << "\" Center=\"Node\">\n";
-      data(o, comps == 1 ? n : n + " 3", "Float", 8, e.group + "/" + name);
-      o << "    </Attribute>\n";
-    }
-    o << "   </Grid>\n";
-    // One step of cells (walls: triangles; chains: 2-node lines) with one cell value; an empty
-    // step (no wall left, no contact) is a grid of no cells, so that the time steps match.
-    const auto cells = [&](std::ostringstream& out, const char* topology, std::size_t count, int nodes_per_cell,
-                           std::size_t points, const std::string& cell_ds, const std::string& point_ds,
-                           const char* value, const std::string& value_ds) {
-      out << "   <Grid Name=\"" << e.group.substr(1) << "\" GridType=\"Uniform\">\n"
-          << "    <Time Value=\"" << e.time << "\"/>\n";
-      if (count == 0) {
-        out << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n   </Grid>\n";
-        return;
-      }
-      const std::string nc = std::to_string(count);
-      out << "    <Topology TopologyType=\"" << topology << "\""
-          << (nodes_per_cell == 2 ? " NodesPerElement=\"2\"" : "") << " NumberOfElements=\"" << nc << "\">\n";
-      data(out, nc + " " + std::to_string(nodes_per_cell), "Int", 8, e.group + cell_ds);
-      out << "    </Topology>\n    <Geometry GeometryType=\"XYZ\">\n";
-      data(out, std::to_string(points) + " 3", "Float", 8, e.group + point_ds);
-      out << "    </Geometry>\n    <Attribute Name=\"" << value << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
-      data(out, nc, "Float", 8, e.group + value_ds);
-      out << "    </Attribute>\n   </Grid>\n";
-    };
-    cells(ow, "Triangle", e.wall_triangles, 3, e.wall_points, "/walls/triangles", "/walls/points", "wall",
-          "/walls/wall");
-    if (contacts_)
-      cells(oc, "Polyline", e.chains, 2, 2 * e.chains, "/chains/nodes", "/chains/ends", "normal_force",
-            "/chains/normal_force");
+    particle_grid(o, file, e.group, e.time, e.particles, e.vertices);
+    cell_grid(ow, file, e.group, e.time, walls, e.wall_triangles, e.wall_points);
+    if (contacts_) cell_grid(oc, file, e.group, e.time, chains, e.chains, 2 * e.chains);
   }
   o << tail, ow << tail, oc << tail;
   replace_file(xdmf_path(), o.str());

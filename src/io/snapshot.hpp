@@ -39,6 +39,7 @@ class SnapshotWriter {
     std::size_t particles;
     std::size_t contacts;
     std::size_t wall_points = 0, wall_triangles = 0, chains = 0;
+    bool vertices = true;  // the group holds /vertices (0..n-1), the particles' cells; older files do not
   };
   std::string stem_;
   bool contacts_;

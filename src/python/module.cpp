@@ -15,7 +15,9 @@
 // simulation stops after its step), as does an exception the callable raises. Bad input raises demcal.InputError (a
 // ValueError) with the message the CLI prints; a failed simulation in run_experiment raises
 // demcal.SimulationError; a file that cannot be written raises demcal.OutputError (an OSError).
-// Arrays are numpy arrays (numpy is imported on first use, not by `import demcal`).
+// Arrays are numpy arrays: `import demcal` imports numpy first and, in an interpreter without it, raises
+// ImportError naming that interpreter and the one setup prepares (/usr/bin/python3 with python3-numpy),
+// before any run (it failed after a whole simulation, building the first array).
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -688,9 +690,24 @@ py::dict read_piv(const std::string& path) {
   return d;
 }
 
+// numpy first: an interpreter without it learns so at import, not after a run (issue 30 item 4)
+void require_numpy() {
+  try {
+    py::module_::import("numpy");
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_ImportError)) throw;
+    const std::string exe = py::str(py::module_::import("sys").attr("executable"));
+    throw py::import_error("demcal needs numpy, which this interpreter (" + exe +
+                           ") cannot import. Use Debian's /usr/bin/python3 (bash scripts/setup installs "
+                           "python3-numpy and python3-optuna for it), or install numpy into " +
+                           exe + ".");
+  }
+}
+
 }  // namespace
 
 PYBIND11_MODULE(demcal, m) {
+  require_numpy();
   m.doc() =
       "demcal: calibration of granular DEM micro-parameters (lifting-cylinder angle of repose, sinkhole "
       "trapdoor PIV fields) with its own DEM core. Functions: experiments, inputs, run_experiment, "

@@ -68,6 +68,32 @@ TEST(ParaView, WallsAreSurfacesAtTheirPositionAndAPlateLosesItsOpenHole) {
   for (double id : s.wall) EXPECT_EQ(id, 0.0) << "a removed wall is not drawn";
 }
 
+TEST(ParaView, WallSurfacesEndAtTheDomainsFaces) {
+  // a 7.5 mm periodic slab, 100 mm wide and 100 mm high: a plane was drawn as a 0.17 m square, a plate
+  // longer than the slab is thick beyond its faces (issue 30 item 3)
+  World w;
+  w.domain.lo = {-0.05, 0.0, 0.0}, w.domain.hi = {0.05, 0.0075, 0.1};
+  w.domain.periodic = {false, true, false};
+  w.walls.push_back(make_plane("left", {-0.05, 0, 0}, {1, 0, 0}, 0));  // on the domain's face
+  w.walls.push_back(make_plate("floor", {0, 0.00375, 0.02}, {0, 0, 1}, {1, 0, 0}, 0.03, 0.02, 0));
+  w.walls.push_back(make_plane("tilted", {0, 0, 0.05}, (1 / std::sqrt(2.0)) * Vec3{0, 1, 1}, 0));  // across the slab
+  const io::WallSurfaces s = io::wall_surfaces(w);
+  std::vector<io::WallSurfaces> each(3);
+  for (std::size_t t = 0; t < s.wall.size(); ++t) {
+    auto& one = each[static_cast<std::size_t>(s.wall[t])];
+    for (int k = 0; k < 3; ++k) one.triangles.push_back(s.triangles[3 * t + k]);
+  }
+  for (auto& one : each) one.points = s.points;
+  for (const Vec3& p : s.points)
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(p[a], w.domain.lo[a] - 1e-12) << "axis " << a;
+      EXPECT_LE(p[a], w.domain.hi[a] + 1e-12) << "axis " << a;
+    }
+  EXPECT_NEAR(area(each[0]), 0.0075 * 0.1, 1e-12);                   // the domain's whole face
+  EXPECT_NEAR(area(each[1]), 0.06 * 0.0075, 1e-12);                  // the plate, cut at the slab's faces
+  EXPECT_NEAR(area(each[2]), 0.1 * 0.0075 * std::sqrt(2.0), 1e-12);  // a band across the slab
+}
+
 TEST(ParaView, ForceChainsJoinTheTwoCentresAlsoAcrossAPeriodicBoundary) {
   Simulation sim;
   Domain d;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
-# ctest paraview.load: ParaView's own reader opens every XDMF file demcal writes (particles, walls,
+# ctest paraview.load: ParaView's readers open every step of every XDMF file demcal writes (particles, walls,
 # force chains, a sinkhole's displacement and strain grids, a PIV grid), with one time step per
 # snapshot and the arrays named. Exits 77 (ctest: skipped) where pvpython (Debian: paraview,
 # python3-paraview) is absent.
@@ -53,4 +53,6 @@ directory = "piv"
 TOML
 "$exe" piv piv.toml > /dev/null
 snapshots=$(grep -c "<Time" run/snapshots.xdmf)
-OMPI_MCA_plm=isolated pvpython --force-offscreen-rendering "$here/check_paraview.py" "$d" "$snapshots"
+# the default trapdoor's domain across its periodic slab (run/config.toml's first [domain])
+y=$(awk '/^\[domain\]/ {d = 1} d && /^lo/ {gsub(/[][,]/, " "); lo = $4} d && /^hi/ {gsub(/[][,]/, " "); print lo, $4; exit}' run/config.toml)
+OMPI_MCA_plm=isolated pvpython --force-offscreen-rendering "$here/check_paraview.py" "$d" "$snapshots" $y

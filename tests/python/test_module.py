@@ -287,6 +287,16 @@ class Readers(unittest.TestCase):
                 demcal.read_evaluation_log(p)
 
 
+class Interpreter(unittest.TestCase):
+    def test_an_interpreter_without_numpy_is_told_at_import_not_after_a_run(self):
+        # numpy hidden (sys.modules["numpy"] = None makes its import fail, as in a python3 without it)
+        code = "import sys; sys.modules['numpy'] = None\nimport demcal"
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("ImportError: demcal needs numpy, which this interpreter (" + sys.executable, r.stderr)
+        self.assertIn("/usr/bin/python3", r.stderr)
+
+
 class OptunaExample(unittest.TestCase):
     def test_the_optuna_example_runs_with_a_small_budget(self):
         example = os.path.join(SOURCE, "examples", "python", "optuna_mu_r.py")

@@ -295,8 +295,8 @@ void fill_in_layers(Simulation& sim, const SinkholeSpec& s, double W, double t, 
 
 }  // namespace
 
-World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width,
-                      const StageProgress& progress) {
+World prepare_packing(const SinkholeSpec& s, PackingReport* report, double column_width, const StageProgress& progress,
+                      bool reequilibrate) {
   validate_spec(s);
   const bool column = column_width > 0;
   if (column && column_width < 6 * s.dmax())
@@ -315,10 +315,11 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
   sim.remove_particles([H](const World& ww, int i) { return ww.particles.x[i].z > H; });
   report_every(sim, progress, "settle after strike-off");
   settle(sim, s);
-  // restore the calibrated friction and re-equilibrate
-  set_friction(sim, s, s.friction, s.rolling_friction);
-  report_every(sim, progress, "re-equilibrate");
-  settle(sim, s);
+  if (reequilibrate) {  // restore the calibrated friction and re-equilibrate
+    set_friction(sim, s, s.friction, s.rolling_friction);
+    report_every(sim, progress, "re-equilibrate");
+    settle(sim, s);
+  }
   sim.clear_observers();
   if (report) {
     *report = measure_packing(s, sim.world(), column);
@@ -326,6 +327,19 @@ World prepare_packing(const SinkholeSpec& s, PackingReport* report, double colum
     report->particle_steps = sim.phase_times().particle_steps;
     report->stepping_seconds = sim.phase_times().stepping;
   }
+  return sim.world();
+}
+
+World reequilibrate(const SinkholeSpec& s, World packing, const StageProgress& progress) {
+  validate_spec(s);
+  Simulation sim(std::move(packing));
+  Settings st = sim.world().settings;
+  st.threads = s.threads;
+  sim.set_settings(st);
+  set_friction(sim, s, s.friction, s.rolling_friction);
+  report_every(sim, progress, "re-equilibrate");
+  settle(sim, s);
+  sim.clear_observers();
   return sim.world();
 }
 
@@ -613,17 +627,18 @@ void SinkholeExperiment::set_packing(std::shared_ptr<const World> packing, const
 
 std::string SinkholeExperiment::packing_key() const {
   if (given_packing_) return "test = sinkhole_trapdoor\ngiven_packing = " + given_label_ + "\n";
-  return experiments::packing_key(packing_spec());
+  return experiments::packing_key(packing_spec()) + "reequilibrated = by each candidate, under its own friction\n";
 }
 
 World SinkholeExperiment::prepare(const StageProgress& progress) const {
   if (given_packing_) return *given_packing_;
-  return prepare_packing(packing_spec(), nullptr, 0.0, progress);
+  return prepare_packing(packing_spec(), nullptr, 0.0, progress, /*reequilibrate=*/false);
 }
 
 measure::Measurements SinkholeExperiment::run(World packing, const StageProgress& progress) const {
   SinkholeSpec s = spec_;
   measure::Measurements m;
+  packing = reequilibrate(s, std::move(packing), progress);  // the candidate's friction acts from here on
   m.scalars["void_ratio"] = measure_packing(s, packing).core.void_ratio;
   double t_max = 0;
   for (double t : frames_.times) t_max = std::max(t_max, t);

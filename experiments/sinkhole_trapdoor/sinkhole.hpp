@@ -114,8 +114,14 @@ struct PackingReport {
 // generate + compact + strike off + restore. column_width > 0 makes a narrow column of that width,
 // periodic along x, without side walls or gate (a cheap stand-in for the packing fit: the void
 // ratio of the box's core does not depend on its width). The report is of the final state.
+// "restore" sets the spec's friction (friction, rolling_friction, ...) and settles again; with
+// reequilibrate = false the packing stops before it, at the preparation friction (a calibration's
+// shared packing: each candidate re-equilibrates it under its own friction, reequilibrate()).
 World prepare_packing(const SinkholeSpec& spec, PackingReport* report = nullptr, double column_width = 0.0,
-                      const StageProgress& progress = {});
+                      const StageProgress& progress = {}, bool reequilibrate = true);
+
+// The packing settled again under the spec's friction (the "restore" step of prepare_packing).
+World reequilibrate(const SinkholeSpec& spec, World packing, const StageProgress& progress = {});
 
 PackingReport measure_packing(const SinkholeSpec& spec, const World& w, bool column = false);
 
@@ -198,11 +204,17 @@ double displaced_height(const measure::DisplacementGrid& g, double half_width, d
 StageTimes detect_stages(const std::vector<SinkholeSample>& s, const SinkholeSpec& spec);
 
 // The protocol (experiments/experiment.hpp) over a SinkholeSpec: prepare = prepare_packing of the
-// full box, run = run_drainage. The packing is made with the friction the experiment was built with
-// (the case's own); a candidate's friction (friction, rolling_friction and the face and box
-// friction) acts from the gate opening, so one packing per seed serves every candidate of a
-// friction calibration (as [calibrate] of a case has always done). Measurements:
-//   void_ratio (of the core region of the packing), critical_time_s (T_c, NaN: not reached),
+// full box up to its re-equilibration, run = reequilibrate under the candidate's friction, then
+// run_drainage. The packing (fill, settle, strike off at the preparation friction) does not depend
+// on the candidate, so one packing per seed serves every candidate of a friction calibration; a
+// candidate's friction (friction, rolling_friction and the face and box friction) acts from the
+// re-equilibration on, as a lab sand's does (and as `demcal run` of a case makes its packing). A
+// given packing (set_packing: a case's packing.h5, made at the case's friction) is re-equilibrated
+// under the candidate's friction too. Before, the candidates' friction acted from the gate opening
+// only, on packings re-equilibrated at the study's friction: a PIV twin of the paper's box with
+// mu_r = 0.1 read 0.237 [0.190, 0.285] from candidates re-equilibrated at 0.3, and 0.1 from
+// candidates re-equilibrated at 0.1 (results/coverage/README.md). Measurements:
+//   void_ratio (of the core region, after the re-equilibration), critical_time_s (T_c, NaN: not reached),
 //   stage2_time_s, stage3_time_s, stage4_time_s, lost_mass_kg, initial_particles
 // and the asked frames (request_frames: the whole-thickness displacements gathered on the asked
 // grids at the asked times after the gate opened; with frames asked, the drainage stops after the

@@ -225,3 +225,35 @@ TEST(SinkholeTrapdoor, CaseFileErrorsNameTheKey) {
   EXPECT_TRUE(is_sinkhole_case("[sinkhole]\n"));
   EXPECT_FALSE(is_sinkhole_case("[simulation]\nseed = 1\n"));
 }
+
+// A candidate's friction acts from the re-equilibration on, as a lab sand's does: what a candidate
+// measures does not depend on the friction the study was built with (issue 26). Before, the shared
+// packing was re-equilibrated at the study's rolling friction (0.3) and a candidate's acted from the
+// gate opening only: a PIV twin of the paper's box with mu_r = 0.1 read 0.237 [0.190, 0.285].
+TEST(SinkholeTrapdoor, ACandidatesFrictionActsFromTheReequilibrationWhateverTheStudysFriction) {
+  SinkholeSpec spec;
+  spec.width = 0.060, spec.soil_height = 0.020, spec.gate_width = 0.020, spec.layer_height = 0.020;
+  spec.periodic_y = true, spec.max_drain_time = 0.01, spec.threads = 1, spec.seed = 9;
+  spec.prep_friction = 0.4, spec.prep_rolling_friction = 0.4;
+  const auto measure = [](SinkholeSpec s, double built_with) {
+    s.rolling_friction = built_with;
+    SinkholeExperiment e(s);         // the study's friction: the packing is made with it
+    e.set("rolling_friction", 0.1);  // the candidate
+    return e.run(e.prepare({}), {});
+  };
+  const measure::Measurements lab_like = measure(spec, 0.1), other = measure(spec, 0.3);
+  ASSERT_TRUE(lab_like.invalid.empty()) << lab_like.invalid;
+  EXPECT_EQ(lab_like.scalars.at("void_ratio"), other.scalars.at("void_ratio"));
+  EXPECT_EQ(lab_like.scalars.at("lost_mass_kg"), other.scalars.at("lost_mass_kg"));
+  const auto& xa = lab_like.final_state.particles.x;
+  const auto& xb = other.final_state.particles.x;
+  ASSERT_EQ(xa.size(), xb.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < xa.size(); ++i) differ += xa[i].x != xb[i].x || xa[i].y != xb[i].y || xa[i].z != xb[i].z;
+  EXPECT_EQ(differ, 0u) << "the same drainage, bit for bit";
+  // and it is the state `demcal run` of the case reaches: the packing re-equilibrated at 0.1
+  SinkholeSpec lab = spec;
+  lab.rolling_friction = 0.1;
+  const double e_lab = measure_packing(lab, prepare_packing(lab)).core.void_ratio;
+  EXPECT_NEAR(lab_like.scalars.at("void_ratio"), e_lab, 1e-3);
+}

@@ -64,6 +64,11 @@ const std::vector<PivKey>& piv_keys() {
 
 namespace {
 
+std::string lower(std::string t) {
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return t;
+}
+
 // Every number of [piv] through piv_keys(): its default, and its range checked here.
 std::map<std::string, double> read_piv_numbers(Reader& r) {
   std::map<std::string, double> v;
@@ -112,11 +117,26 @@ void read_images(Reader& top, const std::string& source, const std::string& base
       for (const auto& f : r.strings("files", 0)) c.files.push_back(resolve(base, f));
     } else if (r.has("directory")) {
       const std::string dir = resolve(base, r.string("directory"));
-      const std::string ext = r.string("extension", ".png");
+      const std::string ext = lower(r.string("extension", ".png"));
       if (!fs::is_directory(dir)) r.fail("directory", "'" + dir + "' is not a directory");
-      for (const auto& e : fs::directory_iterator(dir))
-        if (e.is_regular_file() && e.path().extension() == ext) c.files.push_back(e.path().string());
+      std::map<std::string, int> others;  // what else the directory holds, to say so when nothing matched
+      for (const auto& e : fs::directory_iterator(dir)) {
+        if (!e.is_regular_file()) continue;
+        const std::string x = lower(e.path().extension().string());  // .PNG is a .png
+        if (x == ext)
+          c.files.push_back(e.path().string());
+        else
+          ++others[x.empty() ? "(no extension)" : x];
+      }
       std::sort(c.files.begin(), c.files.end());
+      if (c.files.size() < 2) {
+        std::string held;
+        for (const auto& [x, n] : others) held += (held.empty() ? "" : ", ") + std::to_string(n) + " " + x;
+        r.fail("directory", "'" + dir + "' holds " + std::to_string(c.files.size()) + " image(s) with extension " +
+                                ext + ", a sequence needs at least 2" +
+                                (held.empty() ? std::string(" (the directory holds no other file)")
+                                              : " (it holds " + held + "; set [images] extension)"));
+      }
     } else {
       r.fail("files", "missing (give files = [...] or directory = \"...\")");
     }

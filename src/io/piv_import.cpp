@@ -27,20 +27,38 @@ std::string lower_ext(const std::string& p) {
   return e;
 }
 
+std::string trimmed(std::string c) {
+  c.erase(0, c.find_first_not_of(" \t\r"));
+  c.erase(c.find_last_not_of(" \t\r") + 1);
+  return c;
+}
+
+// One cell: a number in full, or empty / NaN for a missing subset. Anything else is an error naming
+// the file, line and column: a unit in a cell ("-1.0mm" read as -1.0 m), text in a numeric column
+// (read as missing) and a decimal comma (a row longer than its header) were taken silently before.
+double csv_number(const std::string& path, int row, const std::string& column, const std::string& cell) {
+  const std::string c = trimmed(cell);
+  if (c.empty() || c == "nan" || c == "NaN" || c == "NAN") return NAN;
+  char* end = nullptr;
+  const double v = std::strtod(c.c_str(), &end);
+  if (end == c.c_str() + c.size() && std::isfinite(v)) return v;
+  throw InputError("PIV import '" + path + "', line " + std::to_string(row) + ", column '" + column + "': '" + c +
+                   "' is not a number (give numbers only, in the units of [import] units; an empty cell or NaN "
+                   "marks a missing subset)");
+}
+
 Columns read_csv(const PivImportSpec& s) {
   std::ifstream in(s.path);
   if (!in) throw InputError("PIV import '" + s.path + "': cannot open it");
   std::string line;
   std::vector<std::string> header;
+  int row = 0;
   while (std::getline(in, line)) {
+    ++row;
+    if (row == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     if (line.empty() || line[0] == '#') continue;
     std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) {
-      c.erase(0, c.find_first_not_of(" \t\r"));
-      c.erase(c.find_last_not_of(" \t\r") + 1);
-      header.push_back(c);
-    }
+    for (std::string c; std::getline(ss, c, ',');) header.push_back(trimmed(c));
     break;
   }
   auto col = [&](const std::string& name, bool required) -> int {
@@ -53,24 +71,22 @@ Columns read_csv(const PivImportSpec& s) {
   const int cval = s.valid.empty() ? -1 : col(s.valid, true);
   const int czncc = s.zncc.empty() ? -1 : col(s.zncc, true);
   Columns out;
-  int row = 1;
   while (std::getline(in, line)) {
     ++row;
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<double> r;
+    if (trimmed(line).empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
     std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) {
-      char* end = nullptr;
-      const double v = std::strtod(c.c_str(), &end);
-      r.push_back(end == c.c_str() ? NAN : v);
-    }
-    if (static_cast<int>(r.size()) < static_cast<int>(header.size()))
-      throw InputError("PIV import '" + s.path + "', line " + std::to_string(row) + ": " + std::to_string(r.size()) +
-                       " values, the header has " + std::to_string(header.size()));
-    out.x.push_back(r[cx]), out.y.push_back(r[cy]), out.u.push_back(r[cu]), out.v.push_back(r[cv]);
-    if (cval >= 0) out.valid.push_back(r[cval]);
-    if (czncc >= 0) out.zncc.push_back(r[czncc]);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (cells.size() != header.size())
+      throw InputError(
+          "PIV import '" + s.path + "', line " + std::to_string(row) + ": " + std::to_string(cells.size()) +
+          " values, the header has " + std::to_string(header.size()) +
+          (cells.size() > header.size() ? " (a decimal comma? the separator is ',', the decimal mark '.')" : ""));
+    const auto at = [&](int k) { return csv_number(s.path, row, header[k], cells[k]); };
+    out.x.push_back(at(cx)), out.y.push_back(at(cy)), out.u.push_back(at(cu)), out.v.push_back(at(cv));
+    if (cval >= 0) out.valid.push_back(at(cval));
+    if (czncc >= 0) out.zncc.push_back(at(czncc));
   }
   return out;
 }

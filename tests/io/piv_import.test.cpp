@@ -130,6 +130,24 @@ TEST(PivImport, BadFilesAreReportedPrecisely) {
   io::PivImportSpec units = spec((dir / "v5.mat").string());
   units.units = "inch";
   EXPECT_NE(error_of(units).find("units 'inch'"), std::string::npos);
+  // issue 30 items 20, 21: each of these was read silently (a unit in a cell as the number before
+  // it, text as a missing subset, a decimal comma as extra columns), and a byte-order mark hid the
+  // header's first column
+  const auto csv_error = [&](const char* name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return error_of(spec((dir / name).string()));
+  };
+  EXPECT_NE(
+      csv_error("unit.csv", "x,y,u,v\n0,0,-1.0mm,1\n16,0,1,1\n").find("line 2, column 'u': '-1.0mm' is not a number"),
+      std::string::npos);
+  EXPECT_NE(csv_error("text.csv", "x,y,u,v\n0,0,1,1\n16,0,one,1\n").find("line 3, column 'u': 'one' is not a number"),
+            std::string::npos);
+  EXPECT_NE(csv_error("comma.csv", "x,y,u,v\n0,0,1,5,1\n").find("line 2: 5 values, the header has 4 (a decimal comma?"),
+            std::string::npos);
+  EXPECT_NE(csv_error("long.csv", "x,y,u,v\n0,0,1,1,7,8\n").find("6 values, the header has 4"), std::string::npos);
+  EXPECT_EQ(csv_error("bom.csv", "\xEF\xBB\xBFx,y,u,v\n0,0,1,1\n16,0,1,1\n"), "(no error)");
+  EXPECT_EQ(csv_error("missing.csv", "x,y,u,v\n0,0,1,1\n16,0,,NaN\n32,0,1,1\n"), "(no error)")
+      << "an empty cell or NaN is a missing subset";
   fs::remove_all(dir);
 }
 

@@ -117,6 +117,29 @@ TEST(PivInputs, ConfigErrorsNameTheKey) {
   fs::remove_all(dir);
 }
 
+// A directory's images by extension (issue 30 item 21): upper-case .PNG files are PNG files (they
+// were passed over: "a sequence needs at least 2 images, found 0"), and where none match, the
+// message says what the directory holds.
+TEST(PivInputs, ADirectorysImagesMatchTheirExtensionInAnyCaseAndAMissSaysWhatIsThere) {
+  const fs::path dir = fs::temp_directory_path() / "demcal_piv_ext";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* name : {"f1.PNG", "f2.PNG", "f3.Png"})
+    cv::imwrite((dir / name).string(), cv::Mat(64, 64, CV_8U, cv::Scalar(9)));
+  const std::string imgs = "[images]\ndirectory = \"" + dir.string() + "\"\n";
+  EXPECT_EQ(engine::load_piv_text(imgs, "piv.toml", ".").files.size(), 3u);
+  try {
+    engine::load_piv_text(imgs + "extension = \".tif\"\n", "piv.toml", ".");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds 0 image(s) with extension .tif, a sequence needs at least 2 (it "
+                                         "holds 3 .png; set [images] extension)"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 // Issue 13, item 7: a 30000 x 30000 px sequence was killed by the system (SIGKILL, exit 137, no
 // message) once its frames were splined: Linux over-commits, so no bad_alloc came. The sequence
 // now says what it needs before it allocates. The frame here has its size but no pixels.

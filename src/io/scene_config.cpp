@@ -224,6 +224,34 @@ bool plate_meets_domain(const Wall& w, const Domain& d) {
   return true;
 }
 
+// Whether two flat walls (planes or plates) lie in one plane and overlap there: a sphere touching
+// the overlap would feel both (twice the wall's stiffness, silently). Plates overlap where no axis
+// of either separates their rectangles (the separating-axis test in their common plane).
+bool flat_walls_coincide(const Wall& a, const Wall& b) {
+  const bool flat_a = a.kind == WallKind::Plane || a.kind == WallKind::Plate;
+  const bool flat_b = b.kind == WallKind::Plane || b.kind == WallKind::Plate;
+  if (!flat_a || !flat_b) return false;
+  const double tol = 1e-9;  // m
+  if (std::fabs(std::fabs(dot(a.normal, b.normal)) - 1.0) > 1e-9 || std::fabs(dot(b.point - a.point, a.normal)) > tol)
+    return false;
+  if (a.kind == WallKind::Plane || b.kind == WallKind::Plane) return true;
+  const auto corners = [](const Wall& w) {
+    const Vec3 v = cross(w.normal, w.axis_u);
+    std::vector<Vec3> c;
+    for (double su : {-1.0, 1.0})
+      for (double sv : {-1.0, 1.0}) c.push_back(w.point + su * w.half_u * w.axis_u + sv * w.half_v * v);
+    return c;
+  };
+  const std::vector<Vec3> ca = corners(a), cb = corners(b);
+  for (const Vec3& axis : {a.axis_u, cross(a.normal, a.axis_u), b.axis_u, cross(b.normal, b.axis_u)}) {
+    double lo_a = INFINITY, hi_a = -INFINITY, lo_b = INFINITY, hi_b = -INFINITY;
+    for (const Vec3& p : ca) lo_a = std::min(lo_a, dot(p, axis)), hi_a = std::max(hi_a, dot(p, axis));
+    for (const Vec3& p : cb) lo_b = std::min(lo_b, dot(p, axis)), hi_b = std::max(hi_b, dot(p, axis));
+    if (hi_a <= lo_b + tol || hi_b <= lo_a + tol) return false;  // separated, or only touching along an edge
+  }
+  return true;
+}
+
 // [[wall]]: each with a name of its own, a material, its motion and removal.
 void read_walls(Reader& top, const toml::table& root, const std::string& source, Simulation& sim) {
   int k = 0;
@@ -242,11 +270,18 @@ void read_walls(Reader& top, const toml::table& root, const std::string& source,
       r.fail("material", e.what());
     }
     const std::vector<Wall> made = read_wall_shape(r, name, type, mat);
-    for (const Wall& w : made)
+    for (const Wall& w : made) {
       if (w.kind == WallKind::Plate && !plate_meets_domain(w, sim.world().domain))
         r.fail("center",
                "the plate lies wholly outside the domain: no sphere can touch it (check its centre, "
                "sides and normal against [domain])");
+      for (const Wall& other : sim.world().walls)
+        if (flat_walls_coincide(other, w))
+          r.fail(type == "box" ? "lo" : (type == "plane" ? "point" : "center"),
+                 "'" + w.name + "' lies in the plane of wall '" + other.name +
+                     "' and overlaps it: a sphere touching both would feel two walls (twice the stiffness); "
+                     "move one, or give one plate with a hole");
+    }
     const Vec3 vel = r.vec3("velocity", Vec3{});
     const double start = r.number("move_start", 0.0, 0.0), stop = r.number("move_stop", kNever, 0.0);
     const double remove = r.number("remove_at", kNever, 0.0);

@@ -84,4 +84,18 @@ TEST(SceneConfig, DuplicateNamesAndPairsAndAnInvertedSettleAreRefused) {
   EXPECT_NE(error_of(t + "[[stage]]\nname = \"rest\"\naction = \"settle\"\nmax_time = 0.1\nmin_time = 0.5\n")
                 .find("key 'min_time': 0.5 s is above max_time = 0.1 s"),
             std::string::npos);
+  // two walls in one plane that overlap (issue 30 item 20: read silently; a sphere there felt both)
+  const auto named = [](std::string w, const std::string& name) { return w.replace(w.find("floor"), 5, name); };
+  EXPECT_NE(error_of(t + plane + named(plane, "floor2"))
+                .find("[[wall]] #2, key 'point': 'floor2' lies in the plane of wall 'floor' and overlaps it"),
+            std::string::npos);
+  const auto plate = [](const std::string& name, double x) {
+    return "[[wall]]\nname = \"" + name + "\"\ntype = \"plate\"\nmaterial = \"sand\"\ncenter = [" + std::to_string(x) +
+           ", 0.005, 0]\nnormal = [0, 0, 1]\naxis_u = [1, 0, 0]\nhalf_u = 0.005\nhalf_v = 0.005\n";
+  };
+  EXPECT_EQ(error_of(t + plate("left", 0.005) + plate("right", 0.015)), "(no error)") << "side by side is fine";
+  EXPECT_NE(error_of(t + plate("left", 0.005) + plate("over", 0.008)).find("'over' lies in the plane of wall 'left'"),
+            std::string::npos);
+  EXPECT_NE(error_of(t + plane + plate("gate", 0.005)).find("'gate' lies in the plane of wall 'floor'"),
+            std::string::npos);
 }

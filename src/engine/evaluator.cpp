@@ -2,6 +2,7 @@
 #include "engine/evaluator.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -112,6 +114,23 @@ KeptPacking keep_packing(const std::string& path, const std::string& key, const 
   return out;
 }
 
+PackingStore::PackingStore(std::string dir) : dir_(std::move(dir)) {
+  if (dir_.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  const fs::path probe = fs::path(dir_) / (".write_probe_" + std::to_string(::getpid()));
+  bool ok = !ec && fs::is_directory(dir_);
+  if (ok) {
+    ok = static_cast<bool>(std::ofstream(probe) << "probe");
+    fs::remove(probe, ec);
+  }
+  if (!ok)
+    throw InputError("packing directory '" + dir_ +
+                     "' cannot be written (read-only, not a directory, or no permission): the packings would not "
+                     "be kept; give a writable directory, or none");
+}
+
 World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& notes,
                                 const StageProgress& progress) const {
   reused = false;
@@ -129,6 +148,12 @@ World PackingStore::packing_for(const Experiment& e, bool& reused, std::string& 
 
 SeedEvaluator::SeedEvaluator(SeedEvaluatorSettings s) : s_(std::move(s)), store_(s_.packing_dir) {
   if (s_.seeds.empty()) throw InputError("evaluation: seeds must list at least one seed");
+  for (std::size_t i = 0; i < s_.seeds.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (s_.seeds[i] == s_.seeds[j])
+        throw InputError("evaluation: seed " + std::to_string(s_.seeds[i]) + " is listed twice (positions " +
+                         std::to_string(j + 1) + " and " + std::to_string(i + 1) +
+                         "): the same packing twice is not a second realisation");
   if (s_.threads_per_run < 1) throw InputError("evaluation: threads_per_run must be >= 1");
   if (s_.parallel_runs < 0) throw InputError("evaluation: parallel_runs must be >= 0 (0 = cores / threads_per_run)");
 }

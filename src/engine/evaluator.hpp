@@ -65,7 +65,9 @@ KeptPacking keep_packing(const std::string& path, const std::string& key, const 
 
 class PackingStore {
  public:
-  explicit PackingStore(std::string dir = "") : dir_(std::move(dir)) {}  // "": no re-use
+  // "": no re-use. A directory is made if need be and must take a file (InputError otherwise: a
+  // read-only packing_dir kept nothing, and said so only in each run's notes).
+  explicit PackingStore(std::string dir = "");
   // The packing of `e` (its seed included): read when the store holds one of the same key, else
   // prepared (and saved). `notes` gathers what went wrong beside a packing that stands.
   World packing_for(const Experiment& e, bool& reused, std::string& notes, const StageProgress& progress) const;

@@ -527,9 +527,10 @@ void set_inputs(experiments::Experiment& e, const py::dict& inputs) {
         e.set_option(key, py::str(v).cast<std::string>());
       continue;
     }
-    if (!py::isinstance<py::float_>(v) && !py::isinstance<py::int_>(v))
+    if (py::isinstance<py::bool_>(v) || (!py::isinstance<py::float_>(v) && !py::isinstance<py::int_>(v)))
       throw InputError("input " + key + " of the " + e.name() + " test: expected a number, not " +
-                       std::string(py::str(v.get_type())));
+                       std::string(py::str(v.get_type())) +
+                       (py::isinstance<py::bool_>(v) ? " (True is not 1.0 here)" : ""));
     e.set(key, v.cast<double>());
   }
 }

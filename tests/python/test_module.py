@@ -76,6 +76,21 @@ class Registry(unittest.TestCase):
             self.assertIn(str(b.exception), cli.stderr)
             self.assertIn(message, str(b.exception))
 
+    def test_true_duplicate_seeds_and_an_unwritable_packing_dir_are_refused_before_any_run(self):
+        # issue 30 item 20: each ran (True as 1.0, seed 1 twice, nothing kept and no word of it)
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.run_experiment("lifting_cylinder", {"rolling_friction": True})
+        self.assertIn("expected a number, not <class 'bool'> (True is not 1.0 here)", str(c.exception))
+        with self.assertRaises(demcal.InputError) as c:
+            demcal.run_experiment("lifting_cylinder", dict(TINY), seeds=[1, 2, 1])
+        self.assertIn("seed 1 is listed twice (positions 1 and 3)", str(c.exception))
+        with tempfile.TemporaryDirectory() as d:
+            blocker = os.path.join(d, "a_file")
+            open(blocker, "w").close()
+            with self.assertRaises(demcal.InputError) as c:
+                demcal.run_experiment("lifting_cylinder", dict(TINY), packing_dir=os.path.join(blocker, "packings"))
+            self.assertIn("cannot be written", str(c.exception))
+
     def test_a_point_naming_no_input_is_refused(self):
         with self.assertRaises(demcal.InputError) as c:
             demcal.evaluate_batch(tiny_study(), [{"rolling_fricton": 0.3}])

@@ -12,15 +12,13 @@ void CellGrid::build(const std::vector<Vec3>& x, const Domain& domain, double cu
   domain_ = domain;
   const long long cap = 8'000'000;  // cells; a sparse domain falls back to coarser cells
   double edge = cutoff;
-  for (;;) {
-    long long total = 1;
-    for (int a = 0; a < 3; ++a) {
-      n_[a] = std::max(1, static_cast<int>(std::floor(domain.length(a) / edge)));
-      total *= n_[a];
-    }
-    if (total <= cap) break;
+  for (;;) {  // the count in double: 1e9 cells a side (a 2,000 km domain) overflowed a long long
+    double total = 1;
+    for (int a = 0; a < 3; ++a) total *= std::max(1.0, std::floor(domain.length(a) / edge));
+    if (total <= static_cast<double>(cap)) break;
     edge *= 1.5;
   }
+  for (int a = 0; a < 3; ++a) n_[a] = std::max(1, static_cast<int>(std::floor(domain.length(a) / edge)));
   for (int a = 0; a < 3; ++a) inv_size_[a] = n_[a] / domain.length(a);
   const int nc = cells();
   const int np = static_cast<int>(x.size());

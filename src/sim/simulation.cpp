@@ -705,9 +705,19 @@ void Simulation::overlap_failure(int i, int j, bool wall, double ratio) const {
     s << "wall '" << w_.walls[j].name << "'";
   else
     s << "particle id " << P.id[j] << " (radius " << P.radius[j] << " m, speed " << norm(P.v[j]) << " m/s)";
+  s << " by " << 100.0 * ratio << " % of the radius (limit " << 100.0 * w_.settings.max_overlap_fraction << " %). ";
+  if (w_.step == 0) {  // before any motion: the placement, not the time step (issue 30 item 21)
+    if (wall)
+      s << "This is the starting state: the particles were placed inside wall '" << w_.walls[j].name
+        << "' (a plane's normal points into the domain, towards the particles: check its point and normal, and that "
+           "the insertion region lies on the open side of every wall).";
+    else
+      s << "This is the starting state: the particles were placed overlapping (check the insertion or the "
+           "packing file).";
+    throw SimulationError(s.str(), w_.step);
+  }
   const double tr = rayleigh_time(w_.materials[P.material[i]], P.radius[i]);
-  s << " by " << 100.0 * ratio << " % of the radius (limit " << 100.0 * w_.settings.max_overlap_fraction
-    << " %). Likely cause: the time step " << w_.dt << " s (" << w_.dt / tr
+  s << "Likely cause: the time step " << w_.dt << " s (" << w_.dt / tr
     << " of this particle's Rayleigh time) is too large for the stiffness (Young's modulus "
     << w_.materials[P.material[i]].youngs_modulus
     << " Pa) at this impact speed, or particles were placed overlapping, or a wall moved into them.";

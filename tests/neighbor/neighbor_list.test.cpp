@@ -63,6 +63,23 @@ TEST(NeighbourList, MatchesBruteForceIncludingPeriodicAxes) {
   }
 }
 
+// A domain of 2,000 km a side (issue 30 item 21) ended in a bare "out of memory": its 1e9 cells a side
+// overflowed the count of cells, which then passed the cap. It gets coarser cells, and the pairs.
+TEST(NeighbourList, AHugeDomainGetsCoarserCellsNotAnOverflow) {
+  Domain d;
+  d.lo = {-1e6, -1e6, -1e6}, d.hi = {1e6, 1e6, 1e6};
+  const std::vector<Vec3> x = {{0, 0, 0}, {0.0019, 0, 0}, {0.01, 0, 0}};
+  const std::vector<double> r(3, 1e-3);
+  CellGrid grid;
+  grid.build(x, d, 2e-3 + 4e-4);
+  EXPECT_GT(grid.cells(), 0);
+  EXPECT_LE(grid.cells(), 8'000'000);
+  PairList L;
+  build_pair_list(x, r, 4e-4, d, grid, L);
+  EXPECT_EQ(L.pairs(), brute(x, r, 4e-4, d).size());
+  EXPECT_EQ(L.pairs(), 1u);
+}
+
 TEST(NeighbourList, HistoryFollowsPairsThroughAPermutation) {
   Domain d;
   d.lo = {0, 0, 0};

@@ -161,6 +161,23 @@ TEST(Stability, ExplosionStopsWithStepParticlesAndCause) {
   }
 }
 
+// Spheres placed inside a wall stop at step 0 naming the wall and the placement (issue 30 item 21:
+// "Likely cause: the time step", which sent the user to the wrong input).
+TEST(Stability, SpheresPlacedInsideAWallAreTheStartingStateNotTheTimeStep) {
+  Simulation s = make_sim({}, 1e-6);
+  s.add_wall(make_plane("lid", {0, 0, 0.01}, {0, 0, 1}, 0));  // its normal points up: the sphere is behind it
+  s.add_particles({{{0, 0, 0}, 1e-3, 0}});
+  std::string msg = "(no error)";
+  try {
+    s.step();
+  } catch (const SimulationError& e) {
+    msg = e.what();
+  }
+  EXPECT_TRUE(contains(msg, "unstable at step 0")) << msg;
+  EXPECT_TRUE(contains(msg, "the particles were placed inside wall 'lid'")) << msg;
+  EXPECT_FALSE(contains(msg, "Likely cause: the time step")) << msg;
+}
+
 TEST(Insertion, PlacesTheRequestedCountWithoutOverlapInsideTheRegion) {
   Simulation s = make_sim({}, 0.0, {0, 0, 0}, 0.05);
   InsertSpec in;

@@ -156,6 +156,12 @@ sub scene.toml 'snapshot_interval = 0.01' 'snapshot_interval = 1e-12' > s_snap12
 row 30.19 "rayleigh_fraction = 1e-6" "$D run s_ray.toml -o o_ray -q"
 row 30.19 "settle rest_velocity = 0" "$D run s_rest0.toml -o o_rest0 -q"
 row 30.19 "snapshot_interval = 1e-12" "$D run s_snap12.toml -o o_snap12 -q" "ls o_snap12 2>/dev/null | wc -l"
+sub scene.toml 'max_time = 0.05' 'max_time = 1e4' | sed 's/snapshot_interval = 0.01/snapshot_interval = 1/' > s_settle1e4.toml
+row 30.19 "a settle of max_time = 1e4 s" "$D run s_settle1e4.toml -o o_settle1e4 -q" "ls o_settle1e4 2>/dev/null | wc -l"
+{ cat scene.toml; printf '[[wall]]\nname = "second floor"\ntype = "plane"\nmaterial = "acrylic"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n'; } > s_coincide.toml
+row 30.20 "a plane on the floor plate" "$D run s_coincide.toml -o o_coincide -q"
+{ cat scene.toml; printf '[[wall]]\nname = "lid"\ntype = "plane"\nmaterial = "acrylic"\npoint = [0.0, 0.0, 0.095]\nnormal = [0.0, 0.0, 1.0]\n'; } > s_inside.toml
+row 30.21 "every sphere behind a plane" "$D run s_inside.toml -o o_inside -q"
 if [ -d "$data" ]; then
   row 11 "PIV seed outside the image" "$D piv seedout.toml"
   row 12 "PIV from one seed: ref, 1, 2, 5, 10, 15 px" "$D piv seq15.toml" "tail -n +3 out_seq15/frame_0005.csv | awk -F, '{e = \$5 - 15; if (e < 0) e = -e; if (e > m + 0) m = e; n++} END {printf \"%d subsets at 15 px, max abs(u - 15) = %g px\\n\", n, m}'"

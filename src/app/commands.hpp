@@ -18,6 +18,7 @@ struct RunOptions {
   int threads = 0;
   bool quiet = false;
   bool packing_only = false;  // sinkhole cases: stop after the packing
+  bool large = false;         // scenes: run work above io::kMaxParticleSteps (refused without it)
 };
 int run_command(const RunOptions& o);
 

@@ -59,7 +59,12 @@ std::string models_and_limits() {
        "`snapshot_interval`.\n"
     << "- At most " << io::kMaxStudyPoints
     << " points in a study: a sweep's grid or `points.csv`, a sensitivity design (Morris r (k + 1) plus "
-       "Sobol N (k + 2)).\n";
+       "Sobol N (k + 2)).\n"
+    << "- A scene's work: at most " << io::num(io::kMaxParticleSteps)
+    << " particle-steps (about a day on one core at 10 M particle-steps/s) without `demcal run --large`: "
+       "the stages' longest simulated time over the time step (the fixed `dt`, or `rayleigh_fraction` of "
+       "the Rayleigh time of the smallest sphere an insert may place), times the spheres the inserts may "
+       "place at most.\n";
   return o.str();
 }
 

@@ -86,6 +86,8 @@ void add_run_commands(CLI::App& app, Commands& c) {
   c.run_cmd->add_option("-t,--threads", c.run.threads, "OpenMP threads (default: config, else all cores)")
       ->check(CLI::NonNegativeNumber);
   c.run_cmd->add_flag("-q,--quiet", c.run.quiet, "Print only the summary");
+  c.run_cmd->add_flag("--large", c.run.large,
+                      "Run a scene whose stages may take more than 1e12 particle-steps (refused without it)");
   c.run_cmd->add_flag("--packing-only", c.run.packing_only,
                       "Sinkhole cases: prepare (and fit) the packing, report its void ratio, stop");
 

@@ -352,6 +352,7 @@ int run_command(const RunOptions& o) {
                         ? io::load_scene_text(io::default_scene_text(),
                                               "<embedded default job: experiments/default/trapdoor_small.toml>")
                         : io::load_scene_file(o.config);
+  io::check_work(scene, o.large);  // before the output folder is claimed: nothing is written
   const fs::path out = o.out_dir.empty() ? fs::path(scene.output.directory) : fs::path(o.out_dir);
   const OutputDirectory claim(out, "checkpoint.h5", o.resume, o.force);
   SceneRun run(o, scene, out);

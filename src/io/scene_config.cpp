@@ -424,7 +424,44 @@ void read_output(Reader& top, const std::string& source, Scene& scene) {
       }
 }
 
+// What the stages may cost (WorkEstimate); the time step as Simulation::prepare chooses it.
+WorkEstimate estimate_work(const Scene& scene) {
+  WorkEstimate w;
+  w.simulated_time = stages_time_bound(scene.stages);
+  const World& world = scene.sim.world();
+  double particles = static_cast<double>(world.particles.size()), tr = INFINITY, r_min = INFINITY;
+  for (std::size_t i = 0; i < world.particles.size(); ++i) r_min = std::min(r_min, world.particles.radius[i]);
+  for (const Stage& st : scene.stages) {
+    if (st.action != StageAction::Insert) continue;
+    const double d = st.insert.sizes.smallest();
+    if (!(d > 0)) continue;
+    particles +=
+        st.insert.count > 0 ? static_cast<double>(st.insert.count) : st.insert.solid_volume / (M_PI / 6.0 * d * d * d);
+    tr = std::min(tr, rayleigh_time(world.materials[scene.sim.material_index(st.insert.material).index], 0.5 * d));
+  }
+  if (std::isfinite(r_min))
+    for (const Material& m : world.materials) tr = std::min(tr, rayleigh_time(m, r_min));
+  w.time_step = world.settings.dt > 0 ? world.settings.dt : world.settings.rayleigh_fraction * tr;
+  w.particles = particles;
+  w.steps = w.simulated_time / w.time_step;
+  w.particle_steps = w.steps * particles;
+  if (!std::isfinite(w.particle_steps)) w.steps = w.particle_steps = NAN;
+  return w;
+}
+
 }  // namespace
+
+void check_work(const Scene& scene, bool large) {
+  const WorkEstimate& w = scene.work;
+  if (large || !(w.particle_steps > kMaxParticleSteps)) return;
+  throw InputError(scene.source + ": the stages may take up to " + io::num(w.simulated_time) + " s simulated, " +
+                   io::num(w.steps) + " steps of " + io::num(w.time_step) + " s with up to " + io::num(w.particles) +
+                   " spheres: about " + io::num(w.particle_steps) + " particle-steps (about " +
+                   io::num(w.particle_steps / 1e7 / 3600) + " h at 10 M particle-steps/s), above the " +
+                   io::num(kMaxParticleSteps) +
+                   " a run takes unasked (docs/inputs.md, \"Limits\"): shorten the settles' max_time and the "
+                   "runs' durations, or pass --large to run it anyway");
+}
 
 Scene load_scene_text(const std::string& text, const std::string& source) {
   toml::table root = parse_toml(text, source);
@@ -441,6 +478,7 @@ Scene load_scene_text(const std::string& text, const std::string& source) {
   read_stages(top, root, source, scene);
   read_output(top, source, scene);
   top.finish();
+  scene.work = estimate_work(scene);
   return scene;
 }
 

@@ -15,6 +15,7 @@
 //   [[stage]]    name, action = insert | settle | run | open_hole | remove_wall | move_wall | delete_above
 //   [output]     directory, snapshot_interval, contacts, checkpoint_interval
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,15 @@ struct OutputSpec {
 inline constexpr std::size_t kMaxStages = 10'000;      // each ends with a checkpoint
 inline constexpr std::size_t kMaxSnapshots = 100'000;  // the stages' longest time / snapshot_interval
 
+// The work a scene may ask for, estimated when it is read: the stages' longest simulated time
+// (settles to max_time), the time step (the fixed dt, or rayleigh_fraction of the Rayleigh time of
+// the smallest sphere an insert may place), the spheres the inserts may place at most (a count, or
+// the solid volume in spheres of the smallest size) and their product. NaN where it cannot be told
+// (a wall move without end).
+struct WorkEstimate {
+  double simulated_time = NAN, time_step = NAN, steps = NAN, particles = NAN, particle_steps = NAN;
+};
+
 struct Scene {
   std::string source;  // file name, or "<embedded default>"
   std::string text;    // verbatim TOML
@@ -60,7 +70,14 @@ struct Scene {
   Simulation sim;
   std::vector<Stage> stages;
   OutputSpec output;
+  WorkEstimate work;
 };
+
+// Particle-steps a run takes without `demcal run --large` (docs/inputs.md, "Limits"): about a day
+// on one core at 10 M particle-steps/s. A settle of max_time = 1e4 s passed this unseen.
+inline constexpr double kMaxParticleSteps = 1e12;
+// InputError naming the estimate when it exceeds kMaxParticleSteps and `large` is not given.
+void check_work(const Scene& scene, bool large);
 
 // Parses and validates; `source` is used in messages. Throws InputError.
 Scene load_scene_text(const std::string& text, const std::string& source);

@@ -210,6 +210,11 @@ TEST(BadInputCli, WorkThatWouldHangOrFloodIsRefusedWhenRead) {
        "more than the 100000 a run may write"},
       {"10,001 more stages", "run " + file("r4.toml", replaced(scene, "[output]", stages + "[output]")),
        "more than the 10000 a scene may hold"},
+      // a settle of max_time = 1e4 s: about 2e12 particle-steps (it was read and run)
+      {"a settle of 1e4 s",
+       "run " + file("r5.toml", replaced(replaced(scene, "max_time = 0.05", "max_time = 1e4"),
+                                         "snapshot_interval = 0.01", "snapshot_interval = 1")),
+       "particle-steps (about"},
       {"test rayleigh_fraction 1e-6",
        "sweep " + file("t1.toml", std::string(demcal::testing::kTinyTestTable) +
                                       "rayleigh_fraction = 1e-6\n[sweep]\n[[sweep.axis]]\nparameter = "

@@ -70,6 +70,36 @@ TEST(SceneConfig, ErrorsNameFileKeyValueAndExpectation) {
 }
 
 // Issue 30 item 20: silent nonsense in scenes, each now refused with what is wrong and where.
+// The work a scene may take, estimated when it is read (issue 30 item 19): the embedded default
+// job is far below the limit; a settle of 1e4 s is above it and refused unless --large is given.
+TEST(SceneConfig, TheWorkIsEstimatedWhenReadAndLargeWorkNeedsLarge) {
+  const io::Scene d = io::load_scene_text(io::default_scene_text(), "default");
+  ASSERT_TRUE(std::isfinite(d.work.particle_steps));
+  EXPECT_GT(d.work.particles, 1000);
+  EXPECT_GT(d.work.steps, 1e4);
+  EXPECT_LT(d.work.particle_steps, 1e-2 * io::kMaxParticleSteps);
+  EXPECT_NO_THROW(io::check_work(d, false));
+  std::string text = io::default_scene_text();
+  const std::string settle = "max_time = ";
+  const auto at = text.find(settle);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at + settle.size(), text.find('\n', at) - at - settle.size(), "1e4");
+  const std::string snap = "snapshot_interval = ";
+  const auto sn = text.find(snap);
+  ASSERT_NE(sn, std::string::npos);
+  text.replace(sn + snap.size(), text.find_first_of(" \n", sn + snap.size()) - sn - snap.size(), "10");
+  const io::Scene big = io::load_scene_text(text, "big.toml");
+  EXPECT_GT(big.work.particle_steps, io::kMaxParticleSteps);
+  try {
+    io::check_work(big, false);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.toml: the stages may take up to"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("or pass --large"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(io::check_work(big, true));
+}
+
 TEST(SceneConfig, DuplicateNamesAndPairsAndAnInvertedSettleAreRefused) {
   const std::string t = kMinimal;
   EXPECT_NE(error_of(t + "[[interaction]]\nmaterials = [\"sand\", \"sand\"]\nrestitution = 0.5\nfriction = 0.1\n")

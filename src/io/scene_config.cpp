@@ -68,6 +68,11 @@ InsertSpec parse_insert(Reader& r, const std::string& src) {
     gr.fail("shape", "'" + shape + "' is not a region shape (expected box or cylinder)");
   }
   if (!(s.region.volume() > 0)) gr.fail("hi", "the region has no volume");
+  try {  // when the file is read, before the estimate of the work it would take
+    check_solid_volume_fits(s);
+  } catch (const InputError& e) {
+    r.fail("solid_volume", e.what());
+  }
   gr.finish();
   (void)src;
   return s;

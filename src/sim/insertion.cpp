@@ -80,6 +80,16 @@ struct Grid {
 
 }  // namespace
 
+void check_solid_volume_fits(const InsertSpec& spec) {
+  const double region = spec.region.volume();
+  if (spec.count <= 0 && spec.solid_volume > 0.74 * region) {
+    std::ostringstream m;
+    m << "insert '" << spec.material << "': solid_volume " << spec.solid_volume << " m^3 is more than the region of "
+      << region << " m^3 can hold (0.74 of it, the densest packing of spheres)";
+    throw InputError(m.str());
+  }
+}
+
 InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
   spec.sizes.validate("insert '" + spec.material + "'");
   const int mat = sim.material_index(spec.material).index;
@@ -88,15 +98,7 @@ InsertReport insert_particles(Simulation& sim, const InsertSpec& spec) {
   const auto& reg = spec.region;
   if (!(reg.volume() > 0.0)) throw InputError("insert '" + spec.material + "': the region has no volume");
 
-  // A solid volume that cannot fit is refused before anything is drawn (a huge one drew sizes
-  // until memory ran out): no packing of spheres exceeds 0.74 of the region (a count is bounded by
-  // the config reader, and one that does not fit is reported after placing what fits).
-  if (spec.count <= 0 && spec.solid_volume > 0.74 * reg.volume()) {
-    std::ostringstream m;
-    m << "insert '" << spec.material << "': solid_volume " << spec.solid_volume << " m^3 is more than the region of "
-      << reg.volume() << " m^3 can hold (0.74 of it, the densest packing of spheres)";
-    throw InputError(m.str());
-  }
+  check_solid_volume_fits(spec);
   // The spheres it may take, and the memory they need, before any is drawn (issue 30 item 17:
   // `scale = 1e-3` asked for ~1e13 grains and grew until the kernel killed it). At most the
   // solid volume over the smallest sphere's; about 4 KiB per particle once simulated (its state,

@@ -52,6 +52,12 @@ struct InsertReport {
   double solid_volume = 0.0;
 };
 
+// A solid volume that cannot fit is refused before anything is drawn (a huge one drew sizes until
+// memory ran out): no packing of spheres exceeds 0.74 of the region (a count is bounded by the
+// config reader, and one that does not fit is reported after placing what fits). InputError.
+// insert_particles checks it; a scene's reader too, when the file is read.
+void check_solid_volume_fits(const InsertSpec& spec);
+
 // Inserts into `sim` using the world's random generator. Throws InputError when fewer than all
 // requested spheres fit, with the count placed and what to change.
 InsertReport insert_particles(Simulation& sim, const InsertSpec& spec);

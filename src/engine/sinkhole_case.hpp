@@ -56,7 +56,8 @@ struct RenderSpec {
 // [calibrate]: `demcal calibrate <case>` fits named parameters of the drainage (e.g. the rolling
 // friction) to measured displacement fields (objectives/piv_field) at given times after the gate
 // opened. The packing is read from `packing` (a packing.h5 of `demcal run`), made once with the
-// case's own friction; a candidate's friction acts from the gate opening. The fit is run by the
+// case's own friction; each candidate re-equilibrates it under its own friction before the gate
+// opens (experiments::reequilibrate), as the lab's sand settles under its own. The fit is run by the
 // calibration engine (engine::case_calibration_study: this table is an older form of its study).
 struct CalibrateSpec {
   bool present = false;

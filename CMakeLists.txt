@@ -184,7 +184,9 @@ target_link_libraries(demcal_io PUBLIC demcal_core demcal_measure demcal_objecti
                       PkgConfig::CAIRO PkgConfig::MATIO)
 add_dependencies(demcal_io demcal_version)
 
-# The calibration engine: weighted objectives over one or several experiments.
+# The study runner: every method a study file can be run with (engine/runner.hpp), the multi-seed
+# evaluator and packing store, the search loop, and every file a run writes. A library, so that
+# the command line, the Python module (demcal.run_study) and the tests run the same studies.
 add_library(demcal_engine STATIC
   ${CMAKE_BINARY_DIR}/generated/default_study.cpp
   src/engine/study_config.cpp
@@ -195,50 +197,39 @@ add_library(demcal_engine STATIC
   src/engine/engine.cpp
   src/engine/grid_fit.cpp
   src/engine/search.cpp
+  src/engine/report.cpp
+  src/engine/runner.cpp
+  src/engine/output_dir.cpp
+  src/engine/batch_study.cpp
+  src/engine/stages_run.cpp
+  src/engine/joint_run.cpp
+  src/engine/sensitivity_run.cpp
+  src/engine/scaling_run.cpp
+  src/engine/case_run.cpp
+  src/engine/case_ensemble.cpp
+  src/engine/case_outputs.cpp
+  src/engine/case_report.cpp
+  src/engine/scene_run.cpp
+  src/engine/piv_run.cpp
+  src/engine/aor_run.cpp
+  src/engine/inputs_run.cpp
+  src/engine/export_run.cpp
 )
-target_include_directories(demcal_engine PUBLIC . src)
-target_link_libraries(demcal_engine PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)
+target_include_directories(demcal_engine PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(demcal_engine PUBLIC Eigen3::Eigen demcal_experiments demcal_objectives demcal_calib demcal_io
+                      demcal_piv demcal_measure)
+add_dependencies(demcal_engine demcal_version)
 
-# The app layer of a sinkhole case: `demcal run <case>` and `demcal calibrate <case>` with every
-# file they write (experiments/ measure in memory; this writes out). A library so that the tests
-# run a case in process.
-add_library(demcal_cases STATIC
-  src/app/sinkhole_case_run.cpp
-  src/app/sinkhole_ensemble.cpp
-  src/app/sinkhole_outputs.cpp
-)
-target_include_directories(demcal_cases PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(demcal_cases PUBLIC demcal_experiments demcal_objectives demcal_calib demcal_io demcal_piv)
-add_dependencies(demcal_cases demcal_version)
-
-# The commands (everything `demcal` runs but its command line): a library, so that the Python
-# module runs the same studies (demcal.run_study) as the command line.
-add_library(demcal_commands STATIC
-  src/app/joint_command.cpp
-  src/app/run_command.cpp
-  src/app/output_dir.cpp
-  src/app/bench_command.cpp
-  src/app/export_command.cpp
-  src/app/aor_command.cpp
-  src/app/inputs_command.cpp
-  src/app/study_command.cpp
-  src/app/batch_study.cpp
-  src/app/sensitivity_command.cpp
-  src/app/scaling_command.cpp
-  src/app/piv_command.cpp
-  src/app/sinkhole_report_command.cpp
-  bench/standard_scene.cpp
-)
-target_include_directories(demcal_commands PUBLIC . src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(demcal_commands PUBLIC Eigen3::Eigen demcal_piv demcal_cases demcal_engine demcal_io demcal_measure
-                      demcal_experiments demcal_calib)
-add_dependencies(demcal_commands demcal_version)
+# `demcal bench`: the standard scene and its timing.
+add_library(demcal_bench STATIC bench/standard_scene.cpp bench/bench_command.cpp)
+target_include_directories(demcal_bench PUBLIC . src)
+target_link_libraries(demcal_bench PUBLIC demcal_engine demcal_io)
 # Eigen's AVX-512 paths trip a false -Wmaybe-uninitialized in GCC 12 headers
-set_source_files_properties(src/app/study_command.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(src/engine/stages_run.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 add_executable(demcal src/app/main.cpp)
 target_include_directories(demcal PRIVATE . src)
-target_link_libraries(demcal PRIVATE demcal_commands CLI11::CLI11)
+target_link_libraries(demcal PRIVATE demcal_bench demcal_engine CLI11::CLI11)
 
 # The Python module `demcal` (src/python/module.cpp), built into build/<preset>/python. Debian's
 # interpreter is preferred: python3-numpy and python3-optuna install into it (a pyenv or venv
@@ -257,7 +248,7 @@ if(DEMCAL_PYTHON AND pybind11_FOUND)
   pybind11_add_module(demcal_python MODULE NO_EXTRAS src/python/module.cpp)
   set_target_properties(demcal_python PROPERTIES OUTPUT_NAME demcal LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_include_directories(demcal_python PRIVATE . src ${CMAKE_BINARY_DIR}/generated)
-  target_link_libraries(demcal_python PRIVATE demcal_commands demcal_engine demcal_io demcal_experiments demcal_calib)
+  target_link_libraries(demcal_python PRIVATE demcal_engine demcal_io demcal_experiments demcal_calib)
   add_dependencies(demcal_python demcal_version)
   message(STATUS "demcal: Python module for ${Python_EXECUTABLE} (${Python_VERSION})")
   set(DEMCAL_HAVE_PYTHON ON)
@@ -287,7 +278,7 @@ if(DEMCAL_TESTS)
   file(GLOB_RECURSE DEMCAL_TEST_SOURCES CONFIGURE_DEPENDS tests/*.test.cpp)
   add_executable(demcal_tests ${DEMCAL_TEST_SOURCES})
   target_include_directories(demcal_tests PRIVATE . src tests)
-  target_link_libraries(demcal_tests PRIVATE demcal_cases demcal_engine demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
+  target_link_libraries(demcal_tests PRIVATE demcal_engine demcal_io demcal_experiments demcal_objectives demcal_calib demcal_piv GTest::gtest_main)
   target_compile_definitions(demcal_tests PRIVATE DEMCAL_EXE="$<TARGET_FILE:demcal>")
   target_include_directories(demcal_tests PRIVATE ${OpenCV_INCLUDE_DIRS})  # tests write images in other formats
   target_link_libraries(demcal_tests PRIVATE ${OpenCV_LIBS})

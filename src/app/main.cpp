@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// demcal: calibration and inverse-parameter optimisation for granular DEM. This file only wires
-// the subcommands; each lives in its own file under src/app.
+// demcal: calibration and inverse-parameter optimisation for granular DEM. This file only parses
+// the command line and prints: each subcommand is a method of the study runner
+// (engine/runner.hpp), whose lines it prints through the terminal's report sink.
 #include "version.hpp"
 #include <CLI/CLI.hpp>
 #include <unistd.h>
@@ -13,7 +14,9 @@
 #include <new>
 #include <iostream>
 
-#include "app/commands.hpp"
+#include "bench/bench_command.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
 #include "calib/batch.hpp"
 #include "contact/registry.hpp"
 #include "core/dispatch.hpp"
@@ -58,14 +61,14 @@ using namespace demcal;
 
 // Every subcommand's options, and which subcommand the command line named.
 struct Commands {
-  app::RunOptions run;
-  app::SinkholeReportOptions sinkhole_report;
-  app::BenchOptions bench;
-  app::ExportOptions export_;
-  app::AorOptions aor;
-  app::StudyOptions calibrate, sweep, sensitivity;
-  app::ScalingOptions scaling;
-  app::PivOptions piv;
+  engine::RunOptions run;
+  engine::SinkholeReportOptions sinkhole_report;
+  bench::BenchOptions bench;
+  engine::ExportOptions export_;
+  engine::AorOptions aor;
+  engine::StudyOptions calibrate, sweep, sensitivity;
+  engine::ScalingOptions scaling;
+  engine::PivOptions piv;
   bool inputs_markdown = false;
   CLI::App *run_cmd = nullptr, *sinkhole_report_cmd = nullptr, *bench_cmd = nullptr, *export_cmd = nullptr,
            *aor_cmd = nullptr, *calibrate_cmd = nullptr, *sweep_cmd = nullptr, *sensitivity_cmd = nullptr,
@@ -246,18 +249,19 @@ void add_other_commands(CLI::App& app, Commands& c) {
 
 // Runs the subcommand the command line named.
 int dispatch(const Commands& c) {
+  const report::ScopedSink terminal(report::terminal());
   note_threads(c.run.threads), note_threads(c.bench.threads), note_threads(c.scaling.threads);
-  if (*c.run_cmd) return app::run_command(c.run);
-  if (*c.sinkhole_report_cmd) return app::sinkhole_report_command(c.sinkhole_report);
-  if (*c.bench_cmd) return app::bench_command(c.bench);
-  if (*c.export_cmd) return app::export_command(c.export_);
-  if (*c.aor_cmd) return app::aor_command(c.aor);
-  if (*c.calibrate_cmd) return app::calibrate_command(c.calibrate);
-  if (*c.sweep_cmd) return app::sweep_command(c.sweep);
-  if (*c.sensitivity_cmd) return app::sensitivity_command(c.sensitivity);
-  if (*c.scaling_cmd) return app::scaling_command(c.scaling);
-  if (*c.piv_cmd) return app::piv_command(c.piv);
-  if (*c.inputs_cmd) return app::inputs_command(c.inputs_markdown);
+  if (*c.run_cmd) return engine::run_file(c.run);
+  if (*c.sinkhole_report_cmd) return engine::run_case_report(c.sinkhole_report);
+  if (*c.bench_cmd) return bench::run_bench(c.bench);
+  if (*c.export_cmd) return engine::run_export(c.export_);
+  if (*c.aor_cmd) return engine::run_aor(c.aor);
+  if (*c.calibrate_cmd) return engine::run_calibrate(c.calibrate);
+  if (*c.sweep_cmd) return engine::run_sweep(c.sweep);
+  if (*c.sensitivity_cmd) return engine::run_sensitivity(c.sensitivity);
+  if (*c.scaling_cmd) return engine::run_scaling(c.scaling);
+  if (*c.piv_cmd) return engine::run_piv(c.piv);
+  if (*c.inputs_cmd) return engine::print_inputs(c.inputs_markdown);
   if (*c.models_cmd) {
     for (const auto& m : contact_models()) std::printf("%-22s %s\n", m.name.c_str(), m.description.c_str());
     return 0;

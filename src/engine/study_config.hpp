@@ -38,7 +38,7 @@
 //                   0.100 (m), seeds = the [evaluation] seeds, verify_at_lab_size = false: after a
 //                   one-parameter fit, the fitted value runs at each diameter (fill height scaled
 //                   with D), the angle is fitted against d_mean / D and extrapolated to the lab's
-//                   cylinder, and the parameter corrected for the size (app/study_command.cpp)
+//                   cylinder, and the parameter corrected for the size (engine/stages_run.cpp)
 //   [sensitivity]   methods = ["morris", "sobol"] (either or both), response = "aor" (the
 //                   [evaluation] estimator's angle, mean over the seeds), trajectories = 6 and
 //                   levels = 4 (Morris: r (k + 1) runs), samples = 0 (Sobol N: N (k + 2) runs;

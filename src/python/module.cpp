@@ -48,7 +48,8 @@
 #include "engine/joint_study.hpp"
 #include "engine/evaluator.hpp"
 #include "experiments/experiment.hpp"
-#include "app/commands.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
@@ -393,17 +394,6 @@ py::dict csv_to_py(const std::string& path) {
   return d;
 }
 
-// Which command a study file is for: a [scaling] study, a sinkhole case (run), a [sweep] or
-// [sensitivity] without a calibration, else a calibration.
-std::string study_method(const toml::table& t) {
-  if (t.contains("scaling")) return "scaling";
-  if (t.contains("sinkhole")) return "run";
-  const bool calibration = t.contains("calibration") || t.contains("objective") || t.contains("stage");
-  if (t.contains("sweep") && !calibration) return "sweep";
-  if (t.contains("sensitivity") && !calibration) return "sensitivity";
-  return "calibrate";
-}
-
 // What the command wrote that a caller reads first: its result, table or summary.
 py::object study_result(const std::string& method, const std::filesystem::path& out) {
   namespace fs = std::filesystem;
@@ -427,9 +417,8 @@ py::dict run_study(const py::object& study, const py::object& out, const std::st
   namespace fs = std::filesystem;
   auto [text, source] = study_text(study);
   const toml::table root = io::parse_toml(text, source);
-  const std::string method = method_arg == "auto" ? study_method(root) : method_arg;
-  const std::set<std::string> known = {"calibrate", "sweep", "sensitivity", "scaling", "run"};
-  if (!known.count(method))
+  const std::set<std::string> known = {"auto", "calibrate", "sweep", "sensitivity", "scaling", "run"};
+  if (!known.count(method_arg))
     throw InputError("run_study: method '" + method_arg +
                      "' (known: auto, calibrate, sweep, sensitivity, scaling, run)");
   std::string dir = out.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(out)));
@@ -460,20 +449,14 @@ py::dict run_study(const py::object& study, const py::object& out, const std::st
     }
   } remove{path, temporary};
   Progress p(py::bool_(!quiet), "studies", 1);
-  int status = 0;
+  engine::StudyRun run;
   p.run([&] {
-    if (method == "run") {
-      status = app::run_command({.config = path, .out_dir = dir, .resume = resume, .quiet = quiet});
-    } else if (method == "scaling") {
-      status = app::scaling_command({.config = path, .out_dir = dir, .quiet = quiet});
-    } else {
-      const app::StudyOptions o{.config = path, .out_dir = dir, .resume = resume, .quiet = quiet};
-      status = method == "sweep"         ? app::sweep_command(o)
-               : method == "sensitivity" ? app::sensitivity_command(o)
-                                         : app::calibrate_command(o);
-    }
+    const report::ScopedSink sink(report::terminal());
+    run = engine::run_study({.method = method_arg, .config = path, .out_dir = dir, .resume = resume, .quiet = quiet});
     p.finished_one();
   });
+  const std::string& method = run.method;
+  const int status = run.status;
   py::dict r;
   r["method"] = method, r["out"] = dir, r["status"] = status;
   py::list files;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// A sinkhole case as an ensemble (app/sinkhole_ensemble.hpp) on a small box (80 x 30 mm, gate
+// A sinkhole case as an ensemble (engine/case_ensemble.hpp) on a small box (80 x 30 mm, gate
 // 25 mm, a few hundred grains at S = 5, preparation friction given): `realisations = 3` runs three
 // independent packings and drainages and writes, for every measurement, the mean, standard error
 // and 95 % interval of the three realisations' values (checked here against the values of their

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Every study locks its output folder while it writes it (app/output_dir.hpp, DirectoryLock).
+// Every study locks its output folder while it writes it (engine/output_dir.hpp, DirectoryLock).
 // Issue 30 item 18: `demcal sweep A.toml -o F & demcal sweep B.toml -o F` both exited 0, both said
 // they had written sweep.csv, and A's results were gone. Now the second is refused with status 2,
 // naming the process that holds the folder, and the first finishes with its own table.

@@ -14,14 +14,14 @@
 
 #include "core/error.hpp"
 #include "experiments/sinkhole_trapdoor/sinkhole.hpp"
-#include "app/sinkhole_case_run.hpp"
+#include "engine/case_run.hpp"
 #include "engine/sinkhole_case.hpp"
 
 using namespace demcal;
 using namespace demcal::experiments;
 using namespace demcal::engine;
-using demcal::app::CaseRunOptions;
-using demcal::app::run_sinkhole_case;
+using demcal::engine::CaseRunOptions;
+using demcal::engine::run_sinkhole_case;
 namespace fs = std::filesystem;
 
 namespace {

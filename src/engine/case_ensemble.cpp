@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "app/sinkhole_ensemble.hpp"
+#include "engine/report.hpp"
+#include "engine/case_ensemble.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +15,7 @@
 #include "io/plot.hpp"
 #include "version.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -68,8 +69,7 @@ std::vector<std::string> measurement_names(const SinkholeOutputs& first) {
 
 void say(const CaseRunOptions& o, const char* fmt, const std::string& a, const std::string& b = "") {
   if (o.quiet) return;
-  std::printf(fmt, a.c_str(), b.c_str());
-  std::fflush(stdout);
+  report::printf(fmt, a.c_str(), b.c_str());
 }
 
 // Runs realisation `seed` in dir unless it finished earlier (resumes one that was interrupted).
@@ -262,13 +262,13 @@ int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o) {
   replace_file(out / "config.toml", c.text);
   const calib::Realisations& R = c.realisations;
   if (!o.quiet) {
-    std::printf("demcal run: sinkhole case '%s' as an ensemble: ", c.name.c_str());
+    report::printf("demcal run: sinkhole case '%s' as an ensemble: ", c.name.c_str());
     if (R.precision)
-      std::printf("realisations until the 95 %% interval of %s is within +-%g %% of its mean (%d to %d)\n",
-                  R.precision->measurement.c_str(), 100 * R.precision->relative_ci95, R.precision->min_realisations,
-                  R.precision->max_realisations);
+      report::printf("realisations until the 95 %% interval of %s is within +-%g %% of its mean (%d to %d)\n",
+                     R.precision->measurement.c_str(), 100 * R.precision->relative_ci95, R.precision->min_realisations,
+                     R.precision->max_realisations);
     else
-      std::printf("%zu realisations\n", R.seeds.size());
+      report::printf("%zu realisations\n", R.seeds.size());
   }
   if (o.packing_only) {  // every realisation's packing (of a precision rule: the first batch's)
     for (std::size_t k = 0; k < R.first_batch(); ++k)
@@ -290,8 +290,9 @@ int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o) {
     e.runs.push_back(load_sinkhole_outputs((out / seed_dir(R.seeds[k])).string()));
     if (R.precision && !o.quiet) {
       const calib::Estimate s = e.estimate(R.precision->measurement);
-      std::printf("   %s after %zu realisations: %.6g, 95 %% interval [%.6g, %.6g] (+-%.1f %%)\n",
-                  R.precision->measurement.c_str(), e.runs.size(), s.mean, s.lo, s.hi, 100 * s.relative_half_width());
+      report::printf("   %s after %zu realisations: %.6g, 95 %% interval [%.6g, %.6g] (+-%.1f %%)\n",
+                     R.precision->measurement.c_str(), e.runs.size(), s.mean, s.lo, s.hi,
+                     100 * s.relative_half_width());
     }
   }
   std::string rule_text;
@@ -308,17 +309,18 @@ int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o) {
   write_tables(out, c, e, names, rule_text);
   write_series(out, c, e);
   if (!o.quiet) {
-    std::printf("\nensemble of %zu realisations (mean, 95 %% interval of the mean):\n", e.runs.size());
+    report::printf("\nensemble of %zu realisations (mean, 95 %% interval of the mean):\n", e.runs.size());
     for (const char* m : {"critical_time_s", "stage2_s", "stage4_s", "void_ratio_core", "lost_mass_kg_at_tc"}) {
       const calib::Estimate s = e.estimate(m);
-      std::printf("  %-22s %.6g [%.6g, %.6g]  n = %d\n", m, s.mean, s.lo, s.hi, s.n);
+      report::printf("  %-22s %.6g [%.6g, %.6g]  n = %d\n", m, s.mean, s.lo, s.hi, s.n);
     }
     if (R.precision && state == calib::PrecisionState::Capped)
-      std::printf("  the precision rule was not reached: max_realisations = %d ran\n", R.precision->max_realisations);
-    std::printf("wrote %s: ensemble.csv, ensemble.toml, ensemble.md, ensemble_series.csv and the ensemble_*.png\n",
-                out.string().c_str());
+      report::printf("  the precision rule was not reached: max_realisations = %d ran\n",
+                     R.precision->max_realisations);
+    report::printf("wrote %s: ensemble.csv, ensemble.toml, ensemble.md, ensemble_series.csv and the ensemble_*.png\n",
+                   out.string().c_str());
   }
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "app/output_dir.hpp"
+#include "engine/output_dir.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -11,7 +11,7 @@
 
 #include "core/error.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -51,4 +51,4 @@ OutputDirectory::OutputDirectory(const fs::path& dir, const std::string& marker,
     throw InputError("--resume: there is no " + marker + " in '" + dir_.string() + "' to continue from");
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -1,14 +1,36 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The `demcal` subcommands. Each returns the process exit status.
+// The study runner: every method a study file (or a scene, a PIV config, a run's folder) can be
+// run with. The command line (src/app/main.cpp) and Python (demcal.run_study) call these; each
+// computes, writes its files and hands its lines to the report sink (engine/report.hpp), and
+// returns the process exit status (0; 2 bad input and 3 a failed run are thrown as InputError /
+// SimulationError / OutputError).
 #pragma once
 #include <string>
 #include <vector>
 
 namespace demcal::engine {
-struct JointStudy;
-}
 
-namespace demcal::app {
+struct JointStudy;
+
+// The method a study file is for: "scaling" ([scaling]), "run" (a sinkhole case: [sinkhole]),
+// "sweep" / "sensitivity" (a [sweep] / [sensitivity] table without a calibration), else
+// "calibrate". InputError naming the file if it cannot be read or parsed.
+std::string study_method(const std::string& config_path);
+
+struct StudyRequest {
+  std::string method = "auto";  // auto: study_method of the file
+  std::string config;           // the study file
+  std::string out_dir;          // empty: [output].directory of the file
+  bool resume = false;
+  bool quiet = false;
+};
+// Runs the study file with its method (InputError naming the method if it is not one of auto,
+// calibrate, sweep, sensitivity, scaling, run); returns the method actually run beside the status.
+struct StudyRun {
+  std::string method;
+  int status = 0;
+};
+StudyRun run_study(const StudyRequest& r);
 
 struct RunOptions {
   std::string config;   // empty: the embedded default job
@@ -20,22 +42,7 @@ struct RunOptions {
   bool packing_only = false;  // sinkhole cases: stop after the packing
   bool large = false;         // scenes: run work above io::kMaxParticleSteps (refused without it)
 };
-int run_command(const RunOptions& o);
-
-struct BenchOptions {
-  long long particles = 20000;
-  long long steps = 2000;
-  int threads = 0;
-  bool three_d = false;
-  std::string cache_dir = "out/bench-cache";
-  double settle_time = 0.25;
-  unsigned seed = 7;
-  std::string from;             // time the steps of this checkpoint (a World, e.g. a sinkhole packing.h5)
-  bool open_holes = false;      // open every wall's hole first (the trapdoor's gate: time its drainage)
-  bool fresh_contacts = false;  // zero every contact history first (as a LIGGGHTS run of an export starts)
-  int replicate = 1;            // copies along the periodic axis (the scene of `export --replicate N`)
-};
-int bench_command(const BenchOptions& o);
+int run_file(const RunOptions& o);
 
 struct ExportOptions {
   std::string state;         // a World file (checkpoint or packing.h5)
@@ -46,7 +53,7 @@ struct ExportOptions {
   long long chunk = 1000;
   int replicate = 1;
 };
-int export_command(const ExportOptions& o);
+int run_export(const ExportOptions& o);
 
 struct AorOptions {
   std::string checkpoint;
@@ -56,11 +63,11 @@ struct AorOptions {
   std::string photo;  // non-empty: write a synthetic side photograph there
   double photo_tilt = 0.0;
 };
-int aor_command(const AorOptions& o);
+int run_aor(const AorOptions& o);
 
 // `demcal inputs [--markdown]`: every experiment's inputs (docs/inputs.md is the Markdown form).
 std::string inputs_text(bool markdown);
-int inputs_command(bool markdown);
+int print_inputs(bool markdown);
 
 struct StudyOptions {
   std::string config;
@@ -69,13 +76,13 @@ struct StudyOptions {
   bool quiet = false;
   bool redraw = false;  // sweep, sensitivity: tables and pictures again from the run's CSV, nothing run
 };
-int calibrate_command(const StudyOptions& o);
+int run_calibrate(const StudyOptions& o);
 // A study with [[objective]] tables (engine/joint_study.hpp), given its text.
-int joint_calibrate_command(const StudyOptions& o, const std::string& text);
+int run_joint_text(const StudyOptions& o, const std::string& text);
 // A study of the engine, however it was read (its file, or an older form translated to it).
 int run_joint_study(const engine::JointStudy& s, const StudyOptions& o);
-int sweep_command(const StudyOptions& o);
-int sensitivity_command(const StudyOptions& o);
+int run_sweep(const StudyOptions& o);
+int run_sensitivity(const StudyOptions& o);
 
 struct ScalingOptions {
   std::string config;
@@ -83,18 +90,18 @@ struct ScalingOptions {
   bool quiet = false;
   int threads = 0;  // > 0 overrides the case's threads
 };
-int scaling_command(const ScalingOptions& o);
+int run_scaling(const ScalingOptions& o);
 
 struct PivOptions {
   std::string config;
   std::string out_dir;
 };
-int piv_command(const PivOptions& o);
+int run_piv(const PivOptions& o);
 
 struct SinkholeReportOptions {
   std::vector<std::string> dirs;  // output directories of `demcal run <case>`
   std::string out_dir = "out/sinkhole/report";
 };
-int sinkhole_report_command(const SinkholeReportOptions& o);
+int run_case_report(const SinkholeReportOptions& o);
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

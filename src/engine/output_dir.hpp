@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-namespace demcal::app {
+namespace demcal::engine {
 
 // A folder locked for as long as this object lives: created if needed; a second demcal on the same
 // folder is refused (InputError naming the process that holds it). Every command that writes a
@@ -39,4 +39,4 @@ class OutputDirectory {
   DirectoryLock lock_;
 };
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
-#include "app/sinkhole_case_run.hpp"
-#include "app/sinkhole_outputs.hpp"
+#include "engine/case_run.hpp"
+#include "engine/case_outputs.hpp"
 #include "calib/ensemble.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 // Runs the case's realisations and writes the ensemble's files; returns the exit status.
 int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o);
@@ -51,4 +51,4 @@ EnsembleOutputs load_case_outputs(const std::string& dir);
 calib::Band series_band(const std::vector<SinkholeOutputs>& runs, const std::string& column,
                         const std::vector<double>& grid, double scale = 1.0);
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

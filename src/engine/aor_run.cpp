@@ -5,15 +5,16 @@
 #include <cstdio>
 #include <vector>
 
-#include "app/commands.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "measure/angle_of_repose.hpp"
 #include "piv/pile_photo.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
-int aor_command(const AorOptions& o) {
+int run_aor(const AorOptions& o) {
   const World w = io::read_checkpoint(o.checkpoint);
   measure::PileParticles pile{w.particles.x, w.particles.radius};
   measure::AngleOfReposeOptions opt;
@@ -41,15 +42,15 @@ int aor_command(const AorOptions& o) {
         a.profile.mean_deg);
     throw InputError(b);
   }
-  std::printf("pile: %zu particles, height %.2f mm, radius %.2f mm (t = %.4g s)\n", pile.x.size(), 1e3 * a.pile_height,
-              1e3 * a.pile_radius, w.time);
-  std::printf(
+  report::printf("pile: %zu particles, height %.2f mm, radius %.2f mm (t = %.4g s)\n", pile.x.size(),
+                 1e3 * a.pile_height, 1e3 * a.pile_radius, w.time);
+  report::printf(
       "angle of repose, surface profile:    %.2f deg (sd %.2f over %d sectors, flank band %.0f-%.0f %% of the "
       "height)\n",
       a.profile.mean_deg, a.profile.spread_deg, a.profile.samples, 100 * o.band_lo, 100 * o.band_hi);
-  std::printf("angle of repose, centre-of-mass cone: %.2f deg\n", a.cone.mean_deg);
-  std::printf("angle of repose, side silhouette:     %.2f deg (sd %.2f over %d flanks)\n", a.silhouette.mean_deg,
-              a.silhouette.spread_deg, a.silhouette.samples);
+  report::printf("angle of repose, centre-of-mass cone: %.2f deg\n", a.cone.mean_deg);
+  report::printf("angle of repose, side silhouette:     %.2f deg (sd %.2f over %d flanks)\n", a.silhouette.mean_deg,
+                 a.silhouette.spread_deg, a.silhouette.samples);
   if (!o.photo.empty()) {  // the camera looks along y; x and z relative to the axis and the floor
     std::vector<double> x, z;
     for (const Vec3& p : pile.x) x.push_back(p.x - opt.axis_point.x), z.push_back(p.z - opt.axis_point.z);
@@ -60,7 +61,7 @@ int aor_command(const AorOptions& o) {
     int n = 0;
     for (const auto& f : a.silhouette_flanks)
       if (f.view_angle == 0.0) view0 += std::atan(std::fabs(f.slope)) * 180 / M_PI, ++n;
-    std::printf(
+    report::printf(
         "synthetic photo %s: %d x %d px; [photo] m_per_px = %g, floor_line = [%.1f, %.1f, %.1f, %.1f]; the "
         "silhouette seen by this camera (along y): %.2f deg\n",
         o.photo.c_str(), rp.width, rp.height, rp.m_per_px, rp.floor_line[0], rp.floor_line[1], rp.floor_line[2],
@@ -69,4 +70,4 @@ int aor_command(const AorOptions& o) {
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

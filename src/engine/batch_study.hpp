@@ -8,7 +8,7 @@
 #include "calib/batch.hpp"
 #include "engine/study_config.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 std::string hms(double seconds);
 std::string values_text(const std::vector<std::string>& names, const std::vector<double>& x);
@@ -53,4 +53,4 @@ calib::BatchSettings batch_settings(const engine::StudyConfig& c);
 // "N processes x S evaluations at a time x T threads" for the banner.
 std::string batch_layout(const calib::BatchSettings& b);
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -12,13 +12,14 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "app/commands.hpp"
-#include "app/sinkhole_outputs.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
+#include "engine/case_outputs.hpp"
 #include "core/error.hpp"
 #include "io/plot.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -33,7 +34,7 @@ std::string fmt(double v, const char* f) {
 
 }  // namespace
 
-int sinkhole_report_command(const SinkholeReportOptions& o) {
+int run_case_report(const SinkholeReportOptions& o) {
   std::vector<SinkholeOutputs> cases;
   for (const auto& d : o.dirs) cases.push_back(load_sinkhole_outputs(d));
   fs::create_directories(o.out_dir);
@@ -101,9 +102,10 @@ int sinkhole_report_command(const SinkholeReportOptions& o) {
   }
   io::write_png((fs::path(o.out_dir) / "lost_mass.png").string(), lost);
   replace_file(fs::path(o.out_dir) / "cases.md", md.str());
-  std::printf("%s", md.str().c_str());
-  std::printf("wrote %s: cases.md, z_over_Dt_<density>.png, strong_contacts.png, lost_mass.png\n", o.out_dir.c_str());
+  report::printf("%s", md.str().c_str());
+  report::printf("wrote %s: cases.md, z_over_Dt_<density>.png, strong_contacts.png, lost_mass.png\n",
+                 o.out_dir.c_str());
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

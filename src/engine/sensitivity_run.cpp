@@ -19,10 +19,11 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "app/batch_study.hpp"
-#include "app/commands.hpp"
-#include "app/output_dir.hpp"
-#include "app/sinkhole_case_run.hpp"
+#include "engine/report.hpp"
+#include "engine/batch_study.hpp"
+#include "engine/runner.hpp"
+#include "engine/output_dir.hpp"
+#include "engine/case_run.hpp"
 #include "calib/sensitivity.hpp"
 #include "core/error.hpp"
 #include "engine/joint_study.hpp"
@@ -34,7 +35,7 @@
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -96,21 +97,20 @@ Designs make_designs(const engine::SensitivitySettings& z) {
 void print_study_head(const StudyOptions& opt, const SensitivityJob& job, const std::string& out, const Designs& d) {
   const engine::SensitivitySettings& z = *job.z;
   const std::size_t k = z.parameters.size();
-  std::printf("demcal %s sensitivity %s -> %s\n  response: %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
-              job.description.c_str());
+  report::printf("demcal %s sensitivity %s -> %s\n  response: %s\n", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
+                 job.description.c_str());
   for (const auto& p : z.parameters)
-    std::printf("  %s in [%g, %g]%s\n", p.name.c_str(), p.lo, p.hi, p.log ? " (log scale)" : "");
+    report::printf("  %s in [%g, %g]%s\n", p.name.c_str(), p.lo, p.hi, p.log ? " (log scale)" : "");
   if (z.morris)
-    std::printf("  Morris: %d trajectories x (%zu + 1) = %zu runs, %d levels, step %.3f of each range\n",
-                z.trajectories, k, d.morris.unit.size(), z.levels, d.morris.delta);
+    report::printf("  Morris: %d trajectories x (%zu + 1) = %zu runs, %d levels, step %.3f of each range\n",
+                   z.trajectories, k, d.morris.unit.size(), z.levels, d.morris.delta);
   if (z.sobol)
-    std::printf("  Sobol (Saltelli): N = %zu x (%zu + 2) = %zu runs\n", z.samples, k, d.saltelli.unit.size());
+    report::printf("  Sobol (Saltelli): N = %zu x (%zu + 2) = %zu runs\n", z.samples, k, d.saltelli.unit.size());
   if (!z.points.empty())
-    std::printf("  %zu listed points (%s), analysed by a quadratic response surface\n", z.points.size(),
-                z.points_file.c_str());
-  std::printf("  %zu points x %zu seed%s (%s)\n", d.points.size(), job.seeds.size(), job.seeds.size() > 1 ? "s" : "",
-              batch_layout(job.batch).c_str());
-  std::fflush(stdout);
+    report::printf("  %zu listed points (%s), analysed by a quadratic response surface\n", z.points.size(),
+                   z.points_file.c_str());
+  report::printf("  %zu points x %zu seed%s (%s)\n", d.points.size(), job.seeds.size(), job.seeds.size() > 1 ? "s" : "",
+                 batch_layout(job.batch).c_str());
 }
 
 void write_points_csv(const std::string& path, const SensitivityJob& job, const std::vector<std::string>& names,
@@ -168,8 +168,8 @@ void morris_section(Analysis& a) {
        << "| parameter | mu (" << a.U << ") | mu* (" << a.U << ") | mu* " << a.ci << " interval | sigma (" << a.U
        << ") | effects | noise mu* | noise " << a.ci << " quantile | distinguishable from the noise |\n"
        << "|---|---|---|---|---|---|---|---|---|\n";
-  std::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
-              morris.unit.size(), a.ci.c_str(), a.U.c_str());
+  report::printf("\nMorris (%zu runs): parameter, mu, mu*, [%s interval], sigma (%s over the full range)\n",
+                 morris.unit.size(), a.ci.c_str(), a.U.c_str());
   // the usual mu*-sigma plane: one marker per parameter (mu* with its bootstrap interval as a
   // bar along x is in morris.csv), and the line sigma = mu* (above it: non-linear or interacting)
   io::LinePlot plane;
@@ -188,9 +188,9 @@ void morris_section(Analysis& a) {
     a.md << "| " << n << " | " << f3(m[j].mu) << " | " << f3(m[j].mu_star) << " | " << interval(m[j].mu_star_ci)
          << " | " << f3(m[j].sigma) << " | " << m[j].effects << " | " << f3(noise[j].noise_mu_star) << " | "
          << f3(noise[j].noise_threshold) << " | " << verdict << " |\n";
-    std::printf("  %-22s %8.3f %8.3f [%s] %8.3f  noise %8.3f (%s quantile %.3f): %s\n", n.c_str(), m[j].mu,
-                m[j].mu_star, interval(m[j].mu_star_ci).c_str(), m[j].sigma, noise[j].noise_mu_star, a.ci.c_str(),
-                noise[j].noise_threshold, verdict);
+    report::printf("  %-22s %8.3f %8.3f [%s] %8.3f  noise %8.3f (%s quantile %.3f): %s\n", n.c_str(), m[j].mu,
+                   m[j].mu_star, interval(m[j].mu_star_ci).c_str(), m[j].sigma, noise[j].noise_mu_star, a.ci.c_str(),
+                   noise[j].noise_threshold, verdict);
     plane.series.push_back({n + " (mu* " + a.ci + " [" + f3(m[j].mu_star_ci.lo) + ", " + f3(m[j].mu_star_ci.hi) + "])",
                             {m[j].mu_star},
                             {m[j].sigma},
@@ -242,8 +242,8 @@ void sobol_section(Analysis& a) {
        << "; distinguishable: S1's interval excludes 0, ST's lies above the noise floor.\n\n"
        << "| parameter | S1 | S1 " << a.ci << " | ST | ST " << a.ci
        << " | distinguishable from the noise (S1, ST) |\n|---|---|---|---|---|---|\n";
-  std::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n", saltelli.unit.size(),
-              s.rows_used);
+  report::printf("\nSobol (%zu runs, %zu complete rows): parameter, S1 [interval], ST [interval]\n",
+                 saltelli.unit.size(), s.rows_used);
   io::BarSeries s1{"S1 (Saltelli, " + a.ci + ")", {}, {}, {}}, st{"ST (Jansen, " + a.ci + ")", {}, {}, {}};
   for (std::size_t j = 0; j < k; ++j) {
     const auto& q = s.indices[j];
@@ -262,8 +262,8 @@ void sobol_section(Analysis& a) {
              : st_yes          ? "yes"
                                : "no")
          << " |\n";
-    std::printf("  %-22s %7.3f [%s] %7.3f [%s]\n", n.c_str(), q.first, interval(q.first_ci).c_str(), q.total,
-                interval(q.total_ci).c_str());
+    report::printf("  %-22s %7.3f [%s] %7.3f [%s]\n", n.c_str(), q.first, interval(q.first_ci).c_str(), q.total,
+                   interval(q.total_ci).c_str());
     s1.value.push_back(q.first), s1.lo.push_back(q.first_ci.lo), s1.hi.push_back(q.first_ci.hi);
     st.value.push_back(q.total), st.lo.push_back(q.total_ci.lo), st.hi.push_back(q.total_ci.hi);
   }
@@ -293,12 +293,13 @@ void surrogate_section(Analysis& a) {
          << "; leave-one-out RMSE " << f3(q.loo_rmse) << " " << a.U << "; Q^2 = " << f3(q.q2)
          << ". Sobol indices of the surface (Saltelli, N = 16384 on the surface, no simulations):\n\n"
          << "| parameter | S1 (surface) | ST (surface) |\n|---|---|---|\n";
-    std::printf("\nquadratic surface over %zu points: fit RMSE %.4g %s, leave-one-out RMSE %.4g %s, Q^2 %.3f\n",
-                q.points, q.fit_rmse, a.U.c_str(), q.loo_rmse, a.U.c_str(), q.q2);
+    report::printf("\nquadratic surface over %zu points: fit RMSE %.4g %s, leave-one-out RMSE %.4g %s, Q^2 %.3f\n",
+                   q.points, q.fit_rmse, a.U.c_str(), q.loo_rmse, a.U.c_str(), q.q2);
     io::BarSeries s1{"S1 (quadratic surface)", {}, {}, {}}, st{"ST (quadratic surface)", {}, {}, {}};
     for (std::size_t j = 0; j < k; ++j) {
       a.md << "| " << names[j] << " | " << f3(qs.indices[j].first) << " | " << f3(qs.indices[j].total) << " |\n";
-      std::printf("  %-22s S1 %.3f  ST %.3f (surface)\n", names[j].c_str(), qs.indices[j].first, qs.indices[j].total);
+      report::printf("  %-22s S1 %.3f  ST %.3f (surface)\n", names[j].c_str(), qs.indices[j].first,
+                     qs.indices[j].total);
       s1.value.push_back(qs.indices[j].first), st.value.push_back(qs.indices[j].total);
     }
     a.sobol_chart.series.push_back(s1), a.sobol_chart.series.push_back(st);
@@ -306,7 +307,7 @@ void surrogate_section(Analysis& a) {
     f.commit();
   } catch (const InputError& e) {
     a.md << "\n## Quadratic response surface\n\nNot fitted: " << e.what() << "\n";
-    std::printf("\nquadratic surface not fitted: %s\n", e.what());
+    report::printf("\nquadratic surface not fitted: %s\n", e.what());
   }
 }
 
@@ -379,9 +380,9 @@ int run_sensitivity(const StudyOptions& opt, const SensitivityJob& job, const st
     f << md.str();
     f.commit();
   }
-  std::printf("\nwrote %s/sensitivity.md, points.csv%s%s%s; %d new evaluations in %s\n", out.c_str(),
-              z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "", sc.series.empty() ? "" : ", sobol.png",
-              run.new_count, hms(run.seconds).c_str());
+  report::printf("\nwrote %s/sensitivity.md, points.csv%s%s%s; %d new evaluations in %s\n", out.c_str(),
+                 z.morris ? ", morris.csv/png" : "", z.sobol ? ", sobol.csv" : "",
+                 sc.series.empty() ? "" : ", sobol.png", run.new_count, hms(run.seconds).c_str());
   return run.exit_status();
 }
 
@@ -483,10 +484,10 @@ int sinkhole_sensitivity(const StudyOptions& opt, const std::string& text) {
 
 }  // namespace
 
-int sensitivity_command(const StudyOptions& opt) {
+int run_sensitivity(const StudyOptions& opt) {
   const std::string text = io::read_config_file(opt.config);
   if (engine::is_sinkhole_case(text)) return sinkhole_sensitivity(opt, text);
   return aor_sensitivity(opt);
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

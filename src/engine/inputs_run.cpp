@@ -8,14 +8,15 @@
 #include <sstream>
 #include <string>
 
-#include "app/commands.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
 #include "engine/piv_config.hpp"
 #include "contact/registry.hpp"
 #include "experiments/experiment.hpp"
 #include "io/field_reader.hpp"
 #include "io/scene_config.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace {
 
@@ -136,9 +137,9 @@ std::string inputs_text(bool markdown) {
   return o.str();
 }
 
-int inputs_command(bool markdown) {
-  std::fputs(inputs_text(markdown).c_str(), stdout);
+int print_inputs(bool markdown) {
+  report::write(report::Channel::Progress, inputs_text(markdown));
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

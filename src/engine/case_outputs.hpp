@@ -6,7 +6,7 @@
 #include <toml++/toml.h>
 #include <vector>
 
-namespace demcal::app {
+namespace demcal::engine {
 
 struct SinkholeOutputs {
   std::string name, dir;
@@ -32,4 +32,4 @@ struct GridFrameData {
 // which = "whole" or "front".
 GridFrameData read_grid_frame(const std::string& dir, double t, const std::string& which);
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

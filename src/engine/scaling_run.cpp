@@ -18,7 +18,7 @@
 // scaling.md (table), scaling.csv, z_over_Dt.png (all factors), w_Tc_S<S>.png and
 // w_difference_S<S>.png (w_S - w_ref at T_c), field difference = normalised RMSE:
 //   NRMSE = sqrt(mean over nodes valid in both of (w_S - w_ref)^2) / (max w_ref - min w_ref).
-// With several realisations per factor (each factor an ensemble, app/sinkhole_ensemble.hpp) every
+// With several realisations per factor (each factor an ensemble, engine/case_ensemble.hpp) every
 // number of the table is a mean with its 95 % interval: T_c / T_c,ref by the delta method
 // (calib::ratio); the NRMSE over the pairs (realisation k at S, realisation k at the reference),
 // beside the realisation floor: the NRMSE between the reference's own realisations k and k + 1.
@@ -30,12 +30,13 @@
 #include <optional>
 #include <sstream>
 
-#include "app/batch_study.hpp"
-#include "app/commands.hpp"
-#include "app/output_dir.hpp"
-#include "app/sinkhole_case_run.hpp"
-#include "app/sinkhole_ensemble.hpp"
-#include "app/sinkhole_outputs.hpp"
+#include "engine/report.hpp"
+#include "engine/batch_study.hpp"
+#include "engine/runner.hpp"
+#include "engine/output_dir.hpp"
+#include "engine/case_run.hpp"
+#include "engine/case_ensemble.hpp"
+#include "engine/case_outputs.hpp"
 #include "core/error.hpp"
 #include "engine/sinkhole_case.hpp"
 #include "io/plot.hpp"
@@ -45,7 +46,7 @@
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -134,11 +135,10 @@ std::vector<EnsembleOutputs> run_scaled_cases(const ScalingConfig& sc, const std
     c.name += factor_tag(s);
     const fs::path dir = fs::path(out) / factor_tag(s);
     if (!c.is_ensemble() && fs::exists(dir / "summary.toml")) {
-      std::printf("\n== S = %g: finished earlier, read from %s\n", s, dir.c_str());
+      report::printf("\n== S = %g: finished earlier, read from %s\n", s, dir.c_str());
     } else {
-      std::printf("\n== S = %g: spheres %.2f-%.2f mm, slab %.2f mm -> %s\n", s, c.spec.dmin() * 1e3,
-                  c.spec.dmax() * 1e3, c.spec.thickness() * 1e3, dir.c_str());
-      std::fflush(stdout);
+      report::printf("\n== S = %g: spheres %.2f-%.2f mm, slab %.2f mm -> %s\n", s, c.spec.dmin() * 1e3,
+                     c.spec.dmax() * 1e3, c.spec.thickness() * 1e3, dir.c_str());
       CaseRunOptions ro;
       ro.out_dir = dir.string();
       ro.resume = fs::exists(dir / "packing_fit.log.h5") || fs::exists(dir / "packing.h5");
@@ -307,16 +307,15 @@ void add_z_series(io::LinePlot& zp, const EnsembleOutputs& e, double s, int colo
 
 }  // namespace
 
-int scaling_command(const ScalingOptions& opt) {
+int run_scaling(const ScalingOptions& opt) {
   const ScalingConfig sc = load_scaling(opt.config);
   const std::string out = opt.out_dir.empty() ? sc.directory : opt.out_dir;
   const DirectoryLock lock(out);
   const std::string case_text = io::read_config_file(sc.case_path);
-  std::printf("demcal %s scaling %s -> %s: case %s at S =", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
-              sc.case_path.c_str());
-  for (double s : sc.factors) std::printf(" %g", s);
-  std::printf(" (reference %g)\n", sc.reference);
-  std::fflush(stdout);
+  report::printf("demcal %s scaling %s -> %s: case %s at S =", DEMCAL_VERSION, opt.config.c_str(), out.c_str(),
+                 sc.case_path.c_str());
+  for (double s : sc.factors) report::printf(" %g", s);
+  report::printf(" (reference %g)\n", sc.reference);
 
   const std::vector<EnsembleOutputs> runs = run_scaled_cases(sc, case_text, out, opt);
   std::size_t ref = 0, most = 0;
@@ -339,7 +338,7 @@ int scaling_command(const ScalingOptions& opt) {
   csv << "scale,particles,void_ratio_core,critical_time_s,tc_ratio,nrmse_w_tc,nodes_compared,max_settlement_mm,"
          "packing_fit_wall_s,drain_wall_s,total_wall_s,realisations,critical_time_lo_s,critical_time_hi_s,tc_ratio_lo,"
          "tc_ratio_hi,nrmse_lo,nrmse_hi,critical_time_se_s,tc_ratio_se,nrmse_se\n";
-  std::printf("\n  S  realisations  particles  e core   T_c (ms)  T_c/T_c,ref  NRMSE(w at T_c)\n");
+  report::printf("\n  S  realisations  particles  e core   T_c (ms)  T_c/T_c,ref  NRMSE(w at T_c)\n");
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const double s = sc.factors[k];
     const FactorRow f = factor_row(runs[k], runs[ref], Tc_ref, k == ref, sc, s, out);
@@ -359,16 +358,16 @@ int scaling_command(const ScalingOptions& opt) {
         << drainw << "," << packw + drainw << "," << runs[k].runs.size() << "," << f.Tc.lo << "," << f.Tc.hi << ","
         << f.ratio.lo << "," << f.ratio.hi << "," << f.nrmse.lo << "," << f.nrmse.hi << "," << f.Tc.standard_error
         << "," << f.ratio.standard_error << "," << f.nrmse.standard_error << "\n";
-    std::printf("  %-2g %12zu  %9.0f  %s  %s  %s  %s\n", s, runs[k].runs.size(), f.particles.mean,
-                with_interval(f.e_core, "%.3f").c_str(), with_interval(f.Tc, "%.1f", 1e3).c_str(),
-                with_interval(f.ratio, "%.2f").c_str(), nrmse.c_str());
+    report::printf("  %-2g %12zu  %9.0f  %s  %s  %s  %s\n", s, runs[k].runs.size(), f.particles.mean,
+                   with_interval(f.e_core, "%.3f").c_str(), with_interval(f.Tc, "%.1f", 1e3).c_str(),
+                   with_interval(f.ratio, "%.2f").c_str(), nrmse.c_str());
   }
   if (most > 1) {
     const calib::Estimate floor = realisation_floor(runs[ref], sc.grid);
     md << "\nRealisation floor (NRMSE between the reference's realisations k + 1 and k): "
        << with_interval(floor, "%.3f") << ".\n";
-    std::printf("  realisation floor of the NRMSE (reference against itself): %s\n",
-                with_interval(floor, "%.3f").c_str());
+    report::printf("  realisation floor of the NRMSE (reference against itself): %s\n",
+                   with_interval(floor, "%.3f").c_str());
   }
   md << "\nPictures: z_over_Dt.png (all factors" << (most > 1 ? ", mean and 95 % band" : "")
      << "), w_Tc_S<S>.png (each field at its T_c" << (most > 1 ? ", first realisation" : "")
@@ -377,8 +376,8 @@ int scaling_command(const ScalingOptions& opt) {
   io::write_png((fs::path(out) / "z_over_Dt.png").string(), zp);
   replace_file(fs::path(out) / "scaling.md", md.str());
   replace_file(fs::path(out) / "scaling.csv", csv.str());
-  std::printf("\nwrote %s/scaling.md, scaling.csv, z_over_Dt.png, w_Tc_S*.png, w_difference_S*.png\n", out.c_str());
+  report::printf("\nwrote %s/scaling.md, scaling.csv, z_over_Dt.png, w_Tc_S*.png, w_difference_S*.png\n", out.c_str());
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -8,9 +8,7 @@
 
 #include "engine/sinkhole_case.hpp"
 
-namespace demcal::app {
-
-using engine::SinkholeCase;
+namespace demcal::engine {
 
 struct CaseRunOptions {
   std::string out_dir;  // overrides [output] directory
@@ -24,4 +22,4 @@ struct CaseRunOptions {
 // Runs the case and writes its outputs; returns the process exit status.
 int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o);
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

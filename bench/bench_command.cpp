@@ -9,7 +9,8 @@
 #include <fstream>
 #include <string>
 
-#include "app/commands.hpp"
+#include "engine/report.hpp"
+#include "bench/bench_command.hpp"
 #include "bench/standard_scene.hpp"
 #include "core/dispatch.hpp"
 #include "core/error.hpp"
@@ -17,7 +18,7 @@
 #include "io/checkpoint.hpp"
 #include "sim/replicate.hpp"
 
-namespace demcal::app {
+namespace demcal::bench {
 
 namespace {
 
@@ -38,28 +39,27 @@ Simulation bench_state(const BenchOptions& o) {
   const std::string cache = (fs::path(o.cache_dir) / name).string();
   if (!o.from.empty()) {
     Simulation sim(io::read_checkpoint(o.from));
-    std::printf("state: %s (%zu particles at t = %.4g s)\n", o.from.c_str(), sim.world().particles.size(),
-                sim.world().time);
+    report::printf("state: %s (%zu particles at t = %.4g s)\n", o.from.c_str(), sim.world().particles.size(),
+                   sim.world().time);
     return sim;
   }
   if (fs::exists(cache)) {
     try {
       Simulation sim(io::read_checkpoint(cache));
-      std::printf("settled packing: %s (reused)\n", cache.c_str());
+      report::printf("settled packing: %s (reused)\n", cache.c_str());
       return sim;
     } catch (const InputError& e) {
-      std::printf("cached packing not usable (%s); making it again\n", e.what());
+      report::printf("cached packing not usable (%s); making it again\n", e.what());
     }
   }
   Simulation sim = bench::make_standard_scene({o.particles, o.three_d, o.seed});
   if (o.threads > 0) sim.mutable_world().settings.threads = o.threads;
-  std::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles, o.settle_time,
-              cache.c_str());
-  std::fflush(stdout);
+  report::printf("settling %lld spheres for %g s of simulated time (once; cached in %s)...\n", o.particles,
+                 o.settle_time, cache.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   sim.run_for(o.settle_time);
-  std::printf("  settled in %.1f s wall, kinetic energy %.3g J\n",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), sim.kinetic_energy());
+  report::printf("  settled in %.1f s wall, kinetic energy %.3g J\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), sim.kinetic_energy());
   io::write_checkpoint(cache, sim.world());
   return sim;
 }
@@ -73,25 +73,25 @@ void prepare_bench_state(const BenchOptions& o, Simulation& sim) {
     if (opened == 0)
       throw InputError("bench --open-holes: no wall of " +
                        (o.from.empty() ? std::string("the standard scene") : o.from) + " has a hole");
-    std::printf("opened the holes of %d wall(s) at t = %.4g s\n", opened, sim.world().time);
+    report::printf("opened the holes of %d wall(s) at t = %.4g s\n", opened, sim.world().time);
   }
   if (o.replicate > 1) {
     sim = replicate_periodic(sim, o.replicate);  // sim/replicate.hpp
-    std::printf("replicated %d times along the periodic axis: %zu particles\n", o.replicate,
-                sim.world().particles.size());
+    report::printf("replicated %d times along the periodic axis: %zu particles\n", o.replicate,
+                   sim.world().particles.size());
   }
   if (o.fresh_contacts) {  // as a LIGGGHTS run of an exported state starts (io/liggghts_export.hpp)
     World& w = sim.mutable_world();
     for (auto& h : w.pairs.history) h = ContactHistory{};
     for (auto& wh : w.wall_history)
       for (auto& h : wh) h = ContactHistory{};
-    std::printf("contact histories cleared (tangential springs and rolling torques start at zero)\n");
+    report::printf("contact histories cleared (tangential springs and rolling torques start at zero)\n");
   }
 }
 
 }  // namespace
 
-int bench_command(const BenchOptions& o) {
+int run_bench(const BenchOptions& o) {
   Simulation sim = bench_state(o);
   sim.mutable_world().settings.threads = o.threads;
   prepare_bench_state(o, sim);
@@ -109,34 +109,34 @@ int bench_command(const BenchOptions& o) {
                        : static_cast<double>(sim.world().particles.size());
   const World& w = sim.world();
   if (o.from.empty())
-    std::printf(
+    report::printf(
         "scene: %zu spheres 1.8-3.0 mm, %s, E = 3e8 Pa, e = 0.2, mu = 0.4, mu_r = 0.3 (EPSD2), dt = %.4g s (0.2 t_R)\n",
         w.particles.size(), o.three_d ? "3-D box" : "quasi-2D slab 300 x 7.5 mm", w.dt);
   else
-    std::printf("scene: %s, %zu spheres after the timed steps, %zu walls, dt = %.4g s, periodic axes %d%d%d\n",
-                o.from.c_str(), w.particles.size(), w.walls.size(), w.dt, w.domain.periodic[0], w.domain.periodic[1],
-                w.domain.periodic[2]);
-  std::printf("threads: %d, timed steps: %lld, wall %.3f s, kernels %s\n", sim.threads(), o.steps, wall,
-              kernel_isa().c_str());
-  std::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
-  std::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n",
-              100 * nb / wall, 100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
-  std::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
-              static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);
+    report::printf("scene: %s, %zu spheres after the timed steps, %zu walls, dt = %.4g s, periodic axes %d%d%d\n",
+                   o.from.c_str(), w.particles.size(), w.walls.size(), w.dt, w.domain.periodic[0], w.domain.periodic[1],
+                   w.domain.periodic[2]);
+  report::printf("threads: %d, timed steps: %lld, wall %.3f s, kernels %s\n", sim.threads(), o.steps, wall,
+                 kernel_isa().c_str());
+  report::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
+  report::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n",
+                 100 * nb / wall, 100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
+  report::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
+                 static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);
   const double pair_c = static_cast<double>(sim.pair_contact_count());
   const double wall_c = static_cast<double>(sim.contact_count()) - pair_c;
-  std::printf("mean contacts per particle: %.3f (coordination: particle-particle %.3f + wall %.3f)\n",
-              (2.0 * pair_c + wall_c) / n, 2.0 * pair_c / n, wall_c / n);
+  report::printf("mean contacts per particle: %.3f (coordination: particle-particle %.3f + wall %.3f)\n",
+                 (2.0 * pair_c + wall_c) / n, 2.0 * pair_c / n, wall_c / n);
   // the bits of the state after the timed steps: the same on every clone of the kernels, every
   // thread count and every machine (tests/core/isa_clones.test.cpp)
   std::uint64_t h = kFnv1aBasis;
   for (const auto* v : {&w.particles.x, &w.particles.v, &w.particles.omega})
     h = fnv1a(v->data(), v->size() * sizeof(Vec3), h);
-  std::printf("state hash (positions, velocities, spins): %016llx\n", static_cast<unsigned long long>(h));
+  report::printf("state hash (positions, velocities, spins): %016llx\n", static_cast<unsigned long long>(h));
   const long kib = peak_rss_kib();
-  std::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n,
-              kib / 1024.0);
+  report::printf("peak memory per particle: %.0f bytes (peak RSS %.1f MiB, whole process)\n", kib * 1024.0 / n,
+                 kib / 1024.0);
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::bench

@@ -9,7 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "app/commands.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/paraview.hpp"
@@ -20,7 +21,7 @@
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -141,7 +142,7 @@ struct PivFrameWriter {
 
 }  // namespace
 
-int piv_command(const PivOptions& opt) {
+int run_piv(const PivOptions& opt) {
   const engine::PivConfig c = engine::load_piv_config(opt.config);
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
   fs::create_directories(out);
@@ -155,11 +156,11 @@ int piv_command(const PivOptions& opt) {
     scale = piv::scale_from_points(c.scale_points[0], c.scale_points[1], c.scale_distance);
   scale.origin_x = c.has_origin ? c.origin.x : 0.0;
   scale.origin_y = c.has_origin ? c.origin.y : first.height - 1.0;
-  std::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %s, subset %d px, step %d px\n", DEMCAL_VERSION,
-              opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height,
-              c.has_scale ? (std::to_string(scale.m_per_px * 1e3) + " mm/px").c_str()
-                          : "no [scale]: pixels only (metre columns NaN, maps in px)",
-              c.sequence.piv.subset, c.sequence.piv.step);
+  report::printf("demcal %s piv %s -> %s: %zu images %d x %d px, %s, subset %d px, step %d px\n", DEMCAL_VERSION,
+                 opt.config.c_str(), out.c_str(), c.files.size(), first.width, first.height,
+                 c.has_scale ? (std::to_string(scale.m_per_px * 1e3) + " mm/px").c_str()
+                             : "no [scale]: pixels only (metre columns NaN, maps in px)",
+                 c.sequence.piv.subset, c.sequence.piv.step);
   replace_file(out + "/config.toml", c.text);
   const std::string h5 = out + "/piv.h5";
   {
@@ -189,19 +190,18 @@ int piv_command(const PivOptions& opt) {
         char eta[32] = "-";
         if (fr.frame > 0) std::snprintf(eta, sizeof eta, "%.1f s", el / fr.frame * (frames - 1 - fr.frame));
         // one numbering: frame_NNNN as in the output files, with the count beside it
-        std::printf(
+        report::printf(
             "  frame_%04d (%d of %d): reference frame_%04d%s, %d of %zu subsets valid, min ZNCC %.4f, "
             "elapsed %.1f s, ETA %s\n",
             fr.frame, fr.frame + 1, frames, fr.reference, fr.reference_updated ? " (updated)" : "", fr.valid_count(),
             fr.points.size(), min_cc, el, eta);
-        if (fr.frame > 0) std::printf("    %s\n", piv::seed_text(fr.seeding).c_str());
-        std::fflush(stdout);
+        if (fr.frame > 0) report::printf("    %s\n", piv::seed_text(fr.seeding).c_str());
         write_frame(fr);
       });
   (void)res;
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("wrote %s (frames), frame_NNNN.csv and PNG maps in %s; %.1f s\n", h5.c_str(), out.c_str(), el);
+  report::printf("wrote %s (frames), frame_NNNN.csv and PNG maps in %s; %.1f s\n", h5.c_str(), out.c_str(), el);
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -13,6 +13,7 @@
 //   result.toml             fitted values with uncertainty, per stage
 //   evaluations.csv         all evaluations, one row per seed
 // sweep: every point of the grid, the same evaluation; sweep.log.h5, sweep.csv, sweep.png.
+#include "engine/report.hpp"
 #include "engine/sinkhole_case.hpp"
 #include "io/toml_reader.hpp"
 #include <Eigen/Dense>
@@ -29,10 +30,10 @@
 #include <set>
 #include <sstream>
 
-#include "app/batch_study.hpp"
-#include "app/commands.hpp"
-#include "app/output_dir.hpp"
-#include "app/sinkhole_case_run.hpp"
+#include "engine/batch_study.hpp"
+#include "engine/runner.hpp"
+#include "engine/output_dir.hpp"
+#include "engine/case_run.hpp"
 #include "calib/batch.hpp"
 #include "calib/ensemble.hpp"
 #include "calib/optimiser.hpp"
@@ -54,7 +55,7 @@
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 using experiments::LiftingCylinderSpec;
@@ -97,8 +98,7 @@ class Candidates {
           last = now;
           std::string line = "    ...";
           for (const auto& [seed, s] : status) line += " seed " + std::to_string(seed) + ": " + s + ";";
-          std::printf("%s %s elapsed\n", line.c_str(), hms(std::chrono::duration<double>(now - t0).count()).c_str());
-          std::fflush(stdout);
+          report::printf("%s %s elapsed\n", line.c_str(), hms(std::chrono::duration<double>(now - t0).count()).c_str());
         },
         o);
   }
@@ -292,22 +292,21 @@ int final_points(const StageContext& ctx, Candidates& study, const LiftingCylind
       if (!q.failed && q.x.size() == 1 && q.x[0] == e.x[0]) y.insert(y.end(), q.values.begin(), q.values.end());
     const SampleStats m = sample_stats(y);
     if (e.failed)
-      std::printf("  final %d%s: %s = %.4f FAILED: %s\n", k + 1, replayed ? " (from log)" : "", p.name.c_str(), e.x[0],
-                  e.message.c_str());
+      report::printf("  final %d%s: %s = %.4f FAILED: %s\n", k + 1, replayed ? " (from log)" : "", p.name.c_str(),
+                     e.x[0], e.message.c_str());
     else
-      std::printf("  final %d%s: %s = %.4f  +%zu seed(s)  AoR %.2f +- %.2f deg over %zu seeds there\n", k + 1,
-                  replayed ? " (from log)" : "", p.name.c_str(), e.x[0], e.values.size(), m.mean, m.standard_error,
-                  y.size());
-    std::fflush(stdout);
+      report::printf("  final %d%s: %s = %.4f  +%zu seed(s)  AoR %.2f +- %.2f deg over %zu seeds there\n", k + 1,
+                     replayed ? " (from log)" : "", p.name.c_str(), e.x[0], e.values.size(), m.mean, m.standard_error,
+                     y.size());
   }
 }
 
 void print_fit(const char* what, const std::string& name, const calib::RootFit& f, double confidence) {
   if (!f.ok) {
-    std::printf("  %s: no fit (%s)\n", what, f.note.c_str());
+    report::printf("  %s: no fit (%s)\n", what, f.note.c_str());
     return;
   }
-  std::printf(
+  report::printf(
       "  %s: %s = %.4f, %.0f %% interval [%.4f, %.4f]%s%s (slope %.1f deg per unit, %d seed points at %d values)\n",
       what, name.c_str(), f.root, 100 * confidence, f.lo, f.hi, f.bounded ? "" : " NOT IDENTIFIED",
       f.note.empty() ? "" : (" - " + f.note).c_str(), f.slope, f.points, f.values);
@@ -416,15 +415,15 @@ void write_target_noise(const engine::StudyConfig& c, const calib::Parameter& p,
   result << "target_standard_error = " << f.target_sd << "\ntarget_standard_error_source = \"" << source
          << "\"\nlab_realisations = " << c.lab_realisations << "\n"
          << p.name << "_simulation_ci95 = [" << f.sim_lo << ", " << f.sim_hi << "]\n";
-  std::printf("  the interval counts: %s; the simulations alone give [%.4f, %.4f]\n", source.c_str(), f.sim_lo,
-              f.sim_hi);
+  report::printf("  the interval counts: %s; the simulations alone give [%.4f, %.4f]\n", source.c_str(), f.sim_lo,
+                 f.sim_hi);
   if (!f.ok) return;
   result << "plan_lab_realisations = [1, 2, 4, 8]\nplan_half_width_by_lab_realisations = [";
   for (int n : {1, 2, 4, 8}) result << (n > 1 ? ", " : "") << f.planned_half_width(1.0, n);
   result << "]\nplan_seed_factor = [1, 2, 4]\nplan_half_width_by_seed_factor = [";
   for (int m : {1, 2, 4}) result << (m > 1 ? ", " : "") << f.planned_half_width(m, c.lab_realisations);
   result << "]\n";
-  std::printf(
+  report::printf(
       "  95 %% half-width with 1 / 2 / 4 / 8 lab piles: %.3f / %.3f / %.3f / %.3f; with 2x / 4x the seeds: %.3f / "
       "%.3f\n",
       f.planned_half_width(1, 1), f.planned_half_width(1, 2), f.planned_half_width(1, 4), f.planned_half_width(1, 8),
@@ -455,7 +454,7 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
     if (!e.failed && e.x.size() == 1 && std::fabs(e.x[0] - value) < gap)
       gap = std::fabs(e.x[0] - value), nearest_x = e.x[0];
   const std::size_t final_n = seeds_at(all, nearest_x).size();
-  std::printf(
+  report::printf(
       "  %d final evaluation(s); %zu seeds at %s = %.4f, the value nearest the answer; stopped because %s: the "
       "simulations' part of the interval has half-width %s %s xtol %s%s\n",
       finals, final_n, p.name.c_str(), nearest_x, why.empty() ? "none were asked" : why.c_str(), io::num(half).c_str(),
@@ -474,13 +473,14 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
   if (primary.ok && (primary.root < p.lo || primary.root > p.hi)) {
     result << "answer = \"not reached: the target lies beyond what " << p.name << " in [" << p.lo << ", " << p.hi
            << "] gives (the line's root is " << primary.root << ")\"\n";
-    std::printf("  answer: not reached: the target lies beyond what %s in [%g, %g] gives (the line's root is %.4g)\n",
-                p.name.c_str(), p.lo, p.hi, primary.root);
+    report::printf(
+        "  answer: not reached: the target lies beyond what %s in [%g, %g] gives (the line's root is %.4g)\n",
+        p.name.c_str(), p.lo, p.hi, primary.root);
   } else if (!identified) {
     result << "answer = \"not identified by this measurement: " << p.name << " anywhere in [" << primary.lo << ", "
            << primary.hi << "]\"\n";
-    std::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", p.name.c_str(),
-                primary.lo, primary.hi);
+    report::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", p.name.c_str(),
+                   primary.lo, primary.hi);
   }
   write_target_noise(ctx.c, p, primary, s_m, s_m_why, result);
   for (const char* est : kEstimators) {
@@ -542,13 +542,12 @@ std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const engine:
       log.append(e);
     }
     const SampleStats m = sample_stats(e.values);
-    std::printf("  D = %.0f mm%s: ", D * 1e3, replayed ? " (from log)" : "");
+    report::printf("  D = %.0f mm%s: ", D * 1e3, replayed ? " (from log)" : "");
     if (e.failed)
-      std::printf("FAILED: %s\n", e.message.c_str());
+      report::printf("FAILED: %s\n", e.message.c_str());
     else
-      std::printf("AoR %.2f +- %.2f deg over %zu seeds, %s\n", m.mean, m.standard_error, e.values.size(),
-                  hms(e.wall_seconds).c_str());
-    std::fflush(stdout);
+      report::printf("AoR %.2f +- %.2f deg over %zu seeds, %s\n", m.mean, m.standard_error, e.values.size(),
+                     hms(e.wall_seconds).c_str());
     if (!e.failed) runs.push_back({D, e});
   }
   return runs;
@@ -601,11 +600,10 @@ void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::str
   if (b.verify_at_lab_size) sizes.push_back(b.lab_diameter);
   std::string listed;
   for (double d : sizes) listed += (listed.empty() ? "" : ", ") + io::num(d * 1e3);
-  std::printf(
+  report::printf(
       "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
       p.name.c_str(), value, listed.c_str(), D0 * 1e3, spec.fill_height / spec.diameter, b.seeds.size(),
       b.lab_diameter * 1e3);
-  std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   // the fit's own size runs too, at the fitted value with the bridge's seeds (the final points ran
   // at the root as it stood before their own results refined it)
@@ -621,7 +619,7 @@ void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::str
          "(dAoR/dp)\"\nlab_diameter = "
       << b.lab_diameter << "\nd_mean = " << d_mean << "\n";
   if (at.size() < 2 || line.n < 3) {
-    std::printf("  size bridge: fewer than two sizes with results: no extrapolation\n");
+    report::printf("  size bridge: fewer than two sizes with results: no extrapolation\n");
     result << "note = \"fewer than two sizes with results: no extrapolation\"\n";
     return;
   }
@@ -637,15 +635,16 @@ void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::str
   const double lab_lo = std::max(p.lo, p_lab - 1.96 * se_lab), lab_hi = std::min(p.hi, p_lab + 1.96 * se_lab);
   const bool lab_identified = std::isfinite(se_lab) && lab_lo > p.lo && lab_hi < p.hi;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("  AoR = %.2f %+.2f d_mean/D (OLS over %d seed angles at %zu sizes, residual sd %.2f deg)\n", A, B,
-              static_cast<int>(n), at.size(), std::sqrt(s2));
-  std::printf(
+  report::printf("  AoR = %.2f %+.2f d_mean/D (OLS over %d seed angles at %zu sizes, residual sd %.2f deg)\n", A, B,
+                 static_cast<int>(n), at.size(), std::sqrt(s2));
+  report::printf(
       "  at the lab's D = %.0f mm the fitted value gives AoR %.2f deg (95 %% [%.2f, %.2f]); the size shifts "
       "the angle by %+.2f +- %.2f deg\n",
       b.lab_diameter * 1e3, aor_lab, aor_lab - band_lab, aor_lab + band_lab, delta, se_delta);
-  std::printf("  %s for the lab's size: %.4f, 95 %% [%.4f, %.4f]%s (fitted at D = %.0f mm: %.4f); %s\n", p.name.c_str(),
-              p_lab, lab_lo, lab_hi, lab_identified ? "" : " (reaches the search range: not identified)", D0 * 1e3,
-              value, hms(wall).c_str());
+  report::printf("  %s for the lab's size: %.4f, 95 %% [%.4f, %.4f]%s (fitted at D = %.0f mm: %.4f); %s\n",
+                 p.name.c_str(), p_lab, lab_lo, lab_hi,
+                 lab_identified ? "" : " (reaches the search range: not identified)", D0 * 1e3, value,
+                 hms(wall).c_str());
   result << "diameters = [";
   for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << d_mean / at[k].x;
   result << "]\naor_mean = [";
@@ -661,8 +660,8 @@ void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::str
   for (const auto& [D, e] : runs)
     if (b.verify_at_lab_size && D == b.lab_diameter) {
       const SampleStats m = sample_stats(e.values);
-      std::printf("  measured at the lab's size: AoR %.2f +- %.2f deg (predicted %.2f)\n", m.mean, m.standard_error,
-                  aor_lab);
+      report::printf("  measured at the lab's size: AoR %.2f +- %.2f deg (predicted %.2f)\n", m.mean, m.standard_error,
+                     aor_lab);
       result << "aor_measured_at_lab = " << m.mean << "\naor_measured_at_lab_standard_error = " << m.standard_error
              << "\n";
     }
@@ -672,14 +671,14 @@ void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::str
 
 // The header lines of a calibration.
 void print_calibration_header(const engine::StudyConfig& c, const std::string& out, const Candidates& study) {
-  std::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
-  std::printf(
+  report::printf("demcal %s calibrate %s -> %s\n", DEMCAL_VERSION, c.source.c_str(), out.c_str());
+  report::printf(
       "  test: lifting cylinder D = %.0f mm, H = %.0f mm, S = %g, lift %.0f mm/s; estimator %s; %zu seeds, "
       "%d at a time x %d thread(s)\n",
       c.test.diameter * 1e3, c.test.fill_height * 1e3, c.test.scale, c.test.lift_speed * 1e3, c.estimator.c_str(),
       c.seeds.size(), study.concurrent_runs(), c.threads_per_run);
-  std::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
-  if (!c.target_note.empty()) std::printf("  %s\n", c.target_note.c_str());
+  report::printf("  walls: %s\n", experiments::wall_protocol(c.test).c_str());
+  if (!c.target_note.empty()) report::printf("  %s\n", c.target_note.c_str());
 }
 
 // The tolerance a stage stops at (raised to the measured noise) and its successful evaluations.
@@ -701,7 +700,7 @@ calib::OptimiserSettings stage_settings(const engine::StudyConfig& c, const engi
     const SampleStats m = sample_stats(e.values);
     if (m.standard_error > noise.tol) {
       if (!noise.noted)
-        std::printf(
+        report::printf(
             "  note: tolerance %.2f deg is below the measured noise (standard error %.2f deg over %zu "
             "seeds); using %.2f deg\n",
             noise.tol, m.standard_error, e.values.size(), m.standard_error);
@@ -740,25 +739,24 @@ struct StageProgressPrinter {
     const SampleStats m = sample_stats(p.evaluation->values);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_stage).count();
     const double eta = new_count ? (p.max_evaluations - p.index) * new_seconds / new_count : NAN;
-    std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
-                values_text(names, p.evaluation->x).c_str());
+    report::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
+                   values_text(names, p.evaluation->x).c_str());
     if (p.evaluation->failed)
-      std::printf("FAILED: %s", p.evaluation->message.c_str());
+      report::printf("FAILED: %s", p.evaluation->message.c_str());
     else
-      std::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
+      report::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
     // the evaluation's speed: its runs' particle-steps over its wall time (the seeds side by side)
     if (const std::vector<double>* per = seed_values(*p.evaluation, "particle_steps");
         !p.replayed && per && p.evaluation->wall_seconds > 0) {
       double steps = 0;
       for (double v : *per)
         if (std::isfinite(v)) steps += v;
-      std::printf("  %.3g M particle-steps in %s (%.2f M/s)", steps / 1e6, hms(p.evaluation->wall_seconds).c_str(),
-                  steps / p.evaluation->wall_seconds / 1e6);
+      report::printf("  %.3g M particle-steps in %s (%.2f M/s)", steps / 1e6, hms(p.evaluation->wall_seconds).c_str(),
+                     steps / p.evaluation->wall_seconds / 1e6);
     }
-    std::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
-                p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective, hms(elapsed).c_str(),
-                hms(eta).c_str());
-    std::fflush(stdout);
+    report::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
+                   p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective,
+                   hms(elapsed).c_str(), hms(eta).c_str());
   }
 };
 
@@ -781,9 +779,9 @@ Eigen::VectorXd valley_plane(const std::vector<const calib::Evaluation*>& ok, st
 void report_valley(const Eigen::VectorXd& coef, const std::vector<std::string>& names,
                    const std::vector<const calib::Evaluation*>& ok, double target, double tol,
                    std::ostringstream& result) {
-  std::printf("  valley (local linear fit AoR = %.2f", coef(0));
-  for (std::size_t k = 0; k < names.size(); ++k) std::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
-  std::printf("): every point on AoR = %.2f fits equally well.\n  evaluated points within %.2f deg:\n", target, tol);
+  report::printf("  valley (local linear fit AoR = %.2f", coef(0));
+  for (std::size_t k = 0; k < names.size(); ++k) report::printf(" %+.2f %s", coef(k + 1), names[k].c_str());
+  report::printf("): every point on AoR = %.2f fits equally well.\n  evaluated points within %.2f deg:\n", target, tol);
   result << "valley_fit = [" << coef(0);
   for (std::size_t k = 0; k < names.size(); ++k) result << ", " << coef(k + 1);
   result << "]  # AoR = c0 + c1 x1 + ... ; the valley is c0 + c . x = target_aor\nvalley_points = [";
@@ -791,7 +789,7 @@ void report_valley(const Eigen::VectorXd& coef, const std::vector<std::string>& 
   for (const auto* e : ok) {
     const SampleStats m = sample_stats(e->values);
     if (std::fabs(m.mean - target) > tol) continue;
-    std::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.standard_error);
+    report::printf("    %s  AoR %.2f +- %.2f\n", values_text(names, e->x).c_str(), m.mean, m.standard_error);
     result << (first ? "" : ", ") << "[";
     for (std::size_t k = 0; k < e->x.size(); ++k) result << (k ? ", " : "") << e->x[k];
     result << "]";
@@ -799,8 +797,8 @@ void report_valley(const Eigen::VectorXd& coef, const std::vector<std::string>& 
   }
   result << "]\n";
   if (names.size() == 2 && std::fabs(coef(2)) > 1e-9)
-    std::printf("  along the valley, %s = (%.2f - %.2f - %.2f %s) / %.2f\n", names[1].c_str(), target, coef(0), coef(1),
-                names[0].c_str(), coef(2));
+    report::printf("  along the valley, %s = (%.2f - %.2f - %.2f %s) / %.2f\n", names[1].c_str(), target, coef(0),
+                   coef(1), names[0].c_str(), coef(2));
 }
 
 // A stage's pictures: the angle per evaluation (several parameters; one is drawn against x by
@@ -843,13 +841,13 @@ void write_stage_pictures(const std::string& out, const engine::StudyStage& stag
 // The stage's header lines.
 void print_stage_header(const engine::StudyConfig& c, const engine::StudyStage& stage,
                         const std::vector<std::string>& names) {
-  std::printf("\nstage '%s': fit", stage.name.c_str());
-  for (const auto& n : names) std::printf(" %s", n.c_str());
-  std::printf(" to AoR %.2f deg (%s, at most %d evaluations)\n", stage.target_aor, c.optimiser.algorithm.c_str(),
-              c.optimiser.max_evaluations);
-  for (const auto& [k, v] : stage.set) std::printf("  set %s = %g\n", k.c_str(), v);
+  report::printf("\nstage '%s': fit", stage.name.c_str());
+  for (const auto& n : names) report::printf(" %s", n.c_str());
+  report::printf(" to AoR %.2f deg (%s, at most %d evaluations)\n", stage.target_aor, c.optimiser.algorithm.c_str(),
+                 c.optimiser.max_evaluations);
+  for (const auto& [k, v] : stage.set) report::printf("  set %s = %g\n", k.c_str(), v);
   if (names.size() > 1)
-    std::printf(
+    report::printf(
         "  note: one angle of repose cannot fix %zu parameters. The optimiser's answer is one point of a\n"
         "  valley of equally good pairs; the whole evaluation budget is spent mapping it (no stop at the\n"
         "  first point within tolerance), and the valley is reported at the end of the stage.\n",
@@ -885,8 +883,8 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
   const calib::CalibrationResult r =
       engine::search(params, {os}, objective, log, [&](const calib::Progress& p) { printer(p); }).result;
   if (r.evaluations > 0 && r.failed == r.evaluations) {
-    std::fprintf(stderr, "demcal: stage '%s': every one of the %d evaluations failed (the first: %s)\n",
-                 stage.name.c_str(), r.evaluations, log.evaluations().front().message.c_str());
+    report::eprintf("demcal: stage '%s': every one of the %d evaluations failed (the first: %s)\n", stage.name.c_str(),
+                    r.evaluations, log.evaluations().front().message.c_str());
     return 3;
   }
   const double tol = noise.tol;
@@ -898,8 +896,8 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
     if (!evs[k].failed && evs[k].x == r.best_x) best = k;
   const SampleStats bm = sample_stats(evs[best].values);
   for (std::size_t k = 0; k < names.size(); ++k) engine::set_test_field(spec, names[k], r.best_x[k]);
-  std::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
-              values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
+  report::printf("  stopped: %s\n  best: %s  AoR %.2f +- %.2f deg (target %.2f)\n", r.stop_reason.c_str(),
+                 values_text(names, r.best_x).c_str(), bm.mean, bm.standard_error, stage.target_aor);
   result << "\n[" << stage.name << "]\ntarget_aor = " << stage.target_aor << "\naor = " << bm.mean
          << "\naor_standard_error = " << bm.standard_error << "\nevaluations = " << r.evaluations << "\nstop = \""
          << r.stop_reason << "\"\n";
@@ -984,7 +982,7 @@ class ResumedCsv {
 
 }  // namespace
 
-int calibrate_command(const StudyOptions& opt) {
+int run_calibrate(const StudyOptions& opt) {
   const calib::ProcessGroup& group = calib::process_group();
   if (!opt.config.empty()) {
     const std::string text = io::read_config_file(opt.config);
@@ -992,7 +990,7 @@ int calibrate_command(const StudyOptions& opt) {
       throw InputError(opt.config +
                        ": under mpirun, calibrate spreads the seeds of lifting-cylinder studies over the ranks; this "
                        "study (joint or sinkhole) runs in one process: start it without mpirun");
-    if (engine::is_joint_study(text)) return joint_calibrate_command(opt, text);
+    if (engine::is_joint_study(text)) return run_joint_text(opt, text);
     if (engine::is_sinkhole_case(text)) {  // its [calibrate]: an older form of an engine study
       const engine::SinkholeCase c = engine::load_sinkhole_case(text, opt.config);
       if (!c.calibrate.present)
@@ -1012,7 +1010,7 @@ int calibrate_command(const StudyOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   print_calibration_header(c, out, study);
   if (group.size > 1)
-    std::printf(
+    report::printf(
         "  mpirun: %d processes run the search in lockstep, seed k of each candidate on rank k %% %d; rank 0 "
         "writes every output\n",
         group.size, group.size);
@@ -1028,13 +1026,13 @@ int calibrate_command(const StudyOptions& opt) {
     if (bridge)
       bridge();
     else
-      std::printf("\nsize bridge: skipped (the last stage does not fit exactly one parameter)\n");
+      report::printf("\nsize bridge: skipped (the last stage does not fit exactly one parameter)\n");
   }
   replace_file(out + "/result.toml", result.str());
   csv.finished();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  std::printf("\nresult: %s/result.toml (pictures and logs beside it); packings re-used %d times; wall time %s\n",
-              out.c_str(), study.packings_reused(), hms(total).c_str());
+  report::printf("\nresult: %s/result.toml (pictures and logs beside it); packings re-used %d times; wall time %s\n",
+                 out.c_str(), study.packings_reused(), hms(total).c_str());
   return 0;
 }
 
@@ -1161,7 +1159,7 @@ void write_rest_band(const std::string& out, const std::vector<std::string>& nam
 
 }  // namespace
 
-int sweep_command(const StudyOptions& opt) {
+int run_sweep(const StudyOptions& opt) {
   const engine::StudyConfig c = engine::load_study_file(opt.config);
   if (c.sweep_axes.empty()) throw InputError(opt.config + ": no [sweep] with [[sweep.axis]] tables");
   const std::string out = opt.out_dir.empty() ? c.output_dir : opt.out_dir;
@@ -1176,10 +1174,10 @@ int sweep_command(const StudyOptions& opt) {
   const std::vector<calib::BatchPoint> points = sweep_points(c);
   const std::size_t n = points.size();
   if (root)
-    std::printf("demcal %s sweep %s -> %s: %zu points%s x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
-                opt.config.c_str(), out.c_str(), n,
-                c.sweep_points.empty() ? "" : (" (from " + c.sweep_points_file + ")").c_str(), c.seeds.size(),
-                batch_layout(batch_settings(c)).c_str(), c.estimator.c_str());
+    report::printf("demcal %s sweep %s -> %s: %zu points%s x %zu seeds (%s), estimator %s\n", DEMCAL_VERSION,
+                   opt.config.c_str(), out.c_str(), n,
+                   c.sweep_points.empty() ? "" : (" (from " + c.sweep_points_file + ")").c_str(), c.seeds.size(),
+                   batch_layout(batch_settings(c)).c_str(), c.estimator.c_str());
   const LoggedBatch run =
       opt.redraw ? batch_from_table(points, names, c.seeds, out + "/sweep.csv", "aor_seed")
                  : run_logged_batch(points, names, c.text, batch_settings(c), out + "/sweep.log.h5", opt.resume,
@@ -1225,11 +1223,11 @@ int sweep_command(const StudyOptions& opt) {
   }
   io::write_png(out + "/sweep.png", p);
   write_rest_band(out, names, points, done);
-  std::printf(
+  report::printf(
       "wrote %s/sweep.csv, sweep.png and the angle during the rest (sweep_rest.csv, .png); %d new "
       "evaluations in %s\n",
       out.c_str(), run.new_count, hms(run.seconds).c_str());
   return run.exit_status();
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

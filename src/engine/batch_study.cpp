@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "app/batch_study.hpp"
+#include "engine/report.hpp"
+#include "engine/batch_study.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -15,7 +16,7 @@
 #include "io/csv_table.hpp"
 #include "io/evaluation_log.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -87,8 +88,8 @@ int LoggedBatch::exit_status() const {
   std::size_t failed = 0;
   for (const auto& e : by_index) failed += e.failed;
   if (by_index.empty() || failed < by_index.size()) return 0;
-  std::fprintf(stderr, "demcal: every one of the %zu evaluations failed (the first: %s)\n", by_index.size(),
-               by_index.front().message.c_str());
+  report::eprintf("demcal: every one of the %zu evaluations failed (the first: %s)\n", by_index.size(),
+                  by_index.front().message.c_str());
   return 3;
 }
 
@@ -138,7 +139,7 @@ LoggedBatch batch_from_table(const std::vector<calib::BatchPoint>& points, const
       for (std::size_t k : cols) e.measurements[name].push_back(t.rows[r][k]);
     out.by_index.push_back(std::move(e));
   }
-  std::printf("--redraw: %zu points read back from %s (nothing run)\n", points.size(), table_path.c_str());
+  report::printf("--redraw: %zu points read back from %s (nothing run)\n", points.size(), table_path.c_str());
   return out;
 }
 
@@ -163,7 +164,8 @@ LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!have[i]) todo.push_back(i);
   if (todo.size() < points.size())
-    std::printf("  %zu of %zu points from the log %s\n", points.size() - todo.size(), points.size(), log_path.c_str());
+    report::printf("  %zu of %zu points from the log %s\n", points.size() - todo.size(), points.size(),
+                   log_path.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = points.size() - todo.size();
   std::vector<calib::Evaluation> fresh;
@@ -174,17 +176,16 @@ LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const
     ++done, ++out.new_count;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double eta = elapsed / out.new_count * static_cast<double>(points.size() - done);
-    std::printf("  [%zu/%zu] point %zu%s  %s  %s  elapsed %s  ETA %s\n", done, points.size(), r.index + 1,
-                g.size > 1 ? (" (rank " + std::to_string(r.rank) + ")").c_str() : "",
-                values_text(names, r.evaluation.x).c_str(),
-                r.evaluation.failed ? ("FAILED: " + r.evaluation.message).c_str() : describe(r.evaluation).c_str(),
-                hms(elapsed).c_str(), hms(eta).c_str());
-    if (!r.evaluation.notes.empty()) std::printf("    note: %s\n", r.evaluation.notes.c_str());
-    std::fflush(stdout);
+    report::printf("  [%zu/%zu] point %zu%s  %s  %s  elapsed %s  ETA %s\n", done, points.size(), r.index + 1,
+                   g.size > 1 ? (" (rank " + std::to_string(r.rank) + ")").c_str() : "",
+                   values_text(names, r.evaluation.x).c_str(),
+                   r.evaluation.failed ? ("FAILED: " + r.evaluation.message).c_str() : describe(r.evaluation).c_str(),
+                   hms(elapsed).c_str(), hms(eta).c_str());
+    if (!r.evaluation.notes.empty()) report::printf("    note: %s\n", r.evaluation.notes.c_str());
   });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& e : fresh) out.by_index[static_cast<std::size_t>(e.index)] = e;
   return out;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

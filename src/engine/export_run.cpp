@@ -3,14 +3,15 @@
 // LIGGGHTS 3.8 (io/liggghts_export.hpp), so that it can be run side by side on the same state.
 #include <cstdio>
 
-#include "app/commands.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/liggghts_export.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
-int export_command(const ExportOptions& o) {
+int run_export(const ExportOptions& o) {
   const World w = io::read_checkpoint(o.state);
   io::LiggghtsExportOptions lo;
   lo.directory = o.liggghts_dir;
@@ -21,12 +22,12 @@ int export_command(const ExportOptions& o) {
   lo.replicate = o.replicate;
   lo.source = o.state;
   const io::LiggghtsExportSummary s = io::export_liggghts(w, lo);
-  std::printf(
+  report::printf(
       "wrote %s/in.demcal and data.demcal: %zu atoms of %d types, %d primitive wall(s), %d mesh(es) of %d triangles; "
       "%lld steps of %.4g s\n",
       o.liggghts_dir.c_str(), s.atoms, s.atom_types, s.primitive_walls, s.meshes, s.triangles, o.steps, w.dt);
-  if (s.left_out > 0) std::printf("left out %zu particle(s) already past a sink face\n", s.left_out);
+  if (s.left_out > 0) report::printf("left out %zu particle(s) already past a sink face\n", s.left_out);
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "app/sinkhole_outputs.hpp"
+#include "engine/case_outputs.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -10,7 +10,7 @@
 #include "io/csv_table.hpp"
 #include "io/hdf5_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -72,4 +72,4 @@ GridFrameData read_grid_frame(const std::string& dir, double t, const std::strin
   return g;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `demcal run <case>` of a sinkhole case (src/app/sinkhole_case_run.hpp): the packing fit, the box,
+// `demcal run <case>` of a sinkhole case (engine/case_run.hpp): the packing fit, the box,
 // the drainage with its checkpoints, and every file the case writes (series, fields, networks,
 // snapshots, pictures, frames, summary). The experiment itself (preparation, drainage, what is
 // measured) is experiments/sinkhole_trapdoor/sinkhole.hpp; this is the app layer that writes it out.
-#include "app/sinkhole_case_run.hpp"
-#include "app/sinkhole_ensemble.hpp"
+#include "engine/report.hpp"
+#include "engine/case_run.hpp"
+#include "engine/case_ensemble.hpp"
 #include "engine/evaluator.hpp"
 #include "engine/search.hpp"
 
@@ -31,7 +32,7 @@
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 using namespace demcal::experiments;
 using namespace demcal::engine;
@@ -76,7 +77,6 @@ struct Ticker {
     if (since < 2.0) return;
     const double rate = (w.step - last_step) * static_cast<double>(w.particles.size()) / since;
     line(rate);
-    std::fflush(stdout);
     last = now, last_step = w.step;
   }
 };
@@ -235,8 +235,7 @@ struct Say {
   template <class... A>
   void operator()(const char* fmt, A... args) const {
     if (!quiet) {
-      std::printf(fmt, args...);
-      std::fflush(stdout);
+      report::printf(fmt, args...);
     }
   }
 };
@@ -268,8 +267,8 @@ calib::Evaluation packing_fit_evaluation(const SinkholeCase& c, const CaseRunOpt
   const auto t0 = Clock::now();
   World w_fit = prepare_packing(s, &rep, c.column_width, [&](const std::string& stage, const World& w) {
     tick.maybe(w, [&](double rate) {
-      std::printf("    [fit packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s\n",
-                  stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6);
+      report::printf("    [fit packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s\n",
+                     stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6);
     });
   });
   calib::Evaluation e;
@@ -379,9 +378,9 @@ CaseBox case_box(const SinkholeCase& c, const CaseRunOptions& o, const SinkholeS
         spec.layer_height * 1e3, spec.prep_friction, spec.prep_rolling_friction, spec.compaction.c_str());
     return prepare_packing(spec, nullptr, 0.0, [&](const std::string& stage, const World& w) {
       tick.maybe(w, [&](double rate) {
-        std::printf("  [packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s, %s elapsed\n",
-                    stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6,
-                    duration_text(elapsed()).c_str());
+        report::printf(
+            "  [packing: %s] t = %.3f s, %zu grains, rms speed %.2e m/s, %.1f M particle-steps/s, %s elapsed\n",
+            stage.c_str(), w.time, w.particles.size(), rms_speed(w), rate / 1e6, duration_text(elapsed()).c_str());
       });
     });
   };
@@ -760,10 +759,11 @@ class CaseDrainage {
       const double sim_rate = rate / std::max<std::size_t>(1, w.particles.size()) * w.dt;
       char T[64] = "";
       if (!std::isnan(tc_seen_)) std::snprintf(T, sizeof T, " (T = t/T_c = %.2f)", t / tc_seen_);
-      std::printf("  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n",
-                  t, T, w.particles.size(), lost_now_, rate / 1e6,
-                  duration_text((spec_.max_drain_time - t) / std::max(sim_rate, 1e-12)).c_str(),
-                  duration_text(elapsed_()).c_str());
+      report::printf(
+          "  [drain] t = %.4f s%s | %zu grains, %zu lost | %.1f M particle-steps/s | ETA <= %s | %s elapsed\n", t, T,
+          w.particles.size(), lost_now_, rate / 1e6,
+          duration_text((spec_.max_drain_time - t) / std::max(sim_rate, 1e-12)).c_str(),
+          duration_text(elapsed_()).c_str());
     });
   }
 
@@ -839,4 +839,4 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -12,9 +12,10 @@
 #include <optional>
 #include <sstream>
 
-#include "app/commands.hpp"
-#include "app/sinkhole_case_run.hpp"
-#include "app/output_dir.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
+#include "engine/case_run.hpp"
+#include "engine/output_dir.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/scene_config.hpp"
@@ -23,7 +24,7 @@
 #include "engine/sinkhole_case.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -124,29 +125,28 @@ class SceneRun {
     const World& w = sim_.world();
     const double total = std::chrono::duration<double>(Clock::now() - t_wall0_).count();
     const PhaseTimes& pt = sim_.phase_times();
-    std::printf("done: t = %.6g s simulated in %s wall (%d threads), %lld steps of dt = %.4g s\n", w.time,
-                seconds_text(total).c_str(), sim_.threads(), static_cast<long long>(w.step), w.dt);
+    report::printf("done: t = %.6g s simulated in %s wall (%d threads), %lld steps of dt = %.4g s\n", w.time,
+                   seconds_text(total).c_str(), sim_.threads(), static_cast<long long>(w.step), w.dt);
     std::size_t sunk = 0, left_domain = 0, deleted = 0;
     for (const auto& r : w.removed) (r.sink >= 0 ? sunk : r.sink == -1 ? left_domain : deleted)++;
-    std::printf(
+    report::printf(
         "  particles: %zu in the box; removed %zu through sinks, %zu leaving the domain, %zu deleted by stages (%.4g "
         "kg in all)\n",
         w.particles.size(), sunk, left_domain, deleted, removed_mass(w));
-    std::printf("  time split: neighbours %.1f s, forces %.1f s, integration %.1f s (stepping %.1f s in all)\n",
-                pt.neighbour, pt.force, pt.integrate, pt.stepping);
-    std::printf("  particle_steps: %.6g, particle_steps_per_second: %.4g (stepping time), %.4g (whole run)\n",
-                pt.particle_steps, pt.particle_steps / pt.stepping, pt.particle_steps / total);
-    std::printf("  output: %s (%d snapshots; open %s in ParaView), %s, %s, %s\n", snaps_->h5_path().c_str(),
-                snaps_->count(), snaps_->xdmf_path().c_str(), (out_ / "series.csv").c_str(),
-                (out_ / "stages.csv").c_str(), ckpt_.c_str());
+    report::printf("  time split: neighbours %.1f s, forces %.1f s, integration %.1f s (stepping %.1f s in all)\n",
+                   pt.neighbour, pt.force, pt.integrate, pt.stepping);
+    report::printf("  particle_steps: %.6g, particle_steps_per_second: %.4g (stepping time), %.4g (whole run)\n",
+                   pt.particle_steps, pt.particle_steps / pt.stepping, pt.particle_steps / total);
+    report::printf("  output: %s (%d snapshots; open %s in ParaView), %s, %s, %s\n", snaps_->h5_path().c_str(),
+                   snaps_->count(), snaps_->xdmf_path().c_str(), (out_ / "series.csv").c_str(),
+                   (out_ / "stages.csv").c_str(), ckpt_.c_str());
   }
 
  private:
   template <typename... Args>
   void say(const char* fmt, Args... args) const {
     if (!o_.quiet) {
-      std::printf(fmt, args...);
-      std::fflush(stdout);
+      report::printf(fmt, args...);
     }
   }
 
@@ -212,13 +212,12 @@ class SceneRun {
     const double rate = (w.step - steps_at_print_) * static_cast<double>(w.particles.size()) / since;
     const double sim_rate = (w.step - steps_at_print_) * w.dt / since;
     const double left = stage_end_estimate_ - w.time;
-    std::printf(
+    report::printf(
         "  [%zu/%zu %s] t = %.4f s | %zu particles, %zu removed | rms speed %.2e m/s | %.2f M particle-steps/s | "
         "stage ETA %s%s\n",
         stage_ + 1, scene_.stages.size(), s.name.c_str(), w.time, w.particles.size(), w.removed.size(), rms_speed(w),
         rate / 1e6, s.action == io::StageAction::Settle ? "<= " : "",
         seconds_text(left > 0 ? left / sim_rate : 0).c_str());
-    std::fflush(stdout);
     t_last_print_ = now;
     steps_at_print_ = w.step;
   }
@@ -340,7 +339,7 @@ class SceneRun {
 
 }  // namespace
 
-int run_command(const RunOptions& o) {
+int run_file(const RunOptions& o) {
   if (!o.config.empty()) {
     const std::string text = io::read_config_file(o.config);
     if (engine::is_sinkhole_case(text))
@@ -361,4 +360,4 @@ int run_command(const RunOptions& o) {
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -18,9 +18,10 @@
 #include <map>
 #include <sstream>
 
-#include "app/batch_study.hpp"
-#include "app/commands.hpp"
-#include "app/output_dir.hpp"
+#include "engine/report.hpp"
+#include "engine/batch_study.hpp"
+#include "engine/runner.hpp"
+#include "engine/output_dir.hpp"
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/grid_fit.hpp"
@@ -32,7 +33,7 @@
 #include "version.hpp"
 #include "core/replaced_file.hpp"
 
-namespace demcal::app {
+namespace demcal::engine {
 
 namespace fs = std::filesystem;
 
@@ -318,7 +319,7 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
         "A ratio near or below 2 says the part cannot tell the candidates apart; weight the parts that can "
         "(`frame_weights`, `zone_weights` of the [[objective]]).\n\n"
      << "| term | part | min | max | range / noise | slope per unit " << names[0] << " |\n|---|---|---|---|---|---|\n";
-  std::printf("  where the information is (range over the candidates / noise; information.md):\n");
+  report::printf("  where the information is (range over the candidates / noise; information.md):\n");
   for (const auto& r : rows) {
     csv << r.term << "," << r.part << "," << io::num(r.lo) << "," << io::num(r.hi) << "," << io::num(r.hi - r.lo) << ","
         << io::num(r.noise) << "," << io::num(ratio(r)) << "," << io::num(r.slope) << "," << r.x.size() << "\n";
@@ -326,7 +327,8 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
     std::snprintf(line, sizeof line, "| %s | %s | %.4g | %.4g | %.3g | %.3g |\n", r.term.c_str(), r.part.c_str(), r.lo,
                   r.hi, ratio(r), r.slope);
     md << line;
-    std::printf("    %s %-16s %.4g .. %.4g  range/noise %.3g\n", r.term.c_str(), r.part.c_str(), r.lo, r.hi, ratio(r));
+    report::printf("    %s %-16s %.4g .. %.4g  range/noise %.3g\n", r.term.c_str(), r.part.c_str(), r.lo, r.hi,
+                   ratio(r));
   }
   write_information_panels(out, rows, names);
   csv.commit();
@@ -335,7 +337,7 @@ void write_information(const std::string& out, const engine::JointStudy& s, cons
 
 }  // namespace
 
-int joint_calibrate_command(const StudyOptions& opt, const std::string& text) {
+int run_joint_text(const StudyOptions& opt, const std::string& text) {
   return run_joint_study(engine::load_joint_study(text, opt.config), opt);
 }
 
@@ -345,28 +347,26 @@ int run_joint_study(const engine::JointStudy& s, const StudyOptions& opt) {
   const engine::Engine engine(s, out + "/packings");
   std::vector<std::string> names;
   for (const auto& p : s.parameters) names.push_back(p.name);
-  std::printf("demcal %s calibrate %s -> %s\n  fit", DEMCAL_VERSION, s.source.c_str(), out.c_str());
-  for (const auto& n : names) std::printf(" %s", n.c_str());
-  std::printf(" to %zu objective(s) over %zu experiment(s); %zu seeds, %d at a time; %s, at most %d evaluations\n",
-              s.terms.size(), s.experiments.size(), s.evaluation.seeds.size(), engine.evaluator().concurrent_runs(),
-              s.optimiser.algorithm.c_str(), s.optimiser.max_evaluations);
+  report::printf("demcal %s calibrate %s -> %s\n  fit", DEMCAL_VERSION, s.source.c_str(), out.c_str());
+  for (const auto& n : names) report::printf(" %s", n.c_str());
+  report::printf(" to %zu objective(s) over %zu experiment(s); %zu seeds, %d at a time; %s, at most %d evaluations\n",
+                 s.terms.size(), s.experiments.size(), s.evaluation.seeds.size(), engine.evaluator().concurrent_runs(),
+                 s.optimiser.algorithm.c_str(), s.optimiser.max_evaluations);
   for (std::size_t i = 0; i < s.terms.size(); ++i)
-    std::printf("  term %zu: %s x %s on %s\n", i + 1, io::num(s.terms[i].weight).c_str(),
-                s.terms[i].objective->describe().c_str(), s.terms[i].experiment.c_str());
-  if (!s.note.empty()) std::printf("  note: %s\n", s.note.c_str());
-  std::fflush(stdout);
+    report::printf("  term %zu: %s x %s on %s\n", i + 1, io::num(s.terms[i].weight).c_str(),
+                   s.terms[i].objective->describe().c_str(), s.terms[i].experiment.c_str());
+  if (!s.note.empty()) report::printf("  note: %s\n", s.note.c_str());
   io::Hdf5EvaluationLog log(out + "/fit.log.h5", names, s.text, opt.resume);
   const auto t0 = std::chrono::steady_clock::now();
   const auto progress = [&](const calib::Progress& p) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
-                values_text(names, p.evaluation->x).c_str());
+    report::printf("  [%d/%d]%s %s  ", p.index, p.max_evaluations, p.replayed ? " (from log)" : "",
+                   values_text(names, p.evaluation->x).c_str());
     if (p.evaluation->failed)
-      std::printf("FAILED: %s", p.evaluation->message.c_str());
+      report::printf("FAILED: %s", p.evaluation->message.c_str());
     else
-      std::printf("misfit %.4g  [%s]", p.evaluation->objective, term_summary(s, *p.evaluation).c_str());
-    std::printf("  elapsed %s\n", hms(elapsed).c_str());
-    std::fflush(stdout);
+      report::printf("misfit %.4g  [%s]", p.evaluation->objective, term_summary(s, *p.evaluation).c_str());
+    report::printf("  elapsed %s\n", hms(elapsed).c_str());
   };
   const auto objective = [&](const std::vector<double>& x) { return engine.evaluate(names, x); };
   const bool grid = s.optimiser.algorithm == "grid";
@@ -377,38 +377,38 @@ int run_joint_study(const engine::JointStudy& s, const StudyOptions& opt) {
   const calib::MinimumFit& mf = g.fit;
   const auto& evs = log.evaluations();
   if (r.evaluations > 0 && r.failed == r.evaluations) {
-    std::fprintf(stderr, "demcal: every one of the %d evaluations failed (the first: %s)\n", r.evaluations,
-                 evs.front().message.c_str());
+    report::eprintf("demcal: every one of the %d evaluations failed (the first: %s)\n", r.evaluations,
+                    evs.front().message.c_str());
     return 3;
   }
   const calib::Evaluation* best = &evs.front();
   for (const auto& e : evs)
     if (!e.failed && e.x == r.best_x) best = &e;
-  std::printf("  stopped: %s\n  best: %s  misfit %.4g  [%s]\n", r.stop_reason.c_str(),
-              values_text(names, r.best_x).c_str(), r.best_objective, term_summary(s, *best).c_str());
+  report::printf("  stopped: %s\n  best: %s  misfit %.4g  [%s]\n", r.stop_reason.c_str(),
+                 values_text(names, r.best_x).c_str(), r.best_objective, term_summary(s, *best).c_str());
   if (grid)
-    std::printf("  fitted: %s = %.4f, 95 %% interval [%.4f, %.4f]%s (misfit floor %.4g, noise %.2g; %s)\n",
-                names[0].c_str(), mf.x, mf.lo, mf.hi, mf.identified ? "" : " NOT IDENTIFIED", mf.floor, mf.noise,
-                mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
+    report::printf("  fitted: %s = %.4f, 95 %% interval [%.4f, %.4f]%s (misfit floor %.4g, noise %.2g; %s)\n",
+                   names[0].c_str(), mf.x, mf.lo, mf.hi, mf.identified ? "" : " NOT IDENTIFIED", mf.floor, mf.noise,
+                   mf.note.empty() ? "parabola through the evaluations nearest the best" : mf.note.c_str());
   if (grid && !mf.identified)
-    std::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", names[0].c_str(), mf.lo,
-                mf.hi);
+    report::printf("  answer: not identified by this measurement: %s anywhere in [%.4f, %.4f]\n", names[0].c_str(),
+                   mf.lo, mf.hi);
   if (grid && s.lab_realisations > 0 && g.lab.half >= 0)
-    std::printf(
+    report::printf(
         "  the interval counts the lab's own realisation: each of the %d seeds fitted alone gives sd %.4f, so "
         "+-%.4f (t %.2f, %d lab test(s)); the simulations alone give [%.4f, %.4f]\n",
         g.lab.seeds, g.lab.sd, g.lab.half, g.lab.t, s.lab_realisations, g.simulation_fit.lo, g.simulation_fit.hi);
   if (grid && std::isfinite(s.known_value))
-    std::printf("  known value %s = %.4g: %s the interval\n", names[0].c_str(), s.known_value,
-                holds_known_value(mf, s.known_value) ? "inside" : "OUTSIDE");
+    report::printf("  known value %s = %.4g: %s the interval\n", names[0].c_str(), s.known_value,
+                   holds_known_value(mf, s.known_value) ? "inside" : "OUTSIDE");
   write_csv(out + "/evaluations.csv", s, names, evs);
   write_result(out + "/result.toml", s, names, r, *best, grid ? &g : nullptr);
   write_pictures(out, evs);
   write_information(out, s, names, evs);
   if (grid) write_grid_picture(out + "/misfit_vs_" + names[0] + ".png", names[0], evs, mf, s.known_value);
   log.close();
-  std::printf("result: %s/result.toml (evaluations.csv, objective.png, fit.log.h5 beside it)\n", out.c_str());
+  report::printf("result: %s/result.toml (evaluations.csv, objective.png, fit.log.h5 beside it)\n", out.c_str());
   return 0;
 }
 
-}  // namespace demcal::app
+}  // namespace demcal::engine

@@ -166,7 +166,7 @@ const FieldTable<SinkholeSpec>& sinkhole_fields() {
        field("youngs_modulus", &S::youngs_modulus, "Pa", closed(1e3, 1e13), "Young's modulus of the grains"),
        field("poisson_ratio", &S::poisson_ratio, "-", half_open(0, 0.5), "Poisson's ratio of the grains"),
        field("density", &S::density, "kg/m^3", closed(1.0, 1e5), "grain density"),
-       field("restitution", &S::restitution, "-", positive(1), "coefficient of restitution"),
+       field("restitution", &S::restitution, "-", {0.05, 1, true, false}, "coefficient of restitution"),
        field("friction", &S::friction, "-", mu, "grain-grain sliding friction"),
        field("rolling_friction", &S::rolling_friction, "-", mu, "grain-grain rolling friction"),
        field("face_friction", &S::face_friction, "-", mu, "grain-acrylic sliding friction (front and back)"),

@@ -24,7 +24,7 @@ struct alignas(64) ContactBatch {
   double ri[kSize], rj[kSize], mi[kSize], mj[kSize];
   double vx[kSize], vy[kSize], vz[kSize];
   double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
-  double e_star[kSize], g_star[kSize], mu[kSize], mu_r[kSize], damp_n[kSize], damp_t[kSize];
+  double e_star[kSize], g_star[kSize], friction[kSize], rolling_friction[kSize], damp_n[kSize], damp_t[kSize];
   double k_n[kSize], k_t[kSize], damp_hooke[kSize];
   // in and out: the history (tangential spring, EPSD2 torque), zero for a contact that is new
   double sx[kSize], sy[kSize], sz[kSize], mx[kSize], my[kSize], mz[kSize];
@@ -34,7 +34,7 @@ struct alignas(64) ContactBatch {
   double fn[kSize], overlap_ratio[kSize];
 
   void set_law(int c, const PairLaw& p) {
-    e_star[c] = p.e_star, g_star[c] = p.g_star, mu[c] = p.friction, mu_r[c] = p.rolling_friction;
+    e_star[c] = p.e_star, g_star[c] = p.g_star, friction[c] = p.friction, rolling_friction[c] = p.rolling_friction;
     damp_n[c] = p.damping_n, damp_t[c] = p.damping_t;
     k_n[c] = p.k_n, k_t[c] = p.k_t, damp_hooke[c] = p.damping_hooke;
   }
@@ -67,7 +67,8 @@ template <class Law>
     g.tz = vz - g.v_n * g.nz + (g.nx * Wy - g.ny * Wx);
     g.wx = b.wix[c] - b.wjx[c], g.wy = b.wiy[c] - b.wjy[c], g.wz = b.wiz[c] - b.wjz[c];
     LaneParams p;
-    p.e_star = b.e_star[c], p.g_star = b.g_star[c], p.friction = b.mu[c], p.rolling_friction = b.mu_r[c];
+    p.e_star = b.e_star[c], p.g_star = b.g_star[c], p.friction = b.friction[c],
+    p.rolling_friction = b.rolling_friction[c];
     p.damping_n = b.damp_n[c], p.damping_t = b.damp_t[c];
     p.k_n = b.k_n[c], p.k_t = b.k_t[c], p.damping_hooke = b.damp_hooke[c];
     LaneHistory h;  // filled member by member: no aggregate copy in the simd loop (GCC would not vectorise it)

@@ -5,6 +5,7 @@
 // when a file is read; set() for a value computed at run time), naming the input, the value and
 // the range, so that e.g. a negative rolling friction never reaches a simulation.
 #pragma once
+#include <cassert>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -100,6 +101,13 @@ class FieldTable {
     const Field<Spec>& f = at(name);
     const std::string why = f.info.refusal(v);
     if (!why.empty()) throw InputError(what_ + " input: " + why);
+    s.*f.member = v;
+  }
+  // A search's candidate: a value inside the [[parameter]] bounds that were range-checked where the
+  // study was read (io::read_parameter_tables), so not checked again. InputError for an unknown name.
+  void assign_candidate(Spec& s, const std::string& name, double v) const {
+    const Field<Spec>& f = at(name);
+    assert(f.info.refusal(v).empty());
     s.*f.member = v;
   }
   double get(const Spec& s, const std::string& name) const { return s.*at(name).member; }

@@ -272,7 +272,7 @@ int final_points(const StageContext& ctx, Candidates& study, const LiftingCylind
       e = log.evaluations()[k];
     } else {
       LiftingCylinderSpec s = spec;
-      engine::set_test_field(s, p.name, step.x);
+      experiments::lifting_cylinder_fields().assign_candidate(s, p.name, step.x);  // within [lo, hi]
       const auto t0 = std::chrono::steady_clock::now();
       try {
         e = study.evaluate(s, ctx.out + "/piles/" + ctx.stage.name + "_final" + std::to_string(k + 1),
@@ -876,7 +876,8 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
   StageProgressPrinter printer{out, stage, names};
   const auto objective = [&](const std::vector<double>& x) {
     LiftingCylinderSpec s = spec;
-    for (std::size_t k = 0; k < x.size(); ++k) engine::set_test_field(s, names[k], x[k]);
+    for (std::size_t k = 0; k < x.size(); ++k)
+      experiments::lifting_cylinder_fields().assign_candidate(s, names[k], x[k]);
     return study.evaluate(s, out + "/piles/" + stage.name + "_eval" + std::to_string(printer.index + 1),
                           stage.target_aor);
   };

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "sim/simulation.hpp"
 
+#include <cassert>
+
 #include <omp.h>
 
 #include <algorithm>
@@ -90,12 +92,9 @@ void Simulation::set_interaction(MaterialId ma, MaterialId mb, const Interaction
     throw InputError("interaction refers to material index " + std::to_string(std::max(a, b)) + " but only " +
                      std::to_string(n) + " materials are defined");
   const std::string pair = "interaction '" + w_.materials[a].name + "'-'" + w_.materials[b].name + "'";
-  if (!(in.restitution > 0.05 && in.restitution <= 1.0))
-    throw InputError(pair + ": restitution " + fmt(in.restitution) + " must be in (0.05, 1]");
-  if (!(in.friction >= 0.0) || !std::isfinite(in.friction))
-    throw InputError(pair + ": friction " + fmt(in.friction) + " must be >= 0");
-  if (!(in.rolling_friction >= 0.0) || !std::isfinite(in.rolling_friction))
-    throw InputError(pair + ": rolling_friction " + fmt(in.rolling_friction) + " must be >= 0");
+  // the values were range-checked where they were read (a scene's [[interaction]], an experiment's
+  // inputs); what is checked here is what the law needs of them
+  assert(in.restitution > 0.05 && in.restitution <= 1.0 && in.friction >= 0.0 && in.rolling_friction >= 0.0);
   contact_model().check(in, pair + " (contact model " + w_.contact_model + ")");
   for (auto [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
     w_.interactions[p][q] = in;

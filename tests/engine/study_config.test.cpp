@@ -154,7 +154,7 @@ TEST(StudyConfig, ValuesOutsideTheirPhysicalRangeAreRefusedWhenRead) {
                 .find("key 'values': value -0.2 is outside the physical range [0, 10] of friction"),
             std::string::npos);
   EXPECT_NE(error_of("[sweep]\nset = { restitution = 0 }\n[[sweep.axis]]\nparameter = \"friction\"\nvalues = [0.3]\n")
-                .find("key 'restitution': value 0 is outside the physical range (0, 1] of restitution"),
+                .find("key 'restitution': value 0 is outside the physical range (0.05, 1] of restitution"),
             std::string::npos);
   EXPECT_NE(error_of("[sensitivity]\n[[sensitivity.parameter]]\nname = \"density\"\nlo = -5\nhi = 3000\n")
                 .find("key 'lo': value -5 is outside the physical range [1, 100000] kg/m^3 of density"),

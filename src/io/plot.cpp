@@ -84,10 +84,22 @@ std::string display_text(const std::string& in) {
 
 namespace {
 
-void text(cairo_t* cr, double x, double y, const std::string& raw, double size, double align_x = 0.0,
+// Every picture is drawn at a journal's double-column width, kFigureWidthMm, with its text at 8-9 pt
+// (issue 30 item 13): a canvas of W units prints kFigureWidthMm wide (the PDF in points, the PNG at
+// kPngDpi), so a point is W / kFigureWidthPt units. Text sizes below are in points; the line plots'
+// margins, offsets, markers and line widths were laid out for 14-unit text on a 900-unit canvas and
+// are scaled by u() so that they keep their proportion to the text on any canvas (a row of panels).
+constexpr double kFigureWidthMm = 175.0, kFigureWidthPt = kFigureWidthMm / 25.4 * 72.0, kPngDpi = 200.0;
+thread_local double g_units_per_pt = 900.0 / kFigureWidthPt;
+
+double u(double v) { return v * 8.0 * g_units_per_pt / 14.0; }
+
+void set_font_pt(cairo_t* cr, double pt) { cairo_set_font_size(cr, pt * g_units_per_pt); }
+
+void text(cairo_t* cr, double x, double y, const std::string& raw, double size_pt, double align_x = 0.0,
           double align_y = 0.0, bool vertical = false) {
   const std::string s = display_text(raw);
-  cairo_set_font_size(cr, size);
+  set_font_pt(cr, size_pt);
   cairo_text_extents_t e;
   cairo_text_extents(cr, s.c_str(), &e);
   cairo_save(cr);
@@ -125,6 +137,7 @@ std::vector<std::string> wrap_words(cairo_t* cr, const std::string& label, doubl
 // A white picture with the text font chosen: drawn on a recording surface, which save() then plays
 // into the PNG and, beside it, the same picture as vectors (.pdf: the text stays text).
 cairo_t* white_canvas(int width, int height, cairo_surface_t*& surf) {
+  g_units_per_pt = width / kFigureWidthPt;
   const cairo_rectangle_t extents = {0, 0, static_cast<double>(width), static_cast<double>(height)};
   surf = cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &extents);
   cairo_t* cr = cairo_create(surf);
@@ -137,18 +150,19 @@ cairo_t* white_canvas(int width, int height, cairo_surface_t*& surf) {
 // Horizontal grid lines with their tick labels left of the frame, from y0 to y1 every ys.
 template <class F>
 void y_grid(cairo_t* cr, double y0, double y1, double ys, double L, double R, F&& Y) {
-  cairo_set_line_width(cr, 1);
+  cairo_set_line_width(cr, u(1));
   for (double v = y0; v <= y1 + 1e-9 * ys; v += ys) {
     cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
     cairo_move_to(cr, L, Y(v)), cairo_line_to(cr, R, Y(v)), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, L - 8, Y(v), tick_label(v, ys), 14, 1.0, 0.5);
+    text(cr, L - u(8), Y(v), tick_label(v, ys), 8, 1.0, 0.5);
   }
 }
 
 // Plays a recording into `target` (a vector surface is finished: written out); the status of the whole.
-cairo_status_t play(cairo_surface_t* recording, cairo_surface_t* target, bool finish) {
+cairo_status_t play(cairo_surface_t* recording, cairo_surface_t* target, double scale, bool finish) {
   cairo_t* cr = cairo_create(target);
+  cairo_scale(cr, scale, scale);
   cairo_set_source_surface(cr, recording, 0, 0);
   cairo_paint(cr);
   cairo_status_t st = cairo_status(cr);
@@ -177,17 +191,23 @@ cairo_status_t append_bytes(void* out, const unsigned char* data, unsigned int n
 void save(cairo_surface_t* surf, const std::string& path) {
   cairo_rectangle_t e{};
   cairo_recording_surface_get_extents(surf, &e);
-  const int w = static_cast<int>(e.width), h = static_cast<int>(e.height);
+  // the PNG a whole number of pixels wide (1378 at 200 dpi), and no taller than the canvas: a pixel
+  // row only partly inside it would come out grey
+  const double pt_per_unit = kFigureWidthPt / e.width;
+  const int w = static_cast<int>(std::lround(kFigureWidthPt / 72.0 * kPngDpi));
+  const double px_per_unit = w / e.width;
+  const int h = static_cast<int>(std::floor(e.height * px_per_unit + 1e-6));
   std::string png_bytes, pdf_bytes;
   cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-  cairo_status_t st = play(surf, png, false);
+  cairo_status_t st = play(surf, png, px_per_unit, false);
   if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_write_to_png_stream(png, append_bytes, &png_bytes);
   cairo_surface_destroy(png);
   const std::string vpath = with_extension(path, ".pdf");
   std::string failed = st == CAIRO_STATUS_SUCCESS ? "" : path;
   if (failed.empty()) {
-    cairo_surface_t* v = cairo_pdf_surface_create_for_stream(append_bytes, &pdf_bytes, e.width, e.height);
-    st = play(surf, v, true);
+    cairo_surface_t* v =
+        cairo_pdf_surface_create_for_stream(append_bytes, &pdf_bytes, kFigureWidthPt, e.height * pt_per_unit);
+    st = play(surf, v, pt_per_unit, true);
     cairo_surface_destroy(v);
     if (st != CAIRO_STATUS_SUCCESS) failed = vpath;
   }
@@ -250,21 +270,21 @@ namespace {
 void legend_symbol(cairo_t* cr, const PlotSeries& s, const Rgb& c, double x, double y) {
   cairo_set_source_rgb(cr, c.r, c.g, c.b);
   if (s.line) {
-    cairo_set_line_width(cr, 2);
-    const double dash[] = {4, 3};
+    cairo_set_line_width(cr, u(2));
+    const double dash[] = {u(4), u(3)};
     cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
-    cairo_move_to(cr, x, y), cairo_line_to(cr, x + 18, y), cairo_stroke(cr);
+    cairo_move_to(cr, x, y), cairo_line_to(cr, x + u(18), y), cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
   if (!s.yerr.empty()) {
-    cairo_set_line_width(cr, 1.5);
-    cairo_move_to(cr, x + 9, y - 6), cairo_line_to(cr, x + 9, y + 6);
-    cairo_move_to(cr, x + 6, y - 6), cairo_line_to(cr, x + 12, y - 6);
-    cairo_move_to(cr, x + 6, y + 6), cairo_line_to(cr, x + 12, y + 6);
+    cairo_set_line_width(cr, u(1.5));
+    cairo_move_to(cr, x + u(9), y - u(6)), cairo_line_to(cr, x + u(9), y + u(6));
+    cairo_move_to(cr, x + u(6), y - u(6)), cairo_line_to(cr, x + u(12), y - u(6));
+    cairo_move_to(cr, x + u(6), y + u(6)), cairo_line_to(cr, x + u(12), y + u(6));
     cairo_stroke(cr);
   }
   if (s.markers || !s.line) {
-    cairo_arc(cr, x + 9, y, 4.5, 0, 2 * M_PI);
+    cairo_arc(cr, x + u(9), y, u(4.5), 0, 2 * M_PI);
     cairo_fill(cr);
   }
 }
@@ -285,11 +305,11 @@ struct LegendText {
 };
 LegendText legend_text(cairo_t* cr, const LinePlot& p) {
   LegendText t;
-  cairo_set_font_size(cr, 14);
-  const double max_text = 0.45 * p.width - 50;
+  set_font_pt(cr, 8);
+  const double max_text = 0.45 * p.width - u(50);
   const auto wrap = [&](const std::string& label) {
     std::vector<std::string> lines = wrap_words(cr, label, max_text);
-    for (const auto& l : lines) t.width = std::max(t.width, text_width(cr, l) + 50);
+    for (const auto& l : lines) t.width = std::max(t.width, text_width(cr, l) + u(50));
     return lines;
   };
   for (const auto& s : p.series) t.series.push_back(wrap(s.label));
@@ -303,20 +323,20 @@ void draw_line_axes(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
   const double L = f.L, R = f.R, T = f.T, B = f.B;
   auto X = [&](double v) { return f.X(v); };
   auto Y = [&](double v) { return f.Y(v); };
-  cairo_set_line_width(cr, 1);
+  cairo_set_line_width(cr, u(1));
   for (double v = std::ceil(f.x0 / f.xs - 1e-9) * f.xs; v <= f.x1 + 1e-9 * f.xs; v += f.xs) {
     cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
     cairo_move_to(cr, X(v), T), cairo_line_to(cr, X(v), B), cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, X(v), B + 8, tick_label(v, f.xs), 14, 0.5, 0.0);
+    text(cr, X(v), B + u(8), tick_label(v, f.xs), 8, 0.5, 0.0);
   }
   y_grid(cr, f.y0, f.y1, f.ys, L, R, Y);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_rectangle(cr, L, T, R - L, B - T);
   cairo_stroke(cr);
-  text(cr, 0.5 * (L + R), 15, p.title, 18, 0.5, 0.0);
-  text(cr, 0.5 * (L + R), p.height - 30, p.xlabel, 16, 0.5, 0.0);
-  text(cr, 22, 0.5 * (T + B), p.ylabel, 16, 0.5, 0.0, true);
+  text(cr, 0.5 * (L + R), u(15), p.title, 9, 0.5, 0.0);
+  text(cr, 0.5 * (L + R), p.height - u(30), p.xlabel, 8.5, 0.5, 0.0);
+  text(cr, u(22), 0.5 * (T + B), p.ylabel, 8.5, 0.5, 0.0, true);
 }
 
 // The horizontal lines (a target, with its shaded band).
@@ -330,9 +350,9 @@ void draw_hlines(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
       cairo_fill(cr);
     }
     cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
-    const double dash[] = {8, 5};
+    const double dash[] = {u(8), u(5)};
     cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1.5);
+    cairo_set_line_width(cr, u(1.5));
     cairo_move_to(cr, L, Y(h.y)), cairo_line_to(cr, R, Y(h.y)), cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
   }
@@ -346,8 +366,8 @@ void draw_series(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
     const auto& s = p.series[k];
     const Rgb c = kPalette[(s.colour >= 0 ? static_cast<std::size_t>(s.colour) : k) % 6];
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
-    cairo_set_line_width(cr, 2);
-    const double dash[] = {6, 4};
+    cairo_set_line_width(cr, u(2));
+    const double dash[] = {u(6), u(4)};
     cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
     if (s.line) {
       bool started = false;
@@ -369,14 +389,14 @@ void draw_series(cairo_t* cr, const LinePlot& p, const LineFrame& f) {
       if (!std::isfinite(s.y[i])) continue;
       if (i < s.yerr.size() && s.yerr[i] > 0) {
         const double a = Y(s.y[i] - s.yerr[i]), b = Y(s.y[i] + s.yerr[i]);
-        cairo_set_line_width(cr, 1.5);
+        cairo_set_line_width(cr, u(1.5));
         cairo_move_to(cr, X(s.x[i]), a), cairo_line_to(cr, X(s.x[i]), b);
-        cairo_move_to(cr, X(s.x[i]) - 5, a), cairo_line_to(cr, X(s.x[i]) + 5, a);
-        cairo_move_to(cr, X(s.x[i]) - 5, b), cairo_line_to(cr, X(s.x[i]) + 5, b);
+        cairo_move_to(cr, X(s.x[i]) - u(5), a), cairo_line_to(cr, X(s.x[i]) + u(5), a);
+        cairo_move_to(cr, X(s.x[i]) - u(5), b), cairo_line_to(cr, X(s.x[i]) + u(5), b);
         cairo_stroke(cr);
       }
       if (s.markers) {
-        cairo_arc(cr, X(s.x[i]), Y(s.y[i]), 4.5, 0, 2 * M_PI);
+        cairo_arc(cr, X(s.x[i]), Y(s.y[i]), u(4.5), 0, 2 * M_PI);
         cairo_fill(cr);
       }
     }
@@ -388,32 +408,32 @@ void draw_line_legend(cairo_t* cr, const LinePlot& p, const LineFrame& f, const 
   const double R = f.R, T = f.T;
   const auto& series_lines = t.series;
   const auto& hline_lines = t.hlines;
-  const double lx = R + 14;
-  double ly = T + 12;
+  const double lx = R + u(14);
+  double ly = T + u(12);
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     if (p.series[k].label.empty()) continue;
     const Rgb c = kPalette[(p.series[k].colour >= 0 ? static_cast<std::size_t>(p.series[k].colour) : k) % 6];
     legend_symbol(cr, p.series[k], c, lx, ly);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    for (const auto& line : series_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
-    ly += 2;
+    for (const auto& line : series_lines[k]) text(cr, lx + u(24), ly, line, 8, 0.0, 0.5), ly += u(18);
+    ly += u(2);
   }
   for (std::size_t k = 0; k < p.hlines.size(); ++k) {
     if (p.hlines[k].label.empty()) continue;
     if (p.hlines[k].half_band > 0) {  // the band as it is drawn: shaded, its line dashed through it
       cairo_set_source_rgba(cr, 0.2, 0.6, 0.2, 0.15);
-      cairo_rectangle(cr, lx, ly - 6, 18, 12);
+      cairo_rectangle(cr, lx, ly - u(6), u(18), u(12));
       cairo_fill(cr);
     }
     cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
-    const double dash[] = {4, 3};
+    const double dash[] = {u(4), u(3)};
     cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1.5);
-    cairo_move_to(cr, lx, ly), cairo_line_to(cr, lx + 18, ly), cairo_stroke(cr);
+    cairo_set_line_width(cr, u(1.5));
+    cairo_move_to(cr, lx, ly), cairo_line_to(cr, lx + u(18), ly), cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    for (const auto& line : hline_lines[k]) text(cr, lx + 24, ly, line, 14, 0.0, 0.5), ly += 18;
-    ly += 2;
+    for (const auto& line : hline_lines[k]) text(cr, lx + u(24), ly, line, 8, 0.0, 0.5), ly += u(18);
+    ly += u(2);
   }
 }
 
@@ -424,8 +444,8 @@ void draw_line_plot(cairo_t* cr, const LinePlot& p) {
   const LineFrame f{fr.x0,     fr.x1,
                     fr.x_step, fr.y0,
                     fr.y1,     fr.y_step,
-                    90,        p.width - 30 - legend.width,
-                    50,        static_cast<double>(p.height) - 70};
+                    u(90),     p.width - u(30) - legend.width,
+                    u(50),     static_cast<double>(p.height) - u(70)};
   draw_line_axes(cr, p, f);
   cairo_save(cr);
   cairo_rectangle(cr, f.L, f.T, f.R - f.L, f.B - f.T);
@@ -448,7 +468,8 @@ void write_png(const std::string& path, const LinePlot& p) {
 
 void write_panels_png(const std::string& path, const std::vector<LinePlot>& panels, int columns) {
   if (panels.empty()) throw InputError("write_panels_png: no panel for " + path);
-  columns = std::max(1, std::min<int>(columns, static_cast<int>(panels.size())));
+  // at most two across: at the figure's 175 mm, 8 pt text leaves three panels no room to plot in
+  columns = std::max(1, std::min<int>({columns, 2, static_cast<int>(panels.size())}));
   const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
   int w = 0, h = 0;
   for (const auto& p : panels) w = std::max(w, p.width), h = std::max(h, p.height);
@@ -486,7 +507,7 @@ void write_bar_png(const std::string& path, const BarChart& p) {
   const double bw = 0.8 * gw / static_cast<double>(std::max<std::size_t>(1, p.series.size()));
   for (std::size_t c = 0; c < p.categories.size(); ++c) {
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, L + (c + 0.5) * gw, B + 8, p.categories[c], 15, 0.5, 0.0);
+    text(cr, L + (c + 0.5) * gw, B + 8, p.categories[c], 8.5, 0.5, 0.0);
     for (std::size_t k = 0; k < p.series.size(); ++k) {
       const auto& s = p.series[k];
       if (c >= s.value.size() || !std::isfinite(s.value[c])) continue;
@@ -512,8 +533,8 @@ void write_bar_png(const std::string& path, const BarChart& p) {
   cairo_move_to(cr, L, Y(0)), cairo_line_to(cr, R, Y(0)), cairo_stroke(cr);
   cairo_rectangle(cr, L, T, R - L, B - T);
   cairo_stroke(cr);
-  text(cr, 0.5 * (L + R), 15, p.title, 18, 0.5, 0.0);
-  text(cr, 22, 0.5 * (T + B), p.ylabel, 16, 0.5, 0.0, true);
+  text(cr, 0.5 * (L + R), 15, p.title, 9, 0.5, 0.0);
+  text(cr, 22, 0.5 * (T + B), p.ylabel, 8.5, 0.5, 0.0, true);
   double ly = T + 12;
   for (std::size_t k = 0; k < p.series.size(); ++k) {
     const Rgb col = kPalette[k % 6];
@@ -521,7 +542,7 @@ void write_bar_png(const std::string& path, const BarChart& p) {
     cairo_rectangle(cr, R - 260, ly - 5, 18, 10);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, R - 236, ly, p.series[k].label, 14, 0.0, 0.5);
+    text(cr, R - 236, ly, p.series[k].label, 8, 0.0, 0.5);
     ly += 20;
   }
   cairo_destroy(cr);
@@ -547,7 +568,7 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
   }
   std::sort(d.begin(), d.end(), [](const Disc& a, const Disc& b) { return a.depth > b.depth; });  // far first
   const int margin = 40, caption_h = 40;
-  const double scale = 1400.0 / (2 * umax);  // px per metre
+  const double scale = 820.0 / (2 * umax);  // units per metre: the picture about 900 units wide
   const int W = static_cast<int>(2 * umax * scale) + 2 * margin;
   const int H = static_cast<int>(zmax * scale) + 2 * margin + caption_h;
   cairo_surface_t* surf = nullptr;
@@ -579,8 +600,8 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
   cairo_set_line_width(cr, 2);
   const double bar = 0.010 * scale;
   cairo_move_to(cr, margin, H - 15), cairo_line_to(cr, margin + bar, H - 15), cairo_stroke(cr);
-  text(cr, margin + bar + 8, H - 15, "10 mm", 14, 0.0, 0.5);
-  text(cr, W / 2.0, 12, caption, 16, 0.5, 0.0);
+  text(cr, margin + bar + 8, H - 15, "10 mm", 8, 0.0, 0.5);
+  text(cr, W / 2.0, 12, caption, 8.5, 0.5, 0.0);
   cairo_destroy(cr);
   save(surf, path);
 }
@@ -629,15 +650,15 @@ void xz_frame(cairo_t* cr, const XzFrame& f, int H) {
   for (double v = std::ceil(f.x_lo * k / xs) * xs; v <= (f.x_lo + f.wx) * k + 1e-9; v += xs) {
     const double px = X(v / k);
     cairo_move_to(cr, px, f.T + f.wz * f.scale), cairo_line_to(cr, px, f.T + f.wz * f.scale + 5), cairo_stroke(cr);
-    text(cr, px, f.T + f.wz * f.scale + 8, tick_label(v, xs), 13, 0.5, 0.0);
+    text(cr, px, f.T + f.wz * f.scale + 8, tick_label(v, xs), 8, 0.5, 0.0);
   }
   for (double v = std::ceil(f.z_lo * k / zs) * zs; v <= (f.z_lo + f.wz) * k + 1e-9; v += zs) {
     const double pz = Z(v / k);
     cairo_move_to(cr, f.L - 5, pz), cairo_line_to(cr, f.L, pz), cairo_stroke(cr);
-    text(cr, f.L - 8, pz, tick_label(v, zs), 13, 1.0, 0.5);
+    text(cr, f.L - 8, pz, tick_label(v, zs), 8, 1.0, 0.5);
   }
-  text(cr, f.L + 0.5 * f.wx * f.scale, H - 25, "x (" + f.unit + ")", 14, 0.5, 0.0);
-  text(cr, 18, f.T + 0.5 * f.wz * f.scale, "z (" + f.unit + ")", 14, 0.5, 0.0, true);
+  text(cr, f.L + 0.5 * f.wx * f.scale, H - 25, "x (" + f.unit + ")", 8, 0.5, 0.0);
+  text(cr, 18, f.T + 0.5 * f.wz * f.scale, "z (" + f.unit + ")", 8, 0.5, 0.0, true);
 }
 
 }  // namespace
@@ -659,7 +680,7 @@ void write_field_png(const std::string& path, const FieldMap& m) {
     if (std::isnan(hi)) hi = b;
   }
   const double wx = m.nx * m.dx, wz = m.nz * m.dz;
-  const double scale = std::min(1100.0 / wx, 700.0 / wz);
+  const double scale = std::min(660.0 / wx, 430.0 / wz);  // at most 900 units wide
   const int L = 80, T = 50, R = 150, B = 60;
   const int W = static_cast<int>(wx * scale) + L + R, H = static_cast<int>(wz * scale) + T + B;
   cairo_surface_t* surf = nullptr;
@@ -682,7 +703,7 @@ void write_field_png(const std::string& path, const FieldMap& m) {
       cairo_fill(cr);
     }
   xz_frame(cr, {L, T, wx, wz, scale, left, bottom, m.length_scale, m.axis_unit, 6}, H);
-  text(cr, W / 2.0, 15, m.title, 16, 0.5, 0.0);
+  text(cr, W / 2.0, 15, m.title, 8.5, 0.5, 0.0);
   // colour bar
   const double bx = L + wx * scale + 30, bh = wz * scale;
   for (int p = 0; p < static_cast<int>(bh); ++p) {
@@ -698,9 +719,9 @@ void write_field_png(const std::string& path, const FieldMap& m) {
   for (double v = std::ceil(lo / cs) * cs; v <= hi + 1e-9 * cs; v += cs) {
     const double py = T + (hi - v) / (hi - lo) * bh;
     cairo_move_to(cr, bx + 20, py), cairo_line_to(cr, bx + 25, py), cairo_stroke(cr);
-    text(cr, bx + 28, py, tick_label(v, cs), 12, 0.0, 0.5);
+    text(cr, bx + 28, py, tick_label(v, cs), 8, 0.0, 0.5);
   }
-  text(cr, bx + 10, T - 18, m.unit, 13, 0.5, 0.0);
+  text(cr, bx + 10, T - 18, m.unit, 8, 0.5, 0.0);
   cairo_destroy(cr);
   save(surf, path);
 }
@@ -711,7 +732,7 @@ void write_network_png(const std::string& path, const NetworkPicture& p) {
     throw InputError("network picture " + path + ": the contact arrays differ in length");
   if (!(p.x_hi > p.x_lo && p.z_hi > p.z_lo)) throw InputError("network picture " + path + ": empty frame");
   const double wx = p.x_hi - p.x_lo, wz = p.z_hi - p.z_lo;
-  const double scale = std::min(1400.0 / wx, 800.0 / wz);
+  const double scale = std::min(800.0 / wx, 460.0 / wz);  // at most 900 units wide
   const int L = 70, T = 45, R = 30, B = 55;
   const int W = static_cast<int>(wx * scale) + L + R, H = static_cast<int>(wz * scale) + T + B;
   cairo_surface_t* surf = nullptr;
@@ -740,7 +761,7 @@ void write_network_png(const std::string& path, const NetworkPicture& p) {
   char cap[160];
   std::snprintf(cap, sizeof cap, "  (%zu contacts; red: F > %.0f x mean = %.3g N)", n, p.strong_factor,
                 p.strong_factor * mean);
-  text(cr, W / 2.0, 14, p.title + cap, 15, 0.5, 0.0);
+  text(cr, W / 2.0, 14, p.title + cap, 8.5, 0.5, 0.0);
   cairo_destroy(cr);
   save(surf, path);
 }

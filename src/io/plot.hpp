@@ -3,7 +3,10 @@
 // side view of a pile with its fitted flank lines. Axes get "nice" ticks (1, 2, 5 x 10^k); an axis
 // whose data are never negative starts at 0 at the lowest; legends sit right of the frame. Every
 // write_*_png also writes the same picture as vectors beside it (.pdf, same stem: for papers). Text
-// goes through display_text: code names and ASCII stand-ins become words and symbols.
+// goes through display_text: code names and ASCII stand-ins become words and symbols. Every picture
+// is drawn at a journal's double-column width (175 mm: the PDF 496 pt wide, the PNG 1378 px at
+// 200 dpi) with its text at 8-9 pt, whatever its canvas size in units (the width and height below
+// set its proportions and the room its text has).
 #pragma once
 #include <cmath>
 #include <string>
@@ -53,8 +56,8 @@ PlotFrame line_plot_frame(const LinePlot& plot);
 
 // Throws OutputError (naming the path) if the picture cannot be written.
 void write_png(const std::string& path, const LinePlot& plot);
-// Small multiples: one panel per plot (each of its own width and height), `columns` per row; for
-// noisy series that would hide each other in one frame.
+// Small multiples: one panel per plot (each of its own width and height), `columns` per row (at
+// most 2: the figure is 175 mm wide); for noisy series that would hide each other in one frame.
 void write_panels_png(const std::string& path, const std::vector<LinePlot>& panels, int columns);
 
 // Grouped bars (sensitivity indices): one group per category (a parameter), one bar per series in

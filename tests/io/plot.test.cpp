@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iterator>
 #include <filesystem>
 #include <fstream>
 
@@ -116,8 +119,11 @@ TEST(Plot, ALegendEntryIsDrawnAsItsSeries) {
     p.series = {s};
     write_png((d / "s.png").string(), p);
     const cv::Mat img = cv::imread((d / "s.png").string(), cv::IMREAD_COLOR);
-    const int y = 62;  // the first entry's row: the frame's top (50) + 12
-    int frame = -1;    // the frame's right edge: the first dark grey pixel right of the middle (antialiased)
+    // the layout's units in pixels: a 900-unit canvas drawn 175 mm wide, its layout scaled with its
+    // 8 pt text (io/plot.cpp, u())
+    const double k = img.cols / 900.0 * (8.0 * 900.0 / (175.0 / 25.4 * 72.0) / 14.0);
+    const int y = static_cast<int>(std::lround(62 * k));  // the first entry's row: the frame's top (50) + 12
+    int frame = -1;  // the frame's right edge: the first dark grey pixel right of the middle (antialiased)
     auto dark = [&](int x) {
       const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
       return c[0] < 170 && c[1] < 170 && c[2] < 170 && std::abs(int(c[0]) - int(c[2])) < 30;
@@ -125,8 +131,9 @@ TEST(Plot, ALegendEntryIsDrawnAsItsSeries) {
     for (int x = img.cols / 2; x < img.cols && frame < 0; ++x)
       if (dark(x)) frame = x;
     while (frame >= 0 && frame + 1 < img.cols && dark(frame + 1)) ++frame;  // its last dark pixel
-    std::string row;  // '#' coloured, '.' blank, over the symbol's 18 px (frame + 14 ...)
-    for (int x = frame + 14; x < frame + 32; ++x) {  // lx = the frame's edge + 14
+    std::string row;                // '#' coloured, '.' blank, over the symbol's 18 px (frame + 14 ...)
+    for (int i = 0; i < 18; ++i) {  // lx = the frame's edge + 14, one sample per unit
+      const int x = frame + static_cast<int>(std::lround((14 + i + 0.5) * k));
       const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
       const bool coloured = std::abs(int(c[0]) - int(c[2])) > 40;  // the palette's blue, not grey or white
       row += coloured ? '#' : '.';
@@ -142,4 +149,49 @@ TEST(Plot, ALegendEntryIsDrawnAsItsSeries) {
   EXPECT_EQ(c.front(), '.') << c;
   EXPECT_EQ(c.back(), '.') << c;
   EXPECT_GE(std::count(c.begin(), c.end(), '#'), 5) << c;
+}
+
+// Issue 30 item 13: the PDFs were 900 x 600 pt, so at a journal's column their text was about 3 pt.
+// Every picture is drawn 175 mm wide (a double column; the PDF 496 pt, the PNG 1378 px at 200 dpi)
+// with its text at 8-9 pt: the title's capitals, 0.73 em high in DejaVu Sans, measure 9 pt.
+TEST(Plot, EveryFigureIsADoubleColumnWideWithItsTextAt8To9Points) {
+  const fs::path d = demcal::testing::fresh_dir("demcal_plot_size");
+  LinePlot p;
+  p.title = "HHHH";
+  p.series.push_back({"s", {0, 1, 2}, {1, 2, 3}, {}});
+  write_png((d / "line.png").string(), p);
+  BarChart b;
+  b.categories = {"a", "b"};
+  b.series.push_back({"v", {1, 2}, {}, {}});
+  write_bar_png((d / "bars.png").string(), b);
+  LinePlot q = p;
+  q.width = 600, q.height = 420;
+  write_panels_png((d / "panels.png").string(), {q, q, q}, 3);
+  FieldMap m;
+  m.nx = 40, m.nz = 20, m.dx = m.dz = 0.005;
+  m.values.assign(800, 1.0);
+  m.title = "field";
+  write_field_png((d / "field.png").string(), m);
+  for (const char* stem : {"line", "bars", "panels", "field"}) {
+    std::ifstream f(d / (std::string(stem) + ".pdf"), std::ios::binary);
+    const std::string pdf((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const auto at = pdf.find("/MediaBox [");
+    ASSERT_NE(at, std::string::npos) << stem;
+    double x0 = -1, y0 = -1, w = 0, h = 0;
+    std::sscanf(pdf.c_str() + at, "/MediaBox [ %lf %lf %lf %lf", &x0, &y0, &w, &h);
+    EXPECT_NEAR(w, 175.0 / 25.4 * 72.0, 0.5) << stem;  // pt
+    const cv::Mat img = cv::imread((d / (std::string(stem) + ".png")).string(), cv::IMREAD_GRAYSCALE);
+    EXPECT_EQ(img.cols, static_cast<int>(std::lround(175.0 / 25.4 * 200.0))) << stem;
+    EXPECT_NEAR(img.rows / h, 200.0 / 72.0, 0.02) << stem;  // the PNG is the PDF at 200 dpi
+  }
+  // the title: dark rows above the frame, in the middle columns
+  const cv::Mat img = cv::imread((d / "line.png").string(), cv::IMREAD_GRAYSCALE);
+  const double px_per_pt = 200.0 / 72.0, frame_top = 50 * img.cols / 900.0;
+  int top = img.rows, bottom = -1;
+  for (int y = 0; y < static_cast<int>(frame_top) - 4; ++y)
+    for (int x = img.cols / 4; x < img.cols / 2; ++x)
+      if (img.at<unsigned char>(y, x) < 128) top = std::min(top, y), bottom = std::max(bottom, y);
+  ASSERT_GE(bottom, top);
+  const double cap_pt = (bottom - top + 1) / px_per_pt, em_pt = cap_pt / 0.729;
+  EXPECT_NEAR(em_pt, 9.0, 0.5) << "the title's capitals are " << cap_pt << " pt high";
 }

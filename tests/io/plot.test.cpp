@@ -62,16 +62,24 @@ TEST(Plot, LabelsShowWordsAndSymbols) {
   EXPECT_EQ(display_text("frictionless settling"), "frictionless settling");
 }
 
-TEST(Plot, EveryPictureComesWithAPdf) {
-  const fs::path d = demcal::testing::fresh_dir("demcal_plot_pdf");
+namespace {
+// A line plot titled `title` (line.png) and a bar chart (bars.png) in d; returns the line plot.
+LinePlot line_and_bars(const fs::path& d, const std::string& title) {
   LinePlot p;
-  p.title = "a test";
+  p.title = title;
   p.series.push_back({"s", {0, 1, 2}, {1, 2, 3}, {}});
   write_png((d / "line.png").string(), p);
   BarChart b;
   b.categories = {"a", "b"};
   b.series.push_back({"v", {1, 2}, {}, {}});
   write_bar_png((d / "bars.png").string(), b);
+  return p;
+}
+}  // namespace
+
+TEST(Plot, EveryPictureComesWithAPdf) {
+  const fs::path d = demcal::testing::fresh_dir("demcal_plot_pdf");
+  const LinePlot p = line_and_bars(d, "a test");
   write_panels_png((d / "panels.png").string(), {p, p, p}, 2);
   for (const char* stem : {"line", "bars", "panels"}) {
     for (const char* ext : {".png", ".pdf"})
@@ -156,15 +164,7 @@ TEST(Plot, ALegendEntryIsDrawnAsItsSeries) {
 // with its text at 8-9 pt: the title's capitals, 0.73 em high in DejaVu Sans, measure 9 pt.
 TEST(Plot, EveryFigureIsADoubleColumnWideWithItsTextAt8To9Points) {
   const fs::path d = demcal::testing::fresh_dir("demcal_plot_size");
-  LinePlot p;
-  p.title = "HHHH";
-  p.series.push_back({"s", {0, 1, 2}, {1, 2, 3}, {}});
-  write_png((d / "line.png").string(), p);
-  BarChart b;
-  b.categories = {"a", "b"};
-  b.series.push_back({"v", {1, 2}, {}, {}});
-  write_bar_png((d / "bars.png").string(), b);
-  LinePlot q = p;
+  LinePlot q = line_and_bars(d, "HHHH");
   q.width = 600, q.height = 420;
   write_panels_png((d / "panels.png").string(), {q, q, q}, 3);
   FieldMap m;

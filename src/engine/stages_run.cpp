@@ -1121,9 +1121,13 @@ std::vector<std::vector<double>> rest_series(const calib::Evaluation& e) {
 }
 
 // sweep_rest.csv and sweep_rest.png: per point, the mean angle during the rest over the seeds and
-// the 95 % interval of that mean at each sample time (issue 25: a time series as a band).
-void write_rest_band(const std::string& out, const std::vector<std::string>& names,
+// the 95 % interval of that mean at each sample time (issue 25: a time series as a band). Writes
+// nothing and returns false when no point has the series (a table read back from a run made before
+// the rest was sampled).
+bool write_rest_band(const std::string& out, const std::vector<std::string>& names,
                      const std::vector<calib::BatchPoint>& points, const std::vector<calib::Evaluation>& done) {
+  if (std::none_of(done.begin(), done.end(), [](const calib::Evaluation& e) { return !rest_series(e).empty(); }))
+    return false;
   ReplacedFile csv(out + "/sweep_rest.csv");
   for (const auto& nm : names) csv << nm << ",";
   csv << "t_after_removal_s,realisations,aor_mean_deg,aor_standard_error_deg,aor_ci95_lo_deg,aor_ci95_hi_deg\n";
@@ -1155,7 +1159,8 @@ void write_rest_band(const std::string& out, const std::vector<std::string>& nam
     p.series.insert(p.series.end(), {mean, lo, hi});
   }
   csv.commit();
-  if (drawn > 0) io::write_png(out + "/sweep_rest.png", p);
+  io::write_png(out + "/sweep_rest.png", p);
+  return true;
 }
 
 }  // namespace
@@ -1223,11 +1228,11 @@ int run_sweep(const StudyOptions& opt) {
     p.series.push_back(sorted);
   }
   io::write_png(out + "/sweep.png", p);
-  write_rest_band(out, names, points, done);
-  report::printf(
-      "wrote %s/sweep.csv, sweep.png and the angle during the rest (sweep_rest.csv, .png); %d new "
-      "evaluations in %s\n",
-      out.c_str(), run.new_count, hms(run.seconds).c_str());
+  const bool rest = write_rest_band(out, names, points, done);
+  report::printf("wrote %s/sweep.csv, sweep.png%s; %d new evaluations in %s\n", out.c_str(),
+                 rest ? " and the angle during the rest (sweep_rest.csv, .png)"
+                      : " (no angle during the rest: these evaluations did not sample it)",
+                 run.new_count, hms(run.seconds).c_str());
   return run.exit_status();
 }
 

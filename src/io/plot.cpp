@@ -134,6 +134,18 @@ std::vector<std::string> wrap_words(cairo_t* cr, const std::string& label, doubl
   return lines;
 }
 
+// wrap_words for a canvas not made yet: `label` at `pt` on a canvas `canvas_width` units wide.
+std::vector<std::string> wrapped_at(const std::string& label, double pt, int canvas_width, double max_width) {
+  cairo_surface_t* scratch = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 1, 1);
+  cairo_t* cr = cairo_create(scratch);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, pt * canvas_width / kFigureWidthPt);
+  std::vector<std::string> lines = wrap_words(cr, label, max_width);
+  cairo_destroy(cr);
+  cairo_surface_destroy(scratch);
+  return lines;
+}
+
 // A white picture with the text font chosen: drawn on a recording surface, which save() then plays
 // into the PNG and, beside it, the same picture as vectors (.pdf: the text stays text).
 cairo_t* white_canvas(int width, int height, cairo_surface_t*& surf) {
@@ -567,9 +579,13 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
     d.push_back(q);
   }
   std::sort(d.begin(), d.end(), [](const Disc& a, const Disc& b) { return a.depth > b.depth; });  // far first
-  const int margin = 40, caption_h = 40;
+  const int margin = 40;
   const double scale = 820.0 / (2 * umax);  // units per metre: the picture about 900 units wide
   const int W = static_cast<int>(2 * umax * scale) + 2 * margin;
+  // the caption wrapped to the picture's width at its 8.5 pt, one line under the other above the pile
+  const std::vector<std::string> lines = wrapped_at(caption, 8.5, W, W - 2.0 * margin);
+  const double line_h = 1.3 * 8.5 * W / kFigureWidthPt;
+  const int caption_h = static_cast<int>(std::ceil(line_h * static_cast<double>(lines.size()))) + 16;
   const int H = static_cast<int>(zmax * scale) + 2 * margin + caption_h;
   cairo_surface_t* surf = nullptr;
   cairo_t* cr = white_canvas(W, H, surf);
@@ -601,7 +617,8 @@ void write_pile_side_png(const std::string& path, const measure::PileParticles& 
   const double bar = 0.010 * scale;
   cairo_move_to(cr, margin, H - 15), cairo_line_to(cr, margin + bar, H - 15), cairo_stroke(cr);
   text(cr, margin + bar + 8, H - 15, "10 mm", 8, 0.0, 0.5);
-  text(cr, W / 2.0, 12, caption, 8.5, 0.5, 0.0);
+  double y = 12;
+  for (const std::string& line : lines) text(cr, W / 2.0, y, line, 8.5, 0.5, 0.0), y += line_h;
   cairo_destroy(cr);
   save(surf, path);
 }

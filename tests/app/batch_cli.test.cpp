@@ -456,6 +456,23 @@ TEST(SweepCli, AListOfPointsFromACsvFileIsSweptInItsOrder) {
   EXPECT_NE(other.output.find("sweep.csv: no row for point 2"), std::string::npos) << other.output;
 }
 
+// results/lifting_cylinder/size_d20 (made before the angle during the rest was sampled): --redraw
+// wrote a sweep_rest.csv holding its header only and said it had written the angle during the rest.
+// A table without the series gets no rest files, and the line says why.
+TEST(SweepCli, ARedrawOfARunWithoutTheRestSeriesWritesNoRestFiles) {
+  const char* src = std::getenv("DEMCAL_SOURCE_DIR");
+  if (!src) GTEST_SKIP() << "DEMCAL_SOURCE_DIR not set (run through ctest)";
+  const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_redraw_norest");
+  fs::copy_file(fs::path(src) / "results/lifting_cylinder/size_d20/sweep.csv", dir / "sweep.csv");
+  const auto re = run_demcal("sweep " + (fs::path(src) / "experiments/lifting_cylinder/size_d20.toml").string() +
+                             " -o " + dir.string() + " --redraw");
+  ASSERT_EQ(re.status, 0) << re.output;
+  EXPECT_TRUE(fs::exists(dir / "sweep.png"));
+  EXPECT_FALSE(fs::exists(dir / "sweep_rest.csv"));
+  EXPECT_FALSE(fs::exists(dir / "sweep_rest.png"));
+  EXPECT_NE(re.output.find("no angle during the rest"), std::string::npos) << re.output;
+}
+
 TEST(SweepCli, ABadPointListIsRefusedNamingTheFileLineAndColumn) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_sweep_points_bad");
   const auto refused = [&](const std::string& points, const std::string& extra = "") {

@@ -31,10 +31,14 @@ TEST(PivFieldObjective, HandComputedMisfits) {
   EXPECT_NEAR(r.misfit, std::sqrt(1.25 / 3) / 4, 1e-12);
   EXPECT_EQ(r.stage_nodes[0], 3);
   // both components: du = 0, 1, 0 -> sqrt((0.25 + 1 + 1) / 3) / max|d| = hypot(1, 4)
-  const objectives::PivFieldObjective both({meas}, {true, 0.0});
+  objectives::PivFieldSettings both_settings;
+  both_settings.both_components = true;
+  const objectives::PivFieldObjective both({meas}, both_settings);
   EXPECT_NEAR(both({sim}).misfit, std::sqrt(2.25 / 3) / std::hypot(1.0, 4.0), 1e-12);
   // T_c term: 0.5 ((1.2 - 1.0) / 1.0)^2 = 0.02, and two stages average
-  const objectives::PivFieldObjective with_tc({meas, meas}, {false, 0.5}, 1.0);
+  objectives::PivFieldSettings tc_settings;
+  tc_settings.tc_weight = 0.5;
+  const objectives::PivFieldObjective with_tc({meas, meas}, tc_settings, 1.0);
   const auto t = with_tc({sim, meas}, 1.2);
   EXPECT_NEAR(t.tc_term, 0.02, 1e-12);
   EXPECT_NEAR(t.misfit, 0.5 * (std::sqrt(1.25 / 3) / 4 + 0.0) + 0.02, 1e-12);
@@ -49,7 +53,9 @@ TEST(PivFieldObjective, MismatchedOrEmptyComparisonsAreErrors) {
   measure::DisplacementGrid other = meas;
   other.dx = 0.02;
   EXPECT_THROW(f({other}), InputError);
-  EXPECT_THROW(objectives::PivFieldObjective({meas}, {false, 1.0}, 0.0), InputError);  // T_c term without T_c
+  objectives::PivFieldSettings tc_only;
+  tc_only.tc_weight = 1.0;
+  EXPECT_THROW(objectives::PivFieldObjective({meas}, tc_only, 0.0), InputError);  // T_c term without T_c
 }
 
 // Issue 16 item 4: frame and zone weights, and each frame's error per zone, by hand on a row of

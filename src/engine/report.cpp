@@ -19,8 +19,9 @@ Sink& current() {
   return s;
 }
 
+// Formats, then hands the text to write(), which reads the sink under the lock (reading it here,
+// outside the lock, would race with a ScopedSink on another thread).
 void vformat(Channel channel, const char* fmt, va_list args) {
-  if (!current()) return;
   va_list copy;
   va_copy(copy, args);
   const int n = std::vsnprintf(nullptr, 0, fmt, copy);

@@ -31,7 +31,7 @@ class ScopedSink {
 // The sink of the terminal: progress to stdout, errors to stderr, each flushed at once.
 Sink terminal();
 
-// Hand a formatted text to the sink (printf's rules; nothing is formatted without a sink).
+// Hand a formatted text to the sink (printf's rules).
 void printf(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 void eprintf(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 void write(Channel channel, std::string_view text);

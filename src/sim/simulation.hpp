@@ -62,6 +62,9 @@ class Simulation {
   void set_settings(const Settings& s) { w_.settings = s; }
   MaterialId add_material(const Material& m);
   MaterialId material_index(const std::string& name) const;
+  // The pair's interaction. Its values were range-checked where they were read (a scene's
+  // [[interaction]], an experiment's inputs); InputError for an unknown material or for what the
+  // contact model lacks (its registry row's check).
   void set_interaction(MaterialId a, MaterialId b, const Interaction& in);
   // The contact law (a name of contact/registry.cpp); every interaction given so far and later is
   // checked against what the law needs. InputError for an unknown name or a missing parameter.

@@ -16,19 +16,24 @@ std::string study_method(const std::string& config_path) {
   return "calibrate";
 }
 
+void check_study_method(const std::string& method) {
+  for (const char* m : {"auto", "calibrate", "sweep", "sensitivity", "scaling", "run"})
+    if (method == m) return;
+  throw InputError("study method '" + method + "' (known: auto, calibrate, sweep, sensitivity, scaling, run)");
+}
+
 StudyRun run_study(const StudyRequest& r) {
+  check_study_method(r.method);
   StudyRun run{r.method == "auto" ? study_method(r.config) : r.method, 0};
   if (run.method == "run") {
     run.status = run_file({.config = r.config, .out_dir = r.out_dir, .resume = r.resume, .quiet = r.quiet});
   } else if (run.method == "scaling") {
     run.status = run_scaling({.config = r.config, .out_dir = r.out_dir, .quiet = r.quiet});
-  } else if (run.method == "calibrate" || run.method == "sweep" || run.method == "sensitivity") {
+  } else {  // calibrate, sweep or sensitivity (check_study_method refused anything else)
     const StudyOptions o{.config = r.config, .out_dir = r.out_dir, .resume = r.resume, .quiet = r.quiet};
     run.status = run.method == "sweep"         ? run_sweep(o)
                  : run.method == "sensitivity" ? run_sensitivity(o)
                                                : run_calibrate(o);
-  } else {
-    throw InputError("study method '" + r.method + "' (known: auto, calibrate, sweep, sensitivity, scaling, run)");
   }
   return run;
 }

@@ -17,6 +17,9 @@ struct JointStudy;
 // "calibrate". InputError naming the file if it cannot be read or parsed.
 std::string study_method(const std::string& config_path);
 
+// InputError naming `method` unless it is one of auto, calibrate, sweep, sensitivity, scaling, run.
+void check_study_method(const std::string& method);
+
 struct StudyRequest {
   std::string method = "auto";  // auto: study_method of the file
   std::string config;           // the study file

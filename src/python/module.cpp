@@ -417,10 +417,7 @@ py::dict run_study(const py::object& study, const py::object& out, const std::st
   namespace fs = std::filesystem;
   auto [text, source] = study_text(study);
   const toml::table root = io::parse_toml(text, source);
-  const std::set<std::string> known = {"auto", "calibrate", "sweep", "sensitivity", "scaling", "run"};
-  if (!known.count(method_arg))
-    throw InputError("run_study: method '" + method_arg +
-                     "' (known: auto, calibrate, sweep, sensitivity, scaling, run)");
+  engine::check_study_method(method_arg);  // before anything is written
   std::string dir = out.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(out)));
   if (dir.empty()) {
     const auto d = root["output"]["directory"].value<std::string>();

@@ -86,6 +86,68 @@ template <class Law>
   }
 }
 
+// A block of contacts whose geometry is already formed (the wall contacts: contact/geometry.hpp's
+// wall_geometry), for the law alone: the per-contact path's lane_geometry and lane_params in
+// structure-of-arrays form, so that the law runs in SIMD lanes; the geometry and what is made of
+// the law's forces stay the per-contact path's own code, so the bits are that path's
+// (tests/contact/batch.test.cpp checks them equal).
+struct alignas(64) LawBatch {
+  static constexpr int kSize = 64;
+  // in: LaneGeometry
+  double nx[kSize], ny[kSize], nz[kSize], overlap[kSize], r_eff[kSize], m_eff[kSize], v_n[kSize];
+  double tx[kSize], ty[kSize], tz[kSize], wx[kSize], wy[kSize], wz[kSize];
+  // in: LaneParams
+  double e_star[kSize], g_star[kSize], friction[kSize], rolling_friction[kSize], damp_n[kSize], damp_t[kSize];
+  double k_n[kSize], k_t[kSize], damp_hooke[kSize];
+  // in and out: the history
+  double sx[kSize], sy[kSize], sz[kSize], mx[kSize], my[kSize], mz[kSize];
+  // out: LaneForces (normal force, tangential force on i, rolling torque M: -M on i)
+  double f_n[kSize], ftx[kSize], fty[kSize], ftz[kSize], rx[kSize], ry[kSize], rz[kSize];
+
+  void set(int c, const ContactGeometry& g, const PairLaw& p, const ContactHistory& h) {
+    const LaneGeometry l = lane_geometry(g);
+    nx[c] = l.nx, ny[c] = l.ny, nz[c] = l.nz, overlap[c] = l.overlap, r_eff[c] = l.r_eff, m_eff[c] = l.m_eff;
+    v_n[c] = l.v_n, tx[c] = l.tx, ty[c] = l.ty, tz[c] = l.tz, wx[c] = l.wx, wy[c] = l.wy, wz[c] = l.wz;
+    e_star[c] = p.e_star, g_star[c] = p.g_star, friction[c] = p.friction, rolling_friction[c] = p.rolling_friction;
+    damp_n[c] = p.damping_n, damp_t[c] = p.damping_t;
+    k_n[c] = p.k_n, k_t[c] = p.k_t, damp_hooke[c] = p.damping_hooke;
+    sx[c] = h.spring.x, sy[c] = h.spring.y, sz[c] = h.spring.z;
+    mx[c] = h.rolling_torque.x, my[c] = h.rolling_torque.y, mz[c] = h.rolling_torque.z;
+  }
+  ContactHistory history(int c) const { return {{sx[c], sy[c], sz[c]}, {mx[c], my[c], mz[c]}}; }
+  // What evaluate_contact returns for lane c, n its contact normal.
+  ContactResult result(int c, const Vec3& n) const {
+    const Vec3 ft{ftx[c], fty[c], ftz[c]};
+    return {f_n[c] * n + ft, ft, {rx[c], ry[c], rz[c]}, f_n[c]};
+  }
+};
+
+// Evaluates lanes [0, n) of a LawBatch (n <= kSize) through law `Law`. Always inlined, as
+// evaluate_batch.
+template <class Law>
+[[gnu::always_inline]] inline void evaluate_law_batch(LawBatch& b, int n, double dt) {
+#pragma GCC ivdep
+  for (int c = 0; c < n; ++c) {
+    LaneGeometry g;
+    g.nx = b.nx[c], g.ny = b.ny[c], g.nz = b.nz[c], g.overlap = b.overlap[c], g.r_eff = b.r_eff[c];
+    g.m_eff = b.m_eff[c], g.v_n = b.v_n[c], g.tx = b.tx[c], g.ty = b.ty[c], g.tz = b.tz[c];
+    g.wx = b.wx[c], g.wy = b.wy[c], g.wz = b.wz[c];
+    LaneParams p;
+    p.e_star = b.e_star[c], p.g_star = b.g_star[c], p.friction = b.friction[c],
+    p.rolling_friction = b.rolling_friction[c];
+    p.damping_n = b.damp_n[c], p.damping_t = b.damp_t[c];
+    p.k_n = b.k_n[c], p.k_t = b.k_t[c], p.damping_hooke = b.damp_hooke[c];
+    LaneHistory h;
+    h.sx = b.sx[c], h.sy = b.sy[c], h.sz = b.sz[c], h.mx = b.mx[c], h.my = b.my[c], h.mz = b.mz[c];
+    LaneForces f;
+    f.f_n = 0, f.ftx = 0, f.fty = 0, f.ftz = 0, f.mx = 0, f.my = 0, f.mz = 0;  // as evaluate_contact's f{}
+    Law::evaluate(g, p, dt, h, f);
+    b.sx[c] = h.sx, b.sy[c] = h.sy, b.sz[c] = h.sz, b.mx[c] = h.mx, b.my[c] = h.my, b.mz[c] = h.mz;
+    b.f_n[c] = f.f_n, b.ftx[c] = f.ftx, b.fty[c] = f.fty, b.ftz[c] = f.ftz, b.rx[c] = f.mx, b.ry[c] = f.my,
+    b.rz[c] = f.mz;
+  }
+}
+
 inline void hertz_mindlin_epsd2_batch(ContactBatch& b, int n, double dt) {
   evaluate_batch<HertzMindlinEpsd2>(b, n, dt);
 }

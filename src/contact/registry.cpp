@@ -37,6 +37,14 @@ template <class Law>
 DEMCAL_KERNEL_CLONES(void, epsd2_batch, batch_body<HertzMindlinEpsd2>, (ContactBatch & b, int n, double dt), (b, n, dt))
 DEMCAL_KERNEL_CLONES(void, cdt_batch, batch_body<HertzMindlinCdt>, (ContactBatch & b, int n, double dt), (b, n, dt))
 DEMCAL_KERNEL_CLONES(void, hooke_batch, batch_body<HookeHistory>, (ContactBatch & b, int n, double dt), (b, n, dt))
+template <class Law>
+[[gnu::always_inline]] inline void law_batch_body(LawBatch& b, int n, double dt) {
+  evaluate_law_batch<Law>(b, n, dt);
+}
+DEMCAL_KERNEL_CLONES(void, epsd2_law_batch, law_batch_body<HertzMindlinEpsd2>, (LawBatch & b, int n, double dt),
+                     (b, n, dt))
+DEMCAL_KERNEL_CLONES(void, cdt_law_batch, law_batch_body<HertzMindlinCdt>, (LawBatch & b, int n, double dt), (b, n, dt))
+DEMCAL_KERNEL_CLONES(void, hooke_law_batch, law_batch_body<HookeHistory>, (LawBatch & b, int n, double dt), (b, n, dt))
 
 }  // namespace
 
@@ -45,15 +53,17 @@ const std::vector<ContactModel>& contact_models() {
       {"hertz_mindlin_epsd2",
        "Hertz normal + restitution damping, Mindlin history spring with Coulomb limit, EPSD2 rolling "
        "(LIGGGHTS: model hertz tangential history rolling_friction epsd2)",
-       epsd2_batch, evaluate_contact<HertzMindlinEpsd2>, contact_normal_force<HertzMindlinEpsd2>, needs_no_springs},
+       epsd2_batch, epsd2_law_batch, evaluate_contact<HertzMindlinEpsd2>, contact_normal_force<HertzMindlinEpsd2>,
+       needs_no_springs},
       {"hertz_mindlin_cdt",
        "Hertz normal + restitution damping, Mindlin history spring with Coulomb limit, constant directional "
        "torque rolling (LIGGGHTS: rolling_friction cdt; EDEM rolling friction type A)",
-       cdt_batch, evaluate_contact<HertzMindlinCdt>, contact_normal_force<HertzMindlinCdt>, needs_no_springs},
+       cdt_batch, cdt_law_batch, evaluate_contact<HertzMindlinCdt>, contact_normal_force<HertzMindlinCdt>,
+       needs_no_springs},
       {"hooke_history",
        "linear spring-dashpot normal (damping from the restitution), linear tangential spring with history and "
        "Coulomb limit, no rolling resistance (LAMMPS: pair_style gran/hooke/history)",
-       hooke_batch, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>, needs_springs},
+       hooke_batch, hooke_law_batch, evaluate_contact<HookeHistory>, contact_normal_force<HookeHistory>, needs_springs},
   };
   return table;
 }

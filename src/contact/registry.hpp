@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The one table of contact models a config may name (`contact_model = "..."`). A row selects the
-// code: its kernels are what the core's force pass calls (the SIMD block kernel for particle
-// pairs, the per-contact law for walls, the normal force for contact statistics), and its check
+// code: its kernels are what the core's force pass calls (the SIMD block kernels for particle
+// pairs and for walls, the per-contact law for tools and tests, the normal force for contact statistics), and its check
 // refuses, when the config is read, an interaction that lacks what the law needs.
 //
 // How to add a model: write each new sub-model as a branch-free function of the numbers in
@@ -22,6 +22,7 @@ struct ContactModel {
   std::string name;                                // as written in a config
   std::string description;                         // one line for `demcal models` and error messages
   void (*batch)(ContactBatch&, int n, double dt);  // particle pairs, a block at a time
+  void (*law_batch)(LawBatch&, int n, double dt);  // walls: the law alone, a block of formed geometries
   ContactResult (*contact)(const ContactGeometry&, const PairLaw&, double dt, ContactHistory&);  // walls, tools
   double (*normal_force)(const ContactGeometry&, const PairLaw&);  // statistics, force networks
   // InputError (naming `where`) when an interaction lacks a parameter the law needs, or gives one

@@ -344,6 +344,9 @@ void Simulation::prepare() {
     batch_scratch_.resize(threads_);
     for (auto& b : batch_scratch_)
       if (!b) b = std::make_unique<ContactBatch>();
+    law_batch_scratch_.resize(threads_);
+    for (auto& b : law_batch_scratch_)
+      if (!b) b = std::make_unique<LawBatch>();
     if (prepared_) set_chunks();
   }
   if (prepared_) return;
@@ -528,19 +531,32 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     const int pairs_here = L.offset[hi] - L.offset[lo];
     if (touch_list.size() < static_cast<std::size_t>(pairs_here)) touch_list.resize(pairs_here);
     if (row_of.size() < static_cast<std::size_t>(pairs_here)) row_of.resize(pairs_here);
+    // (Through local pointers: a store to the one-byte flags may alias anything, and GCC would
+    // reload every array's address after each.)
     int m = 0;
-    for (int i = lo; i < hi; ++i) {
-      const Vec3 xi = P.x[i];
-      const double ri = P.radius[i];
-      for (int k = L.offset[i]; k < L.offset[i + 1]; ++k) {
-        Vec3 d = xi - P.x[L.partner[k]];
-        if (periodic) d += L.shift[k];
-        const double rsum = ri + P.radius[L.partner[k]];
-        const bool now = norm2(d) < rsum * rsum;
-        touch_list[m] = 2 * k + L.touching[k];
-        row_of[m] = i;
-        L.touching[k] = now;
-        m += now;
+    {
+      const int* offset = L.offset.data();
+      const int* partner = L.partner.data();
+      const Vec3* shift = L.shift.data();
+      std::uint8_t* flag = L.touching.data();
+      const Vec3* x = P.x.data();
+      const double* radius = P.radius.data();
+      int* list = touch_list.data();
+      int* row = row_of.data();
+      for (int i = lo; i < hi; ++i) {
+        const Vec3 xi = x[i];
+        const double ri = radius[i];
+        for (int k = offset[i], k1 = offset[i + 1]; k < k1; ++k) {
+          const int j = partner[k];
+          Vec3 d = xi - x[j];
+          if (periodic) d += shift[k];
+          const double rsum = ri + radius[j];
+          const bool now = norm2(d) < rsum * rsum;
+          list[m] = 2 * k + flag[k];
+          row[m] = i;
+          flag[k] = now;
+          m += now;
+        }
       }
     }
     const std::int64_t touching = m;
@@ -621,6 +637,7 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
   const ContactModel& model = contact_model();
   auto& list = touch_scratch_[t];
   auto& touches = wall_touch_scratch_[t];
+  LawBatch& B = *law_batch_scratch_[t];
   for (std::size_t k = 0; k < w_.walls.size(); ++k) {
     const Wall& wall = w_.walls[k];
     if (!wall.active(w_.time)) continue;
@@ -647,18 +664,29 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
       m += now;
     }
     contacts += m;
-    for (int e = 0; e < m; ++e) {
-      const int i = list[e] >> 1;
-      ContactHistory& h = hist[i];
-      if (!(list[e] & 1)) h = ContactHistory{};
-      const WallTouch& tw = touches[e];
-      const double ri = P.radius[i];
-      if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio)
-        worst = {tw.overlap / ri, i, static_cast<int>(k), true};
-      const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, ri, P.mass[i], P.v[i], P.omega[i], vw);
-      const ContactResult c = model.contact(geo, w_.pair_law[P.material[i] * nmat + wall.material], dt, h);
-      P.force[i] += c.force_i;
-      P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, c.tangential) + c.rolling;
+    // Pass 2, in blocks: each contact's geometry (the per-contact path's), the law in SIMD lanes
+    // (contact/contact_batch.hpp's LawBatch), histories, forces and torques back in list order.
+    for (int e0 = 0; e0 < m; e0 += LawBatch::kSize) {
+      const int nb = std::min(LawBatch::kSize, m - e0);
+      for (int c = 0; c < nb; ++c) {
+        const int e = e0 + c, i = list[e] >> 1;
+        const WallTouch& tw = touches[e];
+        const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, P.radius[i], P.mass[i], P.v[i], P.omega[i], vw);
+        // a contact that starts again starts with no memory
+        B.set(c, geo, w_.pair_law[P.material[i] * nmat + wall.material], (list[e] & 1) ? hist[i] : ContactHistory{});
+      }
+      model.law_batch(B, nb, dt);
+      for (int c = 0; c < nb; ++c) {
+        const int e = e0 + c, i = list[e] >> 1;
+        const WallTouch& tw = touches[e];
+        const double ri = P.radius[i];
+        if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio)
+          worst = {tw.overlap / ri, i, static_cast<int>(k), true};
+        hist[i] = B.history(c);
+        const ContactResult r = B.result(c, tw.n);
+        P.force[i] += r.force_i;
+        P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, r.tangential) + r.rolling;
+      }
     }
   }
   return contacts;

@@ -154,6 +154,7 @@ class Simulation {
   std::vector<std::vector<int>> touch_scratch_;               // per thread: the touching pairs of its slots
   std::vector<std::vector<int>> row_scratch_;                 // per thread: the row (slot i) of each of them
   std::vector<std::unique_ptr<ContactBatch>> batch_scratch_;  // per thread: the SIMD block
+  std::vector<std::unique_ptr<LawBatch>> law_batch_scratch_;  // per thread: the walls' SIMD block
   std::int64_t last_contacts_ = 0;
   std::int64_t last_pair_contacts_ = 0;
   int threads_ = 1;

@@ -9,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "contact/contact_batch.hpp"
 #include "contact/contact_law.hpp"
 #include "contact/registry.hpp"
+#include "core/dispatch.hpp"
 
 using namespace demcal;
 
@@ -148,4 +150,74 @@ TEST(ContactBatch, EveryRegisteredLawRunsTheSameArithmeticInBothPaths) {
     EXPECT_GT(k.sliding, 50) << m.name;
     EXPECT_GT(k.checked - k.sliding, 50) << m.name;
   }
+}
+
+// The walls' block path (LawBatch: the geometry formed by wall_geometry, the law in SIMD lanes)
+// gives the per-contact path's bits, for every registered law and on every kernel clone this CPU
+// runs: random sphere-wall contacts of three materials, new and old, sticking and sliding, rolling
+// torque free and capped, and moving walls. Equal, not near: the block runs the same operations.
+TEST(LawBatch, GivesTheWallContactsThePerContactPathsBitsForEveryLawAndClone) {
+  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
+  const Isa was = kernel_isa_level();
+  int sliding = 0, checked = 0, clones = 0;
+  for (const Isa isa : kAllIsas) {
+    if (!cpu_runs(isa)) continue;
+    use_kernel_isa(isa);
+    ++clones;
+    for (const ContactModel& m : contact_models()) {
+      const bool springs = m.name == "hooke_history";
+      auto in = [&](double e, double mu, double mu_r, double kn) {
+        Interaction i{.restitution = e, .friction = mu, .rolling_friction = springs ? 0.0 : mu_r};
+        if (springs) i.normal_stiffness = kn;
+        return i;
+      };
+      const PairLaw laws[] = {make_pair_law(sand, sand, in(0.2, 0.4, 0.3, 2e4)),
+                              make_pair_law(sand, glass, in(0.5, 0.25, 0.1, 5e4)),
+                              make_pair_law(glass, glass, in(0.9, 0.0, 0.0, 1e5))};
+      std::mt19937_64 rng(23);
+      std::uniform_real_distribution<double> u(-1, 1), radius(0.9e-3, 1.5e-3), frac(0.0, 0.05);
+      auto vec = [&](double s) { return Vec3{s * u(rng), s * u(rng), s * u(rng)}; };
+      const double dt = 2.9e-6;
+      for (int round = 0; round < 40; ++round) {
+        const int n = 1 + (7 * round) % LawBatch::kSize;
+        LawBatch b;
+        std::vector<ContactGeometry> geo(n);
+        std::vector<ContactHistory> hist(n);
+        std::vector<const PairLaw*> law(n);
+        for (int c = 0; c < n; ++c) {
+          const double r = radius(rng), mass = 2650 * 4.18879 * r * r * r;
+          Vec3 nn = vec(1.0);
+          nn = (1.0 / norm(nn)) * nn;
+          const Vec3 vw = c % 4 == 0 ? vec(0.01) : Vec3{};  // a lifted cylinder, a still floor
+          geo[c] = wall_geometry(nn, frac(rng) * r, r, mass, vec(0.5), vec(300), vw);
+          if (c % 3 != 0) hist[c] = {vec(c % 3 == 1 ? 1e-7 : 1e-5), vec(c % 3 == 1 ? 1e-9 : 1e-5)};
+          law[c] = &laws[(c / 3 + round) % 3];
+          b.set(c, geo[c], *law[c], hist[c]);
+        }
+        m.law_batch(b, n, dt);
+        for (int c = 0; c < n; ++c) {
+          ContactHistory h = hist[c];
+          const ContactResult want = m.contact(geo[c], *law[c], dt, h);
+          const ContactResult got = b.result(c, geo[c].n);
+          const ContactHistory got_h = b.history(c);
+          for (int a = 0; a < 3; ++a) {
+            EXPECT_EQ(got.force_i[a], want.force_i[a]) << m.name << " lane " << c;
+            EXPECT_EQ(got.tangential[a], want.tangential[a]) << m.name << " lane " << c;
+            EXPECT_EQ(got.rolling[a], want.rolling[a]) << m.name << " lane " << c;
+            EXPECT_EQ(got_h.spring[a], h.spring[a]) << m.name << " lane " << c;
+            EXPECT_EQ(got_h.rolling_torque[a], h.rolling_torque[a]) << m.name << " lane " << c;
+          }
+          EXPECT_EQ(got.normal_force, want.normal_force) << m.name;
+          const Vec3 xi = hist[c].spring + dt * geo[c].v_tr;
+          sliding += norm(h.spring) < 0.999 * norm(xi - dot(xi, geo[c].n) * geo[c].n);
+          ++checked;
+        }
+      }
+    }
+  }
+  use_kernel_isa(was);
+  std::printf("checked %d wall contacts on %d clone(s): %d sliding\n", checked, clones, sliding);
+  EXPECT_GE(clones, 1);
+  EXPECT_GT(sliding, 100);
+  EXPECT_GT(checked - sliding, 100);
 }

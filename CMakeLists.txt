@@ -314,4 +314,7 @@ if(DEMCAL_BENCH)
   add_executable(demcal_microbench bench/contact_kernel.bench.cpp bench/piv.bench.cpp bench/evaluation_log.bench.cpp)
   target_include_directories(demcal_microbench PRIVATE src)
   target_link_libraries(demcal_microbench PRIVATE demcal_core demcal_piv demcal_io demcal_calib benchmark::benchmark_main)
+  # the memory limit of this machine (a STREAM-like triad), for results/bench/profile.md
+  add_executable(demcal_stream bench/stream_triad.cpp)
+  target_link_libraries(demcal_stream PRIVATE OpenMP::OpenMP_CXX)
 endif()

@@ -89,6 +89,39 @@ void prepare_bench_state(const BenchOptions& o, Simulation& sim) {
   }
 }
 
+// The memory a step must move at least (issue 29 item 3), in bytes: every array the step reads
+// counted once, every array it writes once more, as if nothing stayed in cache from one step to
+// the next; the passes' scratch lists (touching pairs, wall touches) are counted written and read.
+// `pair_contacts` and `wall_contacts` are the step's touching pairs and wall contacts. Also gives
+// the bytes those arrays hold (the step's working set).
+struct StepTraffic {
+  double bytes = 0, working_set = 0;
+};
+StepTraffic step_traffic(const World& w, double pair_contacts, double wall_contacts) {
+  const double n = static_cast<double>(w.particles.size()), list = static_cast<double>(w.pairs.pairs());
+  const double vec = sizeof(Vec3), hist = sizeof(ContactHistory);
+  double candidates = 0;
+  for (const auto& c : w.wall_candidates) candidates += static_cast<double>(c.size());
+  const bool periodic = w.domain.any_periodic();
+  // per particle: x, v, omega, force, torque read and written; radius, mass, inv_mass, inv_inertia,
+  // material, x_ref (the rebuild test) read; the pair list's offsets read
+  const double particle_read = n * (5 * vec + 4 * sizeof(double) + sizeof(int) + vec + sizeof(int));
+  const double particle_written = n * 5 * vec;
+  // per pair in the list: partner and (periodic) image shift read, touching flag read and written;
+  // per touching pair: history read and written, its list entry and row written and read
+  const double pair_read = list * (sizeof(int) + (periodic ? vec : 0) + 1) + pair_contacts * (hist + 2 * sizeof(int));
+  const double pair_written = list * 1 + pair_contacts * (hist + 2 * sizeof(int));
+  // per wall candidate: its slot read, its flag read and written, its touch (WallTouch) written and
+  // read; per wall contact: its history read and written
+  const double wall_read = candidates * (sizeof(int) + 1 + sizeof(WallTouch)) + wall_contacts * hist;
+  const double wall_written = candidates * (1 + sizeof(WallTouch)) + wall_contacts * hist;
+  StepTraffic t;
+  t.bytes = particle_read + particle_written + pair_read + pair_written + wall_read + wall_written;
+  t.working_set =
+      particle_read + list * (sizeof(int) + 1 + hist + (periodic ? vec : 0)) + candidates * (sizeof(int) + 1 + hist);
+  return t;
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& o) {
@@ -127,6 +160,11 @@ int run_bench(const BenchOptions& o) {
   const double wall_c = static_cast<double>(sim.contact_count()) - pair_c;
   report::printf("mean contacts per particle: %.3f (coordination: particle-particle %.3f + wall %.3f)\n",
                  (2.0 * pair_c + wall_c) / n, 2.0 * pair_c / n, wall_c / n);
+  const StepTraffic traffic = step_traffic(w, pair_c, wall_c);
+  report::printf(
+      "memory moved per particle-step, at least: %.0f bytes (every array a step reads once, those it writes once "
+      "more), %.2f GB/s at this rate; the step's arrays hold %.1f MiB\n",
+      traffic.bytes / n, 1e-9 * traffic.bytes / n * (n * o.steps / wall), traffic.working_set / (1024.0 * 1024.0));
   // the bits of the state after the timed steps: the same on every clone of the kernels, every
   // thread count and every machine (tests/core/isa_clones.test.cpp)
   std::uint64_t h = kFnv1aBasis;

@@ -1,18 +1,26 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
-# Per-clone throughput against LIGGGHTS 3.8 on the standard scene (issue 29 item 2): the
-# 20,000-sphere quasi-2D slab of `demcal bench`, settled once (cached), then ROUNDS rounds (3),
-# each running, one after the other on 1 and 2 cores, LIGGGHTS on that settled slab and demcal with
-# every kernel clone this CPU runs (DEMCAL_ISA). Medians over the rounds; the interleaving puts a
-# slow spell of this VM on every code alike. Writes results/bench/clones.md.
+# Per-clone throughput against LIGGGHTS 3.8 (issue 29 item 2), on one of two scenes:
+#   SCENE=standard (default)  the 20,000-sphere quasi-2D slab of `demcal bench`, settled once
+#                             (cached), timed from rest; writes results/bench/clones.md
+#   SCENE=drainage            the loose D_t/B = 1 sinkhole case's kept packing with its gate
+#                             opened (out/sinkhole/loose_dt1/packing.h5, made by `demcal run
+#                             experiments/sinkhole_trapdoor/loose_dt1.toml --packing-only` if
+#                             absent), timed from the opening; writes results/bench/clones_drainage.md
+# ROUNDS rounds (3), each running, one after the other on 1 and 2 cores, LIGGGHTS on the scene and
+# demcal with every kernel clone this CPU runs (DEMCAL_ISA). Medians over the rounds; the
+# interleaving puts a slow spell of this VM on every code alike.
 #
-# LIGGGHTS runs the settled slab as `demcal export` writes it (deck, data file, walls; the same
-# contact model, parameters and time step), every contact starting afresh (its data file carries
-# no contact history); demcal is timed on the slab as it is and with the same fresh start
-# (`demcal bench --from ... --fresh-contacts`). The ratios are demcal (fresh start) / LIGGGHTS per
-# particle-step.
+# LIGGGHTS runs the scene as `demcal export` writes it (deck, data file, walls; the same contact
+# model, parameters and time step), every contact starting afresh (its data file carries no
+# contact history); demcal is timed on the scene as it is and on LIGGGHTS's (`--fresh-contacts`;
+# the drainage in two copies along the slab, `--replicate 2`, as LIGGGHTS 3.8 cannot run a mesh
+# wall in a period as thin as the case's 7.5 mm: results/bench/liggghts_on_cases.md). The ratios
+# are demcal on LIGGGHTS's scene / LIGGGHTS, per particle-step, set against issue 29's goals (at
+# least 4x per core and 3x on 2 cores).
 #
 #   bash bench/clones.sh                  (about 6 minutes on 2 cores)
+#   SCENE=drainage bash bench/clones.sh   (about 5 minutes)
 #   ROUNDS=5 STEPS=3000 bash bench/clones.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,16 +31,34 @@ N=${N:-20000}
 SKIN=${SKIN:-0.0006}
 command -v liggghts > /dev/null || { echo "installing liggghts"; apt-get install -y -qq --no-install-recommends liggghts openmpi-bin; }
 [ -x "$DEMCAL" ] || bash scripts/setup
+SCENE=${SCENE:-standard}
 work=out/bench_clones
 mkdir -p "$work"
 
-# the settled slab (made once, then reused by every run)
-"$DEMCAL" bench --particles "$N" --steps 1 -t 2 --cache "$work/cache" > "$work/settle.txt"
-packing=$(ls "$work"/cache/standard_slab_n"$N"_*.h5 | head -1)
-echo "settled slab: $packing"
-lig=$work/liggghts
+case $SCENE in
+  standard)
+    # the settled slab (made once, then reused by every run)
+    "$DEMCAL" bench --particles "$N" --steps 1 -t 2 --cache "$work/cache" > "$work/settle.txt"
+    packing=$(ls "$work"/cache/standard_slab_n"$N"_*.h5 | head -1)
+    as_is=() fresh=() export_flags=()
+    out=results/bench/clones.md
+    title="the standard scene"
+    scene="\`demcal bench --particles $N\`'s settled quasi-2D slab ($packing), $STEPS steps from rest"
+    ;;
+  drainage)
+    packing=out/sinkhole/loose_dt1/packing.h5
+    [ -f "$packing" ] || "$DEMCAL" run experiments/sinkhole_trapdoor/loose_dt1.toml --packing-only -q > /dev/null
+    as_is=(--open-holes) fresh=(--open-holes --replicate 2) export_flags=(--open-holes --replicate 2)
+    out=results/bench/clones_drainage.md
+    title="a sinkhole drainage"
+    scene="the loose D_t/B = 1 case's packing ($packing) with its gate opened, $STEPS steps from the opening; LIGGGHTS and demcal's 'fresh contacts' rows on two copies of it along the slab"
+    ;;
+  *) echo "SCENE must be standard or drainage, not '$SCENE'" >&2; exit 2 ;;
+esac
+echo "scene: $packing"
+lig=$work/liggghts_$SCENE
 rm -rf "$lig"
-"$DEMCAL" export "$packing" --liggghts "$lig" --skin "$SKIN" --steps "$STEPS" > /dev/null
+"$DEMCAL" export "$packing" --liggghts "$lig" --skin "$SKIN" --steps "$STEPS" "${export_flags[@]}" > /dev/null
 
 isas=()
 for isa in x86-64 x86-64-v3 x86-64-v4; do
@@ -47,7 +73,7 @@ declare -A R  # R[code|cores] = "rate rate rate ..."
 for r in $(seq 1 "$ROUNDS"); do
   for np in 1 2; do
     echo "round $r, $np core(s)"
-    log=$work/lig_r${r}_np$np.lammps
+    log=$work/lig_${SCENE}_r${r}_np$np.lammps
     if [ "$np" = 1 ]; then
       (cd "$lig" && liggghts -in in.demcal -log "../$(basename "$log")" > /dev/null 2>&1)
     else
@@ -57,9 +83,10 @@ for r in $(seq 1 "$ROUNDS"); do
     grep -q "DEMCAL_EXPORT done" "$log" || { echo "LIGGGHTS failed: see $log"; exit 1; }
     R["LIGGGHTS 3.8|$np"]+="$(liggghts_rate "$log") "
     for isa in "${isas[@]}"; do
-      t=$work/demcal_${isa}_r${r}_np$np
-      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" > "$t.txt"
-      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" --fresh-contacts > "${t}_fresh.txt"
+      t=$work/demcal_${SCENE}_${isa}_r${r}_np$np
+      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" "${as_is[@]}" > "$t.txt"
+      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" "${fresh[@]}" --fresh-contacts \
+        > "${t}_fresh.txt"
       R["demcal $isa|$np"]+="$(demcal_rate "$t.txt") "
       R["demcal $isa, fresh contacts|$np"]+="$(demcal_rate "${t}_fresh.txt") "
     done
@@ -68,16 +95,15 @@ done
 
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : 0.5 * (v[NR / 2] + v[NR / 2 + 1])}'; }
 m() { awk -v x="$1" 'BEGIN {printf "%.2f", x / 1e6}'; }
-out=results/bench/clones.md
 cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
 {
-  echo "# Kernel clones against LIGGGHTS 3.8: the standard scene"
+  echo "# Kernel clones against LIGGGHTS 3.8: $title"
   echo
-  echo "Made by \`bash bench/clones.sh\` (ROUNDS=$ROUNDS, STEPS=$STEPS) on $(date -u +%Y-%m-%d), $cpu, $(nproc) cores,"
-  echo "demcal $("$DEMCAL" --version | sed 's/ (kernels.*//'); LIGGGHTS $(grep -h -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' "$work"/lig_r1_np1.lammps | head -1) (Debian)."
-  echo "Scene: \`demcal bench --particles $N\`'s settled quasi-2D slab ($packing), $STEPS steps from rest."
+  echo "Made by \`SCENE=$SCENE bash bench/clones.sh\` (ROUNDS=$ROUNDS, STEPS=$STEPS) on $(date -u +%Y-%m-%d), $cpu, $(nproc) cores,"
+  echo "demcal $("$DEMCAL" --version | sed 's/ (kernels.*//'); LIGGGHTS $(grep -h -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' "$work"/lig_${SCENE}_r1_np1.lammps | head -1) (Debian)."
+  echo "Scene: $scene."
   echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (each round: LIGGGHTS, then every clone);"
-  echo "in brackets the rounds' values. Ratio: demcal with fresh contacts (as LIGGGHTS starts) / LIGGGHTS (per particle-step)."
+  echo "in brackets the rounds' values. Ratio: demcal on LIGGGHTS's scene, every contact fresh (as LIGGGHTS starts) / LIGGGHTS (per particle-step)."
   echo
   echo "| code | 1 core | 2 cores | ratio 1 core | ratio 2 cores |"
   echo "|---|---|---|---|---|"
@@ -99,7 +125,17 @@ cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
     echo "| $key | $(m "$a") (${list1% }) | $(m "$b") (${list2% }) | $r1 | $r2 |"
   done
   echo
-  echo "Every clone gives the same bits (\`IsaClones.*\`, \`demcal bench\`'s state hash); the AVX2 clone is vectorised"
-  echo "4 doubles wide since issue 29 (\`isa.clone_width\`)."
+  echo "Every clone gives the same bits (\`IsaClones.*\`, \`demcal bench\`'s state hash); every clone of the laws is"
+  echo "vectorised at its width (\`isa.clone_width\`)."
+  echo
+  echo "Against issue 29's goals (at least 4x LIGGGHTS per core and 3x on 2 cores, with every clone):"
+  for isa in "${isas[@]}"; do
+    key="demcal $isa, fresh contacts"
+    a=$(echo "${R["$key|1"]}" | median)
+    b=$(echo "${R["$key|2"]}" | median)
+    awk -v isa="$isa" -v a="$a" -v b="$b" -v l1="$l1" -v l2="$l2" 'BEGIN {
+      r1 = a / l1; r2 = b / l2
+      printf "- %s: %.2fx per core (%s), %.2fx on 2 cores (%s)\n", isa, r1, r1 >= 4 ? "met" : "not met", r2, r2 >= 3 ? "met" : "not met" }'
+  done
 } > "$out"
 cat "$out"

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Two demcal builds side by side on the DEM scenes, interleaved (A B A B ...) so that this VM's slow
+# spells fall on both alike: particle-steps per second on the standard scene (the cached settled
+# 20,000-sphere slab, from rest) and on a sinkhole drainage (the loose D_t/B = 1 case's packing,
+# gate opened), each on 1 and 2 threads; medians of ROUNDS (5) rounds, and whether the two give the
+# same bits (`demcal bench`'s state hash). Writes the Markdown table to stdout.
+#   bash bench/two_builds.sh A/demcal B/demcal [label_A label_B] > results/bench/<name>.md
+# Needs out/bench_clones/cache (bench/clones.sh makes it) and out/sinkhole/loose_dt1/packing.h5
+# (`demcal run experiments/sinkhole_trapdoor/loose_dt1.toml --packing-only` makes it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+[ $# -ge 2 ] || { echo "usage: $0 A_demcal B_demcal [label_A label_B]" >&2; exit 2; }
+a=$1 b=$2 la=${3:-A} lb=${4:-B}
+ROUNDS=${ROUNDS:-5}
+slab=$(ls out/bench_clones/cache/standard_slab_n20000_*.h5 2> /dev/null | head -1)
+drain=out/sinkhole/loose_dt1/packing.h5
+[ -n "$slab" ] && [ -f "$drain" ] || { echo "$0: needs $drain and the cached slab (see the header)" >&2; exit 2; }
+declare -A R H
+for r in $(seq "$ROUNDS"); do
+  for t in 1 2; do
+    for side in a b; do
+      bin=${!side}
+      for scene in standard drain; do
+        if [ $scene = standard ]; then args=(--from "$slab" --steps 2000); else args=(--from "$drain" --open-holes --steps 3000); fi
+        o=$("$bin" bench "${args[@]}" -t "$t")
+        R[$side.$scene.$t]+="$(sed -nE 's/^particle_steps_per_second: ([0-9.e+]+)/\1/p' <<< "$o") "
+        H[$side.$scene.$t]=$(sed -nE 's/^state hash.*: ([0-9a-f]+)/\1/p' <<< "$o")
+      done
+    done
+  done
+done
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+m() { for v in $1; do awk -v x="$v" 'BEGIN {printf "%.2f ", x / 1e6}'; done; }
+echo "Made by \`ROUNDS=$ROUNDS bash bench/two_builds.sh $la $lb\` on $(date -u +%Y-%m-%d), $(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores."
+echo "A = $la ($("$a" --version)), B = $lb ($("$b" --version))."
+echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (in brackets the rounds' values)."
+echo
+echo "| scene | threads | A | B | B / A | same bits |"
+echo "|---|---|---|---|---|---|"
+for scene in standard drain; do
+  for t in 1 2; do
+    ma=$(echo "${R[a.$scene.$t]}" | median) mb=$(echo "${R[b.$scene.$t]}" | median)
+    same=no
+    [ "${H[a.$scene.$t]}" = "${H[b.$scene.$t]}" ] && same="yes (${H[a.$scene.$t]})"
+    label=$([ $scene = standard ] && echo "standard scene (2000 steps)" || echo "drainage, loose D_t/B = 1 (3000 steps)")
+    ra=$(m "${R[a.$scene.$t]}") rb=$(m "${R[b.$scene.$t]}")
+    echo "| $label | $t | $(awk -v x="$ma" 'BEGIN {printf "%.2f", x / 1e6}') (${ra% }) | $(awk -v x="$mb" 'BEGIN {printf "%.2f", x / 1e6}') (${rb% }) | $(awk -v x="$ma" -v y="$mb" 'BEGIN {printf "%.3f", y / x}') | $same |"
+  done
+done

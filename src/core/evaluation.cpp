@@ -3,10 +3,23 @@
 
 #include "core/bytes.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
 namespace demcal {
+
+double particle_steps(const Evaluation& e) {
+  static const std::string kName = "particle_steps";
+  double steps = 0.0;
+  for (const auto& [name, per_seed] : e.measurements) {
+    const bool match = name == kName || (name.size() > kName.size() + 1 && name.ends_with("." + kName));
+    if (!match) continue;
+    for (const double v : per_seed)
+      if (std::isfinite(v)) steps += v;
+  }
+  return steps;
+}
 
 namespace {
 

@@ -29,6 +29,11 @@ struct Evaluation {
   std::map<std::string, std::vector<double>> measurements;
 };
 
+// The particle-steps an evaluation's runs took (every seed of every experiment: the measurements
+// named "particle_steps" or "<experiment>.particle_steps"; a packing's preparation is not in
+// them), 0 where none was logged. Over wall_seconds, the evaluation's speed.
+double particle_steps(const Evaluation& e);
+
 // Where evaluations are kept (an HDF5 file in io/evaluation_log; in memory in tests).
 class EvaluationStore {
  public:

@@ -176,11 +176,17 @@ LoggedBatch run_logged_batch(const std::vector<calib::BatchPoint>& points, const
     ++done, ++out.new_count;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double eta = elapsed / out.new_count * static_cast<double>(points.size() - done);
-    report::printf("  [%zu/%zu] point %zu%s  %s  %s  elapsed %s  ETA %s\n", done, points.size(), r.index + 1,
+    // the point's speed: its runs' particle-steps over its wall time (the seeds side by side)
+    const double steps = particle_steps(r.evaluation);
+    char speed[96] = "";
+    if (!r.evaluation.failed && steps > 0 && r.evaluation.wall_seconds > 0)
+      std::snprintf(speed, sizeof speed, "  %.3g M particle-steps in %s (%.2f M/s)", steps / 1e6,
+                    hms(r.evaluation.wall_seconds).c_str(), steps / r.evaluation.wall_seconds / 1e6);
+    report::printf("  [%zu/%zu] point %zu%s  %s  %s%s  elapsed %s  ETA %s\n", done, points.size(), r.index + 1,
                    g.size > 1 ? (" (rank " + std::to_string(r.rank) + ")").c_str() : "",
                    values_text(names, r.evaluation.x).c_str(),
                    r.evaluation.failed ? ("FAILED: " + r.evaluation.message).c_str() : describe(r.evaluation).c_str(),
-                   hms(elapsed).c_str(), hms(eta).c_str());
+                   speed, hms(elapsed).c_str(), hms(eta).c_str());
     if (!r.evaluation.notes.empty()) report::printf("    note: %s\n", r.evaluation.notes.c_str());
   });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -746,14 +746,9 @@ struct StageProgressPrinter {
     else
       report::printf("AoR %.2f +- %.2f deg", m.mean, m.standard_error);
     // the evaluation's speed: its runs' particle-steps over its wall time (the seeds side by side)
-    if (const std::vector<double>* per = seed_values(*p.evaluation, "particle_steps");
-        !p.replayed && per && p.evaluation->wall_seconds > 0) {
-      double steps = 0;
-      for (double v : *per)
-        if (std::isfinite(v)) steps += v;
+    if (const double steps = particle_steps(*p.evaluation); !p.replayed && steps > 0 && p.evaluation->wall_seconds > 0)
       report::printf("  %.3g M particle-steps in %s (%.2f M/s)", steps / 1e6, hms(p.evaluation->wall_seconds).c_str(),
                      steps / p.evaluation->wall_seconds / 1e6);
-    }
     report::printf("  best %s misfit %.3g  elapsed %s  ETA <= %s\n",
                    p.best_x->empty() ? "-" : values_text(names, *p.best_x).c_str(), p.best_objective,
                    hms(elapsed).c_str(), hms(eta).c_str());

@@ -411,6 +411,8 @@ TEST(SweepCli, AListOfPointsFromACsvFileIsSweptInItsOrder) {
   const auto r = run_demcal("sweep " + (dir / "list.toml").string() + " -o " + (dir / "list").string() + " -q");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("2 points (from "), std::string::npos) << r.output;
+  // issue 29 item 5: every point's line gives its particle-steps and their rate, as calibrate's do
+  EXPECT_NE(r.output.find(" M particle-steps in "), std::string::npos) << r.output;
   const std::string csv = slurp(dir / "list" / "sweep.csv");
   const auto first = csv.find("\n0.5,0.8,"), second = csv.find("\n0.2,0.75,");
   ASSERT_NE(first, std::string::npos) << csv;

@@ -135,7 +135,8 @@ cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
     b=$(echo "${R["$key|2"]}" | median)
     awk -v isa="$isa" -v a="$a" -v b="$b" -v l1="$l1" -v l2="$l2" 'BEGIN {
       r1 = a / l1; r2 = b / l2
-      printf "- %s: %.2fx per core (%s), %.2fx on 2 cores (%s)\n", isa, r1, r1 >= 4 ? "met" : "not met", r2, r2 >= 3 ? "met" : "not met" }'
+      v1 = (r1 >= 4) ? "met" : "not met"; v2 = (r2 >= 3) ? "met" : "not met"
+      printf "- %s: %.2fx per core (%s), %.2fx on 2 cores (%s)\n", isa, r1, v1, r2, v2 }'
   done
 } > "$out"
 cat "$out"

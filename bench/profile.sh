@@ -32,18 +32,14 @@ std_cmd="demcal bench --from $slab --steps 3000 -t 1"
 perf record -q -F 999 -o "$work/standard.data" -- "$DEMCAL" bench --from "$slab" --steps 3000 -t 1 \
   > "$work/standard.txt" 2> "$work/standard.perf.txt"
 
-# the drainage: the loose D_t/B = 1 case from its packing (made here first if need be, not timed)
+# the drainage: the loose D_t/B = 1 case from its packing, made first (not profiled) on the same
+# thread count by this build (a case's packing key holds the code version and the threads); the
+# packing fit's log is taken from out/sinkhole/loose_dt1 where there is one (its evaluations replayed)
 case_cfg=experiments/sinkhole_trapdoor/loose_dt1.toml
 drain=$work/loose_dt1
-mkdir -p "$drain"
-if [ ! -f "$drain/packing.h5" ]; then
-  if [ -f out/sinkhole/loose_dt1/packing.h5 ]; then
-    cp out/sinkhole/loose_dt1/packing.h5 out/sinkhole/loose_dt1/packing_fit.log.h5 "$drain/" 2> /dev/null || true
-  else
-    "$DEMCAL" run "$case_cfg" -o "$drain" --packing-only -q > /dev/null
-  fi
-fi
-rm -f "$drain"/checkpoint*.h5
+rm -rf "$drain" && mkdir -p "$drain"
+[ -f out/sinkhole/loose_dt1/packing_fit.log.h5 ] && cp out/sinkhole/loose_dt1/packing_fit.log.h5 "$drain/"
+"$DEMCAL" run "$case_cfg" -o "$drain" --resume --packing-only -t 1 -q > "$work/drain_packing.txt"
 drain_cmd="demcal run $case_cfg -o $drain --resume -t 1"
 perf record -q -F 999 -o "$work/drain.data" -- "$DEMCAL" run "$case_cfg" -o "$drain" --resume -t 1 -q \
   > "$work/drain.txt" 2> "$work/drain.perf.txt"
@@ -109,7 +105,12 @@ for key, title in (("standard", "the standard scene"), ("drain", "the drainage")
     out.append("")
 bench = open(f"{work}/standard.txt").read()
 rate = re.search(r"particle_steps_per_second: ([0-9.e+]+)", bench).group(1)
-traffic = re.search(r"memory moved per particle-step.*", bench).group(0)
+found = re.search(r"memory moved per particle-step.*", bench)
+if not found:  # a build older than the traffic model: the profile alone
+    print("\n".join(out + [f"The standard scene on 1 thread: {float(rate) / 1e6:.2f} M particle-steps/s "
+                            "(this build does not print the bytes a step moves)."]))
+    sys.exit(0)
+traffic = found.group(0)
 out.append("## The memory limit\n")
 out.append(f"The standard scene on 1 thread: {float(rate) / 1e6:.2f} M particle-steps/s; {traffic}.\n")
 out.append("This machine's triad (`build/release/demcal_stream --repeats 20`, bench/stream_triad.cpp; 24 bytes "
@@ -120,8 +121,8 @@ gbs = float(re.search(r"([0-9.]+) GB/s at this rate", traffic).group(1))
 mib = float(re.search(r"hold ([0-9.]+) MiB", traffic).group(1))
 tri = {(int(t), int(k)): float(g) for t, k, g in re.findall(r"\| (\d+) \| (\d+) \| ([0-9.]+) \|", stream)}
 cache, dram = tri[(1, 4096)], tri[(1, 262144)]
-out.append(f"\nThe step's arrays ({mib:.1f} MiB) fit in this CPU's L3, where one thread's triad moves {cache:.0f} GB/s "
-           f"(3 arrays of 4 MiB); demcal's {gbs:.2f} GB/s at least is {100 * gbs / cache:.0f} % of that, and "
+out.append(f"\nThe step's arrays ({mib:.1f} MiB) fit in this CPU's caches: one thread's triad on 3 arrays of 4 MiB "
+           f"(12 MiB) moves {cache:.0f} GB/s; demcal's {gbs:.2f} GB/s at least is {100 * gbs / cache:.0f} % of that, and "
            f"{100 * gbs / dram:.0f} % of what the triad gets from main memory ({dram:.0f} GB/s). " +
            ("The step is not bound by bandwidth: its time goes to the latency of the partners' loads and to "
             "instructions, the shares above." if gbs < 0.5 * cache else

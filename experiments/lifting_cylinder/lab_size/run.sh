@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The lab's own lifting-cylinder test (D = H = 100 mm, mu_r = 0.3, one seed on 2 threads) run once
+# (issue 29 item 4): fill, settle, lift at 8 mm/s, rest. Writes results/bench/lab_size.md with its
+# wall time, particle count, particle-steps per second and every estimator's angle. Resumable: an
+# interrupted run is continued from its log (--resume). Run it on a quiet machine.
+#   bash experiments/lifting_cylinder/lab_size/run.sh [DEMCAL_BINARY]      (1-2 h on 2 cores)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../../.." && pwd)
+cd "$root"
+D=${1:-${DEMCAL:-./build/release/demcal}}
+cfg=experiments/lifting_cylinder/lab_size/lab_size.toml
+out=out/lab_size
+mkdir -p "$out"
+resume=()
+[ -f "$out/sweep.log.h5" ] && resume=(--resume)
+start=$(date +%s)
+"$D" sweep "$cfg" -o "$out" "${resume[@]}" 2>&1 | tee "$out/terminal.txt"
+wall=$(($(date +%s) - start))
+# a measurement of the (one) evaluation, from the log
+m() { h5dump -y -d "/evaluations/000000/measurements/lifting_cylinder.$1" "$out/sweep.log.h5" |
+  awk '/DATA/ {on = 1; next} on && /[0-9]/ {gsub(/[ ,}]/, ""); print; exit}'; }
+ev_wall=$(h5dump -y -a /evaluations/000000/wall_seconds "$out/sweep.log.h5" 2> /dev/null |
+  awk '/DATA/ {on = 1; next} on && /[0-9]/ {gsub(/[ ,}]/, ""); print; exit}' || true)
+particles=$(m particles) steps=$(m particle_steps)
+{
+  echo "# The lab's lifting-cylinder test (D = H = 100 mm) at mu_r = 0.3"
+  echo
+  echo "Made by \`bash experiments/lifting_cylinder/lab_size/run.sh\` on $(date -u +%Y-%m-%d), demcal $("$D" --version),"
+  echo "$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores, the one seed on 2 threads"
+  echo "(\`demcal sweep $cfg\`). The main job's test (S = 3, lift at 8 mm/s, time step 0.3 of the Rayleigh"
+  echo "time) at the lab's size: fill, settle, lift, rest."
+  echo
+  echo "| quantity | value |"
+  echo "|---|---|"
+  echo "| particles | $particles |"
+  echo "| wall time of the run (this invocation; a resumed run counts only its own part) | ${wall} s ($(awk -v s="$wall" 'BEGIN {printf "%.2f", s / 3600}') h) |"
+  echo "| particle-steps (lift and rest; the fill and settle are not counted in them) | $steps |"
+  for est in silhouette profile cone; do echo "| AoR, $est estimator | $(m aor_${est}_deg) deg |"; done
+  echo
+  echo "The terminal output is in \`$out/terminal.txt\`; the evaluation's line gives its particle-steps per second."
+} > results/bench/lab_size.md
+cat results/bench/lab_size.md

@@ -37,11 +37,20 @@ csv=$work/out/sweep.csv
   echo "(fill and settle) and runs it; the other three re-use that packing, so their time is one seed's lift"
   echo "and rest from a saved packing. Whole sweep: ${wall} s."
   echo
-  echo "| point | rolling friction | AoR (deg) | wall (s) | what it ran |"
-  echo "|---|---|---|---|---|"
-  awk -F, 'NR > 1 {printf "| %d | %s | %.2f | %.1f | %s |\n", NR - 1, $1, $2, $NF, NR == 2 ? "fill, settle, lift, rest" : "lift, rest (packing re-used)"}' "$csv"
+  echo "| point | rolling friction | AoR (deg) | wall (s) | M particle-steps/s | what it ran |"
+  echo "|---|---|---|---|---|---|"
+  # the rate of each point from its line in the terminal output (its lift and rest over its wall time)
+  sed -nE 's/.*\[([0-9]+)\/[0-9]+\] point.* \(([0-9.]+) M\/s\).*/\1 \2/p' "$work/terminal.txt" > "$work/rates.txt"
+  awk -F, 'NR == FNR {rate[$1] = $2; next} FNR > 1 {printf "| %d | %s | %.2f | %.1f | %s | %s |\n", FNR - 1, $1, $2, $NF, rate[FNR - 1], FNR == 2 ? "fill, settle, lift, rest" : "lift, rest (packing re-used)"}' FS=' ' "$work/rates.txt" FS=, "$csv"
   echo
   tail -n +3 "$csv" | awk -F, '{print $NF}' | sort -n |
     awk '{w[++n] = $1} END {printf "Lift and rest from a saved packing: median %.1f s over %d evaluations (min %.1f, max %.1f); the target is under 75 s.\n", w[int((n + 1) / 2)], n, w[1], w[n]}'
+  # issue 29 item 2: the small scene's rate per particle against the standard scene's, same build, one thread
+  slab=$(ls "$root"/out/bench_clones/cache/standard_slab_n20000_*.h5 2> /dev/null | head -1 || true)
+  if [ -n "$slab" ]; then
+    std=$("$D" bench --from "$slab" --steps 2000 -t 1 | sed -nE 's/^particle_steps_per_second: ([0-9.e+]+)/\1/p')
+    tail -n +2 "$work/rates.txt" | awk '{print $2}' | sort -g | awk -v s="$std" '{r[++n] = $1} END {
+      m = r[int((n + 1) / 2)]; printf "Its rate: median %.2f M particle-steps/s over the %d re-used packings, against %.2f M on the standard scene (`demcal bench --from <the cached 20,000-sphere slab> --steps 2000 -t 1`, run just after): %.0f %% (issue 29 asks for at least 80 %%).\n", m, n, s / 1e6, 100 * m * 1e6 / s }'
+  fi
 } > "$root/results/lifting_cylinder/evaluation_speed.md"
 cat "$root/results/lifting_cylinder/evaluation_speed.md"

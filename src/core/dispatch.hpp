@@ -54,22 +54,33 @@ inline int current_isa_index() {
 
 // Defines `ret name(params)` that calls the clone of `body` (an always-inlined function or
 // function template taking `args`) for the current instruction set. `body` is written once.
+// DEMCAL_KERNEL_CLONES_EACH names a body per clone (x86-64-v4, x86-64-v3, the baseline): for a
+// kernel whose best data layout depends on the register width (piv/bspline.hpp's quintic taps),
+// e.g. one template instantiated with another layout; each body must give the same bits.
 #if DEMCAL_HAVE_CLONES
-#define DEMCAL_KERNEL_CLONES(ret, name, body, params, args)                                   \
-  __attribute__((target("arch=x86-64-v4"))) static ret name##_v4 params { return body args; } \
-  __attribute__((target("arch=x86-64-v3"))) static ret name##_v3 params { return body args; } \
-  static ret name##_base params { return body args; }                                         \
-  ret name params {                                                                           \
-    switch (::demcal::current_isa_index()) {                                                  \
-      case 2:                                                                                 \
-        return name##_v4 args;                                                                \
-      case 1:                                                                                 \
-        return name##_v3 args;                                                                \
-      default:                                                                                \
-        return name##_base args;                                                              \
-    }                                                                                         \
+#define DEMCAL_KERNEL_CLONES_EACH(ret, name, body_v4, body_v3, body_base, params, args)          \
+  __attribute__((target("arch=x86-64-v4"))) static ret name##_v4 params { return body_v4 args; } \
+  __attribute__((target("arch=x86-64-v3"))) static ret name##_v3 params { return body_v3 args; } \
+  static ret name##_base params { return body_base args; }                                       \
+  ret name params {                                                                              \
+    switch (::demcal::current_isa_index()) {                                                     \
+      case 2:                                                                                    \
+        return name##_v4 args;                                                                   \
+      case 1:                                                                                    \
+        return name##_v3 args;                                                                   \
+      default:                                                                                   \
+        return name##_base args;                                                                 \
+    }                                                                                            \
   }
+#elif defined(__AVX512F__)
+#define DEMCAL_KERNEL_CLONES_EACH(ret, name, body_v4, body_v3, body_base, params, args) \
+  ret name params { return body_v4 args; }
+#elif defined(__AVX2__)
+#define DEMCAL_KERNEL_CLONES_EACH(ret, name, body_v4, body_v3, body_base, params, args) \
+  ret name params { return body_v3 args; }
 #else
-#define DEMCAL_KERNEL_CLONES(ret, name, body, params, args) \
-  ret name params { return body args; }
+#define DEMCAL_KERNEL_CLONES_EACH(ret, name, body_v4, body_v3, body_base, params, args) \
+  ret name params { return body_base args; }
 #endif
+#define DEMCAL_KERNEL_CLONES(ret, name, body, params, args) \
+  DEMCAL_KERNEL_CLONES_EACH(ret, name, body, body, body, params, args)

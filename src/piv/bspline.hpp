@@ -43,6 +43,32 @@ struct SplineLanes<6> {
     return (((a5 * t + a4) * t + a3) * t + a2) * t + a1;
   }
 };
+// The 6 taps of SplineLanes<6> in two 4-lane halves (taps 0-3; taps 4-5 and two zero lanes), for
+// the clones whose widest register holds 4 doubles (AVX2) or 2 (SSE2): GCC lowers the 8-lane type
+// there through memory, and the AVX2 clone ran quintic no faster than the SSE2 one. The same
+// coefficients lane for lane, so the same products and, summed in tap order, the same bits.
+struct SplineHalves6 {
+  using V = double __attribute__((vector_size(32)));
+  static constexpr double k = 1.0 / 120;
+  [[gnu::always_inline]] static void weights(double t, V& lo, V& hi) {
+    constexpr V a0 = {k, 26 * k, 66 * k, 26 * k}, a1 = {-5 * k, -50 * k, 0, 50 * k},
+                a2 = {10 * k, 20 * k, -60 * k, 20 * k}, a3 = {-10 * k, 20 * k, 0, -20 * k},
+                a4 = {5 * k, -20 * k, 30 * k, -20 * k}, a5 = {-k, 5 * k, -10 * k, 10 * k};
+    constexpr V b0 = {k, 0, 0, 0}, b1 = {5 * k, 0, 0, 0}, b2 = {10 * k, 0, 0, 0}, b3 = {10 * k, 0, 0, 0},
+                b4 = {5 * k, 0, 0, 0}, b5 = {-5 * k, k, 0, 0};
+    lo = ((((a5 * t + a4) * t + a3) * t + a2) * t + a1) * t + a0;
+    hi = ((((b5 * t + b4) * t + b3) * t + b2) * t + b1) * t + b0;
+  }
+  [[gnu::always_inline]] static void derivative(double t, V& lo, V& hi) {
+    constexpr V a1 = {-5 * k, -50 * k, 0, 50 * k}, a2 = {20 * k, 40 * k, -120 * k, 40 * k},
+                a3 = {-30 * k, 60 * k, 0, -60 * k}, a4 = {20 * k, -80 * k, 120 * k, -80 * k},
+                a5 = {-5 * k, 25 * k, -50 * k, 50 * k};
+    constexpr V b1 = {5 * k, 0, 0, 0}, b2 = {20 * k, 0, 0, 0}, b3 = {30 * k, 0, 0, 0}, b4 = {20 * k, 0, 0, 0},
+                b5 = {-25 * k, 5 * k, 0, 0};
+    lo = (((a5 * t + a4) * t + a3) * t + a2) * t + a1;
+    hi = (((b5 * t + b4) * t + b3) * t + b2) * t + b1;
+  }
+};
 template <>
 struct SplineLanes<4> {
   using V = double __attribute__((vector_size(32)));
@@ -65,12 +91,17 @@ class BSplineImage {
   int width() const { return w_; }
   int height() const { return h_; }
   int degree() const { return degree_; }
-  // Value only (the IC-GN inner loop): inline, fully unrolled for the degree.
+  // Value only (the IC-GN inner loop): inline, fully unrolled for the degree. `Halves`: the quintic
+  // taps in two 4-lane halves, the layout of the AVX2 clone (piv/correlate.cpp); the same bits.
+  template <bool Halves = false>
   [[gnu::always_inline]] double value(double x, double y) const {
-    return degree_ == 5 ? value_taps<6, false>(x, y, nullptr, nullptr) : value_taps<4, false>(x, y, nullptr, nullptr);
+    if (degree_ != 5) return value_taps<4, false>(x, y, nullptr, nullptr);
+    return Halves ? value_halves6<false>(x, y, nullptr, nullptr) : value_taps<6, false>(x, y, nullptr, nullptr);
   }
+  template <bool Halves = false>
   [[gnu::always_inline]] double value(double x, double y, double& gx, double& gy) const {
-    return degree_ == 5 ? value_taps<6, true>(x, y, &gx, &gy) : value_taps<4, true>(x, y, &gx, &gy);
+    if (degree_ != 5) return value_taps<4, true>(x, y, &gx, &gy);
+    return Halves ? value_halves6<true>(x, y, &gx, &gy) : value_taps<6, true>(x, y, &gx, &gy);
   }
   // Value and exact gradient at pixel centre (i, j) (precomputed once: the reference subsets)
   // (computed on the first call: only reference images need them).
@@ -120,6 +151,44 @@ class BSplineImage {
       *gy = lane_sum<Taps>(accd * wx);
     }
     return lane_sum<Taps>(acc * wx);
+  }
+  // value_taps<6, Grad> with the taps in two 4-lane halves (detail::SplineHalves6): the same bits.
+  template <bool Grad>
+  [[gnu::always_inline]] double value_halves6(double x, double y, double* gx, double* gy) const {
+    using H = detail::SplineHalves6;
+    using V = H::V;
+    const double fx = std::floor(x), fy = std::floor(y);
+    const int ix = static_cast<int>(fx) - 2, iy = static_cast<int>(fy) - 2;
+    if (ix < 0 || iy < 0 || ix + 6 > w_ || iy + 6 > h_) return value_border(x, y, gx, gy);
+    const double tx = x - fx, ty = y - fy;
+    V wxl, wxh, wyl, wyh;
+    H::weights(tx, wxl, wxh);
+    H::weights(ty, wyl, wyh);
+    const double wy[6] = {wyl[0], wyl[1], wyl[2], wyl[3], wyh[0], wyh[1]};
+    [[maybe_unused]] double dwy[6] = {};
+    if constexpr (Grad) {
+      V dl, dh;
+      H::derivative(ty, dl, dh);
+      dwy[0] = dl[0], dwy[1] = dl[1], dwy[2] = dl[2], dwy[3] = dl[3], dwy[4] = dh[0], dwy[5] = dh[1];
+    }
+    const double* c = &c_[static_cast<std::size_t>(iy) * w_ + ix];
+    V rl = load<V>(c), rh = load<V>(c + 4);
+    V accl = wy[0] * rl, acch = wy[0] * rh, accdl{}, accdh{};
+    if constexpr (Grad) accdl = dwy[0] * rl, accdh = dwy[0] * rh;
+    for (int j = 1; j < 6; ++j) {
+      const double* cj = c + static_cast<std::size_t>(j) * w_;
+      rl = load<V>(cj), rh = load<V>(cj + 4);
+      accl += wy[j] * rl, acch += wy[j] * rh;
+      if constexpr (Grad) accdl += dwy[j] * rl, accdh += dwy[j] * rh;
+    }
+    const auto sum6 = [](V lo, V hi) { return lo[0] + lo[1] + lo[2] + lo[3] + hi[0] + hi[1]; };
+    if constexpr (Grad) {
+      V dxl, dxh;
+      H::derivative(tx, dxl, dxh);
+      *gx = sum6(accl * dxl, acch * dxh);
+      *gy = sum6(accdl * wxl, accdh * wxh);
+    }
+    return sum6(accl * wxl, acch * wxh);
   }
   template <class V>
   [[gnu::always_inline]] static V load(const double* p) {

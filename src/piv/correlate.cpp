@@ -114,6 +114,7 @@ Scratch& scratch() {
   return s;
 }
 
+template <bool Halves>  // the quintic layout (piv/bspline.hpp): the AVX2 clone's
 [[gnu::always_inline]] inline void reference_subset_body(const BSplineImage& F, double x, double y, int S,
                                                          RefSubset& r) {
   const double h = 0.5 * (S - 1);
@@ -137,7 +138,7 @@ Scratch& scratch() {
         const std::size_t q = static_cast<std::size_t>(y0 + j) * F.width() + static_cast<std::size_t>(x0 + i);
         r.f[k] = pv[q], gx[k] = pgx[q], gy[k] = pgy[q];
       } else {
-        r.f[k] = F.value(x + dx, y + dy, gx[k], gy[k]);
+        r.f[k] = F.value<Halves>(x + dx, y + dy, gx[k], gy[k]);
       }
       r.off_x[k] = dx, r.off_y[k] = dy;
     }
@@ -173,10 +174,15 @@ Eigen::Matrix3d warp_matrix(const Vec6& p) {
   return m;
 }
 
-DEMCAL_KERNEL_CLONES(void, reference_subset, reference_subset_body,
-                     (const BSplineImage& F, double x, double y, int S, RefSubset& r), (F, x, y, S, r))
+// The quintic taps in two 4-lane halves in the AVX2 clone only: there the 8-lane type ran no
+// faster than in the SSE2 clone (results/bench/clones_piv.md), and the halves run a camera frame
+// about 2.5x faster; the SSE2 and AVX-512 clones are faster with the 8 lanes (CHANGELOG).
+DEMCAL_KERNEL_CLONES_EACH(void, reference_subset, reference_subset_body<false>, reference_subset_body<true>,
+                          reference_subset_body<false>,
+                          (const BSplineImage& F, double x, double y, int S, RefSubset& r), (F, x, y, S, r))
 
 // IC-GN from the shape parameters in s (u, ux, uy, v, vx, vy); writes them back with ZNCC and flag.
+template <bool Halves>  // as reference_subset_body
 [[gnu::always_inline]] inline void icgn_body(const RefSubset& r, const BSplineImage& G, Subset& s,
                                              const PivSettings& st, std::vector<double>& g) {
   if (!r.ok) {
@@ -208,7 +214,7 @@ DEMCAL_KERNEL_CLONES(void, reference_subset, reference_subset_body,
       }
     double gm = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      g[k] = G.value(cx + ax * ox[k] + bx * oy[k], cy + ay * ox[k] + by * oy[k]);
+      g[k] = G.value<Halves>(cx + ax * ox[k] + bx * oy[k], cy + ay * ox[k] + by * oy[k]);
       gm += g[k];
     }
     gm /= n;
@@ -251,10 +257,10 @@ DEMCAL_KERNEL_CLONES(void, reference_subset, reference_subset_body,
   if (s.flag == Flag::Valid && s.zncc < st.cc_valid) s.flag = Flag::LowCorrelation;
 }
 
-DEMCAL_KERNEL_CLONES(void, icgn, icgn_body,
-                     (const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st,
-                      std::vector<double>& g),
-                     (r, G, s, st, g))
+DEMCAL_KERNEL_CLONES_EACH(void, icgn, icgn_body<false>, icgn_body<true>, icgn_body<false>,
+                          (const RefSubset& r, const BSplineImage& G, Subset& s, const PivSettings& st,
+                           std::vector<double>& g),
+                          (r, G, s, st, g))
 
 // The reference subset at (x, y) and IC-GN from s, in this thread's scratch.
 void solve_subset(const BSplineImage& F, const BSplineImage& G, Subset& s, const PivSettings& st) {

@@ -52,3 +52,27 @@ TEST(BSpline, InterpolatesPixelsGradientIsTheDerivativeAndPolynomialsAreExact) {
     EXPECT_LT(worst_poly, 1e-4) << degree;  // float pixels: the ramp itself is rounded to ~1e-6 relative
   }
 }
+
+// The AVX2 clone's layout of the quintic taps (two 4-lane halves, piv/bspline.hpp) gives the bits
+// of the 8-lane one, value and gradient, inside the image and at its borders (issue 29: every
+// clone gives the same PIV bits; tests/core/isa_clones.test.cpp runs the clones themselves).
+TEST(BSpline, TheQuinticInTwoHalvesGivesTheEightLanesBits) {
+  Image im;
+  im.width = 37, im.height = 29;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      im.pixels.push_back(static_cast<float>(90 + 60 * std::sin(0.9 * x + 0.2 * y) * std::cos(0.5 * y) + (x * y) % 7));
+  const BSplineImage s(im, 5);
+  int checked = 0;
+  for (double y = -0.4; y < im.height - 0.6; y += 0.37)
+    for (double x = -0.4; x < im.width - 0.6; x += 0.29) {
+      double gx8 = 0, gy8 = 0, gx4 = 0, gy4 = 0;
+      const double v8 = s.value<false>(x, y, gx8, gy8), v4 = s.value<true>(x, y, gx4, gy4);
+      ASSERT_EQ(v8, v4) << "at " << x << ", " << y;
+      ASSERT_EQ(gx8, gx4) << "at " << x << ", " << y;
+      ASSERT_EQ(gy8, gy4) << "at " << x << ", " << y;
+      ASSERT_EQ(s.value<false>(x, y), s.value<true>(x, y)) << "at " << x << ", " << y;
+      ++checked;
+    }
+  EXPECT_GT(checked, 9000);
+}

@@ -39,7 +39,7 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
 
 calib::PointEvaluator aor_point_evaluator(const engine::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
-                                          bool keep_piles) {
+                                          bool keep_piles, double status_every_s) {
   engine::SeedEvaluatorSettings es;
   es.seeds = c.seeds;
   es.threads_per_run = c.threads_per_run;
@@ -48,10 +48,22 @@ calib::PointEvaluator aor_point_evaluator(const engine::StudyConfig& c, const ex
   auto eval = std::make_shared<engine::SeedEvaluator>(es);
   const std::string measurement = "aor_" + c.estimator + "_deg";
   if (keep_piles) fs::create_directories(out_dir + "/piles");
-  return [eval, base, names, out_dir, keep_piles, measurement](const calib::BatchPoint& p) {
+  return [eval, base, names, out_dir, keep_piles, measurement, status_every_s](const calib::BatchPoint& p) {
     experiments::LiftingCylinderSpec s = base;
     for (std::size_t k = 0; k < names.size(); ++k) engine::set_test_field(s, names[k], p.x[k]);
-    const auto runs = eval->evaluate(experiments::LiftingCylinderExperiment(s));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last = t0;
+    std::function<void(const engine::RunStatus&)> status;
+    if (status_every_s > 0)
+      status = [&](const engine::RunStatus& st) {  // serialised by the evaluator's lock
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last).count() < status_every_s) return;
+        last = now;
+        report::printf("    ... point %lld, seed %llu: %s, t = %.2f s simulated, %s elapsed\n",
+                       static_cast<long long>(p.index + 1), static_cast<unsigned long long>(st.seed), st.stage.c_str(),
+                       st.time, hms(std::chrono::duration<double>(now - t0).count()).c_str());
+      };
+    const auto runs = eval->evaluate(experiments::LiftingCylinderExperiment(s), status);
     calib::Evaluation e;
     const std::string failures = engine::gather_evaluation(runs, measurement, e);
     if (!failures.empty()) e.failed = true, e.message = failures;

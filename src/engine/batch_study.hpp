@@ -16,10 +16,12 @@ std::string values_text(const std::vector<std::string>& names, const std::vector
 // Evaluates one point: the [test] spec `base` with names[k] = x[k], each seed of [evaluation] in
 // turn (the seeds of a point run one after another in its slot; the points run side by side).
 // values = the estimator's angle per seed; a failed seed fails the point with its message. With
-// piles_dir set, the first seed's pile is kept there as point<index+1>.h5.
+// piles_dir set, the first seed's pile is kept there as point<index+1>.h5. While a point runs, a
+// line every `status_every_s` seconds of wall time (0: none) says its seed, stage and simulated
+// time: a point of the lab's 100 mm cylinder runs for an hour and more.
 calib::PointEvaluator aor_point_evaluator(const engine::StudyConfig& c, const experiments::LiftingCylinderSpec& base,
                                           const std::vector<std::string>& names, const std::string& out_dir,
-                                          bool keep_piles);
+                                          bool keep_piles, double status_every_s = 60.0);
 
 struct LoggedBatch {
   std::vector<calib::Evaluation> by_index;  // rank 0: one per point (in point order); others: empty

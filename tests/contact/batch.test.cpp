@@ -118,6 +118,23 @@ Counts compare_paths(const PairLaw (&laws)[3], PerContact per_contact, Block blo
   return {sliding, capped, checked};
 }
 
+// Three pair laws of a registry row: sand-sand, sand-glass, glass-glass (rolling resistance and
+// springs as the row's law takes them).
+struct RowLaws {
+  PairLaw law[3];
+};
+RowLaws row_laws(const ContactModel& m) {
+  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
+  const bool springs = m.name == "hooke_history";
+  auto in = [&](double e, double mu, double mu_r, double kn) {
+    Interaction i{.restitution = e, .friction = mu, .rolling_friction = springs ? 0.0 : mu_r};
+    if (springs) i.normal_stiffness = kn;
+    return i;
+  };
+  return {{make_pair_law(sand, sand, in(0.2, 0.4, 0.3, 2e4)), make_pair_law(sand, glass, in(0.5, 0.25, 0.1, 5e4)),
+           make_pair_law(glass, glass, in(0.9, 0.0, 0.0, 1e5))}};
+}
+
 }  // namespace
 
 TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
@@ -134,18 +151,9 @@ TEST(ContactBatch, AgreesWithThePerContactLawOnRandomContacts) {
 }
 
 TEST(ContactBatch, EveryRegisteredLawRunsTheSameArithmeticInBothPaths) {
-  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
   for (const ContactModel& m : contact_models()) {
-    const bool springs = m.name == "hooke_history";
-    auto in = [&](double e, double mu, double mu_r, double kn) {
-      Interaction i{.restitution = e, .friction = mu, .rolling_friction = springs ? 0.0 : mu_r};
-      if (springs) i.normal_stiffness = kn;
-      return i;
-    };
-    const PairLaw laws[] = {make_pair_law(sand, sand, in(0.2, 0.4, 0.3, 2e4)),
-                            make_pair_law(sand, glass, in(0.5, 0.25, 0.1, 5e4)),
-                            make_pair_law(glass, glass, in(0.9, 0.0, 0.0, 1e5))};
-    const Counts k = compare_paths(laws, m.contact, m.batch);
+    const RowLaws laws = row_laws(m);
+    const Counts k = compare_paths(laws.law, m.contact, m.batch);
     std::printf("%s: checked %d contacts, %d sliding\n", m.name.c_str(), k.checked, k.sliding);
     EXPECT_GT(k.sliding, 50) << m.name;
     EXPECT_GT(k.checked - k.sliding, 50) << m.name;
@@ -157,7 +165,6 @@ TEST(ContactBatch, EveryRegisteredLawRunsTheSameArithmeticInBothPaths) {
 // runs: random sphere-wall contacts of three materials, new and old, sticking and sliding, rolling
 // torque free and capped, and moving walls. Equal, not near: the block runs the same operations.
 TEST(LawBatch, GivesTheWallContactsThePerContactPathsBitsForEveryLawAndClone) {
-  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
   const Isa was = kernel_isa_level();
   int sliding = 0, checked = 0, clones = 0;
   for (const Isa isa : kAllIsas) {
@@ -165,15 +172,8 @@ TEST(LawBatch, GivesTheWallContactsThePerContactPathsBitsForEveryLawAndClone) {
     use_kernel_isa(isa);
     ++clones;
     for (const ContactModel& m : contact_models()) {
-      const bool springs = m.name == "hooke_history";
-      auto in = [&](double e, double mu, double mu_r, double kn) {
-        Interaction i{.restitution = e, .friction = mu, .rolling_friction = springs ? 0.0 : mu_r};
-        if (springs) i.normal_stiffness = kn;
-        return i;
-      };
-      const PairLaw laws[] = {make_pair_law(sand, sand, in(0.2, 0.4, 0.3, 2e4)),
-                              make_pair_law(sand, glass, in(0.5, 0.25, 0.1, 5e4)),
-                              make_pair_law(glass, glass, in(0.9, 0.0, 0.0, 1e5))};
+      const RowLaws row = row_laws(m);
+      const PairLaw* laws = row.law;
       std::mt19937_64 rng(23);
       std::uniform_real_distribution<double> u(-1, 1), radius(0.9e-3, 1.5e-3), frac(0.0, 0.05);
       auto vec = [&](double s) { return Vec3{s * u(rng), s * u(rng), s * u(rng)}; };

@@ -346,6 +346,12 @@ int run_main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The stop handlers of the long commands at once, before MPI's start-up (a Ctrl-C in its first
+  // half second, as a loaded machine takes, ended the run without a word); run_main installs them
+  // again once the command line is parsed, for a subcommand named after other options.
+  if (argc > 1)
+    for (const char* long_command : {"run", "calibrate", "sweep", "sensitivity", "scaling"})
+      if (std::strcmp(argv[1], long_command) == 0) install_stop_handlers(argc, argv);
   try {
     demcal::calib::ProcessGroupScope mpi(argc, argv);
     return run_main(argc, argv);

@@ -8,7 +8,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
 cd "$root"
-D=${1:-${DEMCAL:-./build/release/demcal}}
+D=${1:-${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}}
 cfg=experiments/lifting_cylinder/lab_size/lab_size.toml
 out=out/lab_size
 mkdir -p "$out"

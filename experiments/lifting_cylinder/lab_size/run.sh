@@ -5,6 +5,7 @@
 # wall time, particle count, particle-steps per second and every estimator's angle. Resumable: an
 # interrupted run is continued from its log (--resume). Run it on a quiet machine.
 #   bash experiments/lifting_cylinder/lab_size/run.sh [DEMCAL_BINARY]      (1-2 h on 2 cores)
+# NOTE="..." adds a sentence to the report (what ran beside it, say).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
 cd "$root"
@@ -14,14 +15,12 @@ out=out/lab_size
 mkdir -p "$out"
 resume=()
 [ -f "$out/sweep.log.h5" ] && resume=(--resume)
-start=$(date +%s)
 "$D" sweep "$cfg" -o "$out" "${resume[@]}" 2>&1 | tee "$out/terminal.txt"
-wall=$(($(date +%s) - start))
 # a measurement of the (one) evaluation, from the log
 m() { h5dump -y -d "/evaluations/000000/measurements/lifting_cylinder.$1" "$out/sweep.log.h5" |
   awk '/DATA/ {on = 1; next} on && /[0-9]/ {gsub(/[ ,}]/, ""); print; exit}'; }
-ev_wall=$(h5dump -y -a /evaluations/000000/wall_seconds "$out/sweep.log.h5" 2> /dev/null |
-  awk '/DATA/ {on = 1; next} on && /[0-9]/ {gsub(/[ ,}]/, ""); print; exit}' || true)
+# the evaluation's own wall time (sweep.csv's last column: the same on a resumed invocation)
+ev_wall=$(awk -F, 'NR == 2 {print $NF}' "$out/sweep.csv")
 particles=$(m particles) steps=$(m particle_steps)
 {
   echo "# The lab's lifting-cylinder test (D = H = 100 mm) at mu_r = 0.3"
@@ -34,10 +33,12 @@ particles=$(m particles) steps=$(m particle_steps)
   echo "| quantity | value |"
   echo "|---|---|"
   echo "| particles | $particles |"
-  echo "| wall time of the run (this invocation; a resumed run counts only its own part) | ${wall} s ($(awk -v s="$wall" 'BEGIN {printf "%.2f", s / 3600}') h) |"
+  echo "| wall time of the evaluation (fill, settle, lift, rest) | $(awk -v s="$ev_wall" 'BEGIN {printf "%.0f s (%.2f h)", s, s / 3600}') |"
   echo "| particle-steps (lift and rest; the fill and settle are not counted in them) | $steps |"
+  echo "| lift and rest, particle-steps per second over the evaluation's wall time | $(awk -v p="$steps" -v s="$ev_wall" 'BEGIN {printf "%.2f M", p / s / 1e6}') |"
   for est in silhouette profile cone; do echo "| AoR, $est estimator | $(m aor_${est}_deg) deg |"; done
   echo
   echo "The terminal output is in \`$out/terminal.txt\`; the evaluation's line gives its particle-steps per second."
+  [ -z "${NOTE:-}" ] || { echo; echo "$NOTE"; }
 } > results/bench/lab_size.md
 cat results/bench/lab_size.md

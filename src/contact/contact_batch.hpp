@@ -17,27 +17,42 @@
 
 namespace demcal {
 
-struct alignas(64) ContactBatch {
+// What both blocks below hand a law per lane: its parameters (a PairLaw's) and the contact's
+// history (tangential spring, EPSD2 torque; in and out, zero for a contact that is new). Read into
+// the law's LaneParams / LaneHistory member by member: an aggregate copy in the vectorised loop
+// keeps GCC from vectorising it.
+struct alignas(64) LawLanes {
   static constexpr int kSize = 64;
-  // in: x_i - x_j (periodic image applied), radii, masses, v_i - v_j, spins, the law's parameters
-  double dx[kSize], dy[kSize], dz[kSize];
-  double ri[kSize], rj[kSize], mi[kSize], mj[kSize];
-  double vx[kSize], vy[kSize], vz[kSize];
-  double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
   double e_star[kSize], g_star[kSize], friction[kSize], rolling_friction[kSize], damp_n[kSize], damp_t[kSize];
   double k_n[kSize], k_t[kSize], damp_hooke[kSize];
-  // in and out: the history (tangential spring, EPSD2 torque), zero for a contact that is new
   double sx[kSize], sy[kSize], sz[kSize], mx[kSize], my[kSize], mz[kSize];
-  // out: force on i (minus on j), torques on i and on j, normal force, overlap / min(R_i, R_j)
-  double fx[kSize], fy[kSize], fz[kSize];
-  double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
-  double fn[kSize], overlap_ratio[kSize];
 
   void set_law(int c, const PairLaw& p) {
     e_star[c] = p.e_star, g_star[c] = p.g_star, friction[c] = p.friction, rolling_friction[c] = p.rolling_friction;
     damp_n[c] = p.damping_n, damp_t[c] = p.damping_t;
     k_n[c] = p.k_n, k_t[c] = p.k_t, damp_hooke[c] = p.damping_hooke;
   }
+  [[gnu::always_inline]] void load(int c, LaneParams& p, LaneHistory& h) const {
+    p.e_star = e_star[c], p.g_star = g_star[c], p.friction = friction[c], p.rolling_friction = rolling_friction[c];
+    p.damping_n = damp_n[c], p.damping_t = damp_t[c];
+    p.k_n = k_n[c], p.k_t = k_t[c], p.damping_hooke = damp_hooke[c];
+    h.sx = sx[c], h.sy = sy[c], h.sz = sz[c], h.mx = mx[c], h.my = my[c], h.mz = mz[c];
+  }
+  [[gnu::always_inline]] void store_history(int c, const LaneHistory& h) {
+    sx[c] = h.sx, sy[c] = h.sy, sz[c] = h.sz, mx[c] = h.mx, my[c] = h.my, mz[c] = h.mz;
+  }
+};
+
+struct alignas(64) ContactBatch : LawLanes {
+  // in: x_i - x_j (periodic image applied), radii, masses, v_i - v_j, spins (and LawLanes')
+  double dx[kSize], dy[kSize], dz[kSize];
+  double ri[kSize], rj[kSize], mi[kSize], mj[kSize];
+  double vx[kSize], vy[kSize], vz[kSize];
+  double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
+  // out: force on i (minus on j), torques on i and on j, normal force, overlap / min(R_i, R_j)
+  double fx[kSize], fy[kSize], fz[kSize];
+  double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
+  double fn[kSize], overlap_ratio[kSize];
 };
 
 // Evaluates contacts [0, n) of the block (n <= kSize) through law `Law`; dt is the time step.
@@ -67,15 +82,11 @@ template <class Law>
     g.tz = vz - g.v_n * g.nz + (g.nx * Wy - g.ny * Wx);
     g.wx = b.wix[c] - b.wjx[c], g.wy = b.wiy[c] - b.wjy[c], g.wz = b.wiz[c] - b.wjz[c];
     LaneParams p;
-    p.e_star = b.e_star[c], p.g_star = b.g_star[c], p.friction = b.friction[c],
-    p.rolling_friction = b.rolling_friction[c];
-    p.damping_n = b.damp_n[c], p.damping_t = b.damp_t[c];
-    p.k_n = b.k_n[c], p.k_t = b.k_t[c], p.damping_hooke = b.damp_hooke[c];
-    LaneHistory h;  // filled member by member: no aggregate copy in the simd loop (GCC would not vectorise it)
-    h.sx = b.sx[c], h.sy = b.sy[c], h.sz = b.sz[c], h.mx = b.mx[c], h.my = b.my[c], h.mz = b.mz[c];
+    LaneHistory h;
+    b.load(c, p, h);
     LaneForces f;
     Law::evaluate(g, p, dt, h, f);
-    b.sx[c] = h.sx, b.sy[c] = h.sy, b.sz[c] = h.sz, b.mx[c] = h.mx, b.my[c] = h.my, b.mz[c] = h.mz;
+    b.store_history(c, h);
     // the forces and torques (n x F_t with lever arms; -M on i, +M on j)
     const double qx = g.ny * f.ftz - g.nz * f.fty, qy = g.nz * f.ftx - g.nx * f.ftz, qz = g.nx * f.fty - g.ny * f.ftx;
     b.fx[c] = f.f_n * g.nx + f.ftx, b.fy[c] = f.f_n * g.ny + f.fty, b.fz[c] = f.f_n * g.nz + f.ftz;
@@ -91,16 +102,10 @@ template <class Law>
 // structure-of-arrays form, so that the law runs in SIMD lanes; the geometry and what is made of
 // the law's forces stay the per-contact path's own code, so the bits are that path's
 // (tests/contact/batch.test.cpp checks them equal).
-struct alignas(64) LawBatch {
-  static constexpr int kSize = 64;
-  // in: LaneGeometry
+struct alignas(64) LawBatch : LawLanes {
+  // in: LaneGeometry (and LawLanes')
   double nx[kSize], ny[kSize], nz[kSize], overlap[kSize], r_eff[kSize], m_eff[kSize], v_n[kSize];
   double tx[kSize], ty[kSize], tz[kSize], wx[kSize], wy[kSize], wz[kSize];
-  // in: LaneParams
-  double e_star[kSize], g_star[kSize], friction[kSize], rolling_friction[kSize], damp_n[kSize], damp_t[kSize];
-  double k_n[kSize], k_t[kSize], damp_hooke[kSize];
-  // in and out: the history
-  double sx[kSize], sy[kSize], sz[kSize], mx[kSize], my[kSize], mz[kSize];
   // out: LaneForces (normal force, tangential force on i, rolling torque M: -M on i)
   double f_n[kSize], ftx[kSize], fty[kSize], ftz[kSize], rx[kSize], ry[kSize], rz[kSize];
 
@@ -108,9 +113,7 @@ struct alignas(64) LawBatch {
     const LaneGeometry l = lane_geometry(g);
     nx[c] = l.nx, ny[c] = l.ny, nz[c] = l.nz, overlap[c] = l.overlap, r_eff[c] = l.r_eff, m_eff[c] = l.m_eff;
     v_n[c] = l.v_n, tx[c] = l.tx, ty[c] = l.ty, tz[c] = l.tz, wx[c] = l.wx, wy[c] = l.wy, wz[c] = l.wz;
-    e_star[c] = p.e_star, g_star[c] = p.g_star, friction[c] = p.friction, rolling_friction[c] = p.rolling_friction;
-    damp_n[c] = p.damping_n, damp_t[c] = p.damping_t;
-    k_n[c] = p.k_n, k_t[c] = p.k_t, damp_hooke[c] = p.damping_hooke;
+    set_law(c, p);
     sx[c] = h.spring.x, sy[c] = h.spring.y, sz[c] = h.spring.z;
     mx[c] = h.rolling_torque.x, my[c] = h.rolling_torque.y, mz[c] = h.rolling_torque.z;
   }
@@ -133,16 +136,12 @@ template <class Law>
     g.m_eff = b.m_eff[c], g.v_n = b.v_n[c], g.tx = b.tx[c], g.ty = b.ty[c], g.tz = b.tz[c];
     g.wx = b.wx[c], g.wy = b.wy[c], g.wz = b.wz[c];
     LaneParams p;
-    p.e_star = b.e_star[c], p.g_star = b.g_star[c], p.friction = b.friction[c],
-    p.rolling_friction = b.rolling_friction[c];
-    p.damping_n = b.damp_n[c], p.damping_t = b.damp_t[c];
-    p.k_n = b.k_n[c], p.k_t = b.k_t[c], p.damping_hooke = b.damp_hooke[c];
     LaneHistory h;
-    h.sx = b.sx[c], h.sy = b.sy[c], h.sz = b.sz[c], h.mx = b.mx[c], h.my = b.my[c], h.mz = b.mz[c];
+    b.load(c, p, h);
     LaneForces f;
     f.f_n = 0, f.ftx = 0, f.fty = 0, f.ftz = 0, f.mx = 0, f.my = 0, f.mz = 0;  // as evaluate_contact's f{}
     Law::evaluate(g, p, dt, h, f);
-    b.sx[c] = h.sx, b.sy[c] = h.sy, b.sz[c] = h.sz, b.mx[c] = h.mx, b.my[c] = h.my, b.mz[c] = h.mz;
+    b.store_history(c, h);
     b.f_n[c] = f.f_n, b.ftx[c] = f.ftx, b.fty[c] = f.fty, b.ftz[c] = f.ftz, b.rx[c] = f.mx, b.ry[c] = f.my,
     b.rz[c] = f.mz;
   }

@@ -64,8 +64,14 @@ Simulation bench_state(const BenchOptions& o) {
   return sim;
 }
 
-// --open-holes, --replicate, --fresh-contacts.
+// --open-holes, --lift, --replicate, --fresh-contacts.
 void prepare_bench_state(const BenchOptions& o, Simulation& sim) {
+  if (!o.lift_wall.empty()) {  // as export --lift starts it (engine/export_run.cpp)
+    const WallId id = sim.wall_index(o.lift_wall);
+    sim.move_wall(id, o.lift_speed * sim.world().walls[id.index].normal, sim.world().time, kNever);
+    report::printf("wall '%s' moves along its axis at %g m/s from t = %.4g s\n", o.lift_wall.c_str(), o.lift_speed,
+                   sim.world().time);
+  }
   if (o.open_holes) {
     int opened = 0;
     for (std::size_t k = 0; k < sim.world().walls.size(); ++k)

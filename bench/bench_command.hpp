@@ -18,6 +18,8 @@ struct BenchOptions {
   bool open_holes = false;      // open every wall's hole first (the trapdoor's gate: time its drainage)
   bool fresh_contacts = false;  // zero every contact history first (as a LIGGGHTS run of an export starts)
   int replicate = 1;            // copies along the periodic axis (the scene of `export --replicate N`)
+  std::string lift_wall;        // move this wall along its axis (or normal) from the state's time on
+  double lift_speed = 0.008;    // m/s (the lifting cylinder's lift: --lift cylinder)
 };
 int run_bench(const BenchOptions& o);
 

@@ -7,6 +7,11 @@
 #                             opened (out/sinkhole/loose_dt1/packing.h5, made by `demcal run
 #                             experiments/sinkhole_trapdoor/loose_dt1.toml --packing-only` if
 #                             absent), timed from the opening; writes results/bench/clones_drainage.md
+#   SCENE=lift                the main job's 30 mm lifting-cylinder test: its packing (seed 1, made
+#                             once by a one-point sweep of calibrate_mu_r.toml's [test]) with the
+#                             cylinder lifted at 8 mm/s from it (`--lift cylinder`); LIGGGHTS lifts a
+#                             128-facet mesh of the cylinder (fix move/mesh), its only way to move
+#                             one; writes results/bench/clones_lift.md
 # ROUNDS rounds (3), each running, one after the other on 1 and 2 cores, LIGGGHTS on the scene and
 # demcal with every kernel clone this CPU runs (DEMCAL_ISA). Medians over the rounds; the
 # interleaving puts a slow spell of this VM on every code alike.
@@ -21,6 +26,7 @@
 #
 #   bash bench/clones.sh                  (about 6 minutes on 2 cores)
 #   SCENE=drainage bash bench/clones.sh   (about 5 minutes)
+#   SCENE=lift bash bench/clones.sh       (about 5 minutes, and 2 the first time for the packing)
 #   ROUNDS=5 STEPS=3000 bash bench/clones.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -53,7 +59,23 @@ case $SCENE in
     title="a sinkhole drainage"
     scene="the loose D_t/B = 1 case's packing ($packing) with its gate opened, $STEPS steps from the opening; LIGGGHTS and demcal's 'fresh contacts' rows on two copies of it along the slab"
     ;;
-  *) echo "SCENE must be standard or drainage, not '$SCENE'" >&2; exit 2 ;;
+  lift)
+    made=out/bench_lift
+    packing=$(ls "$made"/out/packings/packing_seed1_*.h5 2> /dev/null | head -1 || true)
+    if [ -z "$packing" ]; then
+      mkdir -p "$made"
+      sed -n '/^\[test\]/,/^\[evaluation\]/p' experiments/lifting_cylinder/calibrate_mu_r.toml | sed '$d' > "$made/study.toml"
+      printf '[evaluation]\nseeds = [1]\nestimator = "silhouette"\nthreads_per_run = 2\nparallel_runs = 1\n[sweep]\n[[sweep.axis]]\nparameter = "rolling_friction"\nvalues = [0.2]\n' >> "$made/study.toml"
+      "$DEMCAL" sweep "$made/study.toml" -o "$made/out" -q > "$made/sweep.txt"
+      packing=$(ls "$made"/out/packings/packing_seed1_*.h5 | head -1)
+    fi
+    SKIN=0  # the packing's own skin
+    as_is=(--lift cylinder) fresh=(--lift cylinder) export_flags=(--lift cylinder)
+    out=results/bench/clones_lift.md
+    title="the 30 mm lifting cylinder's lift"
+    scene="the main job's 30 mm lifting-cylinder packing ($packing: fill and settle of seed 1) with the cylinder lifted at 8 mm/s from it (\\`--lift cylinder\\`), $STEPS steps; LIGGGHTS lifts a 128-facet mesh of the cylinder (fix move/mesh), its only way to move one"
+    ;;
+  *) echo "SCENE must be standard, drainage or lift, not '$SCENE'" >&2; exit 2 ;;
 esac
 echo "scene: $packing"
 lig=$work/liggghts_$SCENE

@@ -112,6 +112,15 @@ void note_threads(int requested) {
                  used);
 }
 
+// bench's and export's --lift: the same motion started in both (the lifting cylinder's lift).
+void add_lift_options(CLI::App* cmd, std::string& wall, double& speed) {
+  cmd->add_option("--lift", wall,
+                  "Move this wall along its axis (a cylinder's; a plate's normal) from the state's time on, as the "
+                  "lifting-cylinder test lifts its cylinder (--lift cylinder on a saved lifting-cylinder packing)");
+  cmd->add_option("--lift-speed", speed, "The --lift wall's speed, m/s (default 0.008, the test's)")
+      ->check(CLI::Range(1e-6, 10.0));
+}
+
 // The subcommands of benchmark, LIGGGHTS export, the angle of a saved pile.
 void add_tool_commands(CLI::App& app, Commands& c) {
   c.bench_cmd = app.add_subcommand(
@@ -139,6 +148,7 @@ void add_tool_commands(CLI::App& app, Commands& c) {
           "Copy the state N times along its periodic axis first (the scene `demcal export --replicate N` gives "
           "LIGGGHTS); contacts start afresh")
       ->check(CLI::Range(1, 64));
+  add_lift_options(c.bench_cmd, c.bench.lift_wall, c.bench.lift_speed);
 
   c.export_cmd = app.add_subcommand(
       "export", "Write a saved state as a LIGGGHTS 3.8 run (deck, data file, STL walls) to time or compare it there");
@@ -161,6 +171,7 @@ void add_tool_commands(CLI::App& app, Commands& c) {
           "Copies of the particles along every periodic axis, the period as many times longer (LIGGGHTS 3.8's mesh "
           "walls abort in a periodic slab as thin as the sinkhole's; 2 copies run)")
       ->check(CLI::Range(1, 64));
+  add_lift_options(c.export_cmd, c.export_.lift_wall, c.export_.lift_speed);
 
   c.aor_cmd = app.add_subcommand(
       "aor", "Angle of repose of the pile in a checkpoint (profile, cone and silhouette estimators)");

@@ -8,11 +8,19 @@
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/liggghts_export.hpp"
+#include "sim/simulation.hpp"
 
 namespace demcal::engine {
 
 int run_export(const ExportOptions& o) {
-  const World w = io::read_checkpoint(o.state);
+  Simulation sim(io::read_checkpoint(o.state));
+  if (!o.lift_wall.empty()) {  // as bench --lift starts it (bench/bench_command.cpp)
+    const WallId id = sim.wall_index(o.lift_wall);
+    sim.move_wall(id, o.lift_speed * sim.world().walls[id.index].normal, sim.world().time, kNever);
+    report::printf("wall '%s' moves along its axis at %g m/s from t = %.4g s\n", o.lift_wall.c_str(), o.lift_speed,
+                   sim.world().time);
+  }
+  const World& w = sim.world();
   io::LiggghtsExportOptions lo;
   lo.directory = o.liggghts_dir;
   lo.open_holes = o.open_holes;

@@ -55,6 +55,8 @@ struct ExportOptions {
   long long steps = 20000;
   long long chunk = 1000;
   int replicate = 1;
+  std::string lift_wall;      // move this wall along its axis (or normal) from the state's time on
+  double lift_speed = 0.008;  // m/s
 };
 int run_export(const ExportOptions& o);
 

@@ -1,15 +1,18 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // See liggghts_export.hpp. Written from the LIGGGHTS 3.8 documentation of read_data (atom_style
-// granular), fix mesh/surface, fix wall/gran and fix property/global.
+// granular), fix mesh/surface, fix move/mesh, fix wall/gran and fix property/global.
 #include "io/liggghts_export.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/replaced_file.hpp"
@@ -49,10 +52,14 @@ struct Rect {  // an axis-aligned rectangle in the plane normal to axis `n` at h
   double lo_u, hi_u, lo_v, hi_v;  // along axes u = (n+1)%3, v = (n+2)%3
 };
 
-// Two triangles per rectangle, ASCII STL.
-void write_stl(const std::string& path, const std::string& name, const std::vector<Rect>& rects) {
-  ReplacedFile out(path);
-  out << "solid " << name << "\n";
+struct Facet {  // a triangle and its unit normal
+  Vec3 normal;
+  std::array<Vec3, 3> v;
+};
+
+// Two triangles per rectangle.
+std::vector<Facet> rect_facets(const std::vector<Rect>& rects) {
+  std::vector<Facet> out;
   for (const Rect& r : rects) {
     const int u = (r.n + 1) % 3, v = (r.n + 2) % 3;
     auto corner = [&](double cu, double cv) {
@@ -63,15 +70,74 @@ void write_stl(const std::string& path, const std::string& name, const std::vect
     const Vec3 c[4] = {corner(r.lo_u, r.lo_v), corner(r.hi_u, r.lo_v), corner(r.hi_u, r.hi_v), corner(r.lo_u, r.hi_v)};
     Vec3 nrm{};
     nrm[r.n] = 1.0;
-    for (const auto& tri : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
-      out << "  facet normal " << nrm.x << " " << nrm.y << " " << nrm.z << "\n    outer loop\n";
-      for (int k : tri) out << "      vertex " << fmt(c[k].x) << " " << fmt(c[k].y) << " " << fmt(c[k].z) << "\n";
-      out << "    endloop\n  endfacet\n";
-    }
+    out.push_back({nrm, {c[0], c[1], c[2]}});
+    out.push_back({nrm, {c[0], c[2], c[3]}});
+  }
+  return out;
+}
+
+// A cylinder's side, its axis along coordinate axis `a`: kCylinderFacets flat facets around, each
+// touching the true surface along its midline (its corners at radius / cos(pi / kCylinderFacets),
+// 4.5 um outside it at 15 mm) and as long as the cylinder, two triangles each: LIGGGHTS's cost
+// grows with the triangles (the 30 mm test's cylinder in rows 4 facets wide, 7,168 triangles, ran
+// 2.7x slower than these 256). `base` is the centre of its bottom rim where it stands now.
+constexpr int kCylinderFacets = 128;
+std::vector<Facet> cylinder_facets(const Wall& wl, const Vec3& base, int a) {
+  const int u = (a + 1) % 3, v = (a + 2) % 3;
+  const double half = std::numbers::pi / kCylinderFacets, R = wl.radius / std::cos(half);
+  auto around = [&](double theta, double r) {
+    Vec3 q{};
+    q[u] = r * std::cos(theta), q[v] = r * std::sin(theta);
+    return q;
+  };
+  std::vector<Facet> out;
+  for (int i = 0; i < kCylinderFacets; ++i) {
+    const double t0 = 2 * half * i, t1 = 2 * half * (i + 1);
+    const Vec3 q0 = around(t0, R), q1 = around(t1, R), outward = around(t0 + half, 1.0), top = wl.length * wl.normal;
+    const Vec3 A = base + q0, B = base + q1, C = base + top + q1, D = base + top + q0;
+    out.push_back({outward, {A, B, C}});
+    out.push_back({outward, {A, C, D}});
+  }
+  return out;
+}
+
+// ASCII STL.
+void write_stl(const std::string& path, const std::string& name, const std::vector<Facet>& facets) {
+  ReplacedFile out(path);
+  out << "solid " << name << "\n";
+  for (const Facet& f : facets) {
+    out << "  facet normal " << f.normal.x << " " << f.normal.y << " " << f.normal.z << "\n    outer loop\n";
+    for (const Vec3& c : f.v) out << "      vertex " << fmt(c.x) << " " << fmt(c.y) << " " << fmt(c.z) << "\n";
+    out << "    endloop\n  endfacet\n";
   }
   out << "endsolid " << name << "\n";
   if (!out) throw InputError("export: writing " + path + " failed");
   out.commit();
+}
+
+// The mesh of wall k (file wall_<k><suffix>.stl) in the mesh wall/gran fix, moving with the wall
+// where it moves (fix move/mesh, linear).
+void add_mesh(const World& w, const LiggghtsExportOptions& o, std::size_t k, const std::string& suffix,
+              const std::vector<Facet>& facets, std::ostringstream& walls, std::vector<std::string>& mesh_ids,
+              std::ostringstream& motions, LiggghtsExportSummary& sum) {
+  namespace fs = std::filesystem;
+  if (facets.empty()) return;
+  const Wall& wl = w.walls[k];
+  // appended piece by piece: GCC 12 warns (-Wrestrict, a false positive: its bug 105329) on
+  // "literal" + std::string temporaries here
+  std::string id = "m", file = "wall_";
+  id.append(std::to_string(k)).append(suffix);
+  file.append(std::to_string(k)).append(suffix).append(".stl");
+  write_stl((fs::path(o.directory) / file).string(), wl.name + suffix, facets);
+  walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file
+        << " type " << wl.material + 1 << "\n";
+  mesh_ids.push_back(id);
+  const Vec3 vel = wl.motion.velocity_at(w.time);
+  if (norm(vel) > 0.0)
+    motions << "fix move_" << id << " all move/mesh mesh " << id << " linear " << fmt(vel.x) << " " << fmt(vel.y) << " "
+            << fmt(vel.z) << "\n";
+  sum.triangles += static_cast<int>(facets.size());
+  ++sum.meshes;
 }
 
 }  // namespace
@@ -124,13 +190,11 @@ void export_box(const World& w, const LiggghtsExportOptions& o, const std::strin
 // keeps mesh nodes inside a periodic box).
 void export_plate(const World& w, const LiggghtsExportOptions& o, const std::string& what, const Vec3& lo,
                   const Vec3& hi, std::size_t k, std::ostringstream& walls, std::vector<std::string>& mesh_ids,
-                  LiggghtsExportSummary& sum) {
-  namespace fs = std::filesystem;
+                  std::ostringstream& motions, LiggghtsExportSummary& sum) {
   const Wall& wl = w.walls[k];
   const std::string wname = "wall '" + wl.name + "'";
   const Vec3 p = wl.point + wl.motion.displacement(w.time);
   const int n = axis_of(wl.normal);
-  const int type = wl.material + 1;
   // A plate: rectangles in (u, v) = axes (n+1)%3, (n+2)%3 of the box; clipped to the box along
   // periodic axes (LIGGGHTS keeps mesh nodes inside a periodic box).
   const Vec3 va = cross(wl.normal, wl.axis_u);
@@ -168,54 +232,75 @@ void export_plate(const World& w, const LiggghtsExportOptions& o, const std::str
     if (hv1 < wl.half_v) solid.push_back(rect(hu0, hu1, hv1, wl.half_v));
     if (!(o.open_holes || wl.hole_open(w.time))) gate.push_back(rect(hu0, hu1, hv0, hv1));
   }
-  auto add_mesh = [&](const std::vector<Rect>& rects, const std::string& suffix) {
-    if (rects.empty()) return;
-    // appended piece by piece: GCC 12 warns (-Wrestrict, a false positive: its bug 105329) on
-    // "literal" + std::string temporaries here
-    std::string id = "m", file = "wall_";
-    id.append(std::to_string(k)).append(suffix);
-    file.append(std::to_string(k)).append(suffix).append(".stl");
-    write_stl((fs::path(o.directory) / file).string(), wl.name + suffix, rects);
-    walls << "# wall " << k << ": " << wl.name << suffix << "\nfix " << id << " all mesh/surface file " << file
-          << " type " << type << "\n";
-    mesh_ids.push_back(id);
-    sum.triangles += 2 * static_cast<int>(rects.size());
-    ++sum.meshes;
-  };
-  add_mesh(solid, "");
-  add_mesh(gate, "_gate");
+  add_mesh(w, o, k, "", rect_facets(solid), walls, mesh_ids, motions, sum);
+  add_mesh(w, o, k, "_gate", rect_facets(gate), walls, mesh_ids, motions, sum);
 }
 
-// The wall fixes: primitive planes, and every plate's meshes in the one mesh wall/gran fix.
+// What of a wall's motion LIGGGHTS can run as demcal does over the deck's `run` seconds: none, or
+// (a plate or cylinder, as a mesh) a constant velocity from now to past the run's end that keeps
+// the mesh inside the box; anything else is refused. A wall removed during the run is refused too.
+void check_motion(const Wall& wl, const World& w, double run, const Vec3& lo, const Vec3& hi, const std::string& what) {
+  const std::string wname = "wall '" + wl.name + "'";
+  const double t = w.time, end = t + run;
+  if (wl.remove_time < kNever && wl.remove_time <= end)
+    throw InputError(what + ": " + wname + " is removed at t = " + fmt(wl.remove_time) +
+                     " s, within the deck's run; LIGGGHTS would keep it");
+  const bool later = wl.motion.start > t && norm(wl.motion.velocity) > 0.0;
+  const Vec3 vel = wl.motion.velocity_at(t);
+  if (norm(vel) == 0.0 && !later) return;
+  if (wl.kind == WallKind::Plane)
+    throw InputError(what + ": " + wname + " moves; a plane is a primitive wall in LIGGGHTS, which cannot move it");
+  if (later)
+    throw InputError(what + ": " + wname + " moves from t = " + fmt(wl.motion.start) +
+                     " s on; only a motion already under way at the exported time is exported");
+  if (wl.motion.stop < end)
+    throw InputError(what + ": " + wname + " moves until t = " + fmt(wl.motion.stop) +
+                     " s, within the deck's run; only a motion lasting the whole run is exported");
+  if (wl.kind == WallKind::Cylinder) {  // its ends, moved to the run's end, stay in the box
+    const Vec3 p = wl.point + wl.motion.displacement(end);
+    for (const Vec3& q : {p, p + wl.length * wl.normal})
+      for (int a = 0; a < 3; ++a)
+        if (a == axis_of(wl.normal) && (q[a] < lo[a] || q[a] > hi[a]))
+          throw InputError(what + ": " + wname + " leaves the box during the deck's run; export fewer steps");
+  }
+}
+
+// The wall fixes: primitive planes, and every plate's and cylinder's meshes in the one mesh
+// wall/gran fix, a moving mesh with its move/mesh fix after it.
 std::string export_walls(const World& w, const LiggghtsExportOptions& o, const std::string& what, const Vec3& lo,
                          const Vec3& hi, const std::string& kModel, LiggghtsExportSummary& sum) {
-  std::ostringstream walls;
+  std::ostringstream walls, motions;
   std::vector<std::string> mesh_ids;
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     const Wall& wl = w.walls[k];
     if (!wl.active(w.time)) continue;
     const std::string wname = "wall '" + wl.name + "'";
-    if (norm(wl.motion.velocity_at(w.time)) > 0.0 || (wl.motion.start > w.time && norm(wl.motion.velocity) > 0.0))
-      throw InputError(what + ": " + wname + " moves; only static walls are exported");
+    check_motion(wl, w, static_cast<double>(o.steps) * w.dt, lo, hi, what);
     const Vec3 p = wl.point + wl.motion.displacement(w.time);
     const int n = axis_of(wl.normal);
-    if (wl.kind == WallKind::Cylinder)
-      throw InputError(what + ": " + wname + " is a cylinder; only planes and plates are exported");
-    if (n < 0) throw InputError(what + ": " + wname + " is not normal to a coordinate axis");
-    const int type = wl.material + 1;
+    if (n < 0)
+      throw InputError(what + ": " + wname +
+                       (wl.kind == WallKind::Cylinder ? " has an axis that is not a coordinate axis"
+                                                      : " is not normal to a coordinate axis"));
     if (wl.kind == WallKind::Plane) {
       walls << "# wall " << k << ": " << wl.name << "\nfix w" << k << " all wall/gran " << kModel << " primitive type "
-            << type << " "
+            << wl.material + 1 << " "
             << "xyz"[n] << "plane " << fmt(p[n]) << "\n";
       ++sum.primitive_walls;
-      continue;
+    } else if (wl.kind == WallKind::Cylinder) {
+      for (int a = 0; a < 3; ++a)
+        if (w.domain.periodic[a])
+          throw InputError(what + ": " + wname + " is a cylinder in a domain periodic along " +
+                           std::string(1, "xyz"[a]) + "; only a non-periodic domain's cylinders are exported");
+      add_mesh(w, o, k, "", cylinder_facets(wl, p, n), walls, mesh_ids, motions, sum);
+    } else {
+      export_plate(w, o, what, lo, hi, k, walls, mesh_ids, motions, sum);
     }
-    export_plate(w, o, what, lo, hi, k, walls, mesh_ids, sum);
   }
   if (!mesh_ids.empty()) {  // LIGGGHTS 3.8 takes one mesh wall/gran fix: every mesh goes in it
     walls << "fix meshwalls all wall/gran " << kModel << " mesh n_meshes " << mesh_ids.size() << " meshes";
     for (const auto& id : mesh_ids) walls << " " << id;
-    walls << "\n";
+    walls << "\n" << motions.str();
   }
   return walls.str();
 }

@@ -6,13 +6,18 @@
 //
 // What carries over exactly: positions (wrapped into the box along periodic axes), radii,
 // densities, velocities and spins; every material and material pair (Young's modulus, Poisson
-// ratio; restitution, sliding and rolling friction); axis-aligned planes (primitive walls) and
-// plates with their holes (triangulated, hole open or as a separate gate mesh); sinks that are a
-// slab at one end of the domain (the LIGGGHTS box ends at the sink's inner face, so a particle is
-// lost where demcal would remove it). What does not: contact histories (LIGGGHTS starts every
-// contact afresh), the neighbour skin (given explicitly). States that cannot be expressed this
-// way (cylinders, moving walls, tilted planes, sinks inside the domain, pair laws without
-// tangential damping) are refused with the reason.
+// ratio; restitution, sliding and rolling friction); axis-aligned planes (primitive walls), plates
+// with their holes (triangulated, hole open or as a separate gate mesh) and cylinders along a
+// coordinate axis (128 flat facets around, each touching the true surface along its midline); a
+// plate or cylinder moving at a constant velocity through the whole run (the lifting cylinder's
+// lift: fix move/mesh, linear); sinks that are a slab at one end of the domain (the LIGGGHTS box
+// ends at the sink's inner face, so a particle is lost where demcal would remove it). What does
+// not: contact histories (LIGGGHTS starts every contact afresh), the neighbour skin (given
+// explicitly), the cylinder's roundness between facet midlines (at most r (1 / cos(pi / 128) - 1),
+// 4.5 um at r = 15 mm). States that cannot be expressed this way (moving planes, a motion that
+// starts or stops within the run, a wall removed within it, tilted walls, cylinders in a periodic
+// domain, sinks inside the domain, pair laws without tangential damping) are refused with the
+// reason.
 #pragma once
 #include <string>
 

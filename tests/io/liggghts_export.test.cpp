@@ -237,14 +237,30 @@ TEST(LiggghtsExport, RefusesWhatLiggghtsCouldNotRunTheSameWay) {
   };
   const World base = trapdoor(0.0).world();
   {
-    World w = base;
+    World w = base;  // the trapdoor is periodic across y
     w.walls.push_back(make_cylinder("cyl", {0, 0, 0}, {0, 0, 1}, 0.01, 0.02, 1));
-    refused(w, "wall 'cyl' is a cylinder");
+    refused(w, "wall 'cyl' is a cylinder in a domain periodic along y");
+  }
+  {
+    World w = base;
+    w.domain.periodic = {false, false, false};
+    w.walls.push_back(make_cylinder("cyl", {0, 0, 0}, {0, std::sqrt(0.5), std::sqrt(0.5)}, 0.01, 0.02, 1));
+    refused(w, "wall 'cyl' has an axis that is not a coordinate axis");
   }
   {
     World w = base;
     w.walls[0].motion = {{0.1, 0, 0}, 0.0, kNever};
     refused(w, "wall 'left' moves");
+  }
+  {
+    World w = base;  // a plate (mesh) whose motion starts later, or ends or is removed within the run
+    w.walls[2].motion = {{0, 0, 0.1}, w.time + 1.0, kNever};
+    refused(w, "wall 'floor' moves from t = ");
+    w.walls[2].motion = {{0, 0, 0.1}, 0.0, w.time + 1e-3};
+    refused(w, "wall 'floor' moves until t = ");
+    w.walls[2].motion = {};
+    w.walls[2].remove_time = w.time + 1e-3;
+    refused(w, "wall 'floor' is removed at t = ");
   }
   {
     World w = base;
@@ -268,6 +284,69 @@ TEST(LiggghtsExport, RefusesWhatLiggghtsCouldNotRunTheSameWay) {
   }
 }
 
+// A lifting cylinder: the floor, a 15 mm cylinder 40 mm long standing on it and lifted at 8 mm/s,
+// a few grains inside.
+Simulation lifting_cylinder() {
+  Simulation s = make_sim({0.2, 0.4, 0.3}, 2.5e-6, {0, 0, -9.81});
+  Domain d;
+  d.lo = {-0.05, -0.05, -0.005};
+  d.hi = {0.05, 0.05, 0.1};
+  s.set_domain(d);
+  s.add_wall(make_plane("floor", {0, 0, 0}, {0, 0, 1}, 0));
+  const WallId cyl = s.add_wall(make_cylinder("cylinder", {0, 0, 0}, {0, 0, 1}, 0.015, 0.04, 0));
+  std::vector<ParticleSpec> ps;
+  for (int i = 0; i < 8; ++i) ps.push_back({{-0.01 + 0.003 * i, 0.001 * i, 0.0012 + 0.0025 * i}, 0.0011, 0, {}, {}});
+  s.add_particles(ps);
+  s.step();  // fixes the skin
+  s.move_wall(cyl, {0, 0, 0.008}, s.world().time, kNever);
+  return s;
+}
+
+TEST(LiggghtsExport, ALiftedCylinderIsAMovingMeshOnItsRadius) {
+  const Simulation s = lifting_cylinder();
+  const fs::path dir = fresh_dir("demcal_lx_cylinder");
+  io::LiggghtsExportOptions o;
+  o.directory = dir.string();
+  o.steps = 400;
+  const auto sum = io::export_liggghts(s.world(), o);
+  EXPECT_EQ(sum.primitive_walls, 1);
+  ASSERT_EQ(sum.meshes, 1);
+  // 128 facets around, each 2 (15 mm / cos(pi / 128)) sin(pi / 128) = 0.736 mm wide and 40 mm long,
+  // 2 triangles each
+  EXPECT_EQ(sum.triangles, 128 * 2);
+  const auto tris = read_stl(dir / "wall_1.stl");
+  ASSERT_EQ(tris.size(), static_cast<std::size_t>(sum.triangles));
+  const double R = 0.015 / std::cos(std::acos(-1.0) / 128);
+  double zlo = 1, zhi = -1;
+  for (const auto& t : tris) {
+    for (const Vec3& v : {t.a, t.b, t.c}) {
+      EXPECT_NEAR(std::hypot(v.x, v.y), R, 1e-15);  // every corner on the facets' circle
+      zlo = std::min(zlo, v.z), zhi = std::max(zhi, v.z);
+    }
+    const Vec3 m = (1.0 / 3.0) * (t.a + t.b + t.c);  // between the true surface and the corners' circle
+    EXPECT_LT(std::hypot(m.x, m.y), R);
+    EXPECT_GE(std::hypot(m.x, m.y), 0.015 * (1 - 1e-12));
+  }
+  EXPECT_NEAR(zlo, s.world().walls[1].point.z, 1e-15);
+  EXPECT_NEAR(zhi - zlo, 0.04, 1e-15);
+  // the side's area: 128 facets of width 2 R sin(pi / 128), 40 mm tall
+  EXPECT_NEAR(area(tris), 128 * 2 * R * std::sin(std::acos(-1.0) / 128) * 0.04, 1e-12);
+  const std::string deck = slurp(dir / "in.demcal");
+  const auto mesh = deck.find("fix meshwalls all wall/gran"),
+             move = deck.find("fix move_m1 all move/mesh mesh m1 linear 0 0 0.008\n");
+  ASSERT_NE(move, std::string::npos) << deck;
+  EXPECT_LT(mesh, move) << "the motion follows the wall fix";
+  // a run that would carry the cylinder's top out of the box (10 cm) is refused
+  o.steps = 30000000;  // 75 s at 8 mm/s
+  try {
+    io::export_liggghts(s.world(), o);
+    ADD_FAILURE() << "exported a cylinder that leaves the box";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("wall 'cylinder' leaves the box during the deck's run"), std::string::npos)
+        << e.what();
+  }
+}
+
 // Runs the exported deck where LIGGGHTS is installed (bench/liggghts_on_cases.sh installs it).
 TEST(LiggghtsExport, LiggghtsRunsTheDeck) {
   if (std::system("command -v liggghts > /dev/null 2>&1") != 0) GTEST_SKIP() << "liggghts is not installed";
@@ -278,4 +357,21 @@ TEST(LiggghtsExport, LiggghtsRunsTheDeck) {
   const std::string log = slurp(dir / "log.lammps");
   EXPECT_NE(log.find("DEMCAL_EXPORT done"), std::string::npos) << log;
   EXPECT_NE(log.find("for 100 steps with 20 atoms"), std::string::npos) << log;
+}
+
+// The lifted cylinder's deck runs in LIGGGHTS, the mesh moving.
+TEST(LiggghtsExport, LiggghtsRunsTheLiftedCylinder) {
+  if (std::system("command -v liggghts > /dev/null 2>&1") != 0) GTEST_SKIP() << "liggghts is not installed";
+  const Simulation s = lifting_cylinder();
+  const fs::path dir = fresh_dir("demcal_lx_lift");
+  io::LiggghtsExportOptions o;
+  o.directory = dir.string();
+  o.steps = 200;
+  o.chunk = 100;
+  io::export_liggghts(s.world(), o);
+  const std::string cmd = "cd '" + dir.string() + "' && liggghts -in in.demcal -log log.lammps > out.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "out.txt");
+  const std::string log = slurp(dir / "log.lammps");
+  EXPECT_NE(log.find("DEMCAL_EXPORT done"), std::string::npos) << log;
+  EXPECT_NE(log.find("for 100 steps with 8 atoms"), std::string::npos) << log;
 }

@@ -160,6 +160,17 @@ int run_bench(const BenchOptions& o) {
   report::printf("particle_steps_per_second: %.4g\n", n * o.steps / wall);
   report::printf("time split: neighbour search %.1f %%, forces %.1f %%, integration %.1f %%, rest %.1f %%\n",
                  100 * nb / wall, 100 * fo / wall, 100 * in / wall, 100 * (wall - nb - fo - in) / wall);
+  if (sim.threads() > 1) {  // the force pass's balance: each thread's own work and its wait at the barrier
+    std::string work, wait;
+    for (int t = 0; t < sim.threads(); ++t) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%s%.3f", t ? " / " : "", after.thread_work[t] - before.thread_work[t]);
+      work += b;
+      std::snprintf(b, sizeof b, "%s%.3f", t ? " / " : "", after.thread_wait[t] - before.thread_wait[t]);
+      wait += b;
+    }
+    report::printf("force pass per thread: work %s s, waiting at its barrier %s s\n", work.c_str(), wait.c_str());
+  }
   report::printf("neighbour rebuilds: %lld in %lld steps; pairs in list per particle: %.2f\n",
                  static_cast<long long>(w.rebuilds - rebuilds0), o.steps, w.pairs.pairs() / n);
   const double pair_c = static_cast<double>(sim.pair_contact_count());

@@ -347,6 +347,8 @@ void Simulation::prepare() {
     law_batch_scratch_.resize(threads_);
     for (auto& b : law_batch_scratch_)
       if (!b) b = std::make_unique<LawBatch>();
+    times_.thread_work.assign(threads_, 0.0);
+    times_.thread_wait.assign(threads_, 0.0);
     if (prepared_) set_chunks();
   }
   if (prepared_) return;
@@ -511,6 +513,7 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
   std::int64_t contacts = 0, wall_contacts_sum = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts_sum)
   {
+    const auto t_start = Clock::now();
     const int t = omp_get_thread_num();
     const int lo = chunk_[t], hi = chunk_[t + 1];
     auto& queue = queued_[t];
@@ -610,7 +613,9 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     // The contributions queued for this thread's slots by earlier threads, in thread and queue
     // order (the order a serial pass over the queues would apply them), then the closing half
     // kick of the step, while this thread's forces are still in its cache.
+    const auto t_done = Clock::now();
 #pragma omp barrier
+    const auto t_resumed = Clock::now();
     for (int u = 0; u < t; ++u)
       for (const Queued& q : queued_[u])
         if (q.j >= lo && q.j < hi) {
@@ -622,6 +627,8 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
         P.v[i] += (half_kick * P.inv_mass[i]) * P.force[i];
         P.omega[i] += (half_kick * P.inv_inertia[i]) * P.torque[i];
       }
+    times_.thread_work[t] += std::chrono::duration<double>(t_done - t_start).count() + seconds_since(t_resumed);
+    times_.thread_wait[t] += std::chrono::duration<double>(t_resumed - t_done).count();
   }
   last_pair_contacts_ = contacts;
   last_contacts_ = contacts + wall_contacts_sum;

@@ -40,6 +40,10 @@ struct PhaseTimes {
   double integrate = 0.0;       // the opening half kick and drift
   double stepping = 0.0;        // all of step(), observers excluded
   double particle_steps = 0.0;  // sum over steps of the particle count
+  // Per thread of the force pass (since the thread count was last set): its own work (its slots'
+  // pairs and walls, then the contributions queued for them and the half kick) and its wait at the
+  // pass's barrier for the slowest thread; a balanced split waits little (bench prints both).
+  std::vector<double> thread_work, thread_wait;
 };
 
 // Threads used when settings.threads is 0: OMP_NUM_THREADS where it is set to a positive number

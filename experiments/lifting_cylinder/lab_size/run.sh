@@ -15,10 +15,10 @@ out=out/lab_size
 mkdir -p "$out"
 resume=()
 [ -f "$out/sweep.log.h5" ] && resume=(--resume)
-"$D" sweep "$cfg" -o "$out" "${resume[@]}" 2>&1 | tee "$out/terminal.txt"
-# a measurement of the (one) evaluation, from the log
-m() { h5dump -y -d "/evaluations/000000/measurements/lifting_cylinder.$1" "$out/sweep.log.h5" |
-  awk '/DATA/ {on = 1; next} on && /[0-9]/ {gsub(/[ ,}]/, ""); print; exit}'; }
+"$D" sweep "$cfg" -o "$out" "${resume[@]}" 2>&1 | tee -a "$out/terminal.txt"  # a resumed invocation appends
+# a measurement of the (one) evaluation, from sweep.csv's per-seed column (<name>_seed1)
+m() { awk -F, -v col="$1_seed1" 'NR == 1 {for (i = 1; i <= NF; ++i) if ($i == col) c = i; next} NR == 2 && c {print $c}' \
+  "$out/sweep.csv"; }
 # the evaluation's own wall time (sweep.csv's last column: the same on a resumed invocation)
 ev_wall=$(awk -F, 'NR == 2 {print $NF}' "$out/sweep.csv")
 particles=$(m particles) steps=$(m particle_steps)
@@ -36,9 +36,10 @@ particles=$(m particles) steps=$(m particle_steps)
   echo "| wall time of the evaluation (fill, settle, lift, rest) | $(awk -v s="$ev_wall" 'BEGIN {printf "%.0f s (%.2f h)", s, s / 3600}') |"
   echo "| particle-steps (lift and rest; the fill and settle are not counted in them) | $steps |"
   echo "| lift and rest, particle-steps per second over the evaluation's wall time | $(awk -v p="$steps" -v s="$ev_wall" 'BEGIN {printf "%.2f M", p / s / 1e6}') |"
-  for est in silhouette profile cone; do echo "| AoR, $est estimator | $(m aor_${est}_deg) deg |"; done
+  for est in silhouette profile cone; do echo "| AoR, $est estimator | $(printf '%.2f' "$(m aor_${est}_deg)") deg |"; done
   echo
-  echo "The terminal output is in \`$out/terminal.txt\`; the evaluation's line gives its particle-steps per second."
+  echo "The terminal output (every invocation's, appended) is in \`$out/terminal.txt\`; the evaluation's line gives"
+  echo "its particle-steps per second, the progress lines its simulated time once a minute."
   [ -z "${NOTE:-}" ] || { echo; echo "$NOTE"; }
 } > results/bench/lab_size.md
 cat results/bench/lab_size.md

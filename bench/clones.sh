@@ -73,7 +73,7 @@ case $SCENE in
     as_is=(--lift cylinder) fresh=(--lift cylinder) export_flags=(--lift cylinder)
     out=results/bench/clones_lift.md
     title="the 30 mm lifting cylinder's lift"
-    scene="the main job's 30 mm lifting-cylinder packing ($packing: fill and settle of seed 1) with the cylinder lifted at 8 mm/s from it (\\`--lift cylinder\\`), $STEPS steps; LIGGGHTS lifts a 128-facet mesh of the cylinder (fix move/mesh), its only way to move one"
+    scene="the main job's 30 mm lifting-cylinder packing ($packing: fill and settle of seed 1) with the cylinder lifted at 8 mm/s from it (\`--lift cylinder\`), $STEPS steps; LIGGGHTS lifts a 128-facet mesh of the cylinder (fix move/mesh), its only way to move one"
     ;;
   *) echo "SCENE must be standard, drainage or lift, not '$SCENE'" >&2; exit 2 ;;
 esac

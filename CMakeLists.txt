@@ -89,6 +89,7 @@ add_library(demcal_measure STATIC
   src/measure/angle_of_repose.cpp
   src/measure/contact_stats.cpp
   src/measure/displacement_grid.cpp
+  src/measure/field_shape.cpp
   src/measure/strain.cpp
   src/measure/void_ratio.cpp
   src/measure/measurements.cpp
@@ -172,6 +173,7 @@ add_library(demcal_io STATIC
   src/io/scene_config.cpp
   src/io/evaluation_log.cpp
   src/io/plot.cpp
+  src/io/report_doc.cpp
   src/io/piv_import.cpp
   src/io/liggghts_export.cpp
   src/io/field_reader.cpp
@@ -207,6 +209,10 @@ add_library(demcal_engine STATIC
   src/engine/scaling_run.cpp
   src/engine/case_run.cpp
   src/engine/case_ensemble.cpp
+  src/engine/case_measures.cpp
+  src/engine/campaign.cpp
+  src/engine/campaign_plan.cpp
+  src/engine/campaign_report.cpp
   src/engine/case_outputs.cpp
   src/engine/case_report.cpp
   src/engine/scene_run.cpp

@@ -515,6 +515,21 @@ class Drainage {
     p.surface_centre = centre_top;
   }
 
+  // The strong shares above the gate and at its shoulders (SinkholeSample), by contact point.
+  void zone_shares(const std::vector<ContactRecord>& contacts, double domain_mean, SinkholeSample& p) const {
+    const double B = s_.gate_width, H = s_.soil_height;
+    measure::ZoneShare gate, shoulders;
+    for (const ContactRecord& c : contacts) {
+      if (c.id_j < 0 || c.point.z < 0 || c.point.z > H) continue;
+      const double ax = std::fabs(c.point.x);
+      if (ax < B)
+        gate.add(c.normal_force, domain_mean);
+      else if (ax < 3 * B)
+        shoulders.add(c.normal_force, domain_mean);
+    }
+    p.strong_gate_zone = gate.fraction(), p.strong_shoulders = shoulders.fraction();
+  }
+
   void observe(const World& ww) {
     SinkholeSample p;
     p.t = ww.time - ds_.t0;
@@ -541,6 +556,7 @@ class Drainage {
       if (c.id_j >= 0) forces.push_back(c.normal_force);
     const measure::ContactStats cs = measure::contact_stats(forces, Q.size());
     p.strong_fraction = cs.strong_fraction, p.coordination = cs.coordination, p.mean_force = cs.mean_force;
+    zone_shares(contacts, cs.mean_force, p);
     p.contacts = cs.contacts;
     p.kinetic_energy = sim_.kinetic_energy();
     out_.samples.push_back(p);

@@ -136,10 +136,13 @@ struct SinkholeSample {  // one observation
   double z_front = 0;             // m, the same on the front-layer grid
   double surface_centre = 0;      // m, height of the highest grain top above the gate centre
   double strong_fraction = 0;     // of particle-particle contacts with F_n > 2 mean
-  double coordination = 0;        // 2 pair contacts / particles
-  double mean_force = 0;          // N, of particle-particle contacts
-  std::size_t contacts = 0;       // particle-particle contacts
-  double kinetic_energy = 0;      // J
+  // the same share counted in zones (F_n > 2 x the domain's mean; NaN where a zone holds no
+  // contact): above the gate (|x| < B, 0 < z < D_t) and its two shoulders (B < |x| < 3B, same height)
+  double strong_gate_zone = NAN, strong_shoulders = NAN;
+  double coordination = 0;    // 2 pair contacts / particles
+  double mean_force = 0;      // N, of particle-particle contacts
+  std::size_t contacts = 0;   // particle-particle contacts
+  double kinetic_energy = 0;  // J
 };
 
 struct GridFrame {

@@ -16,6 +16,7 @@
 
 #include "bench/bench_command.hpp"
 #include "engine/report.hpp"
+#include "engine/campaign.hpp"
 #include "engine/runner.hpp"
 #include "calib/batch.hpp"
 #include "contact/registry.hpp"
@@ -69,10 +70,12 @@ struct Commands {
   engine::StudyOptions calibrate, sweep, sensitivity;
   engine::ScalingOptions scaling;
   engine::PivOptions piv;
+  engine::CampaignOptions campaign;
   bool inputs_markdown = false;
   CLI::App *run_cmd = nullptr, *sinkhole_report_cmd = nullptr, *bench_cmd = nullptr, *export_cmd = nullptr,
            *aor_cmd = nullptr, *calibrate_cmd = nullptr, *sweep_cmd = nullptr, *sensitivity_cmd = nullptr,
-           *scaling_cmd = nullptr, *piv_cmd = nullptr, *models_cmd = nullptr, *inputs_cmd = nullptr;
+           *scaling_cmd = nullptr, *piv_cmd = nullptr, *models_cmd = nullptr, *inputs_cmd = nullptr,
+           *campaign_cmd = nullptr;
 };
 
 // The subcommands of the scene and sinkhole runs, and their report.
@@ -242,6 +245,19 @@ void add_study_commands(CLI::App& app, Commands& c) {
       ->add_option("-t,--threads", c.scaling.threads, "OpenMP threads per run (default: the case's, else all cores)")
       ->check(CLI::NonNegativeNumber);
   c.scaling_cmd->add_flag("-q,--quiet", c.scaling.quiet, "Only the summary of each run");
+
+  c.campaign_cmd = app.add_subcommand(
+      "campaign",
+      "Every study of the paper in one resumable run: calibration, case and scaling ensembles, the findings' "
+      "verdicts (REPORT.md, REPORT.pdf)");
+  c.campaign_cmd->add_option("config", c.campaign.config, "Campaign TOML file (experiments/paper/campaign.toml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c.campaign_cmd->add_option("-o,--out", c.campaign.out_dir,
+                             "Output directory (default: [output].directory of the config); run again to continue");
+  c.campaign_cmd->add_flag("--report-only", c.campaign.report_only,
+                           "Write the report from the realisations that have finished; run nothing");
+  c.campaign_cmd->add_flag("-q,--quiet", c.campaign.quiet, "No lines from within the calibration");
 }
 
 // The subcommands of PIV and the listings.
@@ -271,6 +287,7 @@ int dispatch(const Commands& c) {
   if (*c.sweep_cmd) return engine::run_sweep(c.sweep);
   if (*c.sensitivity_cmd) return engine::run_sensitivity(c.sensitivity);
   if (*c.scaling_cmd) return engine::run_scaling(c.scaling);
+  if (*c.campaign_cmd) return engine::run_campaign(c.campaign);
   if (*c.piv_cmd) return engine::run_piv(c.piv);
   if (*c.inputs_cmd) return engine::print_inputs(c.inputs_markdown);
   if (*c.models_cmd) {
@@ -342,14 +359,14 @@ int run_main(int argc, char** argv) {
     // own codes (105 for a config file that does not exist, 109 for an unknown option, ...)
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (*c.run_cmd || *c.calibrate_cmd || *c.sweep_cmd || *c.sensitivity_cmd || *c.scaling_cmd)
+  if (*c.run_cmd || *c.calibrate_cmd || *c.sweep_cmd || *c.sensitivity_cmd || *c.scaling_cmd || *c.campaign_cmd)
     install_stop_handlers(argc, argv);
   return guarded([&] {
     const auto& group = calib::process_group();
-    if (group.size > 1 && !*c.sweep_cmd && !*c.sensitivity_cmd && !*c.calibrate_cmd)
+    if (group.size > 1 && !*c.sweep_cmd && !*c.sensitivity_cmd && !*c.calibrate_cmd && !*c.campaign_cmd)
       throw InputError(
-          "under mpirun only `demcal sweep`, `demcal sensitivity` and `demcal calibrate` distribute their work over "
-          "ranks; run this command as one process");
+          "under mpirun only `demcal sweep`, `demcal sensitivity`, `demcal calibrate` and `demcal campaign` "
+          "distribute their work over ranks; run this command as one process");
     return dispatch(c);
   });
 }
@@ -361,7 +378,7 @@ int main(int argc, char** argv) {
   // half second, as a loaded machine takes, ended the run without a word); run_main installs them
   // again once the command line is parsed, for a subcommand named after other options.
   if (argc > 1)
-    for (const char* long_command : {"run", "calibrate", "sweep", "sensitivity", "scaling"})
+    for (const char* long_command : {"run", "calibrate", "sweep", "sensitivity", "scaling", "campaign"})
       if (std::strcmp(argv[1], long_command) == 0) install_stop_handlers(argc, argv);
   try {
     demcal::calib::ProcessGroupScope mpi(argc, argv);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "engine/report.hpp"
 #include "engine/case_ensemble.hpp"
+#include "engine/case_measures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,13 +26,13 @@ constexpr const char* kAtTc[] = {"lost_mass_kg", "surface_settlement_mm", "z_who
 
 std::string seed_dir(std::uint64_t seed) { return "seed_" + std::to_string(seed); }
 
-// Each realisation's column against its own T = t / T_c (scaled); realisations without T_c are
-// left out.
+// Each realisation's column against its own T = t / T_c (scaled); realisations without T_c or
+// without the column (a series of an earlier build) are left out.
 void normalised_series(const std::vector<SinkholeOutputs>& runs, const std::string& column, double scale,
                        std::vector<std::vector<double>>& xs, std::vector<std::vector<double>>& ys) {
   for (const auto& r : runs) {
     const auto Tc = r.summary["critical_time_s"].value<double>();
-    if (!Tc || std::isnan(*Tc)) continue;
+    if (!Tc || std::isnan(*Tc) || std::find(r.columns.begin(), r.columns.end(), column) == r.columns.end()) continue;
     xs.emplace_back(), ys.emplace_back();
     for (std::size_t q = 0; q < r.rows.size(); ++q)
       xs.back().push_back(r.col(q, "t_s") / *Tc), ys.back().push_back(scale * r.col(q, column));
@@ -55,6 +56,7 @@ double summary_number(const SinkholeOutputs& r, const std::string& k) {
 std::vector<std::string> measurement_names(const SinkholeOutputs& first) {
   std::vector<std::string> names = engine::sinkhole_summary_measurements();
   for (const char* c : kAtTc) names.push_back(std::string(c) + "_at_tc");
+  for (const auto& n : series_measure_names()) names.push_back(n);
   // the case's own inputs, the same in every realisation, are not measurements
   const std::vector<std::string> inputs = {"soil_height_m", "gate_width_m",      "scale", "thickness_m",
                                            "threads",       "target_void_ratio", "seed"};
@@ -71,6 +73,28 @@ void say(const CaseRunOptions& o, const char* fmt, const std::string& a, const s
   if (o.quiet) return;
   report::printf(fmt, a.c_str(), b.c_str());
 }
+
+}  // namespace
+
+SinkholeCase with_reused_fit(const SinkholeCase& c, const std::string& first_dir) {
+  SinkholeCase one = c;
+  if (!c.reuse_fit || c.fit.empty()) return one;
+  const fs::path dir(first_dir);
+  const fs::path file = fs::exists(dir / "summary.toml") ? dir / "summary.toml" : dir / "packing_summary.toml";
+  if (!fs::exists(file)) return one;
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(file.string() + ": " + std::string(e.description()));
+  }
+  for (auto& p : one.fit)
+    if (const auto v = t["fitted_" + p.range.name].value<double>(); v && *v >= p.range.lo && *v <= p.range.hi)
+      p.range.initial = *v;
+  return one;
+}
+
+namespace {
 
 // Runs realisation `seed` in dir unless it finished earlier (resumes one that was interrupted).
 void run_realisation(const SinkholeCase& c, const CaseRunOptions& o, std::uint64_t seed, const fs::path& dir,
@@ -91,6 +115,16 @@ void run_realisation(const SinkholeCase& c, const CaseRunOptions& o, std::uint64
     throw SimulationError(
         "ensemble: realisation seed " + std::to_string(seed) + " ended with status " + std::to_string(rc), 0);
 }
+
+}  // namespace
+
+void run_case_realisation(const SinkholeCase& c, const CaseRunOptions& o, std::uint64_t seed, const std::string& dir) {
+  run_realisation(c, o, seed, dir, "seed " + std::to_string(seed));
+}
+
+std::string seed_folder(std::uint64_t seed) { return seed_dir(seed); }
+
+namespace {
 
 std::string g6(double v) {
   char b[32];
@@ -167,8 +201,8 @@ void write_series(const fs::path& out, const SinkholeCase& c, const EnsembleOutp
   }
   const int steps = static_cast<int>(std::floor(std::min(T_max, 5.0) / 0.01 + 1e-9));  // T every 0.01, to 5 at most
   const std::vector<double> grid = calib::uniform_grid(0.0, 0.01 * steps, steps + 1);
-  const char* cols[] = {"z_whole_over_Dt", "z_front_over_Dt", "strong_percent", "lost_mass_kg",
-                        "surface_settlement_mm"};
+  const char* cols[] = {"z_whole_over_Dt",       "z_front_over_Dt",          "strong_percent",          "lost_mass_kg",
+                        "surface_settlement_mm", "strong_percent_gate_zone", "strong_percent_shoulders"};
   std::vector<calib::Band> bands;
   for (const char* col : cols) bands.push_back(series_band(e.runs, col, grid));
   ReplacedFile f(out / "ensemble_series.csv");
@@ -186,6 +220,9 @@ void write_series(const fs::path& out, const SinkholeCase& c, const EnsembleOutp
                e.runs, "z_whole_over_Dt", grid, 1.0);
   band_picture(out / "ensemble_strong_contacts.png", tag + ": strong contacts (F_n > 2 x mean)", "strong contacts (%)",
                e.runs, "strong_percent", grid, 1.0);
+  band_picture(out / "ensemble_strong_contacts_gate_zone.png",
+               tag + ": strong contacts above the gate (2B wide, D_t high; F_n > 2 x the domain's mean)",
+               "strong contacts (%)", e.runs, "strong_percent_gate_zone", grid, 1.0);
   band_picture(out / "ensemble_lost_mass.png", tag + ": mass lost through the gate", "lost mass (g)", e.runs,
                "lost_mass_kg", grid, 1e3);
 }
@@ -197,8 +234,14 @@ std::vector<double> EnsembleOutputs::values(const std::string& measurement) cons
   const std::string suffix = "_at_tc";
   const bool at_tc = measurement.size() > suffix.size() &&
                      measurement.compare(measurement.size() - suffix.size(), suffix.size(), suffix) == 0;
+  const auto& from_series = series_measure_names();
+  const bool series = std::find(from_series.begin(), from_series.end(), measurement) != from_series.end();
   for (const auto& r : runs) {
-    if (!at_tc) {
+    if (series) {
+      v.push_back(series_measure(r, measurement));
+      continue;
+    }
+    if (!at_tc || r.summary.contains(measurement)) {  // a summary number (max_w_mm_at_tc is one)
       v.push_back(summary_number(r, measurement));
       continue;
     }
@@ -272,7 +315,8 @@ int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o) {
   }
   if (o.packing_only) {  // every realisation's packing (of a precision rule: the first batch's)
     for (std::size_t k = 0; k < R.first_batch(); ++k)
-      run_realisation(c, o, R.seeds[k], out / seed_dir(R.seeds[k]), "seed " + std::to_string(R.seeds[k]));
+      run_realisation(k == 0 ? c : with_reused_fit(c, (out / seed_dir(R.seeds[0])).string()), o, R.seeds[k],
+                      out / seed_dir(R.seeds[k]), "seed " + std::to_string(R.seeds[k]));
     return 0;
   }
   EnsembleOutputs e;
@@ -285,7 +329,8 @@ int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o) {
     }
     const std::string which = std::to_string(k + 1) + (R.precision ? "" : " of " + std::to_string(R.seeds.size())) +
                               " (seed " + std::to_string(R.seeds[k]) + ")";
-    run_realisation(c, o, R.seeds[k], out / seed_dir(R.seeds[k]), which);
+    run_realisation(k == 0 ? c : with_reused_fit(c, (out / seed_dir(R.seeds[0])).string()), o, R.seeds[k],
+                    out / seed_dir(R.seeds[k]), which);
     e.seeds.push_back(R.seeds[k]);
     e.runs.push_back(load_sinkhole_outputs((out / seed_dir(R.seeds[k])).string()));
     if (R.precision && !o.quiet) {

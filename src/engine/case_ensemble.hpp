@@ -13,11 +13,14 @@
 //                        mean (Student t, n - 1 degrees of freedom); the precision rule and whether
 //                        it was reached or capped
 //   ensemble.md          the same as a table, with each realisation's value
-//   ensemble_series.csv  z / D_t (whole thickness, front), strong contacts (%), lost mass and
-//                        surface settlement against T = t / T_c (each realisation on its own T_c)
-//                        on a common grid: mean, 95 % band of the mean, n per grid point
-//   ensemble_z_over_Dt.png, ensemble_strong_contacts.png, ensemble_lost_mass.png: the mean and
-//                        band, each realisation drawn thin beside them
+//   ensemble_series.csv  z / D_t (whole thickness, front), strong contacts (%: the domain, the zone
+//                        above the gate, its shoulders), lost mass and surface settlement against
+//                        T = t / T_c (each realisation on its own T_c) on a common grid: mean, 95 %
+//                        band of the mean, n per grid point
+//   ensemble_z_over_Dt.png, ensemble_strong_contacts.png, ensemble_strong_contacts_gate_zone.png,
+//                        ensemble_lost_mass.png: the mean and band, each realisation drawn thin
+//                        beside them
+// The measurements also include engine/case_measures.hpp's series numbers (rise_T, ...).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -31,6 +34,16 @@ namespace demcal::engine {
 
 // Runs the case's realisations and writes the ensemble's files; returns the exit status.
 int run_sinkhole_ensemble(const SinkholeCase& c, const CaseRunOptions& o);
+
+// The case as a later realisation runs it: with reuse_fit, each fitted parameter starts at the
+// value the realisation in first_dir fitted (its summary.toml or packing_summary.toml); the case
+// unchanged where that realisation has not finished its fit.
+SinkholeCase with_reused_fit(const SinkholeCase& c, const std::string& first_dir);
+
+// One realisation of an ensemble, in dir (its seed_folder under the ensemble's): read back if it
+// finished earlier, resumed if it was interrupted, else run. SimulationError if it fails.
+void run_case_realisation(const SinkholeCase& c, const CaseRunOptions& o, std::uint64_t seed, const std::string& dir);
+std::string seed_folder(std::uint64_t seed);  // "seed_<seed>"
 
 // What one ensemble directory holds: its realisations' outputs, in the order they ran.
 struct EnsembleOutputs {

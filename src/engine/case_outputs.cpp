@@ -26,6 +26,8 @@ double SinkholeOutputs::num(const std::string& k) const {
   return *v;
 }
 
+double SinkholeOutputs::num_or_nan(const std::string& k) const { return summary[k].value_or(NAN); }
+
 SinkholeOutputs load_sinkhole_outputs(const std::string& dir) {
   SinkholeOutputs c;
   c.dir = dir;

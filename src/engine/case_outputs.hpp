@@ -15,6 +15,7 @@ struct SinkholeOutputs {
   std::vector<std::vector<double>> rows;
   double col(std::size_t r, const std::string& c) const;  // InputError naming the file for a missing column
   double num(const std::string& k) const;                 // a number of summary.toml (InputError if absent)
+  double num_or_nan(const std::string& k) const;          // ... NaN if absent
 };
 // InputError naming the directory if summary.toml or series.csv is missing or unreadable.
 SinkholeOutputs load_sinkhole_outputs(const std::string& dir);

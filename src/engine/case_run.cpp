@@ -6,6 +6,7 @@
 #include "engine/report.hpp"
 #include "engine/case_run.hpp"
 #include "engine/case_ensemble.hpp"
+#include "engine/case_measures.hpp"
 #include "engine/evaluator.hpp"
 #include "engine/search.hpp"
 
@@ -136,6 +137,8 @@ void save_partial(const std::string& path, const SinkholeResult& r) {
     put("z_front", [](const SinkholeSample& p) { return p.z_front; });
     put("surface_centre", [](const SinkholeSample& p) { return p.surface_centre; });
     put("strong_fraction", [](const SinkholeSample& p) { return p.strong_fraction; });
+    put("strong_gate_zone", [](const SinkholeSample& p) { return p.strong_gate_zone; });
+    put("strong_shoulders", [](const SinkholeSample& p) { return p.strong_shoulders; });
     put("coordination", [](const SinkholeSample& p) { return p.coordination; });
     put("mean_force", [](const SinkholeSample& p) { return p.mean_force; });
     put("contacts", [](const SinkholeSample& p) { return double(p.contacts); });
@@ -179,6 +182,9 @@ SinkholeResult load_partial(const std::string& path, std::size_t samples, std::s
              ss = get("surface_settlement"), zd = get("z_displaced"), zf = get("z_front"), sc = get("surface_centre"),
              sf = get("strong_fraction"), co = get("coordination"), mf = get("mean_force"), ct = get("contacts"),
              ke = get("kinetic_energy");
+  // a partial file of a build before the zone shares holds none (they stay NaN)
+  const auto zg = f.exists("samples/strong_gate_zone") ? get("strong_gate_zone") : std::vector<double>{},
+             zs = f.exists("samples/strong_shoulders") ? get("strong_shoulders") : std::vector<double>{};
   if (t.size() < samples)
     throw InputError(path + ": holds " + std::to_string(t.size()) + " samples, the checkpoint needs " +
                      std::to_string(samples));
@@ -188,6 +194,7 @@ SinkholeResult load_partial(const std::string& path, std::size_t samples, std::s
     p.surface_settlement = ss[k], p.z_displaced = zd[k], p.z_front = zf[k], p.surface_centre = sc[k];
     p.strong_fraction = sf[k], p.coordination = co[k], p.mean_force = mf[k], p.contacts = std::size_t(ct[k]);
     p.kinetic_energy = ke[k];
+    if (!zg.empty()) p.strong_gate_zone = zg[k], p.strong_shoulders = zs[k];
     r.samples.push_back(p);
   }
   const auto geo = f.read_doubles("frames/geometry");
@@ -641,6 +648,9 @@ void write_case_summary(const fs::path& out, const SinkholeCase& c, const Sinkho
      << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
      << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << total_seconds
      << "\nthreads = " << spec.threads << "\nseed = " << spec.seed << "\n";
+  sm << "# the settled zone (-w >= " << spec.threshold * 1e3 << " mm) and the strain zone (|e_v| >= 1 %) of the\n"
+     << "# whole-thickness field (engine/case_measures.hpp)\n";
+  for (const auto& [k, v] : field_measures(spec, res.frames, Tc)) sm << k << " = " << v << "\n";
   sm.commit();
 }
 
@@ -707,7 +717,8 @@ class CaseDrainage {
     series_.open(out_ / "series.csv");
     series_.precision(8);
     series_ << "t_s,particles,lost,lost_mass_kg,surface_settlement_mm,z_whole_over_Dt,z_front_over_Dt,surface_centre_"
-               "mm,strong_percent,coordination,mean_force_N,contacts,kinetic_energy_J\n";
+               "mm,strong_percent,coordination,mean_force_N,contacts,kinetic_energy_J,strong_percent_gate_zone,strong_"
+               "percent_shoulders\n";
     if (resume)
       for (const SinkholeSample& p : resume->partial.samples) {
         write_row(p);
@@ -719,7 +730,8 @@ class CaseDrainage {
     series_ << p.t << ',' << p.particles << ',' << p.lost << ',' << p.lost_mass << ',' << p.surface_settlement * 1e3
             << ',' << p.z_displaced / spec_.soil_height << ',' << p.z_front / spec_.soil_height << ','
             << p.surface_centre * 1e3 << ',' << 100 * p.strong_fraction << ',' << p.coordination << ',' << p.mean_force
-            << ',' << p.contacts << ',' << p.kinetic_energy << '\n';
+            << ',' << p.contacts << ',' << p.kinetic_energy << ',' << 100 * p.strong_gate_zone << ','
+            << 100 * p.strong_shoulders << '\n';
   }
 
   void on_sample(const SinkholeSample& p) {

@@ -94,6 +94,8 @@ struct ScalingOptions {
   std::string out_dir;  // empty: [output].directory of the config
   bool quiet = false;
   int threads = 0;  // > 0 overrides the case's threads
+  // The TOML text of an [evaluation] table that replaces the config's own (the campaign's); empty: none.
+  std::string evaluation_toml;
 };
 int run_scaling(const ScalingOptions& o);
 

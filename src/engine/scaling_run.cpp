@@ -37,6 +37,7 @@
 #include "engine/case_run.hpp"
 #include "engine/case_ensemble.hpp"
 #include "engine/case_outputs.hpp"
+#include "engine/scaling.hpp"
 #include "core/error.hpp"
 #include "engine/sinkhole_case.hpp"
 #include "io/plot.hpp"
@@ -63,7 +64,7 @@ struct ScalingConfig {
   std::optional<calib::Realisations> realisations;  // [evaluation]: replaces the case's own
 };
 
-ScalingConfig load_scaling(const std::string& path) {
+ScalingConfig load_scaling(const std::string& path, const std::string& evaluation_toml = "") {
   const std::string text = io::read_config_file(path);
   toml::table root = io::parse_toml(text, path);
   io::Reader top(root, path);
@@ -92,8 +93,15 @@ ScalingConfig load_scaling(const std::string& path) {
   c.packing_initial = r.number("packing_initial", NAN);
   c.packing_step = r.number("packing_step", NAN, 0.0);
   r.finish();
-  if (const toml::table* e = top.table("evaluation")) {
-    io::Reader er(*e, path + " [evaluation]");
+  const toml::table* e = top.table("evaluation");
+  toml::table replaced;
+  std::string where = path + " [evaluation]";
+  if (!evaluation_toml.empty()) {  // the campaign's [evaluation] in place of the file's own
+    replaced = io::parse_toml(evaluation_toml, "the campaign's [evaluation]");
+    e = &replaced, where = "the campaign's [evaluation]";
+  }
+  if (e) {
+    io::Reader er(*e, where);
     const engine::SinkholeCase base = engine::load_sinkhole_case(io::read_config_file(c.case_path), c.case_path);
     c.realisations =
         io::read_realisations(er, base.realisations, base.spec.seed, engine::sinkhole_summary_measurements());
@@ -118,11 +126,9 @@ std::string factor_tag(double s) {
 
 namespace {
 
-// Runs (or reads back, when finished earlier) the case at each scaling factor: one run, or an
-// ensemble of realisations (whose finished realisations are read back).
-std::vector<EnsembleOutputs> run_scaled_cases(const ScalingConfig& sc, const std::string& case_text,
-                                              const std::string& out, const ScalingOptions& opt) {
-  std::vector<EnsembleOutputs> runs;
+// The case at each factor of the study, with the folder it runs in.
+std::vector<ScaledCase> scaled_cases(const ScalingConfig& sc, const std::string& case_text, const std::string& out) {
+  std::vector<ScaledCase> cases;
   for (double s : sc.factors) {
     engine::SinkholeCase c = engine::load_sinkhole_case(case_text, sc.case_path);
     for (const auto& [k, v] : sc.set) engine::set_spec_field(c.spec, k, v);
@@ -133,7 +139,20 @@ std::vector<EnsembleOutputs> run_scaled_cases(const ScalingConfig& sc, const std
     if (!std::isnan(sc.packing_step)) c.initial_step = sc.packing_step;
     c.name += '_';  // appended in two steps: GCC 12 warns falsely (-Wrestrict) on "_" + temporary
     c.name += factor_tag(s);
-    const fs::path dir = fs::path(out) / factor_tag(s);
+    cases.push_back({std::move(c), (fs::path(out) / factor_tag(s)).string(), s});
+  }
+  return cases;
+}
+
+// Runs (or reads back, when finished earlier) the case at each scaling factor: one run, or an
+// ensemble of realisations (whose finished realisations are read back).
+std::vector<EnsembleOutputs> run_scaled_cases(const ScalingConfig& sc, const std::string& case_text,
+                                              const std::string& out, const ScalingOptions& opt) {
+  std::vector<EnsembleOutputs> runs;
+  for (const ScaledCase& f : scaled_cases(sc, case_text, out)) {
+    const engine::SinkholeCase& c = f.c;
+    const double s = f.factor;
+    const fs::path dir = f.dir;
     if (!c.is_ensemble() && fs::exists(dir / "summary.toml")) {
       report::printf("\n== S = %g: finished earlier, read from %s\n", s, dir.c_str());
     } else {
@@ -307,8 +326,14 @@ void add_z_series(io::LinePlot& zp, const EnsembleOutputs& e, double s, int colo
 
 }  // namespace
 
+std::vector<ScaledCase> scaling_cases(const std::string& config, const std::string& out_dir,
+                                      const std::string& evaluation_toml) {
+  const ScalingConfig sc = load_scaling(config, evaluation_toml);
+  return scaled_cases(sc, io::read_config_file(sc.case_path), out_dir.empty() ? sc.directory : out_dir);
+}
+
 int run_scaling(const ScalingOptions& opt) {
-  const ScalingConfig sc = load_scaling(opt.config);
+  const ScalingConfig sc = load_scaling(opt.config, opt.evaluation_toml);
   const std::string out = opt.out_dir.empty() ? sc.directory : opt.out_dir;
   const DirectoryLock lock(out);
   const std::string case_text = io::read_config_file(sc.case_path);

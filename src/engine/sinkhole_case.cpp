@@ -59,6 +59,7 @@ void read_packing_table(const toml::table* pt, const std::string& source, Sinkho
   c.target_void_ratio = r.number("target_void_ratio", NAN, 0.2, 2.0);
   c.tolerance = r.number("tolerance", 0.01, 1e-4, 0.5);
   c.column_width = r.number("column_width", c.column_width, 0.0, 10.0);
+  c.reuse_fit = r.boolean("reuse_fit", c.reuse_fit);
   calib::OptimiserSettings o;
   o.algorithm = "", o.max_evaluations = c.max_evaluations, o.xtol_abs = c.xtol, o.initial_step = c.initial_step;
   o = io::read_optimiser(r, o, no_penalty());

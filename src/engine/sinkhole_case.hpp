@@ -5,7 +5,9 @@
 //                threads, strain_times = [T, ...]
 //   [packing]    target_void_ratio, tolerance (0.01), column_width (m; 0 = fit on the full box),
 //                algorithm ("secant" for one parameter, else "bobyqa"; any calib algorithm),
-//                max_evaluations, xtol, initial_step
+//                max_evaluations, xtol, initial_step, reuse_fit (true: in an ensemble, every
+//                realisation after the first starts its fit at the first one's fitted values, so
+//                that it costs one packing where that lands within the tolerance)
 //   [[packing.parameter]] name (a SinkholeSpec field), lo, hi, initial, also = [field, ...]
 //                (fields set to the same value, e.g. the rolling with the sliding friction)
 //   [evaluation] the realisations (io/realisations_reader.hpp): seeds = [...], realisations = N
@@ -85,6 +87,9 @@ struct SinkholeCase {
   double xtol = 1e-3;
   double initial_step = 0.0;  // 0: 10 % of each range
   std::vector<PackingFitParameter> fit;
+  // An ensemble's later realisations start their fit at the first realisation's fitted values: a
+  // packing within the tolerance there is built once; one outside it is re-fitted from there.
+  bool reuse_fit = true;
   std::string directory = "out/sinkhole";
   double checkpoint_interval = 120.0;  // wall seconds between drainage checkpoints (0: every observation)
   RenderSpec render;

@@ -19,4 +19,13 @@ ContactStats contact_stats(const std::vector<double>& f, std::size_t particles, 
   return s;
 }
 
+void ZoneShare::add(double f, double domain_mean, double strong_factor) {
+  ++contacts;
+  if (std::fabs(f) > strong_factor * domain_mean) ++strong;
+}
+
+double ZoneShare::fraction() const {
+  return contacts == 0 ? NAN : static_cast<double>(strong) / static_cast<double>(contacts);
+}
+
 }  // namespace demcal::measure

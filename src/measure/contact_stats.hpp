@@ -21,4 +21,14 @@ struct ContactStats {
 // `normal_forces`: one entry per particle-particle contact (N).
 ContactStats contact_stats(const std::vector<double>& normal_forces, std::size_t particles, double strong_factor = 2.0);
 
+// The strong share within a zone of the domain (issue 27: the zone above the gate beside the whole
+// domain): of the contacts whose point lies in the zone, those stronger than strong_factor x the
+// DOMAIN's mean normal force (the definition stays the domain's; only the counting is local).
+// fraction() is NaN where the zone holds no contact.
+struct ZoneShare {
+  std::size_t contacts = 0, strong = 0;
+  void add(double normal_force, double domain_mean, double strong_factor = 2.0);
+  double fraction() const;
+};
+
 }  // namespace demcal::measure

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The paper's campaign (experiments/paper/campaign.toml) and what of it is committed:
+# results/paper/ (REPORT.md, REPORT.pdf, verdicts.toml, campaign_log.csv, the pictures the report
+# shows), and each case's and scaling study's ensemble tables, series and pictures under
+# results/paper/cases/ and results/paper/scaling/ (every realisation's summary.toml and series.csv;
+# its fields, packings and snapshots stay in out/paper). Resumable: run it again after a kill.
+#   bash experiments/paper/make_results.sh            (DEMCAL=<binary>, default ./build/release/demcal)
+#   bash experiments/paper/make_results.sh --report-only
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
+out=out/paper
+res=results/paper
+mkdir -p "$out" "$res"
+"$DEMCAL" campaign experiments/paper/campaign.toml -o "$out" "$@" 2>&1 | tee -a "$out/terminal.txt"
+cp "$out/REPORT.md" "$out/REPORT.pdf" "$out/verdicts.toml" "$out/campaign_log.csv" "$res/"
+rm -rf "$res/pictures" && cp -r "$out/pictures" "$res/pictures"
+for part in cases scaling; do
+  [ -d "$out/$part" ] || continue
+  (cd "$out" && find "$part" \( -name 'ensemble*' -o -name 'scaling*' -o -name 'z_over_Dt*' -o -name 'w_*' \
+      -o -path '*/seed_*/summary.toml' -o -path '*/seed_*/series.csv' \) -type f) |
+    while read -r f; do mkdir -p "$res/$(dirname "$f")" && cp "$out/$f" "$res/$f"; done
+done
+[ -d "$out/calibration" ] && mkdir -p "$res/calibration" && cp "$out/calibration/result.toml" "$res/calibration/"
+echo "bash experiments/paper/make_results.sh $*  (demcal campaign experiments/paper/campaign.toml -o $out; $("$DEMCAL" --version | cut -d' ' -f1), $(date -u +%F), $(nproc) cores)" > "$res/COMMAND"

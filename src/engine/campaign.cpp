@@ -1,0 +1,258 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "engine/campaign.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+
+#include "calib/batch.hpp"
+#include "core/error.hpp"
+#include "engine/batch_study.hpp"
+#include "engine/campaign_plan.hpp"
+#include "engine/case_ensemble.hpp"
+#include "engine/case_run.hpp"
+#include "engine/output_dir.hpp"
+#include "engine/report.hpp"
+#include "engine/runner.hpp"
+#include "engine/scaling.hpp"
+#include "io/realisations_reader.hpp"
+#include "io/toml_reader.hpp"
+#include "version.hpp"
+
+namespace demcal::engine {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string rel_to(const std::string& base, const std::string& p) {
+  return fs::path(p).is_relative() ? (fs::path(base).parent_path() / p).lexically_normal().string() : p;
+}
+
+std::string toml_text(const toml::table& t) {
+  std::ostringstream s;
+  s << t;
+  return s.str();
+}
+
+}  // namespace
+
+CampaignConfig read_campaign(const std::string& path) {
+  const std::string text = io::read_config_file(path);
+  toml::table root = io::parse_toml(text, path);
+  io::Reader top(root, path);
+  CampaignConfig c;
+  c.source = path;
+  const toml::table* ct = top.table("campaign");
+  if (!ct) top.fail("campaign", "missing: a campaign needs a [campaign] table");
+  io::Reader r(*ct, path + ", [campaign]");
+  c.title = r.string("title", c.title);
+  c.findings = rel_to(path, r.string("findings", "findings.toml"));
+  c.threads = static_cast<int>(r.integer("threads_per_realisation", 1, 1, 256));
+  c.slots = static_cast<int>(r.integer("slots", 0, 0, 4096));
+  r.finish();
+  if (!fs::exists(c.findings)) r.fail("findings", "no file '" + c.findings + "'");
+  if (const toml::table* e = top.table("evaluation")) c.evaluation_toml = toml_text(*e);
+  if (const toml::table* k = top.table("calibration")) {
+    io::Reader kr(*k, path + ", [calibration]");
+    c.calibration = rel_to(path, kr.string("config"));
+    c.feed_mu_r = kr.boolean("feed_mu_r", false);
+    kr.finish();
+    if (!fs::exists(c.calibration)) kr.fail("config", "no file '" + c.calibration + "'");
+  }
+  for (const char* part : {"cases", "scaling"})
+    if (const toml::table* t = top.table(part)) {
+      io::Reader pr(*t, path + ", [" + std::string(part) + "]");
+      for (const std::string& f : pr.strings("configs", 0)) {
+        const std::string p = rel_to(path, f);
+        if (!fs::exists(p)) pr.fail("configs", "no file '" + p + "'");
+        (std::string(part) == "cases" ? c.cases : c.scaling).push_back(p);
+      }
+      pr.finish();
+    }
+  if (const toml::table* t = top.table("comparison")) {
+    io::Reader cr(*t, path + ", [comparison]");
+    c.comparison = cr.boolean("enabled", true);
+    cr.finish();
+  }
+  if (const toml::table* o = top.table("output")) {
+    io::Reader orr(*o, path + ", [output]");
+    c.directory = orr.string("directory", c.directory);
+    orr.finish();
+  }
+  top.finish();
+  if (c.cases.empty() && c.scaling.empty() && c.calibration.empty())
+    throw InputError(path + ": names no study ([calibration] config, [cases] or [scaling] configs)");
+  return c;
+}
+
+namespace {
+
+// The case with the campaign's realisations ([evaluation], seeds from the case's own seed).
+void apply_evaluation(SinkholeCase& c, const std::string& evaluation_toml) {
+  if (evaluation_toml.empty()) return;
+  const toml::table t = io::parse_toml(evaluation_toml, "the campaign's [evaluation]");
+  io::Reader r(t, "the campaign's [evaluation]");
+  c.realisations = io::read_realisations(r, c.realisations, c.spec.seed, sinkhole_summary_measurements());
+  r.finish();
+}
+
+std::string stem(const std::string& p) { return fs::path(p).stem().string(); }
+
+}  // namespace
+
+std::vector<CampaignEnsemble> campaign_ensembles(const CampaignConfig& c, const std::string& out, double mu_r) {
+  std::vector<CampaignEnsemble> all;
+  const std::string fed = std::isnan(mu_r) ? "" : "_mu_r_" + std::to_string(mu_r).substr(0, 6);
+  for (const std::string& p : c.cases) {
+    SinkholeCase k = load_sinkhole_case(io::read_config_file(p), p);
+    apply_evaluation(k, c.evaluation_toml);
+    if (!std::isnan(mu_r)) k.spec.rolling_friction = mu_r;
+    all.push_back({"cases", stem(p), std::move(k), (fs::path(out) / ("cases" + fed) / stem(p)).string()});
+  }
+  for (const std::string& p : c.scaling) {
+    const std::string dir = (fs::path(out) / ("scaling" + fed) / stem(p)).string();
+    for (ScaledCase& s : scaling_cases(p, dir, c.evaluation_toml)) {
+      if (!std::isnan(mu_r)) s.c.spec.rolling_friction = mu_r;
+      all.push_back({"scaling", stem(p) + "/" + fs::path(s.dir).filename().string(), std::move(s.c), s.dir});
+    }
+  }
+  return all;
+}
+
+namespace {
+
+// The calibration (every rank, as `demcal calibrate` under mpirun) and its answer, when fed.
+double run_calibration_part(const CampaignConfig& c, const std::string& out, const CampaignOptions& o) {
+  if (c.calibration.empty()) return NAN;
+  const std::string dir = (fs::path(out) / "calibration").string();
+  if (!o.report_only) {
+    report::printf("\n== campaign: the angle-of-repose calibration (%s) -> %s\n", c.calibration.c_str(), dir.c_str());
+    StudyOptions so;
+    so.config = c.calibration, so.out_dir = dir, so.quiet = o.quiet;
+    so.resume = fs::exists(fs::path(dir) / "evaluations.csv");
+    if (const int rc = run_calibrate(so); rc != 0)
+      throw SimulationError("campaign: the calibration ended with status " + std::to_string(rc), 0);
+  }
+  if (!c.feed_mu_r) return NAN;
+  const CalibrationAnswer a = read_calibration_answer(dir);
+  if (std::isnan(a.value)) throw InputError(dir + "/result.toml: no rolling_friction to feed the cases with");
+  return a.value;
+}
+
+// Runs the realisations the plan asks for, round by round, on this process's slots and every rank.
+void run_realisations(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c, CampaignTimes& times) {
+  const char* kill_after = std::getenv("DEMCAL_FAULT_KILL_AFTER_REALISATIONS");  // the kill test's fault
+  long finished = 0;
+  for (int round = 1;; ++round) {
+    const std::vector<RealisationTask> tasks = plan_round(all);
+    if (tasks.empty()) break;
+    report::printf("\n== campaign round %d: %zu realisations (", round, tasks.size());
+    for (std::size_t k = 0; k < tasks.size(); ++k)
+      report::printf("%s%s seed %llu", k ? ", " : "", all[tasks[k].ensemble].name.c_str(),
+                     static_cast<unsigned long long>(tasks[k].seed));
+    report::printf(")\n");
+    std::vector<calib::BatchPoint> points;
+    std::vector<std::size_t> todo;
+    for (std::size_t k = 0; k < tasks.size(); ++k) points.push_back({k, {}}), todo.push_back(k);
+    const auto t0 = Clock::now();
+    calib::BatchSettings bs;
+    bs.slots = c.slots, bs.threads_per_evaluation = c.threads;
+    calib::run_batch(
+        points, todo,
+        [&](const calib::BatchPoint& p) {
+          const RealisationTask& t = tasks[p.index];
+          const CampaignEnsemble& e = all[t.ensemble];
+          Evaluation ev;
+          const auto ts = Clock::now();
+          CaseRunOptions ro;
+          ro.quiet = true, ro.threads = c.threads;
+          run_case_realisation(t.reuse_from.empty() ? e.c : with_reused_fit(e.c, t.reuse_from), ro, t.seed, t.dir);
+          ev.wall_seconds = since(ts);
+          return ev;
+        },
+        bs,
+        [&](const calib::BatchResult& r) {
+          const RealisationTask& t = tasks[r.index];
+          const CampaignEnsemble& e = all[t.ensemble];
+          if (r.evaluation.failed)
+            throw SimulationError(
+                "campaign: " + e.name + " seed " + std::to_string(t.seed) + ": " + r.evaluation.message, 0);
+          times.add(e.part, r.evaluation.wall_seconds, 1);
+          report::printf("   finished %s seed %llu in %s (rank %d; %s into round %d)\n", e.name.c_str(),
+                         static_cast<unsigned long long>(t.seed), hms(r.evaluation.wall_seconds).c_str(), r.rank,
+                         hms(since(t0)).c_str(), round);
+          if (kill_after && ++finished == std::strtol(kill_after, nullptr, 10)) ::kill(::getpid(), SIGKILL);
+        });
+    calib::barrier();
+  }
+}
+
+// Each finished ensemble's tables and pictures, and the scaling tables (all read back).
+void summarise(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c) {
+  const report::ScopedSink quiet([](report::Channel ch, std::string_view s) {
+    if (ch == report::Channel::Error) report::terminal()(ch, s);
+  });
+  for (const CampaignEnsemble& e : all) {
+    if (e.part != "cases" || !progress_of(e).complete) continue;  // --report-only: the unfinished are not run
+    CaseRunOptions ro;
+    ro.out_dir = e.dir, ro.quiet = true, ro.threads = c.threads;
+    if (const int rc = run_sinkhole_case(e.c, ro); rc != 0)
+      throw SimulationError("campaign: the ensemble of " + e.name + " ended with status " + std::to_string(rc), 0);
+  }
+  for (const std::string& p : c.scaling) {
+    bool complete = true;
+    for (const CampaignEnsemble& e : all)
+      if (e.part == "scaling" && e.name.rfind(stem(p) + "/", 0) == 0) complete = complete && progress_of(e).complete;
+    if (!complete) continue;
+    ScalingOptions so;
+    so.config = p, so.quiet = true, so.threads = c.threads, so.evaluation_toml = c.evaluation_toml;
+    for (const CampaignEnsemble& e : all)
+      if (e.part == "scaling" && e.name.rfind(stem(p) + "/", 0) == 0) so.out_dir = fs::path(e.dir).parent_path();
+    if (const int rc = run_scaling(so); rc != 0)
+      throw SimulationError("campaign: the scaling study " + p + " ended with status " + std::to_string(rc), 0);
+  }
+}
+
+}  // namespace
+
+int run_campaign(const CampaignOptions& o) {
+  const auto t_start = Clock::now();
+  const CampaignConfig c = read_campaign(o.config);
+  const std::string out = o.out_dir.empty() ? c.directory : o.out_dir;
+  fs::create_directories(out);
+  const calib::ProcessGroup& g = calib::process_group();
+  std::optional<DirectoryLock> lock;
+  if (g.is_root()) lock.emplace(out);
+  report::printf("demcal %s campaign %s -> %s: %zu cases, %zu scaling studies%s; %d rank(s)\n", DEMCAL_VERSION,
+                 o.config.c_str(), out.c_str(), c.cases.size(), c.scaling.size(),
+                 c.calibration.empty() ? "" : ", the calibration", g.size);
+  check_findings(c, campaign_ensembles(c, out));  // a mistyped finding is said before hours of work
+  CampaignTimes times;
+  auto t0 = Clock::now();
+  const double mu_r = run_calibration_part(c, out, o);
+  times.add("calibration", c.calibration.empty() || o.report_only ? 0.0 : since(t0), 0);
+  const std::vector<CampaignEnsemble> all = campaign_ensembles(c, out, mu_r);
+  t0 = Clock::now();
+  if (!o.report_only) run_realisations(all, c, times);
+  times.add("realisations (elapsed)", since(t0), 0);
+  if (!g.is_root()) return 0;
+  t0 = Clock::now();
+  summarise(all, c);
+  times.add("summaries", since(t0), 0);
+  times.add("campaign (this invocation)", since(t_start), 0);
+  write_campaign_report(c, all, out, times, mu_r);
+  report::printf("\nwrote %s/REPORT.md, REPORT.pdf, verdicts.toml, campaign_log.csv; %s in this invocation\n",
+                 out.c_str(), hms(since(t_start)).c_str());
+  return 0;
+}
+
+}  // namespace demcal::engine

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `demcal campaign <campaign.toml>`: every study of the paper in one resumable command (issue 27):
+// the angle-of-repose calibration, the six sinkhole cases as ensembles, the particle-scaling
+// ensembles, the cases' fields compared, then the paper's findings (findings.toml) each with its
+// quantity, 95 % interval and verdict, in REPORT.md and REPORT.pdf.
+//
+//   [campaign]     title, findings = "findings.toml" (relative to this file),
+//                  threads_per_realisation = 1, slots = 0 (calib/batch.hpp: 0 = cores / threads)
+//   [evaluation]   the realisations of every case and of every scaling factor
+//                  (io/realisations_reader.hpp), e.g. precision = { measurement =
+//                  "critical_time_s", relative_ci95 = 0.10, min_realisations = 5,
+//                  max_realisations = 12 }; seeds start at each case's [sinkhole] seed
+//   [calibration]  config = "...calibrate_mu_r.toml" (optional), feed_mu_r = false (true: the cases
+//                  and the scaling run at the calibrated rolling friction, in folders of their own)
+//   [cases]        configs = [case files]: each an ensemble in <dir>/cases/<name>/
+//   [scaling]      configs = [scaling files]: each factor an ensemble in <dir>/scaling/<name>/S<S>/
+//   [comparison]   enabled = true: the cases' series and fields side by side (demcal report)
+//   [output]       directory = "out/paper"
+//
+// How it runs: the realisations of every ensemble are tasks of one batch (calib/batch.hpp: side
+// by side on this machine's cores and across MPI ranks; every rank must see the same output
+// folder). Rounds: first each ensemble's first realisation (its packing fit is re-used by the
+// others, engine/sinkhole_case.hpp reuse_fit), then the rest of each one's minimum, then one more
+// per ensemble whose precision rule says "more", until every rule is reached or capped. A
+// realisation that finished is never run again (its summary.toml is read back); one that was
+// killed resumes from its checkpoints. Then each ensemble's tables and pictures, the scaling
+// tables, the comparison, and the report: <dir>/REPORT.md, REPORT.pdf, campaign.toml (the verdicts
+// and intervals as numbers), campaign_log.csv (the wall time of each part of every invocation).
+#pragma once
+#include <string>
+
+namespace demcal::engine {
+
+struct CampaignOptions {
+  std::string config;
+  std::string out_dir;       // empty: [output].directory
+  bool quiet = false;        // no per-realisation lines
+  bool report_only = false;  // write the report from what has finished; run nothing
+};
+
+int run_campaign(const CampaignOptions& o);
+
+}  // namespace demcal::engine

@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "engine/campaign_plan.hpp"
+
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+#include "engine/case_ensemble.hpp"
+#include "engine/case_outputs.hpp"
+
+namespace demcal::engine {
+
+namespace fs = std::filesystem;
+
+EnsembleProgress progress_of(const CampaignEnsemble& e) {
+  const calib::Realisations& R = e.c.realisations;
+  EnsembleProgress p;
+  for (std::uint64_t s : R.seeds) {
+    const fs::path d = fs::path(e.dir) / seed_folder(s);
+    if (!fs::exists(d / "summary.toml")) break;
+    ++p.finished;
+    if (R.precision) p.values.push_back(load_sinkhole_outputs(d.string()).num_or_nan(R.precision->measurement));
+  }
+  if (!R.precision) {
+    p.complete = p.finished == R.seeds.size();
+    p.state = p.complete ? calib::PrecisionState::Reached : calib::PrecisionState::More;
+    return p;
+  }
+  if (p.finished >= R.first_batch()) p.state = calib::precision_state(p.values, *R.precision);
+  p.complete = p.state != calib::PrecisionState::More || p.finished == R.seeds.size();
+  return p;
+}
+
+std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all) {
+  std::vector<RealisationTask> tasks;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    const CampaignEnsemble& e = all[k];
+    const calib::Realisations& R = e.c.realisations;
+    if (!e.c.is_ensemble())
+      throw InputError(e.c.source +
+                       ": runs one realisation; the campaign's [evaluation] (or the case's) must ask "
+                       "for several");
+    const EnsembleProgress p = progress_of(e);
+    if (p.complete) continue;
+    std::size_t want = p.finished + 1;  // one more (the first alone; then one at a time past the minimum)
+    if (p.finished > 0 && p.finished < R.first_batch()) want = R.first_batch();
+    if (p.finished == 0 && !(e.c.reuse_fit && !e.c.fit.empty())) want = R.first_batch();
+    const std::string first = (fs::path(e.dir) / seed_folder(R.seeds.front())).string();
+    for (std::size_t q = p.finished; q < std::min(want, R.seeds.size()); ++q) {
+      const std::string dir = (fs::path(e.dir) / seed_folder(R.seeds[q])).string();
+      // one that finished after an earlier one was interrupted (a killed round) is not run again
+      if (!fs::exists(fs::path(dir) / "summary.toml")) tasks.push_back({k, R.seeds[q], dir, q == 0 ? "" : first});
+    }
+  }
+  return tasks;
+}
+
+void CampaignTimes::add(const std::string& part, double wall_s, int realisations) {
+  for (Part& p : parts)
+    if (p.name == part) {
+      p.wall_s += wall_s, p.realisations += realisations;
+      return;
+    }
+  parts.push_back({part, wall_s, realisations});
+}
+
+CalibrationAnswer read_calibration_answer(const std::string& dir) {
+  CalibrationAnswer a;
+  const fs::path f = fs::path(dir) / "result.toml";
+  if (!fs::exists(f)) return a;
+  toml::table t;
+  try {
+    t = toml::parse_file(f.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(f.string() + ": " + std::string(e.description()));
+  }
+  a.value = t["fit"]["rolling_friction"].value_or(NAN);
+  a.lo = t["fit"]["rolling_friction_ci95"][0].value_or(NAN);
+  a.hi = t["fit"]["rolling_friction_ci95"][1].value_or(NAN);
+  a.estimator = t["fit"]["estimator"].value_or(std::string());
+  return a;
+}
+
+}  // namespace demcal::engine

@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `demcal campaign` (engine/campaign.hpp) on a tiny campaign: two tiny sinkhole cases (80 mm box,
+// a few hundred grains at S = 5; soil 40 and 30 mm above a 25 mm gate), 2 realisations each, and a
+// findings file of two tests. It writes its report (Markdown, PDF, the verdicts as numbers), and a
+// campaign killed (SIGKILL) after its first finished realisation, then run again, finishes without
+// running that realisation again and gives the uninterrupted campaign's numbers (issue 27).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <toml++/toml.h>
+
+#include "support/run_demcal.hpp"
+
+namespace fs = std::filesystem;
+using demcal::testing::run_demcal;
+using demcal::testing::slurp;
+
+namespace {
+
+std::string tiny_case(double soil_height, int seed) {
+  return "[sinkhole]\nwidth = 0.080\nsoil_height = " + std::to_string(soil_height) +
+         "\ngate_width = 0.025\nscale = 5.0\nperiodic_y = true\nlayer_height = " + std::to_string(soil_height) +
+         "\nprep_friction = 0.3\nprep_rolling_friction = 0.3\nmax_drain_time = 0.15\nafter_open = 0.02\n"
+         "stop_after_tc = 1.5\nthreads = 1\nseed = " +
+         std::to_string(seed) + "\n";
+}
+
+// The campaign's files in dir; returns the campaign file.
+fs::path write_campaign(const fs::path& dir) {
+  std::ofstream(dir / "tiny_deep.toml") << tiny_case(0.040, 11);
+  std::ofstream(dir / "tiny_shallow.toml") << tiny_case(0.030, 21);
+  std::ofstream(dir / "findings.toml") << R"toml([[finding]]
+id = "T1"
+statement = "A deeper trigger fails later"
+quantity = "T_c(deep) / T_c(shallow)"
+kind = "greater"
+null = 1.0
+
+[[finding.test]]
+label = "deep / shallow"
+form = "ratio"
+measure = "critical_time_s"
+a = "tiny_deep"
+b = "tiny_shallow"
+
+[[finding]]
+id = "T2"
+statement = "The deep case's void ratio is near 0.7"
+quantity = "mean void ratio of the core"
+kind = "equivalence"
+lo = 0.3
+hi = 1.5
+
+[[finding.test]]
+label = "deep"
+form = "mean"
+measure = "void_ratio_core"
+case = "tiny_deep"
+)toml";
+  std::ofstream(dir / "campaign.toml") << R"([campaign]
+title = "A tiny campaign"
+findings = "findings.toml"
+slots = 2
+
+[evaluation]
+realisations = 2
+
+[cases]
+configs = ["tiny_deep.toml", "tiny_shallow.toml"]
+)";
+  return dir / "campaign.toml";
+}
+
+std::vector<double> column(const fs::path& csv, const std::string& name) {
+  std::ifstream in(csv);
+  std::string line, cell;
+  std::getline(in, line);
+  std::size_t at = 0, k = 0;
+  for (std::stringstream h(line); std::getline(h, cell, ','); ++k)
+    if (cell == name) at = k;
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    std::stringstream r(line);
+    for (std::size_t q = 0; q <= at; ++q) std::getline(r, cell, ',');
+    v.push_back(std::stod(cell));
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(CampaignCli, ATinyCampaignWritesItsReportWithTheVerdicts) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_campaign");
+  const fs::path cfg = write_campaign(dir);
+  const std::string out = (dir / "out").string();
+  const auto r = run_demcal("campaign " + cfg.string() + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"REPORT.md", "REPORT.pdf", "verdicts.toml", "campaign_log.csv", "cases/tiny_deep/ensemble.csv",
+                        "cases/tiny_shallow/ensemble.csv", "cases/tiny_deep/seed_12/summary.toml"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  EXPECT_EQ(slurp(fs::path(out) / "REPORT.pdf").substr(0, 5), "%PDF-");
+  const std::string md = slurp(fs::path(out) / "REPORT.md");
+  EXPECT_NE(md.find("| T1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("## Cost"), std::string::npos);
+  const toml::table v = toml::parse_file((fs::path(out) / "verdicts.toml").string());
+  const toml::array& rows = *v["verdict"].as_array();
+  ASSERT_EQ(rows.size(), 2u);
+  // the ratio's estimate is the ratio of the two ensembles' mean T_c
+  const auto deep = column(fs::path(out) / "cases/tiny_deep/ensemble.csv", "critical_time_s");
+  const auto shallow = column(fs::path(out) / "cases/tiny_shallow/ensemble.csv", "critical_time_s");
+  ASSERT_EQ(deep.size(), 2u);
+  ASSERT_EQ(shallow.size(), 2u);
+  const double ratio = (deep[0] + deep[1]) / (shallow[0] + shallow[1]);
+  EXPECT_NEAR(rows[0].as_table()->get("estimate")->value<double>().value_or(NAN), ratio, 1e-5 * ratio);
+  const std::string verdict = rows[0].as_table()->get("verdict")->value<std::string>().value_or("");
+  EXPECT_TRUE(verdict == "supported" || verdict == "not resolved" || verdict == "contradicted") << verdict;
+  // the void ratio of these loose boxes lies well inside [0.3, 1.5]: the equivalence holds
+  EXPECT_EQ(rows[1].as_table()->get("verdict")->value<std::string>().value_or(""), "supported");
+  // a second start runs nothing and writes the same verdicts
+  const auto again = run_demcal("campaign " + cfg.string() + " -o " + out);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(again.output.find("finished tiny"), std::string::npos) << again.output;
+}
+
+TEST(CampaignCli, AKilledCampaignFinishesWithoutRepeatingAFinishedRealisation) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_campaign_kill");
+  const fs::path cfg = write_campaign(dir);
+  const std::string ref = (dir / "ref").string(), out = (dir / "killed").string();
+  ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + ref).status, 0);
+  const auto killed = run_demcal("campaign " + cfg.string() + " -o " + out, "DEMCAL_FAULT_KILL_AFTER_REALISATIONS=1");
+  ASSERT_NE(killed.status, 0) << killed.output;
+  // which realisation finished before the kill, and its summary as it was
+  std::vector<fs::path> done;
+  for (const char* c : {"tiny_deep", "tiny_shallow"})
+    for (const char* s : {"seed_11", "seed_12", "seed_21", "seed_22"})
+      if (fs::exists(fs::path(out) / "cases" / c / s / "summary.toml")) done.push_back(fs::path(out) / "cases" / c / s);
+  ASSERT_EQ(done.size(), 1u) << killed.output;
+  const std::string before = slurp(done[0] / "summary.toml");
+  const auto resumed = run_demcal("campaign " + cfg.string() + " -o " + out);
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(slurp(done[0] / "summary.toml"), before) << "the finished realisation ran again";
+  std::size_t finished = 0;
+  for (std::size_t p = 0; (p = resumed.output.find("   finished tiny", p)) != std::string::npos; ++p) ++finished;
+  EXPECT_EQ(finished, 3u) << resumed.output;
+  // every realisation's numbers are those of the campaign that was never killed
+  for (const char* c : {"tiny_deep", "tiny_shallow"})
+    for (const char* m : {"critical_time_s", "void_ratio_core", "particles"})
+      EXPECT_EQ(column(fs::path(out) / "cases" / c / "ensemble.csv", m),
+                column(fs::path(ref) / "cases" / c / "ensemble.csv", m))
+          << c << " " << m;
+}

@@ -71,6 +71,7 @@ struct Commands {
   engine::ScalingOptions scaling;
   engine::PivOptions piv;
   engine::CampaignOptions campaign;
+  std::string campaign_shard;
   bool inputs_markdown = false;
   CLI::App *run_cmd = nullptr, *sinkhole_report_cmd = nullptr, *bench_cmd = nullptr, *export_cmd = nullptr,
            *aor_cmd = nullptr, *calibrate_cmd = nullptr, *sweep_cmd = nullptr, *sensitivity_cmd = nullptr,
@@ -258,6 +259,10 @@ void add_study_commands(CLI::App& app, Commands& c) {
   c.campaign_cmd->add_flag("--report-only", c.campaign.report_only,
                            "Write the report from the realisations that have finished; run nothing");
   c.campaign_cmd->add_flag("-q,--quiet", c.campaign.quiet, "No lines from within the calibration");
+  c.campaign_cmd
+      ->add_option("--shard", c.campaign_shard,
+                   "K/N: only every N-th ensemble from the K-th (a Slurm array task, experiments/cluster/); no report")
+      ->type_name("K/N");
 }
 
 // The subcommands of PIV and the listings.
@@ -287,7 +292,11 @@ int dispatch(const Commands& c) {
   if (*c.sweep_cmd) return engine::run_sweep(c.sweep);
   if (*c.sensitivity_cmd) return engine::run_sensitivity(c.sensitivity);
   if (*c.scaling_cmd) return engine::run_scaling(c.scaling);
-  if (*c.campaign_cmd) return engine::run_campaign(c.campaign);
+  if (*c.campaign_cmd) {
+    engine::CampaignOptions o = c.campaign;
+    if (!c.campaign_shard.empty()) engine::parse_shard(c.campaign_shard, o);
+    return engine::run_campaign(o);
+  }
   if (*c.piv_cmd) return engine::run_piv(c.piv);
   if (*c.inputs_cmd) return engine::print_inputs(c.inputs_markdown);
   if (*c.models_cmd) {

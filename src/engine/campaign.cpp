@@ -224,27 +224,60 @@ void summarise(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c
 
 }  // namespace
 
+void parse_shard(const std::string& text, CampaignOptions& o) {
+  const auto slash = text.find('/');
+  try {
+    std::size_t a = 0, b = 0;
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    const long k = std::stol(text.substr(0, slash), &a), n = std::stol(text.substr(slash + 1), &b);
+    if (a != slash || b != text.size() - slash - 1 || n < 1 || n > 100000 || k < 0 || k >= n)
+      throw std::invalid_argument("range");
+    o.shard = static_cast<int>(k), o.shards = static_cast<int>(n);
+  } catch (const std::exception&) {
+    throw InputError("--shard '" + text + "': expected K/N with 0 <= K < N (e.g. 3/18: the 4th of 18 array tasks)");
+  }
+}
+
 int run_campaign(const CampaignOptions& o) {
   const auto t_start = Clock::now();
   const CampaignConfig c = read_campaign(o.config);
   const std::string out = o.out_dir.empty() ? c.directory : o.out_dir;
   fs::create_directories(out);
   const calib::ProcessGroup& g = calib::process_group();
-  std::optional<DirectoryLock> lock;
-  if (g.is_root()) lock.emplace(out);
+  std::optional<DirectoryLock> lock;  // a shard locks its own folder: the shards share the output folder
+  const fs::path own = o.shards > 1 ? fs::path(out) / (".shard_" + std::to_string(o.shard)) : fs::path(out);
+  fs::create_directories(own);
+  if (g.is_root()) lock.emplace(own);
   report::printf("demcal %s campaign %s -> %s: %zu cases, %zu scaling studies%s; %d rank(s)\n", DEMCAL_VERSION,
                  o.config.c_str(), out.c_str(), c.cases.size(), c.scaling.size(),
                  c.calibration.empty() ? "" : ", the calibration", g.size);
   check_findings(c, campaign_ensembles(c, out));  // a mistyped finding is said before hours of work
   CampaignTimes times;
   auto t0 = Clock::now();
-  const double mu_r = run_calibration_part(c, out, o);
-  times.add("calibration", c.calibration.empty() || o.report_only ? 0.0 : since(t0), 0);
-  const std::vector<CampaignEnsemble> all = campaign_ensembles(c, out, mu_r);
+  const double mu_r = o.shard == 0 ? run_calibration_part(c, out, o) : NAN;
+  if (o.shard != 0 && c.feed_mu_r)
+    throw InputError(c.source +
+                     ": feed_mu_r needs the calibration first: run shard 0 (or the whole campaign) before "
+                     "the other shards");
+  times.add("calibration", c.calibration.empty() || o.report_only || o.shard != 0 ? 0.0 : since(t0), 0);
+  std::vector<CampaignEnsemble> all = campaign_ensembles(c, out, mu_r);
+  if (o.shards > 1) {
+    std::vector<CampaignEnsemble> mine;
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (static_cast<int>(k % static_cast<std::size_t>(o.shards)) == o.shard) mine.push_back(std::move(all[k]));
+    all = std::move(mine);
+  }
   t0 = Clock::now();
   if (!o.report_only) run_realisations(all, c, times);
   times.add("realisations (elapsed)", since(t0), 0);
   if (!g.is_root()) return 0;
+  if (o.shards > 1) {
+    report::printf(
+        "\nshard %d of %d: its %zu ensembles are finished; once every shard is, write the report with "
+        "`demcal campaign %s -o %s --report-only`\n",
+        o.shard, o.shards, all.size(), o.config.c_str(), out.c_str());
+    return 0;
+  }
   t0 = Clock::now();
   summarise(all, c);
   times.add("summaries", since(t0), 0);

@@ -36,7 +36,13 @@ struct CampaignOptions {
   std::string out_dir;       // empty: [output].directory
   bool quiet = false;        // no per-realisation lines
   bool report_only = false;  // write the report from what has finished; run nothing
+  // --shard K/N (a Slurm array task): only every N-th ensemble of the campaign, from the K-th (and
+  // the calibration in shard 0); no report (a last `--report-only` writes it from them all)
+  int shard = 0, shards = 1;
 };
+
+// "K/N" with 0 <= K < N <= 100000 into o.shard, o.shards; InputError otherwise.
+void parse_shard(const std::string& text, CampaignOptions& o);
 
 int run_campaign(const CampaignOptions& o);
 

@@ -3,7 +3,8 @@
 // a few hundred grains at S = 5; soil 40 and 30 mm above a 25 mm gate), 2 realisations each, and a
 // findings file of two tests. It writes its report (Markdown, PDF, the verdicts as numbers), and a
 // campaign killed (SIGKILL) after its first finished realisation, then run again, finishes without
-// running that realisation again and gives the uninterrupted campaign's numbers (issue 27).
+// running that realisation again and gives the uninterrupted campaign's numbers; and its two
+// shards (--shard K/N, the Slurm array) with a last --report-only give the whole campaign (issue 27).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -150,4 +151,26 @@ TEST(CampaignCli, AKilledCampaignFinishesWithoutRepeatingAFinishedRealisation) {
       EXPECT_EQ(column(fs::path(out) / "cases" / c / "ensemble.csv", m),
                 column(fs::path(ref) / "cases" / c / "ensemble.csv", m))
           << c << " " << m;
+}
+
+TEST(CampaignCli, TwoShardsAndAReportGiveTheWholeCampaign) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_campaign_shards");
+  const fs::path cfg = write_campaign(dir);
+  const std::string ref = (dir / "ref").string(), out = (dir / "sharded").string();
+  ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + ref).status, 0);
+  const auto s0 = run_demcal("campaign " + cfg.string() + " -o " + out + " --shard 0/2");
+  ASSERT_EQ(s0.status, 0) << s0.output;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "REPORT.md")) << "a shard writes no report";
+  EXPECT_TRUE(fs::exists(fs::path(out) / "cases/tiny_deep/seed_11/summary.toml"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "cases/tiny_shallow/seed_21")) << "the other shard's ensemble";
+  ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + out + " --shard 1/2").status, 0);
+  const auto rep = run_demcal("campaign " + cfg.string() + " -o " + out + " --report-only");
+  ASSERT_EQ(rep.status, 0) << rep.output;
+  for (const char* c : {"tiny_deep", "tiny_shallow"})
+    EXPECT_EQ(column(fs::path(out) / "cases" / c / "ensemble.csv", "critical_time_s"),
+              column(fs::path(ref) / "cases" / c / "ensemble.csv", "critical_time_s"))
+        << c;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "REPORT.pdf"));
+  for (const char* bad : {"2/2", "1", "a/b", "-1/3", "1/0"})
+    EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + out + " --shard " + bad).status, 2) << bad;
 }

@@ -263,6 +263,10 @@ void add_study_commands(CLI::App& app, Commands& c) {
       ->add_option("--shard", c.campaign_shard,
                    "K/N: only every N-th ensemble from the K-th (a Slurm array task, experiments/cluster/); no report")
       ->type_name("K/N");
+  c.campaign_cmd
+      ->add_option("--only", c.campaign.only,
+                   "Only these ensembles (a case, a scaling study, loose_dt1/S2) and 'calibration'; no report")
+      ->delimiter(',');
 }
 
 // The subcommands of PIV and the listings.

@@ -244,38 +244,55 @@ int run_campaign(const CampaignOptions& o) {
   const std::string out = o.out_dir.empty() ? c.directory : o.out_dir;
   fs::create_directories(out);
   const calib::ProcessGroup& g = calib::process_group();
-  std::optional<DirectoryLock> lock;  // a shard locks its own folder: the shards share the output folder
-  const fs::path own = o.shards > 1 ? fs::path(out) / (".shard_" + std::to_string(o.shard)) : fs::path(out);
+  // a shard (or an --only run) locks a folder of its own: they share the output folder
+  const bool partial = o.shards > 1 || !o.only.empty();
+  std::optional<DirectoryLock> lock;
+  const fs::path own = o.shards > 1      ? fs::path(out) / (".shard_" + std::to_string(o.shard))
+                       : !o.only.empty() ? fs::path(out) / ".only"
+                                         : fs::path(out);
   fs::create_directories(own);
   if (g.is_root()) lock.emplace(own);
   report::printf("demcal %s campaign %s -> %s: %zu cases, %zu scaling studies%s; %d rank(s)\n", DEMCAL_VERSION,
                  o.config.c_str(), out.c_str(), c.cases.size(), c.scaling.size(),
                  c.calibration.empty() ? "" : ", the calibration", g.size);
   check_findings(c, campaign_ensembles(c, out));  // a mistyped finding is said before hours of work
+  auto named = [&](const std::string& n) {
+    for (const std::string& x : o.only)
+      if (x == n || n.rfind(x + "/", 0) == 0) return true;
+    return false;
+  };
+  const bool calibrate = o.only.empty() ? o.shard == 0 : named("calibration");
   CampaignTimes times;
   auto t0 = Clock::now();
-  const double mu_r = o.shard == 0 ? run_calibration_part(c, out, o) : NAN;
-  if (o.shard != 0 && c.feed_mu_r)
+  const double mu_r = calibrate ? run_calibration_part(c, out, o) : NAN;
+  if (!calibrate && c.feed_mu_r && !c.calibration.empty())
     throw InputError(c.source +
                      ": feed_mu_r needs the calibration first: run shard 0 (or the whole campaign) before "
                      "the other shards");
-  times.add("calibration", c.calibration.empty() || o.report_only || o.shard != 0 ? 0.0 : since(t0), 0);
+  times.add("calibration", c.calibration.empty() || o.report_only || !calibrate ? 0.0 : since(t0), 0);
   std::vector<CampaignEnsemble> all = campaign_ensembles(c, out, mu_r);
-  if (o.shards > 1) {
+  if (partial) {
     std::vector<CampaignEnsemble> mine;
     for (std::size_t k = 0; k < all.size(); ++k)
-      if (static_cast<int>(k % static_cast<std::size_t>(o.shards)) == o.shard) mine.push_back(std::move(all[k]));
+      if (o.only.empty() ? static_cast<int>(k % static_cast<std::size_t>(o.shards)) == o.shard : named(all[k].name))
+        mine.push_back(std::move(all[k]));
+    for (const std::string& x : o.only) {
+      bool found = x == "calibration" && !c.calibration.empty();
+      for (const auto& e : mine) found = found || e.name == x || e.name.rfind(x + "/", 0) == 0;
+      if (!found) throw InputError("--only '" + x + "': not an ensemble (nor the calibration) of " + c.source);
+    }
     all = std::move(mine);
   }
   t0 = Clock::now();
   if (!o.report_only) run_realisations(all, c, times);
   times.add("realisations (elapsed)", since(t0), 0);
   if (!g.is_root()) return 0;
-  if (o.shards > 1) {
+  if (partial) {
     report::printf(
-        "\nshard %d of %d: its %zu ensembles are finished; once every shard is, write the report with "
-        "`demcal campaign %s -o %s --report-only`\n",
-        o.shard, o.shards, all.size(), o.config.c_str(), out.c_str());
+        "\n%s: its %zu ensembles are finished; write the report with `demcal campaign %s -o %s "
+        "--report-only`\n",
+        o.only.empty() ? ("shard " + std::to_string(o.shard) + " of " + std::to_string(o.shards)).c_str() : "--only",
+        all.size(), o.config.c_str(), out.c_str());
     return 0;
   }
   t0 = Clock::now();

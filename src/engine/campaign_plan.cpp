@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.hpp"
+#include "io/toml_reader.hpp"
 #include "engine/case_ensemble.hpp"
 #include "engine/case_outputs.hpp"
 
@@ -70,12 +71,7 @@ CalibrationAnswer read_calibration_answer(const std::string& dir) {
   CalibrationAnswer a;
   const fs::path f = fs::path(dir) / "result.toml";
   if (!fs::exists(f)) return a;
-  toml::table t;
-  try {
-    t = toml::parse_file(f.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(f.string() + ": " + std::string(e.description()));
-  }
+  const toml::table t = io::parse_toml(io::read_config_file(f.string()), f.string());
   a.value = t["fit"]["rolling_friction"].value_or(NAN);
   a.lo = t["fit"]["rolling_friction_ci95"][0].value_or(NAN);
   a.hi = t["fit"]["rolling_friction_ci95"][1].value_or(NAN);

@@ -357,6 +357,11 @@ void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEn
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof when, "%F", std::gmtime(&now));
+  std::size_t complete = 0;
+  for (const auto& e : all) complete += progress_of(e).complete;
+  doc.paragraph("**" + std::to_string(complete) + " of the " + std::to_string(all.size()) +
+                " ensembles are complete**" +
+                (complete == all.size() ? "." : ": the others' findings say \"not measured\" until they are."));
   doc.paragraph("Made by `demcal campaign " + c.source + "` (demcal " + DEMCAL_VERSION + ", " + when +
                 "). Findings: " + c.findings + ". Rolling friction of the cases: " +
                 (std::isnan(fed_mu_r) ? std::string("Table 2's (each case file's own)")

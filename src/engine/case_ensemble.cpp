@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/toml_reader.hpp"
 #include "core/replaced_file.hpp"
 #include "io/csv_table.hpp"
 #include "io/plot.hpp"
@@ -82,12 +83,7 @@ SinkholeCase with_reused_fit(const SinkholeCase& c, const std::string& first_dir
   const fs::path dir(first_dir);
   const fs::path file = fs::exists(dir / "summary.toml") ? dir / "summary.toml" : dir / "packing_summary.toml";
   if (!fs::exists(file)) return one;
-  toml::table t;
-  try {
-    t = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(file.string() + ": " + std::string(e.description()));
-  }
+  const toml::table t = io::parse_toml(io::read_config_file(file.string()), file.string());
   for (auto& p : one.fit)
     if (const auto v = t["fitted_" + p.range.name].value<double>(); v && *v >= p.range.lo && *v <= p.range.hi)
       p.range.initial = *v;

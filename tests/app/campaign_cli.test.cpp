@@ -171,6 +171,15 @@ TEST(CampaignCli, TwoShardsAndAReportGiveTheWholeCampaign) {
               column(fs::path(ref) / "cases" / c / "ensemble.csv", "critical_time_s"))
         << c;
   EXPECT_TRUE(fs::exists(fs::path(out) / "REPORT.pdf"));
+  // --only: one ensemble, then the report sees it complete and the other not yet
+  const std::string part = (dir / "only").string();
+  const auto only = run_demcal("campaign " + cfg.string() + " -o " + part + " --only tiny_shallow");
+  ASSERT_EQ(only.status, 0) << only.output;
+  EXPECT_TRUE(fs::exists(fs::path(part) / "cases/tiny_shallow/seed_22/summary.toml"));
+  EXPECT_FALSE(fs::exists(fs::path(part) / "cases/tiny_deep/seed_11"));
+  ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --report-only").status, 0);
+  EXPECT_NE(slurp(fs::path(part) / "REPORT.md").find("1 of the 2 ensembles are complete"), std::string::npos);
+  EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --only tiny_nowhere").status, 2);
   for (const char* bad : {"2/2", "1", "a/b", "-1/3", "1/0"})
     EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + out + " --shard " + bad).status, 2) << bad;
 }

@@ -265,7 +265,7 @@ void add_study_commands(CLI::App& app, Commands& c) {
       ->type_name("K/N");
   c.campaign_cmd
       ->add_option("--only", c.campaign.only,
-                   "Only these ensembles (a case, a scaling study, loose_dt1/S2) and 'calibration'; no report")
+                   "Only these ensembles (a case; scaling/<study>, scaling/<study>/S2) and 'calibration'; no report")
       ->delimiter(',');
 }
 

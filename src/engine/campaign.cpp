@@ -256,6 +256,8 @@ int run_campaign(const CampaignOptions& o) {
                  o.config.c_str(), out.c_str(), c.cases.size(), c.scaling.size(),
                  c.calibration.empty() ? "" : ", the calibration", g.size);
   check_findings(c, campaign_ensembles(c, out));  // a mistyped finding is said before hours of work
+  // a case by its name, a scaling study as scaling/<name> (all its factors) or scaling/<name>/S<S>
+  auto full_name = [](const CampaignEnsemble& e) { return e.part == "scaling" ? "scaling/" + e.name : e.name; };
   auto named = [&](const std::string& n) {
     for (const std::string& x : o.only)
       if (x == n || n.rfind(x + "/", 0) == 0) return true;
@@ -274,11 +276,12 @@ int run_campaign(const CampaignOptions& o) {
   if (partial) {
     std::vector<CampaignEnsemble> mine;
     for (std::size_t k = 0; k < all.size(); ++k)
-      if (o.only.empty() ? static_cast<int>(k % static_cast<std::size_t>(o.shards)) == o.shard : named(all[k].name))
+      if (o.only.empty() ? static_cast<int>(k % static_cast<std::size_t>(o.shards)) == o.shard
+                         : named(full_name(all[k])))
         mine.push_back(std::move(all[k]));
     for (const std::string& x : o.only) {
       bool found = x == "calibration" && !c.calibration.empty();
-      for (const auto& e : mine) found = found || e.name == x || e.name.rfind(x + "/", 0) == 0;
+      for (const auto& e : mine) found = found || full_name(e) == x || full_name(e).rfind(x + "/", 0) == 0;
       if (!found) throw InputError("--only '" + x + "': not an ensemble (nor the calibration) of " + c.source);
     }
     all = std::move(mine);

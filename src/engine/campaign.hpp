@@ -40,8 +40,9 @@ struct CampaignOptions {
   // --shard K/N (a Slurm array task): only every N-th ensemble of the campaign, from the K-th (and
   // the calibration in shard 0); no report (a last `--report-only` writes it from them all)
   int shard = 0, shards = 1;
-  // --only NAME,...: only these ensembles (a case, a scaling study with all its factors, or one
-  // factor as loose_dt1/S2) and "calibration" if named; no report. Empty: all.
+  // --only NAME,...: only these ensembles (a case by its name, a scaling study as scaling/<name>
+  // with all its factors, or one factor as scaling/<name>/S2) and "calibration" if named; no
+  // report. Empty: all.
   std::vector<std::string> only;
 };
 

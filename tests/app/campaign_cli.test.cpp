@@ -180,6 +180,8 @@ TEST(CampaignCli, TwoShardsAndAReportGiveTheWholeCampaign) {
   ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --report-only").status, 0);
   EXPECT_NE(slurp(fs::path(part) / "REPORT.md").find("1 of the 2 ensembles are complete"), std::string::npos);
   EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --only tiny_nowhere").status, 2);
+  EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --only scaling/tiny_deep").status, 2)
+      << "a case's name is not a scaling study's";
   for (const char* bad : {"2/2", "1", "a/b", "-1/3", "1/0"})
     EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + out + " --shard " + bad).status, 2) << bad;
 }

@@ -252,6 +252,12 @@ int run_campaign(const CampaignOptions& o) {
                                          : fs::path(out);
   fs::create_directories(own);
   if (g.is_root()) lock.emplace(own);
+  // the other ranks say nothing (rank 0 hears of every realisation), errors excepted
+  std::optional<report::ScopedSink> mute;
+  if (!g.is_root())
+    mute.emplace([](report::Channel ch, std::string_view s) {
+      if (ch == report::Channel::Error) report::terminal()(ch, s);
+    });
   report::printf("demcal %s campaign %s -> %s: %zu cases, %zu scaling studies%s; %d rank(s)\n", DEMCAL_VERSION,
                  o.config.c_str(), out.c_str(), c.cases.size(), c.scaling.size(),
                  c.calibration.empty() ? "" : ", the calibration", g.size);

@@ -4,7 +4,8 @@
 // findings file of two tests. It writes its report (Markdown, PDF, the verdicts as numbers), and a
 // campaign killed (SIGKILL) after its first finished realisation, then run again, finishes without
 // running that realisation again and gives the uninterrupted campaign's numbers; and its two
-// shards (--shard K/N, the Slurm array) with a last --report-only give the whole campaign (issue 27).
+// shards (--shard K/N, the Slurm array) with a last --report-only, and two MPI ranks, give the
+// whole campaign's numbers (issue 27).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -184,4 +185,33 @@ TEST(CampaignCli, TwoShardsAndAReportGiveTheWholeCampaign) {
       << "a case's name is not a scaling study's";
   for (const char* bad : {"2/2", "1", "a/b", "-1/3", "1/0"})
     EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + out + " --shard " + bad).status, 2) << bad;
+}
+
+TEST(CampaignCli, TwoMpiRanksShareTheRealisationsAndGiveTheOneProcessNumbers) {
+#if !defined(DEMCAL_TESTS_HAVE_MPI)
+  GTEST_SKIP() << "demcal was built without MPI (OpenMPI not found at configure time)";
+#else
+  if (std::system("command -v " DEMCAL_MPIEXEC " > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no " DEMCAL_MPIEXEC " on PATH";
+  const fs::path dir = demcal::testing::fresh_dir("demcal_campaign_mpi");
+  const fs::path cfg = write_campaign(dir);
+  const std::string ref = (dir / "ref").string(), out = (dir / "mpi").string();
+  ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + ref).status, 0);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // root in a container; --oversubscribe: ctest runs others beside it
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const auto mpi = run_demcal("campaign " + cfg.string() + " -o " + out, DEMCAL_MPIEXEC " -np 2 --oversubscribe");
+  ASSERT_EQ(mpi.status, 0) << mpi.output;
+  EXPECT_NE(mpi.output.find("2 rank(s)"), std::string::npos) << mpi.output;
+  EXPECT_NE(mpi.output.find("(rank 1;"), std::string::npos) << "rank 1 ran none: " << mpi.output;
+  std::size_t banners = 0;
+  for (std::size_t p = 0; (p = mpi.output.find("campaign round 1", p)) != std::string::npos; ++p) ++banners;
+  EXPECT_EQ(banners, 1u) << "only rank 0 speaks: " << mpi.output;
+  for (const char* c : {"tiny_deep", "tiny_shallow"})
+    for (const char* m : {"critical_time_s", "void_ratio_core", "max_w_mm_at_tc"})
+      EXPECT_EQ(column(fs::path(out) / "cases" / c / "ensemble.csv", m),
+                column(fs::path(ref) / "cases" / c / "ensemble.csv", m))
+          << c << " " << m;
+  EXPECT_EQ(slurp(fs::path(out) / "verdicts.toml").substr(slurp(fs::path(out) / "verdicts.toml").find('\n')),
+            slurp(fs::path(ref) / "verdicts.toml").substr(slurp(fs::path(ref) / "verdicts.toml").find('\n')));
+#endif
 }

@@ -14,7 +14,7 @@ out=out/paper
 res=results/paper
 mkdir -p "$out" "$res"
 "$DEMCAL" campaign experiments/paper/campaign.toml -o "$out" "$@" 2>&1 | tee -a "$out/terminal.txt"
-cp "$out/REPORT.md" "$out/REPORT.pdf" "$out/verdicts.toml" "$out/campaign_log.csv" "$res/"
+cp "$out/REPORT.md" "$out/REPORT.pdf" "$out/verdicts.toml" "$out/campaign_log.csv" "$out/cases.md" "$res/"
 rm -rf "$res/pictures" && cp -r "$out/pictures" "$res/pictures"
 for part in cases scaling; do
   [ -d "$out/$part" ] || continue

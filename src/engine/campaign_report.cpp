@@ -213,7 +213,9 @@ void verdicts(io::ReportDoc& doc, const std::vector<Finding>& findings, const En
   doc.table({"id", "finding", "quantity", "value [95 %]", "rule: verdict"}, rows);
 }
 
-void case_table(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, const Ensembles& ens) {
+// The cases' table, in the report and alone as <out>/cases.md (results/sinkhole_trapdoor/cases.md).
+void case_table(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, const Ensembles& ens,
+                const std::string& out, const std::string& source) {
   std::vector<std::vector<std::string>> rows;
   for (const CampaignEnsemble& e : all) {
     if (e.part != "cases") continue;
@@ -234,16 +236,23 @@ void case_table(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, co
                     with_ci(est("max_w_mm_at_tc"), "%.2f"), with_ci(est("max_w_mm_at_T1_5"), "%.2f"),
                     with_ci(est("surface_width_mm_at_tc"), "%.0f")});
   }
-  doc.heading("The cases as ensembles", 2);
-  doc.paragraph(
+  const std::string text =
       "Mean and 95 % interval of the mean (Student t) over the realisations: independent packings, each fitted "
       "to the case's void ratio, and their drainages. The realisations ran until the interval of T_c was within "
       "the campaign's precision rule (reached) or its cap (capped). Void ratios of the core and of the whole "
       "layer; lost mass at T_c (g); largest settlement of the whole-thickness field at T = 1 and 1.5 (mm); the "
-      "settled zone's width at the surface at T_c (mm). Each realisation's values: cases/<case>/ensemble.md.");
-  doc.table({"case", "realisations", "T_c (ms)", "stage 2 (ms)", "stage 4 (ms)", "e core", "e layer", "lost at T_c (g)",
-             "max w T=1 (mm)", "max w T=1.5 (mm)", "surface width (mm)"},
-            rows);
+      "settled zone's width at the surface at T_c (mm). Each realisation's values: cases/<case>/ensemble.md.";
+  const std::vector<std::string> header = {"case",           "realisations",     "T_c (ms)",          "stage 2 (ms)",
+                                           "stage 4 (ms)",   "e core",           "e layer",           "lost at T_c (g)",
+                                           "max w T=1 (mm)", "max w T=1.5 (mm)", "surface width (mm)"};
+  doc.heading("The cases as ensembles", 2);
+  doc.paragraph(text);
+  doc.table(header, rows);
+  io::ReportDoc alone;
+  alone.heading("The sinkhole cases as ensembles");
+  alone.paragraph("Made by `demcal campaign " + source + "` (demcal " + DEMCAL_VERSION + "). " + text);
+  alone.table(header, rows);
+  replace_file((fs::path(out) / "cases.md").string(), io::report_markdown(alone));
 }
 
 // z/D_t and the strong-contact share of the three depths of one density, mean and band.
@@ -377,7 +386,7 @@ void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEn
   vt << "# demcal " << DEMCAL_VERSION << " campaign " << c.source
      << ": each finding's test, its estimate and verdict\n";
   verdicts(doc, read_findings(c.findings), ens, vt);
-  case_table(doc, all, ens);
+  case_table(doc, all, ens, out, c.source);
   if (c.comparison) comparison_pictures(doc, ens, out);
   scaling_section(doc, all);
   cost_section(doc, all, out, times);

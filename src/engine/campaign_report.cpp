@@ -263,14 +263,16 @@ void comparison_pictures(io::ReportDoc& doc, const Ensembles& ens, const std::st
     for (const auto& [column, what] : std::vector<std::pair<std::string, std::string>>{
              {"z_whole_over_Dt", "z / D_t"},
              {"strong_percent", "strong contacts (%)"},
-             {"strong_percent_gate_zone", "strong contacts above the gate (%)"}}) {
+             {"strong_percent_gate_zone", "strong contacts above the gate (%)"},
+             {"lost_mass_kg", "lost mass (g)"}}) {
+      const double scale = column == "lost_mass_kg" ? 1e3 : 1.0;
       io::LinePlot p{
           std::string(density) + ": " + what + " against T, mean and 95 % band", "T = t / T_c", what, {}, {}};
       p.x_min = 0, p.x_max = io::kNormalisedTimeWindow;
       int colour = 0;
       for (const auto& [name, e] : ens.cases()) {
         if (name.rfind(density, 0) != 0) continue;
-        const calib::Band b = series_band(e.runs, column, grid);
+        const calib::Band b = series_band(e.runs, column, grid, scale);
         const std::string label = name + " (" + std::to_string(e.runs.size()) + ")";
         p.series.push_back({label, b.x, b.mean, {}, true, false, colour});
         p.series.push_back({"", b.x, b.lo, {}, true, false, colour, true});

@@ -4,6 +4,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
 #include <csignal>
 #include <cstdlib>
 #include <ctime>
@@ -148,10 +154,89 @@ double run_calibration_part(const CampaignConfig& c, const std::string& out, con
   return a.value;
 }
 
-// Runs the realisations the plan asks for, round by round, on this process's slots and every rank.
-void run_realisations(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c, CampaignTimes& times) {
-  const char* kill_after = std::getenv("DEMCAL_FAULT_KILL_AFTER_REALISATIONS");  // the kill test's fault
+// One realisation of a task, with its wall time.
+double run_task(const std::vector<CampaignEnsemble>& all, const RealisationTask& t, int threads) {
+  const CampaignEnsemble& e = all[t.ensemble];
+  const auto ts = Clock::now();
+  CaseRunOptions ro;
+  ro.quiet = true, ro.threads = threads;
+  run_case_realisation(t.reuse_from.empty() ? e.c : with_reused_fit(e.c, t.reuse_from), ro, t.seed, t.dir);
+  return since(ts);
+}
+
+// What a finished realisation says and counts (and the kill test's fault after the N-th).
+struct Finisher {
+  const std::vector<CampaignEnsemble>& all;
+  CampaignTimes& times;
+  const char* kill_after = std::getenv("DEMCAL_FAULT_KILL_AFTER_REALISATIONS");
   long finished = 0;
+  void operator()(const RealisationTask& t, double wall, int rank, double since_start) {
+    const CampaignEnsemble& e = all[t.ensemble];
+    times.add(e.part, wall, 1);
+    report::printf("   finished %s seed %llu in %s (rank %d; %s since the realisations began)\n", e.name.c_str(),
+                   static_cast<unsigned long long>(t.seed), hms(wall).c_str(), rank, hms(since_start).c_str());
+    if (kill_after && ++finished == std::strtol(kill_after, nullptr, 10)) ::kill(::getpid(), SIGKILL);
+  }
+};
+
+// One process: its slots take the next task the plan allows the moment one is free (a later
+// realisation of an ensemble starts as soon as the first has finished its fit), so no slot waits
+// for a round to end. What each realisation gives is the same whatever the order: it depends on its
+// case, its seed and the first realisation's fit only.
+void run_realisations_here(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c, Finisher& done) {
+  calib::BatchSettings bs;
+  bs.slots = c.slots, bs.threads_per_evaluation = c.threads;
+  const int slots = calib::batch_slots(bs);
+  std::mutex m;
+  std::condition_variable cv;
+  std::set<std::string> running;
+  std::exception_ptr error;
+  const auto t0 = Clock::now();
+  auto worker = [&] {
+    std::unique_lock<std::mutex> lock(m);
+    for (;;) {
+      if (error) return;
+      std::optional<RealisationTask> next;
+      for (const RealisationTask& t : plan_round(all))
+        if (!running.count(t.dir)) {
+          next = t;
+          break;
+        }
+      if (!next) {
+        if (running.empty()) return;  // nothing left, nothing that could free more
+        cv.wait(lock);
+        continue;
+      }
+      running.insert(next->dir);
+      report::printf("   started %s seed %llu\n", all[next->ensemble].name.c_str(),
+                     static_cast<unsigned long long>(next->seed));
+      lock.unlock();
+      double wall = 0;
+      std::exception_ptr failed;
+      try {
+        wall = run_task(all, *next, c.threads);
+      } catch (...) {
+        failed = std::current_exception();
+      }
+      lock.lock();
+      running.erase(next->dir);
+      if (failed && !error) error = failed;
+      if (!failed) done(*next, wall, 0, since(t0));
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < slots; ++k) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// Runs the realisations the plan asks for: on one process as slots come free; across MPI ranks
+// round by round (calib::run_batch), every rank planning the same round from the shared folder.
+void run_realisations(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c, CampaignTimes& times) {
+  Finisher done{all, times};
+  if (calib::process_group().size == 1) return run_realisations_here(all, c, done);
+  const auto t_start = Clock::now();
   for (int round = 1;; ++round) {
     const std::vector<RealisationTask> tasks = plan_round(all);
     if (tasks.empty()) break;
@@ -163,34 +248,23 @@ void run_realisations(const std::vector<CampaignEnsemble>& all, const CampaignCo
     std::vector<calib::BatchPoint> points;
     std::vector<std::size_t> todo;
     for (std::size_t k = 0; k < tasks.size(); ++k) points.push_back({k, {}}), todo.push_back(k);
-    const auto t0 = Clock::now();
     calib::BatchSettings bs;
     bs.slots = c.slots, bs.threads_per_evaluation = c.threads;
     calib::run_batch(
         points, todo,
         [&](const calib::BatchPoint& p) {
-          const RealisationTask& t = tasks[p.index];
-          const CampaignEnsemble& e = all[t.ensemble];
           Evaluation ev;
-          const auto ts = Clock::now();
-          CaseRunOptions ro;
-          ro.quiet = true, ro.threads = c.threads;
-          run_case_realisation(t.reuse_from.empty() ? e.c : with_reused_fit(e.c, t.reuse_from), ro, t.seed, t.dir);
-          ev.wall_seconds = since(ts);
+          ev.wall_seconds = run_task(all, tasks[p.index], c.threads);
           return ev;
         },
         bs,
         [&](const calib::BatchResult& r) {
           const RealisationTask& t = tasks[r.index];
-          const CampaignEnsemble& e = all[t.ensemble];
           if (r.evaluation.failed)
             throw SimulationError(
-                "campaign: " + e.name + " seed " + std::to_string(t.seed) + ": " + r.evaluation.message, 0);
-          times.add(e.part, r.evaluation.wall_seconds, 1);
-          report::printf("   finished %s seed %llu in %s (rank %d; %s into round %d)\n", e.name.c_str(),
-                         static_cast<unsigned long long>(t.seed), hms(r.evaluation.wall_seconds).c_str(), r.rank,
-                         hms(since(t0)).c_str(), round);
-          if (kill_after && ++finished == std::strtol(kill_after, nullptr, 10)) ::kill(::getpid(), SIGKILL);
+                "campaign: " + all[t.ensemble].name + " seed " + std::to_string(t.seed) + ": " + r.evaluation.message,
+                0);
+          done(t, r.evaluation.wall_seconds, r.rank, since(t_start));
         });
     calib::barrier();
   }

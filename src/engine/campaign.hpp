@@ -17,11 +17,13 @@
 //   [comparison]   enabled = true: the cases' series and fields side by side (demcal report)
 //   [output]       directory = "out/paper"
 //
-// How it runs: the realisations of every ensemble are tasks of one batch (calib/batch.hpp: side
-// by side on this machine's cores and across MPI ranks; every rank must see the same output
-// folder). Rounds: first each ensemble's first realisation (its packing fit is re-used by the
-// others, engine/sinkhole_case.hpp reuse_fit), then the rest of each one's minimum, then one more
-// per ensemble whose precision rule says "more", until every rule is reached or capped. A
+// How it runs: the realisations of every ensemble are tasks; what may run next is planned from
+// what has finished: each ensemble's first realisation (its packing fit is re-used by the others,
+// engine/sinkhole_case.hpp reuse_fit), then the rest of its minimum, then one more while its
+// precision rule says "more", until every rule is reached or capped. In one process the slots
+// (its cores / threads_per_realisation) take the next allowed task the moment one is free; under
+// mpirun the tasks go round by round through calib/batch.hpp (every rank must see the same output
+// folder). A realisation's numbers do not depend on where or when it ran. A
 // realisation that finished is never run again (its summary.toml is read back); one that was
 // killed resumes from its checkpoints. Then each ensemble's tables and pictures, the scaling
 // tables, the comparison, and the report: <dir>/REPORT.md, REPORT.pdf, campaign.toml (the verdicts

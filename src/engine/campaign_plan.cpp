@@ -22,7 +22,10 @@ EnsembleProgress progress_of(const CampaignEnsemble& e) {
     const fs::path d = fs::path(e.dir) / seed_folder(s);
     if (!fs::exists(d / "summary.toml")) break;
     ++p.finished;
-    if (R.precision) p.values.push_back(load_sinkhole_outputs(d.string()).num_or_nan(R.precision->measurement));
+    if (R.precision) {  // the summary alone (a plan is made each time a slot frees: no series read)
+      const toml::table t = io::parse_toml(io::read_config_file((d / "summary.toml").string()), d.string());
+      p.values.push_back(t[R.precision->measurement].value_or(NAN));
+    }
   }
   if (!R.precision) {
     p.complete = p.finished == R.seeds.size();

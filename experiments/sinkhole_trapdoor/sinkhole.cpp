@@ -37,6 +37,8 @@ void validate_spec(const SinkholeSpec& s) {
   need(s.compaction_pressure > 0 && s.compaction_speed > 0, "compaction_pressure and compaction_speed must be > 0");
   need(s.tap_count >= 0 && s.tap_count == std::floor(s.tap_count) && s.tap_count <= 1e6,
        "tap_count must be a whole number in [0, 1e6]");
+  need(s.tap_from_layer >= 1 && s.tap_from_layer == std::floor(s.tap_from_layer),
+       "tap_from_layer must be a whole number >= 1");
   need(s.tap_intensity >= 0 && s.tap_frequency > 0 && s.tap_rest >= 0,
        "tap_intensity and tap_rest must be >= 0, tap_frequency > 0");
   for (double mu : {s.friction, s.rolling_friction, s.prep_friction, s.prep_rolling_friction, s.face_friction,
@@ -187,6 +189,8 @@ const FieldTable<SinkholeSpec>& sinkhole_fields() {
        field("tap_frequency", &S::tap_frequency, "Hz", positive(1e5), "frequency of a tap's one-cycle shake"),
        field("tap_count", &S::tap_count, "-", non_negative(1e6), "taps per layer (a whole number)"),
        field("tap_rest", &S::tap_rest, "s", non_negative(1e3), "rest after each tap"),
+       field("tap_from_layer", &S::tap_from_layer, "-", positive(1e6),
+             "first layer tapped (a whole number; 1: every layer)"),
        field("settle_rest_speed", &S::settle_rest_speed, "m/s", positive(10), "rms speed that ends a settling stage"),
        field("max_settle_time", &S::max_settle_time, "s", positive(1e4), "longest settling stage"),
        field("void_clearance", &S::void_clearance, "-", non_negative(1e3),
@@ -286,7 +290,7 @@ void fill_in_layers(Simulation& sim, const SinkholeSpec& s, double W, double t, 
     if (s.compaction == "plate") {
       report_every(sim, progress, "compact " + name);
       compact_with_plate(sim, s, W * t, t);
-    } else if (s.compaction == "tap") {
+    } else if (s.compaction == "tap" && k >= static_cast<int>(s.tap_from_layer)) {
       report_every(sim, progress, "tap " + name);
       tap(sim, s);
     }

@@ -9,7 +9,8 @@
 //                (a static surcharge, as tamping does), then lifted off (compaction = "plate"); or
 //                the box is tapped `tap_count` times (compaction = "tap"): each tap one cycle of a
 //                vertical shake of peak acceleration `tap_intensity` x g at `tap_frequency`, then
-//                `tap_rest` s at rest (the lab's vibrated or knocked mould);
+//                `tap_rest` s at rest (the lab's vibrated or knocked mould), after each layer from
+//                `tap_from_layer` on (1: every layer; the last: the whole box once);
 //   strike off-> grains whose centre lies above the soil height D_t are removed; settle again;
 //   restore   -> the calibrated friction (Table 2) is assigned and the layer re-equilibrates;
 //   open gate -> the gate (width B, centred in the floor) opens at t0; grains that fall through it
@@ -67,6 +68,8 @@ struct SinkholeSpec {
   double tap_frequency = 30.0;          // Hz of the one-cycle shake of a tap
   double tap_count = 10;                // taps per layer (a whole number)
   double tap_rest = 0.03;               // s at rest after each tap
+  double tap_from_layer = 1;            // layers from this one on are tapped (1: every layer; the
+                                        // number of layers: the whole box once, at the end)
   double settle_rest_speed = 2e-3;      // m/s rms: a layer has settled
   double max_settle_time = 0.4;         // s per settling stage
   // Void-ratio measurement: the core region is clear of the side walls, the floor and the free

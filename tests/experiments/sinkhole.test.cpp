@@ -168,6 +168,35 @@ TEST(SinkholeTrapdoor, TappingDensifiesALooseFrictionalPacking) {
   EXPECT_LT(tapped.core.void_ratio, plain.core.void_ratio - 0.02);
 }
 
+TEST(SinkholeTrapdoor, TappingFromTheLastLayerTapsOnlyTheWholeBox) {
+  // Issue 27 item 5: tap_from_layer = the number of layers taps the whole box once, at the end.
+  // Two 15 mm layers, 4 taps of 1 / 30 s + 30 ms: tapping both layers simulates 4 x 63.3 ms more
+  // than tapping the last only (the settling stages end on their own rest criterion, so the
+  // difference is that within their spread); and the key of the packing tells the two apart.
+  SinkholeSpec s;
+  s.soil_height = 0.030;
+  s.layer_height = 0.015;
+  s.periodic_y = true;
+  s.prep_friction = 0.5, s.prep_rolling_friction = 0.5;
+  s.threads = 1;
+  s.seed = 7;
+  s.compaction = "tap";
+  s.tap_intensity = 2.5;
+  s.tap_count = 4;
+  PackingReport every, last;
+  prepare_packing(s, &every, 0.03);
+  const std::string key_every = packing_key(s, 0.03);
+  s.tap_from_layer = 2;
+  prepare_packing(s, &last, 0.03);
+  const double one_layer_of_taps = 4 * (1.0 / 30.0 + 0.03);
+  std::printf("two layers: %.3f s simulated tapping both, %.3f s the last only (4 taps: %.3f s)\n",
+              every.simulated_time, last.simulated_time, one_layer_of_taps);
+  EXPECT_GT(every.simulated_time - last.simulated_time, 0.5 * one_layer_of_taps);
+  EXPECT_NE(packing_key(s, 0.03), key_every);
+  s.tap_from_layer = 1.5;
+  EXPECT_THROW(prepare_packing(s, nullptr, 0.03), InputError);
+}
+
 TEST(SinkholeTrapdoor, DisplacedHeightAndStageRules) {
   measure::DisplacementGrid g = measure::make_displacement_grid(-0.02, 0.005, 0.01, 0.01, 5, 4);
   for (auto& v : g.valid) v = 1;

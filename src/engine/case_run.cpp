@@ -572,7 +572,8 @@ void write_packing_summary(const fs::path& out, const SinkholeCase& c, const Sin
      << spec.compaction << "\"\nprep_friction = " << spec.prep_friction
      << "\nprep_rolling_friction = " << spec.prep_rolling_friction << "\nparticles = " << pr.particles
      << "\nvoid_ratio_core = " << pr.core.void_ratio << "\nvoid_ratio_whole_layer = " << pr.whole.void_ratio
-     << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height << "\n"
+     << "\nvoid_clearance_y = " << spec.void_clearance_y << "\nsurface_height_m = " << pr.surface_height
+     << "\npacking_simulated_s = " << pr.simulated_time << "\n"
      << fit_summary << "packing_wall_s = " << packing_seconds << "\n";
   ps.commit();
 }
@@ -645,9 +646,9 @@ void write_case_summary(const fs::path& out, const SinkholeCase& c, const Sinkho
      << "\nstage3_s = " << res.stages.stage3 << "\nstage4_s = " << res.stages.stage4
      << "\ndrain_simulated_s = " << last.t << "\nlost_particles = " << last.lost
      << "\nlost_mass_kg = " << last.lost_mass << "\npacking_wall_s = " << packing_seconds
-     << "\npacking_reused = " << (reused ? "true" : "false") << "\ndrain_wall_s = " << drain_seconds
-     << "\ndrain_particle_steps_per_s = " << rate << "\ntotal_wall_s = " << total_seconds
-     << "\nthreads = " << spec.threads << "\nseed = " << spec.seed << "\n";
+     << "\npacking_simulated_s = " << pr.simulated_time << "\npacking_reused = " << (reused ? "true" : "false")
+     << "\ndrain_wall_s = " << drain_seconds << "\ndrain_particle_steps_per_s = " << rate
+     << "\ntotal_wall_s = " << total_seconds << "\nthreads = " << spec.threads << "\nseed = " << spec.seed << "\n";
   sm << "# the settled zone (-w >= " << spec.threshold * 1e3 << " mm) and the strain zone (|e_v| >= 1 %) of the\n"
      << "# whole-thickness field (engine/case_measures.hpp)\n";
   for (const auto& [k, v] : field_measures(spec, res.frames, Tc)) sm << k << " = " << v << "\n";
@@ -819,7 +820,8 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
   const std::string key = packing_key(spec);
   const World& packing = box.packing;
   const double packing_seconds = box.seconds;
-  const PackingReport pr = measure_packing(spec, packing);
+  PackingReport pr = measure_packing(spec, packing);
+  pr.simulated_time = packing.time;  // the preparation's simulated time (its World starts at 0)
   say("packing: %zu grains, surface at %.1f mm, void ratio %.4f in the core (%.4f over the whole layer)%s, %s\n",
       pr.particles, pr.surface_height * 1e3, pr.core.void_ratio, pr.whole.void_ratio,
       std::isnan(c.target_void_ratio) ? "" : (", target " + std::to_string(c.target_void_ratio).substr(0, 5)).c_str(),

@@ -168,43 +168,67 @@ class PdfWriter {
     if (!line.empty()) flush();
     weight(false);
   }
+  // A cell's text in lines no wider than `width` (a word longer than it stands alone on its line).
+  std::vector<std::string> wrap(const std::string& text, double width) {
+    std::vector<std::string> lines;
+    std::istringstream words(plain(text));
+    std::string word, line;
+    while (words >> word) {
+      const std::string next = line.empty() ? word : line + ' ' + word;
+      if (!line.empty() && width_of(next) > width)
+        lines.push_back(line), line = word;
+      else
+        line = next;
+    }
+    if (!line.empty() || lines.empty()) lines.push_back(line);
+    return lines;
+  }
+  // Columns at their natural width where the table fits the text width; otherwise the widest are
+  // capped (the cap found by bisection so that the columns fill the width) and their cells wrap.
   void table(const ReportBlock& b) {
     const std::size_t n = b.header.size();
-    double pt = 7.5;
-    std::vector<double> w(n, 0.0);
-    auto measure = [&] {
-      cairo_set_font_size(cr_, pt);
-      std::fill(w.begin(), w.end(), 0.0);
-      for (std::size_t k = 0; k < n; ++k) {
-        w[k] = width_of(plain(b.header[k]));
-        for (const auto& r : b.rows)
-          if (k < r.size()) w[k] = std::max(w[k], width_of(plain(r[k])));
-        w[k] += 6;
-      }
-    };
-    measure();
-    double total = 0;
-    for (double x : w) total += x;
-    if (total > kTextW) {
-      pt *= kTextW / total;
-      measure();
+    const double pt = 7.5, gap = 6;
+    cairo_set_font_size(cr_, pt);
+    std::vector<double> natural(n, 0.0), w(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      natural[k] = width_of(plain(b.header[k]));
+      for (const auto& r : b.rows)
+        if (k < r.size()) natural[k] = std::max(natural[k], width_of(plain(r[k])));
     }
+    auto fill = [&](double cap) {
+      double total = 0;
+      for (std::size_t k = 0; k < n; ++k) total += (w[k] = std::min(natural[k], cap)) + gap;
+      return total;
+    };
+    double lo = 20, hi = 1e4;
+    if (fill(hi) > kTextW)
+      for (int it = 0; it < 40; ++it) (fill(0.5 * (lo + hi)) > kTextW ? hi : lo) = 0.5 * (lo + hi);
+    const double total = fill(fill(hi) > kTextW ? lo : hi);
     auto row = [&](const std::vector<std::string>& cells, bool bold) {
-      space(pt * 1.5);
-      y_ += pt * 1.5;
       weight(bold);
       cairo_set_font_size(cr_, pt);
+      std::vector<std::vector<std::string>> lines(n);
+      std::size_t height = 1;
+      for (std::size_t k = 0; k < n; ++k) {
+        lines[k] = wrap(k < cells.size() ? cells[k] : "", w[k]);
+        height = std::max(height, lines[k].size());
+      }
+      space(pt * 1.35 * static_cast<double>(height) + 0.3 * pt);
+      const double top = y_;
       double x = kMargin;
       for (std::size_t k = 0; k < n; ++k) {
-        cairo_move_to(cr_, x, y_);
-        if (k < cells.size()) cairo_show_text(cr_, plain(cells[k]).c_str());
-        x += w[k];
+        for (std::size_t q = 0; q < lines[k].size(); ++q) {
+          cairo_move_to(cr_, x, top + pt * 1.35 * static_cast<double>(q + 1));
+          cairo_show_text(cr_, lines[k][q].c_str());
+        }
+        x += w[k] + gap;
       }
+      y_ = top + pt * 1.35 * static_cast<double>(height) + 0.3 * pt;
       weight(false);
     };
     row(b.header, true);
     cairo_set_line_width(cr_, 0.4);
-    cairo_move_to(cr_, kMargin, y_ + 0.4 * pt), cairo_line_to(cr_, kMargin + std::min(total, kTextW), y_ + 0.4 * pt);
+    cairo_move_to(cr_, kMargin, y_), cairo_line_to(cr_, kMargin + std::min(total, kTextW), y_);
     cairo_stroke(cr_);
     for (const auto& r : b.rows) row(r, false);
     y_ += 8;

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A report as a list of blocks (headings, paragraphs, tables, pictures), written both as Markdown
-// (REPORT.md, pictures linked) and as a PDF (A4 pages drawn with Cairo: text wrapped at 10 pt,
-// tables at 7-8 pt, shrunk to the text width where wider, pictures scaled to it). One model, two
-// writers, so the two never say different things.
+// (REPORT.md, pictures linked) and as a PDF (A4 pages drawn with Cairo: text wrapped at 9.5 pt,
+// tables at 7.5 pt with their widest columns wrapped to fit the text width, pictures scaled to
+// it). One model, two writers, so the two never say different things.
 #pragma once
 #include <string>
 #include <vector>

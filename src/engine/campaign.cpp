@@ -272,8 +272,9 @@ void run_realisations(const std::vector<CampaignEnsemble>& all, const CampaignCo
 
 // Each finished ensemble's tables and pictures, and the scaling tables (all read back).
 void summarise(const std::vector<CampaignEnsemble>& all, const CampaignConfig& c) {
-  const report::ScopedSink quiet([](report::Channel ch, std::string_view s) {
-    if (ch == report::Channel::Error) report::terminal()(ch, s);
+  const report::Sink outer = report::installed();  // errors still reach the caller's sink
+  const report::ScopedSink quiet([outer](report::Channel ch, std::string_view s) {
+    if (ch == report::Channel::Error && outer) outer(ch, s);
   });
   for (const CampaignEnsemble& e : all) {
     if (e.part != "cases" || !progress_of(e).complete) continue;  // --report-only: the unfinished are not run
@@ -329,8 +330,8 @@ int run_campaign(const CampaignOptions& o) {
   // the other ranks say nothing (rank 0 hears of every realisation), errors excepted
   std::optional<report::ScopedSink> mute;
   if (!g.is_root())
-    mute.emplace([](report::Channel ch, std::string_view s) {
-      if (ch == report::Channel::Error) report::terminal()(ch, s);
+    mute.emplace([outer = report::installed()](report::Channel ch, std::string_view s) {
+      if (ch == report::Channel::Error && outer) outer(ch, s);
     });
   report::printf("demcal %s campaign %s -> %s: %zu cases, %zu scaling studies%s; %d rank(s)\n", DEMCAL_VERSION,
                  o.config.c_str(), out.c_str(), c.cases.size(), c.scaling.size(),

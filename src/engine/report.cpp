@@ -45,6 +45,11 @@ ScopedSink::~ScopedSink() {
   current() = std::move(previous_);
 }
 
+Sink installed() {
+  const std::lock_guard<std::mutex> lock(sink_mutex());
+  return current();
+}
+
 Sink terminal() {
   return [](Channel channel, std::string_view text) {
     std::FILE* f = channel == Channel::Error ? stderr : stdout;

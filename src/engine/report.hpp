@@ -31,6 +31,9 @@ class ScopedSink {
 // The sink of the terminal: progress to stdout, errors to stderr, each flushed at once.
 Sink terminal();
 
+// A copy of the sink installed now (empty if none): to pass some lines on from a narrower sink.
+Sink installed();
+
 // Hand a formatted text to the sink (printf's rules).
 void printf(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 void eprintf(const char* fmt, ...) __attribute__((format(printf, 1, 2)));

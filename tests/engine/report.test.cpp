@@ -33,3 +33,21 @@ TEST(Report, LinesGoToTheInstalledSinkByChannelAndNowhereWithoutOne) {
   EXPECT_EQ(progress[1].size(), 5001u);
   EXPECT_EQ(errors, std::vector<std::string>{"demcal: every one of the 4 evaluations failed\n"});
 }
+
+TEST(Report, ANarrowerSinkPassesItsErrorsOnToTheOneItReplaced) {
+  // the campaign's summaries (engine/campaign.cpp) hide the progress of the studies they read
+  // back but pass their errors on to the caller's sink, not to the terminal behind its back
+  std::vector<std::string> seen;
+  const report::ScopedSink caller([&](report::Channel, std::string_view t) { seen.emplace_back(t); });
+  {
+    const report::Sink outer = report::installed();
+    const report::ScopedSink quiet([outer](report::Channel c, std::string_view t) {
+      if (c == report::Channel::Error && outer) outer(c, t);
+    });
+    report::printf("progress\n");
+    report::eprintf("error\n");
+  }
+  EXPECT_EQ(seen, std::vector<std::string>{"error\n"});
+  const report::ScopedSink none(report::Sink{});
+  EXPECT_FALSE(report::installed());
+}

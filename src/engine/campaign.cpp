@@ -372,6 +372,8 @@ int run_campaign(const CampaignOptions& o) {
   times.add("realisations (elapsed)", since(t0), 0);
   if (!g.is_root()) return 0;
   if (partial) {
+    times.add("campaign (this invocation)", since(t_start), 0);
+    append_campaign_log(out, times);  // the shards share the log: one line per part, appended whole
     report::printf(
         "\n%s: its %zu ensembles are finished; write the report with `demcal campaign %s -o %s "
         "--report-only`\n",

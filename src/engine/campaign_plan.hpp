@@ -79,6 +79,10 @@ CalibrationAnswer read_calibration_answer(const std::string& dir);  // <dir>/res
 // the campaign (InputError naming the finding and test otherwise): checked before anything runs.
 void check_findings(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all);
 
+// Appends this invocation's part times to <out>/campaign_log.csv (a partial run's too: --only,
+// --shard), which the report sums over every invocation.
+void append_campaign_log(const std::string& out, const CampaignTimes& times);
+
 // REPORT.md, REPORT.pdf, verdicts.toml and campaign_log.csv in out (engine/campaign_report.cpp).
 void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all, const std::string& out,
                            const CampaignTimes& times, double fed_mu_r);

@@ -86,6 +86,18 @@ std::vector<Finding> read_findings(const std::string& path) {
 
 }  // namespace
 
+void append_campaign_log(const std::string& out, const CampaignTimes& times) {
+  const fs::path log = fs::path(out) / "campaign_log.csv";
+  const bool fresh = !fs::exists(log);
+  std::ofstream l(log, std::ios::app);
+  if (fresh) l << "invocation_utc,part,wall_s,realisations\n";
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%FT%TZ", std::gmtime(&now));
+  for (const auto& p : times.parts) l << when << ',' << p.name << ',' << p.wall_s << ',' << p.realisations << '\n';
+  if (!l.flush()) throw OutputError("cannot append to " + log.string() + " (disk full?)");
+}
+
 void check_findings(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all) {
   std::vector<std::string> known = sinkhole_summary_measurements();
   for (const auto& n : series_measure_names()) known.push_back(n);
@@ -192,9 +204,10 @@ void verdicts(io::ReportDoc& doc, const std::vector<Finding>& findings, const En
       ++count[v];
       const std::string rule = t.kind == "equivalence" ? "in [" + f(t.lo) + ", " + f(t.hi) + "]"
                                                        : (t.kind == "greater" ? "> " : "< ") + f(t.null);
-      rows.push_back({fd.id, fd.statement,
-                      t.label + ": " + (t.form == "mean" ? "mean " : "") + t.measure +
-                          (t.b.empty() ? "" : " " + t.a + " / " + t.b),
+      const std::string what = t.form == "scaling_tc_ratio" ? "T_c(S) / T_c(S = 3)"
+                               : t.form == "scaling_nrmse"  ? "NRMSE of w at T_c against S = 3"
+                                                            : (t.form == "mean" ? "mean " : "") + t.measure;
+      rows.push_back({fd.id, fd.statement, t.label + ": " + what + (t.b.empty() ? "" : " " + t.a + " / " + t.b),
                       with_ci(e, "%.3g") + " (n " + std::to_string(e.n) + ")", rule + ": " + v});
       toml << "\n[[verdict]]\nfinding = \"" << fd.id << "\"\nlabel = \"" << t.label << "\"\nform = \"" << t.form
            << "\"\nmeasure = \"" << t.measure << "\"\nn = " << e.n << "\nestimate = " << io::exact(e.mean)
@@ -253,6 +266,26 @@ void case_table(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, co
   alone.paragraph("Made by `demcal campaign " + source + "` (demcal " + DEMCAL_VERSION + "). " + text);
   alone.table(header, rows);
   replace_file((fs::path(out) / "cases.md").string(), io::report_markdown(alone));
+}
+
+// Each realisation of each case: its seed, void ratios, fit and T_c (issue 27: each one's void ratio).
+void realisation_table(io::ReportDoc& doc, const Ensembles& ens) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [name, e] : ens.cases())
+    for (std::size_t k = 0; k < e.runs.size(); ++k) {
+      const SinkholeOutputs& r = e.runs[k];
+      rows.push_back({name, std::to_string(e.seeds[k]), f(r.num_or_nan("void_ratio_core"), "%.4f"),
+                      f(r.num_or_nan("void_ratio_whole_layer"), "%.4f"),
+                      f(r.num_or_nan("fitted_prep_friction"), "%.4f"), f(r.num_or_nan("fit_evaluations"), "%g"),
+                      f(1e3 * r.num_or_nan("critical_time_s"), "%.2f"), hms(r.num_or_nan("total_wall_s"))});
+    }
+  if (rows.empty()) return;
+  doc.heading("Each realisation", 3);
+  doc.paragraph(
+      "Every realisation's void ratio (the core and the whole layer), its fitted preparation friction and "
+      "the packings its fit built (a later realisation starts where the first one ended: 1 where it "
+      "landed within the tolerance), its T_c and its wall time.");
+  doc.table({"case", "seed", "e core", "e layer", "prep friction", "fit packings", "T_c (ms)", "wall"}, rows);
 }
 
 // z/D_t and the strong-contact share of the three depths of one density, mean and band.
@@ -320,19 +353,9 @@ void scaling_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& al
 
 // The cost: each part's wall time in this invocation and in every earlier one (campaign_log.csv),
 // and the realisations' own wall times (packing, fit, drainage) summed.
-void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, const std::string& out,
-                  const CampaignTimes& times) {
+void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, const std::string& out) {
   const fs::path log = fs::path(out) / "campaign_log.csv";
-  const bool fresh = !fs::exists(log);
-  {
-    std::ofstream l(log, std::ios::app);
-    if (fresh) l << "invocation_utc,part,wall_s,realisations\n";
-    char when[32];
-    const std::time_t now = std::time(nullptr);
-    std::strftime(when, sizeof when, "%FT%TZ", std::gmtime(&now));
-    for (const auto& p : times.parts) l << when << ',' << p.name << ',' << p.wall_s << ',' << p.realisations << '\n';
-    if (!l) throw OutputError("cannot append to " + log.string() + " (disk full?)");
-  }
+  if (!fs::exists(log)) return;
   std::map<std::string, std::pair<double, int>> total;
   std::vector<std::string> order;
   const io::CsvTable t = io::read_csv_table(log.string());
@@ -381,17 +404,21 @@ void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEn
   if (!c.calibration.empty()) {
     const CalibrationAnswer a = read_calibration_answer((fs::path(out) / "calibration").string());
     doc.heading("The angle-of-repose calibration", 2);
-    doc.paragraph(c.calibration + ": rolling friction " + f(a.value, "%.4f") + ", 95 % interval [" + f(a.lo, "%.4f") +
-                  ", " + f(a.hi, "%.4f") + "] (estimator " + a.estimator + "; calibration/result.toml).");
+    doc.paragraph(std::isnan(a.value) ? c.calibration + ": not run yet (no calibration/result.toml)."
+                                      : c.calibration + ": rolling friction " + f(a.value, "%.4f") +
+                                            ", 95 % interval [" + f(a.lo, "%.4f") + ", " + f(a.hi, "%.4f") +
+                                            "] (estimator " + a.estimator + "; calibration/result.toml).");
   }
   std::ostringstream vt;
   vt << "# demcal " << DEMCAL_VERSION << " campaign " << c.source
      << ": each finding's test, its estimate and verdict\n";
   verdicts(doc, read_findings(c.findings), ens, vt);
   case_table(doc, all, ens, out, c.source);
+  realisation_table(doc, ens);
   if (c.comparison) comparison_pictures(doc, ens, out);
   scaling_section(doc, all);
-  cost_section(doc, all, out, times);
+  append_campaign_log(out, times);
+  cost_section(doc, all, out);
   replace_file((fs::path(out) / "verdicts.toml").string(), vt.str());
   replace_file((fs::path(out) / "REPORT.md").string(), io::report_markdown(doc));
   io::write_report_pdf(doc, out, (fs::path(out) / "REPORT.pdf").string());

@@ -234,7 +234,7 @@ void case_table(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, co
     if (e.part != "cases") continue;
     const EnsembleProgress p = progress_of(e);
     const EnsembleOutputs* o = ens.find(e.name);
-    const std::string rule = !p.complete                   ? "running"
+    const std::string rule = !p.complete                   ? "not complete"
                              : !e.c.realisations.precision ? "all of its seeds"
                                                            : calib::precision_state_name(p.state);
     if (!o) {

@@ -131,6 +131,10 @@ std::vector<CampaignEnsemble> campaign_ensembles(const CampaignConfig& c, const 
       all.push_back({"scaling", stem(p) + "/" + fs::path(s.dir).filename().string(), std::move(s.c), s.dir});
     }
   }
+  for (const CampaignEnsemble& e : all)  // said here, on the main thread, before anything runs
+    if (!e.c.is_ensemble())
+      throw InputError(e.c.source + ": runs one realisation; give " + c.source +
+                       " an [evaluation] (e.g. realisations = 5, or a precision rule) or the case one of its own");
   return all;
 }
 
@@ -197,11 +201,17 @@ void run_realisations_here(const std::vector<CampaignEnsemble>& all, const Campa
     for (;;) {
       if (error) return;
       std::optional<RealisationTask> next;
-      for (const RealisationTask& t : plan_round(all))
-        if (!running.count(t.dir)) {
-          next = t;
-          break;
-        }
+      try {  // a summary that cannot be read: the campaign stops with its message, as any error
+        for (const RealisationTask& t : plan_round(all))
+          if (!running.count(t.dir)) {
+            next = t;
+            break;
+          }
+      } catch (...) {
+        error = std::current_exception();
+        cv.notify_all();
+        return;
+      }
       if (!next) {
         if (running.empty()) return;  // nothing left, nothing that could free more
         cv.wait(lock);
@@ -220,7 +230,13 @@ void run_realisations_here(const std::vector<CampaignEnsemble>& all, const Campa
       }
       lock.lock();
       running.erase(next->dir);
-      if (failed && !error) error = failed;
+      if (failed && !error) {
+        error = failed;
+        report::eprintf(
+            "demcal: campaign: %s seed %llu failed; the realisations running beside it finish, then the "
+            "campaign stops with its message\n",
+            all[next->ensemble].name.c_str(), static_cast<unsigned long long>(next->seed));
+      }
       if (!failed) done(*next, wall, 0, since(t0));
       cv.notify_all();
     }

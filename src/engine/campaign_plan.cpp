@@ -42,10 +42,6 @@ std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all
   for (std::size_t k = 0; k < all.size(); ++k) {
     const CampaignEnsemble& e = all[k];
     const calib::Realisations& R = e.c.realisations;
-    if (!e.c.is_ensemble())
-      throw InputError(e.c.source +
-                       ": runs one realisation; the campaign's [evaluation] (or the case's) must ask "
-                       "for several");
     const EnsembleProgress p = progress_of(e);
     if (p.complete) continue;
     std::size_t want = p.finished + 1;  // one more (the first alone; then one at a time past the minimum)

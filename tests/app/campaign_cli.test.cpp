@@ -182,6 +182,14 @@ TEST(CampaignCli, TwoShardsAndAReportGiveTheWholeCampaign) {
   ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --report-only").status, 0);
   EXPECT_NE(slurp(fs::path(part) / "REPORT.md").find("1 of the 2 ensembles are complete"), std::string::npos);
   EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --only tiny_nowhere").status, 2);
+  {  // without [evaluation] the cases run one realisation each: said, exit 2 (it was SIGABRT from a slot)
+    std::string text = slurp(cfg);
+    text.replace(text.find("[evaluation]\nrealisations = 2\n"), 30, "");
+    std::ofstream(dir / "one.toml") << text;
+    const auto one = run_demcal("campaign " + (dir / "one.toml").string() + " -o " + (dir / "one").string());
+    EXPECT_EQ(one.status, 2) << one.output;
+    EXPECT_NE(one.output.find("runs one realisation"), std::string::npos) << one.output;
+  }
   EXPECT_EQ(run_demcal("campaign " + cfg.string() + " -o " + part + " --only scaling/tiny_deep").status, 2)
       << "a case's name is not a scaling study's";
   for (const char* bad : {"2/2", "1", "a/b", "-1/3", "1/0"})

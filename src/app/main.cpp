@@ -72,6 +72,7 @@ struct Commands {
   engine::PivOptions piv;
   engine::CampaignOptions campaign;
   std::string campaign_shard;
+  bool campaign_resume = false;
   bool inputs_markdown = false;
   CLI::App *run_cmd = nullptr, *sinkhole_report_cmd = nullptr, *bench_cmd = nullptr, *export_cmd = nullptr,
            *aor_cmd = nullptr, *calibrate_cmd = nullptr, *sweep_cmd = nullptr, *sensitivity_cmd = nullptr,
@@ -259,6 +260,8 @@ void add_study_commands(CLI::App& app, Commands& c) {
   c.campaign_cmd->add_flag("--report-only", c.campaign.report_only,
                            "Write the report from the realisations that have finished; run nothing");
   c.campaign_cmd->add_flag("-q,--quiet", c.campaign.quiet, "No lines from within the calibration");
+  c.campaign_cmd->add_flag("--resume", c.campaign_resume,
+                           "Accepted for the stop message's sake: a campaign always continues where it stopped");
   c.campaign_cmd
       ->add_option("--shard", c.campaign_shard,
                    "K/N: only every N-th ensemble from the K-th (a Slurm array task, experiments/cluster/); no report")

@@ -121,8 +121,9 @@ TEST(CampaignCli, ATinyCampaignWritesItsReportWithTheVerdicts) {
   EXPECT_TRUE(verdict == "supported" || verdict == "not resolved" || verdict == "contradicted") << verdict;
   // the void ratio of these loose boxes lies well inside [0.3, 1.5]: the equivalence holds
   EXPECT_EQ(rows[1].as_table()->get("verdict")->value<std::string>().value_or(""), "supported");
-  // a second start runs nothing and writes the same verdicts
-  const auto again = run_demcal("campaign " + cfg.string() + " -o " + out);
+  // a second start runs nothing and writes the same verdicts (--resume, as a stopped campaign's
+  // message says to continue it, is accepted)
+  const auto again = run_demcal("campaign " + cfg.string() + " -o " + out + " --resume");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(again.output.find("finished tiny"), std::string::npos) << again.output;
 }

@@ -3,7 +3,7 @@
 # Produces results/lifting_cylinder/: the two sweeps of Fig. 4, the default calibration and the
 # size-convergence table. About 1 hour on 2 cores. Each step is resumable: re-run the script after a
 # kill and finished evaluations are read back from the logs in out/.
-#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size size_bridge)
+#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size size_bridge staged)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 demcal=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
@@ -29,24 +29,15 @@ for step in "${steps[@]}"; do
       $demcal sweep experiments/lifting_cylinder/$step.toml -o $out $(resume_flag $out/sweep.log.h5) | tee $out.txt
       cp $out.txt $out/terminal.txt
       keep $out $res/$step "demcal sweep experiments/lifting_cylinder/$step.toml -o $out" ;;
-    calibrate)
-      out=out/calibrate_mu_r
-      /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/calibrate_mu_r.toml -o $out \
-        $(resume_flag $out/fit.log.h5) 2>&1 | tee $out.txt
+    calibrate|photo|size_bridge|staged)  # size_bridge: about 1 h alone on 2 cores (the fit at 30 mm, then 45 and 60 mm)
+      declare -A config=([calibrate]=calibrate_mu_r [photo]=calibrate_from_photo [size_bridge]=calibrate_size_bridge
+                         [staged]=calibrate_staged)
+      name=${config[$step]}
+      out=out/$name
+      /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/$name.toml -o $out \
+        $(resume_flag $out/evaluations.csv) 2>&1 | tee $out.txt
       cp $out.txt $out/terminal.txt
-      keep $out $res/calibrate_mu_r "demcal calibrate experiments/lifting_cylinder/calibrate_mu_r.toml -o $out" ;;
-    photo)
-      out=out/calibrate_from_photo
-      /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/calibrate_from_photo.toml -o $out \
-        $(resume_flag $out/fit.log.h5) 2>&1 | tee $out.txt
-      cp $out.txt $out/terminal.txt
-      keep $out $res/calibrate_from_photo "demcal calibrate experiments/lifting_cylinder/calibrate_from_photo.toml -o $out" ;;
-    size_bridge)  # about 1 h alone on 2 cores: the fit at 30 mm, then the fitted value at 45 and 60 mm
-      out=out/calibrate_size_bridge
-      /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/calibrate_size_bridge.toml -o $out \
-        $(resume_flag $out/fit.log.h5) 2>&1 | tee $out.txt
-      cp $out.txt $out/terminal.txt
-      keep $out $res/calibrate_size_bridge "demcal calibrate experiments/lifting_cylinder/calibrate_size_bridge.toml -o $out" ;;
+      keep $out $res/$name "demcal calibrate experiments/lifting_cylinder/$name.toml -o $out" ;;
     size)
       for d in 20 45; do
         out=out/size_d$d

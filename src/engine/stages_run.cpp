@@ -41,6 +41,7 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
+#include "engine/stage_chain_run.hpp"
 #include "engine/evaluator.hpp"
 #include "engine/search.hpp"
 #include "experiments/lifting_cylinder/lifting_cylinder.hpp"
@@ -432,9 +433,12 @@ void write_target_noise(const engine::StudyConfig& c, const calib::Parameter& p,
 
 // A one-parameter stage's answer: the final point at the root, then the root and its interval by
 // inverse prediction for every estimator (calib/root_fit). Returns the stage's value.
+// Sets `answer` (value, own interval, the final point, every successful evaluation); where earlier
+// stages will be carried into it (`carried`), its own interval's key is <p>_own_ci95.
 calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, const LiftingCylinderSpec& spec,
                                     const calib::Parameter& p, const std::vector<calib::Evaluation>& evs,
-                                    const calib::CalibrationResult& r, std::ostringstream& result, double& value_out) {
+                                    const calib::CalibrationResult& r, std::ostringstream& result, bool carried,
+                                    StageAnswer& answer) {
   const std::string chosen = ctx.c.estimator;
   std::vector<calib::Evaluation> all = evs;
   std::string why;
@@ -461,7 +465,7 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
       within ? "<=" : ">", io::num(xtol).c_str(), within ? "" : " (raise max_evaluations, seeds or final_seeds)");
   const bool identified = primary.identified_in(p.lo, p.hi);
   result << p.name << " = " << value << "\n"
-         << p.name << "_ci95 = [" << primary.lo << ", " << primary.hi << "]\n"
+         << p.name << (carried ? "_own_ci95 = [" : "_ci95 = [") << primary.lo << ", " << primary.hi << "]\n"
          << "identified = " << (identified ? "true" : "false") << "\n"
          << "interval_within_xtol = " << (within ? "true" : "false") << "\n"
          << "confidence = " << ctx.c.confidence << "\nestimator = \"" << chosen << "\"\nseeds = " << ctx.c.seeds.size()
@@ -495,7 +499,11 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
   }
   write_fit_picture(ctx.out + "/" + ctx.stage.name + "_aor.png", p.name, seed_points(all, chosen, chosen), primary,
                     ctx.stage.target_aor, ctx.tolerance, chosen, ctx.c.confidence);
-  value_out = value;
+  answer.stage = ctx.stage.name, answer.parameter = p.name, answer.target = ctx.stage.target_aor;
+  answer.value = value, answer.lo = primary.lo, answer.hi = primary.hi, answer.identified = identified;
+  answer.fit = primary, answer.set = ctx.stage.set, answer.x_ref = nearest_x;
+  for (const auto& e : all)
+    if (!e.failed) answer.evaluations.push_back(e);
   return primary;
 }
 
@@ -852,9 +860,13 @@ void print_stage_header(const engine::StudyConfig& c, const engine::StudyStage& 
 // One stage: the search, its answer (into `result` and `spec`), its pictures. Sets `bridge` after
 // the last one-parameter stage when the study has a size bridge. Returns 3 when every evaluation
 // failed, else 0.
+// A stage's `set` holds for that stage only (a glass-bead stage's rolling_friction = 0 and its floor);
+// what the later stages keep is its fitted values (into `kept`). A one-parameter stage after others
+// carries their intervals into its own (engine/stage_chain_run.hpp) and joins `answers`.
 int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, const StudyOptions& opt,
-              const std::string& out, Candidates& study, LiftingCylinderSpec& spec, std::ostringstream& result,
-              std::function<void()>& bridge) {
+              const std::string& out, Candidates& study, LiftingCylinderSpec& kept, std::ostringstream& result,
+              std::function<void()>& bridge, std::vector<StageAnswer>& answers) {
+  LiftingCylinderSpec spec = kept;
   for (const auto& [k, v] : stage.set) engine::set_test_field(spec, k, v);
   std::vector<calib::Parameter> params;
   for (const auto& f : stage.fit)
@@ -901,16 +913,41 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
   for (const auto& e : evs)
     if (!e.failed) ok.push_back(&e);
   if (names.size() == 1) {
-    double answer = 0;
+    const bool carries = std::any_of(answers.begin(), answers.end(), [&](const StageAnswer& a) {
+      return a.parameter != names[0] && !stage.set.count(a.parameter);
+    });
+    StageAnswer now;
     const calib::RootFit fit =
-        one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, answer);
-    engine::set_test_field(spec, names[0], answer);  // later stages keep the fitted value
+        one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, carries, now);
+    const double answer = now.value;
+    engine::set_test_field(spec, names[0], answer);
+    engine::set_test_field(kept, names[0], answer);  // later stages keep the fitted value
+    if (carries) {
+      const SeedsRun run = [&](const LiftingCylinderSpec& s, const std::vector<std::uint64_t>& seeds, int k) {
+        calib::Evaluation e;
+        const auto t0 = std::chrono::steady_clock::now();
+        try {
+          e = study.evaluate(s, out + "/piles/" + stage.name + "_carry" + std::to_string(k), stage.target_aor, seeds);
+        } catch (const SimulationError& err) {
+          e = {};
+          e.failed = true, e.message = err.what(), e.seeds = seeds;
+        }
+        e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return e;
+      };
+      if (!carry_earlier_stages(c, answers, stage, now, spec, out, opt.resume, run, result))
+        result << names[0] << "_ci95 = [" << now.lo << ", " << now.hi << "]  # its own: nothing carried\n";
+    }
+    answers.push_back(now);
     if (c.size_bridge.present && &stage == &c.stages.back())
       bridge = [&c, &study, &out, &opt, &result, fit, answer, p = params[0], target = stage.target_aor, s = spec] {
         size_bridge(c, study, out, opt.resume, s, p, answer, fit, target, result);
       };
   } else {
-    for (std::size_t k = 0; k < names.size(); ++k) result << names[k] << " = " << r.best_x[k] << "\n";
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      result << names[k] << " = " << r.best_x[k] << "\n";
+      engine::set_test_field(kept, names[k], r.best_x[k]);
+    }
     const Eigen::VectorXd coef = valley_plane(ok, names.size());
     if (coef.size() == static_cast<long>(names.size() + 1))
       report_valley(coef, names, ok, stage.target_aor, tol, result);
@@ -1014,10 +1051,15 @@ int run_calibrate(const StudyOptions& opt) {
   LiftingCylinderSpec spec = c.test;
   std::ostringstream result;
   std::function<void()> bridge;  // the size bridge after the last stage (one parameter)
+  std::vector<StageAnswer> answers;
   result << "# demcal " << DEMCAL_VERSION << " calibrate " << c.source << "\n";
   if (!c.target_photo.empty()) result << "target_photo = \"" << c.target_photo << "\"\n# " << c.target_note << "\n";
   for (const auto& stage : c.stages)
-    if (const int rc = run_stage(c, stage, opt, out, study, spec, result, bridge); rc != 0) return rc;
+    if (const int rc = run_stage(c, stage, opt, out, study, spec, result, bridge, answers); rc != 0) return rc;
+  // two one-parameter stages of two parameters, the second carrying the first: also fitted jointly
+  if (answers.size() == 2 && c.stages.size() == 2 &&
+      std::count(answers[1].carried.begin(), answers[1].carried.end(), answers[0].parameter))
+    joint_fit(c, answers[0], answers[1], out, result);
   if (c.size_bridge.present) {
     if (bridge)
       bridge();

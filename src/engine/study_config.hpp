@@ -29,7 +29,10 @@
 //                   (piv/pile_photo.hpp: how the photo is measured)
 //   [[parameter]]   name (a [test] key), lo, hi, initial: the bounded parameters a stage may fit
 //   [[stage]]       name, target_aor, fit = ["friction", ...], set = { rolling_friction = 0.0 }:
-//                   stages run in order; the values fitted by a stage are kept by the later ones.
+//                   stages run in order; the values fitted by a stage are kept by the later ones,
+//                   what it sets holds for it alone. A one-parameter stage after others carries
+//                   their intervals into its own, and two such stages are also fitted jointly
+//                   (engine/stage_chain_run.hpp).
 //                   Without [[stage]], one stage fits every [[parameter]] to [calibration].target_aor.
 //   [sweep]         set = { ... }; [[sweep.axis]] parameter, values = [...]: the grid of all
 //                   combinations of the axes' values; or points = "points.csv" (relative to this

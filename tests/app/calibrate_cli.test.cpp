@@ -15,6 +15,7 @@
 
 #include "engine/study_config.hpp"
 #include "io/evaluation_log.hpp"
+#include "io/toml_reader.hpp"
 #include "support/run_demcal.hpp"
 #include "support/tiny_cylinder.hpp"
 
@@ -262,5 +263,88 @@ target_aor = 26.0
   const Ran again = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_NE(again.output.find("D = 26 mm (from log)"), std::string::npos) << again.output;
+  fs::remove_all(dir);
+}
+
+// Issue 28 item 2: the paper's staged calibration. Stage 1 fits the sliding friction at mu_r = 0
+// (its floor held at rolling friction 0.3, for that stage only), stage 2 the rolling friction at
+// that value; stage 2's interval carries stage 1's (the test run at both ends of it with the final
+// point's seeds), both angles are fitted jointly with their 2-D region, and a resumed run reads the
+// carried runs back.
+TEST(CalibrateCli, TheStagedCalibrationCarriesTheFirstStagesIntervalIntoTheSecond) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_cli_staged");
+  const std::string cfg = (dir / "staged.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << "\n[test]\n" DEMCAL_TINY_TEST_FIELDS R"([evaluation]
+seeds = [1, 2]
+[calibration]
+max_evaluations = 3
+final_seeds = 2
+tolerance_deg = 0.5
+xtol = 0.02
+[[parameter]]
+name = "friction"
+lo = 0.1
+hi = 0.9
+initial = 0.3
+[[parameter]]
+name = "rolling_friction"
+lo = 0.02
+hi = 1.0
+initial = 0.2
+[[stage]]
+name = "glass"
+target_aor = 18.0
+fit = ["friction"]
+set = { rolling_friction = 0.0, wall_rolling_friction = 0.3 }
+[[stage]]
+name = "sand"
+target_aor = 26.0
+fit = ["rolling_friction"]
+)";
+  const Ran r = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const toml::table t = toml::parse_file(out + "/result.toml");
+  // the first stage's floor was its own; the second stage's walls are the grains' own again
+  EXPECT_NE(t["glass"]["wall_protocol"].value_or(std::string()).find("rolling friction 0.3"), std::string::npos);
+  EXPECT_EQ(t["sand"]["wall_protocol"].value_or(std::string()).find("rolling friction 0.3"), std::string::npos)
+      << "a stage's set must hold for that stage only";
+  const auto interval = [&](const char* stage, const char* key) {
+    const toml::array* a = t[stage][key].as_array();
+    EXPECT_TRUE(a && a->size() == 2) << stage << "." << key << "\n" << r.output;
+    return a && a->size() == 2 ? std::pair{(*a)[0].value_or(NAN), (*a)[1].value_or(NAN)} : std::pair{NAN, NAN};
+  };
+  const auto glass = interval("glass", "friction_ci95");
+  const auto carried = interval("sand", "carried_friction_interval");
+  EXPECT_NEAR(carried.first, glass.first, 1e-5);  // result.toml's 6 digits
+  EXPECT_NEAR(carried.second, glass.second, 1e-5);
+  const auto own = interval("sand", "rolling_friction_own_ci95"), total = interval("sand", "rolling_friction_ci95");
+  EXPECT_LE(total.first, own.first);  // the carried part widens the interval on both sides (or keeps it)
+  EXPECT_GE(total.second, own.second);
+  const auto shift = interval("sand", "carried_friction_shift");
+  EXPECT_TRUE(std::isfinite(shift.first) && std::isfinite(shift.second));
+  // the carried runs: at both ends, at the final point, with its seeds
+  const double x_ref = t["sand"]["final_point"].value_or(NAN);
+  {
+    const demcal::io::Hdf5EvaluationLog log(out + "/sand_carry.log.h5", {"carried_value", "rolling_friction"},
+                                            demcal::io::read_config_file(cfg), true);
+    ASSERT_GE(log.evaluations().size(), 1u);
+    for (const auto& e : log.evaluations()) {
+      ASSERT_EQ(e.x.size(), 2u);
+      EXPECT_NEAR(e.x[1], x_ref, 1e-5 * x_ref);
+      EXPECT_TRUE(std::fabs(e.x[0] - glass.first) < 1e-5 || std::fabs(e.x[0] - glass.second) < 1e-5) << e.x[0];
+      EXPECT_EQ(e.seeds.size(), static_cast<std::size_t>(t["sand"]["final_seeds"].value_or(0)));
+    }
+  }
+  // the joint fit: its answer, its intervals and its picture
+  EXPECT_TRUE(t["joint"]["friction"].is_number()) << r.output;
+  EXPECT_TRUE(t["joint"]["rolling_friction_ci95"].is_array()) << r.output;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "joint_region.png"));
+  EXPECT_NE(r.output.find("joint fit of both angles"), std::string::npos) << r.output;
+
+  const Ran again = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("(from log): AoR"), std::string::npos) << again.output;
+  const toml::table u = toml::parse_file(out + "/result.toml");
+  EXPECT_EQ(u["sand"]["rolling_friction_ci95"].as_array()->at(0).value_or(NAN), total.first);
   fs::remove_all(dir);
 }

@@ -144,6 +144,7 @@ add_library(demcal_calib STATIC
   src/calib/sensitivity.cpp
   src/calib/batch.cpp
   src/calib/root_fit.cpp
+  src/calib/size_bridge.cpp
   src/calib/stage_chain.cpp
   src/calib/minimum_fit.cpp
   src/calib/ensemble.cpp
@@ -205,6 +206,7 @@ add_library(demcal_engine STATIC
   src/engine/output_dir.cpp
   src/engine/batch_study.cpp
   src/engine/stages_run.cpp
+  src/engine/size_bridge_run.cpp
   src/engine/stage_chain_run.cpp
   src/engine/joint_run.cpp
   src/engine/sensitivity_run.cpp

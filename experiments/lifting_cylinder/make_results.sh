@@ -3,7 +3,7 @@
 # Produces results/lifting_cylinder/: the two sweeps of Fig. 4, the default calibration and the
 # size-convergence table. About 1 hour on 2 cores. Each step is resumable: re-run the script after a
 # kill and finished evaluations are read back from the logs in out/.
-#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size size_bridge staged)
+#   bash experiments/lifting_cylinder/make_results.sh [step ...]   (steps: sweep_mu_r sweep_mu_s calibrate photo size size_bridge staged lab_size)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 demcal=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}   # DEMCAL=path runs another build (e.g. a copy, while rebuilding)
@@ -29,15 +29,17 @@ for step in "${steps[@]}"; do
       $demcal sweep experiments/lifting_cylinder/$step.toml -o $out $(resume_flag $out/sweep.log.h5) | tee $out.txt
       cp $out.txt $out/terminal.txt
       keep $out $res/$step "demcal sweep experiments/lifting_cylinder/$step.toml -o $out" ;;
-    calibrate|photo|size_bridge|staged)  # size_bridge: about 1 h alone on 2 cores (the fit at 30 mm, then 45 and 60 mm)
+    calibrate|photo|size_bridge|staged|lab_size)  # size_bridge: about 1 h alone on 2 cores (30, 45, 60 mm);
+      # lab_size: up to about a day (the bridge's seeds until +-0.03, then the 100 mm test itself)
       declare -A config=([calibrate]=calibrate_mu_r [photo]=calibrate_from_photo [size_bridge]=calibrate_size_bridge
-                         [staged]=calibrate_staged)
+                         [staged]=calibrate_staged [lab_size]=calibrate_lab_size)
       name=${config[$step]}
       out=out/$name
       /usr/bin/time -f "wall %e s" $demcal calibrate experiments/lifting_cylinder/$name.toml -o $out \
         $(resume_flag $out/evaluations.csv) 2>&1 | tee $out.txt
       cp $out.txt $out/terminal.txt
-      keep $out $res/$name "demcal calibrate experiments/lifting_cylinder/$name.toml -o $out" ;;
+      dest=$res/$name; [ "$step" = lab_size ] && dest=$res/lab_size
+      keep $out $dest "demcal calibrate experiments/lifting_cylinder/$name.toml -o $out" ;;
     size)
       for d in 20 45; do
         out=out/size_d$d

@@ -75,7 +75,7 @@ bool carry_earlier_stages(const StudyConfig& c, const std::vector<StageAnswer>& 
         experiments::LiftingCylinderSpec s = spec;
         experiments::lifting_cylinder_fields().assign_candidate(s, a->parameter, end);
         experiments::lifting_cylinder_fields().assign_candidate(s, now.parameter, now.x_ref);
-        ev = run(s, seeds, k + 1);
+        ev = run(s, seeds, stage.name + "_carry" + std::to_string(k + 1));
         ev.x = {end, now.x_ref};
         log.append(ev);
       }

@@ -31,11 +31,13 @@ struct StageAnswer {
   double x_ref = 0.0;                           // the final point: the evaluated value nearest the answer
   std::vector<calib::Evaluation> carried_runs;  // the runs at the ends of the earlier intervals (x = {p, x_ref})
   std::vector<std::string> carried;             // the earlier parameters they moved
+  std::map<std::string, calib::RootFit> fits;   // the root fit of every estimator (the study's included)
 };
 
-// One run of the test at `spec` with exactly these seeds (failures come back as failed evaluations).
-using SeedsRun =
-    std::function<calib::Evaluation(const experiments::LiftingCylinderSpec&, const std::vector<std::uint64_t>&, int)>;
+// One run of the test at `spec` with exactly these seeds, its first seed's pile kept as
+// <out>/piles/<tag>.h5 (failures come back as failed evaluations, with their wall time).
+using SeedsRun = std::function<calib::Evaluation(const experiments::LiftingCylinderSpec&,
+                                                 const std::vector<std::uint64_t>&, const std::string& tag)>;
 
 // The later stage `now` (its own answer set) carries every earlier answer whose parameter it neither
 // fits nor holds: runs (or reads back from <out>/<stage>_carry.log.h5) its test at both ends of each

@@ -41,6 +41,7 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
+#include "engine/size_bridge_run.hpp"
 #include "engine/stage_chain_run.hpp"
 #include "engine/evaluator.hpp"
 #include "engine/search.hpp"
@@ -492,6 +493,7 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
     const calib::RootFit f = calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor, s_m, ctx.c.confidence,
                                              p.lo, p.hi, ctx.c.lab_realisations, s_m_dof);
     print_fit((std::string("the ") + est + " estimator would give").c_str(), p.name, f, ctx.c.confidence);
+    answer.fits[est] = f;
     if (f.ok)
       result << p.name << "_" << est << " = " << f.root << "\n"
              << p.name << "_" << est << "_ci95 = [" << f.lo << ", " << f.hi << "]\n"
@@ -502,179 +504,10 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
   answer.stage = ctx.stage.name, answer.parameter = p.name, answer.target = ctx.stage.target_aor;
   answer.value = value, answer.lo = primary.lo, answer.hi = primary.hi, answer.identified = identified;
   answer.fit = primary, answer.set = ctx.stage.set, answer.x_ref = nearest_x;
+  answer.fits[chosen] = primary;
   for (const auto& e : all)
     if (!e.failed) answer.evaluations.push_back(e);
   return primary;
-}
-
-// The bridge to the lab's cylinder ([size_bridge], issue 15 item 5). The fitted value runs at each
-// larger diameter D_k (fill height H_k = D_k H / D, the study's seeds or its own), logged in
-// size_bridge.log.h5 (resumable), and so does the fit's own size. Model, fitted by ordinary least
-// squares to every seed's angle at every size:
-//     AoR(x) = A + B x,   x = d_mean / D   (a finite-size correction linear in the grain-to-cylinder ratio)
-// The lab's angle at the fitted value is A + B x_lab, its interval +-t sqrt(var A + 2 x cov + x^2 var B)
-// (Student t, n - 2). The size changes the angle by Delta = B (x_lab - x_fit); the parameter that
-// gives the target at the lab's size is p_lab = p_fit - Delta / s, s = d AoR / d p at the fit's size
-// (the root fit's slope). Its standard error combines, to first order, the fit's own (half its
-// interval / 1.96), Delta's (|x_lab - x_fit| sd B) and the slope's: se^2 = se_fit^2 + (se_Delta / s)^2
-// + (Delta se_s / s^2)^2; the interval is p_lab +- 1.96 se.
-// Runs the bridge's sizes (the fit's own first), each at the fitted value with the bridge's seeds;
-// logged in size_bridge.log.h5, a resumed bridge reads back what it ran. Returns (D, evaluation) of
-// every size that did not fail.
-std::vector<std::pair<double, calib::Evaluation>> run_bridge_sizes(const engine::StudyConfig& c, Candidates& study,
-                                                                   const std::string& out, bool resume,
-                                                                   const LiftingCylinderSpec& spec,
-                                                                   const std::vector<double>& run_sizes,
-                                                                   double target) {
-  const engine::SizeBridgeSettings& b = c.size_bridge;
-  const double ratio = spec.fill_height / spec.diameter;
-  io::Hdf5EvaluationLog log(out + "/size_bridge.log.h5", {"diameter"}, c.text, resume);
-  std::vector<std::pair<double, calib::Evaluation>> runs;
-  for (std::size_t k = 0; k < run_sizes.size(); ++k) {
-    const double D = run_sizes[k];
-    calib::Evaluation e;
-    const bool replayed = k < log.evaluations().size();
-    if (replayed) {
-      e = log.evaluations()[k];
-    } else {
-      LiftingCylinderSpec s = spec;
-      s.diameter = D, s.fill_height = ratio * D;
-      const auto ts = std::chrono::steady_clock::now();
-      try {
-        e = study.evaluate(s, out + "/piles/size_bridge_D" + io::num(D * 1e3) + "mm", target, b.seeds);
-      } catch (const SimulationError& err) {
-        e.failed = true, e.message = err.what();
-      }
-      e.x = {D};
-      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
-      log.append(e);
-    }
-    const SampleStats m = sample_stats(e.values);
-    report::printf("  D = %.0f mm%s: ", D * 1e3, replayed ? " (from log)" : "");
-    if (e.failed)
-      report::printf("FAILED: %s\n", e.message.c_str());
-    else
-      report::printf("AoR %.2f +- %.2f deg over %zu seeds, %s\n", m.mean, m.standard_error, e.values.size(),
-                     hms(e.wall_seconds).c_str());
-    if (!e.failed) runs.push_back({D, e});
-  }
-  return runs;
-}
-
-// The picture of the bridge: every seed, the means with their standard errors, the line with its
-// band, the lab's extrapolated angle.
-void write_bridge_picture(const std::string& path, const std::string& name, double value,
-                          const std::vector<calib::SeedPoints>& at, const calib::SeedLine& line, double x_lab,
-                          double aor_lab, double band_lab, double lab_diameter, double D0, double target) {
-  io::LinePlot pic;
-  char v[32];
-  std::snprintf(v, sizeof v, "%.4f", value);
-  pic.title = "size bridge: AoR at " + name + " = " + v + " against d_mean / D";
-  pic.xlabel = "d_mean / D";
-  pic.ylabel = "AoR (deg)";
-  pic.x_min = 0.0;
-  io::PlotSeries seeds{"each seed", {}, {}, {}, false, true}, means{"mean +- s.e.", {}, {}, {}, false, true};
-  for (const auto& q : at) {
-    for (double y : q.y) seeds.x.push_back(q.x), seeds.y.push_back(y);
-    const SampleStats m = sample_stats(q.y);
-    means.x.push_back(q.x), means.y.push_back(m.mean), means.yerr.push_back(m.standard_error);
-  }
-  io::PlotSeries fitted{"fit A + B x, 95 % band", {}, {}, {}, true, false}, lo{"", {}, {}, {}, true, false},
-      hi{"", {}, {}, {}, true, false};
-  lo.dashed = hi.dashed = true;
-  lo.colour = hi.colour = 2;  // the band's edges in the fit's colour (its position in the series)
-  const double t = line.t(0.95);
-  double xmax = 0;
-  for (const auto& q : at) xmax = std::max(xmax, q.x);
-  for (int i = 0; i <= 40; ++i) {
-    const double x = xmax * 1.05 * i / 40.0;
-    const double y = line.at(x), w = t * line.sd_at(x);
-    fitted.x.push_back(x), fitted.y.push_back(y), lo.x.push_back(x), lo.y.push_back(y - w), hi.x.push_back(x),
-        hi.y.push_back(y + w);
-  }
-  io::PlotSeries lab{
-      "lab D = " + io::num(lab_diameter * 1e3) + " mm (extrapolated)", {x_lab}, {aor_lab}, {band_lab}, false, true};
-  pic.series = {seeds, means, fitted, lo, hi, lab};
-  pic.hlines = {{target, "target at D = " + io::num(D0 * 1e3) + " mm", 0.0}};
-  io::write_png(path, pic);
-}
-
-void size_bridge(const engine::StudyConfig& c, Candidates& study, const std::string& out, bool resume,
-                 LiftingCylinderSpec spec, const calib::Parameter& p, double value, const calib::RootFit& fit,
-                 double target, std::ostringstream& result) {
-  const engine::SizeBridgeSettings& b = c.size_bridge;
-  const double d_mean = 0.5 * (spec.d_min + spec.d_max) * spec.scale, D0 = spec.diameter;
-  std::vector<double> sizes = b.diameters;
-  if (b.verify_at_lab_size) sizes.push_back(b.lab_diameter);
-  std::string listed;
-  for (double d : sizes) listed += (listed.empty() ? "" : ", ") + io::num(d * 1e3);
-  report::printf(
-      "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
-      p.name.c_str(), value, listed.c_str(), D0 * 1e3, spec.fill_height / spec.diameter, b.seeds.size(),
-      b.lab_diameter * 1e3);
-  const auto t0 = std::chrono::steady_clock::now();
-  // the fit's own size runs too, at the fitted value with the bridge's seeds (the final points ran
-  // at the root as it stood before their own results refined it)
-  std::vector<double> run_sizes = sizes;
-  run_sizes.insert(run_sizes.begin(), D0);
-  const auto runs = run_bridge_sizes(c, study, out, resume, spec, run_sizes, target);
-  std::vector<calib::SeedPoints> at;  // x = d_mean / D, the seeds' angles
-  for (const auto& [D, e] : runs)
-    if (D != b.lab_diameter || !b.verify_at_lab_size) at.push_back({d_mean / D, e.values});
-  const calib::SeedLine line = calib::fit_seed_line(at);
-  result
-      << "\n[size_bridge]\nmodel = \"AoR = A + B d_mean / D, OLS over every seed; p_lab = p_fit - B (x_lab - x_fit) / "
-         "(dAoR/dp)\"\nlab_diameter = "
-      << b.lab_diameter << "\nd_mean = " << d_mean << "\n";
-  if (at.size() < 2 || line.n < 3) {
-    report::printf("  size bridge: fewer than two sizes with results: no extrapolation\n");
-    result << "note = \"fewer than two sizes with results: no extrapolation\"\n";
-    return;
-  }
-  const double A = line.a, B = line.b, s2 = line.s2, n = line.n, t = line.t(0.95);
-  const double x_lab = d_mean / b.lab_diameter, x_fit = d_mean / D0;
-  const double aor_lab = line.at(x_lab), band_lab = t * line.sd_at(x_lab);
-  const double delta = B * (x_lab - x_fit), se_delta = std::fabs(x_lab - x_fit) * std::sqrt(line.var_b);
-  const double slope = fit.slope, se_slope = std::sqrt(fit.var_slope);
-  const double se_fit = fit.bounded ? 0.5 * (fit.hi - fit.lo) / 1.96 : NAN;
-  const double p_lab = std::clamp(value - delta / slope, p.lo, p.hi);
-  const double se_lab =
-      std::sqrt(se_fit * se_fit + std::pow(se_delta / slope, 2) + std::pow(delta * se_slope / (slope * slope), 2));
-  const double lab_lo = std::max(p.lo, p_lab - 1.96 * se_lab), lab_hi = std::min(p.hi, p_lab + 1.96 * se_lab);
-  const bool lab_identified = std::isfinite(se_lab) && lab_lo > p.lo && lab_hi < p.hi;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  report::printf("  AoR = %.2f %+.2f d_mean/D (OLS over %d seed angles at %zu sizes, residual sd %.2f deg)\n", A, B,
-                 static_cast<int>(n), at.size(), std::sqrt(s2));
-  report::printf(
-      "  at the lab's D = %.0f mm the fitted value gives AoR %.2f deg (95 %% [%.2f, %.2f]); the size shifts "
-      "the angle by %+.2f +- %.2f deg\n",
-      b.lab_diameter * 1e3, aor_lab, aor_lab - band_lab, aor_lab + band_lab, delta, se_delta);
-  report::printf("  %s for the lab's size: %.4f, 95 %% [%.4f, %.4f]%s (fitted at D = %.0f mm: %.4f); %s\n",
-                 p.name.c_str(), p_lab, lab_lo, lab_hi,
-                 lab_identified ? "" : " (reaches the search range: not identified)", D0 * 1e3, value,
-                 hms(wall).c_str());
-  result << "diameters = [";
-  for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << d_mean / at[k].x;
-  result << "]\naor_mean = [";
-  for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << sample_stats(at[k].y).mean;
-  result << "]\naor_standard_error = [";
-  for (std::size_t k = 0; k < at.size(); ++k) result << (k ? ", " : "") << sample_stats(at[k].y).standard_error;
-  result << "]\nintercept = " << A << "\nslope_per_d_over_D = " << B << "\nresidual_sd = " << std::sqrt(s2)
-         << "\naor_at_lab = " << aor_lab << "\naor_at_lab_ci95 = [" << aor_lab - band_lab << ", " << aor_lab + band_lab
-         << "]\nsize_shift_deg = " << delta << "\nsize_shift_standard_error = " << se_delta << "\n"
-         << p.name << "_lab = " << p_lab << "\n"
-         << p.name << "_lab_ci95 = [" << lab_lo << ", " << lab_hi << "]\n"
-         << p.name << "_lab_identified = " << (lab_identified ? "true" : "false") << "\nwall_s = " << wall << "\n";
-  for (const auto& [D, e] : runs)
-    if (b.verify_at_lab_size && D == b.lab_diameter) {
-      const SampleStats m = sample_stats(e.values);
-      report::printf("  measured at the lab's size: AoR %.2f +- %.2f deg (predicted %.2f)\n", m.mean, m.standard_error,
-                     aor_lab);
-      result << "aor_measured_at_lab = " << m.mean << "\naor_measured_at_lab_standard_error = " << m.standard_error
-             << "\n";
-    }
-  write_bridge_picture(out + "/size_bridge.png", p.name, value, at, line, x_lab, aor_lab, band_lab, b.lab_diameter, D0,
-                       target);
 }
 
 // The header lines of a calibration.
@@ -917,32 +750,32 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
       return a.parameter != names[0] && !stage.set.count(a.parameter);
     });
     StageAnswer now;
-    const calib::RootFit fit =
-        one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, carries, now);
+    one_parameter_answer({c, stage, out, opt.resume, tol}, study, spec, params[0], evs, r, result, carries, now);
     const double answer = now.value;
     engine::set_test_field(spec, names[0], answer);
     engine::set_test_field(kept, names[0], answer);  // later stages keep the fitted value
+    const SeedsRun run = [&study, &out, &stage](const LiftingCylinderSpec& s, const std::vector<std::uint64_t>& seeds,
+                                                const std::string& tag) {
+      calib::Evaluation e;
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        e = study.evaluate(s, out + "/piles/" + tag, stage.target_aor, seeds);
+      } catch (const SimulationError& err) {
+        e = {};
+        e.failed = true, e.message = err.what(), e.seeds = seeds;
+      }
+      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return e;
+    };
     if (carries) {
-      const SeedsRun run = [&](const LiftingCylinderSpec& s, const std::vector<std::uint64_t>& seeds, int k) {
-        calib::Evaluation e;
-        const auto t0 = std::chrono::steady_clock::now();
-        try {
-          e = study.evaluate(s, out + "/piles/" + stage.name + "_carry" + std::to_string(k), stage.target_aor, seeds);
-        } catch (const SimulationError& err) {
-          e = {};
-          e.failed = true, e.message = err.what(), e.seeds = seeds;
-        }
-        e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        return e;
-      };
       if (!carry_earlier_stages(c, answers, stage, now, spec, out, opt.resume, run, result))
         result << names[0] << "_ci95 = [" << now.lo << ", " << now.hi << "]  # its own: nothing carried\n";
     }
     answers.push_back(now);
-    if (c.size_bridge.present && &stage == &c.stages.back())
-      bridge = [&c, &study, &out, &opt, &result, fit, answer, p = params[0], target = stage.target_aor, s = spec] {
-        size_bridge(c, study, out, opt.resume, s, p, answer, fit, target, result);
-      };
+    if (c.size_bridge.present && &stage == &c.stages.back()) {
+      BridgeRequest q{&c, out, opt.resume, spec, params[0], answer, now.fits, stage.target_aor};
+      bridge = [q, run, &result] { size_bridge(q, run, result); };
+    }
   } else {
     for (std::size_t k = 0; k < names.size(); ++k) {
       result << names[k] << " = " << r.best_x[k] << "\n";

@@ -375,6 +375,19 @@ void read_size_bridge(io::Reader& top, const toml::table* t, const std::string& 
     r.fail("lab_diameter", "must exceed the fit's cylinder diameter " + io::num(c.test.diameter) + " m");
   b.seeds = read_fixed_seeds(r, c.seeds);
   b.verify_at_lab_size = r.boolean("verify_at_lab_size", false);
+  b.verify_seeds = static_cast<int>(r.integer("verify_seeds", b.verify_seeds, 1, 100));
+  b.target_half_width = r.number("target_half_width", 0.0);
+  if (!(b.target_half_width >= 0 && b.target_half_width <= 1))
+    r.fail("target_half_width", "must be 0 (the sizes run once) to 1, the 95 % half-width in the parameter's units");
+  b.max_particle_steps = r.number("max_particle_steps", b.max_particle_steps, 1e6, 1e15);
+  if (t->contains("more_diameters")) b.more_diameters = r.numbers("more_diameters");
+  for (double v : b.more_diameters) {
+    if (!d.contains(v)) r.fail("more_diameters", d.refusal(v));
+    if (!(v > c.test.diameter) || v > b.lab_diameter)
+      r.fail("more_diameters", "each must exceed the fit's cylinder diameter " + io::num(c.test.diameter) +
+                                   " m and be at most the lab's " + io::num(b.lab_diameter) + " m (got " + io::num(v) +
+                                   ")");
+  }
   r.finish();
   if (c.parameters.size() != 1)
     top.fail("size_bridge",

@@ -41,7 +41,11 @@
 //                   0.100 (m), seeds = the [evaluation] seeds, verify_at_lab_size = false: after a
 //                   one-parameter fit, the fitted value runs at each diameter (fill height scaled
 //                   with D), the angle is fitted against d_mean / D and extrapolated to the lab's
-//                   cylinder, and the parameter corrected for the size (engine/stages_run.cpp)
+//                   cylinder, and the parameter corrected for the size (engine/size_bridge_run.hpp);
+//                   target_half_width = 0 (> 0: more seeds until the simulations' part of the
+//                   bridged value's 95 % half-width is within it), max_particle_steps = 1e12 (its
+//                   budget), more_diameters = [] (sizes it may add, up to lab_diameter),
+//                   verify_seeds = 2 (the lab's cylinder at the bridged value)
 //   [sensitivity]   methods = ["morris", "sobol"] (either or both), response = "aor" (the
 //                   [evaluation] estimator's angle, mean over the seeds), trajectories = 6 and
 //                   levels = 4 (Morris: r (k + 1) runs), samples = 0 (Sobol N: N (k + 2) runs;
@@ -108,7 +112,16 @@ struct SizeBridgeSettings {
   std::vector<double> diameters;  // m, the larger cylinders the fitted value runs in
   double lab_diameter = 0.100;    // m
   std::vector<std::uint64_t> seeds;
-  bool verify_at_lab_size = false;  // also run the lab's cylinder itself (a cluster job)
+  bool verify_at_lab_size = false;  // also run the lab's cylinder itself at the bridged value
+  int verify_seeds = 2;             // its seeds (the bridge's, continued where it has fewer)
+  // Adaptive seeds (issue 28 item 1): while the simulations' part of the bridged value's 95 %
+  // half-width exceeds target_half_width (> 0; 0: the sizes run once), more seeds run where they
+  // narrow it most per particle-step, among the sizes run and more_diameters, until the bridge's
+  // runs have taken max_particle_steps (a count, not hours, so that a run is reproducible from its
+  // config: 1e12 is about 21 h at 13 M particle-steps/s, 2 cores here).
+  double target_half_width = 0.0;
+  double max_particle_steps = 1e12;
+  std::vector<double> more_diameters;  // m
 };
 
 struct StudyConfig {

@@ -348,3 +348,60 @@ fit = ["rolling_friction"]
   EXPECT_EQ(u["sand"]["rolling_friction_ci95"].as_array()->at(0).value_or(NAN), total.first);
   fs::remove_all(dir);
 }
+
+// Issue 28 item 1: the bridge adds seeds, a batch at a time, where they narrow the simulations'
+// part of the bridged value's interval most per particle-step, among its sizes and
+// more_diameters, until the target or its budget (a count of particle-steps: the choices are
+// reproducible); then the lab's cylinder runs at the bridged value, every estimator's angle per seed.
+TEST(CalibrateCli, TheSizeBridgeAddsSeedsUntilItsBudgetAndVerifiesAtTheLabsSize) {
+  const fs::path dir = demcal::testing::fresh_dir("demcal_cli_bridge_seeds");
+  const std::string cfg = (dir / "bridge.toml").string(), out = (dir / "out").string();
+  std::ofstream(cfg) << demcal::testing::kTinyTestTable << R"([evaluation]
+seeds = [1, 2]
+[calibration]
+max_evaluations = 3
+final_seeds = 2
+target_aor = 26.0
+)" DEMCAL_TINY_ROLLING_FRICTION_PARAMETER R"([size_bridge]
+diameters = [0.023]
+lab_diameter = 0.026
+more_diameters = [0.026]
+target_half_width = 0.001
+max_particle_steps = 6e8
+verify_at_lab_size = true
+verify_seeds = 2
+)";
+  const Ran r = run_demcal("calibrate " + cfg + " -o " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const toml::table t = toml::parse_file(out + "/result.toml");
+  const auto* b = t["size_bridge"].as_table();
+  ASSERT_NE(b, nullptr) << r.output;
+  EXPECT_EQ((*b)["target_reached"].value_or(true), false);
+  EXPECT_NE((*b)["stop"].value_or(std::string()).find("budget"), std::string::npos) << r.output;
+  EXPECT_LE((*b)["particle_steps"].value_or(1e99), 6e8);
+  double seeds = 0;
+  for (const auto& n : *(*b)["seeds_per_size"].as_array()) seeds += n.value_or(0.0);
+  EXPECT_GT(seeds, 4) << "more seeds than the two sizes' first two each\n" << r.output;
+  const double sim = (*b)["rolling_friction_lab_simulation_half_width"].value_or(NAN);
+  const toml::array* all = (*b)["rolling_friction_lab_ci95"].as_array();
+  ASSERT_NE(all, nullptr);
+  EXPECT_GT(0.5 * (all->get(1)->value_or(0.0) - all->get(0)->value_or(0.0)), 0.0);
+  EXPECT_GT((*b)["rolling_friction_lab_pile_half_width"].value_or(0.0), 0.0);
+  EXPECT_GT(sim, 0.0);
+  // the lab's size at the bridged value, 2 seeds, each estimator's angle per seed
+  const auto* lab = t["lab_size"].as_table();
+  ASSERT_NE(lab, nullptr) << r.output;
+  EXPECT_NEAR((*lab)["rolling_friction"].value_or(NAN), (*b)["rolling_friction_lab"].value_or(NAN), 1e-5);
+  EXPECT_EQ((*lab)["seeds"].value_or(0), 2);
+  for (const char* est : {"silhouette", "profile", "cone"})
+    EXPECT_EQ((*lab)[std::string("aor_") + est + "_per_seed"].as_array()->size(), 2u) << est;
+  EXPECT_TRUE((*lab)["aor_ci95"].is_array());
+  // resumed: every run read back, the same choices and answer
+  const Ran again = run_demcal("calibrate " + cfg + " -o " + out + " -q --resume");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(again.output.find("D = 23 mm:"), std::string::npos) << "a bridge run ran again\n" << again.output;
+  const toml::table u = toml::parse_file(out + "/result.toml");
+  EXPECT_EQ(u["size_bridge"]["rolling_friction_lab"].value_or(NAN), (*b)["rolling_friction_lab"].value_or(NAN));
+  EXPECT_EQ(u["lab_size"]["aor"].value_or(NAN), (*lab)["aor"].value_or(NAN));
+  fs::remove_all(dir);
+}

@@ -7,10 +7,12 @@
 # its fields, packings and snapshots stay in out/paper). Resumable: run it again after a kill.
 #   bash experiments/paper/make_results.sh            (DEMCAL=<binary>, default ./build/release/demcal)
 #   bash experiments/paper/make_results.sh --report-only
+#   OUT=<dir> bash experiments/paper/make_results.sh --report-only   (a copy of out/paper's summaries and
+#     series while the campaign holds out/paper: its report from what had finished when it was copied)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DEMCAL=${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}
-out=out/paper
+out=${OUT:-out/paper}
 res=results/paper
 mkdir -p "$out" "$res"
 "$DEMCAL" campaign experiments/paper/campaign.toml -o "$out" "$@" 2>&1 | tee -a "$out/terminal.txt"

@@ -168,6 +168,12 @@ JointRegion joint_region(const AngleModel& a, const AngleModel& b, double confid
     return r;
   }
   r.closed = !edge;
+  constexpr int coarse = 60;
+  for (int i = 0; i <= coarse; ++i)
+    for (int j = 0; j <= coarse; ++j) {
+      const double p1 = lo1 + (hi1 - lo1) * i / coarse, p2 = lo2 + (hi2 - lo2) * j / coarse;
+      if (Q(p1, p2) <= r.threshold) r.inside.emplace_back(p1, p2);
+    }
   // the boundary: rays from the answer (or the box's best point) in the box's unit square
   double u0 = (r.p1 - lo1) / (hi1 - lo1), v0 = (r.p2 - lo2) / (hi2 - lo2);
   if (!(u0 >= 0 && u0 <= 1 && v0 >= 0 && v0 <= 1)) u0 = cu, v0 = cv;

@@ -99,7 +99,9 @@ struct JointRegion {
   double p1_lo = 0.0, p1_hi = 0.0, p2_lo = 0.0, p2_hi = 0.0;  // the region's extent (in the box)
   bool closed = false;                              // the region lies inside the box (else an extent is the box's edge)
   double threshold = 0.0;                           // 2 F_c(2, nu)
-  std::vector<std::pair<double, double>> boundary;  // a closed line around the region (in the box)
+  std::vector<std::pair<double, double>> boundary;  // a closed line around the region, from the answer's rays
+                                                    // (its outline where it is star-shaped about the answer)
+  std::vector<std::pair<double, double>> inside;    // the points of a 60 x 60 grid over the box inside it
   std::string note;
 };
 // box: [lo1, hi1] x [lo2, hi2], the parameters' search ranges.

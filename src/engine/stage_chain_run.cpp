@@ -188,11 +188,16 @@ void joint_fit(const StudyConfig& c, const StageAnswer& first, const StageAnswer
          << "picture = \"joint_region.png\"\n";
 
   io::LinePlot plot;
-  plot.title = "joint " + std::to_string(pc) + " % region of both angles, and the staged answer";
+  plot.title = "joint " + std::to_string(pc) + " % region of both angles";
   plot.xlabel = p1.name;
   plot.ylabel = p2.name;
-  io::PlotSeries region{"joint region", {}, {}, {}, true, false};
-  for (const auto& [x, y] : r.boundary) region.x.push_back(x), region.y.push_back(y);
+  // the region as the grid points inside it (whatever its shape), and its outline where it is closed
+  io::PlotSeries inside{"inside the joint region (a 60 x 60 grid)", {}, {}, {}, false, true};
+  for (const auto& [x, y] : r.inside) inside.x.push_back(x), inside.y.push_back(y);
+  inside.colour = 0;
+  io::PlotSeries region{"its outline", {}, {}, {}, true, false};
+  if (r.closed)
+    for (const auto& [x, y] : r.boundary) region.x.push_back(x), region.y.push_back(y);
   io::PlotSeries s1{"stage " + first.stage + ": " + p1.name + " interval",
                     {first.lo, first.hi},
                     {second.value, second.value},
@@ -211,7 +216,9 @@ void joint_fit(const StudyConfig& c, const StageAnswer& first, const StageAnswer
   for (const auto& q : b_pts) at.emplace(q.p1, q.p2);
   for (const auto& [x, y] : at) runs.x.push_back(x), runs.y.push_back(y);
   io::PlotSeries joint{"joint answer", {r.p1}, {r.p2}, {}, false, true};
-  plot.series = {region, s1, s2, runs, joint};
+  plot.series = {inside, s1, s2, runs, joint};
+  if (r.closed) plot.series.push_back(region);
+  if (!r.closed) plot.title += " (it reaches the search range)";
   io::write_png(out + "/joint_region.png", plot);
 }
 

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace demcal::calib {
 
@@ -30,6 +31,39 @@ Pairs paired_difference(const std::vector<double>& end, const std::vector<double
     p.sd = std::sqrt(ss / (p.n - 1));
   }
   return p;
+}
+
+// The outline of {Q <= threshold} in the unit square along 360 rays from (u0, v0): on each ray the
+// first crossing (bisected), or the square's edge.
+std::vector<std::pair<double, double>> ray_outline(const std::function<double(double, double)>& Q, double threshold,
+                                                   double u0, double v0) {
+  std::vector<std::pair<double, double>> out;
+  constexpr int rays = 360;
+  for (int k = 0; k <= rays; ++k) {
+    const double th = 2 * M_PI * (k % rays) / rays, du = std::cos(th), dv = std::sin(th);
+    double to_edge = INFINITY;  // the distance to the square's edge along the ray
+    if (du > 0) to_edge = std::min(to_edge, (1 - u0) / du);
+    if (du < 0) to_edge = std::min(to_edge, -u0 / du);
+    if (dv > 0) to_edge = std::min(to_edge, (1 - v0) / dv);
+    if (dv < 0) to_edge = std::min(to_edge, -v0 / dv);
+    double inside = 0, outside = -1;
+    constexpr int steps = 400;
+    for (int s = 1; s <= steps; ++s) {
+      const double t = to_edge * s / steps;
+      if (Q(u0 + t * du, v0 + t * dv) > threshold) {
+        outside = t;
+        break;
+      }
+      inside = t;
+    }
+    if (outside > 0)
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (inside + outside);
+        (Q(u0 + mid * du, v0 + mid * dv) > threshold ? outside : inside) = mid;
+      }
+    out.emplace_back(u0 + inside * du, v0 + inside * dv);
+  }
+  return out;
 }
 
 }  // namespace
@@ -177,34 +211,9 @@ JointRegion joint_region(const AngleModel& a, const AngleModel& b, double confid
   // the boundary: rays from the answer (or the box's best point) in the box's unit square
   double u0 = (r.p1 - lo1) / (hi1 - lo1), v0 = (r.p2 - lo2) / (hi2 - lo2);
   if (!(u0 >= 0 && u0 <= 1 && v0 >= 0 && v0 <= 1)) u0 = cu, v0 = cv;
-  const auto Quv = [&](double u, double v) { return Q(lo1 + (hi1 - lo1) * u, lo2 + (hi2 - lo2) * v); };
-  constexpr int rays = 360;
-  for (int k = 0; k <= rays; ++k) {
-    const double th = 2 * M_PI * (k % rays) / rays, du = std::cos(th), dv = std::sin(th);
-    double to_edge = INFINITY;  // the distance to the box's edge along the ray
-    if (du > 0) to_edge = std::min(to_edge, (1 - u0) / du);
-    if (du < 0) to_edge = std::min(to_edge, -u0 / du);
-    if (dv > 0) to_edge = std::min(to_edge, (1 - v0) / dv);
-    if (dv < 0) to_edge = std::min(to_edge, -v0 / dv);
-    double inside = 0, outside = -1;
-    constexpr int steps = 400;
-    for (int s = 1; s <= steps; ++s) {
-      const double t = to_edge * s / steps;
-      if (Quv(u0 + t * du, v0 + t * dv) > r.threshold) {
-        outside = t;
-        break;
-      }
-      inside = t;
-    }
-    double t = inside;
-    if (outside > 0)
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (inside + outside);
-        (Quv(u0 + mid * du, v0 + mid * dv) > r.threshold ? outside : inside) = mid;
-        t = inside;
-      }
-    r.boundary.emplace_back(lo1 + (hi1 - lo1) * (u0 + t * du), lo2 + (hi2 - lo2) * (v0 + t * dv));
-  }
+  r.boundary = ray_outline([&](double u, double v) { return Q(lo1 + (hi1 - lo1) * u, lo2 + (hi2 - lo2) * v); },
+                           r.threshold, u0, v0);
+  for (auto& [x, y] : r.boundary) x = lo1 + (hi1 - lo1) * x, y = lo2 + (hi2 - lo2) * y;
   r.ok = true;
   return r;
 }

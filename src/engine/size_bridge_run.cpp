@@ -218,63 +218,61 @@ void verify_at_lab_size(const BridgeRequest& q, const SeedsRun& run, double valu
 
 }  // namespace
 
-void size_bridge(const BridgeRequest& q, const SeedsRun& run, std::ostringstream& result) {
+namespace {
+
+struct BridgeRuns {  // what a bridge has run, and where the next run goes in its log
+  io::Hdf5EvaluationLog& log;
+  SizeRuns& runs;
+  std::vector<std::unique_ptr<calib::Evaluation>>& kept;
+  std::size_t& k;
+};
+struct BridgeGeometry {
+  double d_mean, x_fit, x_lab;
+};
+
+// More seeds, a batch at a time, until the simulations' part is within the target or the budget is
+// spent (`stop` says which; `f` is the last fit).
+void add_seeds(const BridgeRequest& q, const SeedsRun& run, BridgeRuns r, BridgeGeometry g, calib::BridgeFit& f,
+               std::string& stop, bool& reached) {
   const StudyConfig& c = *q.c;
   const SizeBridgeSettings& b = c.size_bridge;
   const calib::Parameter& p = q.parameter;
-  const double d_mean = 0.5 * (q.spec.d_min + q.spec.d_max) * q.spec.scale, D0 = q.spec.diameter;
-  const double x_fit = d_mean / D0, x_lab = d_mean / b.lab_diameter;
-  std::string listed;
-  for (double d : b.diameters) listed += (listed.empty() ? "" : ", ") + io::num(d * 1e3);
-  report::printf(
-      "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
-      p.name.c_str(), q.value, listed.c_str(), D0 * 1e3, q.spec.fill_height / q.spec.diameter, b.seeds.size(),
-      b.lab_diameter * 1e3);
-  if (b.target_half_width > 0)
-    report::printf(
-        "  then more seeds, %zu at a time, where they narrow the simulations' part of the interval most per "
-        "particle-step, "
-        "until its half-width is within %g or the runs have taken %.3g particle-steps\n",
-        b.seeds.size(), b.target_half_width, b.max_particle_steps);
   const calib::RootFit& fit = q.fits.at(c.estimator);
-  io::Hdf5EvaluationLog log(q.out + "/size_bridge.log.h5", {"diameter"}, c.text, q.resume);
-  SizeRuns runs;
-  std::vector<std::unique_ptr<calib::Evaluation>> kept;
-  std::size_t k = 0;
-  // the fit's own size first (at the fitted value with the bridge's seeds), then each larger one
-  std::vector<double> first = b.diameters;
-  first.insert(first.begin(), D0);
-  for (double D : first) bridge_run(log, k++, D, b.seeds, q, run, runs, kept);
-  std::string stop = "the sizes ran once (no target_half_width)";
-  bool reached = false;
-  calib::BridgeFit f =
-      calib::bridge_fit(runs.points(d_mean, c.estimator, c.estimator), fit, q.value, x_fit, x_lab, p.lo, p.hi);
-  if (b.target_half_width > 0) {
-    std::vector<double> options = runs.sizes;
-    for (double D : b.more_diameters)
-      if (std::find(options.begin(), options.end(), D) == options.end()) options.push_back(D);
-    for (;;) {
-      if (f.ok && f.sim_half <= b.target_half_width) {
-        stop = "the simulations' part is within the target", reached = true;
-        break;
-      }
-      if (!f.ok) {
-        stop = f.note;
-        break;
-      }
-      const double left = b.max_particle_steps - runs.steps;
-      const double D = next_size(runs, options, runs.points(d_mean, c.estimator, c.estimator), fit, d_mean, x_fit,
-                                 x_lab, f.sim_half, static_cast<int>(b.seeds.size()), left, stop);
-      if (D == 0) {
-        stop = "the budget is spent: " + stop;
-        break;
-      }
-      report::printf("  half-width %.4f > %g: %zu more seeds at D = %.0f mm\n", f.sim_half, b.target_half_width,
-                     b.seeds.size(), D * 1e3);
-      bridge_run(log, k++, D, more_seeds(c, runs.seeds(D), b.seeds.size()), q, run, runs, kept);
-      f = calib::bridge_fit(runs.points(d_mean, c.estimator, c.estimator), fit, q.value, x_fit, x_lab, p.lo, p.hi);
+  const double d_mean = g.d_mean, x_fit = g.x_fit, x_lab = g.x_lab;
+  SizeRuns& runs = r.runs;
+  std::vector<double> options = runs.sizes;
+  for (double D : b.more_diameters)
+    if (std::find(options.begin(), options.end(), D) == options.end()) options.push_back(D);
+  for (;;) {
+    if (f.ok && f.sim_half <= b.target_half_width) {
+      stop = "the simulations' part is within the target", reached = true;
+      break;
     }
+    if (!f.ok) {
+      stop = f.note;
+      break;
+    }
+    const double left = b.max_particle_steps - runs.steps;
+    const double D = next_size(runs, options, runs.points(d_mean, c.estimator, c.estimator), fit, d_mean, x_fit, x_lab,
+                               f.sim_half, static_cast<int>(b.seeds.size()), left, stop);
+    if (D == 0) {
+      stop = "the budget is spent: " + stop;
+      break;
+    }
+    report::printf("  half-width %.4f > %g: %zu more seeds at D = %.0f mm\n", f.sim_half, b.target_half_width,
+                   b.seeds.size(), D * 1e3);
+    bridge_run(r.log, r.k++, D, more_seeds(c, runs.seeds(D), b.seeds.size()), q, run, runs, r.kept);
+    f = calib::bridge_fit(runs.points(d_mean, c.estimator, c.estimator), fit, q.value, x_fit, x_lab, p.lo, p.hi);
   }
+}
+
+// The bridge's lines, its keys in result (every estimator's), its picture, then the lab's size.
+void write_bridge(const BridgeRequest& q, const calib::BridgeFit& f, const SizeRuns& runs, const std::string& stop,
+                  bool reached, BridgeGeometry g, const SeedsRun& run, std::ostringstream& result) {
+  const StudyConfig& c = *q.c;
+  const SizeBridgeSettings& b = c.size_bridge;
+  const calib::Parameter& p = q.parameter;
+  const double d_mean = g.d_mean, x_fit = g.x_fit, x_lab = g.x_lab, D0 = q.spec.diameter;
   result
       << "\n[size_bridge]\nmodel = \"AoR = A + B d_mean / D, OLS over every seed; p_lab = p_fit - B (x_lab - x_fit) / "
          "(dAoR/dp)\"\nlab_diameter = "
@@ -339,6 +337,43 @@ void size_bridge(const BridgeRequest& q, const SeedsRun& run, std::ostringstream
   write_bridge_picture(q.out + "/size_bridge.png", p.name, q.value, runs.points(d_mean, c.estimator, c.estimator), line,
                        x_lab, f.aor_lab, f.band_lab, b.lab_diameter, D0, q.target);
   if (b.verify_at_lab_size) verify_at_lab_size(q, run, f.value_lab, result);
+}
+
+}  // namespace
+
+void size_bridge(const BridgeRequest& q, const SeedsRun& run, std::ostringstream& result) {
+  const StudyConfig& c = *q.c;
+  const SizeBridgeSettings& b = c.size_bridge;
+  const calib::Parameter& p = q.parameter;
+  const double d_mean = 0.5 * (q.spec.d_min + q.spec.d_max) * q.spec.scale, D0 = q.spec.diameter;
+  const double x_fit = d_mean / D0, x_lab = d_mean / b.lab_diameter;
+  std::string listed;
+  for (double d : b.diameters) listed += (listed.empty() ? "" : ", ") + io::num(d * 1e3);
+  report::printf(
+      "\nsize bridge: %s = %.4f at D = %s mm and the fit's %.0f mm (H / D = %.2f), %zu seeds each; lab D = %.0f mm\n",
+      p.name.c_str(), q.value, listed.c_str(), D0 * 1e3, q.spec.fill_height / q.spec.diameter, b.seeds.size(),
+      b.lab_diameter * 1e3);
+  if (b.target_half_width > 0)
+    report::printf(
+        "  then more seeds, %zu at a time, where they narrow the simulations' part of the interval most per "
+        "particle-step, "
+        "until its half-width is within %g or the runs have taken %.3g particle-steps\n",
+        b.seeds.size(), b.target_half_width, b.max_particle_steps);
+  const calib::RootFit& fit = q.fits.at(c.estimator);
+  io::Hdf5EvaluationLog log(q.out + "/size_bridge.log.h5", {"diameter"}, c.text, q.resume);
+  SizeRuns runs;
+  std::vector<std::unique_ptr<calib::Evaluation>> kept;
+  std::size_t k = 0;
+  // the fit's own size first (at the fitted value with the bridge's seeds), then each larger one
+  std::vector<double> first = b.diameters;
+  first.insert(first.begin(), D0);
+  for (double D : first) bridge_run(log, k++, D, b.seeds, q, run, runs, kept);
+  std::string stop = "the sizes ran once (no target_half_width)";
+  bool reached = false;
+  calib::BridgeFit f =
+      calib::bridge_fit(runs.points(d_mean, c.estimator, c.estimator), fit, q.value, x_fit, x_lab, p.lo, p.hi);
+  if (b.target_half_width > 0) add_seeds(q, run, {log, runs, kept, k}, {d_mean, x_fit, x_lab}, f, stop, reached);
+  write_bridge(q, f, runs, stop, reached, {d_mean, x_fit, x_lab}, run, result);
 }
 
 }  // namespace demcal::engine

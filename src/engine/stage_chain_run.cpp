@@ -33,6 +33,41 @@ const calib::Parameter& parameter(const StudyConfig& c, const std::string& name)
   throw InputError(c.source + ": no [[parameter]] named '" + name + "'");
 }
 
+// The total interval into `now`, its keys into result, its lines printed.
+void report_carried(const StudyConfig& c, const calib::ChainedRoot& ch, StageAnswer& now, std::ostringstream& result) {
+  const calib::Parameter& p = parameter(c, now.parameter);
+  now.lo = ch.lo, now.hi = ch.hi;
+  now.identified = now.identified && ch.hi - ch.lo <= 0.5 * (p.hi - p.lo);
+  const int pc = static_cast<int>(std::lround(100 * c.confidence));
+  result << now.parameter << "_ci95 = [" << ch.lo << ", " << ch.hi
+         << "]  # with the earlier stages' intervals carried\n"
+         << "carried = [";
+  for (std::size_t q = 0; q < ch.carried.size(); ++q) result << (q ? ", " : "") << "\"" << ch.carried[q].name << "\"";
+  result << "]\ncarried_method = \"the test at both ends of each earlier interval, x held at the final point with "
+            "its seeds (paired); the root moved along this stage's line; parts added in quadrature "
+            "(calib/stage_chain.hpp)\"\n";
+  for (const calib::Carried& q : ch.carried) {
+    const std::string key = "carried_" + q.name;
+    result << key << "_interval = [" << q.lo << ", " << q.hi << "]\n"
+           << key << "_identified = " << (q.identified ? "true" : "false") << "\n"
+           << key << "_shift = [" << q.shift_lo << ", " << q.shift_hi << "]\n"
+           << key << "_shift_se = [" << q.shift_lo_se << ", " << q.shift_hi_se << "]\n"
+           << key << "_part = [" << -q.down << ", " << q.up << "]\n"
+           << key << "_dAoR_deg_per_unit = " << q.dA_dp << "\n"
+           << key << "_dAoR_se = " << q.dA_dp_se << "\n"
+           << "d_" << now.parameter << "_d_" << q.name << " = " << q.dx_dp << "\n"
+           << key << "_pairs = " << q.pairs << "\n";
+    report::printf(
+        "  carried %s%s: %s at %.4f / %.4f moves %s by %+.4f +- %.4f / %+.4f +- %.4f (%d paired seeds; d AoR / d %s = "
+        "%.1f +- %.1f deg per unit over that interval): its part of the interval -%.4f / +%.4f\n",
+        q.name.c_str(), q.identified ? "" : " (not identified: the range that fits)", q.name.c_str(), q.lo, q.hi,
+        now.parameter.c_str(), q.shift_lo, q.shift_lo_se, q.shift_hi, q.shift_hi_se, q.pairs, q.name.c_str(), q.dA_dp,
+        q.dA_dp_se, q.down, q.up);
+  }
+  report::printf("  %s = %.4f, %d %% interval [%.4f, %.4f] with the earlier stages carried (its own [%.4f, %.4f])\n",
+                 now.parameter.c_str(), now.value, pc, ch.lo, ch.hi, ch.own_lo, ch.own_hi);
+}
+
 }  // namespace
 
 bool carry_earlier_stages(const StudyConfig& c, const std::vector<StageAnswer>& earlier, const StudyStage& stage,
@@ -107,36 +142,7 @@ bool carry_earlier_stages(const StudyConfig& c, const std::vector<StageAnswer>& 
     result << "carried_failed = \"" << ch.note << "\"\n";
     return false;
   }
-  now.lo = ch.lo, now.hi = ch.hi;
-  now.identified = now.identified && ch.hi - ch.lo <= 0.5 * (p.hi - p.lo);
-  const int pc = static_cast<int>(std::lround(100 * c.confidence));
-  result << now.parameter << "_ci95 = [" << ch.lo << ", " << ch.hi
-         << "]  # with the earlier stages' intervals carried\n"
-         << "carried = [";
-  for (std::size_t q = 0; q < ch.carried.size(); ++q) result << (q ? ", " : "") << "\"" << ch.carried[q].name << "\"";
-  result << "]\ncarried_method = \"the test at both ends of each earlier interval, x held at the final point with "
-            "its seeds (paired); the root moved along this stage's line; parts added in quadrature "
-            "(calib/stage_chain.hpp)\"\n";
-  for (const calib::Carried& q : ch.carried) {
-    const std::string key = "carried_" + q.name;
-    result << key << "_interval = [" << q.lo << ", " << q.hi << "]\n"
-           << key << "_identified = " << (q.identified ? "true" : "false") << "\n"
-           << key << "_shift = [" << q.shift_lo << ", " << q.shift_hi << "]\n"
-           << key << "_shift_se = [" << q.shift_lo_se << ", " << q.shift_hi_se << "]\n"
-           << key << "_part = [" << -q.down << ", " << q.up << "]\n"
-           << key << "_dAoR_deg_per_unit = " << q.dA_dp << "\n"
-           << key << "_dAoR_se = " << q.dA_dp_se << "\n"
-           << "d_" << now.parameter << "_d_" << q.name << " = " << q.dx_dp << "\n"
-           << key << "_pairs = " << q.pairs << "\n";
-    report::printf(
-        "  carried %s%s: %s at %.4f / %.4f moves %s by %+.4f +- %.4f / %+.4f +- %.4f (%d paired seeds; d AoR / d %s = "
-        "%.1f +- %.1f deg per unit over that interval): its part of the interval -%.4f / +%.4f\n",
-        q.name.c_str(), q.identified ? "" : " (not identified: the range that fits)", q.name.c_str(), q.lo, q.hi,
-        now.parameter.c_str(), q.shift_lo, q.shift_lo_se, q.shift_hi, q.shift_hi_se, q.pairs, q.name.c_str(), q.dA_dp,
-        q.dA_dp_se, q.down, q.up);
-  }
-  report::printf("  %s = %.4f, %d %% interval [%.4f, %.4f] with the earlier stages carried (its own [%.4f, %.4f])\n",
-                 now.parameter.c_str(), now.value, pc, ch.lo, ch.hi, ch.own_lo, ch.own_hi);
+  report_carried(c, ch, now, result);
   return true;
 }
 

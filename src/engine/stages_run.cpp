@@ -690,6 +690,24 @@ void print_stage_header(const engine::StudyConfig& c, const engine::StudyStage& 
         names.size());
 }
 
+// One run of the stage's test with exactly these seeds (a failure comes back as a failed
+// evaluation), for the carried runs and the size bridge.
+SeedsRun seeds_run(Candidates& study, const std::string& out, const engine::StudyStage& stage) {
+  return [&study, &out, &stage](const LiftingCylinderSpec& s, const std::vector<std::uint64_t>& seeds,
+                                const std::string& tag) {
+    calib::Evaluation e;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      e = study.evaluate(s, out + "/piles/" + tag, stage.target_aor, seeds);
+    } catch (const SimulationError& err) {
+      e = {};
+      e.failed = true, e.message = err.what(), e.seeds = seeds;
+    }
+    e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return e;
+  };
+}
+
 // One stage: the search, its answer (into `result` and `spec`), its pictures. Sets `bridge` after
 // the last one-parameter stage when the study has a size bridge. Returns 3 when every evaluation
 // failed, else 0.
@@ -754,19 +772,7 @@ int run_stage(const engine::StudyConfig& c, const engine::StudyStage& stage, con
     const double answer = now.value;
     engine::set_test_field(spec, names[0], answer);
     engine::set_test_field(kept, names[0], answer);  // later stages keep the fitted value
-    const SeedsRun run = [&study, &out, &stage](const LiftingCylinderSpec& s, const std::vector<std::uint64_t>& seeds,
-                                                const std::string& tag) {
-      calib::Evaluation e;
-      const auto t0 = std::chrono::steady_clock::now();
-      try {
-        e = study.evaluate(s, out + "/piles/" + tag, stage.target_aor, seeds);
-      } catch (const SimulationError& err) {
-        e = {};
-        e.failed = true, e.message = err.what(), e.seeds = seeds;
-      }
-      e.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return e;
-    };
+    const SeedsRun run = seeds_run(study, out, stage);
     if (carries) {
       if (!carry_earlier_stages(c, answers, stage, now, spec, out, opt.resume, run, result))
         result << names[0] << "_ci95 = [" << now.lo << ", " << now.hi << "]  # its own: nothing carried\n";

@@ -146,6 +146,50 @@ bool carry_earlier_stages(const StudyConfig& c, const std::vector<StageAnswer>& 
   return true;
 }
 
+namespace {
+
+// joint_region.png: the region as the grid points inside it, its outline where closed, the stages'
+// intervals, the runs of the second angle and the joint answer.
+void write_region_picture(const std::string& path, const calib::JointRegion& r, const StageAnswer& first,
+                          const StageAnswer& second, const std::vector<calib::PlanePoint>& b_pts,
+                          const std::string& name1, const std::string& name2, int pc) {
+  io::LinePlot plot;
+  plot.title = "joint " + std::to_string(pc) + " % region of both angles";
+  plot.xlabel = name1;
+  plot.ylabel = name2;
+  // the region as the grid points inside it (whatever its shape), and its outline where it is closed
+  io::PlotSeries inside{"inside the joint region (a 60 x 60 grid)", {}, {}, {}, false, true};
+  for (const auto& [x, y] : r.inside) inside.x.push_back(x), inside.y.push_back(y);
+  inside.colour = 0;
+  io::PlotSeries region{"its outline", {}, {}, {}, true, false};
+  if (r.closed)
+    for (const auto& [x, y] : r.boundary) region.x.push_back(x), region.y.push_back(y);
+  io::PlotSeries s1{"stage " + first.stage + ": " + name1 + " interval",
+                    {first.lo, first.hi},
+                    {second.value, second.value},
+                    {},
+                    true,
+                    false};
+  io::PlotSeries s2{"stage " + second.stage + ": " + name2 + " interval (carried)",
+                    {first.value, first.value},
+                    {second.lo, second.hi},
+                    {},
+                    true,
+                    false};
+  s2.dashed = true;
+  io::PlotSeries runs{"runs of the second angle", {}, {}, {}, false, true};
+  std::set<std::pair<double, double>> at;  // one marker per evaluated point, not per seed
+  for (const auto& q : b_pts) at.emplace(q.p1, q.p2);
+  for (const auto& [x, y] : at) runs.x.push_back(x), runs.y.push_back(y);
+  io::PlotSeries joint{"joint answer", {r.p1}, {r.p2}, {}, false, true};
+  plot.series = {inside, s1, s2, runs, joint};
+  if (r.closed) plot.series.push_back(region);
+  if (!r.closed) plot.title += " (it reaches the search range)";
+  io::write_png(path, plot);
+}
+
+}  // namespace
+
 void joint_fit(const StudyConfig& c, const StageAnswer& first, const StageAnswer& second, const std::string& out,
                std::ostringstream& result) {
   const calib::Parameter &p1 = parameter(c, first.parameter), &p2 = parameter(c, second.parameter);
@@ -193,39 +237,7 @@ void joint_fit(const StudyConfig& c, const StageAnswer& first, const StageAnswer
             "squared misfits over (prediction variance + target variance) <= 2 F(2, nu) (calib/stage_chain.hpp)\"\n"
          << "picture = \"joint_region.png\"\n";
 
-  io::LinePlot plot;
-  plot.title = "joint " + std::to_string(pc) + " % region of both angles";
-  plot.xlabel = p1.name;
-  plot.ylabel = p2.name;
-  // the region as the grid points inside it (whatever its shape), and its outline where it is closed
-  io::PlotSeries inside{"inside the joint region (a 60 x 60 grid)", {}, {}, {}, false, true};
-  for (const auto& [x, y] : r.inside) inside.x.push_back(x), inside.y.push_back(y);
-  inside.colour = 0;
-  io::PlotSeries region{"its outline", {}, {}, {}, true, false};
-  if (r.closed)
-    for (const auto& [x, y] : r.boundary) region.x.push_back(x), region.y.push_back(y);
-  io::PlotSeries s1{"stage " + first.stage + ": " + p1.name + " interval",
-                    {first.lo, first.hi},
-                    {second.value, second.value},
-                    {},
-                    true,
-                    false};
-  io::PlotSeries s2{"stage " + second.stage + ": " + p2.name + " interval (carried)",
-                    {first.value, first.value},
-                    {second.lo, second.hi},
-                    {},
-                    true,
-                    false};
-  s2.dashed = true;
-  io::PlotSeries runs{"runs of the second angle", {}, {}, {}, false, true};
-  std::set<std::pair<double, double>> at;  // one marker per evaluated point, not per seed
-  for (const auto& q : b_pts) at.emplace(q.p1, q.p2);
-  for (const auto& [x, y] : at) runs.x.push_back(x), runs.y.push_back(y);
-  io::PlotSeries joint{"joint answer", {r.p1}, {r.p2}, {}, false, true};
-  plot.series = {inside, s1, s2, runs, joint};
-  if (r.closed) plot.series.push_back(region);
-  if (!r.closed) plot.title += " (it reaches the search range)";
-  io::write_png(out + "/joint_region.png", plot);
+  write_region_picture(out + "/joint_region.png", r, first, second, b_pts, p1.name, p2.name, pc);
 }
 
 }  // namespace demcal::engine

@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <memory>
 
 #include "calib/size_bridge.hpp"
 #include "core/stats.hpp"
+#include "engine/aor_values.hpp"
 #include "engine/batch_study.hpp"
 #include "engine/report.hpp"
 #include "io/evaluation_log.hpp"
@@ -22,27 +22,24 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kEstimators[] = {"silhouette", "profile", "cone"};
-
 // an evaluation's per-seed angles by one estimator (the logged measurement; the study's own from
 // its values where a log of an older demcal kept only those)
 std::vector<double> angles(const calib::Evaluation& e, const std::string& est, const std::string& chosen) {
-  for (const std::string& key : {"lifting_cylinder.aor_" + est + "_deg", "aor_" + est + "_deg"})
-    if (const auto it = e.measurements.find(key); it != e.measurements.end()) return it->second;
+  if (const std::vector<double>* v = aor_seed_values(e, "aor_" + est + "_deg")) return *v;
   return est == chosen ? e.values : std::vector<double>{};
 }
 
 struct SizeRuns {  // every successful run of the bridge, by diameter (in the order first run)
   std::vector<double> sizes;
-  std::map<double, std::vector<const calib::Evaluation*>> at;
+  std::map<double, std::vector<calib::Evaluation>> at;
   double wall = 0.0;   // the bridge's runs' wall times, summed (failed ones too)
   double steps = 0.0;  // and their particle-steps (the budget: deterministic, unlike wall times)
   std::vector<calib::SeedPoints> points(double d_mean, const std::string& est, const std::string& chosen) const {
     std::vector<calib::SeedPoints> out;
     for (double D : sizes) {
       calib::SeedPoints p{d_mean / D, {}};
-      for (const auto* e : at.at(D)) {
-        const std::vector<double> y = angles(*e, est, chosen);
+      for (const auto& e : at.at(D)) {
+        const std::vector<double> y = angles(e, est, chosen);
         p.y.insert(p.y.end(), y.begin(), y.end());
       }
       out.push_back(p);
@@ -52,14 +49,14 @@ struct SizeRuns {  // every successful run of the bridge, by diameter (in the or
   std::vector<std::uint64_t> seeds(double D) const {
     std::vector<std::uint64_t> s;
     if (const auto it = at.find(D); it != at.end())
-      for (const auto* e : it->second) s.insert(s.end(), e->seeds.begin(), e->seeds.end());
+      for (const auto& e : it->second) s.insert(s.end(), e.seeds.begin(), e.seeds.end());
     return s;
   }
   // particle-steps per seed at D (the runs there), NaN where none ran
   double cost_per_seed(double D) const {
     double w = 0, n = 0;
     if (const auto it = at.find(D); it != at.end())
-      for (const auto* e : it->second) w += particle_steps(*e), n += e->seeds.size();
+      for (const auto& e : it->second) w += particle_steps(e), n += e.seeds.size();
     return n > 0 && w > 0 ? w / n : NAN;
   }
 };
@@ -124,8 +121,7 @@ void write_bridge_picture(const std::string& path, const std::string& name, doub
 
 // One bridge run: logged (or read back), printed, kept in `runs` when it did not fail.
 void bridge_run(io::Hdf5EvaluationLog& log, std::size_t k, double D, const std::vector<std::uint64_t>& seeds,
-                const BridgeRequest& q, const SeedsRun& run, SizeRuns& runs,
-                std::vector<std::unique_ptr<calib::Evaluation>>& kept) {
+                const BridgeRequest& q, const SeedsRun& run, SizeRuns& runs) {
   calib::Evaluation e;
   const bool replayed = k < log.evaluations().size();
   if (replayed) {
@@ -148,9 +144,8 @@ void bridge_run(io::Hdf5EvaluationLog& log, std::size_t k, double D, const std::
   for (auto s : e.seeds) list += (list.empty() ? "" : ",") + std::to_string(s);
   report::printf("AoR %.2f +- %.2f deg over %zu seeds (seeds %s), %s\n", m.mean, m.standard_error, e.values.size(),
                  list.c_str(), hms(e.wall_seconds).c_str());
-  kept.push_back(std::make_unique<calib::Evaluation>(e));
   if (!runs.at.count(D)) runs.sizes.push_back(D);
-  runs.at[D].push_back(kept.back().get());
+  runs.at[D].push_back(e);
 }
 
 void write_numbers(std::ostringstream& result, const std::string& key, const std::vector<double>& v) {
@@ -163,15 +158,13 @@ void write_numbers(std::ostringstream& result, const std::string& key, const std
 void verify_at_lab_size(const BridgeRequest& q, const SeedsRun& run, double value, std::ostringstream& result) {
   const StudyConfig& c = *q.c;
   const SizeBridgeSettings& b = c.size_bridge;
-  const std::vector<std::uint64_t> seeds =
-      static_cast<int>(b.seeds.size()) >= b.verify_seeds
-          ? std::vector<std::uint64_t>(b.seeds.begin(), b.seeds.begin() + b.verify_seeds)
-          : [&] {
-              std::vector<std::uint64_t> s = b.seeds;
-              const std::vector<std::uint64_t> more = more_seeds(c, s, b.verify_seeds - s.size());
-              s.insert(s.end(), more.begin(), more.end());
-              return s;
-            }();
+  // the bridge's first seeds, continued where it has fewer
+  std::vector<std::uint64_t> seeds(b.seeds.begin(),
+                                   b.seeds.begin() + std::min<std::size_t>(b.seeds.size(), b.verify_seeds));
+  if (seeds.size() < static_cast<std::size_t>(b.verify_seeds)) {
+    const std::vector<std::uint64_t> more = more_seeds(c, seeds, b.verify_seeds - seeds.size());
+    seeds.insert(seeds.end(), more.begin(), more.end());
+  }
   const std::string path = q.out + "/lab_size.log.h5";
   io::Hdf5EvaluationLog log(path, {"diameter", q.parameter.name}, c.text, q.resume && fs::exists(path));
   calib::Evaluation e;
@@ -206,7 +199,7 @@ void verify_at_lab_size(const BridgeRequest& q, const SeedsRun& run, double valu
   result << "aor = " << m.mean << "\naor_standard_error = " << m.standard_error << "\naor_ci95 = [" << lo << ", " << hi
          << "]\ntarget_aor = " << q.target << "\ntarget_within_ci95 = " << (holds ? "true" : "false") << "\n";
   write_numbers(result, "seed_list", std::vector<double>(e.seeds.begin(), e.seeds.end()));
-  for (const char* est : kEstimators) {
+  for (const char* est : kAorEstimators) {
     const std::vector<double> y = angles(e, est, c.estimator);
     if (y.empty()) continue;
     write_numbers(result, std::string("aor_") + est + "_per_seed", y);
@@ -223,7 +216,6 @@ namespace {
 struct BridgeRuns {  // what a bridge has run, and where the next run goes in its log
   io::Hdf5EvaluationLog& log;
   SizeRuns& runs;
-  std::vector<std::unique_ptr<calib::Evaluation>>& kept;
   std::size_t& k;
 };
 struct BridgeGeometry {
@@ -261,7 +253,7 @@ void add_seeds(const BridgeRequest& q, const SeedsRun& run, BridgeRuns r, Bridge
     }
     report::printf("  half-width %.4f > %g: %zu more seeds at D = %.0f mm\n", f.sim_half, b.target_half_width,
                    b.seeds.size(), D * 1e3);
-    bridge_run(r.log, r.k++, D, more_seeds(c, runs.seeds(D), b.seeds.size()), q, run, runs, r.kept);
+    bridge_run(r.log, r.k++, D, more_seeds(c, runs.seeds(D), b.seeds.size()), q, run, runs);
     f = calib::bridge_fit(runs.points(d_mean, c.estimator, c.estimator), fit, q.value, x_fit, x_lab, p.lo, p.hi);
   }
 }
@@ -302,7 +294,7 @@ void write_bridge(const BridgeRequest& q, const calib::BridgeFit& f, const SizeR
   std::vector<double> diam, mean, se, n;
   for (double D : runs.sizes) {
     std::vector<double> y;
-    for (const auto* e : runs.at.at(D)) y.insert(y.end(), e->values.begin(), e->values.end());
+    for (const auto& e : runs.at.at(D)) y.insert(y.end(), e.values.begin(), e.values.end());
     const SampleStats m = sample_stats(y);
     diam.push_back(D), mean.push_back(m.mean), se.push_back(m.standard_error), n.push_back(y.size());
   }
@@ -323,7 +315,7 @@ void write_bridge(const BridgeRequest& q, const calib::BridgeFit& f, const SizeR
          << "\ntarget_half_width = " << b.target_half_width << "\ntarget_reached = " << (reached ? "true" : "false")
          << "\nstop = \"" << stop << "\"\nwall_s = " << runs.wall << "\nparticle_steps = " << runs.steps << "\n";
   // every estimator (its own root fit at the fit's size, its angles of the same runs)
-  for (const char* est : kEstimators) {
+  for (const char* est : kAorEstimators) {
     if (est == c.estimator || !q.fits.count(est)) continue;
     const calib::BridgeFit g = calib::bridge_fit(runs.points(d_mean, est, c.estimator), q.fits.at(est),
                                                  q.fits.at(est).root, x_fit, x_lab, p.lo, p.hi);
@@ -362,17 +354,16 @@ void size_bridge(const BridgeRequest& q, const SeedsRun& run, std::ostringstream
   const calib::RootFit& fit = q.fits.at(c.estimator);
   io::Hdf5EvaluationLog log(q.out + "/size_bridge.log.h5", {"diameter"}, c.text, q.resume);
   SizeRuns runs;
-  std::vector<std::unique_ptr<calib::Evaluation>> kept;
   std::size_t k = 0;
   // the fit's own size first (at the fitted value with the bridge's seeds), then each larger one
   std::vector<double> first = b.diameters;
   first.insert(first.begin(), D0);
-  for (double D : first) bridge_run(log, k++, D, b.seeds, q, run, runs, kept);
+  for (double D : first) bridge_run(log, k++, D, b.seeds, q, run, runs);
   std::string stop = "the sizes ran once (no target_half_width)";
   bool reached = false;
   calib::BridgeFit f =
       calib::bridge_fit(runs.points(d_mean, c.estimator, c.estimator), fit, q.value, x_fit, x_lab, p.lo, p.hi);
-  if (b.target_half_width > 0) add_seeds(q, run, {log, runs, kept, k}, {d_mean, x_fit, x_lab}, f, stop, reached);
+  if (b.target_half_width > 0) add_seeds(q, run, {log, runs, k}, {d_mean, x_fit, x_lab}, f, stop, reached);
   write_bridge(q, f, runs, stop, reached, {d_mean, x_fit, x_lab}, run, result);
 }
 

@@ -41,6 +41,7 @@
 #include "core/error.hpp"
 #include "core/stats.hpp"
 #include "engine/joint_study.hpp"
+#include "engine/aor_values.hpp"
 #include "engine/size_bridge_run.hpp"
 #include "engine/stage_chain_run.hpp"
 #include "engine/evaluator.hpp"
@@ -120,16 +121,6 @@ class Candidates {
   int reused_ = 0;
 };
 
-// A candidate's per-seed values of a lifting-cylinder measurement (the engine's key
-// "lifting_cylinder.<name>"; a log written before the engine ran the stages keys it "<name>").
-const std::vector<double>* seed_values(const calib::Evaluation& e, const std::string& name) {
-  for (const std::string& key : {"lifting_cylinder." + name, name})
-    if (const auto it = e.measurements.find(key); it != e.measurements.end()) return &it->second;
-  return nullptr;
-}
-
-constexpr const char* kEstimators[] = {"silhouette", "profile", "cone"};
-
 // Side view + ParaView file of a saved pile.
 void pile_outputs(const std::string& pile_checkpoint, const std::string& stem, const std::string& what) {
   const World w = io::read_checkpoint(pile_checkpoint);
@@ -156,7 +147,7 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
     f << "stage,evaluation";
     for (const auto& n : names) f << "," << n;
     f << ",seed,aor_deg";
-    for (const char* est : kEstimators) f << ",aor_" << est << "_deg";
+    for (const char* est : kAorEstimators) f << ",aor_" << est << "_deg";
     f << ",objective,failed,wall_seconds\n";
   }
   for (std::size_t k = 0; k < std::max<std::size_t>(1, e.seeds.size()); ++k) {
@@ -164,8 +155,8 @@ void append_csv(const std::string& path, const std::vector<std::string>& names, 
     for (double x : e.x) f << "," << x;
     f << "," << (k < e.seeds.size() ? std::to_string(e.seeds[k]) : "") << ","
       << (k < e.values.size() ? e.values[k] : NAN);
-    for (const char* est : kEstimators) {
-      const std::vector<double>* v = seed_values(e, std::string("aor_") + est + "_deg");
+    for (const char* est : kAorEstimators) {
+      const std::vector<double>* v = aor_seed_values(e, std::string("aor_") + est + "_deg");
       f << "," << (v && k < v->size() ? (*v)[k] : NAN);
     }
     f << "," << e.objective << "," << e.failed << "," << e.wall_seconds << "\n";
@@ -190,7 +181,7 @@ std::vector<calib::SeedPoints> seed_points(const std::vector<calib::Evaluation>&
   std::vector<calib::SeedPoints> out;
   for (const auto& e : evs) {
     if (e.failed || e.x.size() != 1) continue;
-    if (const std::vector<double>* v = seed_values(e, "aor_" + estimator + "_deg"))
+    if (const std::vector<double>* v = aor_seed_values(e, "aor_" + estimator + "_deg"))
       out.push_back({e.x[0], *v});
     else if (estimator == chosen)
       out.push_back({e.x[0], e.values});
@@ -374,7 +365,7 @@ double target_error_at_answer(const engine::StudyConfig& c, const std::vector<ca
   std::vector<double> spreads;
   for (const auto& e : evs) {
     if (e.failed) continue;
-    if (const std::vector<double>* v = seed_values(e, "aor_silhouette_spread_deg"))
+    if (const std::vector<double>* v = aor_seed_values(e, "aor_silhouette_spread_deg"))
       spreads.insert(spreads.end(), v->begin(), v->end());
   }
   const int views = measure::AngleOfReposeOptions{}.views;
@@ -488,7 +479,7 @@ calib::RootFit one_parameter_answer(const StageContext& ctx, Candidates& study, 
                    primary.lo, primary.hi);
   }
   write_target_noise(ctx.c, p, primary, s_m, s_m_why, result);
-  for (const char* est : kEstimators) {
+  for (const char* est : kAorEstimators) {
     if (est == chosen) continue;
     const calib::RootFit f = calib::fit_root(seed_points(all, est, chosen), ctx.stage.target_aor, s_m, ctx.c.confidence,
                                              p.lo, p.hi, ctx.c.lab_realisations, s_m_dof);

@@ -5,13 +5,18 @@
 # wall time, particle count, particle-steps per second and every estimator's angle. Resumable: an
 # interrupted run is continued from its log (--resume). Run it on a quiet machine.
 #   bash experiments/lifting_cylinder/lab_size/run.sh [DEMCAL_BINARY]      (1-2 h on 2 cores)
+# CFG=<config> runs another config of this folder instead (lab_size_rf05.toml: the time step at 0.5
+# of the Rayleigh time), into out/<its name> and results/bench/<its name>.md.
 # NOTE="..." adds a sentence to the report (what ran beside it, say).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
 cd "$root"
 D=${1:-${DEMCAL:-$(command -v ./build/release/demcal || command -v demcal || echo ./build/release/demcal)}}
-cfg=experiments/lifting_cylinder/lab_size/lab_size.toml
-out=out/lab_size
+cfg=${CFG:-experiments/lifting_cylinder/lab_size/lab_size.toml}
+name=$(basename "$cfg" .toml)
+out=out/$name
+report=results/bench/$name.md
+rf=$(awk -F'[= #]+' '/^rayleigh_fraction/ {print $2}' "$cfg")
 mkdir -p "$out"
 resume=()
 [ -f "$out/sweep.log.h5" ] && resume=(--resume)
@@ -27,8 +32,8 @@ particles=$(m particles) steps=$(m particle_steps)
   echo
   echo "Made by \`bash experiments/lifting_cylinder/lab_size/run.sh\` on $(date -u +%Y-%m-%d), demcal $("$D" --version),"
   echo "$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores, the one seed on 2 threads"
-  echo "(\`demcal sweep $cfg\`). The main job's test (S = 3, lift at 8 mm/s, time step 0.3 of the Rayleigh"
-  echo "time) at the lab's size: fill, settle, lift, rest."
+  echo "(\`demcal sweep $cfg\`). The main job's test (S = 3, lift at 8 mm/s) with the time step $rf of the"
+  echo "Rayleigh time (the main job's: 0.3) at the lab's size: fill, settle, lift, rest."
   echo
   echo "| quantity | value |"
   echo "|---|---|"
@@ -41,5 +46,5 @@ particles=$(m particles) steps=$(m particle_steps)
   echo "The terminal output (every invocation's, appended) is in \`$out/terminal.txt\`; the evaluation's line gives"
   echo "its particle-steps per second, the progress lines its simulated time once a minute."
   [ -z "${NOTE:-}" ] || { echo; echo "$NOTE"; }
-} > results/bench/lab_size.md
-cat results/bench/lab_size.md
+} > "$report"
+cat "$report"

@@ -104,12 +104,18 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
 }
 
 // Issue 13, item 11: SIGINT ended a run without a word. Now it says where the run stands and the
-// command that continues it, then ends as the signal would (status 130 through timeout's
-// --preserve-status); the folder's lock goes with the process, so --resume or --force can go on.
+// command that continues it, then ends as the signal would (status 130); the folder's lock goes
+// with the process, so --resume or --force can go on. The signal goes once the run has written its config.toml, so
+// after main() has installed the handler: a fixed 0.3 s came before it on a loaded machine (the process still loading
+// its libraries; status 130 from the default action, no message).
 TEST(RunCli, AnInterruptSaysWhereTheRunStandsAndHowToContinue) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_run_sigint");
   const std::string out = (dir / "run").string();
-  const auto r = run_demcal("run " + scene() + " -o " + out + " -t 1", "timeout --preserve-status -s INT 0.3");
+  const std::string started = (fs::path(out) / "config.toml").string();
+  const std::string interrupt_once_started =
+      "sh -c '\"$@\" & p=$!; n=0; while [ ! -e " + started +
+      " ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done; kill -INT $p; wait $p' _";
+  const auto r = run_demcal("run " + scene() + " -o " + out + " -t 1", interrupt_once_started);
   ASSERT_EQ(r.status, 130) << r.output;
   EXPECT_NE(r.output.find("demcal: interrupted (SIGINT)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("what had finished is on disk"), std::string::npos) << r.output;

@@ -90,11 +90,15 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
   EXPECT_EQ(slurp(fs::path(out) / "series.csv"), before);  // untouched
   const auto forced = run_demcal("run " + scene() + " -o " + out + " -t 1 -q --force");
   EXPECT_EQ(forced.status, 0) << forced.output;
-  // Two runs into one folder at once: the second is refused while the first writes.
+  // Two runs into one folder at once: the second is refused while the first writes. The second
+  // starts once the first has written its config.toml, so holds the folder's lock (a fixed 0.3 s
+  // may come before that on a loaded machine).
   const fs::path two = dir / "two";
   const std::string cmd = std::string(DEMCAL_EXE) + " run " + scene() + " -o " + two.string() + " -t 1 -q";
+  const std::string first_started = "n=0; while [ ! -e " + (two / "config.toml").string() +
+                                    " ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done; ";
   const int rc =
-      std::system(("( " + cmd + " > " + (dir / "first.txt").string() + " 2>&1 & ); sleep 0.3; " + cmd + " > " +
+      std::system(("( " + cmd + " > " + (dir / "first.txt").string() + " 2>&1 & ); " + first_started + cmd + " > " +
                    (dir / "second.txt").string() + " 2>&1; echo $? > " + (dir / "second_rc.txt").string() + "; wait")
                       .c_str());
   ASSERT_EQ(rc, 0);

@@ -26,6 +26,12 @@ std::string scene() {
   return (fs::path(src ? src : ".") / "tests" / "fixtures" / "tiny_trapdoor.toml").string();
 }
 
+// A shell loop that waits (at most 30 s) until `file` exists: a run's config.toml says that main()
+// has installed its signal handlers and the run holds its folder's lock.
+std::string wait_for(const fs::path& file) {
+  return "n=0; while [ ! -e " + file.string() + " ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done; ";
+}
+
 std::string without_last_column(const std::string& csv) {
   std::string kept;
   std::istringstream in(csv);
@@ -95,8 +101,7 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
   // may come before that on a loaded machine).
   const fs::path two = dir / "two";
   const std::string cmd = std::string(DEMCAL_EXE) + " run " + scene() + " -o " + two.string() + " -t 1 -q";
-  const std::string first_started = "n=0; while [ ! -e " + (two / "config.toml").string() +
-                                    " ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done; ";
+  const std::string first_started = wait_for(two / "config.toml");
   const int rc =
       std::system(("( " + cmd + " > " + (dir / "first.txt").string() + " 2>&1 & ); " + first_started + cmd + " > " +
                    (dir / "second.txt").string() + " 2>&1; echo $? > " + (dir / "second_rc.txt").string() + "; wait")
@@ -115,10 +120,8 @@ TEST(RunCli, AFolderWithARunIsRefusedWithoutResumeOrForce) {
 TEST(RunCli, AnInterruptSaysWhereTheRunStandsAndHowToContinue) {
   const fs::path dir = demcal::testing::fresh_dir("demcal_run_sigint");
   const std::string out = (dir / "run").string();
-  const std::string started = (fs::path(out) / "config.toml").string();
   const std::string interrupt_once_started =
-      "sh -c '\"$@\" & p=$!; n=0; while [ ! -e " + started +
-      " ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done; kill -INT $p; wait $p' _";
+      "sh -c '\"$@\" & p=$!; " + wait_for(fs::path(out) / "config.toml") + "kill -INT $p; wait $p' _";
   const auto r = run_demcal("run " + scene() + " -o " + out + " -t 1", interrupt_once_started);
   ASSERT_EQ(r.status, 130) << r.output;
   EXPECT_NE(r.output.find("demcal: interrupted (SIGINT)"), std::string::npos) << r.output;

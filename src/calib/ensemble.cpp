@@ -46,6 +46,21 @@ PrecisionState precision_state(const std::vector<double>& values, const Precisio
   return run >= rule.max_realisations ? PrecisionState::Capped : PrecisionState::More;
 }
 
+std::size_t predicted_realisations(const std::vector<double>& values, const PrecisionRule& rule) {
+  const std::size_t run = values.size(), cap = static_cast<std::size_t>(std::max(rule.max_realisations, 0));
+  if (precision_state(values, rule) != PrecisionState::More) return run;
+  const Estimate e = estimate(values);
+  if (e.n < 2 || !std::isfinite(e.sd)) return std::max(run + 1, std::min<std::size_t>(cap, rule.min_realisations));
+  const int missing_after = e.missing;  // realisations that measured nothing stay in the count
+  for (std::size_t n = run + 1; n < cap; ++n) {
+    const int measured = static_cast<int>(n) - missing_after;
+    if (measured < 2 || static_cast<int>(n) < rule.min_realisations) continue;
+    const double t = gsl_cdf_tdist_Pinv(0.975, measured - 1);
+    if (t * e.sd / std::sqrt(static_cast<double>(measured)) <= rule.relative_ci95 * std::fabs(e.mean)) return n;
+  }
+  return std::max(run, cap);
+}
+
 const char* precision_state_name(PrecisionState s) {
   switch (s) {
     case PrecisionState::Reached:

@@ -45,6 +45,11 @@ struct PrecisionRule {
 };
 enum class PrecisionState { More, Reached, Capped };
 PrecisionState precision_state(const std::vector<double>& values, const PrecisionRule& rule);
+// How many realisations the rule will probably need, from the values so far: the smallest n above
+// values.size() (at most max_realisations) whose interval t_{0.975, n-1} sd / sqrt(n) would be within
+// the rule at the present mean and sd; max_realisations where none is; values.size() where the
+// rule says reached or capped already. A scheduler starts that many at once, not one at a time.
+std::size_t predicted_realisations(const std::vector<double>& values, const PrecisionRule& rule);
 const char* precision_state_name(PrecisionState s);  // "more", "reached", "capped"
 
 // The realisations of a study point: a fixed list of seeds, or (with a precision rule) the seeds

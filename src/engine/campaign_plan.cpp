@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "engine/campaign_plan.hpp"
 
+#include <algorithm>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -44,8 +45,12 @@ std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all
     const calib::Realisations& R = e.c.realisations;
     const EnsembleProgress p = progress_of(e);
     if (p.complete) continue;
-    std::size_t want = p.finished + 1;  // one more (the first alone; then one at a time past the minimum)
+    // the first alone; then the rest of the minimum; past it, as many as the rule predicts it needs
+    // (re-planned each time one finishes, so at most the slots' worth beyond what it turns out to need)
+    std::size_t want = p.finished + 1;
     if (p.finished > 0 && p.finished < R.first_batch()) want = R.first_batch();
+    if (R.precision && p.finished >= R.first_batch())
+      want = std::max(want, calib::predicted_realisations(p.values, *R.precision));
     if (p.finished == 0 && !(e.c.reuse_fit && !e.c.fit.empty())) want = R.first_batch();
     const std::string first = (fs::path(e.dir) / seed_folder(R.seeds.front())).string();
     for (std::size_t q = p.finished; q < std::min(want, R.seeds.size()); ++q) {

@@ -64,6 +64,25 @@ TEST(Ensemble, ThePrecisionRuleStopsWhenTheIntervalIsReachedAndAtTheCapOtherwise
   EXPECT_EQ(precision_state({9.0, 11.0, 10.0}, {"x", 0.248, 3, 5}), PrecisionState::More);
 }
 
+// The dense D_t/B = 2 box's first 7 T_c (ms; mean 89.70, sd 13.02): the half-width
+// t_{0.975, n-1} 13.02 / sqrt(n) is 10.4 % of the mean at n = 10 and 9.75 % at n = 11, so the rule
+// will probably need 11; a cap below that is the answer; a rule already reached or capped needs no more.
+TEST(Ensemble, ThePredictedNumberOfRealisationsIsTheFirstWhoseIntervalWouldMeetTheRule) {
+  const std::vector<double> v{86.0794, 78.5648, 109.36, 79.1649, 82.8605, 107.296, 84.5689};
+  EXPECT_EQ(predicted_realisations(v, {"critical_time_s", 0.10, 5, 12}), 11u);
+  EXPECT_EQ(predicted_realisations(v, {"critical_time_s", 0.10, 5, 9}), 9u);
+  EXPECT_EQ(predicted_realisations(v, {"critical_time_s", 0.104, 5, 12}), 10u);  // 10.38 % at n = 10
+  EXPECT_EQ(predicted_realisations(v, {"critical_time_s", 0.20, 5, 12}), 7u);    // reached: none more
+  EXPECT_EQ(predicted_realisations(v, {"critical_time_s", 0.10, 5, 7}), 7u);     // capped: none more
+  // below the minimum: the minimum; a missing value counts toward the cap, not the interval (one more)
+  EXPECT_EQ(predicted_realisations({10.0, 10.1}, {"x", 0.10, 5, 12}), 5u);
+  const PrecisionRule fine{"x", 0.001, 3, 400};
+  const std::size_t without = predicted_realisations({10.0, 10.1, 9.9, 10.0}, fine);
+  EXPECT_GT(without, 200u);  // s = 0.0816: about (1.97 * 8.16)^2 = 259 at +-0.1 %
+  EXPECT_LT(without, 400u);
+  EXPECT_EQ(predicted_realisations({10.0, NAN, 10.1, 9.9, 10.0}, fine), without + 1);
+}
+
 // Two realisations, one that stops early: the band holds both where both span the grid point, one
 // where only one does, none beyond.
 TEST(Ensemble, TimeSeriesAreAveragedOnACommonGridWithTheirBand) {

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
@@ -177,6 +178,8 @@ struct Finisher {
   void operator()(const RealisationTask& t, double wall, int rank, double since_start) {
     const CampaignEnsemble& e = all[t.ensemble];
     times.add(e.part, wall, 1);
+    // the realisations' elapsed time up to this one, logged now: a kill loses only what follows
+    times.add("realisations (elapsed)", std::max(0.0, since_start - times.wall_of("realisations (elapsed)")), 0);
     report::printf("   finished %s seed %llu in %s (rank %d; %s since the realisations began)\n", e.name.c_str(),
                    static_cast<unsigned long long>(t.seed), hms(wall).c_str(), rank, hms(since_start).c_str());
     if (kill_after && ++finished == std::strtol(kill_after, nullptr, 10)) ::kill(::getpid(), SIGKILL);
@@ -361,7 +364,7 @@ int run_campaign(const CampaignOptions& o) {
     return false;
   };
   const bool calibrate = o.only.empty() ? o.shard == 0 : named("calibration");
-  CampaignTimes times;
+  CampaignTimes times = g.is_root() ? campaign_times(out) : CampaignTimes{};
   auto t0 = Clock::now();
   const double mu_r = calibrate ? run_calibration_part(c, out, o) : NAN;
   if (!calibrate && c.feed_mu_r && !c.calibration.empty())
@@ -385,11 +388,11 @@ int run_campaign(const CampaignOptions& o) {
   }
   t0 = Clock::now();
   if (!o.report_only) run_realisations(all, c, times);
-  times.add("realisations (elapsed)", since(t0), 0);
+  // the rest of the realisations' elapsed time (after the last one that finished)
+  times.add("realisations (elapsed)", std::max(0.0, since(t0) - times.wall_of("realisations (elapsed)")), 0);
   if (!g.is_root()) return 0;
   if (partial) {
-    times.add("campaign (this invocation)", since(t_start), 0);
-    append_campaign_log(out, times);  // the shards share the log: one line per part, appended whole
+    times.add("campaign (this invocation)", since(t_start), 0);  // the shards share the log, a row each
     report::printf(
         "\n%s: its %zu ensembles are finished; write the report with `demcal campaign %s -o %s "
         "--report-only`\n",
@@ -401,7 +404,7 @@ int run_campaign(const CampaignOptions& o) {
   summarise(all, c);
   times.add("summaries", since(t0), 0);
   times.add("campaign (this invocation)", since(t_start), 0);
-  write_campaign_report(c, all, out, times, mu_r);
+  write_campaign_report(c, all, out, mu_r);
   report::printf("\nwrote %s/REPORT.md, REPORT.pdf, verdicts.toml, campaign_log.csv; %s in this invocation\n",
                  out.c_str(), hms(since(t_start)).c_str());
   return 0;

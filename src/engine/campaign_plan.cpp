@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.hpp"
+#include "engine/report.hpp"
 #include "io/toml_reader.hpp"
 #include "engine/case_ensemble.hpp"
 #include "engine/case_outputs.hpp"
@@ -63,12 +64,34 @@ std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all
 }
 
 void CampaignTimes::add(const std::string& part, double wall_s, int realisations) {
+  bool known = false;
   for (Part& p : parts)
-    if (p.name == part) {
-      p.wall_s += wall_s, p.realisations += realisations;
-      return;
-    }
-  parts.push_back({part, wall_s, realisations});
+    if (p.name == part) p.wall_s += wall_s, p.realisations += realisations, known = true;
+  if (!known) parts.push_back({part, wall_s, realisations});
+  if (log.empty()) return;
+  const bool fresh = !fs::exists(log);
+  std::ofstream l(log, std::ios::app);
+  if (fresh) l << "invocation_utc,part,wall_s,realisations\n";
+  l << invocation << ',' << part << ',' << wall_s << ',' << realisations << '\n';
+  if (!l.flush())
+    report::eprintf("demcal: campaign: cannot append to %s (disk full?): its cost table misses %s, %g s\n", log.c_str(),
+                    part.c_str(), wall_s);
+}
+
+double CampaignTimes::wall_of(const std::string& part) const {
+  for (const Part& p : parts)
+    if (p.name == part) return p.wall_s;
+  return 0.0;
+}
+
+CampaignTimes campaign_times(const std::string& out) {
+  CampaignTimes t;
+  t.log = (fs::path(out) / "campaign_log.csv").string();
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%FT%TZ", std::gmtime(&now));
+  t.invocation = when;
+  return t;
 }
 
 CalibrationAnswer read_calibration_answer(const std::string& dir) {

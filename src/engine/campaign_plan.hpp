@@ -59,7 +59,12 @@ EnsembleProgress progress_of(const CampaignEnsemble& e);
 // fixed list of seeds: all of them. Empty when every ensemble is complete.
 std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all);
 
-// The wall time of each part, appended to <dir>/campaign_log.csv with the earlier invocations'.
+// The wall time of each part. With a log (rank 0's), each add is also appended to it at once, one
+// row (invocation_utc, part, wall_s, realisations) stamped with this invocation's start, so that a
+// killed campaign keeps the time of every realisation that finished: its realisations' elapsed time
+// is added as each finishes (the time since the one before), the rest when the realisations end.
+// The report sums the rows of every invocation. A row that cannot be appended (a full disk) is said
+// on stderr and left out; the work goes on.
 struct CampaignTimes {
   struct Part {
     std::string name;
@@ -67,8 +72,13 @@ struct CampaignTimes {
     int realisations = 0;
   };
   std::vector<Part> parts;
+  std::string log;         // <out>/campaign_log.csv, or "" (a rank other than 0): nothing appended
+  std::string invocation;  // this invocation's start, UTC, %FT%TZ
   void add(const std::string& part, double wall_s, int realisations);
+  double wall_of(const std::string& part) const;  // this invocation's total of a part so far
 };
+// A log in <out> for the invocation starting now.
+CampaignTimes campaign_times(const std::string& out);
 
 struct CalibrationAnswer {
   double value = NAN, lo = NAN, hi = NAN;
@@ -80,12 +90,9 @@ CalibrationAnswer read_calibration_answer(const std::string& dir);  // <dir>/res
 // the campaign (InputError naming the finding and test otherwise): checked before anything runs.
 void check_findings(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all);
 
-// Appends this invocation's part times to <out>/campaign_log.csv (a partial run's too: --only,
-// --shard), which the report sums over every invocation.
-void append_campaign_log(const std::string& out, const CampaignTimes& times);
-
-// REPORT.md, REPORT.pdf, verdicts.toml and campaign_log.csv in out (engine/campaign_report.cpp).
+// REPORT.md, REPORT.pdf and verdicts.toml in out (engine/campaign_report.cpp); its cost table sums
+// out/campaign_log.csv, to which CampaignTimes appended this invocation's parts.
 void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all, const std::string& out,
-                           const CampaignTimes& times, double fed_mu_r);
+                           double fed_mu_r);
 
 }  // namespace demcal::engine

@@ -86,18 +86,6 @@ std::vector<Finding> read_findings(const std::string& path) {
 
 }  // namespace
 
-void append_campaign_log(const std::string& out, const CampaignTimes& times) {
-  const fs::path log = fs::path(out) / "campaign_log.csv";
-  const bool fresh = !fs::exists(log);
-  std::ofstream l(log, std::ios::app);
-  if (fresh) l << "invocation_utc,part,wall_s,realisations\n";
-  char when[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(when, sizeof when, "%FT%TZ", std::gmtime(&now));
-  for (const auto& p : times.parts) l << when << ',' << p.name << ',' << p.wall_s << ',' << p.realisations << '\n';
-  if (!l.flush()) throw OutputError("cannot append to " + log.string() + " (disk full?)");
-}
-
 void check_findings(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all) {
   std::vector<std::string> known = sinkhole_summary_measurements();
   for (const auto& n : series_measure_names()) known.push_back(n);
@@ -376,7 +364,8 @@ void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, 
   doc.heading("Cost", 2);
   doc.paragraph(
       "Wall time of each part summed over every invocation of the campaign (campaign_log.csv; a resumed "
-      "campaign adds its own), on this machine; the realisations' own wall times summed (each ran on " +
+      "campaign adds its own; a killed one counts up to its last finished realisation, the work then in "
+      "flight is not counted), on this machine; the realisations' own wall times summed (each ran on " +
       std::string("its slot: several run at once, so their sum exceeds the elapsed time)."));
   doc.table({"part", "wall time", "realisations run"}, rows);
 }
@@ -384,7 +373,7 @@ void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, 
 }  // namespace
 
 void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEnsemble>& all, const std::string& out,
-                           const CampaignTimes& times, double fed_mu_r) {
+                           double fed_mu_r) {
   const Ensembles ens(all);
   io::ReportDoc doc;
   doc.heading(c.title);
@@ -417,7 +406,6 @@ void write_campaign_report(const CampaignConfig& c, const std::vector<CampaignEn
   realisation_table(doc, ens);
   if (c.comparison) comparison_pictures(doc, ens, out);
   scaling_section(doc, all);
-  append_campaign_log(out, times);
   cost_section(doc, all, out);
   replace_file((fs::path(out) / "verdicts.toml").string(), vt.str());
   replace_file((fs::path(out) / "REPORT.md").string(), io::report_markdown(doc));

@@ -141,6 +141,11 @@ TEST(CampaignCli, AKilledCampaignFinishesWithoutRepeatingAFinishedRealisation) {
     for (const char* s : {"seed_11", "seed_12", "seed_21", "seed_22"})
       if (fs::exists(fs::path(out) / "cases" / c / s / "summary.toml")) done.push_back(fs::path(out) / "cases" / c / s);
   ASSERT_EQ(done.size(), 1u) << killed.output;
+  // the cost log keeps what the killed invocation finished: its realisation and the elapsed time up
+  // to it (the log was written only at the end, so a killed campaign's time was lost)
+  const std::string log = slurp(fs::path(out) / "campaign_log.csv");
+  EXPECT_NE(log.find(",cases,"), std::string::npos) << log;
+  EXPECT_NE(log.find(",realisations (elapsed),"), std::string::npos) << log;
   const std::string before = slurp(done[0] / "summary.toml");
   const auto resumed = run_demcal("campaign " + cfg.string() + " -o " + out);
   ASSERT_EQ(resumed.status, 0) << resumed.output;

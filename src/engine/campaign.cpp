@@ -217,7 +217,9 @@ void run_realisations_here(const std::vector<CampaignEnsemble>& all, const Campa
       }
       if (!next) {
         if (running.empty()) return;  // nothing left, nothing that could free more
-        cv.wait(lock);
+        // woken when one finishes, and now and then to plan again: a first realisation whose
+        // packing is done lets its ensemble's later ones start while it drains
+        cv.wait_for(lock, std::chrono::seconds(15));
         continue;
       }
       running.insert(next->dir);

@@ -52,8 +52,11 @@ std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all
     if (p.finished > 0 && p.finished < R.first_batch()) want = R.first_batch();
     if (R.precision && p.finished >= R.first_batch())
       want = std::max(want, calib::predicted_realisations(p.values, *R.precision));
-    if (p.finished == 0 && !(e.c.reuse_fit && !e.c.fit.empty())) want = R.first_batch();
     const std::string first = (fs::path(e.dir) / seed_folder(R.seeds.front())).string();
+    // the later ones re-use the first's fit: they wait for its packing (packing_summary.toml), not
+    // for its drainage
+    const bool fit_known = !(e.c.reuse_fit && !e.c.fit.empty()) || fs::exists(fs::path(first) / "packing_summary.toml");
+    if (p.finished == 0 && fit_known) want = R.first_batch();
     for (std::size_t q = p.finished; q < std::min(want, R.seeds.size()); ++q) {
       const std::string dir = (fs::path(e.dir) / seed_folder(R.seeds[q])).string();
       // one that finished after an earlier one was interrupted (a killed round) is not run again

@@ -562,7 +562,7 @@ void write_case_pictures(const fs::path& out, const SinkholeCase& c, const Sinkh
 
 namespace {
 
-// packing_summary.toml of --packing-only.
+// packing_summary.toml: the packing and its fit, written before the drainage (all --packing-only writes).
 void write_packing_summary(const fs::path& out, const SinkholeCase& c, const SinkholeSpec& spec,
                            const PackingReport& pr, const std::string& fit_summary, double packing_seconds) {
   ReplacedFile ps(out / "packing_summary.toml");
@@ -827,8 +827,10 @@ int run_sinkhole_case(const SinkholeCase& c, const CaseRunOptions& o) {
       std::isnan(c.target_void_ratio) ? "" : (", target " + std::to_string(c.target_void_ratio).substr(0, 5)).c_str(),
       duration_text(packing_seconds).c_str());
 
+  // written before the drainage too: an ensemble's later realisations start from its fit as soon as
+  // the first realisation's packing is done (engine/campaign_plan.hpp), not after its drainage
+  write_packing_summary(out, c, spec, pr, fit_summary, packing_seconds);
   if (o.packing_only) {
-    write_packing_summary(out, c, spec, pr, fit_summary, packing_seconds);
     say("wrote %s (--packing-only: no drainage)\n", (out / "packing_summary.toml").string().c_str());
     return 0;
   }

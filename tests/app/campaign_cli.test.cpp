@@ -101,7 +101,8 @@ TEST(CampaignCli, ATinyCampaignWritesItsReportWithTheVerdicts) {
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f :
        {"REPORT.md", "REPORT.pdf", "verdicts.toml", "campaign_log.csv", "cases.md", "cases/tiny_deep/ensemble.csv",
-        "cases/tiny_shallow/ensemble.csv", "cases/tiny_deep/seed_12/summary.toml"})
+        "cases/tiny_shallow/ensemble.csv", "cases/tiny_deep/seed_12/summary.toml",
+        "cases/tiny_deep/seed_11/packing_summary.toml"})  // written before its drainage
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   EXPECT_EQ(slurp(fs::path(out) / "REPORT.pdf").substr(0, 5), "%PDF-");
   const std::string md = slurp(fs::path(out) / "REPORT.md");

@@ -51,15 +51,22 @@ TEST(CampaignPlan, PastTheMinimumAnEnsemblePlansAsManyAsItsRulePredictsItNeeds) 
   EXPECT_EQ(again[2].seed, 110u);
 }
 
-// The first realisation alone (the later ones re-use its fit), then the rest of the minimum; a
-// rule that is reached plans nothing.
-TEST(CampaignPlan, TheFirstRunsAloneThenTheMinimumAndAReachedRuleNothing) {
+// The first realisation alone until its packing is done (the later ones re-use its fit; they
+// waited for its drainage too), then the rest of the minimum; a rule that is reached plans nothing.
+TEST(CampaignPlan, TheFirstRunsAloneUntilItsPackingIsDoneThenTheMinimumAndAReachedRuleNothing) {
   const auto dir = fresh_dir("campaign_plan_minimum");
   CampaignEnsemble e = ensemble_in(dir, 1);
   PackingFitParameter prep;
   prep.range.name = "prep_friction";
   e.c.fit.push_back(prep);  // a packing fit that later realisations re-use
   ASSERT_EQ(plan_round(std::vector<CampaignEnsemble>{e}).size(), 1u);
+  std::filesystem::create_directories(dir / seed_folder(1));
+  std::ofstream(dir / seed_folder(1) / "packing_summary.toml") << "fitted_prep_friction = 0.02\n";
+  const std::vector<RealisationTask> draining = plan_round(std::vector<CampaignEnsemble>{e});
+  ASSERT_EQ(draining.size(), 5u);  // the first (draining: the scheduler skips what runs) and 2-5
+  EXPECT_EQ(draining[0].seed, 1u);
+  EXPECT_EQ(draining[0].reuse_from, "");
+  EXPECT_EQ(draining[1].reuse_from, (dir / seed_folder(1)).string());
   finished(dir, 1, 0.100);
   const std::vector<RealisationTask> rest = plan_round(std::vector<CampaignEnsemble>{e});
   ASSERT_EQ(rest.size(), 4u);

@@ -54,9 +54,9 @@ struct EnsembleProgress {
 EnsembleProgress progress_of(const CampaignEnsemble& e);
 
 // The next round: for each ensemble, its first realisation (alone until its packing is done, its
-// packing_summary.toml written: the later ones re-use its fit), else the rest of its minimum, else while its precision rule says "more" as many as the rule
-// predicts it needs from the values so far (calib::predicted_realisations; at least one more), a
-// fixed list of seeds: all of them. Empty when every ensemble is complete.
+// packing_summary.toml written: the later ones re-use its fit), else the rest of its minimum, else while its precision
+// rule says "more" as many as the rule predicts it needs from the values so far (calib::predicted_realisations; at
+// least one more), a fixed list of seeds: all of them. Empty when every ensemble is complete.
 std::vector<RealisationTask> plan_round(const std::vector<CampaignEnsemble>& all);
 
 // The wall time of each part. With a log (rank 0's), each add is also appended to it at once, one

@@ -4,7 +4,9 @@
 # results/paper/ (REPORT.md, REPORT.pdf, verdicts.toml, campaign_log.csv, the pictures the report
 # shows), and each case's and scaling study's ensemble tables, series and pictures under
 # results/paper/cases/ and results/paper/scaling/ (every realisation's summary.toml and series.csv;
-# its fields, packings and snapshots stay in out/paper). Resumable: run it again after a kill.
+# its fields, packings and snapshots stay in out/paper), and results/sinkhole_trapdoor/ and
+# results/scaling/ from the same ensembles (experiments/sinkhole_trapdoor/from_campaign.sh).
+# Resumable: run it again after a kill.
 #   bash experiments/paper/make_results.sh            (DEMCAL=<binary>, default ./build/release/demcal)
 #   bash experiments/paper/make_results.sh --report-only
 #   OUT=<dir> bash experiments/paper/make_results.sh --report-only   (a copy of out/paper's summaries and
@@ -26,3 +28,5 @@ for part in cases scaling; do
 done
 [ -d "$out/calibration" ] && mkdir -p "$res/calibration" && cp "$out/calibration/result.toml" "$res/calibration/"
 echo "bash experiments/paper/make_results.sh $*  (demcal campaign experiments/paper/campaign.toml -o $out; $("$DEMCAL" --version | cut -d' ' -f1), $(date -u +%F), $(nproc) cores)" > "$res/COMMAND"
+# results/sinkhole_trapdoor/ and results/scaling/ from the same ensembles (what has finished)
+bash experiments/sinkhole_trapdoor/from_campaign.sh "$out"

@@ -339,6 +339,26 @@ void scaling_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& al
   doc.table({"case", "S", "realisations", "T_c (ms)", "T_c / T_c(S=3)", "NRMSE of w at T_c"}, rows);
 }
 
+// Each ensemble's finished realisations and their own wall times (preparation = total - drainage:
+// the packing and its fit), one row each; `slot` gets each part's total.
+std::vector<std::vector<std::string>> ensemble_costs(const std::vector<CampaignEnsemble>& all,
+                                                     std::map<std::string, double>& slot) {
+  std::vector<std::vector<std::string>> rows;
+  for (const CampaignEnsemble& e : all) {
+    double total = 0, drain = 0;
+    int n = 0;
+    for (std::uint64_t s : e.c.realisations.seeds) {
+      const fs::path d = fs::path(e.dir) / seed_folder(s);
+      if (!fs::exists(d / "summary.toml")) continue;
+      const SinkholeOutputs r = load_sinkhole_outputs(d.string());
+      total += r.num_or_nan("total_wall_s"), drain += r.num_or_nan("drain_wall_s"), ++n;
+    }
+    slot[e.part] += total;
+    if (n > 0) rows.push_back({e.name, std::to_string(n), hms(total - drain), hms(drain), hms(total), hms(total / n)});
+  }
+  return rows;
+}
+
 // The cost: each part's wall time in this invocation and in every earlier one (campaign_log.csv),
 // and the realisations' own wall times (packing, fit, drainage) summed.
 void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, const std::string& out) {
@@ -355,11 +375,7 @@ void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, 
   std::vector<std::vector<std::string>> rows;
   for (const auto& p : order) rows.push_back({p, hms(total[p].first), std::to_string(total[p].second)});
   std::map<std::string, double> slot;  // the realisations' own wall times by part
-  for (const CampaignEnsemble& e : all)
-    for (std::uint64_t s : e.c.realisations.seeds) {
-      const fs::path d = fs::path(e.dir) / seed_folder(s);
-      if (fs::exists(d / "summary.toml")) slot[e.part] += load_sinkhole_outputs(d.string()).num_or_nan("total_wall_s");
-    }
+  const std::vector<std::vector<std::string>> by_ensemble = ensemble_costs(all, slot);
   for (const auto& [part, w] : slot) rows.push_back({part + ": the realisations' own wall time, summed", hms(w), "-"});
   doc.heading("Cost", 2);
   doc.paragraph(
@@ -368,6 +384,11 @@ void cost_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, 
       "flight is not counted), on this machine; the realisations' own wall times summed (each ran on " +
       std::string("its slot: several run at once, so their sum exceeds the elapsed time)."));
   doc.table({"part", "wall time", "realisations run"}, rows);
+  doc.paragraph(
+      "Each ensemble's realisations, their own wall times (one slot each): the preparation (the packing "
+      "and its fit; the later realisations start from the first one's fitted value) and the drainage, "
+      "summed and per realisation.");
+  doc.table({"ensemble", "realisations", "preparation", "drainage", "total", "per realisation"}, by_ensemble);
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ TEST(CampaignCli, ATinyCampaignWritesItsReportWithTheVerdicts) {
   const std::string md = slurp(fs::path(out) / "REPORT.md");
   EXPECT_NE(md.find("| T1 |"), std::string::npos) << md;
   EXPECT_NE(md.find("## Cost"), std::string::npos);
+  EXPECT_NE(md.find("| tiny_deep | 2 |"), std::string::npos) << md;  // each ensemble's cost, part by part
   const toml::table v = toml::parse_file((fs::path(out) / "verdicts.toml").string());
   const toml::array& rows = *v["verdict"].as_array();
   ASSERT_EQ(rows.size(), 2u);

@@ -4,8 +4,8 @@
 # results/paper/ (REPORT.md, REPORT.pdf, verdicts.toml, campaign_log.csv, the pictures the report
 # shows), and each case's and scaling study's ensemble tables, series and pictures under
 # results/paper/cases/ and results/paper/scaling/ (every realisation's summary.toml and series.csv;
-# its fields, packings and snapshots stay in out/paper), and results/sinkhole_trapdoor/ and
-# results/scaling/ from the same ensembles (experiments/sinkhole_trapdoor/from_campaign.sh).
+# its fields, packings and snapshots stay in out/paper), and, once every ensemble is finished,
+# results/sinkhole_trapdoor/ and results/scaling/ from them (experiments/sinkhole_trapdoor/from_campaign.sh).
 # Resumable: run it again after a kill.
 #   bash experiments/paper/make_results.sh            (DEMCAL=<binary>, default ./build/release/demcal)
 #   bash experiments/paper/make_results.sh --report-only
@@ -28,5 +28,11 @@ for part in cases scaling; do
 done
 [ -d "$out/calibration" ] && mkdir -p "$res/calibration" && cp "$out/calibration/result.toml" "$res/calibration/"
 echo "bash experiments/paper/make_results.sh $*  (demcal campaign experiments/paper/campaign.toml -o $out; $("$DEMCAL" --version | cut -d' ' -f1), $(date -u +%F), $(nproc) cores)" > "$res/COMMAND"
-# results/sinkhole_trapdoor/ and results/scaling/ from the same ensembles (what has finished)
-bash experiments/sinkhole_trapdoor/from_campaign.sh "$out"
+# results/sinkhole_trapdoor/ and results/scaling/ from the same ensembles, once all are finished
+# (their READMEs read the whole campaign); from_campaign.sh alone copies what has finished
+if grep -q '^\*\*\([0-9]*\) of the \1 ensembles are complete\*\*' "$out/REPORT.md"; then
+  bash experiments/sinkhole_trapdoor/from_campaign.sh "$out"
+else
+  echo "make_results.sh: the campaign is not complete: results/sinkhole_trapdoor and results/scaling left as they were"
+  echo "  (bash experiments/sinkhole_trapdoor/from_campaign.sh $out copies the ensembles that have finished)"
+fi

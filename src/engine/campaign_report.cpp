@@ -256,6 +256,19 @@ void case_table(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& all, co
   replace_file((fs::path(out) / "cases.md").string(), io::report_markdown(alone));
 }
 
+// A realisation's own wall time, its preparation (the packing and its fit) and its drainage. Its
+// total_wall_s counts the last invocation only: one resumed from its kept packing or a drainage
+// checkpoint counted the packing as nothing, so the preparation is the larger of the fit's time and
+// the packing's own (made_seconds, kept with the packing wherever it was made).
+struct RealisationCost {
+  double preparation = 0, drainage = 0;
+  double total() const { return preparation + drainage; }
+};
+RealisationCost realisation_cost(const SinkholeOutputs& r) {
+  auto num = [&](const char* k) { return std::isfinite(r.num_or_nan(k)) ? r.num_or_nan(k) : 0.0; };
+  return {std::max(num("fit_wall_s"), num("packing_wall_s")), num("drain_wall_s")};
+}
+
 // Each realisation of each case: its seed, void ratios, fit and T_c (issue 27: each one's void ratio).
 void realisation_table(io::ReportDoc& doc, const Ensembles& ens) {
   std::vector<std::vector<std::string>> rows;
@@ -265,7 +278,7 @@ void realisation_table(io::ReportDoc& doc, const Ensembles& ens) {
       rows.push_back({name, std::to_string(e.seeds[k]), f(r.num_or_nan("void_ratio_core"), "%.4f"),
                       f(r.num_or_nan("void_ratio_whole_layer"), "%.4f"),
                       f(r.num_or_nan("fitted_prep_friction"), "%.4f"), f(r.num_or_nan("fit_evaluations"), "%g"),
-                      f(1e3 * r.num_or_nan("critical_time_s"), "%.2f"), hms(r.num_or_nan("total_wall_s"))});
+                      f(1e3 * r.num_or_nan("critical_time_s"), "%.2f"), hms(realisation_cost(r).total())});
     }
   if (rows.empty()) return;
   doc.heading("Each realisation", 3);
@@ -339,8 +352,8 @@ void scaling_section(io::ReportDoc& doc, const std::vector<CampaignEnsemble>& al
   doc.table({"case", "S", "realisations", "T_c (ms)", "T_c / T_c(S=3)", "NRMSE of w at T_c"}, rows);
 }
 
-// Each ensemble's finished realisations and their own wall times (preparation = total - drainage:
-// the packing and its fit), one row each; `slot` gets each part's total.
+// Each ensemble's finished realisations and their own wall times (realisation_cost), one row each;
+// `slot` gets each part's total.
 std::vector<std::vector<std::string>> ensemble_costs(const std::vector<CampaignEnsemble>& all,
                                                      std::map<std::string, double>& slot) {
   std::vector<std::vector<std::string>> rows;
@@ -350,8 +363,8 @@ std::vector<std::vector<std::string>> ensemble_costs(const std::vector<CampaignE
     for (std::uint64_t s : e.c.realisations.seeds) {
       const fs::path d = fs::path(e.dir) / seed_folder(s);
       if (!fs::exists(d / "summary.toml")) continue;
-      const SinkholeOutputs r = load_sinkhole_outputs(d.string());
-      total += r.num_or_nan("total_wall_s"), drain += r.num_or_nan("drain_wall_s"), ++n;
+      const RealisationCost w = realisation_cost(load_sinkhole_outputs(d.string()));
+      total += w.total(), drain += w.drainage, ++n;
     }
     slot[e.part] += total;
     if (n > 0) rows.push_back({e.name, std::to_string(n), hms(total - drain), hms(drain), hms(total), hms(total / n)});

@@ -128,6 +128,17 @@ TEST(CampaignCli, ATinyCampaignWritesItsReportWithTheVerdicts) {
   const auto again = run_demcal("campaign " + cfg.string() + " -o " + out + " --resume");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(again.output.find("finished tiny"), std::string::npos) << again.output;
+  // a realisation resumed from its kept packing: its total_wall_s is the last invocation's alone, the
+  // packing's own time (10 h here) is what it cost (the table showed total - drainage, seconds)
+  const fs::path sum = fs::path(out) / "cases/tiny_deep/seed_11/summary.toml";
+  std::string text = slurp(sum);
+  const std::size_t at = text.find("packing_wall_s = ");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, text.find('\n', at) - at, "packing_wall_s = 36000");
+  std::ofstream(sum) << text;
+  ASSERT_EQ(run_demcal("campaign " + cfg.string() + " -o " + out + " --report-only").status, 0);
+  const std::string redone = slurp(fs::path(out) / "REPORT.md");
+  EXPECT_NE(redone.find("| tiny_deep | 2 | 10h00m |"), std::string::npos) << redone;
 }
 
 TEST(CampaignCli, AKilledCampaignFinishesWithoutRepeatingAFinishedRealisation) {

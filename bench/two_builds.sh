@@ -6,6 +6,8 @@
 # gate opened), each on 1 and 2 threads; medians of ROUNDS (5) rounds, and whether the two give the
 # same bits (`demcal bench`'s state hash). Writes the Markdown table to stdout.
 #   bash bench/two_builds.sh A/demcal B/demcal [label_A label_B] > results/bench/<name>.md
+# LOAD=1 runs the one-thread rows beside a second one-thread run (A's drainage, over and over, on
+# the other core), as a campaign runs two realisations at once; the two-thread rows are left out.
 # Needs out/bench_clones/cache (bench/clones.sh makes it) and out/sinkhole/loose_dt1/packing.h5
 # (`demcal run experiments/sinkhole_trapdoor/loose_dt1.toml --packing-only` makes it).
 set -euo pipefail
@@ -16,9 +18,19 @@ ROUNDS=${ROUNDS:-5}
 slab=$(ls out/bench_clones/cache/standard_slab_n20000_*.h5 2> /dev/null | head -1)
 drain=out/sinkhole/loose_dt1/packing.h5
 [ -n "$slab" ] && [ -f "$drain" ] || { echo "$0: needs $drain and the cached slab (see the header)" >&2; exit 2; }
+LOAD=${LOAD:-0}
+threads=(1 2)
+load_pid=
+if [ "$LOAD" = 1 ]; then
+  threads=(1)
+  stop=$(mktemp -u)
+  (while [ ! -e "$stop" ]; do "$a" bench --from "$drain" --open-holes --steps 3000 -t 1 > /dev/null; done) &
+  load_pid=$!
+  trap 'touch "$stop"; wait $load_pid; rm -f "$stop"' EXIT
+fi
 declare -A R H
 for r in $(seq "$ROUNDS"); do
-  for t in 1 2; do
+  for t in "${threads[@]}"; do
     for side in a b; do
       bin=${!side}
       for scene in standard drain; do
@@ -35,11 +47,12 @@ m() { for v in $1; do awk -v x="$v" 'BEGIN {printf "%.2f ", x / 1e6}'; done; }
 echo "Made by \`ROUNDS=$ROUNDS bash bench/two_builds.sh <A>/demcal <B>/demcal $la $lb\` on $(date -u +%Y-%m-%d), $(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores."
 echo "A = $la ($("$a" --version)), B = $lb ($("$b" --version))."
 echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (in brackets the rounds' values)."
+[ "$LOAD" = 1 ] && echo "LOAD=1: every run beside a second one-thread run (A's drainage, over and over, on the other core)."
 echo
 echo "| scene | threads | A | B | B / A | same bits |"
 echo "|---|---|---|---|---|---|"
 for scene in standard drain; do
-  for t in 1 2; do
+  for t in "${threads[@]}"; do
     ma=$(echo "${R[a.$scene.$t]}" | median) mb=$(echo "${R[b.$scene.$t]}" | median)
     same=no
     [ "${H[a.$scene.$t]}" = "${H[b.$scene.$t]}" ] && same="yes (${H[a.$scene.$t]})"

@@ -22,9 +22,6 @@ namespace demcal {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-// How many contacts ahead of the gather a contact's history is prefetched (contact_forces,
-// wall_forces).
-constexpr int kHistoryAhead = 12;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string fmt(double v) {
@@ -574,15 +571,6 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
       const int nb = std::min(ContactBatch::kSize, m - b0);
       for (int c = 0; c < nb; ++c) {
-        // The histories are spread over the list's slots (one per pair in reach, touching or
-        // not), too irregularly for the hardware prefetcher: ask for a later contact's now (its
-        // 48 bytes may span two lines). A prefetch changes no result. (The history loads were a
-        // quarter of this function's samples.)
-        if (b0 + c + kHistoryAhead < m) {
-          const char* h = reinterpret_cast<const char*>(&L.history[touch_list[b0 + c + kHistoryAhead] >> 1]);
-          __builtin_prefetch(h, 1);
-          __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
-        }
         const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
         Vec3 d = P.x[i] - P.x[j];
         if (periodic) d += L.shift[k];
@@ -673,31 +661,14 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
     // Pass 1, branch-free: who touches; a contact that starts again starts with no memory
     // (LIGGGHTS primitive walls reset the history at separation: the same thing).
     int m = 0;
-    if (wall.kind == WallKind::Plane) {
-      // wall_touch's plane case with its switch out of the loop: the normal is the wall's, so
-      // no touch passes through a temporary (whose 16-byte copy stalled on its 8-byte stores:
-      // a fifth of this function's samples on the standard scene). The same arithmetic.
-      const Vec3 p = wall.point + off, nw = wall.normal;
-      for (int q = q0; q < q1; ++q) {
-        const int i = cand[q];
-        const double overlap = P.radius[i] - dot(P.x[i] - p, nw);
-        const bool now = overlap > 0.0;
-        list[m] = 2 * i + flag[i];
-        touches[m].n = nw;
-        touches[m].overlap = overlap;
-        flag[i] = now;
-        m += now;
-      }
-    } else {
-      for (int q = q0; q < q1; ++q) {
-        const int i = cand[q];
-        const WallTouch tw = wall_touch(wall, off, open, P.x[i], P.radius[i]);
-        const bool now = tw.overlap > 0.0;
-        list[m] = 2 * i + flag[i];
-        touches[m] = tw;
-        flag[i] = now;
-        m += now;
-      }
+    for (int q = q0; q < q1; ++q) {
+      const int i = cand[q];
+      const WallTouch tw = wall_touch(wall, off, open, P.x[i], P.radius[i]);
+      const bool now = tw.overlap > 0.0;
+      list[m] = 2 * i + flag[i];
+      touches[m] = tw;
+      flag[i] = now;
+      m += now;
     }
     contacts += m;
     // Pass 2, in blocks: each contact's geometry (the per-contact path's), the law in SIMD lanes
@@ -706,11 +677,6 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
       const int nb = std::min(LawBatch::kSize, m - e0);
       for (int c = 0; c < nb; ++c) {
         const int e = e0 + c, i = list[e] >> 1;
-        if (e + kHistoryAhead < m) {  // as for the pairs: a later contact's history
-          const char* h = reinterpret_cast<const char*>(&hist[list[e + kHistoryAhead] >> 1]);
-          __builtin_prefetch(h, 1);
-          __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
-        }
         const WallTouch& tw = touches[e];
         const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, P.radius[i], P.mass[i], P.v[i], P.omega[i], vw);
         // a contact that starts again starts with no memory

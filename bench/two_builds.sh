@@ -44,7 +44,7 @@ for r in $(seq "$ROUNDS"); do
 done
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 m() { for v in $1; do awk -v x="$v" 'BEGIN {printf "%.2f ", x / 1e6}'; done; }
-echo "Made by \`ROUNDS=$ROUNDS bash bench/two_builds.sh <A>/demcal <B>/demcal $la $lb\` on $(date -u +%Y-%m-%d), $(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores."
+echo "Made by \`$([ "$LOAD" = 1 ] && echo "LOAD=1 ")ROUNDS=$ROUNDS bash bench/two_builds.sh <A>/demcal <B>/demcal $la $lb\` on $(date -u +%Y-%m-%d), $(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores."
 echo "A = $la ($("$a" --version)), B = $lb ($("$b" --version))."
 echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (in brackets the rounds' values)."
 [ "$LOAD" = 1 ] && echo "LOAD=1: every run beside a second one-thread run (A's drainage, over and over, on the other core)."

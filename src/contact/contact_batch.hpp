@@ -49,10 +49,22 @@ struct alignas(64) ContactBatch : LawLanes {
   double ri[kSize], rj[kSize], mi[kSize], mj[kSize];
   double vx[kSize], vy[kSize], vz[kSize];
   double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
-  // out: force on i (minus on j), torques on i and on j, normal force, overlap / min(R_i, R_j)
+  // out: force on i (minus on j), torques on i and on j, normal force, overlap
   double fx[kSize], fy[kSize], fz[kSize];
   double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
-  double fn[kSize], overlap_ratio[kSize];
+  double fn[kSize];
+  // The overlap in single precision, for the force pass to screen for the overlap limit. Its 32-bit
+  // lanes also make the vectoriser take two registers of contacts per iteration, two independent
+  // chains of square roots and divisions where one would wait on its own latency (one iteration of
+  // the law is longer than the core's window): the block runs 10-30 % faster in every clone
+  // (results/bench/law_lanes.md). Keep a 32-bit output in this loop.
+  float overlap_f[kSize];
+  // overlap / min(R_i, R_j) of lane c, formed again as the lanes form it, for the rare contact the
+  // screen flags (in the lanes it was a division per contact, one in ten)
+  double overlap_ratio(int c) const {
+    const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
+    return ((ri[c] + rj[c]) - r) / (ri[c] < rj[c] ? ri[c] : rj[c]);
+  }
 };
 
 // Evaluates contacts [0, n) of the block (n <= kSize) through law `Law`; dt is the time step.
@@ -93,7 +105,7 @@ template <class Law>
     b.tix[c] = -(ci * qx + f.mx), b.tiy[c] = -(ci * qy + f.my), b.tiz[c] = -(ci * qz + f.mz);
     b.tjx[c] = f.mx - cj * qx, b.tjy[c] = f.my - cj * qy, b.tjz[c] = f.mz - cj * qz;
     b.fn[c] = f.f_n;
-    b.overlap_ratio[c] = g.overlap / (ri < rj ? ri : rj);
+    b.overlap_f[c] = static_cast<float>(g.overlap);
   }
 }
 

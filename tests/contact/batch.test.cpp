@@ -99,7 +99,7 @@ Counts compare_paths(const PairLaw (&laws)[3], PerContact per_contact, Block blo
       EXPECT_NEAR(b.mx[c], w.h.rolling_torque.x, tol * w.scale_m);
       EXPECT_NEAR(b.my[c], w.h.rolling_torque.y, tol * w.scale_m);
       EXPECT_NEAR(b.mz[c], w.h.rolling_torque.z, tol * w.scale_m);
-      EXPECT_NEAR(b.overlap_ratio[c], w.ratio, 1e-14);
+      EXPECT_NEAR(b.overlap_ratio(c), w.ratio, 1e-14);
       // torques: -(c_i n x F_t + M) on i, M - c_j n x F_t on j
       const double r_ = std::sqrt(b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c] + b.dz[c] * b.dz[c]);
       const Vec3 nn{b.dx[c] / r_, b.dy[c] / r_, b.dz[c] / r_};

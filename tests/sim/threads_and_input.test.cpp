@@ -161,6 +161,33 @@ TEST(Stability, ExplosionStopsWithStepParticlesAndCause) {
   }
 }
 
+// The pair pass screens for the overlap limit in single precision, a hair below the limit, and
+// forms the exact ratio only for a flagged pair: a ratio a ten-millionth past the limit stops the
+// run, one at or a ten-millionth under it does not (as when every lane divided).
+TEST(Stability, TheOverlapLimitHoldsExactlyThroughThePairScreen) {
+  const double R = 1e-3, gap = 2 * R - 0.05 * R;
+  const double ratio = ((R + R) - std::sqrt(gap * gap)) / R;  // as the lanes form it
+  for (const double f : {1.0 - 1e-7, 1.0, 1.0 + 1e-7}) {
+    Simulation s = make_sim({}, 1e-9);
+    auto st = s.world().settings;
+    st.max_overlap_fraction = 0.06;  // the placement check passes
+    s.set_settings(st);
+    s.add_particles({{{0, 0, 0}, R, 0}, {{gap, 0, 0}, R, 0}});
+    st.max_overlap_fraction = ratio * f;
+    s.set_settings(st);
+    std::string msg = "(no error)";
+    try {
+      s.step();
+    } catch (const SimulationError& e) {
+      msg = e.what();
+    }
+    if (f < 1.0)
+      EXPECT_TRUE(contains(msg, "overlaps particle id")) << "limit " << f << " of the ratio: " << msg;
+    else
+      EXPECT_EQ(msg, "(no error)") << "limit " << f << " of the ratio";
+  }
+}
+
 // Spheres placed inside a wall stop at step 0 naming the wall and the placement (issue 30 item 21:
 // "Likely cause: the time step", which sent the user to the wrong input).
 TEST(Stability, SpheresPlacedInsideAWallAreTheStartingStateNotTheTimeStep) {

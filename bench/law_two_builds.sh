@@ -35,11 +35,14 @@ echo "# The pairs' law block, two builds: $la and $lb"
 echo
 echo "Made by \`ROUNDS=$ROUNDS bash bench/law_two_builds.sh $a $b $la $lb\` on $(date -u +%Y-%m-%d), $cpu, $(nproc) cores."
 echo "\`demcal_microbench --benchmark_filter=BM_HertzMindlinEpsd2Batch64\` (64 contacts through the registry's kernel, in cache),"
-echo "each clone by DEMCAL_ISA; nanoseconds per contact, median of $ROUNDS interleaved rounds (the rounds' values in brackets)."
+echo "each clone by DEMCAL_ISA; nanoseconds per contact, median of $ROUNDS interleaved rounds (the rounds' values in brackets),"
+echo "and the ratio of the fastest rounds (this VM's slow spells only ever slow a run down)."
 echo
-echo "| clone | $la | $lb | $lb / $la (time) |"
-echo "|---|---|---|---|"
+echo "| clone | $la | $lb | $lb / $la (time, medians) | $lb / $la (time, fastest rounds) |"
+echo "|---|---|---|---|---|"
 for isa in "${isas[@]}"; do
   ma=$(echo "${R[a.$isa]}" | median) mb=$(echo "${R[b.$isa]}" | median)
-  echo "| $isa | $ma (${R[a.$isa]% }) | $mb (${R[b.$isa]% }) | $(awk -v x="$ma" -v y="$mb" 'BEGIN {printf "%.3f", y / x}') |"
+  fa=$(echo "${R[a.$isa]}" | tr ' ' '\n' | grep -v '^$' | sort -g | head -1)
+  fb=$(echo "${R[b.$isa]}" | tr ' ' '\n' | grep -v '^$' | sort -g | head -1)
+  echo "| $isa | $ma (${R[a.$isa]% }) | $mb (${R[b.$isa]% }) | $(awk -v x="$ma" -v y="$mb" 'BEGIN {printf "%.3f", y / x}') | $(awk -v x="$fa" -v y="$fb" 'BEGIN {printf "%.3f", y / x}') |"
 done

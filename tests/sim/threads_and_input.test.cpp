@@ -162,12 +162,15 @@ TEST(Stability, ExplosionStopsWithStepParticlesAndCause) {
 }
 
 // The pair pass screens for the overlap limit in single precision, a hair below the limit, and
-// forms the exact ratio only for a flagged pair: a ratio a ten-millionth past the limit stops the
-// run, one at or a ten-millionth under it does not (as when every lane divided).
+// forms the exact ratio only for a flagged pair: a ratio a ten-millionth or a billionth past the
+// limit stops the run, one at it or a ten-millionth under it does not (as when every lane
+// divided). This overlap rounds down in single precision by 2.5e-8 of itself, more than the
+// billionth: a screen at the limit itself would let that pair through.
 TEST(Stability, TheOverlapLimitHoldsExactlyThroughThePairScreen) {
   const double R = 1e-3, gap = 2 * R - 0.05 * R;
-  const double ratio = ((R + R) - std::sqrt(gap * gap)) / R;  // as the lanes form it
-  for (const double f : {1.0 - 1e-7, 1.0, 1.0 + 1e-7}) {
+  const double overlap = (R + R) - std::sqrt(gap * gap), ratio = overlap / R;  // as the lanes form it
+  ASSERT_LT(static_cast<float>(overlap), overlap * (1.0 - 1e-9));
+  for (const double f : {1.0 - 1e-7, 1.0 - 1e-9, 1.0, 1.0 + 1e-7}) {
     Simulation s = make_sim({}, 1e-9);
     auto st = s.world().settings;
     st.max_overlap_fraction = 0.06;  // the placement check passes

@@ -56,7 +56,7 @@ struct alignas(64) ContactBatch : LawLanes {
   // The overlap in single precision, for the force pass to screen for the overlap limit. Its 32-bit
   // lanes also make the vectoriser take two registers of contacts per iteration, two independent
   // chains of square roots and divisions where one would wait on its own latency (one iteration of
-  // the law is longer than the core's window): the block runs 12-17 % faster in every clone
+  // the law is longer than the core's window): the block runs 16-17 % faster in every clone
   // (results/bench/law_lanes.md). Keep a 32-bit output in this loop.
   float overlap_f[kSize];
   // overlap / min(R_i, R_j) of lane c, formed again as the lanes form it, for the rare contact the

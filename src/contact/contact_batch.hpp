@@ -59,8 +59,14 @@ struct alignas(64) ContactBatch : LawLanes {
   // the law is longer than the core's window): the block runs 16-17 % faster in every clone
   // (results/bench/law_lanes.md). Keep a 32-bit output in this loop.
   float overlap_f[kSize];
-  // overlap / min(R_i, R_j) of lane c, formed again as the lanes form it, for the rare contact the
-  // screen flags (in the lanes it was a division per contact, one in ten)
+  // Whether lane c's overlap / min(R_i, R_j) may exceed `limit`: the float overlap against the
+  // limit a millionth lower, a margin well past the float's rounding (6e-8), so that no contact
+  // past the limit escapes; the exact test is overlap_ratio(c) > limit.
+  bool near_limit(int c, double limit) const {
+    return overlap_f[c] > limit * (1.0 - 1e-6) * (ri[c] < rj[c] ? ri[c] : rj[c]);
+  }
+  // overlap / min(R_i, R_j) of lane c, formed again as the lanes form it, for the rare contact
+  // near_limit flags (in the lanes it was a division per contact, one in ten)
   double overlap_ratio(int c) const {
     const double r = std::sqrt(dx[c] * dx[c] + dy[c] * dy[c] + dz[c] * dz[c]);
     return ((ri[c] + rj[c]) - r) / (ri[c] < rj[c] ? ri[c] : rj[c]);

@@ -525,8 +525,6 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
       P.torque[i] = {};
     }
     const double overlap_limit = w_.settings.max_overlap_fraction;
-    // a screen a hair below the limit (no division per contact), then the exact ratio
-    const double screen = overlap_limit * (1.0 - 1e-6);  // below the float's rounding
     // Pass 1, branch-free: which pairs overlap; their pair index (times 2, plus 1 if the pair
     // touched at the last pass) goes to this thread's list. The history of a pair is reset when
     // it starts touching again (the same as resetting it when it separates, as LIGGGHTS does for
@@ -592,7 +590,7 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
       for (int c = 0; c < nb; ++c) {
         const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
         L.history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
-        if (B.overlap_f[c] > screen * std::min(B.ri[c], B.rj[c])) {  // rare: kept for the error
+        if (B.near_limit(c, overlap_limit)) {  // rare: the exact ratio, kept for the error
           const double ratio = B.overlap_ratio(c);
           if (ratio > overlap_limit && ratio > worst.ratio) worst = {ratio, i, j, false};
         }

@@ -128,10 +128,15 @@ struct alignas(64) LawBatch : LawLanes {
   double f_n[kSize], ftx[kSize], fty[kSize], ftz[kSize], rx[kSize], ry[kSize], rz[kSize];
 
   void set(int c, const ContactGeometry& g, const PairLaw& p, const ContactHistory& h) {
+    set_state(c, g, h);
+    set_law(c, p);
+  }
+  // The geometry and history of lane c, its law left as it was (a caller with one law for every
+  // lane sets it once).
+  void set_state(int c, const ContactGeometry& g, const ContactHistory& h) {
     const LaneGeometry l = lane_geometry(g);
     nx[c] = l.nx, ny[c] = l.ny, nz[c] = l.nz, overlap[c] = l.overlap, r_eff[c] = l.r_eff, m_eff[c] = l.m_eff;
     v_n[c] = l.v_n, tx[c] = l.tx, ty[c] = l.ty, tz[c] = l.tz, wx[c] = l.wx, wy[c] = l.wy, wz[c] = l.wz;
-    set_law(c, p);
     sx[c] = h.spring.x, sy[c] = h.spring.y, sz[c] = h.spring.z;
     mx[c] = h.rolling_torque.x, my[c] = h.rolling_torque.y, mz[c] = h.rolling_torque.z;
   }

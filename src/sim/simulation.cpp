@@ -568,41 +568,59 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     ContactBatch& B = *batch_scratch_[t];
     if (single_material)
       for (int c = 0; c < ContactBatch::kSize; ++c) B.set_law(c, law0);  // every lane, once
-    for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
-      const int nb = std::min(ContactBatch::kSize, m - b0);
-      for (int c = 0; c < nb; ++c) {
-        const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
-        Vec3 d = P.x[i] - P.x[j];
-        if (periodic) d += L.shift[k];
-        const Vec3 vr = P.v[i] - P.v[j];
-        B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z;
-        B.ri[c] = P.radius[i], B.rj[c] = P.radius[j], B.mi[c] = P.mass[i], B.mj[c] = P.mass[j];
-        B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
-        B.wix[c] = P.omega[i].x, B.wiy[c] = P.omega[i].y, B.wiz[c] = P.omega[i].z;
-        B.wjx[c] = P.omega[j].x, B.wjy[c] = P.omega[j].y, B.wjz[c] = P.omega[j].z;
-        if (!single_material) B.set_law(c, w_.pair_law[P.material[i] * nmat + P.material[j]]);
-        // a new contact starts with no memory
-        const ContactHistory h = (touch_list[b0 + c] & 1) ? L.history[k] : ContactHistory{};
-        B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
-        B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
-      }
-      model.batch(B, nb, dt);
-      for (int c = 0; c < nb; ++c) {
-        const int k = touch_list[b0 + c] >> 1, i = row_of[b0 + c], j = L.partner[k];
-        L.history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
-        if (B.near_limit(c, overlap_limit)) {  // rare: the exact ratio, kept for the error
-          const double ratio = B.overlap_ratio(c);
-          if (ratio > overlap_limit && ratio > worst.ratio) worst = {ratio, i, j, false};
+    {
+      // Through local pointers, as pass 1: the stores into the block and into the histories may
+      // alias any double as far as GCC knows, and it would reload every array's address (and
+      // P's, through `this`) after each; the arrays are distinct, so restrict is true here.
+      const int* __restrict partner = L.partner.data();
+      const Vec3* __restrict shift = L.shift.data();
+      ContactHistory* __restrict history = L.history.data();
+      const Vec3* __restrict x = P.x.data();
+      const Vec3* __restrict v = P.v.data();
+      const Vec3* __restrict omega = P.omega.data();
+      const double* __restrict radius = P.radius.data();
+      const double* __restrict mass = P.mass.data();
+      const int* __restrict material = P.material.data();
+      Vec3* __restrict force = P.force.data();
+      Vec3* __restrict torque = P.torque.data();
+      const int* __restrict list = touch_list.data();
+      const int* __restrict row = row_of.data();
+      for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
+        const int nb = std::min(ContactBatch::kSize, m - b0);
+        for (int c = 0; c < nb; ++c) {
+          const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
+          Vec3 d = x[i] - x[j];
+          if (periodic) d += shift[k];
+          const Vec3 vr = v[i] - v[j];
+          B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z;
+          B.ri[c] = radius[i], B.rj[c] = radius[j], B.mi[c] = mass[i], B.mj[c] = mass[j];
+          B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
+          B.wix[c] = omega[i].x, B.wiy[c] = omega[i].y, B.wiz[c] = omega[i].z;
+          B.wjx[c] = omega[j].x, B.wjy[c] = omega[j].y, B.wjz[c] = omega[j].z;
+          if (!single_material) B.set_law(c, w_.pair_law[material[i] * nmat + material[j]]);
+          // a new contact starts with no memory
+          const ContactHistory h = (e & 1) ? history[k] : ContactHistory{};
+          B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
+          B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
         }
-        const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
-        const Vec3 tj{B.tjx[c], B.tjy[c], B.tjz[c]};
-        P.force[i] += f;
-        P.torque[i] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
-        if (j < hi) {
-          P.force[j] -= f;
-          P.torque[j] += tj;
-        } else {
-          queue.push_back({j, -1.0 * f, tj});
+        model.batch(B, nb, dt);
+        for (int c = 0; c < nb; ++c) {
+          const int k = list[b0 + c] >> 1, i = row[b0 + c], j = partner[k];
+          history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
+          if (B.near_limit(c, overlap_limit)) {  // rare: the exact ratio, kept for the error
+            const double ratio = B.overlap_ratio(c);
+            if (ratio > overlap_limit && ratio > worst.ratio) worst = {ratio, i, j, false};
+          }
+          const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
+          const Vec3 tj{B.tjx[c], B.tjy[c], B.tjz[c]};
+          force[i] += f;
+          torque[i] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
+          if (j < hi) {
+            force[j] -= f;
+            torque[j] += tj;
+          } else {
+            queue.push_back({j, -1.0 * f, tj});
+          }
         }
       }
     }
@@ -647,6 +665,18 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
   auto& list = touch_scratch_[t];
   auto& touches = wall_touch_scratch_[t];
   LawBatch& B = *law_batch_scratch_[t];
+  const bool single_material = nmat == 1;
+  if (single_material)
+    for (int c = 0; c < LawBatch::kSize; ++c) B.set_law(c, w_.pair_law[0]);  // every lane, every wall
+  // Through local pointers, as the pairs' pass (contact_forces): distinct arrays, no reloads.
+  const Vec3* __restrict x = P.x.data();
+  const Vec3* __restrict v = P.v.data();
+  const Vec3* __restrict omega = P.omega.data();
+  const double* __restrict radius = P.radius.data();
+  const double* __restrict mass = P.mass.data();
+  const int* __restrict material = P.material.data();
+  Vec3* __restrict force = P.force.data();
+  Vec3* __restrict torque = P.torque.data();
   for (std::size_t k = 0; k < w_.walls.size(); ++k) {
     const Wall& wall = w_.walls[k];
     if (!wall.active(w_.time)) continue;
@@ -654,23 +684,39 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
     const Vec3 vw = wall.motion.velocity_at(w_.time);
     const bool open = wall.hole_open(w_.time);
     const auto& cand = w_.wall_candidates[k];  // ascending slots
-    auto& hist = w_.wall_history[k];
-    auto& flag = w_.wall_touching[k];
+    ContactHistory* __restrict hist = w_.wall_history[k].data();
+    std::uint8_t* __restrict flag = w_.wall_touching[k].data();
     const int q0 = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), lo) - cand.begin());
     const int q1 = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), hi) - cand.begin());
     if (list.size() < static_cast<std::size_t>(q1 - q0)) list.resize(q1 - q0);
     if (touches.size() < static_cast<std::size_t>(q1 - q0)) touches.resize(q1 - q0);
+    int* __restrict listp = list.data();
+    WallTouch* __restrict touchp = touches.data();
+    const int* __restrict candp = cand.data();
     // Pass 1, branch-free: who touches; a contact that starts again starts with no memory
-    // (LIGGGHTS primitive walls reset the history at separation: the same thing).
+    // (LIGGGHTS primitive walls reset the history at separation: the same thing). A plane's test
+    // is wall_touch's own arithmetic, inline and out of its switch.
     int m = 0;
-    for (int q = q0; q < q1; ++q) {
-      const int i = cand[q];
-      const WallTouch tw = wall_touch(wall, off, open, P.x[i], P.radius[i]);
-      const bool now = tw.overlap > 0.0;
-      list[m] = 2 * i + flag[i];
-      touches[m] = tw;
-      flag[i] = now;
-      m += now;
+    if (wall.kind == WallKind::Plane) {
+      const Vec3 p = wall.point + off, n = wall.normal;
+      for (int q = q0; q < q1; ++q) {
+        const int i = candp[q];
+        const double overlap = radius[i] - dot(x[i] - p, n);
+        listp[m] = 2 * i + flag[i];
+        touchp[m] = {n, overlap};
+        flag[i] = overlap > 0.0;
+        m += overlap > 0.0;
+      }
+    } else {
+      for (int q = q0; q < q1; ++q) {
+        const int i = candp[q];
+        const WallTouch tw = wall_touch(wall, off, open, x[i], radius[i]);
+        const bool now = tw.overlap > 0.0;
+        listp[m] = 2 * i + flag[i];
+        touchp[m] = tw;
+        flag[i] = now;
+        m += now;
+      }
     }
     contacts += m;
     // Pass 2, in blocks: each contact's geometry (the per-contact path's), the law in SIMD lanes
@@ -678,23 +724,24 @@ std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
     for (int e0 = 0; e0 < m; e0 += LawBatch::kSize) {
       const int nb = std::min(LawBatch::kSize, m - e0);
       for (int c = 0; c < nb; ++c) {
-        const int e = e0 + c, i = list[e] >> 1;
-        const WallTouch& tw = touches[e];
-        const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, P.radius[i], P.mass[i], P.v[i], P.omega[i], vw);
+        const int e = listp[e0 + c], i = e >> 1;
+        const WallTouch& tw = touchp[e0 + c];
+        const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, radius[i], mass[i], v[i], omega[i], vw);
         // a contact that starts again starts with no memory
-        B.set(c, geo, w_.pair_law[P.material[i] * nmat + wall.material], (list[e] & 1) ? hist[i] : ContactHistory{});
+        B.set_state(c, geo, (e & 1) ? hist[i] : ContactHistory{});
+        if (!single_material) B.set_law(c, w_.pair_law[material[i] * nmat + wall.material]);
       }
       model.law_batch(B, nb, dt);
       for (int c = 0; c < nb; ++c) {
-        const int e = e0 + c, i = list[e] >> 1;
-        const WallTouch& tw = touches[e];
-        const double ri = P.radius[i];
+        const int i = listp[e0 + c] >> 1;
+        const WallTouch& tw = touchp[e0 + c];
+        const double ri = radius[i];
         if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio)
           worst = {tw.overlap / ri, i, static_cast<int>(k), true};
         hist[i] = B.history(c);
         const ContactResult r = B.result(c, tw.n);
-        P.force[i] += r.force_i;
-        P.torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, r.tangential) + r.rolling;
+        force[i] += r.force_i;
+        torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, r.tangential) + r.rolling;
       }
     }
   }

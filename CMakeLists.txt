@@ -61,6 +61,7 @@ add_library(demcal_core STATIC
   src/walls/wall.cpp
   src/neighbor/neighbor_list.cpp
   src/sim/simulation.cpp
+  src/sim/force_kernels.cpp
   src/sim/insertion.cpp
   src/sim/contacts.cpp
   src/sim/replicate.cpp

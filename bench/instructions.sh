@@ -34,12 +34,14 @@ count() {
     /demcal::/ {
       v = $1; gsub(",", "", v)
       name = ""
-      if ($0 ~ /Simulation::contact_forces/) name = "pairs: overlap test, gather, scatter (Simulation::contact_forces)"
-      else if ($0 ~ /_law_batch_/) name = "walls: the law in lanes (*_law_batch)"
-      else if ($0 ~ /_batch_/) name = "pairs: the law in lanes (*_batch)"
-      else if ($0 ~ /Simulation::wall_forces/) name = "walls: touch test, geometry, scatter (Simulation::wall_forces)"
-      else if ($0 ~ /demcal::wall_touch/) name = "walls: wall_touch"
-      else if ($0 ~ /Simulation::step/) name = "integration (Simulation::step)"
+      if ($0 ~ /Simulation::contact_forces|forces::pair_overlaps|forces::pair_contacts/)
+        name = "pairs: overlap test, gather, scatter"
+      else if ($0 ~ /_law_batch_/) name = "walls: the law in lanes"
+      else if ($0 ~ /_batch_/) name = "pairs: the law in lanes"
+      else if ($0 ~ /Simulation::wall_forces|forces::wall_contacts|demcal::wall_touch/)
+        name = "walls: touch test, geometry, scatter"
+      else if ($0 ~ /Simulation::step|forces::kick_drift|forces::half_kick|forces::start_forces/)
+        name = "integration, forces reset"
       if (name != "") s[name] += v
     }
     END { for (k in s) printf "%s\t%.1f\n", k, s[k] / n }'
@@ -55,13 +57,12 @@ va=$("$a" --version 2> /dev/null | head -1 || true)
 vb=$("$b" --version 2> /dev/null | head -1 || true)
 echo "Made by \`bash bench/instructions.sh <A>/demcal <B>/demcal $la $lb\` (STEPS=$STEPS) on $(date +%F), valgrind $(valgrind --version | sed 's/valgrind-//')."
 echo "A = $la ($va), B = $lb ($vb)."
-echo "Instructions per particle-step (valgrind --tool=cachegrind, Ir), the standard scene (\`demcal bench --from $slab --steps $STEPS -t 1\`), by function; a function absent from a build counts 0."
+echo "Instructions per particle-step (valgrind --tool=cachegrind, Ir), the standard scene (\`demcal bench --from $slab --steps $STEPS -t 1\`), by part of the step, each the sum of its functions (pairs: Simulation::contact_forces, forces::pair_overlaps, forces::pair_contacts; walls: Simulation::wall_forces, forces::wall_contacts, wall_touch; the laws: the clones of *_batch and *_law_batch; integration: Simulation::step, forces::kick_drift, half_kick, start_forces)."
 echo
 echo "| part of the step | x86-64: A | x86-64: B | B / A | x86-64-v3: A | x86-64-v3: B | B / A |"
 echo "|---|---|---|---|---|---|---|"
-names=("pairs: overlap test, gather, scatter (Simulation::contact_forces)" "pairs: the law in lanes (*_batch)"
-  "walls: touch test, geometry, scatter (Simulation::wall_forces)" "walls: wall_touch" "walls: the law in lanes (*_law_batch)"
-  "integration (Simulation::step)")
+names=("pairs: overlap test, gather, scatter" "pairs: the law in lanes" "walls: touch test, geometry, scatter"
+  "walls: the law in lanes" "integration, forces reset")
 declare -A T
 for name in "${names[@]}"; do
   row="| $name"

@@ -502,14 +502,21 @@ void Simulation::rebuild(const std::vector<char>* drop) {
 
 // ---------------------------------------------------------------- forces
 
+forces::ParticleArrays Simulation::particle_arrays() {
+  auto& P = w_.particles;
+  return {P.x.data(),    P.v.data(),        P.omega.data(), P.radius.data(),
+          P.mass.data(), P.material.data(), P.force.data(), P.torque.data()};
+}
+
 void Simulation::contact_forces(bool periodic, double half_kick) {
   auto& P = w_.particles;
   auto& L = w_.pairs;
-  const double dt = w_.dt;
-  const int nmat = w_.material_count();
-  const bool single_material = nmat == 1;
-  const PairLaw law0 = w_.pair_law[0];
   const ContactModel& model = contact_model();
+  const forces::Laws laws{w_.pair_law.data(), w_.material_count(), w_.dt, w_.settings.max_overlap_fraction,
+                          model.batch,        model.law_batch};
+  const forces::ParticleArrays pa = particle_arrays();
+  const forces::PairArrays la{L.offset.data(), L.partner.data(), periodic ? L.shift.data() : nullptr, L.touching.data(),
+                              L.history.data()};
   std::int64_t contacts = 0, wall_contacts_sum = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts_sum)
   {
@@ -519,111 +526,18 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     auto& queue = queued_[t];
     queue.clear();
     Worst worst;
-    const Vec3 g = w_.settings.gravity - w_.shaking.acceleration(w_.time);
-    for (int i = lo; i < hi; ++i) {
-      P.force[i] = P.mass[i] * g;
-      P.torque[i] = {};
-    }
-    const double overlap_limit = w_.settings.max_overlap_fraction;
-    // Pass 1, branch-free: which pairs overlap; their pair index (times 2, plus 1 if the pair
-    // touched at the last pass) goes to this thread's list. The history of a pair is reset when
-    // it starts touching again (the same as resetting it when it separates, as LIGGGHTS does for
-    // walls); the flag records who touched at this pass.
+    forces::start_forces(pa.force, pa.torque, pa.mass, lo, hi, w_.settings.gravity - w_.shaking.acceleration(w_.time));
+    // Pass 1: which pairs overlap (sim/force_kernels.hpp), into this thread's list.
     auto& touch_list = touch_scratch_[t];
     auto& row_of = row_scratch_[t];
     const int pairs_here = L.offset[hi] - L.offset[lo];
     if (touch_list.size() < static_cast<std::size_t>(pairs_here)) touch_list.resize(pairs_here);
     if (row_of.size() < static_cast<std::size_t>(pairs_here)) row_of.resize(pairs_here);
-    // (Through local pointers: a store to the one-byte flags may alias anything, and GCC would
-    // reload every array's address after each.)
-    int m = 0;
-    {
-      const int* offset = L.offset.data();
-      const int* partner = L.partner.data();
-      const Vec3* shift = L.shift.data();
-      std::uint8_t* flag = L.touching.data();
-      const Vec3* x = P.x.data();
-      const double* radius = P.radius.data();
-      int* list = touch_list.data();
-      int* row = row_of.data();
-      for (int i = lo; i < hi; ++i) {
-        const Vec3 xi = x[i];
-        const double ri = radius[i];
-        for (int k = offset[i], k1 = offset[i + 1]; k < k1; ++k) {
-          const int j = partner[k];
-          Vec3 d = xi - x[j];
-          if (periodic) d += shift[k];
-          const double rsum = ri + radius[j];
-          const bool now = norm2(d) < rsum * rsum;
-          list[m] = 2 * k + flag[k];
-          row[m] = i;
-          flag[k] = now;
-          m += now;
-        }
-      }
-    }
+    const int m = forces::pair_overlaps(la, pa, lo, hi, touch_list.data(), row_of.data());
     const std::int64_t touching = m;
     // Pass 2, in blocks: gather the pairs' state into the batch, evaluate the law in SIMD lanes
     // (contact/contact_batch.hpp), scatter histories, forces and torques back in list order.
-    ContactBatch& B = *batch_scratch_[t];
-    if (single_material)
-      for (int c = 0; c < ContactBatch::kSize; ++c) B.set_law(c, law0);  // every lane, once
-    {
-      // Through local pointers, as pass 1: the stores into the block and into the histories may
-      // alias any double as far as GCC knows, and it would reload every array's address (and
-      // P's, through `this`) after each; the arrays are distinct, so restrict is true here.
-      const int* __restrict partner = L.partner.data();
-      const Vec3* __restrict shift = L.shift.data();
-      ContactHistory* __restrict history = L.history.data();
-      const Vec3* __restrict x = P.x.data();
-      const Vec3* __restrict v = P.v.data();
-      const Vec3* __restrict omega = P.omega.data();
-      const double* __restrict radius = P.radius.data();
-      const double* __restrict mass = P.mass.data();
-      const int* __restrict material = P.material.data();
-      Vec3* __restrict force = P.force.data();
-      Vec3* __restrict torque = P.torque.data();
-      const int* __restrict list = touch_list.data();
-      const int* __restrict row = row_of.data();
-      for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
-        const int nb = std::min(ContactBatch::kSize, m - b0);
-        for (int c = 0; c < nb; ++c) {
-          const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
-          Vec3 d = x[i] - x[j];
-          if (periodic) d += shift[k];
-          const Vec3 vr = v[i] - v[j];
-          B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z;
-          B.ri[c] = radius[i], B.rj[c] = radius[j], B.mi[c] = mass[i], B.mj[c] = mass[j];
-          B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
-          B.wix[c] = omega[i].x, B.wiy[c] = omega[i].y, B.wiz[c] = omega[i].z;
-          B.wjx[c] = omega[j].x, B.wjy[c] = omega[j].y, B.wjz[c] = omega[j].z;
-          if (!single_material) B.set_law(c, w_.pair_law[material[i] * nmat + material[j]]);
-          // a new contact starts with no memory
-          const ContactHistory h = (e & 1) ? history[k] : ContactHistory{};
-          B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
-          B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
-        }
-        model.batch(B, nb, dt);
-        for (int c = 0; c < nb; ++c) {
-          const int k = list[b0 + c] >> 1, i = row[b0 + c], j = partner[k];
-          history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
-          if (B.near_limit(c, overlap_limit)) {  // rare: the exact ratio, kept for the error
-            const double ratio = B.overlap_ratio(c);
-            if (ratio > overlap_limit && ratio > worst.ratio) worst = {ratio, i, j, false};
-          }
-          const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
-          const Vec3 tj{B.tjx[c], B.tjy[c], B.tjz[c]};
-          force[i] += f;
-          torque[i] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
-          if (j < hi) {
-            force[j] -= f;
-            torque[j] += tj;
-          } else {
-            queue.push_back({j, -1.0 * f, tj});
-          }
-        }
-      }
-    }
+    forces::pair_contacts(la, pa, laws, touch_list.data(), row_of.data(), m, hi, *batch_scratch_[t], queue, worst);
     worst_[t] = worst;
     Worst wall_worst;
     const std::int64_t wall_contacts = wall_forces(t, lo, hi, wall_worst);
@@ -643,10 +557,8 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
           P.torque[q.j] += q.t;
         }
     if (half_kick > 0.0)
-      for (int i = lo; i < hi; ++i) {
-        P.v[i] += (half_kick * P.inv_mass[i]) * P.force[i];
-        P.omega[i] += (half_kick * P.inv_inertia[i]) * P.torque[i];
-      }
+      forces::half_kick(pa.v, pa.omega, pa.force, pa.torque, P.inv_mass.data(), P.inv_inertia.data(), lo, hi,
+                        half_kick);
     times_.thread_work[t] += std::chrono::duration<double>(t_done - t_start).count() + seconds_since(t_resumed);
     times_.thread_wait[t] += std::chrono::duration<double>(t_resumed - t_done).count();
   }
@@ -656,94 +568,32 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
 
 std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
   // The wall contacts of the slots [lo, hi), which thread t owns: no other thread writes them here.
-  auto& P = w_.particles;
-  const double dt = w_.dt;
-  const int nmat = w_.material_count();
-  const double limit = w_.settings.max_overlap_fraction;
-  std::int64_t contacts = 0;
   const ContactModel& model = contact_model();
+  const forces::Laws laws{w_.pair_law.data(), w_.material_count(), w_.dt, w_.settings.max_overlap_fraction,
+                          model.batch,        model.law_batch};
+  const forces::ParticleArrays pa = particle_arrays();
+  std::int64_t contacts = 0;
   auto& list = touch_scratch_[t];
   auto& touches = wall_touch_scratch_[t];
   LawBatch& B = *law_batch_scratch_[t];
-  const bool single_material = nmat == 1;
-  if (single_material)
+  if (laws.nmat == 1)
     for (int c = 0; c < LawBatch::kSize; ++c) B.set_law(c, w_.pair_law[0]);  // every lane, every wall
-  // Through local pointers, as the pairs' pass (contact_forces): distinct arrays, no reloads.
-  const Vec3* __restrict x = P.x.data();
-  const Vec3* __restrict v = P.v.data();
-  const Vec3* __restrict omega = P.omega.data();
-  const double* __restrict radius = P.radius.data();
-  const double* __restrict mass = P.mass.data();
-  const int* __restrict material = P.material.data();
-  Vec3* __restrict force = P.force.data();
-  Vec3* __restrict torque = P.torque.data();
   for (std::size_t k = 0; k < w_.walls.size(); ++k) {
     const Wall& wall = w_.walls[k];
     if (!wall.active(w_.time)) continue;
-    const Vec3 off = wall.motion.displacement(w_.time);
-    const Vec3 vw = wall.motion.velocity_at(w_.time);
-    const bool open = wall.hole_open(w_.time);
     const auto& cand = w_.wall_candidates[k];  // ascending slots
-    ContactHistory* __restrict hist = w_.wall_history[k].data();
-    std::uint8_t* __restrict flag = w_.wall_touching[k].data();
     const int q0 = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), lo) - cand.begin());
     const int q1 = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), hi) - cand.begin());
     if (list.size() < static_cast<std::size_t>(q1 - q0)) list.resize(q1 - q0);
     if (touches.size() < static_cast<std::size_t>(q1 - q0)) touches.resize(q1 - q0);
-    int* __restrict listp = list.data();
-    WallTouch* __restrict touchp = touches.data();
-    const int* __restrict candp = cand.data();
-    // Pass 1, branch-free: who touches; a contact that starts again starts with no memory
-    // (LIGGGHTS primitive walls reset the history at separation: the same thing). A plane's test
-    // is wall_touch's own arithmetic, inline and out of its switch.
-    int m = 0;
-    if (wall.kind == WallKind::Plane) {
-      const Vec3 p = wall.point + off, n = wall.normal;
-      for (int q = q0; q < q1; ++q) {
-        const int i = candp[q];
-        const double overlap = radius[i] - dot(x[i] - p, n);
-        listp[m] = 2 * i + flag[i];
-        touchp[m] = {n, overlap};
-        flag[i] = overlap > 0.0;
-        m += overlap > 0.0;
-      }
-    } else {
-      for (int q = q0; q < q1; ++q) {
-        const int i = candp[q];
-        const WallTouch tw = wall_touch(wall, off, open, x[i], radius[i]);
-        const bool now = tw.overlap > 0.0;
-        listp[m] = 2 * i + flag[i];
-        touchp[m] = tw;
-        flag[i] = now;
-        m += now;
-      }
-    }
-    contacts += m;
-    // Pass 2, in blocks: each contact's geometry (the per-contact path's), the law in SIMD lanes
-    // (contact/contact_batch.hpp's LawBatch), histories, forces and torques back in list order.
-    for (int e0 = 0; e0 < m; e0 += LawBatch::kSize) {
-      const int nb = std::min(LawBatch::kSize, m - e0);
-      for (int c = 0; c < nb; ++c) {
-        const int e = listp[e0 + c], i = e >> 1;
-        const WallTouch& tw = touchp[e0 + c];
-        const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, radius[i], mass[i], v[i], omega[i], vw);
-        // a contact that starts again starts with no memory
-        B.set_state(c, geo, (e & 1) ? hist[i] : ContactHistory{});
-        if (!single_material) B.set_law(c, w_.pair_law[material[i] * nmat + wall.material]);
-      }
-      model.law_batch(B, nb, dt);
-      for (int c = 0; c < nb; ++c) {
-        const int i = listp[e0 + c] >> 1;
-        const WallTouch& tw = touchp[e0 + c];
-        const double ri = radius[i];
-        if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio)
-          worst = {tw.overlap / ri, i, static_cast<int>(k), true};
-        hist[i] = B.history(c);
-        const ContactResult r = B.result(c, tw.n);
-        force[i] += r.force_i;
-        torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, r.tangential) + r.rolling;
-      }
-    }
+    const forces::WallState ws{&wall,
+                               static_cast<int>(k),
+                               wall.motion.displacement(w_.time),
+                               wall.motion.velocity_at(w_.time),
+                               wall.hole_open(w_.time),
+                               w_.wall_history[k].data(),
+                               w_.wall_touching[k].data()};
+    contacts += forces::wall_contacts(ws, pa, laws, cand.data(), q0, q1, list.data(), touches.data(), B, worst);
   }
   return contacts;
 }
@@ -821,16 +671,16 @@ void Simulation::step() {
   const double limit2 = 0.25 * w_.skin * w_.skin;
   bool need_rebuild = false, bad = false;
   int bad_slot = -1;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(|| : need_rebuild, bad)
-  for (int i = 0; i < n; ++i) {
-    Vec3 v = P.v[i] + (half * P.inv_mass[i]) * P.force[i];
-    P.v[i] = v;
-    const Vec3 x = P.x[i] + dt * v;
-    P.x[i] = x;
-    P.omega[i] += (half * P.inv_inertia[i]) * P.torque[i];
-    const double d2 = norm2(x - w_.x_ref[i]);
-    if (d2 > limit2) need_rebuild = true;
-    if (!(d2 < 1e300)) bad = true;  // NaN or inf
+  // Each thread its share of the slots (as schedule(static) splits them), through the clone of
+  // sim/force_kernels.hpp; a slot's update does not depend on the others, so the split changes no bit.
+#pragma omp parallel num_threads(threads_) reduction(|| : need_rebuild, bad)
+  {
+    const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const int lo = static_cast<int>(n * t / nt), hi = static_cast<int>(n * (t + 1) / nt);
+    const int r = forces::kick_drift(P.x.data(), P.v.data(), P.omega.data(), P.force.data(), P.torque.data(),
+                                     P.inv_mass.data(), P.inv_inertia.data(), w_.x_ref.data(), lo, hi, dt, limit2);
+    if (r & 1) need_rebuild = true;
+    if (r & 2) bad = true;
   }
   w_.time += dt;
   ++w_.step;

@@ -20,6 +20,7 @@
 
 #include "contact/contact_batch.hpp"
 #include "contact/registry.hpp"
+#include "sim/force_kernels.hpp"
 #include "sim/ids.hpp"
 #include "sim/world.hpp"
 
@@ -138,15 +139,9 @@ class Simulation {
   [[noreturn]] void overlap_failure(int i, int j_or_wall, bool wall, double ratio) const;
   void set_chunks();
 
-  struct Queued {
-    int j;
-    Vec3 f, t;
-  };
-  struct Worst {
-    double ratio = 0.0;
-    int i = -1, j = -1;
-    bool wall = false;
-  };
+  using Queued = forces::Queued;
+  using Worst = forces::Worst;
+  forces::ParticleArrays particle_arrays();
   std::int64_t wall_forces(int thread, int lo, int hi, Worst& worst);  // returns the contacts
 
   World w_;

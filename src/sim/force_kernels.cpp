@@ -194,6 +194,29 @@ namespace {
   return m;
 }
 
+// Four slots at a time on the arrays' doubles: 12 doubles, three vectors of 4, whose per-slot
+// scale (h / m) is spread by shuffles as [s0 s0 s0 s1] [s1 s1 s2 s2] [s2 s3 s3 s3]; each element is
+// the same product and sum as the scalar loop's, so the bits are the same. GCC vector types: one
+// source for every clone (the SSE2 clone splits each into two registers).
+using D4 = double __attribute__((vector_size(32)));
+using I4 = long long __attribute__((vector_size(32)));
+
+[[gnu::always_inline]] inline D4 load4(const double* p) {
+  D4 r;
+  __builtin_memcpy(&r, p, sizeof r);
+  return r;
+}
+[[gnu::always_inline]] inline void store4(double* p, D4 r) { __builtin_memcpy(p, &r, sizeof r); }
+
+// a += s * b for the 12 doubles of 4 slots at a (and b), s the 4 slots' scales
+[[gnu::always_inline]] inline void axpy12(double* a, const double* b, D4 s) {
+  const D4 s0 = __builtin_shuffle(s, I4{0, 0, 0, 1}), s1 = __builtin_shuffle(s, I4{1, 1, 2, 2}),
+           s2 = __builtin_shuffle(s, I4{2, 3, 3, 3});
+  store4(a, load4(a) + s0 * load4(b));
+  store4(a + 4, load4(a + 4) + s1 * load4(b + 4));
+  store4(a + 8, load4(a + 8) + s2 * load4(b + 8));
+}
+
 [[gnu::always_inline]] inline void half_kick_body(Vec3* __restrict v_io, Vec3* __restrict omega_io,
                                                   const Vec3* __restrict force, const Vec3* __restrict torque,
                                                   const double* __restrict inv_mass,
@@ -202,30 +225,59 @@ namespace {
   const double* t = &torque[0].x;
   double* v = &v_io[0].x;
   double* w = &omega_io[0].x;
-  for (int i = lo; i < hi; ++i) {
+  const D4 h4 = {h, h, h, h};
+  int i = lo;
+  for (; i + 4 <= hi; i += 4) {
+    axpy12(v + 3 * i, f + 3 * i, h4 * load4(inv_mass + i));
+    axpy12(w + 3 * i, t + 3 * i, h4 * load4(inv_inertia + i));
+  }
+  for (; i < hi; ++i) {
     const double sm = h * inv_mass[i], si = h * inv_inertia[i];
     v[3 * i] += sm * f[3 * i], v[3 * i + 1] += sm * f[3 * i + 1], v[3 * i + 2] += sm * f[3 * i + 2];
     w[3 * i] += si * t[3 * i], w[3 * i + 1] += si * t[3 * i + 1], w[3 * i + 2] += si * t[3 * i + 2];
   }
 }
 
-// (restrict on the parameters: GCC ignores it on local pointers, and without it would have to
-// check eight arrays against each other at run time, more than it does: the loop stayed scalar)
-[[gnu::always_inline]] inline int kick_drift_body(
-    Vec3* __restrict x_io, Vec3* __restrict v_io, Vec3* __restrict omega_io, const Vec3* __restrict force_in,
-    const Vec3* __restrict torque_in, const double* __restrict inv_mass_in, const double* __restrict inv_inertia_in,
-    const Vec3* __restrict x_ref_in, int lo, int hi, double dt, double limit2) {
+// (restrict on the parameters: GCC ignores it on local pointers)
+[[gnu::always_inline]] inline int kick_drift_body(Vec3* __restrict x_io, Vec3* __restrict v_io,
+                                                  Vec3* __restrict omega_io, const Vec3* __restrict force_in,
+                                                  const Vec3* __restrict torque_in, const double* __restrict inv_mass,
+                                                  const double* __restrict inv_inertia, const Vec3* __restrict x_ref_in,
+                                                  int lo, int hi, double dt, double limit2) {
   double* x = &x_io[0].x;
   double* v = &v_io[0].x;
   double* w = &omega_io[0].x;
   const double* f = &force_in[0].x;
   const double* t = &torque_in[0].x;
-  const double* inv_mass = inv_mass_in;
-  const double* inv_inertia = inv_inertia_in;
   const double* r = &x_ref_in[0].x;
   const double half = 0.5 * dt;
-  long long need_rebuild = 0, bad = 0;  // 64-bit, as the doubles: the loop vectorises
-  for (int i = lo; i < hi; ++i) {
+  const D4 half4 = {half, half, half, half}, dt4 = {dt, dt, dt, dt};
+  const D4 limit4 = {limit2, limit2, limit2, limit2}, huge4 = {1e300, 1e300, 1e300, 1e300};
+  I4 rebuild4 = {0, 0, 0, 0}, bad4 = {0, 0, 0, 0};
+  int i = lo;
+  for (; i + 4 <= hi; i += 4) {
+    double* xi = x + 3 * i;
+    double* vi = v + 3 * i;
+    axpy12(vi, f + 3 * i, half4 * load4(inv_mass + i));  // v += (dt/2) F / m
+    axpy12(xi, vi, dt4);                                 // x += dt v (dt4: the same scale for all)
+    axpy12(w + 3 * i, t + 3 * i, half4 * load4(inv_inertia + i));
+    // |x - x_ref|^2 per slot as norm2 forms it, (ex ex + ey ey) + ez ez: the squares of the 12
+    // doubles, regrouped into the x, y and z of the 4 slots
+    const D4 e0 = load4(xi) - load4(r + 3 * i), e1 = load4(xi + 4) - load4(r + 3 * i + 4),
+             e2 = load4(xi + 8) - load4(r + 3 * i + 8);
+    const D4 q0 = e0 * e0, q1 = e1 * e1, q2 = e2 * e2;
+    // q0 = [x0 y0 z0 x1], q1 = [y1 z1 x2 y2], q2 = [z2 x3 y3 z3]
+    const D4 a01 = __builtin_shuffle(q0, q1, I4{0, 3, 6, 0}), b01 = __builtin_shuffle(q0, q1, I4{1, 4, 7, 0}),
+             c01 = __builtin_shuffle(q0, q1, I4{2, 5, 0, 0});
+    const D4 qx = __builtin_shuffle(a01, q2, I4{0, 1, 2, 5}), qy = __builtin_shuffle(b01, q2, I4{0, 1, 2, 6}),
+             qz = __builtin_shuffle(c01, q2, I4{0, 1, 4, 7});
+    const D4 d2 = qx + qy + qz;
+    rebuild4 |= d2 > limit4;
+    bad4 |= ~(d2 < huge4);  // NaN or inf
+  }
+  bool need_rebuild = false, bad = false;
+  for (int c = 0; c < 4; ++c) need_rebuild |= rebuild4[c] != 0, bad |= bad4[c] != 0;
+  for (; i < hi; ++i) {
     const double sm = half * inv_mass[i], si = half * inv_inertia[i];
     const double vx = v[3 * i] + sm * f[3 * i], vy = v[3 * i + 1] + sm * f[3 * i + 1],
                  vz = v[3 * i + 2] + sm * f[3 * i + 2];

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The loops of one step that are not the contact laws: the pairs' overlap test, gather and scatter,
 // the walls' touch test and scatter, and the integration, over plain arrays, so that each is
-// compiled once per instruction set (core/dispatch.hpp) as the laws are. They are scalar code for
-// the most part, but in the x86-64-v3 and v4 clones they take VEX's three-operand forms (no register
-// copies) and AVX-512's 32 registers (fewer spills): 6 % fewer instructions per step of the
-// standard scene with the v3 clone (results/bench/force_kernels.md). Every clone gives the same bits:
-// no FMA contraction, and each loop does the same operations in the same order in every clone.
+// compiled once per instruction set (core/dispatch.hpp) as the laws are. The pairs' and walls'
+// loops are scalar code, which in the x86-64-v3 and v4 clones takes VEX's three-operand forms (no
+// register copies) and AVX-512's 32 registers (fewer spills); the force reset, the kicks and the
+// drift run four slots at a time in vector registers. With the v3 clone a step of the standard
+// scene takes 18 % fewer instructions than before these kernels (results/bench/force_kernels.md).
+// Every clone gives the same bits: no FMA contraction, and each element is formed by the same
+// operations in the same order as the Vec3 expressions of the scalar code.
 // Simulation (sim/simulation.cpp) owns the threads, the lists and the scratch, and calls these on
 // each thread's slot range.
 #pragma once

@@ -11,7 +11,9 @@ namespace {
 
 // Each body below is written once and compiled per clone (DEMCAL_KERNEL_CLONES). Arrays are read
 // and written through local pointers: GCC would otherwise reload each array's address after every
-// store into the block, which may alias any double as far as it knows.
+// store into the block, which may alias any double as far as it knows. (Where a loop needs GCC to
+// know that the arrays do not overlap, to vectorise it, restrict is on the body's parameters:
+// GCC ignores it on local pointers.)
 
 // The per-slot loops (the force reset, the kicks, the drift) are written component by component on
 // the arrays' doubles, each the same operations in the same order as the Vec3 expressions they
@@ -33,14 +35,14 @@ namespace {
 [[gnu::always_inline]] inline int pair_overlaps_body(const PairArrays& l, const ParticleArrays& p, int lo, int hi,
                                                      int* list, int* row) {
   // (Through local pointers: a store to the one-byte flags may alias anything.)
-  const int* __restrict offset = l.offset;
-  const int* __restrict partner = l.partner;
-  const Vec3* __restrict shift = l.shift;
-  std::uint8_t* __restrict flag = l.touching;
-  const Vec3* __restrict x = p.x;
-  const double* __restrict radius = p.radius;
-  int* __restrict out = list;
-  int* __restrict out_row = row;
+  const int* offset = l.offset;
+  const int* partner = l.partner;
+  const Vec3* shift = l.shift;
+  std::uint8_t* flag = l.touching;
+  const Vec3* x = p.x;
+  const double* radius = p.radius;
+  int* out = list;
+  int* out_row = row;
   const bool periodic = shift != nullptr;
   int m = 0;
   for (int i = lo; i < hi; ++i) {
@@ -64,19 +66,19 @@ namespace {
 [[gnu::always_inline]] inline void pair_contacts_body(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
                                                       const int* list_in, const int* row_in, int m, int hi,
                                                       ContactBatch& B, std::vector<Queued>& queue, Worst& worst) {
-  const int* __restrict partner = l.partner;
-  const Vec3* __restrict shift = l.shift;
-  ContactHistory* __restrict history = l.history;
-  const Vec3* __restrict x = pa.x;
-  const Vec3* __restrict v = pa.v;
-  const Vec3* __restrict omega = pa.omega;
-  const double* __restrict radius = pa.radius;
-  const double* __restrict mass = pa.mass;
-  const int* __restrict material = pa.material;
-  Vec3* __restrict force = pa.force;
-  Vec3* __restrict torque = pa.torque;
-  const int* __restrict list = list_in;
-  const int* __restrict row = row_in;
+  const int* partner = l.partner;
+  const Vec3* shift = l.shift;
+  ContactHistory* history = l.history;
+  const Vec3* x = pa.x;
+  const Vec3* v = pa.v;
+  const Vec3* omega = pa.omega;
+  const double* radius = pa.radius;
+  const double* mass = pa.mass;
+  const int* material = pa.material;
+  Vec3* force = pa.force;
+  Vec3* torque = pa.torque;
+  const int* list = list_in;
+  const int* row = row_in;
   const bool periodic = shift != nullptr;
   const bool single_material = laws.nmat == 1;
   const int nmat = laws.nmat;
@@ -127,19 +129,19 @@ namespace {
                                                      const int* cand_in, int q0, int q1, int* list_out,
                                                      WallTouch* touches_out, LawBatch& B, Worst& worst) {
   const Wall& wall = *w.wall;
-  const Vec3* __restrict x = pa.x;
-  const Vec3* __restrict v = pa.v;
-  const Vec3* __restrict omega = pa.omega;
-  const double* __restrict radius = pa.radius;
-  const double* __restrict mass = pa.mass;
-  const int* __restrict material = pa.material;
-  Vec3* __restrict force = pa.force;
-  Vec3* __restrict torque = pa.torque;
-  ContactHistory* __restrict hist = w.history;
-  std::uint8_t* __restrict flag = w.touching;
-  const int* __restrict cand = cand_in;
-  int* __restrict list = list_out;
-  WallTouch* __restrict touch = touches_out;
+  const Vec3* x = pa.x;
+  const Vec3* v = pa.v;
+  const Vec3* omega = pa.omega;
+  const double* radius = pa.radius;
+  const double* mass = pa.mass;
+  const int* material = pa.material;
+  Vec3* force = pa.force;
+  Vec3* torque = pa.torque;
+  ContactHistory* hist = w.history;
+  std::uint8_t* flag = w.touching;
+  const int* cand = cand_in;
+  int* list = list_out;
+  WallTouch* touch = touches_out;
   const bool single_material = laws.nmat == 1;
   const double limit = laws.overlap_limit;
   // Pass 1, branch-free: who touches; a contact that starts again starts with no memory

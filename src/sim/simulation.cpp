@@ -540,7 +540,7 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     forces::pair_contacts(la, pa, laws, touch_list.data(), row_of.data(), m, hi, *batch_scratch_[t], queue, worst);
     worst_[t] = worst;
     Worst wall_worst;
-    const std::int64_t wall_contacts = wall_forces(t, lo, hi, wall_worst);
+    const std::int64_t wall_contacts = wall_forces(t, lo, hi, laws, pa, wall_worst);
     wall_worst_[t] = wall_worst;
     contacts += touching;
     wall_contacts_sum += wall_contacts;
@@ -566,12 +566,9 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
   last_contacts_ = contacts + wall_contacts_sum;
 }
 
-std::int64_t Simulation::wall_forces(int t, int lo, int hi, Worst& worst) {
+std::int64_t Simulation::wall_forces(int t, int lo, int hi, const forces::Laws& laws, const forces::ParticleArrays& pa,
+                                     Worst& worst) {
   // The wall contacts of the slots [lo, hi), which thread t owns: no other thread writes them here.
-  const ContactModel& model = contact_model();
-  const forces::Laws laws{w_.pair_law.data(), w_.material_count(), w_.dt, w_.settings.max_overlap_fraction,
-                          model.batch,        model.law_batch};
-  const forces::ParticleArrays pa = particle_arrays();
   std::int64_t contacts = 0;
   auto& list = touch_scratch_[t];
   auto& touches = wall_touch_scratch_[t];

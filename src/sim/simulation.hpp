@@ -142,7 +142,10 @@ class Simulation {
   using Queued = forces::Queued;
   using Worst = forces::Worst;
   forces::ParticleArrays particle_arrays();
-  std::int64_t wall_forces(int thread, int lo, int hi, Worst& worst);  // returns the contacts
+  // The walls' contacts of slots [lo, hi) (thread `thread`'s), with contact_forces' laws and arrays;
+  // returns the contacts.
+  std::int64_t wall_forces(int thread, int lo, int hi, const forces::Laws& laws, const forces::ParticleArrays& pa,
+                           Worst& worst);
 
   World w_;
   std::vector<std::pair<int, Observer>> observers_;

@@ -63,9 +63,13 @@ namespace {
   return m;
 }
 
-[[gnu::always_inline]] inline void pair_contacts_body(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
-                                                      const int* list_in, const int* row_in, int m, int hi,
-                                                      ContactBatch& B, std::vector<Queued>& queue, Worst& worst) {
+// kPrefetch: each history is prefetched kHistoryAhead contacts ahead of its gather (PairArrays::
+// prefetch_history).
+constexpr int kHistoryAhead = 16;
+template <bool kPrefetch>
+[[gnu::always_inline]] inline void pair_block_loop(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
+                                                   const int* list_in, const int* row_in, int m, int hi,
+                                                   ContactBatch& B, std::vector<Queued>& queue, Worst& worst) {
   const int* partner = l.partner;
   const Vec3* shift = l.shift;
   ContactHistory* history = l.history;
@@ -88,6 +92,10 @@ namespace {
   for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
     const int nb = std::min(ContactBatch::kSize, m - b0);
     for (int c = 0; c < nb; ++c) {
+      if (kPrefetch && b0 + c + kHistoryAhead < m) {  // both lines of the history kHistoryAhead on
+        const char* h = reinterpret_cast<const char*>(history + (list[b0 + c + kHistoryAhead] >> 1));
+        __builtin_prefetch(h, 1), __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
+      }
       const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
       Vec3 d = x[i] - x[j];
       if (periodic) d += shift[k];
@@ -123,6 +131,15 @@ namespace {
       }
     }
   }
+}
+
+[[gnu::always_inline]] inline void pair_contacts_body(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
+                                                      const int* list, const int* row, int m, int hi, ContactBatch& B,
+                                                      std::vector<Queued>& queue, Worst& worst) {
+  if (l.prefetch_history)
+    pair_block_loop<true>(l, pa, laws, list, row, m, hi, B, queue, worst);
+  else
+    pair_block_loop<false>(l, pa, laws, list, row, m, hi, B, queue, worst);
 }
 
 [[gnu::always_inline]] inline int wall_contacts_body(const WallState& w, const ParticleArrays& pa, const Laws& laws,

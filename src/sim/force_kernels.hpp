@@ -11,6 +11,7 @@
 // Simulation (sim/simulation.cpp) owns the threads, the lists and the scratch, and calls these on
 // each thread's slot range.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -49,14 +50,22 @@ struct ParticleArrays {
 };
 
 // The pair list (neighbor/neighbor_list.hpp's PairList) as arrays; shift is null unless an axis is
-// periodic.
+// periodic. prefetch_history: prefetch each touching pair's history a few contacts ahead of its
+// gather (prefetch_pair_histories says where).
 struct PairArrays {
   const int* offset;
   const int* partner;
   const Vec3* shift;
   std::uint8_t* touching;
   ContactHistory* history;
+  bool prefetch_history = false;
 };
+
+// Whether a pair list of `pairs` listed pairs has its histories prefetched: where they outgrow the
+// caches the gather waits on them. Measured (results/bench/history_prefetch_lab.md): the lab's
+// 100 mm cylinder (12.7 MB of histories) 1.18x faster with it, the standard scene (3.7 MB) a few
+// percent slower (its instructions: +3 %). Set between the two.
+inline bool prefetch_pair_histories(std::size_t pairs) { return pairs * sizeof(ContactHistory) > (8u << 20); }
 
 // The laws a force pass applies: pair_law[material_i * nmat + material_j] (one material: pair_law[0]
 // for every contact), through `batch` for pairs and `law_batch` for walls (contact/registry.hpp).

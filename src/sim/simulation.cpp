@@ -515,8 +515,8 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
   const forces::Laws laws{w_.pair_law.data(), w_.material_count(), w_.dt, w_.settings.max_overlap_fraction,
                           model.batch,        model.law_batch};
   const forces::ParticleArrays pa = particle_arrays();
-  const forces::PairArrays la{L.offset.data(), L.partner.data(), periodic ? L.shift.data() : nullptr, L.touching.data(),
-                              L.history.data()};
+  const forces::PairArrays la{L.offset.data(),   L.partner.data(), periodic ? L.shift.data() : nullptr,
+                              L.touching.data(), L.history.data(), forces::prefetch_pair_histories(L.partner.size())};
   std::int64_t contacts = 0, wall_contacts_sum = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts_sum)
   {

@@ -3,15 +3,18 @@
 // registers with a scalar tail) against the velocity-Verlet update written as the Vec3 expressions
 // they replace: the same bits for every slot, in every clone this CPU runs, for slot ranges of
 // every length mod 4, and the drift's two flags (a slot past the rebuild distance, a non-finite
-// slot) wherever that slot falls, in the vector part or the tail.
+// slot) wherever that slot falls, in the vector part or the tail. And the pairs' pass with its
+// histories prefetched against the pass without: the same bits.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <random>
 #include <vector>
 
+#include "contact/registry.hpp"
 #include "core/dispatch.hpp"
 #include "sim/force_kernels.hpp"
 
@@ -156,5 +159,74 @@ TEST(ForceKernels, TheHalfKickGivesTheVec3UpdatesBitsInEveryClone) {
       forces::half_kick(b.v.data(), b.w.data(), b.f.data(), b.t.data(), b.inv_m.data(), b.inv_i.data(), 2, 2 + len, h);
       EXPECT_TRUE(same_bits(a.v, b.v) && same_bits(a.w, b.w)) << isa_name(isa) << " len " << len;
     }
+  }
+}
+
+// A small overlapping cloud's pair pass (pass 1, then the blocks), the touching pairs' histories
+// set, with and without the histories' prefetch: the same forces, torques and histories, bit for
+// bit, in every clone. The cloud is dense enough for more touching pairs than the prefetch's
+// distance and than one block.
+TEST(ForceKernels, ThePairPassGivesTheSameBitsWithTheHistoriesPrefetched) {
+  IsaScope scope;
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 400;
+  std::vector<Vec3> x(n), v(n), w(n);
+  std::vector<double> radius(n), mass(n);
+  std::vector<int> material(n, 0);
+  for (int i = 0; i < n; ++i) {
+    x[i] = {6e-3 * u(rng), 6e-3 * u(rng), 6e-3 * u(rng)};
+    v[i] = {0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5)};
+    w[i] = {10 * (u(rng) - 0.5), 10 * (u(rng) - 0.5), 10 * (u(rng) - 0.5)};
+    radius[i] = 4e-4 * (1.0 + 0.2 * u(rng));
+    mass[i] = 2650 * 4.18879 * radius[i] * radius[i] * radius[i];
+  }
+  std::vector<int> offset{0}, partner;  // every pair within 1.5 radius sums, i < j
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j)
+      if (norm(x[i] - x[j]) < 1.5 * (radius[i] + radius[j])) partner.push_back(j);
+    offset.push_back(static_cast<int>(partner.size()));
+  }
+  const std::size_t pairs = partner.size();
+  std::vector<std::uint8_t> touching0(pairs);
+  std::vector<ContactHistory> history0(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    touching0[k] = u(rng) < 0.7;  // most touched at the last pass: their springs are carried
+    history0[k] = {{1e-6 * u(rng), -1e-6 * u(rng), 1e-6 * u(rng)}, {1e-7 * u(rng), 1e-7 * u(rng), -1e-7 * u(rng)}};
+  }
+  const Material sand{"sand", 3e8, 0.3, 2650};
+  Interaction in;
+  in.restitution = 0.2, in.friction = 0.4, in.rolling_friction = 0.3;
+  const PairLaw law = make_pair_law(sand, sand, in);
+  const ContactModel& model = default_contact_model();
+  const forces::Laws laws{&law, 1, 2.9e-6, 0.5, model.batch, model.law_batch};
+  struct Out {
+    std::vector<Vec3> f, t;
+    std::vector<ContactHistory> h;
+    int touching;
+  };
+  auto pass = [&](bool prefetch) {
+    Out o{std::vector<Vec3>(n), std::vector<Vec3>(n), history0, 0};
+    std::vector<std::uint8_t> touching = touching0;
+    const forces::PairArrays la{offset.data(), partner.data(), nullptr, touching.data(), o.h.data(), prefetch};
+    const forces::ParticleArrays pa{x.data(),    v.data(),        w.data(),   radius.data(),
+                                    mass.data(), material.data(), o.f.data(), o.t.data()};
+    std::vector<int> list(pairs), row(pairs);
+    o.touching = forces::pair_overlaps(la, pa, 0, n, list.data(), row.data());
+    auto batch = std::make_unique<ContactBatch>();
+    std::vector<forces::Queued> queue;
+    forces::Worst worst;
+    forces::pair_contacts(la, pa, laws, list.data(), row.data(), o.touching, n, *batch, queue, worst);
+    return o;
+  };
+  for (const Isa isa : clones_here()) {
+    use(isa);
+    const Out a = pass(false), b = pass(true);
+    ASSERT_GT(a.touching, ContactBatch::kSize + 16) << "too few touching pairs to reach the prefetch";
+    EXPECT_TRUE(same_bits(a.f, b.f) && same_bits(a.t, b.t)) << isa_name(isa);
+    EXPECT_EQ(std::memcmp(a.h.data(), b.h.data(), pairs * sizeof(ContactHistory)), 0) << isa_name(isa);
+    double total = 0.0;
+    for (const Vec3& f : a.f) total += norm(f);
+    EXPECT_GT(total, 0.0) << "no forces: the pass did nothing";
   }
 }

@@ -63,9 +63,10 @@ namespace {
   return m;
 }
 
-// kPrefetch: each history is prefetched kHistoryAhead contacts ahead of its gather (PairArrays::
-// prefetch_history).
-constexpr int kHistoryAhead = 16;
+// kPrefetch (PairArrays::prefetch_history): what the gather of a contact kAhead on will load (its
+// history, the partner's position, velocity and spin) and what the scatter of this one will
+// write (the partner's force and torque) is prefetched.
+constexpr int kAhead = 16;
 template <bool kPrefetch>
 [[gnu::always_inline]] inline void pair_block_loop(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
                                                    const int* list_in, const int* row_in, int m, int hi,
@@ -92,11 +93,15 @@ template <bool kPrefetch>
   for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
     const int nb = std::min(ContactBatch::kSize, m - b0);
     for (int c = 0; c < nb; ++c) {
-      if (kPrefetch && b0 + c + kHistoryAhead < m) {  // both lines of the history kHistoryAhead on
-        const char* h = reinterpret_cast<const char*>(history + (list[b0 + c + kHistoryAhead] >> 1));
+      if (kPrefetch && b0 + c + kAhead < m) {
+        // kAhead contacts on: both lines of the history, and the partner's position and spins
+        const int ka = list[b0 + c + kAhead] >> 1, ja = partner[ka];
+        const char* h = reinterpret_cast<const char*>(history + ka);
         __builtin_prefetch(h, 1), __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
+        __builtin_prefetch(x + ja), __builtin_prefetch(v + ja), __builtin_prefetch(omega + ja);
       }
       const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
+      if (kPrefetch) __builtin_prefetch(force + j, 1), __builtin_prefetch(torque + j, 1);  // for the scatter
       Vec3 d = x[i] - x[j];
       if (periodic) d += shift[k];
       const Vec3 vr = v[i] - v[j];

@@ -50,8 +50,9 @@ struct ParticleArrays {
 };
 
 // The pair list (neighbor/neighbor_list.hpp's PairList) as arrays; shift is null unless an axis is
-// periodic. prefetch_history: prefetch each touching pair's history a few contacts ahead of its
-// gather (prefetch_pair_histories says where).
+// periodic. prefetch_history: prefetch each touching pair's history and its partner's state a few
+// contacts ahead of its gather, and the partner's force and torque ahead of the scatter
+// (prefetch_pair_histories says where).
 struct PairArrays {
   const int* offset;
   const int* partner;

@@ -10,6 +10,7 @@
 # the other core), as a campaign runs two realisations at once; the two-thread rows are left out.
 # Needs out/bench_clones/cache (bench/clones.sh makes it) and out/sinkhole/loose_dt1/packing.h5
 # (`demcal run experiments/sinkhole_trapdoor/loose_dt1.toml --packing-only` makes it).
+# SCENES="..." runs only those of standard, drain and lab.
 # LAB=<packing.h5> adds the lab's 100 mm lifting cylinder (issue 29 item 4), its lift from the
 # settled pile (`demcal bench --from LAB --lift cylinder --steps 1000`): the packing the lab-size run
 # saves in out/lab_size_rf05/packings/ (`CFG=experiments/lifting_cylinder/lab_size/lab_size_rf05.toml
@@ -27,6 +28,13 @@ scenes=(standard drain)
 if [ -n "$LAB" ]; then
   [ -f "$LAB" ] || { echo "$0: LAB=$LAB: no such file (a lab-size packing, see the header)" >&2; exit 2; }
   scenes+=(lab)
+fi
+if [ -n "${SCENES:-}" ]; then  # SCENES="lab" (say): only these of standard, drain, lab
+  read -r -a scenes <<< "$SCENES"
+  for s in "${scenes[@]}"; do
+    case $s in standard | drain) ;; lab) [ -n "$LAB" ] || { echo "$0: SCENES=lab needs LAB=" >&2; exit 2; } ;;
+      *) echo "$0: SCENES: unknown scene '$s' (standard, drain, lab)" >&2; exit 2 ;; esac
+  done
 fi
 LOAD=${LOAD:-0}
 threads=(1 2)
@@ -58,7 +66,7 @@ for r in $(seq "$ROUNDS"); do
 done
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 m() { for v in $1; do awk -v x="$v" 'BEGIN {printf "%.2f ", x / 1e6}'; done; }
-echo "Made by \`$([ -n "$LAB" ] && echo "LAB=$LAB ")$([ "$LOAD" = 1 ] && echo "LOAD=1 ")ROUNDS=$ROUNDS bash bench/two_builds.sh <A>/demcal <B>/demcal $la $lb\` on $(date -u +%Y-%m-%d), $(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores."
+echo "Made by \`$([ -n "${SCENES:-}" ] && echo "SCENES=\"$SCENES\" ")$([ -n "$LAB" ] && echo "LAB=$LAB ")$([ "$LOAD" = 1 ] && echo "LOAD=1 ")ROUNDS=$ROUNDS bash bench/two_builds.sh <A>/demcal <B>/demcal $la $lb\` on $(date -u +%Y-%m-%d), $(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}'), $(nproc) cores."
 echo "A = $la ($("$a" --version)), B = $lb ($("$b" --version))."
 echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (in brackets the rounds' values)."
 [ "$LOAD" = 1 ] && echo "LOAD=1: every run beside a second one-thread run (A's drainage, over and over, on the other core)."

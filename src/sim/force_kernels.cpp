@@ -218,42 +218,84 @@ template <bool kPrefetch>
   return m;
 }
 
-// Four slots at a time on the arrays' doubles: 12 doubles, three vectors of 4, whose per-slot
-// scale (h / m) is spread by shuffles as [s0 s0 s0 s1] [s1 s1 s2 s2] [s2 s3 s3 s3]; each element is
-// the same product and sum as the scalar loop's, so the bits are the same. GCC vector types: one
-// source for every clone (the SSE2 clone splits each into two registers).
-using D4 = double __attribute__((vector_size(32)));
-using I4 = long long __attribute__((vector_size(32)));
+// W slots at a time on the arrays' doubles: 3W doubles, three vectors of W, whose per-slot scale
+// (h / m) is spread by shuffles (W = 4: [s0 s0 s0 s1] [s1 s1 s2 s2] [s2 s3 s3 s3]; W = 2: [s0 s0]
+// [s0 s1] [s1 s1]); each element is the same product and sum as the scalar loop's, so the bits are
+// the same. GCC vector types: one source for every clone. W = 4 for the AVX2 and AVX-512 clones,
+// W = 2 for SSE2, whose registers hold 2 (4 there would split each vector in two and cross the
+// halves in every shuffle).
+template <int W>
+struct Slots;
+template <>
+struct Slots<4> {
+  using V = double __attribute__((vector_size(32)));
+  using M = long long __attribute__((vector_size(32)));
+  [[gnu::always_inline]] static V splat(double a) { return V{a, a, a, a}; }
+  [[gnu::always_inline]] static void spread(V s, V& s0, V& s1, V& s2) {
+    s0 = __builtin_shuffle(s, M{0, 0, 0, 1}), s1 = __builtin_shuffle(s, M{1, 1, 2, 2}),
+    s2 = __builtin_shuffle(s, M{2, 3, 3, 3});
+  }
+  // the squares of the 3W doubles, q0 = [x0 y0 z0 x1], q1 = [y1 z1 x2 y2], q2 = [z2 x3 y3 z3],
+  // regrouped into the x, y and z of the W slots
+  [[gnu::always_inline]] static void regroup(V q0, V q1, V q2, V& qx, V& qy, V& qz) {
+    const V a01 = __builtin_shuffle(q0, q1, M{0, 3, 6, 0}), b01 = __builtin_shuffle(q0, q1, M{1, 4, 7, 0}),
+            c01 = __builtin_shuffle(q0, q1, M{2, 5, 0, 0});
+    qx = __builtin_shuffle(a01, q2, M{0, 1, 2, 5}), qy = __builtin_shuffle(b01, q2, M{0, 1, 2, 6}),
+    qz = __builtin_shuffle(c01, q2, M{0, 1, 4, 7});
+  }
+};
+template <>
+struct Slots<2> {
+  using V = double __attribute__((vector_size(16)));
+  using M = long long __attribute__((vector_size(16)));
+  [[gnu::always_inline]] static V splat(double a) { return V{a, a}; }
+  [[gnu::always_inline]] static void spread(V s, V& s0, V& s1, V& s2) {
+    s0 = __builtin_shuffle(s, M{0, 0}), s1 = s, s2 = __builtin_shuffle(s, M{1, 1});
+  }
+  // q0 = [x0 y0], q1 = [z0 x1], q2 = [y1 z1]
+  [[gnu::always_inline]] static void regroup(V q0, V q1, V q2, V& qx, V& qy, V& qz) {
+    qx = __builtin_shuffle(q0, q1, M{0, 3}), qy = __builtin_shuffle(q0, q2, M{1, 2}),
+    qz = __builtin_shuffle(q1, q2, M{0, 3});
+  }
+};
 
-[[gnu::always_inline]] inline D4 load4(const double* p) {
-  D4 r;
+template <class V>
+[[gnu::always_inline]] inline V load_v(const double* p) {
+  V r;
   __builtin_memcpy(&r, p, sizeof r);
   return r;
 }
-[[gnu::always_inline]] inline void store4(double* p, D4 r) { __builtin_memcpy(p, &r, sizeof r); }
-
-// a += s * b for the 12 doubles of 4 slots at a (and b), s the 4 slots' scales
-[[gnu::always_inline]] inline void axpy12(double* a, const double* b, D4 s) {
-  const D4 s0 = __builtin_shuffle(s, I4{0, 0, 0, 1}), s1 = __builtin_shuffle(s, I4{1, 1, 2, 2}),
-           s2 = __builtin_shuffle(s, I4{2, 3, 3, 3});
-  store4(a, load4(a) + s0 * load4(b));
-  store4(a + 4, load4(a + 4) + s1 * load4(b + 4));
-  store4(a + 8, load4(a + 8) + s2 * load4(b + 8));
+template <class V>
+[[gnu::always_inline]] inline void store_v(double* p, V r) {
+  __builtin_memcpy(p, &r, sizeof r);
 }
 
+// a += s * b for the 3W doubles of W slots at a (and b), s the W slots' scales
+template <int W>
+[[gnu::always_inline]] inline void axpy_slots(double* a, const double* b, typename Slots<W>::V s) {
+  using V = typename Slots<W>::V;
+  V s0, s1, s2;
+  Slots<W>::spread(s, s0, s1, s2);
+  store_v(a, load_v<V>(a) + s0 * load_v<V>(b));
+  store_v(a + W, load_v<V>(a + W) + s1 * load_v<V>(b + W));
+  store_v(a + 2 * W, load_v<V>(a + 2 * W) + s2 * load_v<V>(b + 2 * W));
+}
+
+template <int W>
 [[gnu::always_inline]] inline void half_kick_body(Vec3* __restrict v_io, Vec3* __restrict omega_io,
                                                   const Vec3* __restrict force, const Vec3* __restrict torque,
                                                   const double* __restrict inv_mass,
                                                   const double* __restrict inv_inertia, int lo, int hi, double h) {
+  using V = typename Slots<W>::V;
   const double* f = &force[0].x;
   const double* t = &torque[0].x;
   double* v = &v_io[0].x;
   double* w = &omega_io[0].x;
-  const D4 h4 = {h, h, h, h};
+  const V hw = Slots<W>::splat(h);
   int i = lo;
-  for (; i + 4 <= hi; i += 4) {
-    axpy12(v + 3 * i, f + 3 * i, h4 * load4(inv_mass + i));
-    axpy12(w + 3 * i, t + 3 * i, h4 * load4(inv_inertia + i));
+  for (; i + W <= hi; i += W) {
+    axpy_slots<W>(v + 3 * i, f + 3 * i, hw * load_v<V>(inv_mass + i));
+    axpy_slots<W>(w + 3 * i, t + 3 * i, hw * load_v<V>(inv_inertia + i));
   }
   for (; i < hi; ++i) {
     const double sm = h * inv_mass[i], si = h * inv_inertia[i];
@@ -263,11 +305,14 @@ using I4 = long long __attribute__((vector_size(32)));
 }
 
 // (restrict on the parameters: GCC ignores it on local pointers)
+template <int W>
 [[gnu::always_inline]] inline int kick_drift_body(Vec3* __restrict x_io, Vec3* __restrict v_io,
                                                   Vec3* __restrict omega_io, const Vec3* __restrict force_in,
                                                   const Vec3* __restrict torque_in, const double* __restrict inv_mass,
                                                   const double* __restrict inv_inertia, const Vec3* __restrict x_ref_in,
                                                   int lo, int hi, double dt, double limit2) {
+  using V = typename Slots<W>::V;
+  using M = typename Slots<W>::M;
   double* x = &x_io[0].x;
   double* v = &v_io[0].x;
   double* w = &omega_io[0].x;
@@ -275,32 +320,27 @@ using I4 = long long __attribute__((vector_size(32)));
   const double* t = &torque_in[0].x;
   const double* r = &x_ref_in[0].x;
   const double half = 0.5 * dt;
-  const D4 half4 = {half, half, half, half}, dt4 = {dt, dt, dt, dt};
-  const D4 limit4 = {limit2, limit2, limit2, limit2}, huge4 = {1e300, 1e300, 1e300, 1e300};
-  I4 rebuild4 = {0, 0, 0, 0}, bad4 = {0, 0, 0, 0};
+  const V half_w = Slots<W>::splat(half), dt_w = Slots<W>::splat(dt);
+  const V limit_w = Slots<W>::splat(limit2), huge_w = Slots<W>::splat(1e300);
+  M rebuild_w = {}, bad_w = {};
   int i = lo;
-  for (; i + 4 <= hi; i += 4) {
+  for (; i + W <= hi; i += W) {
     double* xi = x + 3 * i;
     double* vi = v + 3 * i;
-    axpy12(vi, f + 3 * i, half4 * load4(inv_mass + i));  // v += (dt/2) F / m
-    axpy12(xi, vi, dt4);                                 // x += dt v (dt4: the same scale for all)
-    axpy12(w + 3 * i, t + 3 * i, half4 * load4(inv_inertia + i));
-    // |x - x_ref|^2 per slot as norm2 forms it, (ex ex + ey ey) + ez ez: the squares of the 12
-    // doubles, regrouped into the x, y and z of the 4 slots
-    const D4 e0 = load4(xi) - load4(r + 3 * i), e1 = load4(xi + 4) - load4(r + 3 * i + 4),
-             e2 = load4(xi + 8) - load4(r + 3 * i + 8);
-    const D4 q0 = e0 * e0, q1 = e1 * e1, q2 = e2 * e2;
-    // q0 = [x0 y0 z0 x1], q1 = [y1 z1 x2 y2], q2 = [z2 x3 y3 z3]
-    const D4 a01 = __builtin_shuffle(q0, q1, I4{0, 3, 6, 0}), b01 = __builtin_shuffle(q0, q1, I4{1, 4, 7, 0}),
-             c01 = __builtin_shuffle(q0, q1, I4{2, 5, 0, 0});
-    const D4 qx = __builtin_shuffle(a01, q2, I4{0, 1, 2, 5}), qy = __builtin_shuffle(b01, q2, I4{0, 1, 2, 6}),
-             qz = __builtin_shuffle(c01, q2, I4{0, 1, 4, 7});
-    const D4 d2 = qx + qy + qz;
-    rebuild4 |= d2 > limit4;
-    bad4 |= ~(d2 < huge4);  // NaN or inf
+    axpy_slots<W>(vi, f + 3 * i, half_w * load_v<V>(inv_mass + i));  // v += (dt/2) F / m
+    axpy_slots<W>(xi, vi, dt_w);                                     // x += dt v (the same scale for all)
+    axpy_slots<W>(w + 3 * i, t + 3 * i, half_w * load_v<V>(inv_inertia + i));
+    // |x - x_ref|^2 per slot as norm2 forms it, (ex ex + ey ey) + ez ez
+    const V e0 = load_v<V>(xi) - load_v<V>(r + 3 * i), e1 = load_v<V>(xi + W) - load_v<V>(r + 3 * i + W),
+            e2 = load_v<V>(xi + 2 * W) - load_v<V>(r + 3 * i + 2 * W);
+    V qx, qy, qz;
+    Slots<W>::regroup(e0 * e0, e1 * e1, e2 * e2, qx, qy, qz);
+    const V d2 = qx + qy + qz;
+    rebuild_w |= d2 > limit_w;
+    bad_w |= ~(d2 < huge_w);  // NaN or inf
   }
   bool need_rebuild = false, bad = false;
-  for (int c = 0; c < 4; ++c) need_rebuild |= rebuild4[c] != 0, bad |= bad4[c] != 0;
+  for (int c = 0; c < W; ++c) need_rebuild |= rebuild_w[c] != 0, bad |= bad_w[c] != 0;
   for (; i < hi; ++i) {
     const double sm = half * inv_mass[i], si = half * inv_inertia[i];
     const double vx = v[3 * i] + sm * f[3 * i], vy = v[3 * i + 1] + sm * f[3 * i + 1],
@@ -333,13 +373,14 @@ DEMCAL_KERNEL_CLONES(int, wall_contacts, wall_contacts_body,
                      (const WallState& w, const ParticleArrays& p, const Laws& laws, const int* cand, int q0, int q1,
                       int* list, WallTouch* touches, LawBatch& b, Worst& worst),
                      (w, p, laws, cand, q0, q1, list, touches, b, worst))
-DEMCAL_KERNEL_CLONES(void, half_kick, half_kick_body,
-                     (Vec3 * v, Vec3* omega, const Vec3* force, const Vec3* torque, const double* inv_mass,
-                      const double* inv_inertia, int lo, int hi, double h),
-                     (v, omega, force, torque, inv_mass, inv_inertia, lo, hi, h))
-DEMCAL_KERNEL_CLONES(int, kick_drift, kick_drift_body,
-                     (Vec3 * x, Vec3* v, Vec3* omega, const Vec3* force, const Vec3* torque, const double* inv_mass,
-                      const double* inv_inertia, const Vec3* x_ref, int lo, int hi, double dt, double limit2),
-                     (x, v, omega, force, torque, inv_mass, inv_inertia, x_ref, lo, hi, dt, limit2))
+DEMCAL_KERNEL_CLONES_EACH(void, half_kick, half_kick_body<4>, half_kick_body<4>, half_kick_body<2>,
+                          (Vec3 * v, Vec3* omega, const Vec3* force, const Vec3* torque, const double* inv_mass,
+                           const double* inv_inertia, int lo, int hi, double h),
+                          (v, omega, force, torque, inv_mass, inv_inertia, lo, hi, h))
+DEMCAL_KERNEL_CLONES_EACH(int, kick_drift, kick_drift_body<4>, kick_drift_body<4>, kick_drift_body<2>,
+                          (Vec3 * x, Vec3* v, Vec3* omega, const Vec3* force, const Vec3* torque,
+                           const double* inv_mass, const double* inv_inertia, const Vec3* x_ref, int lo, int hi,
+                           double dt, double limit2),
+                          (x, v, omega, force, torque, inv_mass, inv_inertia, x_ref, lo, hi, dt, limit2))
 
 }  // namespace demcal::forces

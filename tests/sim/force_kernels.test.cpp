@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sim/force_kernels.hpp's per-slot loops (the kicks and the drift, four slots at a time in vector
-// registers with a scalar tail) against the velocity-Verlet update written as the Vec3 expressions
-// they replace: the same bits for every slot, in every clone this CPU runs, for slot ranges of
-// every length mod 4, and the drift's two flags (a slot past the rebuild distance, a non-finite
-// slot) wherever that slot falls, in the vector part or the tail. And the pairs' pass with its
-// histories prefetched against the pass without: the same bits.
+// registers, two in the SSE2 clone, with a scalar tail) against the velocity-Verlet update written
+// as the Vec3 expressions they replace: the same bits for every slot, in every clone this CPU
+// runs, for slot ranges of every length mod 4, and the drift's two flags (a slot past the rebuild
+// distance, a non-finite slot) wherever that slot falls, in the vector part or the tail. And the
+// pairs' pass with its histories prefetched against the pass without: the same bits.
 #include <gtest/gtest.h>
 
 #include <cmath>

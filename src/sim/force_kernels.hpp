@@ -65,8 +65,8 @@ struct PairArrays {
 
 // Whether a pair list of `pairs` listed pairs has its histories prefetched: where they outgrow the
 // caches the gather waits on them. Measured (results/bench/history_prefetch_lab.md): the lab's
-// 100 mm cylinder (12.7 MB of histories) 1.18x faster with it, the standard scene (3.7 MB) a few
-// percent slower (its instructions: +3 %). Set between the two.
+// 100 mm cylinder (12.7 MB of histories) 1.2-1.5x faster per step with it, the standard scene
+// (3.7 MB) no faster, for 3 % more instructions. Set between the two.
 inline bool prefetch_pair_histories(std::size_t pairs) { return pairs * sizeof(ContactHistory) > (8u << 20); }
 
 // The laws a force pass applies: pair_law[material_i * nmat + material_j] (one material: pair_law[0]

@@ -64,7 +64,7 @@ Simulation bench_state(const BenchOptions& o) {
   return sim;
 }
 
-// --open-holes, --lift, --replicate, --fresh-contacts.
+// --open-holes, --lift, --replicate, --fresh-contacts, --skin.
 void prepare_bench_state(const BenchOptions& o, Simulation& sim) {
   if (!o.lift_wall.empty()) {  // as export --lift starts it (engine/export_run.cpp)
     const WallId id = sim.wall_index(o.lift_wall);
@@ -92,6 +92,10 @@ void prepare_bench_state(const BenchOptions& o, Simulation& sim) {
     for (auto& wh : w.wall_history)
       for (auto& h : wh) h = ContactHistory{};
     report::printf("contact histories cleared (tangential springs and rolling torques start at zero)\n");
+  }
+  if (o.skin > 0.0) {  // the lists are rebuilt with it before the first step
+    report::printf("neighbour skin %.4g m (the state's: %.4g m)\n", o.skin, sim.world().skin);
+    sim.set_skin(o.skin);
   }
 }
 

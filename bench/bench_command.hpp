@@ -20,6 +20,7 @@ struct BenchOptions {
   int replicate = 1;            // copies along the periodic axis (the scene of `export --replicate N`)
   std::string lift_wall;        // move this wall along its axis (or normal) from the state's time on
   double lift_speed = 0.008;    // m/s (the lifting cylinder's lift: --lift cylinder)
+  double skin = 0.0;            // m; > 0: the neighbour skin instead of the state's own (LIGGGHTS's, to compare)
 };
 int run_bench(const BenchOptions& o);
 

@@ -17,8 +17,9 @@
 # interleaving puts a slow spell of this VM on every code alike.
 #
 # LIGGGHTS runs the scene as `demcal export` writes it (deck, data file, walls; the same contact
-# model, parameters and time step), every contact starting afresh (its data file carries no
-# contact history); demcal is timed on the scene as it is and on LIGGGHTS's (`--fresh-contacts`;
+# model, parameters and time step, the neighbour skin SKIN), every contact starting afresh (its data
+# file carries no contact history); demcal is timed on the scene as it is and on LIGGGHTS's
+# (`--fresh-contacts --skin SKIN`, SKIN = 0: the state's own skin in both codes;
 # the drainage in two copies along the slab, `--replicate 2`, as LIGGGHTS 3.8 cannot run a mesh
 # wall in a period as thin as the case's 7.5 mm: results/bench/liggghts_on_cases.md). The ratios
 # are demcal on LIGGGHTS's scene / LIGGGHTS, per particle-step, set against issue 29's goals (at
@@ -78,6 +79,9 @@ case $SCENE in
   *) echo "SCENE must be standard, drainage or lift, not '$SCENE'" >&2; exit 2 ;;
 esac
 echo "scene: $packing"
+# demcal on LIGGGHTS's scene is given LIGGGHTS's skin as well
+skin_flag=()
+awk -v s="$SKIN" 'BEGIN {exit !(s > 0)}' && skin_flag=(--skin "$SKIN")
 lig=$work/liggghts_$SCENE
 rm -rf "$lig"
 "$DEMCAL" export "$packing" --liggghts "$lig" --skin "$SKIN" --steps "$STEPS" "${export_flags[@]}" > /dev/null
@@ -107,7 +111,7 @@ for r in $(seq 1 "$ROUNDS"); do
     for isa in "${isas[@]}"; do
       t=$work/demcal_${SCENE}_${isa}_r${r}_np$np
       DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" "${as_is[@]}" > "$t.txt"
-      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" "${fresh[@]}" --fresh-contacts \
+      DEMCAL_ISA=$isa "$DEMCAL" bench --from "$packing" --steps "$STEPS" -t "$np" "${fresh[@]}" "${skin_flag[@]}" --fresh-contacts \
         > "${t}_fresh.txt"
       R["demcal $isa|$np"]+="$(demcal_rate "$t.txt") "
       R["demcal $isa, fresh contacts|$np"]+="$(demcal_rate "${t}_fresh.txt") "
@@ -115,6 +119,7 @@ for r in $(seq 1 "$ROUNDS"); do
   done
 done
 
+skin_text() { if [ ${#skin_flag[@]} -gt 0 ]; then echo "$SKIN m"; else echo "the state's own"; fi; }
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : 0.5 * (v[NR / 2] + v[NR / 2 + 1])}'; }
 m() { awk -v x="$1" 'BEGIN {printf "%.2f", x / 1e6}'; }
 cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
@@ -125,7 +130,7 @@ cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
   echo "demcal $("$DEMCAL" --version | sed 's/ (kernels.*//'); LIGGGHTS $(grep -h -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' "$work"/lig_${SCENE}_r1_np1.lammps | head -1) (Debian)."
   echo "Scene: $scene."
   echo "Million particle-steps per second, median of $ROUNDS interleaved rounds (each round: LIGGGHTS, then every clone);"
-  echo "in brackets the rounds' values. Ratio: demcal on LIGGGHTS's scene, every contact fresh (as LIGGGHTS starts) / LIGGGHTS (per particle-step)."
+  echo "in brackets the rounds' values. Ratio: demcal on LIGGGHTS's scene (its skin, $(skin_text), every contact fresh as LIGGGHTS starts) / LIGGGHTS (per particle-step)."
   echo
   echo "| code | 1 core | 2 cores | ratio 1 core | ratio 2 cores |"
   echo "|---|---|---|---|---|"
@@ -150,15 +155,21 @@ cpu=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2}')
   echo "Every clone gives the same bits (\`IsaClones.*\`, \`demcal bench\`'s state hash); every clone of the laws is"
   echo "vectorised at its width (\`isa.clone_width\`)."
   echo
-  echo "Against issue 29's goals (at least 4x LIGGGHTS per core and 3x on 2 cores, with every clone):"
+  echo "Against issue 29's goals (at least 4x LIGGGHTS per core and 3x on 2 cores, with every clone), the ratio of"
+  echo "the medians (the verdict) and each round's own ratio:"
   for isa in "${isas[@]}"; do
     key="demcal $isa, fresh contacts"
     a=$(echo "${R["$key|1"]}" | median)
     b=$(echo "${R["$key|2"]}" | median)
-    awk -v isa="$isa" -v a="$a" -v b="$b" -v l1="$l1" -v l2="$l2" 'BEGIN {
+    # each round's own ratio too (demcal and LIGGGHTS minutes apart, a slow spell on both)
+    per1=$(paste -d/ <(echo "${R["$key|1"]}" | tr ' ' '\n' | grep -v '^$') \
+      <(echo "${R["LIGGGHTS 3.8|1"]}" | tr ' ' '\n' | grep -v '^$') | awk -F/ '{printf "%.2f ", $1 / $2}')
+    per2=$(paste -d/ <(echo "${R["$key|2"]}" | tr ' ' '\n' | grep -v '^$') \
+      <(echo "${R["LIGGGHTS 3.8|2"]}" | tr ' ' '\n' | grep -v '^$') | awk -F/ '{printf "%.2f ", $1 / $2}')
+    awk -v isa="$isa" -v a="$a" -v b="$b" -v l1="$l1" -v l2="$l2" -v p1="${per1% }" -v p2="${per2% }" 'BEGIN {
       r1 = a / l1; r2 = b / l2
       v1 = (r1 >= 4) ? "met" : "not met"; v2 = (r2 >= 3) ? "met" : "not met"
-      printf "- %s: %.2fx per core (%s), %.2fx on 2 cores (%s)\n", isa, r1, v1, r2, v2 }'
+      printf "- %s: %.2fx per core (%s; the rounds: %s), %.2fx on 2 cores (%s; the rounds: %s)\n", isa, r1, v1, p1, r2, v2, p2 }'
   done
 } > "$out"
 cat "$out"

@@ -7,8 +7,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <new>
@@ -153,6 +155,18 @@ void add_tool_commands(CLI::App& app, Commands& c) {
           "Copy the state N times along its periodic axis first (the scene `demcal export --replicate N` gives "
           "LIGGGHTS); contacts start afresh")
       ->check(CLI::Range(1, 64));
+  c.bench_cmd
+      ->add_option("--skin", c.bench.skin,
+                   "Neighbour skin, m, instead of the state's own (e.g. the one `demcal export --skin` gives LIGGGHTS)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            char* end = nullptr;
+            const double s = std::strtod(v.c_str(), &end);
+            return (end != v.c_str() && *end == '\0' && s > 0.0 && std::isfinite(s))
+                       ? std::string()
+                       : "the skin must be a length in metres > 0, not '" + v + "'";
+          },
+          "SKIN > 0"));
   add_lift_options(c.bench_cmd, c.bench.lift_wall, c.bench.lift_speed);
 
   c.export_cmd = app.add_subcommand(

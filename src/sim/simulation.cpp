@@ -656,6 +656,14 @@ void Simulation::overlap_failure(int i, int j, bool wall, double ratio) const {
 
 // ---------------------------------------------------------------- time integration
 
+void Simulation::set_skin(double skin) {
+  check_positive("neighbour", "skin", skin);
+  w_.settings.skin = skin;
+  w_.skin = skin;
+  w_.x_ref.clear();  // forces a rebuild
+  prepared_ = false;
+}
+
 void Simulation::step() {
   const auto t_step = Clock::now();
   prepare();

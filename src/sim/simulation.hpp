@@ -96,6 +96,10 @@ class Simulation {
   void shake_box(const Vec3& amplitude, double frequency, double t, int cycles);
   // The next neighbour rebuild also sorts the slots spatially (after many particles were appended).
   void sort_at_next_rebuild() { sort_requested_ = true; }
+  // The neighbour skin from now on (m, finite and > 0; InputError otherwise): the next step
+  // rebuilds the lists with it, as if the state had been made with it (`demcal bench --skin`, to
+  // time a state on the skin another code is given).
+  void set_skin(double skin);
 
   // --- running ---
   void step();

@@ -84,6 +84,8 @@ TEST(BadInputCli, EveryOneEndsWithAMessageAndStatus2) {
       {"huge solid_volume", "run " + file("s6.toml", replaced(scene, "solid_volume = 2.0e-6", "solid_volume = 1e6")),
        "is more than the region"},
       {"config is /dev/zero", "run " + (dir / "zero.toml").string(), "not a regular file"},
+      {"bench skin 0", "bench --skin 0 --steps 1", "the skin must be a length in metres > 0, not '0'"},
+      {"bench skin nan", "bench --skin nan --steps 1", "the skin must be a length in metres > 0, not 'nan'"},
       {"lift_speed inf", "sweep " + file("t1.toml", replaced(study, "lift_speed = 0.05", "lift_speed = inf")),
        "is not a finite number"},
       {"seeds as a string", "sweep " + file("t2.toml", replaced(study, "seeds = [1]", "seeds = \"1\"")),

@@ -97,6 +97,44 @@ TEST(Threads, ThreadCountCanChangeBetweenSteps) {
   EXPECT_EQ(a.world().step, 1500);
 }
 
+// `demcal bench --skin`: a skin set before the first step is the skin the state was made with, bit
+// for bit; set on a running state, the next step rebuilds with it (fewer candidate pairs for a
+// smaller skin) and the motion is the same to round-off.
+TEST(Skin, SetSkinRebuildsTheListsAsIfTheStateWereMadeWithIt) {
+  const double small = 2e-4;  // m, against the default 0.5 R_max = 7.5e-4 m
+  Simulation made = pour(1);
+  auto st = made.world().settings;
+  st.skin = small;
+  made.set_settings(st);
+  Simulation set = pour(1);
+  set.set_skin(small);
+  made.run_steps(300);
+  set.run_steps(300);
+  EXPECT_EQ(set.world().skin, small);
+  for (std::size_t i = 0; i < made.world().particles.size(); ++i) {
+    ASSERT_EQ(made.world().particles.x[i].x, set.world().particles.x[i].x);
+    ASSERT_EQ(made.world().particles.omega[i].y, set.world().particles.omega[i].y);
+  }
+
+  Simulation a = pour(1);
+  a.run_steps(300);
+  Simulation b(a.world());
+  b.set_skin(small);
+  a.step();
+  b.step();
+  EXPECT_LT(b.world().pairs.pairs(), 0.9 * a.world().pairs.pairs());
+  EXPECT_GT(b.world().rebuilds, a.world().rebuilds);  // rebuilt at once
+  a.run_steps(300);
+  b.run_steps(300);
+  // by id: the slots' spatial sort falls at other rebuilds
+  std::vector<Vec3> xa(a.world().next_id);
+  for (std::size_t i = 0; i < a.world().particles.size(); ++i) xa[a.world().particles.id[i]] = a.world().particles.x[i];
+  double worst = 0;
+  for (std::size_t i = 0; i < b.world().particles.size(); ++i)
+    worst = std::max(worst, norm(xa[b.world().particles.id[i]] - b.world().particles.x[i]));
+  EXPECT_LT(worst, 1e-9);  // metres: the lists' order differs, the contacts do not
+}
+
 namespace {
 
 template <class F>
@@ -112,6 +150,12 @@ std::string error_of(F&& f) {
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 }  // namespace
+
+TEST(BadInput, ASkinThatIsNotAPositiveNumber) {
+  Simulation s = pour(1);
+  for (double bad : {0.0, -1e-4, std::nan("")})
+    EXPECT_TRUE(contains(error_of([&] { s.set_skin(bad); }), "neighbour 'skin'")) << bad;
+}
 
 TEST(BadInput, NegativeRadius) {
   Simulation s = make_sim({}, 1e-6);

@@ -22,7 +22,6 @@ a=$1 b=$2 la=${3:-A} lb=${4:-B}
 ROUNDS=${ROUNDS:-5}
 slab=$(ls out/bench_clones/cache/standard_slab_n20000_*.h5 2> /dev/null | head -1)
 drain=out/sinkhole/loose_dt1/packing.h5
-[ -n "$slab" ] && [ -f "$drain" ] || { echo "$0: needs $drain and the cached slab (see the header)" >&2; exit 2; }
 LAB=${LAB:-}
 scenes=(standard drain)
 if [ -n "$LAB" ]; then
@@ -37,6 +36,12 @@ if [ -n "${SCENES:-}" ]; then  # SCENES="lab" (say): only these of standard, dra
   done
 fi
 LOAD=${LOAD:-0}
+# only what the scenes asked for (and LOAD=1's drainage) must be there
+for s in "${scenes[@]}"; do
+  case $s in standard) [ -n "$slab" ] || { echo "$0: needs the cached slab (see the header)" >&2; exit 2; } ;; esac
+  case $s in drain) [ -f "$drain" ] || { echo "$0: needs $drain (see the header)" >&2; exit 2; } ;; esac
+done
+[ "$LOAD" != 1 ] || [ -f "$drain" ] || { echo "$0: LOAD=1 needs $drain (see the header)" >&2; exit 2; }
 threads=(1 2)
 load_pid=
 if [ "$LOAD" = 1 ]; then

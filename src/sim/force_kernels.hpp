@@ -64,9 +64,11 @@ struct PairArrays {
 };
 
 // Whether a pair list of `pairs` listed pairs has its histories prefetched: where they outgrow the
-// caches the gather waits on them. Measured (results/bench/history_prefetch_lab.md): the lab's
-// 100 mm cylinder (12.7 MB of histories) 1.2-1.5x faster per step with it, the standard scene
-// (3.7 MB) no faster, for 3 % more instructions. Set between the two.
+// caches the gather can wait on them. Measured (results/bench/history_prefetch_lab.md) on the
+// lab's 100 mm cylinder (12.7 MB of histories): no faster on a quiet machine (1.006x on one
+// thread, 0.99x on two), 1.06x with a second run on the other core, 1.2-1.5x in this VM's slow
+// spells (its memory contended); the standard scene (3.7 MB) no faster, for 3 % more
+// instructions. Set between the two.
 inline bool prefetch_pair_histories(std::size_t pairs) { return pairs * sizeof(ContactHistory) > (8u << 20); }
 
 // The laws a force pass applies: pair_law[material_i * nmat + material_j] (one material: pair_law[0]

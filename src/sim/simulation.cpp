@@ -123,24 +123,31 @@ void Simulation::open_hole_at(WallId wall, double t) {
   Wall& w = wall_at(wall, "open_hole");
   if (!w.has_hole) throw InputError("open_hole: wall '" + w.name + "' has no hole to open");
   w.hole_open_time = t;
-  walls_changed();
+  lists_changed();
 }
 
 void Simulation::remove_wall_at(WallId wall, double t) {
   wall_at(wall, "remove_wall").remove_time = t;
-  walls_changed();
+  lists_changed();
 }
 
 void Simulation::move_wall(WallId wall, const Vec3& velocity, double t, double stop) {
   Wall& w = wall_at(wall, "move_wall");
   w.point += w.motion.displacement(t);  // keep where earlier motion took it
   w.motion = {velocity, t, stop};
-  walls_changed();
+  lists_changed();
 }
 
 void Simulation::stop_wall_at(WallId wall, double t) {
   wall_at(wall, "stop_wall").motion.stop = t;
-  walls_changed();
+  lists_changed();
+}
+
+void Simulation::set_skin(double skin) {
+  check_positive("neighbour", "skin", skin);
+  w_.settings.skin = skin;
+  w_.skin = skin;
+  lists_changed();
 }
 
 void Simulation::shake_box(const Vec3& amplitude, double frequency, double t, int cycles) {
@@ -259,8 +266,7 @@ std::vector<std::int64_t> Simulation::add_particles(const std::vector<ParticleSp
   for (auto& h : w_.wall_history) h.resize(P.size());
   for (auto& f : w_.wall_touching) f.resize(P.size(), 0);
   w_.forces_valid = false;
-  w_.x_ref.clear();  // forces a rebuild
-  prepared_ = false;
+  lists_changed();
   return ids;
 }
 
@@ -655,14 +661,6 @@ void Simulation::overlap_failure(int i, int j, bool wall, double ratio) const {
 }
 
 // ---------------------------------------------------------------- time integration
-
-void Simulation::set_skin(double skin) {
-  check_positive("neighbour", "skin", skin);
-  w_.settings.skin = skin;
-  w_.skin = skin;
-  w_.x_ref.clear();  // forces a rebuild
-  prepared_ = false;
-}
 
 void Simulation::step() {
   const auto t_step = Clock::now();

@@ -126,8 +126,9 @@ class Simulation {
   int threads() const { return threads_; }
 
  private:
-  // After a wall command: the next step rebuilds the neighbour and wall-candidate lists.
-  void walls_changed() {
+  // After a wall command, appended particles or a new skin: the next step rebuilds the neighbour
+  // and wall-candidate lists.
+  void lists_changed() {
     w_.x_ref.clear();
     prepared_ = false;
   }

@@ -117,15 +117,19 @@ template <class Law>
 
 // A block of contacts whose geometry is already formed (the wall contacts: contact/geometry.hpp's
 // wall_geometry), for the law alone: the per-contact path's lane_geometry and lane_params in
-// structure-of-arrays form, so that the law runs in SIMD lanes; the geometry and what is made of
-// the law's forces stay the per-contact path's own code, so the bits are that path's
-// (tests/contact/batch.test.cpp checks them equal).
+// structure-of-arrays form, so that the law runs in SIMD lanes (tests/contact/batch.test.cpp checks
+// the bits equal to that path's). The force pass (sim/force_kernels.cpp) forms the geometry and what
+// is made of the law's forces in lanes too, operation for operation as wall_geometry and result do
+// (tests/sim/force_kernels.test.cpp checks the pass against the per-contact path).
 struct alignas(64) LawBatch : LawLanes {
   // in: LaneGeometry (and LawLanes')
   double nx[kSize], ny[kSize], nz[kSize], overlap[kSize], r_eff[kSize], m_eff[kSize], v_n[kSize];
   double tx[kSize], ty[kSize], tz[kSize], wx[kSize], wy[kSize], wz[kSize];
   // out: LaneForces (normal force, tangential force on i, rolling torque M: -M on i)
   double f_n[kSize], ftx[kSize], fty[kSize], ftz[kSize], rx[kSize], ry[kSize], rz[kSize];
+  // out of the force pass's wall block (sim/force_kernels.cpp), formed from the above in lanes: the
+  // force on i and the torque taken from i
+  double fx[kSize], fy[kSize], fz[kSize], qx[kSize], qy[kSize], qz[kSize];
 
   void set(int c, const ContactGeometry& g, const PairLaw& p, const ContactHistory& h) {
     set_state(c, g, h);

@@ -63,11 +63,43 @@ namespace {
   return m;
 }
 
+// The gather W contacts at a time (W = 4, the x86-64-v3 and v4 clones; SSE2's gathers one at a
+// time, as two at a time was slower there by up to 5 %, results/bench/gather_lanes.md): each
+// Vec3-like triple of the W slots (at base + at[u]) loaded as its x, y pair
+// and its z, the pairs transposed into the lanes' x and y vectors by shuffles, and each vector
+// stored into the block at once, where the scalar gather stored every double on its own. The
+// lanes' arithmetic (x_i - x_j, the periodic shift, v_i - v_j) is the scalar code's, element by
+// element: the same bits.
+template <int W>
+struct GatherLanes;
+template <>
+struct GatherLanes<4> {
+  using V = double __attribute__((vector_size(32)));
+  using H = double __attribute__((vector_size(16)));
+  using M = long long __attribute__((vector_size(32)));
+  [[gnu::always_inline]] static void triple(const double* base, const long* at, V& X, V& Y, V& Z) {
+    H a, b, c, d;
+    __builtin_memcpy(&a, base + at[0], sizeof a), __builtin_memcpy(&b, base + at[1], sizeof b);
+    __builtin_memcpy(&c, base + at[2], sizeof c), __builtin_memcpy(&d, base + at[3], sizeof d);
+    const V ac = __builtin_shufflevector(a, c, 0, 1, 2, 3), bd = __builtin_shufflevector(b, d, 0, 1, 2, 3);
+    X = __builtin_shufflevector(ac, bd, 0, 4, 2, 6), Y = __builtin_shufflevector(ac, bd, 1, 5, 3, 7);
+    Z = V{base[at[0] + 2], base[at[1] + 2], base[at[2] + 2], base[at[3] + 2]};
+  }
+  [[gnu::always_inline]] static V one(const double* a, const int* at) {
+    return V{a[at[0]], a[at[1]], a[at[2]], a[at[3]]};
+  }
+};
+
+template <class V>
+[[gnu::always_inline]] inline void put(double* p, V r) {
+  __builtin_memcpy(p, &r, sizeof r);
+}
+
 // kPrefetch (PairArrays::prefetch_history): what the gather of a contact kAhead on will load (its
 // history, the partner's position, velocity and spin) and what the scatter of this one will
 // write (the partner's force and torque) is prefetched.
 constexpr int kAhead = 16;
-template <bool kPrefetch>
+template <bool kPrefetch, int W>
 [[gnu::always_inline]] inline void pair_block_loop(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
                                                    const int* list_in, const int* row_in, int m, int hi,
                                                    ContactBatch& B, std::vector<Queued>& queue, Worst& worst) {
@@ -90,9 +122,62 @@ template <bool kPrefetch>
   const double overlap_limit = laws.overlap_limit;
   if (single_material)
     for (int c = 0; c < ContactBatch::kSize; ++c) B.set_law(c, laws.pair_law[0]);  // every lane, once
+  const double* xd = &x[0].x;
+  const double* vd = &v[0].x;
+  const double* wd = &omega[0].x;
+  const double* hd = reinterpret_cast<const double*>(history);
+  const double* sd = periodic ? &shift[0].x : nullptr;
+  static_assert(sizeof(ContactHistory) == 6 * sizeof(double) && sizeof(Vec3) == 3 * sizeof(double));
   for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
     const int nb = std::min(ContactBatch::kSize, m - b0);
-    for (int c = 0; c < nb; ++c) {
+    int c = 0;
+    if constexpr (W > 1) {  // the SSE2 clone (W = 1) gathers one contact at a time: faster there
+      using G = GatherLanes<W>;
+      using V = typename G::V;
+      using M = typename G::M;
+      for (; c + W <= nb; c += W) {
+        int ii[W], jj[W];
+        long i3[W], j3[W], k3[W], k6[W];
+        M fresh;
+        for (int u = 0; u < W; ++u) {
+          if (kPrefetch && b0 + c + u + kAhead < m) {
+            const int ka = list[b0 + c + u + kAhead] >> 1, ja = partner[ka];
+            const char* h = reinterpret_cast<const char*>(history + ka);
+            __builtin_prefetch(h, 1), __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
+            __builtin_prefetch(x + ja), __builtin_prefetch(v + ja), __builtin_prefetch(omega + ja);
+          }
+          const int e = list[b0 + c + u], k = e >> 1, i = row[b0 + c + u], j = partner[k];
+          if (kPrefetch) __builtin_prefetch(force + j, 1), __builtin_prefetch(torque + j, 1);  // for the scatter
+          ii[u] = i, jj[u] = j;
+          i3[u] = 3L * i, j3[u] = 3L * j, k3[u] = 3L * k, k6[u] = 6L * k;
+          fresh[u] = (e & 1) ? -1 : 0;  // a new contact starts with no memory
+          if (!single_material) B.set_law(c + u, laws.pair_law[material[i] * nmat + material[j]]);
+        }
+        V ax, ay, az, bx, by, bz;
+        // the carried histories first (their indices are then free), and +0.0 for a new contact (as ContactHistory{})
+        auto keep = [&](V h) { return (V)((M)h & fresh); };
+        G::triple(hd, k6, ax, ay, az);
+        put(B.sx + c, keep(ax)), put(B.sy + c, keep(ay)), put(B.sz + c, keep(az));
+        for (int u = 0; u < W; ++u) k6[u] += 3;
+        G::triple(hd, k6, ax, ay, az);
+        put(B.mx + c, keep(ax)), put(B.my + c, keep(ay)), put(B.mz + c, keep(az));
+        put(B.ri + c, G::one(radius, ii)), put(B.rj + c, G::one(radius, jj));
+        put(B.mi + c, G::one(mass, ii)), put(B.mj + c, G::one(mass, jj));
+        G::triple(xd, i3, ax, ay, az), G::triple(xd, j3, bx, by, bz);
+        V dx = ax - bx, dy = ay - by, dz = az - bz;
+        if (periodic) {
+          G::triple(sd, k3, ax, ay, az);
+          dx += ax, dy += ay, dz += az;
+        }
+        put(B.dx + c, dx), put(B.dy + c, dy), put(B.dz + c, dz);
+        G::triple(vd, i3, ax, ay, az), G::triple(vd, j3, bx, by, bz);
+        put(B.vx + c, ax - bx), put(B.vy + c, ay - by), put(B.vz + c, az - bz);
+        G::triple(wd, i3, ax, ay, az), G::triple(wd, j3, bx, by, bz);
+        put(B.wix + c, ax), put(B.wiy + c, ay), put(B.wiz + c, az);
+        put(B.wjx + c, bx), put(B.wjy + c, by), put(B.wjz + c, bz);
+      }
+    }
+    for (; c < nb; ++c) {
       if (kPrefetch && b0 + c + kAhead < m) {
         // kAhead contacts on: both lines of the history, and the partner's position and spins
         const int ka = list[b0 + c + kAhead] >> 1, ja = partner[ka];
@@ -138,13 +223,51 @@ template <bool kPrefetch>
   }
 }
 
+template <int W>
 [[gnu::always_inline]] inline void pair_contacts_body(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
                                                       const int* list, const int* row, int m, int hi, ContactBatch& B,
                                                       std::vector<Queued>& queue, Worst& worst) {
   if (l.prefetch_history)
-    pair_block_loop<true>(l, pa, laws, list, row, m, hi, B, queue, worst);
+    pair_block_loop<true, W>(l, pa, laws, list, row, m, hi, B, queue, worst);
   else
-    pair_block_loop<false>(l, pa, laws, list, row, m, hi, B, queue, worst);
+    pair_block_loop<false, W>(l, pa, laws, list, row, m, hi, B, queue, worst);
+}
+
+// A wall block's geometry in lanes: lane c holds the contact's n, overlap, R (r_eff), m (m_eff),
+// and v_i in tx, ty, tz and omega_i in wx, wy, wz; these become wall_geometry's v_n, v_tr and
+// omega_rel (wall velocity vw), each formed by its operations in its order, so the bits are its.
+[[gnu::always_inline]] inline void wall_geometry_lanes(LawBatch& B, int nb, const Vec3& vw) {
+  const double wvx = vw.x, wvy = vw.y, wvz = vw.z;
+#pragma GCC ivdep
+  for (int c = 0; c < nb; ++c) {
+    const double nx = B.nx[c], ny = B.ny[c], nz = B.nz[c], overlap = B.overlap[c], r = B.r_eff[c];
+    const double vrx = B.tx[c] - wvx, vry = B.ty[c] - wvy, vrz = B.tz[c] - wvz;
+    const double v_n = vrx * nx + vry * ny + vrz * nz;
+    const double arm = r - 0.5 * overlap;
+    const double wx = B.wx[c], wy = B.wy[c], wz = B.wz[c];
+    const double cwx = arm * wx, cwy = arm * wy, cwz = arm * wz;
+    B.v_n[c] = v_n;
+    B.tx[c] = (vrx - v_n * nx) + (ny * cwz - nz * cwy);
+    B.ty[c] = (vry - v_n * ny) + (nz * cwx - nx * cwz);
+    B.tz[c] = (vrz - v_n * nz) + (nx * cwy - ny * cwx);
+    const double s = arm / (r - overlap);
+    B.wx[c] = s * wx, B.wy[c] = s * wy, B.wz[c] = s * wz;
+  }
+}
+
+// A wall block's force on i, f_n n + F_t (LawBatch::result), and the torque taken from i,
+// lever_arm(R, overlap) (n x F_t) + M, in lanes.
+[[gnu::always_inline]] inline void wall_results_lanes(LawBatch& B, int nb) {
+#pragma GCC ivdep
+  for (int c = 0; c < nb; ++c) {
+    const double nx = B.nx[c], ny = B.ny[c], nz = B.nz[c], f_n = B.f_n[c];
+    const double ftx = B.ftx[c], fty = B.fty[c], ftz = B.ftz[c];
+    B.fx[c] = f_n * nx + ftx, B.fy[c] = f_n * ny + fty, B.fz[c] = f_n * nz + ftz;
+    const double arm = B.r_eff[c] - 0.5 * B.overlap[c];
+    B.qx[c] = arm * (ny * ftz - nz * fty) + B.rx[c];
+    B.qy[c] = arm * (nz * ftx - nx * ftz) + B.ry[c];
+    B.qz[c] = arm * (nx * fty - ny * ftx) + B.rz[c];
+  }
 }
 
 [[gnu::always_inline]] inline int wall_contacts_body(const WallState& w, const ParticleArrays& pa, const Laws& laws,
@@ -191,28 +314,35 @@ template <bool kPrefetch>
       m += now;
     }
   }
-  // Pass 2, in blocks: each contact's geometry (the per-contact path's), the law in SIMD lanes
-  // (contact/contact_batch.hpp's LawBatch), histories, forces and torques back in list order.
+  // Pass 2, in blocks: the contacts' state into the block, their geometry in SIMD lanes (what
+  // wall_geometry forms, operation for operation), the law in lanes (contact/contact_batch.hpp's
+  // LawBatch), the force and torque in lanes (what LawBatch::result and the lever arm give), then
+  // histories, forces and torques back in list order.
   for (int e0 = 0; e0 < m; e0 += LawBatch::kSize) {
     const int nb = std::min(LawBatch::kSize, m - e0);
     for (int c = 0; c < nb; ++c) {
       const int e = list[e0 + c], i = e >> 1;
       const WallTouch& tw = touch[e0 + c];
-      const ContactGeometry geo = wall_geometry(tw.n, tw.overlap, radius[i], mass[i], v[i], omega[i], w.velocity);
+      B.nx[c] = tw.n.x, B.ny[c] = tw.n.y, B.nz[c] = tw.n.z, B.overlap[c] = tw.overlap;
+      B.r_eff[c] = radius[i], B.m_eff[c] = mass[i];
+      B.tx[c] = v[i].x, B.ty[c] = v[i].y, B.tz[c] = v[i].z;              // v_i, until the geometry
+      B.wx[c] = omega[i].x, B.wy[c] = omega[i].y, B.wz[c] = omega[i].z;  // omega_i, until the geometry
       // a contact that starts again starts with no memory
-      B.set_state(c, geo, (e & 1) ? hist[i] : ContactHistory{});
+      const ContactHistory h = (e & 1) ? hist[i] : ContactHistory{};
+      B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
+      B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
       if (!single_material) B.set_law(c, laws.pair_law[material[i] * laws.nmat + wall.material]);
     }
+    wall_geometry_lanes(B, nb, w.velocity);
     laws.law_batch(B, nb, laws.dt);
+    wall_results_lanes(B, nb);
     for (int c = 0; c < nb; ++c) {
       const int i = list[e0 + c] >> 1;
-      const WallTouch& tw = touch[e0 + c];
-      const double ri = radius[i];
-      if (tw.overlap > limit * ri && tw.overlap / ri > worst.ratio) worst = {tw.overlap / ri, i, w.wall_index, true};
+      const double ri = B.r_eff[c], overlap = B.overlap[c];
+      if (overlap > limit * ri && overlap / ri > worst.ratio) worst = {overlap / ri, i, w.wall_index, true};
       hist[i] = B.history(c);
-      const ContactResult r = B.result(c, tw.n);
-      force[i] += r.force_i;
-      torque[i] -= lever_arm(ri, tw.overlap) * cross(tw.n, r.tangential) + r.rolling;
+      force[i] += Vec3{B.fx[c], B.fy[c], B.fz[c]};
+      torque[i] -= Vec3{B.qx[c], B.qy[c], B.qz[c]};
     }
   }
   return m;
@@ -365,10 +495,10 @@ DEMCAL_KERNEL_CLONES(void, start_forces, start_forces_body,
 DEMCAL_KERNEL_CLONES(int, pair_overlaps, pair_overlaps_body,
                      (const PairArrays& l, const ParticleArrays& p, int lo, int hi, int* list, int* row),
                      (l, p, lo, hi, list, row))
-DEMCAL_KERNEL_CLONES(void, pair_contacts, pair_contacts_body,
-                     (const PairArrays& l, const ParticleArrays& p, const Laws& laws, const int* list, const int* row,
-                      int m, int hi, ContactBatch& b, std::vector<Queued>& queue, Worst& worst),
-                     (l, p, laws, list, row, m, hi, b, queue, worst))
+DEMCAL_KERNEL_CLONES_EACH(void, pair_contacts, pair_contacts_body<4>, pair_contacts_body<4>, pair_contacts_body<1>,
+                          (const PairArrays& l, const ParticleArrays& p, const Laws& laws, const int* list,
+                           const int* row, int m, int hi, ContactBatch& b, std::vector<Queued>& queue, Worst& worst),
+                          (l, p, laws, list, row, m, hi, b, queue, worst))
 DEMCAL_KERNEL_CLONES(int, wall_contacts, wall_contacts_body,
                      (const WallState& w, const ParticleArrays& p, const Laws& laws, const int* cand, int q0, int q1,
                       int* list, WallTouch* touches, LawBatch& b, Worst& worst),

@@ -2,10 +2,11 @@
 // The loops of one step that are not the contact laws: the pairs' overlap test, gather and scatter,
 // the walls' touch test and scatter, and the integration, over plain arrays, so that each is
 // compiled once per instruction set (core/dispatch.hpp) as the laws are. The pairs' and walls'
-// loops are scalar code, which in the x86-64-v3 and v4 clones takes VEX's three-operand forms (no
-// register copies) and AVX-512's 32 registers (fewer spills); the force reset, the kicks and the
-// drift run in vector registers, the kicks and the drift four slots at a time (two in the SSE2
-// clone). With the v3 clone a step of the standard scene takes 18 % fewer instructions than before
+// gathers and scatters are scalar code, which in the x86-64-v3 and v4 clones takes VEX's
+// three-operand forms (no register copies) and AVX-512's 32 registers (fewer spills); a wall
+// block's geometry and its force and torque run in SIMD lanes beside its law; the force reset, the
+// kicks and the drift run in vector registers, the kicks and the drift four slots at a time (two in
+// the SSE2 clone). With the v3 clone a step of the standard scene takes 18 % fewer instructions than before
 // these kernels (results/bench/force_kernels.md).
 // Every clone gives the same bits: no FMA contraction, and each element is formed by the same
 // operations in the same order as the Vec3 expressions of the scalar code.

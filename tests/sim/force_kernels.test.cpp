@@ -12,6 +12,8 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "contact/registry.hpp"
@@ -229,4 +231,206 @@ TEST(ForceKernels, ThePairPassGivesTheSameBitsWithTheHistoriesPrefetched) {
     for (const Vec3& f : a.f) total += norm(f);
     EXPECT_GT(total, 0.0) << "no forces: the pass did nothing";
   }
+}
+
+// The walls' pass (the touch test, the geometry, the law and the force and torque in lanes, the
+// scatter) against the per-contact path it replaces, contact by contact: wall_touch, wall_geometry,
+// the model's evaluate_contact, the force and the lever arm's torque on i. The same forces, torques,
+// histories and flags, bit for bit, for every law and every clone, on a moving plane (its own touch
+// test), a cylinder and a plate (wall_touch's), more contacts than one block, some of them new.
+TEST(ForceKernels, TheWallPassGivesThePerContactPathsBitsForEveryLawAndClone) {
+  IsaScope scope;
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 300;
+  std::vector<Vec3> x(n), v(n), w(n);
+  std::vector<double> radius(n), mass(n);
+  std::vector<int> material(n, 0);
+  for (int i = 0; i < n; ++i) {
+    radius[i] = 4e-4 * (1.0 + 0.2 * u(rng));
+    // within a radius of z = 0 (the plane and the plate) and of the cylinder's side (r = 5 mm)
+    const double phi = 6.283185307179586 * u(rng), rho = 5e-3 - radius[i] * (1.3 * u(rng) - 0.2);
+    x[i] = {rho * std::cos(phi), rho * std::sin(phi), radius[i] * (1.3 * u(rng) - 0.2) + 1e-5};
+    v[i] = {0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5)};
+    w[i] = {10 * (u(rng) - 0.5), 10 * (u(rng) - 0.5), 10 * (u(rng) - 0.5)};
+    mass[i] = 2650 * 4.18879 * radius[i] * radius[i] * radius[i];
+  }
+  const Wall walls[] = {make_plane("floor", {0, 0, 0}, {0, 0, 1}, 0),
+                        make_cylinder("tube", {0, 0, -1e-3}, {0, 0, 1}, 5e-3, 2e-2, 0),
+                        make_plate("plate", {0, 0, 0}, {0, 0, 1}, {1, 0, 0}, 6e-3, 6e-3, 0)};
+  const Material sand{"sand", 3e8, 0.3, 2650};
+  std::vector<int> cand(n);
+  for (int i = 0; i < n; ++i) cand[i] = i;
+  for (const ContactModel& model : contact_models()) {
+    Interaction in{.restitution = 0.2, .friction = 0.4, .rolling_friction = model.name == "hooke_history" ? 0.0 : 0.3};
+    if (model.name == "hooke_history") in.normal_stiffness = 2e4;
+    const PairLaw law = make_pair_law(sand, sand, in);
+    const double dt = 2.9e-6;
+    const forces::Laws laws{&law, 1, dt, 0.5, model.batch, model.law_batch};
+    for (const Wall& wall : walls) {
+      const Vec3 offset{1e-5, -2e-5, 3e-6}, velocity{0.01, -0.02, 0.05};
+      std::vector<std::uint8_t> touching0(n);
+      std::vector<ContactHistory> history0(n);
+      for (int i = 0; i < n; ++i) {
+        touching0[i] = u(rng) < 0.7;  // most touched at the last pass: their springs are carried
+        history0[i] = {{1e-6 * u(rng), -1e-6 * u(rng), 1e-6 * u(rng)}, {1e-7 * u(rng), 1e-7 * u(rng), -1e-7 * u(rng)}};
+      }
+      // the per-contact path
+      std::vector<Vec3> f_ref(n), t_ref(n);
+      std::vector<ContactHistory> h_ref = history0;
+      std::vector<std::uint8_t> touch_ref = touching0;
+      int contacts_ref = 0;
+      for (int i = 0; i < n; ++i) {
+        const WallTouch tw = wall_touch(wall, offset, false, x[i], radius[i]);
+        const bool now = tw.overlap > 0.0;
+        if (now) {
+          ContactHistory h = touch_ref[i] ? h_ref[i] : ContactHistory{};
+          const ContactGeometry g = wall_geometry(tw.n, tw.overlap, radius[i], mass[i], v[i], w[i], velocity);
+          const ContactResult r = model.contact(g, law, dt, h);
+          h_ref[i] = h;
+          f_ref[i] += r.force_i;
+          t_ref[i] -= lever_arm(radius[i], tw.overlap) * cross(tw.n, r.tangential) + r.rolling;
+          ++contacts_ref;
+        }
+        touch_ref[i] = now;
+      }
+      ASSERT_GT(contacts_ref, LawBatch::kSize) << wall.name << ": fewer contacts than a block";
+      for (const Isa isa : clones_here()) {
+        use(isa);
+        std::vector<Vec3> f(n), t(n);
+        std::vector<ContactHistory> h = history0;
+        std::vector<std::uint8_t> touching = touching0;
+        const forces::ParticleArrays pa{x.data(),    v.data(),        w.data(), radius.data(),
+                                        mass.data(), material.data(), f.data(), t.data()};
+        const forces::WallState ws{&wall, 0, offset, velocity, false, h.data(), touching.data()};
+        std::vector<int> list(n);
+        std::vector<WallTouch> touches(n);
+        auto batch = std::make_unique<LawBatch>();
+        for (int c = 0; c < LawBatch::kSize; ++c) batch->set_law(c, law);
+        forces::Worst worst;
+        const int contacts =
+            forces::wall_contacts(ws, pa, laws, cand.data(), 0, n, list.data(), touches.data(), *batch, worst);
+        const std::string where = model.name + ", " + wall.name + ", " + isa_name(isa);
+        EXPECT_EQ(contacts, contacts_ref) << where;
+        EXPECT_TRUE(same_bits(f, f_ref) && same_bits(t, t_ref)) << where;
+        EXPECT_EQ(std::memcmp(h.data(), h_ref.data(), n * sizeof(ContactHistory)), 0) << where;
+        EXPECT_EQ(touching, touch_ref) << where;
+      }
+    }
+  }
+}
+
+// The pairs' pass (its gather W contacts at a time in vector registers) against the gather it
+// replaced, one contact at a time into the same block, the same law and the same scatter: the same
+// forces, torques and histories, bit for bit, in every clone, with and without periodic shifts,
+// with one material and with three (a law per lane), with carried and new contacts, for touching
+// counts that leave every tail of a group.
+TEST(ForceKernels, ThePairPassGivesTheOneContactGathersBitsInEveryClone) {
+  IsaScope scope;
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Material sand{"sand", 3e8, 0.3, 2650}, glass{"glass", 6e10, 0.22, 2500};
+  const Interaction in{.restitution = 0.2, .friction = 0.4, .rolling_friction = 0.3};
+  const PairLaw table[4] = {make_pair_law(sand, sand, in), make_pair_law(sand, glass, in),
+                            make_pair_law(sand, glass, in), make_pair_law(glass, glass, in)};
+  const ContactModel& model = default_contact_model();
+  std::set<int> tails;  // the touching counts mod 4: every tail of a group of 4 (and of 2) met
+  int most = 0;
+  for (const int n : {97, 150, 203, 260}) {
+    std::vector<Vec3> x(n), v(n), w(n);
+    std::vector<double> radius(n), mass(n);
+    std::vector<int> material(n);
+    for (int i = 0; i < n; ++i) {
+      x[i] = {5e-3 * u(rng), 5e-3 * u(rng), 5e-3 * u(rng)};
+      v[i] = {0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5), 0.1 * (u(rng) - 0.5)};
+      w[i] = {10 * (u(rng) - 0.5), 10 * (u(rng) - 0.5), 10 * (u(rng) - 0.5)};
+      radius[i] = 4e-4 * (1.0 + 0.2 * u(rng));
+      mass[i] = 2650 * 4.18879 * radius[i] * radius[i] * radius[i];
+      material[i] = u(rng) < 0.5 ? 0 : 1;
+    }
+    std::vector<int> offset{0}, partner;
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j)
+        if (norm(x[i] - x[j]) < 1.5 * (radius[i] + radius[j])) partner.push_back(j);
+      offset.push_back(static_cast<int>(partner.size()));
+    }
+    const std::size_t pairs = partner.size();
+    std::vector<std::uint8_t> touching0(pairs);
+    std::vector<ContactHistory> history0(pairs);
+    std::vector<Vec3> shift(pairs);
+    for (std::size_t k = 0; k < pairs; ++k) {
+      touching0[k] = u(rng) < 0.7;
+      history0[k] = {{1e-6 * u(rng), -1e-6 * u(rng), 1e-6 * u(rng)}, {1e-7 * u(rng), 1e-7 * u(rng), -1e-7 * u(rng)}};
+      shift[k] = 1e-5 * Vec3{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5};
+    }
+    for (const bool periodic : {false, true})
+      for (const int nmat : {1, 2}) {
+        const forces::Laws laws{table, nmat, 2.9e-6, 0.5, model.batch, model.law_batch};
+        struct Out {
+          std::vector<Vec3> f, t;
+          std::vector<ContactHistory> h;
+        };
+        std::vector<int> list(pairs), row(pairs);
+        auto setup = [&](Out& o, std::vector<std::uint8_t>& touching, forces::PairArrays& la,
+                         forces::ParticleArrays& pa) {
+          o = {std::vector<Vec3>(n), std::vector<Vec3>(n), history0};
+          touching = touching0;
+          la = {offset.data(), partner.data(), periodic ? shift.data() : nullptr, touching.data(), o.h.data(), false};
+          pa = {x.data(), v.data(), w.data(), radius.data(), mass.data(), material.data(), o.f.data(), o.t.data()};
+          return forces::pair_overlaps(la, pa, 0, n, list.data(), row.data());
+        };
+        for (const Isa isa : clones_here()) {
+          use(isa);
+          Out a, b;
+          std::vector<std::uint8_t> ta, tb;
+          forces::PairArrays la, lb;
+          forces::ParticleArrays pa, pb;
+          const int m = setup(a, ta, la, pa);
+          auto batch = std::make_unique<ContactBatch>();
+          std::vector<forces::Queued> queue;
+          forces::Worst worst;
+          forces::pair_contacts(la, pa, laws, list.data(), row.data(), m, n, *batch, queue, worst);
+          // the reference: each contact gathered on its own, as before the grouped gather
+          ASSERT_EQ(setup(b, tb, lb, pb), m);
+          ContactBatch& B = *batch;
+          for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
+            const int nb = std::min(ContactBatch::kSize, m - b0);
+            for (int c = 0; c < nb; ++c) {
+              const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
+              Vec3 d = x[i] - x[j];
+              if (periodic) d += shift[k];
+              const Vec3 vr = v[i] - v[j];
+              B.dx[c] = d.x, B.dy[c] = d.y, B.dz[c] = d.z;
+              B.ri[c] = radius[i], B.rj[c] = radius[j], B.mi[c] = mass[i], B.mj[c] = mass[j];
+              B.vx[c] = vr.x, B.vy[c] = vr.y, B.vz[c] = vr.z;
+              B.wix[c] = w[i].x, B.wiy[c] = w[i].y, B.wiz[c] = w[i].z;
+              B.wjx[c] = w[j].x, B.wjy[c] = w[j].y, B.wjz[c] = w[j].z;
+              B.set_law(c, table[nmat == 1 ? 0 : material[i] * nmat + material[j]]);
+              const ContactHistory h = (e & 1) ? b.h[k] : ContactHistory{};
+              B.sx[c] = h.spring.x, B.sy[c] = h.spring.y, B.sz[c] = h.spring.z;
+              B.mx[c] = h.rolling_torque.x, B.my[c] = h.rolling_torque.y, B.mz[c] = h.rolling_torque.z;
+            }
+            model.batch(B, nb, laws.dt);
+            for (int c = 0; c < nb; ++c) {
+              const int k = list[b0 + c] >> 1, i = row[b0 + c], j = partner[k];
+              b.h[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
+              const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
+              b.f[i] += f;
+              b.t[i] += Vec3{B.tix[c], B.tiy[c], B.tiz[c]};
+              b.f[j] -= f;
+              b.t[j] += Vec3{B.tjx[c], B.tjy[c], B.tjz[c]};
+            }
+          }
+          const std::string where = std::string(isa_name(isa)) + ", n " + std::to_string(n) + ", " + std::to_string(m) +
+                                    " touching, periodic " + std::to_string(periodic) + ", materials " +
+                                    std::to_string(nmat);
+          tails.insert(m % 4);
+          most = std::max(most, m);
+          EXPECT_TRUE(same_bits(a.f, b.f) && same_bits(a.t, b.t)) << where;
+          EXPECT_EQ(std::memcmp(a.h.data(), b.h.data(), pairs * sizeof(ContactHistory)), 0) << where;
+        }
+      }
+  }
+  EXPECT_EQ(tails.size(), 4u) << "a tail of the grouped gather not met";
+  EXPECT_GT(most, ContactBatch::kSize) << "no pass of more than one block";
 }

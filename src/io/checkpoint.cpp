@@ -443,6 +443,7 @@ void read_particles_and_pairs(const H5File& f, const Checker& c, World& w) {
     const auto t = f.read_ints("/pairs/touching");
     w.pairs.touching.assign(t.begin(), t.end());
   }
+  w.pairs.index_rows();
 }
 
 void read_walls_and_sinks(const H5File& f, const Checker& c, World& w) {

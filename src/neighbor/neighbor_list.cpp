@@ -150,6 +150,7 @@ void build_pair_list(const std::vector<Vec3>& x, const std::vector<double>& radi
       }
     }
   }
+  out.index_rows();
 }
 
 void carry_history(const PairList& old, const std::vector<int>& old_of_new, PairList& fresh) {

@@ -20,6 +20,14 @@ struct PairList {
   std::vector<ContactHistory> history;  // per stored pair; meaningful only where touching = 1
   std::vector<std::uint8_t> touching;   // 1 if the pair overlapped at the last force pass
   std::vector<Vec3> shift;              // periodic image shift added to x_i - x_j (empty if no periodic axis)
+  std::vector<int> row;                 // the i of each pair (derived from offset by index_rows)
+
+  // row from offset: whoever sets offset (the list's build, a checkpoint's reading) calls it.
+  void index_rows() {
+    row.resize(partner.size());
+    for (int i = 0; i + 1 < static_cast<int>(offset.size()); ++i)
+      for (int k = offset[i]; k < offset[i + 1]; ++k) row[k] = i;
+  }
 
   std::size_t pairs() const { return partner.size(); }
   void clear() {
@@ -28,6 +36,7 @@ struct PairList {
     history.clear();
     touching.clear();
     shift.clear();
+    row.clear();
   }
 };
 

@@ -33,7 +33,7 @@ namespace {
 }
 
 [[gnu::always_inline]] inline int pair_overlaps_body(const PairArrays& l, const ParticleArrays& p, int lo, int hi,
-                                                     int* list, int* row) {
+                                                     int* list) {
   // (Through local pointers: a store to the one-byte flags may alias anything.)
   const int* offset = l.offset;
   const int* partner = l.partner;
@@ -42,23 +42,18 @@ namespace {
   const Vec3* x = p.x;
   const double* radius = p.radius;
   int* out = list;
-  int* out_row = row;
   const bool periodic = shift != nullptr;
+  const int* pair_row = l.row;
   int m = 0;
-  for (int i = lo; i < hi; ++i) {
-    const Vec3 xi = x[i];
-    const double ri = radius[i];
-    for (int k = offset[i], k1 = offset[i + 1]; k < k1; ++k) {
-      const int j = partner[k];
-      Vec3 d = xi - x[j];
-      if (periodic) d += shift[k];
-      const double rsum = ri + radius[j];
-      const bool now = norm2(d) < rsum * rsum;
-      out[m] = 2 * k + flag[k];
-      out_row[m] = i;
-      flag[k] = now;
-      m += now;
-    }
+  for (int k = offset[lo], k1 = offset[hi]; k < k1; ++k) {
+    const int i = pair_row[k], j = partner[k];
+    Vec3 d = x[i] - x[j];
+    if (periodic) d += shift[k];
+    const double rsum = radius[i] + radius[j];
+    const bool now = norm2(d) < rsum * rsum;
+    out[m] = 2 * k + flag[k];
+    flag[k] = now;
+    m += now;
   }
   return m;
 }
@@ -101,8 +96,8 @@ template <class V>
 constexpr int kAhead = 16;
 template <bool kPrefetch, int W>
 [[gnu::always_inline]] inline void pair_block_loop(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
-                                                   const int* list_in, const int* row_in, int m, int hi,
-                                                   ContactBatch& B, std::vector<Queued>& queue, Worst& worst) {
+                                                   const int* list_in, int m, int hi, ContactBatch& B,
+                                                   std::vector<Queued>& queue, Worst& worst) {
   const int* partner = l.partner;
   const Vec3* shift = l.shift;
   ContactHistory* history = l.history;
@@ -115,7 +110,7 @@ template <bool kPrefetch, int W>
   Vec3* force = pa.force;
   Vec3* torque = pa.torque;
   const int* list = list_in;
-  const int* row = row_in;
+  const int* row = l.row;
   const bool periodic = shift != nullptr;
   const bool single_material = laws.nmat == 1;
   const int nmat = laws.nmat;
@@ -146,7 +141,7 @@ template <bool kPrefetch, int W>
             __builtin_prefetch(h, 1), __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
             __builtin_prefetch(x + ja), __builtin_prefetch(v + ja), __builtin_prefetch(omega + ja);
           }
-          const int e = list[b0 + c + u], k = e >> 1, i = row[b0 + c + u], j = partner[k];
+          const int e = list[b0 + c + u], k = e >> 1, i = row[k], j = partner[k];
           if (kPrefetch) __builtin_prefetch(force + j, 1), __builtin_prefetch(torque + j, 1);  // for the scatter
           ii[u] = i, jj[u] = j;
           i3[u] = 3L * i, j3[u] = 3L * j, k3[u] = 3L * k, k6[u] = 6L * k;
@@ -185,7 +180,7 @@ template <bool kPrefetch, int W>
         __builtin_prefetch(h, 1), __builtin_prefetch(h + sizeof(ContactHistory) - 1, 1);
         __builtin_prefetch(x + ja), __builtin_prefetch(v + ja), __builtin_prefetch(omega + ja);
       }
-      const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
+      const int e = list[b0 + c], k = e >> 1, i = row[k], j = partner[k];
       if (kPrefetch) __builtin_prefetch(force + j, 1), __builtin_prefetch(torque + j, 1);  // for the scatter
       Vec3 d = x[i] - x[j];
       if (periodic) d += shift[k];
@@ -203,7 +198,7 @@ template <bool kPrefetch, int W>
     }
     laws.batch(B, nb, laws.dt);
     for (int c = 0; c < nb; ++c) {
-      const int k = list[b0 + c] >> 1, i = row[b0 + c], j = partner[k];
+      const int k = list[b0 + c] >> 1, i = row[k], j = partner[k];
       history[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
       if (B.near_limit(c, overlap_limit)) {  // rare: the exact ratio, kept for the error
         const double ratio = B.overlap_ratio(c);
@@ -225,12 +220,12 @@ template <bool kPrefetch, int W>
 
 template <int W>
 [[gnu::always_inline]] inline void pair_contacts_body(const PairArrays& l, const ParticleArrays& pa, const Laws& laws,
-                                                      const int* list, const int* row, int m, int hi, ContactBatch& B,
+                                                      const int* list, int m, int hi, ContactBatch& B,
                                                       std::vector<Queued>& queue, Worst& worst) {
   if (l.prefetch_history)
-    pair_block_loop<true, W>(l, pa, laws, list, row, m, hi, B, queue, worst);
+    pair_block_loop<true, W>(l, pa, laws, list, m, hi, B, queue, worst);
   else
-    pair_block_loop<false, W>(l, pa, laws, list, row, m, hi, B, queue, worst);
+    pair_block_loop<false, W>(l, pa, laws, list, m, hi, B, queue, worst);
 }
 
 // A wall block's geometry in lanes: lane c holds the contact's n, overlap, R (r_eff), m (m_eff),
@@ -493,12 +488,11 @@ DEMCAL_KERNEL_CLONES(void, start_forces, start_forces_body,
                      (Vec3 * force, Vec3* torque, const double* mass, int lo, int hi, const Vec3& g),
                      (force, torque, mass, lo, hi, g))
 DEMCAL_KERNEL_CLONES(int, pair_overlaps, pair_overlaps_body,
-                     (const PairArrays& l, const ParticleArrays& p, int lo, int hi, int* list, int* row),
-                     (l, p, lo, hi, list, row))
+                     (const PairArrays& l, const ParticleArrays& p, int lo, int hi, int* list), (l, p, lo, hi, list))
 DEMCAL_KERNEL_CLONES_EACH(void, pair_contacts, pair_contacts_body<4>, pair_contacts_body<4>, pair_contacts_body<1>,
-                          (const PairArrays& l, const ParticleArrays& p, const Laws& laws, const int* list,
-                           const int* row, int m, int hi, ContactBatch& b, std::vector<Queued>& queue, Worst& worst),
-                          (l, p, laws, list, row, m, hi, b, queue, worst))
+                          (const PairArrays& l, const ParticleArrays& p, const Laws& laws, const int* list, int m,
+                           int hi, ContactBatch& b, std::vector<Queued>& queue, Worst& worst),
+                          (l, p, laws, list, m, hi, b, queue, worst))
 DEMCAL_KERNEL_CLONES(int, wall_contacts, wall_contacts_body,
                      (const WallState& w, const ParticleArrays& p, const Laws& laws, const int* cand, int q0, int q1,
                       int* list, WallTouch* touches, LawBatch& b, Worst& worst),

@@ -58,6 +58,7 @@ struct ParticleArrays {
 struct PairArrays {
   const int* offset;
   const int* partner;
+  const int* row;  // the i of each pair (PairList::row)
   const Vec3* shift;
   std::uint8_t* touching;
   ContactHistory* history;
@@ -86,18 +87,19 @@ struct Laws {
 // force = m g, torque = 0 for slots [lo, hi).
 void start_forces(Vec3* force, Vec3* torque, const double* mass, int lo, int hi, const Vec3& g);
 
-// Pass 1 over the rows [lo, hi), branch-free: which listed pairs overlap. Their pair index (times
-// 2, plus 1 if the pair touched at the last pass) goes to list, their row i to row; the touching
-// flags become this pass's. Returns the number of touching pairs. The history of a pair is reset
+// Pass 1 over the pairs of the rows [lo, hi), in one loop over the pairs (a loop per row waited on
+// the mispredicted end of each short row: 2-3 % of a step), branch-free: which listed pairs
+// overlap. Their pair index (times 2, plus 1 if the pair touched at the last pass) goes to list;
+// the touching flags become this pass's. Returns the number of touching pairs. The history of a pair is reset
 // when it starts touching again (the same as resetting it when it separates, as LIGGGHTS does for
 // walls).
-int pair_overlaps(const PairArrays& l, const ParticleArrays& p, int lo, int hi, int* list, int* row);
+int pair_overlaps(const PairArrays& l, const ParticleArrays& p, int lo, int hi, int* list);
 
 // Pass 2 over the m touching pairs of pass 1, in blocks: gather the pairs' state into the block,
 // the law in SIMD lanes, scatter histories, forces and torques back in list order; a partner slot
 // at or past `hi` (another thread's) is queued. The worst overlap past the limit goes to worst.
-void pair_contacts(const PairArrays& l, const ParticleArrays& p, const Laws& laws, const int* list, const int* row,
-                   int m, int hi, ContactBatch& b, std::vector<Queued>& queue, Worst& worst);
+void pair_contacts(const PairArrays& l, const ParticleArrays& p, const Laws& laws, const int* list, int m, int hi,
+                   ContactBatch& b, std::vector<Queued>& queue, Worst& worst);
 
 // One wall's contacts among its candidates cand[q0, q1) (ascending slots): the touch test (pass 1,
 // branch-free, the wall's flags and its list of touching candidates with their WallTouch), then the

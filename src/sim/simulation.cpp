@@ -346,7 +346,6 @@ void Simulation::prepare() {
     wall_worst_.resize(threads_);
     wall_touch_scratch_.resize(threads_);
     touch_scratch_.resize(threads_);
-    row_scratch_.resize(threads_);
     batch_scratch_.resize(threads_);
     for (auto& b : batch_scratch_)
       if (!b) b = std::make_unique<ContactBatch>();
@@ -521,8 +520,14 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
   const forces::Laws laws{w_.pair_law.data(), w_.material_count(), w_.dt, w_.settings.max_overlap_fraction,
                           model.batch,        model.law_batch};
   const forces::ParticleArrays pa = particle_arrays();
-  const forces::PairArrays la{L.offset.data(),   L.partner.data(), periodic ? L.shift.data() : nullptr,
-                              L.touching.data(), L.history.data(), forces::prefetch_pair_histories(L.partner.size())};
+  if (L.row.size() != L.partner.size()) L.index_rows();
+  const forces::PairArrays la{L.offset.data(),
+                              L.partner.data(),
+                              L.row.data(),
+                              periodic ? L.shift.data() : nullptr,
+                              L.touching.data(),
+                              L.history.data(),
+                              forces::prefetch_pair_histories(L.partner.size())};
   std::int64_t contacts = 0, wall_contacts_sum = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts_sum)
   {
@@ -535,15 +540,13 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
     forces::start_forces(pa.force, pa.torque, pa.mass, lo, hi, w_.settings.gravity - w_.shaking.acceleration(w_.time));
     // Pass 1: which pairs overlap (sim/force_kernels.hpp), into this thread's list.
     auto& touch_list = touch_scratch_[t];
-    auto& row_of = row_scratch_[t];
     const int pairs_here = L.offset[hi] - L.offset[lo];
     if (touch_list.size() < static_cast<std::size_t>(pairs_here)) touch_list.resize(pairs_here);
-    if (row_of.size() < static_cast<std::size_t>(pairs_here)) row_of.resize(pairs_here);
-    const int m = forces::pair_overlaps(la, pa, lo, hi, touch_list.data(), row_of.data());
+    const int m = forces::pair_overlaps(la, pa, lo, hi, touch_list.data());
     const std::int64_t touching = m;
     // Pass 2, in blocks: gather the pairs' state into the batch, evaluate the law in SIMD lanes
     // (contact/contact_batch.hpp), scatter histories, forces and torques back in list order.
-    forces::pair_contacts(la, pa, laws, touch_list.data(), row_of.data(), m, hi, *batch_scratch_[t], queue, worst);
+    forces::pair_contacts(la, pa, laws, touch_list.data(), m, hi, *batch_scratch_[t], queue, worst);
     worst_[t] = worst;
     Worst wall_worst;
     const std::int64_t wall_contacts = wall_forces(t, lo, hi, laws, pa, wall_worst);

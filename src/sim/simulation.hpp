@@ -159,7 +159,6 @@ class Simulation {
   std::vector<Worst> worst_, wall_worst_;
   std::vector<std::vector<WallTouch>> wall_touch_scratch_;
   std::vector<std::vector<int>> touch_scratch_;               // per thread: the touching pairs of its slots
-  std::vector<std::vector<int>> row_scratch_;                 // per thread: the row (slot i) of each of them
   std::vector<std::unique_ptr<ContactBatch>> batch_scratch_;  // per thread: the SIMD block
   std::vector<std::unique_ptr<LawBatch>> law_batch_scratch_;  // per thread: the walls' SIMD block
   std::int64_t last_contacts_ = 0;

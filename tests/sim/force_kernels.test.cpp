@@ -4,7 +4,8 @@
 // as the Vec3 expressions they replace: the same bits for every slot, in every clone this CPU
 // runs, for slot ranges of every length mod 4, and the drift's two flags (a slot past the rebuild
 // distance, a non-finite slot) wherever that slot falls, in the vector part or the tail. And the
-// pairs' pass with its histories prefetched against the pass without: the same bits.
+// pairs' pass with its histories prefetched against the pass without: the same bits; the overlap
+// pass (pass 1) against the pass written row by row.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -164,6 +165,62 @@ TEST(ForceKernels, TheHalfKickGivesTheVec3UpdatesBitsInEveryClone) {
   }
 }
 
+// Pass 1 (one loop over the pairs of the rows [lo, hi), each pair's row from PairList::row)
+// against the pass written row by row: the same list (pair index, last pass's flag) and the same
+// new flags, in every clone, for ranges that start and end anywhere, with empty rows among them
+// (every third slot has no partner), with and without periodic shifts.
+TEST(ForceKernels, TheOverlapPassListsEveryRowsTouchingPairsInOrder) {
+  IsaScope scope;
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 120;
+  std::vector<Vec3> x(n), v(n), w(n), f(n), t(n);
+  std::vector<double> radius(n), mass(n, 1.0);
+  std::vector<int> material(n, 0);
+  for (int i = 0; i < n; ++i) x[i] = {3e-3 * u(rng), 3e-3 * u(rng), 3e-3 * u(rng)}, radius[i] = 4e-4 * (1 + u(rng));
+  std::vector<int> offset{0}, partner, row;
+  for (int i = 0; i < n; ++i) {
+    if (i % 3 != 2)
+      for (int j = i + 1; j < n; ++j)
+        if (norm(x[i] - x[j]) < 1.3 * (radius[i] + radius[j])) partner.push_back(j), row.push_back(i);
+    offset.push_back(static_cast<int>(partner.size()));
+  }
+  const std::size_t pairs = partner.size();
+  ASSERT_GT(pairs, 200u);
+  std::vector<Vec3> shift(pairs);
+  std::vector<std::uint8_t> flag0(pairs);
+  for (std::size_t k = 0; k < pairs; ++k)
+    shift[k] = 2e-4 * Vec3{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5}, flag0[k] = u(rng) < 0.5;
+  const forces::ParticleArrays pa{x.data(),    v.data(),        w.data(), radius.data(),
+                                  mass.data(), material.data(), f.data(), t.data()};
+  for (const Isa isa : clones_here()) {
+    use(isa);
+    for (const bool periodic : {false, true})
+      for (const auto& [lo, hi] : std::vector<std::pair<int, int>>{{0, n}, {2, 3}, {5, 71}, {71, n}, {40, 40}}) {
+        // the reference, row by row
+        std::vector<std::uint8_t> ref_flag = flag0;
+        std::vector<int> ref;
+        for (int i = lo; i < hi; ++i)
+          for (int k = offset[i]; k < offset[i + 1]; ++k) {
+            Vec3 d = x[i] - x[partner[k]];
+            if (periodic) d += shift[k];
+            const double rs = radius[i] + radius[partner[k]];
+            const bool now = norm2(d) < rs * rs;
+            if (now) ref.push_back(2 * k + ref_flag[k]);
+            ref_flag[k] = now;
+          }
+        std::vector<std::uint8_t> flag = flag0;
+        const forces::PairArrays la{offset.data(), partner.data(), row.data(), periodic ? shift.data() : nullptr,
+                                    flag.data(),   nullptr,        false};
+        std::vector<int> list(pairs + 1);
+        const int m = forces::pair_overlaps(la, pa, lo, hi, list.data());
+        list.resize(m);
+        EXPECT_EQ(list, ref) << isa_name(isa) << " periodic " << periodic << " [" << lo << ", " << hi << ")";
+        EXPECT_EQ(flag, ref_flag) << isa_name(isa) << " periodic " << periodic << " [" << lo << ", " << hi << ")";
+      }
+  }
+}
+
 // A small overlapping cloud's pair pass (pass 1, then the blocks), the touching pairs' histories
 // set, with and without the histories' prefetch: the same forces, torques and histories, bit for
 // bit, in every clone. The cloud is dense enough for more touching pairs than the prefetch's
@@ -183,10 +240,10 @@ TEST(ForceKernels, ThePairPassGivesTheSameBitsWithTheHistoriesPrefetched) {
     radius[i] = 4e-4 * (1.0 + 0.2 * u(rng));
     mass[i] = 2650 * 4.18879 * radius[i] * radius[i] * radius[i];
   }
-  std::vector<int> offset{0}, partner;  // every pair within 1.5 radius sums, i < j
+  std::vector<int> offset{0}, partner, row;  // every pair within 1.5 radius sums, i < j
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j)
-      if (norm(x[i] - x[j]) < 1.5 * (radius[i] + radius[j])) partner.push_back(j);
+      if (norm(x[i] - x[j]) < 1.5 * (radius[i] + radius[j])) partner.push_back(j), row.push_back(i);
     offset.push_back(static_cast<int>(partner.size()));
   }
   const std::size_t pairs = partner.size();
@@ -210,15 +267,16 @@ TEST(ForceKernels, ThePairPassGivesTheSameBitsWithTheHistoriesPrefetched) {
   auto pass = [&](bool prefetch) {
     Out o{std::vector<Vec3>(n), std::vector<Vec3>(n), history0, 0};
     std::vector<std::uint8_t> touching = touching0;
-    const forces::PairArrays la{offset.data(), partner.data(), nullptr, touching.data(), o.h.data(), prefetch};
+    const forces::PairArrays la{offset.data(),   partner.data(), row.data(), nullptr,
+                                touching.data(), o.h.data(),     prefetch};
     const forces::ParticleArrays pa{x.data(),    v.data(),        w.data(),   radius.data(),
                                     mass.data(), material.data(), o.f.data(), o.t.data()};
-    std::vector<int> list(pairs), row(pairs);
-    o.touching = forces::pair_overlaps(la, pa, 0, n, list.data(), row.data());
+    std::vector<int> list(pairs);
+    o.touching = forces::pair_overlaps(la, pa, 0, n, list.data());
     auto batch = std::make_unique<ContactBatch>();
     std::vector<forces::Queued> queue;
     forces::Worst worst;
-    forces::pair_contacts(la, pa, laws, list.data(), row.data(), o.touching, n, *batch, queue, worst);
+    forces::pair_contacts(la, pa, laws, list.data(), o.touching, n, *batch, queue, worst);
     return o;
   };
   for (const Isa isa : clones_here()) {
@@ -348,10 +406,10 @@ TEST(ForceKernels, ThePairPassGivesTheOneContactGathersBitsInEveryClone) {
       mass[i] = 2650 * 4.18879 * radius[i] * radius[i] * radius[i];
       material[i] = u(rng) < 0.5 ? 0 : 1;
     }
-    std::vector<int> offset{0}, partner;
+    std::vector<int> offset{0}, partner, row;
     for (int i = 0; i < n; ++i) {
       for (int j = i + 1; j < n; ++j)
-        if (norm(x[i] - x[j]) < 1.5 * (radius[i] + radius[j])) partner.push_back(j);
+        if (norm(x[i] - x[j]) < 1.5 * (radius[i] + radius[j])) partner.push_back(j), row.push_back(i);
       offset.push_back(static_cast<int>(partner.size()));
     }
     const std::size_t pairs = partner.size();
@@ -370,14 +428,15 @@ TEST(ForceKernels, ThePairPassGivesTheOneContactGathersBitsInEveryClone) {
           std::vector<Vec3> f, t;
           std::vector<ContactHistory> h;
         };
-        std::vector<int> list(pairs), row(pairs);
+        std::vector<int> list(pairs);
         auto setup = [&](Out& o, std::vector<std::uint8_t>& touching, forces::PairArrays& la,
                          forces::ParticleArrays& pa) {
           o = {std::vector<Vec3>(n), std::vector<Vec3>(n), history0};
           touching = touching0;
-          la = {offset.data(), partner.data(), periodic ? shift.data() : nullptr, touching.data(), o.h.data(), false};
+          la = {offset.data(),   partner.data(), row.data(), periodic ? shift.data() : nullptr,
+                touching.data(), o.h.data(),     false};
           pa = {x.data(), v.data(), w.data(), radius.data(), mass.data(), material.data(), o.f.data(), o.t.data()};
-          return forces::pair_overlaps(la, pa, 0, n, list.data(), row.data());
+          return forces::pair_overlaps(la, pa, 0, n, list.data());
         };
         for (const Isa isa : clones_here()) {
           use(isa);
@@ -389,14 +448,14 @@ TEST(ForceKernels, ThePairPassGivesTheOneContactGathersBitsInEveryClone) {
           auto batch = std::make_unique<ContactBatch>();
           std::vector<forces::Queued> queue;
           forces::Worst worst;
-          forces::pair_contacts(la, pa, laws, list.data(), row.data(), m, n, *batch, queue, worst);
+          forces::pair_contacts(la, pa, laws, list.data(), m, n, *batch, queue, worst);
           // the reference: each contact gathered on its own, as before the grouped gather
           ASSERT_EQ(setup(b, tb, lb, pb), m);
           ContactBatch& B = *batch;
           for (int b0 = 0; b0 < m; b0 += ContactBatch::kSize) {
             const int nb = std::min(ContactBatch::kSize, m - b0);
             for (int c = 0; c < nb; ++c) {
-              const int e = list[b0 + c], k = e >> 1, i = row[b0 + c], j = partner[k];
+              const int e = list[b0 + c], k = e >> 1, i = row[k], j = partner[k];
               Vec3 d = x[i] - x[j];
               if (periodic) d += shift[k];
               const Vec3 vr = v[i] - v[j];
@@ -412,7 +471,7 @@ TEST(ForceKernels, ThePairPassGivesTheOneContactGathersBitsInEveryClone) {
             }
             model.batch(B, nb, laws.dt);
             for (int c = 0; c < nb; ++c) {
-              const int k = list[b0 + c] >> 1, i = row[b0 + c], j = partner[k];
+              const int k = list[b0 + c] >> 1, i = row[k], j = partner[k];
               b.h[k] = {{B.sx[c], B.sy[c], B.sz[c]}, {B.mx[c], B.my[c], B.mz[c]}};
               const Vec3 f{B.fx[c], B.fy[c], B.fz[c]};
               b.f[i] += f;

@@ -45,12 +45,27 @@ namespace {
   const bool periodic = shift != nullptr;
   const int* pair_row = l.row;
   int m = 0;
+  // Each position's x and y loaded as one pair (fewer loads: this loop is bound by them), the
+  // arithmetic the Vec3 code's, element by element: (dx dx + dy dy) + dz dz.
+  using H = double __attribute__((vector_size(16)));
+  const double* xd = &x[0].x;
+  const double* sd = periodic ? &shift[0].x : nullptr;
   for (int k = offset[lo], k1 = offset[hi]; k < k1; ++k) {
     const int i = pair_row[k], j = partner[k];
-    Vec3 d = x[i] - x[j];
-    if (periodic) d += shift[k];
+    const double* a = xd + 3L * i;
+    const double* b = xd + 3L * j;
+    H pa, pb;
+    __builtin_memcpy(&pa, a, sizeof pa), __builtin_memcpy(&pb, b, sizeof pb);
+    H dxy = pa - pb;
+    double dz = a[2] - b[2];
+    if (periodic) {
+      H s;
+      __builtin_memcpy(&s, sd + 3L * k, sizeof s);
+      dxy += s, dz += sd[3L * k + 2];
+    }
+    const H q = dxy * dxy;
     const double rsum = radius[i] + radius[j];
-    const bool now = norm2(d) < rsum * rsum;
+    const bool now = (q[0] + q[1]) + dz * dz < rsum * rsum;
     out[m] = 2 * k + flag[k];
     flag[k] = now;
     m += now;

@@ -322,7 +322,8 @@ endif()
 
 if(DEMCAL_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(demcal_microbench bench/contact_kernel.bench.cpp bench/piv.bench.cpp bench/evaluation_log.bench.cpp)
+  add_executable(demcal_microbench bench/contact_kernel.bench.cpp bench/piv.bench.cpp bench/evaluation_log.bench.cpp
+                                 bench/div_sqrt.bench.cpp)
   target_include_directories(demcal_microbench PRIVATE src)
   target_link_libraries(demcal_microbench PRIVATE demcal_core demcal_piv demcal_io demcal_calib benchmark::benchmark_main)
   # the memory limit of this machine (a STREAM-like triad), for results/bench/profile.md

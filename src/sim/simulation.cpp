@@ -520,6 +520,8 @@ void Simulation::contact_forces(bool periodic, double half_kick) {
   const forces::Laws laws{w_.pair_law.data(), w_.material_count(), w_.dt, w_.settings.max_overlap_fraction,
                           model.batch,        model.law_batch};
   const forces::ParticleArrays pa = particle_arrays();
+  // The pairs' rows are derived where the list is made (its build, a checkpoint's reading); formed
+  // here too should a list have come another way.
   if (L.row.size() != L.partner.size()) L.index_rows();
   const forces::PairArrays la{L.offset.data(),
                               L.partner.data(),
